@@ -1,0 +1,16 @@
+//! A safe wrapper over SUNDIALS CVODE (serial vectors, Newton iteration,
+//! dense direct linear solver). It knows nothing of insects.
+//!
+//! This is the only module of stickleg that contains `unsafe` code.
+
+mod error;
+mod handles;
+mod integrator;
+mod problem;
+
+pub use error::{flag_name, CvodeError};
+pub use integrator::{sundials_version, AbsTol, Integrator, Method, Options, Stats, Status};
+pub use problem::{from_fn, FnProblem, OdeProblem};
+
+/// The version string of the SUNDIALS headers stickleg was compiled against.
+pub const HEADER_VERSION: &str = env!("STICKLEG_SUNDIALS_HEADER_VERSION");

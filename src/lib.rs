@@ -1,0 +1,2 @@
+#![forbid(unsafe_op_in_unsafe_fn)]
+pub mod cvode;
