@@ -1,2 +1,14 @@
+//! stickleg: the stick-insect middle-leg model of Tóth, Knops & Daun-Gruhn
+//! (2012, J Neurophysiol 107:3267) on SUNDIALS CVODE.
+//!
+//! Data flows one way: `model` (files, validation) → `system` (pure physics)
+//! → `cvode` (the solver wrapper) → `sim` (runs: events, sweeps) → `output`
+//! (files) → `cli`.
 #![forbid(unsafe_op_in_unsafe_fn)]
+
+pub mod cli;
 pub mod cvode;
+pub mod model;
+pub mod output;
+pub mod sim;
+pub mod system;

@@ -1,0 +1,127 @@
+//! Command-line interface: argument types and the commands behind them.
+
+mod sweep;
+
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use crate::cvode::{AbsTol, Method, Options};
+use crate::model::{self, Model};
+
+#[derive(Debug, Parser)]
+#[command(name = "stickleg", version, about = "The stick-insect middle-leg model of Tóth, Knops & Daun-Gruhn (2012) on SUNDIALS CVODE")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Fig. 5 and its LD counterpart: each joint driven by constant
+    /// stationary moduli from rest at one extreme to the other.
+    Sweep(sweep::SweepArgs),
+}
+
+/// Solver settings shared by the commands.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SolverArgs {
+    /// Relative tolerance of CVODE (> 0).
+    #[arg(long, default_value_t = 1e-10)]
+    pub rtol: f64,
+    /// Absolute tolerance of CVODE for every state (> 0; angles in rad, velocities in rad/s).
+    #[arg(long, default_value_t = 1e-12)]
+    pub atol: f64,
+    /// Linear multistep method.
+    #[arg(long, value_enum, default_value_t = MethodArg::Bdf)]
+    pub method: MethodArg,
+    /// Most internal steps CVODE may take between two output times.
+    #[arg(long, default_value_t = 100_000)]
+    pub max_steps: i64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    Bdf,
+    Adams,
+}
+
+impl SolverArgs {
+    pub fn options(&self) -> Result<Options, CliError> {
+        positive("--rtol", self.rtol)?;
+        positive("--atol", self.atol)?;
+        if self.max_steps <= 0 {
+            return Err(CliError::input(format!("--max-steps: must be > 0, got {}", self.max_steps)));
+        }
+        Ok(Options {
+            method: match self.method {
+                MethodArg::Bdf => Method::Bdf,
+                MethodArg::Adams => Method::Adams,
+            },
+            rtol: self.rtol,
+            atol: AbsTol::Scalar(self.atol),
+            max_steps: self.max_steps,
+            ..Options::default()
+        })
+    }
+}
+
+/// A failure, split by who can fix it: bad input (exit status 2) or a run
+/// that failed (exit status 1).
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    #[error("{0}")]
+    Input(String),
+    #[error(transparent)]
+    Run(#[from] anyhow::Error),
+}
+
+impl CliError {
+    pub fn input(message: impl Into<String>) -> Self {
+        Self::Input(message.into())
+    }
+
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Self::Input(_) => 2,
+            Self::Run(_) => 1,
+        }
+    }
+}
+
+pub(crate) fn positive(flag: &str, value: f64) -> Result<f64, CliError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(CliError::input(format!("{flag}: must be finite and > 0, got {value}")))
+    }
+}
+
+/// Loads `--model PATH`, or the built-in reference model.
+pub(crate) fn load_model(path: Option<&Path>) -> Result<(Model, String), CliError> {
+    match path {
+        Some(p) => {
+            let m = model::load(p).map_err(|e| CliError::input(e.to_string()))?;
+            Ok((m, p.display().to_string()))
+        }
+        None => Ok((model::builtin(), "built-in models/leg.json".to_string())),
+    }
+}
+
+/// Creates the output folder (and parents), with an error naming the flag.
+pub(crate) fn prepare_out_dir(dir: &Path) -> Result<PathBuf, CliError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::input(format!("--out {}: cannot create the output folder: {e}", dir.display())))?;
+    let probe = dir.join(format!(".stickleg-write-test-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .and_then(|_| std::fs::remove_file(&probe))
+        .map_err(|e| CliError::input(format!("--out {}: output folder is not writable: {e}", dir.display())))?;
+    Ok(dir.to_path_buf())
+}
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Sweep(args) => sweep::run(&args),
+    }
+}

@@ -1,0 +1,132 @@
+//! `stickleg sweep`: the four constant-moduli sweeps of Fig. 5 and §5.4.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use serde_json::json;
+
+use super::{load_model, positive, prepare_out_dir, CliError, SolverArgs};
+use crate::cvode;
+use crate::output;
+use crate::sim::sweep::{self, Moduli, SweepKind, SweepResult};
+
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    /// Folder for sweep_*.csv and sweeps.json (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Output step [ms] (> 0, at most the shortest sweep's T_sw).
+    #[arg(long, default_value_t = 0.5)]
+    pub dt_ms: f64,
+    /// Model file; the built-in models/leg.json if not given.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Override the model's mechanics.inertia_scale (1 = Eqs. 11/17 as printed, 0.001 = SI reading).
+    #[arg(long)]
+    pub inertia_scale: Option<f64>,
+    /// Stationary moduli: as printed in the paper, or with the second one
+    /// scaled to the ratio of Eqs. 19–21.
+    #[arg(long, value_enum, default_value_t = Moduli::Printed)]
+    pub moduli: Moduli,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}
+
+/// The paper's acceptance criterion for the sweeps (pp. 3272–3273).
+const STATIONARY_PERCENT: f64 = 1.0;
+
+pub fn run(args: &SweepArgs) -> Result<(), CliError> {
+    let (mut model, label) = load_model(args.model.as_deref())?;
+    if let Some(s) = args.inertia_scale {
+        model.mechanics.inertia_scale = positive("--inertia-scale", s)?;
+    }
+    let options = args.solver.options()?;
+    let dt = positive("--dt-ms", args.dt_ms)?;
+    let shortest = SweepKind::ALL
+        .iter()
+        .map(|&k| sweep::SweepSpec::from_model(&model, k, args.moduli).t_sw_ms)
+        .fold(f64::INFINITY, f64::min);
+    if dt > shortest {
+        return Err(CliError::input(format!("--dt-ms: must not exceed the shortest sweep ({shortest} ms), got {dt}")));
+    }
+    let out = prepare_out_dir(&args.out)?;
+
+    let mut results = Vec::new();
+    for kind in SweepKind::ALL {
+        let r = sweep::run(&model, kind, args.moduli, dt, &options).with_context(|| format!("sweep {}", kind.name()))?;
+        let path = out.join(format!("sweep_{}.csv", kind.name()));
+        output::write_sweep_csv(&path, &r).with_context(|| format!("writing {}", path.display()))?;
+        results.push(r);
+    }
+
+    let record = json!({
+        "stickleg_version": env!("CARGO_PKG_VERSION"),
+        "sundials_version": cvode::sundials_version(),
+        "model": label,
+        "inertia_scale": model.mechanics.inertia_scale,
+        "moduli": args.moduli,
+        "solver": {
+            "method": format!("{:?}", options.method),
+            "rtol": options.rtol,
+            "atol": args.solver.atol,
+            "output_step_ms": dt,
+        },
+        "criterion": { "relative_error_percent_below": STATIONARY_PERCENT },
+        "sweeps": results.iter().map(summary).collect::<Vec<_>>(),
+    });
+    let path = out.join("sweeps.json");
+    output::write_json(&path, &record).with_context(|| format!("writing {}", path.display()))?;
+
+    print_table(&results);
+    println!("rel.err% = |angle(T_sw) - target| / target; vel/peak% = |velocity(T_sw)| / max |velocity|; moduli: {:?}", args.moduli);
+    println!("wrote 4 sweep CSV files and sweeps.json to {}", out.display());
+    Ok(())
+}
+
+fn summary(r: &SweepResult) -> serde_json::Value {
+    json!({
+        "sweep": r.spec.kind.name(),
+        "joint": r.spec.kind.joint(),
+        "start_deg": r.spec.start_deg,
+        "target_deg": r.spec.target_deg,
+        "t_sw_ms": r.spec.t_sw_ms,
+        "k_first_mN_per_mm2": r.spec.k_first,
+        "k_second_mN_per_mm2": r.spec.k_second,
+        "b_v_mN_per_mm_per_s": r.spec.b_v,
+        "angle_at_t_sw_deg": r.angle_at_t_sw_deg,
+        "relative_error_percent": r.relative_error_percent,
+        "velocity_at_t_sw_deg_per_s": r.velocity_at_t_sw_deg_per_s,
+        "acceleration_at_t_sw_deg_per_s2": r.acceleration_at_t_sw_deg_per_s2,
+        "peak_velocity_deg_per_s": r.peak_velocity_deg_per_s,
+        "velocity_residual_percent": r.velocity_residual_percent,
+        "ratio_used": r.spec.ratio_used(),
+        "ratio_printed": r.ratio_printed,
+        "ratio_stationary_eq19_21": r.ratio_stationary,
+        "within_criterion": r.relative_error_percent < STATIONARY_PERCENT,
+        "solver_stats": r.stats,
+    })
+}
+
+fn print_table(results: &[SweepResult]) {
+    println!(
+        "{:<10} {:>8} {:>8} {:>11} {:>9} {:>11} {:>9} {:>12} {:>15} {:>15}  {}",
+        "sweep", "T_sw ms", "target°", "angle@Tsw°", "rel.err%", "vel@Tsw°/s", "vel/peak%", "acc@Tsw°/s²", "ratio printed", "ratio Eq.19-21", "within 1%"
+    );
+    for r in results {
+        let ratio_name = if r.spec.kind.joint() == "PR" { "kR/kP" } else { "kD/kL" };
+        println!(
+            "{:<10} {:>8} {:>8.3} {:>11.4} {:>9.4} {:>11.4} {:>9.4} {:>12.3} {:>15} {:>15.5}  {}",
+            r.spec.kind.name(),
+            r.spec.t_sw_ms,
+            r.spec.target_deg,
+            r.angle_at_t_sw_deg,
+            r.relative_error_percent,
+            r.velocity_at_t_sw_deg_per_s,
+            r.velocity_residual_percent,
+            r.acceleration_at_t_sw_deg_per_s2,
+            format!("{ratio_name} {:.5}", r.ratio_printed),
+            r.ratio_stationary,
+            if r.relative_error_percent < STATIONARY_PERCENT { "yes" } else { "NO" },
+        );
+    }
+}

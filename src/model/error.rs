@@ -1,0 +1,25 @@
+//! Errors of model files: each names the JSON path and the rule broken.
+
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    #[error("cannot read model file {path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    /// Not JSON, an unknown or missing field, or a wrong type.
+    #[error("{file}: at `{path}`: {message}")]
+    Parse { file: String, path: String, message: String },
+    /// Parsed, but a value breaks a rule of the model.
+    #[error("{file}: `{path}`: {rule}, got {got}")]
+    Invalid { file: String, path: String, rule: String, got: String },
+}
+
+impl ModelError {
+    /// The JSON path the error refers to, if any.
+    pub fn json_path(&self) -> Option<&str> {
+        match self {
+            Self::Parse { path, .. } | Self::Invalid { path, .. } => Some(path),
+            Self::Io { .. } => None,
+        }
+    }
+}

@@ -1,0 +1,38 @@
+//! Model files: serde types, validation, provenance. No solver state here.
+
+mod error;
+mod param;
+mod schema;
+mod validate;
+
+use std::path::Path;
+
+pub use error::ModelError;
+pub use param::{Param, Provenance};
+pub use schema::*;
+pub use validate::{Coupling, LdJoint, Mechanics, Model, Muscles, PrJoint, StationaryPair};
+
+/// The project's reference model, compiled into the binary so that stickleg
+/// runs from any directory; `models/leg.json` is the same file.
+pub const BUILTIN_LEG: &str = include_str!("../../models/leg.json");
+
+/// Parses and validates model-file text; `label` names it in errors.
+pub fn parse(text: &str, label: &str) -> Result<Model, ModelError> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    let file: ModelFile = serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        ModelError::Parse { file: label.to_string(), path, message: e.into_inner().to_string() }
+    })?;
+    validate::validate(file, label)
+}
+
+/// Reads, parses and validates a model file.
+pub fn load(path: &Path) -> Result<Model, ModelError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io { path: path.to_path_buf(), source })?;
+    parse(&text, &path.display().to_string())
+}
+
+/// The built-in reference model.
+pub fn builtin() -> Model {
+    parse(BUILTIN_LEG, "models/leg.json").expect("the built-in model file is valid (checked by tests)")
+}

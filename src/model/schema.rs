@@ -1,0 +1,213 @@
+//! The model file as serde types. Parsing rejects unknown fields; the rules
+//! on values (finite, physical ranges, units) are checked in `validate`.
+//!
+//! The format covers the whole model of the paper: mechanics and muscles
+//! (used by the Fig. 5 sweeps), the neuromuscular coupling, and the neuronal
+//! network, its drives and a protocol of timed commands.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::param::Param;
+
+/// The version tag every model file carries in `format`.
+pub const FORMAT: &str = "stickleg-model/1";
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    /// Must be [`FORMAT`].
+    pub format: String,
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub mechanics: MechanicsSpec,
+    pub muscles: MusclesSpec,
+    pub coupling: CouplingSpec,
+    /// Neurons by the paper's names (C1…C4, IN1…IN7, INCS, SF, SB, MN_pro…).
+    #[serde(default)]
+    pub neurons: Vec<NeuronSpec>,
+    /// Synapses between named neurons.
+    #[serde(default)]
+    pub connections: Vec<ConnectionSpec>,
+    /// Tonic conductance inputs (gapp1…4, gd1…, gMN, gappCS, the β trigger).
+    #[serde(default)]
+    pub drives: Vec<DriveSpec>,
+    /// What happens when: end time and timed commands.
+    #[serde(default)]
+    pub protocol: Option<ProtocolSpec>,
+}
+
+/// Both joints, Eqs. 8–17.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MechanicsSpec {
+    /// Factor on the moment of inertia in Eqs. 11 and 17 (Decision D4):
+    /// 1 reads the equations as printed (t in s); 1e-3 is the SI reading.
+    pub inertia_scale: Param,
+    pub pr: PrJointSpec,
+    pub ld: LdJointSpec,
+}
+
+/// Thoraco-coxal (protractor–retractor) joint, angle α.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrJointSpec {
+    pub r: Param,
+    pub d: Param,
+    pub inertia: Param,
+    pub b_v: Param,
+    pub l_min_protractor: Param,
+    pub l_min_retractor: Param,
+    /// Anterior extreme (end of swing).
+    pub alpha_protracted: Param,
+    /// Posterior extreme (end of stance).
+    pub alpha_retracted: Param,
+}
+
+/// Coxa-trochanteral (levator–depressor) joint, angle β.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LdJointSpec {
+    pub r: Param,
+    pub d: Param,
+    pub inertia: Param,
+    pub b_v: Param,
+    pub l_min_levator: Param,
+    pub l_min_depressor: Param,
+    /// Lowest position (ground contact).
+    pub beta_depressed: Param,
+    /// Highest position (swing).
+    pub beta_levated: Param,
+    /// Angle at which the sensory trigger to IN4 switches (Decision D10).
+    pub beta_trigger: Param,
+}
+
+/// Stationary elasticity moduli (§5.4 of the model notes), one pair per end
+/// position, each with the time the paper allows to reach it (T_sw).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MusclesSpec {
+    /// α at its posterior extreme: end of stance.
+    pub pr_retracted: PrStationary,
+    /// α at its anterior extreme: end of swing.
+    pub pr_protracted: PrStationary,
+    /// β at its highest: end of levation.
+    pub ld_levated: LdStationary,
+    /// β at its lowest: end of depression.
+    pub ld_depressed: LdStationary,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrStationary {
+    pub k_protractor: Param,
+    pub k_retractor: Param,
+    /// T_sw: time to sweep to this position from the other extreme.
+    pub t_sw: Param,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LdStationary {
+    pub k_levator: Param,
+    pub k_depressor: Param,
+    pub t_sw: Param,
+}
+
+/// Neuromuscular coupling, Eqs. 2–4 and the Appendix.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CouplingSpec {
+    /// Decay rate b of Eq. 2, common to all muscles.
+    pub b: Param,
+    pub a0_protractor: Param,
+    pub a0_retractor: Param,
+    pub a0_levator: Param,
+    pub a0_depressor: Param,
+    /// Duration of a motoneuron action potential ("otap").
+    pub ap_duration: Param,
+    /// Upward crossing of this voltage marks a spike onset.
+    pub spike_threshold: Param,
+    /// Which moduli an AP drives (Decision D3).
+    pub rule: CouplingRule,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CouplingRule {
+    /// Every AP of either MN of a pair drives both moduli of the pair.
+    Pair,
+    /// An AP drives only its own muscle; the antagonist decays.
+    OwnMuscle,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NeuronKind {
+    /// Nonspiking, persistent sodium (C1–C4, SF, SB): states V, h.
+    Cpg,
+    /// Nonspiking interneuron (IN1–IN7, INCS): states V, h.
+    Interneuron,
+    /// Spiking with adaptation (MN_pro, MN_ret, MN_lev, MN_dep): V, h_Na, n, q.
+    Motoneuron,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NeuronSpec {
+    pub name: String,
+    pub kind: NeuronKind,
+    /// Membrane and channel parameters by name; the names each kind needs
+    /// are checked when the network is lowered.
+    pub parameters: BTreeMap<String, Param>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SynapseKind {
+    Excitatory,
+    Inhibitory,
+}
+
+/// A graded synapse `pre → post` (Decision D9).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConnectionSpec {
+    pub pre: String,
+    pub post: String,
+    pub kind: SynapseKind,
+    pub g: Param,
+    pub reversal: Param,
+    /// Neuron whose activity presynaptically blocks this synapse (SF or SB).
+    #[serde(default)]
+    pub gated_by: Option<String>,
+}
+
+/// A conductance input g·(V − E) onto one neuron.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveSpec {
+    /// The paper's name where it has one (gapp1, gd5, gMN, …).
+    pub name: String,
+    pub target: String,
+    pub g: Param,
+    pub reversal: Param,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProtocolSpec {
+    pub t_end: Param,
+    #[serde(default)]
+    pub commands: Vec<CommandSpec>,
+}
+
+/// A central command at a given time, e.g. switching the direction neuron.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CommandSpec {
+    pub t: Param,
+    pub command: String,
+}

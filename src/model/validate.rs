@@ -1,0 +1,277 @@
+//! From parsed file to checked numbers: every value finite, in its physical
+//! range and in the unit the field requires; angles converted to radians.
+
+use super::error::ModelError;
+use super::param::Param;
+use super::schema::{CouplingRule, ModelFile, FORMAT};
+
+/// Validated mechanics of one joint pair, in the paper's units (mm, g·mm²,
+/// mN/(mm/s)); angles in radians.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mechanics {
+    /// Factor on I in Eqs. 11 and 17 (D4): 1 = as printed, 1e-3 = SI reading.
+    pub inertia_scale: f64,
+    pub pr: PrJoint,
+    pub ld: LdJoint,
+}
+
+/// Thoraco-coxal joint (Eqs. 8–11).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PrJoint {
+    /// Lever arm r [mm].
+    pub r: f64,
+    /// Distance d from the joint to the muscle insertion [mm].
+    pub d: f64,
+    /// Moment of inertia I [g·mm²].
+    pub inertia: f64,
+    /// Viscosity b_v [mN/(mm/s)].
+    pub b_v: f64,
+    /// l_Pmin [mm].
+    pub l_min_protractor: f64,
+    /// l_Rmin [mm].
+    pub l_min_retractor: f64,
+    /// Anterior extreme [rad].
+    pub alpha_protracted: f64,
+    /// Posterior extreme [rad].
+    pub alpha_retracted: f64,
+}
+
+/// Coxa-trochanteral joint (Eqs. 12–17).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LdJoint {
+    pub r: f64,
+    pub d: f64,
+    pub inertia: f64,
+    pub b_v: f64,
+    pub l_min_levator: f64,
+    pub l_min_depressor: f64,
+    /// Lowest position [rad].
+    pub beta_depressed: f64,
+    /// Highest position [rad].
+    pub beta_levated: f64,
+    /// Sensory trigger angle [rad].
+    pub beta_trigger: f64,
+}
+
+/// A stationary pair of moduli [mN/mm²] with its sweep time T_sw [ms].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StationaryPair {
+    /// Protractor or levator modulus (the "first" muscle of the pair).
+    pub k_first: f64,
+    /// Retractor or depressor modulus.
+    pub k_second: f64,
+    pub t_sw: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Muscles {
+    pub pr_retracted: StationaryPair,
+    pub pr_protracted: StationaryPair,
+    pub ld_levated: StationaryPair,
+    pub ld_depressed: StationaryPair,
+}
+
+/// Neuromuscular coupling (Eqs. 2–4); rates in 1/ms, times in ms, V in mV.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coupling {
+    pub b: f64,
+    pub a0_protractor: f64,
+    pub a0_retractor: f64,
+    pub a0_levator: f64,
+    pub a0_depressor: f64,
+    pub ap_duration: f64,
+    pub spike_threshold: f64,
+    pub rule: CouplingRule,
+}
+
+/// A model file that passed every check, with its parsed form kept for output.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    pub file: ModelFile,
+    pub mechanics: Mechanics,
+    pub muscles: Muscles,
+    pub coupling: Coupling,
+}
+
+/// A rule a number must satisfy.
+#[derive(Clone, Copy)]
+enum Range {
+    Positive,
+    NonNegative,
+    /// Open interval (lo, hi).
+    Between(f64, f64),
+    Any,
+}
+
+struct Checker<'a> {
+    file: &'a str,
+}
+
+impl Checker<'_> {
+    fn invalid(&self, path: &str, rule: impl Into<String>, got: impl Into<String>) -> ModelError {
+        ModelError::Invalid { file: self.file.to_string(), path: path.to_string(), rule: rule.into(), got: got.into() }
+    }
+
+    fn num(&self, path: &str, p: &Param, unit: &str, range: Range) -> Result<f64, ModelError> {
+        if p.unit != unit {
+            return Err(self.invalid(&format!("{path}.unit"), format!("must be \"{unit}\""), format!("\"{}\"", p.unit)));
+        }
+        let v = p.value;
+        let vpath = format!("{path}.value");
+        if !v.is_finite() {
+            return Err(self.invalid(&vpath, "must be finite", v.to_string()));
+        }
+        let ok = match range {
+            Range::Positive => v > 0.0,
+            Range::NonNegative => v >= 0.0,
+            Range::Between(lo, hi) => v > lo && v < hi,
+            Range::Any => true,
+        };
+        if !ok {
+            let rule = match range {
+                Range::Positive => "must be > 0".to_string(),
+                Range::NonNegative => "must be >= 0".to_string(),
+                Range::Between(lo, hi) => format!("must lie strictly between {lo} and {hi}"),
+                Range::Any => unreachable!(),
+            };
+            return Err(self.invalid(&vpath, rule, v.to_string()));
+        }
+        if p.source.trim().is_empty() {
+            return Err(self.invalid(&format!("{path}.source"), "must say where the value comes from", "an empty string"));
+        }
+        Ok(v)
+    }
+
+    fn angle(&self, path: &str, p: &Param) -> Result<f64, ModelError> {
+        Ok(self.num(path, p, "deg", Range::Between(0.0, 180.0))?.to_radians())
+    }
+}
+
+const LENGTH: &str = "mm";
+const INERTIA: &str = "g*mm^2";
+const VISCOSITY: &str = "mN/(mm/s)";
+const MODULUS: &str = "mN/mm^2";
+const TIME: &str = "ms";
+const RATE: &str = "1/ms";
+
+/// Checks a parsed model file; `file` labels errors (a path or "built-in").
+pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
+    let c = Checker { file };
+    if model.format != FORMAT {
+        return Err(c.invalid("format", format!("must be \"{FORMAT}\""), format!("\"{}\"", model.format)));
+    }
+    let m = &model.mechanics;
+    let pr = &m.pr;
+    let pr_joint = PrJoint {
+        r: c.num("mechanics.pr.r", &pr.r, LENGTH, Range::Positive)?,
+        d: c.num("mechanics.pr.d", &pr.d, LENGTH, Range::Positive)?,
+        inertia: c.num("mechanics.pr.inertia", &pr.inertia, INERTIA, Range::Positive)?,
+        b_v: c.num("mechanics.pr.b_v", &pr.b_v, VISCOSITY, Range::Positive)?,
+        l_min_protractor: c.num("mechanics.pr.l_min_protractor", &pr.l_min_protractor, LENGTH, Range::Positive)?,
+        l_min_retractor: c.num("mechanics.pr.l_min_retractor", &pr.l_min_retractor, LENGTH, Range::Positive)?,
+        alpha_protracted: c.angle("mechanics.pr.alpha_protracted", &pr.alpha_protracted)?,
+        alpha_retracted: c.angle("mechanics.pr.alpha_retracted", &pr.alpha_retracted)?,
+    };
+    if pr_joint.alpha_protracted >= pr_joint.alpha_retracted {
+        return Err(c.invalid(
+            "mechanics.pr.alpha_protracted.value",
+            "must be below mechanics.pr.alpha_retracted (α grows during retraction)",
+            pr.alpha_protracted.value.to_string(),
+        ));
+    }
+    let ld = &m.ld;
+    let ld_joint = LdJoint {
+        r: c.num("mechanics.ld.r", &ld.r, LENGTH, Range::Positive)?,
+        d: c.num("mechanics.ld.d", &ld.d, LENGTH, Range::Positive)?,
+        inertia: c.num("mechanics.ld.inertia", &ld.inertia, INERTIA, Range::Positive)?,
+        b_v: c.num("mechanics.ld.b_v", &ld.b_v, VISCOSITY, Range::Positive)?,
+        l_min_levator: c.num("mechanics.ld.l_min_levator", &ld.l_min_levator, LENGTH, Range::Positive)?,
+        l_min_depressor: c.num("mechanics.ld.l_min_depressor", &ld.l_min_depressor, LENGTH, Range::Positive)?,
+        beta_depressed: c.angle("mechanics.ld.beta_depressed", &ld.beta_depressed)?,
+        beta_levated: c.angle("mechanics.ld.beta_levated", &ld.beta_levated)?,
+        beta_trigger: c.angle("mechanics.ld.beta_trigger", &ld.beta_trigger)?,
+    };
+    if !(ld_joint.beta_depressed < ld_joint.beta_trigger && ld_joint.beta_trigger < ld_joint.beta_levated) {
+        return Err(c.invalid(
+            "mechanics.ld.beta_trigger.value",
+            "must lie between beta_depressed and beta_levated",
+            ld.beta_trigger.value.to_string(),
+        ));
+    }
+    // l_L = d − rβ must stay above l_Lmin over the whole range, or Eq. 15's
+    // force would grow again as the muscle "overshortens".
+    let l_lev_top = ld_joint.d - ld_joint.r * ld_joint.beta_levated;
+    if l_lev_top <= ld_joint.l_min_levator {
+        return Err(c.invalid(
+            "mechanics.ld.l_min_levator.value",
+            format!("must be below the levator length d − rβ = {l_lev_top:.4} mm at beta_levated"),
+            ld.l_min_levator.value.to_string(),
+        ));
+    }
+    let mechanics = Mechanics {
+        inertia_scale: c.num("mechanics.inertia_scale", &m.inertia_scale, "1", Range::Positive)?,
+        pr: pr_joint,
+        ld: ld_joint,
+    };
+
+    let mu = &model.muscles;
+    let pr_pair = |name: &str, s: &super::schema::PrStationary| -> Result<StationaryPair, ModelError> {
+        Ok(StationaryPair {
+            k_first: c.num(&format!("muscles.{name}.k_protractor"), &s.k_protractor, MODULUS, Range::NonNegative)?,
+            k_second: c.num(&format!("muscles.{name}.k_retractor"), &s.k_retractor, MODULUS, Range::NonNegative)?,
+            t_sw: c.num(&format!("muscles.{name}.t_sw"), &s.t_sw, TIME, Range::Positive)?,
+        })
+    };
+    let ld_pair = |name: &str, s: &super::schema::LdStationary| -> Result<StationaryPair, ModelError> {
+        Ok(StationaryPair {
+            k_first: c.num(&format!("muscles.{name}.k_levator"), &s.k_levator, MODULUS, Range::NonNegative)?,
+            k_second: c.num(&format!("muscles.{name}.k_depressor"), &s.k_depressor, MODULUS, Range::NonNegative)?,
+            t_sw: c.num(&format!("muscles.{name}.t_sw"), &s.t_sw, TIME, Range::Positive)?,
+        })
+    };
+    let muscles = Muscles {
+        pr_retracted: pr_pair("pr_retracted", &mu.pr_retracted)?,
+        pr_protracted: pr_pair("pr_protracted", &mu.pr_protracted)?,
+        ld_levated: ld_pair("ld_levated", &mu.ld_levated)?,
+        ld_depressed: ld_pair("ld_depressed", &mu.ld_depressed)?,
+    };
+
+    let co = &model.coupling;
+    let coupling = Coupling {
+        b: c.num("coupling.b", &co.b, RATE, Range::NonNegative)?,
+        a0_protractor: c.num("coupling.a0_protractor", &co.a0_protractor, RATE, Range::Positive)?,
+        a0_retractor: c.num("coupling.a0_retractor", &co.a0_retractor, RATE, Range::Positive)?,
+        a0_levator: c.num("coupling.a0_levator", &co.a0_levator, RATE, Range::Positive)?,
+        a0_depressor: c.num("coupling.a0_depressor", &co.a0_depressor, RATE, Range::Positive)?,
+        ap_duration: c.num("coupling.ap_duration", &co.ap_duration, TIME, Range::Positive)?,
+        spike_threshold: c.num("coupling.spike_threshold", &co.spike_threshold, "mV", Range::Any)?,
+        rule: co.rule,
+    };
+
+    // The network sections are checked here only as far as their numbers
+    // go; names are resolved when the network is lowered.
+    for (i, n) in model.neurons.iter().enumerate() {
+        for (key, p) in &n.parameters {
+            c.num(&format!("neurons[{i}].parameters.{key}"), p, &p.unit, Range::Any)?;
+        }
+    }
+    for (i, s) in model.connections.iter().enumerate() {
+        c.num(&format!("connections[{i}].g"), &s.g, "nS", Range::NonNegative)?;
+        c.num(&format!("connections[{i}].reversal"), &s.reversal, "mV", Range::Any)?;
+    }
+    for (i, d) in model.drives.iter().enumerate() {
+        c.num(&format!("drives[{i}].g"), &d.g, "nS", Range::NonNegative)?;
+        c.num(&format!("drives[{i}].reversal"), &d.reversal, "mV", Range::Any)?;
+    }
+    if let Some(p) = &model.protocol {
+        let t_end = c.num("protocol.t_end", &p.t_end, TIME, Range::Positive)?;
+        for (i, cmd) in p.commands.iter().enumerate() {
+            let t = c.num(&format!("protocol.commands[{i}].t"), &cmd.t, TIME, Range::NonNegative)?;
+            if t > t_end {
+                return Err(c.invalid(&format!("protocol.commands[{i}].t.value"), format!("must not be after protocol.t_end ({t_end} ms)"), t.to_string()));
+            }
+        }
+    }
+
+    Ok(Model { file: model, mechanics, muscles, coupling })
+}

@@ -1,0 +1,3 @@
+//! Simulation runs: the only module that sees both the model and the solver.
+
+pub mod sweep;

@@ -1,0 +1,3 @@
+//! The lowered right-hand side and the pure functions it is built from.
+
+pub mod mechanics;
