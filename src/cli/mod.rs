@@ -27,16 +27,16 @@ pub enum Command {
 #[derive(Debug, Clone, clap::Args)]
 pub struct SolverArgs {
     /// Relative tolerance of CVODE (> 0).
-    #[arg(long, default_value_t = 1e-10)]
+    #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
     pub rtol: f64,
     /// Absolute tolerance of CVODE for every state (> 0; angles in rad, velocities in rad/s).
-    #[arg(long, default_value_t = 1e-12)]
+    #[arg(long, default_value_t = 1e-12, allow_hyphen_values = true)]
     pub atol: f64,
     /// Linear multistep method.
     #[arg(long, value_enum, default_value_t = MethodArg::Bdf)]
     pub method: MethodArg,
     /// Most internal steps CVODE may take between two output times.
-    #[arg(long, default_value_t = 100_000)]
+    #[arg(long, default_value_t = 100_000, allow_hyphen_values = true)]
     pub max_steps: i64,
 }
 

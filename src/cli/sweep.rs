@@ -16,13 +16,13 @@ pub struct SweepArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Output step [ms] (> 0, at most the shortest sweep's T_sw).
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
     pub dt_ms: f64,
     /// Model file; the built-in models/leg.json if not given.
     #[arg(long)]
     pub model: Option<PathBuf>,
     /// Override the model's mechanics.inertia_scale (1 = Eqs. 11/17 as printed, 0.001 = SI reading).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub inertia_scale: Option<f64>,
     /// Stationary moduli: as printed in the paper, or with the second one
     /// scaled to the ratio of Eqs. 19–21.

@@ -1,0 +1,89 @@
+//! The `stickleg` binary, driven as a user would.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn stickleg(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_stickleg")).args(args).output().expect("binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("stickleg-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+#[test]
+fn sweep_writes_four_csv_files_and_a_table() {
+    let dir = scratch("sweep");
+    let out = stickleg(&["sweep", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    for (name, t_sw) in [("pr_stance", 375.0), ("pr_swing", 125.0), ("ld_up", 187.5), ("ld_down", 312.5)] {
+        assert!(stdout.contains(name), "table lacks {name}:\n{stdout}");
+        let text = std::fs::read_to_string(dir.join(format!("sweep_{name}.csv"))).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("t_ms,angle_deg,velocity_deg_per_s,acceleration_deg_per_s2"));
+        let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+        assert_eq!(rows.len(), (t_sw / 0.5) as usize + 1, "{name}");
+        assert_eq!(rows[0][0], 0.0);
+        assert_eq!(rows.last().unwrap()[0], t_sw);
+        assert!(rows.windows(2).all(|w| (w[1][0] - w[0][0] - 0.5).abs() < 1e-9));
+    }
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("sweeps.json")).unwrap()).unwrap();
+    assert_eq!(json["sweeps"].as_array().unwrap().len(), 4);
+    assert!(json["sundials_version"].as_str().unwrap().starts_with("6."));
+    // No temporary files are left behind.
+    let names: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn dt_flag_sets_the_output_step() {
+    let dir = scratch("dt");
+    let out = stickleg(&["sweep", "--out", dir.to_str().unwrap(), "--dt-ms", "2.5"]);
+    assert!(out.status.success());
+    let text = std::fs::read_to_string(dir.join("sweep_pr_swing.csv")).unwrap();
+    assert_eq!(text.lines().count(), 1 + 125 / 5 * 2 + 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn expect_input_error(args: &[&str], needle: &str) {
+    let out = stickleg(args);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(needle), "{args:?}: stderr `{err}` lacks `{needle}`");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn bad_flags_exit_2_naming_the_flag() {
+    let dir = scratch("bad");
+    let d = dir.to_str().unwrap();
+    expect_input_error(&["sweep", "--out", d, "--dt-ms", "0"], "--dt-ms");
+    expect_input_error(&["sweep", "--out", d, "--dt-ms", "NaN"], "--dt-ms");
+    expect_input_error(&["sweep", "--out", d, "--dt-ms", "500"], "--dt-ms");
+    expect_input_error(&["sweep", "--out", d, "--rtol", "-1e-6"], "--rtol");
+    expect_input_error(&["sweep", "--out", d, "--atol", "0"], "--atol");
+    expect_input_error(&["sweep", "--out", d, "--inertia-scale", "-1"], "--inertia-scale");
+    expect_input_error(&["sweep", "--out", "/proc/stickleg-cannot-exist"], "--out");
+    expect_input_error(&["sweep"], "--out");
+    assert!(!dir.exists() || std::fs::read_dir(&dir).unwrap().count() == 0);
+}
+
+#[test]
+fn bad_model_file_exits_2_naming_the_json_path() {
+    let dir = scratch("model");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = stickleg::model::BUILTIN_LEG.replacen("\"value\": 0.73", "\"value\": -0.73", 1);
+    let path = dir.join("bad.json");
+    std::fs::write(&path, text).unwrap();
+    let out_dir = dir.join("out");
+    expect_input_error(
+        &["sweep", "--out", out_dir.to_str().unwrap(), "--model", path.to_str().unwrap()],
+        "mechanics.pr.inertia.value",
+    );
+    expect_input_error(&["sweep", "--out", out_dir.to_str().unwrap(), "--model", "/nonexistent.json"], "/nonexistent.json");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,0 +1,166 @@
+//! Model files: the reference file loads, and bad files are refused with
+//! the JSON path and the rule.
+
+use serde_json::{json, Value};
+use stickleg::model::{self, ModelError, Provenance, BUILTIN_LEG};
+use stickleg::system::mechanics;
+
+fn base() -> Value {
+    serde_json::from_str(BUILTIN_LEG).unwrap()
+}
+
+fn parse(v: &Value) -> Result<model::Model, ModelError> {
+    model::parse(&v.to_string(), "test.json")
+}
+
+fn expect_invalid(v: Value, path: &str, rule_part: &str) {
+    match parse(&v) {
+        Err(ModelError::Invalid { path: p, rule, .. }) => {
+            assert_eq!(p, path);
+            assert!(rule.contains(rule_part), "rule `{rule}` lacks `{rule_part}`");
+        }
+        other => panic!("expected Invalid at {path}, got {other:?}"),
+    }
+}
+
+#[test]
+fn reference_file_loads_with_provenance_everywhere() {
+    let m = model::load(std::path::Path::new("models/leg.json")).unwrap();
+    assert_eq!(m, model::builtin());
+    assert_eq!(m.mechanics.inertia_scale, 1.0);
+    assert!((m.mechanics.pr.alpha_retracted.to_degrees() - 128.0).abs() < 1e-12);
+    // Every number of the mechanics and muscles is from the paper.
+    let text = BUILTIN_LEG;
+    let v: Value = serde_json::from_str(text).unwrap();
+    let mut count = 0;
+    fn walk(v: &Value, path: String, count: &mut usize) {
+        match v {
+            Value::Object(o) if o.contains_key("value") => {
+                *count += 1;
+                let prov = o["provenance"].as_str().unwrap();
+                if path.starts_with("mechanics.pr") || path.starts_with("mechanics.ld") || path.starts_with("muscles") {
+                    assert_eq!(prov, "paper", "{path}");
+                }
+                assert!(!o["source"].as_str().unwrap().is_empty(), "{path}");
+            }
+            Value::Object(o) => o.iter().for_each(|(k, v)| walk(v, format!("{path}.{k}").trim_start_matches('.').to_string(), count)),
+            _ => {}
+        }
+    }
+    walk(&v, String::new(), &mut count);
+    assert!(count >= 30, "{count} parameters");
+    assert_eq!(m.file.coupling.a0_levator.provenance, Provenance::Paper);
+}
+
+/// Within the paper's angle ranges every muscle is longer than its l_min, so
+/// the slack clamp of `muscle_force` never changes the printed Eq. 1.
+#[test]
+fn muscles_stay_stretched_over_the_physiological_range() {
+    let m = model::builtin();
+    let (pr, ld) = (m.mechanics.pr, m.mechanics.ld);
+    for i in 0..=100 {
+        let a = pr.alpha_protracted + (pr.alpha_retracted - pr.alpha_protracted) * i as f64 / 100.0;
+        let (l_p, l_r) = mechanics::pr_lengths(&pr, a);
+        assert!(l_p > pr.l_min_protractor && l_r > pr.l_min_retractor, "α = {}", a.to_degrees());
+        let b = ld.beta_depressed + (ld.beta_levated - ld.beta_depressed) * i as f64 / 100.0;
+        let (l_l, l_d) = mechanics::ld_lengths(&ld, b);
+        assert!(l_l > ld.l_min_levator && l_d > ld.l_min_depressor, "β = {}", b.to_degrees());
+    }
+}
+
+#[test]
+fn not_json_is_a_parse_error() {
+    match model::parse("{ \"format\": ", "x.json") {
+        Err(ModelError::Parse { file, .. }) => assert_eq!(file, "x.json"),
+        other => panic!("{other:?}"),
+    }
+    // JSON has no NaN literal; serde_json refuses it.
+    let text = BUILTIN_LEG.replacen("\"value\": 2.5", "\"value\": NaN", 1);
+    assert!(matches!(model::parse(&text, "x.json"), Err(ModelError::Parse { .. })));
+}
+
+#[test]
+fn unknown_field_names_its_path() {
+    let mut v = base();
+    v["mechanics"]["pr"]["r"]["typo"] = json!(1);
+    match parse(&v) {
+        Err(ModelError::Parse { path, message, .. }) => {
+            assert_eq!(path, "mechanics.pr.r.typo");
+            assert!(message.contains("typo"), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+    let mut v = base();
+    v["mechanics"]["pr"]["elbow"] = json!({});
+    let e = parse(&v).unwrap_err();
+    assert_eq!(e.json_path(), Some("mechanics.pr.elbow"));
+}
+
+#[test]
+fn missing_field_names_its_path() {
+    let mut v = base();
+    v["muscles"]["ld_levated"].as_object_mut().unwrap().remove("k_levator");
+    let e = parse(&v).unwrap_err();
+    assert_eq!(e.json_path(), Some("muscles.ld_levated"));
+    assert!(e.to_string().contains("k_levator"), "{e}");
+}
+
+#[test]
+fn values_must_be_finite_physical_and_in_the_right_unit() {
+    let mut v = base();
+    v["mechanics"]["pr"]["inertia"]["value"] = json!(-0.73);
+    expect_invalid(v, "mechanics.pr.inertia.value", "> 0");
+
+    // A number beyond f64's range is refused by the parser, with its place.
+    let text = BUILTIN_LEG.replacen("\"value\": 84", "\"value\": 1e999", 1);
+    assert_ne!(text, BUILTIN_LEG);
+    let e = model::parse(&text, "t").unwrap_err();
+    assert!(matches!(e, ModelError::Parse { .. }), "{e}");
+    assert_eq!(e.json_path(), Some("mechanics.ld.b_v.value"), "{e}");
+
+    let mut v = base();
+    v["mechanics"]["pr"]["r"]["unit"] = json!("cm");
+    expect_invalid(v, "mechanics.pr.r.unit", "\"mm\"");
+
+    let mut v = base();
+    v["muscles"]["pr_retracted"]["k_retractor"]["value"] = json!(-429);
+    expect_invalid(v, "muscles.pr_retracted.k_retractor.value", ">= 0");
+
+    let mut v = base();
+    v["mechanics"]["inertia_scale"]["value"] = json!(0);
+    expect_invalid(v, "mechanics.inertia_scale.value", "> 0");
+
+    let mut v = base();
+    v["mechanics"]["pr"]["alpha_retracted"]["value"] = json!(200);
+    expect_invalid(v, "mechanics.pr.alpha_retracted.value", "between 0 and 180");
+
+    let mut v = base();
+    v["mechanics"]["ld"]["beta_trigger"]["value"] = json!(25);
+    expect_invalid(v, "mechanics.ld.beta_trigger.value", "between beta_depressed and beta_levated");
+
+    let mut v = base();
+    v["coupling"]["b"]["source"] = json!(" ");
+    expect_invalid(v, "coupling.b.source", "where the value comes from");
+
+    let mut v = base();
+    v["format"] = json!("stickleg-model/0");
+    expect_invalid(v, "format", "stickleg-model/1");
+}
+
+#[test]
+fn network_sections_are_checked_too() {
+    let mut v = base();
+    v["connections"] = json!([{
+        "pre": "C1", "post": "C2", "kind": "inhibitory",
+        "g": {"value": -10, "unit": "nS", "provenance": "guessed", "source": "test"},
+        "reversal": {"value": -75, "unit": "mV", "provenance": "guessed", "source": "test"}
+    }]);
+    expect_invalid(v, "connections[0].g.value", ">= 0");
+
+    let mut v = base();
+    v["protocol"] = json!({
+        "t_end": {"value": 1000, "unit": "ms", "provenance": "guessed", "source": "test"},
+        "commands": [{"t": {"value": 2000, "unit": "ms", "provenance": "guessed", "source": "test"}, "command": "backward"}]
+    });
+    expect_invalid(v, "protocol.commands[0].t.value", "after protocol.t_end");
+}
