@@ -55,7 +55,8 @@ fn main() {
 
 fn fail(message: &str) -> ! {
     eprintln!("\nerror: {message}");
-    // cargo shows build-script stderr only on failure; make the hint stand out.
-    println!("cargo:warning={}", message.lines().next().unwrap_or(message));
+    // cargo shows build-script stderr only on failure; put the fix in the
+    // one-line warning too, where it is seen first.
+    println!("cargo:warning=SUNDIALS 6 development files are missing or of another version; run: {FIX}");
     std::process::exit(1);
 }
