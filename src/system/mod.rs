@@ -1,3 +1,4 @@
 //! The lowered right-hand side and the pure functions it is built from.
 
 pub mod mechanics;
+pub mod neuron;
