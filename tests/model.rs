@@ -153,7 +153,9 @@ fn network_sections_are_checked_too() {
     v["connections"] = json!([{
         "pre": "C1", "post": "C2", "kind": "inhibitory",
         "g": {"value": -10, "unit": "nS", "provenance": "guessed", "source": "test"},
-        "reversal": {"value": -75, "unit": "mV", "provenance": "guessed", "source": "test"}
+        "reversal": {"value": -75, "unit": "mV", "provenance": "guessed", "source": "test"},
+        "threshold": {"value": -30, "unit": "mV", "provenance": "guessed", "source": "test"},
+        "slope": {"value": 4, "unit": "mV", "provenance": "guessed", "source": "test"}
     }]);
     expect_invalid(v, "connections[0].g.value", ">= 0");
 

@@ -164,7 +164,7 @@ pub struct NeuronSpec {
     pub parameters: BTreeMap<String, Param>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SynapseKind {
     Excitatory,
@@ -180,6 +180,10 @@ pub struct ConnectionSpec {
     pub kind: SynapseKind,
     pub g: Param,
     pub reversal: Param,
+    /// Half-activation θ_s of the graded release s∞(V_pre) [mV].
+    pub threshold: Param,
+    /// Slope σ_s of s∞ [mV].
+    pub slope: Param,
     /// Neuron whose activity presynaptically blocks this synapse (SF or SB).
     #[serde(default)]
     pub gated_by: Option<String>,

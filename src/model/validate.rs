@@ -258,6 +258,8 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
     for (i, s) in model.connections.iter().enumerate() {
         c.num(&format!("connections[{i}].g"), &s.g, "nS", Range::NonNegative)?;
         c.num(&format!("connections[{i}].reversal"), &s.reversal, "mV", Range::Any)?;
+        c.num(&format!("connections[{i}].threshold"), &s.threshold, "mV", Range::Any)?;
+        c.num(&format!("connections[{i}].slope"), &s.slope, "mV", Range::Positive)?;
     }
     for (i, d) in model.drives.iter().enumerate() {
         c.num(&format!("drives[{i}].g"), &d.g, "nS", Range::NonNegative)?;

@@ -1,4 +1,5 @@
 //! The lowered right-hand side and the pure functions it is built from.
 
 pub mod mechanics;
+pub mod network;
 pub mod neuron;
