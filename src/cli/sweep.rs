@@ -113,7 +113,7 @@ fn print_table(results: &[SweepResult]) {
         "sweep", "T_sw ms", "target°", "angle@Tsw°", "rel.err%", "vel@Tsw°/s", "vel/peak%", "acc@Tsw°/s²", "ratio printed", "ratio Eq.19-21", "within 1%"
     );
     for r in results {
-        let ratio_name = if r.spec.kind.joint() == "PR" { "kR/kP" } else { "kD/kL" };
+        let ratio_name = if r.spec.kind.is_pr() { "kR/kP" } else { "kD/kL" };
         println!(
             "{:<10} {:>8} {:>8.3} {:>11.4} {:>9.4} {:>11.4} {:>9.4} {:>12.3} {:>15} {:>15.5}  {}",
             r.spec.kind.name(),

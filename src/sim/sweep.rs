@@ -34,10 +34,16 @@ impl SweepKind {
         }
     }
 
+    /// True for the thoraco-coxal (α) sweeps.
+    pub fn is_pr(self) -> bool {
+        matches!(self, Self::PrStance | Self::PrSwing)
+    }
+
     pub fn joint(self) -> &'static str {
-        match self {
-            Self::PrStance | Self::PrSwing => "PR",
-            Self::LdUp | Self::LdDown => "LD",
+        if self.is_pr() {
+            "PR"
+        } else {
+            "LD"
         }
     }
 }
@@ -104,9 +110,10 @@ impl SweepSpec {
 
 /// The ratio that makes `target` [rad] a rest point (Eqs. 19–21).
 fn stationary_ratio(model: &Model, kind: SweepKind, target: f64) -> f64 {
-    match kind.joint() {
-        "PR" => mechanics::pr_stationary_ratio(&model.mechanics.pr, target),
-        _ => mechanics::ld_stationary_ratio(&model.mechanics.ld, target),
+    if kind.is_pr() {
+        mechanics::pr_stationary_ratio(&model.mechanics.pr, target)
+    } else {
+        mechanics::ld_stationary_ratio(&model.mechanics.ld, target)
     }
 }
 
@@ -114,7 +121,7 @@ fn stationary_ratio(model: &Model, kind: SweepKind, target: f64) -> f64 {
 pub fn sweep_rhs(model: &Model, spec: &SweepSpec) -> impl Fn(f64, &[f64], &mut [f64]) + Clone {
     let m = model.mechanics;
     let (k1, k2) = (spec.k_first, spec.k_second);
-    let pr = spec.kind.joint() == "PR";
+    let pr = spec.kind.is_pr();
     move |_t, y, dy| {
         let (a, b) = if pr {
             mechanics::pr_derivatives(&m.pr, m.inertia_scale, k1, k2, y[0], y[1])
