@@ -15,6 +15,11 @@ pub enum ModelError {
 }
 
 impl ModelError {
+    /// A value of `file` at `path` that breaks `rule`; `got` shows what was found.
+    pub fn invalid(file: &str, path: impl Into<String>, rule: impl Into<String>, got: impl Into<String>) -> Self {
+        Self::Invalid { file: file.to_string(), path: path.into(), rule: rule.into(), got: got.into() }
+    }
+
     /// The JSON path the error refers to, if any.
     pub fn json_path(&self) -> Option<&str> {
         match self {

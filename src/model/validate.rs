@@ -109,7 +109,7 @@ struct Checker<'a> {
 
 impl Checker<'_> {
     fn invalid(&self, path: &str, rule: impl Into<String>, got: impl Into<String>) -> ModelError {
-        ModelError::Invalid { file: self.file.to_string(), path: path.to_string(), rule: rule.into(), got: got.into() }
+        ModelError::invalid(self.file, path, rule, got)
     }
 
     fn num(&self, path: &str, p: &Param, unit: &str, range: Range) -> Result<f64, ModelError> {
@@ -215,19 +215,20 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
     };
 
     let mu = &model.muscles;
-    let pr_pair = |name: &str, s: &super::schema::PrStationary| -> Result<StationaryPair, ModelError> {
+    // Both joints' pairs share one shape; only the muscle names differ.
+    let pair = |name: &str, muscles: [(&str, &Param); 2], t_sw: &Param| -> Result<StationaryPair, ModelError> {
+        let [(first, k_first), (second, k_second)] = muscles;
         Ok(StationaryPair {
-            k_first: c.num(&format!("muscles.{name}.k_protractor"), &s.k_protractor, MODULUS, Range::NonNegative)?,
-            k_second: c.num(&format!("muscles.{name}.k_retractor"), &s.k_retractor, MODULUS, Range::NonNegative)?,
-            t_sw: c.num(&format!("muscles.{name}.t_sw"), &s.t_sw, TIME, Range::Positive)?,
+            k_first: c.num(&format!("muscles.{name}.{first}"), k_first, MODULUS, Range::NonNegative)?,
+            k_second: c.num(&format!("muscles.{name}.{second}"), k_second, MODULUS, Range::NonNegative)?,
+            t_sw: c.num(&format!("muscles.{name}.t_sw"), t_sw, TIME, Range::Positive)?,
         })
     };
-    let ld_pair = |name: &str, s: &super::schema::LdStationary| -> Result<StationaryPair, ModelError> {
-        Ok(StationaryPair {
-            k_first: c.num(&format!("muscles.{name}.k_levator"), &s.k_levator, MODULUS, Range::NonNegative)?,
-            k_second: c.num(&format!("muscles.{name}.k_depressor"), &s.k_depressor, MODULUS, Range::NonNegative)?,
-            t_sw: c.num(&format!("muscles.{name}.t_sw"), &s.t_sw, TIME, Range::Positive)?,
-        })
+    let pr_pair = |name: &str, s: &super::schema::PrStationary| {
+        pair(name, [("k_protractor", &s.k_protractor), ("k_retractor", &s.k_retractor)], &s.t_sw)
+    };
+    let ld_pair = |name: &str, s: &super::schema::LdStationary| {
+        pair(name, [("k_levator", &s.k_levator), ("k_depressor", &s.k_depressor)], &s.t_sw)
     };
     let muscles = Muscles {
         pr_retracted: pr_pair("pr_retracted", &mu.pr_retracted)?,

@@ -138,7 +138,7 @@ struct Lowering<'a> {
 
 impl Lowering<'_> {
     fn invalid(&self, path: String, rule: impl Into<String>, got: impl Into<String>) -> ModelError {
-        ModelError::Invalid { file: self.label.to_string(), path, rule: rule.into(), got: got.into() }
+        ModelError::invalid(self.label, path, rule, got)
     }
 
     fn params(&self, i: usize, kind: NeuronKind, given: &BTreeMap<String, Param>) -> Result<Vec<f64>, ModelError> {
