@@ -32,6 +32,7 @@ fn syn(pre: &str, post: &str, kind: &str, g: f64) -> Value {
 
 fn small() -> Value {
     let mut v: Value = serde_json::from_str(BUILTIN_LEG).unwrap();
+    v["neuron_types"] = json!({});
     v["neurons"] = json!([
         {"name": "C1", "kind": "cpg", "parameters": nap()},
         {"name": "C2", "kind": "cpg", "parameters": nap()},
@@ -44,7 +45,7 @@ fn small() -> Value {
         syn("C1", "IN1", "excitatory", 10.0),
         syn("IN1", "MN_pro", "inhibitory", 60.0),
     ]);
-    v["drives"] = json!([{"name": "gMN", "target": "MN_pro", "g": p(8.0, "nS"), "reversal": p(0.0, "mV")}]);
+    v["drives"] = json!([{"name": "gMN", "targets": ["MN_pro"], "g": p(8.0, "nS"), "reversal": p(0.0, "mV")}]);
     v
 }
 
@@ -82,11 +83,11 @@ fn unknown_neuron_names_the_json_path() {
     v["connections"][2]["post"] = json!("IN9");
     expect(v, "connections[2].post", "must name a neuron");
     let mut v = small();
-    v["drives"][0]["target"] = json!("MN_ret");
-    expect(v, "drives[0].target", "must name a neuron");
+    v["drives"][0]["targets"] = json!(["MN_pro", "MN_ret"]);
+    expect(v, "drives[0].targets[1]", "must name a neuron");
     let mut v = small();
-    v["connections"][2]["gated_by"] = json!("SF");
-    expect(v, "connections[2].gated_by", "must name a neuron");
+    v["connections"][2]["gated_by"] = json!({"neuron": "SF", "threshold": p(-30.0, "mV"), "slope": p(4.0, "mV")});
+    expect(v, "connections[2].gated_by.neuron", "must name a neuron");
 }
 
 #[test]
@@ -97,6 +98,40 @@ fn duplicates_are_refused() {
     let mut v = small();
     v["neurons"][2]["name"] = json!("C1");
     expect(v, "neurons[2].name", "duplicates neurons[0].name");
+    let mut v = small();
+    let again = v["drives"][0].clone();
+    v["drives"].as_array_mut().unwrap().push(again);
+    expect(v, "drives[1].name", "duplicates drives[0].name");
+    let mut v = small();
+    v["drives"][0]["targets"] = json!([]);
+    expect(v, "drives[0].targets", "at least one");
+}
+
+#[test]
+fn kind_defaults_fill_in_and_are_checked_at_their_own_path() {
+    let mut v = small();
+    let mut defaults = mn();
+    defaults["g_M"] = p(12.0, "nS");
+    v["neuron_types"] = json!({"motoneuron": defaults});
+    v["neurons"][3]["parameters"].as_object_mut().unwrap().remove("g_M");
+    let net = lower(&v).unwrap();
+    match net.params[3] {
+        network::NeuronParams::Mn(m) => assert_eq!(m.g_m, 12.0),
+        other => panic!("{other:?}"),
+    }
+    // A neuron's own value wins over its kind's default.
+    let mut v2 = v.clone();
+    v2["neurons"][3]["parameters"]["g_M"] = p(30.0, "nS");
+    match lower(&v2).unwrap().params[3] {
+        network::NeuronParams::Mn(m) => assert_eq!(m.g_m, 30.0),
+        other => panic!("{other:?}"),
+    }
+    let mut v3 = v.clone();
+    v3["neuron_types"]["motoneuron"]["g_M"] = p(-1.0, "nS");
+    expect(v3, "neuron_types.motoneuron.g_M.value", ">= 0");
+    let mut v4 = v;
+    v4["neuron_types"]["motoneuron"]["g_NaP"] = p(1.0, "nS");
+    expect(v4, "neuron_types.motoneuron.g_NaP", "not a parameter of kind motoneuron");
 }
 
 #[test]

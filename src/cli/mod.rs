@@ -1,5 +1,7 @@
 //! Command-line interface: argument types and the commands behind them.
 
+mod calibrate;
+mod describe;
 mod sweep;
 
 use std::path::{Path, PathBuf};
@@ -21,6 +23,12 @@ pub enum Command {
     /// Fig. 5 and its LD counterpart: each joint driven by constant
     /// stationary moduli from rest at one extreme to the other.
     Sweep(sweep::SweepArgs),
+    /// The state vector (`index name unit`, one per line) and the constants
+    /// derived from the model.
+    Describe(describe::DescribeArgs),
+    /// Calibrate the open-loop network to the paper's rhythm and print the
+    /// target table (pass/fail per target).
+    Calibrate(calibrate::CalibrateArgs),
 }
 
 /// Solver settings shared by the commands.
@@ -119,9 +127,21 @@ pub(crate) fn prepare_out_dir(dir: &Path) -> Result<PathBuf, CliError> {
     Ok(dir.to_path_buf())
 }
 
+/// Writes `text` to stdout; a closed pipe (`stickleg describe | head`) is
+/// not an error.
+pub(crate) fn print_stdout(text: &str) -> Result<(), CliError> {
+    use std::io::Write;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Run(anyhow::Error::new(e).context("writing to stdout"))),
+        _ => Ok(()),
+    }
+}
+
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Sweep(args) => sweep::run(&args),
+        Command::Describe(args) => describe::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
     }
 }

@@ -25,6 +25,10 @@ pub struct ModelFile {
     pub mechanics: MechanicsSpec,
     pub muscles: MusclesSpec,
     pub coupling: CouplingSpec,
+    /// Parameters shared by every neuron of a kind; a neuron's own
+    /// `parameters` override them key by key.
+    #[serde(default)]
+    pub neuron_types: NeuronTypesSpec,
     /// Neurons by the paper's names (C1…C4, IN1…IN7, INCS, SF, SB, MN_pro…).
     #[serde(default)]
     pub neurons: Vec<NeuronSpec>,
@@ -35,7 +39,7 @@ pub struct ModelFile {
     #[serde(default)]
     pub drives: Vec<DriveSpec>,
     /// What happens when: end time and timed commands.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub protocol: Option<ProtocolSpec>,
 }
 
@@ -154,13 +158,45 @@ pub enum NeuronKind {
     Motoneuron,
 }
 
+/// Default parameter sets per neuron kind (types A, B and C of the paper).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NeuronTypesSpec {
+    #[serde(default)]
+    pub cpg: BTreeMap<String, Param>,
+    #[serde(default)]
+    pub interneuron: BTreeMap<String, Param>,
+    #[serde(default)]
+    pub motoneuron: BTreeMap<String, Param>,
+}
+
+impl NeuronTypesSpec {
+    pub fn of(&self, kind: NeuronKind) -> &BTreeMap<String, Param> {
+        match kind {
+            NeuronKind::Cpg => &self.cpg,
+            NeuronKind::Interneuron => &self.interneuron,
+            NeuronKind::Motoneuron => &self.motoneuron,
+        }
+    }
+
+    pub fn of_mut(&mut self, kind: NeuronKind) -> &mut BTreeMap<String, Param> {
+        match kind {
+            NeuronKind::Cpg => &mut self.cpg,
+            NeuronKind::Interneuron => &mut self.interneuron,
+            NeuronKind::Motoneuron => &mut self.motoneuron,
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NeuronSpec {
     pub name: String,
     pub kind: NeuronKind,
-    /// Membrane and channel parameters by name; the names each kind needs
-    /// are checked when the network is lowered.
+    /// Membrane and channel parameters by name, overriding the kind's
+    /// defaults in `neuron_types`; the names each kind needs are checked
+    /// when the network is lowered.
+    #[serde(default)]
     pub parameters: BTreeMap<String, Param>,
 }
 
@@ -184,20 +220,35 @@ pub struct ConnectionSpec {
     pub threshold: Param,
     /// Slope σ_s of s∞ [mV].
     pub slope: Param,
-    /// Neuron whose activity presynaptically blocks this synapse (SF or SB).
-    #[serde(default)]
-    pub gated_by: Option<String>,
+    /// Neuron whose activity presynaptically blocks this synapse (SF or SB, Fig. 9).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gated_by: Option<GateSpec>,
 }
 
-/// A conductance input g·(V − E) onto one neuron.
+/// Presynaptic inhibition: the synapse's conductance is scaled by
+/// 1 − s∞(V_gate), with s∞ a rising Boltzmann function.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GateSpec {
+    pub neuron: String,
+    pub threshold: Param,
+    pub slope: Param,
+}
+
+/// A conductance input g·(V − E) onto one or more neurons (one value for
+/// all of them, as gMN is for the four motoneurons).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DriveSpec {
     /// The paper's name where it has one (gapp1, gd5, gMN, …).
     pub name: String,
-    pub target: String,
+    pub targets: Vec<String>,
     pub g: Param,
     pub reversal: Param,
+    /// A named switch (the β trigger, the walking-direction command) that
+    /// turns this input on and off; without one the input is tonic.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -251,6 +251,11 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
 
     // The network sections are checked here only as far as their numbers
     // go; names are resolved when the network is lowered.
+    for (kind, set) in [("cpg", &model.neuron_types.cpg), ("interneuron", &model.neuron_types.interneuron), ("motoneuron", &model.neuron_types.motoneuron)] {
+        for (key, p) in set {
+            c.num(&format!("neuron_types.{kind}.{key}"), p, &p.unit, Range::Any)?;
+        }
+    }
     for (i, n) in model.neurons.iter().enumerate() {
         for (key, p) in &n.parameters {
             c.num(&format!("neurons[{i}].parameters.{key}"), p, &p.unit, Range::Any)?;
@@ -261,6 +266,10 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
         c.num(&format!("connections[{i}].reversal"), &s.reversal, "mV", Range::Any)?;
         c.num(&format!("connections[{i}].threshold"), &s.threshold, "mV", Range::Any)?;
         c.num(&format!("connections[{i}].slope"), &s.slope, "mV", Range::Positive)?;
+        if let Some(g) = &s.gated_by {
+            c.num(&format!("connections[{i}].gated_by.threshold"), &g.threshold, "mV", Range::Any)?;
+            c.num(&format!("connections[{i}].gated_by.slope"), &g.slope, "mV", Range::Positive)?;
+        }
     }
     for (i, d) in model.drives.iter().enumerate() {
         c.num(&format!("drives[{i}].g"), &d.g, "nS", Range::NonNegative)?;

@@ -1,3 +1,5 @@
 //! Simulation runs: the only module that sees both the model and the solver.
 
+pub mod calibrate;
+pub mod openloop;
 pub mod sweep;

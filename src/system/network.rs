@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, HashMap};
 
 use crate::model::{ModelError, ModelFile, NeuronKind, Param, SynapseKind};
 
-use super::neuron::NapGating;
+use super::neuron::{boltzmann, wang_buzsaki as wb, NapGating};
 
 /// Membrane parameters of the nonspiking types A (CPG, switch) and B (INs).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,25 +50,38 @@ pub enum NeuronParams {
 }
 
 /// A graded synapse after lowering: I = g s∞(V_pre) (V_post − E), optionally
-/// scaled by (1 − s∞(V_gate)) for presynaptic inhibition.
+/// scaled by 1 − s∞(V_gate) for presynaptic inhibition (Fig. 9).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Synapse {
     pub pre: usize,
     pub post: usize,
+    pub kind: SynapseKind,
     pub g: f64,
     pub e_rev: f64,
+    /// Half-activation [mV] and slope [mV] of s∞(V_pre).
     pub theta: f64,
     pub sigma: f64,
-    pub gate: Option<usize>,
+    pub gate: Option<Gate>,
 }
 
-/// A conductance input g (V − E) onto one neuron.
+/// The presynaptic gate of a synapse: neuron index and its s∞ [mV].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gate {
+    pub neuron: usize,
+    pub theta: f64,
+    pub sigma: f64,
+}
+
+/// A conductance input g (V − E) onto one neuron, tonic or switched by a
+/// named input.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Drive {
     pub name: String,
     pub post: usize,
     pub g: f64,
     pub e_rev: f64,
+    /// Index into [`Network::inputs`]; `None` for a tonic drive.
+    pub input: Option<usize>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -80,6 +93,8 @@ pub struct Network {
     pub offsets: Vec<usize>,
     pub synapses: Vec<Synapse>,
     pub drives: Vec<Drive>,
+    /// Names of the switched inputs, in order of first appearance.
+    pub inputs: Vec<String>,
     /// Number of neuronal states.
     pub n_states: usize,
 }
@@ -141,26 +156,47 @@ impl Lowering<'_> {
         ModelError::invalid(self.label, path, rule, got)
     }
 
-    fn params(&self, i: usize, kind: NeuronKind, given: &BTreeMap<String, Param>) -> Result<Vec<f64>, ModelError> {
+    /// The parameters of neuron `i`: its own, else its kind's defaults.
+    fn params(
+        &self,
+        i: usize,
+        kind: NeuronKind,
+        defaults: &BTreeMap<String, Param>,
+        given: &BTreeMap<String, Param>,
+    ) -> Result<Vec<f64>, ModelError> {
         let keys: &[(&str, &str)] = match kind {
             NeuronKind::Cpg | NeuronKind::Interneuron => &NAP_KEYS,
             NeuronKind::Motoneuron => &MN_KEYS,
         };
-        let kind_name = format!("{kind:?}").to_lowercase();
-        if let Some(extra) = given.keys().find(|k| !keys.iter().any(|(name, _)| name == k)) {
-            let names: Vec<&str> = keys.iter().map(|(n, _)| *n).collect();
-            return Err(self.invalid(
-                format!("neurons[{i}].parameters.{extra}"),
-                format!("is not a parameter of kind {kind_name} (expected: {})", names.join(", ")),
-                format!("\"{extra}\""),
-            ));
-        }
+        let kind_name = kind_name(kind);
+        let foreign = |set: &BTreeMap<String, Param>, prefix: String| -> Result<(), ModelError> {
+            match set.keys().find(|k| !keys.iter().any(|(name, _)| name == k)) {
+                Some(extra) => {
+                    let names: Vec<&str> = keys.iter().map(|(n, _)| *n).collect();
+                    Err(self.invalid(
+                        format!("{prefix}.{extra}"),
+                        format!("is not a parameter of kind {kind_name} (expected: {})", names.join(", ")),
+                        format!("\"{extra}\""),
+                    ))
+                }
+                None => Ok(()),
+            }
+        };
+        foreign(defaults, format!("neuron_types.{kind_name}"))?;
+        foreign(given, format!("neurons[{i}].parameters"))?;
         keys.iter()
             .map(|(key, unit)| {
-                let path = format!("neurons[{i}].parameters.{key}");
-                let p = given
-                    .get(*key)
-                    .ok_or_else(|| self.invalid(path.clone(), format!("is required for kind {kind_name}"), "nothing"))?;
+                let (path, p) = match (given.get(*key), defaults.get(*key)) {
+                    (Some(p), _) => (format!("neurons[{i}].parameters.{key}"), p),
+                    (None, Some(p)) => (format!("neuron_types.{kind_name}.{key}"), p),
+                    (None, None) => {
+                        return Err(self.invalid(
+                            format!("neurons[{i}].parameters.{key}"),
+                            format!("is required for kind {kind_name} (here or in neuron_types.{kind_name})"),
+                            "nothing",
+                        ))
+                    }
+                };
                 if p.unit != *unit {
                     return Err(self.invalid(format!("{path}.unit"), format!("must be \"{unit}\""), format!("\"{}\"", p.unit)));
                 }
@@ -171,6 +207,14 @@ impl Lowering<'_> {
                 Ok(p.value)
             })
             .collect()
+    }
+}
+
+fn kind_name(kind: NeuronKind) -> &'static str {
+    match kind {
+        NeuronKind::Cpg => "cpg",
+        NeuronKind::Interneuron => "interneuron",
+        NeuronKind::Motoneuron => "motoneuron",
     }
 }
 
@@ -192,7 +236,7 @@ pub fn lower(file: &ModelFile, label: &str) -> Result<Network, ModelError> {
             return Err(lw.invalid(format!("neurons[{i}].name"), format!("duplicates neurons[{j}].name"), format!("\"{}\"", n.name)));
         }
         index.insert(&n.name, i);
-        let v = lw.params(i, n.kind, &n.parameters)?;
+        let v = lw.params(i, n.kind, file.neuron_types.of(n.kind), &n.parameters)?;
         params.push(match n.kind {
             NeuronKind::Cpg | NeuronKind::Interneuron => NeuronParams::Nap(NapParams {
                 c: v[0],
@@ -243,19 +287,45 @@ pub fn lower(file: &ModelFile, label: &str) -> Result<Network, ModelError> {
             return Err(lw.invalid(format!("connections[{i}]"), format!("duplicates connections[{j}] (same pre, post and kind)"), format!("{} -> {}", s.pre, s.post)));
         }
         let gate = match &s.gated_by {
-            Some(g) => Some(resolve(format!("connections[{i}].gated_by"), g)?),
+            Some(g) => {
+                let neuron = resolve(format!("connections[{i}].gated_by.neuron"), &g.neuron)?;
+                if neuron == pre || neuron == post {
+                    return Err(lw.invalid(format!("connections[{i}].gated_by.neuron"), "must be a third neuron, neither pre nor post", format!("\"{}\"", g.neuron)));
+                }
+                Some(Gate { neuron, theta: g.threshold.value, sigma: g.slope.value })
+            }
             None => None,
         };
-        synapses.push(Synapse { pre, post, g: s.g.value, e_rev: s.reversal.value, theta: s.threshold.value, sigma: s.slope.value, gate });
+        synapses.push(Synapse { pre, post, kind: s.kind, g: s.g.value, e_rev: s.reversal.value, theta: s.threshold.value, sigma: s.slope.value, gate });
     }
 
     let mut drives = Vec::new();
+    let mut inputs: Vec<String> = Vec::new();
+    let mut drive_names: HashMap<&str, usize> = HashMap::new();
     for (i, d) in file.drives.iter().enumerate() {
-        let post = resolve(format!("drives[{i}].target"), &d.target)?;
-        drives.push(Drive { name: d.name.clone(), post, g: d.g.value, e_rev: d.reversal.value });
+        if let Some(j) = drive_names.insert(&d.name, i) {
+            return Err(lw.invalid(format!("drives[{i}].name"), format!("duplicates drives[{j}].name"), format!("\"{}\"", d.name)));
+        }
+        if d.targets.is_empty() {
+            return Err(lw.invalid(format!("drives[{i}].targets"), "must name at least one neuron", "[]"));
+        }
+        let input = d.input.as_ref().map(|name| match inputs.iter().position(|n| n == name) {
+            Some(k) => k,
+            None => {
+                inputs.push(name.clone());
+                inputs.len() - 1
+            }
+        });
+        for (j, target) in d.targets.iter().enumerate() {
+            let post = resolve(format!("drives[{i}].targets[{j}]"), target)?;
+            if drives.iter().any(|e: &Drive| e.name == d.name && e.post == post) {
+                return Err(lw.invalid(format!("drives[{i}].targets[{j}]"), "names a neuron twice in one drive", format!("\"{target}\"")));
+            }
+            drives.push(Drive { name: d.name.clone(), post, g: d.g.value, e_rev: d.reversal.value, input });
+        }
     }
 
-    Ok(Network { names, kinds, params, offsets, synapses, drives, n_states })
+    Ok(Network { names, kinds, params, offsets, synapses, drives, inputs, n_states })
 }
 
 impl Network {
@@ -271,5 +341,143 @@ impl Network {
     /// The index of a neuron by name (for setting up, never in the RHS).
     pub fn neuron(&self, name: &str) -> Option<usize> {
         self.names.iter().position(|n| n == name)
+    }
+
+    /// The index of a switched input by name.
+    pub fn input(&self, name: &str) -> Option<usize> {
+        self.inputs.iter().position(|n| n == name)
+    }
+
+    /// Membrane voltage of neuron `i` in the state `y` [mV].
+    pub fn voltage(&self, y: &[f64], i: usize) -> f64 {
+        y[self.offsets[i]]
+    }
+
+    /// The starting state: every V at its leak reversal, every gate at its
+    /// steady state there. A documented, neutral choice; runs that need
+    /// another start give it explicitly.
+    pub fn initial_state(&self) -> Vec<f64> {
+        let mut y = vec![0.0; self.n_states];
+        for (i, p) in self.params.iter().enumerate() {
+            let o = self.offsets[i];
+            match p {
+                NeuronParams::Nap(p) => {
+                    y[o] = p.e_l;
+                    y[o + 1] = p.gating.h_inf(p.e_l);
+                }
+                NeuronParams::Mn(p) => {
+                    let v = p.e_l;
+                    y[o] = v;
+                    y[o + 1] = wb::alpha_h(v) / (wb::alpha_h(v) + wb::beta_h(v));
+                    y[o + 2] = wb::alpha_n(v) / (wb::alpha_n(v) + wb::beta_n(v));
+                    y[o + 3] = boltzmann(v, p.theta_q, p.sigma_q);
+                }
+            }
+        }
+        y
+    }
+
+    /// The neuronal right-hand side: writes dy/dt [per ms] for the state `y`
+    /// with the switched inputs at `levels` (one per [`Network::inputs`],
+    /// 0 = off, 1 = on). Loops over the index tables only; no allocation.
+    ///
+    /// Membrane equations are C dV/dt = −Σ I with currents in pA
+    /// (nS · mV), so dV/dt comes out in mV/ms (Decision D8).
+    pub fn rhs(&self, y: &[f64], levels: &[f64], dy: &mut [f64]) {
+        debug_assert_eq!(y.len(), self.n_states);
+        debug_assert_eq!(levels.len(), self.inputs.len());
+        // First pass: intrinsic currents into dy[V] (as −I, in pA) and the gates.
+        for (p, &o) in self.params.iter().zip(&self.offsets) {
+            let v = y[o];
+            match p {
+                NeuronParams::Nap(p) => {
+                    let h = y[o + 1];
+                    let i_nap = p.g_nap * p.gating.m_inf(v) * h * (v - p.e_na);
+                    dy[o] = -(i_nap + p.g_l * (v - p.e_l));
+                    dy[o + 1] = (p.gating.h_inf(v) - h) / p.gating.tau_h(v);
+                }
+                NeuronParams::Mn(p) => {
+                    let (h, n, q) = (y[o + 1], y[o + 2], y[o + 3]);
+                    let m = wb::m_inf(v);
+                    let i_na = p.g_na * m * m * m * h * (v - p.e_na);
+                    let n2 = n * n;
+                    let i_k = p.g_k * n2 * n2 * (v - p.e_k);
+                    let i_m = p.g_m * q * (v - p.e_k);
+                    dy[o] = -(i_na + i_k + i_m + p.g_l * (v - p.e_l));
+                    dy[o + 1] = wb::gate_rate(p.phi, wb::alpha_h(v), wb::beta_h(v), h);
+                    dy[o + 2] = wb::gate_rate(p.phi, wb::alpha_n(v), wb::beta_n(v), n);
+                    dy[o + 3] = (boltzmann(v, p.theta_q, p.sigma_q) - q) / p.tau_q;
+                }
+            }
+        }
+        for s in &self.synapses {
+            let act = s.activation(self, y);
+            let o = self.offsets[s.post];
+            dy[o] -= s.g * act * (y[o] - s.e_rev);
+        }
+        for d in &self.drives {
+            let level = d.input.map_or(1.0, |k| levels[k]);
+            let o = self.offsets[d.post];
+            dy[o] -= d.g * level * (y[o] - d.e_rev);
+        }
+        for (p, &o) in self.params.iter().zip(&self.offsets) {
+            dy[o] /= p.capacitance();
+        }
+    }
+
+    /// The network restricted to the neurons with `keep[i]`: synapses and
+    /// drives onto or from removed neurons are dropped, and a gate whose
+    /// gating neuron is removed is dropped with it (the synapse stays, ungated).
+    /// Used to study parts in isolation, e.g. one interneuron on its own.
+    pub fn subnetwork(&self, keep: &[bool]) -> Network {
+        assert_eq!(keep.len(), self.names.len());
+        let mut new_index = vec![usize::MAX; keep.len()];
+        let mut net = Network {
+            names: Vec::new(),
+            kinds: Vec::new(),
+            params: Vec::new(),
+            offsets: Vec::new(),
+            synapses: Vec::new(),
+            drives: Vec::new(),
+            inputs: self.inputs.clone(),
+            n_states: 0,
+        };
+        for i in (0..keep.len()).filter(|&i| keep[i]) {
+            new_index[i] = net.names.len();
+            net.names.push(self.names[i].clone());
+            net.kinds.push(self.kinds[i]);
+            net.params.push(self.params[i]);
+            net.offsets.push(net.n_states);
+            net.n_states += state_variables(self.kinds[i]).len();
+        }
+        for s in self.synapses.iter().filter(|s| keep[s.pre] && keep[s.post]) {
+            let gate = s.gate.filter(|g| keep[g.neuron]).map(|g| Gate { neuron: new_index[g.neuron], ..g });
+            net.synapses.push(Synapse { pre: new_index[s.pre], post: new_index[s.post], gate, ..*s });
+        }
+        for d in self.drives.iter().filter(|d| keep[d.post]) {
+            net.drives.push(Drive { post: new_index[d.post], ..d.clone() });
+        }
+        net
+    }
+}
+
+impl Synapse {
+    /// Transmitter release in [0, 1]: s∞(V_pre), times 1 − s∞(V_gate) if gated.
+    pub fn activation(&self, net: &Network, y: &[f64]) -> f64 {
+        let mut act = boltzmann(y[net.offsets[self.pre]], self.theta, self.sigma);
+        if let Some(g) = self.gate {
+            act *= 1.0 - boltzmann(y[net.offsets[g.neuron]], g.theta, g.sigma);
+        }
+        act
+    }
+}
+
+impl NeuronParams {
+    /// Membrane capacitance [pF].
+    pub fn capacitance(&self) -> f64 {
+        match self {
+            NeuronParams::Nap(p) => p.c,
+            NeuronParams::Mn(p) => p.c,
+        }
     }
 }

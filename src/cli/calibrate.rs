@@ -1,0 +1,80 @@
+//! `stickleg calibrate`: the reproducible calibration of the open-loop
+//! network, and its target table.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+
+use crate::model::{self, ModelFile};
+use crate::output;
+use crate::sim::calibrate::{self, Evaluation, KNOBS};
+use crate::system::network;
+
+use super::{load_model, print_stdout, CliError};
+
+#[derive(Debug, clap::Args)]
+pub struct CalibrateArgs {
+    /// Model file to start from (default: the built-in models/leg.json). Its
+    /// calibrated parameters are reset to the procedure's fixed starting values.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Write the calibrated model file here (atomically), e.g. models/leg.json.
+    #[arg(long)]
+    pub write: Option<PathBuf>,
+    /// Skip the iteration: measure the targets on the model as it is.
+    #[arg(long)]
+    pub check: bool,
+}
+
+fn table(eval: &Evaluation) -> String {
+    let w0 = eval.rows.iter().map(|r| r.target.chars().count()).max().unwrap_or(0);
+    let w1 = eval.rows.iter().map(|r| r.value.chars().count()).max().unwrap_or(0);
+    let mut out = String::new();
+    for r in &eval.rows {
+        let pad = |s: &str, w: usize| format!("{s}{}", " ".repeat(w.saturating_sub(s.chars().count())));
+        out.push_str(&format!("{}  {}  {}  [{}]\n", if r.pass { "pass" } else { "FAIL" }, pad(&r.target, w0), pad(&r.value, w1), r.requirement));
+    }
+    out
+}
+
+pub fn run(args: &CalibrateArgs) -> Result<(), CliError> {
+    let (model, label) = load_model(args.model.as_deref())?;
+    let options = calibrate::solver_options();
+    let mut file: ModelFile = model.file.clone();
+    if !args.check {
+        print_stdout(&format!(
+            "calibrating {} and {} from ({} {}, {} {}) to an LD period of {} ms and a C3 share of {}\n",
+            KNOBS[0].label, KNOBS[1].label, KNOBS[0].start, KNOBS[0].unit, KNOBS[1].start, KNOBS[1].unit,
+            calibrate::TARGET_PERIOD_MS, calibrate::TARGET_C3_SHARE
+        ))?;
+        let result = calibrate::calibrate(&model.file, &label, &options, |it| {
+            let _ = print_stdout(&format!(
+                "  {} = {:.4} {}, {} = {:.5} {}: period {:.3} ms, C3 share {:.5}\n",
+                KNOBS[0].label, it.values[0], KNOBS[0].unit, KNOBS[1].label, it.values[1], KNOBS[1].unit, it.period, it.share
+            ));
+        })
+        .context("calibration failed")?;
+        file = result.file;
+        for knob in &KNOBS {
+            let (old, new) = (knob.get(&model.file), knob.get(&file));
+            let note = if old == new { "unchanged" } else { "differs from the model file" };
+            print_stdout(&format!("settled {} = {} {} ({note}; file had {:?})\n", knob.label, new.unwrap_or(f64::NAN), knob.unit, old))?;
+        }
+    }
+    let net = network::lower(&file, &label).map_err(|e| CliError::input(e.to_string()))?;
+    let eval = calibrate::evaluate(&net, model.coupling.spike_threshold, &options).context("evaluating the open-loop targets")?;
+    print_stdout(&format!("\nopen-loop targets ({label}{}):\n", if args.check { "" } else { ", calibrated" }))?;
+    print_stdout(&table(&eval))?;
+    if let Some(path) = &args.write {
+        // Check that what we write is a valid model before replacing anything.
+        let text = serde_json::to_string_pretty(&file).context("serialising the model")? + "\n";
+        model::parse(&text, &path.display().to_string()).context("the calibrated model failed its own validation")?;
+        output::atomic::write_file(path, text.as_bytes()).with_context(|| format!("--write {}: cannot write", path.display()))?;
+        print_stdout(&format!("wrote {}\n", path.display()))?;
+    }
+    let failed = eval.rows.iter().filter(|r| !r.pass).count();
+    if failed > 0 {
+        return Err(CliError::Run(anyhow::anyhow!("{failed} of {} open-loop targets fail", eval.rows.len())));
+    }
+    Ok(())
+}

@@ -1,0 +1,66 @@
+//! `stickleg describe`: the state vector and the constants derived from the model.
+
+use std::path::PathBuf;
+
+use crate::system::leg::{Leg, PAPER_STATE_COUNT};
+use crate::system::mechanics;
+
+use super::{load_model, print_stdout, CliError};
+
+#[derive(Debug, clap::Args)]
+pub struct DescribeArgs {
+    /// Model file to describe (default: the built-in models/leg.json).
+    pub model: Option<PathBuf>,
+}
+
+pub fn run(args: &DescribeArgs) -> Result<(), CliError> {
+    let (model, label) = load_model(args.model.as_deref())?;
+    let leg = Leg::new(&model, &label).map_err(|e| CliError::input(e.to_string()))?;
+    let mut out = String::new();
+    macro_rules! line {
+        ($out:ident, $($arg:tt)*) => {{
+            $out.push_str(&format!($($arg)*));
+            $out.push('\n');
+        }};
+    }
+    for (i, (name, unit)) in leg.state_names().iter().enumerate() {
+        line!(out, "{i} {name} {unit}");
+    }
+    let net = &leg.network;
+    out.push('\n');
+    line!(out, "# {label}: {} neurons, {} neuronal + 4 mechanical = {} states", net.names.len(), net.n_states, leg.n_states());
+    if leg.n_states() != PAPER_STATE_COUNT {
+        line!(out, "# note: the paper's network has {PAPER_STATE_COUNT} states (Decision D1)");
+    }
+    line!(out, "# {} synapses, {} drive terms, switched inputs: {}", net.synapses.len(), net.drives.len(), net.inputs.join(", "));
+    let m = &model.mechanics;
+    let d = mechanics::derived(&m.pr, &m.ld);
+    let pr = &model.muscles;
+    line!(out, "# derived constants (inertia_scale = {})", m.inertia_scale);
+    line!(out, "c4 {:.6} 1/g  (r d / I, Eq. 11; printed 6.85)", d.c4);
+    line!(out, "c5 {:.6} 1/s  (b_v d^2 / I, Eq. 11; printed 139.73)", d.c5);
+    line!(out, "c6 {:.6} 1/(g*mm)  (r / I, Eq. 17; printed 1.3699)", d.c6);
+    line!(out, "c7 {:.6} 1/s  (b_v r^2 / I, Eq. 17)", d.c7);
+    let ratio = |a: f64, b: f64| a / b;
+    line!(out, 
+        "kR/kP_retracted {:.6} 1  (printed moduli; Eq. 20 gives {:.6})",
+        ratio(pr.pr_retracted.k_second, pr.pr_retracted.k_first),
+        mechanics::pr_stationary_ratio(&m.pr, m.pr.alpha_retracted)
+    );
+    line!(out, 
+        "kR/kP_protracted {:.6} 1  (printed moduli; Eq. 21 gives {:.6})",
+        ratio(pr.pr_protracted.k_second, pr.pr_protracted.k_first),
+        mechanics::pr_stationary_ratio(&m.pr, m.pr.alpha_protracted)
+    );
+    line!(out, 
+        "kD/kL_levated {:.6} 1  (printed moduli; Eq. 19 gives {:.6})",
+        ratio(pr.ld_levated.k_second, pr.ld_levated.k_first),
+        mechanics::ld_stationary_ratio(&m.ld, m.ld.beta_levated)
+    );
+    line!(out, 
+        "kD/kL_depressed {:.6} 1  (printed moduli; Eq. 19 gives {:.6})",
+        ratio(pr.ld_depressed.k_second, pr.ld_depressed.k_first),
+        mechanics::ld_stationary_ratio(&m.ld, m.ld.beta_depressed)
+    );
+    print_stdout(&out)
+}

@@ -1,0 +1,547 @@
+//! The open-loop targets of the network (mechanics not coupled) and the
+//! procedure that calibrates the parameters the paper leaves open.
+//!
+//! The paper reports behaviour, not neuron parameters. The targets are the
+//! behaviour it states for the two CPGs and the motoneurons: the LD CPG
+//! oscillates by itself at the step period with a 3:5 levator:depressor
+//! split; the PR CPG sits just below its oscillatory regime and follows the
+//! sensory input through IN4; motoneurons fire only while disinhibited, with
+//! adapting rates; interneurons do not oscillate.
+//!
+//! The procedure is deterministic: it resets the calibrated parameters to
+//! fixed starting values (the checked starting point of the model notes)
+//! and runs a damped Newton iteration with finite-difference slopes on the
+//! LD rhythm. Anyone rerunning it gets the same numbers.
+
+use crate::cvode::{AbsTol, CvodeError, Options};
+use crate::model::{ModelError, ModelFile, NeuronKind, Provenance, SynapseKind};
+use crate::system::network::{self, Network};
+
+use super::openloop::{simulate, Crossing, Probe, Run, Switch};
+
+/// Step period the LD CPG must reach by itself [ms] (paper: T ≈ 500 ms).
+pub const TARGET_PERIOD_MS: f64 = 500.0;
+/// Allowed relative deviation of the period (issue target: ±5 %).
+pub const PERIOD_TOLERANCE: f64 = 0.05;
+/// Levator (C3) share of the LD period: 3/8 (levation 3T/8, p. 3272).
+pub const TARGET_C3_SHARE: f64 = 3.0 / 8.0;
+/// Allowed absolute deviation of the C3 share.
+pub const SHARE_TOLERANCE: f64 = 0.05;
+/// The sensory input to IN4 in the open-loop test: on for 375 ms of every
+/// 500 ms (the 3T/4 stance the paper assumes), for 20 cycles.
+pub const INPUT_PERIOD_MS: f64 = 500.0;
+pub const INPUT_ON_MS: f64 = 375.0;
+pub const INPUT_CYCLES: usize = 20;
+/// Time left for the network to settle from its starting state [ms].
+pub const SETTLE_MS: f64 = 1000.0;
+/// Half-width of the band a half-centre's voltage difference must leave to
+/// count as a switch of the active cell [mV]: keeps a quiescent pair, whose
+/// two cells sit at nearly the same voltage, from counting as bursting.
+pub const SWITCH_BAND_MV: f64 = 5.0;
+/// Spikes further apart than this start a new burst [ms].
+pub const BURST_GAP_MS: f64 = 50.0;
+/// A motoneuron counts as inhibited when an inhibitory synapse onto it
+/// releases more than this fraction of its maximum.
+pub const INHIBITED_ACTIVATION: f64 = 0.5;
+/// A neuron "does not oscillate" if its voltage varies by less than this
+/// over the last second of a 3 s run on its own [mV].
+pub const STEADY_RANGE_MV: f64 = 0.1;
+/// PR quiescence without input: largest voltage range of C1 allowed over the
+/// last 3 s of a 5 s run [mV].
+pub const QUIESCENT_RANGE_MV: f64 = 1.0;
+
+/// Solver settings of the open-loop runs.
+pub fn solver_options() -> Options {
+    Options { rtol: 1e-8, atol: AbsTol::Scalar(1e-8), max_steps: 500_000, ..Options::default() }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrationError {
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    #[error(transparent)]
+    Solver(#[from] CvodeError),
+    #[error("the model lacks {0}, which the open-loop targets need")]
+    Missing(String),
+    #[error("calibration did not converge in {iterations} iterations: period {period:.3} ms, C3 share {share:.4}")]
+    NoConvergence { iterations: usize, period: f64, share: f64 },
+}
+
+/// One line of the target table.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Row {
+    pub target: String,
+    pub value: String,
+    pub requirement: String,
+    pub pass: bool,
+}
+
+fn row(target: impl Into<String>, value: impl Into<String>, requirement: impl Into<String>, pass: bool) -> Row {
+    Row { target: target.into(), value: value.into(), requirement: requirement.into(), pass }
+}
+
+/// Timing of a half-centre pair from the sign changes of V_a − V_b.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Rhythm {
+    pub cycles: usize,
+    pub period_mean: f64,
+    pub period_min: f64,
+    pub period_max: f64,
+    /// Mean share of the period in which cell a is the more depolarised.
+    pub share_a: f64,
+}
+
+/// Intervals in which V_a > V_b, from the crossings of one difference probe
+/// (sorted by time), clipped to [0, t_end].
+fn active_intervals(crossings: &[&Crossing], t_end: f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut start = match crossings.first() {
+        Some(c) if !c.rising => Some(0.0),
+        _ => None,
+    };
+    for c in crossings {
+        match (c.rising, start) {
+            (true, None) => start = Some(c.t),
+            (false, Some(s)) => {
+                out.push((s, c.t));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        out.push((s, t_end));
+    }
+    out
+}
+
+fn overlap(intervals: &[(f64, f64)], from: f64, to: f64) -> f64 {
+    intervals.iter().map(|&(a, b)| (b.min(to) - a.max(from)).max(0.0)).sum()
+}
+
+fn of_probe(crossings: &[Crossing], probe: usize) -> Vec<&Crossing> {
+    crossings.iter().filter(|c| c.probe == probe).collect()
+}
+
+/// Period and share of a half-centre from the rising crossings after `from`.
+fn rhythm(crossings: &[&Crossing], from: f64) -> Option<Rhythm> {
+    let rises: Vec<f64> = crossings.iter().filter(|c| c.rising && c.t >= from).map(|c| c.t).collect();
+    if rises.len() < 3 {
+        return None;
+    }
+    let mut periods = Vec::new();
+    let mut shares = Vec::new();
+    for w in rises.windows(2) {
+        let period = w[1] - w[0];
+        let fall = crossings.iter().find(|c| !c.rising && c.t > w[0] && c.t < w[1])?;
+        periods.push(period);
+        shares.push((fall.t - w[0]) / period);
+    }
+    let n = periods.len() as f64;
+    Some(Rhythm {
+        cycles: periods.len(),
+        period_mean: periods.iter().sum::<f64>() / n,
+        period_min: periods.iter().copied().fold(f64::INFINITY, f64::min),
+        period_max: periods.iter().copied().fold(0.0, f64::max),
+        share_a: shares.iter().sum::<f64>() / n,
+    })
+}
+
+/// The names the targets refer to, resolved once.
+struct Cells {
+    c1: usize,
+    c2: usize,
+    c3: usize,
+    c4: usize,
+    forward: usize,
+    beta: usize,
+    motoneurons: Vec<(usize, &'static str)>,
+}
+
+impl Cells {
+    fn find(net: &Network) -> Result<Cells, CalibrationError> {
+        let n = |name: &str| net.neuron(name).ok_or_else(|| CalibrationError::Missing(format!("neuron {name}")));
+        let i = |name: &str| net.input(name).ok_or_else(|| CalibrationError::Missing(format!("a drive with input \"{name}\"")));
+        Ok(Cells {
+            c1: n("C1")?,
+            c2: n("C2")?,
+            c3: n("C3")?,
+            c4: n("C4")?,
+            forward: i("forward")?,
+            beta: i("beta_trigger")?,
+            motoneurons: vec![(n("MN_pro")?, "MN_pro"), (n("MN_ret")?, "MN_ret"), (n("MN_lev")?, "MN_lev"), (n("MN_dep")?, "MN_dep")],
+        })
+    }
+}
+
+/// Input levels for forward walking with the β trigger off.
+fn forward_levels(net: &Network, cells: &Cells) -> Vec<f64> {
+    let mut levels = vec![0.0; net.inputs.len()];
+    levels[cells.forward] = 1.0;
+    levels
+}
+
+/// The nonspiking part of the network: motoneurons have no synapses onto
+/// neurons (Decision D9), so removing them changes nothing upstream and
+/// spares the solver their spikes.
+fn nonspiking(net: &Network) -> Network {
+    let keep: Vec<bool> = net.kinds.iter().map(|&k| k != NeuronKind::Motoneuron).collect();
+    net.subnetwork(&keep)
+}
+
+/// The LD rhythm of the network on its own (4 s, the first 1.5 s discarded).
+pub fn ld_rhythm(net: &Network, options: &Options) -> Result<Option<Rhythm>, CalibrationError> {
+    let sub = nonspiking(net);
+    let cells = Cells::find(net)?;
+    let (c3, c4) = (sub.neuron(&net.names[cells.c3]).unwrap(), sub.neuron(&net.names[cells.c4]).unwrap());
+    let probes = [Probe::Difference { a: sub.offsets[c3], b: sub.offsets[c4], offset: 0.0 }];
+    let run = Run {
+        y0: sub.initial_state(),
+        t_end: 4000.0,
+        levels: forward_levels(&sub, &cells),
+        switches: vec![],
+        probes: &probes,
+        sample_dt: None,
+    };
+    let trace = simulate(&sub, &run, options)?;
+    Ok(rhythm(&of_probe(&trace.crossings, 0), 1500.0))
+}
+
+/// Everything measured on the open-loop network.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Evaluation {
+    pub rows: Vec<Row>,
+    pub ld: Option<Rhythm>,
+}
+
+impl Evaluation {
+    pub fn all_pass(&self) -> bool {
+        self.rows.iter().all(|r| r.pass)
+    }
+}
+
+/// Measures every open-loop target on `net`. `spike_threshold` [mV] marks
+/// motoneuron spike onsets (the model's coupling.spike_threshold).
+pub fn evaluate(net: &Network, spike_threshold: f64, options: &Options) -> Result<Evaluation, CalibrationError> {
+    let cells = Cells::find(net)?;
+    let mut rows = Vec::new();
+
+    // 1. The driven run: all 18 neurons, IN4 input on 375 of every 500 ms.
+    let v = |i: usize| net.offsets[i];
+    let mut probes = vec![
+        Probe::Difference { a: v(cells.c3), b: v(cells.c4), offset: 0.0 },
+        Probe::Difference { a: v(cells.c1), b: v(cells.c2), offset: 0.0 },
+        Probe::Difference { a: v(cells.c1), b: v(cells.c2), offset: SWITCH_BAND_MV },
+        Probe::Difference { a: v(cells.c1), b: v(cells.c2), offset: -SWITCH_BAND_MV },
+    ];
+    let first_mn_probe = probes.len();
+    probes.extend(cells.motoneurons.iter().map(|&(i, _)| Probe::Threshold { index: v(i), level: spike_threshold }));
+    let onsets: Vec<f64> = (0..INPUT_CYCLES).map(|k| SETTLE_MS + k as f64 * INPUT_PERIOD_MS).collect();
+    let mut switches = Vec::new();
+    for &on in &onsets {
+        switches.push(Switch { t: on, input: cells.beta, level: 1.0 });
+        switches.push(Switch { t: on + INPUT_ON_MS, input: cells.beta, level: 0.0 });
+    }
+    let t_end = SETTLE_MS + INPUT_CYCLES as f64 * INPUT_PERIOD_MS;
+    let run = Run { y0: net.initial_state(), t_end, levels: forward_levels(net, &cells), switches, probes: &probes, sample_dt: None };
+    let trace = simulate(net, &run, options)?;
+
+    // LD CPG: autonomous period and levator share.
+    let ld = rhythm(&of_probe(&trace.crossings, 0), SETTLE_MS);
+    match ld {
+        Some(r) => {
+            let dev = (r.period_mean / TARGET_PERIOD_MS - 1.0).abs();
+            rows.push(row(
+                "LD CPG period (C3/C4 alternation, mean over the driven run)",
+                format!("{:.2} ms ({} cycles, {:.2}–{:.2} ms)", r.period_mean, r.cycles, r.period_min, r.period_max),
+                format!("{TARGET_PERIOD_MS} ms ± {:.0} %", PERIOD_TOLERANCE * 100.0),
+                dev <= PERIOD_TOLERANCE,
+            ));
+            rows.push(row(
+                "LD CPG: C3 (levator) share of the period",
+                format!("{:.4}", r.share_a),
+                format!("{TARGET_C3_SHARE} ± {SHARE_TOLERANCE}"),
+                (r.share_a - TARGET_C3_SHARE).abs() <= SHARE_TOLERANCE,
+            ));
+        }
+        None => rows.push(row("LD CPG oscillates autonomously", "fewer than 3 cycles", "oscillation", false)),
+    }
+
+    // PR CPG following the input: one C1 and one C2 burst per input cycle.
+    let up: Vec<f64> = of_probe(&trace.crossings, 2).iter().filter(|c| c.rising).map(|c| c.t).collect();
+    let down: Vec<f64> = of_probe(&trace.crossings, 3).iter().filter(|c| !c.rising).map(|c| c.t).collect();
+    let mut wrong = 0usize;
+    for &on in &onsets {
+        let in_cycle = |ts: &[f64]| ts.iter().filter(|&&t| t >= on && t < on + INPUT_PERIOD_MS).count();
+        wrong += in_cycle(&up).abs_diff(1) + in_cycle(&down).abs_diff(1);
+    }
+    let early = up.iter().chain(&down).filter(|&&t| t < SETTLE_MS).count();
+    rows.push(row(
+        format!("PR CPG follows the IN4 input: extra or missing C1/C2 bursts over {INPUT_CYCLES} cycles"),
+        format!("{wrong} ({} C1 and {} C2 onsets after the input started)", up.iter().filter(|&&t| t >= SETTLE_MS).count(), down.iter().filter(|&&t| t >= SETTLE_MS).count()),
+        "0",
+        wrong == 0,
+    ));
+    rows.push(row("PR CPG: C1/C2 switches before the input starts", early.to_string(), "0", early == 0));
+    let active_c1 = active_intervals(&of_probe(&trace.crossings, 1), t_end);
+    let on_time: f64 = onsets.iter().map(|&on| overlap(&active_c1, on, on + INPUT_ON_MS)).sum();
+    let off_time: f64 = onsets.iter().map(|&on| (INPUT_PERIOD_MS - INPUT_ON_MS) - overlap(&active_c1, on + INPUT_ON_MS, on + INPUT_PERIOD_MS)).sum();
+    let on_share = on_time / (INPUT_CYCLES as f64 * INPUT_ON_MS);
+    let off_share = off_time / (INPUT_CYCLES as f64 * (INPUT_PERIOD_MS - INPUT_ON_MS));
+    rows.push(row("PR CPG: share of input-on time with C1 active", format!("{on_share:.4}"), ">= 0.9", on_share >= 0.9));
+    rows.push(row("PR CPG: share of input-off time with C2 active", format!("{off_share:.4}"), ">= 0.8", off_share >= 0.8));
+
+    // Motoneurons: spikes only while disinhibited; bursts that adapt. Only
+    // bursts that start after settling and end before the run does count.
+    let ld_cycles = ld.map_or(0, |r| r.cycles);
+    for (k, &(mn, name)) in cells.motoneurons.iter().enumerate() {
+        let all: Vec<&Crossing> = of_probe(&trace.crossings, first_mn_probe + k).into_iter().filter(|c| c.rising).collect();
+        let spikes: Vec<&Crossing> = all.iter().copied().filter(|c| c.t >= SETTLE_MS).collect();
+        let inhibitory: Vec<&network::Synapse> = net.synapses.iter().filter(|s| s.post == mn && s.kind == SynapseKind::Inhibitory).collect();
+        let inhibited = spikes
+            .iter()
+            .filter(|c| inhibitory.iter().any(|s| s.activation(net, &c.state) > INHIBITED_ACTIVATION))
+            .count();
+        rows.push(row(
+            format!("{name}: spikes while inhibited (release > {INHIBITED_ACTIVATION})"),
+            format!("{inhibited} of {}", spikes.len()),
+            "0, with spikes present",
+            inhibited == 0 && !spikes.is_empty(),
+        ));
+        let times: Vec<f64> = all.iter().map(|c| c.t).collect();
+        let bursts: Vec<Vec<f64>> = bursts(&times).into_iter().filter(|b| b[0] >= SETTLE_MS && b[b.len() - 1] <= t_end - BURST_GAP_MS).collect();
+        let expected = if name == "MN_lev" || name == "MN_dep" { ld_cycles } else { INPUT_CYCLES };
+        rows.push(row(
+            format!("{name}: complete bursts after settling"),
+            bursts.len().to_string(),
+            format!("{expected} ± 1 (one per cycle)"),
+            bursts.len().abs_diff(expected) <= 1,
+        ));
+        let worst = bursts
+            .iter()
+            .filter(|b| b.len() >= 3)
+            .map(|b| (b[1] - b[0]) / (b[b.len() - 1] - b[b.len() - 2]))
+            .fold(f64::NAN, f64::max);
+        let first_rate = bursts.iter().filter(|b| b.len() >= 2).map(|b| 1000.0 / (b[1] - b[0])).sum::<f64>() / bursts.len().max(1) as f64;
+        rows.push(row(
+            format!("{name}: worst first/last interspike interval in a burst"),
+            format!("{worst:.3} (mean onset rate {first_rate:.0} Hz)"),
+            "<= 0.5",
+            worst <= 0.5,
+        ));
+    }
+
+    // PR CPG on its own: no rhythm without the input.
+    rows.push(pr_quiescence(net, &cells, options)?);
+
+    // Interneurons by themselves: no oscillation, with all inputs off or on.
+    for (i, _) in net.kinds.iter().enumerate().filter(|(_, &k)| k == NeuronKind::Interneuron) {
+        let mut keep = vec![false; net.names.len()];
+        keep[i] = true;
+        let alone = net.subnetwork(&keep);
+        let mut worst: f64 = 0.0;
+        for level in [0.0, 1.0] {
+            let run = Run {
+                y0: alone.initial_state(),
+                t_end: 3000.0,
+                levels: vec![level; alone.inputs.len()],
+                switches: vec![],
+                probes: &[],
+                sample_dt: Some(1.0),
+            };
+            let trace = simulate(&alone, &run, options)?;
+            worst = worst.max(range(trace.samples.iter().filter(|(t, _)| *t >= 2000.0).map(|(_, y)| y[0])));
+        }
+        rows.push(row(
+            format!("{} alone: voltage range over its last second", net.names[i]),
+            format!("{worst:.2e} mV"),
+            format!("< {STEADY_RANGE_MV} mV"),
+            worst < STEADY_RANGE_MV,
+        ));
+    }
+    Ok(Evaluation { rows, ld })
+}
+
+fn range(values: impl Iterator<Item = f64>) -> f64 {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    hi - lo
+}
+
+/// Spike times split into bursts at gaps longer than [`BURST_GAP_MS`].
+pub fn bursts(times: &[f64]) -> Vec<Vec<f64>> {
+    let mut out: Vec<Vec<f64>> = Vec::new();
+    for &t in times {
+        match out.last_mut() {
+            Some(b) if t - b[b.len() - 1] <= BURST_GAP_MS => b.push(t),
+            _ => out.push(vec![t]),
+        }
+    }
+    out
+}
+
+/// The PR half-centre without the IN4 input, in the whole nonspiking
+/// network: it must not switch, and C1 must come to rest.
+fn pr_quiescence(net: &Network, cells: &Cells, options: &Options) -> Result<Row, CalibrationError> {
+    let sub = nonspiking(net);
+    let (c1, c2) = (sub.neuron(&net.names[cells.c1]).unwrap(), sub.neuron(&net.names[cells.c2]).unwrap());
+    let probes = [
+        Probe::Difference { a: sub.offsets[c1], b: sub.offsets[c2], offset: SWITCH_BAND_MV },
+        Probe::Difference { a: sub.offsets[c1], b: sub.offsets[c2], offset: -SWITCH_BAND_MV },
+    ];
+    let run = Run { y0: sub.initial_state(), t_end: 5000.0, levels: forward_levels(&sub, cells), switches: vec![], probes: &probes, sample_dt: Some(1.0) };
+    let trace = simulate(&sub, &run, options)?;
+    let switches = trace.crossings.iter().filter(|c| c.t >= SETTLE_MS).count();
+    let r = range(trace.samples.iter().filter(|(t, _)| *t >= 2000.0).map(|(_, y)| y[sub.offsets[c1]]));
+    let v_c1 = trace.samples.last().map_or(f64::NAN, |(_, y)| y[sub.offsets[c1]]);
+    Ok(row(
+        "PR CPG without input: C1/C2 switches after 1 s; C1 voltage range over the last 3 s",
+        format!("{switches} switches; {r:.2e} mV (C1 at {v_c1:.2} mV)"),
+        format!("0; < {QUIESCENT_RANGE_MV} mV"),
+        switches == 0 && r < QUIESCENT_RANGE_MV,
+    ))
+}
+
+/// A parameter the procedure settles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Knob {
+    pub label: &'static str,
+    pub unit: &'static str,
+    /// Where the iteration starts: the checked starting point of the model
+    /// notes (MODEL.md §2.7), so that reruns reproduce the result.
+    pub start: f64,
+    /// Relative finite-difference step for the slope.
+    pub fd_step: f64,
+    target: KnobTarget,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum KnobTarget {
+    TypeParameter(NeuronKind, &'static str),
+    Drive(&'static str),
+}
+
+/// The calibrated parameters: the slow NaP inactivation time constant of
+/// every type-A neuron (it sets the period) and the drive to C3 (it sets
+/// the levator share at fixed gapp4).
+pub const KNOBS: [Knob; 2] = [
+    Knob { label: "neuron_types.cpg.tau_h_max", unit: "ms", start: 605.0, fd_step: 0.01, target: KnobTarget::TypeParameter(NeuronKind::Cpg, "tau_h_max") },
+    Knob { label: "drives[gapp3].g", unit: "nS", start: 0.35, fd_step: 0.02, target: KnobTarget::Drive("gapp3") },
+];
+
+impl Knob {
+    pub fn get(&self, file: &ModelFile) -> Option<f64> {
+        match self.target {
+            KnobTarget::TypeParameter(kind, key) => file.neuron_types.of(kind).get(key).map(|p| p.value),
+            KnobTarget::Drive(name) => file.drives.iter().find(|d| d.name == name).map(|d| d.g.value),
+        }
+    }
+
+    /// Sets the value and records how it was obtained.
+    pub fn set(&self, file: &mut ModelFile, value: f64, source: &str) -> Result<(), CalibrationError> {
+        let p = match self.target {
+            KnobTarget::TypeParameter(kind, key) => file.neuron_types.of_mut(kind).get_mut(key),
+            KnobTarget::Drive(name) => file.drives.iter_mut().find(|d| d.name == name).map(|d| &mut d.g),
+        }
+        .ok_or_else(|| CalibrationError::Missing(self.label.to_string()))?;
+        p.value = value;
+        p.provenance = Provenance::Calibrated;
+        p.source = source.to_string();
+        Ok(())
+    }
+}
+
+/// One iteration of the procedure, for the log.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Iterate {
+    pub values: [f64; 2],
+    pub period: f64,
+    pub share: f64,
+}
+
+/// The outcome: the model file with the settled values, and the iterations.
+#[derive(Debug, Clone)]
+pub struct Calibration {
+    pub file: ModelFile,
+    pub iterations: Vec<Iterate>,
+}
+
+/// Converged when the period is within this of the target [ms] …
+pub const PERIOD_CONVERGED_MS: f64 = 0.5;
+/// … and the share within this.
+pub const SHARE_CONVERGED: f64 = 0.001;
+const MAX_ITERATIONS: usize = 12;
+/// Largest relative change of a knob per Newton step (damping).
+const MAX_RELATIVE_STEP: f64 = 0.2;
+
+/// Digits kept in the model file: 0.01 ms for τ̄_h, 1e-4 nS for gapp3.
+fn rounded(k: usize, x: f64) -> f64 {
+    let scale = if k == 0 { 100.0 } else { 10_000.0 };
+    (x * scale).round() / scale
+}
+
+fn with_values(file: &ModelFile, values: [f64; 2], source: &str) -> Result<ModelFile, CalibrationError> {
+    let mut f = file.clone();
+    for (knob, v) in KNOBS.iter().zip(values) {
+        knob.set(&mut f, v, source)?;
+    }
+    Ok(f)
+}
+
+fn measure(file: &ModelFile, values: [f64; 2], label: &str, options: &Options) -> Result<(f64, f64), CalibrationError> {
+    let f = with_values(file, values, "")?;
+    let net = network::lower(&f, label)?;
+    match ld_rhythm(&net, options)? {
+        Some(r) => Ok((r.period_mean, r.share_a)),
+        // No rhythm: report it as far from the target so the step shrinks.
+        None => Ok((f64::NAN, f64::NAN)),
+    }
+}
+
+/// Runs the procedure from the fixed starting point on `file`'s network and
+/// returns the file with the settled values (rounded as stored).
+pub fn calibrate(file: &ModelFile, label: &str, options: &Options, mut log: impl FnMut(&Iterate)) -> Result<Calibration, CalibrationError> {
+    let mut x = [KNOBS[0].start, KNOBS[1].start];
+    let mut iterations = Vec::new();
+    let goal = [TARGET_PERIOD_MS, TARGET_C3_SHARE];
+    for _ in 0..MAX_ITERATIONS {
+        let (period, share) = measure(file, x, label, options)?;
+        let it = Iterate { values: x, period, share };
+        log(&it);
+        iterations.push(it);
+        if !(period.is_finite() && share.is_finite()) {
+            return Err(CalibrationError::NoConvergence { iterations: iterations.len(), period, share });
+        }
+        let r = [period - goal[0], share - goal[1]];
+        if r[0].abs() < PERIOD_CONVERGED_MS && r[1].abs() < SHARE_CONVERGED {
+            let stored = [rounded(0, x[0]), rounded(1, x[1])];
+            let source = format!(
+                "stickleg calibrate: damped Newton on (tau_h_max of type A, gapp3) from ({} ms, {} nS) to an LD period of {TARGET_PERIOD_MS} ms and a C3 share of 3/8 (reached {period:.2} ms, {share:.4} after {} iterations)",
+                KNOBS[0].start,
+                KNOBS[1].start,
+                iterations.len()
+            );
+            return Ok(Calibration { file: with_values(file, stored, &source)?, iterations });
+        }
+        // Finite-difference Jacobian of (period, share) in (x0, x1).
+        let mut jac = [[0.0; 2]; 2];
+        for j in 0..2 {
+            let mut xp = x;
+            let h = KNOBS[j].fd_step * x[j];
+            xp[j] += h;
+            let (pp, sp) = measure(file, xp, label, options)?;
+            jac[0][j] = (pp - period) / h;
+            jac[1][j] = (sp - share) / h;
+        }
+        let det = jac[0][0] * jac[1][1] - jac[0][1] * jac[1][0];
+        if !det.is_finite() || det == 0.0 {
+            return Err(CalibrationError::NoConvergence { iterations: iterations.len(), period, share });
+        }
+        let dx = [(-r[0] * jac[1][1] + r[1] * jac[0][1]) / det, (-r[1] * jac[0][0] + r[0] * jac[1][0]) / det];
+        let worst = (0..2).map(|j| (dx[j] / x[j]).abs() / MAX_RELATIVE_STEP).fold(1.0, f64::max);
+        for j in 0..2 {
+            x[j] += dx[j] / worst;
+        }
+    }
+    let last = iterations.last().expect("at least one iteration");
+    Err(CalibrationError::NoConvergence { iterations: iterations.len(), period: last.period, share: last.share })
+}
