@@ -7,7 +7,7 @@ use anyhow::Context;
 
 use crate::model::{self, ModelFile};
 use crate::output;
-use crate::sim::calibrate::{self, Evaluation, KNOBS};
+use crate::sim::calibrate::{self, Evaluation, KNOBS, PR_NAP};
 use crate::system::network;
 
 use super::{load_model, print_stdout, CliError};
@@ -47,15 +47,12 @@ pub fn run(args: &CalibrateArgs) -> Result<(), CliError> {
             KNOBS[0].label, KNOBS[1].label, KNOBS[0].start, KNOBS[0].unit, KNOBS[1].start, KNOBS[1].unit,
             calibrate::TARGET_PERIOD_MS, calibrate::TARGET_C3_SHARE
         ))?;
-        let result = calibrate::calibrate(&model.file, &label, &options, |it| {
-            let _ = print_stdout(&format!(
-                "  {} = {:.4} {}, {} = {:.5} {}: period {:.3} ms, C3 share {:.5}\n",
-                KNOBS[0].label, it.values[0], KNOBS[0].unit, KNOBS[1].label, it.values[1], KNOBS[1].unit, it.period, it.share
-            ));
+        let result = calibrate::calibrate(&model.file, &label, &options, |line| {
+            let _ = print_stdout(&format!("{line}\n"));
         })
         .context("calibration failed")?;
         file = result.file;
-        for knob in &KNOBS {
+        for knob in KNOBS.iter().chain([&PR_NAP]) {
             let (old, new) = (knob.get(&model.file), knob.get(&file));
             let note = if old == new { "unchanged" } else { "differs from the model file" };
             print_stdout(&format!("settled {} = {} {} ({note}; file had {:?})\n", knob.label, new.unwrap_or(f64::NAN), knob.unit, old))?;

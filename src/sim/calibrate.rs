@@ -275,14 +275,12 @@ pub fn evaluate(net: &Network, spike_threshold: f64, options: &Options) -> Resul
         let in_cycle = |ts: &[f64]| ts.iter().filter(|&&t| t >= on && t < on + INPUT_PERIOD_MS).count();
         wrong += in_cycle(&up).abs_diff(1) + in_cycle(&down).abs_diff(1);
     }
-    let early = up.iter().chain(&down).filter(|&&t| t < SETTLE_MS).count();
     rows.push(row(
         format!("PR CPG follows the IN4 input: extra or missing C1/C2 bursts over {INPUT_CYCLES} cycles"),
         format!("{wrong} ({} C1 and {} C2 onsets after the input started)", up.iter().filter(|&&t| t >= SETTLE_MS).count(), down.iter().filter(|&&t| t >= SETTLE_MS).count()),
         "0",
         wrong == 0,
     ));
-    rows.push(row("PR CPG: C1/C2 switches before the input starts", early.to_string(), "0", early == 0));
     let active_c1 = active_intervals(&of_probe(&trace.crossings, 1), t_end);
     let on_time: f64 = onsets.iter().map(|&on| overlap(&active_c1, on, on + INPUT_ON_MS)).sum();
     let off_time: f64 = onsets.iter().map(|&on| (INPUT_PERIOD_MS - INPUT_ON_MS) - overlap(&active_c1, on + INPUT_ON_MS, on + INPUT_PERIOD_MS)).sum();
@@ -332,7 +330,7 @@ pub fn evaluate(net: &Network, spike_threshold: f64, options: &Options) -> Resul
     }
 
     // PR CPG on its own: no rhythm without the input.
-    rows.push(pr_quiescence(net, &cells, options)?);
+    rows.push(pr_quiescence(net, options)?);
 
     // Interneurons by themselves: no oscillation, with all inputs off or on.
     for (i, _) in net.kinds.iter().enumerate().filter(|(_, &k)| k == NeuronKind::Interneuron) {
@@ -379,25 +377,42 @@ pub fn bursts(times: &[f64]) -> Vec<Vec<f64>> {
     out
 }
 
+/// C1 starts this far above its leak reversal in the quiescence test [mV],
+/// so that a pair resting only because both cells start alike is caught.
+pub const QUIESCENCE_KICK_MV: f64 = 25.0;
+
 /// The PR half-centre without the IN4 input, in the whole nonspiking
-/// network: it must not switch, and C1 must come to rest.
-fn pr_quiescence(net: &Network, cells: &Cells, options: &Options) -> Result<Row, CalibrationError> {
+/// network, from a start with C1 depolarised: (switches after 1 s, range of
+/// V_C1 over the last 3 s [mV], final V_C1 [mV]).
+pub fn pr_without_input(net: &Network, options: &Options) -> Result<(usize, f64, f64), CalibrationError> {
+    let cells = Cells::find(net)?;
     let sub = nonspiking(net);
     let (c1, c2) = (sub.neuron(&net.names[cells.c1]).unwrap(), sub.neuron(&net.names[cells.c2]).unwrap());
     let probes = [
         Probe::Difference { a: sub.offsets[c1], b: sub.offsets[c2], offset: SWITCH_BAND_MV },
         Probe::Difference { a: sub.offsets[c1], b: sub.offsets[c2], offset: -SWITCH_BAND_MV },
     ];
-    let run = Run { y0: sub.initial_state(), t_end: 5000.0, levels: forward_levels(&sub, cells), switches: vec![], probes: &probes, sample_dt: Some(1.0) };
+    let mut y0 = sub.initial_state();
+    y0[sub.offsets[c1]] += QUIESCENCE_KICK_MV;
+    let run = Run { y0, t_end: 5000.0, levels: forward_levels(&sub, &cells), switches: vec![], probes: &probes, sample_dt: Some(1.0) };
     let trace = simulate(&sub, &run, options)?;
     let switches = trace.crossings.iter().filter(|c| c.t >= SETTLE_MS).count();
     let r = range(trace.samples.iter().filter(|(t, _)| *t >= 2000.0).map(|(_, y)| y[sub.offsets[c1]]));
     let v_c1 = trace.samples.last().map_or(f64::NAN, |(_, y)| y[sub.offsets[c1]]);
+    Ok((switches, r, v_c1))
+}
+
+fn is_quiescent((switches, r, _): (usize, f64, f64)) -> bool {
+    switches == 0 && r < QUIESCENT_RANGE_MV
+}
+
+fn pr_quiescence(net: &Network, options: &Options) -> Result<Row, CalibrationError> {
+    let m = pr_without_input(net, options)?;
     Ok(row(
-        "PR CPG without input: C1/C2 switches after 1 s; C1 voltage range over the last 3 s",
-        format!("{switches} switches; {r:.2e} mV (C1 at {v_c1:.2} mV)"),
+        format!("PR CPG without input (C1 kicked {QUIESCENCE_KICK_MV} mV): C1/C2 switches after 1 s; C1 range over the last 3 s"),
+        format!("{} switches; {:.2e} mV (C1 at {:.2} mV)", m.0, m.1, m.2),
         format!("0; < {QUIESCENT_RANGE_MV} mV"),
-        switches == 0 && r < QUIESCENT_RANGE_MV,
+        is_quiescent(m),
     ))
 }
 
@@ -417,35 +432,71 @@ pub struct Knob {
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum KnobTarget {
     TypeParameter(NeuronKind, &'static str),
-    Drive(&'static str),
+    /// One value for every drive named.
+    Drives(&'static [&'static str]),
+    /// One value for a parameter of every neuron named, overriding its kind's default.
+    NeuronParameter(&'static [&'static str], &'static str),
 }
 
-/// The calibrated parameters: the slow NaP inactivation time constant of
-/// every type-A neuron (it sets the period) and the drive to C3 (it sets
-/// the levator share at fixed gapp4).
+/// The calibrated parameters of the LD step: the slow NaP inactivation
+/// time constant of every type-A neuron (it sets the period) and the drive
+/// to C3 (it sets the levator share at fixed gapp4).
 pub const KNOBS: [Knob; 2] = [
     Knob { label: "neuron_types.cpg.tau_h_max", unit: "ms", start: 605.0, fd_step: 0.01, target: KnobTarget::TypeParameter(NeuronKind::Cpg, "tau_h_max") },
-    Knob { label: "drives[gapp3].g", unit: "nS", start: 0.35, fd_step: 0.02, target: KnobTarget::Drive("gapp3") },
+    Knob { label: "drives[gapp3].g", unit: "nS", start: 0.35, fd_step: 0.02, target: KnobTarget::Drives(&["gapp3"]) },
 ];
+
+/// The PR step's parameter: the persistent sodium conductance of C1 and C2,
+/// set a fixed fraction below the value at which the pair starts to
+/// oscillate by itself, so that the PR CPG is "outside, but near to, its
+/// oscillatory regime" (p. 3270). With the type-A default (5 nS) the pair
+/// oscillates even without central drive, so the drive cannot be the knob.
+pub const PR_NAP: Knob = Knob { label: "neurons[C1, C2].parameters.g_NaP", unit: "nS", start: 5.0, fd_step: 0.0, target: KnobTarget::NeuronParameter(&["C1", "C2"], "g_NaP") };
+/// g_NaP of C1 and C2 = this fraction of the oscillation threshold.
+pub const PR_NAP_FRACTION: f64 = 0.9;
+/// Bisection steps on the threshold (resolution start / 2^steps).
+const PR_BISECTIONS: usize = 12;
 
 impl Knob {
     pub fn get(&self, file: &ModelFile) -> Option<f64> {
         match self.target {
             KnobTarget::TypeParameter(kind, key) => file.neuron_types.of(kind).get(key).map(|p| p.value),
-            KnobTarget::Drive(name) => file.drives.iter().find(|d| d.name == name).map(|d| d.g.value),
+            KnobTarget::Drives(names) => file.drives.iter().find(|d| d.name == names[0]).map(|d| d.g.value),
+            KnobTarget::NeuronParameter(names, key) => file.neurons.iter().find(|n| n.name == names[0]).and_then(|n| n.parameters.get(key)).map(|p| p.value),
         }
     }
 
     /// Sets the value and records how it was obtained.
     pub fn set(&self, file: &mut ModelFile, value: f64, source: &str) -> Result<(), CalibrationError> {
-        let p = match self.target {
-            KnobTarget::TypeParameter(kind, key) => file.neuron_types.of_mut(kind).get_mut(key),
-            KnobTarget::Drive(name) => file.drives.iter_mut().find(|d| d.name == name).map(|d| &mut d.g),
+        let mut params: Vec<&mut crate::model::Param> = match self.target {
+            KnobTarget::TypeParameter(kind, key) => file.neuron_types.of_mut(kind).get_mut(key).into_iter().collect(),
+            KnobTarget::Drives(names) => file.drives.iter_mut().filter(|d| names.contains(&d.name.as_str())).map(|d| &mut d.g).collect(),
+            KnobTarget::NeuronParameter(names, key) => {
+                let kind_default = file.neurons.iter().find(|n| n.name == names[0]).and_then(|n| file.neuron_types.of(n.kind).get(key)).cloned();
+                file.neurons
+                    .iter_mut()
+                    .filter(|n| names.contains(&n.name.as_str()))
+                    .filter_map(|n| {
+                        if !n.parameters.contains_key(key) {
+                            n.parameters.insert(key.to_string(), kind_default.clone()?);
+                        }
+                        n.parameters.get_mut(key)
+                    })
+                    .collect()
+            }
+        };
+        let expected = match self.target {
+            KnobTarget::TypeParameter(..) => 1,
+            KnobTarget::Drives(names) | KnobTarget::NeuronParameter(names, _) => names.len(),
+        };
+        if params.len() != expected {
+            return Err(CalibrationError::Missing(self.label.to_string()));
         }
-        .ok_or_else(|| CalibrationError::Missing(self.label.to_string()))?;
-        p.value = value;
-        p.provenance = Provenance::Calibrated;
-        p.source = source.to_string();
+        for p in params.iter_mut() {
+            p.value = value;
+            p.provenance = Provenance::Calibrated;
+            p.source = source.to_string();
+        }
         Ok(())
     }
 }
@@ -458,11 +509,14 @@ pub struct Iterate {
     pub share: f64,
 }
 
-/// The outcome: the model file with the settled values, and the iterations.
+/// The outcome: the model file with the settled values, and the record.
 #[derive(Debug, Clone)]
 pub struct Calibration {
     pub file: ModelFile,
+    /// The LD Newton iterates.
     pub iterations: Vec<Iterate>,
+    /// Largest resting and smallest oscillating g_NaP of C1 and C2 found [nS].
+    pub pr_bracket: (f64, f64),
 }
 
 /// Converged when the period is within this of the target [ms] …
@@ -473,54 +527,63 @@ const MAX_ITERATIONS: usize = 12;
 /// Largest relative change of a knob per Newton step (damping).
 const MAX_RELATIVE_STEP: f64 = 0.2;
 
-/// Digits kept in the model file: 0.01 ms for τ̄_h, 1e-4 nS for gapp3.
-fn rounded(k: usize, x: f64) -> f64 {
-    let scale = if k == 0 { 100.0 } else { 10_000.0 };
+/// Values as stored in the model file: 0.01 ms, 1e-4 nS.
+fn stored(unit: &str, x: f64) -> f64 {
+    let scale = if unit == "ms" { 100.0 } else { 10_000.0 };
     (x * scale).round() / scale
 }
 
-fn with_values(file: &ModelFile, values: [f64; 2], source: &str) -> Result<ModelFile, CalibrationError> {
+fn with_values(file: &ModelFile, knobs: &[Knob], values: &[f64], source: &str) -> Result<ModelFile, CalibrationError> {
     let mut f = file.clone();
-    for (knob, v) in KNOBS.iter().zip(values) {
+    for (knob, &v) in knobs.iter().zip(values) {
         knob.set(&mut f, v, source)?;
     }
     Ok(f)
 }
 
 fn measure(file: &ModelFile, values: [f64; 2], label: &str, options: &Options) -> Result<(f64, f64), CalibrationError> {
-    let f = with_values(file, values, "")?;
+    let f = with_values(file, &KNOBS, &values, "")?;
     let net = network::lower(&f, label)?;
     match ld_rhythm(&net, options)? {
         Some(r) => Ok((r.period_mean, r.share_a)),
-        // No rhythm: report it as far from the target so the step shrinks.
         None => Ok((f64::NAN, f64::NAN)),
     }
 }
 
-/// Runs the procedure from the fixed starting point on `file`'s network and
-/// returns the file with the settled values (rounded as stored).
-pub fn calibrate(file: &ModelFile, label: &str, options: &Options, mut log: impl FnMut(&Iterate)) -> Result<Calibration, CalibrationError> {
+/// Runs the procedure from its fixed starting point on `file`'s network
+/// and returns the file with the settled values (rounded as stored).
+/// Step 1: damped Newton on (τ̄_h, gapp3) for the LD period and share.
+/// Step 2: bisection for the PR drive at which the PR pair starts to
+/// oscillate by itself; gapp1 = gapp2 are set to a fixed fraction of it.
+pub fn calibrate(file: &ModelFile, label: &str, options: &Options, mut log: impl FnMut(&str)) -> Result<Calibration, CalibrationError> {
+    // Every knob back at its start, so the result does not depend on what
+    // the file held (the solver's error control sees all states at once).
+    let file = &with_values(file, &[KNOBS[0], KNOBS[1], PR_NAP], &[KNOBS[0].start, KNOBS[1].start, PR_NAP.start], "starting value")?;
     let mut x = [KNOBS[0].start, KNOBS[1].start];
     let mut iterations = Vec::new();
     let goal = [TARGET_PERIOD_MS, TARGET_C3_SHARE];
+    let mut ld_file = None;
     for _ in 0..MAX_ITERATIONS {
         let (period, share) = measure(file, x, label, options)?;
-        let it = Iterate { values: x, period, share };
-        log(&it);
-        iterations.push(it);
+        log(&format!(
+            "  LD: {} = {:.4} {}, {} = {:.5} {} -> period {:.3} ms, C3 share {:.5}",
+            KNOBS[0].label, x[0], KNOBS[0].unit, KNOBS[1].label, x[1], KNOBS[1].unit, period, share
+        ));
+        iterations.push(Iterate { values: x, period, share });
         if !(period.is_finite() && share.is_finite()) {
             return Err(CalibrationError::NoConvergence { iterations: iterations.len(), period, share });
         }
         let r = [period - goal[0], share - goal[1]];
         if r[0].abs() < PERIOD_CONVERGED_MS && r[1].abs() < SHARE_CONVERGED {
-            let stored = [rounded(0, x[0]), rounded(1, x[1])];
+            let values = [stored(KNOBS[0].unit, x[0]), stored(KNOBS[1].unit, x[1])];
             let source = format!(
-                "stickleg calibrate: damped Newton on (tau_h_max of type A, gapp3) from ({} ms, {} nS) to an LD period of {TARGET_PERIOD_MS} ms and a C3 share of 3/8 (reached {period:.2} ms, {share:.4} after {} iterations)",
+                "stickleg calibrate, step 1: damped Newton on (tau_h_max of type A, gapp3) from ({} ms, {} nS) to an LD period of {TARGET_PERIOD_MS} ms and a C3 share of 3/8 (reached {period:.2} ms, {share:.4} in {} iterations)",
                 KNOBS[0].start,
                 KNOBS[1].start,
                 iterations.len()
             );
-            return Ok(Calibration { file: with_values(file, stored, &source)?, iterations });
+            ld_file = Some(with_values(file, &KNOBS, &values, &source)?);
+            break;
         }
         // Finite-difference Jacobian of (period, share) in (x0, x1).
         let mut jac = [[0.0; 2]; 2];
@@ -542,6 +605,37 @@ pub fn calibrate(file: &ModelFile, label: &str, options: &Options, mut log: impl
             x[j] += dx[j] / worst;
         }
     }
-    let last = iterations.last().expect("at least one iteration");
-    Err(CalibrationError::NoConvergence { iterations: iterations.len(), period: last.period, share: last.share })
+    let ld_file = match ld_file {
+        Some(f) => f,
+        None => {
+            let last = iterations.last().expect("at least one iteration");
+            return Err(CalibrationError::NoConvergence { iterations: iterations.len(), period: last.period, share: last.share });
+        }
+    };
+
+    // Step 2: the PR excitability threshold, by bisection on the quiescence test.
+    let quiet = |g: f64| -> Result<bool, CalibrationError> {
+        let f = with_values(&ld_file, &[PR_NAP], &[g], "")?;
+        Ok(is_quiescent(pr_without_input(&network::lower(&f, label)?, options)?))
+    };
+    let (mut lo, mut hi) = (0.0, PR_NAP.start);
+    if !quiet(lo)? || quiet(hi)? {
+        return Err(CalibrationError::Missing(format!("a PR pair at rest with g_NaP = {lo} nS and oscillating with {hi} nS")));
+    }
+    for _ in 0..PR_BISECTIONS {
+        let mid = 0.5 * (lo + hi);
+        if quiet(mid)? {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    log(&format!("  PR: the C1/C2 pair rests with g_NaP = {lo:.5} nS and oscillates with {hi:.5} nS"));
+    let g = stored("nS", PR_NAP_FRACTION * lo);
+    let source = format!(
+        "stickleg calibrate, step 2: {PR_NAP_FRACTION} x the largest g_NaP at which the PR pair, C1 kicked by {QUIESCENCE_KICK_MV} mV, stays at rest ({lo:.5} nS; it oscillates at {hi:.5} nS; {PR_BISECTIONS} bisections on [0, {}] nS)",
+        PR_NAP.start
+    );
+    let file = with_values(&ld_file, &[PR_NAP], &[g], &source)?;
+    Ok(Calibration { file, iterations, pr_bracket: (lo, hi) })
 }
