@@ -87,3 +87,40 @@ fn bad_model_file_exits_2_naming_the_json_path() {
     expect_input_error(&["sweep", "--out", out_dir.to_str().unwrap(), "--model", "/nonexistent.json"], "/nonexistent.json");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn describe_lists_the_48_states_then_the_derived_constants() {
+    let out = stickleg(&["describe"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let states: Vec<&str> = stdout.lines().take_while(|l| !l.is_empty()).collect();
+    assert_eq!(states.len(), 48);
+    for (i, line) in states.iter().enumerate() {
+        let fields: Vec<&str> = line.split(' ').collect();
+        assert_eq!(fields.len(), 3, "{line}");
+        assert_eq!(fields[0], i.to_string());
+    }
+    assert_eq!(states[0], "0 C1.V mV");
+    assert_eq!(states[1], "1 C1.h 1");
+    assert!(states.contains(&"28 MN_pro.V mV"), "{states:?}");
+    assert!(states.contains(&"31 MN_pro.q 1"));
+    assert_eq!(&states[44..], ["44 alpha rad", "45 alpha_dot rad/s", "46 beta rad", "47 beta_dot rad/s"]);
+    // Derived constants follow, checked against the paper's printed values.
+    let c4: f64 = stdout.lines().find(|l| l.starts_with("c4 ")).unwrap().split(' ').nth(1).unwrap().parse().unwrap();
+    assert!((c4 - 6.85).abs() < 0.005);
+    // A missing model file is bad input (exit 2) and names the path.
+    let bad = stickleg(&["describe", "/nonexistent/model.json"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("/nonexistent/model.json"));
+}
+
+#[test]
+fn calibrate_check_prints_a_passing_table() {
+    let out = stickleg(&["calibrate", "--check"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    let rows: Vec<&str> = stdout.lines().filter(|l| l.starts_with("pass ") || l.starts_with("FAIL ")).collect();
+    assert!(rows.len() >= 20, "{stdout}");
+    assert!(rows.iter().all(|r| r.starts_with("pass ")), "{stdout}");
+    assert!(stdout.contains("LD CPG period"));
+}
