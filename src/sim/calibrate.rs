@@ -448,8 +448,8 @@ pub const KNOBS: [Knob; 2] = [
 
 /// The PR step's parameter: the persistent sodium conductance of C1 and C2,
 /// set a fixed fraction below the value at which the pair starts to
-/// oscillate by itself, so that the PR CPG is "outside, but near to, its
-/// oscillatory regime" (p. 3270). With the type-A default (5 nS) the pair
+/// oscillate by itself: the paper places the PR CPG just outside its
+/// oscillatory regime (p. 3268, "PR network"). With the type-A default (5 nS) the pair
 /// oscillates even without central drive, so the drive cannot be the knob.
 pub const PR_NAP: Knob = Knob { label: "neurons[C1, C2].parameters.g_NaP", unit: "nS", start: 5.0, fd_step: 0.0, target: KnobTarget::NeuronParameter(&["C1", "C2"], "g_NaP") };
 /// g_NaP of C1 and C2 = this fraction of the oscillation threshold.
