@@ -131,12 +131,18 @@ fn stop_time_and_reinit() {
     let (t, status) = cv.advance(10.0).unwrap();
     assert_eq!((t, status), (1.5, Status::Stop));
     assert!((cv.state()[0] - 1.5).abs() < 1e-9);
+    let before = cv.stats().unwrap();
+    assert!(before.steps > 0 && before.rhs_evals > 0);
     cv.reinit(1.5, &[100.0]).unwrap();
+    // CVODE zeroes its counters on ReInit; the wrapper's stay cumulative.
+    assert_eq!(cv.stats().unwrap().steps, before.steps);
     cv.set_stop_time(20.0).unwrap();
     let (t, _) = cv.advance(2.5).unwrap();
     assert_eq!(t, 2.5);
     assert!((cv.state()[0] - 101.0).abs() < 1e-6, "{}", cv.state()[0]);
-    assert_eq!(cv.stats().unwrap().reinits, 1);
+    let after = cv.stats().unwrap();
+    assert_eq!(after.reinits, 1);
+    assert!(after.steps > before.steps && after.rhs_evals > before.rhs_evals, "{before:?} {after:?}");
 }
 
 #[test]

@@ -158,11 +158,4 @@ fn network_sections_are_checked_too() {
         "slope": {"value": 4, "unit": "mV", "provenance": "guessed", "source": "test"}
     }]);
     expect_invalid(v, "connections[0].g.value", ">= 0");
-
-    let mut v = base();
-    v["protocol"] = json!({
-        "t_end": {"value": 1000, "unit": "ms", "provenance": "guessed", "source": "test"},
-        "commands": [{"t": {"value": 2000, "unit": "ms", "provenance": "guessed", "source": "test"}, "command": "backward"}]
-    });
-    expect_invalid(v, "protocol.commands[0].t.value", "after protocol.t_end");
 }

@@ -122,7 +122,8 @@ pub enum Status {
     Root(Vec<i32>),
 }
 
-/// CVODE's work counters, cumulative since creation (they survive ReInit).
+/// CVODE's work counters, cumulative since the integrator was created.
+/// CVODE resets its own counters at every ReInit; the wrapper carries them over.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
 pub struct Stats {
     pub steps: i64,
@@ -190,6 +191,8 @@ pub struct Integrator<P: OdeProblem> {
     ctx: Context,
     t: f64,
     reinits: i64,
+    /// Counters of the runs before the last ReInit.
+    carried: Stats,
     poisoned: bool,
 }
 
@@ -244,6 +247,7 @@ impl<P: OdeProblem> Integrator<P> {
             ctx,
             t: t0,
             reinits: 0,
+            carried: Stats::default(),
             poisoned: false,
         };
 
@@ -328,6 +332,8 @@ impl<P: OdeProblem> Integrator<P> {
                 value: format!("{} values for {dim} states", y0.len()),
             });
         }
+        // CVODE zeroes its counters on ReInit; keep what they held.
+        self.carried = self.stats()?;
         self.y.as_mut_slice().copy_from_slice(y0);
         // SAFETY: live handles; y has the right length.
         let code = unsafe { sys::CVodeReInit(self.mem.raw(), t0, self.y.raw()) };
@@ -388,7 +394,7 @@ impl<P: OdeProblem> Integrator<P> {
         &self.data.get().warnings
     }
 
-    /// CVODE's work counters.
+    /// CVODE's work counters since creation, summed over ReInits.
     pub fn stats(&self) -> Result<Stats, CvodeError> {
         let raw = self.mem.raw();
         let get = |name: &'static str, f: unsafe extern "C" fn(*mut c_void, *mut c_long) -> c_int| {
@@ -397,7 +403,7 @@ impl<P: OdeProblem> Integrator<P> {
             let code = unsafe { f(raw, &mut v) };
             self.check(name, code).map(|_| v as i64)
         };
-        Ok(Stats {
+        let current = Stats {
             steps: get("CVodeGetNumSteps", sys::CVodeGetNumSteps)?,
             rhs_evals: get("CVodeGetNumRhsEvals", sys::CVodeGetNumRhsEvals)?,
             rhs_evals_jacobian: get("CVodeGetNumLinRhsEvals", sys::CVodeGetNumLinRhsEvals)?,
@@ -407,8 +413,15 @@ impl<P: OdeProblem> Integrator<P> {
             nonlin_iters: get("CVodeGetNumNonlinSolvIters", sys::CVodeGetNumNonlinSolvIters)?,
             nonlin_conv_fails: get("CVodeGetNumNonlinSolvConvFails", sys::CVodeGetNumNonlinSolvConvFails)?,
             root_evals: get("CVodeGetNumGEvals", sys::CVodeGetNumGEvals)?,
-            reinits: self.reinits,
-        })
+            reinits: 0,
+        };
+        Ok(Stats { reinits: self.reinits, ..self.carried_plus(current) })
+    }
+
+    fn carried_plus(&self, current: Stats) -> Stats {
+        let mut carried = self.carried;
+        carried.reinits = 0;
+        carried + current
     }
 
     fn current_time(&self) -> Option<f64> {

@@ -2,6 +2,7 @@
 
 mod error;
 mod param;
+mod scenario;
 mod schema;
 mod validate;
 
@@ -9,6 +10,7 @@ use std::path::Path;
 
 pub use error::ModelError;
 pub use param::{Param, Provenance};
+pub use scenario::{load_run_input, parse_scenario, CommandSpec, Direction, Scenario, ScenarioFile, SCENARIO_FORMAT};
 pub use schema::*;
 pub use validate::{Coupling, LdJoint, Mechanics, Model, Muscles, PrJoint, StationaryPair};
 

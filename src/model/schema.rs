@@ -3,7 +3,8 @@
 //!
 //! The format covers the whole model of the paper: mechanics and muscles
 //! (used by the Fig. 5 sweeps), the neuromuscular coupling, and the neuronal
-//! network, its drives and a protocol of timed commands.
+//! network with its drives. What happens when (start posture, commands,
+//! duration) is a scenario, in its own file (see `scenario`).
 
 use std::collections::BTreeMap;
 
@@ -38,9 +39,6 @@ pub struct ModelFile {
     /// Tonic conductance inputs (gapp1…4, gd1…, gMN, gappCS, the β trigger).
     #[serde(default)]
     pub drives: Vec<DriveSpec>,
-    /// What happens when: end time and timed commands.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub protocol: Option<ProtocolSpec>,
 }
 
 /// Both joints, Eqs. 8–17.
@@ -249,20 +247,4 @@ pub struct DriveSpec {
     /// turns this input on and off; without one the input is tonic.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub input: Option<String>,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ProtocolSpec {
-    pub t_end: Param,
-    #[serde(default)]
-    pub commands: Vec<CommandSpec>,
-}
-
-/// A central command at a given time, e.g. switching the direction neuron.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CommandSpec {
-    pub t: Param,
-    pub command: String,
 }

@@ -275,15 +275,5 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
         c.num(&format!("drives[{i}].g"), &d.g, "nS", Range::NonNegative)?;
         c.num(&format!("drives[{i}].reversal"), &d.reversal, "mV", Range::Any)?;
     }
-    if let Some(p) = &model.protocol {
-        let t_end = c.num("protocol.t_end", &p.t_end, TIME, Range::Positive)?;
-        for (i, cmd) in p.commands.iter().enumerate() {
-            let t = c.num(&format!("protocol.commands[{i}].t"), &cmd.t, TIME, Range::NonNegative)?;
-            if t > t_end {
-                return Err(c.invalid(&format!("protocol.commands[{i}].t.value"), format!("must not be after protocol.t_end ({t_end} ms)"), t.to_string()));
-            }
-        }
-    }
-
     Ok(Model { file: model, mechanics, muscles, coupling })
 }

@@ -1,5 +1,6 @@
 //! Simulation runs: the only module that sees both the model and the solver.
 
 pub mod calibrate;
+pub mod closed_loop;
 pub mod openloop;
 pub mod sweep;

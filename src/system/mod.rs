@@ -1,5 +1,6 @@
 //! The lowered right-hand side and the pure functions it is built from.
 
+pub mod coupling;
 pub mod leg;
 pub mod mechanics;
 pub mod network;

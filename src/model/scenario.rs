@@ -1,0 +1,147 @@
+//! Scenario files: what a run does with a model. A scenario names its model
+//! file (relative to itself), the start posture, the run's length and the
+//! timed walking-direction commands.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::{ModelError, Model};
+
+/// The version tag every scenario file carries in `format`.
+pub const SCENARIO_FORMAT: &str = "stickleg-scenario/1";
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Direction {
+    Forward,
+    Backward,
+}
+
+impl Direction {
+    /// The name of the model's switched input that carries this command.
+    pub fn input(self) -> &'static str {
+        match self {
+            Direction::Forward => "forward",
+            Direction::Backward => "backward",
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Must be [`SCENARIO_FORMAT`].
+    pub format: String,
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// The model file, as a path relative to the scenario file.
+    pub model: String,
+    /// Length of the run [ms].
+    pub t_end_ms: f64,
+    /// Start posture [deg]; the moduli start at the stationary pair of the
+    /// nearer end position, so the leg starts at rest.
+    pub alpha0_deg: f64,
+    pub beta0_deg: f64,
+    /// Walking-direction commands; the first must be at t = 0.
+    pub commands: Vec<CommandSpec>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CommandSpec {
+    pub t_ms: f64,
+    pub direction: Direction,
+}
+
+/// A checked scenario with its model loaded.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    pub file: ScenarioFile,
+    /// Where the model came from (for run.json) and its text (for its hash).
+    pub model_path: Option<PathBuf>,
+    pub model_text: String,
+    pub model: Model,
+}
+
+impl Scenario {
+    /// Forward walking for `t_end_ms` from α = 28°, β = 30°, for a model
+    /// given directly instead of through a scenario file.
+    pub fn default_for(model: Model, model_path: Option<PathBuf>, model_text: String, t_end_ms: f64) -> Scenario {
+        let file = ScenarioFile {
+            format: SCENARIO_FORMAT.into(),
+            name: "forward (default)".into(),
+            description: "forward walking from the protracted, depressed posture".into(),
+            model: model_path.as_ref().map_or("built-in".into(), |p| p.display().to_string()),
+            t_end_ms,
+            alpha0_deg: 28.0,
+            beta0_deg: 30.0,
+            commands: vec![CommandSpec { t_ms: 0.0, direction: Direction::Forward }],
+        };
+        Scenario { file, model_path, model_text, model }
+    }
+}
+
+fn check(file: &ScenarioFile, label: &str, model: &Model) -> Result<(), ModelError> {
+    let bad = |path: &str, rule: &str, got: String| Err(ModelError::invalid(label, path, rule, got));
+    if file.format != SCENARIO_FORMAT {
+        return bad("format", &format!("must be \"{SCENARIO_FORMAT}\""), format!("\"{}\"", file.format));
+    }
+    if !(file.t_end_ms.is_finite() && file.t_end_ms > 0.0) {
+        return bad("t_end_ms", "must be finite and > 0", file.t_end_ms.to_string());
+    }
+    let m = &model.mechanics;
+    let (a_lo, a_hi) = (m.pr.alpha_protracted.to_degrees(), m.pr.alpha_retracted.to_degrees());
+    if !(file.alpha0_deg >= a_lo && file.alpha0_deg <= a_hi) {
+        return bad("alpha0_deg", &format!("must lie in the model's alpha range [{a_lo}, {a_hi}] deg"), file.alpha0_deg.to_string());
+    }
+    let (b_lo, b_hi) = (m.ld.beta_depressed.to_degrees(), m.ld.beta_levated.to_degrees());
+    if !(file.beta0_deg >= b_lo && file.beta0_deg <= b_hi) {
+        return bad("beta0_deg", &format!("must lie in the model's beta range [{b_lo}, {b_hi}] deg"), file.beta0_deg.to_string());
+    }
+    match file.commands.first() {
+        None => return bad("commands", "must start with a command at t_ms = 0", "[]".into()),
+        Some(c) if c.t_ms != 0.0 => return bad("commands[0].t_ms", "must be 0 (the starting direction)", c.t_ms.to_string()),
+        _ => {}
+    }
+    for (i, w) in file.commands.windows(2).enumerate() {
+        let t = w[1].t_ms;
+        if !(t.is_finite() && t > w[0].t_ms && t <= file.t_end_ms) {
+            return bad(
+                &format!("commands[{}].t_ms", i + 1),
+                &format!("must be finite, later than the command before ({} ms) and not after t_end_ms ({} ms)", w[0].t_ms, file.t_end_ms),
+                t.to_string(),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Parses a scenario; `dir` resolves its model path, `label` names it in errors.
+pub fn parse_scenario(text: &str, label: &str, dir: &Path) -> Result<Scenario, ModelError> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    let file: ScenarioFile = serde_path_to_error::deserialize(de)
+        .map_err(|e| ModelError::Parse { file: label.to_string(), path: e.path().to_string(), message: e.into_inner().to_string() })?;
+    let model_path = dir.join(&file.model);
+    let model_text = std::fs::read_to_string(&model_path).map_err(|source| ModelError::Io { path: model_path.clone(), source })?;
+    let model = super::parse(&model_text, &model_path.display().to_string())?;
+    check(&file, label, &model)?;
+    Ok(Scenario { file, model_path: Some(model_path), model_text, model })
+}
+
+/// Reads either a scenario or a model file (told apart by `format`). A model
+/// file gets the default scenario with `t_end_ms`.
+pub fn load_run_input(path: &Path, t_end_ms: f64) -> Result<Scenario, ModelError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io { path: path.to_path_buf(), source })?;
+    let label = path.display().to_string();
+    let format = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .and_then(|v| v.get("format").and_then(|f| f.as_str()).map(str::to_string));
+    if format.as_deref() == Some(SCENARIO_FORMAT) {
+        parse_scenario(&text, &label, path.parent().unwrap_or(Path::new(".")))
+    } else {
+        let model = super::parse(&text, &label)?;
+        Ok(Scenario::default_for(model, Some(path.to_path_buf()), text, t_end_ms))
+    }
+}
