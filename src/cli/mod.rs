@@ -2,6 +2,7 @@
 
 mod calibrate;
 mod describe;
+mod run;
 mod sweep;
 
 use std::path::{Path, PathBuf};
@@ -29,17 +30,21 @@ pub enum Command {
     /// Calibrate the open-loop network to the paper's rhythm and print the
     /// target table (pass/fail per target).
     Calibrate(calibrate::CalibrateArgs),
+    /// Closed-loop simulation of a scenario: trace.csv, spikes.csv, run.json.
+    Run(run::RunArgs),
 }
 
-/// Solver settings shared by the commands.
+/// Solver settings shared by the commands; the tolerances' defaults depend
+/// on the command (see [`SolverArgs::options`]).
 #[derive(Debug, Clone, clap::Args)]
 pub struct SolverArgs {
-    /// Relative tolerance of CVODE (> 0).
-    #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
-    pub rtol: f64,
-    /// Absolute tolerance of CVODE for every state (> 0; angles in rad, velocities in rad/s).
-    #[arg(long, default_value_t = 1e-12, allow_hyphen_values = true)]
-    pub atol: f64,
+    /// Relative tolerance of CVODE (> 0) [default: 1e-10 for sweep, 1e-7 for run].
+    #[arg(long, allow_hyphen_values = true)]
+    pub rtol: Option<f64>,
+    /// Absolute tolerance of CVODE for every state (> 0; mV, gates, rad, rad/s)
+    /// [default: 1e-12 for sweep, 1e-7 for run].
+    #[arg(long, allow_hyphen_values = true)]
+    pub atol: Option<f64>,
     /// Linear multistep method.
     #[arg(long, value_enum, default_value_t = MethodArg::Bdf)]
     pub method: MethodArg,
@@ -55,9 +60,10 @@ pub enum MethodArg {
 }
 
 impl SolverArgs {
-    pub fn options(&self) -> Result<Options, CliError> {
-        positive("--rtol", self.rtol)?;
-        positive("--atol", self.atol)?;
+    /// The options, with `defaults` = (rtol, atol) where no flag was given.
+    pub fn options(&self, defaults: (f64, f64)) -> Result<Options, CliError> {
+        let rtol = positive("--rtol", self.rtol.unwrap_or(defaults.0))?;
+        let atol = positive("--atol", self.atol.unwrap_or(defaults.1))?;
         if self.max_steps <= 0 {
             return Err(CliError::input(format!("--max-steps: must be > 0, got {}", self.max_steps)));
         }
@@ -66,8 +72,8 @@ impl SolverArgs {
                 MethodArg::Bdf => Method::Bdf,
                 MethodArg::Adams => Method::Adams,
             },
-            rtol: self.rtol,
-            atol: AbsTol::Scalar(self.atol),
+            rtol,
+            atol: AbsTol::Scalar(atol),
             max_steps: self.max_steps,
             ..Options::default()
         })
@@ -143,5 +149,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Sweep(args) => sweep::run(&args),
         Command::Describe(args) => describe::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
+        Command::Run(args) => run::run(&args),
     }
 }

@@ -32,6 +32,10 @@ pub struct SweepArgs {
     pub solver: SolverArgs,
 }
 
+/// Default (rtol, atol): tight, since the sweeps check a 1 % criterion and
+/// serve as a reference for other solvers.
+const SWEEP_TOLERANCES: (f64, f64) = (1e-10, 1e-12);
+
 /// The paper's acceptance criterion for the sweeps (pp. 3272–3273).
 const STATIONARY_PERCENT: f64 = 1.0;
 
@@ -40,7 +44,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     if let Some(s) = args.inertia_scale {
         model.mechanics.inertia_scale = positive("--inertia-scale", s)?;
     }
-    let options = args.solver.options()?;
+    let options = args.solver.options(SWEEP_TOLERANCES)?;
     let dt = positive("--dt-ms", args.dt_ms)?;
     let shortest = SweepKind::ALL
         .iter()
@@ -68,7 +72,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         "solver": {
             "method": format!("{:?}", options.method),
             "rtol": options.rtol,
-            "atol": args.solver.atol,
+            "atol": options.atol,
             "output_step_ms": dt,
         },
         "criterion": { "relative_error_percent_below": STATIONARY_PERCENT },

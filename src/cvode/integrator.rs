@@ -30,7 +30,8 @@ impl Method {
 }
 
 /// Absolute tolerance: one value for all components, or one per component.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(untagged)]
 pub enum AbsTol {
     Scalar(f64),
     PerComponent(Vec<f64>),

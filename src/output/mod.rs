@@ -1,6 +1,7 @@
 //! Output files: CSV tables and JSON records, each written atomically.
 
 pub mod atomic;
+pub mod trace;
 
 use std::io::Write;
 use std::path::Path;

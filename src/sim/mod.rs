@@ -2,5 +2,6 @@
 
 pub mod calibrate;
 pub mod closed_loop;
+pub mod metrics;
 pub mod openloop;
 pub mod sweep;

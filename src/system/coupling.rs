@@ -6,7 +6,9 @@
 //! to u and lets u tend to the stationary modulus k∞ of the current target
 //! posture, so during an AP starting at t0
 //!
-//!     k(t) = k∞ − (k∞ − k(t0)) exp(−(a0 + b)(t − t0)),   t0 ≤ t < t0 + t_AP,
+//! ```text
+//! k(t) = k∞ − (k∞ − k(t0)) exp(−(a0 + b)(t − t0)),   t0 ≤ t < t0 + t_AP,
+//! ```
 //!
 //! and between APs k decays as k(t1) exp(−b (t − t1)). These are the exact
 //! solutions of dk/dt = (a0 + b)(k∞ − k) and dk/dt = −b k; the moduli are

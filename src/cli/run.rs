@@ -1,0 +1,150 @@
+//! `stickleg run`: a closed-loop simulation of a scenario (or of a model
+//! with the default forward-walking scenario).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+use serde_json::json;
+use sha2::{Digest, Sha256};
+
+use super::{positive, prepare_out_dir, print_stdout, CliError, SolverArgs};
+use crate::cvode;
+use crate::model::{self, Scenario};
+use crate::output::{self, trace::TraceWriter};
+use crate::sim::closed_loop::{self, OnsetDetection, RunConfig, MOTONEURONS};
+use crate::sim::metrics::{self, Record};
+use crate::system::leg::Leg;
+
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Scenario file (e.g. models/forward.json) or model file (run with the
+    /// default scenario: forward walking from α = 28°, β = 30°).
+    pub input: PathBuf,
+    /// Folder for trace.csv, spikes.csv and run.json (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Length of the run [ms] (default: the scenario's t_end_ms; 14000 for a bare model).
+    #[arg(long, allow_hyphen_values = true)]
+    pub t_end_ms: Option<f64>,
+    /// Output step of trace.csv [ms].
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
+    pub dt_ms: f64,
+    /// How spike onsets are found: root finding, or the paper's check at output steps.
+    #[arg(long, value_enum, default_value_t = OnsetDetection::Roots)]
+    pub onsets: OnsetDetection,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}
+
+/// Default (rtol, atol) of closed-loop runs.
+pub const RUN_TOLERANCES: (f64, f64) = (1e-7, 1e-7);
+/// Length of a run of a bare model file [ms] (the paper's typical 14 s).
+pub const DEFAULT_T_END_MS: f64 = 14_000.0;
+
+fn sha256_hex(text: &str) -> String {
+    Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+pub fn run(args: &RunArgs) -> Result<(), CliError> {
+    let t_end_flag = args.t_end_ms.map(|t| positive("--t-end-ms", t)).transpose()?;
+    let scenario_text = std::fs::read_to_string(&args.input)
+        .map_err(|e| CliError::input(format!("{}: cannot read: {e}", args.input.display())))?;
+    let scenario: Scenario =
+        model::load_run_input(&args.input, t_end_flag.unwrap_or(DEFAULT_T_END_MS)).map_err(|e| CliError::input(e.to_string()))?;
+    let t_end = t_end_flag.unwrap_or(scenario.file.t_end_ms);
+    let dt = positive("--dt-ms", args.dt_ms)?;
+    if dt > t_end {
+        return Err(CliError::input(format!("--dt-ms: must not exceed the run's length ({t_end} ms), got {dt}")));
+    }
+    let options = args.solver.options(RUN_TOLERANCES)?;
+    let out = prepare_out_dir(&args.out)?;
+    let label = scenario.model_path.as_ref().map_or("built-in".into(), |p| p.display().to_string());
+    let leg = Leg::new(&scenario.model, &label).map_err(|e| CliError::input(e.to_string()))?;
+    let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
+
+    let trace_path = out.join("trace.csv");
+    let mut trace = TraceWriter::create(&trace_path, &names, leg.alpha_index()).with_context(|| format!("creating {}", trace_path.display()))?;
+    let mut record = Record::default();
+    let config = RunConfig { t_end, dt, onsets: args.onsets, options: options.clone() };
+    let started = Instant::now();
+    let outcome = closed_loop::run(&scenario, &config, |s| {
+        record.t.push(s.t);
+        record.alpha_deg.push(s.y[leg.alpha_index()].to_degrees());
+        record.beta_deg.push(s.y[leg.alpha_index() + 2].to_degrees());
+        record.f_lev.push(s.forces[2]);
+        record.f_dep.push(s.forces[3]);
+        if s.t == 0.0 {
+            record.trigger_at_start = s.trigger;
+        }
+        trace.row(s)
+    })
+    .context("closed-loop run failed")?;
+    let wall = started.elapsed().as_secs_f64();
+    trace.commit().with_context(|| format!("writing {}", trace_path.display()))?;
+    let spikes_path = out.join("spikes.csv");
+    output::trace::write_spikes(&spikes_path, &outcome.spikes).with_context(|| format!("writing {}", spikes_path.display()))?;
+
+    for &(i, t) in &outcome.spikes {
+        record.spikes[i].push(t);
+    }
+    record.trigger_changes = outcome.trigger_changes.clone();
+    let m = metrics::compute(&record, dt);
+    let targets = metrics::forward_targets(&m);
+
+    let is_scenario = scenario.model_path.as_deref() != Some(args.input.as_path());
+    let run_json = json!({
+        "stickleg_version": env!("CARGO_PKG_VERSION"),
+        "sundials_version": cvode::sundials_version(),
+        "scenario": if is_scenario {
+            json!({"path": args.input.display().to_string(), "sha256": sha256_hex(&scenario_text), "file": scenario.file})
+        } else {
+            json!({"default": scenario.file})
+        },
+        "model": {
+            "path": label,
+            "sha256": sha256_hex(&scenario.model_text),
+            "file": scenario.model.file,
+        },
+        "t_end_ms": t_end,
+        "output_step_ms": dt,
+        "spike_onsets": args.onsets,
+        "solver": {
+            "method": options.method,
+            "linear_solver": "dense, Newton iteration, finite-difference Jacobian",
+            "rtol": options.rtol,
+            "atol": options.atol,
+            "max_steps_per_output": options.max_steps,
+        },
+        "solver_stats": outcome.stats,
+        "wall_time_s": wall,
+        "spike_counts": MOTONEURONS.iter().enumerate().map(|(i, n)| (n.to_string(), record.spikes[i].len())).collect::<std::collections::BTreeMap<_, _>>(),
+        "metrics_after_ms": metrics::SKIP_MS,
+        "metrics": m,
+        "targets": targets,
+    });
+    let json_path = out.join("run.json");
+    output::write_json(&json_path, &run_json).with_context(|| format!("writing {}", json_path.display()))?;
+
+    let mut text = format!(
+        "{} ms of {} in {wall:.2} s wall time ({} steps, {} spikes, {} trigger switches)\n\nforward-walking targets (means over the cycles after {} ms):\n",
+        t_end,
+        scenario.file.name,
+        outcome.stats.steps,
+        outcome.spikes.len(),
+        outcome.trigger_changes.len(),
+        metrics::SKIP_MS
+    );
+    for r in &targets {
+        text.push_str(&format!("{}  {:<55} {:<34} [{}]\n", if r.pass { "pass" } else { "FAIL" }, r.target, r.value, r.requirement));
+    }
+    let g = |k: &str| m.get(k).map_or(f64::NAN, |s| s.mean);
+    text.push_str(&format!(
+        "trigger on (beta < 38 deg) for {:.4} of the period; retractor burst {:.4}, retraction {:.4}\n",
+        g("trigger_on_fraction"),
+        g("retractor_burst_fraction"),
+        g("retraction_fraction")
+    ));
+    text.push_str(&format!("wrote trace.csv, spikes.csv and run.json to {}\n", out.display()));
+    print_stdout(&text)
+}

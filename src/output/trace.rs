@@ -1,0 +1,56 @@
+//! The closed-loop trace and spike files, streamed row by row.
+
+use std::io::{self, Write};
+use std::path::Path;
+
+use super::atomic::AtomicFile;
+use crate::sim::closed_loop::{Sample, MOTONEURONS};
+
+/// Columns after the state names.
+pub const TRACE_TAIL: [&str; 9] = ["k_pro", "k_ret", "k_lev", "k_dep", "F_pro", "F_ret", "F_lev", "F_dep", "trigger"];
+
+/// trace.csv: `t_ms, alpha_deg, beta_deg`, every state by its `describe`
+/// name, the four moduli [mN/mm²], the four forces [mN] and the trigger (0/1).
+pub struct TraceWriter {
+    file: AtomicFile,
+    alpha: usize,
+}
+
+impl TraceWriter {
+    /// `states` are the state names in state-vector order; `alpha` is α's index.
+    pub fn create(path: &Path, states: &[String], alpha: usize) -> io::Result<Self> {
+        let mut file = AtomicFile::create(path)?;
+        let mut header = vec!["t_ms", "alpha_deg", "beta_deg"];
+        header.extend(states.iter().map(String::as_str));
+        header.extend(TRACE_TAIL);
+        writeln!(file, "{}", header.join(","))?;
+        Ok(TraceWriter { file, alpha })
+    }
+
+    pub fn row(&mut self, s: &Sample<'_>) -> io::Result<()> {
+        let f = &mut self.file;
+        write!(f, "{},{},{}", s.t, s.y[self.alpha].to_degrees(), s.y[self.alpha + 2].to_degrees())?;
+        for v in s.y {
+            write!(f, ",{v}")?;
+        }
+        let k = &s.k;
+        for v in [k.k_protractor, k.k_retractor, k.k_levator, k.k_depressor].iter().chain(&s.forces) {
+            write!(f, ",{v}")?;
+        }
+        writeln!(f, ",{}", u8::from(s.trigger))
+    }
+
+    pub fn commit(self) -> io::Result<()> {
+        self.file.commit()
+    }
+}
+
+/// spikes.csv: `neuron,t_ms`, one row per motoneuron spike onset, in time order.
+pub fn write_spikes(path: &Path, spikes: &[(usize, f64)]) -> io::Result<()> {
+    let mut f = AtomicFile::create(path)?;
+    writeln!(f, "neuron,t_ms")?;
+    for &(i, t) in spikes {
+        writeln!(f, "{},{t}", MOTONEURONS[i])?;
+    }
+    f.commit()
+}
