@@ -69,14 +69,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let config = RunConfig { t_end, dt, onsets: args.onsets, options: options.clone() };
     let started = Instant::now();
     let outcome = closed_loop::run(&scenario, &config, |s| {
-        record.t.push(s.t);
-        record.alpha_deg.push(s.y[leg.alpha_index()].to_degrees());
-        record.beta_deg.push(s.y[leg.alpha_index() + 2].to_degrees());
-        record.f_lev.push(s.forces[2]);
-        record.f_dep.push(s.forces[3]);
-        if s.t == 0.0 {
-            record.trigger_at_start = s.trigger;
-        }
+        record.push(s, leg.alpha_index());
         trace.row(s)
     })
     .context("closed-loop run failed")?;
@@ -85,10 +78,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let spikes_path = out.join("spikes.csv");
     output::trace::write_spikes(&spikes_path, &outcome.spikes).with_context(|| format!("writing {}", spikes_path.display()))?;
 
-    for &(i, t) in &outcome.spikes {
-        record.spikes[i].push(t);
-    }
-    record.trigger_changes = outcome.trigger_changes.clone();
+    record.add_events(&outcome);
     let m = metrics::compute(&record, dt);
     let targets = metrics::forward_targets(&m);
 

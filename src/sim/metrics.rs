@@ -10,6 +10,7 @@
 use std::collections::BTreeMap;
 
 use super::calibrate::{bursts, Row};
+use super::closed_loop::{Outcome, Sample};
 
 /// Metrics are taken over the cycles after this time [ms].
 pub const SKIP_MS: f64 = 1000.0;
@@ -57,6 +58,28 @@ pub struct Record {
     pub trigger_changes: Vec<(f64, bool)>,
     /// Trigger state at t = 0.
     pub trigger_at_start: bool,
+}
+
+impl Record {
+    /// Records one output step; `alpha` is α's index in the state vector.
+    pub fn push(&mut self, s: &Sample<'_>, alpha: usize) {
+        if self.t.is_empty() {
+            self.trigger_at_start = s.trigger;
+        }
+        self.t.push(s.t);
+        self.alpha_deg.push(s.y[alpha].to_degrees());
+        self.beta_deg.push(s.y[alpha + 2].to_degrees());
+        self.f_lev.push(s.forces[2]);
+        self.f_dep.push(s.forces[3]);
+    }
+
+    /// Adds the run's spikes and trigger switches.
+    pub fn add_events(&mut self, outcome: &Outcome) {
+        for &(i, t) in &outcome.spikes {
+            self.spikes[i].push(t);
+        }
+        self.trigger_changes.extend_from_slice(&outcome.trigger_changes);
+    }
 }
 
 /// Centred moving average over `width` [ms] of a series sampled every `dt`.
