@@ -124,3 +124,53 @@ fn calibrate_check_prints_a_passing_table() {
     assert!(rows.iter().all(|r| r.starts_with("pass ")), "{stdout}");
     assert!(stdout.contains("LD CPG period"));
 }
+
+#[test]
+fn run_writes_trace_spikes_and_run_json() {
+    let dir = scratch("run");
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
+    let out = stickleg(&["run", scenario, "--out", dir.to_str().unwrap(), "--t-end-ms", "300"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let trace = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+    let header: Vec<&str> = trace.lines().next().unwrap().split(',').collect();
+    assert_eq!(&header[..4], ["t_ms", "alpha_deg", "beta_deg", "C1.V"]);
+    assert_eq!(header.len(), 3 + 48 + 9);
+    assert_eq!(header[header.len() - 1], "trigger");
+    assert_eq!(trace.lines().count(), 1 + 601, "rows 0, 0.5, ..., 300 ms");
+    let spikes = std::fs::read_to_string(dir.join("spikes.csv")).unwrap();
+    assert_eq!(spikes.lines().next(), Some("neuron,t_ms"));
+    assert!(spikes.lines().skip(1).all(|l| ["MN_pro", "MN_ret", "MN_lev", "MN_dep"].contains(&l.split(',').next().unwrap())));
+    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["model"]["sha256"].as_str().unwrap().len(), 64);
+    assert_eq!(run["scenario"]["sha256"].as_str().unwrap().len(), 64);
+    assert!(run["solver_stats"]["steps"].as_i64().unwrap() > 0);
+    assert!(run["metrics"]["step_period_ms"].is_object());
+    assert_eq!(run["sundials_version"].as_str().unwrap().split('.').next(), Some("6"));
+}
+
+#[test]
+fn bad_scenarios_exit_2_naming_the_place() {
+    let dir = scratch("badscenario");
+    std::fs::create_dir_all(&dir).unwrap();
+    let models = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
+    let text = std::fs::read_to_string(format!("{models}/forward.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["model"] = serde_json::json!(format!("{models}/leg.json"));
+    v["commands"] = serde_json::json!([{"t_ms": 0, "direction": "forward"}, {"t_ms": 99999, "direction": "backward"}]);
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, v.to_string()).unwrap();
+    let out = stickleg(&["run", bad.to_str().unwrap(), "--out", dir.join("o").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("commands[1].t_ms"), "{err}");
+    v["commands"] = serde_json::json!([{"t_ms": 0, "direction": "sideways"}]);
+    std::fs::write(&bad, v.to_string()).unwrap();
+    let out = stickleg(&["run", bad.to_str().unwrap(), "--out", dir.join("o").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("commands[0].direction"));
+    let out = stickleg(&["run", "/nonexistent.json", "--out", dir.join("o").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = stickleg(&["run", &format!("{models}/forward.json"), "--out", dir.join("o").to_str().unwrap(), "--dt-ms", "-1"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--dt-ms"));
+}

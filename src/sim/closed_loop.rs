@@ -38,6 +38,8 @@ pub enum RunError {
     Missing(String),
     #[error("writing output: {0}")]
     Output(#[from] std::io::Error),
+    #[error("the event loop made no progress at t = {t} ms (a bug: please report it with the scenario)")]
+    Stalled { t: f64 },
 }
 
 /// What a run records at each output step.
@@ -215,7 +217,9 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
     let mut prev_v: [f64; 4] = std::array::from_fn(|i| y0[mn_v[i]]);
     let mut t = 0.0;
     let mut stop = f64::NAN;
+    let mut stalled = 0;
     while t < config.t_end && !time_eq(t, config.t_end) {
+        let t_before = t;
         let p = ode.problem();
         let command_t = commands.get(next_command).map_or(f64::INFINITY, |c| c.t_ms);
         let ap_end = [p.pr.next_ap_end(t), p.ld.next_ap_end(t)].into_iter().flatten().fold(f64::INFINITY, f64::min);
@@ -225,7 +229,10 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
             stop = new_stop;
         }
         let t_out = (next_out as f64 * config.dt).min(stop);
-        let (t_ret, status) = ode.advance(t_out)?;
+        // An output step, AP end or command may coincide with the time just
+        // reached (to rounding): handle it here, since CVODE refuses a tout
+        // that close to the current time.
+        let (t_ret, status) = if time_eq(t_out, t) { (t_out, Status::Stop) } else { ode.advance(t_out)? };
         t = t_ret;
         let mut restart = false;
         let spike = |ode: &mut Integrator<LegProblem<'_>>, i: usize, t: f64, outcome: &mut Outcome, last_onset: &mut [f64; 4]| {
@@ -287,6 +294,11 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
         if restart {
             let y = ode.state().to_vec();
             ode.reinit(t, &y)?;
+        }
+        // Events at one instant take a few passes; more means a loop.
+        stalled = if t > t_before { 0 } else { stalled + 1 };
+        if stalled > 100 {
+            return Err(RunError::Stalled { t });
         }
     }
     outcome.stats = ode.stats()?;
