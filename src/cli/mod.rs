@@ -2,6 +2,7 @@
 
 mod calibrate;
 mod describe;
+mod phases;
 mod run;
 mod sweep;
 
@@ -32,6 +33,9 @@ pub enum Command {
     Calibrate(calibrate::CalibrateArgs),
     /// Closed-loop simulation of a scenario: trace.csv, spikes.csv, run.json.
     Run(run::RunArgs),
+    /// The direction switch at several phases of the step cycle, both ways:
+    /// phases.csv and phases.json.
+    Phases(phases::PhasesArgs),
 }
 
 /// Solver settings shared by the commands; the tolerances' defaults depend
@@ -150,5 +154,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Describe(args) => describe::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Run(args) => run::run(&args),
+        Command::Phases(args) => phases::run(&args),
     }
 }

@@ -12,8 +12,9 @@ use super::{positive, prepare_out_dir, print_stdout, CliError, SolverArgs};
 use crate::cvode;
 use crate::model::{self, Scenario};
 use crate::output::{self, trace::TraceWriter};
-use crate::sim::closed_loop::{self, OnsetDetection, RunConfig, MOTONEURONS};
-use crate::sim::metrics::{self, Record};
+use crate::sim::closed_loop::{OnsetDetection, RunConfig, MOTONEURONS};
+use crate::sim::metrics;
+use crate::sim::switching;
 use crate::system::leg::Leg;
 
 #[derive(Debug, clap::Args)]
@@ -65,22 +66,21 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
 
     let trace_path = out.join("trace.csv");
     let mut trace = TraceWriter::create(&trace_path, &names, leg.alpha_index()).with_context(|| format!("creating {}", trace_path.display()))?;
-    let mut record = Record::default();
     let config = RunConfig { t_end, dt, onsets: args.onsets, options: options.clone() };
+    let mut scenario = scenario;
+    scenario.file.t_end_ms = t_end;
+    let ignored = scenario.file.commands.iter().filter(|c| c.t_ms >= t_end).count();
+    scenario.file.commands.retain(|c| c.t_ms < t_end || c.t_ms == 0.0);
     let started = Instant::now();
-    let outcome = closed_loop::run(&scenario, &config, |s| {
-        record.push(s, leg.alpha_index());
-        trace.row(s)
-    })
-    .context("closed-loop run failed")?;
+    let rec = switching::record_run_with(&scenario, &config, |s| trace.row(s)).context("closed-loop run failed")?;
     let wall = started.elapsed().as_secs_f64();
     trace.commit().with_context(|| format!("writing {}", trace_path.display()))?;
+    let outcome = &rec.outcome;
     let spikes_path = out.join("spikes.csv");
     output::trace::write_spikes(&spikes_path, &outcome.spikes).with_context(|| format!("writing {}", spikes_path.display()))?;
-
-    record.add_events(&outcome);
-    let m = metrics::compute(&record, dt);
-    let targets = metrics::forward_targets(&m);
+    let record = &rec.record;
+    let m = metrics::compute(record, dt);
+    let (targets, switches) = switching::scenario_targets(&scenario, &rec, dt);
 
     let is_scenario = scenario.model_path.as_deref() != Some(args.input.as_path());
     let run_json = json!({
@@ -97,6 +97,10 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             "file": scenario.model.file,
         },
         "t_end_ms": t_end,
+        "commands": scenario.file.commands,
+        "commands_after_t_end_ignored": ignored,
+        "trigger_switches": outcome.trigger_changes.iter().map(|&(t, on)| json!({"t_ms": t, "on": on})).collect::<Vec<_>>(),
+        "switches": switches,
         "output_step_ms": dt,
         "spike_onsets": args.onsets,
         "solver": {
@@ -117,7 +121,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     output::write_json(&json_path, &run_json).with_context(|| format!("writing {}", json_path.display()))?;
 
     let mut text = format!(
-        "{} ms of {} in {wall:.2} s wall time ({} steps, {} spikes, {} trigger switches)\n\nforward-walking targets (means over the cycles after {} ms):\n",
+        "{} ms of {} in {wall:.2} s wall time ({} steps, {} spikes, {} trigger switches)\n\ntargets (means over the cycles after {} ms):\n",
         t_end,
         scenario.file.name,
         outcome.stats.steps,
@@ -126,7 +130,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         metrics::SKIP_MS
     );
     for r in &targets {
-        text.push_str(&format!("{}  {:<55} {:<34} [{}]\n", if r.pass { "pass" } else { "FAIL" }, r.target, r.value, r.requirement));
+        text.push_str(&format!("{}  {:<60} {:<34} [{}]\n", if r.pass { "pass" } else { "FAIL" }, r.target, r.value, r.requirement));
     }
     let g = |k: &str| m.get(k).map_or(f64::NAN, |s| s.mean);
     text.push_str(&format!(

@@ -14,6 +14,9 @@ use super::closed_loop::{Outcome, Sample};
 
 /// Metrics are taken over the cycles after this time [ms].
 pub const SKIP_MS: f64 = 1000.0;
+/// After a direction command, the walking targets of the new direction are
+/// measured from this much later [ms] (about one step).
+pub const SETTLE_AFTER_COMMAND_MS: f64 = 600.0;
 /// Width of the moving average applied to α and β before turning points
 /// are sought [ms].
 pub const SMOOTHING_MS: f64 = 5.0;
@@ -189,12 +192,12 @@ fn on_time(changes: &[(f64, bool)], at_start: bool, a: f64, b: f64) -> f64 {
     on
 }
 
-/// Phase metrics of one angle from its turning points after [`SKIP_MS`]:
+/// Phase metrics of one angle from its turning points in `window`:
 /// rise fractions (minimum → next maximum over the minimum-to-minimum
 /// period), the minima and maxima [deg], and the times of the maxima [ms].
-fn angle_phases(t: &[f64], x: &[f64], dt: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+fn angle_phases(t: &[f64], x: &[f64], dt: f64, window: (f64, f64)) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
     let s = smooth(x, dt, SMOOTHING_MS);
-    let tp: Vec<Turn> = turning_points(&s, TURN_HYSTERESIS_DEG).into_iter().filter(|p| t[p.index] >= SKIP_MS).collect();
+    let tp: Vec<Turn> = turning_points(&s, TURN_HYSTERESIS_DEG).into_iter().filter(|p| t[p.index] >= window.0 && t[p.index] < window.1).collect();
     let (mut rise, mut mins, mut maxs, mut max_times) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for w in tp.windows(3) {
         if !w[0].is_max && w[1].is_max && !w[2].is_max {
@@ -214,10 +217,22 @@ fn angle_phases(t: &[f64], x: &[f64], dt: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>,
 
 /// Every metric, by name, each a mean over the cycles after [`SKIP_MS`].
 pub fn compute(r: &Record, dt: f64) -> BTreeMap<&'static str, Stat> {
+    compute_window(r, dt, (SKIP_MS, f64::INFINITY))
+}
+
+/// Is the trigger on (the leg in stance) at time t?
+pub fn trigger_at(r: &Record, t: f64) -> bool {
+    r.trigger_changes.iter().take_while(|c| c.0 <= t).last().map_or(r.trigger_at_start, |c| c.1)
+}
+
+/// Every metric, over the cycles (levator onset to levator onset) that start
+/// in `window` [ms] and end before the run does.
+pub fn compute_window(r: &Record, dt: f64, window: (f64, f64)) -> BTreeMap<&'static str, Stat> {
     let mut m = BTreeMap::new();
+    let (from, to) = window;
     let spans: Vec<Vec<(f64, f64)>> = r.spikes.iter().map(|s| burst_spans(s)).collect();
     let (pro, ret, lev, dep) = (&spans[0], &spans[1], &spans[2], &spans[3]);
-    let onsets: Vec<f64> = lev.iter().map(|b| b.0).filter(|&t| t >= SKIP_MS).collect();
+    let onsets: Vec<f64> = lev.iter().map(|b| b.0).filter(|&t| t >= from && t < to).collect();
     let cycles: Vec<(f64, f64)> = onsets.windows(2).map(|w| (w[0], w[1])).collect();
     let in_cycle = |bs: &[(f64, f64)], (a, b): (f64, f64)| bs.iter().find(|x| x.0 >= a && x.0 < b).copied();
     let mut period = Vec::new();
@@ -242,8 +257,32 @@ pub fn compute(r: &Record, dt: f64) -> BTreeMap<&'static str, Stat> {
     m.insert("protractor_burst_fraction", Stat::of(&f_pro));
     m.insert("trigger_on_fraction", Stat::of(&f_trig));
 
-    let (rise_a, min_a, max_a, max_a_t) = angle_phases(&r.t, &r.alpha_deg, dt);
-    let (rise_b, min_b, max_b, _) = angle_phases(&r.t, &r.beta_deg, dt);
+    // Where the PR motoneurons fire: share of each cycle's retractor spikes
+    // in swing (trigger off) and of protractor spikes in stance.
+    let (mut ret_swing, mut pro_stance) = (Vec::new(), Vec::new());
+    for &(a, b) in &cycles {
+        for (spikes, in_stance, out) in [(&r.spikes[1], false, &mut ret_swing), (&r.spikes[0], true, &mut pro_stance)] {
+            let inside: Vec<f64> = spikes.iter().copied().filter(|&t| t >= a && t < b).collect();
+            if !inside.is_empty() {
+                let n = inside.iter().filter(|&&t| trigger_at(r, t) == in_stance).count();
+                out.push(n as f64 / inside.len() as f64);
+            }
+        }
+    }
+    m.insert("retractor_spikes_in_swing", Stat::of(&ret_swing));
+    m.insert("protractor_spikes_in_stance", Stat::of(&pro_stance));
+    // Where the PR bursts lie: 1 if a burst's midpoint is in stance, else 0.
+    for (bs, name) in [(&r.spikes[1], "retractor_bursts_in_stance"), (&r.spikes[0], "protractor_bursts_in_stance")] {
+        let placed: Vec<f64> = bursts(bs)
+            .into_iter()
+            .filter(|b| b[0] >= from && b[0] < to && cycles.last().is_some_and(|c| b[0] < c.1))
+            .map(|b| f64::from(u8::from(trigger_at(r, 0.5 * (b[0] + b[b.len() - 1])))))
+            .collect();
+        m.insert(name, Stat::of(&placed));
+    }
+
+    let (rise_a, min_a, max_a, max_a_t) = angle_phases(&r.t, &r.alpha_deg, dt, window);
+    let (rise_b, min_b, max_b, _) = angle_phases(&r.t, &r.beta_deg, dt, window);
     m.insert("retraction_fraction", Stat::of(&rise_a));
     m.insert("levation_fraction", Stat::of(&rise_b));
     m.insert("alpha_min_deg", Stat::of(&min_a));
@@ -254,7 +293,7 @@ pub fn compute(r: &Record, dt: f64) -> BTreeMap<&'static str, Stat> {
     // Depressor burst onset before each retractor burst onset.
     let lead: Vec<f64> = ret
         .iter()
-        .filter(|b| b.0 >= SKIP_MS)
+        .filter(|b| b.0 >= from && b.0 < to)
         .filter_map(|b| dep.iter().map(|d| b.0 - d.0).filter(|&l| l.abs() < 250.0).min_by(|x, y| x.abs().total_cmp(&y.abs())))
         .collect();
     m.insert("depressor_lead_ms", Stat::of(&lead));
@@ -263,7 +302,7 @@ pub fn compute(r: &Record, dt: f64) -> BTreeMap<&'static str, Stat> {
     let after: Vec<f64> = r
         .trigger_changes
         .iter()
-        .filter(|&&(t, on)| !on && t >= SKIP_MS)
+        .filter(|&&(t, on)| !on && t >= from && t < to)
         .filter_map(|&(t, _)| max_a_t.iter().map(|&tm| tm - t).filter(|&d| d > -100.0 && d < 200.0).min_by(|x, y| x.abs().total_cmp(&y.abs())))
         .collect();
     m.insert("retraction_after_liftoff_ms", Stat::of(&after));
@@ -275,7 +314,7 @@ pub fn compute(r: &Record, dt: f64) -> BTreeMap<&'static str, Stat> {
         (lev, &r.f_lev, "levator_peak_ratio", "levator_peak_delay_ms"),
     ] {
         let (mut ratios, mut delays) = (Vec::new(), Vec::new());
-        for &(t0, len) in bs.iter().filter(|b| b.0 >= SKIP_MS) {
+        for &(t0, len) in bs.iter().filter(|b| b.0 >= from && b.0 < to) {
             let idx = |t: f64| ((t / dt).round() as usize).min(r.t.len().saturating_sub(1));
             let (i0, i1) = (idx(t0), idx(t0 + PEAK_WINDOW_MS));
             let (j0, j1) = (idx(t0 + len / 2.0), idx(t0 + len));
@@ -297,12 +336,19 @@ fn row(target: &str, value: String, requirement: &str, pass: bool) -> Row {
     Row { target: target.into(), value, requirement: requirement.into(), pass }
 }
 
-/// The forward-walking targets (issue 4) checked on the metrics.
-pub fn forward_targets(m: &BTreeMap<&'static str, Stat>) -> Vec<Row> {
+/// Which walking pattern a set of metrics should show.
+pub use crate::model::Direction;
+
+/// The walking targets checked on the metrics: the LD rhythm, the angle
+/// ranges and the force transients for both directions (the LD pattern does
+/// not depend on the direction), then the PR pattern of the direction:
+/// forward as in Figs. 6 and 7, backward as in the paper's backward walking
+/// (retractor in swing, protractor in stance).
+pub fn walking_targets(m: &BTreeMap<&'static str, Stat>, direction: Direction) -> Vec<Row> {
     let g = |k: &str| m.get(k).map_or(f64::NAN, |s| s.mean);
     let s = |k: &str| m.get(k).map_or("missing".to_string(), |s| format!("{:.4} ± {:.4} (n = {})", s.mean, s.sd, s.n));
     let within = |k: &str, c: f64, tol: f64| (g(k) - c).abs() <= tol;
-    vec![
+    let mut rows = vec![
         row("step period [ms]", s("step_period_ms"), "500 ± 25", within("step_period_ms", 500.0, 25.0)),
         row("levator burst fraction", s("levator_burst_fraction"), "0.375 ± 0.05", within("levator_burst_fraction", 0.375, 0.05)),
         row(
@@ -315,20 +361,38 @@ pub fn forward_targets(m: &BTreeMap<&'static str, Stat>) -> Vec<Row> {
         row("alpha max [deg]", s("alpha_max_deg"), "128 ± 3", within("alpha_max_deg", 128.0, 3.0)),
         row("beta min [deg]", s("beta_min_deg"), "30 ± 3", within("beta_min_deg", 30.0, 3.0)),
         row("beta max [deg]", s("beta_max_deg"), "60 ± 3", within("beta_max_deg", 60.0, 3.0)),
-        row(
-            "retractor burst longer than protractor burst",
-            format!("{:.4} vs {:.4}", g("retractor_burst_fraction"), g("protractor_burst_fraction")),
-            "retractor > protractor",
-            g("retractor_burst_fraction") > g("protractor_burst_fraction"),
-        ),
-        row("retraction longer than protraction (α)", s("retraction_fraction"), "> 0.5", g("retraction_fraction") > 0.5),
-        row("depressor burst leads retractor burst [ms]", s("depressor_lead_ms"), "> 0", g("depressor_lead_ms") > 0.0),
-        row("femur still retracts after lift-off [ms]", s("retraction_after_liftoff_ms"), "> 0", g("retraction_after_liftoff_ms") > 0.0),
         row("depressor force peak at stance onset / later level", s("depressor_peak_ratio"), ">= 1.2", g("depressor_peak_ratio") >= 1.2),
         row("depressor peak delay after burst onset [ms]", s("depressor_peak_delay_ms"), "<= 10", g("depressor_peak_delay_ms") <= 10.0),
         row("levator force peak at swing onset / later level", s("levator_peak_ratio"), ">= 1.2", g("levator_peak_ratio") >= 1.2),
         row("levator peak delay after burst onset [ms]", s("levator_peak_delay_ms"), "<= 10", g("levator_peak_delay_ms") <= 10.0),
-    ]
+    ];
+    match direction {
+        Direction::Forward => rows.extend([
+            row("retractor bursts centred in stance, share", s("retractor_bursts_in_stance"), "1", g("retractor_bursts_in_stance") == 1.0),
+            row("protractor bursts centred in swing, share", format!("{:.4}", 1.0 - g("protractor_bursts_in_stance")), "1", g("protractor_bursts_in_stance") == 0.0),
+            row(
+                "retractor burst longer than protractor burst",
+                format!("{:.4} vs {:.4}", g("retractor_burst_fraction"), g("protractor_burst_fraction")),
+                "retractor > protractor",
+                g("retractor_burst_fraction") > g("protractor_burst_fraction"),
+            ),
+            row("retraction longer than protraction (α)", s("retraction_fraction"), "> 0.5", g("retraction_fraction") > 0.5),
+            row("depressor burst leads retractor burst [ms]", s("depressor_lead_ms"), "> 0", g("depressor_lead_ms") > 0.0),
+            row("femur still retracts after lift-off [ms]", s("retraction_after_liftoff_ms"), "> 0", g("retraction_after_liftoff_ms") > 0.0),
+        ]),
+        Direction::Backward => rows.extend([
+            row("retractor bursts centred in swing (β > 38°), share", format!("{:.4}", 1.0 - g("retractor_bursts_in_stance")), "1", g("retractor_bursts_in_stance") == 0.0),
+            row("protractor bursts centred in stance (β < 38°), share", s("protractor_bursts_in_stance"), "1", g("protractor_bursts_in_stance") == 1.0),
+            row("retractor spikes in swing, share (reported)", s("retractor_spikes_in_swing"), "> 0.5", g("retractor_spikes_in_swing") > 0.5),
+            row("protractor spikes in stance, share (reported)", s("protractor_spikes_in_stance"), "> 0.5", g("protractor_spikes_in_stance") > 0.5),
+        ]),
+    }
+    rows
+}
+
+/// The forward-walking targets (issue 4).
+pub fn forward_targets(m: &BTreeMap<&'static str, Stat>) -> Vec<Row> {
+    walking_targets(m, Direction::Forward)
 }
 
 #[cfg(test)]

@@ -5,3 +5,4 @@ pub mod closed_loop;
 pub mod metrics;
 pub mod openloop;
 pub mod sweep;
+pub mod switching;

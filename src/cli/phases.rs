@@ -1,0 +1,92 @@
+//! `stickleg phases`: the direction command at several phases of the step
+//! cycle, in both directions (the phase study of issue 5).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::Context;
+
+use super::run::{RUN_TOLERANCES, DEFAULT_T_END_MS};
+use super::{positive, prepare_out_dir, print_stdout, CliError, SolverArgs};
+use crate::model::{self, Direction};
+use crate::output;
+use crate::sim::closed_loop::{OnsetDetection, RunConfig};
+use crate::sim::switching::{self, PhaseRow};
+
+#[derive(Debug, clap::Args)]
+pub struct PhasesArgs {
+    /// Scenario or model file whose model is used (default: models/forward.json's model, built in).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Folder for phases.csv and phases.json.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Number of command phases per direction, evenly spaced over one step cycle.
+    #[arg(long, default_value_t = 8)]
+    pub phases: usize,
+    /// Walking in the first direction before the cycle the commands fall in [ms].
+    #[arg(long, default_value_t = 2000.0, allow_hyphen_values = true)]
+    pub settle_ms: f64,
+    /// Simulated time after each command [ms].
+    #[arg(long, default_value_t = 1500.0, allow_hyphen_values = true)]
+    pub after_ms: f64,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}
+
+const HEADER: &str = "from,to,phase_requested,phase,t_command_ms,in_stance,transition_ms,transition_periods,protractor_spikes_in_transient,retractor_spikes_in_transient,protractor_spikes_rest_of_phase,retractor_spikes_rest_of_phase,protractor_spikes_before_in_phase,retractor_spikes_before_in_phase,retractor_pause_periods,protractor_pause_periods,in2_min_release,period_before_ms,period_after_ms";
+
+pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
+    if args.phases == 0 {
+        return Err(CliError::input("--phases: must be at least 1, got 0"));
+    }
+    let settle = positive("--settle-ms", args.settle_ms)?;
+    let after = positive("--after-ms", args.after_ms)?;
+    let options = args.solver.options(RUN_TOLERANCES)?;
+    let base = match &args.model {
+        Some(p) => model::load_run_input(p, DEFAULT_T_END_MS).map_err(|e| CliError::input(e.to_string()))?,
+        None => model::Scenario::default_for(model::builtin(), None, model::BUILTIN_LEG.to_string(), DEFAULT_T_END_MS),
+    };
+    let out = prepare_out_dir(&args.out)?;
+    let config = RunConfig { t_end: 0.0, dt: 0.5, onsets: OnsetDetection::Roots, options };
+    let mut rows: Vec<PhaseRow> = Vec::new();
+    print_stdout("from      to        phase  stance  transition        pro/ret spikes in transient  ret pause  IN2 min release\n")?;
+    for (from, to) in [(Direction::Forward, Direction::Backward), (Direction::Backward, Direction::Forward)] {
+        let r = switching::phase_study(&base, from, to, args.phases, settle, after, &config, |row| {
+            let x = &row.report;
+            let _ = print_stdout(&format!(
+                "{:<9} {:<9} {:.3}  {:<6}  {:>6.1} ms ({:.2} T)  {:>3} / {:<3}                    {:.2} T     {:.3}\n",
+                format!("{from:?}"),
+                format!("{to:?}"),
+                x.phase,
+                if x.in_stance { "stance" } else { "swing" },
+                x.transition_ms,
+                x.transition_periods,
+                x.protractor_spikes_in_transient,
+                x.retractor_spikes_in_transient,
+                x.retractor_pause_periods,
+                x.in2_min_release
+            ));
+        })
+        .context("phase study run failed")?;
+        rows.extend(r);
+    }
+    let mut csv = output::atomic::AtomicFile::create(&out.join("phases.csv")).context("creating phases.csv")?;
+    writeln!(csv, "{HEADER}").context("writing phases.csv")?;
+    for row in &rows {
+        let x = &row.report;
+        writeln!(
+            csv,
+            "{:?},{:?},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            row.from, x.to, row.phase_requested, x.phase, x.t_command_ms, u8::from(x.in_stance), x.transition_ms, x.transition_periods,
+            x.protractor_spikes_in_transient, x.retractor_spikes_in_transient, x.protractor_spikes_rest_of_phase, x.retractor_spikes_rest_of_phase,
+            x.protractor_spikes_before_in_phase, x.retractor_spikes_before_in_phase, x.retractor_pause_periods, x.protractor_pause_periods,
+            x.in2_min_release, x.period_before_ms, x.period_after_ms
+        )
+        .context("writing phases.csv")?;
+    }
+    csv.commit().context("writing phases.csv")?;
+    output::write_json(&out.join("phases.json"), &serde_json::json!({ "settle_ms": settle, "after_ms": after, "rows": rows })).context("writing phases.json")?;
+    let worst = rows.iter().map(|r| r.report.transition_periods).fold(0.0, f64::max);
+    print_stdout(&format!("longest transition: {worst:.3} step periods; wrote phases.csv and phases.json to {}\n", out.display()))
+}

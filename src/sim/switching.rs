@@ -1,0 +1,328 @@
+//! The switch between walking directions (Figs. 9–11): what a direction
+//! command does to the PR motoneurons, and the phase study that sends the
+//! command at several phases of the step cycle.
+//!
+//! A PR motoneuron burst is placed in stance or swing by the trigger state
+//! (β below or above 38°) at its midpoint. Forward walking puts retractor
+//! bursts in stance and protractor bursts in swing; backward walking the
+//! reverse. After a command, the new pattern counts as established at the
+//! onset of the first PR burst from which every later one is where the new
+//! direction puts it.
+
+use crate::model::{CommandSpec, Direction, Scenario};
+
+use super::calibrate::bursts;
+use super::closed_loop::{self, RunConfig, RunError};
+use super::metrics::{self, trigger_at, Record};
+
+/// What a command did.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SwitchReport {
+    pub to: Direction,
+    pub t_command_ms: f64,
+    /// Phase of the command in the step cycle: time since the last levator
+    /// burst onset over the step period.
+    pub phase: f64,
+    /// Was the leg in stance (β < 38°) at the command?
+    pub in_stance: bool,
+    /// Command to the onset of the first burst of the new pattern [ms].
+    pub transition_ms: f64,
+    pub transition_periods: f64,
+    /// PR spikes between the command and the new pattern.
+    pub protractor_spikes_in_transient: usize,
+    pub retractor_spikes_in_transient: usize,
+    /// PR spikes from the command to the end of the stance or swing it fell in.
+    pub protractor_spikes_rest_of_phase: usize,
+    pub retractor_spikes_rest_of_phase: usize,
+    /// PR spikes in the stance or swing of the command, before it.
+    pub protractor_spikes_before_in_phase: usize,
+    pub retractor_spikes_before_in_phase: usize,
+    /// PR spikes in the same phase (stance or swing) one step earlier.
+    pub protractor_spikes_previous_phase: usize,
+    pub retractor_spikes_previous_phase: usize,
+    /// Protractor spikes from the command to the first retractor burst that
+    /// starts after the command's stance or swing.
+    pub protractor_spikes_until_next_retractor_burst: usize,
+    /// Longest retractor pause containing the command, over the period.
+    pub retractor_pause_periods: f64,
+    pub protractor_pause_periods: f64,
+    /// Smallest IN2 → MN_ret release from the command to the next
+    /// retractor spike (IN2 "stays active" if it stays above 0.5).
+    pub in2_min_release: f64,
+    /// Step period over the cycles before and after the command [ms].
+    pub period_before_ms: f64,
+    pub period_after_ms: f64,
+}
+
+/// Where the trigger state changes next after t (end of the stance or
+/// swing t falls in), and where the current one began.
+fn phase_bounds(r: &Record, t: f64) -> (f64, f64) {
+    let start = r.trigger_changes.iter().filter(|c| c.0 <= t).last().map_or(0.0, |c| c.0);
+    let end = r.trigger_changes.iter().find(|c| c.0 > t).map_or(f64::INFINITY, |c| c.0);
+    (start, end)
+}
+
+fn count(spikes: &[f64], a: f64, b: f64) -> usize {
+    spikes.iter().filter(|&&t| t >= a && t < b).count()
+}
+
+/// The longest gap between consecutive spikes that contains t [ms].
+fn pause_around(spikes: &[f64], t: f64) -> f64 {
+    let before = spikes.iter().copied().filter(|&s| s < t).last();
+    let after = spikes.iter().copied().find(|&s| s >= t);
+    match (before, after) {
+        (Some(a), Some(b)) => b - a,
+        _ => f64::NAN,
+    }
+}
+
+/// Analyses the command at `t_c` to direction `to`. `in2_release` is the
+/// IN2 → MN_ret release at each output step of `r`.
+pub fn report(r: &Record, dt: f64, t_c: f64, to: Direction, in2_release: &[f64]) -> SwitchReport {
+    let before = metrics::compute_window(r, dt, (0.0_f64.max(t_c - 2000.0), t_c));
+    let after = metrics::compute_window(r, dt, (t_c, f64::INFINITY));
+    let period_before = before.get("step_period_ms").map_or(f64::NAN, |s| s.mean);
+    let period_after = after.get("step_period_ms").map_or(f64::NAN, |s| s.mean);
+    let lev_onsets: Vec<f64> = bursts(&r.spikes[2]).iter().map(|b| b[0]).collect();
+    let last_lev = lev_onsets.iter().copied().filter(|&t| t <= t_c).last().unwrap_or(f64::NAN);
+    let phase = (t_c - last_lev) / period_before;
+
+    // PR bursts starting after the command, each placed in stance or swing.
+    let (pro, ret) = (&r.spikes[0], &r.spikes[1]);
+    let mut pr_bursts: Vec<(f64, bool)> = Vec::new(); // (onset, where the new direction wants it)
+    for (spikes, is_ret) in [(pro, false), (ret, true)] {
+        for b in bursts(spikes).into_iter().filter(|b| b[0] >= t_c) {
+            let mid = 0.5 * (b[0] + b[b.len() - 1]);
+            let in_stance = trigger_at(r, mid);
+            let wanted_in_stance = match to {
+                Direction::Forward => is_ret,
+                Direction::Backward => !is_ret,
+            };
+            pr_bursts.push((b[0], in_stance == wanted_in_stance));
+        }
+    }
+    pr_bursts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let established = pr_bursts
+        .iter()
+        .enumerate()
+        .find(|(i, _)| pr_bursts[*i..].iter().all(|b| b.1))
+        .map_or(f64::NAN, |(_, b)| b.0);
+    let transition = established - t_c;
+
+    let (phase_start, phase_end) = phase_bounds(r, t_c);
+    let next_ret = ret.iter().copied().find(|&t| t > t_c).unwrap_or(f64::INFINITY);
+    let next_ret_burst = bursts(ret).into_iter().find(|b| b[0] >= phase_end).map_or(f64::INFINITY, |b| b[0]);
+    let (prev_start, prev_end) = (phase_start - period_before, phase_bounds(r, phase_start - period_before + 1.0).1);
+    let in2_min = r
+        .t
+        .iter()
+        .zip(in2_release)
+        .filter(|(t, _)| **t >= t_c && **t < next_ret)
+        .map(|(_, v)| *v)
+        .fold(f64::INFINITY, f64::min);
+    SwitchReport {
+        to,
+        t_command_ms: t_c,
+        phase,
+        in_stance: trigger_at(r, t_c),
+        transition_ms: transition,
+        transition_periods: transition / period_before,
+        protractor_spikes_in_transient: count(pro, t_c, established),
+        retractor_spikes_in_transient: count(ret, t_c, established),
+        protractor_spikes_rest_of_phase: count(pro, t_c, phase_end),
+        retractor_spikes_rest_of_phase: count(ret, t_c, phase_end),
+        protractor_spikes_before_in_phase: count(pro, phase_start, t_c),
+        retractor_spikes_before_in_phase: count(ret, phase_start, t_c),
+        protractor_spikes_previous_phase: count(pro, prev_start, prev_end),
+        retractor_spikes_previous_phase: count(ret, prev_start, prev_end),
+        protractor_spikes_until_next_retractor_burst: count(pro, t_c, next_ret_burst),
+        retractor_pause_periods: pause_around(ret, t_c) / period_before,
+        protractor_pause_periods: pause_around(pro, t_c) / period_before,
+        in2_min_release: in2_min,
+        period_before_ms: period_before,
+        period_after_ms: period_after,
+    }
+}
+
+/// A run with its record and the IN2 release at each output step.
+pub struct Recorded {
+    pub record: Record,
+    pub in2_release: Vec<f64>,
+    pub outcome: closed_loop::Outcome,
+    /// C1–C4 voltages at each output step [mV].
+    pub cpg_v: Vec<[f64; 4]>,
+}
+
+/// Runs `scenario` and keeps what the switch analysis needs.
+pub fn record_run(scenario: &Scenario, config: &RunConfig) -> Result<Recorded, RunError> {
+    record_run_with(scenario, config, |_| Ok(()))
+}
+
+/// As [`record_run`], also handing every output step to `sink`.
+pub fn record_run_with(
+    scenario: &Scenario,
+    config: &RunConfig,
+    mut sink: impl FnMut(&closed_loop::Sample<'_>) -> std::io::Result<()>,
+) -> Result<Recorded, RunError> {
+    let leg = crate::system::leg::Leg::new(&scenario.model, "model")?;
+    let net = &leg.network;
+    let missing = |n: &str| RunError::Missing(format!("neuron {n}"));
+    let in2 = net.neuron("IN2").ok_or_else(|| missing("IN2"))?;
+    let mn_ret = net.neuron("MN_ret").ok_or_else(|| missing("MN_ret"))?;
+    let syn = *net
+        .synapses
+        .iter()
+        .find(|s| s.pre == in2 && s.post == mn_ret)
+        .ok_or_else(|| RunError::Missing("the synapse IN2 -> MN_ret".into()))?;
+    let cpg: Vec<usize> = ["C1", "C2", "C3", "C4"].iter().map(|n| net.neuron(n).map(|i| net.offsets[i]).ok_or_else(|| missing(n))).collect::<Result<_, _>>()?;
+    let mut record = Record::default();
+    let mut in2_release = Vec::new();
+    let mut cpg_v = Vec::new();
+    let a = leg.alpha_index();
+    let outcome = closed_loop::run(scenario, config, |s| {
+        record.push(s, a);
+        in2_release.push(syn.activation(net, s.y));
+        cpg_v.push([s.y[cpg[0]], s.y[cpg[1]], s.y[cpg[2]], s.y[cpg[3]]]);
+        sink(s)
+    })?;
+    record.add_events(&outcome);
+    Ok(Recorded { record, in2_release, outcome, cpg_v })
+}
+
+/// The scenario `base` with the commands [(0, from), (t_c, to)] and length t_end.
+pub fn switch_scenario(base: &Scenario, from: Direction, to: Direction, t_c: f64, t_end: f64) -> Scenario {
+    let mut s = base.clone();
+    s.file.name = format!("{:?} -> {:?} at {t_c:.1} ms", from, to).to_lowercase();
+    s.file.t_end_ms = t_end;
+    s.file.commands = vec![CommandSpec { t_ms: 0.0, direction: from }, CommandSpec { t_ms: t_c, direction: to }];
+    s
+}
+
+/// Everything `stickleg run` checks on a scenario: the walking targets of
+/// each direction over its own cycles (the first second skipped, and one
+/// step after each command), then each switch's targets.
+pub fn scenario_targets(scenario: &Scenario, rec: &Recorded, dt: f64) -> (Vec<super::calibrate::Row>, Vec<SwitchReport>) {
+    let commands = &scenario.file.commands;
+    let mut rows = Vec::new();
+    let mut reports = Vec::new();
+    for (i, c) in commands.iter().enumerate() {
+        let from = if i == 0 { metrics::SKIP_MS } else { c.t_ms + metrics::SETTLE_AFTER_COMMAND_MS };
+        let to = commands.get(i + 1).map_or(f64::INFINITY, |n| n.t_ms);
+        let m = metrics::compute_window(&rec.record, dt, (from, to));
+        let label = if commands.len() == 1 { String::new() } else { format!("{:?} from {from:.0} ms: ", c.direction).to_lowercase() };
+        for mut r in metrics::walking_targets(&m, c.direction) {
+            r.target = format!("{label}{}", r.target);
+            rows.push(r);
+        }
+        if i > 0 {
+            let x = report(&rec.record, dt, c.t_ms, c.direction, &rec.in2_release);
+            rows.extend(switch_targets(&x, &rec.record));
+            reports.push(x);
+        }
+    }
+    (rows, reports)
+}
+
+/// One row of the phase study.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct PhaseRow {
+    pub from: Direction,
+    pub phase_requested: f64,
+    pub report: SwitchReport,
+}
+
+/// Sends the command `from → to` at `n` evenly spaced phases of one step
+/// cycle after `settle` ms, running `after` ms past each command.
+pub fn phase_study(
+    base: &Scenario,
+    from: Direction,
+    to: Direction,
+    n: usize,
+    settle: f64,
+    after: f64,
+    config: &RunConfig,
+    mut progress: impl FnMut(&PhaseRow),
+) -> Result<Vec<PhaseRow>, RunError> {
+    // Where the cycles fall: levator onsets of the unswitched run.
+    let mut reference = base.clone();
+    reference.file.commands = vec![CommandSpec { t_ms: 0.0, direction: from }];
+    reference.file.t_end_ms = settle + 600.0;
+    let cfg = RunConfig { t_end: settle + 600.0, ..config.clone() };
+    let rec = record_run(&reference, &cfg)?;
+    let onsets: Vec<f64> = bursts(&rec.record.spikes[2]).iter().map(|b| b[0]).collect();
+    // The first levator onset in the last step period before `settle`.
+    let start = onsets.iter().copied().find(|&t| t >= settle - 500.0).unwrap_or(settle);
+    let next = onsets.iter().copied().find(|&t| t > start + 100.0).unwrap_or(start + 500.0);
+    let period = next - start;
+    let mut rows = Vec::new();
+    for k in 0..n {
+        // Mid-bin phases, so that no command falls on a levator onset.
+        let phase = (k as f64 + 0.5) / n as f64;
+        let t_c = start + phase * period;
+        let s = switch_scenario(base, from, to, t_c, t_c + after);
+        let cfg = RunConfig { t_end: t_c + after, ..config.clone() };
+        let r = record_run(&s, &cfg)?;
+        let row = PhaseRow { from, phase_requested: phase, report: report(&r.record, cfg.dt, t_c, to, &r.in2_release) };
+        progress(&row);
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+fn row(target: String, value: String, requirement: &str, pass: bool) -> super::calibrate::Row {
+    super::calibrate::Row { target, value, requirement: requirement.into(), pass }
+}
+
+/// The paper's claims about a switch, checked on its report: Fig. 10 for
+/// forward → backward, Fig. 11 for backward → forward, and for both the
+/// unchanged step period and a transition within one step.
+pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<super::calibrate::Row> {
+    let change = (x.period_after_ms / x.period_before_ms - 1.0) * 100.0;
+    let at = format!("command at {:.1} ms (phase {:.3}, {})", x.t_command_ms, x.phase, if x.in_stance { "stance" } else { "swing" });
+    let mut rows = vec![
+        row(format!("{at}: new pattern within one step [ms]"), format!("{:.1} ({:.3} periods)", x.transition_ms, x.transition_periods), "<= 1 period", x.transition_periods <= 1.0),
+        row(format!("{at}: step period after vs before [%]"), format!("{change:+.3} ({:.2} vs {:.2} ms)", x.period_after_ms, x.period_before_ms), "within ± 2 %", change.abs() <= 2.0),
+    ];
+    // The first burst of a PR MN after the end of the command's stance or swing.
+    let (_, phase_end) = phase_bounds(r, x.t_command_ms);
+    let next_burst = |spikes: &[f64]| bursts(spikes).into_iter().find(|b| b[0] >= phase_end);
+    let full = |b: &Option<Vec<f64>>, want_stance: bool| {
+        b.as_ref().map_or((false, "none".to_string()), |b| {
+            let span = b[b.len() - 1] - b[0];
+            let ok = trigger_at(r, 0.5 * (b[0] + b[b.len() - 1])) == want_stance && span >= 0.2 * x.period_before_ms;
+            (ok, format!("{} spikes over {span:.1} ms from {:.1} ms", b.len(), b[0]))
+        })
+    };
+    match x.to {
+        Direction::Backward => {
+            rows.push(row(
+                format!("{at}: protractor silent until the retractor's swing burst (Fig. 10)"),
+                x.protractor_spikes_until_next_retractor_burst.to_string(),
+                "0 spikes",
+                x.protractor_spikes_until_next_retractor_burst == 0,
+            ));
+            let here = x.retractor_spikes_before_in_phase + x.retractor_spikes_rest_of_phase;
+            rows.push(row(
+                format!("{at}: short retractor activity in the stance of the command"),
+                format!("{here} spikes (a full stance burst had {})", x.retractor_spikes_previous_phase),
+                ">= 1 and fewer than a full burst, command in stance",
+                x.in_stance && here >= 1 && here < x.retractor_spikes_previous_phase,
+            ));
+            let (ok, v) = full(&next_burst(&r.spikes[1]), false);
+            rows.push(row(format!("{at}: then a full retractor burst in the next swing"), v, "in swing, >= 0.2 period", ok));
+        }
+        Direction::Forward => {
+            rows.push(row(
+                format!("{at}: protractor activity in the stance before the command (Fig. 11)"),
+                x.protractor_spikes_before_in_phase.to_string(),
+                ">= 1 spike, command in stance",
+                x.in_stance && x.protractor_spikes_before_in_phase >= 1,
+            ));
+            let (ok, v) = full(&next_burst(&r.spikes[0]), false);
+            rows.push(row(format!("{at}: then a full protractor burst in the next swing"), v, "in swing, >= 0.2 period", ok));
+            rows.push(row(format!("{at}: retractor pause around the command [periods]"), format!("{:.3}", x.retractor_pause_periods), "1 ± 0.15", (x.retractor_pause_periods - 1.0).abs() <= 0.15));
+            rows.push(row(format!("{at}: IN2 release until the next retractor spike, minimum"), format!("{:.3}", x.in2_min_release), ">= 0.5 (IN2 stays active)", x.in2_min_release >= 0.5));
+        }
+    }
+    rows
+}
