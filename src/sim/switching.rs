@@ -49,7 +49,8 @@ pub struct SwitchReport {
     /// Smallest IN2 → MN_ret release from the command to the next
     /// retractor spike (IN2 "stays active" if it stays above 0.5).
     pub in2_min_release: f64,
-    /// Step period over the cycles before and after the command [ms].
+    /// Step period: the last cycle before the command, and the mean over
+    /// the complete cycles after it [ms].
     pub period_before_ms: f64,
     pub period_after_ms: f64,
 }
@@ -79,12 +80,15 @@ fn pause_around(spikes: &[f64], t: f64) -> f64 {
 /// Analyses the command at `t_c` to direction `to`. `in2_release` is the
 /// IN2 → MN_ret release at each output step of `r`.
 pub fn report(r: &Record, dt: f64, t_c: f64, to: Direction, in2_release: &[f64]) -> SwitchReport {
-    let before = metrics::compute_window(r, dt, (0.0_f64.max(t_c - 2000.0), t_c));
-    let after = metrics::compute_window(r, dt, (t_c, f64::INFINITY));
-    let period_before = before.get("step_period_ms").map_or(f64::NAN, |s| s.mean);
-    let period_after = after.get("step_period_ms").map_or(f64::NAN, |s| s.mean);
+    // The step before the command: its last two levator onsets.
     let lev_onsets: Vec<f64> = bursts(&r.spikes[2]).iter().map(|b| b[0]).collect();
-    let last_lev = lev_onsets.iter().copied().filter(|&t| t <= t_c).last().unwrap_or(f64::NAN);
+    let prior: Vec<f64> = lev_onsets.iter().copied().filter(|&t| t <= t_c).collect();
+    let (last_lev, period_before) = match prior.as_slice() {
+        [.., a, b] => (*b, b - a),
+        _ => (f64::NAN, f64::NAN),
+    };
+    let after = metrics::compute_window(r, dt, (t_c, f64::INFINITY));
+    let period_after = after.get("step_period_ms").map_or(f64::NAN, |s| s.mean);
     let phase = (t_c - last_lev) / period_before;
 
     // PR bursts starting after the command, each placed in stance or swing.
