@@ -43,6 +43,38 @@ pub const RUN_TOLERANCES: (f64, f64) = (1e-7, 1e-7);
 /// Length of a run of a bare model file [ms] (the paper's typical 14 s).
 pub const DEFAULT_T_END_MS: f64 = 14_000.0;
 
+/// A failed run keeps its trace up to the failure as `trace.partial.csv`,
+/// with `run.partial.json` saying what failed, when and what to try; files
+/// of an earlier complete run in the folder are left as they were.
+fn keep_partial(out: &std::path::Path, trace: TraceWriter, error: &crate::sim::closed_loop::RunError, wall: f64) -> CliError {
+    use crate::sim::closed_loop::RunError;
+    let (t, hint) = match error {
+        RunError::Solver(e) => (e.time(), e.hint()),
+        RunError::Stalled { t } => (Some(*t), None),
+        _ => (None, None),
+    };
+    let partial = out.join("trace.partial.csv");
+    let kept = trace.commit_as(&partial).is_ok();
+    let note = json!({
+        "status": "failed",
+        "error": error.to_string(),
+        "t_reached_ms": t,
+        "hint": hint,
+        "wall_time_s": wall,
+        "partial_trace": if kept { Some("trace.partial.csv") } else { None },
+        "spikes": "not written; the motoneuron voltages are in the partial trace",
+    });
+    let _ = output::write_json(&out.join("run.partial.json"), &note);
+    let mut msg = format!("closed-loop run failed: {error}");
+    if let Some(h) = hint {
+        msg.push_str(&format!("\nhint: {h}"));
+    }
+    if kept {
+        msg.push_str(&format!("\nthe trace up to the failure is in {} (run.partial.json says more)", partial.display()));
+    }
+    CliError::Run(anyhow::anyhow!(msg))
+}
+
 fn sha256_hex(text: &str) -> String {
     Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect()
 }
@@ -72,10 +104,17 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let ignored = scenario.file.commands.iter().filter(|c| c.t_ms >= t_end).count();
     scenario.file.commands.retain(|c| c.t_ms < t_end || c.t_ms == 0.0);
     let started = Instant::now();
-    let rec = switching::record_run_with(&scenario, &config, |s| trace.row(s)).context("closed-loop run failed")?;
+    let rec = match switching::record_run_with(&scenario, &config, |s| trace.row(s)) {
+        Ok(rec) => rec,
+        Err(e) => return Err(keep_partial(&out, trace, &e, started.elapsed().as_secs_f64())),
+    };
     let wall = started.elapsed().as_secs_f64();
     trace.commit().with_context(|| format!("writing {}", trace_path.display()))?;
     let outcome = &rec.outcome;
+    // A complete run supersedes the leftovers of an earlier failed one.
+    for stale in ["trace.partial.csv", "run.partial.json"] {
+        let _ = std::fs::remove_file(out.join(stale));
+    }
     let spikes_path = out.join("spikes.csv");
     output::trace::write_spikes(&spikes_path, &outcome.spikes).with_context(|| format!("writing {}", spikes_path.display()))?;
     let record = &rec.record;

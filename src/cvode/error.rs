@@ -69,7 +69,7 @@ impl CvodeError {
                 sys::CV_TOO_MUCH_WORK => Some("raise --max-steps, or check for chattering events"),
                 sys::CV_TOO_MUCH_ACC => Some("loosen --rtol/--atol; the requested accuracy is below machine precision"),
                 sys::CV_ERR_FAILURE | sys::CV_CONV_FAILURE => {
-                    Some("tighten --max-step-ms or loosen tolerances; check the model for discontinuities that are not events")
+                    Some("loosen --rtol/--atol, or check the model for discontinuities that are not solver events")
                 }
                 _ => None,
             },

@@ -22,7 +22,11 @@ pub const BUILTIN_LEG: &str = include_str!("../../models/leg.json");
 pub fn parse(text: &str, label: &str) -> Result<Model, ModelError> {
     let de = &mut serde_json::Deserializer::from_str(text);
     let file: ModelFile = serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
+        // serde_path_to_error writes "?" when the error precedes any field.
+        let path = match e.path().to_string() {
+            p if p == "?" => "(document)".to_string(),
+            p => p,
+        };
         ModelError::Parse { file: label.to_string(), path, message: e.into_inner().to_string() }
     })?;
     validate::validate(file, label)

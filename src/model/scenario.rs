@@ -122,7 +122,13 @@ fn check(file: &ScenarioFile, label: &str, model: &Model) -> Result<(), ModelErr
 pub fn parse_scenario(text: &str, label: &str, dir: &Path) -> Result<Scenario, ModelError> {
     let de = &mut serde_json::Deserializer::from_str(text);
     let file: ScenarioFile = serde_path_to_error::deserialize(de)
-        .map_err(|e| ModelError::Parse { file: label.to_string(), path: e.path().to_string(), message: e.into_inner().to_string() })?;
+        .map_err(|e| {
+            let path = match e.path().to_string() {
+                p if p == "?" => "(document)".to_string(),
+                p => p,
+            };
+            ModelError::Parse { file: label.to_string(), path, message: e.into_inner().to_string() }
+        })?;
     let model_path = dir.join(&file.model);
     let model_text = std::fs::read_to_string(&model_path).map_err(|source| ModelError::Io { path: model_path.clone(), source })?;
     let model = super::parse(&model_text, &model_path.display().to_string())?;

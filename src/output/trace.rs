@@ -43,6 +43,11 @@ impl TraceWriter {
     pub fn commit(self) -> io::Result<()> {
         self.file.commit()
     }
+
+    /// Keeps what was written under `path` (for a run that failed).
+    pub fn commit_as(self, path: &Path) -> io::Result<()> {
+        self.file.commit_as(path)
+    }
 }
 
 /// spikes.csv: `neuron,t_ms`, one row per motoneuron spike onset, in time order.

@@ -1,0 +1,309 @@
+//! Bad input, solver failures and trust: every bad input gets exit status 2
+//! and a message naming the place; a failed run keeps its partial data under
+//! a partial name; runs are bit-identical; gates and moduli stay in range.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::{json, Value};
+
+fn stickleg(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_stickleg")).args(args).output().expect("binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("stickleg-faults-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn models() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("models")
+}
+
+fn expect_input_error(args: &[&str], needles: &[&str]) {
+    let out = stickleg(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: stderr `{err}` lacks `{n}`");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn run_flags_out_of_range_are_refused_by_name() {
+    let dir = scratch("flags");
+    let o = dir.join("o");
+    let o = o.to_str().unwrap();
+    let fw = models().join("forward.json");
+    let fw = fw.to_str().unwrap();
+    for (flag, value, rule) in [
+        ("--rtol", "0", "> 0"),
+        ("--rtol", "NaN", "> 0"),
+        ("--atol", "-1e-8", "> 0"),
+        ("--t-end-ms", "0", "> 0"),
+        ("--t-end-ms", "-5", "> 0"),
+        ("--t-end-ms", "inf", "> 0"),
+        ("--dt-ms", "0", "> 0"),
+        ("--dt-ms", "-0.5", "> 0"),
+    ] {
+        expect_input_error(&["run", fw, "--out", o, flag, value], &[flag, rule]);
+    }
+    expect_input_error(&["run", fw, "--out", o, "--t-end-ms", "10", "--dt-ms", "20"], &["--dt-ms", "must not exceed"]);
+    expect_input_error(&["run", fw, "--out", o, "--max-steps", "0"], &["--max-steps"]);
+    // An output folder that cannot be created: its parent is a regular file.
+    let file = dir.join("a-file");
+    std::fs::write(&file, b"x").unwrap();
+    let under_file = file.join("out");
+    expect_input_error(&["run", fw, "--out", under_file.to_str().unwrap()], &["--out", "cannot create"]);
+    assert!(!Path::new(o).join("trace.csv").exists(), "nothing was run");
+}
+
+/// Writes `v` as a model file and expects `stickleg describe` and `run` to
+/// refuse it with exit 2, naming `needle`.
+fn refuse_model(dir: &Path, name: &str, text: &str, needle: &str) {
+    let path = dir.join(format!("{name}.json"));
+    std::fs::write(&path, text).unwrap();
+    let p = path.to_str().unwrap();
+    expect_input_error(&["describe", p], &[needle]);
+    let out = dir.join(format!("out-{name}"));
+    expect_input_error(&["run", p, "--out", out.to_str().unwrap(), "--t-end-ms", "10"], &[needle]);
+}
+
+#[test]
+fn bad_model_files_are_refused_naming_the_json_path() {
+    let dir = scratch("models");
+    let base: Value = serde_json::from_str(stickleg::model::BUILTIN_LEG).unwrap();
+    refuse_model(&dir, "not-json", "{ this is not json", "(document)`: key must be a string at line 1 column 3");
+    let mut v = base.clone();
+    v["mechanics"]["pr"]["colour"] = json!("red");
+    refuse_model(&dir, "unknown", &v.to_string(), "mechanics.pr");
+    let mut v = base.clone();
+    v["coupling"].as_object_mut().unwrap().remove("b");
+    refuse_model(&dir, "missing", &v.to_string(), "coupling");
+    // JSON has no NaN; an overflowing literal is the way to write infinity.
+    let text = base.to_string().replacen("\"value\":2.5", "\"value\":1e999", 1);
+    refuse_model(&dir, "infinite", &text, "mechanics.pr.r.value");
+    let text = base.to_string().replacen("\"value\":2.5", "\"value\":NaN", 1);
+    refuse_model(&dir, "nan", &text, "mechanics.pr.r.value");
+    let mut v = base.clone();
+    v["connections"][0]["g"]["value"] = json!(-10.0);
+    refuse_model(&dir, "negative-g", &v.to_string(), "connections[0].g.value");
+    let mut v = base.clone();
+    v["neuron_types"]["cpg"]["C"]["value"] = json!(-20.0);
+    refuse_model(&dir, "negative-c", &v.to_string(), "neuron_types.cpg.C.value");
+    let mut v = base.clone();
+    v["connections"][3]["post"] = json!("C9");
+    refuse_model(&dir, "unknown-neuron", &v.to_string(), "connections[3].post");
+    let mut v = base;
+    v["drives"][0]["targets"] = json!(["C1", "IN99"]);
+    refuse_model(&dir, "unknown-target", &v.to_string(), "drives[0].targets[1]");
+}
+
+#[test]
+fn a_command_after_the_end_is_refused() {
+    let dir = scratch("late-command");
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(models().join("switch_fb.json")).unwrap()).unwrap();
+    v["model"] = json!(models().join("leg.json").display().to_string());
+    v["t_end_ms"] = json!(5000.0);
+    let p = dir.join("late.json");
+    std::fs::write(&p, v.to_string()).unwrap();
+    expect_input_error(&["run", p.to_str().unwrap(), "--out", dir.join("o").to_str().unwrap()], &["commands[1].t_ms", "t_end_ms"]);
+}
+
+#[test]
+fn a_failed_run_keeps_partial_data_and_the_earlier_result() {
+    let dir = scratch("partial");
+    let o = dir.join("o");
+    let fw = models().join("forward.json");
+    let (fw, od) = (fw.to_str().unwrap(), o.to_str().unwrap());
+    let ok = stickleg(&["run", fw, "--out", od, "--t-end-ms", "100"]);
+    assert!(ok.status.success());
+    let earlier = std::fs::read(o.join("trace.csv")).unwrap();
+    // Too few steps allowed per output interval: CV_TOO_MUCH_WORK early on.
+    let bad = stickleg(&["run", fw, "--out", od, "--t-end-ms", "300", "--max-steps", "40"]);
+    assert_eq!(bad.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("CV_TOO_MUCH_WORK") && err.contains("at t = ") && err.contains("hint:"), "{err}");
+    assert_eq!(std::fs::read(o.join("trace.csv")).unwrap(), earlier, "the earlier complete trace is intact");
+    let partial = std::fs::read_to_string(o.join("trace.partial.csv")).unwrap();
+    assert!(partial.starts_with("t_ms,alpha_deg,beta_deg,C1.V"));
+    assert!(partial.lines().count() >= 2, "at least the initial row");
+    let note: Value = serde_json::from_str(&std::fs::read_to_string(o.join("run.partial.json")).unwrap()).unwrap();
+    assert_eq!(note["status"], "failed");
+    assert!(note["t_reached_ms"].as_f64().unwrap() < 300.0);
+    // No temporary file is left behind.
+    assert!(std::fs::read_dir(&o).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().contains(".tmp-")));
+    // A later complete run clears the partial files.
+    assert!(stickleg(&["run", fw, "--out", od, "--t-end-ms", "100"]).status.success());
+    assert!(!o.join("trace.partial.csv").exists() && !o.join("run.partial.json").exists());
+}
+
+#[test]
+fn two_runs_give_identical_files_and_states_stay_in_range() {
+    let dir = scratch("identical");
+    let fw = models().join("forward.json");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    for d in [&a, &b] {
+        let out = stickleg(&["run", fw.to_str().unwrap(), "--out", d.to_str().unwrap(), "--t-end-ms", "3000"]);
+        assert!(out.status.success());
+    }
+    for f in ["trace.csv", "spikes.csv"] {
+        assert!(std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(), "{f} differs between two runs");
+    }
+    // Gating variables in [0, 1] and moduli ≥ 0 at every output step.
+    let text = std::fs::read_to_string(a.join("trace.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let gates: Vec<usize> = header.iter().enumerate().filter(|(_, h)| [".h", ".h_Na", ".n", ".q"].iter().any(|s| h.ends_with(s))).map(|(i, _)| i).collect();
+    let moduli: Vec<usize> = header.iter().enumerate().filter(|(_, h)| h.starts_with("k_")).map(|(i, _)| i).collect();
+    assert_eq!((gates.len(), moduli.len()), (14 + 12, 4));
+    let mut rows = 0;
+    for line in lines {
+        let x: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+        for &i in &gates {
+            assert!((0.0..=1.0).contains(&x[i]), "{} = {} at t = {}", header[i], x[i], x[0]);
+        }
+        for &i in &moduli {
+            assert!(x[i] >= 0.0, "{} = {} at t = {}", header[i], x[i], x[0]);
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, 6001);
+}
+
+/// A small deterministic generator (xorshift64*), so that the mutations
+/// below are the same on every machine; the seeds are part of the test.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+}
+
+const FUZZ_SEEDS: [u64; 4] = [0x5eed_0001, 0x00c0_ffee, 0x7a11_2012, 0x0ddb_a11];
+const MUTATIONS_PER_SEED: usize = 400;
+
+/// Applies one random mutation somewhere in the JSON tree.
+fn mutate(v: &mut Value, rng: &mut Rng) {
+    // Choose a random node by walking down immutably, then take it mutably
+    // by its JSON pointer.
+    let mut pointer = String::new();
+    {
+        let mut node: &Value = v;
+        for _ in 0..rng.below(6) {
+            let (key, next) = match node {
+                Value::Object(m) if !m.is_empty() => {
+                    let (k, n) = m.iter().nth(rng.below(m.len())).unwrap();
+                    (k.replace('~', "~0").replace('/', "~1"), n)
+                }
+                Value::Array(a) if !a.is_empty() => {
+                    let i = rng.below(a.len());
+                    (i.to_string(), &a[i])
+                }
+                _ => break,
+            };
+            pointer.push('/');
+            pointer.push_str(&key);
+            node = next;
+        }
+    }
+    let node = v.pointer_mut(&pointer).expect("the pointer was built from the tree");
+    let replacements = [
+        json!(null),
+        json!(-1.0),
+        json!(0.0),
+        json!(1e308),
+        json!(-1e308),
+        json!("C1"),
+        json!("nonsense"),
+        json!([]),
+        json!({}),
+        json!(true),
+        json!({"value": -3.0, "unit": "nS", "provenance": "guessed", "source": "fuzz"}),
+    ];
+    match rng.below(4) {
+        0 => *node = replacements[rng.below(replacements.len())].clone(),
+        1 => {
+            if let Value::Object(m) = node {
+                if !m.is_empty() {
+                    let k = m.keys().nth(rng.below(m.len())).unwrap().clone();
+                    m.remove(&k);
+                }
+            }
+        }
+        2 => {
+            if let Value::Array(a) = node {
+                if !a.is_empty() {
+                    let i = rng.below(a.len());
+                    let dup = a[i].clone();
+                    a.push(dup);
+                }
+            }
+        }
+        _ => {
+            if let Value::Number(n) = node {
+                let x = n.as_f64().unwrap_or(1.0);
+                *node = json!(x * [-1.0, 0.0, 1e-12, 1e12][rng.below(4)]);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_loader_never_panics_on_mutated_model_files() {
+    let base: Value = serde_json::from_str(stickleg::model::BUILTIN_LEG).unwrap();
+    let (mut accepted, mut refused) = (0, 0);
+    for seed in FUZZ_SEEDS {
+        let mut rng = Rng(seed);
+        for _ in 0..MUTATIONS_PER_SEED {
+            let mut v = base.clone();
+            for _ in 0..1 + rng.below(3) {
+                mutate(&mut v, &mut rng);
+            }
+            let mut text = v.to_string();
+            // Sometimes cut the text short, or garble one byte.
+            match rng.below(5) {
+                0 => text.truncate(rng.below(text.len())),
+                1 => {
+                    let i = rng.below(text.len());
+                    text.replace_range(i..i + 1, "}");
+                }
+                _ => {}
+            }
+            let result = std::panic::catch_unwind(|| {
+                stickleg::model::parse(&text, "fuzz.json").map(|m| {
+                    let lowered = stickleg::system::leg::Leg::new(&m, "fuzz.json");
+                    if let Ok(leg) = lowered {
+                        // A model that loads must also give a finite RHS at its start.
+                        let mut y = leg.network.initial_state();
+                        y.extend([0.5, 0.0, 0.6, 0.0]);
+                        let levels = vec![0.0; leg.network.inputs.len()];
+                        let k = stickleg::system::leg::Moduli { k_protractor: 25.0, k_retractor: 429.0, k_levator: 879.21, k_depressor: 800.0 };
+                        let mut dy = vec![0.0; leg.n_states()];
+                        leg.rhs(&y, &levels, &k, &mut dy);
+                    }
+                })
+            });
+            match result {
+                Ok(Ok(())) => accepted += 1,
+                Ok(Err(e)) => {
+                    assert!(!e.to_string().is_empty());
+                    refused += 1;
+                }
+                Err(_) => panic!("the loader panicked on a mutated file (seed {seed:#x}):\n{text}"),
+            }
+        }
+    }
+    // The mutations must exercise both outcomes.
+    assert!(accepted > 50 && refused > 500, "accepted {accepted}, refused {refused}");
+}
