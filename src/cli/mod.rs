@@ -1,5 +1,6 @@
 //! Command-line interface: argument types and the commands behind them.
 
+mod bench;
 mod calibrate;
 mod describe;
 mod phases;
@@ -36,6 +37,9 @@ pub enum Command {
     /// The direction switch at several phases of the step cycle, both ways:
     /// phases.csv and phases.json.
     Phases(phases::PhasesArgs),
+    /// Time a closed-loop run: wall time, solver work per simulated second,
+    /// and where the time goes.
+    Bench(bench::BenchArgs),
 }
 
 /// Solver settings shared by the commands; the tolerances' defaults depend
@@ -155,5 +159,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Run(args) => run::run(&args),
         Command::Phases(args) => phases::run(&args),
+        Command::Bench(args) => bench::run(&args),
     }
 }

@@ -34,6 +34,10 @@ pub struct RunArgs {
     /// How spike onsets are found: root finding, or the paper's check at output steps.
     #[arg(long, value_enum, default_value_t = OnsetDetection::Roots)]
     pub onsets: OnsetDetection,
+    /// Skip the step metrics and targets: nothing but the events is kept in
+    /// memory, so memory stays flat however long the run (for very long runs).
+    #[arg(long)]
+    pub no_metrics: bool,
     #[command(flatten)]
     pub solver: SolverArgs,
 }
@@ -104,7 +108,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let ignored = scenario.file.commands.iter().filter(|c| c.t_ms >= t_end).count();
     scenario.file.commands.retain(|c| c.t_ms < t_end || c.t_ms == 0.0);
     let started = Instant::now();
-    let rec = match switching::record_run_with(&scenario, &config, |s| trace.row(s)) {
+    let rec = match switching::record_run_with(&scenario, &config, !args.no_metrics, |s| trace.row(s)) {
         Ok(rec) => rec,
         Err(e) => return Err(keep_partial(&out, trace, &e, started.elapsed().as_secs_f64())),
     };
@@ -118,8 +122,11 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let spikes_path = out.join("spikes.csv");
     output::trace::write_spikes(&spikes_path, &outcome.spikes).with_context(|| format!("writing {}", spikes_path.display()))?;
     let record = &rec.record;
-    let m = metrics::compute(record, dt);
-    let (targets, switches) = switching::scenario_targets(&scenario, &rec, dt);
+    let (m, (targets, switches)) = if args.no_metrics {
+        (Default::default(), (Vec::new(), Vec::new()))
+    } else {
+        (metrics::compute(record, dt), switching::scenario_targets(&scenario, &rec, dt))
+    };
 
     let is_scenario = scenario.model_path.as_deref() != Some(args.input.as_path());
     let run_json = json!({
@@ -151,6 +158,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         },
         "solver_stats": outcome.stats,
         "wall_time_s": wall,
+        "timing": outcome.timing,
         "spike_counts": MOTONEURONS.iter().enumerate().map(|(i, n)| (n.to_string(), record.spikes[i].len())).collect::<std::collections::BTreeMap<_, _>>(),
         "metrics_after_ms": metrics::SKIP_MS,
         "metrics": m,

@@ -4,7 +4,9 @@
 //! Everything that changes the right-hand side is a solver event
 //! (Decision D10): each spike onset and each β = 38° crossing is located by
 //! root finding, the end of each AP and each command are stop times, and
-//! the method restarts (CVodeReInit) at every one of them.
+//! the method restarts (CVodeReInit) wherever the right-hand side jumps: at
+//! onsets, trigger switches and commands. At an AP's end only dk/dt jumps,
+//! so the run stops there without restarting.
 
 use crate::cvode::{CvodeError, Integrator, OdeProblem, Options, Stats, Status};
 use crate::model::{Direction, Model, ModelError, Scenario};
@@ -61,9 +63,31 @@ pub struct Outcome {
     /// (time [ms], trigger on after it).
     pub trigger_changes: Vec<(f64, bool)>,
     pub stats: Stats,
+    pub timing: Timing,
+}
+
+/// Where the wall time of a run went [s].
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Timing {
+    pub total_s: f64,
+    /// Inside the right-hand side (including the FD Jacobian's calls).
+    pub rhs_s: f64,
+    /// Inside the root functions.
+    pub roots_s: f64,
+    /// Handing samples to the sink (output) and handling events.
+    pub output_and_events_s: f64,
+}
+
+impl Timing {
+    /// The rest: CVODE's own work (linear algebra, error control, interpolation).
+    pub fn cvode_s(&self) -> f64 {
+        self.total_s - self.rhs_s - self.roots_s - self.output_and_events_s
+    }
 }
 
 struct LegProblem<'a> {
+    rhs_time: std::time::Duration,
+    roots_time: std::time::Duration,
     leg: &'a Leg,
     levels: Vec<f64>,
     pr: PairCoupling,
@@ -88,17 +112,21 @@ impl OdeProblem for LegProblem<'_> {
         self.leg.n_states()
     }
     fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) {
+        let start = std::time::Instant::now();
         let k = self.moduli(t);
         self.leg.rhs(y, &self.levels, &k, ydot);
+        self.rhs_time += start.elapsed();
     }
     fn n_roots(&self) -> usize {
         5
     }
     fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
+        let start = std::time::Instant::now();
         for i in 0..4 {
             g[i] = if self.mn_roots { y[self.mn_v[i]] - self.spike_threshold } else { 1.0 };
         }
         g[4] = y[self.beta] - self.beta_trigger;
+        self.roots_time += start.elapsed();
     }
 }
 
@@ -187,6 +215,8 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
     let spike_threshold = model.coupling.spike_threshold;
     let ap_duration = model.coupling.ap_duration;
     let problem = LegProblem {
+        rhs_time: Default::default(),
+        roots_time: Default::default(),
         leg: &leg,
         levels,
         pr,
@@ -201,6 +231,8 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
     options.root_directions = Some(vec![1, 1, 1, 1, 0]);
     let mut ode = Integrator::new(problem, 0.0, &y0, &options)?;
 
+    let run_started = std::time::Instant::now();
+    let mut in_loop_events = std::time::Duration::ZERO;
     let mut outcome = Outcome::default();
     let emit = |ode: &Integrator<LegProblem<'_>>, t: f64, trigger: bool, sink: &mut dyn FnMut(&Sample<'_>) -> std::io::Result<()>| {
         let p = ode.problem();
@@ -233,6 +265,7 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
         // reached (to rounding): handle it here, since CVODE refuses a tout
         // that close to the current time.
         let (t_ret, status) = if time_eq(t_out, t) { (t_out, Status::Stop) } else { ode.advance(t_out)? };
+        let events_started = std::time::Instant::now();
         t = t_ret;
         let mut restart = false;
         let spike = |ode: &mut Integrator<LegProblem<'_>>, i: usize, t: f64, outcome: &mut Outcome, last_onset: &mut [f64; 4]| {
@@ -269,10 +302,11 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
                 }
             }
         }
-        if time_eq(t, ap_end) {
-            // dk/dt jumps where an AP ends.
-            restart = true;
-        }
+        // Where an AP ends, k(t) is continuous and only dk/dt jumps: the run
+        // stops exactly there (the stop time above) but does not restart.
+        // Restarting there too halved the ReInits' benefit for nothing: spike
+        // times agree with an rtol = 1e-10 solve to 7 µs either way, and the
+        // run is about a quarter faster.
         if time_eq(t, command_t) {
             set_direction(&mut ode.problem_mut().levels, commands[next_command].direction);
             next_command += 1;
@@ -295,6 +329,7 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
             let y = ode.state().to_vec();
             ode.reinit(t, &y)?;
         }
+        in_loop_events += events_started.elapsed();
         // Events at one instant take a few passes; more means a loop.
         stalled = if t > t_before { 0 } else { stalled + 1 };
         if stalled > 100 {
@@ -302,5 +337,12 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
         }
     }
     outcome.stats = ode.stats()?;
+    let p = ode.problem();
+    outcome.timing = Timing {
+        total_s: run_started.elapsed().as_secs_f64(),
+        rhs_s: p.rhs_time.as_secs_f64(),
+        roots_s: p.roots_time.as_secs_f64(),
+        output_and_events_s: in_loop_events.as_secs_f64(),
+    };
     Ok(outcome)
 }

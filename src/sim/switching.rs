@@ -159,13 +159,16 @@ pub struct Recorded {
 
 /// Runs `scenario` and keeps what the switch analysis needs.
 pub fn record_run(scenario: &Scenario, config: &RunConfig) -> Result<Recorded, RunError> {
-    record_run_with(scenario, config, |_| Ok(()))
+    record_run_with(scenario, config, true, |_| Ok(()))
 }
 
-/// As [`record_run`], also handing every output step to `sink`.
+/// As [`record_run`], also handing every output step to `sink`. With
+/// `keep_samples` false only the events are kept, so memory does not grow
+/// with the simulated time (the sink still sees every step).
 pub fn record_run_with(
     scenario: &Scenario,
     config: &RunConfig,
+    keep_samples: bool,
     mut sink: impl FnMut(&closed_loop::Sample<'_>) -> std::io::Result<()>,
 ) -> Result<Recorded, RunError> {
     let leg = crate::system::leg::Leg::new(&scenario.model, "model")?;
@@ -184,9 +187,11 @@ pub fn record_run_with(
     let mut cpg_v = Vec::new();
     let a = leg.alpha_index();
     let outcome = closed_loop::run(scenario, config, |s| {
-        record.push(s, a);
-        in2_release.push(syn.activation(net, s.y));
-        cpg_v.push([s.y[cpg[0]], s.y[cpg[1]], s.y[cpg[2]], s.y[cpg[3]]]);
+        if keep_samples {
+            record.push(s, a);
+            in2_release.push(syn.activation(net, s.y));
+            cpg_v.push([s.y[cpg[0]], s.y[cpg[1]], s.y[cpg[2]], s.y[cpg[3]]]);
+        }
         sink(s)
     })?;
     record.add_events(&outcome);

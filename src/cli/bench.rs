@@ -1,0 +1,96 @@
+//! `stickleg bench`: the cost of a closed-loop run, per simulated second.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+
+use super::run::{DEFAULT_T_END_MS, RUN_TOLERANCES};
+use super::{print_stdout, CliError, SolverArgs};
+use crate::model;
+use crate::output::trace::TraceWriter;
+use crate::sim::closed_loop::{self, OnsetDetection, RunConfig};
+use crate::system::leg::Leg;
+
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Scenario to time (default: models/switch_fb.json, forward then backward).
+    #[arg(default_value = "models/switch_fb.json")]
+    pub input: PathBuf,
+    /// Length of the run [ms] (default: the scenario's, 14 s).
+    #[arg(long, allow_hyphen_values = true)]
+    pub t_end_ms: Option<f64>,
+    /// Repetitions; the table shows the fastest.
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+    /// Time the solve alone, without writing trace.csv.
+    #[arg(long)]
+    pub no_output: bool,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}
+
+pub fn run(args: &BenchArgs) -> Result<(), CliError> {
+    let scenario = model::load_run_input(&args.input, DEFAULT_T_END_MS).map_err(|e| CliError::input(e.to_string()))?;
+    let t_end = match args.t_end_ms {
+        Some(t) => super::positive("--t-end-ms", t)?,
+        None => scenario.file.t_end_ms,
+    };
+    if args.repeat == 0 {
+        return Err(CliError::input("--repeat: must be at least 1, got 0"));
+    }
+    let options = args.solver.options(RUN_TOLERANCES)?;
+    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options };
+    let leg = Leg::new(&scenario.model, "model").map_err(|e| CliError::input(e.to_string()))?;
+    let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
+    let dir = std::env::temp_dir().join(format!("stickleg-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).context("creating a scratch folder")?;
+    let mut best: Option<closed_loop::Outcome> = None;
+    for _ in 0..args.repeat {
+        let mut trace = if args.no_output { None } else { Some(TraceWriter::create(&dir.join("trace.csv"), &names, leg.alpha_index()).context("scratch trace")?) };
+        let outcome = closed_loop::run(&scenario, &config, |s| trace.as_mut().map_or(Ok(()), |w| w.row(s))).context("benchmark run failed")?;
+        if let Some(w) = trace {
+            w.commit().context("scratch trace")?;
+        }
+        if best.as_ref().is_none_or(|b| outcome.timing.total_s < b.timing.total_s) {
+            best = Some(outcome);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = best.expect("at least one repetition");
+    let (st, tm) = (&o.stats, &o.timing);
+    let per_s = |x: i64| x as f64 / (t_end / 1000.0);
+    let share = |x: f64| 100.0 * x / tm.total_s;
+    print_stdout(&format!(
+        "{} for {t_end} ms ({}), fastest of {}\n\
+         wall time            {:>10.3} s   ({:.3} s per simulated second; the paper: 10.7 s for 14 s)\n\
+         steps                {:>10} ({:.0} per simulated second)\n\
+         RHS evaluations      {:>10} ({:.0} /s), of which {} for finite-difference Jacobians\n\
+         Jacobian evaluations {:>10} ({:.0} /s)\n\
+         root evaluations     {:>10} ({:.0} /s)\n\
+         ReInits              {:>10} ({:.0} /s)\n\
+         time in RHS          {:>9.1} %\n\
+         time in roots        {:>9.1} %\n\
+         events and output    {:>9.1} %\n\
+         CVODE itself         {:>9.1} %\n",
+        scenario.file.name,
+        if args.no_output { "no output" } else { "writing trace.csv" },
+        args.repeat,
+        tm.total_s,
+        tm.total_s / (t_end / 1000.0),
+        st.steps,
+        per_s(st.steps),
+        st.rhs_evals + st.rhs_evals_jacobian,
+        per_s(st.rhs_evals + st.rhs_evals_jacobian),
+        st.rhs_evals_jacobian,
+        st.jac_evals,
+        per_s(st.jac_evals),
+        st.root_evals,
+        per_s(st.root_evals),
+        st.reinits,
+        per_s(st.reinits),
+        share(tm.rhs_s),
+        share(tm.roots_s),
+        share(tm.output_and_events_s),
+        share(tm.cvode_s()),
+    ))
+}
