@@ -174,3 +174,23 @@ fn bad_scenarios_exit_2_naming_the_place() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--dt-ms"));
 }
+
+#[test]
+fn convergence_and_bench_commands_run() {
+    let dir = scratch("convergence");
+    let fw = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
+    let out = stickleg(&["convergence", fw, "--out", dir.to_str().unwrap(), "--t-end-ms", "200"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.join("convergence.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 7, "six tolerances and the reference");
+    // Spike times approach the reference as the tolerance tightens.
+    let dt: Vec<f64> = rows.iter().map(|r| r[4].parse().unwrap()).collect();
+    assert!(dt[0] > dt[5] && dt[6] == 0.0, "{dt:?}");
+    let bench = stickleg(&["bench", fw, "--t-end-ms", "200", "--repeat", "1", "--no-output"]);
+    assert!(bench.status.success(), "{}", String::from_utf8_lossy(&bench.stderr));
+    let text = String::from_utf8_lossy(&bench.stdout);
+    for needle in ["wall time", "steps", "RHS evaluations", "root evaluations", "ReInits", "time in RHS", "CVODE itself"] {
+        assert!(text.contains(needle), "{text}");
+    }
+}

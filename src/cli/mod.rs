@@ -2,6 +2,7 @@
 
 mod bench;
 mod calibrate;
+mod convergence;
 mod describe;
 mod phases;
 mod run;
@@ -40,6 +41,9 @@ pub enum Command {
     /// Time a closed-loop run: wall time, solver work per simulated second,
     /// and where the time goes.
     Bench(bench::BenchArgs),
+    /// The same run at tolerances from 1e-4 to 1e-9 against a 1e-10
+    /// reference: metrics and spike times.
+    Convergence(convergence::ConvergenceArgs),
 }
 
 /// Solver settings shared by the commands; the tolerances' defaults depend
@@ -160,5 +164,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Run(args) => run::run(&args),
         Command::Phases(args) => phases::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::Convergence(args) => convergence::run(&args),
     }
 }

@@ -157,6 +157,13 @@ pub struct Recorded {
     pub cpg_v: Vec<[f64; 4]>,
 }
 
+impl Recorded {
+    /// A copy of the record and outcome (the per-step extras are dropped).
+    pub fn clone_light(&self) -> Recorded {
+        Recorded { record: self.record.clone(), in2_release: Vec::new(), outcome: self.outcome.clone(), cpg_v: Vec::new() }
+    }
+}
+
 /// Runs `scenario` and keeps what the switch analysis needs.
 pub fn record_run(scenario: &Scenario, config: &RunConfig) -> Result<Recorded, RunError> {
     record_run_with(scenario, config, true, |_| Ok(()))
