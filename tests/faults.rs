@@ -147,12 +147,22 @@ fn two_runs_give_identical_files_and_states_stay_in_range() {
     let fw = models().join("forward.json");
     let (a, b) = (dir.join("a"), dir.join("b"));
     for d in [&a, &b] {
-        let out = stickleg(&["run", fw.to_str().unwrap(), "--out", d.to_str().unwrap(), "--t-end-ms", "3000"]);
+        // The full 14 s forward run, twice.
+        let out = stickleg(&["run", fw.to_str().unwrap(), "--out", d.to_str().unwrap()]);
         assert!(out.status.success());
     }
     for f in ["trace.csv", "spikes.csv"] {
         assert!(std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(), "{f} differs between two runs");
     }
+    // run.json too, but for the wall-clock fields.
+    let json_of = |d: &Path| {
+        let mut v: Value = serde_json::from_str(&std::fs::read_to_string(d.join("run.json")).unwrap()).unwrap();
+        let o = v.as_object_mut().unwrap();
+        o.remove("wall_time_s");
+        o.remove("timing");
+        v
+    };
+    assert_eq!(json_of(&a), json_of(&b), "run.json differs beyond its wall-clock fields");
     // Gating variables in [0, 1] and moduli ≥ 0 at every output step.
     let text = std::fs::read_to_string(a.join("trace.csv")).unwrap();
     let mut lines = text.lines();
@@ -171,7 +181,7 @@ fn two_runs_give_identical_files_and_states_stay_in_range() {
         }
         rows += 1;
     }
-    assert_eq!(rows, 6001);
+    assert_eq!(rows, 28_001);
 }
 
 /// A small deterministic generator (xorshift64*), so that the mutations
