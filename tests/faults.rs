@@ -131,6 +131,7 @@ fn a_failed_run_keeps_partial_data_and_the_earlier_result() {
     let partial = std::fs::read_to_string(o.join("trace.partial.csv")).unwrap();
     assert!(partial.starts_with("t_ms,alpha_deg,beta_deg,C1.V"));
     assert!(partial.lines().count() >= 2, "at least the initial row");
+    assert!(std::fs::read_to_string(o.join("spikes.partial.csv")).unwrap().starts_with("neuron,t_ms"));
     let note: Value = serde_json::from_str(&std::fs::read_to_string(o.join("run.partial.json")).unwrap()).unwrap();
     assert_eq!(note["status"], "failed");
     assert!(note["t_reached_ms"].as_f64().unwrap() < 300.0);
@@ -138,7 +139,7 @@ fn a_failed_run_keeps_partial_data_and_the_earlier_result() {
     assert!(std::fs::read_dir(&o).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().contains(".tmp-")));
     // A later complete run clears the partial files.
     assert!(stickleg(&["run", fw, "--out", od, "--t-end-ms", "100"]).status.success());
-    assert!(!o.join("trace.partial.csv").exists() && !o.join("run.partial.json").exists());
+    assert!(!o.join("trace.partial.csv").exists() && !o.join("run.partial.json").exists() && !o.join("spikes.partial.csv").exists());
 }
 
 #[test]

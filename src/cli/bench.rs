@@ -39,7 +39,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         return Err(CliError::input("--repeat: must be at least 1, got 0"));
     }
     let options = args.solver.options(RUN_TOLERANCES)?;
-    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options };
+    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_spikes: true };
     let leg = Leg::new(&scenario.model, "model").map_err(|e| CliError::input(e.to_string()))?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
     let dir = std::env::temp_dir().join(format!("stickleg-bench-{}", std::process::id()));

@@ -47,10 +47,17 @@ pub const RUN_TOLERANCES: (f64, f64) = (1e-7, 1e-7);
 /// Length of a run of a bare model file [ms] (the paper's typical 14 s).
 pub const DEFAULT_T_END_MS: f64 = 14_000.0;
 
-/// A failed run keeps its trace up to the failure as `trace.partial.csv`,
-/// with `run.partial.json` saying what failed, when and what to try; files
-/// of an earlier complete run in the folder are left as they were.
-fn keep_partial(out: &std::path::Path, trace: TraceWriter, error: &crate::sim::closed_loop::RunError, wall: f64) -> CliError {
+/// A failed run keeps its trace and spikes up to the failure as
+/// `trace.partial.csv` and `spikes.partial.csv`, with `run.partial.json`
+/// saying what failed, when and what to try; files of an earlier complete
+/// run in the folder are left as they were.
+fn keep_partial(
+    out: &std::path::Path,
+    trace: TraceWriter,
+    spikes: output::trace::SpikeWriter,
+    error: &crate::sim::closed_loop::RunError,
+    wall: f64,
+) -> CliError {
     use crate::sim::closed_loop::RunError;
     let (t, hint) = match error {
         RunError::Solver(e) => (e.time(), e.hint()),
@@ -59,6 +66,7 @@ fn keep_partial(out: &std::path::Path, trace: TraceWriter, error: &crate::sim::c
     };
     let partial = out.join("trace.partial.csv");
     let kept = trace.commit_as(&partial).is_ok();
+    let spikes_kept = spikes.commit_as(&out.join("spikes.partial.csv")).is_ok();
     let note = json!({
         "status": "failed",
         "error": error.to_string(),
@@ -66,7 +74,7 @@ fn keep_partial(out: &std::path::Path, trace: TraceWriter, error: &crate::sim::c
         "hint": hint,
         "wall_time_s": wall,
         "partial_trace": if kept { Some("trace.partial.csv") } else { None },
-        "spikes": "not written; the motoneuron voltages are in the partial trace",
+        "partial_spikes": if spikes_kept { Some("spikes.partial.csv") } else { None },
     });
     let _ = output::write_json(&out.join("run.partial.json"), &note);
     let mut msg = format!("closed-loop run failed: {error}");
@@ -102,25 +110,30 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
 
     let trace_path = out.join("trace.csv");
     let mut trace = TraceWriter::create(&trace_path, &names, leg.alpha_index()).with_context(|| format!("creating {}", trace_path.display()))?;
-    let config = RunConfig { t_end, dt, onsets: args.onsets, options: options.clone() };
+    let config = RunConfig { t_end, dt, onsets: args.onsets, options: options.clone(), keep_spikes: !args.no_metrics };
     let mut scenario = scenario;
     scenario.file.t_end_ms = t_end;
     let ignored = scenario.file.commands.iter().filter(|c| c.t_ms >= t_end).count();
     scenario.file.commands.retain(|c| c.t_ms < t_end || c.t_ms == 0.0);
     let started = Instant::now();
-    let rec = match switching::record_run_with(&scenario, &config, !args.no_metrics, |s| trace.row(s)) {
+    let spikes_path = out.join("spikes.csv");
+    let mut spikes = output::trace::SpikeWriter::create(&spikes_path).with_context(|| format!("creating {}", spikes_path.display()))?;
+    let rec = match switching::record_run_with(&scenario, &config, !args.no_metrics, |s| {
+        spikes.write(s.new_spikes)?;
+        trace.row(s)
+    }) {
         Ok(rec) => rec,
-        Err(e) => return Err(keep_partial(&out, trace, &e, started.elapsed().as_secs_f64())),
+        Err(e) => return Err(keep_partial(&out, trace, spikes, &e, started.elapsed().as_secs_f64())),
     };
     let wall = started.elapsed().as_secs_f64();
     trace.commit().with_context(|| format!("writing {}", trace_path.display()))?;
     let outcome = &rec.outcome;
     // A complete run supersedes the leftovers of an earlier failed one.
-    for stale in ["trace.partial.csv", "run.partial.json"] {
+    for stale in ["trace.partial.csv", "spikes.partial.csv", "run.partial.json"] {
         let _ = std::fs::remove_file(out.join(stale));
     }
-    let spikes_path = out.join("spikes.csv");
-    output::trace::write_spikes(&spikes_path, &outcome.spikes).with_context(|| format!("writing {}", spikes_path.display()))?;
+    let spike_counts = spikes.counts;
+    spikes.commit().with_context(|| format!("writing {}", spikes_path.display()))?;
     let record = &rec.record;
     let (m, (targets, switches)) = if args.no_metrics {
         (Default::default(), (Vec::new(), Vec::new()))
@@ -159,7 +172,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         "solver_stats": outcome.stats,
         "wall_time_s": wall,
         "timing": outcome.timing,
-        "spike_counts": MOTONEURONS.iter().enumerate().map(|(i, n)| (n.to_string(), record.spikes[i].len())).collect::<std::collections::BTreeMap<_, _>>(),
+        "spike_counts": MOTONEURONS.iter().enumerate().map(|(i, n)| (n.to_string(), spike_counts[i])).collect::<std::collections::BTreeMap<_, _>>(),
         "metrics_after_ms": metrics::SKIP_MS,
         "metrics": m,
         "targets": targets,
@@ -172,7 +185,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         t_end,
         scenario.file.name,
         outcome.stats.steps,
-        outcome.spikes.len(),
+        spike_counts.iter().sum::<usize>(),
         outcome.trigger_changes.len(),
         metrics::SKIP_MS
     );

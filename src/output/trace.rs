@@ -50,12 +50,34 @@ impl TraceWriter {
     }
 }
 
-/// spikes.csv: `neuron,t_ms`, one row per motoneuron spike onset, in time order.
-pub fn write_spikes(path: &Path, spikes: &[(usize, f64)]) -> io::Result<()> {
-    let mut f = AtomicFile::create(path)?;
-    writeln!(f, "neuron,t_ms")?;
-    for &(i, t) in spikes {
-        writeln!(f, "{},{t}", MOTONEURONS[i])?;
+/// spikes.csv: `neuron,t_ms`, one row per motoneuron spike onset, in time
+/// order, streamed as the run goes.
+pub struct SpikeWriter {
+    file: AtomicFile,
+    pub counts: [usize; 4],
+}
+
+impl SpikeWriter {
+    pub fn create(path: &Path) -> io::Result<Self> {
+        let mut file = AtomicFile::create(path)?;
+        writeln!(file, "neuron,t_ms")?;
+        Ok(SpikeWriter { file, counts: [0; 4] })
     }
-    f.commit()
+
+    pub fn write(&mut self, spikes: &[(usize, f64)]) -> io::Result<()> {
+        for &(i, t) in spikes {
+            writeln!(self.file, "{},{t}", MOTONEURONS[i])?;
+            self.counts[i] += 1;
+        }
+        Ok(())
+    }
+
+    pub fn commit(self) -> io::Result<()> {
+        self.file.commit()
+    }
+
+    /// Keeps what was written under `path` (for a run that failed).
+    pub fn commit_as(self, path: &Path) -> io::Result<()> {
+        self.file.commit_as(path)
+    }
 }

@@ -53,6 +53,8 @@ pub struct Sample<'a> {
     /// Muscle forces [mN]: protractor, retractor, levator, depressor.
     pub forces: [f64; 4],
     pub trigger: bool,
+    /// Spike onsets since the previous sample: (MN index, time [ms]).
+    pub new_spikes: &'a [(usize, f64)],
 }
 
 /// Events and counters of a run; the samples go to the caller's sink.
@@ -177,6 +179,10 @@ pub struct RunConfig {
     pub dt: f64,
     pub onsets: OnsetDetection,
     pub options: Options,
+    /// Keep every spike in [`Outcome::spikes`]. Without it the spikes are
+    /// only handed to the sink (in [`Sample::new_spikes`]), so memory stays
+    /// flat over long runs.
+    pub keep_spikes: bool,
 }
 
 /// Runs the scenario and hands every output step, from t = 0 to t_end, to `sink`.
@@ -234,13 +240,15 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
     let run_started = std::time::Instant::now();
     let mut in_loop_events = std::time::Duration::ZERO;
     let mut outcome = Outcome::default();
-    let emit = |ode: &Integrator<LegProblem<'_>>, t: f64, trigger: bool, sink: &mut dyn FnMut(&Sample<'_>) -> std::io::Result<()>| {
+    let emit = |ode: &Integrator<LegProblem<'_>>, t: f64, trigger: bool, new_spikes: &[(usize, f64)], sink: &mut dyn FnMut(&Sample<'_>) -> std::io::Result<()>| {
         let p = ode.problem();
         let k = p.moduli(t);
         let y = ode.state();
-        sink(&Sample { t, y, k, forces: forces(p.leg, y, &k), trigger })
+        sink(&Sample { t, y, k, forces: forces(p.leg, y, &k), trigger, new_spikes })
     };
-    emit(&ode, 0.0, trigger, &mut sink)?;
+    emit(&ode, 0.0, trigger, &[], &mut sink)?;
+    // Spikes in `outcome.spikes` from this index on are not yet handed out.
+    let mut spikes_emitted = 0;
 
     let time_eq = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(1.0);
     let mut next_out = 1usize;
@@ -322,7 +330,12 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
                     prev_v[i] = v;
                 }
             }
-            emit(&ode, t, trigger, &mut sink)?;
+            emit(&ode, t, trigger, &outcome.spikes[spikes_emitted..], &mut sink)?;
+            spikes_emitted = outcome.spikes.len();
+            if !config.keep_spikes {
+                outcome.spikes.clear();
+                spikes_emitted = 0;
+            }
             next_out += 1;
         }
         if restart {
