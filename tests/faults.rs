@@ -201,7 +201,7 @@ impl Rng {
     }
 }
 
-const FUZZ_SEEDS: [u64; 4] = [0x5eed_0001, 0x00c0_ffee, 0x7a11_2012, 0x0ddb_a11];
+const FUZZ_SEEDS: [u64; 4] = [0x5eed_0001, 0x00c0_ffee, 0x7a11_2012, 0x0ddb_a110];
 const MUTATIONS_PER_SEED: usize = 400;
 
 /// Applies one random mutation somewhere in the JSON tree.

@@ -51,7 +51,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         if let Some(w) = trace {
             w.commit().context("scratch trace")?;
         }
-        if best.as_ref().is_none_or(|b| outcome.timing.total_s < b.timing.total_s) {
+        if best.as_ref().map_or(true, |b| outcome.timing.total_s < b.timing.total_s) {
             best = Some(outcome);
         }
     }

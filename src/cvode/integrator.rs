@@ -311,7 +311,7 @@ impl<P: OdeProblem> Integrator<P> {
                 if c < 0 {
                     return Err(self.failure("CVodeGetRootInfo", c, tret));
                 }
-                Status::Root(info.into_iter().map(|v| v as i32).collect())
+                Status::Root(info)
             }
             sys::CV_TSTOP_RETURN => Status::Stop,
             _ => Status::Tout,

@@ -410,7 +410,7 @@ mod tests {
         for p in &tp {
             let t = p.index as f64 * dt;
             let phase = (t - lag - if p.is_max { 125.0 } else { 375.0 }).rem_euclid(500.0);
-            assert!(phase < 0.6 || phase > 499.4, "{t} {p:?}");
+            assert!(!(0.6..=499.4).contains(&phase), "{t} {p:?}");
             assert!((p.value.abs() - 50.0).abs() < 1e-3);
         }
         assert_eq!(tp.len(), 8, "{tp:?}");

@@ -58,7 +58,7 @@ pub struct SwitchReport {
 /// Where the trigger state changes next after t (end of the stance or
 /// swing t falls in), and where the current one began.
 fn phase_bounds(r: &Record, t: f64) -> (f64, f64) {
-    let start = r.trigger_changes.iter().filter(|c| c.0 <= t).last().map_or(0.0, |c| c.0);
+    let start = r.trigger_changes.iter().rev().find(|c| c.0 <= t).map_or(0.0, |c| c.0);
     let end = r.trigger_changes.iter().find(|c| c.0 > t).map_or(f64::INFINITY, |c| c.0);
     (start, end)
 }
@@ -69,7 +69,7 @@ fn count(spikes: &[f64], a: f64, b: f64) -> usize {
 
 /// The longest gap between consecutive spikes that contains t [ms].
 fn pause_around(spikes: &[f64], t: f64) -> f64 {
-    let before = spikes.iter().copied().filter(|&s| s < t).last();
+    let before = spikes.iter().copied().rev().find(|&s| s < t);
     let after = spikes.iter().copied().find(|&s| s >= t);
     match (before, after) {
         (Some(a), Some(b)) => b - a,
