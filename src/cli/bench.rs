@@ -25,6 +25,10 @@ pub struct BenchArgs {
     /// Time the solve alone, without writing trace.csv.
     #[arg(long)]
     pub no_output: bool,
+    /// CVODE's relative change of γ that triggers a linear-solver setup
+    /// (default: CVODE's 0.3).
+    #[arg(long, allow_hyphen_values = true)]
+    pub delta_gamma_max: Option<f64>,
     #[command(flatten)]
     pub solver: SolverArgs,
 }
@@ -38,7 +42,10 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     if args.repeat == 0 {
         return Err(CliError::input("--repeat: must be at least 1, got 0"));
     }
-    let options = args.solver.options(RUN_TOLERANCES)?;
+    let mut options = args.solver.options(RUN_TOLERANCES)?;
+    if let Some(d) = args.delta_gamma_max {
+        options.delta_gamma_max_lsetup = Some(super::positive("--delta-gamma-max", d)?);
+    }
     let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_spikes: true };
     let leg = Leg::new(&scenario.model, "model").map_err(|e| CliError::input(e.to_string()))?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();

@@ -51,6 +51,9 @@ pub struct Options {
     pub init_step: Option<f64>,
     /// Per root function: +1 rising only, −1 falling only, 0 both.
     pub root_directions: Option<Vec<i32>>,
+    /// Relative change of γ = h·β₀ that triggers a new linear-solver setup
+    /// (`CVodeSetDeltaGammaMaxLSetup`; CVODE's default 0.3 when `None`).
+    pub delta_gamma_max_lsetup: Option<f64>,
 }
 
 impl Default for Options {
@@ -63,6 +66,7 @@ impl Default for Options {
             max_step: None,
             init_step: None,
             root_directions: None,
+            delta_gamma_max_lsetup: None,
         }
     }
 }
@@ -93,7 +97,7 @@ impl Options {
         if self.max_steps <= 0 {
             return bad("max_steps", "must be > 0", self.max_steps.to_string());
         }
-        for (name, value) in [("max_step", self.max_step), ("init_step", self.init_step)] {
+        for (name, value) in [("max_step", self.max_step), ("init_step", self.init_step), ("delta_gamma_max_lsetup", self.delta_gamma_max_lsetup)] {
             if let Some(h) = value {
                 if !(h.is_finite() && h > 0.0) {
                     return bad(name, "must be finite and > 0", h.to_string());
@@ -273,6 +277,9 @@ impl<P: OdeProblem> Integrator<P> {
             }
             if let Some(h) = options.init_step {
                 this.check("CVodeSetInitStep", sys::CVodeSetInitStep(raw, h))?;
+            }
+            if let Some(d) = options.delta_gamma_max_lsetup {
+                this.check("CVodeSetDeltaGammaMaxLSetup", sys::CVodeSetDeltaGammaMaxLSetup(raw, d))?;
             }
             if n_roots > 0 {
                 this.check("CVodeRootInit", sys::CVodeRootInit(raw, n_roots as c_int, Some(root_trampoline::<P>)))?;
