@@ -170,6 +170,8 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             "max_steps_per_output": options.max_steps,
         },
         "solver_stats": outcome.stats,
+        "solver_warnings": outcome.warning_count,
+        "solver_warnings_first": outcome.warnings,
         "wall_time_s": wall,
         "timing": outcome.timing,
         "spike_counts": MOTONEURONS.iter().enumerate().map(|(i, n)| (n.to_string(), spike_counts[i])).collect::<std::collections::BTreeMap<_, _>>(),

@@ -66,6 +66,9 @@ pub struct Outcome {
     pub trigger_changes: Vec<(f64, bool)>,
     pub stats: Stats,
     pub timing: Timing,
+    /// CVODE's warnings during the run (the first 20) and their number.
+    pub warnings: Vec<String>,
+    pub warning_count: usize,
 }
 
 /// Where the wall time of a run went [s].
@@ -350,6 +353,8 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
         }
     }
     outcome.stats = ode.stats()?;
+    outcome.warning_count = ode.warnings().len();
+    outcome.warnings = ode.warnings().iter().take(20).cloned().collect();
     let p = ode.problem();
     outcome.timing = Timing {
         total_s: run_started.elapsed().as_secs_f64(),
