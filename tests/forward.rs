@@ -147,7 +147,7 @@ fn run(t_end: f64, tol: f64) -> (Vec<String>, Vec<Vec<f64>>, Record) {
     header.extend(leg.state_names().into_iter().map(|(n, _)| n));
     header.extend(stickleg::output::trace::TRACE_TAIL.iter().map(|s| s.to_string()));
     let options = Options { rtol: tol, atol: AbsTol::Scalar(tol), max_steps: 500_000, ..Options::default() };
-    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_spikes: true };
+    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true };
     let mut rows = Vec::new();
     let mut record = Record::default();
     let a = leg.alpha_index();

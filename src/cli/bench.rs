@@ -46,7 +46,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     if let Some(d) = args.delta_gamma_max {
         options.delta_gamma_max_lsetup = Some(super::positive("--delta-gamma-max", d)?);
     }
-    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_spikes: true };
+    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true };
     let leg = Leg::new(&scenario.model, "model").map_err(|e| CliError::input(e.to_string()))?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
     let dir = std::env::temp_dir().join(format!("stickleg-bench-{}", std::process::id()));

@@ -48,7 +48,7 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
         None => model::Scenario::default_for(model::builtin(), None, model::BUILTIN_LEG.to_string(), DEFAULT_T_END_MS),
     };
     let out = prepare_out_dir(&args.out)?;
-    let config = RunConfig { t_end: 0.0, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_spikes: true };
+    let config = RunConfig { t_end: 0.0, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true };
     let mut rows: Vec<PhaseRow> = Vec::new();
     print_stdout("from      to        phase  stance  transition        pro/ret spikes in transient  ret pause  IN2 min release\n")?;
     for (from, to) in [(Direction::Forward, Direction::Backward), (Direction::Backward, Direction::Forward)] {

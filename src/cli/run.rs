@@ -110,7 +110,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
 
     let trace_path = out.join("trace.csv");
     let mut trace = TraceWriter::create(&trace_path, &names, leg.alpha_index()).with_context(|| format!("creating {}", trace_path.display()))?;
-    let config = RunConfig { t_end, dt, onsets: args.onsets, options: options.clone(), keep_spikes: !args.no_metrics };
+    let config = RunConfig { t_end, dt, onsets: args.onsets, options: options.clone(), keep_events: !args.no_metrics };
     let mut scenario = scenario;
     scenario.file.t_end_ms = t_end;
     let ignored = scenario.file.commands.iter().filter(|c| c.t_ms >= t_end).count();
@@ -158,6 +158,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         "t_end_ms": t_end,
         "commands": scenario.file.commands,
         "commands_after_t_end_ignored": ignored,
+        "trigger_switch_count": outcome.trigger_switch_count,
         "trigger_switches": outcome.trigger_changes.iter().map(|&(t, on)| json!({"t_ms": t, "on": on})).collect::<Vec<_>>(),
         "switches": switches,
         "output_step_ms": dt,
@@ -188,7 +189,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         scenario.file.name,
         outcome.stats.steps,
         spike_counts.iter().sum::<usize>(),
-        outcome.trigger_changes.len(),
+        outcome.trigger_switch_count,
         metrics::SKIP_MS
     );
     for r in &targets {

@@ -62,8 +62,10 @@ pub struct Sample<'a> {
 pub struct Outcome {
     /// (motoneuron index into [`MOTONEURONS`], onset time [ms]).
     pub spikes: Vec<(usize, f64)>,
-    /// (time [ms], trigger on after it).
+    /// (time [ms], trigger on after it); empty unless events are kept.
     pub trigger_changes: Vec<(f64, bool)>,
+    /// Number of trigger switches, kept or not.
+    pub trigger_switch_count: usize,
     pub stats: Stats,
     pub timing: Timing,
     /// CVODE's warnings during the run (the first 20) and their number.
@@ -182,10 +184,10 @@ pub struct RunConfig {
     pub dt: f64,
     pub onsets: OnsetDetection,
     pub options: Options,
-    /// Keep every spike in [`Outcome::spikes`]. Without it the spikes are
-    /// only handed to the sink (in [`Sample::new_spikes`]), so memory stays
-    /// flat over long runs.
-    pub keep_spikes: bool,
+    /// Keep every spike and trigger switch in the [`Outcome`]. Without it
+    /// the spikes are only handed to the sink (in [`Sample::new_spikes`]) and
+    /// the trigger switches only counted, so memory stays flat over long runs.
+    pub keep_events: bool,
 }
 
 /// Runs the scenario and hands every output step, from t = 0 to t_end, to `sink`.
@@ -308,7 +310,10 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
                 if on != trigger {
                     trigger = on;
                     ode.problem_mut().levels[beta_input] = if on { 1.0 } else { 0.0 };
-                    outcome.trigger_changes.push((t, on));
+                    outcome.trigger_switch_count += 1;
+                    if config.keep_events {
+                        outcome.trigger_changes.push((t, on));
+                    }
                     restart = true;
                 }
             }
@@ -335,7 +340,7 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
             }
             emit(&ode, t, trigger, &outcome.spikes[spikes_emitted..], &mut sink)?;
             spikes_emitted = outcome.spikes.len();
-            if !config.keep_spikes {
+            if !config.keep_events {
                 outcome.spikes.clear();
                 spikes_emitted = 0;
             }
