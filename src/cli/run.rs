@@ -196,12 +196,16 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         text.push_str(&format!("{}  {:<60} {:<34} [{}]\n", if r.pass { "pass" } else { "FAIL" }, r.target, r.value, r.requirement));
     }
     let g = |k: &str| m.get(k).map_or(f64::NAN, |s| s.mean);
-    text.push_str(&format!(
-        "trigger on (beta < 38 deg) for {:.4} of the period; retractor burst {:.4}, retraction {:.4}\n",
-        g("trigger_on_fraction"),
-        g("retractor_burst_fraction"),
-        g("retraction_fraction")
-    ));
+    if args.no_metrics {
+        text.push_str("(metrics and targets skipped: --no-metrics)\n");
+    } else {
+        text.push_str(&format!(
+            "trigger on (beta < 38 deg) for {:.4} of the period; retractor burst {:.4}, retraction {:.4}\n",
+            g("trigger_on_fraction"),
+            g("retractor_burst_fraction"),
+            g("retraction_fraction")
+        ));
+    }
     text.push_str(&format!("wrote trace.csv, spikes.csv and run.json to {}\n", out.display()));
     print_stdout(&text)
 }
