@@ -41,26 +41,15 @@ pub fn run(args: &DescribeArgs) -> Result<(), CliError> {
     line!(out, "c5 {:.6} 1/s  (b_v d^2 / I, Eq. 11; printed 139.73)", d.c5);
     line!(out, "c6 {:.6} 1/(g*mm)  (r / I, Eq. 17; printed 1.3699)", d.c6);
     line!(out, "c7 {:.6} 1/s  (b_v r^2 / I, Eq. 17)", d.c7);
-    let ratio = |a: f64, b: f64| a / b;
-    line!(out, 
-        "kR/kP_retracted {:.6} 1  (printed moduli; Eq. 20 gives {:.6})",
-        ratio(pr.pr_retracted.k_second, pr.pr_retracted.k_first),
-        mechanics::pr_stationary_ratio(&m.pr, m.pr.alpha_retracted)
-    );
-    line!(out, 
-        "kR/kP_protracted {:.6} 1  (printed moduli; Eq. 21 gives {:.6})",
-        ratio(pr.pr_protracted.k_second, pr.pr_protracted.k_first),
-        mechanics::pr_stationary_ratio(&m.pr, m.pr.alpha_protracted)
-    );
-    line!(out, 
-        "kD/kL_levated {:.6} 1  (printed moduli; Eq. 19 gives {:.6})",
-        ratio(pr.ld_levated.k_second, pr.ld_levated.k_first),
-        mechanics::ld_stationary_ratio(&m.ld, m.ld.beta_levated)
-    );
-    line!(out, 
-        "kD/kL_depressed {:.6} 1  (printed moduli; Eq. 19 gives {:.6})",
-        ratio(pr.ld_depressed.k_second, pr.ld_depressed.k_first),
-        mechanics::ld_stationary_ratio(&m.ld, m.ld.beta_depressed)
-    );
+    // The four stationary pairs: printed ratio beside the one Eqs. 19–21 give.
+    let pairs = [
+        ("kR/kP_retracted", pr.pr_retracted, "Eq. 20", mechanics::pr_stationary_ratio(&m.pr, m.pr.alpha_retracted)),
+        ("kR/kP_protracted", pr.pr_protracted, "Eq. 21", mechanics::pr_stationary_ratio(&m.pr, m.pr.alpha_protracted)),
+        ("kD/kL_levated", pr.ld_levated, "Eq. 19", mechanics::ld_stationary_ratio(&m.ld, m.ld.beta_levated)),
+        ("kD/kL_depressed", pr.ld_depressed, "Eq. 19", mechanics::ld_stationary_ratio(&m.ld, m.ld.beta_depressed)),
+    ];
+    for (name, pair, eq, stationary) in pairs {
+        line!(out, "{name} {:.6} 1  (printed moduli; {eq} gives {stationary:.6})", pair.k_second / pair.k_first);
+    }
     print_stdout(&out)
 }
