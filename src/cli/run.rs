@@ -93,8 +93,6 @@ fn sha256_hex(text: &str) -> String {
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let t_end_flag = args.t_end_ms.map(|t| positive("--t-end-ms", t)).transpose()?;
-    let scenario_text = std::fs::read_to_string(&args.input)
-        .map_err(|e| CliError::input(format!("{}: cannot read: {e}", args.input.display())))?;
     let scenario: Scenario =
         model::load_run_input(&args.input, t_end_flag.unwrap_or(DEFAULT_T_END_MS)).map_err(|e| CliError::input(e.to_string()))?;
     let t_end = t_end_flag.unwrap_or(scenario.file.t_end_ms);
@@ -146,7 +144,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         "stickleg_version": env!("CARGO_PKG_VERSION"),
         "sundials_version": cvode::sundials_version(),
         "scenario": if is_scenario {
-            json!({"path": args.input.display().to_string(), "sha256": sha256_hex(&scenario_text), "file": scenario.file})
+            json!({"path": args.input.display().to_string(), "sha256": sha256_hex(&scenario.scenario_text), "file": scenario.file})
         } else {
             json!({"default": scenario.file})
         },

@@ -18,18 +18,22 @@ pub use validate::{Coupling, LdJoint, Mechanics, Model, Muscles, PrJoint, Statio
 /// runs from any directory; `models/leg.json` is the same file.
 pub const BUILTIN_LEG: &str = include_str!("../../models/leg.json");
 
-/// Parses and validates model-file text; `label` names it in errors.
-pub fn parse(text: &str, label: &str) -> Result<Model, ModelError> {
+/// Deserialises JSON text, naming the JSON path of the first error.
+pub(crate) fn from_json<T: serde::de::DeserializeOwned>(text: &str, label: &str) -> Result<T, ModelError> {
     let de = &mut serde_json::Deserializer::from_str(text);
-    let file: ModelFile = serde_path_to_error::deserialize(de).map_err(|e| {
+    serde_path_to_error::deserialize(de).map_err(|e| {
         // serde_path_to_error writes "?" when the error precedes any field.
         let path = match e.path().to_string() {
             p if p == "?" => "(document)".to_string(),
             p => p,
         };
         ModelError::Parse { file: label.to_string(), path, message: e.into_inner().to_string() }
-    })?;
-    validate::validate(file, label)
+    })
+}
+
+/// Parses and validates model-file text; `label` names it in errors.
+pub fn parse(text: &str, label: &str) -> Result<Model, ModelError> {
+    validate::validate(from_json(text, label)?, label)
 }
 
 /// Reads, parses and validates a model file.

@@ -63,6 +63,9 @@ pub struct Scenario {
     pub model_path: Option<PathBuf>,
     pub model_text: String,
     pub model: Model,
+    /// The text of the scenario file (for its hash); the model's text when
+    /// a bare model file stands in for the scenario.
+    pub scenario_text: String,
 }
 
 impl Scenario {
@@ -79,7 +82,8 @@ impl Scenario {
             beta0_deg: 30.0,
             commands: vec![CommandSpec { t_ms: 0.0, direction: Direction::Forward }],
         };
-        Scenario { file, model_path, model_text, model }
+        let scenario_text = model_text.clone();
+        Scenario { file, model_path, model_text, model, scenario_text }
     }
 }
 
@@ -120,20 +124,12 @@ fn check(file: &ScenarioFile, label: &str, model: &Model) -> Result<(), ModelErr
 
 /// Parses a scenario; `dir` resolves its model path, `label` names it in errors.
 pub fn parse_scenario(text: &str, label: &str, dir: &Path) -> Result<Scenario, ModelError> {
-    let de = &mut serde_json::Deserializer::from_str(text);
-    let file: ScenarioFile = serde_path_to_error::deserialize(de)
-        .map_err(|e| {
-            let path = match e.path().to_string() {
-                p if p == "?" => "(document)".to_string(),
-                p => p,
-            };
-            ModelError::Parse { file: label.to_string(), path, message: e.into_inner().to_string() }
-        })?;
+    let file: ScenarioFile = super::from_json(text, label)?;
     let model_path = dir.join(&file.model);
     let model_text = std::fs::read_to_string(&model_path).map_err(|source| ModelError::Io { path: model_path.clone(), source })?;
     let model = super::parse(&model_text, &model_path.display().to_string())?;
     check(&file, label, &model)?;
-    Ok(Scenario { file, model_path: Some(model_path), model_text, model })
+    Ok(Scenario { file, model_path: Some(model_path), model_text, model, scenario_text: text.to_string() })
 }
 
 /// Reads either a scenario or a model file (told apart by `format`). A model
