@@ -5,10 +5,17 @@
 //! find system headers; this script refuses to go on in that case, with the
 //! command that fixes it, and passes the header's version string to the crate as
 //! `STICKLEG_SUNDIALS_HEADER_VERSION`.
+//!
+//! The figures of `stickleg replicate` need one TrueType font, embedded in the
+//! binary so that it draws the same text everywhere: Debian's DejaVu Sans
+//! (package `fonts-dejavu-core`), or the file named by `STICKLEG_FONT`.
 
 use std::path::PathBuf;
 
-const FIX: &str = "apt-get install -y libsundials-dev libclang-dev";
+const FIX: &str = "apt-get install -y libsundials-dev libclang-dev fonts-dejavu-core";
+
+/// Debian's DejaVu Sans, from `fonts-dejavu-core`.
+const DEFAULT_FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
 fn main() {
     println!("cargo:rerun-if-env-changed=SUNDIALS_INCLUDE_DIR");
@@ -51,12 +58,20 @@ fn main() {
         ));
     }
     println!("cargo:rustc-env=STICKLEG_SUNDIALS_HEADER_VERSION={version}");
+
+    println!("cargo:rerun-if-env-changed=STICKLEG_FONT");
+    let font = std::env::var("STICKLEG_FONT").unwrap_or_else(|_| DEFAULT_FONT.to_string());
+    if !std::path::Path::new(&font).is_file() {
+        fail(&format!("font {font} not found (the figures embed it). Install it with:\n\n    {FIX}\n\nor point STICKLEG_FONT at another .ttf file."));
+    }
+    println!("cargo:rerun-if-changed={font}");
+    println!("cargo:rustc-env=STICKLEG_FONT_PATH={font}");
 }
 
 fn fail(message: &str) -> ! {
     eprintln!("\nerror: {message}");
     // cargo shows build-script stderr only on failure; put the fix in the
     // one-line warning too, where it is seen first.
-    println!("cargo:warning=SUNDIALS 6 development files are missing or of another version; run: {FIX}");
+    println!("cargo:warning=system packages are missing or of another version; run: {FIX}");
     std::process::exit(1);
 }

@@ -6,6 +6,7 @@ fn main() {
         match &e {
             stickleg::cli::CliError::Input(msg) => eprintln!("error: {msg}"),
             stickleg::cli::CliError::Run(err) => eprintln!("error: {err:#}"),
+            stickleg::cli::CliError::Mismatch(msg) => eprintln!("FAIL: {msg}"),
         }
         std::process::exit(e.exit_code());
     }

@@ -2,6 +2,7 @@
 
 mod bench;
 mod calibrate;
+mod compare;
 mod convergence;
 mod describe;
 mod phases;
@@ -44,6 +45,9 @@ pub enum Command {
     /// The same run at tolerances from 1e-4 to 1e-9 against a 1e-10
     /// reference: metrics and spike times.
     Convergence(convergence::ConvergenceArgs),
+    /// Check a trace or spike file against a reference: weighted RMS error,
+    /// largest error and its time per column (exit 1 beyond tolerance).
+    Compare(compare::CompareArgs),
 }
 
 /// Solver settings shared by the commands; the tolerances' defaults depend
@@ -100,6 +104,9 @@ pub enum CliError {
     Input(String),
     #[error(transparent)]
     Run(#[from] anyhow::Error),
+    /// A check that ran and found a difference beyond tolerance (exit status 1).
+    #[error("{0}")]
+    Mismatch(String),
 }
 
 impl CliError {
@@ -110,7 +117,7 @@ impl CliError {
     pub fn exit_code(&self) -> i32 {
         match self {
             Self::Input(_) => 2,
-            Self::Run(_) => 1,
+            Self::Run(_) | Self::Mismatch(_) => 1,
         }
     }
 }
@@ -165,5 +172,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Phases(args) => phases::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Convergence(args) => convergence::run(&args),
+        Command::Compare(args) => compare::run(&args),
     }
 }

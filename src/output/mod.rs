@@ -1,6 +1,8 @@
 //! Output files: CSV tables and JSON records, each written atomically.
 
 pub mod atomic;
+pub mod compare;
+pub mod table;
 pub mod trace;
 
 use std::io::Write;

@@ -1,0 +1,139 @@
+//! `stickleg compare REF OTHER`: a trace or spike file against a reference.
+
+use std::path::PathBuf;
+
+use super::{print_stdout, CliError};
+use crate::output::compare::{self, Tolerance};
+use crate::output::table::{self, SpikeTable, Table};
+
+#[derive(Debug, clap::Args)]
+pub struct CompareArgs {
+    /// Reference file: a trace (first column t_ms) or a spike file (neuron,t_ms).
+    pub reference: PathBuf,
+    /// File to check, of the same kind; sampled at other times it is interpolated.
+    pub other: PathBuf,
+    /// Relative tolerance of trace values (≥ 0).
+    #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
+    pub rtol: f64,
+    /// Absolute tolerance of trace values, in each column's own unit (> 0).
+    #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
+    pub atol: f64,
+    /// Largest allowed difference of matching spike onsets [ms] (≥ 0).
+    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
+    pub onset_tol_ms: f64,
+    /// Columns (or neurons, for spike files) to compare, comma-separated;
+    /// `*` matches any run of characters (`alpha_deg,beta_deg,*.V`). Default: all shared.
+    #[arg(long, value_delimiter = ',')]
+    pub columns: Vec<String>,
+    /// Print the result as JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn non_negative(flag: &str, v: f64) -> Result<f64, CliError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(CliError::input(format!("{flag}: must be finite and ≥ 0, got {v}")))
+    }
+}
+
+pub fn run(args: &CompareArgs) -> Result<(), CliError> {
+    let rtol = non_negative("--rtol", args.rtol)?;
+    let atol = super::positive("--atol", args.atol)?;
+    let onset_tol = non_negative("--onset-tol-ms", args.onset_tol_ms)?;
+    let read = |p: &PathBuf| std::fs::read_to_string(p).map_err(|e| CliError::input(format!("{}: cannot read: {e}", p.display())));
+    let (ref_text, other_text) = (read(&args.reference)?, read(&args.other)?);
+    let select = |name: &str| args.columns.is_empty() || args.columns.iter().any(|p| compare::matches(p, name));
+    let bad = |e: table::TableError| CliError::input(e.to_string());
+
+    let (text, pass, summary) = match (table::is_spike_file(&ref_text), table::is_spike_file(&other_text)) {
+        (true, true) => {
+            let r = SpikeTable::parse(&ref_text, &args.reference.display().to_string()).map_err(bad)?;
+            let o = SpikeTable::parse(&other_text, &args.other.display().to_string()).map_err(bad)?;
+            let c = compare::compare_spikes(&r, &o, select, onset_tol);
+            if c.neurons.is_empty() {
+                return Err(CliError::input("--columns: no neuron of either spike file is selected"));
+            }
+            let failed = c.neurons.iter().filter(|n| !n.pass).count();
+            let text = if args.json { json(&c)? } else { spike_table(&c) };
+            (text, c.pass, format!("{failed} of {} neurons beyond tolerance", c.neurons.len()))
+        }
+        (false, false) => {
+            let r = Table::parse(&ref_text, &args.reference.display().to_string()).map_err(bad)?;
+            let o = Table::parse(&other_text, &args.other.display().to_string()).map_err(bad)?;
+            let c = compare::compare_traces(&r, &o, select, |_| Tolerance { rtol, atol }).map_err(|e| CliError::input(e.to_string()))?;
+            let failed = c.columns.iter().filter(|x| !x.pass).count();
+            let text = if args.json { json(&c)? } else { trace_table(&c) };
+            (text, c.pass, format!("{failed} of {} columns beyond tolerance", c.columns.len()))
+        }
+        (r, _) => {
+            let kind = |spikes: bool| if spikes { "a spike file" } else { "a trace" };
+            return Err(CliError::input(format!(
+                "{} is {} but {} is {}: compare files of one kind",
+                args.reference.display(),
+                kind(r),
+                args.other.display(),
+                kind(!r)
+            )));
+        }
+    };
+    print_stdout(&text)?;
+    if pass {
+        Ok(())
+    } else {
+        Err(CliError::Mismatch(summary))
+    }
+}
+
+fn json<T: serde::Serialize>(value: &T) -> Result<String, CliError> {
+    let mut s = serde_json::to_string_pretty(value).map_err(|e| CliError::Run(e.into()))?;
+    s.push('\n');
+    Ok(s)
+}
+
+fn trace_table(c: &compare::TraceComparison) -> String {
+    let mut s = format!(
+        "{} vs {}: {} rows compared, {} reference rows outside the other's time range\n",
+        c.reference, c.other, c.rows_compared, c.rows_outside
+    );
+    s.push_str(&format!("{:<14} {:>10} {:>10} {:>12} {:>14} {:>12}  {}\n", "column", "rtol", "atol", "WRMS", "max |error|", "at t [ms]", "result"));
+    for x in &c.columns {
+        s.push_str(&format!(
+            "{:<14} {:>10.3e} {:>10.3e} {:>12.4e} {:>14.6e} {:>12.3}  {}\n",
+            x.column,
+            x.rtol,
+            x.atol,
+            x.wrms,
+            x.max_abs_error,
+            x.at_ms,
+            if x.pass { "pass" } else { "FAIL" }
+        ));
+    }
+    for (names, file) in [(&c.only_in_reference, &c.reference), (&c.only_in_other, &c.other)] {
+        if !names.is_empty() {
+            s.push_str(&format!("only in {file} (not compared): {}\n", names.join(", ")));
+        }
+    }
+    s.push_str("WRMS = sqrt(mean(((other - ref) / (atol + rtol |ref|))^2)); a column passes when WRMS <= 1\n");
+    s
+}
+
+fn spike_table(c: &compare::SpikeComparison) -> String {
+    let mut s = format!("{} vs {}: spike onsets, tolerance {} ms\n", c.reference, c.other, c.onset_tolerance_ms);
+    s.push_str(&format!("{:<10} {:>8} {:>8} {:>8} {:>18} {:>12}  {}\n", "neuron", "n ref", "n other", "n diff", "max |dt| [ms]", "at t [ms]", "result"));
+    for n in &c.neurons {
+        s.push_str(&format!(
+            "{:<10} {:>8} {:>8} {:>+8} {:>18.6e} {:>12.3}  {}\n",
+            n.neuron,
+            n.count_reference,
+            n.count_other,
+            n.count_other as i64 - n.count_reference as i64,
+            n.max_onset_difference_ms,
+            n.at_ms,
+            if n.pass { "pass" } else { "FAIL" }
+        ));
+    }
+    s.push_str("a neuron passes when both files have the same number of onsets and the k-th onsets differ by <= the tolerance\n");
+    s
+}

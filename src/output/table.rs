@@ -1,0 +1,219 @@
+//! Reading stickleg's CSV files back: traces (a time column `t_ms` and any
+//! number of numeric columns) and spike files (`neuron,t_ms`).
+//!
+//! The format is deliberately plain so that other simulators can write it:
+//! lines starting with `#` are comments (golden files keep their provenance
+//! there), the first other line is the header, every further line holds one
+//! number per column in Rust's or C's usual notation (`1e-3`, `-0.5`, `NaN`
+//! is refused).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// A malformed file, with the place (file, line, column) and the rule.
+#[derive(Debug, thiserror::Error)]
+#[error("{place}: {rule}")]
+pub struct TableError {
+    pub place: String,
+    pub rule: String,
+}
+
+fn err(place: impl Into<String>, rule: impl Into<String>) -> TableError {
+    TableError { place: place.into(), rule: rule.into() }
+}
+
+/// Name of the time column every trace starts with [ms].
+pub const TIME_COLUMN: &str = "t_ms";
+/// Header of a spike file.
+pub const SPIKE_HEADER: &str = "neuron,t_ms";
+
+/// A trace: columns of numbers, the first of them `t_ms`, strictly increasing.
+#[derive(Debug, Clone)]
+pub struct Table {
+    pub label: String,
+    /// The `#` lines, without the `#`.
+    pub comments: Vec<String>,
+    pub header: Vec<String>,
+    pub columns: Vec<Vec<f64>>,
+}
+
+/// Data lines of a CSV text: (line number, fields), after the header; and
+/// the comments and the header.
+fn split(text: &str, label: &str) -> Result<(Vec<String>, Vec<String>, Vec<(usize, Vec<String>)>), TableError> {
+    let mut comments = Vec::new();
+    let mut header: Option<Vec<String>> = None;
+    let mut rows = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim_end_matches('\r');
+        if let Some(c) = line.strip_prefix('#') {
+            comments.push(c.trim().to_string());
+        } else if line.trim().is_empty() {
+            continue;
+        } else if header.is_none() {
+            header = Some(line.split(',').map(|s| s.trim().to_string()).collect());
+        } else {
+            rows.push((i + 1, line.split(',').map(|s| s.trim().to_string()).collect()));
+        }
+    }
+    let header = header.ok_or_else(|| err(label, "no header line (every line is empty or a # comment)"))?;
+    Ok((comments, header, rows))
+}
+
+impl Table {
+    pub fn read(path: &Path) -> Result<Table, TableError> {
+        let label = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| err(&label, format!("cannot read: {e}")))?;
+        Self::parse(&text, &label)
+    }
+
+    pub fn parse(text: &str, label: &str) -> Result<Table, TableError> {
+        let (comments, header, rows) = split(text, label)?;
+        if header.first().map(String::as_str) != Some(TIME_COLUMN) {
+            return Err(err(format!("{label}: header"), format!("the first column must be `{TIME_COLUMN}`, got `{}`", header[0])));
+        }
+        let mut seen = std::collections::HashSet::new();
+        for name in &header {
+            if name.is_empty() || !seen.insert(name.as_str()) {
+                return Err(err(format!("{label}: header"), format!("column names must be unique and non-empty, `{name}` is not")));
+            }
+        }
+        let mut columns = vec![Vec::with_capacity(rows.len()); header.len()];
+        for (line, fields) in rows {
+            if fields.len() != header.len() {
+                return Err(err(format!("{label}:{line}"), format!("{} fields, the header has {}", fields.len(), header.len())));
+            }
+            for (j, f) in fields.iter().enumerate() {
+                let v: f64 = f
+                    .parse()
+                    .ok()
+                    .filter(|v: &f64| v.is_finite())
+                    .ok_or_else(|| err(format!("{label}:{line}, column {}", header[j]), format!("must be a finite number, got `{f}`")))?;
+                columns[j].push(v);
+            }
+            let t = &columns[0];
+            if t.len() > 1 && t[t.len() - 1] <= t[t.len() - 2] {
+                return Err(err(format!("{label}:{line}, column {TIME_COLUMN}"), format!("times must increase strictly, {} follows {}", t[t.len() - 1], t[t.len() - 2])));
+            }
+        }
+        if columns[0].is_empty() {
+            return Err(err(label, "no data rows"));
+        }
+        Ok(Table { label: label.to_string(), comments, header, columns })
+    }
+
+    pub fn time(&self) -> &[f64] {
+        &self.columns[0]
+    }
+
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.header.iter().position(|h| h == name).map(|j| self.columns[j].as_slice())
+    }
+
+    pub fn rows(&self) -> usize {
+        self.columns[0].len()
+    }
+
+    /// The value of column `j` at time `t` by linear interpolation; `None`
+    /// outside the sampled time range.
+    pub fn interpolate(&self, j: usize, t: f64) -> Option<f64> {
+        let ts = self.time();
+        if t < ts[0] || t > ts[ts.len() - 1] {
+            return None;
+        }
+        let i = ts.partition_point(|&x| x <= t);
+        if i == 0 {
+            return Some(self.columns[j][0]);
+        }
+        let i0 = i - 1;
+        if ts[i0] == t || i == ts.len() {
+            return Some(self.columns[j][i0]);
+        }
+        let w = (t - ts[i0]) / (ts[i] - ts[i0]);
+        Some(self.columns[j][i0] + w * (self.columns[j][i] - self.columns[j][i0]))
+    }
+}
+
+/// A spike file: the onset times per neuron, in file order (which must be
+/// increasing per neuron).
+#[derive(Debug, Clone, Default)]
+pub struct SpikeTable {
+    pub label: String,
+    pub comments: Vec<String>,
+    pub onsets: BTreeMap<String, Vec<f64>>,
+}
+
+impl SpikeTable {
+    pub fn read(path: &Path) -> Result<SpikeTable, TableError> {
+        let label = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| err(&label, format!("cannot read: {e}")))?;
+        Self::parse(&text, &label)
+    }
+
+    pub fn parse(text: &str, label: &str) -> Result<SpikeTable, TableError> {
+        let (comments, header, rows) = split(text, label)?;
+        if header.join(",") != SPIKE_HEADER {
+            return Err(err(format!("{label}: header"), format!("a spike file's header is `{SPIKE_HEADER}`, got `{}`", header.join(","))));
+        }
+        let mut onsets: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+        for (line, fields) in rows {
+            if fields.len() != 2 || fields[0].is_empty() {
+                return Err(err(format!("{label}:{line}"), "must be `neuron,t_ms`"));
+            }
+            let t: f64 = fields[1]
+                .parse()
+                .ok()
+                .filter(|v: &f64| v.is_finite())
+                .ok_or_else(|| err(format!("{label}:{line}, column t_ms"), format!("must be a finite number, got `{}`", fields[1])))?;
+            let list = onsets.entry(fields[0].clone()).or_default();
+            if list.last().is_some_and(|&last| t < last) {
+                return Err(err(format!("{label}:{line}"), format!("onsets of {} must not decrease, {t} follows {}", fields[0], list[list.len() - 1])));
+            }
+            list.push(t);
+        }
+        Ok(SpikeTable { label: label.to_string(), comments, onsets })
+    }
+}
+
+/// Whether a file's first non-comment line is a spike file's header.
+pub fn is_spike_file(text: &str) -> bool {
+    text.lines().find(|l| !l.starts_with('#') && !l.trim().is_empty()).is_some_and(|l| l.trim() == SPIKE_HEADER)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_comments_header_and_rows() {
+        let t = Table::parse("# made by hand\nt_ms,a,b\n0,1,2\n0.5,3,-4e-1\n", "x.csv").unwrap();
+        assert_eq!(t.comments, ["made by hand"]);
+        assert_eq!(t.header, ["t_ms", "a", "b"]);
+        assert_eq!(t.column("b").unwrap(), [2.0, -0.4]);
+        assert_eq!(t.interpolate(1, 0.25), Some(2.0));
+        assert_eq!(t.interpolate(1, 0.5), Some(3.0));
+        assert_eq!(t.interpolate(1, 0.6), None);
+    }
+
+    #[test]
+    fn errors_name_line_and_column() {
+        let e = Table::parse("t_ms,a\n0,1\n1,x\n", "x.csv").unwrap_err().to_string();
+        assert_eq!(e, "x.csv:3, column a: must be a finite number, got `x`");
+        let e = Table::parse("t_ms,a\n0,1\n0,2\n", "x.csv").unwrap_err().to_string();
+        assert!(e.starts_with("x.csv:3, column t_ms: times must increase"), "{e}");
+        let e = Table::parse("time,a\n0,1\n", "x.csv").unwrap_err().to_string();
+        assert!(e.contains("first column must be `t_ms`"), "{e}");
+        let e = Table::parse("t_ms,a\n0,1,2\n", "x.csv").unwrap_err().to_string();
+        assert_eq!(e, "x.csv:2: 3 fields, the header has 2");
+        assert!(Table::parse("t_ms,a\n0,NaN\n", "x").is_err());
+    }
+
+    #[test]
+    fn spike_files() {
+        let text = "neuron,t_ms\nMN_pro,1.5\nMN_ret,2\nMN_pro,3\n";
+        assert!(is_spike_file(text));
+        let s = SpikeTable::parse(text, "s.csv").unwrap();
+        assert_eq!(s.onsets["MN_pro"], [1.5, 3.0]);
+        let e = SpikeTable::parse("neuron,t_ms\nMN_pro,3\nMN_pro,1\n", "s.csv").unwrap_err().to_string();
+        assert!(e.starts_with("s.csv:3: onsets of MN_pro must not decrease"), "{e}");
+    }
+}
