@@ -168,6 +168,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             "atol": options.atol,
             "max_steps_per_output": options.max_steps,
         },
+        "kisao": output::kisao(&options),
         "solver_stats": outcome.stats,
         "solver_warnings": outcome.warning_count,
         "solver_warnings_first": outcome.warnings,

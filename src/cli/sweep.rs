@@ -75,6 +75,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             "atol": options.atol,
             "output_step_ms": dt,
         },
+        "kisao": output::kisao(&options),
         "criterion": { "relative_error_percent_below": STATIONARY_PERCENT },
         "sweeps": results.iter().map(summary).collect::<Vec<_>>(),
     });

@@ -32,3 +32,33 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> std::io::Resul
     text.push(b'\n');
     write_file(path, &text)
 }
+
+/// The solver settings in terms of the Kinetic Simulation Algorithm
+/// Ontology (KiSAO), as SED-ML tools name them: the algorithm (CVODE,
+/// KISAO:0000019, with its method as KISAO:0000288 BDF or KISAO:0000280
+/// Adams–Moulton) and the parameters CVODE exposes under KiSAO ids
+/// (OpenCOR's and libOpenCOR's usage).
+pub fn kisao(options: &crate::cvode::Options) -> serde_json::Value {
+    use crate::cvode::{AbsTol, Method};
+    let (method_id, method) = match options.method {
+        Method::Bdf => ("KISAO:0000288", "BDF"),
+        Method::Adams => ("KISAO:0000280", "Adams-Moulton"),
+    };
+    let atol = match &options.atol {
+        AbsTol::Scalar(a) => serde_json::json!(a),
+        AbsTol::PerComponent(v) => serde_json::json!(v),
+    };
+    serde_json::json!({
+        "algorithm": {"kisao_id": "KISAO:0000019", "name": "CVODE"},
+        "method": {"kisao_id": method_id, "name": method},
+        "parameters": [
+            {"kisao_id": "KISAO:0000209", "name": "relative tolerance", "value": options.rtol},
+            {"kisao_id": "KISAO:0000211", "name": "absolute tolerance", "value": atol},
+            {"kisao_id": "KISAO:0000415", "name": "maximum number of steps", "value": options.max_steps},
+            {"kisao_id": "KISAO:0000467", "name": "maximum step size (0: no limit)", "value": options.max_step.unwrap_or(0.0)},
+            {"kisao_id": "KISAO:0000475", "name": "integration method", "value": method},
+            {"kisao_id": "KISAO:0000476", "name": "iteration type", "value": "Newton"},
+            {"kisao_id": "KISAO:0000477", "name": "linear solver", "value": "Dense"},
+        ],
+    })
+}
