@@ -6,6 +6,7 @@ mod compare;
 mod convergence;
 mod describe;
 mod phases;
+mod replicate;
 mod run;
 mod sweep;
 
@@ -25,6 +26,9 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// The paper reproduced: the Fig. 5 sweeps and all four scenarios, the
+    /// figures (SVG and PNG) and REPORT.md with every target checked.
+    Replicate(replicate::ReplicateArgs),
     /// Fig. 5 and its LD counterpart: each joint driven by constant
     /// stationary moduli from rest at one extreme to the other.
     Sweep(sweep::SweepArgs),
@@ -122,6 +126,14 @@ impl CliError {
     }
 }
 
+/// An absolute tolerance as text: the scalar, or "per component".
+pub(crate) fn atol_value(atol: &AbsTol) -> String {
+    match atol {
+        AbsTol::Scalar(a) => format!("{a:e}"),
+        AbsTol::PerComponent(_) => "per component".into(),
+    }
+}
+
 pub(crate) fn positive(flag: &str, value: f64) -> Result<f64, CliError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
@@ -165,6 +177,7 @@ pub(crate) fn print_stdout(text: &str) -> Result<(), CliError> {
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
+        Command::Replicate(args) => replicate::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Describe(args) => describe::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),

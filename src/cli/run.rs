@@ -100,28 +100,62 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     if dt > t_end {
         return Err(CliError::input(format!("--dt-ms: must not exceed the run's length ({t_end} ms), got {dt}")));
     }
-    let options = args.solver.options(RUN_TOLERANCES)?;
+    let settings = RunSettings { t_end, dt, onsets: args.onsets, options: args.solver.options(RUN_TOLERANCES)?, metrics: !args.no_metrics };
     let out = prepare_out_dir(&args.out)?;
+    let done = execute(scenario, &args.input, &settings, &out, |_| {})?;
+    print_stdout(&done.text)
+}
+
+/// What a run is asked to do, flags already checked.
+#[derive(Debug, Clone)]
+pub struct RunSettings {
+    pub t_end: f64,
+    pub dt: f64,
+    pub onsets: OnsetDetection,
+    pub options: cvode::Options,
+    /// Compute the step metrics and targets (keeps every sample in memory).
+    pub metrics: bool,
+}
+
+/// A finished run: what `run.json` holds, the target rows, and the summary
+/// `stickleg run` prints.
+pub struct RunDone {
+    pub record: serde_json::Value,
+    pub targets: Vec<crate::sim::calibrate::Row>,
+    pub wall_s: f64,
+    pub text: String,
+}
+
+/// Runs `scenario` (read from `input`) and writes trace.csv, spikes.csv and
+/// run.json to `out`; `progress` sees the simulated time of every output step.
+pub fn execute(
+    mut scenario: Scenario,
+    input: &std::path::Path,
+    settings: &RunSettings,
+    out: &std::path::Path,
+    mut progress: impl FnMut(f64),
+) -> Result<RunDone, CliError> {
+    let RunSettings { t_end, dt, onsets, ref options, metrics: with_metrics } = *settings;
     let label = scenario.model_path.as_ref().map_or("built-in".into(), |p| p.display().to_string());
     let leg = Leg::new(&scenario.model, &label).map_err(|e| CliError::input(e.to_string()))?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
 
     let trace_path = out.join("trace.csv");
     let mut trace = TraceWriter::create(&trace_path, &names, leg.alpha_index()).with_context(|| format!("creating {}", trace_path.display()))?;
-    let config = RunConfig { t_end, dt, onsets: args.onsets, options: options.clone(), keep_events: !args.no_metrics };
-    let mut scenario = scenario;
+    let config = RunConfig { t_end, dt, onsets, options: options.clone(), keep_events: with_metrics };
     scenario.file.t_end_ms = t_end;
     let ignored = scenario.file.commands.iter().filter(|c| c.t_ms >= t_end).count();
     scenario.file.commands.retain(|c| c.t_ms < t_end || c.t_ms == 0.0);
     let started = Instant::now();
     let spikes_path = out.join("spikes.csv");
     let mut spikes = output::trace::SpikeWriter::create(&spikes_path).with_context(|| format!("creating {}", spikes_path.display()))?;
-    let rec = match switching::record_run_with(&scenario, &config, !args.no_metrics, |s| {
+    let rec = match switching::record_run_with(&scenario, &config, with_metrics, |s| {
+        progress(s.t);
         spikes.write(s.new_spikes)?;
         trace.row(s)
     }) {
         Ok(rec) => rec,
-        Err(e) => return Err(keep_partial(&out, trace, spikes, &e, started.elapsed().as_secs_f64())),
+        Err(e) => return Err(keep_partial(out, trace, spikes, &e, started.elapsed().as_secs_f64())),
     };
     let wall = started.elapsed().as_secs_f64();
     trace.commit().with_context(|| format!("writing {}", trace_path.display()))?;
@@ -133,18 +167,18 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let spike_counts = spikes.counts;
     spikes.commit().with_context(|| format!("writing {}", spikes_path.display()))?;
     let record = &rec.record;
-    let (m, (targets, switches)) = if args.no_metrics {
-        (Default::default(), (Vec::new(), Vec::new()))
-    } else {
+    let (m, (targets, switches)) = if with_metrics {
         (metrics::compute(record, dt), switching::scenario_targets(&scenario, &rec, dt))
+    } else {
+        (Default::default(), (Vec::new(), Vec::new()))
     };
 
-    let is_scenario = scenario.model_path.as_deref() != Some(args.input.as_path());
+    let is_scenario = scenario.model_path.as_deref() != Some(input);
     let run_json = json!({
         "stickleg_version": env!("CARGO_PKG_VERSION"),
         "sundials_version": cvode::sundials_version(),
         "scenario": if is_scenario {
-            json!({"path": args.input.display().to_string(), "sha256": sha256_hex(&scenario.scenario_text), "file": scenario.file})
+            json!({"path": input.display().to_string(), "sha256": sha256_hex(&scenario.scenario_text), "file": scenario.file})
         } else {
             json!({"default": scenario.file})
         },
@@ -160,7 +194,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         "trigger_switches": outcome.trigger_changes.iter().map(|&(t, on)| json!({"t_ms": t, "on": on})).collect::<Vec<_>>(),
         "switches": switches,
         "output_step_ms": dt,
-        "spike_onsets": args.onsets,
+        "spike_onsets": onsets,
         "solver": {
             "method": options.method,
             "linear_solver": "dense, Newton iteration, finite-difference Jacobian",
@@ -168,7 +202,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             "atol": options.atol,
             "max_steps_per_output": options.max_steps,
         },
-        "kisao": output::kisao(&options),
+        "kisao": output::kisao(options),
         "solver_stats": outcome.stats,
         "solver_warnings": outcome.warning_count,
         "solver_warnings_first": outcome.warnings,
@@ -195,16 +229,16 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         text.push_str(&format!("{}  {:<60} {:<34} [{}]\n", if r.pass { "pass" } else { "FAIL" }, r.target, r.value, r.requirement));
     }
     let g = |k: &str| m.get(k).map_or(f64::NAN, |s| s.mean);
-    if args.no_metrics {
-        text.push_str("(metrics and targets skipped: --no-metrics)\n");
-    } else {
+    if with_metrics {
         text.push_str(&format!(
             "trigger on (beta < 38 deg) for {:.4} of the period; retractor burst {:.4}, retraction {:.4}\n",
             g("trigger_on_fraction"),
             g("retractor_burst_fraction"),
             g("retraction_fraction")
         ));
+    } else {
+        text.push_str("(metrics and targets skipped: --no-metrics)\n");
     }
     text.push_str(&format!("wrote trace.csv, spikes.csv and run.json to {}\n", out.display()));
-    print_stdout(&text)
+    Ok(RunDone { record: run_json, targets, wall_s: wall, text })
 }

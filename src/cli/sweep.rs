@@ -34,10 +34,10 @@ pub struct SweepArgs {
 
 /// Default (rtol, atol): tight, since the sweeps check a 1 % criterion and
 /// serve as a reference for other solvers.
-const SWEEP_TOLERANCES: (f64, f64) = (1e-10, 1e-12);
+pub const SWEEP_TOLERANCES: (f64, f64) = (1e-10, 1e-12);
 
 /// The paper's acceptance criterion for the sweeps (pp. 3272–3273).
-const STATIONARY_PERCENT: f64 = 1.0;
+pub const STATIONARY_PERCENT: f64 = 1.0;
 
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let (mut model, label) = load_model(args.model.as_deref())?;
@@ -54,38 +54,41 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         return Err(CliError::input(format!("--dt-ms: must not exceed the shortest sweep ({shortest} ms), got {dt}")));
     }
     let out = prepare_out_dir(&args.out)?;
+    let results = execute(&model, &label, args.moduli, dt, &options, &out)?;
+    print_table(&results);
+    println!("rel.err% = |angle(T_sw) - target| / target; vel/peak% = |velocity(T_sw)| / max |velocity|; moduli: {:?}", args.moduli);
+    println!("wrote 4 sweep CSV files and sweeps.json to {}", out.display());
+    Ok(())
+}
 
+/// Runs the four sweeps and writes their CSV files and sweeps.json to `out`.
+pub fn execute(model: &crate::model::Model, label: &str, moduli: Moduli, dt: f64, options: &cvode::Options, out: &std::path::Path) -> Result<Vec<SweepResult>, CliError> {
     let mut results = Vec::new();
     for kind in SweepKind::ALL {
-        let r = sweep::run(&model, kind, args.moduli, dt, &options).with_context(|| format!("sweep {}", kind.name()))?;
+        let r = sweep::run(model, kind, moduli, dt, options).with_context(|| format!("sweep {}", kind.name()))?;
         let path = out.join(format!("sweep_{}.csv", kind.name()));
         output::write_sweep_csv(&path, &r).with_context(|| format!("writing {}", path.display()))?;
         results.push(r);
     }
-
     let record = json!({
         "stickleg_version": env!("CARGO_PKG_VERSION"),
         "sundials_version": cvode::sundials_version(),
         "model": label,
         "inertia_scale": model.mechanics.inertia_scale,
-        "moduli": args.moduli,
+        "moduli": moduli,
         "solver": {
             "method": format!("{:?}", options.method),
             "rtol": options.rtol,
             "atol": options.atol,
             "output_step_ms": dt,
         },
-        "kisao": output::kisao(&options),
+        "kisao": output::kisao(options),
         "criterion": { "relative_error_percent_below": STATIONARY_PERCENT },
         "sweeps": results.iter().map(summary).collect::<Vec<_>>(),
     });
     let path = out.join("sweeps.json");
     output::write_json(&path, &record).with_context(|| format!("writing {}", path.display()))?;
-
-    print_table(&results);
-    println!("rel.err% = |angle(T_sw) - target| / target; vel/peak% = |velocity(T_sw)| / max |velocity|; moduli: {:?}", args.moduli);
-    println!("wrote 4 sweep CSV files and sweeps.json to {}", out.display());
-    Ok(())
+    Ok(results)
 }
 
 fn summary(r: &SweepResult) -> serde_json::Value {

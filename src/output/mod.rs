@@ -2,6 +2,8 @@
 
 pub mod atomic;
 pub mod compare;
+pub mod figures;
+pub mod paper;
 pub mod table;
 pub mod trace;
 

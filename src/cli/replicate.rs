@@ -1,0 +1,447 @@
+//! `stickleg replicate`: the paper reproduced in one command. Runs the
+//! Fig. 5 sweeps and the four walking scenarios, draws Figs. 5, 6, 7, 10
+//! and 11 from the files the runs wrote, and writes REPORT.md with every
+//! target checked.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use super::run::{execute, RunDone, RunSettings, RUN_TOLERANCES};
+use super::sweep::{SWEEP_TOLERANCES, STATIONARY_PERCENT};
+use super::{prepare_out_dir, print_stdout, CliError, SolverArgs};
+use crate::cvode;
+use crate::model::{self, Scenario};
+use crate::output::{self, figures::Figure, paper, table::Table};
+use crate::sim::closed_loop::OnsetDetection;
+use crate::sim::sweep::{Moduli, SweepKind, SweepResult};
+
+#[derive(Debug, clap::Args)]
+pub struct ReplicateArgs {
+    /// Folder for the figures, REPORT.md and the data of every run.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Folder holding leg.json and the scenario files.
+    #[arg(long, default_value = "models")]
+    pub models: PathBuf,
+    /// Scenarios run at the same time (each on one core).
+    #[arg(long, default_value_t = 2)]
+    pub jobs: usize,
+    /// No progress bar (it is also hidden when stderr is not a terminal).
+    #[arg(long)]
+    pub quiet: bool,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}
+
+/// The scenarios, in the order of the report: (file, what the paper shows).
+const SCENARIOS: [(&str, &str); 4] = [
+    ("forward", "Figs. 6 and 7: forward walking"),
+    ("backward", "Fig. 9: backward walking"),
+    ("switch_fb", "Fig. 10: forward, then backward"),
+    ("switch_bf", "Fig. 11: backward, then forward"),
+];
+
+/// Output step of the scenario traces [ms].
+const TRACE_DT_MS: f64 = 0.5;
+/// Output step of the sweeps [ms].
+const SWEEP_DT_MS: f64 = 0.5;
+/// Window of Figs. 6 and 7 [ms]: three steps after the first 4 s.
+const WALK_WINDOW_MS: (f64, f64) = (4000.0, 5500.0);
+/// Half-width of the windows of Figs. 10 and 11 around the command [ms].
+const SWITCH_HALF_WINDOW_MS: f64 = 1000.0;
+/// The paper's cost of a 14 s simulation (C and CVODE, p. 3270) [s].
+const PAPER_WALL_S: f64 = 10.7;
+
+/// One line of the report's target table.
+struct Line {
+    figure: String,
+    target: String,
+    paper: String,
+    value: String,
+    /// `None`: reported, not a pass/fail target.
+    pass: Option<bool>,
+}
+
+struct ScenarioRun {
+    name: &'static str,
+    what: &'static str,
+    scenario: Scenario,
+    done: RunDone,
+}
+
+pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
+    let started = Instant::now();
+    if args.jobs == 0 {
+        return Err(CliError::input("--jobs: must be >= 1, got 0"));
+    }
+    let run_options = args.solver.options(RUN_TOLERANCES)?;
+    let sweep_options = args.solver.options(SWEEP_TOLERANCES)?;
+    let scenarios: Vec<(&str, &str, Scenario, PathBuf)> = SCENARIOS
+        .iter()
+        .map(|&(name, what)| {
+            let path = args.models.join(format!("{name}.json"));
+            if !path.is_file() {
+                return Err(CliError::input(format!("--models {}: no scenario file {name}.json there", args.models.display())));
+            }
+            let s = model::load_run_input(&path, super::run::DEFAULT_T_END_MS).map_err(|e| CliError::input(e.to_string()))?;
+            Ok((name, what, s, path))
+        })
+        .collect::<Result<_, _>>()?;
+    let out = prepare_out_dir(&args.out)?;
+
+    let total_ms: f64 = scenarios.iter().map(|s| s.2.file.t_end_ms).sum();
+    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::with_draw_target(Some(total_ms as u64), ProgressDrawTarget::stderr()) };
+    bar.set_style(
+        ProgressStyle::with_template("{prefix:>10} [{bar:40}] {pos}/{len} simulated ms, {elapsed} elapsed, about {eta} left  {msg}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix("replicate");
+
+    // Fig. 5 and its LD counterpart.
+    bar.set_message("sweeps");
+    let sweep_dir = prepare_out_dir(&out.join("sweeps"))?;
+    let (leg_model, leg_label) = {
+        let p = &scenarios[0].2;
+        (p.model.clone(), p.model_path.as_ref().map_or("built-in".into(), |p| p.display().to_string()))
+    };
+    let sweeps = super::sweep::execute(&leg_model, &leg_label, Moduli::Printed, SWEEP_DT_MS, &sweep_options, &sweep_dir)?;
+
+    // The scenarios, `--jobs` at a time; each reports its simulated time.
+    let settings = RunSettings { t_end: 0.0, dt: TRACE_DT_MS, onsets: OnsetDetection::Roots, options: run_options.clone(), metrics: true };
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<RunDone, CliError>>>> = Mutex::new((0..scenarios.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..args.jobs.min(scenarios.len()) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::SeqCst);
+                let Some((name, _, scenario, path)) = scenarios.get(i) else { break };
+                bar.set_message(format!("running {name}"));
+                let settings = RunSettings { t_end: scenario.file.t_end_ms, ..settings.clone() };
+                let mut last = 0.0;
+                let done = prepare_out_dir(&out.join(name)).and_then(|dir| {
+                    execute(scenario.clone(), path, &settings, &dir, |t| {
+                        if t - last >= 50.0 {
+                            bar.inc((t - last) as u64);
+                            last = t;
+                        }
+                    })
+                });
+                results.lock().expect("no panic while holding the lock")[i] = Some(done);
+            });
+        }
+    });
+    let mut runs = Vec::new();
+    for ((name, what, scenario, _), r) in scenarios.into_iter().zip(results.into_inner().expect("threads done")) {
+        let done = r.expect("every scenario ran").map_err(|e| match e {
+            CliError::Run(err) => CliError::Run(err.context(format!("scenario {name}"))),
+            other => other,
+        })?;
+        runs.push(ScenarioRun { name, what, scenario, done });
+    }
+    bar.set_position(total_ms as u64);
+
+    bar.set_message("figures");
+    let read = |p: PathBuf| Table::read(&p).map_err(|e| CliError::Run(anyhow::anyhow!("reading back {}: {e}", p.display())));
+    let traces: Vec<Table> = runs.iter().map(|r| read(out.join(r.name).join("trace.csv"))).collect::<Result<_, _>>()?;
+    let sweep_tables: Vec<Table> = SweepKind::ALL.iter().map(|k| read(sweep_dir.join(format!("sweep_{}.csv", k.name())))).collect::<Result<_, _>>()?;
+    let figures = draw_figures(&out, &sweep_tables, &traces, &runs)?;
+    bar.finish_and_clear();
+
+    let mut lines = target_lines(&sweeps, &runs);
+    lines.extend(cpg_lines(&traces, &runs));
+    let report = report(&lines, &sweeps, &runs, &figures, &run_options, &sweep_options, started.elapsed().as_secs_f64());
+    let report_path = out.join("REPORT.md");
+    output::write_file(&report_path, report.as_bytes()).with_context(|| format!("writing {}", report_path.display()))?;
+
+    let judged: Vec<bool> = lines.iter().filter_map(|l| l.pass).collect();
+    let passed = judged.iter().filter(|&&p| p).count();
+    let mut text = format!(
+        "replicated in {:.1} s: {passed} of {} targets pass ({} reported without a pass/fail rule)\n",
+        started.elapsed().as_secs_f64(),
+        judged.len(),
+        lines.len() - judged.len()
+    );
+    for l in lines.iter().filter(|l| l.pass == Some(false)) {
+        text.push_str(&format!("  FAIL  {}: {}: {} (needs {})\n", l.figure, l.target, l.value, l.paper));
+    }
+    text.push_str(&format!(
+        "report: {}\nfigures: {}\ndata: {}/sweeps and {}/<scenario>/ (trace.csv, spikes.csv, run.json)\n",
+        report_path.display(),
+        figures.iter().map(|(f, _)| format!("{f}.png")).collect::<Vec<_>>().join(", "),
+        out.display(),
+        out.display()
+    ));
+    print_stdout(&text)
+}
+
+fn command_time(s: &Scenario) -> f64 {
+    s.file.commands.get(1).map_or(s.file.t_end_ms / 2.0, |c| c.t_ms)
+}
+
+/// Draws every figure from the files on disk; returns (name, caption).
+/// `sweeps` in the order of [`SweepKind::ALL`], `traces` in that of [`SCENARIOS`].
+fn draw_figures(out: &Path, sweeps: &[Table], traces: &[Table], runs: &[ScenarioRun]) -> Result<Vec<(String, String)>, CliError> {
+    let [st, sw, up, down] = sweeps else { unreachable!("four sweeps") };
+    let [forward, _, fb, bf] = traces else { unreachable!("four scenarios") };
+    let t_fb = command_time(&runs[2].scenario);
+    let t_bf = command_time(&runs[3].scenario);
+    let around = |t: f64| (t - SWITCH_HALF_WINDOW_MS, t + SWITCH_HALF_WINDOW_MS);
+    let missing = |e: paper::MissingColumn| CliError::Run(e.into());
+    let figures: Vec<(Figure, String)> = vec![
+        (
+            paper::fig5(
+                "fig5",
+                "Fig. 5  PR sweeps with constant stationary moduli: 28 -> 128 deg (A, B) and back (C, D); dashed: target",
+                "alpha",
+                &[("stance 28 -> 128 deg".into(), 128.0, st), ("swing 128 -> 28 deg".into(), 28.0, sw)],
+            )
+            .map_err(missing)?,
+            "PR sweeps (Fig. 5)".into(),
+        ),
+        (
+            paper::fig5(
+                "fig5_ld",
+                "LD sweeps (the paper's Fig. 5 counterpart, not shown there): 30 -> 60 deg (A, B) and back (C, D)",
+                "beta",
+                &[("levation 30 -> 60 deg".into(), 60.0, up), ("depression 60 -> 30 deg".into(), 30.0, down)],
+            )
+            .map_err(missing)?,
+            "LD sweeps (Fig. 5 counterpart)".into(),
+        ),
+        (paper::fig6(forward, WALK_WINDOW_MS).map_err(missing)?, "forward walking, PR and LD (Fig. 6)".into()),
+        (paper::fig7(forward, (WALK_WINDOW_MS.0, WALK_WINDOW_MS.0 + 1000.0)).map_err(missing)?, "LD forces and moduli (Fig. 7)".into()),
+        (paper::fig10(fb, t_fb, around(t_fb)).map_err(missing)?, "switch forward -> backward (Fig. 10B)".into()),
+        (paper::fig11(bf, t_bf, around(t_bf)).map_err(missing)?, "switch backward -> forward (Fig. 11)".into()),
+    ];
+    let mut drawn = Vec::new();
+    for (fig, caption) in figures {
+        fig.render(out).map_err(|e| CliError::Run(e.into()))?;
+        drawn.push((fig.name, caption));
+    }
+    Ok(drawn)
+}
+
+fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<Line> {
+    let mut lines = Vec::new();
+    for r in sweeps {
+        let fig = if r.spec.kind.is_pr() { "Fig. 5" } else { "Fig. 5 (LD)" };
+        lines.push(Line {
+            figure: fig.into(),
+            target: format!("{} sweep: angle at T_sw = {} ms", r.spec.kind.name(), r.spec.t_sw_ms),
+            paper: format!("{:.1} deg, relative error < {STATIONARY_PERCENT} %", r.spec.target_deg),
+            value: format!("{:.3} deg ({:.3} %)", r.angle_at_t_sw_deg, r.relative_error_percent),
+            pass: Some(r.relative_error_percent < STATIONARY_PERCENT),
+        });
+    }
+    for run in runs {
+        let fig = match run.name {
+            "forward" => "Figs. 6, 7",
+            "backward" => "backward (Fig. 9)",
+            "switch_fb" => "Fig. 10",
+            _ => "Fig. 11",
+        };
+        for r in &run.done.targets {
+            lines.push(Line { figure: fig.into(), target: r.target.clone(), paper: r.requirement.clone(), value: r.value.clone(), pass: Some(r.pass) });
+        }
+        if run.name == "forward" {
+            let retraction = run.done.record["metrics"]["retraction_fraction"]["mean"].as_f64().unwrap_or(f64::NAN);
+            lines.push(Line {
+                figure: fig.into(),
+                target: "retraction share of the step (α rising)".into(),
+                paper: "3/4 assumed for the Fig. 5 calibration (literature value, not a model claim)".into(),
+                value: format!("{retraction:.4}"),
+                pass: None,
+            });
+            let steps = run.done.record["solver_stats"]["steps"].as_u64().unwrap_or(0);
+            lines.push(Line {
+                figure: "performance".into(),
+                target: format!("wall time of {} ms of forward walking", run.scenario.file.t_end_ms),
+                paper: format!("{PAPER_WALL_S} s (C + CVODE, p. 3270)"),
+                value: format!("{:.2} s ({steps} steps; shared the machine with another run)", run.done.wall_s),
+                pass: Some(run.done.wall_s <= PAPER_WALL_S),
+            });
+        }
+    }
+    lines
+}
+
+/// Largest allowed difference of the CPG voltages between two scenarios
+/// [mV]: the CPGs get no input that depends on the direction, so only the
+/// solver's error separates them (tolerance 1e-7 gives ~1e-3 mV).
+const CPG_SAME_MV: f64 = 0.05;
+
+/// The paper's claim that a direction change leaves the CPGs alone: C1–C4
+/// of every other scenario against forward walking, sample by sample.
+fn cpg_lines(traces: &[Table], runs: &[ScenarioRun]) -> Vec<Line> {
+    let forward = &traces[0];
+    let mut lines = Vec::new();
+    for (t, run) in traces.iter().zip(runs).skip(1) {
+        let mut worst: f64 = 0.0;
+        let mut missing = false;
+        for c in ["C1.V", "C2.V", "C3.V", "C4.V"] {
+            match (forward.column(c), t.column(c)) {
+                (Some(a), Some(b)) => worst = a.iter().zip(b).fold(worst, |w, (x, y)| w.max((x - y).abs())),
+                _ => missing = true,
+            }
+        }
+        lines.push(Line {
+            figure: match run.name {
+                "backward" => "backward (Fig. 9)",
+                "switch_fb" => "Fig. 10",
+                _ => "Fig. 11",
+            }
+            .into(),
+            target: format!("C1–C4 the same as in forward walking, over all {} ms", run.scenario.file.t_end_ms),
+            paper: format!("CPG activity unchanged (max |ΔV| < {CPG_SAME_MV} mV)"),
+            value: if missing { "C1–C4 columns missing".into() } else { format!("max |ΔV| = {worst:.2e} mV") },
+            pass: Some(!missing && t.rows() == forward.rows() && worst < CPG_SAME_MV),
+        });
+    }
+    lines
+}
+
+fn md_escape(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
+/// Counts the model file's parameters by provenance and lists the
+/// calibrated ones with their procedure.
+fn provenance(model_text: &str) -> String {
+    fn walk(v: &serde_json::Value, path: &str, out: &mut Vec<(String, String, String)>) {
+        match v {
+            serde_json::Value::Object(m) => {
+                if let (Some(p), Some(s)) = (m.get("provenance").and_then(|p| p.as_str()), m.get("source").and_then(|s| s.as_str())) {
+                    if m.contains_key("value") {
+                        out.push((path.to_string(), p.to_string(), s.to_string()));
+                        return;
+                    }
+                }
+                for (k, x) in m {
+                    walk(x, &format!("{path}.{k}"), out);
+                }
+            }
+            serde_json::Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    let name = x.get("name").and_then(|n| n.as_str()).map_or(i.to_string(), str::to_string);
+                    walk(x, &format!("{path}[{name}]"), out);
+                }
+            }
+            _ => {}
+        }
+    }
+    let Ok(v) = serde_json::from_str::<serde_json::Value>(model_text) else { return "(model file unreadable)\n".into() };
+    let mut params = Vec::new();
+    walk(&v, "", &mut params);
+    let mut s = String::from("| provenance | parameters | meaning |\n|---|---|---|\n");
+    for (p, meaning) in [
+        ("paper", "printed in the paper (equation or page in the model file)"),
+        ("inferred", "follows from the authors' related work or the paper's logic"),
+        ("calibrated", "set by `stickleg calibrate` against the paper's rhythm"),
+        ("guessed", "a starting value: not in the paper, not calibrated"),
+    ] {
+        s.push_str(&format!("| {p} | {} | {meaning} |\n", params.iter().filter(|x| x.1 == p).count()));
+    }
+    s.push_str("\nCalibrated parameters:\n\n");
+    for (path, _, source) in params.iter().filter(|x| x.1 == "calibrated") {
+        s.push_str(&format!("- `{}`: {}\n", path.trim_start_matches('.'), md_escape(source)));
+    }
+    s.push_str(
+        "\nThe mechanics, muscle and coupling constants are the paper's; the neuron and synapse \
+         parameters are not published and are guessed or calibrated. Every value's source is in `models/leg.json`.\n",
+    );
+    s
+}
+
+#[allow(clippy::too_many_arguments)]
+fn report(
+    lines: &[Line],
+    sweeps: &[SweepResult],
+    runs: &[ScenarioRun],
+    figures: &[(String, String)],
+    run_options: &cvode::Options,
+    sweep_options: &cvode::Options,
+    total_s: f64,
+) -> String {
+    let judged: Vec<bool> = lines.iter().filter_map(|l| l.pass).collect();
+    let passed = judged.iter().filter(|&&p| p).count();
+    let model = &runs[0].done.record["model"];
+    let mut s = format!(
+        "# stickleg replication report\n\n\
+         Tóth, Knops & Daun-Gruhn (2012), J Neurophysiol 107:3267, reproduced by stickleg {} on SUNDIALS {}.\n\
+         Model `{}` (sha256 `{}`). Total time {total_s:.1} s.\n\n\
+         **{passed} of {} targets pass**; reported without a pass/fail rule: {}.\n\n",
+        env!("CARGO_PKG_VERSION"),
+        cvode::sundials_version(),
+        model["path"].as_str().unwrap_or("?"),
+        model["sha256"].as_str().unwrap_or("?"),
+        judged.len(),
+        lines.len() - judged.len(),
+    );
+    s.push_str("## Figures\n\n");
+    for (name, caption) in figures {
+        s.push_str(&format!("- [{name}.png]({name}.png) ([svg]({name}.svg)): {caption}\n"));
+    }
+    s.push_str("\n## Targets\n\nStep metrics are means over the cycles after the first second (and one step after each command).\n\n");
+    s.push_str("| figure | target | paper / required | stickleg | result |\n|---|---|---|---|---|\n");
+    for l in lines {
+        let result = match l.pass {
+            Some(true) => "pass",
+            Some(false) => "**FAIL**",
+            None => "reported",
+        };
+        s.push_str(&format!("| {} | {} | {} | {} | {result} |\n", l.figure, md_escape(&l.target), md_escape(&l.paper), md_escape(&l.value)));
+    }
+    s.push_str("\n## Provenance\n\n");
+    s.push_str(&provenance(&runs[0].scenario.model_text));
+    s.push_str(&format!(
+        "\n## Solver\n\nCVODE (KISAO:0000019) with {}, Newton iteration, dense linear solver and finite-difference Jacobian.\n\n\
+         - scenarios: rtol {:e}, atol {}, output every {TRACE_DT_MS} ms, spike onsets and the β = 38° trigger located by root finding, CVodeReInit at every discontinuity\n\
+         - sweeps: rtol {:e}, atol {}, output every {SWEEP_DT_MS} ms\n\n",
+        match run_options.method {
+            cvode::Method::Bdf => "BDF (KISAO:0000288)",
+            cvode::Method::Adams => "Adams-Moulton (KISAO:0000280)",
+        },
+        run_options.rtol,
+        crate::cli::atol_value(&run_options.atol),
+        sweep_options.rtol,
+        crate::cli::atol_value(&sweep_options.atol),
+    ));
+    s.push_str("| run | simulated [ms] | wall [s] | steps | RHS evals | Jacobian evals | LS setups | error-test fails | root evals | ReInits | spikes |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for r in sweeps {
+        let st = &r.stats;
+        s.push_str(&format!(
+            "| sweep {} | {} | | {} | {} | {} | {} | {} | {} | | |\n",
+            r.spec.kind.name(),
+            r.spec.t_sw_ms,
+            st.steps,
+            st.rhs_evals,
+            st.jac_evals,
+            st.lin_solv_setups,
+            st.err_test_fails,
+            st.root_evals
+        ));
+    }
+    for run in runs {
+        let j = &run.done.record;
+        let st = &j["solver_stats"];
+        let spikes: u64 = j["spike_counts"].as_object().map_or(0, |m| m.values().filter_map(|v| v.as_u64()).sum());
+        s.push_str(&format!(
+            "| {} ({}) | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {spikes} |\n",
+            run.name, run.what, j["t_end_ms"], run.done.wall_s, st["steps"], st["rhs_evals"], st["jac_evals"], st["lin_solv_setups"], st["err_test_fails"], st["root_evals"], st["reinits"]
+        ));
+    }
+    s.push_str(
+        "\nWall times are those of this run; the scenarios ran side by side (`--jobs`), so each shared the machine.\n\n\
+         ## Data\n\n\
+         - `sweeps/`: `sweep_*.csv` (t_ms, angle_deg, velocity_deg_per_s, acceleration_deg_per_s2) and `sweeps.json`\n\
+         - `<scenario>/`: `trace.csv` (every state, the moduli, forces and trigger), `spikes.csv` (neuron,t_ms), `run.json` (settings, KiSAO terms, statistics, metrics, targets)\n\n\
+         Check another integrator against these files with `stickleg compare` (see the README).\n",
+    );
+    s
+}
