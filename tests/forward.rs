@@ -1,8 +1,8 @@
 //! The closed loop: the closed form of k(t) against Eq. 2 integrated
 //! numerically, the Appendix's switching rule, and a 2 s forward run checked
-//! against the paper's targets, a golden file and a much tighter solve.
+//! against the paper's targets (golden files: tests/golden.rs).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use stickleg::cvode::{AbsTol, Options};
 use stickleg::model::{self, CouplingRule, Scenario, StationaryPair};
@@ -138,128 +138,30 @@ fn forward(t_end: f64) -> Scenario {
     s
 }
 
-/// One run: the samples every `every` output steps (columns as trace.csv)
-/// and the metrics.
-fn run(t_end: f64, tol: f64) -> (Vec<String>, Vec<Vec<f64>>, Record) {
+/// One run at rtol = atol = `tol`: its metrics record.
+fn run(t_end: f64, tol: f64) -> Record {
     let scenario = forward(t_end);
     let leg = Leg::new(&scenario.model, "leg.json").unwrap();
-    let mut header = vec!["t_ms".to_string(), "alpha_deg".into(), "beta_deg".into()];
-    header.extend(leg.state_names().into_iter().map(|(n, _)| n));
-    header.extend(stickleg::output::trace::TRACE_TAIL.iter().map(|s| s.to_string()));
     let options = Options { rtol: tol, atol: AbsTol::Scalar(tol), max_steps: 500_000, ..Options::default() };
     let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true };
-    let mut rows = Vec::new();
     let mut record = Record::default();
     let a = leg.alpha_index();
     let outcome = closed_loop::run(&scenario, &config, |s| {
         record.push(s, a);
-        if ((s.t / GOLDEN_STEP_MS).round() * GOLDEN_STEP_MS - s.t).abs() < 1e-9 {
-            let mut row = vec![s.t, s.y[a].to_degrees(), s.y[a + 2].to_degrees()];
-            row.extend_from_slice(s.y);
-            row.extend([s.k.k_protractor, s.k.k_retractor, s.k.k_levator, s.k.k_depressor]);
-            row.extend(s.forces);
-            row.push(f64::from(u8::from(s.trigger)));
-            rows.push(row);
-        }
         Ok(())
     })
     .unwrap();
     record.add_events(&outcome);
-    (header, rows, record)
+    record
 }
 
-const GOLDEN_STEP_MS: f64 = 5.0;
-const GOLDEN_TOL: f64 = 1e-7;
-
-/// (rtol, atol) per column of the golden comparison, by the column's unit.
-fn column_tolerance(name: &str) -> (f64, f64) {
-    match name {
-        "t_ms" => (0.0, 1e-9),
-        "alpha_deg" | "beta_deg" => (1e-4, 0.05),
-        "trigger" => (0.0, 0.5),
-        _ if name.starts_with("k_") || name.starts_with("F_") => (1e-3, 2.0),
-        _ if name.ends_with(".V") => (1e-3, 1.0),
-        "alpha" | "beta" => (1e-4, 1e-3),
-        "alpha_dot" | "beta_dot" => (1e-3, 0.05),
-        // Gates and adaptation variables in [0, 1].
-        _ => (1e-3, 1e-2),
-    }
-}
-
-/// Weighted RMS norm of (a − b) per column, with weights 1/(atol + rtol |b|).
-fn wrms(header: &[String], a: &[Vec<f64>], b: &[Vec<f64>]) -> Vec<(String, f64)> {
-    assert_eq!(a.len(), b.len(), "row counts differ");
-    header
-        .iter()
-        .enumerate()
-        .map(|(j, name)| {
-            let (rtol, atol) = column_tolerance(name);
-            let sum: f64 = a.iter().zip(b).map(|(x, y)| ((x[j] - y[j]) / (atol + rtol * y[j].abs())).powi(2)).sum();
-            (name.clone(), (sum / a.len() as f64).sqrt())
-        })
-        .collect()
-}
-
-fn golden_path() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/forward_2s.csv")
-}
-
-fn read_golden(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}; create it with UPDATE_GOLDEN=1", path.display()));
-    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-    let header = lines.next().unwrap().split(',').map(str::to_string).collect();
-    let rows = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
-    (header, rows)
-}
-
-fn write_golden(path: &Path, header: &[String], rows: &[Vec<f64>]) {
-    let mut text = format!(
-        "# stickleg golden file: models/forward.json for 2000 ms, every {GOLDEN_STEP_MS} ms\n\
-         # SUNDIALS {}, BDF, rtol = atol = {GOLDEN_TOL}, spike onsets by root finding\n\
-         # regenerate: UPDATE_GOLDEN=1 cargo test --release --test forward\n",
-        stickleg::cvode::sundials_version()
-    );
-    text.push_str(&header.join(","));
-    text.push('\n');
-    for r in rows {
-        text.push_str(&r.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(","));
-        text.push('\n');
-    }
-    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-    std::fs::write(path, text).unwrap();
-}
-
+/// The paper's targets (issue 4) on the cycle after the first second of a
+/// short run; the golden files of all scenarios are in tests/golden.rs.
 #[test]
-fn two_second_forward_run_meets_the_targets_and_its_golden_file() {
-    let (header, rows, record) = run(2000.0, GOLDEN_TOL);
-
-    // 1. The paper's targets (issue 4) on the cycle after the first second.
+fn two_second_forward_run_meets_the_targets() {
+    let record = run(2000.0, 1e-7);
     let m = metrics::compute(&record, 0.5);
     for r in metrics::forward_targets(&m) {
         assert!(r.pass, "{}: {} (needs {})", r.target, r.value, r.requirement);
-    }
-
-    // 2. The golden file, regenerated only on request.
-    let path = golden_path();
-    if std::env::var_os("UPDATE_GOLDEN").is_some() {
-        write_golden(&path, &header, &rows);
-    }
-    let (g_header, g_rows) = read_golden(&path);
-    assert_eq!(g_header, header, "columns changed: regenerate with UPDATE_GOLDEN=1 if intended");
-    let norms = wrms(&header, &rows, &g_rows);
-    let worst = norms.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
-    eprintln!("largest WRMS against the golden file: {} = {:.3e}", worst.0, worst.1);
-    for (name, norm) in norms {
-        assert!(norm <= 1.0, "{name}: WRMS {norm:.3} > 1 against {}", path.display());
-    }
-
-    // 3. Beside it, a second solve 1000 times tighter: the golden file is
-    //    converged, not an artefact of the tolerance it was made with.
-    let (_, tight, _) = run(2000.0, 1e-10);
-    let norms = wrms(&header, &tight, &g_rows);
-    let worst = norms.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
-    eprintln!("largest WRMS, golden file vs rtol = 1e-10: {} = {:.3e}", worst.0, worst.1);
-    for (name, norm) in norms {
-        assert!(norm <= 1.0, "{name}: WRMS {norm:.3} > 1 between the golden file and an rtol = 1e-10 solve");
     }
 }

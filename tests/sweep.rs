@@ -146,3 +146,55 @@ fn equation_moduli_meet_the_one_percent_check() {
         assert!((r.spec.ratio_used() - r.ratio_stationary).abs() < 1e-12);
     }
 }
+
+/// Golden files of the four sweeps (BDF, rtol 1e-10, atol 1e-12, every
+/// 0.5 ms), checked with the code behind `stickleg compare`; beside them
+/// the independent RK4 solution of the equations written out above. The
+/// compare tolerances: angles to 1e-6° (the RK4 agreement), velocities and
+/// accelerations to 1e-6 relative: far above a rerun's floating-point noise
+/// (a rerun here is bit-identical), far below the paper's 1 % criterion.
+/// Regenerate: UPDATE_GOLDEN=1 cargo test --release --test sweep.
+#[test]
+fn sweep_golden_files() {
+    use stickleg::output::compare::{compare_traces, Tolerance};
+    use stickleg::output::table::Table;
+    let m = model::builtin();
+    let sha = stickleg::output::sha256_hex(model::BUILTIN_LEG);
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
+    let tol = |c: &str| match c {
+        "angle_deg" => Tolerance { rtol: 0.0, atol: 1e-6 },
+        "velocity_deg_per_s" => Tolerance { rtol: 1e-6, atol: 1e-4 },
+        _ => Tolerance { rtol: 1e-6, atol: 1e-2 },
+    };
+    for kind in SweepKind::ALL {
+        let r = sweep::run(&m, kind, Moduli::Printed, 0.5, &tight()).unwrap();
+        let text = format!(
+            "# stickleg golden file: sweep {} (Fig. 5 / LD counterpart), printed moduli\n\
+             # model models/leg.json sha256 {sha}\n\
+             # SUNDIALS {}, CVODE BDF, Newton, dense; rtol = 1e-10, atol = 1e-12; every 0.5 ms\n\
+             # regenerate: UPDATE_GOLDEN=1 cargo test --release --test sweep\n{}",
+            kind.name(),
+            stickleg::cvode::sundials_version(),
+            stickleg::output::sweep_csv(&r)
+        );
+        let path = dir.join(format!("sweep_{}.csv", kind.name()));
+        if std::env::var_os("UPDATE_GOLDEN").is_some() {
+            stickleg::output::write_file(&path, text.as_bytes()).unwrap();
+        }
+        let golden_text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}; create it with UPDATE_GOLDEN=1", path.display()));
+        assert!(golden_text.contains(&sha), "{}: models/leg.json changed since it was written; regenerate with UPDATE_GOLDEN=1", path.display());
+        let golden = Table::parse(&golden_text, &path.display().to_string()).unwrap();
+        let fresh = Table::parse(&text, "rerun").unwrap();
+        let c = compare_traces(&golden, &fresh, |_| true, tol).unwrap();
+        assert_eq!(c.rows_compared, golden.rows());
+        for col in &c.columns {
+            assert!(col.pass, "{kind:?} {}: WRMS {:.3} against {}", col.column, col.wrms, path.display());
+        }
+        // Independent: the golden angles against RK4 of the paper's equations.
+        let reference = reference(kind, 1.0, 1e-7, 0.5);
+        let angles = golden.column("angle_deg").unwrap();
+        assert_eq!(angles.len(), reference.len());
+        let worst = angles.iter().zip(&reference).map(|(g, a)| (g - a.to_degrees()).abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-6, "{kind:?}: golden file vs RK4: {worst}°");
+    }
+}

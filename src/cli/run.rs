@@ -6,7 +6,6 @@ use std::time::Instant;
 
 use anyhow::Context;
 use serde_json::json;
-use sha2::{Digest, Sha256};
 
 use super::{positive, prepare_out_dir, print_stdout, CliError, SolverArgs};
 use crate::cvode;
@@ -85,10 +84,6 @@ fn keep_partial(
         msg.push_str(&format!("\nthe trace up to the failure is in {} (run.partial.json says more)", partial.display()));
     }
     CliError::Run(anyhow::anyhow!(msg))
-}
-
-fn sha256_hex(text: &str) -> String {
-    Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect()
 }
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
@@ -178,13 +173,13 @@ pub fn execute(
         "stickleg_version": env!("CARGO_PKG_VERSION"),
         "sundials_version": cvode::sundials_version(),
         "scenario": if is_scenario {
-            json!({"path": input.display().to_string(), "sha256": sha256_hex(&scenario.scenario_text), "file": scenario.file})
+            json!({"path": input.display().to_string(), "sha256": output::sha256_hex(&scenario.scenario_text), "file": scenario.file})
         } else {
             json!({"default": scenario.file})
         },
         "model": {
             "path": label,
-            "sha256": sha256_hex(&scenario.model_text),
+            "sha256": output::sha256_hex(&scenario.model_text),
             "file": scenario.model.file,
         },
         "t_end_ms": t_end,

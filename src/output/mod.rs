@@ -21,11 +21,24 @@ pub const SWEEP_HEADER: &str = "t_ms,angle_deg,velocity_deg_per_s,acceleration_d
 /// form, so a file read back gives the same f64 values.
 pub fn write_sweep_csv(path: &Path, result: &SweepResult) -> std::io::Result<()> {
     let mut f = AtomicFile::create(path)?;
-    writeln!(f, "{SWEEP_HEADER}")?;
-    for s in &result.samples {
-        writeln!(f, "{},{},{},{}", s.t_ms, s.angle_deg, s.velocity_deg_per_s, s.acceleration_deg_per_s2)?;
-    }
+    f.write_all(sweep_csv(result).as_bytes())?;
     f.commit()
+}
+
+/// A sweep's samples as CSV text, header included.
+pub fn sweep_csv(result: &SweepResult) -> String {
+    let mut text = format!("{SWEEP_HEADER}\n");
+    for s in &result.samples {
+        text.push_str(&format!("{},{},{},{}\n", s.t_ms, s.angle_deg, s.velocity_deg_per_s, s.acceleration_deg_per_s2));
+    }
+    text
+}
+
+/// The sha256 of a text, as lowercase hex (run records and golden files
+/// name the model and scenario files by it).
+pub fn sha256_hex(text: &str) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// Writes a serialisable value as pretty JSON.

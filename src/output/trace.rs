@@ -20,24 +20,12 @@ impl TraceWriter {
     /// `states` are the state names in state-vector order; `alpha` is α's index.
     pub fn create(path: &Path, states: &[String], alpha: usize) -> io::Result<Self> {
         let mut file = AtomicFile::create(path)?;
-        let mut header = vec!["t_ms", "alpha_deg", "beta_deg"];
-        header.extend(states.iter().map(String::as_str));
-        header.extend(TRACE_TAIL);
-        writeln!(file, "{}", header.join(","))?;
+        writeln!(file, "{}", header(states))?;
         Ok(TraceWriter { file, alpha })
     }
 
     pub fn row(&mut self, s: &Sample<'_>) -> io::Result<()> {
-        let f = &mut self.file;
-        write!(f, "{},{},{}", s.t, s.y[self.alpha].to_degrees(), s.y[self.alpha + 2].to_degrees())?;
-        for v in s.y {
-            write!(f, ",{v}")?;
-        }
-        let k = &s.k;
-        for v in [k.k_protractor, k.k_retractor, k.k_levator, k.k_depressor].iter().chain(&s.forces) {
-            write!(f, ",{v}")?;
-        }
-        writeln!(f, ",{}", u8::from(s.trigger))
+        write_row(&mut self.file, s, self.alpha)
     }
 
     pub fn commit(self) -> io::Result<()> {
@@ -48,6 +36,28 @@ impl TraceWriter {
     pub fn commit_as(self, path: &Path) -> io::Result<()> {
         self.file.commit_as(path)
     }
+}
+
+/// The header line of a trace (without newline).
+pub fn header(states: &[String]) -> String {
+    let mut h = vec!["t_ms", "alpha_deg", "beta_deg"];
+    h.extend(states.iter().map(String::as_str));
+    h.extend(TRACE_TAIL);
+    h.join(",")
+}
+
+/// One trace row. Numbers use Rust's shortest round-trip form, so the file
+/// read back gives the same f64 values.
+pub fn write_row(f: &mut impl Write, s: &Sample<'_>, alpha: usize) -> io::Result<()> {
+    write!(f, "{},{},{}", s.t, s.y[alpha].to_degrees(), s.y[alpha + 2].to_degrees())?;
+    for v in s.y {
+        write!(f, ",{v}")?;
+    }
+    let k = &s.k;
+    for v in [k.k_protractor, k.k_retractor, k.k_levator, k.k_depressor].iter().chain(&s.forces) {
+        write!(f, ",{v}")?;
+    }
+    writeln!(f, ",{}", u8::from(s.trigger))
 }
 
 /// spikes.csv: `neuron,t_ms`, one row per motoneuron spike onset, in time
