@@ -146,6 +146,14 @@ fn run_writes_trace_spikes_and_run_json() {
     assert!(run["solver_stats"]["steps"].as_i64().unwrap() > 0);
     assert!(run["metrics"]["step_period_ms"].is_object());
     assert_eq!(run["sundials_version"].as_str().unwrap().split('.').next(), Some("6"));
+    // The algorithm in KiSAO terms.
+    assert_eq!(run["kisao"]["algorithm"]["kisao_id"], "KISAO:0000019");
+    assert_eq!(run["kisao"]["method"]["kisao_id"], "KISAO:0000288");
+    let params = run["kisao"]["parameters"].as_array().unwrap();
+    let param = |id: &str| params.iter().find(|p| p["kisao_id"] == id).unwrap_or_else(|| panic!("{id} missing"))["value"].clone();
+    assert_eq!(param("KISAO:0000209"), 1e-7);
+    assert_eq!(param("KISAO:0000477"), "Dense");
+    assert_eq!(param("KISAO:0000476"), "Newton");
 }
 
 #[test]
@@ -193,4 +201,154 @@ fn convergence_and_bench_commands_run() {
     for needle in ["wall time", "steps", "RHS evaluations", "root evaluations", "ReInits", "time in RHS", "CVODE itself"] {
         assert!(text.contains(needle), "{text}");
     }
+}
+
+/// A run of forward walking to compare: (trace.csv, spikes.csv) of 200 ms.
+fn short_run(name: &str, extra: &[&str]) -> (PathBuf, PathBuf) {
+    let dir = scratch(name);
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
+    let mut args = vec!["run", scenario, "--out", dir.to_str().unwrap(), "--t-end-ms", "200"];
+    args.extend_from_slice(extra);
+    let out = stickleg(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    (dir.join("trace.csv"), dir.join("spikes.csv"))
+}
+
+#[test]
+fn compare_passes_a_file_against_itself_and_fails_a_perturbed_copy() {
+    let (trace, spikes) = short_run("compare", &[]);
+    let t = trace.to_str().unwrap();
+    let out = stickleg(&["compare", t, t]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("alpha_deg") && table.contains("MN_dep.V") && !table.contains("FAIL"), "{table}");
+
+    // Shift one value of one column: that column, and only it, fails.
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let row: Vec<String> = lines[200].split(',').map(str::to_string).collect();
+    let beta: f64 = row[2].parse().unwrap();
+    let mut row = row;
+    row[2] = (beta + 1.0).to_string();
+    lines[200] = row.join(",");
+    let perturbed = trace.with_file_name("perturbed.csv");
+    std::fs::write(&perturbed, lines.join("\n") + "\n").unwrap();
+    let out = stickleg(&["compare", t, perturbed.to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("1 of 59 columns beyond tolerance"));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let failed: Vec<&str> = json["columns"].as_array().unwrap().iter().filter(|c| c["pass"] == false).map(|c| c["column"].as_str().unwrap()).collect();
+    assert_eq!(failed, ["beta_deg"]);
+    let beta_col = json["columns"].as_array().unwrap().iter().find(|c| c["column"] == "beta_deg").unwrap();
+    assert!((beta_col["max_abs_error"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+    assert_eq!(beta_col["at_ms"].as_f64().unwrap(), 99.5, "row 200 is t = 99.5 ms");
+
+    // --columns restricts the check; the perturbed column left out passes.
+    let out = stickleg(&["compare", t, perturbed.to_str().unwrap(), "--columns", "alpha_deg,*.V"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+
+    // Spike files: against itself, and with one onset moved by 0.2 ms.
+    let s = spikes.to_str().unwrap();
+    assert!(stickleg(&["compare", s, s]).status.success());
+    let text = std::fs::read_to_string(&spikes).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let (n, t0) = lines[5].split_once(',').unwrap();
+    lines[5] = format!("{n},{}", t0.parse::<f64>().unwrap() + 0.2);
+    let moved = spikes.with_file_name("moved.csv");
+    std::fs::write(&moved, lines.join("\n") + "\n").unwrap();
+    let out = stickleg(&["compare", s, moved.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("FAIL"));
+    assert!(stickleg(&["compare", s, moved.to_str().unwrap(), "--onset-tol-ms", "0.25"]).status.success());
+}
+
+#[test]
+fn compare_checks_a_second_integrator() {
+    // The README's example: Adams-Moulton against BDF, both at rtol 1e-9.
+    let (bdf, bdf_spikes) = short_run("bdf", &["--rtol", "1e-9", "--atol", "1e-9"]);
+    let (adams, adams_spikes) = short_run("adams", &["--rtol", "1e-9", "--atol", "1e-9", "--method", "adams"]);
+    let out = stickleg(&["compare", bdf.to_str().unwrap(), adams.to_str().unwrap(), "--rtol", "1e-4", "--atol", "1e-2"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    let out = stickleg(&["compare", bdf_spikes.to_str().unwrap(), adams_spikes.to_str().unwrap(), "--onset-tol-ms", "0.001"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    // A tolerance 10^4 times looser does not pass at these settings.
+    let (loose, _) = short_run("loose", &["--rtol", "1e-5", "--atol", "1e-5"]);
+    let out = stickleg(&["compare", bdf.to_str().unwrap(), loose.to_str().unwrap(), "--rtol", "1e-4", "--atol", "1e-2"]);
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stdout));
+}
+
+#[test]
+fn compare_rejects_bad_input_with_exit_2() {
+    let dir = scratch("compare-bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let good = write("good.csv", "t_ms,x\n0,1\n1,2\n");
+    let bad = write("bad.csv", "t_ms,x\n0,1\n1,oops\n");
+    let spikes = write("spikes.csv", "neuron,t_ms\nMN_pro,1\n");
+    let later = write("later.csv", "t_ms,x\n5,1\n6,2\n");
+    expect_input_error(&["compare", &good, &bad], "bad.csv:3, column x: must be a finite number, got `oops`");
+    expect_input_error(&["compare", &good, &spikes], "compare files of one kind");
+    expect_input_error(&["compare", &good, &later], "share no time");
+    expect_input_error(&["compare", &good, &good, "--rtol", "-1"], "--rtol: must be finite and ≥ 0");
+    expect_input_error(&["compare", &good, &good, "--atol", "0"], "--atol: must be finite and > 0");
+    expect_input_error(&["compare", &good, &good, "--columns", "nothing"], "no column to compare");
+    expect_input_error(&["compare", &good, "/nonexistent/x.csv"], "/nonexistent/x.csv: cannot read");
+}
+
+#[test]
+fn replicate_writes_figures_and_a_complete_report() {
+    let dir = scratch("replicate");
+    let models = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
+    let out = stickleg(&["replicate", "--out", dir.to_str().unwrap(), "--models", models]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}\n{}", stdout, String::from_utf8_lossy(&out.stderr));
+    // stderr is not a terminal here, so no progress bar.
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("targets pass") && stdout.contains("REPORT.md"), "{stdout}");
+
+    for fig in ["fig5", "fig5_ld", "fig6", "fig7", "fig10", "fig11"] {
+        let png = std::fs::read(dir.join(format!("{fig}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{fig}.png");
+        let width = u32::from_be_bytes(png[16..20].try_into().unwrap());
+        assert!(width >= 1000, "{fig}.png is {width} px wide");
+        let svg = std::fs::read_to_string(dir.join(format!("{fig}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("polyline"), "{fig}.svg");
+    }
+    for run in ["forward", "backward", "switch_fb", "switch_bf"] {
+        for f in ["trace.csv", "spikes.csv", "run.json"] {
+            assert!(dir.join(run).join(f).is_file(), "{run}/{f}");
+        }
+    }
+    assert!(dir.join("sweeps/sweep_pr_stance.csv").is_file());
+
+    // Every row of the target table has a value and a verdict; every
+    // target of every run.json is in it.
+    let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
+    let section = &report[report.find("## Targets").unwrap()..report.find("## Provenance").unwrap()];
+    let rows: Vec<&str> = section.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| figure")).collect();
+    let mut expected = 4 + 1 + 1 + 3; // sweeps, retraction share, wall time, CPG identity
+    for run in ["forward", "backward", "switch_fb", "switch_bf"] {
+        let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join(run).join("run.json")).unwrap()).unwrap();
+        let targets = j["targets"].as_array().unwrap();
+        assert!(!targets.is_empty(), "{run}");
+        for t in targets {
+            let name = t["target"].as_str().unwrap().replace('|', "\\|");
+            assert!(rows.iter().any(|r| r.contains(&name)), "{run}: `{name}` not in REPORT.md");
+        }
+        expected += targets.len();
+    }
+    assert_eq!(rows.len(), expected, "target rows in REPORT.md");
+    for r in &rows {
+        let verdict = r.trim_end_matches('|').rsplit('|').next().unwrap().trim();
+        assert!(["pass", "**FAIL**", "reported"].contains(&verdict), "{r}");
+        assert!(!r.contains("NaN"), "{r}");
+    }
+    for section in ["## Figures", "## Targets", "## Provenance", "## Solver", "KISAO:0000019", "SUNDIALS 6."] {
+        assert!(report.contains(section), "REPORT.md lacks {section}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
