@@ -324,13 +324,15 @@ fn replicate_writes_figures_and_a_complete_report() {
         }
     }
     assert!(dir.join("sweeps/sweep_pr_stance.csv").is_file());
+    let phases = std::fs::read_to_string(dir.join("phases/phases.csv")).unwrap();
+    assert_eq!(phases.lines().count(), 1 + 2 * 8, "8 phases each way");
 
     // Every row of the target table has a value and a verdict; every
     // target of every run.json is in it.
     let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
     let section = &report[report.find("## Targets").unwrap()..report.find("## Provenance").unwrap()];
     let rows: Vec<&str> = section.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| figure")).collect();
-    let mut expected = 4 + 1 + 1 + 3; // sweeps, retraction share, wall time, CPG identity
+    let mut expected = 4 + 1 + 1 + 3 + 2; // sweeps, retraction share, wall time, CPG identity, phase study
     for run in ["forward", "backward", "switch_fb", "switch_bf"] {
         let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join(run).join("run.json")).unwrap()).unwrap();
         let targets = j["targets"].as_array().unwrap();

@@ -25,14 +25,19 @@ pub struct PhasesArgs {
     #[arg(long, default_value_t = 8)]
     pub phases: usize,
     /// Walking in the first direction before the cycle the commands fall in [ms].
-    #[arg(long, default_value_t = 2000.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = SETTLE_MS, allow_hyphen_values = true)]
     pub settle_ms: f64,
     /// Simulated time after each command [ms].
-    #[arg(long, default_value_t = 1500.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = AFTER_MS, allow_hyphen_values = true)]
     pub after_ms: f64,
     #[command(flatten)]
     pub solver: SolverArgs,
 }
+
+/// Walking before the cycle the commands fall in [ms].
+pub(crate) const SETTLE_MS: f64 = 2000.0;
+/// Simulated time after each command [ms].
+pub(crate) const AFTER_MS: f64 = 1500.0;
 
 const HEADER: &str = "from,to,phase_requested,phase,t_command_ms,in_stance,transition_ms,transition_periods,protractor_spikes_in_transient,retractor_spikes_in_transient,protractor_spikes_rest_of_phase,retractor_spikes_rest_of_phase,protractor_spikes_before_in_phase,retractor_spikes_before_in_phase,retractor_pause_periods,protractor_pause_periods,in2_min_release,period_before_ms,period_after_ms";
 
@@ -71,9 +76,16 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
         .context("phase study run failed")?;
         rows.extend(r);
     }
+    write_files(&out, &rows, settle, after)?;
+    let worst = rows.iter().map(|r| r.report.transition_periods).fold(0.0, f64::max);
+    print_stdout(&format!("longest transition: {worst:.3} step periods; wrote phases.csv and phases.json to {}\n", out.display()))
+}
+
+/// Writes phases.csv and phases.json to `out`.
+pub(crate) fn write_files(out: &std::path::Path, rows: &[PhaseRow], settle: f64, after: f64) -> Result<(), CliError> {
     let mut csv = output::atomic::AtomicFile::create(&out.join("phases.csv")).context("creating phases.csv")?;
     writeln!(csv, "{HEADER}").context("writing phases.csv")?;
-    for row in &rows {
+    for row in rows {
         let x = &row.report;
         writeln!(
             csv,
@@ -87,6 +99,5 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
     }
     csv.commit().context("writing phases.csv")?;
     output::write_json(&out.join("phases.json"), &serde_json::json!({ "settle_ms": settle, "after_ms": after, "rows": rows })).context("writing phases.json")?;
-    let worst = rows.iter().map(|r| r.report.transition_periods).fold(0.0, f64::max);
-    print_stdout(&format!("longest transition: {worst:.3} step periods; wrote phases.csv and phases.json to {}\n", out.display()))
+    Ok(())
 }

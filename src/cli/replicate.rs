@@ -17,7 +17,10 @@ use super::{prepare_out_dir, print_stdout, CliError, SolverArgs};
 use crate::cvode;
 use crate::model::{self, Scenario};
 use crate::output::{self, figures::Figure, paper, table::Table};
-use crate::sim::closed_loop::OnsetDetection;
+use crate::model::Direction;
+use crate::sim::closed_loop::{OnsetDetection, RunConfig, RunError};
+use crate::sim::switching::{self, PhaseRow};
+use super::phases::{AFTER_MS, SETTLE_MS};
 use crate::sim::sweep::{Moduli, SweepKind, SweepResult};
 
 #[derive(Debug, clap::Args)]
@@ -31,6 +34,9 @@ pub struct ReplicateArgs {
     /// Scenarios run at the same time (each on one core).
     #[arg(long, default_value_t = 2)]
     pub jobs: usize,
+    /// Command phases per direction in the phase study (0: skip it).
+    #[arg(long, default_value_t = 8)]
+    pub phases: usize,
     /// No progress bar (it is also hidden when stderr is not a terminal).
     #[arg(long)]
     pub quiet: bool,
@@ -94,7 +100,10 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
         .collect::<Result<_, _>>()?;
     let out = prepare_out_dir(&args.out)?;
 
-    let total_ms: f64 = scenarios.iter().map(|s| s.2.file.t_end_ms).sum();
+    // The phase study's runs: a reference run and one per phase, each
+    // direction (their length is known only roughly before they start).
+    let phase_ms = 2.0 * (SETTLE_MS + 600.0 + args.phases as f64 * (SETTLE_MS + 250.0 + AFTER_MS));
+    let total_ms: f64 = scenarios.iter().map(|s| s.2.file.t_end_ms).sum::<f64>() + if args.phases > 0 { phase_ms } else { 0.0 };
     let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::with_draw_target(Some(total_ms as u64), ProgressDrawTarget::stderr()) };
     bar.set_style(
         ProgressStyle::with_template("{prefix:>10} [{bar:40}] {pos}/{len} simulated ms, {elapsed} elapsed, about {eta} left  {msg}")
@@ -144,6 +153,29 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
         })?;
         runs.push(ScenarioRun { name, what, scenario, done });
     }
+
+    // The phase study, one direction per thread.
+    let mut phase_rows = Vec::new();
+    if args.phases > 0 {
+        bar.set_message("phase study");
+        let base = &runs[0].scenario;
+        let config = RunConfig { t_end: 0.0, dt: TRACE_DT_MS, onsets: OnsetDetection::Roots, options: run_options.clone(), keep_events: true };
+        let studies: Vec<Result<Vec<PhaseRow>, RunError>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = [(Direction::Forward, Direction::Backward), (Direction::Backward, Direction::Forward)]
+                .into_iter()
+                .map(|(from, to)| {
+                    let (bar, config) = (&bar, &config);
+                    scope.spawn(move || switching::phase_study(base, from, to, args.phases, SETTLE_MS, AFTER_MS, config, |row| bar.inc((row.report.t_command_ms + AFTER_MS) as u64)))
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().expect("phase study thread")).collect()
+        });
+        for s in studies {
+            phase_rows.extend(s.context("phase study run failed")?);
+        }
+        let dir = prepare_out_dir(&out.join("phases"))?;
+        super::phases::write_files(&dir, &phase_rows, SETTLE_MS, AFTER_MS)?;
+    }
     bar.set_position(total_ms as u64);
 
     bar.set_message("figures");
@@ -155,6 +187,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
 
     let mut lines = target_lines(&sweeps, &runs);
     lines.extend(cpg_lines(&traces, &runs));
+    lines.extend(phase_lines(&phase_rows));
     let report = report(&lines, &sweeps, &runs, &figures, &run_options, &sweep_options, started.elapsed().as_secs_f64());
     let report_path = out.join("REPORT.md");
     output::write_file(&report_path, report.as_bytes()).with_context(|| format!("writing {}", report_path.display()))?;
@@ -306,6 +339,29 @@ fn cpg_lines(traces: &[Table], runs: &[ScenarioRun]) -> Vec<Line> {
     lines
 }
 
+/// The paper's claim that a switch takes effect within a step at whatever
+/// phase the command comes: per direction, the longest time to the new
+/// pattern over the phases, and each phase's time.
+fn phase_lines(rows: &[PhaseRow]) -> Vec<Line> {
+    let mut lines = Vec::new();
+    for (from, to, fig) in [(Direction::Forward, Direction::Backward, "Fig. 10"), (Direction::Backward, Direction::Forward, "Fig. 11")] {
+        let mine: Vec<&PhaseRow> = rows.iter().filter(|r| r.from == from).collect();
+        if mine.is_empty() {
+            continue;
+        }
+        let worst = mine.iter().map(|r| r.report.transition_periods).fold(0.0, f64::max);
+        let each: Vec<String> = mine.iter().map(|r| format!("{:.2}: {:.0} ms", r.report.phase, r.report.transition_ms)).collect();
+        lines.push(Line {
+            figure: format!("{fig}, phase study"),
+            target: format!("{from:?} → {to:?} at {} phases of the step: longest time to the new pattern [periods]", mine.len()),
+            paper: "within one step at any phase (no multi-cycle transient)".into(),
+            value: format!("{worst:.3} (phase: time = {})", each.join(", ")),
+            pass: Some(worst <= 1.0),
+        });
+    }
+    lines
+}
+
 fn md_escape(s: &str) -> String {
     s.replace('|', "\\|")
 }
@@ -440,6 +496,7 @@ fn report(
         "\nWall times are those of this run; the scenarios ran side by side (`--jobs`), so each shared the machine.\n\n\
          ## Data\n\n\
          - `sweeps/`: `sweep_*.csv` (t_ms, angle_deg, velocity_deg_per_s, acceleration_deg_per_s2) and `sweeps.json`\n\
+         - `phases/`: `phases.csv` and `phases.json`, the switch at several phases of the step (as `stickleg phases` writes them)\n\
          - `<scenario>/`: `trace.csv` (every state, the moduli, forces and trigger), `spikes.csv` (neuron,t_ms), `run.json` (settings, KiSAO terms, statistics, metrics, targets)\n\n\
          Check another integrator against these files with `stickleg compare` (see the README).\n",
     );
