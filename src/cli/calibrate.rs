@@ -7,7 +7,9 @@ use anyhow::Context;
 
 use crate::model::{self, ModelFile};
 use crate::output;
-use crate::sim::calibrate::{self, Evaluation, KNOBS, PR_NAP};
+use crate::cvode::{AbsTol, Options};
+use crate::sim::calibrate::{self, Evaluation, Row, KNOBS, PR_NAP};
+use crate::sim::switch_bench::{self, IN_KNOBS};
 use crate::system::network;
 
 use super::{load_model, print_stdout, CliError};
@@ -26,15 +28,27 @@ pub struct CalibrateArgs {
     pub check: bool,
 }
 
-fn table(eval: &Evaluation) -> String {
-    let w0 = eval.rows.iter().map(|r| r.target.chars().count()).max().unwrap_or(0);
-    let w1 = eval.rows.iter().map(|r| r.value.chars().count()).max().unwrap_or(0);
+fn table(rows: &[Row]) -> String {
+    let w0 = rows.iter().map(|r| r.target.chars().count()).max().unwrap_or(0);
+    let w1 = rows.iter().map(|r| r.value.chars().count()).max().unwrap_or(0);
     let mut out = String::new();
-    for r in &eval.rows {
+    for r in rows {
         let pad = |s: &str, w: usize| format!("{s}{}", " ".repeat(w.saturating_sub(s.chars().count())));
         out.push_str(&format!("{}  {}  {}  [{}]\n", if r.pass { "pass" } else { "FAIL" }, pad(&r.target, w0), pad(&r.value, w1), r.requirement));
     }
     out
+}
+
+/// The β-trigger schedule of the IN bench: forward walking in closed loop
+/// with the model as it stands after steps 1 and 2.
+fn schedule(file: &ModelFile, label: &str) -> Result<Vec<(f64, bool)>, CliError> {
+    let text = serde_json::to_string(file).context("serialising the model")?;
+    let model = model::parse(&text, label).map_err(|e| CliError::input(e.to_string()))?;
+    let t_end = switch_bench::schedule_length();
+    let scenario = model::Scenario::default_for(model, None, text, t_end);
+    let (rtol, atol) = super::run::RUN_TOLERANCES;
+    let options = Options { rtol, atol: AbsTol::Scalar(atol), max_steps: 500_000, ..Options::default() };
+    Ok(switch_bench::trigger_schedule(&scenario, t_end, &options).context("the closed-loop run for the trigger schedule failed")?)
 }
 
 pub fn run(args: &CalibrateArgs) -> Result<(), CliError> {
@@ -52,16 +66,31 @@ pub fn run(args: &CalibrateArgs) -> Result<(), CliError> {
         })
         .context("calibration failed")?;
         file = result.file;
-        for knob in KNOBS.iter().chain([&PR_NAP]) {
+        print_stdout(&format!(
+            "step 3: {} ... of IN1 = IN2 on the IN bench (commands {:?} ms into the first stance after {} ms)\n",
+            IN_KNOBS[0].label,
+            switch_bench::BENCH_COMMAND_DELAYS_MS,
+            switch_bench::BENCH_STANCE_AFTER_MS
+        ))?;
+        let trigger = schedule(&file, &label)?;
+        let step3 = switch_bench::calibrate(&file, &label, &trigger, &options, |line| {
+            let _ = print_stdout(&format!("{line}\n"));
+        })
+        .context("step 3 failed")?;
+        file = step3.file;
+        for knob in KNOBS.iter().chain([&PR_NAP]).chain(IN_KNOBS.iter()) {
             let (old, new) = (knob.get(&model.file), knob.get(&file));
             let note = if old == new { "unchanged" } else { "differs from the model file" };
             print_stdout(&format!("settled {} = {} {} ({note}; file had {:?})\n", knob.label, new.unwrap_or(f64::NAN), knob.unit, old))?;
         }
     }
     let net = network::lower(&file, &label).map_err(|e| CliError::input(e.to_string()))?;
-    let eval = calibrate::evaluate(&net, model.coupling.spike_threshold, &options).context("evaluating the open-loop targets")?;
+    let eval: Evaluation = calibrate::evaluate(&net, model.coupling.spike_threshold, &options).context("evaluating the open-loop targets")?;
+    let trigger = schedule(&file, &label)?;
+    let bench = switch_bench::evaluate(&file, &label, &trigger, &options).context("evaluating the IN bench")?;
+    let rows: Vec<Row> = eval.rows.iter().chain(&bench.rows).cloned().collect();
     print_stdout(&format!("\nopen-loop targets ({label}{}):\n", if args.check { "" } else { ", calibrated" }))?;
-    print_stdout(&table(&eval))?;
+    print_stdout(&table(&rows))?;
     if let Some(path) = &args.write {
         // Check that what we write is a valid model before replacing anything.
         let text = serde_json::to_string_pretty(&file).context("serialising the model")? + "\n";
@@ -69,9 +98,9 @@ pub fn run(args: &CalibrateArgs) -> Result<(), CliError> {
         output::atomic::write_file(path, text.as_bytes()).with_context(|| format!("--write {}: cannot write", path.display()))?;
         print_stdout(&format!("wrote {}\n", path.display()))?;
     }
-    let failed = eval.rows.iter().filter(|r| !r.pass).count();
+    let failed = rows.iter().filter(|r| !r.pass).count();
     if failed > 0 {
-        return Err(CliError::Run(anyhow::anyhow!("{failed} of {} open-loop targets fail", eval.rows.len())));
+        return Err(CliError::Run(anyhow::anyhow!("{failed} of {} open-loop targets fail", rows.len())));
     }
     Ok(())
 }

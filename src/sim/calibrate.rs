@@ -27,10 +27,15 @@ pub const PERIOD_TOLERANCE: f64 = 0.05;
 pub const TARGET_C3_SHARE: f64 = 3.0 / 8.0;
 /// Allowed absolute deviation of the C3 share.
 pub const SHARE_TOLERANCE: f64 = 0.05;
-/// The sensory input to IN4 in the open-loop test: on for 375 ms of every
-/// 500 ms (the 3T/4 stance the paper assumes), for 20 cycles.
+/// The sensory input to IN4 in the open-loop test: on for 295 ms of every
+/// 500 ms, for 20 cycles. 295 ms is the share the closed loop gives the β
+/// trigger (0.587 of the step, β < 38°). The paper's 3T/4 stance (375 ms)
+/// leaves the PR CPG a 125 ms swing burst, shorter than any swing of the
+/// closed loop and too short for IN2's plateau to end after it (MN_ret
+/// then skips every other burst), so it would test a regime the leg never
+/// visits.
 pub const INPUT_PERIOD_MS: f64 = 500.0;
-pub const INPUT_ON_MS: f64 = 375.0;
+pub const INPUT_ON_MS: f64 = 295.0;
 pub const INPUT_CYCLES: usize = 20;
 /// Time left for the network to settle from its starting state [ms].
 pub const SETTLE_MS: f64 = 1000.0;
@@ -76,7 +81,7 @@ pub struct Row {
     pub pass: bool,
 }
 
-fn row(target: impl Into<String>, value: impl Into<String>, requirement: impl Into<String>, pass: bool) -> Row {
+pub(crate) fn row(target: impl Into<String>, value: impl Into<String>, requirement: impl Into<String>, pass: bool) -> Row {
     Row { target: target.into(), value: value.into(), requirement: requirement.into(), pass }
 }
 
@@ -226,7 +231,7 @@ pub fn evaluate(net: &Network, spike_threshold: f64, options: &Options) -> Resul
     let cells = Cells::find(net)?;
     let mut rows = Vec::new();
 
-    // 1. The driven run: all 18 neurons, IN4 input on 375 of every 500 ms.
+    // 1. The driven run: all 18 neurons, IN4 input on INPUT_ON_MS of every INPUT_PERIOD_MS.
     let v = |i: usize| net.offsets[i];
     let mut probes = vec![
         Probe::Difference { a: v(cells.c3), b: v(cells.c4), offset: 0.0 },
@@ -426,11 +431,11 @@ pub struct Knob {
     pub start: f64,
     /// Relative finite-difference step for the slope.
     pub fd_step: f64,
-    target: KnobTarget,
+    pub(crate) target: KnobTarget,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum KnobTarget {
+pub(crate) enum KnobTarget {
     TypeParameter(NeuronKind, &'static str),
     /// One value for every drive named.
     Drives(&'static [&'static str]),
@@ -533,7 +538,7 @@ fn stored(unit: &str, x: f64) -> f64 {
     (x * scale).round() / scale
 }
 
-fn with_values(file: &ModelFile, knobs: &[Knob], values: &[f64], source: &str) -> Result<ModelFile, CalibrationError> {
+pub(crate) fn with_values(file: &ModelFile, knobs: &[Knob], values: &[f64], source: &str) -> Result<ModelFile, CalibrationError> {
     let mut f = file.clone();
     for (knob, &v) in knobs.iter().zip(values) {
         knob.set(&mut f, v, source)?;

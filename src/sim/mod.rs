@@ -5,4 +5,5 @@ pub mod closed_loop;
 pub mod metrics;
 pub mod openloop;
 pub mod sweep;
+pub mod switch_bench;
 pub mod switching;

@@ -46,8 +46,8 @@ pub struct SwitchReport {
     /// Longest retractor pause containing the command, over the period.
     pub retractor_pause_periods: f64,
     pub protractor_pause_periods: f64,
-    /// Smallest IN2 → MN_ret release from the command to the next
-    /// retractor spike (IN2 "stays active" if it stays above 0.5).
+    /// Smallest IN2 → MN_ret release from the command to the end of the
+    /// phase after the command's (IN2 "stays active" if it stays above 0.5).
     pub in2_min_release: f64,
     /// Step period: the last cycle before the command, and the mean over
     /// the complete cycles after it [ms].
@@ -114,14 +114,17 @@ pub fn report(r: &Record, dt: f64, t_c: f64, to: Direction, in2_release: &[f64])
     let transition = established - t_c;
 
     let (phase_start, phase_end) = phase_bounds(r, t_c);
-    let next_ret = ret.iter().copied().find(|&t| t > t_c).unwrap_or(f64::INFINITY);
     let next_ret_burst = bursts(ret).into_iter().find(|b| b[0] >= phase_end).map_or(f64::INFINITY, |b| b[0]);
     let (prev_start, prev_end) = (phase_start - period_before, phase_bounds(r, phase_start - period_before + 1.0).1);
+    // IN2 "stays active across the switch" (Fig. 11): from the command
+    // through the next phase, where the other CPG neuron takes it over,
+    // up to the onset of the phase after that.
+    let next_phase_end = phase_bounds(r, phase_end + 1.0).1;
     let in2_min = r
         .t
         .iter()
         .zip(in2_release)
-        .filter(|(t, _)| **t >= t_c && **t < next_ret)
+        .filter(|(t, _)| **t >= t_c && **t < next_phase_end)
         .map(|(_, v)| *v)
         .fold(f64::INFINITY, f64::min);
     SwitchReport {
@@ -337,7 +340,7 @@ pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<super::calibrate::Row
             let (ok, v) = full(&next_burst(&r.spikes[0]), false);
             rows.push(row(format!("{at}: then a full protractor burst in the next swing"), v, "in swing, >= 0.2 period", ok));
             rows.push(row(format!("{at}: retractor pause around the command [periods]"), format!("{:.3}", x.retractor_pause_periods), "1 ± 0.15", (x.retractor_pause_periods - 1.0).abs() <= 0.15));
-            rows.push(row(format!("{at}: IN2 release until the next retractor spike, minimum"), format!("{:.3}", x.in2_min_release), ">= 0.5 (IN2 stays active)", x.in2_min_release >= 0.5));
+            rows.push(row(format!("{at}: IN2 release from the command to the end of the next phase, minimum"), format!("{:.3}", x.in2_min_release), ">= 0.5 (IN2 stays active)", x.in2_min_release >= 0.5));
         }
     }
     rows
