@@ -1,5 +1,5 @@
 //! Golden files of the four scenarios: a 2 s stretch of each, around the
-//! switch command at 7140 ms, written by stickleg at tight tolerances and
+//! switch command at 7018 ms, written by stickleg at tight tolerances and
 //! checked with the code behind `stickleg compare`.
 //!
 //! Each golden file has an independent check beside it, so that it cannot
@@ -23,7 +23,7 @@ use stickleg::output::{sha256_hex, trace};
 use stickleg::sim::closed_loop::{self, OnsetDetection, RunConfig, MOTONEURONS};
 use stickleg::system::leg::Leg;
 
-/// The stretch kept [ms]: one second either side of the switch command.
+/// The stretch kept [ms]: 6140–8140 ms, around the switch command at 7018 ms.
 const WINDOW_MS: (f64, f64) = (6140.0, 8140.0);
 /// Spacing of the kept rows [ms] (spikes are kept at full resolution).
 const STEP_MS: f64 = 5.0;

@@ -188,17 +188,23 @@ fn rhs_matches_the_membrane_equations_written_out() {
         y[v(name)] = volts;
     }
     y[v("C3") + 1] = 0.4;
+    y[v("IN1") + 1] = 0.5;
     let levels = vec![0.0, 1.0, 0.0]; // beta_trigger off, forward on, backward off
     assert_eq!(net.inputs, ["beta_trigger", "forward", "backward"]);
     let mut dy = vec![0.0; net.n_states];
     net.rhs(&y, &levels, &mut dy);
 
-    // IN1: passive, C 20 pF, g_L 2.8 nS at −60 mV; C1→IN1 gated by SB,
-    // C2→IN1 gated by SF, both 10 nS at 0 mV with θ −45 mV; gd1 1.6 nS at −75 mV.
+    // IN1: C 20 pF, g_L 2.8 nS at −60 mV, the calibrated persistent sodium
+    // (g_NaP 8 nS at 50 mV, m∞ θ −40 σ 6, h = 0.5 here); C1→IN1 gated by SB,
+    // C2→IN1 gated by SF, both 10 nS at 0 mV with θ −45 mV, gates at θ −40 mV;
+    // gd1 1.6 nS at −75 mV.
     let vin = -45.0;
-    let i = 2.8 * (vin + 60.0)
-        + 10.0 * s_inf(-30.0, -45.0, 4.0) * (1.0 - s_inf(-55.0, -30.0, 4.0)) * vin
-        + 10.0 * s_inf(-50.0, -45.0, 4.0) * (1.0 - s_inf(-20.0, -30.0, 4.0)) * vin
+    let g_nap = m.file.neurons.iter().find(|n| n.name == "IN1").unwrap().parameters["g_NaP"].value;
+    assert_eq!(g_nap, 8.0);
+    let i = g_nap * s_inf(vin, -40.0, 6.0) * 0.5 * (vin - 50.0)
+        + 2.8 * (vin + 60.0)
+        + 10.0 * s_inf(-30.0, -45.0, 4.0) * (1.0 - s_inf(-55.0, -40.0, 4.0)) * vin
+        + 10.0 * s_inf(-50.0, -45.0, 4.0) * (1.0 - s_inf(-20.0, -40.0, 4.0)) * vin
         + 1.6 * (vin + 75.0);
     approx::assert_relative_eq!(dy[v("IN1")], -i / 20.0, max_relative = 1e-12);
 

@@ -26,8 +26,9 @@ fn run(s: &Scenario, t_end: f64) -> Recorded {
 }
 
 /// The switch command of the scenario files, moved ten steps earlier
-/// (10 × 500.15 ms) so that it falls at the same phase of a shorter run.
-const T_COMMAND: f64 = 7140.0 - 10.0 * 500.15;
+/// (10 × 500.15 ms) so that it falls at the same phase of a shorter run:
+/// 25 ms into a stance, after its first PR motoneuron AP.
+const T_COMMAND: f64 = 7018.0 - 10.0 * 500.15;
 
 #[test]
 fn backward_walking_meets_its_targets_and_leaves_the_cpgs_untouched() {
@@ -73,12 +74,9 @@ fn a_switch_keeps_the_cpgs_and_takes_effect_within_a_step() {
     }
 }
 
-/// Figs. 10 and 11: the transients the paper predicts. The reference model
-/// does not reproduce them yet (passive interneurons switch at once; see the
-/// README), so this test is ignored until the interneurons are calibrated;
-/// `cargo test --release -- --ignored` shows how far off it is.
+/// Figs. 10 and 11: the transients the paper predicts, with the command
+/// early in a stance.
 #[test]
-#[ignore = "Figs. 10/11 transients not reproduced by the passive interneurons (issue 5 open)"]
 fn switch_transients_follow_figs_10_and_11() {
     for (from, to, file) in [(Direction::Forward, Direction::Backward, "forward.json"), (Direction::Backward, Direction::Forward, "backward.json")] {
         let s = switch_scenario(&scenario(file), from, to, T_COMMAND, T_COMMAND + 1200.0);

@@ -7,7 +7,6 @@ use anyhow::Context;
 
 use crate::model::{self, ModelFile};
 use crate::output;
-use crate::cvode::{AbsTol, Options};
 use crate::sim::calibrate::{self, Evaluation, Row, KNOBS, PR_NAP};
 use crate::sim::switch_bench::{self, IN_KNOBS};
 use crate::system::network;
@@ -42,13 +41,7 @@ fn table(rows: &[Row]) -> String {
 /// The β-trigger schedule of the IN bench: forward walking in closed loop
 /// with the model as it stands after steps 1 and 2.
 fn schedule(file: &ModelFile, label: &str) -> Result<Vec<(f64, bool)>, CliError> {
-    let text = serde_json::to_string(file).context("serialising the model")?;
-    let model = model::parse(&text, label).map_err(|e| CliError::input(e.to_string()))?;
-    let t_end = switch_bench::schedule_length();
-    let scenario = model::Scenario::default_for(model, None, text, t_end);
-    let (rtol, atol) = super::run::RUN_TOLERANCES;
-    let options = Options { rtol, atol: AbsTol::Scalar(atol), max_steps: 500_000, ..Options::default() };
-    Ok(switch_bench::trigger_schedule(&scenario, t_end, &options).context("the closed-loop run for the trigger schedule failed")?)
+    Ok(switch_bench::schedule_for(file, label).context("computing the IN bench's trigger schedule")?)
 }
 
 pub fn run(args: &CalibrateArgs) -> Result<(), CliError> {

@@ -70,6 +70,8 @@ pub enum CalibrationError {
     Missing(String),
     #[error("calibration did not converge in {iterations} iterations: period {period:.3} ms, C3 share {share:.4}")]
     NoConvergence { iterations: usize, period: f64, share: f64 },
+    #[error("the closed-loop run for the trigger schedule failed: {0}")]
+    ClosedLoop(#[from] super::closed_loop::RunError),
 }
 
 /// One line of the target table.

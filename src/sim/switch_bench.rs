@@ -75,6 +75,17 @@ pub fn trigger_schedule(scenario: &Scenario, t_end: f64, options: &Options) -> R
     Ok(closed_loop::run(&s, &config, |_| Ok(()))?.trigger_changes)
 }
 
+/// The schedule for `file`: forward walking from the default posture (as
+/// `models/forward.json`) at rtol = atol = 1e-7, long enough for the bench.
+pub fn schedule_for(file: &ModelFile, label: &str) -> Result<Vec<(f64, bool)>, CalibrationError> {
+    let text = serde_json::to_string(file).map_err(|e| CalibrationError::Missing(format!("a serialisable model ({e})")))?;
+    let model = crate::model::parse(&text, label)?;
+    let t_end = schedule_length();
+    let scenario = Scenario::default_for(model, None, text, t_end);
+    let options = Options { rtol: 1e-7, atol: crate::cvode::AbsTol::Scalar(1e-7), max_steps: 500_000, ..Options::default() };
+    Ok(trigger_schedule(&scenario, t_end, &options)?)
+}
+
 /// The stance onset the bench commands follow.
 pub fn bench_stance(schedule: &[(f64, bool)]) -> Option<f64> {
     schedule.iter().find(|&&(t, on)| on && t > BENCH_STANCE_AFTER_MS).map(|&(t, _)| t)
