@@ -37,9 +37,11 @@ pub struct Table {
     pub columns: Vec<Vec<f64>>,
 }
 
-/// Data lines of a CSV text: (line number, fields), after the header; and
-/// the comments and the header.
-fn split(text: &str, label: &str) -> Result<(Vec<String>, Vec<String>, Vec<(usize, Vec<String>)>), TableError> {
+/// A CSV text taken apart: the comments, the header, and the data lines as
+/// (line number, fields).
+type Split = (Vec<String>, Vec<String>, Vec<(usize, Vec<String>)>);
+
+fn split(text: &str, label: &str) -> Result<Split, TableError> {
     let mut comments = Vec::new();
     let mut header: Option<Vec<String>> = None;
     let mut rows = Vec::new();

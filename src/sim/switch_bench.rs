@@ -161,11 +161,11 @@ impl Bench {
 fn intervals(t: &[f64], on: impl Fn(usize) -> bool) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     let mut start = None;
-    for i in 0..t.len() {
+    for (i, &ti) in t.iter().enumerate() {
         match (on(i), start) {
-            (true, None) => start = Some(t[i]),
+            (true, None) => start = Some(ti),
             (false, Some(a)) => {
-                out.push((a, t[i]));
+                out.push((a, ti));
                 start = None;
             }
             _ => {}
@@ -304,7 +304,7 @@ pub fn calibrate(file: &ModelFile, label: &str, schedule: &[(f64, bool)], option
                 }
                 let m = eval(&y)?.0;
                 evaluations += 1;
-                if m > best && improved.as_ref().is_none_or(|(bm, _)| m > *bm) {
+                if m > best && improved.as_ref().map_or(true, |(bm, _)| m > *bm) {
                     improved = Some((m, y));
                 }
             }
