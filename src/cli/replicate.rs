@@ -398,7 +398,7 @@ fn provenance(model_text: &str) -> String {
     for (p, meaning) in [
         ("paper", "printed in the paper (equation or page in the model file)"),
         ("inferred", "follows from the authors' related work or the paper's logic"),
-        ("calibrated", "set by `stickleg calibrate` against the paper's rhythm"),
+        ("calibrated", "set by `stickleg calibrate` against the behaviour the paper states (rhythm, switching)"),
         ("guessed", "a starting value: not in the paper, not calibrated"),
     ] {
         s.push_str(&format!("| {p} | {} | {meaning} |\n", params.iter().filter(|x| x.1 == p).count()));
