@@ -61,10 +61,16 @@ fn split(text: &str, label: &str) -> Result<Split, TableError> {
     Ok((comments, header, rows))
 }
 
+/// A file's text and the label its errors carry (its path).
+fn read_text(path: &Path) -> Result<(String, String), TableError> {
+    let label = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| err(&label, format!("cannot read: {e}")))?;
+    Ok((text, label))
+}
+
 impl Table {
     pub fn read(path: &Path) -> Result<Table, TableError> {
-        let label = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| err(&label, format!("cannot read: {e}")))?;
+        let (text, label) = read_text(path)?;
         Self::parse(&text, &label)
     }
 
@@ -146,8 +152,7 @@ pub struct SpikeTable {
 
 impl SpikeTable {
     pub fn read(path: &Path) -> Result<SpikeTable, TableError> {
-        let label = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| err(&label, format!("cannot read: {e}")))?;
+        let (text, label) = read_text(path)?;
         Self::parse(&text, &label)
     }
 
