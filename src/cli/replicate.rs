@@ -52,6 +52,16 @@ const SCENARIOS: [(&str, &str); 4] = [
     ("switch_bf", "Fig. 11: backward, then forward"),
 ];
 
+/// The figure a scenario's rows belong to in the report's target table.
+fn figure_label(scenario: &str) -> &'static str {
+    match scenario {
+        "forward" => "Figs. 6, 7",
+        "backward" => "backward (Fig. 9)",
+        "switch_fb" => "Fig. 10",
+        _ => "Fig. 11",
+    }
+}
+
 /// Output step of the scenario traces [ms].
 const TRACE_DT_MS: f64 = 0.5;
 /// Output step of the sweeps [ms].
@@ -273,12 +283,7 @@ fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<Line> {
         });
     }
     for run in runs {
-        let fig = match run.name {
-            "forward" => "Figs. 6, 7",
-            "backward" => "backward (Fig. 9)",
-            "switch_fb" => "Fig. 10",
-            _ => "Fig. 11",
-        };
+        let fig = figure_label(run.name);
         for r in &run.done.targets {
             lines.push(Line { figure: fig.into(), target: r.target.clone(), paper: r.requirement.clone(), value: r.value.clone(), pass: Some(r.pass) });
         }
@@ -324,12 +329,7 @@ fn cpg_lines(traces: &[Table], runs: &[ScenarioRun]) -> Vec<Line> {
             }
         }
         lines.push(Line {
-            figure: match run.name {
-                "backward" => "backward (Fig. 9)",
-                "switch_fb" => "Fig. 10",
-                _ => "Fig. 11",
-            }
-            .into(),
+            figure: figure_label(run.name).into(),
             target: format!("C1–C4 the same as in forward walking, over all {} ms", run.scenario.file.t_end_ms),
             paper: format!("CPG activity unchanged (max |ΔV| < {CPG_SAME_MV} mV)"),
             value: if missing { "C1–C4 columns missing".into() } else { format!("max |ΔV| = {worst:.2e} mV") },

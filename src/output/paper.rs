@@ -30,21 +30,9 @@ fn panel(title: &str, y_label: &str, series: Vec<Series>) -> Panel {
 /// the PR system), clipped to the window.
 fn trigger_intervals(table: &Table, window: (f64, f64)) -> Vec<(f64, f64)> {
     let (Some(on), t) = (table.column("trigger"), table.time()) else { return Vec::new() };
-    let mut out = Vec::new();
-    let mut start = None;
-    for (&ti, &v) in t.iter().zip(on).filter(|(t, _)| **t >= window.0 && **t <= window.1) {
-        match (v > 0.5, start) {
-            (true, None) => start = Some(ti),
-            (false, Some(s)) => {
-                out.push((s, ti));
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    if let Some(s) = start {
-        out.push((s, window.1));
-    }
+    let (i0, i1) = (t.partition_point(|&x| x < window.0), t.partition_point(|&x| x <= window.1));
+    let (mut out, open) = crate::sim::metrics::on_intervals(&t[i0..i1], |i| on[i0 + i] > 0.5);
+    out.extend(open.map(|s| (s, window.1)));
     out
 }
 

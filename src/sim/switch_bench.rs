@@ -157,21 +157,10 @@ impl Bench {
     }
 }
 
-/// Intervals where `on(i)` holds, as (start, end) times.
+/// The closed intervals where `on(i)` holds (an interval still open at the
+/// end of the run is left out).
 fn intervals(t: &[f64], on: impl Fn(usize) -> bool) -> Vec<(f64, f64)> {
-    let mut out = Vec::new();
-    let mut start = None;
-    for (i, &ti) in t.iter().enumerate() {
-        match (on(i), start) {
-            (true, None) => start = Some(ti),
-            (false, Some(a)) => {
-                out.push((a, ti));
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    out
+    super::metrics::on_intervals(t, on).0
 }
 
 /// First time after `t0` at which `release` is below [`OFF_RELEASE`].
