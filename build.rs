@@ -6,6 +6,12 @@
 //! command that fixes it, and passes the header's version string to the crate as
 //! `STICKLEG_SUNDIALS_HEADER_VERSION`.
 //!
+//! `sundials-sys` binds CVODE, the sparse matrix and both nonlinear solvers,
+//! but not the KLU linear solver (its `klu` feature would pull in a separate
+//! SuiteSparse crate). stickleg binds the one KLU constructor it needs from
+//! Debian's own header here, with bindgen, and links Debian's
+//! `libsundials_sunlinsolklu` and `libklu` (both come with `libsundials-dev`).
+//!
 //! The figures of `stickleg replicate` need one TrueType font, embedded in the
 //! binary so that it draws the same text everywhere: Debian's DejaVu Sans
 //! (package `fonts-dejavu-core`), or the file named by `STICKLEG_FONT`.
@@ -13,6 +19,9 @@
 use std::path::PathBuf;
 
 const FIX: &str = "apt-get install -y libsundials-dev libclang-dev fonts-dejavu-core";
+
+/// Where Debian puts SuiteSparse's headers (klu.h, included by sunlinsol_klu.h).
+const SUITESPARSE_INCLUDE: &str = "/usr/include/suitesparse";
 
 /// Debian's DejaVu Sans, from `fonts-dejavu-core`.
 const DEFAULT_FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
@@ -59,6 +68,8 @@ fn main() {
     }
     println!("cargo:rustc-env=STICKLEG_SUNDIALS_HEADER_VERSION={version}");
 
+    bind_klu(&include);
+
     println!("cargo:rerun-if-env-changed=STICKLEG_FONT");
     let font = std::env::var("STICKLEG_FONT").unwrap_or_else(|_| DEFAULT_FONT.to_string());
     if !std::path::Path::new(&font).is_file() {
@@ -66,6 +77,35 @@ fn main() {
     }
     println!("cargo:rerun-if-changed={font}");
     println!("cargo:rustc-env=STICKLEG_FONT_PATH={font}");
+}
+
+/// Generates `klu_bindings.rs` in OUT_DIR: the declaration of `SUNLinSol_KLU`
+/// from Debian's header, using sundials-sys's own handle types so that the
+/// two sets of bindings fit together.
+fn bind_klu(include: &std::path::Path) {
+    let header = include.join("sunlinsol").join("sunlinsol_klu.h");
+    println!("cargo:rerun-if-changed={}", header.display());
+    let suitesparse = std::env::var("SUITESPARSE_INCLUDE_DIR").unwrap_or_else(|_| SUITESPARSE_INCLUDE.to_string());
+    println!("cargo:rerun-if-env-changed=SUITESPARSE_INCLUDE_DIR");
+    if !header.is_file() || !std::path::Path::new(&suitesparse).join("klu.h").is_file() {
+        fail(&format!(
+            "the KLU solver's headers ({} and {suitesparse}/klu.h) are missing; install them with:\n\n    {FIX}\n",
+            header.display()
+        ));
+    }
+    let bindings = bindgen::Builder::default()
+        .header(header.display().to_string())
+        .clang_arg(format!("-I{}", include.display()))
+        .clang_arg(format!("-I{suitesparse}"))
+        .allowlist_function("SUNLinSol_KLU")
+        .allowlist_recursively(false)
+        .raw_line("use sundials_sys::{N_Vector, SUNContext, SUNLinearSolver, SUNMatrix};")
+        .generate()
+        .unwrap_or_else(|e| fail(&format!("bindgen could not read {}: {e}", header.display())));
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR")).join("klu_bindings.rs");
+    bindings.write_to_file(&out).unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", out.display())));
+    println!("cargo:rustc-link-lib=dylib=sundials_sunlinsolklu");
+    println!("cargo:rustc-link-lib=dylib=klu");
 }
 
 fn fail(message: &str) -> ! {

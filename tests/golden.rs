@@ -4,18 +4,25 @@
 //!
 //! Each golden file has an independent check beside it, so that it cannot
 //! silently pin a wrong answer:
-//! - a second method: CVODE's Adams–Moulton at the same tolerance must agree
-//!   with the BDF golden file within the same per-column tolerances;
+//! - a second method: CVODE's Adams–Moulton (with fixed-point iteration, so
+//!   no Jacobian either) at the same tolerance must agree with the BDF golden
+//!   file within the same per-column tolerances;
 //! - the paper's numbers, read from the golden file itself: α spans
 //!   28°–128° and β 30°–60° (± 3°), the trigger is on exactly while β < 38°,
 //!   and the CPG voltages C1–C4 are the same in all four scenarios (the
 //!   direction command does not reach the CPGs).
 //!
+//! The default setup of `stickleg run` is checked against them too: the
+//! golden files are the reference, the default must stay within the
+//! accuracy bar of the README (same spikes, onsets within 0.01 ms, α and β
+//! within 0.05°).
+//!
 //! Regenerate with `UPDATE_GOLDEN=1 cargo test --release --test golden`.
 
 use std::path::{Path, PathBuf};
 
-use stickleg::cvode::{AbsTol, Method, Options};
+use stickleg::cli::RUN_DEFAULTS;
+use stickleg::cvode::{AbsTol, Method, Nonlinear, Options};
 use stickleg::model;
 use stickleg::output::compare::{compare_spikes, compare_traces, Tolerance};
 use stickleg::output::table::{SpikeTable, Table};
@@ -60,24 +67,31 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The golden files' setup: BDF, Newton, dense, at GOLDEN_TOL.
+fn golden_options() -> Options {
+    Options { method: Method::Bdf, rtol: GOLDEN_TOL, atol: AbsTol::Scalar(GOLDEN_TOL), max_steps: 1_000_000, ..Options::default() }
+}
+
+/// The second method: Adams–Moulton with fixed-point iteration, same tolerance.
+fn second_method() -> Options {
+    Options { method: Method::Adams, nonlinear: Nonlinear::FixedPoint { anderson: 0 }, ..golden_options() }
+}
+
 /// A golden-file run: (trace text, spike text), each headed by comments.
-fn run(name: &str, method: Method) -> (String, String) {
+fn run(name: &str, options: Options) -> (String, String) {
     let path = root().join("models").join(format!("{name}.json"));
     let mut s = model::load_run_input(&path, 14_000.0).unwrap();
     s.file.t_end_ms = WINDOW_MS.1;
     let leg = Leg::new(&s.model, "leg.json").unwrap();
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
-    let options = Options { method, rtol: GOLDEN_TOL, atol: AbsTol::Scalar(GOLDEN_TOL), max_steps: 1_000_000, ..Options::default() };
-    let config = RunConfig { t_end: WINDOW_MS.1, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: false };
-    let method_name = match method {
-        Method::Bdf => "BDF",
-        Method::Adams => "Adams-Moulton",
-    };
+    let method_name = stickleg::output::SolverSetup::describe(&options);
+    let tolerances = format!("rtol {:e}, atol {}", options.rtol, serde_json::to_string(&options.atol).unwrap());
+    let config = RunConfig { t_end: WINDOW_MS.1, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: false, profile: false };
     let head = format!(
         "# stickleg golden file: models/{name}.json, {} to {} ms\n\
          # model models/leg.json sha256 {}\n\
          # scenario models/{name}.json sha256 {}\n\
-         # SUNDIALS {}, CVODE {method_name}, Newton, dense; rtol = atol = {GOLDEN_TOL:e}; onsets by root finding\n\
+         # SUNDIALS {}, CVODE {method_name}; {tolerances}; onsets by root finding\n\
          # regenerate: UPDATE_GOLDEN=1 cargo test --release --test golden\n",
         WINDOW_MS.0,
         WINDOW_MS.1,
@@ -142,7 +156,7 @@ fn check(name: &str, what: &str, trace_text: &str, spike_text: &str) -> (String,
 }
 
 fn golden_and_second_method(name: &str) {
-    let (trace_text, spike_text) = run(name, Method::Bdf);
+    let (trace_text, spike_text) = run(name, golden_options());
     let (tp, sp) = golden_paths(name);
     if std::env::var_os("UPDATE_GOLDEN").is_some() {
         std::fs::create_dir_all(tp.parent().unwrap()).unwrap();
@@ -159,15 +173,45 @@ fn golden_and_second_method(name: &str) {
     eprintln!("{name}: BDF rerun vs golden: largest WRMS {col} = {wrms:.3e}, largest onset difference {onset:.3e} ms");
 
     // The second method: Adams–Moulton, same tolerance, same checks.
-    let (trace_text, spike_text) = run(name, Method::Adams);
+    let (trace_text, spike_text) = run(name, second_method());
     let (col, wrms, onset) = check(name, "Adams-Moulton", &trace_text, &spike_text);
     eprintln!("{name}: Adams-Moulton vs golden: largest WRMS {col} = {wrms:.3e}, largest onset difference {onset:.3e} ms");
     assert!(wrms <= 0.5, "{name}: the two methods use more than half the tolerance ({col}: {wrms:.3})");
 }
 
+/// The accuracy bar of the run default against the golden file (which is
+/// within ~2e-4 ms of an rtol = 1e-10 solve): equal spike counts, every
+/// onset within 0.01 ms, α and β within 0.05° at every golden row.
+fn default_setup_meets_the_bar(name: &str) {
+    let (trace_text, spike_text) = run(name, RUN_DEFAULTS.options());
+    let (tp, sp) = golden_paths(name);
+    let golden = Table::parse(&read(&tp), &tp.display().to_string()).unwrap();
+    let other = Table::parse(&trace_text, "default").unwrap();
+    let angles = |c: &str| c == "alpha_deg" || c == "beta_deg";
+    let c = compare_traces(&golden, &other, angles, tolerance).unwrap();
+    for col in &c.columns {
+        assert!(col.max_abs_error <= 0.05, "{name}: {} off by {:.3e} deg at {} ms", col.column, col.max_abs_error, col.at_ms);
+    }
+    let gs = SpikeTable::parse(&read(&sp), "golden").unwrap();
+    let os = SpikeTable::parse(&spike_text, "default").unwrap();
+    let s = compare_spikes(&gs, &os, |_| true, 0.01);
+    for n in &s.neurons {
+        assert!(n.pass, "{name}: {} has {} vs {} onsets, largest difference {:.3e} ms", n.neuron, n.count_reference, n.count_other, n.max_onset_difference_ms);
+    }
+    let onset = s.neurons.iter().map(|n| n.max_onset_difference_ms).fold(0.0, f64::max);
+    eprintln!("{name}: run default vs golden: largest onset difference {onset:.3e} ms");
+}
+
 #[test]
 fn forward_golden_file_and_second_method() {
     golden_and_second_method("forward");
+}
+
+#[test]
+fn the_run_default_meets_the_accuracy_bar_on_every_golden_file() {
+    for name in SCENARIOS {
+        default_setup_meets_the_bar(name);
+    }
 }
 
 #[test]

@@ -11,7 +11,7 @@ use stickleg::sim::switching::{self, record_run, switch_scenario, switch_targets
 
 fn config(t_end: f64) -> RunConfig {
     let options = Options { rtol: 1e-7, atol: AbsTol::Scalar(1e-7), max_steps: 500_000, ..Options::default() };
-    RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true }
+    RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false }
 }
 
 fn scenario(name: &str) -> Scenario {

@@ -4,8 +4,12 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use super::run::{DEFAULT_T_END_MS, RUN_TOLERANCES};
+use super::run::DEFAULT_T_END_MS;
+use super::RUN_DEFAULTS;
+use super::solver::LEGACY_RUN;
 use super::{print_stdout, CliError, SolverArgs};
+use crate::cvode::Options;
+use crate::output::SolverSetup;
 use crate::model;
 use crate::output::trace::TraceWriter;
 use crate::sim::closed_loop::{self, OnsetDetection, RunConfig};
@@ -29,32 +33,39 @@ pub struct BenchArgs {
     /// (default: CVODE's 0.3).
     #[arg(long, allow_hyphen_values = true)]
     pub delta_gamma_max: Option<f64>,
+    /// Time several solver setups side by side in this one invocation: the
+    /// setup before the solver choice (BDF + Newton + dense, 1e-7), dense
+    /// with the analytic Jacobian, KLU, Adams + fixed point, and the setup
+    /// the other flags give (by default the run default).
+    #[arg(long)]
+    pub compare: bool,
+    /// Multiply the joints' inertia (1: as printed; 0.001: the SI reading,
+    /// where the mechanics are stiff).
+    #[arg(long, allow_hyphen_values = true)]
+    pub inertia_scale: Option<f64>,
     #[command(flatten)]
     pub solver: SolverArgs,
 }
 
-pub fn run(args: &BenchArgs) -> Result<(), CliError> {
-    let scenario = model::load_run_input(&args.input, DEFAULT_T_END_MS).map_err(|e| CliError::input(e.to_string()))?;
-    let t_end = match args.t_end_ms {
-        Some(t) => super::positive("--t-end-ms", t)?,
-        None => scenario.file.t_end_ms,
-    };
-    if args.repeat == 0 {
-        return Err(CliError::input("--repeat: must be at least 1, got 0"));
-    }
-    let mut options = args.solver.options(RUN_TOLERANCES)?;
-    if let Some(d) = args.delta_gamma_max {
-        options.delta_gamma_max_lsetup = Some(super::positive("--delta-gamma-max", d)?);
-    }
-    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true };
-    let leg = Leg::new(&scenario.model, "model").map_err(|e| CliError::input(e.to_string()))?;
+/// The fastest of `repeat` runs of `scenario` with `options` (with the RHS
+/// and root timers on when `profile`).
+fn time_setup(scenario: &model::Scenario, t_end: f64, options: &Options, repeat: usize, no_output: bool, profile: bool) -> anyhow::Result<closed_loop::Outcome> {
+    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options: options.clone(), keep_events: true, profile };
+    let leg = Leg::new(&scenario.model, "model")?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
     let dir = std::env::temp_dir().join(format!("stickleg-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).context("creating a scratch folder")?;
     let mut best: Option<closed_loop::Outcome> = None;
-    for _ in 0..args.repeat {
-        let mut trace = if args.no_output { None } else { Some(TraceWriter::create(&dir.join("trace.csv"), &names, leg.alpha_index()).context("scratch trace")?) };
-        let outcome = closed_loop::run(&scenario, &config, |s| trace.as_mut().map_or(Ok(()), |w| w.row(s))).context("benchmark run failed")?;
+    for _ in 0..repeat {
+        let mut trace = if no_output { None } else { Some(TraceWriter::create(&dir.join("trace.csv"), &names, leg.alpha_index()).context("scratch trace")?) };
+        let outcome = closed_loop::run(scenario, &config, |s| trace.as_mut().map_or(Ok(()), |w| w.row(s)));
+        let outcome = match outcome {
+            Ok(o) => o,
+            Err(e) => {
+                let _ = std::fs::remove_dir_all(&dir);
+                return Err(anyhow::Error::new(e).context("benchmark run failed"));
+            }
+        };
         if let Some(w) = trace {
             w.commit().context("scratch trace")?;
         }
@@ -63,12 +74,85 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
-    let o = best.expect("at least one repetition");
+    Ok(best.expect("at least one repetition"))
+}
+
+/// The setups `--compare` times, by name, before the one the flags give.
+fn compared_setups() -> Vec<(&'static str, Options)> {
+    use crate::cvode::{JacobianSource, LinearSolverKind, Method, Nonlinear};
+    let legacy = LEGACY_RUN.options();
+    vec![
+        ("BDF + Newton + dense (FD Jacobian), 1e-7", legacy.clone()),
+        ("BDF + Newton + dense (analytic Jacobian), 1e-7", Options { jacobian: JacobianSource::Analytic, ..legacy.clone() }),
+        ("BDF + Newton + KLU (analytic Jacobian), 1e-7", Options { linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() }),
+        ("Adams + Newton + KLU, 1e-7", Options { method: Method::Adams, linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() }),
+        ("Adams + fixed point, 1e-7", Options { method: Method::Adams, nonlinear: Nonlinear::FixedPoint { anderson: 0 }, ..legacy }),
+    ]
+}
+
+fn compare(args: &BenchArgs, scenario: &model::Scenario, t_end: f64, options: &Options) -> Result<(), CliError> {
+    let mut setups = compared_setups();
+    setups.push(("these flags (default: the run default)", options.clone()));
+    let mut text = format!(
+        "{} for {t_end} ms ({}), inertia x {}, fastest of {} per setup\n\n\
+         | setup | wall [s] | steps | RHS evals | Jacobian evals | ReInits | speed-up |\n|---|---|---|---|---|---|---|\n",
+        scenario.file.name,
+        if args.no_output { "no output" } else { "writing trace.csv" },
+        scenario.model.mechanics.inertia_scale,
+        args.repeat,
+    );
+    let mut baseline = None;
+    for (name, opts) in &setups {
+        eprintln!("timing {name} ...");
+        match time_setup(scenario, t_end, opts, args.repeat, args.no_output, false) {
+            Ok(o) => {
+                let wall = o.timing.total_s;
+                let base = *baseline.get_or_insert(wall);
+                let st = &o.stats;
+                text.push_str(&format!(
+                    "| {name}: {} | {wall:.3} | {} | {} | {} | {} | {:.2}x |\n",
+                    SolverSetup::describe(opts),
+                    st.steps,
+                    st.rhs_evals + st.rhs_evals_jacobian,
+                    st.jac_evals,
+                    st.reinits,
+                    base / wall
+                ));
+            }
+            Err(e) => text.push_str(&format!("| {name}: {} | failed: {} | | | | | |\n", SolverSetup::describe(opts), e.root_cause())),
+        }
+    }
+    text.push_str("\nspeed-up: against the first row, in this same invocation; one CVODE instance (monolithic) in every row\n");
+    print_stdout(&text)
+}
+
+pub fn run(args: &BenchArgs) -> Result<(), CliError> {
+    let mut scenario = model::load_run_input(&args.input, DEFAULT_T_END_MS).map_err(|e| CliError::input(e.to_string()))?;
+    if let Some(s) = args.inertia_scale {
+        scenario.model.mechanics.inertia_scale = super::positive("--inertia-scale", s)?;
+    }
+    let t_end = match args.t_end_ms {
+        Some(t) => super::positive("--t-end-ms", t)?,
+        None => scenario.file.t_end_ms,
+    };
+    if args.repeat == 0 {
+        return Err(CliError::input("--repeat: must be at least 1, got 0"));
+    }
+    let mut options = args.solver.options(&RUN_DEFAULTS)?;
+    if let Some(d) = args.delta_gamma_max {
+        options.delta_gamma_max_lsetup = Some(super::positive("--delta-gamma-max", d)?);
+    }
+    Leg::new(&scenario.model, "model").map_err(|e| CliError::input(e.to_string()))?;
+    if args.compare {
+        return compare(args, &scenario, t_end, &options);
+    }
+    let o = time_setup(&scenario, t_end, &options, args.repeat, args.no_output, true)?;
     let (st, tm) = (&o.stats, &o.timing);
     let per_s = |x: i64| x as f64 / (t_end / 1000.0);
     let share = |x: f64| 100.0 * x / tm.total_s;
     print_stdout(&format!(
         "{} for {t_end} ms ({}), fastest of {}\n\
+         solver               {}\n\
          wall time            {:>10.3} s   ({:.3} s per simulated second; the paper: 10.7 s for 14 s)\n\
          steps                {:>10} ({:.0} per simulated second)\n\
          RHS evaluations      {:>10} ({:.0} /s), of which {} for finite-difference Jacobians\n\
@@ -82,6 +166,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         scenario.file.name,
         if args.no_output { "no output" } else { "writing trace.csv" },
         args.repeat,
+        SolverSetup::describe(&options),
         tm.total_s,
         tm.total_s / (t_end / 1000.0),
         st.steps,

@@ -34,7 +34,7 @@ const METRICS: [&str; 6] = ["step_period_ms", "levator_burst_fraction", "retract
 
 fn solve(scenario: &model::Scenario, t_end: f64, tol: f64) -> Result<(Recorded, f64), CliError> {
     let options = Options { rtol: tol, atol: AbsTol::Scalar(tol), max_steps: 1_000_000, ..Options::default() };
-    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true };
+    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false };
     let started = std::time::Instant::now();
     let rec = record_run(scenario, &config).with_context(|| format!("run at rtol {tol:e}"))?;
     Ok((rec, started.elapsed().as_secs_f64()))

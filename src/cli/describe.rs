@@ -33,6 +33,22 @@ pub fn run(args: &DescribeArgs) -> Result<(), CliError> {
         line!(out, "# note: the paper's network has {PAPER_STATE_COUNT} states (Decision D1)");
     }
     line!(out, "# {} synapses, {} drive terms, switched inputs: {}", net.synapses.len(), net.drives.len(), net.inputs.join(", "));
+    let jac = leg.jacobian_layout();
+    let n = leg.n_states();
+    line!(
+        out,
+        "# analytic Jacobian: {} nonzeros of {} ({:.1} %), {} off the diagonal; network and the two joints are separate blocks",
+        jac.nnz(),
+        n * n,
+        100.0 * jac.nnz() as f64 / (n * n) as f64,
+        jac.nnz() - n
+    );
+    for col in 0..n {
+        let rows: Vec<String> = jac.pattern().lane(col).iter().filter(|&&r| r != col).map(|r| r.to_string()).collect();
+        if !rows.is_empty() {
+            line!(out, "jacobian column {col} ({}) -> rows {}", leg.state_names()[col].0, rows.join(" "));
+        }
+    }
     let m = &model.mechanics;
     let d = mechanics::derived(&m.pr, &m.ld);
     let pr = &model.muscles;

@@ -8,13 +8,16 @@ mod describe;
 mod phases;
 mod replicate;
 mod run;
+mod solver;
 mod sweep;
+
+pub use solver::{SolverArgs, SolverDefaults, REFERENCE_DEFAULTS, RUN_DEFAULTS};
 
 use std::path::{Path, PathBuf};
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
 
-use crate::cvode::{AbsTol, Method, Options};
+use crate::cvode::AbsTol;
 use crate::model::{self, Model};
 
 #[derive(Debug, Parser)]
@@ -54,52 +57,6 @@ pub enum Command {
     Compare(compare::CompareArgs),
 }
 
-/// Solver settings shared by the commands; the tolerances' defaults depend
-/// on the command (see [`SolverArgs::options`]).
-#[derive(Debug, Clone, clap::Args)]
-pub struct SolverArgs {
-    /// Relative tolerance of CVODE (> 0) [default: 1e-10 for sweep, 1e-7 for run].
-    #[arg(long, allow_hyphen_values = true)]
-    pub rtol: Option<f64>,
-    /// Absolute tolerance of CVODE for every state (> 0; mV, gates, rad, rad/s)
-    /// [default: 1e-12 for sweep, 1e-7 for run].
-    #[arg(long, allow_hyphen_values = true)]
-    pub atol: Option<f64>,
-    /// Linear multistep method.
-    #[arg(long, value_enum, default_value_t = MethodArg::Bdf)]
-    pub method: MethodArg,
-    /// Most internal steps CVODE may take between two output times.
-    #[arg(long, default_value_t = 100_000, allow_hyphen_values = true)]
-    pub max_steps: i64,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum MethodArg {
-    Bdf,
-    Adams,
-}
-
-impl SolverArgs {
-    /// The options, with `defaults` = (rtol, atol) where no flag was given.
-    pub fn options(&self, defaults: (f64, f64)) -> Result<Options, CliError> {
-        let rtol = positive("--rtol", self.rtol.unwrap_or(defaults.0))?;
-        let atol = positive("--atol", self.atol.unwrap_or(defaults.1))?;
-        if self.max_steps <= 0 {
-            return Err(CliError::input(format!("--max-steps: must be > 0, got {}", self.max_steps)));
-        }
-        Ok(Options {
-            method: match self.method {
-                MethodArg::Bdf => Method::Bdf,
-                MethodArg::Adams => Method::Adams,
-            },
-            rtol,
-            atol: AbsTol::Scalar(atol),
-            max_steps: self.max_steps,
-            ..Options::default()
-        })
-    }
-}
-
 /// A failure, split by who can fix it: bad input (exit status 2) or a run
 /// that failed (exit status 1).
 #[derive(Debug, thiserror::Error)]
@@ -131,6 +88,7 @@ pub(crate) fn atol_value(atol: &AbsTol) -> String {
     match atol {
         AbsTol::Scalar(a) => format!("{a:e}"),
         AbsTol::PerComponent(_) => "per component".into(),
+        AbsTol::ByUnit(map) => map.iter().map(|(u, a)| format!("{a:e} {u}")).collect::<Vec<_>>().join(", "),
     }
 }
 

@@ -11,8 +11,9 @@ use std::time::Instant;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use super::run::{execute, RunDone, RunSettings, RUN_TOLERANCES};
-use super::sweep::{SWEEP_TOLERANCES, STATIONARY_PERCENT};
+use super::run::{execute, RunDone, RunSettings};
+use super::RUN_DEFAULTS;
+use super::sweep::{STATIONARY_PERCENT, SWEEP_DEFAULTS};
 use super::{prepare_out_dir, print_stdout, CliError, SolverArgs};
 use crate::cvode;
 use crate::model::{self, Scenario};
@@ -95,8 +96,8 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     if args.jobs == 0 {
         return Err(CliError::input("--jobs: must be >= 1, got 0"));
     }
-    let run_options = args.solver.options(RUN_TOLERANCES)?;
-    let sweep_options = args.solver.options(SWEEP_TOLERANCES)?;
+    let run_options = args.solver.options(&RUN_DEFAULTS)?;
+    let sweep_options = args.solver.options(&SWEEP_DEFAULTS)?;
     let scenarios: Vec<(&str, &str, Scenario, PathBuf)> = SCENARIOS
         .iter()
         .map(|&(name, what)| {
@@ -169,7 +170,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     if args.phases > 0 {
         bar.set_message("phase study");
         let base = &runs[0].scenario;
-        let config = RunConfig { t_end: 0.0, dt: TRACE_DT_MS, onsets: OnsetDetection::Roots, options: run_options.clone(), keep_events: true };
+        let config = RunConfig { t_end: 0.0, dt: TRACE_DT_MS, onsets: OnsetDetection::Roots, options: run_options.clone(), keep_events: true, profile: false };
         let studies: Vec<Result<Vec<PhaseRow>, RunError>> = std::thread::scope(|scope| {
             let handles: Vec<_> = [(Direction::Forward, Direction::Backward), (Direction::Backward, Direction::Forward)]
                 .into_iter()

@@ -41,8 +41,8 @@ pub struct RunArgs {
     pub solver: SolverArgs,
 }
 
-/// Default (rtol, atol) of closed-loop runs.
-pub const RUN_TOLERANCES: (f64, f64) = (1e-7, 1e-7);
+/// Default solver setup of closed-loop runs.
+pub use super::RUN_DEFAULTS;
 /// Length of a run of a bare model file [ms] (the paper's typical 14 s).
 pub const DEFAULT_T_END_MS: f64 = 14_000.0;
 
@@ -95,7 +95,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     if dt > t_end {
         return Err(CliError::input(format!("--dt-ms: must not exceed the run's length ({t_end} ms), got {dt}")));
     }
-    let settings = RunSettings { t_end, dt, onsets: args.onsets, options: args.solver.options(RUN_TOLERANCES)?, metrics: !args.no_metrics };
+    let settings = RunSettings { t_end, dt, onsets: args.onsets, options: args.solver.options(&RUN_DEFAULTS)?, metrics: !args.no_metrics };
     let out = prepare_out_dir(&args.out)?;
     let done = execute(scenario, &args.input, &settings, &out, |_| {})?;
     print_stdout(&done.text)
@@ -137,7 +137,7 @@ pub fn execute(
 
     let trace_path = out.join("trace.csv");
     let mut trace = TraceWriter::create(&trace_path, &names, leg.alpha_index()).with_context(|| format!("creating {}", trace_path.display()))?;
-    let config = RunConfig { t_end, dt, onsets, options: options.clone(), keep_events: with_metrics };
+    let config = RunConfig { t_end, dt, onsets, options: options.clone(), keep_events: with_metrics, profile: false };
     scenario.file.t_end_ms = t_end;
     let ignored = scenario.file.commands.iter().filter(|c| c.t_ms >= t_end).count();
     scenario.file.commands.retain(|c| c.t_ms < t_end || c.t_ms == 0.0);

@@ -34,7 +34,7 @@ pub struct SweepArgs {
 
 /// Default (rtol, atol): tight, since the sweeps check a 1 % criterion and
 /// serve as a reference for other solvers.
-pub const SWEEP_TOLERANCES: (f64, f64) = (1e-10, 1e-12);
+pub use super::solver::REFERENCE_DEFAULTS as SWEEP_DEFAULTS;
 
 /// The paper's acceptance criterion for the sweeps (pp. 3272–3273).
 pub const STATIONARY_PERCENT: f64 = 1.0;
@@ -44,7 +44,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     if let Some(s) = args.inertia_scale {
         model.mechanics.inertia_scale = positive("--inertia-scale", s)?;
     }
-    let options = args.solver.options(SWEEP_TOLERANCES)?;
+    let options = args.solver.options(&SWEEP_DEFAULTS)?;
     let dt = positive("--dt-ms", args.dt_ms)?;
     let shortest = SweepKind::ALL
         .iter()

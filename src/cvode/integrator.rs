@@ -7,8 +7,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use sundials_sys as sys;
 
 use super::error::{flag_name, CvodeError};
-use super::handles::{Context, CvodeMem, DenseMatrix, LinearSolver, Pinned, Vector};
-use super::problem::OdeProblem;
+use super::handles::{Context, CvodeMem, LinearSolver, Matrix, NonlinearSolver, Pinned, Vector};
+use super::problem::{OdeProblem, SparsityPattern};
 
 /// Linear multistep method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -16,8 +16,41 @@ use super::problem::OdeProblem;
 pub enum Method {
     /// Backward differentiation formulas (orders 1–5): the choice for stiff systems.
     Bdf,
-    /// Adams–Moulton (orders 1–12), also solved here with Newton and a dense solver.
+    /// Adams–Moulton (orders 1–12): the choice for nonstiff systems.
     Adams,
+}
+
+/// How CVODE solves the implicit equation of each step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum Nonlinear {
+    /// Newton iteration with a linear solver ([`LinearSolverKind`]); needed
+    /// where the problem is stiff.
+    Newton,
+    /// Fixed-point (functional) iteration, no Jacobian, no linear algebra;
+    /// `anderson` previous iterates are kept for Anderson acceleration
+    /// (0: plain). Converges only while the step is below the stiff limit.
+    FixedPoint { anderson: usize },
+}
+
+/// The direct linear solver behind Newton iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LinearSolverKind {
+    /// Dense LU (SUNLinSol_Dense).
+    Dense,
+    /// Sparse LU on the Jacobian's pattern (SUNLinSol_KLU); needs an analytic Jacobian.
+    Klu,
+}
+
+/// Where the Newton iteration's Jacobian comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JacobianSource {
+    /// CVODE's difference quotients (dense solver only).
+    FiniteDifference,
+    /// The problem's own [`OdeProblem::jacobian`].
+    Analytic,
 }
 
 impl Method {
@@ -29,12 +62,43 @@ impl Method {
     }
 }
 
-/// Absolute tolerance: one value for all components, or one per component.
+/// Absolute tolerance: one value for all components, one per component, or
+/// one per unit of the components ([`OdeProblem::component_units`]), so that
+/// states of different scales (mV and gates) get tolerances of their own.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[serde(untagged)]
 pub enum AbsTol {
     Scalar(f64),
     PerComponent(Vec<f64>),
+    ByUnit(std::collections::BTreeMap<String, f64>),
+}
+
+impl AbsTol {
+    /// The value per component, where the tolerance depends on the component.
+    fn resolve(&self, units: Option<&[&str]>) -> Result<Option<Vec<f64>>, CvodeError> {
+        match self {
+            AbsTol::Scalar(_) => Ok(None),
+            AbsTol::PerComponent(v) => Ok(Some(v.clone())),
+            AbsTol::ByUnit(map) => {
+                let units = units.ok_or(CvodeError::InvalidOption {
+                    name: "atol",
+                    rule: "per unit needs a problem that names its components' units",
+                    value: format!("{map:?}"),
+                })?;
+                units
+                    .iter()
+                    .map(|u| {
+                        map.get(*u).copied().ok_or_else(|| CvodeError::InvalidOption {
+                            name: "atol",
+                            rule: "needs a value for every unit of the state",
+                            value: format!("no value for \"{u}\" (given: {})", map.keys().cloned().collect::<Vec<_>>().join(", ")),
+                        })
+                    })
+                    .collect::<Result<Vec<_>, _>>()
+                    .map(Some)
+            }
+        }
+    }
 }
 
 /// Integrator settings. Times are in the caller's unit (stickleg uses ms).
@@ -54,6 +118,11 @@ pub struct Options {
     /// Relative change of γ = h·β₀ that triggers a new linear-solver setup
     /// (`CVodeSetDeltaGammaMaxLSetup`; CVODE's default 0.3 when `None`).
     pub delta_gamma_max_lsetup: Option<f64>,
+    pub nonlinear: Nonlinear,
+    /// Used by Newton iteration only.
+    pub linear_solver: LinearSolverKind,
+    /// Used by Newton iteration only; KLU needs `Analytic`.
+    pub jacobian: JacobianSource,
 }
 
 impl Default for Options {
@@ -67,6 +136,9 @@ impl Default for Options {
             init_step: None,
             root_directions: None,
             delta_gamma_max_lsetup: None,
+            nonlinear: Nonlinear::Newton,
+            linear_solver: LinearSolverKind::Dense,
+            jacobian: JacobianSource::FiniteDifference,
         }
     }
 }
@@ -83,6 +155,11 @@ impl Options {
             AbsTol::Scalar(a) => {
                 if !(a.is_finite() && *a >= 0.0) {
                     return bad("atol", "must be finite and >= 0", a.to_string());
+                }
+            }
+            AbsTol::ByUnit(map) => {
+                if let Some((u, a)) = map.iter().find(|(_, a)| !(a.is_finite() && **a >= 0.0)) {
+                    return bad("atol", "every unit's value must be finite and >= 0", format!("{a} for \"{u}\""));
                 }
             }
             AbsTol::PerComponent(v) => {
@@ -102,6 +179,14 @@ impl Options {
                 if !(h.is_finite() && h > 0.0) {
                     return bad(name, "must be finite and > 0", h.to_string());
                 }
+            }
+        }
+        if self.nonlinear == Nonlinear::Newton && self.linear_solver == LinearSolverKind::Klu && self.jacobian != JacobianSource::Analytic {
+            return bad("jacobian", "KLU needs the analytic Jacobian (it has no difference quotients)", "finite_difference".into());
+        }
+        if let Nonlinear::FixedPoint { anderson } = self.nonlinear {
+            if anderson > dim {
+                return bad("anderson", "must not exceed the number of states", format!("{anderson} for {dim} states"));
             }
         }
         if let Some(dirs) = &self.root_directions {
@@ -179,16 +264,41 @@ struct UserData<P> {
     messages: Vec<String>,
     /// CVODE's warnings (error code CV_WARNING), kept for the caller.
     warnings: Vec<String>,
+    /// Set when the analytic Jacobian is used.
+    jacobian: Option<JacobianData>,
+}
+
+/// The analytic Jacobian's pattern (in SUNDIALS' index type) and a buffer
+/// for its values, allocated once.
+struct JacobianData {
+    col_ptr: Vec<sys::sunindextype>,
+    row_idx: Vec<sys::sunindextype>,
+    values: Vec<f64>,
+    sparse: bool,
+}
+
+impl JacobianData {
+    fn new(pattern: &SparsityPattern, sparse: bool) -> Self {
+        let to_index = |v: &[usize]| v.iter().map(|&i| i as sys::sunindextype).collect();
+        JacobianData {
+            col_ptr: to_index(pattern.major_offsets()),
+            row_idx: to_index(pattern.minor_indices()),
+            values: vec![0.0; pattern.nnz()],
+            sparse,
+        }
+    }
 }
 
 /// A CVODE integrator owning its problem.
 ///
-/// Field order is drop order: the CVODE memory goes first, then the linear
-/// solver, matrix and vectors, then the user data, and the context last.
+/// Field order is drop order: the CVODE memory goes first, then the
+/// nonlinear and linear solvers, matrix and vectors, then the user data, and
+/// the context last.
 pub struct Integrator<P: OdeProblem> {
     mem: CvodeMem,
-    _linsol: LinearSolver,
-    _matrix: DenseMatrix,
+    _nonlin: Option<NonlinearSolver>,
+    linsol: Option<LinearSolver>,
+    matrix: Option<Matrix>,
     y: Vector,
     dky: Vector,
     _abstol: Option<Vector>,
@@ -202,7 +312,8 @@ pub struct Integrator<P: OdeProblem> {
 }
 
 impl<P: OdeProblem> Integrator<P> {
-    /// Sets up CVODE (method, Newton iteration, dense linear solver) at (t0, y0).
+    /// Sets up CVODE at (t0, y0) with the method, nonlinear solver, linear
+    /// solver and Jacobian that `options` name.
     pub fn new(problem: P, t0: f64, y0: &[f64], options: &Options) -> Result<Self, CvodeError> {
         let dim = problem.dim();
         let n_roots = problem.n_roots();
@@ -225,11 +336,52 @@ impl<P: OdeProblem> Integrator<P> {
             return Err(CvodeError::InvalidOption { name: "t0", rule: "must be finite", value: t0.to_string() });
         }
 
+        let analytic = options.nonlinear == Nonlinear::Newton && options.jacobian == JacobianSource::Analytic;
+        let jacobian = match (analytic, problem.jacobian_pattern()) {
+            (false, _) => None,
+            (true, Some(p)) => {
+                if p.major_dim() != dim || p.minor_dim() != dim {
+                    return Err(CvodeError::InvalidOption {
+                        name: "jacobian_pattern",
+                        rule: "must be square with one row and column per state",
+                        value: format!("{} x {} for {dim} states", p.minor_dim(), p.major_dim()),
+                    });
+                }
+                if let Some(i) = (0..dim).find(|&i| p.lane(i).binary_search(&i).is_err()) {
+                    return Err(CvodeError::InvalidOption { name: "jacobian_pattern", rule: "must hold the whole diagonal", value: format!("no entry ({i}, {i})") });
+                }
+                Some(JacobianData::new(p, options.linear_solver == LinearSolverKind::Klu))
+            }
+            (true, None) => {
+                return Err(CvodeError::InvalidOption { name: "jacobian", rule: "analytic needs a problem with a Jacobian", value: "analytic".into() });
+            }
+        };
+
+        let per_component = options.atol.resolve(problem.component_units())?;
+        if let Some(v) = &per_component {
+            if v.len() != dim {
+                return Err(CvodeError::InvalidOption { name: "atol", rule: "needs one value per state component", value: format!("{} values for {dim} states", v.len()) });
+            }
+        }
+
         let ctx = Context::new()?;
-        let y = Vector::from_slice(&ctx, y0)?;
+        let mut y = Vector::from_slice(&ctx, y0)?;
+        y.enable_fused_ops()?;
         let dky = Vector::new(&ctx, dim)?;
-        let matrix = DenseMatrix::new(&ctx, dim)?;
-        let linsol = LinearSolver::dense(&ctx, &y, &matrix)?;
+        let (nonlin, matrix, linsol) = match options.nonlinear {
+            Nonlinear::FixedPoint { anderson } => (Some(NonlinearSolver::fixed_point(&ctx, &y, anderson)?), None, None),
+            Nonlinear::Newton => {
+                let matrix = match &jacobian {
+                    Some(j) if j.sparse => Matrix::sparse_csc(&ctx, dim, j.values.len())?,
+                    _ => Matrix::dense(&ctx, dim)?,
+                };
+                let linsol = match options.linear_solver {
+                    LinearSolverKind::Dense => LinearSolver::dense(&ctx, &y, &matrix)?,
+                    LinearSolverKind::Klu => LinearSolver::klu(&ctx, &y, &matrix)?,
+                };
+                (None, Some(matrix), Some(linsol))
+            }
+        };
         let mem = CvodeMem::new(&ctx, options.method.lmm())?;
         let data = Pinned::new(UserData {
             problem,
@@ -238,13 +390,16 @@ impl<P: OdeProblem> Integrator<P> {
             failure: None,
             messages: Vec::new(),
             warnings: Vec::new(),
+            jacobian,
         });
         let ud = data.as_ptr() as *mut c_void;
         let raw = mem.raw();
+        let has_jacobian = data.get().jacobian.is_some();
         let mut this = Self {
             mem,
-            _linsol: linsol,
-            _matrix: matrix,
+            _nonlin: nonlin,
+            linsol,
+            matrix,
             y,
             dky,
             _abstol: None,
@@ -262,15 +417,24 @@ impl<P: OdeProblem> Integrator<P> {
             this.check("CVodeSetErrHandlerFn", sys::CVodeSetErrHandlerFn(raw, Some(error_handler::<P>), ud))?;
             this.check("CVodeInit", sys::CVodeInit(raw, Some(rhs_trampoline::<P>), t0, this.y.raw()))?;
             this.check("CVodeSetUserData", sys::CVodeSetUserData(raw, ud))?;
-            match &options.atol {
-                AbsTol::Scalar(a) => this.check("CVodeSStolerances", sys::CVodeSStolerances(raw, options.rtol, *a))?,
-                AbsTol::PerComponent(v) => {
-                    let abstol = Vector::from_slice(&this.ctx, v)?;
+            match (&options.atol, per_component) {
+                (AbsTol::Scalar(a), _) => this.check("CVodeSStolerances", sys::CVodeSStolerances(raw, options.rtol, *a))?,
+                (_, Some(v)) => {
+                    let abstol = Vector::from_slice(&this.ctx, &v)?;
                     this.check("CVodeSVtolerances", sys::CVodeSVtolerances(raw, options.rtol, abstol.raw()))?;
                     this._abstol = Some(abstol);
                 }
+                (_, None) => unreachable!("resolve gives values for every non-scalar tolerance"),
             }
-            this.check("CVodeSetLinearSolver", sys::CVodeSetLinearSolver(raw, this._linsol.raw(), this._matrix.raw()))?;
+            if let (Some(ls), Some(m)) = (&this.linsol, &this.matrix) {
+                this.check("CVodeSetLinearSolver", sys::CVodeSetLinearSolver(raw, ls.raw(), m.raw()))?;
+                if has_jacobian {
+                    this.check("CVodeSetJacFn", sys::CVodeSetJacFn(raw, Some(jacobian_trampoline::<P>)))?;
+                }
+            }
+            if let Some(nls) = &this._nonlin {
+                this.check("CVodeSetNonlinearSolver", sys::CVodeSetNonlinearSolver(raw, nls.raw()))?;
+            }
             this.check("CVodeSetMaxNumSteps", sys::CVodeSetMaxNumSteps(raw, options.max_steps as c_long))?;
             if let Some(h) = options.max_step {
                 this.check("CVodeSetMaxStep", sys::CVodeSetMaxStep(raw, h))?;
@@ -411,11 +575,13 @@ impl<P: OdeProblem> Integrator<P> {
             let code = unsafe { f(raw, &mut v) };
             self.check(name, code).map(|_| v as i64)
         };
+        // The linear-solver counters exist only with a linear solver.
+        let with_ls = |name, f| if self.linsol.is_some() { get(name, f) } else { Ok(0) };
         let current = Stats {
             steps: get("CVodeGetNumSteps", sys::CVodeGetNumSteps)?,
             rhs_evals: get("CVodeGetNumRhsEvals", sys::CVodeGetNumRhsEvals)?,
-            rhs_evals_jacobian: get("CVodeGetNumLinRhsEvals", sys::CVodeGetNumLinRhsEvals)?,
-            jac_evals: get("CVodeGetNumJacEvals", sys::CVodeGetNumJacEvals)?,
+            rhs_evals_jacobian: with_ls("CVodeGetNumLinRhsEvals", sys::CVodeGetNumLinRhsEvals)?,
+            jac_evals: with_ls("CVodeGetNumJacEvals", sys::CVodeGetNumJacEvals)?,
             lin_solv_setups: get("CVodeGetNumLinSolvSetups", sys::CVodeGetNumLinSolvSetups)?,
             err_test_fails: get("CVodeGetNumErrTestFails", sys::CVodeGetNumErrTestFails)?,
             nonlin_iters: get("CVodeGetNumNonlinSolvIters", sys::CVodeGetNumNonlinSolvIters)?,
@@ -535,6 +701,58 @@ unsafe extern "C" fn root_trampoline<P: OdeProblem>(
             -1
         }
     }
+}
+
+#[allow(clippy::too_many_arguments)]
+unsafe extern "C" fn jacobian_trampoline<P: OdeProblem>(
+    t: sys::realtype,
+    y: sys::N_Vector,
+    _fy: sys::N_Vector,
+    matrix: sys::SUNMatrix,
+    user_data: *mut c_void,
+    _tmp1: sys::N_Vector,
+    _tmp2: sys::N_Vector,
+    _tmp3: sys::N_Vector,
+) -> c_int {
+    // SAFETY: as in rhs_trampoline; the matrix is the one created in `new`
+    // (sparse with exactly the pattern's nnz, or dense dim × dim).
+    let data = unsafe { &mut *(user_data as *mut UserData<P>) };
+    if data.failure.is_some() {
+        return -1;
+    }
+    let n = data.dim;
+    let ys = unsafe { std::slice::from_raw_parts(sys::N_VGetArrayPointer(y), n) };
+    let (problem, jac) = (&mut data.problem, data.jacobian.as_mut().expect("registered only with a Jacobian"));
+    if let Err(payload) = catch_unwind(AssertUnwindSafe(|| problem.jacobian(t, ys, &mut jac.values))) {
+        data.failure = Some(Failure::Panic { callback: "Jacobian", t, message: panic_message(payload) });
+        return -1;
+    }
+    if let Some(k) = jac.values.iter().position(|v| !v.is_finite()) {
+        // Point at the column (state) whose derivative is bad.
+        let col = jac.col_ptr.iter().rposition(|&p| p as usize <= k).unwrap_or(0);
+        data.failure = Some(Failure::NonFinite { index: col, t, value: jac.values[k] });
+        return -1;
+    }
+    let nnz = jac.values.len();
+    unsafe {
+        if jac.sparse {
+            // CVODE zeroes the whole sparse matrix, index arrays included,
+            // before each call, so the pattern is written every time.
+            std::slice::from_raw_parts_mut(sys::SUNSparseMatrix_IndexPointers(matrix), n + 1).copy_from_slice(&jac.col_ptr);
+            std::slice::from_raw_parts_mut(sys::SUNSparseMatrix_IndexValues(matrix), nnz).copy_from_slice(&jac.row_idx);
+            std::slice::from_raw_parts_mut(sys::SUNSparseMatrix_Data(matrix), nnz).copy_from_slice(&jac.values);
+        } else {
+            // Dense storage is column-major.
+            let dense = std::slice::from_raw_parts_mut(sys::SUNDenseMatrix_Data(matrix), n * n);
+            dense.fill(0.0);
+            for col in 0..n {
+                for k in jac.col_ptr[col] as usize..jac.col_ptr[col + 1] as usize {
+                    dense[col * n + jac.row_idx[k] as usize] = jac.values[k];
+                }
+            }
+        }
+    }
+    0
 }
 
 unsafe extern "C" fn error_handler<P: OdeProblem>(

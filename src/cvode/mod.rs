@@ -1,5 +1,6 @@
-//! A safe wrapper over SUNDIALS CVODE (serial vectors, Newton iteration,
-//! dense direct linear solver). It knows nothing of insects.
+//! A safe wrapper over SUNDIALS CVODE (serial vectors; Newton iteration with
+//! a dense or KLU sparse direct solver and a finite-difference or analytic
+//! Jacobian, or fixed-point iteration). It knows nothing of insects.
 //!
 //! This is the only module of stickleg that contains `unsafe` code.
 
@@ -9,8 +10,8 @@ mod integrator;
 mod problem;
 
 pub use error::{flag_name, CvodeError};
-pub use integrator::{sundials_version, AbsTol, Integrator, Method, Options, Stats, Status};
-pub use problem::{from_fn, FnProblem, OdeProblem};
+pub use integrator::{sundials_version, AbsTol, Integrator, JacobianSource, LinearSolverKind, Method, Nonlinear, Options, Stats, Status};
+pub use problem::{from_fn, FnProblem, OdeProblem, SparsityPattern};
 
 /// The version string of the SUNDIALS headers stickleg was compiled against.
 pub const HEADER_VERSION: &str = env!("STICKLEG_SUNDIALS_HEADER_VERSION");

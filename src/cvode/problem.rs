@@ -3,6 +3,8 @@
 //! The problem never sees solver objects (as in SUNDIALS' own examples, where
 //! `f` and `g` only read `y` and write their output).
 
+pub use nalgebra_sparse::pattern::SparsityPattern;
+
 /// An ODE system y' = f(t, y) with optional root functions g(t, y).
 pub trait OdeProblem {
     /// Number of state components.
@@ -18,6 +20,23 @@ pub trait OdeProblem {
 
     /// Writes g_i(t, y) into `g`; CVODE locates sign changes of each component.
     fn roots(&mut self, _t: f64, _y: &[f64], _g: &mut [f64]) {}
+
+    /// The unit of each state component (e.g. "mV", "rad"), for absolute
+    /// tolerances given per unit ([`crate::cvode::AbsTol::ByUnit`]).
+    fn component_units(&self) -> Option<&[&'static str]> {
+        None
+    }
+
+    /// The nonzero structure of ∂f/∂y in compressed sparse columns (major
+    /// index = column, minor = row), if the problem has an analytic Jacobian.
+    /// It must hold the whole diagonal: CVODE forms I − γJ on this pattern.
+    fn jacobian_pattern(&self) -> Option<&SparsityPattern> {
+        None
+    }
+
+    /// Writes ∂f/∂y at (t, y), one value per entry of [`Self::jacobian_pattern`]
+    /// in its order. Called only when a pattern is given.
+    fn jacobian(&mut self, _t: f64, _y: &[f64], _values: &mut [f64]) {}
 }
 
 /// An [`OdeProblem`] made of closures, for small systems and tests.

@@ -54,15 +54,13 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> std::io::Resul
 /// Adams–Moulton) and the parameters CVODE exposes under KiSAO ids
 /// (OpenCOR's and libOpenCOR's usage).
 pub fn kisao(options: &crate::cvode::Options) -> serde_json::Value {
-    use crate::cvode::{AbsTol, Method};
+    use crate::cvode::Method;
     let (method_id, method) = match options.method {
         Method::Bdf => ("KISAO:0000288", "BDF"),
         Method::Adams => ("KISAO:0000280", "Adams-Moulton"),
     };
-    let atol = match &options.atol {
-        AbsTol::Scalar(a) => serde_json::json!(a),
-        AbsTol::PerComponent(v) => serde_json::json!(v),
-    };
+    let atol = serde_json::json!(options.atol);
+    let setup = SolverSetup::of(options);
     serde_json::json!({
         "algorithm": {"kisao_id": "KISAO:0000019", "name": "CVODE"},
         "method": {"kisao_id": method_id, "name": method},
@@ -72,8 +70,57 @@ pub fn kisao(options: &crate::cvode::Options) -> serde_json::Value {
             {"kisao_id": "KISAO:0000415", "name": "maximum number of steps", "value": options.max_steps},
             {"kisao_id": "KISAO:0000467", "name": "maximum step size (0: no limit)", "value": options.max_step.unwrap_or(0.0)},
             {"kisao_id": "KISAO:0000475", "name": "integration method", "value": method},
-            {"kisao_id": "KISAO:0000476", "name": "iteration type", "value": "Newton"},
-            {"kisao_id": "KISAO:0000477", "name": "linear solver", "value": "Dense"},
+            {"kisao_id": "KISAO:0000476", "name": "iteration type", "value": setup.iteration},
+            {"kisao_id": "KISAO:0000477", "name": "linear solver", "value": setup.linear_solver},
         ],
     })
+}
+
+/// The nonlinear and linear solver of a setup in words, for run.json, the
+/// KiSAO block and the report.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SolverSetup {
+    /// "Newton" or "Functional" (KiSAO's name for fixed-point iteration).
+    pub iteration: &'static str,
+    /// "Dense", "KLU" or "none" (fixed-point iteration needs no linear solver).
+    pub linear_solver: &'static str,
+    /// "finite differences", "analytic" or "none".
+    pub jacobian: &'static str,
+    /// Anderson acceleration depth of the fixed-point iteration (0: none).
+    pub anderson_depth: usize,
+}
+
+impl SolverSetup {
+    pub fn of(options: &crate::cvode::Options) -> Self {
+        use crate::cvode::{JacobianSource, LinearSolverKind, Nonlinear};
+        match options.nonlinear {
+            Nonlinear::FixedPoint { anderson } => SolverSetup { iteration: "Functional", linear_solver: "none", jacobian: "none", anderson_depth: anderson },
+            Nonlinear::Newton => SolverSetup {
+                iteration: "Newton",
+                linear_solver: match options.linear_solver {
+                    LinearSolverKind::Dense => "Dense",
+                    LinearSolverKind::Klu => "KLU",
+                },
+                jacobian: match options.jacobian {
+                    JacobianSource::FiniteDifference => "finite differences",
+                    JacobianSource::Analytic => "analytic",
+                },
+                anderson_depth: 0,
+            },
+        }
+    }
+
+    /// One line, e.g. "BDF, Newton iteration, KLU sparse solver, analytic Jacobian".
+    pub fn describe(options: &crate::cvode::Options) -> String {
+        let s = Self::of(options);
+        let method = match options.method {
+            crate::cvode::Method::Bdf => "BDF",
+            crate::cvode::Method::Adams => "Adams-Moulton",
+        };
+        match options.nonlinear {
+            crate::cvode::Nonlinear::FixedPoint { anderson: 0 } => format!("{method}, fixed-point iteration"),
+            crate::cvode::Nonlinear::FixedPoint { anderson } => format!("{method}, fixed-point iteration with Anderson acceleration (depth {anderson})"),
+            crate::cvode::Nonlinear::Newton => format!("{method}, Newton iteration, {} linear solver, {} Jacobian", s.linear_solver, if s.jacobian == "analytic" { "analytic" } else { "finite-difference" }),
+        }
+    }
 }

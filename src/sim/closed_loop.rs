@@ -8,9 +8,10 @@
 //! onsets, trigger switches and commands. At an AP's end only dk/dt jumps,
 //! so the run stops there without restarting.
 
-use crate::cvode::{CvodeError, Integrator, OdeProblem, Options, Stats, Status};
+use crate::cvode::{CvodeError, Integrator, OdeProblem, Options, SparsityPattern, Stats, Status};
 use crate::model::{Direction, Model, ModelError, Scenario};
 use crate::system::coupling::{PairCoupling, Side};
+use crate::system::jacobian::JacobianLayout;
 use crate::system::leg::{Leg, Moduli};
 use crate::system::mechanics;
 
@@ -93,9 +94,13 @@ impl Timing {
 }
 
 struct LegProblem<'a> {
+    /// Time the callbacks (costs two clock reads per call: `bench` only).
+    profile: bool,
     rhs_time: std::time::Duration,
     roots_time: std::time::Duration,
     leg: &'a Leg,
+    units: Vec<&'static str>,
+    jacobian: JacobianLayout,
     levels: Vec<f64>,
     pr: PairCoupling,
     ld: PairCoupling,
@@ -119,21 +124,35 @@ impl OdeProblem for LegProblem<'_> {
         self.leg.n_states()
     }
     fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) {
-        let start = std::time::Instant::now();
+        let start = self.profile.then(std::time::Instant::now);
         let k = self.moduli(t);
         self.leg.rhs(y, &self.levels, &k, ydot);
-        self.rhs_time += start.elapsed();
+        if let Some(s) = start {
+            self.rhs_time += s.elapsed();
+        }
     }
     fn n_roots(&self) -> usize {
         5
     }
     fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
-        let start = std::time::Instant::now();
+        let start = self.profile.then(std::time::Instant::now);
         for i in 0..4 {
             g[i] = if self.mn_roots { y[self.mn_v[i]] - self.spike_threshold } else { 1.0 };
         }
         g[4] = y[self.beta] - self.beta_trigger;
-        self.roots_time += start.elapsed();
+        if let Some(s) = start {
+            self.roots_time += s.elapsed();
+        }
+    }
+    fn component_units(&self) -> Option<&[&'static str]> {
+        Some(&self.units)
+    }
+    fn jacobian_pattern(&self) -> Option<&SparsityPattern> {
+        Some(self.jacobian.pattern())
+    }
+    fn jacobian(&mut self, t: f64, y: &[f64], values: &mut [f64]) {
+        let k = self.moduli(t);
+        self.leg.jacobian(&self.jacobian, y, &self.levels, &k, values);
     }
 }
 
@@ -188,6 +207,9 @@ pub struct RunConfig {
     /// the spikes are only handed to the sink (in [`Sample::new_spikes`]) and
     /// the trigger switches only counted, so memory stays flat over long runs.
     pub keep_events: bool,
+    /// Measure the time spent in the right-hand side and root functions
+    /// ([`Outcome::timing`]); off, those two figures stay zero.
+    pub profile: bool,
 }
 
 /// Runs the scenario and hands every output step, from t = 0 to t_end, to `sink`.
@@ -226,8 +248,11 @@ pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample
     let spike_threshold = model.coupling.spike_threshold;
     let ap_duration = model.coupling.ap_duration;
     let problem = LegProblem {
+        profile: config.profile,
         rhs_time: Default::default(),
         roots_time: Default::default(),
+        jacobian: leg.jacobian_layout(),
+        units: leg.state_names().into_iter().map(|(_, u)| u).collect(),
         leg: &leg,
         levels,
         pr,

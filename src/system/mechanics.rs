@@ -74,6 +74,41 @@ pub fn ld_acceleration(j: &LdJoint, inertia_scale: f64, k_l: f64, k_d: f64, beta
     (j.r * (f_l - f_d) - j.b_v * j.r * j.r * beta_dot) / inertia
 }
 
+/// d(F/l)/dl of a muscle at length `l`: k (l − l_min)(l + l_min) / l², zero while slack.
+fn force_per_length_prime(k: f64, l: f64, l_min: f64) -> f64 {
+    let stretch = l - l_min;
+    if stretch > 0.0 {
+        k * stretch * (l + l_min) / (l * l)
+    } else {
+        0.0
+    }
+}
+
+/// ∂α̈/∂α [1/s²] and ∂α̈/∂α̇ [1/s] of Eq. 11 (for the analytic Jacobian).
+pub fn pr_acceleration_partials(j: &PrJoint, inertia_scale: f64, k_p: f64, k_r: f64, alpha: f64) -> (f64, f64) {
+    let (l_p, l_r) = pr_lengths(j, alpha);
+    let (s, c) = alpha.sin_cos();
+    let pull = muscle_force(k_r, l_r, j.l_min_retractor) / l_r - muscle_force(k_p, l_p, j.l_min_protractor) / l_p;
+    let rd = j.r * j.d;
+    // From the cosine theorem: dl_R/dα = −rd sin α / l_R, dl_P/dα = rd sin α / l_P.
+    let dpull = force_per_length_prime(k_r, l_r, j.l_min_retractor) * (-rd * s / l_r) - force_per_length_prime(k_p, l_p, j.l_min_protractor) * (rd * s / l_p);
+    let inertia = j.inertia * inertia_scale;
+    (rd * (c * pull + s * dpull) / inertia, -j.b_v * j.d * j.d / inertia)
+}
+
+/// ∂β̈/∂β [1/s²] and ∂β̈/∂β̇ [1/s] of Eq. 17.
+pub fn ld_acceleration_partials(j: &LdJoint, inertia_scale: f64, k_l: f64, k_d: f64, beta: f64) -> (f64, f64) {
+    let (l_l, l_d) = ld_lengths(j, beta);
+    // dl_L/dβ = −r, dl_D/dβ = r; dF/dl = 2k (l − l_min) while stretched.
+    let df = |k: f64, l: f64, l_min: f64| if l > l_min { 2.0 * k * (l - l_min) } else { 0.0 };
+    let d_pull = -j.r * df(k_l, l_l, j.l_min_levator) - j.r * df(k_d, l_d, j.l_min_depressor);
+    let inertia = j.inertia * inertia_scale;
+    (j.r * d_pull / inertia, -j.b_v * j.r * j.r / inertia)
+}
+
+/// Seconds per millisecond, for the Jacobian's conversion at the same boundary.
+pub const SECONDS_PER_MS: f64 = S_PER_MS;
+
 /// Time derivatives of (α, α̇) per millisecond, for a solver running in ms.
 pub fn pr_derivatives(j: &PrJoint, inertia_scale: f64, k_p: f64, k_r: f64, alpha: f64, alpha_dot: f64) -> (f64, f64) {
     let acc = pr_acceleration(j, inertia_scale, k_p, k_r, alpha, alpha_dot);
@@ -185,6 +220,31 @@ mod tests {
         assert!(pr_acceleration(&pr, 1.0, 0.0, 0.0, a, 1.0) < 0.0);
         assert!(pr_acceleration(&pr, 1.0, 0.0, 100.0, a, 0.0) > 0.0);
         assert!(ld_acceleration(&ld, 1.0, 100.0, 0.0, b, 0.0) > 0.0);
+    }
+
+    #[test]
+    fn acceleration_partials_match_difference_quotients() {
+        let (pr, ld) = joints();
+        let fd = |f: &dyn Fn(f64) -> f64, x: f64| {
+            let h = 1e-6;
+            (f(x + h) - f(x - h)) / (2.0 * h)
+        };
+        for deg in [20.0, 28.0, 60.0, 100.0, 128.0, 150.0] {
+            let a = f64::to_radians(deg);
+            let (da, dad) = pr_acceleration_partials(&pr, 1.0, 25.0, 429.0, a);
+            let na = fd(&|x| pr_acceleration(&pr, 1.0, 25.0, 429.0, x, 0.3), a);
+            let nad = fd(&|x| pr_acceleration(&pr, 1.0, 25.0, 429.0, a, x), 0.3);
+            assert!((da - na).abs() <= 1e-6 * na.abs().max(1.0), "{deg}: {da} vs {na}");
+            assert!((dad - nad).abs() <= 1e-6 * nad.abs(), "{deg}: {dad} vs {nad}");
+        }
+        for deg in [25.0, 30.0, 45.0, 60.0, 70.0] {
+            let b = f64::to_radians(deg);
+            let (db, dbd) = ld_acceleration_partials(&ld, 1.0, 1808.1, 160.0, b);
+            let nb = fd(&|x| ld_acceleration(&ld, 1.0, 1808.1, 160.0, x, -0.2), b);
+            let nbd = fd(&|x| ld_acceleration(&ld, 1.0, 1808.1, 160.0, b, x), -0.2);
+            assert!((db - nb).abs() <= 1e-6 * nb.abs().max(1.0), "{deg}: {db} vs {nb}");
+            assert!((dbd - nbd).abs() <= 1e-6 * nbd.abs(), "{deg}: {dbd} vs {nbd}");
+        }
     }
 
     #[test]

@@ -24,9 +24,29 @@ pub fn exprelr(x: f64) -> f64 {
     }
 }
 
+/// d/dx exprelr(x) = (eˣ − 1 − x eˣ) / (eˣ − 1)², continued by −1/2 + x/6 near 0.
+pub fn exprelr_prime(x: f64) -> f64 {
+    if x.abs() < 1e-4 {
+        // Next term −x³/180: below 1e-14 here.
+        -0.5 + x / 6.0
+    } else if x > 350.0 {
+        // (1 − x) e^(−x) underflows; (eˣ − 1)² would overflow first.
+        0.0
+    } else {
+        let e = x.exp_m1();
+        (e - x * (e + 1.0)) / (e * e)
+    }
+}
+
 /// Rising Boltzmann function 1 / (1 + exp(−(V − θ)/σ)), σ > 0 [mV].
 pub fn boltzmann(v: f64, theta: f64, sigma: f64) -> f64 {
     1.0 / (1.0 + (-(v - theta) / sigma).exp())
+}
+
+/// d/dV of [`boltzmann`] = s (1 − s) / σ [1/mV].
+pub fn boltzmann_prime(v: f64, theta: f64, sigma: f64) -> f64 {
+    let s = boltzmann(v, theta, sigma);
+    s * (1.0 - s) / sigma
 }
 
 /// Persistent sodium gating of the type A and B neurons (Butera et al. 1999 form).
@@ -57,12 +77,29 @@ impl NapGating {
     pub fn tau_h(&self, v: f64) -> f64 {
         self.tau_h_max / ((v - self.theta_h) / (2.0 * self.sigma_h)).cosh()
     }
+
+    /// dm∞/dV [1/mV].
+    pub fn m_inf_prime(&self, v: f64) -> f64 {
+        boltzmann_prime(v, self.theta_m, self.sigma_m)
+    }
+
+    /// dh∞/dV [1/mV].
+    pub fn h_inf_prime(&self, v: f64) -> f64 {
+        -boltzmann_prime(v, self.theta_h, self.sigma_h)
+    }
+
+    /// dτ_h/dV = −τ̄_h sinh(u) / (2σ_h cosh²(u)), u = (V − θ_h)/(2σ_h) [ms/mV].
+    pub fn tau_h_prime(&self, v: f64) -> f64 {
+        let u = (v - self.theta_h) / (2.0 * self.sigma_h);
+        let c = u.cosh();
+        -self.tau_h_max * u.sinh() / (2.0 * self.sigma_h * c * c)
+    }
 }
 
 /// Wang–Buzsáki (1996) sodium and potassium kinetics with temperature
 /// factor φ, for the motoneurons (V in mV, rates in 1/ms).
 pub mod wang_buzsaki {
-    use super::exprelr;
+    use super::{boltzmann_prime, exprelr, exprelr_prime};
 
     /// α_m = 0.1 (V + 35) / (1 − exp(−(V + 35)/10)).
     pub fn alpha_m(v: f64) -> f64 {
@@ -98,6 +135,42 @@ pub mod wang_buzsaki {
     /// β_n = 0.125 exp(−(V + 44)/80).
     pub fn beta_n(v: f64) -> f64 {
         0.125 * (-(v + 44.0) / 80.0).exp()
+    }
+
+    /// dα_m/dV [1/(ms·mV)].
+    pub fn alpha_m_prime(v: f64) -> f64 {
+        -0.1 * exprelr_prime(-(v + 35.0) / 10.0)
+    }
+
+    /// dβ_m/dV.
+    pub fn beta_m_prime(v: f64) -> f64 {
+        -beta_m(v) / 18.0
+    }
+
+    /// dm∞/dV [1/mV].
+    pub fn m_inf_prime(v: f64) -> f64 {
+        let (a, b) = (alpha_m(v), beta_m(v));
+        (alpha_m_prime(v) * b - a * beta_m_prime(v)) / ((a + b) * (a + b))
+    }
+
+    /// dα_h/dV.
+    pub fn alpha_h_prime(v: f64) -> f64 {
+        -alpha_h(v) / 20.0
+    }
+
+    /// dβ_h/dV.
+    pub fn beta_h_prime(v: f64) -> f64 {
+        boltzmann_prime(v, -28.0, 10.0)
+    }
+
+    /// dα_n/dV.
+    pub fn alpha_n_prime(v: f64) -> f64 {
+        -0.01 * exprelr_prime(-(v + 34.0) / 10.0)
+    }
+
+    /// dβ_n/dV.
+    pub fn beta_n_prime(v: f64) -> f64 {
+        -beta_n(v) / 80.0
     }
 
     /// dx/dt = φ (α (1 − x) − β x) for a gate x with rates α, β.
@@ -160,6 +233,50 @@ mod tests {
         assert!((g.h_inf(-48.0) - 0.5).abs() < 1e-15);
         assert_eq!(g.tau_h(-48.0), 600.0);
         assert!(g.h_inf(-80.0) > 0.99 && g.h_inf(0.0) < 0.001);
+    }
+
+    /// Central difference with Richardson extrapolation: error O(h⁴).
+    fn numeric(f: impl Fn(f64) -> f64, x: f64) -> f64 {
+        let d = |h: f64| (f(x + h) - f(x - h)) / (2.0 * h);
+        let h = 1e-3;
+        (4.0 * d(h / 2.0) - d(h)) / 3.0
+    }
+
+    #[test]
+    fn derivatives_match_difference_quotients() {
+        let g = gating();
+        for x in [-8.0, -1.0, -1e-3, -2e-5, 0.0, 3e-5, 0.5, 4.0] {
+            assert!((exprelr_prime(x) - numeric(exprelr, x)).abs() < 1e-9, "exprelr' at {x}");
+        }
+        type Pair = (fn(f64) -> f64, fn(f64) -> f64);
+        let wb_pairs: [Pair; 7] = [
+            (wb::alpha_m, wb::alpha_m_prime),
+            (wb::beta_m, wb::beta_m_prime),
+            (wb::m_inf, wb::m_inf_prime),
+            (wb::alpha_h, wb::alpha_h_prime),
+            (wb::beta_h, wb::beta_h_prime),
+            (wb::alpha_n, wb::alpha_n_prime),
+            (wb::beta_n, wb::beta_n_prime),
+        ];
+        for i in 0..=60 {
+            let v = -100.0 + 2.5 * i as f64 + 0.01;
+            for (k, (f, df)) in wb_pairs.iter().enumerate() {
+                let (a, n) = (df(v), numeric(f, v));
+                assert!((a - n).abs() <= 1e-7 * n.abs().max(1e-3), "pair {k} at V = {v}: {a} vs {n}");
+            }
+            let checks = [
+                (g.m_inf_prime(v), numeric(|v| g.m_inf(v), v)),
+                (g.h_inf_prime(v), numeric(|v| g.h_inf(v), v)),
+                (g.tau_h_prime(v), numeric(|v| g.tau_h(v), v)),
+                (boltzmann_prime(v, -30.0, 4.0), numeric(|v| boltzmann(v, -30.0, 4.0), v)),
+            ];
+            for (k, (a, n)) in checks.iter().enumerate() {
+                assert!((a - n).abs() <= 1e-7 * n.abs().max(1e-3), "NaP check {k} at V = {v}: {a} vs {n}");
+            }
+        }
+        // The 0/0 points of α_m and α_n.
+        assert!((wb::alpha_m_prime(-35.0) - 0.05).abs() < 1e-12);
+        assert!((wb::alpha_n_prime(-34.0) - 0.005).abs() < 1e-12);
     }
 
     #[test]
