@@ -153,12 +153,49 @@ fn run_writes_trace_spikes_and_run_json() {
     assert_eq!(run["sundials_version"].as_str().unwrap().split('.').next(), Some("6"));
     // The algorithm in KiSAO terms.
     assert_eq!(run["kisao"]["algorithm"]["kisao_id"], "KISAO:0000019");
-    assert_eq!(run["kisao"]["method"]["kisao_id"], "KISAO:0000288");
+    // The default setup: Adams-Moulton with fixed-point (functional) iteration.
+    assert_eq!(run["kisao"]["method"]["kisao_id"], "KISAO:0000280");
     let params = run["kisao"]["parameters"].as_array().unwrap();
     let param = |id: &str| params.iter().find(|p| p["kisao_id"] == id).unwrap_or_else(|| panic!("{id} missing"))["value"].clone();
     assert_eq!(param("KISAO:0000209"), 1e-7);
-    assert_eq!(param("KISAO:0000477"), "Dense");
+    assert_eq!(param("KISAO:0000476"), "Functional");
+    assert_eq!(param("KISAO:0000477"), "none");
+    assert_eq!(param("KISAO:0000211")["mV"], 1e-6, "absolute tolerance per unit");
+    assert_eq!(run["solver"]["nonlinear_solver"]["kind"], "fixed_point");
+
+    // Another setup is named as such.
+    let out = stickleg(&["run", scenario, "--out", dir.to_str().unwrap(), "--t-end-ms", "50", "--method", "bdf", "--linear-solver", "klu", "--atol", "1e-7"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["kisao"]["method"]["kisao_id"], "KISAO:0000288");
+    let params = run["kisao"]["parameters"].as_array().unwrap();
+    let param = |id: &str| params.iter().find(|p| p["kisao_id"] == id).unwrap_or_else(|| panic!("{id} missing"))["value"].clone();
     assert_eq!(param("KISAO:0000476"), "Newton");
+    assert_eq!(param("KISAO:0000477"), "KLU");
+    assert_eq!(param("KISAO:0000211"), 1e-7);
+    assert_eq!(run["solver"]["jacobian"], "analytic");
+    assert!(run["solver_stats"]["jac_evals"].as_i64().unwrap() > 0);
+}
+
+#[test]
+fn contradictory_solver_flags_exit_2_naming_the_flag() {
+    let dir = scratch("solverflags");
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
+    let cases: [(&[&str], &str); 5] = [
+        (&["--nonlinear", "fixed-point", "--linear-solver", "klu"], "--linear-solver"),
+        (&["--linear-solver", "klu", "--jacobian", "finite-difference"], "--jacobian"),
+        (&["--nonlinear", "newton", "--anderson", "3"], "--anderson"),
+        (&["--atol", "1e-7", "--atol-mv", "1e-5"], "--atol"),
+        (&["--atol-gate", "-1"], "--atol-gate"),
+    ];
+    for (flags, named) in cases {
+        let mut args = vec!["run", scenario, "--out", dir.to_str().unwrap(), "--t-end-ms", "10"];
+        args.extend_from_slice(flags);
+        let out = stickleg(&args);
+        assert_eq!(out.status.code(), Some(2), "{flags:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(named), "{flags:?}: {err}");
+    }
 }
 
 #[test]
@@ -196,10 +233,14 @@ fn convergence_and_bench_commands_run() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let csv = std::fs::read_to_string(dir.join("convergence.csv")).unwrap();
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 7, "six tolerances and the reference");
-    // Spike times approach the reference as the tolerance tightens.
-    let dt: Vec<f64> = rows.iter().map(|r| r[4].parse().unwrap()).collect();
-    assert!(dt[0] > dt[5] && dt[6] == 0.0, "{dt:?}");
+    assert_eq!(rows.len(), 4 * 6 + 1, "four setups at six tolerances, and the reference");
+    // For every setup, spike times approach the reference as the tolerance tightens.
+    let dt: Vec<f64> = rows.iter().map(|r| r[5].parse().unwrap()).collect();
+    for (k, setup) in dt[..24].chunks(6).enumerate() {
+        assert!(setup[0] > setup[5], "setup {}: {setup:?}", rows[6 * k][0]);
+    }
+    assert_eq!(rows[24][0], "reference");
+    assert_eq!(dt[24], 0.0);
     let bench = stickleg(&["bench", fw, "--t-end-ms", "200", "--repeat", "1", "--no-output"]);
     assert!(bench.status.success(), "{}", String::from_utf8_lossy(&bench.stderr));
     let text = String::from_utf8_lossy(&bench.stdout);

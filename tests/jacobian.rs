@@ -77,6 +77,7 @@ fn numeric_jacobian(leg: &Leg, y: &[f64], levels: &[f64], k: &Moduli, units: &[&
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)] // (row, column) indexing reads as the matrix it is
 fn the_analytic_jacobian_matches_difference_quotients_along_every_scenario() {
     let mut rng = Lcg(20120613);
     let mut checked = 0;

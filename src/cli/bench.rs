@@ -82,20 +82,20 @@ fn compared_setups() -> Vec<(&'static str, Options)> {
     use crate::cvode::{JacobianSource, LinearSolverKind, Method, Nonlinear};
     let legacy = LEGACY_RUN.options();
     vec![
-        ("BDF + Newton + dense (FD Jacobian), 1e-7", legacy.clone()),
-        ("BDF + Newton + dense (analytic Jacobian), 1e-7", Options { jacobian: JacobianSource::Analytic, ..legacy.clone() }),
-        ("BDF + Newton + KLU (analytic Jacobian), 1e-7", Options { linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() }),
-        ("Adams + Newton + KLU, 1e-7", Options { method: Method::Adams, linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() }),
-        ("Adams + fixed point, 1e-7", Options { method: Method::Adams, nonlinear: Nonlinear::FixedPoint { anderson: 0 }, ..legacy }),
+        ("BDF + Newton + dense, FD Jacobian (before)", legacy.clone()),
+        ("BDF + Newton + dense, analytic Jacobian", Options { jacobian: JacobianSource::Analytic, ..legacy.clone() }),
+        ("BDF + Newton + KLU", Options { linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() }),
+        ("Adams + Newton + KLU", Options { method: Method::Adams, linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() }),
+        ("Adams + fixed point", Options { method: Method::Adams, nonlinear: Nonlinear::FixedPoint { anderson: 0 }, ..legacy }),
     ]
 }
 
 fn compare(args: &BenchArgs, scenario: &model::Scenario, t_end: f64, options: &Options) -> Result<(), CliError> {
     let mut setups = compared_setups();
-    setups.push(("these flags (default: the run default)", options.clone()));
+    setups.push((if args.solver.is_default() { "the run default" } else { "these flags" }, options.clone()));
     let mut text = format!(
         "{} for {t_end} ms ({}), inertia x {}, fastest of {} per setup\n\n\
-         | setup | wall [s] | steps | RHS evals | Jacobian evals | ReInits | speed-up |\n|---|---|---|---|---|---|---|\n",
+         | setup | rtol / atol | wall [s] | steps | RHS evals | Jacobian evals | ReInits | speed-up |\n|---|---|---|---|---|---|---|---|\n",
         scenario.file.name,
         if args.no_output { "no output" } else { "writing trace.csv" },
         scenario.model.mechanics.inertia_scale,
@@ -110,8 +110,9 @@ fn compare(args: &BenchArgs, scenario: &model::Scenario, t_end: f64, options: &O
                 let base = *baseline.get_or_insert(wall);
                 let st = &o.stats;
                 text.push_str(&format!(
-                    "| {name}: {} | {wall:.3} | {} | {} | {} | {} | {:.2}x |\n",
-                    SolverSetup::describe(opts),
+                    "| {name} | {:e} / {} | {wall:.3} | {} | {} | {} | {} | {:.2}x |\n",
+                    opts.rtol,
+                    super::atol_value(&opts.atol),
                     st.steps,
                     st.rhs_evals + st.rhs_evals_jacobian,
                     st.jac_evals,
@@ -119,7 +120,7 @@ fn compare(args: &BenchArgs, scenario: &model::Scenario, t_end: f64, options: &O
                     base / wall
                 ));
             }
-            Err(e) => text.push_str(&format!("| {name}: {} | failed: {} | | | | | |\n", SolverSetup::describe(opts), e.root_cause())),
+            Err(e) => text.push_str(&format!("| {name} | {:e} / {} | failed: {} | | | | | |\n", opts.rtol, super::atol_value(&opts.atol), e.root_cause())),
         }
     }
     text.push_str("\nspeed-up: against the first row, in this same invocation; one CVODE instance (monolithic) in every row\n");

@@ -1,5 +1,6 @@
-//! `stickleg convergence`: the same run at rtol = atol from 1e-4 to 1e-9,
-//! each compared with a reference solve at 1e-10.
+//! `stickleg convergence`: the same run at tolerances from 1e-4 to 1e-9,
+//! for each solver setup, each compared with one reference solve
+//! (BDF + Newton + dense at rtol = atol = 1e-10).
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -7,8 +8,10 @@ use std::path::PathBuf;
 use anyhow::Context;
 
 use super::run::DEFAULT_T_END_MS;
-use super::{positive, prepare_out_dir, print_stdout, CliError};
-use crate::cvode::{AbsTol, Options};
+use super::solver::{KindTolerances, LEGACY_RUN};
+use super::{positive, prepare_out_dir, print_stdout, CliError, SolverArgs, RUN_DEFAULTS};
+use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
+use crate::output::SolverSetup;
 use crate::model;
 use crate::output::atomic::AtomicFile;
 use crate::sim::closed_loop::{OnsetDetection, RunConfig};
@@ -26,14 +29,52 @@ pub struct ConvergenceArgs {
     /// Length of each run [ms].
     #[arg(long, default_value_t = 3000.0, allow_hyphen_values = true)]
     pub t_end_ms: f64,
+    /// Without solver flags every setup is covered (BDF + Newton + dense,
+    /// BDF + Newton + KLU, Adams + fixed point, the run default); with them,
+    /// only the setup they give. --rtol and the --atol flags are ignored: the
+    /// tolerance is what this command varies.
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}
+
+/// A setup at tolerance `tol`: rtol = tol, and atol = tol, or for per-kind
+/// tolerances each kind's default scaled by tol / (its default rtol).
+fn at_tolerance(base: &Options, per_kind: Option<KindTolerances>, tol: f64) -> Options {
+    let atol = match per_kind {
+        Some(k) => {
+            let f = tol / base.rtol;
+            KindTolerances { mv: k.mv * f, gate: k.gate * f, rad: k.rad * f, rad_s: k.rad_s * f }.by_unit()
+        }
+        None => AbsTol::Scalar(tol),
+    };
+    Options { rtol: tol, atol, max_steps: 1_000_000, ..base.clone() }
+}
+
+/// The setups covered, by name: (name, options at their default tolerance, per-kind atol).
+fn setups(args: &SolverArgs) -> Result<Vec<(String, Options, Option<KindTolerances>)>, CliError> {
+    let given = args.method.is_some() || args.nonlinear.is_some() || args.linear_solver.is_some() || args.jacobian.is_some();
+    if given {
+        let o = args.options(&RUN_DEFAULTS)?;
+        let per_kind = matches!(o.atol, AbsTol::ByUnit(_)).then_some(RUN_DEFAULTS.per_kind).flatten();
+        return Ok(vec![(SolverSetup::describe(&o), o, per_kind)]);
+    }
+    let legacy = LEGACY_RUN.options();
+    let klu = Options { linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() };
+    let fixed = Options { method: Method::Adams, nonlinear: Nonlinear::FixedPoint { anderson: 0 }, ..legacy.clone() };
+    Ok(vec![
+        ("bdf-newton-dense".into(), legacy, None),
+        ("bdf-newton-klu".into(), klu, None),
+        ("adams-fixed-point".into(), fixed, None),
+        ("run-default".into(), RUN_DEFAULTS.options(), RUN_DEFAULTS.per_kind),
+    ])
 }
 
 const TOLERANCES: [f64; 6] = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9];
 const REFERENCE: f64 = 1e-10;
 const METRICS: [&str; 6] = ["step_period_ms", "levator_burst_fraction", "retractor_burst_fraction", "retraction_fraction", "alpha_max_deg", "depressor_lead_ms"];
 
-fn solve(scenario: &model::Scenario, t_end: f64, tol: f64) -> Result<(Recorded, f64), CliError> {
-    let options = Options { rtol: tol, atol: AbsTol::Scalar(tol), max_steps: 1_000_000, ..Options::default() };
+fn solve(scenario: &model::Scenario, t_end: f64, options: Options) -> Result<(Recorded, f64), CliError> {
+    let tol = options.rtol;
     let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false };
     let started = std::time::Instant::now();
     let rec = record_run(scenario, &config).with_context(|| format!("run at rtol {tol:e}"))?;
@@ -60,25 +101,39 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
     let t_end = positive("--t-end-ms", args.t_end_ms)?;
     let mut scenario = model::load_run_input(&args.input, DEFAULT_T_END_MS).map_err(|e| CliError::input(e.to_string()))?;
     scenario.file.t_end_ms = t_end;
+    let setups = setups(&args.solver)?;
     let out = prepare_out_dir(&args.out)?;
-    let (reference, ref_wall) = solve(&scenario, t_end, REFERENCE)?;
+    let (reference, ref_wall) = solve(&scenario, t_end, at_tolerance(&LEGACY_RUN.options(), None, REFERENCE))?;
     let ref_m = metrics::compute(&reference.record, 0.5);
     let mut csv = AtomicFile::create(&out.join("convergence.csv")).context("creating convergence.csv")?;
-    writeln!(csv, "rtol,wall_s,steps,spike_count_diff,spike_dt_max_ms,spike_dt_mean_ms,{}", METRICS.join(",")).context("writing")?;
+    writeln!(csv, "setup,rtol,wall_s,steps,spike_count_diff,spike_dt_max_ms,spike_dt_mean_ms,{}", METRICS.join(",")).context("writing")?;
     let mut text = format!(
-        "{} for {t_end} ms; reference rtol = atol = {REFERENCE:e} ({} steps, {ref_wall:.2} s)\n\
-         rtol    wall s    steps    spikes±  max|Δt| ms  mean|Δt| ms  {}\n",
+        "{} for {t_end} ms; reference: BDF + Newton + dense, rtol = atol = {REFERENCE:e} ({} steps, {ref_wall:.2} s)\n\
+         per-kind tolerances scale with rtol; wall times include metrics, on a shared machine\n",
         scenario.file.name,
         reference.outcome.stats.steps,
-        METRICS.iter().map(|m| format!("Δ{m}")).collect::<Vec<_>>().join("  ")
     );
-    for tol in TOLERANCES.iter().copied().chain([REFERENCE]) {
-        let (rec, wall) = if tol == REFERENCE { (reference.clone_light(), ref_wall) } else { solve(&scenario, t_end, tol)? };
+    let runs = setups.iter().flat_map(|(name, o, k)| TOLERANCES.iter().map(move |&tol| (name.clone(), Some(at_tolerance(o, *k, tol)))));
+    for (name, options) in runs.chain([("reference".to_string(), None)]) {
+        if name != "reference" && options.as_ref().is_some_and(|o| o.rtol == TOLERANCES[0]) {
+            text.push_str(&format!(
+                "\n{name}\nrtol    wall s    steps    spikes±  max|Δt| ms  mean|Δt| ms  {}\n",
+                METRICS.iter().map(|m| format!("Δ{m}")).collect::<Vec<_>>().join("  ")
+            ));
+        }
+        let tol = options.as_ref().map_or(REFERENCE, |o| o.rtol);
+        if options.is_none() {
+            text.push('\n');
+        }
+        let (rec, wall) = match options {
+            None => (reference.clone_light(), ref_wall),
+            Some(o) => solve(&scenario, t_end, o)?,
+        };
         let m = metrics::compute(&rec.record, 0.5);
         let (cd, worst, mean) = spike_deviation(&rec, &reference);
         let values: Vec<f64> = METRICS.iter().map(|k| m.get(k).map_or(f64::NAN, |s| s.mean)).collect();
         let deltas: Vec<String> = METRICS.iter().zip(&values).map(|(k, v)| format!("{:+.2e}", v - ref_m.get(k).map_or(f64::NAN, |s| s.mean))).collect();
-        writeln!(csv, "{tol:e},{wall},{},{cd},{worst},{mean},{}", rec.outcome.stats.steps, values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(",")).context("writing")?;
+        writeln!(csv, "{name},{tol:e},{wall},{},{cd},{worst},{mean},{}", rec.outcome.stats.steps, values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(",")).context("writing")?;
         text.push_str(&format!("{tol:<7.0e} {wall:>7.2} {:>8} {cd:>8} {worst:>11.2e} {mean:>12.2e}  {}\n", rec.outcome.stats.steps, deltas.join("  ")));
     }
     csv.commit().context("writing convergence.csv")?;

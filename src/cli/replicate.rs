@@ -457,15 +457,13 @@ fn report(
     s.push_str("\n## Provenance\n\n");
     s.push_str(&provenance(&runs[0].scenario.model_text));
     s.push_str(&format!(
-        "\n## Solver\n\nCVODE (KISAO:0000019) with {}, Newton iteration, dense linear solver and finite-difference Jacobian.\n\n\
-         - scenarios: rtol {:e}, atol {}, output every {TRACE_DT_MS} ms, spike onsets and the β = 38° trigger located by root finding, CVodeReInit at every discontinuity\n\
-         - sweeps: rtol {:e}, atol {}, output every {SWEEP_DT_MS} ms\n\n",
-        match run_options.method {
-            cvode::Method::Bdf => "BDF (KISAO:0000288)",
-            cvode::Method::Adams => "Adams-Moulton (KISAO:0000280)",
-        },
+        "\n## Solver\n\nCVODE (KISAO:0000019), one instance for all states (monolithic).\n\n\
+         - scenarios: {}; rtol {:e}, atol {}; output every {TRACE_DT_MS} ms, spike onsets and the β = 38° trigger located by root finding, CVodeReInit at every discontinuity\n\
+         - sweeps: {}; rtol {:e}, atol {}; output every {SWEEP_DT_MS} ms\n\n",
+        crate::output::SolverSetup::describe(run_options),
         run_options.rtol,
         crate::cli::atol_value(&run_options.atol),
+        crate::output::SolverSetup::describe(sweep_options),
         sweep_options.rtol,
         crate::cli::atol_value(&sweep_options.atol),
     ));

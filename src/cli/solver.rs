@@ -15,6 +15,8 @@ pub struct SolverArgs {
     #[arg(long, value_enum, default_value_t = SolverArg::Monolithic)]
     pub solver: SolverArg,
     /// Linear multistep method [default: the command's; run: adams].
+    /// Without --nonlinear, run-like commands pair Adams with fixed-point
+    /// iteration and BDF with Newton.
     #[arg(long, value_enum)]
     pub method: Option<MethodArg>,
     /// Nonlinear solver of each step: Newton iteration (with --linear-solver),
@@ -26,7 +28,8 @@ pub struct SolverArgs {
     #[arg(long, default_value_t = 0)]
     pub anderson: usize,
     /// Linear solver of the Newton iteration: dense LU, or KLU sparse LU on
-    /// the analytic Jacobian's pattern [default: the command's].
+    /// the analytic Jacobian's pattern [default: klu for run-like commands,
+    /// dense for sweep].
     #[arg(long, value_enum)]
     pub linear_solver: Option<LinearSolverArg>,
     /// Jacobian of the Newton iteration [default: analytic with klu,
@@ -108,10 +111,11 @@ impl KindTolerances {
 }
 
 /// A command's solver defaults.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub struct SolverDefaults {
     pub method: Method,
-    pub nonlinear: Nonlinear,
+    /// The nonlinear solver when --nonlinear is not given, by method.
+    pub nonlinear: fn(Method) -> Nonlinear,
     pub linear_solver: LinearSolverKind,
     pub rtol: f64,
     /// Per kind of state, or one value for all (`None` in `per_kind`).
@@ -123,8 +127,8 @@ pub struct SolverDefaults {
 /// meets the accuracy bar on all four scenarios (README, "Choosing a solver").
 pub const RUN_DEFAULTS: SolverDefaults = SolverDefaults {
     method: Method::Adams,
-    nonlinear: Nonlinear::FixedPoint { anderson: 0 },
-    linear_solver: LinearSolverKind::Dense,
+    nonlinear: fixed_point_with_adams,
+    linear_solver: LinearSolverKind::Klu,
     rtol: 1e-7,
     atol: 1e-7,
     per_kind: Some(KindTolerances { mv: 1e-6, gate: 1e-8, rad: 1e-7, rad_s: 1e-6 }),
@@ -135,12 +139,25 @@ pub const RUN_DEFAULTS: SolverDefaults = SolverDefaults {
 /// golden files are this setup at 1e-9 / 1e-10).
 pub const REFERENCE_DEFAULTS: SolverDefaults = SolverDefaults {
     method: Method::Bdf,
-    nonlinear: Nonlinear::Newton,
+    nonlinear: always_newton,
     linear_solver: LinearSolverKind::Dense,
     rtol: 1e-10,
     atol: 1e-12,
     per_kind: None,
 };
+
+/// Adams with fixed-point iteration, BDF with Newton: each method with the
+/// iteration that suits the problems it is for.
+fn fixed_point_with_adams(method: Method) -> Nonlinear {
+    match method {
+        Method::Adams => Nonlinear::FixedPoint { anderson: 0 },
+        Method::Bdf => Nonlinear::Newton,
+    }
+}
+
+fn always_newton(_: Method) -> Nonlinear {
+    Nonlinear::Newton
+}
 
 /// The setup closed-loop runs had before the solver choice (speed-ups are
 /// quoted against it): BDF + Newton + dense, rtol = atol = 1e-7.
@@ -154,6 +171,19 @@ impl SolverDefaults {
 }
 
 impl SolverArgs {
+    /// No solver flag given (other than --max-steps).
+    pub fn is_default(&self) -> bool {
+        let d = Self::default();
+        self.method.is_none()
+            && self.nonlinear.is_none()
+            && self.anderson == d.anderson
+            && self.linear_solver.is_none()
+            && self.jacobian.is_none()
+            && self.rtol.is_none()
+            && self.atol.is_none()
+            && [self.atol_mv, self.atol_gate, self.atol_rad, self.atol_rad_s].iter().all(Option::is_none)
+    }
+
     fn default_for_options() -> Self {
         SolverArgs { max_steps: 100_000, ..Default::default() }
     }
@@ -198,7 +228,7 @@ impl SolverArgs {
             Some(NonlinearArg::FixedPoint) => Nonlinear::FixedPoint { anderson: self.anderson },
             // A linear solver named on its own asks for Newton iteration.
             None if self.linear_solver.is_some() || self.jacobian.is_some() => Nonlinear::Newton,
-            None => match defaults.nonlinear {
+            None => match (defaults.nonlinear)(method) {
                 Nonlinear::FixedPoint { .. } => Nonlinear::FixedPoint { anderson: self.anderson },
                 n => n,
             },

@@ -110,6 +110,20 @@ impl SolverSetup {
         }
     }
 
+    /// Which case the setup suits, as measured (README, "Choosing a solver").
+    pub fn suits(options: &crate::cvode::Options) -> &'static str {
+        use crate::cvode::{LinearSolverKind, Method, Nonlinear};
+        match (options.method, options.nonlinear, options.linear_solver) {
+            (Method::Adams, Nonlinear::FixedPoint { .. }, _) => {
+                "nonstiff runs (inertia as printed): fastest; must not be used with --inertia-scale 0.001, where the joints' time constant is 7 us and the steps become stability-limited"
+            }
+            (_, Nonlinear::FixedPoint { .. }, _) => "nonstiff runs; Adams is the usual partner of fixed-point iteration",
+            (Method::Bdf, Nonlinear::Newton, LinearSolverKind::Klu) => "stiff runs (--inertia-scale 0.001): fastest there; also the fastest Newton setup at printed inertia",
+            (Method::Bdf, Nonlinear::Newton, LinearSolverKind::Dense) => "the reference (golden files, sweeps): the paper's kind of setup; slowest for closed-loop runs",
+            (Method::Adams, Nonlinear::Newton, _) => "a second method for cross-checks",
+        }
+    }
+
     /// One line, e.g. "BDF, Newton iteration, KLU sparse solver, analytic Jacobian".
     pub fn describe(options: &crate::cvode::Options) -> String {
         let s = Self::of(options);
