@@ -18,7 +18,7 @@
 
 use std::path::PathBuf;
 
-const FIX: &str = "apt-get install -y libsundials-dev libclang-dev fonts-dejavu-core";
+const FIX: &str = "apt-get install -y libsundials-dev libsuitesparse-dev libclang-dev fonts-dejavu-core";
 
 /// Where Debian puts SuiteSparse's headers (klu.h, included by sunlinsol_klu.h).
 const SUITESPARSE_INCLUDE: &str = "/usr/include/suitesparse";
