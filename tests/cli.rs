@@ -233,14 +233,14 @@ fn convergence_and_bench_commands_run() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let csv = std::fs::read_to_string(dir.join("convergence.csv")).unwrap();
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 4 * 6 + 1, "four setups at six tolerances, and the reference");
+    assert_eq!(rows.len(), 5 * 6 + 1, "five setups at six tolerances, and the reference");
     // For every setup, spike times approach the reference as the tolerance tightens.
     let dt: Vec<f64> = rows.iter().map(|r| r[5].parse().unwrap()).collect();
-    for (k, setup) in dt[..24].chunks(6).enumerate() {
+    for (k, setup) in dt[..30].chunks(6).enumerate() {
         assert!(setup[0] > setup[5], "setup {}: {setup:?}", rows[6 * k][0]);
     }
-    assert_eq!(rows[24][0], "reference");
-    assert_eq!(dt[24], 0.0);
+    assert_eq!(rows[30][0], "reference");
+    assert_eq!(dt[30], 0.0);
     let bench = stickleg(&["bench", fw, "--t-end-ms", "200", "--repeat", "1", "--no-output"]);
     assert!(bench.status.success(), "{}", String::from_utf8_lossy(&bench.stderr));
     let text = String::from_utf8_lossy(&bench.stdout);

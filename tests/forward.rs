@@ -143,7 +143,7 @@ fn run(t_end: f64, tol: f64) -> Record {
     let scenario = forward(t_end);
     let leg = Leg::new(&scenario.model, "leg.json").unwrap();
     let options = Options { rtol: tol, atol: AbsTol::Scalar(tol), max_steps: 500_000, ..Options::default() };
-    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false };
+    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false, partition: None };
     let mut record = Record::default();
     let a = leg.alpha_index();
     let outcome = closed_loop::run(&scenario, &config, |s| {

@@ -21,7 +21,8 @@
 
 use std::path::{Path, PathBuf};
 
-use stickleg::cli::RUN_DEFAULTS;
+use stickleg::cli::{MONOLITHIC_RUN, RUN_DEFAULTS};
+use stickleg::sim::closed_loop::PartitionOptions;
 use stickleg::cvode::{AbsTol, Method, Nonlinear, Options};
 use stickleg::model;
 use stickleg::output::compare::{compare_spikes, compare_traces, Tolerance};
@@ -79,6 +80,11 @@ fn second_method() -> Options {
 
 /// A golden-file run: (trace text, spike text), each headed by comments.
 fn run(name: &str, options: Options) -> (String, String) {
+    run_with(name, options, None)
+}
+
+/// A run of the golden window's scenario, partitioned if `partition` is given.
+fn run_with(name: &str, options: Options, partition: Option<PartitionOptions>) -> (String, String) {
     let path = root().join("models").join(format!("{name}.json"));
     let mut s = model::load_run_input(&path, 14_000.0).unwrap();
     s.file.t_end_ms = WINDOW_MS.1;
@@ -86,7 +92,7 @@ fn run(name: &str, options: Options) -> (String, String) {
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
     let method_name = stickleg::output::SolverSetup::describe(&options);
     let tolerances = format!("rtol {:e}, atol {}", options.rtol, serde_json::to_string(&options.atol).unwrap());
-    let config = RunConfig { t_end: WINDOW_MS.1, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: false, profile: false };
+    let config = RunConfig { t_end: WINDOW_MS.1, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: false, profile: false, partition };
     let head = format!(
         "# stickleg golden file: models/{name}.json, {} to {} ms\n\
          # model models/leg.json sha256 {}\n\
@@ -179,11 +185,11 @@ fn golden_and_second_method(name: &str) {
     assert!(wrms <= 0.5, "{name}: the two methods use more than half the tolerance ({col}: {wrms:.3})");
 }
 
-/// The accuracy bar of the run default against the golden file (which is
-/// within ~2e-4 ms of an rtol = 1e-10 solve): equal spike counts, every
-/// onset within 0.01 ms, α and β within 0.05° at every golden row.
-fn default_setup_meets_the_bar(name: &str) {
-    let (trace_text, spike_text) = run(name, RUN_DEFAULTS.options());
+/// The accuracy bar against the golden file (which is within ~2e-4 ms of
+/// an rtol = 1e-10 solve): equal spike counts, every onset within 0.01 ms,
+/// α and β within 0.05° at every golden row.
+fn meets_the_bar(name: &str, label: &str, options: Options, partition: Option<PartitionOptions>) {
+    let (trace_text, spike_text) = run_with(name, options, partition);
     let (tp, sp) = golden_paths(name);
     let golden = Table::parse(&read(&tp), &tp.display().to_string()).unwrap();
     let other = Table::parse(&trace_text, "default").unwrap();
@@ -199,7 +205,8 @@ fn default_setup_meets_the_bar(name: &str) {
         assert!(n.pass, "{name}: {} has {} vs {} onsets, largest difference {:.3e} ms", n.neuron, n.count_reference, n.count_other, n.max_onset_difference_ms);
     }
     let onset = s.neurons.iter().map(|n| n.max_onset_difference_ms).fold(0.0, f64::max);
-    eprintln!("{name}: run default vs golden: largest onset difference {onset:.3e} ms");
+    let angle = c.columns.iter().map(|c| c.max_abs_error).fold(0.0, f64::max);
+    eprintln!("{name}: {label} vs golden: largest onset difference {onset:.3e} ms, largest angle difference {angle:.3e} deg");
 }
 
 #[test]
@@ -210,7 +217,16 @@ fn forward_golden_file_and_second_method() {
 #[test]
 fn the_run_default_meets_the_accuracy_bar_on_every_golden_file() {
     for name in SCENARIOS {
-        default_setup_meets_the_bar(name);
+        meets_the_bar(name, "run default", RUN_DEFAULTS.options(), RUN_DEFAULTS.partition_options());
+    }
+}
+
+/// The best monolithic setup too, should anyone choose it: it was the run
+/// default before the partitioned solver.
+#[test]
+fn the_monolithic_adams_setup_meets_the_accuracy_bar_on_every_golden_file() {
+    for name in SCENARIOS {
+        meets_the_bar(name, "monolithic Adams", MONOLITHIC_RUN.options(), None);
     }
 }
 

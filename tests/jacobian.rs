@@ -22,7 +22,7 @@ fn scenario(name: &str) -> Scenario {
 fn trajectory(s: &Scenario, t_end: f64) -> Vec<(Vec<f64>, Moduli)> {
     let mut s = s.clone();
     s.file.t_end_ms = t_end;
-    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options: RUN_DEFAULTS.options(), keep_events: false, profile: false };
+    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options: RUN_DEFAULTS.options(), keep_events: false, profile: false, partition: None };
     let mut out = Vec::new();
     closed_loop::run(&s, &config, |sample| {
         out.push((sample.y.to_vec(), sample.k));

@@ -3,15 +3,19 @@
 
 use std::path::Path;
 
-use stickleg::cvode::{AbsTol, Options};
+use stickleg::cli::MONOLITHIC_RUN;
+use stickleg::cvode::Options;
 use stickleg::model::{self, Direction, Scenario};
 use stickleg::sim::closed_loop::{OnsetDetection, RunConfig};
 use stickleg::sim::metrics;
 use stickleg::sim::switching::{self, record_run, switch_scenario, switch_targets, Recorded};
 
+/// One CVODE instance, so that a run with a command is bit for bit the run
+/// without it up to the command (checked below): Adams + fixed point with
+/// the run default's tolerances.
 fn config(t_end: f64) -> RunConfig {
-    let options = Options { rtol: 1e-7, atol: AbsTol::Scalar(1e-7), max_steps: 500_000, ..Options::default() };
-    RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false }
+    let options = Options { max_steps: 500_000, ..MONOLITHIC_RUN.options() };
+    RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false, partition: None }
 }
 
 fn scenario(name: &str) -> Scenario {

@@ -6,7 +6,8 @@ use anyhow::Context;
 
 use super::run::DEFAULT_T_END_MS;
 use super::RUN_DEFAULTS;
-use super::solver::LEGACY_RUN;
+use super::solver::{LEGACY_RUN, MONOLITHIC_RUN};
+use crate::sim::closed_loop::PartitionOptions;
 use super::{print_stdout, CliError, SolverArgs};
 use crate::cvode::Options;
 use crate::output::SolverSetup;
@@ -49,8 +50,8 @@ pub struct BenchArgs {
 
 /// The fastest of `repeat` runs of `scenario` with `options` (with the RHS
 /// and root timers on when `profile`).
-fn time_setup(scenario: &model::Scenario, t_end: f64, options: &Options, repeat: usize, no_output: bool, profile: bool) -> anyhow::Result<closed_loop::Outcome> {
-    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options: options.clone(), keep_events: true, profile };
+fn time_setup(scenario: &model::Scenario, t_end: f64, setup: &Setup, repeat: usize, no_output: bool, profile: bool) -> anyhow::Result<closed_loop::Outcome> {
+    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options: setup.0.clone(), keep_events: true, profile, partition: setup.1.clone() };
     let leg = Leg::new(&scenario.model, "model")?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
     let dir = std::env::temp_dir().join(format!("stickleg-bench-{}", std::process::id()));
@@ -77,34 +78,42 @@ fn time_setup(scenario: &model::Scenario, t_end: f64, options: &Options, repeat:
     Ok(best.expect("at least one repetition"))
 }
 
+/// A solver setup: the options, and the partitioned solver's if it is used.
+type Setup = (Options, Option<PartitionOptions>);
+
 /// The setups `--compare` times, by name, before the one the flags give.
-fn compared_setups() -> Vec<(&'static str, Options)> {
+fn compared_setups() -> Vec<(&'static str, Setup)> {
     use crate::cvode::{JacobianSource, LinearSolverKind, Method, Nonlinear};
     let legacy = LEGACY_RUN.options();
+    let mono = |o: Options| (o, None);
+    let monolithic_default = MONOLITHIC_RUN.options();
     vec![
-        ("BDF + Newton + dense, FD Jacobian (before)", legacy.clone()),
-        ("BDF + Newton + dense, analytic Jacobian", Options { jacobian: JacobianSource::Analytic, ..legacy.clone() }),
-        ("BDF + Newton + KLU", Options { linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() }),
-        ("Adams + Newton + KLU", Options { method: Method::Adams, linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() }),
-        ("Adams + fixed point", Options { method: Method::Adams, nonlinear: Nonlinear::FixedPoint { anderson: 0 }, ..legacy }),
+        ("BDF + Newton + dense, FD Jacobian (before)", mono(legacy.clone())),
+        ("BDF + Newton + dense, analytic Jacobian", mono(Options { jacobian: JacobianSource::Analytic, ..legacy.clone() })),
+        ("BDF + Newton + KLU", mono(Options { linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() })),
+        ("Adams + Newton + KLU", mono(Options { method: Method::Adams, linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() })),
+        ("Adams + fixed point", mono(Options { method: Method::Adams, nonlinear: Nonlinear::FixedPoint { anderson: 0 }, ..legacy })),
+        ("Adams + fixed point, per-kind atol", mono(monolithic_default.clone())),
+        ("partitioned, Adams + fixed point per instance", (monolithic_default.clone(), Some(PartitionOptions::from_base(&monolithic_default)))),
     ]
 }
 
-fn compare(args: &BenchArgs, scenario: &model::Scenario, t_end: f64, options: &Options) -> Result<(), CliError> {
+fn compare(args: &BenchArgs, scenario: &model::Scenario, t_end: f64, setup: &Setup) -> Result<(), CliError> {
     let mut setups = compared_setups();
-    setups.push((if args.solver.is_default() { "the run default" } else { "these flags" }, options.clone()));
+    setups.push((if args.solver.is_default() { "the run default" } else { "these flags" }, setup.clone()));
     let mut text = format!(
         "{} for {t_end} ms ({}), inertia x {}, fastest of {} per setup\n\n\
-         | setup | rtol / atol | wall [s] | steps | RHS evals | Jacobian evals | ReInits | speed-up |\n|---|---|---|---|---|---|---|---|\n",
+         | setup | rtol / atol | wall [s] | steps (per instance) | RHS evals | Jacobian evals | ReInits | speed-up |\n|---|---|---|---|---|---|---|---|\n",
         scenario.file.name,
         if args.no_output { "no output" } else { "writing trace.csv" },
         scenario.model.mechanics.inertia_scale,
         args.repeat,
     );
     let mut baseline = None;
-    for (name, opts) in &setups {
+    for (name, setup) in &setups {
+        let opts = &setup.0;
         eprintln!("timing {name} ...");
-        match time_setup(scenario, t_end, opts, args.repeat, args.no_output, false) {
+        match time_setup(scenario, t_end, setup, args.repeat, args.no_output, false) {
             Ok(o) => {
                 let wall = o.timing.total_s;
                 let base = *baseline.get_or_insert(wall);
@@ -113,7 +122,7 @@ fn compare(args: &BenchArgs, scenario: &model::Scenario, t_end: f64, options: &O
                     "| {name} | {:e} / {} | {wall:.3} | {} | {} | {} | {} | {:.2}x |\n",
                     opts.rtol,
                     super::atol_value(&opts.atol),
-                    st.steps,
+                    steps_per_instance(&o),
                     st.rhs_evals + st.rhs_evals_jacobian,
                     st.jac_evals,
                     st.reinits,
@@ -123,8 +132,17 @@ fn compare(args: &BenchArgs, scenario: &model::Scenario, t_end: f64, options: &O
             Err(e) => text.push_str(&format!("| {name} | {:e} / {} | failed: {} | | | | | |\n", opts.rtol, super::atol_value(&opts.atol), e.root_cause())),
         }
     }
-    text.push_str("\nspeed-up: against the first row, in this same invocation; one CVODE instance (monolithic) in every row\n");
+    text.push_str("\nspeed-up: against the first row, in this same invocation; partitioned rows: the network at 1/100 of the tolerances shown\n");
     print_stdout(&text)
+}
+
+/// "N" for one instance; "N (network a, MN_pro b, …)" for several.
+fn steps_per_instance(o: &closed_loop::Outcome) -> String {
+    if o.instances.len() <= 1 {
+        return o.stats.steps.to_string();
+    }
+    let each: Vec<String> = o.instances.iter().map(|i| format!("{} {}", i.name, i.stats.steps)).collect();
+    format!("{} ({})", o.stats.steps, each.join(", "))
 }
 
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
@@ -144,10 +162,11 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         options.delta_gamma_max_lsetup = Some(super::positive("--delta-gamma-max", d)?);
     }
     Leg::new(&scenario.model, "model").map_err(|e| CliError::input(e.to_string()))?;
+    let setup = (options.clone(), args.solver.partition(&RUN_DEFAULTS)?);
     if args.compare {
-        return compare(args, &scenario, t_end, &options);
+        return compare(args, &scenario, t_end, &setup);
     }
-    let o = time_setup(&scenario, t_end, &options, args.repeat, args.no_output, true)?;
+    let o = time_setup(&scenario, t_end, &setup, args.repeat, args.no_output, true)?;
     let (st, tm) = (&o.stats, &o.timing);
     let per_s = |x: i64| x as f64 / (t_end / 1000.0);
     let share = |x: f64| 100.0 * x / tm.total_s;
@@ -155,7 +174,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         "{} for {t_end} ms ({}), fastest of {}\n\
          solver               {}\n\
          wall time            {:>10.3} s   ({:.3} s per simulated second; the paper: 10.7 s for 14 s)\n\
-         steps                {:>10} ({:.0} per simulated second)\n\
+         steps                {:>10} ({:.0} per simulated second){}\n\
          RHS evaluations      {:>10} ({:.0} /s), of which {} for finite-difference Jacobians\n\
          Jacobian evaluations {:>10} ({:.0} /s)\n\
          root evaluations     {:>10} ({:.0} /s)\n\
@@ -172,6 +191,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         tm.total_s / (t_end / 1000.0),
         st.steps,
         per_s(st.steps),
+        if o.instances.len() > 1 { format!("; per instance: {}", steps_per_instance(&o)) } else { String::new() },
         st.rhs_evals + st.rhs_evals_jacobian,
         per_s(st.rhs_evals + st.rhs_evals_jacobian),
         st.rhs_evals_jacobian,

@@ -12,6 +12,7 @@ use super::solver::{KindTolerances, LEGACY_RUN};
 use super::{positive, prepare_out_dir, print_stdout, CliError, SolverArgs, RUN_DEFAULTS};
 use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
 use crate::output::SolverSetup;
+use crate::sim::closed_loop::PartitionOptions;
 use crate::model;
 use crate::output::atomic::AtomicFile;
 use crate::sim::closed_loop::{OnsetDetection, RunConfig};
@@ -30,7 +31,8 @@ pub struct ConvergenceArgs {
     #[arg(long, default_value_t = 3000.0, allow_hyphen_values = true)]
     pub t_end_ms: f64,
     /// Without solver flags every setup is covered (BDF + Newton + dense,
-    /// BDF + Newton + KLU, Adams + fixed point, the run default); with them,
+    /// BDF + Newton + KLU, Adams + fixed point with scalar and per-kind
+    /// atol, and partitioned, the run default); with them,
     /// only the setup they give. --rtol and the --atol flags are ignored: the
     /// tolerance is what this command varies.
     #[command(flatten)]
@@ -50,22 +52,28 @@ fn at_tolerance(base: &Options, per_kind: Option<KindTolerances>, tol: f64) -> O
     Options { rtol: tol, atol, max_steps: 1_000_000, ..base.clone() }
 }
 
-/// The setups covered, by name: (name, options at their default tolerance, per-kind atol).
-fn setups(args: &SolverArgs) -> Result<Vec<(String, Options, Option<KindTolerances>)>, CliError> {
-    let given = args.method.is_some() || args.nonlinear.is_some() || args.linear_solver.is_some() || args.jacobian.is_some();
+/// A setup covered: name, options at their default tolerance, per-kind
+/// atol, partitioned.
+type Setup = (String, Options, Option<KindTolerances>, bool);
+
+fn setups(args: &SolverArgs) -> Result<Vec<Setup>, CliError> {
+    let given = args.solver.is_some() || args.method.is_some() || args.nonlinear.is_some() || args.linear_solver.is_some() || args.jacobian.is_some();
     if given {
         let o = args.options(&RUN_DEFAULTS)?;
         let per_kind = matches!(o.atol, AbsTol::ByUnit(_)).then_some(RUN_DEFAULTS.per_kind).flatten();
-        return Ok(vec![(SolverSetup::describe(&o), o, per_kind)]);
+        let partitioned = args.partition(&RUN_DEFAULTS)?.is_some();
+        let name = format!("{}{}", if partitioned { "partitioned, " } else { "" }, SolverSetup::describe(&o));
+        return Ok(vec![(name, o, per_kind, partitioned)]);
     }
     let legacy = LEGACY_RUN.options();
     let klu = Options { linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() };
     let fixed = Options { method: Method::Adams, nonlinear: Nonlinear::FixedPoint { anderson: 0 }, ..legacy.clone() };
     Ok(vec![
-        ("bdf-newton-dense".into(), legacy, None),
-        ("bdf-newton-klu".into(), klu, None),
-        ("adams-fixed-point".into(), fixed, None),
-        ("run-default".into(), RUN_DEFAULTS.options(), RUN_DEFAULTS.per_kind),
+        ("bdf-newton-dense".into(), legacy, None, false),
+        ("bdf-newton-klu".into(), klu, None, false),
+        ("adams-fixed-point".into(), fixed, None, false),
+        ("adams-fixed-point-per-kind".into(), RUN_DEFAULTS.options(), RUN_DEFAULTS.per_kind, false),
+        ("partitioned (the run default)".into(), RUN_DEFAULTS.options(), RUN_DEFAULTS.per_kind, true),
     ])
 }
 
@@ -73,9 +81,10 @@ const TOLERANCES: [f64; 6] = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9];
 const REFERENCE: f64 = 1e-10;
 const METRICS: [&str; 6] = ["step_period_ms", "levator_burst_fraction", "retractor_burst_fraction", "retraction_fraction", "alpha_max_deg", "depressor_lead_ms"];
 
-fn solve(scenario: &model::Scenario, t_end: f64, options: Options) -> Result<(Recorded, f64), CliError> {
+fn solve(scenario: &model::Scenario, t_end: f64, options: Options, partitioned: bool) -> Result<(Recorded, f64), CliError> {
     let tol = options.rtol;
-    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false };
+    let partition = partitioned.then(|| PartitionOptions::from_base(&options));
+    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false, partition };
     let started = std::time::Instant::now();
     let rec = record_run(scenario, &config).with_context(|| format!("run at rtol {tol:e}"))?;
     Ok((rec, started.elapsed().as_secs_f64()))
@@ -103,7 +112,7 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
     scenario.file.t_end_ms = t_end;
     let setups = setups(&args.solver)?;
     let out = prepare_out_dir(&args.out)?;
-    let (reference, ref_wall) = solve(&scenario, t_end, at_tolerance(&LEGACY_RUN.options(), None, REFERENCE))?;
+    let (reference, ref_wall) = solve(&scenario, t_end, at_tolerance(&LEGACY_RUN.options(), None, REFERENCE), false)?;
     let ref_m = metrics::compute(&reference.record, 0.5);
     let mut csv = AtomicFile::create(&out.join("convergence.csv")).context("creating convergence.csv")?;
     writeln!(csv, "setup,rtol,wall_s,steps,spike_count_diff,spike_dt_max_ms,spike_dt_mean_ms,{}", METRICS.join(",")).context("writing")?;
@@ -113,21 +122,22 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
         scenario.file.name,
         reference.outcome.stats.steps,
     );
-    let runs = setups.iter().flat_map(|(name, o, k)| TOLERANCES.iter().map(move |&tol| (name.clone(), Some(at_tolerance(o, *k, tol)))));
-    for (name, options) in runs.chain([("reference".to_string(), None)]) {
-        if name != "reference" && options.as_ref().is_some_and(|o| o.rtol == TOLERANCES[0]) {
+    let runs = setups.iter().flat_map(|(name, o, k, p)| TOLERANCES.iter().map(move |&tol| (name.clone(), Some((at_tolerance(o, *k, tol), *p)))));
+    for (name, setup) in runs.chain([("reference".to_string(), None)]) {
+        let options = setup.as_ref().map(|s| &s.0);
+        if name != "reference" && options.is_some_and(|o| o.rtol == TOLERANCES[0]) {
             text.push_str(&format!(
                 "\n{name}\nrtol    wall s    steps    spikes±  max|Δt| ms  mean|Δt| ms  {}\n",
                 METRICS.iter().map(|m| format!("Δ{m}")).collect::<Vec<_>>().join("  ")
             ));
         }
-        let tol = options.as_ref().map_or(REFERENCE, |o| o.rtol);
+        let tol = options.map_or(REFERENCE, |o| o.rtol);
         if options.is_none() {
             text.push('\n');
         }
-        let (rec, wall) = match options {
+        let (rec, wall) = match setup {
             None => (reference.clone_light(), ref_wall),
-            Some(o) => solve(&scenario, t_end, o)?,
+            Some((o, p)) => solve(&scenario, t_end, o, p)?,
         };
         let m = metrics::compute(&rec.record, 0.5);
         let (cd, worst, mean) = spike_deviation(&rec, &reference);

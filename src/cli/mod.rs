@@ -11,7 +11,7 @@ mod run;
 mod solver;
 mod sweep;
 
-pub use solver::{SolverArgs, SolverDefaults, REFERENCE_DEFAULTS, RUN_DEFAULTS};
+pub use solver::{SolverArgs, SolverDefaults, MONOLITHIC_RUN, REFERENCE_DEFAULTS, RUN_DEFAULTS};
 
 use std::path::{Path, PathBuf};
 

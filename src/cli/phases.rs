@@ -49,12 +49,13 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
     let settle = positive("--settle-ms", args.settle_ms)?;
     let after = positive("--after-ms", args.after_ms)?;
     let options = args.solver.options(&RUN_DEFAULTS)?;
+    let partition = args.solver.partition(&RUN_DEFAULTS)?;
     let base = match &args.model {
         Some(p) => model::load_run_input(p, DEFAULT_T_END_MS).map_err(|e| CliError::input(e.to_string()))?,
         None => model::Scenario::default_for(model::builtin(), None, model::BUILTIN_LEG.to_string(), DEFAULT_T_END_MS),
     };
     let out = prepare_out_dir(&args.out)?;
-    let config = RunConfig { t_end: 0.0, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false };
+    let config = RunConfig { t_end: 0.0, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false, partition };
     let mut rows: Vec<PhaseRow> = Vec::new();
     print_stdout("from      to        phase  stance  transition        pro/ret spikes in transient  ret pause  IN2 min release\n")?;
     for (from, to) in [(Direction::Forward, Direction::Backward), (Direction::Backward, Direction::Forward)] {

@@ -97,6 +97,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
         return Err(CliError::input("--jobs: must be >= 1, got 0"));
     }
     let run_options = args.solver.options(&RUN_DEFAULTS)?;
+    let partition = args.solver.partition(&RUN_DEFAULTS)?;
     let sweep_options = args.solver.options(&SWEEP_DEFAULTS)?;
     let scenarios: Vec<(&str, &str, Scenario, PathBuf)> = SCENARIOS
         .iter()
@@ -133,7 +134,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     let sweeps = super::sweep::execute(&leg_model, &leg_label, Moduli::Printed, SWEEP_DT_MS, &sweep_options, &sweep_dir)?;
 
     // The scenarios, `--jobs` at a time; each reports its simulated time.
-    let settings = RunSettings { t_end: 0.0, dt: TRACE_DT_MS, onsets: OnsetDetection::Roots, options: run_options.clone(), metrics: true };
+    let settings = RunSettings { t_end: 0.0, dt: TRACE_DT_MS, onsets: OnsetDetection::Roots, options: run_options.clone(), partition: partition.clone(), metrics: true };
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Result<RunDone, CliError>>>> = Mutex::new((0..scenarios.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
@@ -170,7 +171,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     if args.phases > 0 {
         bar.set_message("phase study");
         let base = &runs[0].scenario;
-        let config = RunConfig { t_end: 0.0, dt: TRACE_DT_MS, onsets: OnsetDetection::Roots, options: run_options.clone(), keep_events: true, profile: false };
+        let config = RunConfig { t_end: 0.0, dt: TRACE_DT_MS, onsets: OnsetDetection::Roots, options: run_options.clone(), keep_events: true, profile: false, partition: partition.clone() };
         let studies: Vec<Result<Vec<PhaseRow>, RunError>> = std::thread::scope(|scope| {
             let handles: Vec<_> = [(Direction::Forward, Direction::Backward), (Direction::Backward, Direction::Forward)]
                 .into_iter()

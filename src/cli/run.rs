@@ -95,7 +95,14 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     if dt > t_end {
         return Err(CliError::input(format!("--dt-ms: must not exceed the run's length ({t_end} ms), got {dt}")));
     }
-    let settings = RunSettings { t_end, dt, onsets: args.onsets, options: args.solver.options(&RUN_DEFAULTS)?, metrics: !args.no_metrics };
+    let settings = RunSettings {
+        t_end,
+        dt,
+        onsets: args.onsets,
+        options: args.solver.options(&RUN_DEFAULTS)?,
+        partition: args.solver.partition(&RUN_DEFAULTS)?,
+        metrics: !args.no_metrics,
+    };
     let out = prepare_out_dir(&args.out)?;
     let done = execute(scenario, &args.input, &settings, &out, |_| {})?;
     print_stdout(&done.text)
@@ -108,6 +115,8 @@ pub struct RunSettings {
     pub dt: f64,
     pub onsets: OnsetDetection,
     pub options: cvode::Options,
+    /// The partitioned solver's settings, if it is the one used.
+    pub partition: Option<crate::sim::closed_loop::PartitionOptions>,
     /// Compute the step metrics and targets (keeps every sample in memory).
     pub metrics: bool,
 }
@@ -130,14 +139,14 @@ pub fn execute(
     out: &std::path::Path,
     mut progress: impl FnMut(f64),
 ) -> Result<RunDone, CliError> {
-    let RunSettings { t_end, dt, onsets, ref options, metrics: with_metrics } = *settings;
+    let RunSettings { t_end, dt, onsets, ref options, ref partition, metrics: with_metrics } = *settings;
     let label = scenario.model_path.as_ref().map_or("built-in".into(), |p| p.display().to_string());
     let leg = Leg::new(&scenario.model, &label).map_err(|e| CliError::input(e.to_string()))?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
 
     let trace_path = out.join("trace.csv");
     let mut trace = TraceWriter::create(&trace_path, &names, leg.alpha_index()).with_context(|| format!("creating {}", trace_path.display()))?;
-    let config = RunConfig { t_end, dt, onsets, options: options.clone(), keep_events: with_metrics, profile: false };
+    let config = RunConfig { t_end, dt, onsets, options: options.clone(), keep_events: with_metrics, profile: false, partition: partition.clone() };
     scenario.file.t_end_ms = t_end;
     let ignored = scenario.file.commands.iter().filter(|c| c.t_ms >= t_end).count();
     scenario.file.commands.retain(|c| c.t_ms < t_end || c.t_ms == 0.0);
@@ -191,7 +200,15 @@ pub fn execute(
         "output_step_ms": dt,
         "spike_onsets": onsets,
         "solver": {
-            "integration": "monolithic (one CVODE instance for all states)",
+            "integration": match partition {
+                None => "monolithic (one CVODE instance for all states)",
+                Some(_) => "partitioned (one CVODE instance for the 14 other cells, one per motoneuron, one per joint)",
+            },
+            "instances": partition.as_ref().map(|p| json!({
+                "network": output::SolverSetup::describe(&p.network),
+                "motoneurons": output::SolverSetup::describe(&p.motoneurons),
+                "joints": output::SolverSetup::describe(&p.joints),
+            })),
             "setup": output::SolverSetup::describe(options),
             "method": options.method,
             "nonlinear_solver": options.nonlinear,
@@ -204,6 +221,7 @@ pub fn execute(
         },
         "kisao": output::kisao(options),
         "solver_stats": outcome.stats,
+        "solver_stats_per_instance": outcome.instances,
         "solver_warnings": outcome.warning_count,
         "solver_warnings_first": outcome.warnings,
         "wall_time_s": wall,

@@ -6,14 +6,34 @@ use clap::ValueEnum;
 
 use super::{positive, CliError};
 use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
+use crate::sim::closed_loop::PartitionOptions;
 
 /// Solver settings shared by the commands; a flag not given takes the
 /// command's default ([`SolverDefaults`]).
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct SolverArgs {
-    /// How the leg is integrated: one CVODE instance for all 48 states.
-    #[arg(long, value_enum, default_value_t = SolverArg::Monolithic)]
-    pub solver: SolverArg,
+    /// How the leg is integrated: one CVODE instance for all 48 states
+    /// (monolithic), or one for the 14 non-motoneuron cells, one per
+    /// motoneuron and one per joint (partitioned) [default: the command's].
+    #[arg(long, value_enum)]
+    pub solver: Option<SolverArg>,
+    /// With --solver partitioned: the setup of one kind of instance,
+    /// KIND=METHOD+ITERATION[+LINEAR] with KIND network, motoneurons or
+    /// joints, e.g. `--instance joints=bdf+newton+dense` (repeatable;
+    /// instances not named take the other solver flags).
+    /// `@FACTOR` scales that kind's tolerances against the common ones
+    /// (default: network@0.01, the others @1).
+    #[arg(long, value_name = "KIND=SETUP")]
+    pub instance: Vec<String>,
+    /// With --solver partitioned: how far the network runs ahead of the
+    /// motoneurons and joints before they follow [ms].
+    #[arg(long, default_value_t = 5.0, allow_hyphen_values = true)]
+    pub lead_ms: f64,
+    /// With --solver partitioned: only stop the joints at their muscles'
+    /// spike onsets instead of restarting them there (CVodeReInit); for
+    /// measurement: it is less accurate.
+    #[arg(long)]
+    pub no_joint_restart: bool,
     /// Linear multistep method [default: the command's; run: adams].
     /// Without --nonlinear, run-like commands pair Adams with fixed-point
     /// iteration and BDF with Newton.
@@ -60,11 +80,12 @@ pub struct SolverArgs {
     pub max_steps: i64,
 }
 
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum SolverArg {
     /// One CVODE instance for the whole leg (the paper's setup).
-    #[default]
     Monolithic,
+    /// One CVODE instance per cell group, coupled exactly at events (D12).
+    Partitioned,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -121,10 +142,14 @@ pub struct SolverDefaults {
     /// Per kind of state, or one value for all (`None` in `per_kind`).
     pub atol: f64,
     pub per_kind: Option<KindTolerances>,
+    /// One CVODE instance per cell group instead of one for all.
+    pub partitioned: bool,
 }
 
 /// Closed-loop runs (run, replicate, phases, bench): the fastest setup that
-/// meets the accuracy bar on all four scenarios (README, "Choosing a solver").
+/// meets the accuracy bar on all four scenarios (README, "Choosing a
+/// solver"): partitioned, every instance Adams + fixed point at rtol 1e-7
+/// with per-kind atol, the network at 1/100 of that.
 pub const RUN_DEFAULTS: SolverDefaults = SolverDefaults {
     method: Method::Adams,
     nonlinear: fixed_point_with_adams,
@@ -132,7 +157,12 @@ pub const RUN_DEFAULTS: SolverDefaults = SolverDefaults {
     rtol: 1e-7,
     atol: 1e-7,
     per_kind: Some(KindTolerances { mv: 1e-6, gate: 1e-8, rad: 1e-7, rad_s: 1e-6 }),
+    partitioned: true,
 };
+
+/// The best monolithic setup (one CVODE instance): the run default's
+/// settings without the partitioning.
+pub const MONOLITHIC_RUN: SolverDefaults = SolverDefaults { partitioned: false, ..RUN_DEFAULTS };
 
 /// The reference setup: BDF, Newton, dense solver with CVODE's own
 /// difference-quotient Jacobian, one tolerance for all states (sweeps; the
@@ -144,6 +174,7 @@ pub const REFERENCE_DEFAULTS: SolverDefaults = SolverDefaults {
     rtol: 1e-10,
     atol: 1e-12,
     per_kind: None,
+    partitioned: false,
 };
 
 /// Adams with fixed-point iteration, BDF with Newton: each method with the
@@ -168,13 +199,22 @@ impl SolverDefaults {
     pub fn options(&self) -> Options {
         SolverArgs::default_for_options().options(self).expect("the built-in defaults are valid")
     }
+
+    /// The partitioned solver's settings of these defaults, if they use it.
+    pub fn partition_options(&self) -> Option<PartitionOptions> {
+        SolverArgs::default_for_options().partition(self).expect("the built-in defaults are valid")
+    }
 }
 
 impl SolverArgs {
     /// No solver flag given (other than --max-steps).
     pub fn is_default(&self) -> bool {
         let d = Self::default();
-        self.method.is_none()
+        self.solver.is_none()
+            && self.instance.is_empty()
+            && self.lead_ms == 5.0
+            && !self.no_joint_restart
+            && self.method.is_none()
             && self.nonlinear.is_none()
             && self.anderson == d.anderson
             && self.linear_solver.is_none()
@@ -185,7 +225,73 @@ impl SolverArgs {
     }
 
     fn default_for_options() -> Self {
-        SolverArgs { max_steps: 100_000, ..Default::default() }
+        SolverArgs { max_steps: 100_000, lead_ms: 5.0, ..Default::default() }
+    }
+
+    /// The partitioned solver's settings per kind of instance, if it is the
+    /// one chosen: the other flags' options for every instance, with
+    /// `--instance` overriding one kind.
+    pub fn partition(&self, defaults: &SolverDefaults) -> Result<Option<PartitionOptions>, CliError> {
+        let partitioned = match self.solver {
+            Some(SolverArg::Partitioned) => true,
+            Some(SolverArg::Monolithic) => false,
+            None => defaults.partitioned,
+        };
+        if !partitioned {
+            if let Some(i) = self.instance.first() {
+                return Err(CliError::input(format!("--instance {i}: applies to --solver partitioned only")));
+            }
+            return Ok(None);
+        }
+        let base = self.options(defaults)?;
+        let mut p = PartitionOptions::from_base(&base);
+        p.lead_ms = positive("--lead-ms", self.lead_ms)?;
+        p.restart_joints_at_onsets = !self.no_joint_restart;
+        for spec in &self.instance {
+            let bad = |rule: &str| CliError::input(format!("--instance {spec}: {rule}"));
+            let (kind, setup) = spec.split_once('=').ok_or_else(|| bad("must be KIND=METHOD+ITERATION[+LINEAR][@FACTOR], e.g. joints=bdf+newton+dense"))?;
+            let (setup, factor) = match setup.split_once('@') {
+                Some((s, f)) => {
+                    let f: f64 = f.parse().map_err(|_| bad("FACTOR (after @) must be a number"))?;
+                    if !(f.is_finite() && f > 0.0) {
+                        return Err(bad("FACTOR (after @) must be finite and > 0"));
+                    }
+                    (s, Some(f))
+                }
+                None => (setup, None),
+            };
+            let parts: Vec<&str> = setup.split('+').collect();
+            let method = match parts.first().copied() {
+                Some("bdf") => Method::Bdf,
+                Some("adams") => Method::Adams,
+                _ => return Err(bad("METHOD must be bdf or adams")),
+            };
+            let nonlinear = match parts.get(1).copied() {
+                Some("newton") => Nonlinear::Newton,
+                Some("fixed-point") => Nonlinear::FixedPoint { anderson: self.anderson },
+                _ => return Err(bad("ITERATION must be newton or fixed-point")),
+            };
+            let (linear_solver, jacobian) = match (nonlinear, parts.get(2).copied(), parts.len()) {
+                (_, _, n) if n > 3 => return Err(bad("has more than three parts")),
+                (Nonlinear::FixedPoint { .. }, Some(l), _) => return Err(bad(&format!("fixed-point iteration takes no linear solver, got {l}"))),
+                (_, None | Some("dense"), _) => (LinearSolverKind::Dense, JacobianSource::FiniteDifference),
+                (_, Some("klu"), _) if kind == "network" => (LinearSolverKind::Klu, JacobianSource::Analytic),
+                (_, Some("klu"), _) => return Err(bad("KLU is for the network (the 4- and 2-state instances use dense)")),
+                (_, Some(l), _) => return Err(bad(&format!("LINEAR must be dense or klu, got {l}"))),
+            };
+            let target = match kind {
+                "network" => &mut p.network,
+                "motoneurons" => &mut p.motoneurons,
+                "joints" => &mut p.joints,
+                _ => return Err(bad("KIND must be network, motoneurons or joints")),
+            };
+            let tolerances = match factor {
+                Some(f) => base.scaled(f),
+                None => target.clone(),
+            };
+            *target = Options { method, nonlinear, linear_solver, jacobian, ..tolerances };
+        }
+        Ok(Some(p))
     }
 
     /// The options: each flag given, else `defaults`.

@@ -144,6 +144,16 @@ impl Default for Options {
 }
 
 impl Options {
+    /// These options with rtol and every absolute tolerance times `f`.
+    pub fn scaled(&self, f: f64) -> Options {
+        let atol = match &self.atol {
+            AbsTol::Scalar(a) => AbsTol::Scalar(a * f),
+            AbsTol::PerComponent(v) => AbsTol::PerComponent(v.iter().map(|a| a * f).collect()),
+            AbsTol::ByUnit(m) => AbsTol::ByUnit(m.iter().map(|(u, a)| (u.clone(), a * f)).collect()),
+        };
+        Options { rtol: self.rtol * f, atol, ..self.clone() }
+    }
+
     /// Checks every option before CVODE sees it (CVODE would accept some
     /// nonsense, e.g. a NaN tolerance, and fail much later and obscurely).
     pub fn validate(&self, dim: usize, n_roots: usize) -> Result<(), CvodeError> {
@@ -459,13 +469,17 @@ impl<P: OdeProblem> Integrator<P> {
     /// Integrates to `tout` (or to the next root or the stop time, if sooner).
     /// On return [`Self::state`] holds y at the returned time.
     pub fn advance(&mut self, tout: f64) -> Result<(f64, Status), CvodeError> {
+        self.call(tout, sys::CV_NORMAL)
+    }
+
+    fn call(&mut self, tout: f64, mode: c_int) -> Result<(f64, Status), CvodeError> {
         if self.poisoned {
             return Err(CvodeError::Poisoned);
         }
         let mut tret = self.t;
         // SAFETY: all handles are live; CVODE calls back into the user data
         // only during this call.
-        let code = unsafe { sys::CVode(self.mem.raw(), tout, self.y.raw(), &mut tret, sys::CV_NORMAL) };
+        let code = unsafe { sys::CVode(self.mem.raw(), tout, self.y.raw(), &mut tret, mode) };
         if code < 0 {
             // CVODE leaves tret at the last time it reached.
             let t = self.current_time().unwrap_or(tret);
@@ -488,6 +502,23 @@ impl<P: OdeProblem> Integrator<P> {
             _ => Status::Tout,
         };
         Ok((tret, status))
+    }
+
+    /// Takes one internal step toward `tout` (CVODE's CV_ONE_STEP mode), or
+    /// stops at a root or the stop time within it. On return [`Self::state`]
+    /// holds y at the returned time, and [`Self::dky`] is valid over the step.
+    pub fn step(&mut self, tout: f64) -> Result<(f64, Status), CvodeError> {
+        self.call(tout, sys::CV_ONE_STEP)
+    }
+
+    /// The order of the method on the last internal step: the highest
+    /// derivative [`Self::dky`] gives.
+    pub fn last_order(&self) -> Result<usize, CvodeError> {
+        let mut q: c_int = 0;
+        // SAFETY: live handle; `q` is a valid out pointer.
+        let code = unsafe { sys::CVodeGetLastOrder(self.mem.raw(), &mut q) };
+        self.check("CVodeGetLastOrder", code)?;
+        Ok(q as usize)
     }
 
     /// Restarts the method at (t0, y0): needed wherever the right-hand side
@@ -596,6 +627,16 @@ impl<P: OdeProblem> Integrator<P> {
         let mut carried = self.carried;
         carried.reinits = 0;
         carried + current
+    }
+
+    /// CVODE's internal time t_n (the end of the last internal step, which
+    /// may lie past the last returned time).
+    pub fn internal_time(&self) -> Result<f64, CvodeError> {
+        let mut t = 0.0;
+        // SAFETY: live handle; `t` is a valid out pointer.
+        let code = unsafe { sys::CVodeGetCurrentTime(self.mem.raw(), &mut t) };
+        self.check("CVodeGetCurrentTime", code)?;
+        Ok(t)
     }
 
     fn current_time(&self) -> Option<f64> {

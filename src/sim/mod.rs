@@ -2,8 +2,11 @@
 
 pub mod calibrate;
 pub mod closed_loop;
+pub mod driver;
 pub mod metrics;
+pub mod monolithic;
 pub mod openloop;
+pub mod partitioned;
 pub mod sweep;
 pub mod switch_bench;
 pub mod switching;

@@ -71,7 +71,7 @@ pub fn trigger_schedule(scenario: &Scenario, t_end: f64, options: &Options) -> R
     s.file.t_end_ms = t_end;
     s.file.commands.truncate(1);
     s.file.commands[0].direction = Direction::Forward;
-    let config = RunConfig { t_end, dt: 5.0, onsets: OnsetDetection::Roots, options: options.clone(), keep_events: true, profile: false };
+    let config = RunConfig { t_end, dt: 5.0, onsets: OnsetDetection::Roots, options: options.clone(), keep_events: true, profile: false, partition: None };
     Ok(closed_loop::run(&s, &config, |_| Ok(()))?.trigger_changes)
 }
 

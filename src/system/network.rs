@@ -388,27 +388,7 @@ impl Network {
         debug_assert_eq!(levels.len(), self.inputs.len());
         // First pass: intrinsic currents into dy[V] (as −I, in pA) and the gates.
         for (p, &o) in self.params.iter().zip(&self.offsets) {
-            let v = y[o];
-            match p {
-                NeuronParams::Nap(p) => {
-                    let h = y[o + 1];
-                    let i_nap = p.g_nap * p.gating.m_inf(v) * h * (v - p.e_na);
-                    dy[o] = -(i_nap + p.g_l * (v - p.e_l));
-                    dy[o + 1] = (p.gating.h_inf(v) - h) / p.gating.tau_h(v);
-                }
-                NeuronParams::Mn(p) => {
-                    let (h, n, q) = (y[o + 1], y[o + 2], y[o + 3]);
-                    let m = wb::m_inf(v);
-                    let i_na = p.g_na * m * m * m * h * (v - p.e_na);
-                    let n2 = n * n;
-                    let i_k = p.g_k * n2 * n2 * (v - p.e_k);
-                    let i_m = p.g_m * q * (v - p.e_k);
-                    dy[o] = -(i_na + i_k + i_m + p.g_l * (v - p.e_l));
-                    dy[o + 1] = wb::gate_rate(p.phi, wb::alpha_h(v), wb::beta_h(v), h);
-                    dy[o + 2] = wb::gate_rate(p.phi, wb::alpha_n(v), wb::beta_n(v), n);
-                    dy[o + 3] = (boltzmann(v, p.theta_q, p.sigma_q) - q) / p.tau_q;
-                }
-            }
+            p.intrinsic(&y[o..], &mut dy[o..]);
         }
         for s in &self.synapses {
             let act = s.activation(self, y);
@@ -423,6 +403,53 @@ impl Network {
         for (p, &o) in self.params.iter().zip(&self.offsets) {
             dy[o] /= p.capacitance();
         }
+    }
+
+    /// Splits off `followers` (neuron indices) as cells of their own, for the
+    /// partitioned integration (Decision D12): the rest stays one network,
+    /// and each follower reads its presynaptic voltages from that network's
+    /// states. Refused if a follower drives any other cell (is presynaptic or
+    /// a gate), since then the coupling would not be one-way.
+    pub fn split(&self, followers: &[usize]) -> Result<Split, String> {
+        for &f in followers {
+            if let Some(s) = self.synapses.iter().find(|s| s.pre == f || s.gate.is_some_and(|g| g.neuron == f)) {
+                return Err(format!(
+                    "{} drives {} (as presynaptic cell or gate): the partitioned solver needs cells with no outgoing synapses",
+                    self.names[f], self.names[s.post]
+                ));
+            }
+        }
+        let keep: Vec<bool> = (0..self.names.len()).map(|i| !followers.contains(&i)).collect();
+        let leader = self.subnetwork(&keep);
+        // Offsets of the kept neurons in the leader's state vector.
+        let mut leader_offset = vec![usize::MAX; self.names.len()];
+        let mut k = 0;
+        for i in (0..self.names.len()).filter(|&i| keep[i]) {
+            leader_offset[i] = leader.offsets[k];
+            k += 1;
+        }
+        let cells = followers
+            .iter()
+            .map(|&f| Cell {
+                name: self.names[f].clone(),
+                params: self.params[f],
+                synapses: self
+                    .synapses
+                    .iter()
+                    .filter(|s| s.post == f)
+                    .map(|s| InputSynapse {
+                        pre: leader_offset[s.pre],
+                        g: s.g,
+                        e_rev: s.e_rev,
+                        theta: s.theta,
+                        sigma: s.sigma,
+                        gate: s.gate.map(|g| (leader_offset[g.neuron], g.theta, g.sigma)),
+                    })
+                    .collect(),
+                drives: self.drives.iter().filter(|d| d.post == f).map(|d| (d.g, d.e_rev, d.input)).collect(),
+            })
+            .collect();
+        Ok(Split { leader, leader_offset, cells })
     }
 
     /// The network restricted to the neurons with `keep[i]`: synapses and
@@ -461,18 +488,111 @@ impl Network {
     }
 }
 
+/// A network split for partitioned integration ([`Network::split`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Split {
+    /// Every neuron but the followers, as one network.
+    pub leader: Network,
+    /// Per neuron of the whole network: the offset of its V in the leader's
+    /// state vector (`usize::MAX` for the followers).
+    pub leader_offset: Vec<usize>,
+    /// The followers, in the order asked for.
+    pub cells: Vec<Cell>,
+}
+
+/// A synapse onto a split-off cell; its presynaptic voltage (and its gate's)
+/// is read from the leader's state vector at `pre`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InputSynapse {
+    pub pre: usize,
+    pub g: f64,
+    pub e_rev: f64,
+    pub theta: f64,
+    pub sigma: f64,
+    /// (offset in the leader's states, θ, σ) of the presynaptic gate.
+    pub gate: Option<(usize, f64, f64)>,
+}
+
+/// One neuron on its own, driven by voltages it is handed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cell {
+    pub name: String,
+    pub params: NeuronParams,
+    pub synapses: Vec<InputSynapse>,
+    /// (g [nS], reversal [mV], switched input) of each drive onto it.
+    pub drives: Vec<(f64, f64, Option<usize>)>,
+}
+
+impl Cell {
+    pub fn n_states(&self) -> usize {
+        match self.params {
+            NeuronParams::Nap(_) => 2,
+            NeuronParams::Mn(_) => 4,
+        }
+    }
+
+    /// The cell's right-hand side [per ms]; `source(k)` is the leader's
+    /// state k at this time. Equal term by term to [`Network::rhs`] for
+    /// this neuron when `source` gives the same voltages.
+    pub fn rhs(&self, y: &[f64], source: impl Fn(usize) -> f64, levels: &[f64], dy: &mut [f64]) {
+        self.params.intrinsic(y, dy);
+        let v = y[0];
+        for s in &self.synapses {
+            let act = release(source(s.pre), s.theta, s.sigma, s.gate.map(|(o, th, sg)| (source(o), th, sg)));
+            dy[0] -= s.g * act * (v - s.e_rev);
+        }
+        for &(g, e, input) in &self.drives {
+            dy[0] -= g * input.map_or(1.0, |k| levels[k]) * (v - e);
+        }
+        dy[0] /= self.params.capacitance();
+    }
+}
+
 impl Synapse {
     /// Transmitter release in [0, 1]: s∞(V_pre), times 1 − s∞(V_gate) if gated.
     pub fn activation(&self, net: &Network, y: &[f64]) -> f64 {
-        let mut act = boltzmann(y[net.offsets[self.pre]], self.theta, self.sigma);
-        if let Some(g) = self.gate {
-            act *= 1.0 - boltzmann(y[net.offsets[g.neuron]], g.theta, g.sigma);
-        }
-        act
+        release(y[net.offsets[self.pre]], self.theta, self.sigma, self.gate.map(|g| (y[net.offsets[g.neuron]], g.theta, g.sigma)))
+    }
+}
+
+/// Transmitter release in [0, 1] at presynaptic voltage `v_pre` [mV]:
+/// s∞(V_pre), times 1 − s∞(V_gate) for a gate given as (V_gate, θ, σ).
+pub fn release(v_pre: f64, theta: f64, sigma: f64, gate: Option<(f64, f64, f64)>) -> f64 {
+    let act = boltzmann(v_pre, theta, sigma);
+    match gate {
+        Some((v, th, sg)) => act * (1.0 - boltzmann(v, th, sg)),
+        None => act,
     }
 }
 
 impl NeuronParams {
+    /// The cell's own currents and gates, from its states `y` (V first):
+    /// writes −ΣI of its intrinsic currents [pA] into `dy[0]` and the gates'
+    /// rates [1/ms] into the slots after it.
+    pub fn intrinsic(&self, y: &[f64], dy: &mut [f64]) {
+        let v = y[0];
+        match self {
+            NeuronParams::Nap(p) => {
+                let h = y[1];
+                let i_nap = p.g_nap * p.gating.m_inf(v) * h * (v - p.e_na);
+                dy[0] = -(i_nap + p.g_l * (v - p.e_l));
+                dy[1] = (p.gating.h_inf(v) - h) / p.gating.tau_h(v);
+            }
+            NeuronParams::Mn(p) => {
+                let (h, n, q) = (y[1], y[2], y[3]);
+                let m = wb::m_inf(v);
+                let i_na = p.g_na * m * m * m * h * (v - p.e_na);
+                let n2 = n * n;
+                let i_k = p.g_k * n2 * n2 * (v - p.e_k);
+                let i_m = p.g_m * q * (v - p.e_k);
+                dy[0] = -(i_na + i_k + i_m + p.g_l * (v - p.e_l));
+                dy[1] = wb::gate_rate(p.phi, wb::alpha_h(v), wb::beta_h(v), h);
+                dy[2] = wb::gate_rate(p.phi, wb::alpha_n(v), wb::beta_n(v), n);
+                dy[3] = (boltzmann(v, p.theta_q, p.sigma_q) - q) / p.tau_q;
+            }
+        }
+    }
+
     /// Membrane capacitance [pF].
     pub fn capacitance(&self) -> f64 {
         match self {

@@ -1,0 +1,253 @@
+//! The monolithic integration: one CVODE instance for all 48 states, as the
+//! paper had it.
+//!
+//! Spike onsets and the β crossings are roots of this one instance; at an
+//! onset the moduli change form, so the instance restarts (CVodeReInit)
+//! there. At an AP's end k(t) stays continuous and only dk/dt jumps: the
+//! driver stops the instance there but it does not restart. (Restarting
+//! there too gave the same spike times within 7 µs of an rtol = 1e-10 solve
+//! and cost about a quarter more time.)
+
+use crate::cvode::{Integrator, OdeProblem, Options, SparsityPattern, Status};
+use crate::system::coupling::{PairCoupling, Side};
+use crate::system::jacobian::JacobianLayout;
+use crate::system::leg::{Leg, Moduli};
+
+use super::closed_loop::{OnsetDetection, RunError};
+use super::driver::{time_eq, InstanceStats, Integration, OutputGrid, Setup, StepReport};
+
+/// Accepts an onset unless it falls within the AP of the same motoneuron:
+/// an upward crossing during an AP is not a new AP.
+#[derive(Debug, Clone, Copy)]
+pub struct OnsetFilter {
+    last: [f64; 4],
+    ap_duration: f64,
+}
+
+impl OnsetFilter {
+    pub fn new(ap_duration: f64) -> Self {
+        OnsetFilter { last: [f64::NEG_INFINITY; 4], ap_duration }
+    }
+
+    /// Records `t` as the last onset of `mn` (when a cut step drops later ones).
+    pub fn set(&mut self, mn: usize, t: f64) {
+        self.last[mn] = t;
+    }
+
+    pub fn accept(&mut self, mn: usize, t: f64) -> bool {
+        if t - self.last[mn] < self.ap_duration {
+            return false;
+        }
+        self.last[mn] = t;
+        true
+    }
+}
+
+/// The pair and the side a motoneuron's onsets drive.
+pub fn side_of(mn: usize) -> (usize, Side) {
+    match mn {
+        0 => (0, Side::First),
+        1 => (0, Side::Second),
+        2 => (1, Side::First),
+        _ => (1, Side::Second),
+    }
+}
+
+struct LegProblem {
+    /// Time the callbacks (costs two clock reads per call: `bench` only).
+    profile: bool,
+    rhs_time: std::time::Duration,
+    roots_time: std::time::Duration,
+    leg: Leg,
+    units: Vec<&'static str>,
+    jacobian: JacobianLayout,
+    levels: Vec<f64>,
+    /// PR and LD couplings.
+    pairs: [PairCoupling; 2],
+    mn_v: [usize; 4],
+    beta: usize,
+    beta_trigger: f64,
+    spike_threshold: f64,
+    mn_roots: bool,
+}
+
+impl LegProblem {
+    fn moduli(&self, t: f64) -> Moduli {
+        let [k_protractor, k_retractor] = self.pairs[0].moduli(t);
+        let [k_levator, k_depressor] = self.pairs[1].moduli(t);
+        Moduli { k_protractor, k_retractor, k_levator, k_depressor }
+    }
+}
+
+impl OdeProblem for LegProblem {
+    fn dim(&self) -> usize {
+        self.leg.n_states()
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) {
+        let start = self.profile.then(std::time::Instant::now);
+        let k = self.moduli(t);
+        self.leg.rhs(y, &self.levels, &k, ydot);
+        if let Some(s) = start {
+            self.rhs_time += s.elapsed();
+        }
+    }
+    fn n_roots(&self) -> usize {
+        5
+    }
+    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
+        let start = self.profile.then(std::time::Instant::now);
+        for i in 0..4 {
+            g[i] = if self.mn_roots { y[self.mn_v[i]] - self.spike_threshold } else { 1.0 };
+        }
+        g[4] = y[self.beta] - self.beta_trigger;
+        if let Some(s) = start {
+            self.roots_time += s.elapsed();
+        }
+    }
+    fn component_units(&self) -> Option<&[&'static str]> {
+        Some(&self.units)
+    }
+    fn jacobian_pattern(&self) -> Option<&SparsityPattern> {
+        Some(self.jacobian.pattern())
+    }
+    fn jacobian(&mut self, t: f64, y: &[f64], values: &mut [f64]) {
+        let k = self.moduli(t);
+        self.leg.jacobian(&self.jacobian, y, &self.levels, &k, values);
+    }
+}
+
+/// One CVODE instance for the whole leg.
+pub struct Monolithic {
+    ode: Integrator<LegProblem>,
+    filter: OnsetFilter,
+    onsets: OnsetDetection,
+    /// MN voltages at the previous output step (for `OnsetDetection::OutputSteps`).
+    prev_v: [f64; 4],
+}
+
+impl Monolithic {
+    pub fn new(setup: &Setup<'_>, options: &Options, onsets: OnsetDetection, profile: bool) -> Result<Self, RunError> {
+        let leg = setup.leg.clone();
+        let mn_v = setup.mn.map(|i| leg.network.offsets[i]);
+        let model = &setup.scenario.model;
+        let problem = LegProblem {
+            profile,
+            rhs_time: Default::default(),
+            roots_time: Default::default(),
+            units: leg.state_names().into_iter().map(|(_, u)| u).collect(),
+            jacobian: leg.jacobian_layout(),
+            beta: leg.alpha_index() + 2,
+            leg,
+            levels: setup.levels.clone(),
+            pairs: [setup.pr.clone(), setup.ld.clone()],
+            mn_v,
+            beta_trigger: model.mechanics.ld.beta_trigger,
+            spike_threshold: model.coupling.spike_threshold,
+            mn_roots: onsets == OnsetDetection::Roots,
+        };
+        let mut options = options.clone();
+        options.root_directions = Some(vec![1, 1, 1, 1, 0]);
+        let ode = Integrator::new(problem, 0.0, &setup.y0, &options)?;
+        Ok(Monolithic { ode, filter: OnsetFilter::new(model.coupling.ap_duration), onsets, prev_v: mn_v.map(|o| setup.y0[o]) })
+    }
+
+    /// An accepted onset drives its pair's muscles from `t` on.
+    fn onset(&mut self, mn: usize, t: f64, report: &mut StepReport) -> bool {
+        if !self.filter.accept(mn, t) {
+            return false;
+        }
+        let (pair, side) = side_of(mn);
+        self.ode.problem_mut().pairs[pair].spike(side, t);
+        report.onsets.push((mn, t));
+        true
+    }
+}
+
+impl Integration for Monolithic {
+    fn time(&self) -> f64 {
+        self.ode.time()
+    }
+
+    fn ap_ends_stop(&self) -> bool {
+        true
+    }
+
+    fn step(&mut self, limit: f64, grid: &OutputGrid, report: &mut StepReport) -> Result<(), RunError> {
+        // Set every time: CVODE forgets a stop time once it reaches it.
+        self.ode.set_stop_time(limit)?;
+        // CVODE takes tout only for its first step size after a (re)start;
+        // the next output time keeps that the same whatever the next stop,
+        // so a run with a later command is the same run up to it.
+        let tout = grid.time(grid.next).min(limit);
+        let (mut reached, status) = self.ode.step(tout)?;
+        if time_eq(reached, limit) {
+            reached = limit;
+        }
+        let mut restart = false;
+        // Rows at the output times passed, read from the step's interpolant.
+        let times: Vec<f64> = grid.times_until(reached).collect();
+        for t in times {
+            let y = if time_eq(t, reached) || t > reached { self.ode.state().to_vec() } else { self.ode.dky(t, 0)?.to_vec() };
+            report.rows.t.push(t);
+            report.rows.y.extend_from_slice(&y);
+            report.rows.k.push(self.ode.problem().moduli(t));
+            if self.onsets == OnsetDetection::OutputSteps {
+                // The paper's scheme: an onset is seen at the first output step
+                // above threshold and dated there; the step ends there.
+                let (mn_v, threshold) = (self.ode.problem().mn_v, self.ode.problem().spike_threshold);
+                let mut found = false;
+                for i in 0..4 {
+                    let v = y[mn_v[i]];
+                    if self.prev_v[i] < threshold && v >= threshold {
+                        found |= self.onset(i, t, report);
+                    }
+                    self.prev_v[i] = v;
+                }
+                if found {
+                    self.ode.reinit(t, &y)?;
+                    report.reached = t;
+                    return Ok(());
+                }
+            }
+        }
+        if let Status::Root(info) = &status {
+            for (i, _) in info.iter().take(4).enumerate().filter(|(_, &d)| d > 0) {
+                restart |= self.onset(i, reached, report);
+            }
+            if info[4] != 0 {
+                // Falling through the trigger angle switches the trigger on.
+                report.crossing = Some(info[4] < 0);
+            }
+        }
+        if restart {
+            let y = self.ode.state().to_vec();
+            self.ode.reinit(reached, &y)?;
+        }
+        report.reached = reached;
+        Ok(())
+    }
+
+    fn restart(&mut self, levels: &[f64]) -> Result<(), RunError> {
+        self.ode.problem_mut().levels.copy_from_slice(levels);
+        let (t, y) = (self.ode.time(), self.ode.state().to_vec());
+        self.ode.reinit(t, &y)?;
+        Ok(())
+    }
+
+    fn moduli(&self, t: f64) -> Moduli {
+        self.ode.problem().moduli(t)
+    }
+
+    fn stats(&self) -> Result<Vec<InstanceStats>, RunError> {
+        Ok(vec![InstanceStats { name: "leg".into(), stats: self.ode.stats()? }])
+    }
+
+    fn warnings(&self) -> Vec<String> {
+        self.ode.warnings().to_vec()
+    }
+
+    fn callback_time(&self) -> (f64, f64) {
+        let p = self.ode.problem();
+        (p.rhs_time.as_secs_f64(), p.roots_time.as_secs_f64())
+    }
+}
