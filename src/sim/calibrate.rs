@@ -57,7 +57,14 @@ pub const QUIESCENT_RANGE_MV: f64 = 1.0;
 
 /// Solver settings of the open-loop runs.
 pub fn solver_options() -> Options {
-    Options { rtol: 1e-8, atol: AbsTol::Scalar(1e-8), max_steps: 500_000, ..Options::default() }
+    Options {
+        method: crate::cvode::Method::Adams,
+        nonlinear: crate::cvode::Nonlinear::FixedPoint { anderson: 0 },
+        rtol: 1e-8,
+        atol: AbsTol::Scalar(1e-8),
+        max_steps: 500_000,
+        ..Options::default()
+    }
 }
 
 #[derive(Debug, thiserror::Error)]

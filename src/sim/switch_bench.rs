@@ -82,7 +82,14 @@ pub fn schedule_for(file: &ModelFile, label: &str) -> Result<Vec<(f64, bool)>, C
     let model = crate::model::parse(&text, label)?;
     let t_end = schedule_length();
     let scenario = Scenario::default_for(model, None, text, t_end);
-    let options = Options { rtol: 1e-7, atol: crate::cvode::AbsTol::Scalar(1e-7), max_steps: 500_000, ..Options::default() };
+    let options = Options {
+        method: crate::cvode::Method::Adams,
+        nonlinear: crate::cvode::Nonlinear::FixedPoint { anderson: 0 },
+        rtol: 1e-7,
+        atol: crate::cvode::AbsTol::Scalar(1e-7),
+        max_steps: 500_000,
+        ..Options::default()
+    };
     Ok(trigger_schedule(&scenario, t_end, &options)?)
 }
 
@@ -282,7 +289,10 @@ pub fn calibrate(file: &ModelFile, label: &str, schedule: &[(f64, bool)], option
     let mut evaluations = 1;
     log(&format!("  IN1/IN2: start {x:?}: smallest margin {best:.4}"));
     for _ in 0..MAX_SEARCH_ROUNDS {
-        let mut improved = None;
+        // The eight neighbours, in a fixed order; evaluated side by side
+        // (each is a separate open-loop run), chosen in that order, so the
+        // result does not depend on the number of threads.
+        let mut candidates = Vec::new();
         for j in 0..4 {
             for sign in [1.0, -1.0] {
                 let mut y = x;
@@ -291,11 +301,19 @@ pub fn calibrate(file: &ModelFile, label: &str, schedule: &[(f64, bool)], option
                 if IN_KNOBS[j].unit != "mV" && y[j] <= 0.0 {
                     continue;
                 }
-                let m = eval(&y)?.0;
-                evaluations += 1;
-                if m > best && improved.as_ref().map_or(true, |(bm, _)| m > *bm) {
-                    improved = Some((m, y));
-                }
+                candidates.push(y);
+            }
+        }
+        let margins: Vec<Result<f64, CalibrationError>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = candidates.iter().map(|y| scope.spawn(|| eval(y).map(|r| r.0))).collect();
+            handles.into_iter().map(|h| h.join().expect("a bench evaluation panicked")).collect()
+        });
+        let mut improved = None;
+        for (y, m) in candidates.iter().zip(margins) {
+            let m = m?;
+            evaluations += 1;
+            if m > best && improved.as_ref().map_or(true, |(bm, _)| m > *bm) {
+                improved = Some((m, *y));
             }
         }
         match improved {
