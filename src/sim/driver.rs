@@ -37,6 +37,10 @@ pub enum Event {
     TriggerCrossing { on: bool },
     /// The scenario's k-th direction command.
     Command { index: usize },
+    /// The k-th scheduled switch of an input (open-loop runs).
+    Switch { index: usize },
+    /// A probe's crossing (open-loop runs): which probe, which way.
+    Crossing { probe: usize, rising: bool },
     /// The end of the run.
     End,
 }
@@ -47,18 +51,18 @@ impl Event {
     /// the end comes last.
     fn rank(&self) -> u8 {
         match self {
-            Event::SpikeOnset { .. } => 0,
+            Event::SpikeOnset { .. } | Event::Crossing { .. } => 0,
             Event::ApEnd => 1,
             Event::Output { .. } => 2,
             Event::TriggerCrossing { .. } => 3,
-            Event::Command { .. } => 4,
+            Event::Command { .. } | Event::Switch { .. } => 4,
             Event::End => 5,
         }
     }
 
     /// Known before the run reaches it, so the leader stops there exactly.
     fn is_stop(&self, ap_ends_stop: bool) -> bool {
-        matches!(self, Event::Command { .. } | Event::End) || (ap_ends_stop && *self == Event::ApEnd)
+        matches!(self, Event::Command { .. } | Event::Switch { .. } | Event::End) || (ap_ends_stop && *self == Event::ApEnd)
     }
 }
 
@@ -103,7 +107,7 @@ impl EventQueue {
     }
 
     /// The earliest stop event after `t`.
-    fn next_stop(&self, t: f64, ap_ends_stop: bool) -> f64 {
+    pub fn next_stop(&self, t: f64, ap_ends_stop: bool) -> f64 {
         self.heap.iter().filter(|e| e.event.is_stop(ap_ends_stop) && e.t > t && !time_eq(e.t, t)).map(|e| e.t).fold(f64::INFINITY, f64::min)
     }
 }
@@ -347,6 +351,7 @@ pub fn drive(
                     restart = true;
                 }
                 Event::End => done = true,
+                Event::Switch { .. } | Event::Crossing { .. } => unreachable!("open-loop events are not queued in a closed-loop run"),
             }
         }
         if done {

@@ -6,6 +6,8 @@
 //! the run stops exactly there and restarts the method (Decision D10).
 
 use crate::cvode::{CvodeError, Integrator, OdeProblem, Options, Stats, Status};
+
+use super::driver::{time_eq, Event, EventQueue, OutputGrid};
 use crate::system::network::Network;
 
 /// A crossing CVODE locates: the sign change of `y[a] − level` or of
@@ -87,7 +89,10 @@ pub struct Run<'a> {
     pub sample_dt: Option<f64>,
 }
 
-/// Integrates the network from t = 0 to `run.t_end`.
+/// Integrates the network from t = 0 to `run.t_end`: one internal step at
+/// a time, with the switches and the end as stop times and the samples and
+/// crossings as events of the closed loop's queue ([`super::driver`]),
+/// handled in time order. Every switch restarts the method.
 pub fn simulate(net: &Network, run: &Run<'_>, options: &Options) -> Result<Trace, CvodeError> {
     assert_eq!(run.levels.len(), net.inputs.len(), "one level per input");
     let mut switches = run.switches.clone();
@@ -95,48 +100,64 @@ pub fn simulate(net: &Network, run: &Run<'_>, options: &Options) -> Result<Trace
     let problem = NetworkProblem { net, levels: run.levels.clone(), probes: run.probes };
     let mut ode = Integrator::new(problem, 0.0, &run.y0, options)?;
     let mut trace = Trace { crossings: Vec::new(), samples: Vec::new(), stats: Stats::default() };
-    let mut next_switch = 0;
-    let mut next_sample = 0usize;
-    if run.sample_dt.is_some() {
-        trace.samples.push((0.0, run.y0.clone()));
-        next_sample = 1;
+    let mut queue = EventQueue::default();
+    queue.push(run.t_end, Event::End);
+    for (index, s) in switches.iter().enumerate() {
+        if s.t < run.t_end {
+            queue.push(s.t, Event::Switch { index });
+        }
     }
-    let mut t = 0.0;
-    while t < run.t_end {
-        // Apply every switch due now, then restart the method.
+    let mut grid = run.sample_dt.map(|dt| OutputGrid { dt, next: 1 });
+    if grid.is_some() {
+        trace.samples.push((0.0, run.y0.clone()));
+    }
+    // Switches due at the start act before the first step.
+    while let Some((_, Event::Switch { index })) = queue.pop_until(0.0) {
+        let s = switches[index];
+        ode.problem_mut().levels[s.input] = s.level;
+    }
+    loop {
+        let t = ode.time();
+        let limit = queue.next_stop(t, false);
+        ode.set_stop_time(limit)?;
+        // As in the closed loop: tout only sets CVODE's first step after a
+        // restart; the next sample time keeps that independent of the stops.
+        let tout = grid.map_or(limit, |g| g.time(g.next).min(limit));
+        let (t_ret, status) = ode.step(tout)?;
+        let reached = if time_eq(t_ret, limit) { limit } else { t_ret };
+        if let Some(g) = grid.as_mut() {
+            let times: Vec<f64> = g.times_until(reached).collect();
+            for ts in times {
+                let y = if time_eq(ts, reached) || ts > reached { ode.state().to_vec() } else { ode.dky(ts, 0)?.to_vec() };
+                trace.samples.push((ts, y));
+                g.next += 1;
+            }
+        }
+        if let Status::Root(info) = &status {
+            for (probe, &dir) in info.iter().enumerate().filter(|(_, d)| **d != 0) {
+                queue.push(reached, Event::Crossing { probe, rising: dir > 0 });
+            }
+        }
         let mut switched = false;
-        while next_switch < switches.len() && switches[next_switch].t <= t {
-            let s = switches[next_switch];
-            ode.problem_mut().levels[s.input] = s.level;
-            next_switch += 1;
-            switched = true;
+        let mut done = false;
+        while let Some((_, event)) = queue.pop_until(reached) {
+            match event {
+                Event::Crossing { probe, rising } => trace.crossings.push(Crossing { probe, t: reached, rising, state: ode.state().to_vec() }),
+                Event::Switch { index } => {
+                    let s = switches[index];
+                    ode.problem_mut().levels[s.input] = s.level;
+                    switched = true;
+                }
+                Event::End => done = true,
+                _ => unreachable!("only switches, crossings and the end are queued in an open-loop run"),
+            }
         }
-        if switched && t > 0.0 {
+        if done {
+            break;
+        }
+        if switched {
             let y = ode.state().to_vec();
-            ode.reinit(t, &y)?;
-        }
-        let t_stop = switches.get(next_switch).map_or(run.t_end, |s| s.t.min(run.t_end));
-        ode.set_stop_time(t_stop)?;
-        let t_out = match run.sample_dt {
-            Some(dt) => (next_sample as f64 * dt).min(t_stop),
-            None => t_stop,
-        };
-        let (t_ret, status) = ode.advance(t_out)?;
-        t = t_ret;
-        match status {
-            Status::Root(info) => {
-                for (probe, &dir) in info.iter().enumerate().filter(|(_, d)| **d != 0) {
-                    trace.crossings.push(Crossing { probe, t, rising: dir > 0, state: ode.state().to_vec() });
-                }
-            }
-            Status::Tout | Status::Stop => {
-                if let Some(dt) = run.sample_dt {
-                    if (t - next_sample as f64 * dt).abs() <= 1e-9 * dt.max(t) {
-                        trace.samples.push((t, ode.state().to_vec()));
-                        next_sample += 1;
-                    }
-                }
-            }
+            ode.reinit(reached, &y)?;
         }
     }
     trace.stats = ode.stats()?;
