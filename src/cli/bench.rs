@@ -186,7 +186,16 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         scenario.file.name,
         if args.no_output { "no output" } else { "writing trace.csv" },
         args.repeat,
-        SolverSetup::describe(&options),
+        match &setup.1 {
+            None => format!("monolithic, {}", SolverSetup::describe(&options)),
+            Some(p) => format!(
+                "partitioned; network: {}, rtol {:e}; motoneurons: {}; joints: {}",
+                SolverSetup::describe(&p.network),
+                p.network.rtol,
+                SolverSetup::describe(&p.motoneurons),
+                SolverSetup::describe(&p.joints)
+            ),
+        },
         tm.total_s,
         tm.total_s / (t_end / 1000.0),
         st.steps,
