@@ -400,3 +400,68 @@ fn replicate_writes_figures_and_a_complete_report() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Writes `rows` (header first) as a trace file next to `like` and returns its path.
+fn write_trace(like: &std::path::Path, name: &str, header: &str, rows: &[Vec<String>]) -> PathBuf {
+    let path = like.with_file_name(name);
+    let mut text = format!("{header}\n");
+    for r in rows {
+        text.push_str(&r.join(","));
+        text.push('\n');
+    }
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn compare_cannot_be_passed_by_a_broken_file() {
+    let (trace, _) = short_run("compare-broken", &[]);
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let header = text.lines().next().unwrap().to_string();
+    let rows: Vec<Vec<String>> = text.lines().skip(1).map(|l| l.split(',').map(String::from).collect()).collect();
+    let col = |name: &str| header.split(',').position(|h| h == name).unwrap();
+    let t = trace.to_str().unwrap();
+    let fails = |other: &PathBuf, extra: &[&str], says: &str| {
+        let mut args = vec!["compare", t, other.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let out = stickleg(&args);
+        let all = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+        assert_eq!(out.status.code(), Some(1), "{other:?} {extra:?}: {all}");
+        assert!(all.contains(says), "{other:?}: expected {says:?} in {all}");
+    };
+    // Cut in half: the reference's second half is not covered.
+    let half = write_trace(&trace, "half.csv", &header, &rows[..rows.len() / 2]);
+    fails(&half, &[], "ends");
+    // It passes only when a partial file is asked for.
+    assert!(stickleg(&["compare", t, half.to_str().unwrap(), "--allow-partial"]).status.success());
+    // 50 ms missing in the middle.
+    let gap: Vec<Vec<String>> = rows.iter().filter(|r| !(100.0..150.0).contains(&r[0].parse::<f64>().unwrap())).cloned().collect();
+    fails(&write_trace(&trace, "gap.csv", &header, &gap), &[], "gap from 99.5 to 150");
+    // One row of C1.V off by 0.5 mV: the WRMS over 401 rows stays below 1
+    // (at most 0.5 / (1e-3 + 1e-3 · 30) / √401 = 0.8), its largest weighted
+    // error (over 8) does not.
+    let mut one = rows.clone();
+    let j = col("C1.V");
+    one[300][j] = (one[300][j].parse::<f64>().unwrap() + 0.5).to_string();
+    let out = stickleg(&["compare", t, write_trace(&trace, "one.csv", &header, &one).to_str().unwrap(), "--columns", "C1.V", "--wrms-only"]);
+    assert!(out.status.success(), "the mean alone hides one bad row");
+    fails(&write_trace(&trace, "one.csv", &header, &one), &["--columns", "C1.V"], "FAIL");
+    // Ten trigger rows flipped.
+    let mut flipped = rows.clone();
+    let k = col("trigger");
+    for i in (0..10).map(|i| 20 + 35 * i) {
+        flipped[i][k] = if flipped[i][k] == "1" { "0".into() } else { "1".into() };
+    }
+    fails(&write_trace(&trace, "flipped.csv", &header, &flipped), &["--columns", "trigger"], "switches");
+    // A correct file passes: the same run with the other solver, at the same sampling...
+    let (mono, _) = short_run("compare-mono", &["--solver", "monolithic"]);
+    let out = stickleg(&["compare", t, mono.to_str().unwrap(), "--columns", "alpha_deg,beta_deg,C*.V,trigger", "--rtol", "1e-3", "--atol", "1e-2"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    // ... and a coarser one (every 2 ms) on its smooth columns, with a
+    // tolerance above its linear-interpolation error (h²/8 · |α''|, 0.05°
+    // in the fast first milliseconds).
+    let coarse: Vec<Vec<String>> = rows.iter().step_by(4).cloned().collect();
+    let coarse = write_trace(&trace, "coarse.csv", &header, &coarse);
+    let out = stickleg(&["compare", t, coarse.to_str().unwrap(), "--columns", "alpha_deg,beta_deg", "--atol", "0.1"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+}

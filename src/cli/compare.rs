@@ -28,6 +28,15 @@ pub struct CompareArgs {
     /// Print the result as JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Accept an other trace that covers only part of the reference's time
+    /// range, or has gaps (by default that fails).
+    #[arg(long)]
+    pub allow_partial: bool,
+    /// Judge trace columns by their WRMS alone, as the golden-file tests
+    /// do (by default the largest weighted error must be ≤ 1 as well, and
+    /// 0/1 columns are compared as switch times).
+    #[arg(long)]
+    pub wrms_only: bool,
 }
 
 fn non_negative(flag: &str, v: f64) -> Result<f64, CliError> {
@@ -62,10 +71,16 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         (false, false) => {
             let r = Table::parse(&ref_text, &args.reference.display().to_string()).map_err(bad)?;
             let o = Table::parse(&other_text, &args.other.display().to_string()).map_err(bad)?;
-            let c = compare::compare_traces(&r, &o, select, |_| Tolerance { rtol, atol }).map_err(|e| CliError::input(e.to_string()))?;
+            let mut rules = if args.wrms_only { compare::Rules::WRMS } else { compare::Rules::strict(onset_tol) };
+            rules.coverage = !args.allow_partial;
+            let c = compare::compare_traces_with(&r, &o, select, |_| Tolerance { rtol, atol }, rules).map_err(|e| CliError::input(e.to_string()))?;
             let failed = c.columns.iter().filter(|x| !x.pass).count();
             let text = if args.json { json(&c)? } else { trace_table(&c) };
-            (text, c.pass, format!("{failed} of {} columns beyond tolerance", c.columns.len()))
+            let mut summary = format!("{failed} of {} columns beyond tolerance", c.columns.len());
+            if rules.coverage && !c.coverage.complete {
+                summary.push_str(&format!("; {}", coverage_text(&c.coverage, &c.other)));
+            }
+            (text, c.pass, summary)
         }
         (r, _) => {
             let kind = |spikes: bool| if spikes { "a spike file" } else { "a trace" };
@@ -92,22 +107,47 @@ fn json<T: serde::Serialize>(value: &T) -> Result<String, CliError> {
     Ok(s)
 }
 
+/// Where the other file falls short of the reference's time range.
+fn coverage_text(c: &compare::Coverage, other: &str) -> String {
+    let mut parts = Vec::new();
+    if c.missing_at_start_ms > 0.0 {
+        parts.push(format!("{other} starts {:.6} ms after the reference", c.missing_at_start_ms));
+    }
+    if c.missing_at_end_ms > 0.0 {
+        parts.push(format!("{other} ends {:.6} ms before the reference", c.missing_at_end_ms));
+    }
+    if let Some((a, b)) = c.gap {
+        parts.push(format!("{other} has a gap from {a} to {b} ms"));
+    }
+    format!("{} (--allow-partial accepts that)", parts.join("; "))
+}
+
 fn trace_table(c: &compare::TraceComparison) -> String {
     let mut s = format!(
         "{} vs {}: {} rows compared, {} reference rows outside the other's time range\n",
         c.reference, c.other, c.rows_compared, c.rows_outside
     );
-    s.push_str(&format!("{:<14} {:>10} {:>10} {:>12} {:>14} {:>12}  {}\n", "column", "rtol", "atol", "WRMS", "max |error|", "at t [ms]", "result"));
+    if !c.coverage.complete {
+        s.push_str(&format!("coverage: {}{}\n", coverage_text(&c.coverage, &c.other), if c.rules.coverage { "" } else { " (accepted)" }));
+    }
+    s.push_str(&format!("{:<14} {:>10} {:>10} {:>12} {:>12} {:>14} {:>12}  {}\n", "column", "rtol", "atol", "WRMS", "max weighted", "max |error|", "at t [ms]", "result"));
     for x in &c.columns {
+        let result = if x.pass { "pass" } else { "FAIL" };
+        if let Some(sw) = &x.switches {
+            s.push_str(&format!(
+                "{:<14} switches: {} vs {}, largest |dt| {:.6} ms at {:.3} ms{}  {result}\n",
+                x.column,
+                sw.count_reference,
+                sw.count_other,
+                sw.max_difference_ms,
+                sw.at_ms,
+                if sw.other_is_binary { "" } else { ", other not 0/1" }
+            ));
+            continue;
+        }
         s.push_str(&format!(
-            "{:<14} {:>10.3e} {:>10.3e} {:>12.4e} {:>14.6e} {:>12.3}  {}\n",
-            x.column,
-            x.rtol,
-            x.atol,
-            x.wrms,
-            x.max_abs_error,
-            x.at_ms,
-            if x.pass { "pass" } else { "FAIL" }
+            "{:<14} {:>10.3e} {:>10.3e} {:>12.4e} {:>12.4e} {:>14.6e} {:>12.3}  {result}\n",
+            x.column, x.rtol, x.atol, x.wrms, x.max_weighted, x.max_abs_error, x.at_ms
         ));
     }
     for (names, file) in [(&c.only_in_reference, &c.reference), (&c.only_in_other, &c.other)] {
@@ -115,7 +155,11 @@ fn trace_table(c: &compare::TraceComparison) -> String {
             s.push_str(&format!("only in {file} (not compared): {}\n", names.join(", ")));
         }
     }
-    s.push_str("WRMS = sqrt(mean(((other - ref) / (atol + rtol |ref|))^2)); a column passes when WRMS <= 1\n");
+    s.push_str(if c.rules.max_weighted {
+        "weighted error = |other - ref| / (atol + rtol |ref|) at each reference time; a column passes when its RMS over time (WRMS) <= 1 and its largest value <= 1\n0/1 columns: the same switches, each within --onset-tol-ms plus the coarser sampling step there\n"
+    } else {
+        "weighted error = |other - ref| / (atol + rtol |ref|) at each reference time; a column passes when its RMS over time (WRMS) <= 1 (--wrms-only)\n"
+    });
     s
 }
 

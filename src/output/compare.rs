@@ -1,13 +1,22 @@
 //! Comparing two traces or two spike files: the check behind
 //! `stickleg compare` and the golden-file tests.
 //!
-//! A trace is judged column by column with the weighted RMS norm CVODE
-//! itself uses for its error test: for every reference time t_i,
-//! e_i = other(t_i) − ref(t_i), w_i = 1 / (atol + rtol·|ref(t_i)|), and
-//! WRMS = sqrt(mean((e_i·w_i)²)). A column passes when WRMS ≤ 1. The other
-//! file is linearly interpolated at the reference times, so the two may be
-//! sampled differently; reference rows outside the other's time range are
-//! skipped and counted.
+//! A trace is judged column by column. For every reference time t_i,
+//! e_i = other(t_i) − ref(t_i) and w_i = 1 / (atol + rtol·|ref(t_i)|), the
+//! weights of CVODE's error test. Two numbers per column: the root mean
+//! square of e_i·w_i over the reference times (WRMS, a mean over time), and
+//! its largest value, max_i |e_i|·w_i, which a single bad row cannot hide in
+//! a mean. The other file is linearly interpolated at the reference times,
+//! so the two may be sampled differently.
+//!
+//! [`Rules`] say what passes. The library's default for golden files is
+//! WRMS ≤ 1. `stickleg compare` is strict by default:
+//! - WRMS ≤ 1 and the largest weighted error ≤ 1 in every column;
+//! - the other file covers the reference's time range, with no gap longer
+//!   than three of its own median steps (and three reference steps);
+//! - a column holding only 0 and 1 in the reference (the trigger) is
+//!   compared as the times of its switches: the same number, each within
+//!   the onset tolerance plus the coarser of the two files' steps there.
 //!
 //! Spike files are judged per neuron: the counts must agree, and the k-th
 //! onsets may differ by at most the onset tolerance [ms].
@@ -23,16 +32,66 @@ pub struct Tolerance {
     pub atol: f64,
 }
 
+/// What a trace comparison requires.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Rules {
+    /// The largest weighted error must be ≤ 1 too (not only the WRMS).
+    pub max_weighted: bool,
+    /// The other file must cover the reference's time range without gaps.
+    pub coverage: bool,
+    /// 0/1 columns are compared as switch times, with this tolerance [ms].
+    pub events_tol_ms: Option<f64>,
+}
+
+impl Rules {
+    /// WRMS ≤ 1 per column, over the rows the two files share.
+    pub const WRMS: Rules = Rules { max_weighted: false, coverage: false, events_tol_ms: None };
+
+    /// Everything checked; `onset_tol_ms` for the switches of 0/1 columns.
+    pub fn strict(onset_tol_ms: f64) -> Rules {
+        Rules { max_weighted: true, coverage: true, events_tol_ms: Some(onset_tol_ms) }
+    }
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct ColumnReport {
     pub column: String,
     pub rtol: f64,
     pub atol: f64,
     pub wrms: f64,
+    /// Largest |e_i|·w_i over the reference times.
+    pub max_weighted: f64,
+    /// Reference time of the largest weighted error [ms].
+    pub max_weighted_at_ms: f64,
     pub max_abs_error: f64,
     /// Reference time of the largest absolute error [ms].
     pub at_ms: f64,
+    /// For a 0/1 column compared as events: its switches.
+    pub switches: Option<SwitchReport>,
     pub pass: bool,
+}
+
+/// The switches of a 0/1 column (time of the first row with the new value).
+#[derive(Debug, Clone, Serialize)]
+pub struct SwitchReport {
+    pub count_reference: usize,
+    pub count_other: usize,
+    /// Largest |Δt| of the k-th switches [ms], and the reference time of it.
+    pub max_difference_ms: f64,
+    pub at_ms: f64,
+    /// Whether every other value is 0 or 1 as well.
+    pub other_is_binary: bool,
+}
+
+/// How well the other file covers the reference's time range.
+#[derive(Debug, Clone, Serialize)]
+pub struct Coverage {
+    /// Reference time not covered at the start and at the end [ms].
+    pub missing_at_start_ms: f64,
+    pub missing_at_end_ms: f64,
+    /// The longest step of the other file, as (from, to) [ms], if it is a gap.
+    pub gap: Option<(f64, f64)>,
+    pub complete: bool,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -41,6 +100,8 @@ pub struct TraceComparison {
     pub other: String,
     pub rows_compared: usize,
     pub rows_outside: usize,
+    pub coverage: Coverage,
+    pub rules: Rules,
     pub columns: Vec<ColumnReport>,
     /// Selected columns found in only one of the files (not compared).
     pub only_in_reference: Vec<String>,
@@ -66,12 +127,66 @@ pub fn matches(pattern: &str, name: &str) -> bool {
 }
 
 /// Compares every column that both files have and `select` accepts (the
-/// time column excepted), with the tolerances `tol` gives per column.
+/// time column excepted), with the tolerances `tol` gives per column, by
+/// [`Rules::WRMS`].
 pub fn compare_traces(
     reference: &Table,
     other: &Table,
     select: impl Fn(&str) -> bool,
     tol: impl Fn(&str) -> Tolerance,
+) -> Result<TraceComparison, CompareError> {
+    compare_traces_with(reference, other, select, tol, Rules::WRMS)
+}
+
+fn median_step(t: &[f64]) -> f64 {
+    let mut d: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    if d.is_empty() {
+        return 0.0;
+    }
+    d.sort_by(f64::total_cmp);
+    d[d.len() / 2]
+}
+
+fn coverage(reference: &[f64], other: &[f64]) -> Coverage {
+    let slack = |t: f64| 1e-9 * t.abs().max(1.0);
+    let (r0, r1) = (reference[0], reference[reference.len() - 1]);
+    let (o0, o1) = (other[0], other[other.len() - 1]);
+    let missing_at_start_ms = if o0 > r0 + slack(r0) { o0 - r0 } else { 0.0 };
+    let missing_at_end_ms = if o1 < r1 - slack(r1) { r1 - o1 } else { 0.0 };
+    let limit = 3.0 * median_step(other).max(median_step(reference));
+    let gap = other.windows(2).map(|w| (w[0], w[1])).filter(|(a, b)| b - a > limit + slack(*b)).max_by(|x, y| (x.1 - x.0).total_cmp(&(y.1 - y.0)));
+    Coverage { missing_at_start_ms, missing_at_end_ms, gap, complete: missing_at_start_ms == 0.0 && missing_at_end_ms == 0.0 && gap.is_none() }
+}
+
+/// The switch times of a 0/1 column: the time of each row whose value
+/// differs from the row before, with the step that led to it.
+fn switches(t: &[f64], v: &[f64]) -> Vec<(f64, f64)> {
+    (1..v.len()).filter(|&i| v[i] != v[i - 1]).map(|i| (t[i], t[i] - t[i - 1])).collect()
+}
+
+fn switch_report(reference: &Table, j: usize, other: &Table, k: usize, tol_ms: f64) -> (SwitchReport, bool) {
+    let r = switches(reference.time(), &reference.columns[j]);
+    let o = switches(other.time(), &other.columns[k]);
+    let other_is_binary = other.columns[k].iter().all(|&x| x == 0.0 || x == 1.0);
+    let (mut worst, mut at_ms, mut within) = (0.0f64, f64::NAN, true);
+    for (a, b) in r.iter().zip(&o) {
+        let d = (a.0 - b.0).abs();
+        within &= d <= tol_ms + a.1.max(b.1);
+        if d > worst || at_ms.is_nan() {
+            (worst, at_ms) = (d, a.0);
+        }
+    }
+    let pass = within && r.len() == o.len() && other_is_binary;
+    (SwitchReport { count_reference: r.len(), count_other: o.len(), max_difference_ms: worst, at_ms, other_is_binary }, pass)
+}
+
+/// As [`compare_traces`], by the given rules.
+pub fn compare_traces_with(
+    reference: &Table,
+    other: &Table,
+    select: impl Fn(&str) -> bool,
+    tol: impl Fn(&str) -> Tolerance,
+    rules: Rules,
 ) -> Result<TraceComparison, CompareError> {
     let t = reference.time();
     let (o0, o1) = (other.time()[0], other.time()[other.rows() - 1]);
@@ -96,28 +211,55 @@ pub fn compare_traces(
         };
         let Tolerance { rtol, atol } = tol(name);
         let (mut sum, mut max_abs, mut at_ms) = (0.0, 0.0, t[inside[0]]);
+        let (mut max_w, mut max_w_at) = (0.0f64, t[inside[0]]);
         for &i in &inside {
             let r = reference.columns[j][i];
             let o = other.interpolate(k, t[i]).expect("inside the other's range");
             let e = (o - r).abs();
-            sum += (e / (atol + rtol * r.abs())).powi(2);
+            let w = e / (atol + rtol * r.abs());
+            sum += w * w;
+            if w > max_w {
+                (max_w, max_w_at) = (w, t[i]);
+            }
             if e > max_abs {
                 (max_abs, at_ms) = (e, t[i]);
             }
         }
         let wrms = (sum / inside.len() as f64).sqrt();
-        columns.push(ColumnReport { column: name.clone(), rtol, atol, wrms, max_abs_error: max_abs, at_ms, pass: wrms <= 1.0 });
+        let binary = reference.columns[j].iter().all(|&x| x == 0.0 || x == 1.0);
+        let (switches, pass) = match rules.events_tol_ms {
+            Some(tol_ms) if binary => {
+                let (report, pass) = switch_report(reference, j, other, k, tol_ms);
+                (Some(report), pass)
+            }
+            _ => (None, wrms <= 1.0 && (!rules.max_weighted || max_w <= 1.0)),
+        };
+        columns.push(ColumnReport {
+            column: name.clone(),
+            rtol,
+            atol,
+            wrms,
+            max_weighted: max_w,
+            max_weighted_at_ms: max_w_at,
+            max_abs_error: max_abs,
+            at_ms,
+            switches,
+            pass,
+        });
     }
     if columns.is_empty() {
         return Err(CompareError::NoColumns);
     }
     let only_in_other = other.header.iter().filter(|h| selected(h) && !reference.header.contains(h)).cloned().collect();
-    let pass = columns.iter().all(|c| c.pass);
+    let coverage = coverage(t, other.time());
+    let pass = columns.iter().all(|c| c.pass) && (!rules.coverage || coverage.complete);
     Ok(TraceComparison {
         reference: reference.label.clone(),
         other: other.label.clone(),
         rows_compared: inside.len(),
         rows_outside: t.len() - inside.len(),
+        coverage,
+        rules,
         columns,
         only_in_reference,
         only_in_other,
