@@ -159,3 +159,57 @@ fn network_sections_are_checked_too() {
     }]);
     expect_invalid(v, "connections[0].g.value", ">= 0");
 }
+
+fn expect_parse_error(text: &str, path: &str, message_part: &str) {
+    match model::parse(text, "test.json") {
+        Err(ModelError::Parse { path: p, message, .. }) => {
+            assert_eq!(p, path);
+            assert!(message.contains(message_part), "message `{message}` lacks `{message_part}`");
+        }
+        other => panic!("expected a parse error at {path}, got {:?}", other.map(|_| ())),
+    }
+}
+
+#[test]
+fn text_after_the_document_is_refused() {
+    expect_parse_error(&format!("{BUILTIN_LEG} {{}}"), "(document)", "text after the JSON document");
+    expect_parse_error(&format!("{BUILTIN_LEG}\nxyz"), "(document)", "text after the JSON document");
+    // Whitespace after it is fine.
+    assert!(model::parse(&format!("{BUILTIN_LEG}\n\n  "), "test.json").is_ok());
+}
+
+#[test]
+fn a_key_given_twice_is_refused_even_inside_a_map() {
+    // In a parameter map serde would keep the last value without a word.
+    let text = BUILTIN_LEG.replacen("\"parameters\": {\n        \"", "\"parameters\": {\n        \"g_NaP\": {\"value\": 1.0, \"unit\": \"nS\", \"provenance\": \"guessed\", \"source\": \"t\"},\n        \"", 1);
+    let v: Value = serde_json::from_str(&text).unwrap();
+    let first = v["neurons"].as_array().unwrap().iter().position(|n| n["parameters"].get("g_NaP").is_some()).unwrap();
+    let duplicated = text.matches("\"g_NaP\"").count() > BUILTIN_LEG.matches("\"g_NaP\"").count();
+    assert!(duplicated);
+    match model::parse(&text, "test.json") {
+        Err(ModelError::Parse { path, message, .. }) => {
+            assert!(path.starts_with(&format!("neurons[{first}].parameters.")), "{path}");
+            assert!(message.contains("appears twice"), "{message}");
+        }
+        other => panic!("expected a duplicate-key error, got {:?}", other.map(|_| ())),
+    }
+}
+
+#[test]
+fn a_broken_scenario_is_reported_as_a_scenario() {
+    let dir = std::env::temp_dir().join(format!("stickleg-model-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = std::fs::read_to_string("models/forward.json").unwrap().replace("\"leg.json\"", &format!("{:?}", std::fs::canonicalize("models/leg.json").unwrap()));
+    for (name, text, needle) in [
+        ("nan", scenario.replacen("\"alpha0_deg\": 28", "\"alpha0_deg\": NaN", 1), "alpha0_deg"),
+        ("comma", scenario.replacen("\"beta0_deg\": 30,", "\"beta0_deg\": 30,,", 1), "line 8"),
+        ("version", scenario.replace("stickleg-scenario/1", "stickleg-scenario/2"), "format"),
+    ] {
+        let path = dir.join(format!("{name}.json"));
+        std::fs::write(&path, &text).unwrap();
+        let err = model::load_run_input(&path, 14_000.0).unwrap_err().to_string();
+        assert!(err.contains(needle), "{name}: {err}");
+        assert!(!err.contains("unknown field `model`"), "{name} was retried as a model file: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -18,17 +18,89 @@ pub use validate::{Coupling, LdJoint, Mechanics, Model, Muscles, PrJoint, Statio
 /// runs from any directory; `models/leg.json` is the same file.
 pub const BUILTIN_LEG: &str = include_str!("../../models/leg.json");
 
-/// Deserialises JSON text, naming the JSON path of the first error.
+/// Deserialises JSON text, naming the JSON path of the first error. Text
+/// after the document and a key given twice in one object are errors too
+/// (serde would ignore the first and keep the last value of a map).
 pub(crate) fn from_json<T: serde::de::DeserializeOwned>(text: &str, label: &str) -> Result<T, ModelError> {
+    let parse_error = |path: String, message: String| ModelError::Parse { file: label.to_string(), path, message };
+    if let Some((path, key)) = duplicate_key(text) {
+        return Err(parse_error(path, format!("key \"{key}\" appears twice in one object")));
+    }
     let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
+    let value = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
         // serde_path_to_error writes "?" when the error precedes any field.
         let path = match e.path().to_string() {
             p if p == "?" => "(document)".to_string(),
             p => p,
         };
-        ModelError::Parse { file: label.to_string(), path, message: e.into_inner().to_string() }
-    })
+        parse_error(path, e.into_inner().to_string())
+    })?;
+    de.end().map_err(|e| parse_error("(document)".into(), format!("text after the JSON document: {e}")))?;
+    Ok(value)
+}
+
+/// The JSON path and name of the first key that appears twice in one
+/// object, if any (unparseable text is left to the real parser).
+fn duplicate_key(text: &str) -> Option<(String, String)> {
+    use serde::de::{DeserializeSeed, Deserializer, MapAccess, SeqAccess, Visitor};
+    use std::cell::RefCell;
+
+    struct Walk<'a> {
+        path: String,
+        found: &'a RefCell<Option<(String, String)>>,
+    }
+    impl<'de> DeserializeSeed<'de> for Walk<'_> {
+        type Value = ();
+        fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+            d.deserialize_any(self)
+        }
+    }
+    impl<'de> Visitor<'de> for Walk<'_> {
+        type Value = ();
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("any JSON value")
+        }
+        fn visit_bool<E>(self, _: bool) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_i64<E>(self, _: i64) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_u64<E>(self, _: u64) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_f64<E>(self, _: f64) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_str<E>(self, _: &str) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_unit<E>(self) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
+            let mut i = 0;
+            while seq.next_element_seed(Walk { path: format!("{}[{i}]", self.path), found: self.found })?.is_some() {
+                i += 1;
+            }
+            Ok(())
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
+            let mut seen = std::collections::HashSet::new();
+            while let Some(key) = map.next_key::<String>()? {
+                let path = if self.path.is_empty() { key.clone() } else { format!("{}.{key}", self.path) };
+                if !seen.insert(key.clone()) && self.found.borrow().is_none() {
+                    *self.found.borrow_mut() = Some((path.clone(), key));
+                }
+                map.next_value_seed(Walk { path, found: self.found })?;
+            }
+            Ok(())
+        }
+    }
+    let found = RefCell::new(None);
+    let mut de = serde_json::Deserializer::from_str(text);
+    let _ = Walk { path: String::new(), found: &found }.deserialize(&mut de);
+    found.into_inner()
 }
 
 /// Parses and validates model-file text; `label` names it in errors.

@@ -140,7 +140,14 @@ pub fn load_run_input(path: &Path, t_end_ms: f64) -> Result<Scenario, ModelError
     let format = serde_json::from_str::<serde_json::Value>(&text)
         .ok()
         .and_then(|v| v.get("format").and_then(|f| f.as_str()).map(str::to_string));
-    if format.as_deref() == Some(SCENARIO_FORMAT) {
+    // A scenario that does not parse, or names another version, is still
+    // reported as a scenario (not retried as a model file).
+    let scenario_tag = SCENARIO_FORMAT.split('/').next().expect("a name before the version");
+    let looks_like_scenario = match &format {
+        Some(f) => f.starts_with(scenario_tag),
+        None => text.contains(&format!("\"{scenario_tag}/")),
+    };
+    if looks_like_scenario {
         parse_scenario(&text, &label, path.parent().unwrap_or(Path::new(".")))
     } else {
         let model = super::parse(&text, &label)?;
