@@ -465,3 +465,15 @@ fn compare_cannot_be_passed_by_a_broken_file() {
     let out = stickleg(&["compare", t, coarse.to_str().unwrap(), "--columns", "alpha_deg,beta_deg", "--atol", "0.1"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
 }
+
+#[test]
+fn the_state_at_t_end_is_written_even_off_the_output_grid() {
+    let dir = scratch("tend");
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
+    let out = stickleg(&["run", scenario, "--out", dir.to_str().unwrap(), "--t-end-ms", "10", "--dt-ms", "3", "--no-metrics"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let trace = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+    let times: Vec<&str> = trace.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+    assert_eq!(times, ["0", "3", "6", "9", "10"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -117,24 +117,46 @@ pub fn time_eq(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(1.0)
 }
 
-/// The output grid k·dt, k = 1, 2, …
+/// The output grid k·dt, k = 1, 2, …, closed by the end of the run: when dt
+/// does not divide it, the end is the last output time all the same.
 #[derive(Debug, Clone, Copy)]
 pub struct OutputGrid {
     pub dt: f64,
     /// Index of the next output time not yet produced.
     pub next: usize,
+    /// The last output time (∞: none).
+    pub end: f64,
 }
 
 impl OutputGrid {
+    /// Index of the last output time, the end.
+    fn last(&self) -> usize {
+        if self.end.is_finite() {
+            // The end, unless k·dt hits it to rounding.
+            let k = (self.end / self.dt).floor() as usize;
+            if time_eq(k as f64 * self.dt, self.end) {
+                k
+            } else {
+                k + 1
+            }
+        } else {
+            usize::MAX
+        }
+    }
+
     pub fn time(&self, k: usize) -> f64 {
-        k as f64 * self.dt
+        if k >= self.last() {
+            self.end
+        } else {
+            k as f64 * self.dt
+        }
     }
 
     /// The output times up to `until` (to the last bits: a time that is
     /// `until` but for rounding counts), from `next` on.
     pub fn times_until(&self, until: f64) -> impl Iterator<Item = f64> + '_ {
         let slack = 1e-12 * until.abs().max(1.0);
-        (self.next..).map(|k| self.time(k)).take_while(move |&t| t <= until + slack)
+        (self.next..=self.last()).map(|k| self.time(k)).take_while(move |&t| t <= until + slack)
     }
 }
 
@@ -293,7 +315,7 @@ pub fn drive(
     sink(&Sample { t: 0.0, y: &y0, k: k0, forces: forces(&setup.leg, &y0, &k0), trigger: setup.trigger, new_spikes: &[] })?;
 
     let ap_duration = setup.scenario.model.coupling.ap_duration;
-    let mut grid = OutputGrid { dt: config.dt, next: 1 };
+    let mut grid = OutputGrid { dt: config.dt, next: 1, end: config.t_end };
     let mut report = StepReport { rows: Rows { n: setup.leg.n_states(), ..Rows::default() }, ..StepReport::default() };
     let mut new_spikes: Vec<(usize, f64)> = Vec::new();
     let mut stalled = 0;

@@ -107,7 +107,8 @@ pub fn simulate(net: &Network, run: &Run<'_>, options: &Options) -> Result<Trace
             queue.push(s.t, Event::Switch { index });
         }
     }
-    let mut grid = run.sample_dt.map(|dt| OutputGrid { dt, next: 1 });
+    // Open-loop samples stay on the grid (the calibration's metrics assume it).
+    let mut grid = run.sample_dt.map(|dt| OutputGrid { dt, next: 1, end: f64::INFINITY });
     if grid.is_some() {
         trace.samples.push((0.0, run.y0.clone()));
     }
