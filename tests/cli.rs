@@ -477,3 +477,19 @@ fn the_state_at_t_end_is_written_even_off_the_output_grid() {
     assert_eq!(times, ["0", "3", "6", "9", "10"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_model_without_what_the_closed_loop_needs_is_refused_before_any_file() {
+    let dir = scratch("notrigger");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut m: serde_json::Value = serde_json::from_str(stickleg::model::BUILTIN_LEG).unwrap();
+    m["drives"].as_array_mut().unwrap().retain(|d| d.get("input").and_then(|i| i.as_str()) != Some("beta_trigger"));
+    let model = dir.join("no_trigger.json");
+    std::fs::write(&model, m.to_string()).unwrap();
+    let out_dir = dir.join("out");
+    let out = stickleg(&["run", model.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--t-end-ms", "10"]);
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("beta_trigger"));
+    assert!(!out_dir.exists(), "nothing is written for a model that cannot run");
+    let _ = std::fs::remove_dir_all(&dir);
+}

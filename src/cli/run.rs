@@ -103,6 +103,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         partition: args.solver.partition(&RUN_DEFAULTS)?,
         metrics: !args.no_metrics,
     };
+    crate::sim::driver::Setup::new(&scenario).map_err(|e| CliError::input(format!("{}: {e}", args.input.display())))?;
     let out = prepare_out_dir(&args.out)?;
     let done = execute(scenario, &args.input, &settings, &out, |_| {})?;
     print_stdout(&done.text)
@@ -142,6 +143,10 @@ pub fn execute(
     let RunSettings { t_end, dt, onsets, ref options, ref partition, metrics: with_metrics } = *settings;
     let label = scenario.model_path.as_ref().map_or("built-in".into(), |p| p.display().to_string());
     let leg = Leg::new(&scenario.model, &label).map_err(|e| CliError::input(e.to_string()))?;
+    // What the closed loop needs (the motoneurons, the trigger and direction
+    // inputs) is looked up now, so a model without it is bad input (exit 2)
+    // before any file is opened, not a run that fails half-way.
+    crate::sim::driver::Setup::new(&scenario).map_err(|e| CliError::input(format!("{label}: {e}")))?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
 
     let trace_path = out.join("trace.csv");
