@@ -493,3 +493,21 @@ fn a_model_without_what_the_closed_loop_needs_is_refused_before_any_file() {
     assert!(!out_dir.exists(), "nothing is written for a model that cannot run");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn runaway_work_is_refused_before_it_starts() {
+    let dir = scratch("runaway");
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
+    let out = dir.to_str().unwrap();
+    expect_input_error(&["run", scenario, "--out", out, "--t-end-ms", "1e308"], "--max-t-end-ms");
+    expect_input_error(&["run", scenario, "--out", out, "--t-end-ms", "500", "--dt-ms", "1e-9"], "--max-rows");
+    // Raised limits are honoured.
+    let ok = stickleg(&["run", scenario, "--out", out, "--t-end-ms", "20", "--dt-ms", "0.5", "--max-rows", "41", "--no-metrics"]);
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    expect_input_error(&["run", scenario, "--out", out, "--t-end-ms", "20", "--dt-ms", "0.5", "--max-rows", "40"], "--max-rows");
+    // A device that never ends is not read to the end.
+    if std::path::Path::new("/dev/zero").exists() {
+        expect_input_error(&["run", "/dev/zero", "--out", out], "larger than 16 MiB");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

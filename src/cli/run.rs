@@ -37,6 +37,13 @@ pub struct RunArgs {
     /// memory, so memory stays flat however long the run (for very long runs).
     #[arg(long)]
     pub no_metrics: bool,
+    /// Longest run accepted [ms] (a guard against a mistyped --t-end-ms).
+    #[arg(long, default_value_t = 1.0e7, allow_hyphen_values = true)]
+    pub max_t_end_ms: f64,
+    /// Most rows trace.csv may get, t_end / dt + 1 (about 1 kB each; the
+    /// default allows some 10 GB).
+    #[arg(long, default_value_t = 10_000_000)]
+    pub max_rows: u64,
     #[command(flatten)]
     pub solver: SolverArgs,
 }
@@ -95,6 +102,20 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     if dt > t_end {
         return Err(CliError::input(format!("--dt-ms: must not exceed the run's length ({t_end} ms), got {dt}")));
     }
+    let max_t_end = positive("--max-t-end-ms", args.max_t_end_ms)?;
+    if t_end > max_t_end {
+        return Err(CliError::input(format!("--t-end-ms: {} ms is longer than --max-t-end-ms ({} ms); raise that if you mean it", num(t_end), num(max_t_end))));
+    }
+    let rows = (t_end / dt).ceil() + 1.0;
+    if rows > args.max_rows as f64 {
+        return Err(CliError::input(format!(
+            "--dt-ms: {} ms over {} ms gives {} rows of trace.csv, more than --max-rows ({}); raise that if you mean it",
+            num(dt),
+            num(t_end),
+            num(rows),
+            args.max_rows
+        )));
+    }
     let settings = RunSettings {
         t_end,
         dt,
@@ -107,6 +128,16 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let out = prepare_out_dir(&args.out)?;
     let done = execute(scenario, &args.input, &settings, &out, |_| {})?;
     print_stdout(&done.text)
+}
+
+/// A number for a message: plain in the usual range, else in e-notation
+/// (1e308 rather than 309 digits).
+fn num(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e7).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
 }
 
 /// What a run is asked to do, flags already checked.

@@ -126,7 +126,7 @@ fn check(file: &ScenarioFile, label: &str, model: &Model) -> Result<(), ModelErr
 pub fn parse_scenario(text: &str, label: &str, dir: &Path) -> Result<Scenario, ModelError> {
     let file: ScenarioFile = super::from_json(text, label)?;
     let model_path = dir.join(&file.model);
-    let model_text = std::fs::read_to_string(&model_path).map_err(|source| ModelError::Io { path: model_path.clone(), source })?;
+    let model_text = super::read_input(&model_path)?;
     let model = super::parse(&model_text, &model_path.display().to_string())?;
     check(&file, label, &model)?;
     Ok(Scenario { file, model_path: Some(model_path), model_text, model, scenario_text: text.to_string() })
@@ -135,7 +135,7 @@ pub fn parse_scenario(text: &str, label: &str, dir: &Path) -> Result<Scenario, M
 /// Reads either a scenario or a model file (told apart by `format`). A model
 /// file gets the default scenario with `t_end_ms`.
 pub fn load_run_input(path: &Path, t_end_ms: f64) -> Result<Scenario, ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io { path: path.to_path_buf(), source })?;
+    let text = super::read_input(path)?;
     let label = path.display().to_string();
     let format = serde_json::from_str::<serde_json::Value>(&text)
         .ok()
