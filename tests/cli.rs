@@ -511,3 +511,18 @@ fn runaway_work_is_refused_before_it_starts() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_run_too_short_for_the_metrics_says_so_instead_of_printing_nan() {
+    let dir = scratch("short");
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
+    let out = stickleg(&["run", scenario, "--out", dir.to_str().unwrap(), "--t-end-ms", "300"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not judged"));
+    assert!(!String::from_utf8_lossy(&out.stdout).contains("NaN"));
+    let json = std::fs::read_to_string(dir.join("run.json")).unwrap();
+    assert!(!json.contains("NaN"), "run.json holds NaN");
+    let run: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(run["targets_judged"], false);
+    let _ = std::fs::remove_dir_all(&dir);
+}

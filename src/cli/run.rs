@@ -265,7 +265,9 @@ pub fn execute(
         "spike_counts": MOTONEURONS.iter().enumerate().map(|(i, n)| (n.to_string(), spike_counts[i])).collect::<std::collections::BTreeMap<_, _>>(),
         "metrics_after_ms": metrics::SKIP_MS,
         "metrics": m,
-        "targets": targets,
+        // Without a complete cycle there is nothing to judge (no NaN rows).
+        "targets": if m.get("step_period_ms").is_some_and(|s| s.n > 0) { json!(targets) } else { json!([]) },
+        "targets_judged": with_metrics && m.get("step_period_ms").is_some_and(|s| s.n > 0),
     });
     let json_path = out.join("run.json");
     output::write_json(&json_path, &run_json).with_context(|| format!("writing {}", json_path.display()))?;
@@ -279,18 +281,29 @@ pub fn execute(
         outcome.trigger_switch_count,
         metrics::SKIP_MS
     );
-    for r in &targets {
+    // The step metrics average whole cycles after SKIP_MS: a shorter run has
+    // none, and its targets would read NaN. Say so instead of judging.
+    let cycles = m.get("step_period_ms").map_or(0, |s| s.n);
+    let judged = with_metrics && cycles > 0;
+    if with_metrics && !judged {
+        eprintln!(
+            "warning: no complete step cycle after {} ms in this {t_end} ms run: the step metrics and targets are not judged (run.json: \"targets_judged\": false)",
+            metrics::SKIP_MS
+        );
+        text.push_str(&format!("(no complete step cycle after {} ms: targets not judged)\n", metrics::SKIP_MS));
+    }
+    for r in targets.iter().filter(|_| judged) {
         text.push_str(&format!("{}  {:<60} {:<34} [{}]\n", if r.pass { "pass" } else { "FAIL" }, r.target, r.value, r.requirement));
     }
     let g = |k: &str| m.get(k).map_or(f64::NAN, |s| s.mean);
-    if with_metrics {
+    if judged {
         text.push_str(&format!(
             "trigger on (beta < 38 deg) for {:.4} of the period; retractor burst {:.4}, retraction {:.4}\n",
             g("trigger_on_fraction"),
             g("retractor_burst_fraction"),
             g("retraction_fraction")
         ));
-    } else {
+    } else if !with_metrics {
         text.push_str("(metrics and targets skipped: --no-metrics)\n");
     }
     text.push_str(&format!("wrote trace.csv, spikes.csv and run.json to {}\n", out.display()));
