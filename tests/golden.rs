@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 
 use stickleg::cli::{MONOLITHIC_RUN, RUN_DEFAULTS};
 use stickleg::sim::closed_loop::PartitionOptions;
-use stickleg::cvode::{AbsTol, Method, Nonlinear, Options};
+use stickleg::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
 use stickleg::model;
 use stickleg::output::compare::{compare_spikes, compare_traces, Tolerance};
 use stickleg::output::table::{SpikeTable, Table};
@@ -161,10 +161,20 @@ fn check(name: &str, what: &str, trace_text: &str, spike_text: &str) -> (String,
     (worst.column.clone(), worst.wrms, onset)
 }
 
+/// The rerun's setup: the golden files' method and tolerance, with KLU on
+/// the analytic Jacobian instead of dense LU on difference quotients
+/// (2.6 times faster here). Newton converges to the same solution either
+/// way, so the rerun must match the golden file within its tolerances; the
+/// files themselves are written with `golden_options`.
+fn rerun_options() -> Options {
+    Options { linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..golden_options() }
+}
+
 fn golden_and_second_method(name: &str) {
-    let (trace_text, spike_text) = run(name, golden_options());
+    let update = std::env::var_os("UPDATE_GOLDEN").is_some();
+    let (trace_text, spike_text) = run(name, if update { golden_options() } else { rerun_options() });
     let (tp, sp) = golden_paths(name);
-    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+    if update {
         std::fs::create_dir_all(tp.parent().unwrap()).unwrap();
         stickleg::output::write_file(&tp, trace_text.as_bytes()).unwrap();
         stickleg::output::write_file(&sp, spike_text.as_bytes()).unwrap();
@@ -176,7 +186,8 @@ fn golden_and_second_method(name: &str) {
         "{name}: models/leg.json changed since the golden file was written; regenerate with UPDATE_GOLDEN=1 if intended"
     );
     let (col, wrms, onset) = check(name, "BDF rerun", &trace_text, &spike_text);
-    eprintln!("{name}: BDF rerun vs golden: largest WRMS {col} = {wrms:.3e}, largest onset difference {onset:.3e} ms");
+    eprintln!("{name}: BDF rerun (KLU) vs golden: largest WRMS {col} = {wrms:.3e}, largest onset difference {onset:.3e} ms");
+    assert!(wrms <= 0.1, "{name}: the same method with another linear solver uses a tenth of the tolerance ({col}: {wrms:.3})");
 
     // The second method: Adams–Moulton, same tolerance, same checks.
     let (trace_text, spike_text) = run(name, second_method());
