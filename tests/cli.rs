@@ -491,6 +491,17 @@ fn a_model_without_what_the_closed_loop_needs_is_refused_before_any_file() {
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stderr).contains("beta_trigger"));
     assert!(!out_dir.exists(), "nothing is written for a model that cannot run");
+    // The other closed-loop commands refuse it the same way.
+    for args in [
+        vec!["phases", "--model", model.to_str().unwrap(), "--out", out_dir.to_str().unwrap()],
+        vec!["bench", model.to_str().unwrap(), "--t-end-ms", "10", "--repeat", "1"],
+        vec!["convergence", model.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--t-end-ms", "10"],
+    ] {
+        let out = stickleg(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(String::from_utf8_lossy(&out.stderr).contains("beta_trigger"), "{args:?}");
+        assert!(!out_dir.exists(), "{args:?} wrote {out_dir:?}");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

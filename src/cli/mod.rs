@@ -111,6 +111,12 @@ pub(crate) fn load_model(path: Option<&Path>) -> Result<(Model, String), CliErro
     }
 }
 
+/// Checks that `scenario`'s model has what the closed loop needs (the
+/// motoneurons, the trigger and direction inputs): bad input, exit 2.
+pub(crate) fn check_closed_loop(scenario: &model::Scenario, input: &Path) -> Result<(), CliError> {
+    crate::sim::driver::Setup::new(scenario).map(|_| ()).map_err(|e| CliError::input(format!("{}: {e}", input.display())))
+}
+
 /// Creates the output folder (and parents), with an error naming the flag.
 pub(crate) fn prepare_out_dir(dir: &Path) -> Result<PathBuf, CliError> {
     std::fs::create_dir_all(dir)

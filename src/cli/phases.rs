@@ -54,6 +54,7 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
         Some(p) => model::load_run_input(p, DEFAULT_T_END_MS).map_err(|e| CliError::input(e.to_string()))?,
         None => model::Scenario::default_for(model::builtin(), None, model::BUILTIN_LEG.to_string(), DEFAULT_T_END_MS),
     };
+    super::check_closed_loop(&base, args.model.as_deref().unwrap_or(std::path::Path::new("built-in models/leg.json")))?;
     let out = prepare_out_dir(&args.out)?;
     let config = RunConfig { t_end: 0.0, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false, partition };
     let mut rows: Vec<PhaseRow> = Vec::new();

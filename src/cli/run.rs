@@ -82,13 +82,16 @@ fn keep_partial(
         "partial_trace": if kept { Some("trace.partial.csv") } else { None },
         "partial_spikes": if spikes_kept { Some("spikes.partial.csv") } else { None },
     });
-    let _ = output::write_json(&out.join("run.partial.json"), &note);
+    let noted = output::write_json(&out.join("run.partial.json"), &note).is_ok();
     let mut msg = format!("closed-loop run failed: {error}");
     if let Some(h) = hint {
         msg.push_str(&format!("\nhint: {h}"));
     }
     if kept {
-        msg.push_str(&format!("\nthe trace up to the failure is in {} (run.partial.json says more)", partial.display()));
+        msg.push_str(&format!("\nthe trace up to the failure is in {}", partial.display()));
+        if noted {
+            msg.push_str(" (run.partial.json says more)");
+        }
     }
     CliError::Run(anyhow::anyhow!(msg))
 }
@@ -124,7 +127,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         partition: args.solver.partition(&RUN_DEFAULTS)?,
         metrics: !args.no_metrics,
     };
-    crate::sim::driver::Setup::new(&scenario).map_err(|e| CliError::input(format!("{}: {e}", args.input.display())))?;
+    super::check_closed_loop(&scenario, &args.input)?;
     let out = prepare_out_dir(&args.out)?;
     let done = execute(scenario, &args.input, &settings, &out, |_| {})?;
     print_stdout(&done.text)
