@@ -130,6 +130,12 @@ fn calibrate_check_prints_the_table_with_its_one_known_failure() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("1 of"));
 }
 
+/// The value of KiSAO parameter `id` in a run.json.
+fn kisao_param(run: &serde_json::Value, id: &str) -> serde_json::Value {
+    let params = run["kisao"]["parameters"].as_array().unwrap();
+    params.iter().find(|p| p["kisao_id"] == id).unwrap_or_else(|| panic!("{id} missing"))["value"].clone()
+}
+
 #[test]
 fn run_writes_trace_spikes_and_run_json() {
     let dir = scratch("run");
@@ -155,8 +161,7 @@ fn run_writes_trace_spikes_and_run_json() {
     assert_eq!(run["kisao"]["algorithm"]["kisao_id"], "KISAO:0000019");
     // The default setup: Adams-Moulton with fixed-point (functional) iteration.
     assert_eq!(run["kisao"]["method"]["kisao_id"], "KISAO:0000280");
-    let params = run["kisao"]["parameters"].as_array().unwrap();
-    let param = |id: &str| params.iter().find(|p| p["kisao_id"] == id).unwrap_or_else(|| panic!("{id} missing"))["value"].clone();
+    let param = |id: &str| kisao_param(&run, id);
     assert_eq!(param("KISAO:0000209"), 1e-7);
     assert_eq!(param("KISAO:0000476"), "Functional");
     assert_eq!(param("KISAO:0000477"), "none");
@@ -168,8 +173,7 @@ fn run_writes_trace_spikes_and_run_json() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
     assert_eq!(run["kisao"]["method"]["kisao_id"], "KISAO:0000288");
-    let params = run["kisao"]["parameters"].as_array().unwrap();
-    let param = |id: &str| params.iter().find(|p| p["kisao_id"] == id).unwrap_or_else(|| panic!("{id} missing"))["value"].clone();
+    let param = |id: &str| kisao_param(&run, id);
     assert_eq!(param("KISAO:0000476"), "Newton");
     assert_eq!(param("KISAO:0000477"), "KLU");
     assert_eq!(param("KISAO:0000211"), 1e-7);

@@ -107,6 +107,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
                 return Err(CliError::input(format!("--models {}: no scenario file {name}.json there", args.models.display())));
             }
             let s = model::load_run_input(&path, super::run::DEFAULT_T_END_MS).map_err(|e| CliError::input(e.to_string()))?;
+            super::check_closed_loop(&s, &path)?;
             Ok((name, what, s, path))
         })
         .collect::<Result<_, _>>()?;

@@ -165,7 +165,8 @@ pub struct RunDone {
     pub text: String,
 }
 
-/// Runs `scenario` (read from `input`) and writes trace.csv, spikes.csv and
+/// Runs `scenario` (read from `input`, and checked by
+/// [`super::check_closed_loop`]) and writes trace.csv, spikes.csv and
 /// run.json to `out`; `progress` sees the simulated time of every output step.
 pub fn execute(
     mut scenario: Scenario,
@@ -177,10 +178,6 @@ pub fn execute(
     let RunSettings { t_end, dt, onsets, ref options, ref partition, metrics: with_metrics } = *settings;
     let label = scenario.model_path.as_ref().map_or("built-in".into(), |p| p.display().to_string());
     let leg = Leg::new(&scenario.model, &label).map_err(|e| CliError::input(e.to_string()))?;
-    // What the closed loop needs (the motoneurons, the trigger and direction
-    // inputs) is looked up now, so a model without it is bad input (exit 2)
-    // before any file is opened, not a run that fails half-way.
-    crate::sim::driver::Setup::new(&scenario).map_err(|e| CliError::input(format!("{label}: {e}")))?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
 
     let trace_path = out.join("trace.csv");

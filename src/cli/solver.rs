@@ -7,6 +7,7 @@ use clap::ValueEnum;
 use super::{positive, CliError};
 use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
 use crate::sim::closed_loop::PartitionOptions;
+use crate::sim::partitioned::DEFAULT_LEAD_MS;
 
 /// Solver settings shared by the commands; a flag not given takes the
 /// command's default ([`SolverDefaults`]).
@@ -27,7 +28,7 @@ pub struct SolverArgs {
     pub instance: Vec<String>,
     /// With --solver partitioned: how far the network runs ahead of the
     /// motoneurons and joints before they follow [ms].
-    #[arg(long, default_value_t = 5.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = DEFAULT_LEAD_MS, allow_hyphen_values = true)]
     pub lead_ms: f64,
     /// With --solver partitioned: only stop the joints at their muscles'
     /// spike onsets instead of restarting them there (CVodeReInit); for
@@ -212,7 +213,7 @@ impl SolverArgs {
         let d = Self::default();
         self.solver.is_none()
             && self.instance.is_empty()
-            && self.lead_ms == 5.0
+            && self.lead_ms == DEFAULT_LEAD_MS
             && !self.no_joint_restart
             && self.method.is_none()
             && self.nonlinear.is_none()
@@ -225,7 +226,7 @@ impl SolverArgs {
     }
 
     fn default_for_options() -> Self {
-        SolverArgs { max_steps: 100_000, lead_ms: 5.0, ..Default::default() }
+        SolverArgs { max_steps: 100_000, lead_ms: DEFAULT_LEAD_MS, ..Default::default() }
     }
 
     /// The partitioned solver's settings per kind of instance, if it is the

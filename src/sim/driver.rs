@@ -19,7 +19,7 @@ use std::collections::BinaryHeap;
 
 use crate::cvode::Stats;
 use crate::model::{Direction, Scenario};
-use crate::system::coupling::PairCoupling;
+use crate::system::coupling::{PairCoupling, Side};
 use crate::system::leg::{Leg, Moduli};
 
 use super::closed_loop::{forces, Outcome, RunConfig, RunError, Sample, Timing, MOTONEURONS};
@@ -240,6 +240,43 @@ pub trait Integration {
     /// Time spent in right-hand sides and root functions [s], if measured.
     fn callback_time(&self) -> (f64, f64) {
         (0.0, 0.0)
+    }
+}
+
+/// Accepts an onset unless it falls within the AP of the same motoneuron:
+/// an upward crossing during an AP is not a new AP.
+#[derive(Debug, Clone, Copy)]
+pub struct OnsetFilter {
+    last: [f64; 4],
+    ap_duration: f64,
+}
+
+impl OnsetFilter {
+    pub fn new(ap_duration: f64) -> Self {
+        OnsetFilter { last: [f64::NEG_INFINITY; 4], ap_duration }
+    }
+
+    /// Records `t` as the last onset of `mn` (when a cut step drops later ones).
+    pub fn set(&mut self, mn: usize, t: f64) {
+        self.last[mn] = t;
+    }
+
+    pub fn accept(&mut self, mn: usize, t: f64) -> bool {
+        if t - self.last[mn] < self.ap_duration {
+            return false;
+        }
+        self.last[mn] = t;
+        true
+    }
+}
+
+/// The pair and the side a motoneuron's onsets drive.
+pub fn side_of(mn: usize) -> (usize, Side) {
+    match mn {
+        0 => (0, Side::First),
+        1 => (0, Side::Second),
+        2 => (1, Side::First),
+        _ => (1, Side::Second),
     }
 }
 

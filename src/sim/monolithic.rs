@@ -9,49 +9,12 @@
 //! and cost about a quarter more time.)
 
 use crate::cvode::{Integrator, OdeProblem, Options, SparsityPattern, Status};
-use crate::system::coupling::{PairCoupling, Side};
+use crate::system::coupling::PairCoupling;
 use crate::system::jacobian::JacobianLayout;
 use crate::system::leg::{Leg, Moduli};
 
 use super::closed_loop::{OnsetDetection, RunError};
-use super::driver::{time_eq, InstanceStats, Integration, OutputGrid, Setup, StepReport};
-
-/// Accepts an onset unless it falls within the AP of the same motoneuron:
-/// an upward crossing during an AP is not a new AP.
-#[derive(Debug, Clone, Copy)]
-pub struct OnsetFilter {
-    last: [f64; 4],
-    ap_duration: f64,
-}
-
-impl OnsetFilter {
-    pub fn new(ap_duration: f64) -> Self {
-        OnsetFilter { last: [f64::NEG_INFINITY; 4], ap_duration }
-    }
-
-    /// Records `t` as the last onset of `mn` (when a cut step drops later ones).
-    pub fn set(&mut self, mn: usize, t: f64) {
-        self.last[mn] = t;
-    }
-
-    pub fn accept(&mut self, mn: usize, t: f64) -> bool {
-        if t - self.last[mn] < self.ap_duration {
-            return false;
-        }
-        self.last[mn] = t;
-        true
-    }
-}
-
-/// The pair and the side a motoneuron's onsets drive.
-pub fn side_of(mn: usize) -> (usize, Side) {
-    match mn {
-        0 => (0, Side::First),
-        1 => (0, Side::Second),
-        2 => (1, Side::First),
-        _ => (1, Side::Second),
-    }
-}
+use super::driver::{side_of, time_eq, InstanceStats, Integration, OnsetFilter, OutputGrid, Setup, StepReport};
 
 struct LegProblem {
     /// Time the callbacks (costs two clock reads per call: `bench` only).
@@ -185,25 +148,26 @@ impl Integration for Monolithic {
         }
         let mut restart = false;
         // Rows at the output times passed, read from the step's interpolant.
-        let times: Vec<f64> = grid.times_until(reached).collect();
-        for t in times {
-            let y = if time_eq(t, reached) || t > reached { self.ode.state().to_vec() } else { self.ode.dky(t, 0)?.to_vec() };
+        for t in grid.times_until(reached) {
+            let y = if time_eq(t, reached) || t > reached { self.ode.state() } else { self.ode.dky(t, 0)? };
+            report.rows.y.extend_from_slice(y);
             report.rows.t.push(t);
-            report.rows.y.extend_from_slice(&y);
             report.rows.k.push(self.ode.problem().moduli(t));
             if self.onsets == OnsetDetection::OutputSteps {
                 // The paper's scheme: an onset is seen at the first output step
                 // above threshold and dated there; the step ends there.
                 let (mn_v, threshold) = (self.ode.problem().mn_v, self.ode.problem().spike_threshold);
+                let row = report.rows.len() - 1;
                 let mut found = false;
                 for i in 0..4 {
-                    let v = y[mn_v[i]];
+                    let v = report.rows.state(row)[mn_v[i]];
                     if self.prev_v[i] < threshold && v >= threshold {
                         found |= self.onset(i, t, report);
                     }
                     self.prev_v[i] = v;
                 }
                 if found {
+                    let y = report.rows.state(row).to_vec();
                     self.ode.reinit(t, &y)?;
                     report.reached = t;
                     return Ok(());

@@ -31,7 +31,11 @@ use crate::system::network::{Cell, Network};
 
 use super::closed_loop::{OnsetDetection, RunError, MOTONEURONS};
 use super::driver::{time_eq, InstanceStats, Integration, OutputGrid, Setup, StepReport};
-use super::monolithic::{side_of, OnsetFilter};
+use super::driver::{side_of, OnsetFilter};
+
+/// How far the network runs ahead by default [ms] (README: 2–20 ms cost
+/// within 6 % of each other).
+pub const DEFAULT_LEAD_MS: f64 = 5.0;
 
 /// The solver settings of each kind of instance.
 #[derive(Debug, Clone, PartialEq)]
@@ -66,7 +70,7 @@ impl PartitionOptions {
             network: base.scaled(0.01),
             motoneurons: small.clone(),
             joints: small,
-            lead_ms: 5.0,
+            lead_ms: DEFAULT_LEAD_MS,
             restart_joints_at_onsets: true,
         }
     }
@@ -213,9 +217,9 @@ impl OdeProblem for MnProblem {
         self.cell.n_states()
     }
     fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) {
+        // The cell's synapses index its sources by position (see `new`).
         let p = &self.presynaptic;
-        let pos = |j: usize| p.components.iter().position(|&x| x == j).expect("a source of this cell");
-        self.cell.rhs(y, |j| p.value(pos(j), t), &self.levels, ydot);
+        self.cell.rhs(y, |c| p.value(c, t), &self.levels, ydot);
     }
     fn n_roots(&self) -> usize {
         1
@@ -283,6 +287,8 @@ pub struct Partitioned {
     pieces: Pieces,
     /// How far the network runs ahead of the followers [ms].
     lead: f64,
+    /// The network's state at a time read from its pieces.
+    scratch: Vec<f64>,
     /// Where each piece sits in the full (monolithic) state vector:
     /// (full offset, leader offset, length) of each network cell.
     network_map: Vec<(usize, usize, usize)>,
@@ -328,10 +334,19 @@ impl Partitioned {
         let mn_full = setup.mn.map(|i| net.offsets[i]);
         let mut mns = Vec::new();
         let mut mn_sources = Vec::new();
-        for (k, cell) in split.cells.into_iter().enumerate() {
+        for (k, mut cell) in split.cells.into_iter().enumerate() {
             let mut sources: Vec<usize> = cell.synapses.iter().flat_map(|s| std::iter::once(s.pre).chain(s.gate.map(|g| g.0))).collect();
             sources.sort_unstable();
             sources.dedup();
+            // From leader offsets to positions in `sources`, which is what the
+            // cell's pieces hold.
+            let pos = |j: usize| sources.binary_search(&j).expect("a source of this cell");
+            for s in &mut cell.synapses {
+                s.pre = pos(s.pre);
+                if let Some(g) = s.gate.as_mut() {
+                    g.0 = pos(g.0);
+                }
+            }
             mn_sources.push(sources);
             let n = cell.n_states();
             let problem = MnProblem {
@@ -358,6 +373,7 @@ impl Partitioned {
             onsets,
             pieces: Pieces::all(y_net_len),
             lead: options.lead_ms,
+            scratch: vec![0.0; y_net_len],
             network_map,
             prev_v: mn_full.map(|o| setup.y0[o]),
             mn_full,
@@ -372,10 +388,9 @@ impl Partitioned {
     fn network_row(&mut self, t: f64, report: &mut StepReport) -> Result<(), RunError> {
         let base = report.rows.y.len();
         report.rows.y.resize(base + report.rows.n, 0.0);
-        let mut y = vec![0.0; self.pieces.components.len()];
-        self.pieces.state(t, &mut y);
+        self.pieces.state(t, &mut self.scratch);
         for &(full, lead, len) in &self.network_map {
-            report.rows.y[base + full..base + full + len].copy_from_slice(&y[lead..lead + len]);
+            report.rows.y[base + full..base + full + len].copy_from_slice(&self.scratch[lead..lead + len]);
         }
         report.rows.t.push(t);
         report.rows.k.push(Moduli { k_protractor: 0.0, k_retractor: 0.0, k_levator: 0.0, k_depressor: 0.0 });
@@ -587,9 +602,8 @@ impl Integration for Partitioned {
                 self.rewind_mn(k, t_star, start, snap)?;
             }
             self.rewind_pr(t_star, start, &pr_snap, &report.onsets)?;
-            let mut y = vec![0.0; self.pieces.components.len()];
-            self.pieces.state(t_star, &mut y);
-            self.network.reinit(t_star, &y)?;
+            self.pieces.state(t_star, &mut self.scratch);
+            self.network.reinit(t_star, &self.scratch)?;
             let y = self.joints[1].state().to_vec();
             self.joints[1].reinit(t_star, &y)?;
             // The onset filter and the output-step voltages as they stood at t*.
