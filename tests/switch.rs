@@ -96,7 +96,7 @@ fn switch_transients_follow_figs_10_and_11() {
 fn every_phase_switches_within_one_step() {
     let base = scenario("forward.json");
     for (from, to) in [(Direction::Forward, Direction::Backward), (Direction::Backward, Direction::Forward)] {
-        let rows = switching::phase_study(&base, from, to, 4, 1600.0, 1100.0, &config(0.0), |_| {}).unwrap();
+        let rows = switching::phase_study(&base, from, to, switching::PhasePlan { phases: 4, settle_ms: 1600.0, after_ms: 1100.0 }, &config(0.0), |_| {}).unwrap();
         assert_eq!(rows.len(), 4);
         for r in &rows {
             let x = &r.report;

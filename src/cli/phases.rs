@@ -60,7 +60,7 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
     let mut rows: Vec<PhaseRow> = Vec::new();
     print_stdout("from      to        phase  stance  transition        pro/ret spikes in transient  ret pause  IN2 min release\n")?;
     for (from, to) in [(Direction::Forward, Direction::Backward), (Direction::Backward, Direction::Forward)] {
-        let r = switching::phase_study(&base, from, to, args.phases, settle, after, &config, |row| {
+        let r = switching::phase_study(&base, from, to, switching::PhasePlan { phases: args.phases, settle_ms: settle, after_ms: after }, &config, |row| {
             let x = &row.report;
             let _ = print_stdout(&format!(
                 "{:<9} {:<9} {:.3}  {:<6}  {:>6.1} ms ({:.2} T)  {:>3} / {:<3}                    {:.2} T     {:.3}\n",

@@ -178,7 +178,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
                 .into_iter()
                 .map(|(from, to)| {
                     let (bar, config) = (&bar, &config);
-                    scope.spawn(move || switching::phase_study(base, from, to, args.phases, SETTLE_MS, AFTER_MS, config, |row| bar.inc((row.report.t_command_ms + AFTER_MS) as u64)))
+                    scope.spawn(move || switching::phase_study(base, from, to, switching::PhasePlan { phases: args.phases, settle_ms: SETTLE_MS, after_ms: AFTER_MS }, config, |row| bar.inc((row.report.t_command_ms + AFTER_MS) as u64)))
                 })
                 .collect();
             handles.into_iter().map(|h| h.join().expect("phase study thread")).collect()

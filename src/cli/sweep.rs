@@ -117,8 +117,8 @@ fn summary(r: &SweepResult) -> serde_json::Value {
 
 fn print_table(results: &[SweepResult]) {
     println!(
-        "{:<10} {:>8} {:>8} {:>11} {:>9} {:>11} {:>9} {:>12} {:>15} {:>15}  {}",
-        "sweep", "T_sw ms", "target°", "angle@Tsw°", "rel.err%", "vel@Tsw°/s", "vel/peak%", "acc@Tsw°/s²", "ratio printed", "ratio Eq.19-21", "within 1%"
+        "{:<10} {:>8} {:>8} {:>11} {:>9} {:>11} {:>9} {:>12} {:>15} {:>15}  within 1%",
+        "sweep", "T_sw ms", "target°", "angle@Tsw°", "rel.err%", "vel@Tsw°/s", "vel/peak%", "acc@Tsw°/s²", "ratio printed", "ratio Eq.19-21"
     );
     for r in results {
         let ratio_name = if r.spec.kind.is_pr() { "kR/kP" } else { "kD/kL" };

@@ -47,8 +47,11 @@ pub struct FnProblem<F, G> {
     roots: G,
 }
 
+/// Root functions of a problem that has none.
+pub type NoRoots = fn(f64, &[f64], &mut [f64]);
+
 /// The right-hand side `f` as a problem without root functions.
-pub fn from_fn<F>(dim: usize, rhs: F) -> FnProblem<F, fn(f64, &[f64], &mut [f64])>
+pub fn from_fn<F>(dim: usize, rhs: F) -> FnProblem<F, NoRoots>
 where
     F: FnMut(f64, &[f64], &mut [f64]),
 {

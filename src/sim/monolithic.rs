@@ -159,8 +159,8 @@ impl Integration for Monolithic {
                 let (mn_v, threshold) = (self.ode.problem().mn_v, self.ode.problem().spike_threshold);
                 let row = report.rows.len() - 1;
                 let mut found = false;
-                for i in 0..4 {
-                    let v = report.rows.state(row)[mn_v[i]];
+                for (i, &o) in mn_v.iter().enumerate() {
+                    let v = report.rows.state(row)[o];
                     if self.prev_v[i] < threshold && v >= threshold {
                         found |= self.onset(i, t, report);
                     }

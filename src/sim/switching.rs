@@ -250,18 +250,22 @@ pub struct PhaseRow {
     pub report: SwitchReport,
 }
 
-/// Sends the command `from → to` at `n` evenly spaced phases of one step
-/// cycle after `settle` ms, running `after` ms past each command.
-pub fn phase_study(
-    base: &Scenario,
-    from: Direction,
-    to: Direction,
-    n: usize,
-    settle: f64,
-    after: f64,
-    config: &RunConfig,
-    mut progress: impl FnMut(&PhaseRow),
-) -> Result<Vec<PhaseRow>, RunError> {
+/// Where a phase study sends its commands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhasePlan {
+    /// Number of evenly spaced phases of one step cycle.
+    pub phases: usize,
+    /// Time before the cycle the commands fall in [ms].
+    pub settle_ms: f64,
+    /// How long each run goes on past its command [ms].
+    pub after_ms: f64,
+}
+
+/// Sends the command `from → to` at `plan.phases` evenly spaced phases of
+/// one step cycle after `plan.settle_ms`, running `plan.after_ms` past each
+/// command.
+pub fn phase_study(base: &Scenario, from: Direction, to: Direction, plan: PhasePlan, config: &RunConfig, mut progress: impl FnMut(&PhaseRow)) -> Result<Vec<PhaseRow>, RunError> {
+    let PhasePlan { phases: n, settle_ms: settle, after_ms: after } = plan;
     // Where the cycles fall: levator onsets of the unswitched run.
     let mut reference = base.clone();
     reference.file.commands = vec![CommandSpec { t_ms: 0.0, direction: from }];

@@ -423,10 +423,8 @@ impl Network {
         let leader = self.subnetwork(&keep);
         // Offsets of the kept neurons in the leader's state vector.
         let mut leader_offset = vec![usize::MAX; self.names.len()];
-        let mut k = 0;
-        for i in (0..self.names.len()).filter(|&i| keep[i]) {
+        for (k, i) in (0..self.names.len()).filter(|&i| keep[i]).enumerate() {
             leader_offset[i] = leader.offsets[k];
-            k += 1;
         }
         let cells = followers
             .iter()
