@@ -18,7 +18,8 @@
 
 use std::path::PathBuf;
 
-const FIX: &str = "apt-get install -y libsundials-dev libsuitesparse-dev libclang-dev fonts-dejavu-core";
+const FIX: &str =
+    "apt-get install -y libsundials-dev libsuitesparse-dev libclang-dev fonts-dejavu-core";
 
 /// Where Debian puts SuiteSparse's headers (klu.h, included by sunlinsol_klu.h).
 const SUITESPARSE_INCLUDE: &str = "/usr/include/suitesparse";
@@ -85,7 +86,8 @@ fn main() {
 fn bind_klu(include: &std::path::Path) {
     let header = include.join("sunlinsol").join("sunlinsol_klu.h");
     println!("cargo:rerun-if-changed={}", header.display());
-    let suitesparse = std::env::var("SUITESPARSE_INCLUDE_DIR").unwrap_or_else(|_| SUITESPARSE_INCLUDE.to_string());
+    let suitesparse = std::env::var("SUITESPARSE_INCLUDE_DIR")
+        .unwrap_or_else(|_| SUITESPARSE_INCLUDE.to_string());
     println!("cargo:rerun-if-env-changed=SUITESPARSE_INCLUDE_DIR");
     if !header.is_file() || !std::path::Path::new(&suitesparse).join("klu.h").is_file() {
         fail(&format!(
@@ -102,8 +104,11 @@ fn bind_klu(include: &std::path::Path) {
         .raw_line("use sundials_sys::{N_Vector, SUNContext, SUNLinearSolver, SUNMatrix};")
         .generate()
         .unwrap_or_else(|e| fail(&format!("bindgen could not read {}: {e}", header.display())));
-    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR")).join("klu_bindings.rs");
-    bindings.write_to_file(&out).unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", out.display())));
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"))
+        .join("klu_bindings.rs");
+    bindings
+        .write_to_file(&out)
+        .unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", out.display())));
     println!("cargo:rustc-link-lib=dylib=sundials_sunlinsolklu");
     println!("cargo:rustc-link-lib=dylib=klu");
 }

@@ -13,7 +13,10 @@ fn evaluate(file: &ModelFile) -> Evaluation {
 }
 
 fn row<'a>(e: &'a Evaluation, starts_with: &str) -> &'a calibrate::Row {
-    e.rows.iter().find(|r| r.target.starts_with(starts_with)).unwrap_or_else(|| panic!("no row {starts_with}"))
+    e.rows
+        .iter()
+        .find(|r| r.target.starts_with(starts_with))
+        .unwrap_or_else(|| panic!("no row {starts_with}"))
 }
 
 /// The one open-loop target the reference model misses, since IN2 has a
@@ -25,30 +28,74 @@ const KNOWN_SHORTFALL: &str = "MN_ret: worst first/last";
 #[test]
 fn reference_model_meets_every_open_loop_target_but_one() {
     let e = evaluate(&model::builtin().file);
-    for r in e.rows.iter().filter(|r| !r.target.starts_with(KNOWN_SHORTFALL)) {
-        assert!(r.pass, "{}: {} (needs {})", r.target, r.value, r.requirement);
+    for r in e
+        .rows
+        .iter()
+        .filter(|r| !r.target.starts_with(KNOWN_SHORTFALL))
+    {
+        assert!(
+            r.pass,
+            "{}: {} (needs {})",
+            r.target, r.value, r.requirement
+        );
     }
     // The shortfall, in numbers: 0.552 against <= 0.5. It still adapts (the
     // last interval is 1.8 times the first); a change past 0.6 shows here.
     let short = row(&e, KNOWN_SHORTFALL);
-    assert!(!short.pass, "MN_ret adaptation passes again: {}; drop KNOWN_SHORTFALL and say so in the README", short.value);
-    let ratio: f64 = short.value.split_whitespace().next().unwrap().parse().unwrap();
+    assert!(
+        !short.pass,
+        "MN_ret adaptation passes again: {}; drop KNOWN_SHORTFALL and say so in the README",
+        short.value
+    );
+    let ratio: f64 = short
+        .value
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
     assert!(ratio < 0.6, "MN_ret first/last ISI {ratio}");
     // The numbers behind the verdicts, with the tolerances.
     let ld = e.ld.expect("the LD CPG oscillates");
-    assert!((ld.period_mean - 500.0).abs() <= 25.0, "period {}", ld.period_mean);
-    assert!((ld.share_a - 0.375).abs() <= 0.05, "C3 share {}", ld.share_a);
+    assert!(
+        (ld.period_mean - 500.0).abs() <= 25.0,
+        "period {}",
+        ld.period_mean
+    );
+    assert!(
+        (ld.share_a - 0.375).abs() <= 0.05,
+        "C3 share {}",
+        ld.share_a
+    );
     // Motoneuron rows and one row per interneuron are all there.
-    assert_eq!(e.rows.iter().filter(|r| r.target.starts_with("MN_")).count(), 12);
-    assert_eq!(e.rows.iter().filter(|r| r.target.contains(" alone:")).count(), 8);
+    assert_eq!(
+        e.rows
+            .iter()
+            .filter(|r| r.target.starts_with("MN_"))
+            .count(),
+        12
+    );
+    assert_eq!(
+        e.rows
+            .iter()
+            .filter(|r| r.target.contains(" alone:"))
+            .count(),
+        8
+    );
 }
 
 #[test]
 fn calibration_from_its_fixed_start_reproduces_the_committed_values() {
     let builtin = model::builtin();
-    let c = calibrate::calibrate(&builtin.file, "test", &calibrate::solver_options(), |_| {}).unwrap();
+    let c =
+        calibrate::calibrate(&builtin.file, "test", &calibrate::solver_options(), |_| {}).unwrap();
     for knob in KNOBS.iter().chain([&PR_NAP]) {
-        assert_eq!(knob.get(&c.file), knob.get(&builtin.file), "{} differs from models/leg.json: rerun `stickleg calibrate --write models/leg.json`", knob.label);
+        assert_eq!(
+            knob.get(&c.file),
+            knob.get(&builtin.file),
+            "{} differs from models/leg.json: rerun `stickleg calibrate --write models/leg.json`",
+            knob.label
+        );
     }
     let last = c.iterations.last().unwrap();
     assert!((last.period - 500.0).abs() < calibrate::PERIOD_CONVERGED_MS);
@@ -67,21 +114,39 @@ fn step3_reproduces_the_committed_interneurons_and_passes_the_bench() {
     let options = calibrate::solver_options();
     let bench = switch_bench::evaluate(&builtin.file, "test", &schedule, &options).unwrap();
     for r in &bench.rows {
-        assert!(r.pass, "{}: {} (needs {})", r.target, r.value, r.requirement);
+        assert!(
+            r.pass,
+            "{}: {} (needs {})",
+            r.target, r.value, r.requirement
+        );
     }
     assert!(bench.margin > 0.0);
-    let step3 = switch_bench::calibrate(&builtin.file, "test", &schedule, &options, |_| {}).unwrap();
+    let step3 =
+        switch_bench::calibrate(&builtin.file, "test", &schedule, &options, |_| {}).unwrap();
     for knob in &IN_KNOBS {
-        assert_eq!(knob.get(&step3.file), knob.get(&builtin.file), "{} differs from models/leg.json: rerun `stickleg calibrate --write models/leg.json`", knob.label);
+        assert_eq!(
+            knob.get(&step3.file),
+            knob.get(&builtin.file),
+            "{} differs from models/leg.json: rerun `stickleg calibrate --write models/leg.json`",
+            knob.label
+        );
     }
     // Passive interneurons (the starting point before step 3) fail the bench:
     // the cut interneuron falls silent at once.
     let mut passive = builtin.file.clone();
-    for n in passive.neurons.iter_mut().filter(|n| n.name == "IN1" || n.name == "IN2") {
+    for n in passive
+        .neurons
+        .iter_mut()
+        .filter(|n| n.name == "IN1" || n.name == "IN2")
+    {
         n.parameters.clear();
     }
     let bench = switch_bench::evaluate(&passive, "test", &schedule, &options).unwrap();
-    let held: Vec<_> = bench.rows.iter().filter(|r| r.target.contains("to the end of the next swing")).collect();
+    let held: Vec<_> = bench
+        .rows
+        .iter()
+        .filter(|r| r.target.contains("to the end of the next swing"))
+        .collect();
     assert_eq!(held.len(), 4);
     assert!(held.iter().all(|r| !r.pass), "{held:?}");
 }
@@ -92,19 +157,36 @@ fn broken_models_fail_the_targets_they_break() {
 
     // Without the β input IN4 never excites C1: the PR CPG cannot follow.
     let mut f = base.clone();
-    f.drives.iter_mut().find(|d| d.name == "g_beta").unwrap().g.value = 0.0;
+    f.drives
+        .iter_mut()
+        .find(|d| d.name == "g_beta")
+        .unwrap()
+        .g
+        .value = 0.0;
     let e = evaluate(&f);
-    assert!(!row(&e, "PR CPG follows").pass, "{:?}", row(&e, "PR CPG follows"));
+    assert!(
+        !row(&e, "PR CPG follows").pass,
+        "{:?}",
+        row(&e, "PR CPG follows")
+    );
 
     // Without the adaptation current the motoneurons do not adapt.
     let mut f = base.clone();
     f.neuron_types.motoneuron.get_mut("g_M").unwrap().value = 0.0;
     let e = evaluate(&f);
-    assert!(!row(&e, "MN_ret: worst first/last").pass, "{:?}", row(&e, "MN_ret: worst first/last"));
+    assert!(
+        !row(&e, "MN_ret: worst first/last").pass,
+        "{:?}",
+        row(&e, "MN_ret: worst first/last")
+    );
 
     // A PR pair as excitable as the LD one oscillates by itself.
     let mut f = base;
-    for n in f.neurons.iter_mut().filter(|n| n.name == "C1" || n.name == "C2") {
+    for n in f
+        .neurons
+        .iter_mut()
+        .filter(|n| n.name == "C1" || n.name == "C2")
+    {
         n.parameters.get_mut("g_NaP").unwrap().value = 5.0;
     }
     let net = network::lower(&f, "test").unwrap();
@@ -115,6 +197,9 @@ fn broken_models_fail_the_targets_they_break() {
 #[test]
 fn bursts_split_at_long_gaps() {
     let b = calibrate::bursts(&[0.0, 3.0, 7.0, 100.0, 104.0, 300.0]);
-    assert_eq!(b, vec![vec![0.0, 3.0, 7.0], vec![100.0, 104.0], vec![300.0]]);
+    assert_eq!(
+        b,
+        vec![vec![0.0, 3.0, 7.0], vec![100.0, 104.0], vec![300.0]]
+    );
     assert!(calibrate::bursts(&[]).is_empty());
 }

@@ -4,7 +4,10 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 
 fn stickleg(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_stickleg")).args(args).output().expect("binary runs")
+    Command::new(env!("CARGO_BIN_EXE_stickleg"))
+        .args(args)
+        .output()
+        .expect("binary runs")
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -17,24 +20,44 @@ fn scratch(name: &str) -> PathBuf {
 fn sweep_writes_four_csv_files_and_a_table() {
     let dir = scratch("sweep");
     let out = stickleg(&["sweep", "--out", dir.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8_lossy(&out.stdout);
-    for (name, t_sw) in [("pr_stance", 375.0), ("pr_swing", 125.0), ("ld_up", 187.5), ("ld_down", 312.5)] {
+    for (name, t_sw) in [
+        ("pr_stance", 375.0),
+        ("pr_swing", 125.0),
+        ("ld_up", 187.5),
+        ("ld_down", 312.5),
+    ] {
         assert!(stdout.contains(name), "table lacks {name}:\n{stdout}");
         let text = std::fs::read_to_string(dir.join(format!("sweep_{name}.csv"))).unwrap();
         let mut lines = text.lines();
-        assert_eq!(lines.next(), Some("t_ms,angle_deg,velocity_deg_per_s,acceleration_deg_per_s2"));
-        let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+        assert_eq!(
+            lines.next(),
+            Some("t_ms,angle_deg,velocity_deg_per_s,acceleration_deg_per_s2")
+        );
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
         assert_eq!(rows.len(), (t_sw / 0.5) as usize + 1, "{name}");
         assert_eq!(rows[0][0], 0.0);
         assert_eq!(rows.last().unwrap()[0], t_sw);
-        assert!(rows.windows(2).all(|w| (w[1][0] - w[0][0] - 0.5).abs() < 1e-9));
+        assert!(rows
+            .windows(2)
+            .all(|w| (w[1][0] - w[0][0] - 0.5).abs() < 1e-9));
     }
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("sweeps.json")).unwrap()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sweeps.json")).unwrap()).unwrap();
     assert_eq!(json["sweeps"].as_array().unwrap().len(), 4);
     assert!(json["sundials_version"].as_str().unwrap().starts_with("6."));
     // No temporary files are left behind.
-    let names: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -51,9 +74,17 @@ fn dt_flag_sets_the_output_step() {
 
 fn expect_input_error(args: &[&str], needle: &str) {
     let out = stickleg(args);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains(needle), "{args:?}: stderr `{err}` lacks `{needle}`");
+    assert!(
+        err.contains(needle),
+        "{args:?}: stderr `{err}` lacks `{needle}`"
+    );
     assert!(!err.contains("panicked"), "{err}");
 }
 
@@ -66,7 +97,10 @@ fn bad_flags_exit_2_naming_the_flag() {
     expect_input_error(&["sweep", "--out", d, "--dt-ms", "500"], "--dt-ms");
     expect_input_error(&["sweep", "--out", d, "--rtol", "-1e-6"], "--rtol");
     expect_input_error(&["sweep", "--out", d, "--atol", "0"], "--atol");
-    expect_input_error(&["sweep", "--out", d, "--inertia-scale", "-1"], "--inertia-scale");
+    expect_input_error(
+        &["sweep", "--out", d, "--inertia-scale", "-1"],
+        "--inertia-scale",
+    );
     expect_input_error(&["sweep", "--out", "/proc/stickleg-cannot-exist"], "--out");
     expect_input_error(&["sweep"], "--out");
     assert!(!dir.exists() || std::fs::read_dir(&dir).unwrap().count() == 0);
@@ -81,17 +115,36 @@ fn bad_model_file_exits_2_naming_the_json_path() {
     std::fs::write(&path, text).unwrap();
     let out_dir = dir.join("out");
     expect_input_error(
-        &["sweep", "--out", out_dir.to_str().unwrap(), "--model", path.to_str().unwrap()],
+        &[
+            "sweep",
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--model",
+            path.to_str().unwrap(),
+        ],
         "mechanics.pr.inertia.value",
     );
-    expect_input_error(&["sweep", "--out", out_dir.to_str().unwrap(), "--model", "/nonexistent.json"], "/nonexistent.json");
+    expect_input_error(
+        &[
+            "sweep",
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--model",
+            "/nonexistent.json",
+        ],
+        "/nonexistent.json",
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn describe_lists_the_48_states_then_the_derived_constants() {
     let out = stickleg(&["describe"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8_lossy(&out.stdout);
     let states: Vec<&str> = stdout.lines().take_while(|l| !l.is_empty()).collect();
     assert_eq!(states.len(), 48);
@@ -104,9 +157,25 @@ fn describe_lists_the_48_states_then_the_derived_constants() {
     assert_eq!(states[1], "1 C1.h 1");
     assert!(states.contains(&"28 MN_pro.V mV"), "{states:?}");
     assert!(states.contains(&"31 MN_pro.q 1"));
-    assert_eq!(&states[44..], ["44 alpha rad", "45 alpha_dot rad/s", "46 beta rad", "47 beta_dot rad/s"]);
+    assert_eq!(
+        &states[44..],
+        [
+            "44 alpha rad",
+            "45 alpha_dot rad/s",
+            "46 beta rad",
+            "47 beta_dot rad/s"
+        ]
+    );
     // Derived constants follow, checked against the paper's printed values.
-    let c4: f64 = stdout.lines().find(|l| l.starts_with("c4 ")).unwrap().split(' ').nth(1).unwrap().parse().unwrap();
+    let c4: f64 = stdout
+        .lines()
+        .find(|l| l.starts_with("c4 "))
+        .unwrap()
+        .split(' ')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
     assert!((c4 - 6.85).abs() < 0.005);
     // A missing model file is bad input (exit 2) and names the path.
     let bad = stickleg(&["describe", "/nonexistent/model.json"]);
@@ -118,9 +187,15 @@ fn describe_lists_the_48_states_then_the_derived_constants() {
 fn calibrate_check_prints_the_table_with_its_one_known_failure() {
     let out = stickleg(&["calibrate", "--check"]);
     let stdout = String::from_utf8_lossy(&out.stdout);
-    let rows: Vec<&str> = stdout.lines().filter(|l| l.starts_with("pass ") || l.starts_with("FAIL ")).collect();
+    let rows: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("pass ") || l.starts_with("FAIL "))
+        .collect();
     assert!(rows.len() >= 40, "{stdout}");
-    assert!(stdout.contains("LD CPG period") && stdout.contains("IN bench, Backward -> Forward"), "{stdout}");
+    assert!(
+        stdout.contains("LD CPG period") && stdout.contains("IN bench, Backward -> Forward"),
+        "{stdout}"
+    );
     // MN_ret's adaptation ratio (tests/calibrate.rs, KNOWN_SHORTFALL) is the
     // only failing row, and a failing row makes the command exit 1.
     let failed: Vec<&&str> = rows.iter().filter(|r| r.starts_with("FAIL ")).collect();
@@ -133,15 +208,30 @@ fn calibrate_check_prints_the_table_with_its_one_known_failure() {
 /// The value of KiSAO parameter `id` in a run.json.
 fn kisao_param(run: &serde_json::Value, id: &str) -> serde_json::Value {
     let params = run["kisao"]["parameters"].as_array().unwrap();
-    params.iter().find(|p| p["kisao_id"] == id).unwrap_or_else(|| panic!("{id} missing"))["value"].clone()
+    params
+        .iter()
+        .find(|p| p["kisao_id"] == id)
+        .unwrap_or_else(|| panic!("{id} missing"))["value"]
+        .clone()
 }
 
 #[test]
 fn run_writes_trace_spikes_and_run_json() {
     let dir = scratch("run");
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
-    let out = stickleg(&["run", scenario, "--out", dir.to_str().unwrap(), "--t-end-ms", "300"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = stickleg(&[
+        "run",
+        scenario,
+        "--out",
+        dir.to_str().unwrap(),
+        "--t-end-ms",
+        "300",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let trace = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
     let header: Vec<&str> = trace.lines().next().unwrap().split(',').collect();
     assert_eq!(&header[..4], ["t_ms", "alpha_deg", "beta_deg", "C1.V"]);
@@ -150,13 +240,20 @@ fn run_writes_trace_spikes_and_run_json() {
     assert_eq!(trace.lines().count(), 1 + 601, "rows 0, 0.5, ..., 300 ms");
     let spikes = std::fs::read_to_string(dir.join("spikes.csv")).unwrap();
     assert_eq!(spikes.lines().next(), Some("neuron,t_ms"));
-    assert!(spikes.lines().skip(1).all(|l| ["MN_pro", "MN_ret", "MN_lev", "MN_dep"].contains(&l.split(',').next().unwrap())));
-    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    assert!(spikes
+        .lines()
+        .skip(1)
+        .all(|l| ["MN_pro", "MN_ret", "MN_lev", "MN_dep"].contains(&l.split(',').next().unwrap())));
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
     assert_eq!(run["model"]["sha256"].as_str().unwrap().len(), 64);
     assert_eq!(run["scenario"]["sha256"].as_str().unwrap().len(), 64);
     assert!(run["solver_stats"]["steps"].as_i64().unwrap() > 0);
     assert!(run["metrics"]["step_period_ms"].is_object());
-    assert_eq!(run["sundials_version"].as_str().unwrap().split('.').next(), Some("6"));
+    assert_eq!(
+        run["sundials_version"].as_str().unwrap().split('.').next(),
+        Some("6")
+    );
     // The algorithm in KiSAO terms.
     assert_eq!(run["kisao"]["algorithm"]["kisao_id"], "KISAO:0000019");
     // The default setup: Adams-Moulton with fixed-point (functional) iteration.
@@ -165,13 +262,35 @@ fn run_writes_trace_spikes_and_run_json() {
     assert_eq!(param("KISAO:0000209"), 1e-7);
     assert_eq!(param("KISAO:0000476"), "Functional");
     assert_eq!(param("KISAO:0000477"), "none");
-    assert_eq!(param("KISAO:0000211")["mV"], 1e-6, "absolute tolerance per unit");
+    assert_eq!(
+        param("KISAO:0000211")["mV"],
+        1e-6,
+        "absolute tolerance per unit"
+    );
     assert_eq!(run["solver"]["nonlinear_solver"]["kind"], "fixed_point");
 
     // Another setup is named as such.
-    let out = stickleg(&["run", scenario, "--out", dir.to_str().unwrap(), "--t-end-ms", "50", "--method", "bdf", "--linear-solver", "klu", "--atol", "1e-7"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    let out = stickleg(&[
+        "run",
+        scenario,
+        "--out",
+        dir.to_str().unwrap(),
+        "--t-end-ms",
+        "50",
+        "--method",
+        "bdf",
+        "--linear-solver",
+        "klu",
+        "--atol",
+        "1e-7",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
     assert_eq!(run["kisao"]["method"]["kisao_id"], "KISAO:0000288");
     let param = |id: &str| kisao_param(&run, id);
     assert_eq!(param("KISAO:0000476"), "Newton");
@@ -186,14 +305,27 @@ fn contradictory_solver_flags_exit_2_naming_the_flag() {
     let dir = scratch("solverflags");
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
     let cases: [(&[&str], &str); 5] = [
-        (&["--nonlinear", "fixed-point", "--linear-solver", "klu"], "--linear-solver"),
-        (&["--linear-solver", "klu", "--jacobian", "finite-difference"], "--jacobian"),
+        (
+            &["--nonlinear", "fixed-point", "--linear-solver", "klu"],
+            "--linear-solver",
+        ),
+        (
+            &["--linear-solver", "klu", "--jacobian", "finite-difference"],
+            "--jacobian",
+        ),
         (&["--nonlinear", "newton", "--anderson", "3"], "--anderson"),
         (&["--atol", "1e-7", "--atol-mv", "1e-5"], "--atol"),
         (&["--atol-gate", "-1"], "--atol-gate"),
     ];
     for (flags, named) in cases {
-        let mut args = vec!["run", scenario, "--out", dir.to_str().unwrap(), "--t-end-ms", "10"];
+        let mut args = vec![
+            "run",
+            scenario,
+            "--out",
+            dir.to_str().unwrap(),
+            "--t-end-ms",
+            "10",
+        ];
         args.extend_from_slice(flags);
         let out = stickleg(&args);
         assert_eq!(out.status.code(), Some(2), "{flags:?}");
@@ -213,18 +345,40 @@ fn bad_scenarios_exit_2_naming_the_place() {
     v["commands"] = serde_json::json!([{"t_ms": 0, "direction": "forward"}, {"t_ms": 99999, "direction": "backward"}]);
     let bad = dir.join("bad.json");
     std::fs::write(&bad, v.to_string()).unwrap();
-    let out = stickleg(&["run", bad.to_str().unwrap(), "--out", dir.join("o").to_str().unwrap()]);
+    let out = stickleg(&[
+        "run",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.join("o").to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("commands[1].t_ms"), "{err}");
     v["commands"] = serde_json::json!([{"t_ms": 0, "direction": "sideways"}]);
     std::fs::write(&bad, v.to_string()).unwrap();
-    let out = stickleg(&["run", bad.to_str().unwrap(), "--out", dir.join("o").to_str().unwrap()]);
+    let out = stickleg(&[
+        "run",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.join("o").to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("commands[0].direction"));
-    let out = stickleg(&["run", "/nonexistent.json", "--out", dir.join("o").to_str().unwrap()]);
+    let out = stickleg(&[
+        "run",
+        "/nonexistent.json",
+        "--out",
+        dir.join("o").to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(2));
-    let out = stickleg(&["run", &format!("{models}/forward.json"), "--out", dir.join("o").to_str().unwrap(), "--dt-ms", "-1"]);
+    let out = stickleg(&[
+        "run",
+        &format!("{models}/forward.json"),
+        "--out",
+        dir.join("o").to_str().unwrap(),
+        "--dt-ms",
+        "-1",
+    ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--dt-ms"));
 }
@@ -233,11 +387,30 @@ fn bad_scenarios_exit_2_naming_the_place() {
 fn convergence_and_bench_commands_run() {
     let dir = scratch("convergence");
     let fw = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
-    let out = stickleg(&["convergence", fw, "--out", dir.to_str().unwrap(), "--t-end-ms", "200"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = stickleg(&[
+        "convergence",
+        fw,
+        "--out",
+        dir.to_str().unwrap(),
+        "--t-end-ms",
+        "200",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let csv = std::fs::read_to_string(dir.join("convergence.csv")).unwrap();
-    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 5 * 6 + 1, "five setups at six tolerances, and the reference");
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(
+        rows.len(),
+        5 * 6 + 1,
+        "five setups at six tolerances, and the reference"
+    );
     // For every setup, spike times approach the reference as the tolerance tightens.
     let dt: Vec<f64> = rows.iter().map(|r| r[5].parse().unwrap()).collect();
     for (k, setup) in dt[..30].chunks(6).enumerate() {
@@ -245,10 +418,30 @@ fn convergence_and_bench_commands_run() {
     }
     assert_eq!(rows[30][0], "reference");
     assert_eq!(dt[30], 0.0);
-    let bench = stickleg(&["bench", fw, "--t-end-ms", "200", "--repeat", "1", "--no-output"]);
-    assert!(bench.status.success(), "{}", String::from_utf8_lossy(&bench.stderr));
+    let bench = stickleg(&[
+        "bench",
+        fw,
+        "--t-end-ms",
+        "200",
+        "--repeat",
+        "1",
+        "--no-output",
+    ]);
+    assert!(
+        bench.status.success(),
+        "{}",
+        String::from_utf8_lossy(&bench.stderr)
+    );
     let text = String::from_utf8_lossy(&bench.stdout);
-    for needle in ["wall time", "steps", "RHS evaluations", "root evaluations", "ReInits", "time in RHS", "CVODE itself"] {
+    for needle in [
+        "wall time",
+        "steps",
+        "RHS evaluations",
+        "root evaluations",
+        "ReInits",
+        "time in RHS",
+        "CVODE itself",
+    ] {
         assert!(text.contains(needle), "{text}");
     }
 }
@@ -257,10 +450,21 @@ fn convergence_and_bench_commands_run() {
 fn short_run(name: &str, extra: &[&str]) -> (PathBuf, PathBuf) {
     let dir = scratch(name);
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
-    let mut args = vec!["run", scenario, "--out", dir.to_str().unwrap(), "--t-end-ms", "200"];
+    let mut args = vec![
+        "run",
+        scenario,
+        "--out",
+        dir.to_str().unwrap(),
+        "--t-end-ms",
+        "200",
+    ];
     args.extend_from_slice(extra);
     let out = stickleg(&args);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     (dir.join("trace.csv"), dir.join("spikes.csv"))
 }
 
@@ -269,9 +473,16 @@ fn compare_passes_a_file_against_itself_and_fails_a_perturbed_copy() {
     let (trace, spikes) = short_run("compare", &[]);
     let t = trace.to_str().unwrap();
     let out = stickleg(&["compare", t, t]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let table = String::from_utf8_lossy(&out.stdout);
-    assert!(table.contains("alpha_deg") && table.contains("MN_dep.V") && !table.contains("FAIL"), "{table}");
+    assert!(
+        table.contains("alpha_deg") && table.contains("MN_dep.V") && !table.contains("FAIL"),
+        "{table}"
+    );
 
     // Shift one value of one column: that column, and only it, fails.
     let text = std::fs::read_to_string(&trace).unwrap();
@@ -284,18 +495,48 @@ fn compare_passes_a_file_against_itself_and_fails_a_perturbed_copy() {
     let perturbed = trace.with_file_name("perturbed.csv");
     std::fs::write(&perturbed, lines.join("\n") + "\n").unwrap();
     let out = stickleg(&["compare", t, perturbed.to_str().unwrap(), "--json"]);
-    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stderr).contains("1 of 59 columns beyond tolerance"));
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let failed: Vec<&str> = json["columns"].as_array().unwrap().iter().filter(|c| c["pass"] == false).map(|c| c["column"].as_str().unwrap()).collect();
+    let failed: Vec<&str> = json["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["pass"] == false)
+        .map(|c| c["column"].as_str().unwrap())
+        .collect();
     assert_eq!(failed, ["beta_deg"]);
-    let beta_col = json["columns"].as_array().unwrap().iter().find(|c| c["column"] == "beta_deg").unwrap();
+    let beta_col = json["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["column"] == "beta_deg")
+        .unwrap();
     assert!((beta_col["max_abs_error"].as_f64().unwrap() - 1.0).abs() < 1e-9);
-    assert_eq!(beta_col["at_ms"].as_f64().unwrap(), 99.5, "row 200 is t = 99.5 ms");
+    assert_eq!(
+        beta_col["at_ms"].as_f64().unwrap(),
+        99.5,
+        "row 200 is t = 99.5 ms"
+    );
 
     // --columns restricts the check; the perturbed column left out passes.
-    let out = stickleg(&["compare", t, perturbed.to_str().unwrap(), "--columns", "alpha_deg,*.V"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    let out = stickleg(&[
+        "compare",
+        t,
+        perturbed.to_str().unwrap(),
+        "--columns",
+        "alpha_deg,*.V",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
 
     // Spike files: against itself, and with one onset moved by 0.2 ms.
     let s = spikes.to_str().unwrap();
@@ -309,22 +550,68 @@ fn compare_passes_a_file_against_itself_and_fails_a_perturbed_copy() {
     let out = stickleg(&["compare", s, moved.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stdout).contains("FAIL"));
-    assert!(stickleg(&["compare", s, moved.to_str().unwrap(), "--onset-tol-ms", "0.25"]).status.success());
+    assert!(stickleg(&[
+        "compare",
+        s,
+        moved.to_str().unwrap(),
+        "--onset-tol-ms",
+        "0.25"
+    ])
+    .status
+    .success());
 }
 
 #[test]
 fn compare_checks_a_second_integrator() {
     // The README's example: Adams-Moulton against BDF, both at rtol 1e-9.
     let (bdf, bdf_spikes) = short_run("bdf", &["--rtol", "1e-9", "--atol", "1e-9"]);
-    let (adams, adams_spikes) = short_run("adams", &["--rtol", "1e-9", "--atol", "1e-9", "--method", "adams"]);
-    let out = stickleg(&["compare", bdf.to_str().unwrap(), adams.to_str().unwrap(), "--rtol", "1e-4", "--atol", "1e-2"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
-    let out = stickleg(&["compare", bdf_spikes.to_str().unwrap(), adams_spikes.to_str().unwrap(), "--onset-tol-ms", "0.001"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    let (adams, adams_spikes) = short_run(
+        "adams",
+        &["--rtol", "1e-9", "--atol", "1e-9", "--method", "adams"],
+    );
+    let out = stickleg(&[
+        "compare",
+        bdf.to_str().unwrap(),
+        adams.to_str().unwrap(),
+        "--rtol",
+        "1e-4",
+        "--atol",
+        "1e-2",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let out = stickleg(&[
+        "compare",
+        bdf_spikes.to_str().unwrap(),
+        adams_spikes.to_str().unwrap(),
+        "--onset-tol-ms",
+        "0.001",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     // A tolerance 10^4 times looser does not pass at these settings.
     let (loose, _) = short_run("loose", &["--rtol", "1e-5", "--atol", "1e-5"]);
-    let out = stickleg(&["compare", bdf.to_str().unwrap(), loose.to_str().unwrap(), "--rtol", "1e-4", "--atol", "1e-2"]);
-    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stdout));
+    let out = stickleg(&[
+        "compare",
+        bdf.to_str().unwrap(),
+        loose.to_str().unwrap(),
+        "--rtol",
+        "1e-4",
+        "--atol",
+        "1e-2",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
 }
 
 #[test]
@@ -340,25 +627,58 @@ fn compare_rejects_bad_input_with_exit_2() {
     let bad = write("bad.csv", "t_ms,x\n0,1\n1,oops\n");
     let spikes = write("spikes.csv", "neuron,t_ms\nMN_pro,1\n");
     let later = write("later.csv", "t_ms,x\n5,1\n6,2\n");
-    expect_input_error(&["compare", &good, &bad], "bad.csv:3, column x: must be a finite number, got `oops`");
+    expect_input_error(
+        &["compare", &good, &bad],
+        "bad.csv:3, column x: must be a finite number, got `oops`",
+    );
     expect_input_error(&["compare", &good, &spikes], "compare files of one kind");
     expect_input_error(&["compare", &good, &later], "share no time");
-    expect_input_error(&["compare", &good, &good, "--rtol", "-1"], "--rtol: must be finite and ≥ 0");
-    expect_input_error(&["compare", &good, &good, "--atol", "0"], "--atol: must be finite and > 0");
-    expect_input_error(&["compare", &good, &good, "--columns", "nothing"], "no column to compare");
-    expect_input_error(&["compare", &good, "/nonexistent/x.csv"], "/nonexistent/x.csv: cannot read");
+    expect_input_error(
+        &["compare", &good, &good, "--rtol", "-1"],
+        "--rtol: must be finite and ≥ 0",
+    );
+    expect_input_error(
+        &["compare", &good, &good, "--atol", "0"],
+        "--atol: must be finite and > 0",
+    );
+    expect_input_error(
+        &["compare", &good, &good, "--columns", "nothing"],
+        "no column to compare",
+    );
+    expect_input_error(
+        &["compare", &good, "/nonexistent/x.csv"],
+        "/nonexistent/x.csv: cannot read",
+    );
 }
 
 #[test]
 fn replicate_writes_figures_and_a_complete_report() {
     let dir = scratch("replicate");
     let models = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
-    let out = stickleg(&["replicate", "--out", dir.to_str().unwrap(), "--models", models]);
+    let out = stickleg(&[
+        "replicate",
+        "--out",
+        dir.to_str().unwrap(),
+        "--models",
+        models,
+    ]);
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{}\n{}", stdout, String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}\n{}",
+        stdout,
+        String::from_utf8_lossy(&out.stderr)
+    );
     // stderr is not a terminal here, so no progress bar.
-    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(stdout.contains("targets pass") && stdout.contains("REPORT.md"), "{stdout}");
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("targets pass") && stdout.contains("REPORT.md"),
+        "{stdout}"
+    );
 
     for fig in ["fig5", "fig5_ld", "fig6", "fig7", "fig10", "fig11"] {
         let png = std::fs::read(dir.join(format!("{fig}.png"))).unwrap();
@@ -366,7 +686,10 @@ fn replicate_writes_figures_and_a_complete_report() {
         let width = u32::from_be_bytes(png[16..20].try_into().unwrap());
         assert!(width >= 1000, "{fig}.png is {width} px wide");
         let svg = std::fs::read_to_string(dir.join(format!("{fig}.svg"))).unwrap();
-        assert!(svg.starts_with("<svg") && svg.contains("polyline"), "{fig}.svg");
+        assert!(
+            svg.starts_with("<svg") && svg.contains("polyline"),
+            "{fig}.svg"
+        );
     }
     for run in ["forward", "backward", "switch_fb", "switch_bf"] {
         for f in ["trace.csv", "spikes.csv", "run.json"] {
@@ -380,16 +703,25 @@ fn replicate_writes_figures_and_a_complete_report() {
     // Every row of the target table has a value and a verdict; every
     // target of every run.json is in it.
     let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
-    let section = &report[report.find("## Targets").unwrap()..report.find("## Provenance").unwrap()];
-    let rows: Vec<&str> = section.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| figure")).collect();
+    let section =
+        &report[report.find("## Targets").unwrap()..report.find("## Provenance").unwrap()];
+    let rows: Vec<&str> = section
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| figure"))
+        .collect();
     let mut expected = 4 + 1 + 1 + 3 + 2; // sweeps, retraction share, wall time, CPG identity, phase study
     for run in ["forward", "backward", "switch_fb", "switch_bf"] {
-        let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join(run).join("run.json")).unwrap()).unwrap();
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join(run).join("run.json")).unwrap())
+                .unwrap();
         let targets = j["targets"].as_array().unwrap();
         assert!(!targets.is_empty(), "{run}");
         for t in targets {
             let name = t["target"].as_str().unwrap().replace('|', "\\|");
-            assert!(rows.iter().any(|r| r.contains(&name)), "{run}: `{name}` not in REPORT.md");
+            assert!(
+                rows.iter().any(|r| r.contains(&name)),
+                "{run}: `{name}` not in REPORT.md"
+            );
         }
         expected += targets.len();
     }
@@ -399,7 +731,14 @@ fn replicate_writes_figures_and_a_complete_report() {
         assert!(["pass", "**FAIL**", "reported"].contains(&verdict), "{r}");
         assert!(!r.contains("NaN"), "{r}");
     }
-    for section in ["## Figures", "## Targets", "## Provenance", "## Solver", "KISAO:0000019", "SUNDIALS 6."] {
+    for section in [
+        "## Figures",
+        "## Targets",
+        "## Provenance",
+        "## Solver",
+        "KISAO:0000019",
+        "SUNDIALS 6.",
+    ] {
         assert!(report.contains(section), "REPORT.md lacks {section}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
@@ -422,14 +761,22 @@ fn compare_cannot_be_passed_by_a_broken_file() {
     let (trace, _) = short_run("compare-broken", &[]);
     let text = std::fs::read_to_string(&trace).unwrap();
     let header = text.lines().next().unwrap().to_string();
-    let rows: Vec<Vec<String>> = text.lines().skip(1).map(|l| l.split(',').map(String::from).collect()).collect();
+    let rows: Vec<Vec<String>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
     let col = |name: &str| header.split(',').position(|h| h == name).unwrap();
     let t = trace.to_str().unwrap();
     let fails = |other: &PathBuf, extra: &[&str], says: &str| {
         let mut args = vec!["compare", t, other.to_str().unwrap()];
         args.extend_from_slice(extra);
         let out = stickleg(&args);
-        let all = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+        let all = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
         assert_eq!(out.status.code(), Some(1), "{other:?} {extra:?}: {all}");
         assert!(all.contains(says), "{other:?}: expected {says:?} in {all}");
     };
@@ -437,47 +784,124 @@ fn compare_cannot_be_passed_by_a_broken_file() {
     let half = write_trace(&trace, "half.csv", &header, &rows[..rows.len() / 2]);
     fails(&half, &[], "ends");
     // It passes only when a partial file is asked for.
-    assert!(stickleg(&["compare", t, half.to_str().unwrap(), "--allow-partial"]).status.success());
+    assert!(
+        stickleg(&["compare", t, half.to_str().unwrap(), "--allow-partial"])
+            .status
+            .success()
+    );
     // 50 ms missing in the middle.
-    let gap: Vec<Vec<String>> = rows.iter().filter(|r| !(100.0..150.0).contains(&r[0].parse::<f64>().unwrap())).cloned().collect();
-    fails(&write_trace(&trace, "gap.csv", &header, &gap), &[], "gap from 99.5 to 150");
+    let gap: Vec<Vec<String>> = rows
+        .iter()
+        .filter(|r| !(100.0..150.0).contains(&r[0].parse::<f64>().unwrap()))
+        .cloned()
+        .collect();
+    fails(
+        &write_trace(&trace, "gap.csv", &header, &gap),
+        &[],
+        "gap from 99.5 to 150",
+    );
     // One row of C1.V off by 0.5 mV: the WRMS over 401 rows stays below 1
     // (at most 0.5 / (1e-3 + 1e-3 · 30) / √401 = 0.8), its largest weighted
     // error (over 8) does not.
     let mut one = rows.clone();
     let j = col("C1.V");
     one[300][j] = (one[300][j].parse::<f64>().unwrap() + 0.5).to_string();
-    let out = stickleg(&["compare", t, write_trace(&trace, "one.csv", &header, &one).to_str().unwrap(), "--columns", "C1.V", "--wrms-only"]);
+    let out = stickleg(&[
+        "compare",
+        t,
+        write_trace(&trace, "one.csv", &header, &one)
+            .to_str()
+            .unwrap(),
+        "--columns",
+        "C1.V",
+        "--wrms-only",
+    ]);
     assert!(out.status.success(), "the mean alone hides one bad row");
-    fails(&write_trace(&trace, "one.csv", &header, &one), &["--columns", "C1.V"], "FAIL");
+    fails(
+        &write_trace(&trace, "one.csv", &header, &one),
+        &["--columns", "C1.V"],
+        "FAIL",
+    );
     // Ten trigger rows flipped.
     let mut flipped = rows.clone();
     let k = col("trigger");
     for i in (0..10).map(|i| 20 + 35 * i) {
-        flipped[i][k] = if flipped[i][k] == "1" { "0".into() } else { "1".into() };
+        flipped[i][k] = if flipped[i][k] == "1" {
+            "0".into()
+        } else {
+            "1".into()
+        };
     }
-    fails(&write_trace(&trace, "flipped.csv", &header, &flipped), &["--columns", "trigger"], "switches");
+    fails(
+        &write_trace(&trace, "flipped.csv", &header, &flipped),
+        &["--columns", "trigger"],
+        "switches",
+    );
     // A correct file passes: the same run with the other solver, at the same sampling...
     let (mono, _) = short_run("compare-mono", &["--solver", "monolithic"]);
-    let out = stickleg(&["compare", t, mono.to_str().unwrap(), "--columns", "alpha_deg,beta_deg,C*.V,trigger", "--rtol", "1e-3", "--atol", "1e-2"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    let out = stickleg(&[
+        "compare",
+        t,
+        mono.to_str().unwrap(),
+        "--columns",
+        "alpha_deg,beta_deg,C*.V,trigger",
+        "--rtol",
+        "1e-3",
+        "--atol",
+        "1e-2",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     // ... and a coarser one (every 2 ms) on its smooth columns, with a
     // tolerance above its linear-interpolation error (h²/8 · |α''|, 0.05°
     // in the fast first milliseconds).
     let coarse: Vec<Vec<String>> = rows.iter().step_by(4).cloned().collect();
     let coarse = write_trace(&trace, "coarse.csv", &header, &coarse);
-    let out = stickleg(&["compare", t, coarse.to_str().unwrap(), "--columns", "alpha_deg,beta_deg", "--atol", "0.1"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    let out = stickleg(&[
+        "compare",
+        t,
+        coarse.to_str().unwrap(),
+        "--columns",
+        "alpha_deg,beta_deg",
+        "--atol",
+        "0.1",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
 }
 
 #[test]
 fn the_state_at_t_end_is_written_even_off_the_output_grid() {
     let dir = scratch("tend");
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
-    let out = stickleg(&["run", scenario, "--out", dir.to_str().unwrap(), "--t-end-ms", "10", "--dt-ms", "3", "--no-metrics"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = stickleg(&[
+        "run",
+        scenario,
+        "--out",
+        dir.to_str().unwrap(),
+        "--t-end-ms",
+        "10",
+        "--dt-ms",
+        "3",
+        "--no-metrics",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let trace = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
-    let times: Vec<&str> = trace.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+    let times: Vec<&str> = trace
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
     assert_eq!(times, ["0", "3", "6", "9", "10"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -487,23 +911,69 @@ fn a_model_without_what_the_closed_loop_needs_is_refused_before_any_file() {
     let dir = scratch("notrigger");
     std::fs::create_dir_all(&dir).unwrap();
     let mut m: serde_json::Value = serde_json::from_str(stickleg::model::BUILTIN_LEG).unwrap();
-    m["drives"].as_array_mut().unwrap().retain(|d| d.get("input").and_then(|i| i.as_str()) != Some("beta_trigger"));
+    m["drives"]
+        .as_array_mut()
+        .unwrap()
+        .retain(|d| d.get("input").and_then(|i| i.as_str()) != Some("beta_trigger"));
     let model = dir.join("no_trigger.json");
     std::fs::write(&model, m.to_string()).unwrap();
     let out_dir = dir.join("out");
-    let out = stickleg(&["run", model.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--t-end-ms", "10"]);
-    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = stickleg(&[
+        "run",
+        model.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--t-end-ms",
+        "10",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stderr).contains("beta_trigger"));
-    assert!(!out_dir.exists(), "nothing is written for a model that cannot run");
+    assert!(
+        !out_dir.exists(),
+        "nothing is written for a model that cannot run"
+    );
     // The other closed-loop commands refuse it the same way.
     for args in [
-        vec!["phases", "--model", model.to_str().unwrap(), "--out", out_dir.to_str().unwrap()],
-        vec!["bench", model.to_str().unwrap(), "--t-end-ms", "10", "--repeat", "1"],
-        vec!["convergence", model.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--t-end-ms", "10"],
+        vec![
+            "phases",
+            "--model",
+            model.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ],
+        vec![
+            "bench",
+            model.to_str().unwrap(),
+            "--t-end-ms",
+            "10",
+            "--repeat",
+            "1",
+        ],
+        vec![
+            "convergence",
+            model.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--t-end-ms",
+            "10",
+        ],
     ] {
         let out = stickleg(&args);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
-        assert!(String::from_utf8_lossy(&out.stderr).contains("beta_trigger"), "{args:?}");
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains("beta_trigger"),
+            "{args:?}"
+        );
         assert!(!out_dir.exists(), "{args:?} wrote {out_dir:?}");
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -514,12 +984,57 @@ fn runaway_work_is_refused_before_it_starts() {
     let dir = scratch("runaway");
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
     let out = dir.to_str().unwrap();
-    expect_input_error(&["run", scenario, "--out", out, "--t-end-ms", "1e308"], "--max-t-end-ms");
-    expect_input_error(&["run", scenario, "--out", out, "--t-end-ms", "500", "--dt-ms", "1e-9"], "--max-rows");
+    expect_input_error(
+        &["run", scenario, "--out", out, "--t-end-ms", "1e308"],
+        "--max-t-end-ms",
+    );
+    expect_input_error(
+        &[
+            "run",
+            scenario,
+            "--out",
+            out,
+            "--t-end-ms",
+            "500",
+            "--dt-ms",
+            "1e-9",
+        ],
+        "--max-rows",
+    );
     // Raised limits are honoured.
-    let ok = stickleg(&["run", scenario, "--out", out, "--t-end-ms", "20", "--dt-ms", "0.5", "--max-rows", "41", "--no-metrics"]);
-    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
-    expect_input_error(&["run", scenario, "--out", out, "--t-end-ms", "20", "--dt-ms", "0.5", "--max-rows", "40"], "--max-rows");
+    let ok = stickleg(&[
+        "run",
+        scenario,
+        "--out",
+        out,
+        "--t-end-ms",
+        "20",
+        "--dt-ms",
+        "0.5",
+        "--max-rows",
+        "41",
+        "--no-metrics",
+    ]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    expect_input_error(
+        &[
+            "run",
+            scenario,
+            "--out",
+            out,
+            "--t-end-ms",
+            "20",
+            "--dt-ms",
+            "0.5",
+            "--max-rows",
+            "40",
+        ],
+        "--max-rows",
+    );
     // A device that never ends is not read to the end.
     if std::path::Path::new("/dev/zero").exists() {
         expect_input_error(&["run", "/dev/zero", "--out", out], "larger than 16 MiB");
@@ -531,8 +1046,19 @@ fn runaway_work_is_refused_before_it_starts() {
 fn a_run_too_short_for_the_metrics_says_so_instead_of_printing_nan() {
     let dir = scratch("short");
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
-    let out = stickleg(&["run", scenario, "--out", dir.to_str().unwrap(), "--t-end-ms", "300"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = stickleg(&[
+        "run",
+        scenario,
+        "--out",
+        dir.to_str().unwrap(),
+        "--t-end-ms",
+        "300",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stderr).contains("not judged"));
     assert!(!String::from_utf8_lossy(&out.stdout).contains("NaN"));
     let json = std::fs::read_to_string(dir.join("run.json")).unwrap();

@@ -60,7 +60,11 @@ fn robertson_matches_published_output() {
             }
         }
         let norm = wrms(cv.state(), &want, 1.0e-4, &atol);
-        assert!(norm < 1.0, "t = {tout}: WRMS error {norm} (y = {:?}, ref = {want:?})", cv.state());
+        assert!(
+            norm < 1.0,
+            "t = {tout}: WRMS error {norm} (y = {:?}, ref = {want:?})",
+            cv.state()
+        );
     }
     // The published run reports y3 = 0.01 at t = 2.6391e-01 (root 2, rising).
     assert_eq!(roots.len(), 1, "{roots:?}");
@@ -81,7 +85,12 @@ fn adams_is_selectable_and_reaches_the_same_answer() {
         (t, s) = cv.advance(0.4).unwrap();
     }
     assert_eq!(t, 0.4);
-    let norm = wrms(cv.state(), &[9.851641e-01, 3.386242e-05, 1.480205e-02], 1.0e-4, &[1.0e-8, 1.0e-14, 1.0e-6]);
+    let norm = wrms(
+        cv.state(),
+        &[9.851641e-01, 3.386242e-05, 1.480205e-02],
+        1.0e-4,
+        &[1.0e-8, 1.0e-14, 1.0e-6],
+    );
     assert!(norm < 1.0, "Adams WRMS {norm}");
 }
 
@@ -90,7 +99,11 @@ fn adams_is_selectable_and_reaches_the_same_answer() {
 fn root_is_located_at_the_analytic_time() {
     let p = from_fn(1, |_t, y: &[f64], d: &mut [f64]| d[0] = -y[0])
         .with_roots(1, |_t, y: &[f64], g: &mut [f64]| g[0] = y[0] - 0.5);
-    let opts = Options { rtol: 1e-10, atol: AbsTol::Scalar(1e-12), ..Options::default() };
+    let opts = Options {
+        rtol: 1e-10,
+        atol: AbsTol::Scalar(1e-12),
+        ..Options::default()
+    };
     let mut cv = Integrator::new(p, 0.0, &[1.0], &opts).unwrap();
     let (t, status) = cv.advance(2.0).unwrap();
     assert_eq!(status, Status::Root(vec![-1]));
@@ -98,7 +111,10 @@ fn root_is_located_at_the_analytic_time() {
     // Dense output inside the last step: y and y' of the exact solution.
     let y = cv.dky(t, 0).unwrap()[0];
     let dy = cv.dky(t, 1).unwrap()[0];
-    assert!((y - 0.5).abs() < 1e-8 && (dy + 0.5).abs() < 1e-6, "{y} {dy}");
+    assert!(
+        (y - 0.5).abs() < 1e-8 && (dy + 0.5).abs() < 1e-6,
+        "{y} {dy}"
+    );
     let (t, status) = cv.advance(2.0).unwrap();
     assert_eq!((t, status), (2.0, Status::Tout));
 }
@@ -120,7 +136,10 @@ fn root_direction_filters_crossings() {
     let mut cv = Integrator::new(p, 0.0, &[1.0, 0.0], &opts).unwrap();
     let (t, status) = cv.advance(6.0).unwrap();
     assert_eq!(status, Status::Root(vec![1]));
-    assert!((t - 1.5 * std::f64::consts::PI).abs() < 1e-7, "rising root at {t}");
+    assert!(
+        (t - 1.5 * std::f64::consts::PI).abs() < 1e-7,
+        "rising root at {t}"
+    );
 }
 
 #[test]
@@ -142,7 +161,10 @@ fn stop_time_and_reinit() {
     assert!((cv.state()[0] - 101.0).abs() < 1e-6, "{}", cv.state()[0]);
     let after = cv.stats().unwrap();
     assert_eq!(after.reinits, 1);
-    assert!(after.steps > before.steps && after.rhs_evals > before.rhs_evals, "{before:?} {after:?}");
+    assert!(
+        after.steps > before.steps && after.rhs_evals > before.rhs_evals,
+        "{before:?} {after:?}"
+    );
 }
 
 #[test]
@@ -155,7 +177,11 @@ fn panicking_rhs_becomes_an_error() {
     });
     let mut cv = Integrator::new(p, 0.0, &[1.0], &Options::default()).unwrap();
     match cv.advance(1.0) {
-        Err(CvodeError::CallbackPanic { callback, t, message }) => {
+        Err(CvodeError::CallbackPanic {
+            callback,
+            t,
+            message,
+        }) => {
             assert_eq!(callback, "right-hand side");
             assert!(t > 0.25 && t < 1.0, "t = {t}");
             assert!(message.contains("deliberate failure"));
@@ -186,14 +212,27 @@ fn nan_from_rhs_names_component_and_time() {
 #[test]
 fn too_much_work_names_flag_time_and_cvode_message() {
     let p = from_fn(1, |_t, y: &[f64], d: &mut [f64]| d[0] = -y[0]);
-    let opts = Options { max_steps: 5, rtol: 1e-10, atol: AbsTol::Scalar(1e-14), ..Options::default() };
+    let opts = Options {
+        max_steps: 5,
+        rtol: 1e-10,
+        atol: AbsTol::Scalar(1e-14),
+        ..Options::default()
+    };
     let mut cv = Integrator::new(p, 0.0, &[1.0], &opts).unwrap();
     match cv.advance(100.0) {
         Err(e @ CvodeError::Flag { .. }) => {
-            let CvodeError::Flag { flag, t, messages, .. } = &e else { unreachable!() };
+            let CvodeError::Flag {
+                flag, t, messages, ..
+            } = &e
+            else {
+                unreachable!()
+            };
             assert_eq!(*flag, "CV_TOO_MUCH_WORK");
             assert!(*t > 0.0 && *t < 100.0, "t = {t}");
-            assert!(messages.iter().any(|m| m.contains("mxstep")), "{messages:?}");
+            assert!(
+                messages.iter().any(|m| m.contains("mxstep")),
+                "{messages:?}"
+            );
             assert!(e.hint().is_some());
         }
         other => panic!("expected CV_TOO_MUCH_WORK, got {other:?}"),
@@ -203,14 +242,38 @@ fn too_much_work_names_flag_time_and_cvode_message() {
 #[test]
 fn bad_tolerances_are_rejected_before_cvode_runs() {
     let cases = [
-        Options { rtol: -1e-6, ..Options::default() },
-        Options { rtol: f64::NAN, ..Options::default() },
-        Options { rtol: 0.0, ..Options::default() },
-        Options { atol: AbsTol::Scalar(-1e-8), ..Options::default() },
-        Options { atol: AbsTol::Scalar(f64::NAN), ..Options::default() },
-        Options { atol: AbsTol::PerComponent(vec![1e-8, f64::NAN]), ..Options::default() },
-        Options { atol: AbsTol::PerComponent(vec![1e-8]), ..Options::default() },
-        Options { max_step: Some(-1.0), ..Options::default() },
+        Options {
+            rtol: -1e-6,
+            ..Options::default()
+        },
+        Options {
+            rtol: f64::NAN,
+            ..Options::default()
+        },
+        Options {
+            rtol: 0.0,
+            ..Options::default()
+        },
+        Options {
+            atol: AbsTol::Scalar(-1e-8),
+            ..Options::default()
+        },
+        Options {
+            atol: AbsTol::Scalar(f64::NAN),
+            ..Options::default()
+        },
+        Options {
+            atol: AbsTol::PerComponent(vec![1e-8, f64::NAN]),
+            ..Options::default()
+        },
+        Options {
+            atol: AbsTol::PerComponent(vec![1e-8]),
+            ..Options::default()
+        },
+        Options {
+            max_step: Some(-1.0),
+            ..Options::default()
+        },
     ];
     for opts in cases {
         let calls = std::cell::Cell::new(0);

@@ -8,7 +8,10 @@ use std::process::{Command, Output};
 use serde_json::{json, Value};
 
 fn stickleg(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_stickleg")).args(args).output().expect("binary runs")
+    Command::new(env!("CARGO_BIN_EXE_stickleg"))
+        .args(args)
+        .output()
+        .expect("binary runs")
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -51,13 +54,22 @@ fn run_flags_out_of_range_are_refused_by_name() {
     ] {
         expect_input_error(&["run", fw, "--out", o, flag, value], &[flag, rule]);
     }
-    expect_input_error(&["run", fw, "--out", o, "--t-end-ms", "10", "--dt-ms", "20"], &["--dt-ms", "must not exceed"]);
-    expect_input_error(&["run", fw, "--out", o, "--max-steps", "0"], &["--max-steps"]);
+    expect_input_error(
+        &["run", fw, "--out", o, "--t-end-ms", "10", "--dt-ms", "20"],
+        &["--dt-ms", "must not exceed"],
+    );
+    expect_input_error(
+        &["run", fw, "--out", o, "--max-steps", "0"],
+        &["--max-steps"],
+    );
     // An output folder that cannot be created: its parent is a regular file.
     let file = dir.join("a-file");
     std::fs::write(&file, b"x").unwrap();
     let under_file = file.join("out");
-    expect_input_error(&["run", fw, "--out", under_file.to_str().unwrap()], &["--out", "cannot create"]);
+    expect_input_error(
+        &["run", fw, "--out", under_file.to_str().unwrap()],
+        &["--out", "cannot create"],
+    );
     assert!(!Path::new(o).join("trace.csv").exists(), "nothing was run");
 }
 
@@ -69,14 +81,22 @@ fn refuse_model(dir: &Path, name: &str, text: &str, needle: &str) {
     let p = path.to_str().unwrap();
     expect_input_error(&["describe", p], &[needle]);
     let out = dir.join(format!("out-{name}"));
-    expect_input_error(&["run", p, "--out", out.to_str().unwrap(), "--t-end-ms", "10"], &[needle]);
+    expect_input_error(
+        &["run", p, "--out", out.to_str().unwrap(), "--t-end-ms", "10"],
+        &[needle],
+    );
 }
 
 #[test]
 fn bad_model_files_are_refused_naming_the_json_path() {
     let dir = scratch("models");
     let base: Value = serde_json::from_str(stickleg::model::BUILTIN_LEG).unwrap();
-    refuse_model(&dir, "not-json", "{ this is not json", "(document)`: key must be a string at line 1 column 3");
+    refuse_model(
+        &dir,
+        "not-json",
+        "{ this is not json",
+        "(document)`: key must be a string at line 1 column 3",
+    );
     let mut v = base.clone();
     v["mechanics"]["pr"]["colour"] = json!("red");
     refuse_model(&dir, "unknown", &v.to_string(), "mechanics.pr");
@@ -84,33 +104,62 @@ fn bad_model_files_are_refused_naming_the_json_path() {
     v["coupling"].as_object_mut().unwrap().remove("b");
     refuse_model(&dir, "missing", &v.to_string(), "coupling");
     // JSON has no NaN; an overflowing literal is the way to write infinity.
-    let text = base.to_string().replacen("\"value\":2.5", "\"value\":1e999", 1);
+    let text = base
+        .to_string()
+        .replacen("\"value\":2.5", "\"value\":1e999", 1);
     refuse_model(&dir, "infinite", &text, "mechanics.pr.r.value");
-    let text = base.to_string().replacen("\"value\":2.5", "\"value\":NaN", 1);
+    let text = base
+        .to_string()
+        .replacen("\"value\":2.5", "\"value\":NaN", 1);
     refuse_model(&dir, "nan", &text, "mechanics.pr.r.value");
     let mut v = base.clone();
     v["connections"][0]["g"]["value"] = json!(-10.0);
     refuse_model(&dir, "negative-g", &v.to_string(), "connections[0].g.value");
     let mut v = base.clone();
     v["neuron_types"]["cpg"]["C"]["value"] = json!(-20.0);
-    refuse_model(&dir, "negative-c", &v.to_string(), "neuron_types.cpg.C.value");
+    refuse_model(
+        &dir,
+        "negative-c",
+        &v.to_string(),
+        "neuron_types.cpg.C.value",
+    );
     let mut v = base.clone();
     v["connections"][3]["post"] = json!("C9");
-    refuse_model(&dir, "unknown-neuron", &v.to_string(), "connections[3].post");
+    refuse_model(
+        &dir,
+        "unknown-neuron",
+        &v.to_string(),
+        "connections[3].post",
+    );
     let mut v = base;
     v["drives"][0]["targets"] = json!(["C1", "IN99"]);
-    refuse_model(&dir, "unknown-target", &v.to_string(), "drives[0].targets[1]");
+    refuse_model(
+        &dir,
+        "unknown-target",
+        &v.to_string(),
+        "drives[0].targets[1]",
+    );
 }
 
 #[test]
 fn a_command_after_the_end_is_refused() {
     let dir = scratch("late-command");
-    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(models().join("switch_fb.json")).unwrap()).unwrap();
+    let mut v: Value =
+        serde_json::from_str(&std::fs::read_to_string(models().join("switch_fb.json")).unwrap())
+            .unwrap();
     v["model"] = json!(models().join("leg.json").display().to_string());
     v["t_end_ms"] = json!(5000.0);
     let p = dir.join("late.json");
     std::fs::write(&p, v.to_string()).unwrap();
-    expect_input_error(&["run", p.to_str().unwrap(), "--out", dir.join("o").to_str().unwrap()], &["commands[1].t_ms", "t_end_ms"]);
+    expect_input_error(
+        &[
+            "run",
+            p.to_str().unwrap(),
+            "--out",
+            dir.join("o").to_str().unwrap(),
+        ],
+        &["commands[1].t_ms", "t_end_ms"],
+    );
 }
 
 #[test]
@@ -123,23 +172,53 @@ fn a_failed_run_keeps_partial_data_and_the_earlier_result() {
     assert!(ok.status.success());
     let earlier = std::fs::read(o.join("trace.csv")).unwrap();
     // Too few steps allowed per output interval: CV_TOO_MUCH_WORK early on.
-    let bad = stickleg(&["run", fw, "--out", od, "--t-end-ms", "300", "--max-steps", "40"]);
+    let bad = stickleg(&[
+        "run",
+        fw,
+        "--out",
+        od,
+        "--t-end-ms",
+        "300",
+        "--max-steps",
+        "40",
+    ]);
     assert_eq!(bad.status.code(), Some(1));
     let err = String::from_utf8_lossy(&bad.stderr);
-    assert!(err.contains("CV_TOO_MUCH_WORK") && err.contains("at t = ") && err.contains("hint:"), "{err}");
-    assert_eq!(std::fs::read(o.join("trace.csv")).unwrap(), earlier, "the earlier complete trace is intact");
+    assert!(
+        err.contains("CV_TOO_MUCH_WORK") && err.contains("at t = ") && err.contains("hint:"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(o.join("trace.csv")).unwrap(),
+        earlier,
+        "the earlier complete trace is intact"
+    );
     let partial = std::fs::read_to_string(o.join("trace.partial.csv")).unwrap();
     assert!(partial.starts_with("t_ms,alpha_deg,beta_deg,C1.V"));
     assert!(partial.lines().count() >= 2, "at least the initial row");
-    assert!(std::fs::read_to_string(o.join("spikes.partial.csv")).unwrap().starts_with("neuron,t_ms"));
-    let note: Value = serde_json::from_str(&std::fs::read_to_string(o.join("run.partial.json")).unwrap()).unwrap();
+    assert!(std::fs::read_to_string(o.join("spikes.partial.csv"))
+        .unwrap()
+        .starts_with("neuron,t_ms"));
+    let note: Value =
+        serde_json::from_str(&std::fs::read_to_string(o.join("run.partial.json")).unwrap())
+            .unwrap();
     assert_eq!(note["status"], "failed");
     assert!(note["t_reached_ms"].as_f64().unwrap() < 300.0);
     // No temporary file is left behind.
-    assert!(std::fs::read_dir(&o).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().contains(".tmp-")));
+    assert!(std::fs::read_dir(&o).unwrap().all(|e| !e
+        .unwrap()
+        .file_name()
+        .to_string_lossy()
+        .contains(".tmp-")));
     // A later complete run clears the partial files.
-    assert!(stickleg(&["run", fw, "--out", od, "--t-end-ms", "100"]).status.success());
-    assert!(!o.join("trace.partial.csv").exists() && !o.join("run.partial.json").exists() && !o.join("spikes.partial.csv").exists());
+    assert!(stickleg(&["run", fw, "--out", od, "--t-end-ms", "100"])
+        .status
+        .success());
+    assert!(
+        !o.join("trace.partial.csv").exists()
+            && !o.join("run.partial.json").exists()
+            && !o.join("spikes.partial.csv").exists()
+    );
 }
 
 #[test]
@@ -153,29 +232,53 @@ fn two_runs_give_identical_files_and_states_stay_in_range() {
         assert!(out.status.success());
     }
     for f in ["trace.csv", "spikes.csv"] {
-        assert!(std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(), "{f} differs between two runs");
+        assert!(
+            std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
+            "{f} differs between two runs"
+        );
     }
     // run.json too, but for the wall-clock fields.
     let json_of = |d: &Path| {
-        let mut v: Value = serde_json::from_str(&std::fs::read_to_string(d.join("run.json")).unwrap()).unwrap();
+        let mut v: Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("run.json")).unwrap()).unwrap();
         let o = v.as_object_mut().unwrap();
         o.remove("wall_time_s");
         o.remove("timing");
         v
     };
-    assert_eq!(json_of(&a), json_of(&b), "run.json differs beyond its wall-clock fields");
+    assert_eq!(
+        json_of(&a),
+        json_of(&b),
+        "run.json differs beyond its wall-clock fields"
+    );
     // Gating variables in [0, 1] and moduli ≥ 0 at every output step.
     let text = std::fs::read_to_string(a.join("trace.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let gates: Vec<usize> = header.iter().enumerate().filter(|(_, h)| [".h", ".h_Na", ".n", ".q"].iter().any(|s| h.ends_with(s))).map(|(i, _)| i).collect();
-    let moduli: Vec<usize> = header.iter().enumerate().filter(|(_, h)| h.starts_with("k_")).map(|(i, _)| i).collect();
+    let gates: Vec<usize> = header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| [".h", ".h_Na", ".n", ".q"].iter().any(|s| h.ends_with(s)))
+        .map(|(i, _)| i)
+        .collect();
+    let moduli: Vec<usize> = header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| h.starts_with("k_"))
+        .map(|(i, _)| i)
+        .collect();
     assert_eq!((gates.len(), moduli.len()), (14 + 12, 4));
     let mut rows = 0;
     for line in lines {
         let x: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
         for &i in &gates {
-            assert!((0.0..=1.0).contains(&x[i]), "{} = {} at t = {}", header[i], x[i], x[0]);
+            assert!(
+                (0.0..=1.0).contains(&x[i]),
+                "{} = {} at t = {}",
+                header[i],
+                x[i],
+                x[0]
+            );
         }
         for &i in &moduli {
             assert!(x[i] >= 0.0, "{} = {} at t = {}", header[i], x[i], x[0]);
@@ -228,7 +331,9 @@ fn mutate(v: &mut Value, rng: &mut Rng) {
             node = next;
         }
     }
-    let node = v.pointer_mut(&pointer).expect("the pointer was built from the tree");
+    let node = v
+        .pointer_mut(&pointer)
+        .expect("the pointer was built from the tree");
     let replacements = [
         json!(null),
         json!(-1.0),
@@ -299,7 +404,12 @@ fn the_loader_never_panics_on_mutated_model_files() {
                         let mut y = leg.network.initial_state();
                         y.extend([0.5, 0.0, 0.6, 0.0]);
                         let levels = vec![0.0; leg.network.inputs.len()];
-                        let k = stickleg::system::leg::Moduli { k_protractor: 25.0, k_retractor: 429.0, k_levator: 879.21, k_depressor: 800.0 };
+                        let k = stickleg::system::leg::Moduli {
+                            k_protractor: 25.0,
+                            k_retractor: 429.0,
+                            k_levator: 879.21,
+                            k_depressor: 800.0,
+                        };
                         let mut dy = vec![0.0; leg.n_states()];
                         leg.rhs(&y, &levels, &k, &mut dy);
                     }
@@ -316,5 +426,8 @@ fn the_loader_never_panics_on_mutated_model_files() {
         }
     }
     // The mutations must exercise both outcomes.
-    assert!(accepted > 50 && refused > 500, "accepted {accepted}, refused {refused}");
+    assert!(
+        accepted > 50 && refused > 500,
+        "accepted {accepted}, refused {refused}"
+    );
 }

@@ -16,8 +16,16 @@ const AP: f64 = 1.0;
 
 fn ld_targets() -> [StationaryPair; 2] {
     [
-        StationaryPair { k_first: 1808.1, k_second: 160.0, t_sw: 187.5 },
-        StationaryPair { k_first: 879.21, k_second: 800.0, t_sw: 312.5 },
+        StationaryPair {
+            k_first: 1808.1,
+            k_second: 160.0,
+            t_sw: 187.5,
+        },
+        StationaryPair {
+            k_first: 879.21,
+            k_second: 800.0,
+            t_sw: 312.5,
+        },
     ]
 }
 
@@ -27,7 +35,14 @@ fn ld_targets() -> [StationaryPair; 2] {
 /// posture of the MN whose AP came last. The right-hand side jumps at every
 /// AP onset and end, so each smooth piece between them is integrated on its
 /// own grid (RK4 is then accurate to rounding).
-fn integrate_eq2(spikes: &[(Side, f64)], muscle: usize, rule: CouplingRule, k0: f64, t_end: f64, steps_per_piece: usize) -> Vec<(f64, f64)> {
+fn integrate_eq2(
+    spikes: &[(Side, f64)],
+    muscle: usize,
+    rule: CouplingRule,
+    k0: f64,
+    t_end: f64,
+    steps_per_piece: usize,
+) -> Vec<(f64, f64)> {
     let targets = ld_targets();
     let a0 = [15.0, 5.0];
     let side_index = |s: Side| if s == Side::First { 0 } else { 1 };
@@ -35,9 +50,15 @@ fn integrate_eq2(spikes: &[(Side, f64)], muscle: usize, rule: CouplingRule, k0: 
     let f = |mid: f64, k: f64| {
         let last = spikes.iter().rev().find(|s| s.1 <= mid);
         match last {
-            Some(&(side, t0)) if mid < t0 + AP && (rule == CouplingRule::Pair || side_index(side) == muscle) => {
+            Some(&(side, t0))
+                if mid < t0 + AP && (rule == CouplingRule::Pair || side_index(side) == muscle) =>
+            {
                 let target = targets[side_index(side)];
-                let k_inf = if muscle == 0 { target.k_first } else { target.k_second };
+                let k_inf = if muscle == 0 {
+                    target.k_first
+                } else {
+                    target.k_second
+                };
                 (a0[muscle] + B) * (k_inf - k)
             }
             _ => -B * k,
@@ -82,7 +103,9 @@ fn closed_form_k_matches_eq2_integrated_numerically() {
     ];
     for rule in [CouplingRule::Pair, CouplingRule::OwnMuscle] {
         let mut p = PairCoupling::new(ld_targets(), [15.0, 5.0], B, AP, rule, [400.0, 50.0]);
-        let exact: Vec<Vec<(f64, f64)>> = (0..2).map(|m| integrate_eq2(&spikes, m, rule, [400.0, 50.0][m], 400.0, 2000)).collect();
+        let exact: Vec<Vec<(f64, f64)>> = (0..2)
+            .map(|m| integrate_eq2(&spikes, m, rule, [400.0, 50.0][m], 400.0, 2000))
+            .collect();
         let mut next = 0;
         let mut worst: f64 = 0.0;
         for (i, &(t, _)) in exact[0].iter().enumerate().step_by(37) {
@@ -102,29 +125,52 @@ fn closed_form_k_matches_eq2_integrated_numerically() {
 
 #[test]
 fn appendix_rule_switches_targets_only_when_the_mn_changes() {
-    let mut p = PairCoupling::new(ld_targets(), [15.0, 5.0], B, AP, CouplingRule::Pair, [879.21, 800.0]);
+    let mut p = PairCoupling::new(
+        ld_targets(),
+        [15.0, 5.0],
+        B,
+        AP,
+        CouplingRule::Pair,
+        [879.21, 800.0],
+    );
     assert_eq!(p.last, None);
     // Depressor APs keep the depressed posture: k_D rises toward 800.
     p.spike(Side::Second, 10.0);
     p.spike(Side::Second, 14.0);
     assert_eq!(p.last, Some(Side::Second));
     let k = p.moduli(15.0);
-    assert!((k[1] - 800.0).abs() < 5.0 && (k[0] - 879.21).abs() < 5.0, "{k:?}");
+    assert!(
+        (k[1] - 800.0).abs() < 5.0 && (k[0] - 879.21).abs() < 5.0,
+        "{k:?}"
+    );
     // The first levator AP switches to the levated posture, starting from
     // the moduli at its onset: k_L heads to 1808.1, k_D to 160.
     let before = p.moduli(50.0);
     p.spike(Side::First, 50.0);
     let at = p.moduli(50.0);
-    assert!((at[0] - before[0]).abs() < 1e-9 && (at[1] - before[1]).abs() < 1e-9, "moduli are continuous at the switch");
+    assert!(
+        (at[0] - before[0]).abs() < 1e-9 && (at[1] - before[1]).abs() < 1e-9,
+        "moduli are continuous at the switch"
+    );
     let k = p.moduli(51.0);
     let expect_l = 1808.1 - (1808.1 - before[0]) * (-(15.0 + B) * 1.0_f64).exp();
     let expect_d = 160.0 - (160.0 - before[1]) * (-(5.0 + B) * 1.0_f64).exp();
-    assert!((k[0] - expect_l).abs() < 1e-9 && (k[1] - expect_d).abs() < 1e-9, "{k:?}");
+    assert!(
+        (k[0] - expect_l).abs() < 1e-9 && (k[1] - expect_d).abs() < 1e-9,
+        "{k:?}"
+    );
     // After the AP both decay with b.
     let k60 = p.moduli(60.0);
     assert!((k60[0] - k[0] * (-B * 9.0_f64).exp()).abs() < 1e-9);
     // Rule own_muscle: a levator AP leaves the depressor decaying.
-    let mut q = PairCoupling::new(ld_targets(), [15.0, 5.0], B, AP, CouplingRule::OwnMuscle, [879.21, 800.0]);
+    let mut q = PairCoupling::new(
+        ld_targets(),
+        [15.0, 5.0],
+        B,
+        AP,
+        CouplingRule::OwnMuscle,
+        [879.21, 800.0],
+    );
     q.spike(Side::First, 0.0);
     let k = q.moduli(1.0);
     assert!((k[1] - 800.0 * (-B * 1.0_f64).exp()).abs() < 1e-9);
@@ -142,8 +188,21 @@ fn forward(t_end: f64) -> Scenario {
 fn run(t_end: f64, tol: f64) -> Record {
     let scenario = forward(t_end);
     let leg = Leg::new(&scenario.model, "leg.json").unwrap();
-    let options = Options { rtol: tol, atol: AbsTol::Scalar(tol), max_steps: 500_000, ..Options::default() };
-    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false, partition: None };
+    let options = Options {
+        rtol: tol,
+        atol: AbsTol::Scalar(tol),
+        max_steps: 500_000,
+        ..Options::default()
+    };
+    let config = RunConfig {
+        t_end,
+        dt: 0.5,
+        onsets: OnsetDetection::Roots,
+        options,
+        keep_events: true,
+        profile: false,
+        partition: None,
+    };
     let mut record = Record::default();
     let a = leg.alpha_index();
     let outcome = closed_loop::run(&scenario, &config, |s| {
@@ -162,6 +221,10 @@ fn two_second_forward_run_meets_the_targets() {
     let record = run(2000.0, 1e-7);
     let m = metrics::compute(&record, 0.5);
     for r in metrics::forward_targets(&m) {
-        assert!(r.pass, "{}: {} (needs {})", r.target, r.value, r.requirement);
+        assert!(
+            r.pass,
+            "{}: {} (needs {})",
+            r.target, r.value, r.requirement
+        );
     }
 }

@@ -22,12 +22,12 @@
 use std::path::{Path, PathBuf};
 
 use stickleg::cli::{MONOLITHIC_RUN, RUN_DEFAULTS};
-use stickleg::sim::closed_loop::PartitionOptions;
 use stickleg::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
 use stickleg::model;
 use stickleg::output::compare::{compare_spikes, compare_traces, Tolerance};
 use stickleg::output::table::{SpikeTable, Table};
 use stickleg::output::{sha256_hex, trace};
+use stickleg::sim::closed_loop::PartitionOptions;
 use stickleg::sim::closed_loop::{self, OnsetDetection, RunConfig, MOTONEURONS};
 use stickleg::system::leg::Leg;
 
@@ -70,12 +70,22 @@ fn root() -> PathBuf {
 
 /// The golden files' setup: BDF, Newton, dense, at GOLDEN_TOL.
 fn golden_options() -> Options {
-    Options { method: Method::Bdf, rtol: GOLDEN_TOL, atol: AbsTol::Scalar(GOLDEN_TOL), max_steps: 1_000_000, ..Options::default() }
+    Options {
+        method: Method::Bdf,
+        rtol: GOLDEN_TOL,
+        atol: AbsTol::Scalar(GOLDEN_TOL),
+        max_steps: 1_000_000,
+        ..Options::default()
+    }
 }
 
 /// The second method: Adams–Moulton with fixed-point iteration, same tolerance.
 fn second_method() -> Options {
-    Options { method: Method::Adams, nonlinear: Nonlinear::FixedPoint { anderson: 0 }, ..golden_options() }
+    Options {
+        method: Method::Adams,
+        nonlinear: Nonlinear::FixedPoint { anderson: 0 },
+        ..golden_options()
+    }
 }
 
 /// A golden-file run: (trace text, spike text), each headed by comments.
@@ -91,8 +101,20 @@ fn run_with(name: &str, options: Options, partition: Option<PartitionOptions>) -
     let leg = Leg::new(&s.model, "leg.json").unwrap();
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
     let method_name = stickleg::output::SolverSetup::describe(&options);
-    let tolerances = format!("rtol {:e}, atol {}", options.rtol, serde_json::to_string(&options.atol).unwrap());
-    let config = RunConfig { t_end: WINDOW_MS.1, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: false, profile: false, partition };
+    let tolerances = format!(
+        "rtol {:e}, atol {}",
+        options.rtol,
+        serde_json::to_string(&options.atol).unwrap()
+    );
+    let config = RunConfig {
+        t_end: WINDOW_MS.1,
+        dt: 0.5,
+        onsets: OnsetDetection::Roots,
+        options,
+        keep_events: false,
+        profile: false,
+        partition,
+    };
     let head = format!(
         "# stickleg golden file: models/{name}.json, {} to {} ms\n\
          # model models/leg.json sha256 {}\n\
@@ -126,16 +148,24 @@ fn run_with(name: &str, options: Options, partition: Option<PartitionOptions>) -
 
 fn golden_paths(name: &str) -> (PathBuf, PathBuf) {
     let dir = root().join("tests/golden");
-    (dir.join(format!("{name}_trace.csv")), dir.join(format!("{name}_spikes.csv")))
+    (
+        dir.join(format!("{name}_trace.csv")),
+        dir.join(format!("{name}_spikes.csv")),
+    )
 }
 
 fn read(path: &Path) -> String {
-    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}; create it with UPDATE_GOLDEN=1", path.display()))
+    std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{}: {e}; create it with UPDATE_GOLDEN=1", path.display()))
 }
 
 /// The sha256 recorded on a golden file's `# model` line.
 fn recorded_model_sha(text: &str) -> String {
-    text.lines().find_map(|l| l.strip_prefix("# model models/leg.json sha256 ")).expect("golden file names its model").trim().to_string()
+    text.lines()
+        .find_map(|l| l.strip_prefix("# model models/leg.json sha256 "))
+        .expect("golden file names its model")
+        .trim()
+        .to_string()
 }
 
 /// Checks `trace`/`spikes` against the golden files; returns the largest
@@ -144,20 +174,39 @@ fn check(name: &str, what: &str, trace_text: &str, spike_text: &str) -> (String,
     let (tp, sp) = golden_paths(name);
     let golden = Table::parse(&read(&tp), &tp.display().to_string()).unwrap();
     let other = Table::parse(trace_text, what).unwrap();
-    assert_eq!(golden.header, other.header, "{name}: columns changed; regenerate with UPDATE_GOLDEN=1 if intended");
+    assert_eq!(
+        golden.header, other.header,
+        "{name}: columns changed; regenerate with UPDATE_GOLDEN=1 if intended"
+    );
     assert_eq!(golden.rows(), other.rows(), "{name}: row count");
     let c = compare_traces(&golden, &other, |_| true, tolerance).unwrap();
-    let worst = c.columns.iter().max_by(|a, b| a.wrms.total_cmp(&b.wrms)).unwrap();
+    let worst = c
+        .columns
+        .iter()
+        .max_by(|a, b| a.wrms.total_cmp(&b.wrms))
+        .unwrap();
     for col in &c.columns {
-        assert!(col.pass, "{name}, {what}: {} WRMS {:.3} > 1 (max |error| {:.3e} at {} ms)", col.column, col.wrms, col.max_abs_error, col.at_ms);
+        assert!(
+            col.pass,
+            "{name}, {what}: {} WRMS {:.3} > 1 (max |error| {:.3e} at {} ms)",
+            col.column, col.wrms, col.max_abs_error, col.at_ms
+        );
     }
     let gs = SpikeTable::parse(&read(&sp), &sp.display().to_string()).unwrap();
     let os = SpikeTable::parse(spike_text, what).unwrap();
     let s = compare_spikes(&gs, &os, |_| true, ONSET_TOL_MS);
     for n in &s.neurons {
-        assert!(n.pass, "{name}, {what}: {} has {} vs {} onsets, largest difference {:.3e} ms", n.neuron, n.count_reference, n.count_other, n.max_onset_difference_ms);
+        assert!(
+            n.pass,
+            "{name}, {what}: {} has {} vs {} onsets, largest difference {:.3e} ms",
+            n.neuron, n.count_reference, n.count_other, n.max_onset_difference_ms
+        );
     }
-    let onset = s.neurons.iter().map(|n| n.max_onset_difference_ms).fold(0.0, f64::max);
+    let onset = s
+        .neurons
+        .iter()
+        .map(|n| n.max_onset_difference_ms)
+        .fold(0.0, f64::max);
     (worst.column.clone(), worst.wrms, onset)
 }
 
@@ -167,12 +216,23 @@ fn check(name: &str, what: &str, trace_text: &str, spike_text: &str) -> (String,
 /// way, so the rerun must match the golden file within its tolerances; the
 /// files themselves are written with `golden_options`.
 fn rerun_options() -> Options {
-    Options { linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..golden_options() }
+    Options {
+        linear_solver: LinearSolverKind::Klu,
+        jacobian: JacobianSource::Analytic,
+        ..golden_options()
+    }
 }
 
 fn golden_and_second_method(name: &str) {
     let update = std::env::var_os("UPDATE_GOLDEN").is_some();
-    let (trace_text, spike_text) = run(name, if update { golden_options() } else { rerun_options() });
+    let (trace_text, spike_text) = run(
+        name,
+        if update {
+            golden_options()
+        } else {
+            rerun_options()
+        },
+    );
     let (tp, sp) = golden_paths(name);
     if update {
         std::fs::create_dir_all(tp.parent().unwrap()).unwrap();
@@ -193,7 +253,10 @@ fn golden_and_second_method(name: &str) {
     let (trace_text, spike_text) = run(name, second_method());
     let (col, wrms, onset) = check(name, "Adams-Moulton", &trace_text, &spike_text);
     eprintln!("{name}: Adams-Moulton vs golden: largest WRMS {col} = {wrms:.3e}, largest onset difference {onset:.3e} ms");
-    assert!(wrms <= 0.5, "{name}: the two methods use more than half the tolerance ({col}: {wrms:.3})");
+    assert!(
+        wrms <= 0.5,
+        "{name}: the two methods use more than half the tolerance ({col}: {wrms:.3})"
+    );
 }
 
 /// The accuracy bar against the golden file (which is within ~2e-4 ms of
@@ -207,16 +270,34 @@ fn meets_the_bar(name: &str, label: &str, options: Options, partition: Option<Pa
     let angles = |c: &str| c == "alpha_deg" || c == "beta_deg";
     let c = compare_traces(&golden, &other, angles, tolerance).unwrap();
     for col in &c.columns {
-        assert!(col.max_abs_error <= 0.05, "{name}: {} off by {:.3e} deg at {} ms", col.column, col.max_abs_error, col.at_ms);
+        assert!(
+            col.max_abs_error <= 0.05,
+            "{name}: {} off by {:.3e} deg at {} ms",
+            col.column,
+            col.max_abs_error,
+            col.at_ms
+        );
     }
     let gs = SpikeTable::parse(&read(&sp), "golden").unwrap();
     let os = SpikeTable::parse(&spike_text, "default").unwrap();
     let s = compare_spikes(&gs, &os, |_| true, 0.01);
     for n in &s.neurons {
-        assert!(n.pass, "{name}: {} has {} vs {} onsets, largest difference {:.3e} ms", n.neuron, n.count_reference, n.count_other, n.max_onset_difference_ms);
+        assert!(
+            n.pass,
+            "{name}: {} has {} vs {} onsets, largest difference {:.3e} ms",
+            n.neuron, n.count_reference, n.count_other, n.max_onset_difference_ms
+        );
     }
-    let onset = s.neurons.iter().map(|n| n.max_onset_difference_ms).fold(0.0, f64::max);
-    let angle = c.columns.iter().map(|c| c.max_abs_error).fold(0.0, f64::max);
+    let onset = s
+        .neurons
+        .iter()
+        .map(|n| n.max_onset_difference_ms)
+        .fold(0.0, f64::max);
+    let angle = c
+        .columns
+        .iter()
+        .map(|c| c.max_abs_error)
+        .fold(0.0, f64::max);
     eprintln!("{name}: {label} vs golden: largest onset difference {onset:.3e} ms, largest angle difference {angle:.3e} deg");
 }
 
@@ -228,7 +309,12 @@ fn forward_golden_file_and_second_method() {
 #[test]
 fn the_run_default_meets_the_accuracy_bar_on_every_golden_file() {
     for name in SCENARIOS {
-        meets_the_bar(name, "run default", RUN_DEFAULTS.options(), RUN_DEFAULTS.partition_options());
+        meets_the_bar(
+            name,
+            "run default",
+            RUN_DEFAULTS.options(),
+            RUN_DEFAULTS.partition_options(),
+        );
     }
 }
 
@@ -267,11 +353,24 @@ fn golden_files_show_the_papers_numbers() {
         })
         .collect();
     for (name, t) in SCENARIOS.iter().zip(&tables) {
-        let range = |c: &str| t.column(c).unwrap().iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let range = |c: &str| {
+            t.column(c)
+                .unwrap()
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                })
+        };
         let (a0, a1) = range("alpha_deg");
         let (b0, b1) = range("beta_deg");
-        assert!((a0 - 28.0).abs() <= 3.0 && (a1 - 128.0).abs() <= 3.0, "{name}: alpha spans {a0:.2}..{a1:.2} deg");
-        assert!((b0 - 30.0).abs() <= 3.0 && (b1 - 60.0).abs() <= 3.0, "{name}: beta spans {b0:.2}..{b1:.2} deg");
+        assert!(
+            (a0 - 28.0).abs() <= 3.0 && (a1 - 128.0).abs() <= 3.0,
+            "{name}: alpha spans {a0:.2}..{a1:.2} deg"
+        );
+        assert!(
+            (b0 - 30.0).abs() <= 3.0 && (b1 - 60.0).abs() <= 3.0,
+            "{name}: beta spans {b0:.2}..{b1:.2} deg"
+        );
         // Trigger on exactly while β < 38° (D10), away from the crossings,
         // where a 5 ms row cannot tell.
         let beta = t.column("beta_deg").unwrap();
@@ -282,14 +381,24 @@ fn golden_files_show_the_papers_numbers() {
             }
         }
         // The LD rhythm: four levations in 2 s (period ≈ 500 ms).
-        let rises = beta.windows(2).filter(|w| w[0] < 45.0 && w[1] >= 45.0).count();
+        let rises = beta
+            .windows(2)
+            .filter(|w| w[0] < 45.0 && w[1] >= 45.0)
+            .count();
         assert_eq!(rises, 4, "{name}: levations in the window");
     }
     for c in ["C1.V", "C2.V", "C3.V", "C4.V"] {
         let f = tables[0].column(c).unwrap();
         for (name, t) in SCENARIOS.iter().zip(&tables).skip(1) {
-            let worst = f.iter().zip(t.column(c).unwrap()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-            assert!(worst < 1e-3, "{name}: {c} differs from forward walking by {worst} mV");
+            let worst = f
+                .iter()
+                .zip(t.column(c).unwrap())
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                worst < 1e-3,
+                "{name}: {c} differs from forward walking by {worst} mV"
+            );
         }
     }
 }
@@ -301,11 +410,20 @@ fn a_perturbed_copy_fails_the_golden_check() {
     let (tp, _) = golden_paths("forward");
     let golden = Table::parse(&read(&tp), "golden").unwrap();
     let mut perturbed = golden.clone();
-    let j = perturbed.header.iter().position(|h| h == "alpha_deg").unwrap();
+    let j = perturbed
+        .header
+        .iter()
+        .position(|h| h == "alpha_deg")
+        .unwrap();
     for v in &mut perturbed.columns[j] {
         *v += 0.01;
     }
     let c = compare_traces(&golden, &perturbed, |_| true, tolerance).unwrap();
-    let failed: Vec<&str> = c.columns.iter().filter(|x| !x.pass).map(|x| x.column.as_str()).collect();
+    let failed: Vec<&str> = c
+        .columns
+        .iter()
+        .filter(|x| !x.pass)
+        .map(|x| x.column.as_str())
+        .collect();
     assert_eq!(failed, ["alpha_deg"]);
 }

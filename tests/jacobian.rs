@@ -9,7 +9,12 @@ use stickleg::model::{self, Scenario};
 use stickleg::sim::closed_loop::{self, OnsetDetection, RunConfig};
 use stickleg::system::leg::{Leg, Moduli};
 
-const SCENARIOS: [&str; 4] = ["forward.json", "backward.json", "switch_fb.json", "switch_bf.json"];
+const SCENARIOS: [&str; 4] = [
+    "forward.json",
+    "backward.json",
+    "switch_fb.json",
+    "switch_bf.json",
+];
 /// States checked per scenario (4 × 260 = 1040 in all).
 const STATES_PER_SCENARIO: usize = 260;
 
@@ -22,7 +27,15 @@ fn scenario(name: &str) -> Scenario {
 fn trajectory(s: &Scenario, t_end: f64) -> Vec<(Vec<f64>, Moduli)> {
     let mut s = s.clone();
     s.file.t_end_ms = t_end;
-    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options: RUN_DEFAULTS.options(), keep_events: false, profile: false, partition: None };
+    let config = RunConfig {
+        t_end,
+        dt: 0.5,
+        onsets: OnsetDetection::Roots,
+        options: RUN_DEFAULTS.options(),
+        keep_events: false,
+        profile: false,
+        partition: None,
+    };
     let mut out = Vec::new();
     closed_loop::run(&s, &config, |sample| {
         out.push((sample.y.to_vec(), sample.k));
@@ -38,7 +51,10 @@ struct Lcg(u64);
 
 impl Lcg {
     fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         self.0 >> 11
     }
     fn below(&mut self, n: usize) -> usize {
@@ -47,7 +63,13 @@ impl Lcg {
 }
 
 /// Central differences with one Richardson step: truncation error O(h⁴).
-fn numeric_jacobian(leg: &Leg, y: &[f64], levels: &[f64], k: &Moduli, units: &[&str]) -> Vec<Vec<f64>> {
+fn numeric_jacobian(
+    leg: &Leg,
+    y: &[f64],
+    levels: &[f64],
+    k: &Moduli,
+    units: &[&str],
+) -> Vec<Vec<f64>> {
     let n = y.len();
     let f = |y: &[f64]| {
         let mut dy = vec![0.0; n];
@@ -66,7 +88,9 @@ fn numeric_jacobian(leg: &Leg, y: &[f64], levels: &[f64], k: &Moduli, units: &[&
             up[j] += h;
             down[j] -= h;
             let (fu, fd) = (f(&up), f(&down));
-            (0..n).map(|i| (fu[i] - fd[i]) / (2.0 * h)).collect::<Vec<_>>()
+            (0..n)
+                .map(|i| (fu[i] - fd[i]) / (2.0 * h))
+                .collect::<Vec<_>>()
         };
         let (d1, d2) = (diff(h), diff(h / 2.0));
         for i in 0..n {
@@ -93,7 +117,9 @@ fn the_analytic_jacobian_matches_difference_quotients_along_every_scenario() {
         for _ in 0..STATES_PER_SCENARIO {
             let (y, k) = &traj[rng.below(traj.len())];
             // Any input may be on: the direction commands and the β trigger.
-            let levels: Vec<f64> = (0..leg.network.inputs.len()).map(|_| (rng.next() % 2) as f64).collect();
+            let levels: Vec<f64> = (0..leg.network.inputs.len())
+                .map(|_| (rng.next() % 2) as f64)
+                .collect();
             leg.jacobian(&layout, y, &levels, k, &mut values);
             let fd = numeric_jacobian(&leg, y, &levels, k, &units);
             for i in 0..n {
@@ -116,7 +142,10 @@ fn the_analytic_jacobian_matches_difference_quotients_along_every_scenario() {
                         }
                         // Outside the pattern f_i does not read y_j at all, so the
                         // quotient is exactly zero: the pattern is complete.
-                        None => assert_eq!(fd[i][j], 0.0, "{name}: ({i}, {j}) is missing from the pattern"),
+                        None => assert_eq!(
+                            fd[i][j], 0.0,
+                            "{name}: ({i}, {j}) is missing from the pattern"
+                        ),
                     }
                 }
             }

@@ -17,7 +17,10 @@ fn expect_invalid(v: Value, path: &str, rule_part: &str) {
     match parse(&v) {
         Err(ModelError::Invalid { path: p, rule, .. }) => {
             assert_eq!(p, path);
-            assert!(rule.contains(rule_part), "rule `{rule}` lacks `{rule_part}`");
+            assert!(
+                rule.contains(rule_part),
+                "rule `{rule}` lacks `{rule_part}`"
+            );
         }
         other => panic!("expected Invalid at {path}, got {other:?}"),
     }
@@ -38,12 +41,21 @@ fn reference_file_loads_with_provenance_everywhere() {
             Value::Object(o) if o.contains_key("value") => {
                 *count += 1;
                 let prov = o["provenance"].as_str().unwrap();
-                if path.starts_with("mechanics.pr") || path.starts_with("mechanics.ld") || path.starts_with("muscles") {
+                if path.starts_with("mechanics.pr")
+                    || path.starts_with("mechanics.ld")
+                    || path.starts_with("muscles")
+                {
                     assert_eq!(prov, "paper", "{path}");
                 }
                 assert!(!o["source"].as_str().unwrap().is_empty(), "{path}");
             }
-            Value::Object(o) => o.iter().for_each(|(k, v)| walk(v, format!("{path}.{k}").trim_start_matches('.').to_string(), count)),
+            Value::Object(o) => o.iter().for_each(|(k, v)| {
+                walk(
+                    v,
+                    format!("{path}.{k}").trim_start_matches('.').to_string(),
+                    count,
+                )
+            }),
             _ => {}
         }
     }
@@ -61,10 +73,18 @@ fn muscles_stay_stretched_over_the_physiological_range() {
     for i in 0..=100 {
         let a = pr.alpha_protracted + (pr.alpha_retracted - pr.alpha_protracted) * i as f64 / 100.0;
         let (l_p, l_r) = mechanics::pr_lengths(&pr, a);
-        assert!(l_p > pr.l_min_protractor && l_r > pr.l_min_retractor, "α = {}", a.to_degrees());
+        assert!(
+            l_p > pr.l_min_protractor && l_r > pr.l_min_retractor,
+            "α = {}",
+            a.to_degrees()
+        );
         let b = ld.beta_depressed + (ld.beta_levated - ld.beta_depressed) * i as f64 / 100.0;
         let (l_l, l_d) = mechanics::ld_lengths(&ld, b);
-        assert!(l_l > ld.l_min_levator && l_d > ld.l_min_depressor, "β = {}", b.to_degrees());
+        assert!(
+            l_l > ld.l_min_levator && l_d > ld.l_min_depressor,
+            "β = {}",
+            b.to_degrees()
+        );
     }
 }
 
@@ -76,7 +96,10 @@ fn not_json_is_a_parse_error() {
     }
     // JSON has no NaN literal; serde_json refuses it.
     let text = BUILTIN_LEG.replacen("\"value\": 2.5", "\"value\": NaN", 1);
-    assert!(matches!(model::parse(&text, "x.json"), Err(ModelError::Parse { .. })));
+    assert!(matches!(
+        model::parse(&text, "x.json"),
+        Err(ModelError::Parse { .. })
+    ));
 }
 
 #[test]
@@ -99,7 +122,10 @@ fn unknown_field_names_its_path() {
 #[test]
 fn missing_field_names_its_path() {
     let mut v = base();
-    v["muscles"]["ld_levated"].as_object_mut().unwrap().remove("k_levator");
+    v["muscles"]["ld_levated"]
+        .as_object_mut()
+        .unwrap()
+        .remove("k_levator");
     let e = parse(&v).unwrap_err();
     assert_eq!(e.json_path(), Some("muscles.ld_levated"));
     assert!(e.to_string().contains("k_levator"), "{e}");
@@ -136,7 +162,11 @@ fn values_must_be_finite_physical_and_in_the_right_unit() {
 
     let mut v = base();
     v["mechanics"]["ld"]["beta_trigger"]["value"] = json!(25);
-    expect_invalid(v, "mechanics.ld.beta_trigger.value", "between beta_depressed and beta_levated");
+    expect_invalid(
+        v,
+        "mechanics.ld.beta_trigger.value",
+        "between beta_depressed and beta_levated",
+    );
 
     let mut v = base();
     v["coupling"]["b"]["source"] = json!(" ");
@@ -162,18 +192,34 @@ fn network_sections_are_checked_too() {
 
 fn expect_parse_error(text: &str, path: &str, message_part: &str) {
     match model::parse(text, "test.json") {
-        Err(ModelError::Parse { path: p, message, .. }) => {
+        Err(ModelError::Parse {
+            path: p, message, ..
+        }) => {
             assert_eq!(p, path);
-            assert!(message.contains(message_part), "message `{message}` lacks `{message_part}`");
+            assert!(
+                message.contains(message_part),
+                "message `{message}` lacks `{message_part}`"
+            );
         }
-        other => panic!("expected a parse error at {path}, got {:?}", other.map(|_| ())),
+        other => panic!(
+            "expected a parse error at {path}, got {:?}",
+            other.map(|_| ())
+        ),
     }
 }
 
 #[test]
 fn text_after_the_document_is_refused() {
-    expect_parse_error(&format!("{BUILTIN_LEG} {{}}"), "(document)", "text after the JSON document");
-    expect_parse_error(&format!("{BUILTIN_LEG}\nxyz"), "(document)", "text after the JSON document");
+    expect_parse_error(
+        &format!("{BUILTIN_LEG} {{}}"),
+        "(document)",
+        "text after the JSON document",
+    );
+    expect_parse_error(
+        &format!("{BUILTIN_LEG}\nxyz"),
+        "(document)",
+        "text after the JSON document",
+    );
     // Whitespace after it is fine.
     assert!(model::parse(&format!("{BUILTIN_LEG}\n\n  "), "test.json").is_ok());
 }
@@ -183,15 +229,26 @@ fn a_key_given_twice_is_refused_even_inside_a_map() {
     // In a parameter map serde would keep the last value without a word.
     let text = BUILTIN_LEG.replacen("\"parameters\": {\n        \"", "\"parameters\": {\n        \"g_NaP\": {\"value\": 1.0, \"unit\": \"nS\", \"provenance\": \"guessed\", \"source\": \"t\"},\n        \"", 1);
     let v: Value = serde_json::from_str(&text).unwrap();
-    let first = v["neurons"].as_array().unwrap().iter().position(|n| n["parameters"].get("g_NaP").is_some()).unwrap();
+    let first = v["neurons"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|n| n["parameters"].get("g_NaP").is_some())
+        .unwrap();
     let duplicated = text.matches("\"g_NaP\"").count() > BUILTIN_LEG.matches("\"g_NaP\"").count();
     assert!(duplicated);
     match model::parse(&text, "test.json") {
         Err(ModelError::Parse { path, message, .. }) => {
-            assert!(path.starts_with(&format!("neurons[{first}].parameters.")), "{path}");
+            assert!(
+                path.starts_with(&format!("neurons[{first}].parameters.")),
+                "{path}"
+            );
             assert!(message.contains("appears twice"), "{message}");
         }
-        other => panic!("expected a duplicate-key error, got {:?}", other.map(|_| ())),
+        other => panic!(
+            "expected a duplicate-key error, got {:?}",
+            other.map(|_| ())
+        ),
     }
 }
 
@@ -199,17 +256,39 @@ fn a_key_given_twice_is_refused_even_inside_a_map() {
 fn a_broken_scenario_is_reported_as_a_scenario() {
     let dir = std::env::temp_dir().join(format!("stickleg-model-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let scenario = std::fs::read_to_string("models/forward.json").unwrap().replace("\"leg.json\"", &format!("{:?}", std::fs::canonicalize("models/leg.json").unwrap()));
+    let scenario = std::fs::read_to_string("models/forward.json")
+        .unwrap()
+        .replace(
+            "\"leg.json\"",
+            &format!("{:?}", std::fs::canonicalize("models/leg.json").unwrap()),
+        );
     for (name, text, needle) in [
-        ("nan", scenario.replacen("\"alpha0_deg\": 28", "\"alpha0_deg\": NaN", 1), "alpha0_deg"),
-        ("comma", scenario.replacen("\"beta0_deg\": 30,", "\"beta0_deg\": 30,,", 1), "line 8"),
-        ("version", scenario.replace("stickleg-scenario/1", "stickleg-scenario/2"), "format"),
+        (
+            "nan",
+            scenario.replacen("\"alpha0_deg\": 28", "\"alpha0_deg\": NaN", 1),
+            "alpha0_deg",
+        ),
+        (
+            "comma",
+            scenario.replacen("\"beta0_deg\": 30,", "\"beta0_deg\": 30,,", 1),
+            "line 8",
+        ),
+        (
+            "version",
+            scenario.replace("stickleg-scenario/1", "stickleg-scenario/2"),
+            "format",
+        ),
     ] {
         let path = dir.join(format!("{name}.json"));
         std::fs::write(&path, &text).unwrap();
-        let err = model::load_run_input(&path, 14_000.0).unwrap_err().to_string();
+        let err = model::load_run_input(&path, 14_000.0)
+            .unwrap_err()
+            .to_string();
         assert!(err.contains(needle), "{name}: {err}");
-        assert!(!err.contains("unknown field `model`"), "{name} was retried as a model file: {err}");
+        assert!(
+            !err.contains("unknown field `model`"),
+            "{name} was retried as a model file: {err}"
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -56,7 +56,9 @@ fn lower(v: &Value) -> Result<Network, ModelError> {
 
 fn expect(v: Value, path: &str, rule_part: &str) {
     match lower(&v) {
-        Err(ModelError::Invalid { path: got, rule, .. }) => {
+        Err(ModelError::Invalid {
+            path: got, rule, ..
+        }) => {
             assert_eq!(got, path, "rule: {rule}");
             assert!(rule.contains(rule_part), "`{rule}` lacks `{rule_part}`");
         }
@@ -70,7 +72,21 @@ fn names_become_indices_and_states_are_laid_out_in_order() {
     assert_eq!(net.n_states, 2 + 2 + 2 + 4);
     assert_eq!(net.offsets, vec![0, 2, 4, 6]);
     let names: Vec<String> = net.state_names().into_iter().map(|(n, _)| n).collect();
-    assert_eq!(names, ["C1.V", "C1.h", "C2.V", "C2.h", "IN1.V", "IN1.h", "MN_pro.V", "MN_pro.h_Na", "MN_pro.n", "MN_pro.q"]);
+    assert_eq!(
+        names,
+        [
+            "C1.V",
+            "C1.h",
+            "C2.V",
+            "C2.h",
+            "IN1.V",
+            "IN1.h",
+            "MN_pro.V",
+            "MN_pro.h_Na",
+            "MN_pro.n",
+            "MN_pro.q"
+        ]
+    );
     assert_eq!(net.state_names()[0].1, "mV");
     let s = net.synapses[3];
     assert_eq!((s.pre, s.post, s.g, s.e_rev), (2, 3, 60.0, -75.0));
@@ -86,14 +102,18 @@ fn unknown_neuron_names_the_json_path() {
     v["drives"][0]["targets"] = json!(["MN_pro", "MN_ret"]);
     expect(v, "drives[0].targets[1]", "must name a neuron");
     let mut v = small();
-    v["connections"][2]["gated_by"] = json!({"neuron": "SF", "threshold": p(-30.0, "mV"), "slope": p(4.0, "mV")});
+    v["connections"][2]["gated_by"] =
+        json!({"neuron": "SF", "threshold": p(-30.0, "mV"), "slope": p(4.0, "mV")});
     expect(v, "connections[2].gated_by.neuron", "must name a neuron");
 }
 
 #[test]
 fn duplicates_are_refused() {
     let mut v = small();
-    v["connections"].as_array_mut().unwrap().push(syn("C1", "IN1", "excitatory", 3.0));
+    v["connections"]
+        .as_array_mut()
+        .unwrap()
+        .push(syn("C1", "IN1", "excitatory", 3.0));
     expect(v, "connections[4]", "duplicates connections[2]");
     let mut v = small();
     v["neurons"][2]["name"] = json!("C1");
@@ -113,7 +133,10 @@ fn kind_defaults_fill_in_and_are_checked_at_their_own_path() {
     let mut defaults = mn();
     defaults["g_M"] = p(12.0, "nS");
     v["neuron_types"] = json!({"motoneuron": defaults});
-    v["neurons"][3]["parameters"].as_object_mut().unwrap().remove("g_M");
+    v["neurons"][3]["parameters"]
+        .as_object_mut()
+        .unwrap()
+        .remove("g_M");
     let net = lower(&v).unwrap();
     match net.params[3] {
         network::NeuronParams::Mn(m) => assert_eq!(m.g_m, 12.0),
@@ -131,17 +154,32 @@ fn kind_defaults_fill_in_and_are_checked_at_their_own_path() {
     expect(v3, "neuron_types.motoneuron.g_M.value", ">= 0");
     let mut v4 = v;
     v4["neuron_types"]["motoneuron"]["g_NaP"] = p(1.0, "nS");
-    expect(v4, "neuron_types.motoneuron.g_NaP", "not a parameter of kind motoneuron");
+    expect(
+        v4,
+        "neuron_types.motoneuron.g_NaP",
+        "not a parameter of kind motoneuron",
+    );
 }
 
 #[test]
 fn parameters_are_checked_per_kind() {
     let mut v = small();
-    v["neurons"][3]["parameters"].as_object_mut().unwrap().remove("g_M");
-    expect(v, "neurons[3].parameters.g_M", "required for kind motoneuron");
+    v["neurons"][3]["parameters"]
+        .as_object_mut()
+        .unwrap()
+        .remove("g_M");
+    expect(
+        v,
+        "neurons[3].parameters.g_M",
+        "required for kind motoneuron",
+    );
     let mut v = small();
     v["neurons"][0]["parameters"]["g_Na"] = p(10.0, "nS");
-    expect(v, "neurons[0].parameters.g_Na", "not a parameter of kind cpg");
+    expect(
+        v,
+        "neurons[0].parameters.g_Na",
+        "not a parameter of kind cpg",
+    );
     let mut v = small();
     v["neurons"][1]["parameters"]["C"] = p(-20.0, "pF");
     expect(v, "neurons[1].parameters.C.value", "> 0");
@@ -153,7 +191,10 @@ fn parameters_are_checked_per_kind() {
 #[test]
 fn synapses_follow_the_model_rules() {
     let mut v = small();
-    v["connections"].as_array_mut().unwrap().push(syn("MN_pro", "C1", "excitatory", 1.0));
+    v["connections"]
+        .as_array_mut()
+        .unwrap()
+        .push(syn("MN_pro", "C1", "excitatory", 1.0));
     expect(v, "connections[4].pre", "nonspiking");
     let mut v = small();
     v["connections"][0]["post"] = json!("C1");
@@ -165,7 +206,9 @@ fn synapses_follow_the_model_rules() {
         Ok(_) => panic!("negative conductance accepted"),
     }
     // A conductance beyond f64 (non-finite) is refused by the parser at its path.
-    let text = small().to_string().replacen("\"value\":60.0", "\"value\":1e999", 1);
+    let text = small()
+        .to_string()
+        .replacen("\"value\":60.0", "\"value\":1e999", 1);
     let e = model::parse(&text, "net.json").unwrap_err();
     assert_eq!(e.json_path(), Some("connections[3].g.value"), "{e}");
 }
@@ -184,7 +227,16 @@ fn rhs_matches_the_membrane_equations_written_out() {
     let net = network::lower(&m.file, "leg.json").unwrap();
     let mut y = net.initial_state();
     let v = |name: &str| net.offsets[net.neuron(name).unwrap()];
-    for (name, volts) in [("C1", -30.0), ("C2", -50.0), ("SF", -20.0), ("SB", -55.0), ("IN1", -45.0), ("C3", -35.0), ("C4", -58.0), ("IN7", -40.0)] {
+    for (name, volts) in [
+        ("C1", -30.0),
+        ("C2", -50.0),
+        ("SF", -20.0),
+        ("SB", -55.0),
+        ("IN1", -45.0),
+        ("C3", -35.0),
+        ("C4", -58.0),
+        ("IN7", -40.0),
+    ] {
         y[v(name)] = volts;
     }
     y[v("C3") + 1] = 0.4;
@@ -199,7 +251,14 @@ fn rhs_matches_the_membrane_equations_written_out() {
     // C2→IN1 gated by SF, both 10 nS at 0 mV with θ −45 mV, gates at θ −40 mV;
     // gd1 1.6 nS at −75 mV.
     let vin = -45.0;
-    let g_nap = m.file.neurons.iter().find(|n| n.name == "IN1").unwrap().parameters["g_NaP"].value;
+    let g_nap = m
+        .file
+        .neurons
+        .iter()
+        .find(|n| n.name == "IN1")
+        .unwrap()
+        .parameters["g_NaP"]
+        .value;
     assert_eq!(g_nap, 8.0);
     let i = g_nap * s_inf(vin, -40.0, 6.0) * 0.5 * (vin - 50.0)
         + 2.8 * (vin + 60.0)
@@ -210,7 +269,14 @@ fn rhs_matches_the_membrane_equations_written_out() {
 
     // C3: type A with the calibrated τ̄_h, g_NaP 5 nS; C4→C3 10 nS and IN7→C3 2 nS
     // inhibitory at −75 mV (θ −30 mV); gapp3 at 0 mV.
-    let gapp3 = m.file.drives.iter().find(|d| d.name == "gapp3").unwrap().g.value;
+    let gapp3 = m
+        .file
+        .drives
+        .iter()
+        .find(|d| d.name == "gapp3")
+        .unwrap()
+        .g
+        .value;
     let tau_h_max = m.file.neuron_types.cpg["tau_h_max"].value;
     let (vc, h) = (-35.0, 0.4);
     let m_inf = s_inf(vc, -40.0, 6.0);
@@ -244,7 +310,18 @@ fn switched_input_onto_a_passive_cell_follows_the_exact_solution() {
         y0,
         t_end: 80.0,
         levels: vec![0.0; net.inputs.len()],
-        switches: vec![Switch { t: 20.0, input: beta, level: 1.0 }, Switch { t: 50.0, input: beta, level: 0.0 }],
+        switches: vec![
+            Switch {
+                t: 20.0,
+                input: beta,
+                level: 1.0,
+            },
+            Switch {
+                t: 50.0,
+                input: beta,
+                level: 0.0,
+            },
+        ],
         probes: &[],
         sample_dt: Some(1.0),
     };
@@ -299,8 +376,16 @@ fn motoneuron_rhs_matches_its_equations_written_out() {
         + 8.0 * v
         + 60.0 * s_inf(-33.0, -30.0, 4.0) * (v + 75.0);
     approx::assert_relative_eq!(dy[o], -i / 20.0, max_relative = 1e-12);
-    approx::assert_relative_eq!(dy[o + 1], 5.0 * (ah * (1.0 - h) - bh * h), max_relative = 1e-12);
-    approx::assert_relative_eq!(dy[o + 2], 5.0 * (an * (1.0 - n) - bn * n), max_relative = 1e-12);
+    approx::assert_relative_eq!(
+        dy[o + 1],
+        5.0 * (ah * (1.0 - h) - bh * h),
+        max_relative = 1e-12
+    );
+    approx::assert_relative_eq!(
+        dy[o + 2],
+        5.0 * (an * (1.0 - n) - bn * n),
+        max_relative = 1e-12
+    );
     let qinf = s_inf(v, -35.0, 10.0);
     approx::assert_relative_eq!(dy[o + 3], (qinf - q) / 80.0, max_relative = 1e-12);
 }

@@ -19,13 +19,27 @@ fn scenario(name: &str) -> Scenario {
 
 fn config(t_end: f64, onsets: OnsetDetection, partitioned: bool) -> RunConfig {
     let options = RUN_DEFAULTS.options();
-    let partition = partitioned.then(|| RUN_DEFAULTS.partition_options().expect("the run default is partitioned"));
-    RunConfig { t_end, dt: 0.5, onsets, options, keep_events: true, profile: false, partition }
+    let partition = partitioned.then(|| {
+        RUN_DEFAULTS
+            .partition_options()
+            .expect("the run default is partitioned")
+    });
+    RunConfig {
+        t_end,
+        dt: 0.5,
+        onsets,
+        options,
+        keep_events: true,
+        profile: false,
+        partition,
+    }
 }
 
 /// A 64-bit LCG (Knuth's constants): the same states on every machine.
 fn lcg(state: &mut u64) -> f64 {
-    *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *state = state
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     (*state >> 11) as f64 / (1u64 << 53) as f64
 }
 
@@ -40,8 +54,20 @@ fn a_split_off_motoneuron_computes_what_the_whole_network_computes() {
     let mut seed = 7;
     for _ in 0..200 {
         // Random voltages in [-90, 10] mV and gates in [0, 1], random inputs.
-        let y: Vec<f64> = net.state_names().iter().map(|(_, u)| if *u == "mV" { -90.0 + 100.0 * lcg(&mut seed) } else { lcg(&mut seed) }).collect();
-        let levels: Vec<f64> = (0..net.inputs.len()).map(|_| (lcg(&mut seed) < 0.5) as u8 as f64).collect();
+        let y: Vec<f64> = net
+            .state_names()
+            .iter()
+            .map(|(_, u)| {
+                if *u == "mV" {
+                    -90.0 + 100.0 * lcg(&mut seed)
+                } else {
+                    lcg(&mut seed)
+                }
+            })
+            .collect();
+        let levels: Vec<f64> = (0..net.inputs.len())
+            .map(|_| (lcg(&mut seed) < 0.5) as u8 as f64)
+            .collect();
         let mut whole = vec![0.0; net.n_states];
         net.rhs(&y, &levels, &mut whole);
         // The leader's state vector, as the partitioned solver lays it out.
@@ -49,7 +75,8 @@ fn a_split_off_motoneuron_computes_what_the_whole_network_computes() {
         for i in 0..net.names.len() {
             if split.leader_offset[i] != usize::MAX {
                 let n = network::state_variables(net.kinds[i]).len();
-                lead[split.leader_offset[i]..split.leader_offset[i] + n].copy_from_slice(&y[net.offsets[i]..net.offsets[i] + n]);
+                lead[split.leader_offset[i]..split.leader_offset[i] + n]
+                    .copy_from_slice(&y[net.offsets[i]..net.offsets[i] + n]);
             }
         }
         let mut part = vec![0.0; split.leader.n_states];
@@ -57,7 +84,12 @@ fn a_split_off_motoneuron_computes_what_the_whole_network_computes() {
         for i in 0..net.names.len() {
             if split.leader_offset[i] != usize::MAX {
                 let n = network::state_variables(net.kinds[i]).len();
-                assert_eq!(&part[split.leader_offset[i]..split.leader_offset[i] + n], &whole[net.offsets[i]..net.offsets[i] + n], "{}", net.names[i]);
+                assert_eq!(
+                    &part[split.leader_offset[i]..split.leader_offset[i] + n],
+                    &whole[net.offsets[i]..net.offsets[i] + n],
+                    "{}",
+                    net.names[i]
+                );
             }
         }
         for (cell, &i) in split.cells.iter().zip(&mns) {
@@ -74,14 +106,21 @@ fn a_split_off_motoneuron_computes_what_the_whole_network_computes() {
 fn a_motoneuron_that_gates_a_synapse_cannot_be_split_off() {
     let mut s = scenario("forward.json");
     let mut file = s.model.file.clone();
-    let gated = file.connections.iter_mut().find(|c| c.gated_by.is_some()).expect("the model has gated synapses");
+    let gated = file
+        .connections
+        .iter_mut()
+        .find(|c| c.gated_by.is_some())
+        .expect("the model has gated synapses");
     gated.gated_by.as_mut().unwrap().neuron = "MN_pro".into();
     let text = serde_json::to_string(&file).unwrap();
     s.model = model::parse(&text, "edited").unwrap();
     s.file.t_end_ms = 10.0;
     match closed_loop::run(&s, &config(10.0, OnsetDetection::Roots, true), |_| Ok(())) {
         Err(RunError::Partition(msg)) => assert!(msg.contains("MN_pro"), "{msg}"),
-        other => panic!("expected a partition error, got {:?}", other.map(|o| o.stats)),
+        other => panic!(
+            "expected a partition error, got {:?}",
+            other.map(|o| o.stats)
+        ),
     }
     // The one-instance solve takes the same model.
     assert!(closed_loop::run(&s, &config(10.0, OnsetDetection::Roots, false), |_| Ok(())).is_ok());
@@ -93,12 +132,30 @@ fn seven_instances_report_their_own_work() {
     s.file.t_end_ms = 600.0;
     let o = closed_loop::run(&s, &config(600.0, OnsetDetection::Roots, true), |_| Ok(())).unwrap();
     let names: Vec<&str> = o.instances.iter().map(|i| i.name.as_str()).collect();
-    assert_eq!(names, ["network", "MN_pro", "MN_ret", "MN_lev", "MN_dep", "joint_pr", "joint_ld"]);
-    assert_eq!(o.stats.steps, o.instances.iter().map(|i| i.stats.steps).sum::<i64>());
+    assert_eq!(
+        names,
+        ["network", "MN_pro", "MN_ret", "MN_lev", "MN_dep", "joint_pr", "joint_ld"]
+    );
+    assert_eq!(
+        o.stats.steps,
+        o.instances.iter().map(|i| i.stats.steps).sum::<i64>()
+    );
     // The network steps at its own pace, far slower than any firing motoneuron.
-    let steps = |n: &str| o.instances.iter().find(|i| i.name == n).unwrap().stats.steps;
+    let steps = |n: &str| {
+        o.instances
+            .iter()
+            .find(|i| i.name == n)
+            .unwrap()
+            .stats
+            .steps
+    };
     for mn in MOTONEURONS {
-        assert!(steps("network") * 2 < steps(mn), "network {} vs {mn} {}", steps("network"), steps(mn));
+        assert!(
+            steps("network") * 2 < steps(mn),
+            "network {} vs {mn} {}",
+            steps("network"),
+            steps(mn)
+        );
     }
 }
 
@@ -106,15 +163,43 @@ fn seven_instances_report_their_own_work() {
 fn onsets_at_output_steps_work_partitioned_too() {
     let mut s = scenario("forward.json");
     s.file.t_end_ms = 1000.0;
-    let run = |partitioned| closed_loop::run(&s, &config(1000.0, OnsetDetection::OutputSteps, partitioned), |_| Ok(())).unwrap();
+    let run = |partitioned| {
+        closed_loop::run(
+            &s,
+            &config(1000.0, OnsetDetection::OutputSteps, partitioned),
+            |_| Ok(()),
+        )
+        .unwrap()
+    };
     let (part, mono) = (run(true), run(false));
     for (i, name) in MOTONEURONS.iter().enumerate() {
-        let p: Vec<f64> = part.spikes.iter().filter(|s| s.0 == i).map(|s| s.1).collect();
-        let m: Vec<f64> = mono.spikes.iter().filter(|s| s.0 == i).map(|s| s.1).collect();
+        let p: Vec<f64> = part
+            .spikes
+            .iter()
+            .filter(|s| s.0 == i)
+            .map(|s| s.1)
+            .collect();
+        let m: Vec<f64> = mono
+            .spikes
+            .iter()
+            .filter(|s| s.0 == i)
+            .map(|s| s.1)
+            .collect();
         assert_eq!(p.len(), m.len(), "{name}");
         // Dated to the 0.5 ms output steps, as the paper's scheme does.
-        assert!(p.iter().all(|t| ((t / 0.5).round() * 0.5 - t).abs() < 1e-9), "{name}: {p:?}");
-        let same = p.iter().zip(&m).filter(|(a, b)| (*a - *b).abs() < 1e-9).count();
-        assert!(same * 100 >= 98 * p.len(), "{name}: {same} of {} onsets on the same output step", p.len());
+        assert!(
+            p.iter().all(|t| ((t / 0.5).round() * 0.5 - t).abs() < 1e-9),
+            "{name}: {p:?}"
+        );
+        let same = p
+            .iter()
+            .zip(&m)
+            .filter(|(a, b)| (*a - *b).abs() < 1e-9)
+            .count();
+        assert!(
+            same * 100 >= 98 * p.len(),
+            "{name}: {same} of {} onsets on the same output step",
+            p.len()
+        );
     }
 }

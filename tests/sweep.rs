@@ -48,16 +48,44 @@ fn rk4(acc: impl Fn(f64, f64) -> f64, y0: f64, t_end_s: f64, h: f64, every: usiz
 }
 
 fn tight() -> Options {
-    Options { rtol: 1e-10, atol: AbsTol::Scalar(1e-12), ..Options::default() }
+    Options {
+        rtol: 1e-10,
+        atol: AbsTol::Scalar(1e-12),
+        ..Options::default()
+    }
 }
 
 fn reference(kind: SweepKind, scale: f64, h_s: f64, dt_ms: f64) -> Vec<f64> {
     let every = (dt_ms * 1e-3 / h_s).round() as usize;
     match kind {
-        SweepKind::PrStance => rk4(|a, w| pr_acc(25.0, 429.0, a, w, scale), 28f64.to_radians(), 0.375, h_s, every),
-        SweepKind::PrSwing => rk4(|a, w| pr_acc(1000.0, 16.0, a, w, scale), 128f64.to_radians(), 0.125, h_s, every),
-        SweepKind::LdUp => rk4(|b, w| ld_acc(1808.1, 160.0, b, w, scale), 30f64.to_radians(), 0.1875, h_s, every),
-        SweepKind::LdDown => rk4(|b, w| ld_acc(879.21, 800.0, b, w, scale), 60f64.to_radians(), 0.3125, h_s, every),
+        SweepKind::PrStance => rk4(
+            |a, w| pr_acc(25.0, 429.0, a, w, scale),
+            28f64.to_radians(),
+            0.375,
+            h_s,
+            every,
+        ),
+        SweepKind::PrSwing => rk4(
+            |a, w| pr_acc(1000.0, 16.0, a, w, scale),
+            128f64.to_radians(),
+            0.125,
+            h_s,
+            every,
+        ),
+        SweepKind::LdUp => rk4(
+            |b, w| ld_acc(1808.1, 160.0, b, w, scale),
+            30f64.to_radians(),
+            0.1875,
+            h_s,
+            every,
+        ),
+        SweepKind::LdDown => rk4(
+            |b, w| ld_acc(879.21, 800.0, b, w, scale),
+            60f64.to_radians(),
+            0.3125,
+            h_s,
+            every,
+        ),
     }
 }
 
@@ -92,7 +120,8 @@ fn si_reading_converges_to_the_overdamped_limit() {
         let (r, d, bv) = (2.5, 2.0, 25.5);
         let l_r = (r * r + d * d + 2.0 * r * d * a.cos()).sqrt();
         let l_p = (r * r + d * d - 2.0 * r * d * a.cos()).sqrt();
-        r * a.sin() * (429.0 * (l_r - 1.5).powi(2) / l_r - 25.0 * (l_p - 1.0).powi(2) / l_p) / (bv * d)
+        r * a.sin() * (429.0 * (l_r - 1.5).powi(2) / l_r - 25.0 * (l_p - 1.0).powi(2) / l_p)
+            / (bv * d)
     };
     let h = 1e-5;
     let mut a = 28f64.to_radians();
@@ -112,8 +141,14 @@ fn si_reading_converges_to_the_overdamped_limit() {
     // inertial time τ = I/(b_v d²) ≈ 7.2 µs here: ≈ 0.015° at the peak velocity.
     let tau_s = 0.73e-3 / (25.5 * 4.0);
     let bound = 1.5 * r.peak_velocity_deg_per_s * tau_s;
-    assert!(worst < bound, "max |full − overdamped| = {worst}° (bound {bound}°)");
-    assert!(worst > 0.1 * bound, "lag {worst}° is implausibly small: is inertia in the equation?");
+    assert!(
+        worst < bound,
+        "max |full − overdamped| = {worst}° (bound {bound}°)"
+    );
+    assert!(
+        worst > 0.1 * bound,
+        "lag {worst}° is implausibly small: is inertia in the equation?"
+    );
 }
 
 /// The paper's check (pp. 3272–3273): stationary within 1 % at T_sw.
@@ -126,9 +161,17 @@ fn sweeps_are_stationary_at_t_sw() {
     let m = model::builtin();
     for kind in SweepKind::ALL {
         let r = sweep::run(&m, kind, Moduli::Printed, 0.5, &tight()).unwrap();
-        assert!(r.velocity_residual_percent < 1.0, "{kind:?}: {}", r.velocity_residual_percent);
+        assert!(
+            r.velocity_residual_percent < 1.0,
+            "{kind:?}: {}",
+            r.velocity_residual_percent
+        );
         let limit = if kind == SweepKind::PrSwing { 1.1 } else { 1.0 };
-        assert!(r.relative_error_percent < limit, "{kind:?}: {} %", r.relative_error_percent);
+        assert!(
+            r.relative_error_percent < limit,
+            "{kind:?}: {} %",
+            r.relative_error_percent
+        );
         // The start is at rest and far from the end.
         assert_eq!(r.samples[0].velocity_deg_per_s, 0.0);
         assert_eq!(r.samples.last().unwrap().t_ms, r.spec.t_sw_ms);
@@ -142,7 +185,11 @@ fn equation_moduli_meet_the_one_percent_check() {
     let m = model::builtin();
     for kind in SweepKind::ALL {
         let r = sweep::run(&m, kind, Moduli::Equations, 0.5, &tight()).unwrap();
-        assert!(r.relative_error_percent < 1.0, "{kind:?}: {} %", r.relative_error_percent);
+        assert!(
+            r.relative_error_percent < 1.0,
+            "{kind:?}: {} %",
+            r.relative_error_percent
+        );
         assert!((r.spec.ratio_used() - r.ratio_stationary).abs() < 1e-12);
     }
 }
@@ -162,9 +209,18 @@ fn sweep_golden_files() {
     let sha = stickleg::output::sha256_hex(model::BUILTIN_LEG);
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
     let tol = |c: &str| match c {
-        "angle_deg" => Tolerance { rtol: 0.0, atol: 1e-6 },
-        "velocity_deg_per_s" => Tolerance { rtol: 1e-6, atol: 1e-4 },
-        _ => Tolerance { rtol: 1e-6, atol: 1e-2 },
+        "angle_deg" => Tolerance {
+            rtol: 0.0,
+            atol: 1e-6,
+        },
+        "velocity_deg_per_s" => Tolerance {
+            rtol: 1e-6,
+            atol: 1e-4,
+        },
+        _ => Tolerance {
+            rtol: 1e-6,
+            atol: 1e-2,
+        },
     };
     for kind in SweepKind::ALL {
         let r = sweep::run(&m, kind, Moduli::Printed, 0.5, &tight()).unwrap();
@@ -181,20 +237,35 @@ fn sweep_golden_files() {
         if std::env::var_os("UPDATE_GOLDEN").is_some() {
             stickleg::output::write_file(&path, text.as_bytes()).unwrap();
         }
-        let golden_text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}; create it with UPDATE_GOLDEN=1", path.display()));
-        assert!(golden_text.contains(&sha), "{}: models/leg.json changed since it was written; regenerate with UPDATE_GOLDEN=1", path.display());
+        let golden_text = std::fs::read_to_string(&path)
+            .unwrap_or_else(|e| panic!("{}: {e}; create it with UPDATE_GOLDEN=1", path.display()));
+        assert!(
+            golden_text.contains(&sha),
+            "{}: models/leg.json changed since it was written; regenerate with UPDATE_GOLDEN=1",
+            path.display()
+        );
         let golden = Table::parse(&golden_text, &path.display().to_string()).unwrap();
         let fresh = Table::parse(&text, "rerun").unwrap();
         let c = compare_traces(&golden, &fresh, |_| true, tol).unwrap();
         assert_eq!(c.rows_compared, golden.rows());
         for col in &c.columns {
-            assert!(col.pass, "{kind:?} {}: WRMS {:.3} against {}", col.column, col.wrms, path.display());
+            assert!(
+                col.pass,
+                "{kind:?} {}: WRMS {:.3} against {}",
+                col.column,
+                col.wrms,
+                path.display()
+            );
         }
         // Independent: the golden angles against RK4 of the paper's equations.
         let reference = reference(kind, 1.0, 1e-7, 0.5);
         let angles = golden.column("angle_deg").unwrap();
         assert_eq!(angles.len(), reference.len());
-        let worst = angles.iter().zip(&reference).map(|(g, a)| (g - a.to_degrees()).abs()).fold(0.0, f64::max);
+        let worst = angles
+            .iter()
+            .zip(&reference)
+            .map(|(g, a)| (g - a.to_degrees()).abs())
+            .fold(0.0, f64::max);
         assert!(worst < 1e-6, "{kind:?}: golden file vs RK4: {worst}°");
     }
 }

@@ -5,14 +5,14 @@ use std::path::PathBuf;
 use anyhow::Context;
 
 use super::run::DEFAULT_T_END_MS;
-use super::RUN_DEFAULTS;
 use super::solver::{LEGACY_RUN, MONOLITHIC_RUN};
-use crate::sim::closed_loop::PartitionOptions;
+use super::RUN_DEFAULTS;
 use super::{print_stdout, CliError, SolverArgs};
 use crate::cvode::Options;
-use crate::output::SolverSetup;
 use crate::model;
 use crate::output::trace::TraceWriter;
+use crate::output::SolverSetup;
+use crate::sim::closed_loop::PartitionOptions;
 use crate::sim::closed_loop::{self, OnsetDetection, RunConfig};
 use crate::system::leg::Leg;
 
@@ -50,16 +50,40 @@ pub struct BenchArgs {
 
 /// The fastest of `repeat` runs of `scenario` with `options` (with the RHS
 /// and root timers on when `profile`).
-fn time_setup(scenario: &model::Scenario, t_end: f64, setup: &Setup, repeat: usize, no_output: bool, profile: bool) -> anyhow::Result<closed_loop::Outcome> {
-    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options: setup.0.clone(), keep_events: true, profile, partition: setup.1.clone() };
+fn time_setup(
+    scenario: &model::Scenario,
+    t_end: f64,
+    setup: &Setup,
+    repeat: usize,
+    no_output: bool,
+    profile: bool,
+) -> anyhow::Result<closed_loop::Outcome> {
+    let config = RunConfig {
+        t_end,
+        dt: 0.5,
+        onsets: OnsetDetection::Roots,
+        options: setup.0.clone(),
+        keep_events: true,
+        profile,
+        partition: setup.1.clone(),
+    };
     let leg = Leg::new(&scenario.model, "model")?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
     let dir = std::env::temp_dir().join(format!("stickleg-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).context("creating a scratch folder")?;
     let mut best: Option<closed_loop::Outcome> = None;
     for _ in 0..repeat {
-        let mut trace = if no_output { None } else { Some(TraceWriter::create(&dir.join("trace.csv"), &names, leg.alpha_index()).context("scratch trace")?) };
-        let outcome = closed_loop::run(scenario, &config, |s| trace.as_mut().map_or(Ok(()), |w| w.row(s)));
+        let mut trace = if no_output {
+            None
+        } else {
+            Some(
+                TraceWriter::create(&dir.join("trace.csv"), &names, leg.alpha_index())
+                    .context("scratch trace")?,
+            )
+        };
+        let outcome = closed_loop::run(scenario, &config, |s| {
+            trace.as_mut().map_or(Ok(()), |w| w.row(s))
+        });
         let outcome = match outcome {
             Ok(o) => o,
             Err(e) => {
@@ -70,7 +94,10 @@ fn time_setup(scenario: &model::Scenario, t_end: f64, setup: &Setup, repeat: usi
         if let Some(w) = trace {
             w.commit().context("scratch trace")?;
         }
-        if best.as_ref().map_or(true, |b| outcome.timing.total_s < b.timing.total_s) {
+        if best
+            .as_ref()
+            .map_or(true, |b| outcome.timing.total_s < b.timing.total_s)
+        {
             best = Some(outcome);
         }
     }
@@ -88,19 +115,71 @@ fn compared_setups() -> Vec<(&'static str, Setup)> {
     let mono = |o: Options| (o, None);
     let monolithic_default = MONOLITHIC_RUN.options();
     vec![
-        ("BDF + Newton + dense, FD Jacobian (before)", mono(legacy.clone())),
-        ("BDF + Newton + dense, analytic Jacobian", mono(Options { jacobian: JacobianSource::Analytic, ..legacy.clone() })),
-        ("BDF + Newton + KLU", mono(Options { linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() })),
-        ("Adams + Newton + KLU", mono(Options { method: Method::Adams, linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() })),
-        ("Adams + fixed point", mono(Options { method: Method::Adams, nonlinear: Nonlinear::FixedPoint { anderson: 0 }, ..legacy })),
-        ("Adams + fixed point, per-kind atol", mono(monolithic_default.clone())),
-        ("partitioned, Adams + fixed point per instance", (monolithic_default.clone(), Some(PartitionOptions::from_base(&monolithic_default)))),
+        (
+            "BDF + Newton + dense, FD Jacobian (before)",
+            mono(legacy.clone()),
+        ),
+        (
+            "BDF + Newton + dense, analytic Jacobian",
+            mono(Options {
+                jacobian: JacobianSource::Analytic,
+                ..legacy.clone()
+            }),
+        ),
+        (
+            "BDF + Newton + KLU",
+            mono(Options {
+                linear_solver: LinearSolverKind::Klu,
+                jacobian: JacobianSource::Analytic,
+                ..legacy.clone()
+            }),
+        ),
+        (
+            "Adams + Newton + KLU",
+            mono(Options {
+                method: Method::Adams,
+                linear_solver: LinearSolverKind::Klu,
+                jacobian: JacobianSource::Analytic,
+                ..legacy.clone()
+            }),
+        ),
+        (
+            "Adams + fixed point",
+            mono(Options {
+                method: Method::Adams,
+                nonlinear: Nonlinear::FixedPoint { anderson: 0 },
+                ..legacy
+            }),
+        ),
+        (
+            "Adams + fixed point, per-kind atol",
+            mono(monolithic_default.clone()),
+        ),
+        (
+            "partitioned, Adams + fixed point per instance",
+            (
+                monolithic_default.clone(),
+                Some(PartitionOptions::from_base(&monolithic_default)),
+            ),
+        ),
     ]
 }
 
-fn compare(args: &BenchArgs, scenario: &model::Scenario, t_end: f64, setup: &Setup) -> Result<(), CliError> {
+fn compare(
+    args: &BenchArgs,
+    scenario: &model::Scenario,
+    t_end: f64,
+    setup: &Setup,
+) -> Result<(), CliError> {
     let mut setups = compared_setups();
-    setups.push((if args.solver.is_default() { "the run default" } else { "these flags" }, setup.clone()));
+    setups.push((
+        if args.solver.is_default() {
+            "the run default"
+        } else {
+            "these flags"
+        },
+        setup.clone(),
+    ));
     let mut text = format!(
         "{} for {t_end} ms ({}), inertia x {}, fastest of {} per setup\n\n\
          | setup | rtol / atol | wall [s] | steps (per instance) | RHS evals | Jacobian evals | ReInits | speed-up |\n|---|---|---|---|---|---|---|---|\n",
@@ -129,7 +208,12 @@ fn compare(args: &BenchArgs, scenario: &model::Scenario, t_end: f64, setup: &Set
                     base / wall
                 ));
             }
-            Err(e) => text.push_str(&format!("| {name} | {:e} / {} | failed: {} | | | | | |\n", opts.rtol, super::atol_value(&opts.atol), e.root_cause())),
+            Err(e) => text.push_str(&format!(
+                "| {name} | {:e} / {} | failed: {} | | | | | |\n",
+                opts.rtol,
+                super::atol_value(&opts.atol),
+                e.root_cause()
+            )),
         }
     }
     text.push_str("\nspeed-up: against the first row, in this same invocation; partitioned rows: the network at 1/100 of the tolerances shown\n");
@@ -141,12 +225,17 @@ fn steps_per_instance(o: &closed_loop::Outcome) -> String {
     if o.instances.len() <= 1 {
         return o.stats.steps.to_string();
     }
-    let each: Vec<String> = o.instances.iter().map(|i| format!("{} {}", i.name, i.stats.steps)).collect();
+    let each: Vec<String> = o
+        .instances
+        .iter()
+        .map(|i| format!("{} {}", i.name, i.stats.steps))
+        .collect();
     format!("{} ({})", o.stats.steps, each.join(", "))
 }
 
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
-    let mut scenario = model::load_run_input(&args.input, DEFAULT_T_END_MS).map_err(|e| CliError::input(e.to_string()))?;
+    let mut scenario = model::load_run_input(&args.input, DEFAULT_T_END_MS)
+        .map_err(|e| CliError::input(e.to_string()))?;
     super::check_closed_loop(&scenario, &args.input)?;
     if let Some(s) = args.inertia_scale {
         scenario.model.mechanics.inertia_scale = super::positive("--inertia-scale", s)?;

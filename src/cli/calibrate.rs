@@ -28,12 +28,27 @@ pub struct CalibrateArgs {
 }
 
 fn table(rows: &[Row]) -> String {
-    let w0 = rows.iter().map(|r| r.target.chars().count()).max().unwrap_or(0);
-    let w1 = rows.iter().map(|r| r.value.chars().count()).max().unwrap_or(0);
+    let w0 = rows
+        .iter()
+        .map(|r| r.target.chars().count())
+        .max()
+        .unwrap_or(0);
+    let w1 = rows
+        .iter()
+        .map(|r| r.value.chars().count())
+        .max()
+        .unwrap_or(0);
     let mut out = String::new();
     for r in rows {
-        let pad = |s: &str, w: usize| format!("{s}{}", " ".repeat(w.saturating_sub(s.chars().count())));
-        out.push_str(&format!("{}  {}  {}  [{}]\n", if r.pass { "pass" } else { "FAIL" }, pad(&r.target, w0), pad(&r.value, w1), r.requirement));
+        let pad =
+            |s: &str, w: usize| format!("{s}{}", " ".repeat(w.saturating_sub(s.chars().count())));
+        out.push_str(&format!(
+            "{}  {}  {}  [{}]\n",
+            if r.pass { "pass" } else { "FAIL" },
+            pad(&r.target, w0),
+            pad(&r.value, w1),
+            r.requirement
+        ));
     }
     out
 }
@@ -41,7 +56,8 @@ fn table(rows: &[Row]) -> String {
 /// The β-trigger schedule of the IN bench: forward walking in closed loop
 /// with the model as it stands after steps 1 and 2.
 fn schedule(file: &ModelFile, label: &str) -> Result<Vec<(f64, bool)>, CliError> {
-    Ok(switch_bench::schedule_for(file, label).context("computing the IN bench's trigger schedule")?)
+    Ok(switch_bench::schedule_for(file, label)
+        .context("computing the IN bench's trigger schedule")?)
 }
 
 pub fn run(args: &CalibrateArgs) -> Result<(), CliError> {
@@ -73,27 +89,47 @@ pub fn run(args: &CalibrateArgs) -> Result<(), CliError> {
         file = step3.file;
         for knob in KNOBS.iter().chain([&PR_NAP]).chain(IN_KNOBS.iter()) {
             let (old, new) = (knob.get(&model.file), knob.get(&file));
-            let note = if old == new { "unchanged" } else { "differs from the model file" };
-            print_stdout(&format!("settled {} = {} {} ({note}; file had {:?})\n", knob.label, new.unwrap_or(f64::NAN), knob.unit, old))?;
+            let note = if old == new {
+                "unchanged"
+            } else {
+                "differs from the model file"
+            };
+            print_stdout(&format!(
+                "settled {} = {} {} ({note}; file had {:?})\n",
+                knob.label,
+                new.unwrap_or(f64::NAN),
+                knob.unit,
+                old
+            ))?;
         }
     }
     let net = network::lower(&file, &label).map_err(|e| CliError::input(e.to_string()))?;
-    let eval: Evaluation = calibrate::evaluate(&net, model.coupling.spike_threshold, &options).context("evaluating the open-loop targets")?;
+    let eval: Evaluation = calibrate::evaluate(&net, model.coupling.spike_threshold, &options)
+        .context("evaluating the open-loop targets")?;
     let trigger = schedule(&file, &label)?;
-    let bench = switch_bench::evaluate(&file, &label, &trigger, &options).context("evaluating the IN bench")?;
+    let bench = switch_bench::evaluate(&file, &label, &trigger, &options)
+        .context("evaluating the IN bench")?;
     let rows: Vec<Row> = eval.rows.iter().chain(&bench.rows).cloned().collect();
-    print_stdout(&format!("\nopen-loop targets ({label}{}):\n", if args.check { "" } else { ", calibrated" }))?;
+    print_stdout(&format!(
+        "\nopen-loop targets ({label}{}):\n",
+        if args.check { "" } else { ", calibrated" }
+    ))?;
     print_stdout(&table(&rows))?;
     if let Some(path) = &args.write {
         // Check that what we write is a valid model before replacing anything.
         let text = serde_json::to_string_pretty(&file).context("serialising the model")? + "\n";
-        model::parse(&text, &path.display().to_string()).context("the calibrated model failed its own validation")?;
-        output::atomic::write_file(path, text.as_bytes()).with_context(|| format!("--write {}: cannot write", path.display()))?;
+        model::parse(&text, &path.display().to_string())
+            .context("the calibrated model failed its own validation")?;
+        output::atomic::write_file(path, text.as_bytes())
+            .with_context(|| format!("--write {}: cannot write", path.display()))?;
         print_stdout(&format!("wrote {}\n", path.display()))?;
     }
     let failed = rows.iter().filter(|r| !r.pass).count();
     if failed > 0 {
-        return Err(CliError::Run(anyhow::anyhow!("{failed} of {} open-loop targets fail", rows.len())));
+        return Err(CliError::Run(anyhow::anyhow!(
+            "{failed} of {} open-loop targets fail",
+            rows.len()
+        )));
     }
     Ok(())
 }

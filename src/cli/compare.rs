@@ -43,7 +43,9 @@ fn non_negative(flag: &str, v: f64) -> Result<f64, CliError> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
-        Err(CliError::input(format!("{flag}: must be finite and ≥ 0, got {v}")))
+        Err(CliError::input(format!(
+            "{flag}: must be finite and ≥ 0, got {v}"
+        )))
     }
 }
 
@@ -51,31 +53,61 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     let rtol = non_negative("--rtol", args.rtol)?;
     let atol = super::positive("--atol", args.atol)?;
     let onset_tol = non_negative("--onset-tol-ms", args.onset_tol_ms)?;
-    let read = |p: &PathBuf| std::fs::read_to_string(p).map_err(|e| CliError::input(format!("{}: cannot read: {e}", p.display())));
+    let read = |p: &PathBuf| {
+        std::fs::read_to_string(p)
+            .map_err(|e| CliError::input(format!("{}: cannot read: {e}", p.display())))
+    };
     let (ref_text, other_text) = (read(&args.reference)?, read(&args.other)?);
-    let select = |name: &str| args.columns.is_empty() || args.columns.iter().any(|p| compare::matches(p, name));
+    let select = |name: &str| {
+        args.columns.is_empty() || args.columns.iter().any(|p| compare::matches(p, name))
+    };
     let bad = |e: table::TableError| CliError::input(e.to_string());
 
-    let (text, pass, summary) = match (table::is_spike_file(&ref_text), table::is_spike_file(&other_text)) {
+    let (text, pass, summary) = match (
+        table::is_spike_file(&ref_text),
+        table::is_spike_file(&other_text),
+    ) {
         (true, true) => {
-            let r = SpikeTable::parse(&ref_text, &args.reference.display().to_string()).map_err(bad)?;
-            let o = SpikeTable::parse(&other_text, &args.other.display().to_string()).map_err(bad)?;
+            let r =
+                SpikeTable::parse(&ref_text, &args.reference.display().to_string()).map_err(bad)?;
+            let o =
+                SpikeTable::parse(&other_text, &args.other.display().to_string()).map_err(bad)?;
             let c = compare::compare_spikes(&r, &o, select, onset_tol);
             if c.neurons.is_empty() {
-                return Err(CliError::input("--columns: no neuron of either spike file is selected"));
+                return Err(CliError::input(
+                    "--columns: no neuron of either spike file is selected",
+                ));
             }
             let failed = c.neurons.iter().filter(|n| !n.pass).count();
-            let text = if args.json { json(&c)? } else { spike_table(&c) };
-            (text, c.pass, format!("{failed} of {} neurons beyond tolerance", c.neurons.len()))
+            let text = if args.json {
+                json(&c)?
+            } else {
+                spike_table(&c)
+            };
+            (
+                text,
+                c.pass,
+                format!("{failed} of {} neurons beyond tolerance", c.neurons.len()),
+            )
         }
         (false, false) => {
             let r = Table::parse(&ref_text, &args.reference.display().to_string()).map_err(bad)?;
             let o = Table::parse(&other_text, &args.other.display().to_string()).map_err(bad)?;
-            let mut rules = if args.wrms_only { compare::Rules::WRMS } else { compare::Rules::strict(onset_tol) };
+            let mut rules = if args.wrms_only {
+                compare::Rules::WRMS
+            } else {
+                compare::Rules::strict(onset_tol)
+            };
             rules.coverage = !args.allow_partial;
-            let c = compare::compare_traces_with(&r, &o, select, |_| Tolerance { rtol, atol }, rules).map_err(|e| CliError::input(e.to_string()))?;
+            let c =
+                compare::compare_traces_with(&r, &o, select, |_| Tolerance { rtol, atol }, rules)
+                    .map_err(|e| CliError::input(e.to_string()))?;
             let failed = c.columns.iter().filter(|x| !x.pass).count();
-            let text = if args.json { json(&c)? } else { trace_table(&c) };
+            let text = if args.json {
+                json(&c)?
+            } else {
+                trace_table(&c)
+            };
             let mut summary = format!("{failed} of {} columns beyond tolerance", c.columns.len());
             if rules.coverage && !c.coverage.complete {
                 summary.push_str(&format!("; {}", coverage_text(&c.coverage, &c.other)));
@@ -111,10 +143,16 @@ fn json<T: serde::Serialize>(value: &T) -> Result<String, CliError> {
 fn coverage_text(c: &compare::Coverage, other: &str) -> String {
     let mut parts = Vec::new();
     if c.missing_at_start_ms > 0.0 {
-        parts.push(format!("{other} starts {:.6} ms after the reference", c.missing_at_start_ms));
+        parts.push(format!(
+            "{other} starts {:.6} ms after the reference",
+            c.missing_at_start_ms
+        ));
     }
     if c.missing_at_end_ms > 0.0 {
-        parts.push(format!("{other} ends {:.6} ms before the reference", c.missing_at_end_ms));
+        parts.push(format!(
+            "{other} ends {:.6} ms before the reference",
+            c.missing_at_end_ms
+        ));
     }
     if let Some((a, b)) = c.gap {
         parts.push(format!("{other} has a gap from {a} to {b} ms"));
@@ -128,9 +166,16 @@ fn trace_table(c: &compare::TraceComparison) -> String {
         c.reference, c.other, c.rows_compared, c.rows_outside
     );
     if !c.coverage.complete {
-        s.push_str(&format!("coverage: {}{}\n", coverage_text(&c.coverage, &c.other), if c.rules.coverage { "" } else { " (accepted)" }));
+        s.push_str(&format!(
+            "coverage: {}{}\n",
+            coverage_text(&c.coverage, &c.other),
+            if c.rules.coverage { "" } else { " (accepted)" }
+        ));
     }
-    s.push_str(&format!("{:<14} {:>10} {:>10} {:>12} {:>12} {:>14} {:>12}  {}\n", "column", "rtol", "atol", "WRMS", "max weighted", "max |error|", "at t [ms]", "result"));
+    s.push_str(&format!(
+        "{:<14} {:>10} {:>10} {:>12} {:>12} {:>14} {:>12}  {}\n",
+        "column", "rtol", "atol", "WRMS", "max weighted", "max |error|", "at t [ms]", "result"
+    ));
     for x in &c.columns {
         let result = if x.pass { "pass" } else { "FAIL" };
         if let Some(sw) = &x.switches {
@@ -141,7 +186,11 @@ fn trace_table(c: &compare::TraceComparison) -> String {
                 sw.count_other,
                 sw.max_difference_ms,
                 sw.at_ms,
-                if sw.other_is_binary { "" } else { ", other not 0/1" }
+                if sw.other_is_binary {
+                    ""
+                } else {
+                    ", other not 0/1"
+                }
             ));
             continue;
         }
@@ -150,9 +199,15 @@ fn trace_table(c: &compare::TraceComparison) -> String {
             x.column, x.rtol, x.atol, x.wrms, x.max_weighted, x.max_abs_error, x.at_ms
         ));
     }
-    for (names, file) in [(&c.only_in_reference, &c.reference), (&c.only_in_other, &c.other)] {
+    for (names, file) in [
+        (&c.only_in_reference, &c.reference),
+        (&c.only_in_other, &c.other),
+    ] {
         if !names.is_empty() {
-            s.push_str(&format!("only in {file} (not compared): {}\n", names.join(", ")));
+            s.push_str(&format!(
+                "only in {file} (not compared): {}\n",
+                names.join(", ")
+            ));
         }
     }
     s.push_str(if c.rules.max_weighted {
@@ -164,8 +219,14 @@ fn trace_table(c: &compare::TraceComparison) -> String {
 }
 
 fn spike_table(c: &compare::SpikeComparison) -> String {
-    let mut s = format!("{} vs {}: spike onsets, tolerance {} ms\n", c.reference, c.other, c.onset_tolerance_ms);
-    s.push_str(&format!("{:<10} {:>8} {:>8} {:>8} {:>18} {:>12}  {}\n", "neuron", "n ref", "n other", "n diff", "max |dt| [ms]", "at t [ms]", "result"));
+    let mut s = format!(
+        "{} vs {}: spike onsets, tolerance {} ms\n",
+        c.reference, c.other, c.onset_tolerance_ms
+    );
+    s.push_str(&format!(
+        "{:<10} {:>8} {:>8} {:>8} {:>18} {:>12}  {}\n",
+        "neuron", "n ref", "n other", "n diff", "max |dt| [ms]", "at t [ms]", "result"
+    ));
     for n in &c.neurons {
         s.push_str(&format!(
             "{:<10} {:>8} {:>8} {:>+8} {:>18.6e} {:>12.3}  {}\n",

@@ -11,10 +11,10 @@ use super::run::DEFAULT_T_END_MS;
 use super::solver::{KindTolerances, LEGACY_RUN};
 use super::{positive, prepare_out_dir, print_stdout, CliError, SolverArgs, RUN_DEFAULTS};
 use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
-use crate::output::SolverSetup;
-use crate::sim::closed_loop::PartitionOptions;
 use crate::model;
 use crate::output::atomic::AtomicFile;
+use crate::output::SolverSetup;
+use crate::sim::closed_loop::PartitionOptions;
 use crate::sim::closed_loop::{OnsetDetection, RunConfig};
 use crate::sim::metrics;
 use crate::sim::switching::{record_run, Recorded};
@@ -45,11 +45,22 @@ fn at_tolerance(base: &Options, per_kind: Option<KindTolerances>, tol: f64) -> O
     let atol = match per_kind {
         Some(k) => {
             let f = tol / base.rtol;
-            KindTolerances { mv: k.mv * f, gate: k.gate * f, rad: k.rad * f, rad_s: k.rad_s * f }.by_unit()
+            KindTolerances {
+                mv: k.mv * f,
+                gate: k.gate * f,
+                rad: k.rad * f,
+                rad_s: k.rad_s * f,
+            }
+            .by_unit()
         }
         None => AbsTol::Scalar(tol),
     };
-    Options { rtol: tol, atol, max_steps: 1_000_000, ..base.clone() }
+    Options {
+        rtol: tol,
+        atol,
+        max_steps: 1_000_000,
+        ..base.clone()
+    }
 }
 
 /// A setup covered: name, options at their default tolerance, per-kind
@@ -57,34 +68,82 @@ fn at_tolerance(base: &Options, per_kind: Option<KindTolerances>, tol: f64) -> O
 type Setup = (String, Options, Option<KindTolerances>, bool);
 
 fn setups(args: &SolverArgs) -> Result<Vec<Setup>, CliError> {
-    let given = args.solver.is_some() || args.method.is_some() || args.nonlinear.is_some() || args.linear_solver.is_some() || args.jacobian.is_some();
+    let given = args.solver.is_some()
+        || args.method.is_some()
+        || args.nonlinear.is_some()
+        || args.linear_solver.is_some()
+        || args.jacobian.is_some();
     if given {
         let o = args.options(&RUN_DEFAULTS)?;
-        let per_kind = matches!(o.atol, AbsTol::ByUnit(_)).then_some(RUN_DEFAULTS.per_kind).flatten();
+        let per_kind = matches!(o.atol, AbsTol::ByUnit(_))
+            .then_some(RUN_DEFAULTS.per_kind)
+            .flatten();
         let partitioned = args.partition(&RUN_DEFAULTS)?.is_some();
-        let name = format!("{}{}", if partitioned { "partitioned, " } else { "" }, SolverSetup::describe(&o));
+        let name = format!(
+            "{}{}",
+            if partitioned { "partitioned, " } else { "" },
+            SolverSetup::describe(&o)
+        );
         return Ok(vec![(name, o, per_kind, partitioned)]);
     }
     let legacy = LEGACY_RUN.options();
-    let klu = Options { linear_solver: LinearSolverKind::Klu, jacobian: JacobianSource::Analytic, ..legacy.clone() };
-    let fixed = Options { method: Method::Adams, nonlinear: Nonlinear::FixedPoint { anderson: 0 }, ..legacy.clone() };
+    let klu = Options {
+        linear_solver: LinearSolverKind::Klu,
+        jacobian: JacobianSource::Analytic,
+        ..legacy.clone()
+    };
+    let fixed = Options {
+        method: Method::Adams,
+        nonlinear: Nonlinear::FixedPoint { anderson: 0 },
+        ..legacy.clone()
+    };
     Ok(vec![
         ("bdf-newton-dense".into(), legacy, None, false),
         ("bdf-newton-klu".into(), klu, None, false),
         ("adams-fixed-point".into(), fixed, None, false),
-        ("adams-fixed-point-per-kind".into(), RUN_DEFAULTS.options(), RUN_DEFAULTS.per_kind, false),
-        ("partitioned (the run default)".into(), RUN_DEFAULTS.options(), RUN_DEFAULTS.per_kind, true),
+        (
+            "adams-fixed-point-per-kind".into(),
+            RUN_DEFAULTS.options(),
+            RUN_DEFAULTS.per_kind,
+            false,
+        ),
+        (
+            "partitioned (the run default)".into(),
+            RUN_DEFAULTS.options(),
+            RUN_DEFAULTS.per_kind,
+            true,
+        ),
     ])
 }
 
 const TOLERANCES: [f64; 6] = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9];
 const REFERENCE: f64 = 1e-10;
-const METRICS: [&str; 6] = ["step_period_ms", "levator_burst_fraction", "retractor_burst_fraction", "retraction_fraction", "alpha_max_deg", "depressor_lead_ms"];
+const METRICS: [&str; 6] = [
+    "step_period_ms",
+    "levator_burst_fraction",
+    "retractor_burst_fraction",
+    "retraction_fraction",
+    "alpha_max_deg",
+    "depressor_lead_ms",
+];
 
-fn solve(scenario: &model::Scenario, t_end: f64, options: Options, partitioned: bool) -> Result<(Recorded, f64), CliError> {
+fn solve(
+    scenario: &model::Scenario,
+    t_end: f64,
+    options: Options,
+    partitioned: bool,
+) -> Result<(Recorded, f64), CliError> {
     let tol = options.rtol;
     let partition = partitioned.then(|| PartitionOptions::from_base(&options));
-    let config = RunConfig { t_end, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false, partition };
+    let config = RunConfig {
+        t_end,
+        dt: 0.5,
+        onsets: OnsetDetection::Roots,
+        options,
+        keep_events: true,
+        profile: false,
+        partition,
+    };
     let started = std::time::Instant::now();
     let rec = record_run(scenario, &config).with_context(|| format!("run at rtol {tol:e}"))?;
     Ok((rec, started.elapsed().as_secs_f64()))
@@ -108,28 +167,48 @@ fn spike_deviation(a: &Recorded, reference: &Recorded) -> (i64, f64, f64) {
 
 pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
     let t_end = positive("--t-end-ms", args.t_end_ms)?;
-    let mut scenario = model::load_run_input(&args.input, DEFAULT_T_END_MS).map_err(|e| CliError::input(e.to_string()))?;
+    let mut scenario = model::load_run_input(&args.input, DEFAULT_T_END_MS)
+        .map_err(|e| CliError::input(e.to_string()))?;
     super::check_closed_loop(&scenario, &args.input)?;
     scenario.file.t_end_ms = t_end;
     let setups = setups(&args.solver)?;
     let out = prepare_out_dir(&args.out)?;
-    let (reference, ref_wall) = solve(&scenario, t_end, at_tolerance(&LEGACY_RUN.options(), None, REFERENCE), false)?;
+    let (reference, ref_wall) = solve(
+        &scenario,
+        t_end,
+        at_tolerance(&LEGACY_RUN.options(), None, REFERENCE),
+        false,
+    )?;
     let ref_m = metrics::compute(&reference.record, 0.5);
-    let mut csv = AtomicFile::create(&out.join("convergence.csv")).context("creating convergence.csv")?;
-    writeln!(csv, "setup,rtol,wall_s,steps,spike_count_diff,spike_dt_max_ms,spike_dt_mean_ms,{}", METRICS.join(",")).context("writing")?;
+    let mut csv =
+        AtomicFile::create(&out.join("convergence.csv")).context("creating convergence.csv")?;
+    writeln!(
+        csv,
+        "setup,rtol,wall_s,steps,spike_count_diff,spike_dt_max_ms,spike_dt_mean_ms,{}",
+        METRICS.join(",")
+    )
+    .context("writing")?;
     let mut text = format!(
         "{} for {t_end} ms; reference: BDF + Newton + dense, rtol = atol = {REFERENCE:e} ({} steps, {ref_wall:.2} s)\n\
          per-kind tolerances scale with rtol; wall times include metrics, on a shared machine\n",
         scenario.file.name,
         reference.outcome.stats.steps,
     );
-    let runs = setups.iter().flat_map(|(name, o, k, p)| TOLERANCES.iter().map(move |&tol| (name.clone(), Some((at_tolerance(o, *k, tol), *p)))));
+    let runs = setups.iter().flat_map(|(name, o, k, p)| {
+        TOLERANCES
+            .iter()
+            .map(move |&tol| (name.clone(), Some((at_tolerance(o, *k, tol), *p))))
+    });
     for (name, setup) in runs.chain([("reference".to_string(), None)]) {
         let options = setup.as_ref().map(|s| &s.0);
         if name != "reference" && options.is_some_and(|o| o.rtol == TOLERANCES[0]) {
             text.push_str(&format!(
                 "\n{name}\nrtol    wall s    steps    spikes±  max|Δt| ms  mean|Δt| ms  {}\n",
-                METRICS.iter().map(|m| format!("Δ{m}")).collect::<Vec<_>>().join("  ")
+                METRICS
+                    .iter()
+                    .map(|m| format!("Δ{m}"))
+                    .collect::<Vec<_>>()
+                    .join("  ")
             ));
         }
         let tol = options.map_or(REFERENCE, |o| o.rtol);
@@ -142,12 +221,36 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
         };
         let m = metrics::compute(&rec.record, 0.5);
         let (cd, worst, mean) = spike_deviation(&rec, &reference);
-        let values: Vec<f64> = METRICS.iter().map(|k| m.get(k).map_or(f64::NAN, |s| s.mean)).collect();
-        let deltas: Vec<String> = METRICS.iter().zip(&values).map(|(k, v)| format!("{:+.2e}", v - ref_m.get(k).map_or(f64::NAN, |s| s.mean))).collect();
-        writeln!(csv, "{name},{tol:e},{wall},{},{cd},{worst},{mean},{}", rec.outcome.stats.steps, values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(",")).context("writing")?;
-        text.push_str(&format!("{tol:<7.0e} {wall:>7.2} {:>8} {cd:>8} {worst:>11.2e} {mean:>12.2e}  {}\n", rec.outcome.stats.steps, deltas.join("  ")));
+        let values: Vec<f64> = METRICS
+            .iter()
+            .map(|k| m.get(k).map_or(f64::NAN, |s| s.mean))
+            .collect();
+        let deltas: Vec<String> = METRICS
+            .iter()
+            .zip(&values)
+            .map(|(k, v)| format!("{:+.2e}", v - ref_m.get(k).map_or(f64::NAN, |s| s.mean)))
+            .collect();
+        writeln!(
+            csv,
+            "{name},{tol:e},{wall},{},{cd},{worst},{mean},{}",
+            rec.outcome.stats.steps,
+            values
+                .iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(",")
+        )
+        .context("writing")?;
+        text.push_str(&format!(
+            "{tol:<7.0e} {wall:>7.2} {:>8} {cd:>8} {worst:>11.2e} {mean:>12.2e}  {}\n",
+            rec.outcome.stats.steps,
+            deltas.join("  ")
+        ));
     }
     csv.commit().context("writing convergence.csv")?;
-    text.push_str(&format!("wrote {}\n", out.join("convergence.csv").display()));
+    text.push_str(&format!(
+        "wrote {}\n",
+        out.join("convergence.csv").display()
+    ));
     print_stdout(&text)
 }

@@ -28,11 +28,26 @@ pub fn run(args: &DescribeArgs) -> Result<(), CliError> {
     }
     let net = &leg.network;
     out.push('\n');
-    line!(out, "# {label}: {} neurons, {} neuronal + 4 mechanical = {} states", net.names.len(), net.n_states, leg.n_states());
+    line!(
+        out,
+        "# {label}: {} neurons, {} neuronal + 4 mechanical = {} states",
+        net.names.len(),
+        net.n_states,
+        leg.n_states()
+    );
     if leg.n_states() != PAPER_STATE_COUNT {
-        line!(out, "# note: the paper's network has {PAPER_STATE_COUNT} states (Decision D1)");
+        line!(
+            out,
+            "# note: the paper's network has {PAPER_STATE_COUNT} states (Decision D1)"
+        );
     }
-    line!(out, "# {} synapses, {} drive terms, switched inputs: {}", net.synapses.len(), net.drives.len(), net.inputs.join(", "));
+    line!(
+        out,
+        "# {} synapses, {} drive terms, switched inputs: {}",
+        net.synapses.len(),
+        net.drives.len(),
+        net.inputs.join(", ")
+    );
     let jac = leg.jacobian_layout();
     let n = leg.n_states();
     line!(
@@ -44,28 +59,75 @@ pub fn run(args: &DescribeArgs) -> Result<(), CliError> {
         jac.nnz() - n
     );
     for col in 0..n {
-        let rows: Vec<String> = jac.pattern().lane(col).iter().filter(|&&r| r != col).map(|r| r.to_string()).collect();
+        let rows: Vec<String> = jac
+            .pattern()
+            .lane(col)
+            .iter()
+            .filter(|&&r| r != col)
+            .map(|r| r.to_string())
+            .collect();
         if !rows.is_empty() {
-            line!(out, "jacobian column {col} ({}) -> rows {}", leg.state_names()[col].0, rows.join(" "));
+            line!(
+                out,
+                "jacobian column {col} ({}) -> rows {}",
+                leg.state_names()[col].0,
+                rows.join(" ")
+            );
         }
     }
     let m = &model.mechanics;
     let d = mechanics::derived(&m.pr, &m.ld);
     let pr = &model.muscles;
-    line!(out, "# derived constants (inertia_scale = {})", m.inertia_scale);
+    line!(
+        out,
+        "# derived constants (inertia_scale = {})",
+        m.inertia_scale
+    );
     line!(out, "c4 {:.6} 1/g  (r d / I, Eq. 11; printed 6.85)", d.c4);
-    line!(out, "c5 {:.6} 1/s  (b_v d^2 / I, Eq. 11; printed 139.73)", d.c5);
-    line!(out, "c6 {:.6} 1/(g*mm)  (r / I, Eq. 17; printed 1.3699)", d.c6);
+    line!(
+        out,
+        "c5 {:.6} 1/s  (b_v d^2 / I, Eq. 11; printed 139.73)",
+        d.c5
+    );
+    line!(
+        out,
+        "c6 {:.6} 1/(g*mm)  (r / I, Eq. 17; printed 1.3699)",
+        d.c6
+    );
     line!(out, "c7 {:.6} 1/s  (b_v r^2 / I, Eq. 17)", d.c7);
     // The four stationary pairs: printed ratio beside the one Eqs. 19–21 give.
     let pairs = [
-        ("kR/kP_retracted", pr.pr_retracted, "Eq. 20", mechanics::pr_stationary_ratio(&m.pr, m.pr.alpha_retracted)),
-        ("kR/kP_protracted", pr.pr_protracted, "Eq. 21", mechanics::pr_stationary_ratio(&m.pr, m.pr.alpha_protracted)),
-        ("kD/kL_levated", pr.ld_levated, "Eq. 19", mechanics::ld_stationary_ratio(&m.ld, m.ld.beta_levated)),
-        ("kD/kL_depressed", pr.ld_depressed, "Eq. 19", mechanics::ld_stationary_ratio(&m.ld, m.ld.beta_depressed)),
+        (
+            "kR/kP_retracted",
+            pr.pr_retracted,
+            "Eq. 20",
+            mechanics::pr_stationary_ratio(&m.pr, m.pr.alpha_retracted),
+        ),
+        (
+            "kR/kP_protracted",
+            pr.pr_protracted,
+            "Eq. 21",
+            mechanics::pr_stationary_ratio(&m.pr, m.pr.alpha_protracted),
+        ),
+        (
+            "kD/kL_levated",
+            pr.ld_levated,
+            "Eq. 19",
+            mechanics::ld_stationary_ratio(&m.ld, m.ld.beta_levated),
+        ),
+        (
+            "kD/kL_depressed",
+            pr.ld_depressed,
+            "Eq. 19",
+            mechanics::ld_stationary_ratio(&m.ld, m.ld.beta_depressed),
+        ),
     ];
     for (name, pair, eq, stationary) in pairs {
-        line!(out, "{name} {:.6} 1  (printed moduli; {eq} gives {stationary:.6})", pair.k_second / pair.k_first);
+        line!(
+            out,
+            "{name} {:.6} 1  (printed moduli; {eq} gives {stationary:.6})",
+            pair.k_second / pair.k_first
+        );
     }
     print_stdout(&out)
 }

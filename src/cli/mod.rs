@@ -21,7 +21,11 @@ use crate::cvode::AbsTol;
 use crate::model::{self, Model};
 
 #[derive(Debug, Parser)]
-#[command(name = "stickleg", version, about = "The stick-insect middle-leg model of Tóth, Knops & Daun-Gruhn (2012) on SUNDIALS CVODE")]
+#[command(
+    name = "stickleg",
+    version,
+    about = "The stick-insect middle-leg model of Tóth, Knops & Daun-Gruhn (2012) on SUNDIALS CVODE"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -88,7 +92,11 @@ pub(crate) fn atol_value(atol: &AbsTol) -> String {
     match atol {
         AbsTol::Scalar(a) => format!("{a:e}"),
         AbsTol::PerComponent(_) => "per component".into(),
-        AbsTol::ByUnit(map) => map.iter().map(|(u, a)| format!("{a:e} {u}")).collect::<Vec<_>>().join(", "),
+        AbsTol::ByUnit(map) => map
+            .iter()
+            .map(|(u, a)| format!("{a:e} {u}"))
+            .collect::<Vec<_>>()
+            .join(", "),
     }
 }
 
@@ -96,7 +104,9 @@ pub(crate) fn positive(flag: &str, value: f64) -> Result<f64, CliError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(CliError::input(format!("{flag}: must be finite and > 0, got {value}")))
+        Err(CliError::input(format!(
+            "{flag}: must be finite and > 0, got {value}"
+        )))
     }
 }
 
@@ -114,17 +124,28 @@ pub(crate) fn load_model(path: Option<&Path>) -> Result<(Model, String), CliErro
 /// Checks that `scenario`'s model has what the closed loop needs (the
 /// motoneurons, the trigger and direction inputs): bad input, exit 2.
 pub(crate) fn check_closed_loop(scenario: &model::Scenario, input: &Path) -> Result<(), CliError> {
-    crate::sim::driver::Setup::new(scenario).map(|_| ()).map_err(|e| CliError::input(format!("{}: {e}", input.display())))
+    crate::sim::driver::Setup::new(scenario)
+        .map(|_| ())
+        .map_err(|e| CliError::input(format!("{}: {e}", input.display())))
 }
 
 /// Creates the output folder (and parents), with an error naming the flag.
 pub(crate) fn prepare_out_dir(dir: &Path) -> Result<PathBuf, CliError> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::input(format!("--out {}: cannot create the output folder: {e}", dir.display())))?;
+    std::fs::create_dir_all(dir).map_err(|e| {
+        CliError::input(format!(
+            "--out {}: cannot create the output folder: {e}",
+            dir.display()
+        ))
+    })?;
     let probe = dir.join(format!(".stickleg-write-test-{}", std::process::id()));
     std::fs::write(&probe, b"")
         .and_then(|_| std::fs::remove_file(&probe))
-        .map_err(|e| CliError::input(format!("--out {}: output folder is not writable: {e}", dir.display())))?;
+        .map_err(|e| {
+            CliError::input(format!(
+                "--out {}: output folder is not writable: {e}",
+                dir.display()
+            ))
+        })?;
     Ok(dir.to_path_buf())
 }
 
@@ -133,7 +154,9 @@ pub(crate) fn prepare_out_dir(dir: &Path) -> Result<PathBuf, CliError> {
 pub(crate) fn print_stdout(text: &str) -> Result<(), CliError> {
     use std::io::Write;
     match std::io::stdout().lock().write_all(text.as_bytes()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Run(anyhow::Error::new(e).context("writing to stdout"))),
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Run(
+            anyhow::Error::new(e).context("writing to stdout"),
+        )),
         _ => Ok(()),
     }
 }

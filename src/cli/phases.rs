@@ -51,15 +51,37 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
     let options = args.solver.options(&RUN_DEFAULTS)?;
     let partition = args.solver.partition(&RUN_DEFAULTS)?;
     let base = match &args.model {
-        Some(p) => model::load_run_input(p, DEFAULT_T_END_MS).map_err(|e| CliError::input(e.to_string()))?,
-        None => model::Scenario::default_for(model::builtin(), None, model::BUILTIN_LEG.to_string(), DEFAULT_T_END_MS),
+        Some(p) => model::load_run_input(p, DEFAULT_T_END_MS)
+            .map_err(|e| CliError::input(e.to_string()))?,
+        None => model::Scenario::default_for(
+            model::builtin(),
+            None,
+            model::BUILTIN_LEG.to_string(),
+            DEFAULT_T_END_MS,
+        ),
     };
-    super::check_closed_loop(&base, args.model.as_deref().unwrap_or(std::path::Path::new("built-in models/leg.json")))?;
+    super::check_closed_loop(
+        &base,
+        args.model
+            .as_deref()
+            .unwrap_or(std::path::Path::new("built-in models/leg.json")),
+    )?;
     let out = prepare_out_dir(&args.out)?;
-    let config = RunConfig { t_end: 0.0, dt: 0.5, onsets: OnsetDetection::Roots, options, keep_events: true, profile: false, partition };
+    let config = RunConfig {
+        t_end: 0.0,
+        dt: 0.5,
+        onsets: OnsetDetection::Roots,
+        options,
+        keep_events: true,
+        profile: false,
+        partition,
+    };
     let mut rows: Vec<PhaseRow> = Vec::new();
     print_stdout("from      to        phase  stance  transition        pro/ret spikes in transient  ret pause  IN2 min release\n")?;
-    for (from, to) in [(Direction::Forward, Direction::Backward), (Direction::Backward, Direction::Forward)] {
+    for (from, to) in [
+        (Direction::Forward, Direction::Backward),
+        (Direction::Backward, Direction::Forward),
+    ] {
         let r = switching::phase_study(&base, from, to, switching::PhasePlan { phases: args.phases, settle_ms: settle, after_ms: after }, &config, |row| {
             let x = &row.report;
             let _ = print_stdout(&format!(
@@ -80,27 +102,58 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
         rows.extend(r);
     }
     write_files(&out, &rows, settle, after)?;
-    let worst = rows.iter().map(|r| r.report.transition_periods).fold(0.0, f64::max);
-    print_stdout(&format!("longest transition: {worst:.3} step periods; wrote phases.csv and phases.json to {}\n", out.display()))
+    let worst = rows
+        .iter()
+        .map(|r| r.report.transition_periods)
+        .fold(0.0, f64::max);
+    print_stdout(&format!(
+        "longest transition: {worst:.3} step periods; wrote phases.csv and phases.json to {}\n",
+        out.display()
+    ))
 }
 
 /// Writes phases.csv and phases.json to `out`.
-pub(crate) fn write_files(out: &std::path::Path, rows: &[PhaseRow], settle: f64, after: f64) -> Result<(), CliError> {
-    let mut csv = output::atomic::AtomicFile::create(&out.join("phases.csv")).context("creating phases.csv")?;
+pub(crate) fn write_files(
+    out: &std::path::Path,
+    rows: &[PhaseRow],
+    settle: f64,
+    after: f64,
+) -> Result<(), CliError> {
+    let mut csv = output::atomic::AtomicFile::create(&out.join("phases.csv"))
+        .context("creating phases.csv")?;
     writeln!(csv, "{HEADER}").context("writing phases.csv")?;
     for row in rows {
         let x = &row.report;
         writeln!(
             csv,
             "{:?},{:?},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            row.from, x.to, row.phase_requested, x.phase, x.t_command_ms, u8::from(x.in_stance), x.transition_ms, x.transition_periods,
-            x.protractor_spikes_in_transient, x.retractor_spikes_in_transient, x.protractor_spikes_rest_of_phase, x.retractor_spikes_rest_of_phase,
-            x.protractor_spikes_before_in_phase, x.retractor_spikes_before_in_phase, x.retractor_pause_periods, x.protractor_pause_periods,
-            x.in2_min_release, x.period_before_ms, x.period_after_ms
+            row.from,
+            x.to,
+            row.phase_requested,
+            x.phase,
+            x.t_command_ms,
+            u8::from(x.in_stance),
+            x.transition_ms,
+            x.transition_periods,
+            x.protractor_spikes_in_transient,
+            x.retractor_spikes_in_transient,
+            x.protractor_spikes_rest_of_phase,
+            x.retractor_spikes_rest_of_phase,
+            x.protractor_spikes_before_in_phase,
+            x.retractor_spikes_before_in_phase,
+            x.retractor_pause_periods,
+            x.protractor_pause_periods,
+            x.in2_min_release,
+            x.period_before_ms,
+            x.period_after_ms
         )
         .context("writing phases.csv")?;
     }
     csv.commit().context("writing phases.csv")?;
-    output::write_json(&out.join("phases.json"), &serde_json::json!({ "settle_ms": settle, "after_ms": after, "rows": rows })).context("writing phases.json")?;
+    output::write_json(
+        &out.join("phases.json"),
+        &serde_json::json!({ "settle_ms": settle, "after_ms": after, "rows": rows }),
+    )
+    .context("writing phases.json")?;
     Ok(())
 }

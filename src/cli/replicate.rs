@@ -11,18 +11,18 @@ use std::time::Instant;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use super::phases::{AFTER_MS, SETTLE_MS};
 use super::run::{execute, RunDone, RunSettings};
-use super::RUN_DEFAULTS;
 use super::sweep::{STATIONARY_PERCENT, SWEEP_DEFAULTS};
+use super::RUN_DEFAULTS;
 use super::{prepare_out_dir, print_stdout, CliError, SolverArgs};
 use crate::cvode;
+use crate::model::Direction;
 use crate::model::{self, Scenario};
 use crate::output::{self, figures::Figure, paper, table::Table};
-use crate::model::Direction;
 use crate::sim::closed_loop::{OnsetDetection, RunConfig, RunError};
-use crate::sim::switching::{self, PhaseRow};
-use super::phases::{AFTER_MS, SETTLE_MS};
 use crate::sim::sweep::{Moduli, SweepKind, SweepResult};
+use crate::sim::switching::{self, PhaseRow};
 
 #[derive(Debug, clap::Args)]
 pub struct ReplicateArgs {
@@ -104,9 +104,13 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
         .map(|&(name, what)| {
             let path = args.models.join(format!("{name}.json"));
             if !path.is_file() {
-                return Err(CliError::input(format!("--models {}: no scenario file {name}.json there", args.models.display())));
+                return Err(CliError::input(format!(
+                    "--models {}: no scenario file {name}.json there",
+                    args.models.display()
+                )));
             }
-            let s = model::load_run_input(&path, super::run::DEFAULT_T_END_MS).map_err(|e| CliError::input(e.to_string()))?;
+            let s = model::load_run_input(&path, super::run::DEFAULT_T_END_MS)
+                .map_err(|e| CliError::input(e.to_string()))?;
             super::check_closed_loop(&s, &path)?;
             Ok((name, what, s, path))
         })
@@ -116,8 +120,13 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     // The phase study's runs: a reference run and one per phase, each
     // direction (their length is known only roughly before they start).
     let phase_ms = 2.0 * (SETTLE_MS + 600.0 + args.phases as f64 * (SETTLE_MS + 250.0 + AFTER_MS));
-    let total_ms: f64 = scenarios.iter().map(|s| s.2.file.t_end_ms).sum::<f64>() + if args.phases > 0 { phase_ms } else { 0.0 };
-    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::with_draw_target(Some(total_ms as u64), ProgressDrawTarget::stderr()) };
+    let total_ms: f64 = scenarios.iter().map(|s| s.2.file.t_end_ms).sum::<f64>()
+        + if args.phases > 0 { phase_ms } else { 0.0 };
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::with_draw_target(Some(total_ms as u64), ProgressDrawTarget::stderr())
+    };
     bar.set_style(
         ProgressStyle::with_template("{prefix:>10} [{bar:40}] {pos}/{len} simulated ms, {elapsed} elapsed, about {eta} left  {msg}")
             .expect("valid template")
@@ -130,21 +139,46 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     let sweep_dir = prepare_out_dir(&out.join("sweeps"))?;
     let (leg_model, leg_label) = {
         let p = &scenarios[0].2;
-        (p.model.clone(), p.model_path.as_ref().map_or("built-in".into(), |p| p.display().to_string()))
+        (
+            p.model.clone(),
+            p.model_path
+                .as_ref()
+                .map_or("built-in".into(), |p| p.display().to_string()),
+        )
     };
-    let sweeps = super::sweep::execute(&leg_model, &leg_label, Moduli::Printed, SWEEP_DT_MS, &sweep_options, &sweep_dir)?;
+    let sweeps = super::sweep::execute(
+        &leg_model,
+        &leg_label,
+        Moduli::Printed,
+        SWEEP_DT_MS,
+        &sweep_options,
+        &sweep_dir,
+    )?;
 
     // The scenarios, `--jobs` at a time; each reports its simulated time.
-    let settings = RunSettings { t_end: 0.0, dt: TRACE_DT_MS, onsets: OnsetDetection::Roots, options: run_options.clone(), partition: partition.clone(), metrics: true };
+    let settings = RunSettings {
+        t_end: 0.0,
+        dt: TRACE_DT_MS,
+        onsets: OnsetDetection::Roots,
+        options: run_options.clone(),
+        partition: partition.clone(),
+        metrics: true,
+    };
     let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<RunDone, CliError>>>> = Mutex::new((0..scenarios.len()).map(|_| None).collect());
+    let results: Mutex<Vec<Option<Result<RunDone, CliError>>>> =
+        Mutex::new((0..scenarios.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
         for _ in 0..args.jobs.min(scenarios.len()) {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::SeqCst);
-                let Some((name, _, scenario, path)) = scenarios.get(i) else { break };
+                let Some((name, _, scenario, path)) = scenarios.get(i) else {
+                    break;
+                };
                 bar.set_message(format!("running {name}"));
-                let settings = RunSettings { t_end: scenario.file.t_end_ms, ..settings.clone() };
+                let settings = RunSettings {
+                    t_end: scenario.file.t_end_ms,
+                    ..settings.clone()
+                };
                 let mut last = 0.0;
                 let done = prepare_out_dir(&out.join(name)).and_then(|dir| {
                     execute(scenario.clone(), path, &settings, &dir, |t| {
@@ -159,12 +193,20 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
         }
     });
     let mut runs = Vec::new();
-    for ((name, what, scenario, _), r) in scenarios.into_iter().zip(results.into_inner().expect("threads done")) {
+    for ((name, what, scenario, _), r) in scenarios
+        .into_iter()
+        .zip(results.into_inner().expect("threads done"))
+    {
         let done = r.expect("every scenario ran").map_err(|e| match e {
             CliError::Run(err) => CliError::Run(err.context(format!("scenario {name}"))),
             other => other,
         })?;
-        runs.push(ScenarioRun { name, what, scenario, done });
+        runs.push(ScenarioRun {
+            name,
+            what,
+            scenario,
+            done,
+        });
     }
 
     // The phase study, one direction per thread.
@@ -172,16 +214,43 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     if args.phases > 0 {
         bar.set_message("phase study");
         let base = &runs[0].scenario;
-        let config = RunConfig { t_end: 0.0, dt: TRACE_DT_MS, onsets: OnsetDetection::Roots, options: run_options.clone(), keep_events: true, profile: false, partition: partition.clone() };
+        let config = RunConfig {
+            t_end: 0.0,
+            dt: TRACE_DT_MS,
+            onsets: OnsetDetection::Roots,
+            options: run_options.clone(),
+            keep_events: true,
+            profile: false,
+            partition: partition.clone(),
+        };
         let studies: Vec<Result<Vec<PhaseRow>, RunError>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = [(Direction::Forward, Direction::Backward), (Direction::Backward, Direction::Forward)]
-                .into_iter()
-                .map(|(from, to)| {
-                    let (bar, config) = (&bar, &config);
-                    scope.spawn(move || switching::phase_study(base, from, to, switching::PhasePlan { phases: args.phases, settle_ms: SETTLE_MS, after_ms: AFTER_MS }, config, |row| bar.inc((row.report.t_command_ms + AFTER_MS) as u64)))
+            let handles: Vec<_> = [
+                (Direction::Forward, Direction::Backward),
+                (Direction::Backward, Direction::Forward),
+            ]
+            .into_iter()
+            .map(|(from, to)| {
+                let (bar, config) = (&bar, &config);
+                scope.spawn(move || {
+                    switching::phase_study(
+                        base,
+                        from,
+                        to,
+                        switching::PhasePlan {
+                            phases: args.phases,
+                            settle_ms: SETTLE_MS,
+                            after_ms: AFTER_MS,
+                        },
+                        config,
+                        |row| bar.inc((row.report.t_command_ms + AFTER_MS) as u64),
+                    )
                 })
-                .collect();
-            handles.into_iter().map(|h| h.join().expect("phase study thread")).collect()
+            })
+            .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("phase study thread"))
+                .collect()
         });
         for s in studies {
             phase_rows.extend(s.context("phase study run failed")?);
@@ -192,18 +261,36 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     bar.set_position(total_ms as u64);
 
     bar.set_message("figures");
-    let read = |p: PathBuf| Table::read(&p).map_err(|e| CliError::Run(anyhow::anyhow!("reading back {}: {e}", p.display())));
-    let traces: Vec<Table> = runs.iter().map(|r| read(out.join(r.name).join("trace.csv"))).collect::<Result<_, _>>()?;
-    let sweep_tables: Vec<Table> = SweepKind::ALL.iter().map(|k| read(sweep_dir.join(format!("sweep_{}.csv", k.name())))).collect::<Result<_, _>>()?;
+    let read = |p: PathBuf| {
+        Table::read(&p)
+            .map_err(|e| CliError::Run(anyhow::anyhow!("reading back {}: {e}", p.display())))
+    };
+    let traces: Vec<Table> = runs
+        .iter()
+        .map(|r| read(out.join(r.name).join("trace.csv")))
+        .collect::<Result<_, _>>()?;
+    let sweep_tables: Vec<Table> = SweepKind::ALL
+        .iter()
+        .map(|k| read(sweep_dir.join(format!("sweep_{}.csv", k.name()))))
+        .collect::<Result<_, _>>()?;
     let figures = draw_figures(&out, &sweep_tables, &traces, &runs)?;
     bar.finish_and_clear();
 
     let mut lines = target_lines(&sweeps, &runs);
     lines.extend(cpg_lines(&traces, &runs));
     lines.extend(phase_lines(&phase_rows));
-    let report = report(&lines, &sweeps, &runs, &figures, &run_options, &sweep_options, started.elapsed().as_secs_f64());
+    let report = report(
+        &lines,
+        &sweeps,
+        &runs,
+        &figures,
+        &run_options,
+        &sweep_options,
+        started.elapsed().as_secs_f64(),
+    );
     let report_path = out.join("REPORT.md");
-    output::write_file(&report_path, report.as_bytes()).with_context(|| format!("writing {}", report_path.display()))?;
+    output::write_file(&report_path, report.as_bytes())
+        .with_context(|| format!("writing {}", report_path.display()))?;
 
     let judged: Vec<bool> = lines.iter().filter_map(|l| l.pass).collect();
     let passed = judged.iter().filter(|&&p| p).count();
@@ -214,7 +301,10 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
         lines.len() - judged.len()
     );
     for l in lines.iter().filter(|l| l.pass == Some(false)) {
-        text.push_str(&format!("  FAIL  {}: {}: {} (needs {})\n", l.figure, l.target, l.value, l.paper));
+        text.push_str(&format!(
+            "  FAIL  {}: {}: {} (needs {})\n",
+            l.figure, l.target, l.value, l.paper
+        ));
     }
     text.push_str(&format!(
         "report: {}\nfigures: {}\ndata: {}/sweeps and {}/<scenario>/ (trace.csv, spikes.csv, run.json)\n",
@@ -227,14 +317,26 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
 }
 
 fn command_time(s: &Scenario) -> f64 {
-    s.file.commands.get(1).map_or(s.file.t_end_ms / 2.0, |c| c.t_ms)
+    s.file
+        .commands
+        .get(1)
+        .map_or(s.file.t_end_ms / 2.0, |c| c.t_ms)
 }
 
 /// Draws every figure from the files on disk; returns (name, caption).
 /// `sweeps` in the order of [`SweepKind::ALL`], `traces` in that of [`SCENARIOS`].
-fn draw_figures(out: &Path, sweeps: &[Table], traces: &[Table], runs: &[ScenarioRun]) -> Result<Vec<(String, String)>, CliError> {
-    let [st, sw, up, down] = sweeps else { unreachable!("four sweeps") };
-    let [forward, _, fb, bf] = traces else { unreachable!("four scenarios") };
+fn draw_figures(
+    out: &Path,
+    sweeps: &[Table],
+    traces: &[Table],
+    runs: &[ScenarioRun],
+) -> Result<Vec<(String, String)>, CliError> {
+    let [st, sw, up, down] = sweeps else {
+        unreachable!("four sweeps")
+    };
+    let [forward, _, fb, bf] = traces else {
+        unreachable!("four scenarios")
+    };
     let t_fb = command_time(&runs[2].scenario);
     let t_bf = command_time(&runs[3].scenario);
     let around = |t: f64| (t - SWITCH_HALF_WINDOW_MS, t + SWITCH_HALF_WINDOW_MS);
@@ -276,35 +378,67 @@ fn draw_figures(out: &Path, sweeps: &[Table], traces: &[Table], runs: &[Scenario
 fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<Line> {
     let mut lines = Vec::new();
     for r in sweeps {
-        let fig = if r.spec.kind.is_pr() { "Fig. 5" } else { "Fig. 5 (LD)" };
+        let fig = if r.spec.kind.is_pr() {
+            "Fig. 5"
+        } else {
+            "Fig. 5 (LD)"
+        };
         lines.push(Line {
             figure: fig.into(),
-            target: format!("{} sweep: angle at T_sw = {} ms", r.spec.kind.name(), r.spec.t_sw_ms),
-            paper: format!("{:.1} deg, relative error < {STATIONARY_PERCENT} %", r.spec.target_deg),
-            value: format!("{:.3} deg ({:.3} %)", r.angle_at_t_sw_deg, r.relative_error_percent),
+            target: format!(
+                "{} sweep: angle at T_sw = {} ms",
+                r.spec.kind.name(),
+                r.spec.t_sw_ms
+            ),
+            paper: format!(
+                "{:.1} deg, relative error < {STATIONARY_PERCENT} %",
+                r.spec.target_deg
+            ),
+            value: format!(
+                "{:.3} deg ({:.3} %)",
+                r.angle_at_t_sw_deg, r.relative_error_percent
+            ),
             pass: Some(r.relative_error_percent < STATIONARY_PERCENT),
         });
     }
     for run in runs {
         let fig = figure_label(run.name);
         for r in &run.done.targets {
-            lines.push(Line { figure: fig.into(), target: r.target.clone(), paper: r.requirement.clone(), value: r.value.clone(), pass: Some(r.pass) });
+            lines.push(Line {
+                figure: fig.into(),
+                target: r.target.clone(),
+                paper: r.requirement.clone(),
+                value: r.value.clone(),
+                pass: Some(r.pass),
+            });
         }
         if run.name == "forward" {
-            let retraction = run.done.record["metrics"]["retraction_fraction"]["mean"].as_f64().unwrap_or(f64::NAN);
+            let retraction = run.done.record["metrics"]["retraction_fraction"]["mean"]
+                .as_f64()
+                .unwrap_or(f64::NAN);
             lines.push(Line {
                 figure: fig.into(),
                 target: "retraction share of the step (α rising)".into(),
-                paper: "3/4 assumed for the Fig. 5 calibration (literature value, not a model claim)".into(),
+                paper:
+                    "3/4 assumed for the Fig. 5 calibration (literature value, not a model claim)"
+                        .into(),
                 value: format!("{retraction:.4}"),
                 pass: None,
             });
-            let steps = run.done.record["solver_stats"]["steps"].as_u64().unwrap_or(0);
+            let steps = run.done.record["solver_stats"]["steps"]
+                .as_u64()
+                .unwrap_or(0);
             lines.push(Line {
                 figure: "performance".into(),
-                target: format!("wall time of {} ms of forward walking", run.scenario.file.t_end_ms),
+                target: format!(
+                    "wall time of {} ms of forward walking",
+                    run.scenario.file.t_end_ms
+                ),
                 paper: format!("{PAPER_WALL_S} s (C + CVODE, p. 3270)"),
-                value: format!("{:.2} s ({steps} steps; shared the machine with another run)", run.done.wall_s),
+                value: format!(
+                    "{:.2} s ({steps} steps; shared the machine with another run)",
+                    run.done.wall_s
+                ),
                 pass: Some(run.done.wall_s <= PAPER_WALL_S),
             });
         }
@@ -327,15 +461,27 @@ fn cpg_lines(traces: &[Table], runs: &[ScenarioRun]) -> Vec<Line> {
         let mut missing = false;
         for c in ["C1.V", "C2.V", "C3.V", "C4.V"] {
             match (forward.column(c), t.column(c)) {
-                (Some(a), Some(b)) => worst = a.iter().zip(b).fold(worst, |w, (x, y)| w.max((x - y).abs())),
+                (Some(a), Some(b)) => {
+                    worst = a
+                        .iter()
+                        .zip(b)
+                        .fold(worst, |w, (x, y)| w.max((x - y).abs()))
+                }
                 _ => missing = true,
             }
         }
         lines.push(Line {
             figure: figure_label(run.name).into(),
-            target: format!("C1–C4 the same as in forward walking, over all {} ms", run.scenario.file.t_end_ms),
+            target: format!(
+                "C1–C4 the same as in forward walking, over all {} ms",
+                run.scenario.file.t_end_ms
+            ),
             paper: format!("CPG activity unchanged (max |ΔV| < {CPG_SAME_MV} mV)"),
-            value: if missing { "C1–C4 columns missing".into() } else { format!("max |ΔV| = {worst:.2e} mV") },
+            value: if missing {
+                "C1–C4 columns missing".into()
+            } else {
+                format!("max |ΔV| = {worst:.2e} mV")
+            },
             pass: Some(!missing && t.rows() == forward.rows() && worst < CPG_SAME_MV),
         });
     }
@@ -347,13 +493,22 @@ fn cpg_lines(traces: &[Table], runs: &[ScenarioRun]) -> Vec<Line> {
 /// pattern over the phases, and each phase's time.
 fn phase_lines(rows: &[PhaseRow]) -> Vec<Line> {
     let mut lines = Vec::new();
-    for (from, to, fig) in [(Direction::Forward, Direction::Backward, "Fig. 10"), (Direction::Backward, Direction::Forward, "Fig. 11")] {
+    for (from, to, fig) in [
+        (Direction::Forward, Direction::Backward, "Fig. 10"),
+        (Direction::Backward, Direction::Forward, "Fig. 11"),
+    ] {
         let mine: Vec<&PhaseRow> = rows.iter().filter(|r| r.from == from).collect();
         if mine.is_empty() {
             continue;
         }
-        let worst = mine.iter().map(|r| r.report.transition_periods).fold(0.0, f64::max);
-        let each: Vec<String> = mine.iter().map(|r| format!("{:.2}: {:.0} ms", r.report.phase, r.report.transition_ms)).collect();
+        let worst = mine
+            .iter()
+            .map(|r| r.report.transition_periods)
+            .fold(0.0, f64::max);
+        let each: Vec<String> = mine
+            .iter()
+            .map(|r| format!("{:.2}: {:.0} ms", r.report.phase, r.report.transition_ms))
+            .collect();
         lines.push(Line {
             figure: format!("{fig}, phase study"),
             target: format!("{from:?} → {to:?} at {} phases of the step: longest time to the new pattern [periods]", mine.len()),
@@ -375,7 +530,10 @@ fn provenance(model_text: &str) -> String {
     fn walk(v: &serde_json::Value, path: &str, out: &mut Vec<(String, String, String)>) {
         match v {
             serde_json::Value::Object(m) => {
-                if let (Some(p), Some(s)) = (m.get("provenance").and_then(|p| p.as_str()), m.get("source").and_then(|s| s.as_str())) {
+                if let (Some(p), Some(s)) = (
+                    m.get("provenance").and_then(|p| p.as_str()),
+                    m.get("source").and_then(|s| s.as_str()),
+                ) {
                     if m.contains_key("value") {
                         out.push((path.to_string(), p.to_string(), s.to_string()));
                         return;
@@ -387,14 +545,19 @@ fn provenance(model_text: &str) -> String {
             }
             serde_json::Value::Array(a) => {
                 for (i, x) in a.iter().enumerate() {
-                    let name = x.get("name").and_then(|n| n.as_str()).map_or(i.to_string(), str::to_string);
+                    let name = x
+                        .get("name")
+                        .and_then(|n| n.as_str())
+                        .map_or(i.to_string(), str::to_string);
                     walk(x, &format!("{path}[{name}]"), out);
                 }
             }
             _ => {}
         }
     }
-    let Ok(v) = serde_json::from_str::<serde_json::Value>(model_text) else { return "(model file unreadable)\n".into() };
+    let Ok(v) = serde_json::from_str::<serde_json::Value>(model_text) else {
+        return "(model file unreadable)\n".into();
+    };
     let mut params = Vec::new();
     walk(&v, "", &mut params);
     let mut s = String::from("| provenance | parameters | meaning |\n|---|---|---|\n");
@@ -408,7 +571,11 @@ fn provenance(model_text: &str) -> String {
     }
     s.push_str("\nCalibrated parameters:\n\n");
     for (path, _, source) in params.iter().filter(|x| x.1 == "calibrated") {
-        s.push_str(&format!("- `{}`: {}\n", path.trim_start_matches('.'), md_escape(source)));
+        s.push_str(&format!(
+            "- `{}`: {}\n",
+            path.trim_start_matches('.'),
+            md_escape(source)
+        ));
     }
     s.push_str(
         "\nThe mechanics, muscle and coupling constants are the paper's; the neuron and synapse \
@@ -444,17 +611,27 @@ fn report(
     );
     s.push_str("## Figures\n\n");
     for (name, caption) in figures {
-        s.push_str(&format!("- [{name}.png]({name}.png) ([svg]({name}.svg)): {caption}\n"));
+        s.push_str(&format!(
+            "- [{name}.png]({name}.png) ([svg]({name}.svg)): {caption}\n"
+        ));
     }
     s.push_str("\n## Targets\n\nStep metrics are means over the cycles after the first second (and one step after each command).\n\n");
-    s.push_str("| figure | target | paper / required | stickleg | result |\n|---|---|---|---|---|\n");
+    s.push_str(
+        "| figure | target | paper / required | stickleg | result |\n|---|---|---|---|---|\n",
+    );
     for l in lines {
         let result = match l.pass {
             Some(true) => "pass",
             Some(false) => "**FAIL**",
             None => "reported",
         };
-        s.push_str(&format!("| {} | {} | {} | {} | {result} |\n", l.figure, md_escape(&l.target), md_escape(&l.paper), md_escape(&l.value)));
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {result} |\n",
+            l.figure,
+            md_escape(&l.target),
+            md_escape(&l.paper),
+            md_escape(&l.value)
+        ));
     }
     s.push_str("\n## Provenance\n\n");
     s.push_str(&provenance(&runs[0].scenario.model_text));
@@ -487,10 +664,22 @@ fn report(
     for run in runs {
         let j = &run.done.record;
         let st = &j["solver_stats"];
-        let spikes: u64 = j["spike_counts"].as_object().map_or(0, |m| m.values().filter_map(|v| v.as_u64()).sum());
+        let spikes: u64 = j["spike_counts"]
+            .as_object()
+            .map_or(0, |m| m.values().filter_map(|v| v.as_u64()).sum());
         s.push_str(&format!(
             "| {} ({}) | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {spikes} |\n",
-            run.name, run.what, j["t_end_ms"], run.done.wall_s, st["steps"], st["rhs_evals"], st["jac_evals"], st["lin_solv_setups"], st["err_test_fails"], st["root_evals"], st["reinits"]
+            run.name,
+            run.what,
+            j["t_end_ms"],
+            run.done.wall_s,
+            st["steps"],
+            st["rhs_evals"],
+            st["jac_evals"],
+            st["lin_solv_setups"],
+            st["err_test_fails"],
+            st["root_evals"],
+            st["reinits"]
         ));
     }
     s.push_str(

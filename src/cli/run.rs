@@ -88,7 +88,10 @@ fn keep_partial(
         msg.push_str(&format!("\nhint: {h}"));
     }
     if kept {
-        msg.push_str(&format!("\nthe trace up to the failure is in {}", partial.display()));
+        msg.push_str(&format!(
+            "\nthe trace up to the failure is in {}",
+            partial.display()
+        ));
         if noted {
             msg.push_str(" (run.partial.json says more)");
         }
@@ -97,17 +100,27 @@ fn keep_partial(
 }
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
-    let t_end_flag = args.t_end_ms.map(|t| positive("--t-end-ms", t)).transpose()?;
+    let t_end_flag = args
+        .t_end_ms
+        .map(|t| positive("--t-end-ms", t))
+        .transpose()?;
     let scenario: Scenario =
-        model::load_run_input(&args.input, t_end_flag.unwrap_or(DEFAULT_T_END_MS)).map_err(|e| CliError::input(e.to_string()))?;
+        model::load_run_input(&args.input, t_end_flag.unwrap_or(DEFAULT_T_END_MS))
+            .map_err(|e| CliError::input(e.to_string()))?;
     let t_end = t_end_flag.unwrap_or(scenario.file.t_end_ms);
     let dt = positive("--dt-ms", args.dt_ms)?;
     if dt > t_end {
-        return Err(CliError::input(format!("--dt-ms: must not exceed the run's length ({t_end} ms), got {dt}")));
+        return Err(CliError::input(format!(
+            "--dt-ms: must not exceed the run's length ({t_end} ms), got {dt}"
+        )));
     }
     let max_t_end = positive("--max-t-end-ms", args.max_t_end_ms)?;
     if t_end > max_t_end {
-        return Err(CliError::input(format!("--t-end-ms: {} ms is longer than --max-t-end-ms ({} ms); raise that if you mean it", num(t_end), num(max_t_end))));
+        return Err(CliError::input(format!(
+            "--t-end-ms: {} ms is longer than --max-t-end-ms ({} ms); raise that if you mean it",
+            num(t_end),
+            num(max_t_end)
+        )));
     }
     let rows = (t_end / dt).ceil() + 1.0;
     if rows > args.max_rows as f64 {
@@ -175,40 +188,87 @@ pub fn execute(
     out: &std::path::Path,
     mut progress: impl FnMut(f64),
 ) -> Result<RunDone, CliError> {
-    let RunSettings { t_end, dt, onsets, ref options, ref partition, metrics: with_metrics } = *settings;
-    let label = scenario.model_path.as_ref().map_or("built-in".into(), |p| p.display().to_string());
+    let RunSettings {
+        t_end,
+        dt,
+        onsets,
+        ref options,
+        ref partition,
+        metrics: with_metrics,
+    } = *settings;
+    let label = scenario
+        .model_path
+        .as_ref()
+        .map_or("built-in".into(), |p| p.display().to_string());
     let leg = Leg::new(&scenario.model, &label).map_err(|e| CliError::input(e.to_string()))?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
 
     let trace_path = out.join("trace.csv");
-    let mut trace = TraceWriter::create(&trace_path, &names, leg.alpha_index()).with_context(|| format!("creating {}", trace_path.display()))?;
-    let config = RunConfig { t_end, dt, onsets, options: options.clone(), keep_events: with_metrics, profile: false, partition: partition.clone() };
+    let mut trace = TraceWriter::create(&trace_path, &names, leg.alpha_index())
+        .with_context(|| format!("creating {}", trace_path.display()))?;
+    let config = RunConfig {
+        t_end,
+        dt,
+        onsets,
+        options: options.clone(),
+        keep_events: with_metrics,
+        profile: false,
+        partition: partition.clone(),
+    };
     scenario.file.t_end_ms = t_end;
-    let ignored = scenario.file.commands.iter().filter(|c| c.t_ms >= t_end).count();
-    scenario.file.commands.retain(|c| c.t_ms < t_end || c.t_ms == 0.0);
+    let ignored = scenario
+        .file
+        .commands
+        .iter()
+        .filter(|c| c.t_ms >= t_end)
+        .count();
+    scenario
+        .file
+        .commands
+        .retain(|c| c.t_ms < t_end || c.t_ms == 0.0);
     let started = Instant::now();
     let spikes_path = out.join("spikes.csv");
-    let mut spikes = output::trace::SpikeWriter::create(&spikes_path).with_context(|| format!("creating {}", spikes_path.display()))?;
+    let mut spikes = output::trace::SpikeWriter::create(&spikes_path)
+        .with_context(|| format!("creating {}", spikes_path.display()))?;
     let rec = match switching::record_run_with(&scenario, &config, with_metrics, |s| {
         progress(s.t);
         spikes.write(s.new_spikes)?;
         trace.row(s)
     }) {
         Ok(rec) => rec,
-        Err(e) => return Err(keep_partial(out, trace, spikes, &e, started.elapsed().as_secs_f64())),
+        Err(e) => {
+            return Err(keep_partial(
+                out,
+                trace,
+                spikes,
+                &e,
+                started.elapsed().as_secs_f64(),
+            ))
+        }
     };
     let wall = started.elapsed().as_secs_f64();
-    trace.commit().with_context(|| format!("writing {}", trace_path.display()))?;
+    trace
+        .commit()
+        .with_context(|| format!("writing {}", trace_path.display()))?;
     let outcome = &rec.outcome;
     // A complete run supersedes the leftovers of an earlier failed one.
-    for stale in ["trace.partial.csv", "spikes.partial.csv", "run.partial.json"] {
+    for stale in [
+        "trace.partial.csv",
+        "spikes.partial.csv",
+        "run.partial.json",
+    ] {
         let _ = std::fs::remove_file(out.join(stale));
     }
     let spike_counts = spikes.counts;
-    spikes.commit().with_context(|| format!("writing {}", spikes_path.display()))?;
+    spikes
+        .commit()
+        .with_context(|| format!("writing {}", spikes_path.display()))?;
     let record = &rec.record;
     let (m, (targets, switches)) = if with_metrics {
-        (metrics::compute(record, dt), switching::scenario_targets(&scenario, &rec, dt))
+        (
+            metrics::compute(record, dt),
+            switching::scenario_targets(&scenario, &rec, dt),
+        )
     } else {
         (Default::default(), (Vec::new(), Vec::new()))
     };
@@ -270,7 +330,8 @@ pub fn execute(
         "targets_judged": with_metrics && m.get("step_period_ms").is_some_and(|s| s.n > 0),
     });
     let json_path = out.join("run.json");
-    output::write_json(&json_path, &run_json).with_context(|| format!("writing {}", json_path.display()))?;
+    output::write_json(&json_path, &run_json)
+        .with_context(|| format!("writing {}", json_path.display()))?;
 
     let mut text = format!(
         "{} ms of {} in {wall:.2} s wall time ({} steps, {} spikes, {} trigger switches)\n\ntargets (means over the cycles after {} ms):\n",
@@ -290,10 +351,19 @@ pub fn execute(
             "warning: no complete step cycle after {} ms in this {t_end} ms run: the step metrics and targets are not judged (run.json: \"targets_judged\": false)",
             metrics::SKIP_MS
         );
-        text.push_str(&format!("(no complete step cycle after {} ms: targets not judged)\n", metrics::SKIP_MS));
+        text.push_str(&format!(
+            "(no complete step cycle after {} ms: targets not judged)\n",
+            metrics::SKIP_MS
+        ));
     }
     for r in targets.iter().filter(|_| judged) {
-        text.push_str(&format!("{}  {:<60} {:<34} [{}]\n", if r.pass { "pass" } else { "FAIL" }, r.target, r.value, r.requirement));
+        text.push_str(&format!(
+            "{}  {:<60} {:<34} [{}]\n",
+            if r.pass { "pass" } else { "FAIL" },
+            r.target,
+            r.value,
+            r.requirement
+        ));
     }
     let g = |k: &str| m.get(k).map_or(f64::NAN, |s| s.mean);
     if judged {
@@ -306,6 +376,14 @@ pub fn execute(
     } else if !with_metrics {
         text.push_str("(metrics and targets skipped: --no-metrics)\n");
     }
-    text.push_str(&format!("wrote trace.csv, spikes.csv and run.json to {}\n", out.display()));
-    Ok(RunDone { record: run_json, targets, wall_s: wall, text })
+    text.push_str(&format!(
+        "wrote trace.csv, spikes.csv and run.json to {}\n",
+        out.display()
+    ));
+    Ok(RunDone {
+        record: run_json,
+        targets,
+        wall_s: wall,
+        text,
+    })
 }

@@ -128,7 +128,12 @@ pub struct KindTolerances {
 
 impl KindTolerances {
     pub fn by_unit(&self) -> AbsTol {
-        AbsTol::ByUnit(BTreeMap::from([("mV".into(), self.mv), ("1".into(), self.gate), ("rad".into(), self.rad), ("rad/s".into(), self.rad_s)]))
+        AbsTol::ByUnit(BTreeMap::from([
+            ("mV".into(), self.mv),
+            ("1".into(), self.gate),
+            ("rad".into(), self.rad),
+            ("rad/s".into(), self.rad_s),
+        ]))
     }
 }
 
@@ -157,13 +162,21 @@ pub const RUN_DEFAULTS: SolverDefaults = SolverDefaults {
     linear_solver: LinearSolverKind::Klu,
     rtol: 1e-7,
     atol: 1e-7,
-    per_kind: Some(KindTolerances { mv: 1e-6, gate: 1e-8, rad: 1e-7, rad_s: 1e-6 }),
+    per_kind: Some(KindTolerances {
+        mv: 1e-6,
+        gate: 1e-8,
+        rad: 1e-7,
+        rad_s: 1e-6,
+    }),
     partitioned: true,
 };
 
 /// The best monolithic setup (one CVODE instance): the run default's
 /// settings without the partitioning.
-pub const MONOLITHIC_RUN: SolverDefaults = SolverDefaults { partitioned: false, ..RUN_DEFAULTS };
+pub const MONOLITHIC_RUN: SolverDefaults = SolverDefaults {
+    partitioned: false,
+    ..RUN_DEFAULTS
+};
 
 /// The reference setup: BDF, Newton, dense solver with CVODE's own
 /// difference-quotient Jacobian, one tolerance for all states (sweeps; the
@@ -193,17 +206,25 @@ fn always_newton(_: Method) -> Nonlinear {
 
 /// The setup closed-loop runs had before the solver choice (speed-ups are
 /// quoted against it): BDF + Newton + dense, rtol = atol = 1e-7.
-pub const LEGACY_RUN: SolverDefaults = SolverDefaults { rtol: 1e-7, atol: 1e-7, ..REFERENCE_DEFAULTS };
+pub const LEGACY_RUN: SolverDefaults = SolverDefaults {
+    rtol: 1e-7,
+    atol: 1e-7,
+    ..REFERENCE_DEFAULTS
+};
 
 impl SolverDefaults {
     /// These defaults as options, no flag given.
     pub fn options(&self) -> Options {
-        SolverArgs::default_for_options().options(self).expect("the built-in defaults are valid")
+        SolverArgs::default_for_options()
+            .options(self)
+            .expect("the built-in defaults are valid")
     }
 
     /// The partitioned solver's settings of these defaults, if they use it.
     pub fn partition_options(&self) -> Option<PartitionOptions> {
-        SolverArgs::default_for_options().partition(self).expect("the built-in defaults are valid")
+        SolverArgs::default_for_options()
+            .partition(self)
+            .expect("the built-in defaults are valid")
     }
 }
 
@@ -222,17 +243,26 @@ impl SolverArgs {
             && self.jacobian.is_none()
             && self.rtol.is_none()
             && self.atol.is_none()
-            && [self.atol_mv, self.atol_gate, self.atol_rad, self.atol_rad_s].iter().all(Option::is_none)
+            && [self.atol_mv, self.atol_gate, self.atol_rad, self.atol_rad_s]
+                .iter()
+                .all(Option::is_none)
     }
 
     fn default_for_options() -> Self {
-        SolverArgs { max_steps: 100_000, lead_ms: DEFAULT_LEAD_MS, ..Default::default() }
+        SolverArgs {
+            max_steps: 100_000,
+            lead_ms: DEFAULT_LEAD_MS,
+            ..Default::default()
+        }
     }
 
     /// The partitioned solver's settings per kind of instance, if it is the
     /// one chosen: the other flags' options for every instance, with
     /// `--instance` overriding one kind.
-    pub fn partition(&self, defaults: &SolverDefaults) -> Result<Option<PartitionOptions>, CliError> {
+    pub fn partition(
+        &self,
+        defaults: &SolverDefaults,
+    ) -> Result<Option<PartitionOptions>, CliError> {
         let partitioned = match self.solver {
             Some(SolverArg::Partitioned) => true,
             Some(SolverArg::Monolithic) => false,
@@ -240,7 +270,9 @@ impl SolverArgs {
         };
         if !partitioned {
             if let Some(i) = self.instance.first() {
-                return Err(CliError::input(format!("--instance {i}: applies to --solver partitioned only")));
+                return Err(CliError::input(format!(
+                    "--instance {i}: applies to --solver partitioned only"
+                )));
             }
             return Ok(None);
         }
@@ -250,10 +282,14 @@ impl SolverArgs {
         p.restart_joints_at_onsets = !self.no_joint_restart;
         for spec in &self.instance {
             let bad = |rule: &str| CliError::input(format!("--instance {spec}: {rule}"));
-            let (kind, setup) = spec.split_once('=').ok_or_else(|| bad("must be KIND=METHOD+ITERATION[+LINEAR][@FACTOR], e.g. joints=bdf+newton+dense"))?;
+            let (kind, setup) = spec.split_once('=').ok_or_else(|| {
+                bad("must be KIND=METHOD+ITERATION[+LINEAR][@FACTOR], e.g. joints=bdf+newton+dense")
+            })?;
             let (setup, factor) = match setup.split_once('@') {
                 Some((s, f)) => {
-                    let f: f64 = f.parse().map_err(|_| bad("FACTOR (after @) must be a number"))?;
+                    let f: f64 = f
+                        .parse()
+                        .map_err(|_| bad("FACTOR (after @) must be a number"))?;
                     if !(f.is_finite() && f > 0.0) {
                         return Err(bad("FACTOR (after @) must be finite and > 0"));
                     }
@@ -269,16 +305,32 @@ impl SolverArgs {
             };
             let nonlinear = match parts.get(1).copied() {
                 Some("newton") => Nonlinear::Newton,
-                Some("fixed-point") => Nonlinear::FixedPoint { anderson: self.anderson },
+                Some("fixed-point") => Nonlinear::FixedPoint {
+                    anderson: self.anderson,
+                },
                 _ => return Err(bad("ITERATION must be newton or fixed-point")),
             };
             let (linear_solver, jacobian) = match (nonlinear, parts.get(2).copied(), parts.len()) {
                 (_, _, n) if n > 3 => return Err(bad("has more than three parts")),
-                (Nonlinear::FixedPoint { .. }, Some(l), _) => return Err(bad(&format!("fixed-point iteration takes no linear solver, got {l}"))),
-                (_, None | Some("dense"), _) => (LinearSolverKind::Dense, JacobianSource::FiniteDifference),
-                (_, Some("klu"), _) if kind == "network" => (LinearSolverKind::Klu, JacobianSource::Analytic),
-                (_, Some("klu"), _) => return Err(bad("KLU is for the network (the 4- and 2-state instances use dense)")),
-                (_, Some(l), _) => return Err(bad(&format!("LINEAR must be dense or klu, got {l}"))),
+                (Nonlinear::FixedPoint { .. }, Some(l), _) => {
+                    return Err(bad(&format!(
+                        "fixed-point iteration takes no linear solver, got {l}"
+                    )))
+                }
+                (_, None | Some("dense"), _) => {
+                    (LinearSolverKind::Dense, JacobianSource::FiniteDifference)
+                }
+                (_, Some("klu"), _) if kind == "network" => {
+                    (LinearSolverKind::Klu, JacobianSource::Analytic)
+                }
+                (_, Some("klu"), _) => {
+                    return Err(bad(
+                        "KLU is for the network (the 4- and 2-state instances use dense)",
+                    ))
+                }
+                (_, Some(l), _) => {
+                    return Err(bad(&format!("LINEAR must be dense or klu, got {l}")))
+                }
             };
             let target = match kind {
                 "network" => &mut p.network,
@@ -290,7 +342,13 @@ impl SolverArgs {
                 Some(f) => base.scaled(f),
                 None => target.clone(),
             };
-            *target = Options { method, nonlinear, linear_solver, jacobian, ..tolerances };
+            *target = Options {
+                method,
+                nonlinear,
+                linear_solver,
+                jacobian,
+                ..tolerances
+            };
         }
         Ok(Some(p))
     }
@@ -299,22 +357,34 @@ impl SolverArgs {
     pub fn options(&self, defaults: &SolverDefaults) -> Result<Options, CliError> {
         let rtol = positive("--rtol", self.rtol.unwrap_or(defaults.rtol))?;
         if rtol >= 1.0 {
-            return Err(CliError::input(format!("--rtol: must be < 1 (a relative error of 100 % controls nothing), got {rtol}")));
+            return Err(CliError::input(format!(
+                "--rtol: must be < 1 (a relative error of 100 % controls nothing), got {rtol}"
+            )));
         }
         if self.max_steps <= 0 {
-            return Err(CliError::input(format!("--max-steps: must be > 0, got {}", self.max_steps)));
+            return Err(CliError::input(format!(
+                "--max-steps: must be > 0, got {}",
+                self.max_steps
+            )));
         }
         let kind_flags = [self.atol_mv, self.atol_gate, self.atol_rad, self.atol_rad_s];
         let atol = match (self.atol, defaults.per_kind) {
             (Some(a), _) => {
                 if let Some(flag) = kind_flags.iter().position(Option::is_some) {
                     let name = ["--atol-mv", "--atol-gate", "--atol-rad", "--atol-rad-s"][flag];
-                    return Err(CliError::input(format!("--atol: sets every state's tolerance and cannot be combined with {name}")));
+                    return Err(CliError::input(format!(
+                        "--atol: sets every state's tolerance and cannot be combined with {name}"
+                    )));
                 }
                 AbsTol::Scalar(positive("--atol", a)?)
             }
             (None, per_kind) if per_kind.is_some() || kind_flags.iter().any(Option::is_some) => {
-                let base = per_kind.unwrap_or(KindTolerances { mv: defaults.atol, gate: defaults.atol, rad: defaults.atol, rad_s: defaults.atol });
+                let base = per_kind.unwrap_or(KindTolerances {
+                    mv: defaults.atol,
+                    gate: defaults.atol,
+                    rad: defaults.atol,
+                    rad_s: defaults.atol,
+                });
                 KindTolerances {
                     mv: positive("--atol-mv", self.atol_mv.unwrap_or(base.mv))?,
                     gate: positive("--atol-gate", self.atol_gate.unwrap_or(base.gate))?,
@@ -332,19 +402,32 @@ impl SolverArgs {
         };
         let nonlinear = match self.nonlinear {
             Some(NonlinearArg::Newton) => Nonlinear::Newton,
-            Some(NonlinearArg::FixedPoint) => Nonlinear::FixedPoint { anderson: self.anderson },
+            Some(NonlinearArg::FixedPoint) => Nonlinear::FixedPoint {
+                anderson: self.anderson,
+            },
             // A linear solver named on its own asks for Newton iteration.
             None if self.linear_solver.is_some() || self.jacobian.is_some() => Nonlinear::Newton,
             None => match (defaults.nonlinear)(method) {
-                Nonlinear::FixedPoint { .. } => Nonlinear::FixedPoint { anderson: self.anderson },
+                Nonlinear::FixedPoint { .. } => Nonlinear::FixedPoint {
+                    anderson: self.anderson,
+                },
                 n => n,
             },
         };
         if nonlinear == Nonlinear::Newton && self.anderson > 0 {
-            return Err(CliError::input(format!("--anderson: applies to --nonlinear fixed-point only, got {} with Newton iteration", self.anderson)));
+            return Err(CliError::input(format!(
+                "--anderson: applies to --nonlinear fixed-point only, got {} with Newton iteration",
+                self.anderson
+            )));
         }
-        if matches!(nonlinear, Nonlinear::FixedPoint { .. }) && (self.linear_solver.is_some() || self.jacobian.is_some()) {
-            let flag = if self.linear_solver.is_some() { "--linear-solver" } else { "--jacobian" };
+        if matches!(nonlinear, Nonlinear::FixedPoint { .. })
+            && (self.linear_solver.is_some() || self.jacobian.is_some())
+        {
+            let flag = if self.linear_solver.is_some() {
+                "--linear-solver"
+            } else {
+                "--jacobian"
+            };
             return Err(CliError::input(format!("{flag}: fixed-point iteration uses no linear solver or Jacobian; drop the flag or use --nonlinear newton")));
         }
         let linear_solver = match self.linear_solver {
@@ -356,9 +439,22 @@ impl SolverArgs {
             (Some(JacobianArg::FiniteDifference), LinearSolverKind::Klu) => {
                 return Err(CliError::input("--jacobian: finite-difference needs --linear-solver dense (KLU works on the analytic Jacobian's pattern)"));
             }
-            (Some(JacobianArg::Analytic), _) | (None, LinearSolverKind::Klu) => JacobianSource::Analytic,
-            (Some(JacobianArg::FiniteDifference), _) | (None, LinearSolverKind::Dense) => JacobianSource::FiniteDifference,
+            (Some(JacobianArg::Analytic), _) | (None, LinearSolverKind::Klu) => {
+                JacobianSource::Analytic
+            }
+            (Some(JacobianArg::FiniteDifference), _) | (None, LinearSolverKind::Dense) => {
+                JacobianSource::FiniteDifference
+            }
         };
-        Ok(Options { method, rtol, atol, max_steps: self.max_steps, nonlinear, linear_solver, jacobian, ..Options::default() })
+        Ok(Options {
+            method,
+            rtol,
+            atol,
+            max_steps: self.max_steps,
+            nonlinear,
+            linear_solver,
+            jacobian,
+            ..Options::default()
+        })
     }
 }

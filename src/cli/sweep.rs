@@ -51,23 +51,37 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         .map(|&k| sweep::SweepSpec::from_model(&model, k, args.moduli).t_sw_ms)
         .fold(f64::INFINITY, f64::min);
     if dt > shortest {
-        return Err(CliError::input(format!("--dt-ms: must not exceed the shortest sweep ({shortest} ms), got {dt}")));
+        return Err(CliError::input(format!(
+            "--dt-ms: must not exceed the shortest sweep ({shortest} ms), got {dt}"
+        )));
     }
     let out = prepare_out_dir(&args.out)?;
     let results = execute(&model, &label, args.moduli, dt, &options, &out)?;
     print_table(&results);
     println!("rel.err% = |angle(T_sw) - target| / target; vel/peak% = |velocity(T_sw)| / max |velocity|; moduli: {:?}", args.moduli);
-    println!("wrote 4 sweep CSV files and sweeps.json to {}", out.display());
+    println!(
+        "wrote 4 sweep CSV files and sweeps.json to {}",
+        out.display()
+    );
     Ok(())
 }
 
 /// Runs the four sweeps and writes their CSV files and sweeps.json to `out`.
-pub fn execute(model: &crate::model::Model, label: &str, moduli: Moduli, dt: f64, options: &cvode::Options, out: &std::path::Path) -> Result<Vec<SweepResult>, CliError> {
+pub fn execute(
+    model: &crate::model::Model,
+    label: &str,
+    moduli: Moduli,
+    dt: f64,
+    options: &cvode::Options,
+    out: &std::path::Path,
+) -> Result<Vec<SweepResult>, CliError> {
     let mut results = Vec::new();
     for kind in SweepKind::ALL {
-        let r = sweep::run(model, kind, moduli, dt, options).with_context(|| format!("sweep {}", kind.name()))?;
+        let r = sweep::run(model, kind, moduli, dt, options)
+            .with_context(|| format!("sweep {}", kind.name()))?;
         let path = out.join(format!("sweep_{}.csv", kind.name()));
-        output::write_sweep_csv(&path, &r).with_context(|| format!("writing {}", path.display()))?;
+        output::write_sweep_csv(&path, &r)
+            .with_context(|| format!("writing {}", path.display()))?;
         results.push(r);
     }
     let record = json!({
@@ -118,10 +132,23 @@ fn summary(r: &SweepResult) -> serde_json::Value {
 fn print_table(results: &[SweepResult]) {
     println!(
         "{:<10} {:>8} {:>8} {:>11} {:>9} {:>11} {:>9} {:>12} {:>15} {:>15}  within 1%",
-        "sweep", "T_sw ms", "target°", "angle@Tsw°", "rel.err%", "vel@Tsw°/s", "vel/peak%", "acc@Tsw°/s²", "ratio printed", "ratio Eq.19-21"
+        "sweep",
+        "T_sw ms",
+        "target°",
+        "angle@Tsw°",
+        "rel.err%",
+        "vel@Tsw°/s",
+        "vel/peak%",
+        "acc@Tsw°/s²",
+        "ratio printed",
+        "ratio Eq.19-21"
     );
     for r in results {
-        let ratio_name = if r.spec.kind.is_pr() { "kR/kP" } else { "kD/kL" };
+        let ratio_name = if r.spec.kind.is_pr() {
+            "kR/kP"
+        } else {
+            "kD/kL"
+        };
         println!(
             "{:<10} {:>8} {:>8.3} {:>11.4} {:>9.4} {:>11.4} {:>9.4} {:>12.3} {:>15} {:>15.5}  {}",
             r.spec.kind.name(),
@@ -134,7 +161,11 @@ fn print_table(results: &[SweepResult]) {
             r.acceleration_at_t_sw_deg_per_s2,
             format!("{ratio_name} {:.5}", r.ratio_printed),
             r.ratio_stationary,
-            if r.relative_error_percent < STATIONARY_PERCENT { "yes" } else { "NO" },
+            if r.relative_error_percent < STATIONARY_PERCENT {
+                "yes"
+            } else {
+                "NO"
+            },
         );
     }
 }

@@ -141,7 +141,9 @@ mod tests {
             messages: vec!["mxstep steps taken".into()],
         };
         let text = e.to_string();
-        assert!(text.contains("CV_TOO_MUCH_WORK") && text.contains("12.5") && text.contains("mxstep"));
+        assert!(
+            text.contains("CV_TOO_MUCH_WORK") && text.contains("12.5") && text.contains("mxstep")
+        );
         assert_eq!(e.time(), Some(12.5));
         assert!(e.hint().is_some());
     }

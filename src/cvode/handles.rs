@@ -21,7 +21,9 @@ impl Context {
         // communicator argument is ignored in non-MPI builds and may be NULL.
         let code = unsafe { sys::SUNContext_Create(ptr::null_mut(), &mut ctx) };
         if code != 0 || ctx.is_null() {
-            return Err(CvodeError::Alloc { function: "SUNContext_Create" });
+            return Err(CvodeError::Alloc {
+                function: "SUNContext_Create",
+            });
         }
         Ok(Self(ctx))
     }
@@ -51,7 +53,9 @@ impl Vector {
         // SAFETY: plain constructor; NULL is checked below.
         let raw = unsafe { sys::N_VNew_Serial(len as sys::sunindextype, ctx.raw()) };
         if raw.is_null() {
-            return Err(CvodeError::Alloc { function: "N_VNew_Serial" });
+            return Err(CvodeError::Alloc {
+                function: "N_VNew_Serial",
+            });
         }
         Ok(Self { raw, len })
     }
@@ -74,7 +78,9 @@ impl Vector {
         // SAFETY: a live serial vector.
         let code = unsafe { sys::N_VEnableFusedOps_Serial(self.raw, 1) };
         if code != 0 {
-            return Err(CvodeError::Alloc { function: "N_VEnableFusedOps_Serial" });
+            return Err(CvodeError::Alloc {
+                function: "N_VEnableFusedOps_Serial",
+            });
         }
         Ok(())
     }
@@ -112,7 +118,15 @@ impl Matrix {
     pub fn sparse_csc(ctx: &Context, n: usize, nnz: usize) -> Result<Self, CvodeError> {
         let n = n as sys::sunindextype;
         // SAFETY: plain constructor; NULL is checked below.
-        let raw = unsafe { sys::SUNSparseMatrix(n, n, nnz as sys::sunindextype, sys::CSC_MAT as std::os::raw::c_int, ctx.raw()) };
+        let raw = unsafe {
+            sys::SUNSparseMatrix(
+                n,
+                n,
+                nnz as sys::sunindextype,
+                sys::CSC_MAT as std::os::raw::c_int,
+                ctx.raw(),
+            )
+        };
         Self::checked(raw, "SUNSparseMatrix")
     }
 
@@ -186,11 +200,19 @@ pub struct NonlinearSolver(sys::SUNNonlinearSolver);
 impl NonlinearSolver {
     /// Fixed-point iteration keeping `anderson` previous iterates for
     /// Anderson acceleration (0: plain fixed point).
-    pub fn fixed_point(ctx: &Context, template: &Vector, anderson: usize) -> Result<Self, CvodeError> {
+    pub fn fixed_point(
+        ctx: &Context,
+        template: &Vector,
+        anderson: usize,
+    ) -> Result<Self, CvodeError> {
         // SAFETY: the template is a live vector; NULL is checked below.
-        let raw = unsafe { sys::SUNNonlinSol_FixedPoint(template.raw(), anderson as std::os::raw::c_int, ctx.raw()) };
+        let raw = unsafe {
+            sys::SUNNonlinSol_FixedPoint(template.raw(), anderson as std::os::raw::c_int, ctx.raw())
+        };
         if raw.is_null() {
-            return Err(CvodeError::Alloc { function: "SUNNonlinSol_FixedPoint" });
+            return Err(CvodeError::Alloc {
+                function: "SUNNonlinSol_FixedPoint",
+            });
         }
         Ok(Self(raw))
     }
@@ -217,9 +239,9 @@ impl CvodeMem {
     pub fn new(ctx: &Context, lmm: std::os::raw::c_int) -> Result<Self, CvodeError> {
         // SAFETY: plain constructor; NULL is checked below.
         let raw = unsafe { sys::CVodeCreate(lmm, ctx.raw()) };
-        NonNull::new(raw)
-            .map(Self)
-            .ok_or(CvodeError::Alloc { function: "CVodeCreate" })
+        NonNull::new(raw).map(Self).ok_or(CvodeError::Alloc {
+            function: "CVodeCreate",
+        })
     }
 
     pub fn raw(&self) -> *mut c_void {

@@ -88,11 +88,16 @@ impl AbsTol {
                 units
                     .iter()
                     .map(|u| {
-                        map.get(*u).copied().ok_or_else(|| CvodeError::InvalidOption {
-                            name: "atol",
-                            rule: "needs a value for every unit of the state",
-                            value: format!("no value for \"{u}\" (given: {})", map.keys().cloned().collect::<Vec<_>>().join(", ")),
-                        })
+                        map.get(*u)
+                            .copied()
+                            .ok_or_else(|| CvodeError::InvalidOption {
+                                name: "atol",
+                                rule: "needs a value for every unit of the state",
+                                value: format!(
+                                    "no value for \"{u}\" (given: {})",
+                                    map.keys().cloned().collect::<Vec<_>>().join(", ")
+                                ),
+                            })
                     })
                     .collect::<Result<Vec<_>, _>>()
                     .map(Some)
@@ -149,9 +154,15 @@ impl Options {
         let atol = match &self.atol {
             AbsTol::Scalar(a) => AbsTol::Scalar(a * f),
             AbsTol::PerComponent(v) => AbsTol::PerComponent(v.iter().map(|a| a * f).collect()),
-            AbsTol::ByUnit(m) => AbsTol::ByUnit(m.iter().map(|(u, a)| (u.clone(), a * f)).collect()),
+            AbsTol::ByUnit(m) => {
+                AbsTol::ByUnit(m.iter().map(|(u, a)| (u.clone(), a * f)).collect())
+            }
         };
-        Options { rtol: self.rtol * f, atol, ..self.clone() }
+        Options {
+            rtol: self.rtol * f,
+            atol,
+            ..self.clone()
+        }
     }
 
     /// Checks every option before CVODE sees it (CVODE would accept some
@@ -169,42 +180,81 @@ impl Options {
             }
             AbsTol::ByUnit(map) => {
                 if let Some((u, a)) = map.iter().find(|(_, a)| !(a.is_finite() && **a >= 0.0)) {
-                    return bad("atol", "every unit's value must be finite and >= 0", format!("{a} for \"{u}\""));
+                    return bad(
+                        "atol",
+                        "every unit's value must be finite and >= 0",
+                        format!("{a} for \"{u}\""),
+                    );
                 }
             }
             AbsTol::PerComponent(v) => {
                 if v.len() != dim {
-                    return bad("atol", "needs one value per state component", format!("{} values for {dim} states", v.len()));
+                    return bad(
+                        "atol",
+                        "needs one value per state component",
+                        format!("{} values for {dim} states", v.len()),
+                    );
                 }
-                if let Some((i, a)) = v.iter().enumerate().find(|(_, a)| !(a.is_finite() && **a >= 0.0)) {
-                    return bad("atol", "every component must be finite and >= 0", format!("{a} at index {i}"));
+                if let Some((i, a)) = v
+                    .iter()
+                    .enumerate()
+                    .find(|(_, a)| !(a.is_finite() && **a >= 0.0))
+                {
+                    return bad(
+                        "atol",
+                        "every component must be finite and >= 0",
+                        format!("{a} at index {i}"),
+                    );
                 }
             }
         }
         if self.max_steps <= 0 {
             return bad("max_steps", "must be > 0", self.max_steps.to_string());
         }
-        for (name, value) in [("max_step", self.max_step), ("init_step", self.init_step), ("delta_gamma_max_lsetup", self.delta_gamma_max_lsetup)] {
+        for (name, value) in [
+            ("max_step", self.max_step),
+            ("init_step", self.init_step),
+            ("delta_gamma_max_lsetup", self.delta_gamma_max_lsetup),
+        ] {
             if let Some(h) = value {
                 if !(h.is_finite() && h > 0.0) {
                     return bad(name, "must be finite and > 0", h.to_string());
                 }
             }
         }
-        if self.nonlinear == Nonlinear::Newton && self.linear_solver == LinearSolverKind::Klu && self.jacobian != JacobianSource::Analytic {
-            return bad("jacobian", "KLU needs the analytic Jacobian (it has no difference quotients)", "finite_difference".into());
+        if self.nonlinear == Nonlinear::Newton
+            && self.linear_solver == LinearSolverKind::Klu
+            && self.jacobian != JacobianSource::Analytic
+        {
+            return bad(
+                "jacobian",
+                "KLU needs the analytic Jacobian (it has no difference quotients)",
+                "finite_difference".into(),
+            );
         }
         if let Nonlinear::FixedPoint { anderson } = self.nonlinear {
             if anderson > dim {
-                return bad("anderson", "must not exceed the number of states", format!("{anderson} for {dim} states"));
+                return bad(
+                    "anderson",
+                    "must not exceed the number of states",
+                    format!("{anderson} for {dim} states"),
+                );
             }
         }
         if let Some(dirs) = &self.root_directions {
             if dirs.len() != n_roots {
-                return bad("root_directions", "needs one entry per root function", format!("{} for {n_roots}", dirs.len()));
+                return bad(
+                    "root_directions",
+                    "needs one entry per root function",
+                    format!("{} for {n_roots}", dirs.len()),
+                );
             }
             if let Some(d) = dirs.iter().find(|d| !(-1..=1).contains(*d)) {
-                return bad("root_directions", "entries must be -1, 0 or +1", d.to_string());
+                return bad(
+                    "root_directions",
+                    "entries must be -1, 0 or +1",
+                    d.to_string(),
+                );
             }
         }
         Ok(())
@@ -260,8 +310,16 @@ impl std::ops::Add for Stats {
 /// What a callback left behind when it could not complete.
 #[derive(Debug)]
 enum Failure {
-    NonFinite { index: usize, t: f64, value: f64 },
-    Panic { callback: &'static str, t: f64, message: String },
+    NonFinite {
+        index: usize,
+        t: f64,
+        value: f64,
+    },
+    Panic {
+        callback: &'static str,
+        t: f64,
+        message: String,
+    },
 }
 
 /// The block CVODE hands back to every callback.
@@ -343,10 +401,15 @@ impl<P: OdeProblem> Integrator<P> {
             });
         }
         if !t0.is_finite() {
-            return Err(CvodeError::InvalidOption { name: "t0", rule: "must be finite", value: t0.to_string() });
+            return Err(CvodeError::InvalidOption {
+                name: "t0",
+                rule: "must be finite",
+                value: t0.to_string(),
+            });
         }
 
-        let analytic = options.nonlinear == Nonlinear::Newton && options.jacobian == JacobianSource::Analytic;
+        let analytic =
+            options.nonlinear == Nonlinear::Newton && options.jacobian == JacobianSource::Analytic;
         let jacobian = match (analytic, problem.jacobian_pattern()) {
             (false, _) => None,
             (true, Some(p)) => {
@@ -358,19 +421,34 @@ impl<P: OdeProblem> Integrator<P> {
                     });
                 }
                 if let Some(i) = (0..dim).find(|&i| p.lane(i).binary_search(&i).is_err()) {
-                    return Err(CvodeError::InvalidOption { name: "jacobian_pattern", rule: "must hold the whole diagonal", value: format!("no entry ({i}, {i})") });
+                    return Err(CvodeError::InvalidOption {
+                        name: "jacobian_pattern",
+                        rule: "must hold the whole diagonal",
+                        value: format!("no entry ({i}, {i})"),
+                    });
                 }
-                Some(JacobianData::new(p, options.linear_solver == LinearSolverKind::Klu))
+                Some(JacobianData::new(
+                    p,
+                    options.linear_solver == LinearSolverKind::Klu,
+                ))
             }
             (true, None) => {
-                return Err(CvodeError::InvalidOption { name: "jacobian", rule: "analytic needs a problem with a Jacobian", value: "analytic".into() });
+                return Err(CvodeError::InvalidOption {
+                    name: "jacobian",
+                    rule: "analytic needs a problem with a Jacobian",
+                    value: "analytic".into(),
+                });
             }
         };
 
         let per_component = options.atol.resolve(problem.component_units())?;
         if let Some(v) = &per_component {
             if v.len() != dim {
-                return Err(CvodeError::InvalidOption { name: "atol", rule: "needs one value per state component", value: format!("{} values for {dim} states", v.len()) });
+                return Err(CvodeError::InvalidOption {
+                    name: "atol",
+                    rule: "needs one value per state component",
+                    value: format!("{} values for {dim} states", v.len()),
+                });
             }
         }
 
@@ -379,7 +457,11 @@ impl<P: OdeProblem> Integrator<P> {
         y.enable_fused_ops()?;
         let dky = Vector::new(&ctx, dim)?;
         let (nonlin, matrix, linsol) = match options.nonlinear {
-            Nonlinear::FixedPoint { anderson } => (Some(NonlinearSolver::fixed_point(&ctx, &y, anderson)?), None, None),
+            Nonlinear::FixedPoint { anderson } => (
+                Some(NonlinearSolver::fixed_point(&ctx, &y, anderson)?),
+                None,
+                None,
+            ),
             Nonlinear::Newton => {
                 let matrix = match &jacobian {
                     Some(j) if j.sparse => Matrix::sparse_csc(&ctx, dim, j.values.len())?,
@@ -424,28 +506,52 @@ impl<P: OdeProblem> Integrator<P> {
         // SAFETY: `raw` is a live CVODE block; `ud` outlives it (drop order);
         // the handler only appends to the user data's message lists.
         unsafe {
-            this.check("CVodeSetErrHandlerFn", sys::CVodeSetErrHandlerFn(raw, Some(error_handler::<P>), ud))?;
-            this.check("CVodeInit", sys::CVodeInit(raw, Some(rhs_trampoline::<P>), t0, this.y.raw()))?;
+            this.check(
+                "CVodeSetErrHandlerFn",
+                sys::CVodeSetErrHandlerFn(raw, Some(error_handler::<P>), ud),
+            )?;
+            this.check(
+                "CVodeInit",
+                sys::CVodeInit(raw, Some(rhs_trampoline::<P>), t0, this.y.raw()),
+            )?;
             this.check("CVodeSetUserData", sys::CVodeSetUserData(raw, ud))?;
             match (&options.atol, per_component) {
-                (AbsTol::Scalar(a), _) => this.check("CVodeSStolerances", sys::CVodeSStolerances(raw, options.rtol, *a))?,
+                (AbsTol::Scalar(a), _) => this.check(
+                    "CVodeSStolerances",
+                    sys::CVodeSStolerances(raw, options.rtol, *a),
+                )?,
                 (_, Some(v)) => {
                     let abstol = Vector::from_slice(&this.ctx, &v)?;
-                    this.check("CVodeSVtolerances", sys::CVodeSVtolerances(raw, options.rtol, abstol.raw()))?;
+                    this.check(
+                        "CVodeSVtolerances",
+                        sys::CVodeSVtolerances(raw, options.rtol, abstol.raw()),
+                    )?;
                     this._abstol = Some(abstol);
                 }
                 (_, None) => unreachable!("resolve gives values for every non-scalar tolerance"),
             }
             if let (Some(ls), Some(m)) = (&this.linsol, &this.matrix) {
-                this.check("CVodeSetLinearSolver", sys::CVodeSetLinearSolver(raw, ls.raw(), m.raw()))?;
+                this.check(
+                    "CVodeSetLinearSolver",
+                    sys::CVodeSetLinearSolver(raw, ls.raw(), m.raw()),
+                )?;
                 if has_jacobian {
-                    this.check("CVodeSetJacFn", sys::CVodeSetJacFn(raw, Some(jacobian_trampoline::<P>)))?;
+                    this.check(
+                        "CVodeSetJacFn",
+                        sys::CVodeSetJacFn(raw, Some(jacobian_trampoline::<P>)),
+                    )?;
                 }
             }
             if let Some(nls) = &this._nonlin {
-                this.check("CVodeSetNonlinearSolver", sys::CVodeSetNonlinearSolver(raw, nls.raw()))?;
+                this.check(
+                    "CVodeSetNonlinearSolver",
+                    sys::CVodeSetNonlinearSolver(raw, nls.raw()),
+                )?;
             }
-            this.check("CVodeSetMaxNumSteps", sys::CVodeSetMaxNumSteps(raw, options.max_steps as c_long))?;
+            this.check(
+                "CVodeSetMaxNumSteps",
+                sys::CVodeSetMaxNumSteps(raw, options.max_steps as c_long),
+            )?;
             if let Some(h) = options.max_step {
                 this.check("CVodeSetMaxStep", sys::CVodeSetMaxStep(raw, h))?;
             }
@@ -453,13 +559,22 @@ impl<P: OdeProblem> Integrator<P> {
                 this.check("CVodeSetInitStep", sys::CVodeSetInitStep(raw, h))?;
             }
             if let Some(d) = options.delta_gamma_max_lsetup {
-                this.check("CVodeSetDeltaGammaMaxLSetup", sys::CVodeSetDeltaGammaMaxLSetup(raw, d))?;
+                this.check(
+                    "CVodeSetDeltaGammaMaxLSetup",
+                    sys::CVodeSetDeltaGammaMaxLSetup(raw, d),
+                )?;
             }
             if n_roots > 0 {
-                this.check("CVodeRootInit", sys::CVodeRootInit(raw, n_roots as c_int, Some(root_trampoline::<P>)))?;
+                this.check(
+                    "CVodeRootInit",
+                    sys::CVodeRootInit(raw, n_roots as c_int, Some(root_trampoline::<P>)),
+                )?;
                 if let Some(dirs) = &options.root_directions {
                     let mut dirs: Vec<c_int> = dirs.iter().map(|&d| d as c_int).collect();
-                    this.check("CVodeSetRootDirection", sys::CVodeSetRootDirection(raw, dirs.as_mut_ptr()))?;
+                    this.check(
+                        "CVodeSetRootDirection",
+                        sys::CVodeSetRootDirection(raw, dirs.as_mut_ptr()),
+                    )?;
                 }
             }
         }
@@ -556,7 +671,11 @@ impl<P: OdeProblem> Integrator<P> {
     /// Changes the maximum step size.
     pub fn set_max_step(&mut self, hmax: f64) -> Result<(), CvodeError> {
         if !(hmax.is_finite() && hmax > 0.0) {
-            return Err(CvodeError::InvalidOption { name: "max_step", rule: "must be finite and > 0", value: hmax.to_string() });
+            return Err(CvodeError::InvalidOption {
+                name: "max_step",
+                rule: "must be finite and > 0",
+                value: hmax.to_string(),
+            });
         }
         // SAFETY: live handle.
         let code = unsafe { sys::CVodeSetMaxStep(self.mem.raw(), hmax) };
@@ -600,14 +719,21 @@ impl<P: OdeProblem> Integrator<P> {
     /// CVODE's work counters since creation, summed over ReInits.
     pub fn stats(&self) -> Result<Stats, CvodeError> {
         let raw = self.mem.raw();
-        let get = |name: &'static str, f: unsafe extern "C" fn(*mut c_void, *mut c_long) -> c_int| {
+        let get = |name: &'static str,
+                   f: unsafe extern "C" fn(*mut c_void, *mut c_long) -> c_int| {
             let mut v: c_long = 0;
             // SAFETY: live handle; `v` is a valid out pointer.
             let code = unsafe { f(raw, &mut v) };
             self.check(name, code).map(|_| v as i64)
         };
         // The linear-solver counters exist only with a linear solver.
-        let with_ls = |name, f| if self.linsol.is_some() { get(name, f) } else { Ok(0) };
+        let with_ls = |name, f| {
+            if self.linsol.is_some() {
+                get(name, f)
+            } else {
+                Ok(0)
+            }
+        };
         let current = Stats {
             steps: get("CVodeGetNumSteps", sys::CVodeGetNumSteps)?,
             rhs_evals: get("CVodeGetNumRhsEvals", sys::CVodeGetNumRhsEvals)?,
@@ -615,12 +741,21 @@ impl<P: OdeProblem> Integrator<P> {
             jac_evals: with_ls("CVodeGetNumJacEvals", sys::CVodeGetNumJacEvals)?,
             lin_solv_setups: get("CVodeGetNumLinSolvSetups", sys::CVodeGetNumLinSolvSetups)?,
             err_test_fails: get("CVodeGetNumErrTestFails", sys::CVodeGetNumErrTestFails)?,
-            nonlin_iters: get("CVodeGetNumNonlinSolvIters", sys::CVodeGetNumNonlinSolvIters)?,
-            nonlin_conv_fails: get("CVodeGetNumNonlinSolvConvFails", sys::CVodeGetNumNonlinSolvConvFails)?,
+            nonlin_iters: get(
+                "CVodeGetNumNonlinSolvIters",
+                sys::CVodeGetNumNonlinSolvIters,
+            )?,
+            nonlin_conv_fails: get(
+                "CVodeGetNumNonlinSolvConvFails",
+                sys::CVodeGetNumNonlinSolvConvFails,
+            )?,
             root_evals: get("CVodeGetNumGEvals", sys::CVodeGetNumGEvals)?,
             reinits: 0,
         };
-        Ok(Stats { reinits: self.reinits, ..self.carried_plus(current) })
+        Ok(Stats {
+            reinits: self.reinits,
+            ..self.carried_plus(current)
+        })
     }
 
     fn carried_plus(&self, current: Stats) -> Stats {
@@ -651,7 +786,13 @@ impl<P: OdeProblem> Integrator<P> {
             // Setup calls cannot be reached by a callback failure, so the
             // message list alone explains them.
             let messages = std::mem::take(&mut unsafe { &mut *self.data.as_ptr() }.messages);
-            return Err(CvodeError::Flag { function, flag: flag_name(code), code, t: self.t, messages });
+            return Err(CvodeError::Flag {
+                function,
+                flag: flag_name(code),
+                code,
+                t: self.t,
+                messages,
+            });
         }
         Ok(())
     }
@@ -662,12 +803,28 @@ impl<P: OdeProblem> Integrator<P> {
         let data = self.data.get_mut();
         let messages = std::mem::take(&mut data.messages);
         match data.failure.take() {
-            Some(Failure::NonFinite { index, t, value }) => CvodeError::NonFinite { index, t, value },
-            Some(Failure::Panic { callback, t, message }) => {
-                self.poisoned = true;
-                CvodeError::CallbackPanic { callback, t, message }
+            Some(Failure::NonFinite { index, t, value }) => {
+                CvodeError::NonFinite { index, t, value }
             }
-            None => CvodeError::Flag { function, flag: flag_name(code), code, t, messages },
+            Some(Failure::Panic {
+                callback,
+                t,
+                message,
+            }) => {
+                self.poisoned = true;
+                CvodeError::CallbackPanic {
+                    callback,
+                    t,
+                    message,
+                }
+            }
+            None => CvodeError::Flag {
+                function,
+                flag: flag_name(code),
+                code,
+                t,
+                messages,
+            },
         }
     }
 }
@@ -706,12 +863,20 @@ unsafe extern "C" fn rhs_trampoline<P: OdeProblem>(
         Ok(()) => match yd.iter().position(|v| !v.is_finite()) {
             None => 0,
             Some(index) => {
-                data.failure = Some(Failure::NonFinite { index, t, value: yd[index] });
+                data.failure = Some(Failure::NonFinite {
+                    index,
+                    t,
+                    value: yd[index],
+                });
                 -1
             }
         },
         Err(payload) => {
-            data.failure = Some(Failure::Panic { callback: "right-hand side", t, message: panic_message(payload) });
+            data.failure = Some(Failure::Panic {
+                callback: "right-hand side",
+                t,
+                message: panic_message(payload),
+            });
             -1
         }
     }
@@ -738,7 +903,11 @@ unsafe extern "C" fn root_trampoline<P: OdeProblem>(
     match catch_unwind(AssertUnwindSafe(|| problem.roots(t, ys, g))) {
         Ok(()) => 0,
         Err(payload) => {
-            data.failure = Some(Failure::Panic { callback: "root function", t, message: panic_message(payload) });
+            data.failure = Some(Failure::Panic {
+                callback: "root function",
+                t,
+                message: panic_message(payload),
+            });
             -1
         }
     }
@@ -763,15 +932,34 @@ unsafe extern "C" fn jacobian_trampoline<P: OdeProblem>(
     }
     let n = data.dim;
     let ys = unsafe { std::slice::from_raw_parts(sys::N_VGetArrayPointer(y), n) };
-    let (problem, jac) = (&mut data.problem, data.jacobian.as_mut().expect("registered only with a Jacobian"));
-    if let Err(payload) = catch_unwind(AssertUnwindSafe(|| problem.jacobian(t, ys, &mut jac.values))) {
-        data.failure = Some(Failure::Panic { callback: "Jacobian", t, message: panic_message(payload) });
+    let (problem, jac) = (
+        &mut data.problem,
+        data.jacobian
+            .as_mut()
+            .expect("registered only with a Jacobian"),
+    );
+    if let Err(payload) = catch_unwind(AssertUnwindSafe(|| {
+        problem.jacobian(t, ys, &mut jac.values)
+    })) {
+        data.failure = Some(Failure::Panic {
+            callback: "Jacobian",
+            t,
+            message: panic_message(payload),
+        });
         return -1;
     }
     if let Some(k) = jac.values.iter().position(|v| !v.is_finite()) {
         // Point at the column (state) whose derivative is bad.
-        let col = jac.col_ptr.iter().rposition(|&p| p as usize <= k).unwrap_or(0);
-        data.failure = Some(Failure::NonFinite { index: col, t, value: jac.values[k] });
+        let col = jac
+            .col_ptr
+            .iter()
+            .rposition(|&p| p as usize <= k)
+            .unwrap_or(0);
+        data.failure = Some(Failure::NonFinite {
+            index: col,
+            t,
+            value: jac.values[k],
+        });
         return -1;
     }
     let nnz = jac.values.len();
@@ -779,9 +967,12 @@ unsafe extern "C" fn jacobian_trampoline<P: OdeProblem>(
         if jac.sparse {
             // CVODE zeroes the whole sparse matrix, index arrays included,
             // before each call, so the pattern is written every time.
-            std::slice::from_raw_parts_mut(sys::SUNSparseMatrix_IndexPointers(matrix), n + 1).copy_from_slice(&jac.col_ptr);
-            std::slice::from_raw_parts_mut(sys::SUNSparseMatrix_IndexValues(matrix), nnz).copy_from_slice(&jac.row_idx);
-            std::slice::from_raw_parts_mut(sys::SUNSparseMatrix_Data(matrix), nnz).copy_from_slice(&jac.values);
+            std::slice::from_raw_parts_mut(sys::SUNSparseMatrix_IndexPointers(matrix), n + 1)
+                .copy_from_slice(&jac.col_ptr);
+            std::slice::from_raw_parts_mut(sys::SUNSparseMatrix_IndexValues(matrix), nnz)
+                .copy_from_slice(&jac.row_idx);
+            std::slice::from_raw_parts_mut(sys::SUNSparseMatrix_Data(matrix), nnz)
+                .copy_from_slice(&jac.values);
         } else {
             // Dense storage is column-major.
             let dense = std::slice::from_raw_parts_mut(sys::SUNDenseMatrix_Data(matrix), n * n);
@@ -834,5 +1025,7 @@ pub fn sundials_version() -> String {
         return "unknown".to_string();
     }
     // SAFETY: NUL-terminated by SUNDIALSGetVersion.
-    unsafe { CStr::from_ptr(buf.as_ptr()) }.to_string_lossy().into_owned()
+    unsafe { CStr::from_ptr(buf.as_ptr()) }
+        .to_string_lossy()
+        .into_owned()
 }

@@ -10,7 +10,10 @@ mod integrator;
 mod problem;
 
 pub use error::{flag_name, CvodeError};
-pub use integrator::{sundials_version, AbsTol, Integrator, JacobianSource, LinearSolverKind, Method, Nonlinear, Options, Stats, Status};
+pub use integrator::{
+    sundials_version, AbsTol, Integrator, JacobianSource, LinearSolverKind, Method, Nonlinear,
+    Options, Stats, Status,
+};
 pub use problem::{from_fn, FnProblem, OdeProblem, SparsityPattern};
 
 /// The version string of the SUNDIALS headers stickleg was compiled against.

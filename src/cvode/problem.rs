@@ -55,7 +55,12 @@ pub fn from_fn<F>(dim: usize, rhs: F) -> FnProblem<F, NoRoots>
 where
     F: FnMut(f64, &[f64], &mut [f64]),
 {
-    FnProblem { dim, rhs, n_roots: 0, roots: |_, _, _| {} }
+    FnProblem {
+        dim,
+        rhs,
+        n_roots: 0,
+        roots: |_, _, _| {},
+    }
 }
 
 impl<F, G> FnProblem<F, G>
@@ -68,7 +73,12 @@ where
     where
         H: FnMut(f64, &[f64], &mut [f64]),
     {
-        FnProblem { dim: self.dim, rhs: self.rhs, n_roots: n, roots }
+        FnProblem {
+            dim: self.dim,
+            rhs: self.rhs,
+            n_roots: n,
+            roots,
+        }
     }
 }
 

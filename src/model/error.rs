@@ -5,19 +5,41 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
     #[error("cannot read model file {path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     /// Not JSON, an unknown or missing field, or a wrong type.
     #[error("{file}: at `{path}`: {message}")]
-    Parse { file: String, path: String, message: String },
+    Parse {
+        file: String,
+        path: String,
+        message: String,
+    },
     /// Parsed, but a value breaks a rule of the model.
     #[error("{file}: `{path}`: {rule}, got {got}")]
-    Invalid { file: String, path: String, rule: String, got: String },
+    Invalid {
+        file: String,
+        path: String,
+        rule: String,
+        got: String,
+    },
 }
 
 impl ModelError {
     /// A value of `file` at `path` that breaks `rule`; `got` shows what was found.
-    pub fn invalid(file: &str, path: impl Into<String>, rule: impl Into<String>, got: impl Into<String>) -> Self {
-        Self::Invalid { file: file.to_string(), path: path.into(), rule: rule.into(), got: got.into() }
+    pub fn invalid(
+        file: &str,
+        path: impl Into<String>,
+        rule: impl Into<String>,
+        got: impl Into<String>,
+    ) -> Self {
+        Self::Invalid {
+            file: file.to_string(),
+            path: path.into(),
+            rule: rule.into(),
+            got: got.into(),
+        }
     }
 
     /// The JSON path the error refers to, if any.

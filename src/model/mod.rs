@@ -10,7 +10,9 @@ use std::path::Path;
 
 pub use error::ModelError;
 pub use param::{Param, Provenance};
-pub use scenario::{load_run_input, parse_scenario, CommandSpec, Direction, Scenario, ScenarioFile, SCENARIO_FORMAT};
+pub use scenario::{
+    load_run_input, parse_scenario, CommandSpec, Direction, Scenario, ScenarioFile, SCENARIO_FORMAT,
+};
 pub use schema::*;
 pub use validate::{Coupling, LdJoint, Mechanics, Model, Muscles, PrJoint, StationaryPair};
 
@@ -21,10 +23,20 @@ pub const BUILTIN_LEG: &str = include_str!("../../models/leg.json");
 /// Deserialises JSON text, naming the JSON path of the first error. Text
 /// after the document and a key given twice in one object are errors too
 /// (serde would ignore the first and keep the last value of a map).
-pub(crate) fn from_json<T: serde::de::DeserializeOwned>(text: &str, label: &str) -> Result<T, ModelError> {
-    let parse_error = |path: String, message: String| ModelError::Parse { file: label.to_string(), path, message };
+pub(crate) fn from_json<T: serde::de::DeserializeOwned>(
+    text: &str,
+    label: &str,
+) -> Result<T, ModelError> {
+    let parse_error = |path: String, message: String| ModelError::Parse {
+        file: label.to_string(),
+        path,
+        message,
+    };
     if let Some((path, key)) = duplicate_key(text) {
-        return Err(parse_error(path, format!("key \"{key}\" appears twice in one object")));
+        return Err(parse_error(
+            path,
+            format!("key \"{key}\" appears twice in one object"),
+        ));
     }
     let de = &mut serde_json::Deserializer::from_str(text);
     let value = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
@@ -35,7 +47,12 @@ pub(crate) fn from_json<T: serde::de::DeserializeOwned>(text: &str, label: &str)
         };
         parse_error(path, e.into_inner().to_string())
     })?;
-    de.end().map_err(|e| parse_error("(document)".into(), format!("text after the JSON document: {e}")))?;
+    de.end().map_err(|e| {
+        parse_error(
+            "(document)".into(),
+            format!("text after the JSON document: {e}"),
+        )
+    })?;
     Ok(value)
 }
 
@@ -80,7 +97,13 @@ fn duplicate_key(text: &str) -> Option<(String, String)> {
         }
         fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
             let mut i = 0;
-            while seq.next_element_seed(Walk { path: format!("{}[{i}]", self.path), found: self.found })?.is_some() {
+            while seq
+                .next_element_seed(Walk {
+                    path: format!("{}[{i}]", self.path),
+                    found: self.found,
+                })?
+                .is_some()
+            {
                 i += 1;
             }
             Ok(())
@@ -88,18 +111,29 @@ fn duplicate_key(text: &str) -> Option<(String, String)> {
         fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
             let mut seen = std::collections::HashSet::new();
             while let Some(key) = map.next_key::<String>()? {
-                let path = if self.path.is_empty() { key.clone() } else { format!("{}.{key}", self.path) };
+                let path = if self.path.is_empty() {
+                    key.clone()
+                } else {
+                    format!("{}.{key}", self.path)
+                };
                 if !seen.insert(key.clone()) && self.found.borrow().is_none() {
                     *self.found.borrow_mut() = Some((path.clone(), key));
                 }
-                map.next_value_seed(Walk { path, found: self.found })?;
+                map.next_value_seed(Walk {
+                    path,
+                    found: self.found,
+                })?;
             }
             Ok(())
         }
     }
     let found = RefCell::new(None);
     let mut de = serde_json::Deserializer::from_str(text);
-    let _ = Walk { path: String::new(), found: &found }.deserialize(&mut de);
+    let _ = Walk {
+        path: String::new(),
+        found: &found,
+    }
+    .deserialize(&mut de);
     found.into_inner()
 }
 
@@ -111,14 +145,23 @@ pub const MAX_INPUT_BYTES: u64 = 16 * 1024 * 1024;
 /// Reads a model or scenario file, refusing one larger than [`MAX_INPUT_BYTES`].
 pub(crate) fn read_input(path: &Path) -> Result<String, ModelError> {
     use std::io::Read;
-    let io = |source| ModelError::Io { path: path.to_path_buf(), source };
+    let io = |source| ModelError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let file = std::fs::File::open(path).map_err(io)?;
     let mut bytes = Vec::new();
-    file.take(MAX_INPUT_BYTES + 1).read_to_end(&mut bytes).map_err(io)?;
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
     if bytes.len() as u64 > MAX_INPUT_BYTES {
-        return Err(io(std::io::Error::other(format!("larger than {} MiB; not a model or scenario file", MAX_INPUT_BYTES / (1024 * 1024)))));
+        return Err(io(std::io::Error::other(format!(
+            "larger than {} MiB; not a model or scenario file",
+            MAX_INPUT_BYTES / (1024 * 1024)
+        ))));
     }
-    String::from_utf8(bytes).map_err(|e| io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))
+    String::from_utf8(bytes)
+        .map_err(|e| io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))
 }
 
 /// Parses and validates model-file text; `label` names it in errors.
@@ -134,5 +177,6 @@ pub fn load(path: &Path) -> Result<Model, ModelError> {
 
 /// The built-in reference model.
 pub fn builtin() -> Model {
-    parse(BUILTIN_LEG, "models/leg.json").expect("the built-in model file is valid (checked by tests)")
+    parse(BUILTIN_LEG, "models/leg.json")
+        .expect("the built-in model file is valid (checked by tests)")
 }

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::{ModelError, Model};
+use super::{Model, ModelError};
 
 /// The version tag every scenario file carries in `format`.
 pub const SCENARIO_FORMAT: &str = "stickleg-scenario/1";
@@ -71,42 +71,93 @@ pub struct Scenario {
 impl Scenario {
     /// Forward walking for `t_end_ms` from α = 28°, β = 30°, for a model
     /// given directly instead of through a scenario file.
-    pub fn default_for(model: Model, model_path: Option<PathBuf>, model_text: String, t_end_ms: f64) -> Scenario {
+    pub fn default_for(
+        model: Model,
+        model_path: Option<PathBuf>,
+        model_text: String,
+        t_end_ms: f64,
+    ) -> Scenario {
         let file = ScenarioFile {
             format: SCENARIO_FORMAT.into(),
             name: "forward (default)".into(),
             description: "forward walking from the protracted, depressed posture".into(),
-            model: model_path.as_ref().map_or("built-in".into(), |p| p.display().to_string()),
+            model: model_path
+                .as_ref()
+                .map_or("built-in".into(), |p| p.display().to_string()),
             t_end_ms,
             alpha0_deg: 28.0,
             beta0_deg: 30.0,
-            commands: vec![CommandSpec { t_ms: 0.0, direction: Direction::Forward }],
+            commands: vec![CommandSpec {
+                t_ms: 0.0,
+                direction: Direction::Forward,
+            }],
         };
         let scenario_text = model_text.clone();
-        Scenario { file, model_path, model_text, model, scenario_text }
+        Scenario {
+            file,
+            model_path,
+            model_text,
+            model,
+            scenario_text,
+        }
     }
 }
 
 fn check(file: &ScenarioFile, label: &str, model: &Model) -> Result<(), ModelError> {
-    let bad = |path: &str, rule: &str, got: String| Err(ModelError::invalid(label, path, rule, got));
+    let bad =
+        |path: &str, rule: &str, got: String| Err(ModelError::invalid(label, path, rule, got));
     if file.format != SCENARIO_FORMAT {
-        return bad("format", &format!("must be \"{SCENARIO_FORMAT}\""), format!("\"{}\"", file.format));
+        return bad(
+            "format",
+            &format!("must be \"{SCENARIO_FORMAT}\""),
+            format!("\"{}\"", file.format),
+        );
     }
     if !(file.t_end_ms.is_finite() && file.t_end_ms > 0.0) {
-        return bad("t_end_ms", "must be finite and > 0", file.t_end_ms.to_string());
+        return bad(
+            "t_end_ms",
+            "must be finite and > 0",
+            file.t_end_ms.to_string(),
+        );
     }
     let m = &model.mechanics;
-    let (a_lo, a_hi) = (m.pr.alpha_protracted.to_degrees(), m.pr.alpha_retracted.to_degrees());
+    let (a_lo, a_hi) = (
+        m.pr.alpha_protracted.to_degrees(),
+        m.pr.alpha_retracted.to_degrees(),
+    );
     if !(file.alpha0_deg >= a_lo && file.alpha0_deg <= a_hi) {
-        return bad("alpha0_deg", &format!("must lie in the model's alpha range [{a_lo}, {a_hi}] deg"), file.alpha0_deg.to_string());
+        return bad(
+            "alpha0_deg",
+            &format!("must lie in the model's alpha range [{a_lo}, {a_hi}] deg"),
+            file.alpha0_deg.to_string(),
+        );
     }
-    let (b_lo, b_hi) = (m.ld.beta_depressed.to_degrees(), m.ld.beta_levated.to_degrees());
+    let (b_lo, b_hi) = (
+        m.ld.beta_depressed.to_degrees(),
+        m.ld.beta_levated.to_degrees(),
+    );
     if !(file.beta0_deg >= b_lo && file.beta0_deg <= b_hi) {
-        return bad("beta0_deg", &format!("must lie in the model's beta range [{b_lo}, {b_hi}] deg"), file.beta0_deg.to_string());
+        return bad(
+            "beta0_deg",
+            &format!("must lie in the model's beta range [{b_lo}, {b_hi}] deg"),
+            file.beta0_deg.to_string(),
+        );
     }
     match file.commands.first() {
-        None => return bad("commands", "must start with a command at t_ms = 0", "[]".into()),
-        Some(c) if c.t_ms != 0.0 => return bad("commands[0].t_ms", "must be 0 (the starting direction)", c.t_ms.to_string()),
+        None => {
+            return bad(
+                "commands",
+                "must start with a command at t_ms = 0",
+                "[]".into(),
+            )
+        }
+        Some(c) if c.t_ms != 0.0 => {
+            return bad(
+                "commands[0].t_ms",
+                "must be 0 (the starting direction)",
+                c.t_ms.to_string(),
+            )
+        }
         _ => {}
     }
     for (i, w) in file.commands.windows(2).enumerate() {
@@ -129,7 +180,13 @@ pub fn parse_scenario(text: &str, label: &str, dir: &Path) -> Result<Scenario, M
     let model_text = super::read_input(&model_path)?;
     let model = super::parse(&model_text, &model_path.display().to_string())?;
     check(&file, label, &model)?;
-    Ok(Scenario { file, model_path: Some(model_path), model_text, model, scenario_text: text.to_string() })
+    Ok(Scenario {
+        file,
+        model_path: Some(model_path),
+        model_text,
+        model,
+        scenario_text: text.to_string(),
+    })
 }
 
 /// Reads either a scenario or a model file (told apart by `format`). A model
@@ -142,7 +199,10 @@ pub fn load_run_input(path: &Path, t_end_ms: f64) -> Result<Scenario, ModelError
         .and_then(|v| v.get("format").and_then(|f| f.as_str()).map(str::to_string));
     // A scenario that does not parse, or names another version, is still
     // reported as a scenario (not retried as a model file).
-    let scenario_tag = SCENARIO_FORMAT.split('/').next().expect("a name before the version");
+    let scenario_tag = SCENARIO_FORMAT
+        .split('/')
+        .next()
+        .expect("a name before the version");
     let looks_like_scenario = match &format {
         Some(f) => f.starts_with(scenario_tag),
         None => text.contains(&format!("\"{scenario_tag}/")),
@@ -151,6 +211,11 @@ pub fn load_run_input(path: &Path, t_end_ms: f64) -> Result<Scenario, ModelError
         parse_scenario(&text, &label, path.parent().unwrap_or(Path::new(".")))
     } else {
         let model = super::parse(&text, &label)?;
-        Ok(Scenario::default_for(model, Some(path.to_path_buf()), text, t_end_ms))
+        Ok(Scenario::default_for(
+            model,
+            Some(path.to_path_buf()),
+            text,
+            t_end_ms,
+        ))
     }
 }

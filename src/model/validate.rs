@@ -114,7 +114,11 @@ impl Checker<'_> {
 
     fn num(&self, path: &str, p: &Param, unit: &str, range: Range) -> Result<f64, ModelError> {
         if p.unit != unit {
-            return Err(self.invalid(&format!("{path}.unit"), format!("must be \"{unit}\""), format!("\"{}\"", p.unit)));
+            return Err(self.invalid(
+                &format!("{path}.unit"),
+                format!("must be \"{unit}\""),
+                format!("\"{}\"", p.unit),
+            ));
         }
         let v = p.value;
         let vpath = format!("{path}.value");
@@ -137,13 +141,19 @@ impl Checker<'_> {
             return Err(self.invalid(&vpath, rule, v.to_string()));
         }
         if p.source.trim().is_empty() {
-            return Err(self.invalid(&format!("{path}.source"), "must say where the value comes from", "an empty string"));
+            return Err(self.invalid(
+                &format!("{path}.source"),
+                "must say where the value comes from",
+                "an empty string",
+            ));
         }
         Ok(v)
     }
 
     fn angle(&self, path: &str, p: &Param) -> Result<f64, ModelError> {
-        Ok(self.num(path, p, "deg", Range::Between(0.0, 180.0))?.to_radians())
+        Ok(self
+            .num(path, p, "deg", Range::Between(0.0, 180.0))?
+            .to_radians())
     }
 }
 
@@ -158,17 +168,36 @@ const RATE: &str = "1/ms";
 pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
     let c = Checker { file };
     if model.format != FORMAT {
-        return Err(c.invalid("format", format!("must be \"{FORMAT}\""), format!("\"{}\"", model.format)));
+        return Err(c.invalid(
+            "format",
+            format!("must be \"{FORMAT}\""),
+            format!("\"{}\"", model.format),
+        ));
     }
     let m = &model.mechanics;
     let pr = &m.pr;
     let pr_joint = PrJoint {
         r: c.num("mechanics.pr.r", &pr.r, LENGTH, Range::Positive)?,
         d: c.num("mechanics.pr.d", &pr.d, LENGTH, Range::Positive)?,
-        inertia: c.num("mechanics.pr.inertia", &pr.inertia, INERTIA, Range::Positive)?,
+        inertia: c.num(
+            "mechanics.pr.inertia",
+            &pr.inertia,
+            INERTIA,
+            Range::Positive,
+        )?,
         b_v: c.num("mechanics.pr.b_v", &pr.b_v, VISCOSITY, Range::Positive)?,
-        l_min_protractor: c.num("mechanics.pr.l_min_protractor", &pr.l_min_protractor, LENGTH, Range::Positive)?,
-        l_min_retractor: c.num("mechanics.pr.l_min_retractor", &pr.l_min_retractor, LENGTH, Range::Positive)?,
+        l_min_protractor: c.num(
+            "mechanics.pr.l_min_protractor",
+            &pr.l_min_protractor,
+            LENGTH,
+            Range::Positive,
+        )?,
+        l_min_retractor: c.num(
+            "mechanics.pr.l_min_retractor",
+            &pr.l_min_retractor,
+            LENGTH,
+            Range::Positive,
+        )?,
         alpha_protracted: c.angle("mechanics.pr.alpha_protracted", &pr.alpha_protracted)?,
         alpha_retracted: c.angle("mechanics.pr.alpha_retracted", &pr.alpha_retracted)?,
     };
@@ -183,15 +212,32 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
     let ld_joint = LdJoint {
         r: c.num("mechanics.ld.r", &ld.r, LENGTH, Range::Positive)?,
         d: c.num("mechanics.ld.d", &ld.d, LENGTH, Range::Positive)?,
-        inertia: c.num("mechanics.ld.inertia", &ld.inertia, INERTIA, Range::Positive)?,
+        inertia: c.num(
+            "mechanics.ld.inertia",
+            &ld.inertia,
+            INERTIA,
+            Range::Positive,
+        )?,
         b_v: c.num("mechanics.ld.b_v", &ld.b_v, VISCOSITY, Range::Positive)?,
-        l_min_levator: c.num("mechanics.ld.l_min_levator", &ld.l_min_levator, LENGTH, Range::Positive)?,
-        l_min_depressor: c.num("mechanics.ld.l_min_depressor", &ld.l_min_depressor, LENGTH, Range::Positive)?,
+        l_min_levator: c.num(
+            "mechanics.ld.l_min_levator",
+            &ld.l_min_levator,
+            LENGTH,
+            Range::Positive,
+        )?,
+        l_min_depressor: c.num(
+            "mechanics.ld.l_min_depressor",
+            &ld.l_min_depressor,
+            LENGTH,
+            Range::Positive,
+        )?,
         beta_depressed: c.angle("mechanics.ld.beta_depressed", &ld.beta_depressed)?,
         beta_levated: c.angle("mechanics.ld.beta_levated", &ld.beta_levated)?,
         beta_trigger: c.angle("mechanics.ld.beta_trigger", &ld.beta_trigger)?,
     };
-    if !(ld_joint.beta_depressed < ld_joint.beta_trigger && ld_joint.beta_trigger < ld_joint.beta_levated) {
+    if !(ld_joint.beta_depressed < ld_joint.beta_trigger
+        && ld_joint.beta_trigger < ld_joint.beta_levated)
+    {
         return Err(c.invalid(
             "mechanics.ld.beta_trigger.value",
             "must lie between beta_depressed and beta_levated",
@@ -209,26 +255,55 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
         ));
     }
     let mechanics = Mechanics {
-        inertia_scale: c.num("mechanics.inertia_scale", &m.inertia_scale, "1", Range::Positive)?,
+        inertia_scale: c.num(
+            "mechanics.inertia_scale",
+            &m.inertia_scale,
+            "1",
+            Range::Positive,
+        )?,
         pr: pr_joint,
         ld: ld_joint,
     };
 
     let mu = &model.muscles;
     // Both joints' pairs share one shape; only the muscle names differ.
-    let pair = |name: &str, muscles: [(&str, &Param); 2], t_sw: &Param| -> Result<StationaryPair, ModelError> {
+    let pair = |name: &str,
+                muscles: [(&str, &Param); 2],
+                t_sw: &Param|
+     -> Result<StationaryPair, ModelError> {
         let [(first, k_first), (second, k_second)] = muscles;
         Ok(StationaryPair {
-            k_first: c.num(&format!("muscles.{name}.{first}"), k_first, MODULUS, Range::NonNegative)?,
-            k_second: c.num(&format!("muscles.{name}.{second}"), k_second, MODULUS, Range::NonNegative)?,
+            k_first: c.num(
+                &format!("muscles.{name}.{first}"),
+                k_first,
+                MODULUS,
+                Range::NonNegative,
+            )?,
+            k_second: c.num(
+                &format!("muscles.{name}.{second}"),
+                k_second,
+                MODULUS,
+                Range::NonNegative,
+            )?,
             t_sw: c.num(&format!("muscles.{name}.t_sw"), t_sw, TIME, Range::Positive)?,
         })
     };
     let pr_pair = |name: &str, s: &super::schema::PrStationary| {
-        pair(name, [("k_protractor", &s.k_protractor), ("k_retractor", &s.k_retractor)], &s.t_sw)
+        pair(
+            name,
+            [
+                ("k_protractor", &s.k_protractor),
+                ("k_retractor", &s.k_retractor),
+            ],
+            &s.t_sw,
+        )
     };
     let ld_pair = |name: &str, s: &super::schema::LdStationary| {
-        pair(name, [("k_levator", &s.k_levator), ("k_depressor", &s.k_depressor)], &s.t_sw)
+        pair(
+            name,
+            [("k_levator", &s.k_levator), ("k_depressor", &s.k_depressor)],
+            &s.t_sw,
+        )
     };
     let muscles = Muscles {
         pr_retracted: pr_pair("pr_retracted", &mu.pr_retracted)?,
@@ -240,40 +315,119 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
     let co = &model.coupling;
     let coupling = Coupling {
         b: c.num("coupling.b", &co.b, RATE, Range::NonNegative)?,
-        a0_protractor: c.num("coupling.a0_protractor", &co.a0_protractor, RATE, Range::Positive)?,
-        a0_retractor: c.num("coupling.a0_retractor", &co.a0_retractor, RATE, Range::Positive)?,
+        a0_protractor: c.num(
+            "coupling.a0_protractor",
+            &co.a0_protractor,
+            RATE,
+            Range::Positive,
+        )?,
+        a0_retractor: c.num(
+            "coupling.a0_retractor",
+            &co.a0_retractor,
+            RATE,
+            Range::Positive,
+        )?,
         a0_levator: c.num("coupling.a0_levator", &co.a0_levator, RATE, Range::Positive)?,
-        a0_depressor: c.num("coupling.a0_depressor", &co.a0_depressor, RATE, Range::Positive)?,
-        ap_duration: c.num("coupling.ap_duration", &co.ap_duration, TIME, Range::Positive)?,
-        spike_threshold: c.num("coupling.spike_threshold", &co.spike_threshold, "mV", Range::Any)?,
+        a0_depressor: c.num(
+            "coupling.a0_depressor",
+            &co.a0_depressor,
+            RATE,
+            Range::Positive,
+        )?,
+        ap_duration: c.num(
+            "coupling.ap_duration",
+            &co.ap_duration,
+            TIME,
+            Range::Positive,
+        )?,
+        spike_threshold: c.num(
+            "coupling.spike_threshold",
+            &co.spike_threshold,
+            "mV",
+            Range::Any,
+        )?,
         rule: co.rule,
     };
 
     // The network sections are checked here only as far as their numbers
     // go; names are resolved when the network is lowered.
-    for (kind, set) in [("cpg", &model.neuron_types.cpg), ("interneuron", &model.neuron_types.interneuron), ("motoneuron", &model.neuron_types.motoneuron)] {
+    for (kind, set) in [
+        ("cpg", &model.neuron_types.cpg),
+        ("interneuron", &model.neuron_types.interneuron),
+        ("motoneuron", &model.neuron_types.motoneuron),
+    ] {
         for (key, p) in set {
-            c.num(&format!("neuron_types.{kind}.{key}"), p, &p.unit, Range::Any)?;
+            c.num(
+                &format!("neuron_types.{kind}.{key}"),
+                p,
+                &p.unit,
+                Range::Any,
+            )?;
         }
     }
     for (i, n) in model.neurons.iter().enumerate() {
         for (key, p) in &n.parameters {
-            c.num(&format!("neurons[{i}].parameters.{key}"), p, &p.unit, Range::Any)?;
+            c.num(
+                &format!("neurons[{i}].parameters.{key}"),
+                p,
+                &p.unit,
+                Range::Any,
+            )?;
         }
     }
     for (i, s) in model.connections.iter().enumerate() {
-        c.num(&format!("connections[{i}].g"), &s.g, "nS", Range::NonNegative)?;
-        c.num(&format!("connections[{i}].reversal"), &s.reversal, "mV", Range::Any)?;
-        c.num(&format!("connections[{i}].threshold"), &s.threshold, "mV", Range::Any)?;
-        c.num(&format!("connections[{i}].slope"), &s.slope, "mV", Range::Positive)?;
+        c.num(
+            &format!("connections[{i}].g"),
+            &s.g,
+            "nS",
+            Range::NonNegative,
+        )?;
+        c.num(
+            &format!("connections[{i}].reversal"),
+            &s.reversal,
+            "mV",
+            Range::Any,
+        )?;
+        c.num(
+            &format!("connections[{i}].threshold"),
+            &s.threshold,
+            "mV",
+            Range::Any,
+        )?;
+        c.num(
+            &format!("connections[{i}].slope"),
+            &s.slope,
+            "mV",
+            Range::Positive,
+        )?;
         if let Some(g) = &s.gated_by {
-            c.num(&format!("connections[{i}].gated_by.threshold"), &g.threshold, "mV", Range::Any)?;
-            c.num(&format!("connections[{i}].gated_by.slope"), &g.slope, "mV", Range::Positive)?;
+            c.num(
+                &format!("connections[{i}].gated_by.threshold"),
+                &g.threshold,
+                "mV",
+                Range::Any,
+            )?;
+            c.num(
+                &format!("connections[{i}].gated_by.slope"),
+                &g.slope,
+                "mV",
+                Range::Positive,
+            )?;
         }
     }
     for (i, d) in model.drives.iter().enumerate() {
         c.num(&format!("drives[{i}].g"), &d.g, "nS", Range::NonNegative)?;
-        c.num(&format!("drives[{i}].reversal"), &d.reversal, "mV", Range::Any)?;
+        c.num(
+            &format!("drives[{i}].reversal"),
+            &d.reversal,
+            "mV",
+            Range::Any,
+        )?;
     }
-    Ok(Model { file: model, mechanics, muscles, coupling })
+    Ok(Model {
+        file: model,
+        mechanics,
+        muscles,
+        coupling,
+    })
 }

@@ -16,12 +16,20 @@ pub struct AtomicFile {
 
 impl AtomicFile {
     pub fn create(path: &Path) -> io::Result<Self> {
-        let name = path
-            .file_name()
-            .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "output path has no file name"))?;
-        let tmp = path.with_file_name(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
+        let name = path.file_name().ok_or_else(|| {
+            io::Error::new(io::ErrorKind::InvalidInput, "output path has no file name")
+        })?;
+        let tmp = path.with_file_name(format!(
+            ".{}.tmp-{}",
+            name.to_string_lossy(),
+            std::process::id()
+        ));
         let file = File::create(&tmp)?;
-        Ok(Self { tmp, path: path.to_path_buf(), writer: Some(BufWriter::new(file)) })
+        Ok(Self {
+            tmp,
+            path: path.to_path_buf(),
+            writer: Some(BufWriter::new(file)),
+        })
     }
 
     /// Flushes, syncs and renames the file to its final name.
@@ -81,7 +89,11 @@ mod tests {
             // dropped without commit
         }
         assert_eq!(std::fs::read(&path).unwrap(), b"old\n");
-        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "temporary file left behind");
+        assert_eq!(
+            std::fs::read_dir(&dir).unwrap().count(),
+            1,
+            "temporary file left behind"
+        );
         write_file(&path, b"new\n").unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"new\n");
         std::fs::remove_dir_all(&dir).unwrap();

@@ -45,11 +45,19 @@ pub struct Rules {
 
 impl Rules {
     /// WRMS ≤ 1 per column, over the rows the two files share.
-    pub const WRMS: Rules = Rules { max_weighted: false, coverage: false, events_tol_ms: None };
+    pub const WRMS: Rules = Rules {
+        max_weighted: false,
+        coverage: false,
+        events_tol_ms: None,
+    };
 
     /// Everything checked; `onset_tol_ms` for the switches of 0/1 columns.
     pub fn strict(onset_tol_ms: f64) -> Rules {
-        Rules { max_weighted: true, coverage: true, events_tol_ms: Some(onset_tol_ms) }
+        Rules {
+            max_weighted: true,
+            coverage: true,
+            events_tol_ms: Some(onset_tol_ms),
+        }
     }
 }
 
@@ -112,7 +120,14 @@ pub struct TraceComparison {
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
     #[error("{reference} and {other} share no time: {reference} covers [{r0}, {r1}] ms, {other} [{o0}, {o1}] ms")]
-    NoOverlap { reference: String, other: String, r0: f64, r1: f64, o0: f64, o1: f64 },
+    NoOverlap {
+        reference: String,
+        other: String,
+        r0: f64,
+        r1: f64,
+        o0: f64,
+        o1: f64,
+    },
     #[error("no column to compare: the selection matches none of the columns the two files share")]
     NoColumns,
 }
@@ -122,7 +137,9 @@ pub enum CompareError {
 pub fn matches(pattern: &str, name: &str) -> bool {
     match pattern.split_once('*') {
         None => pattern == name,
-        Some((head, tail)) => name.len() >= head.len() + tail.len() && name.starts_with(head) && name.ends_with(tail),
+        Some((head, tail)) => {
+            name.len() >= head.len() + tail.len() && name.starts_with(head) && name.ends_with(tail)
+        }
     }
 }
 
@@ -154,17 +171,35 @@ fn coverage(reference: &[f64], other: &[f64]) -> Coverage {
     let missing_at_start_ms = if o0 > r0 + slack(r0) { o0 - r0 } else { 0.0 };
     let missing_at_end_ms = if o1 < r1 - slack(r1) { r1 - o1 } else { 0.0 };
     let limit = 3.0 * median_step(other).max(median_step(reference));
-    let gap = other.windows(2).map(|w| (w[0], w[1])).filter(|(a, b)| b - a > limit + slack(*b)).max_by(|x, y| (x.1 - x.0).total_cmp(&(y.1 - y.0)));
-    Coverage { missing_at_start_ms, missing_at_end_ms, gap, complete: missing_at_start_ms == 0.0 && missing_at_end_ms == 0.0 && gap.is_none() }
+    let gap = other
+        .windows(2)
+        .map(|w| (w[0], w[1]))
+        .filter(|(a, b)| b - a > limit + slack(*b))
+        .max_by(|x, y| (x.1 - x.0).total_cmp(&(y.1 - y.0)));
+    Coverage {
+        missing_at_start_ms,
+        missing_at_end_ms,
+        gap,
+        complete: missing_at_start_ms == 0.0 && missing_at_end_ms == 0.0 && gap.is_none(),
+    }
 }
 
 /// The switch times of a 0/1 column: the time of each row whose value
 /// differs from the row before, with the step that led to it.
 fn switches(t: &[f64], v: &[f64]) -> Vec<(f64, f64)> {
-    (1..v.len()).filter(|&i| v[i] != v[i - 1]).map(|i| (t[i], t[i] - t[i - 1])).collect()
+    (1..v.len())
+        .filter(|&i| v[i] != v[i - 1])
+        .map(|i| (t[i], t[i] - t[i - 1]))
+        .collect()
 }
 
-fn switch_report(reference: &Table, j: usize, other: &Table, k: usize, tol_ms: f64) -> (SwitchReport, bool) {
+fn switch_report(
+    reference: &Table,
+    j: usize,
+    other: &Table,
+    k: usize,
+    tol_ms: f64,
+) -> (SwitchReport, bool) {
     let r = switches(reference.time(), &reference.columns[j]);
     let o = switches(other.time(), &other.columns[k]);
     let other_is_binary = other.columns[k].iter().all(|&x| x == 0.0 || x == 1.0);
@@ -177,7 +212,16 @@ fn switch_report(reference: &Table, j: usize, other: &Table, k: usize, tol_ms: f
         }
     }
     let pass = within && r.len() == o.len() && other_is_binary;
-    (SwitchReport { count_reference: r.len(), count_other: o.len(), max_difference_ms: worst, at_ms, other_is_binary }, pass)
+    (
+        SwitchReport {
+            count_reference: r.len(),
+            count_other: o.len(),
+            max_difference_ms: worst,
+            at_ms,
+            other_is_binary,
+        },
+        pass,
+    )
 }
 
 /// As [`compare_traces`], by the given rules.
@@ -204,7 +248,12 @@ pub fn compare_traces_with(
     let selected = |h: &&String| h.as_str() != TIME_COLUMN && select(h);
     let mut columns = Vec::new();
     let mut only_in_reference = Vec::new();
-    for (j, name) in reference.header.iter().enumerate().filter(|(_, h)| selected(h)) {
+    for (j, name) in reference
+        .header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| selected(h))
+    {
         let Some(k) = other.header.iter().position(|h| h == name) else {
             only_in_reference.push(name.clone());
             continue;
@@ -214,7 +263,9 @@ pub fn compare_traces_with(
         let (mut max_w, mut max_w_at) = (0.0f64, t[inside[0]]);
         for &i in &inside {
             let r = reference.columns[j][i];
-            let o = other.interpolate(k, t[i]).expect("inside the other's range");
+            let o = other
+                .interpolate(k, t[i])
+                .expect("inside the other's range");
             let e = (o - r).abs();
             let w = e / (atol + rtol * r.abs());
             sum += w * w;
@@ -250,7 +301,12 @@ pub fn compare_traces_with(
     if columns.is_empty() {
         return Err(CompareError::NoColumns);
     }
-    let only_in_other = other.header.iter().filter(|h| selected(h) && !reference.header.contains(h)).cloned().collect();
+    let only_in_other = other
+        .header
+        .iter()
+        .filter(|h| selected(h) && !reference.header.contains(h))
+        .cloned()
+        .collect();
     let coverage = coverage(t, other.time());
     let pass = columns.iter().all(|c| c.pass) && (!rules.coverage || coverage.complete);
     Ok(TraceComparison {
@@ -290,8 +346,18 @@ pub struct SpikeComparison {
 
 /// Compares the onsets per neuron (every neuron of either file that
 /// `select` accepts).
-pub fn compare_spikes(reference: &SpikeTable, other: &SpikeTable, select: impl Fn(&str) -> bool, tol_ms: f64) -> SpikeComparison {
-    let mut names: Vec<&String> = reference.onsets.keys().chain(other.onsets.keys()).filter(|n| select(n)).collect();
+pub fn compare_spikes(
+    reference: &SpikeTable,
+    other: &SpikeTable,
+    select: impl Fn(&str) -> bool,
+    tol_ms: f64,
+) -> SpikeComparison {
+    let mut names: Vec<&String> = reference
+        .onsets
+        .keys()
+        .chain(other.onsets.keys())
+        .filter(|n| select(n))
+        .collect();
     names.sort();
     names.dedup();
     let empty = Vec::new();
@@ -317,7 +383,13 @@ pub fn compare_spikes(reference: &SpikeTable, other: &SpikeTable, select: impl F
         })
         .collect();
     let pass = neurons.iter().all(|n| n.pass);
-    SpikeComparison { reference: reference.label.clone(), other: other.label.clone(), onset_tolerance_ms: tol_ms, neurons, pass }
+    SpikeComparison {
+        reference: reference.label.clone(),
+        other: other.label.clone(),
+        onset_tolerance_ms: tol_ms,
+        neurons,
+        pass,
+    }
 }
 
 #[cfg(test)]
@@ -332,11 +404,33 @@ mod tests {
     fn wrms_of_a_constant_offset_is_offset_over_weight() {
         let a = table("t_ms,x\n0,10\n1,10\n2,10\n");
         let b = table("t_ms,x\n0,10.2\n1,10.2\n2,10.2\n");
-        let c = compare_traces(&a, &b, |_| true, |_| Tolerance { rtol: 0.0, atol: 0.1 }).unwrap();
+        let c = compare_traces(
+            &a,
+            &b,
+            |_| true,
+            |_| Tolerance {
+                rtol: 0.0,
+                atol: 0.1,
+            },
+        )
+        .unwrap();
         assert!((c.columns[0].wrms - 2.0).abs() < 1e-9);
         assert!(!c.pass);
-        let c = compare_traces(&a, &b, |_| true, |_| Tolerance { rtol: 0.01, atol: 0.1 }).unwrap();
-        assert!((c.columns[0].wrms - 1.0).abs() < 1e-9, "{}", c.columns[0].wrms);
+        let c = compare_traces(
+            &a,
+            &b,
+            |_| true,
+            |_| Tolerance {
+                rtol: 0.01,
+                atol: 0.1,
+            },
+        )
+        .unwrap();
+        assert!(
+            (c.columns[0].wrms - 1.0).abs() < 1e-9,
+            "{}",
+            c.columns[0].wrms
+        );
     }
 
     #[test]
@@ -345,7 +439,16 @@ mod tests {
         // reference beyond the other's range is skipped.
         let a = table("t_ms,x\n0,0\n0.5,1\n1,2\n3,6\n");
         let b = table("t_ms,x,y\n0,0,0\n1,2,0\n2,4,0\n");
-        let c = compare_traces(&a, &b, |_| true, |_| Tolerance { rtol: 0.0, atol: 1e-12 }).unwrap();
+        let c = compare_traces(
+            &a,
+            &b,
+            |_| true,
+            |_| Tolerance {
+                rtol: 0.0,
+                atol: 1e-12,
+            },
+        )
+        .unwrap();
         assert_eq!(c.columns.len(), 1);
         assert_eq!(c.columns[0].wrms, 0.0);
         assert_eq!((c.rows_compared, c.rows_outside), (3, 1));
@@ -356,7 +459,16 @@ mod tests {
     fn largest_error_and_its_time() {
         let a = table("t_ms,x\n0,0\n1,0\n2,0\n");
         let b = table("t_ms,x\n0,0\n1,-3\n2,1\n");
-        let c = compare_traces(&a, &b, |_| true, |_| Tolerance { rtol: 0.0, atol: 1.0 }).unwrap();
+        let c = compare_traces(
+            &a,
+            &b,
+            |_| true,
+            |_| Tolerance {
+                rtol: 0.0,
+                atol: 1.0,
+            },
+        )
+        .unwrap();
         assert_eq!((c.columns[0].max_abs_error, c.columns[0].at_ms), (3.0, 1.0));
     }
 
@@ -364,8 +476,30 @@ mod tests {
     fn disjoint_times_and_empty_selections_are_errors() {
         let a = table("t_ms,x\n0,0\n1,0\n");
         let b = table("t_ms,x\n5,0\n6,0\n");
-        assert!(matches!(compare_traces(&a, &b, |_| true, |_| Tolerance { rtol: 0.0, atol: 1.0 }), Err(CompareError::NoOverlap { .. })));
-        assert!(matches!(compare_traces(&a, &a, |_| false, |_| Tolerance { rtol: 0.0, atol: 1.0 }), Err(CompareError::NoColumns)));
+        assert!(matches!(
+            compare_traces(
+                &a,
+                &b,
+                |_| true,
+                |_| Tolerance {
+                    rtol: 0.0,
+                    atol: 1.0
+                }
+            ),
+            Err(CompareError::NoOverlap { .. })
+        ));
+        assert!(matches!(
+            compare_traces(
+                &a,
+                &a,
+                |_| false,
+                |_| Tolerance {
+                    rtol: 0.0,
+                    atol: 1.0
+                }
+            ),
+            Err(CompareError::NoColumns)
+        ));
     }
 
     #[test]

@@ -61,7 +61,10 @@ pub enum FigureError {
     #[error("{figure}: {message}")]
     Draw { figure: String, message: String },
     #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
 }
 
 fn register_font() {
@@ -70,7 +73,8 @@ fn register_font() {
         for style in [FontStyle::Normal, FontStyle::Bold] {
             // The bytes come from build.rs, which checked that the file exists;
             // a file that is not a font is a build-configuration error.
-            plotters::style::register_font(FAMILY, style, FONT).unwrap_or_else(|_| panic!("STICKLEG_FONT is not a TrueType font"));
+            plotters::style::register_font(FAMILY, style, FONT)
+                .unwrap_or_else(|_| panic!("STICKLEG_FONT is not a TrueType font"));
         }
     });
 }
@@ -94,30 +98,45 @@ impl Figure {
             let tmp = dir.join(format!(".{}.tmp-{}.{ext}", self.name, std::process::id()));
             let drawn = if ext == "svg" {
                 let root = SVGBackend::new(&tmp, size).into_drawing_area();
-                self.draw(&root).and_then(|_| root.present().map_err(|e| self.error(e)))
+                self.draw(&root)
+                    .and_then(|_| root.present().map_err(|e| self.error(e)))
             } else {
                 let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-                self.draw(&root).and_then(|_| root.present().map_err(|e| self.error(e)))
+                self.draw(&root)
+                    .and_then(|_| root.present().map_err(|e| self.error(e)))
             };
             if let Err(e) = drawn {
                 let _ = std::fs::remove_file(&tmp);
                 return Err(e);
             }
-            std::fs::rename(&tmp, &path).map_err(|source| FigureError::Io { path: path.display().to_string(), source })?;
+            std::fs::rename(&tmp, &path).map_err(|source| FigureError::Io {
+                path: path.display().to_string(),
+                source,
+            })?;
             written.push(path);
         }
         Ok(written)
     }
 
     fn error(&self, e: impl std::fmt::Display) -> FigureError {
-        FigureError::Draw { figure: self.name.clone(), message: e.to_string() }
+        FigureError::Draw {
+            figure: self.name.clone(),
+            message: e.to_string(),
+        }
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         root.fill(&WHITE).map_err(|e| self.error(e))?;
         let (title_area, body) = root.split_vertically(40);
         title_area
-            .draw_text(&self.title, &(FAMILY, 18).into_font().style(FontStyle::Bold).color(&BLACK), (12, 10))
+            .draw_text(
+                &self.title,
+                &(FAMILY, 18)
+                    .into_font()
+                    .style(FontStyle::Bold)
+                    .color(&BLACK),
+                (12, 10),
+            )
             .map_err(|e| self.error(e))?;
         let rows = self.panels.len().div_ceil(self.columns.max(1));
         let cells = body.split_evenly((rows, self.columns.max(1)));
@@ -127,14 +146,27 @@ impl Figure {
         Ok(())
     }
 
-    fn draw_panel<DB: DrawingBackend>(&self, p: &Panel, area: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
+    fn draw_panel<DB: DrawingBackend>(
+        &self,
+        p: &Panel,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<(), FigureError> {
         let all_t = p.series.iter().flat_map(|s| s.t.iter().copied());
-        let (t0, t1) = all_t.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| (a.min(t), b.max(t)));
+        let (t0, t1) = all_t.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
+            (a.min(t), b.max(t))
+        });
         if !t0.is_finite() || t1 <= t0 {
             return Err(self.error(format!("panel `{}` has no data", p.title)));
         }
         let (y0, y1) = p.y_range.unwrap_or_else(|| {
-            let (lo, hi) = p.series.iter().flat_map(|s| s.y.iter().copied()).chain(p.levels.iter().copied()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
+            let (lo, hi) = p
+                .series
+                .iter()
+                .flat_map(|s| s.y.iter().copied())
+                .chain(p.levels.iter().copied())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+                    (a.min(y), b.max(y))
+                });
             let pad = if hi > lo { 0.06 * (hi - lo) } else { 1.0 };
             (lo - pad, hi + pad)
         });
@@ -161,20 +193,43 @@ impl Figure {
             .draw()
             .map_err(|e| self.error(e))?;
         for &(a, b) in &p.boxes {
-            chart.draw_series(std::iter::once(Rectangle::new([(a.max(t0), y0), (b.min(t1), y1)], BOX.filled()))).map_err(|e| self.error(e))?;
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(a.max(t0), y0), (b.min(t1), y1)],
+                    BOX.filled(),
+                )))
+                .map_err(|e| self.error(e))?;
         }
         for &t in &p.marks {
-            chart.draw_series(DashedLineSeries::new([(t, y0), (t, y1)], 6, 4, BLACK.stroke_width(1))).map_err(|e| self.error(e))?;
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(t, y0), (t, y1)],
+                    6,
+                    4,
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(|e| self.error(e))?;
         }
         for &y in &p.levels {
-            chart.draw_series(DashedLineSeries::new([(t0, y), (t1, y)], 6, 4, RGBColor(120, 120, 120).stroke_width(1))).map_err(|e| self.error(e))?;
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(t0, y), (t1, y)],
+                    6,
+                    4,
+                    RGBColor(120, 120, 120).stroke_width(1),
+                ))
+                .map_err(|e| self.error(e))?;
         }
         for s in &p.series {
             let points = s.t.iter().copied().zip(s.y.iter().copied());
-            let drawn = chart.draw_series(LineSeries::new(points, s.colour.stroke_width(1))).map_err(|e| self.error(e))?;
+            let drawn = chart
+                .draw_series(LineSeries::new(points, s.colour.stroke_width(1)))
+                .map_err(|e| self.error(e))?;
             if p.series.len() > 1 {
                 let colour = s.colour;
-                drawn.label(&s.label).legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2)));
+                drawn.label(&s.label).legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2))
+                });
             }
         }
         if p.series.len() > 1 {
@@ -195,7 +250,11 @@ impl Figure {
 fn tick(v: f64) -> String {
     let s = format!("{v:.3}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.into() }
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.into()
+    }
 }
 
 #[cfg(test)]
@@ -219,12 +278,24 @@ mod tests {
         let panel = Panel {
             title: "sine".into(),
             y_label: "y [1]".into(),
-            series: vec![Series { label: "sin".into(), colour: BLUE, t: t.clone(), y }],
+            series: vec![Series {
+                label: "sin".into(),
+                colour: BLUE,
+                t: t.clone(),
+                y,
+            }],
             boxes: vec![(20.0, 40.0)],
             marks: vec![100.0],
             ..Panel::default()
         };
-        let fig = Figure { name: "test".into(), title: "Test".into(), panels: vec![panel.clone(), panel], columns: 2, width: 600, panel_height: 200 };
+        let fig = Figure {
+            name: "test".into(),
+            title: "Test".into(),
+            panels: vec![panel.clone(), panel],
+            columns: 2,
+            width: 600,
+            panel_height: 200,
+        };
         let paths = fig.render(&dir).unwrap();
         let svg = std::fs::read_to_string(&paths[0]).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("sine"));
@@ -237,7 +308,14 @@ mod tests {
     #[test]
     fn a_panel_without_data_is_an_error() {
         let dir = std::env::temp_dir();
-        let fig = Figure { name: "empty".into(), title: "".into(), panels: vec![Panel::default()], columns: 1, width: 300, panel_height: 100 };
+        let fig = Figure {
+            name: "empty".into(),
+            title: "".into(),
+            panels: vec![Panel::default()],
+            columns: 1,
+            width: 300,
+            panel_height: 100,
+        };
         assert!(fig.render(&dir).is_err());
         assert!(!dir.join("empty.svg").exists());
     }

@@ -29,7 +29,10 @@ pub fn write_sweep_csv(path: &Path, result: &SweepResult) -> std::io::Result<()>
 pub fn sweep_csv(result: &SweepResult) -> String {
     let mut text = format!("{SWEEP_HEADER}\n");
     for s in &result.samples {
-        text.push_str(&format!("{},{},{},{}\n", s.t_ms, s.angle_deg, s.velocity_deg_per_s, s.acceleration_deg_per_s2));
+        text.push_str(&format!(
+            "{},{},{},{}\n",
+            s.t_ms, s.angle_deg, s.velocity_deg_per_s, s.acceleration_deg_per_s2
+        ));
     }
     text
 }
@@ -38,7 +41,10 @@ pub fn sweep_csv(result: &SweepResult) -> String {
 /// name the model and scenario files by it).
 pub fn sha256_hex(text: &str) -> String {
     use sha2::{Digest, Sha256};
-    Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect()
+    Sha256::digest(text.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// Writes a serialisable value as pretty JSON.
@@ -94,7 +100,12 @@ impl SolverSetup {
     pub fn of(options: &crate::cvode::Options) -> Self {
         use crate::cvode::{JacobianSource, LinearSolverKind, Nonlinear};
         match options.nonlinear {
-            Nonlinear::FixedPoint { anderson } => SolverSetup { iteration: "Functional", linear_solver: "none", jacobian: "none", anderson_depth: anderson },
+            Nonlinear::FixedPoint { anderson } => SolverSetup {
+                iteration: "Functional",
+                linear_solver: "none",
+                jacobian: "none",
+                anderson_depth: anderson,
+            },
             Nonlinear::Newton => SolverSetup {
                 iteration: "Newton",
                 linear_solver: match options.linear_solver {
@@ -132,9 +143,21 @@ impl SolverSetup {
             crate::cvode::Method::Adams => "Adams-Moulton",
         };
         match options.nonlinear {
-            crate::cvode::Nonlinear::FixedPoint { anderson: 0 } => format!("{method}, fixed-point iteration"),
-            crate::cvode::Nonlinear::FixedPoint { anderson } => format!("{method}, fixed-point iteration with Anderson acceleration (depth {anderson})"),
-            crate::cvode::Nonlinear::Newton => format!("{method}, Newton iteration, {} linear solver, {} Jacobian", s.linear_solver, if s.jacobian == "analytic" { "analytic" } else { "finite-difference" }),
+            crate::cvode::Nonlinear::FixedPoint { anderson: 0 } => {
+                format!("{method}, fixed-point iteration")
+            }
+            crate::cvode::Nonlinear::FixedPoint { anderson } => format!(
+                "{method}, fixed-point iteration with Anderson acceleration (depth {anderson})"
+            ),
+            crate::cvode::Nonlinear::Newton => format!(
+                "{method}, Newton iteration, {} linear solver, {} Jacobian",
+                s.linear_solver,
+                if s.jacobian == "analytic" {
+                    "analytic"
+                } else {
+                    "finite-difference"
+                }
+            ),
         }
     }
 }

@@ -19,7 +19,10 @@ pub struct TableError {
 }
 
 fn err(place: impl Into<String>, rule: impl Into<String>) -> TableError {
-    TableError { place: place.into(), rule: rule.into() }
+    TableError {
+        place: place.into(),
+        rule: rule.into(),
+    }
 }
 
 /// Name of the time column every trace starts with [ms].
@@ -54,17 +57,22 @@ fn split(text: &str, label: &str) -> Result<Split, TableError> {
         } else if header.is_none() {
             header = Some(line.split(',').map(|s| s.trim().to_string()).collect());
         } else {
-            rows.push((i + 1, line.split(',').map(|s| s.trim().to_string()).collect()));
+            rows.push((
+                i + 1,
+                line.split(',').map(|s| s.trim().to_string()).collect(),
+            ));
         }
     }
-    let header = header.ok_or_else(|| err(label, "no header line (every line is empty or a # comment)"))?;
+    let header =
+        header.ok_or_else(|| err(label, "no header line (every line is empty or a # comment)"))?;
     Ok((comments, header, rows))
 }
 
 /// A file's text and the label its errors carry (its path).
 fn read_text(path: &Path) -> Result<(String, String), TableError> {
     let label = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| err(&label, format!("cannot read: {e}")))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| err(&label, format!("cannot read: {e}")))?;
     Ok((text, label))
 }
 
@@ -77,36 +85,65 @@ impl Table {
     pub fn parse(text: &str, label: &str) -> Result<Table, TableError> {
         let (comments, header, rows) = split(text, label)?;
         if header.first().map(String::as_str) != Some(TIME_COLUMN) {
-            return Err(err(format!("{label}: header"), format!("the first column must be `{TIME_COLUMN}`, got `{}`", header[0])));
+            return Err(err(
+                format!("{label}: header"),
+                format!(
+                    "the first column must be `{TIME_COLUMN}`, got `{}`",
+                    header[0]
+                ),
+            ));
         }
         let mut seen = std::collections::HashSet::new();
         for name in &header {
             if name.is_empty() || !seen.insert(name.as_str()) {
-                return Err(err(format!("{label}: header"), format!("column names must be unique and non-empty, `{name}` is not")));
+                return Err(err(
+                    format!("{label}: header"),
+                    format!("column names must be unique and non-empty, `{name}` is not"),
+                ));
             }
         }
         let mut columns = vec![Vec::with_capacity(rows.len()); header.len()];
         for (line, fields) in rows {
             if fields.len() != header.len() {
-                return Err(err(format!("{label}:{line}"), format!("{} fields, the header has {}", fields.len(), header.len())));
+                return Err(err(
+                    format!("{label}:{line}"),
+                    format!("{} fields, the header has {}", fields.len(), header.len()),
+                ));
             }
             for (j, f) in fields.iter().enumerate() {
                 let v: f64 = f
                     .parse()
                     .ok()
                     .filter(|v: &f64| v.is_finite())
-                    .ok_or_else(|| err(format!("{label}:{line}, column {}", header[j]), format!("must be a finite number, got `{f}`")))?;
+                    .ok_or_else(|| {
+                        err(
+                            format!("{label}:{line}, column {}", header[j]),
+                            format!("must be a finite number, got `{f}`"),
+                        )
+                    })?;
                 columns[j].push(v);
             }
             let t = &columns[0];
             if t.len() > 1 && t[t.len() - 1] <= t[t.len() - 2] {
-                return Err(err(format!("{label}:{line}, column {TIME_COLUMN}"), format!("times must increase strictly, {} follows {}", t[t.len() - 1], t[t.len() - 2])));
+                return Err(err(
+                    format!("{label}:{line}, column {TIME_COLUMN}"),
+                    format!(
+                        "times must increase strictly, {} follows {}",
+                        t[t.len() - 1],
+                        t[t.len() - 2]
+                    ),
+                ));
             }
         }
         if columns[0].is_empty() {
             return Err(err(label, "no data rows"));
         }
-        Ok(Table { label: label.to_string(), comments, header, columns })
+        Ok(Table {
+            label: label.to_string(),
+            comments,
+            header,
+            columns,
+        })
     }
 
     pub fn time(&self) -> &[f64] {
@@ -114,7 +151,10 @@ impl Table {
     }
 
     pub fn column(&self, name: &str) -> Option<&[f64]> {
-        self.header.iter().position(|h| h == name).map(|j| self.columns[j].as_slice())
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .map(|j| self.columns[j].as_slice())
     }
 
     pub fn rows(&self) -> usize {
@@ -159,7 +199,13 @@ impl SpikeTable {
     pub fn parse(text: &str, label: &str) -> Result<SpikeTable, TableError> {
         let (comments, header, rows) = split(text, label)?;
         if header.join(",") != SPIKE_HEADER {
-            return Err(err(format!("{label}: header"), format!("a spike file's header is `{SPIKE_HEADER}`, got `{}`", header.join(","))));
+            return Err(err(
+                format!("{label}: header"),
+                format!(
+                    "a spike file's header is `{SPIKE_HEADER}`, got `{}`",
+                    header.join(",")
+                ),
+            ));
         }
         let mut onsets: BTreeMap<String, Vec<f64>> = BTreeMap::new();
         for (line, fields) in rows {
@@ -170,20 +216,38 @@ impl SpikeTable {
                 .parse()
                 .ok()
                 .filter(|v: &f64| v.is_finite())
-                .ok_or_else(|| err(format!("{label}:{line}, column t_ms"), format!("must be a finite number, got `{}`", fields[1])))?;
+                .ok_or_else(|| {
+                    err(
+                        format!("{label}:{line}, column t_ms"),
+                        format!("must be a finite number, got `{}`", fields[1]),
+                    )
+                })?;
             let list = onsets.entry(fields[0].clone()).or_default();
             if list.last().is_some_and(|&last| t < last) {
-                return Err(err(format!("{label}:{line}"), format!("onsets of {} must not decrease, {t} follows {}", fields[0], list[list.len() - 1])));
+                return Err(err(
+                    format!("{label}:{line}"),
+                    format!(
+                        "onsets of {} must not decrease, {t} follows {}",
+                        fields[0],
+                        list[list.len() - 1]
+                    ),
+                ));
             }
             list.push(t);
         }
-        Ok(SpikeTable { label: label.to_string(), comments, onsets })
+        Ok(SpikeTable {
+            label: label.to_string(),
+            comments,
+            onsets,
+        })
     }
 }
 
 /// Whether a file's first non-comment line is a spike file's header.
 pub fn is_spike_file(text: &str) -> bool {
-    text.lines().find(|l| !l.starts_with('#') && !l.trim().is_empty()).is_some_and(|l| l.trim() == SPIKE_HEADER)
+    text.lines()
+        .find(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .is_some_and(|l| l.trim() == SPIKE_HEADER)
 }
 
 #[cfg(test)]
@@ -203,13 +267,24 @@ mod tests {
 
     #[test]
     fn errors_name_line_and_column() {
-        let e = Table::parse("t_ms,a\n0,1\n1,x\n", "x.csv").unwrap_err().to_string();
+        let e = Table::parse("t_ms,a\n0,1\n1,x\n", "x.csv")
+            .unwrap_err()
+            .to_string();
         assert_eq!(e, "x.csv:3, column a: must be a finite number, got `x`");
-        let e = Table::parse("t_ms,a\n0,1\n0,2\n", "x.csv").unwrap_err().to_string();
-        assert!(e.starts_with("x.csv:3, column t_ms: times must increase"), "{e}");
-        let e = Table::parse("time,a\n0,1\n", "x.csv").unwrap_err().to_string();
+        let e = Table::parse("t_ms,a\n0,1\n0,2\n", "x.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("x.csv:3, column t_ms: times must increase"),
+            "{e}"
+        );
+        let e = Table::parse("time,a\n0,1\n", "x.csv")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("first column must be `t_ms`"), "{e}");
-        let e = Table::parse("t_ms,a\n0,1,2\n", "x.csv").unwrap_err().to_string();
+        let e = Table::parse("t_ms,a\n0,1,2\n", "x.csv")
+            .unwrap_err()
+            .to_string();
         assert_eq!(e, "x.csv:2: 3 fields, the header has 2");
         assert!(Table::parse("t_ms,a\n0,NaN\n", "x").is_err());
     }
@@ -220,7 +295,12 @@ mod tests {
         assert!(is_spike_file(text));
         let s = SpikeTable::parse(text, "s.csv").unwrap();
         assert_eq!(s.onsets["MN_pro"], [1.5, 3.0]);
-        let e = SpikeTable::parse("neuron,t_ms\nMN_pro,3\nMN_pro,1\n", "s.csv").unwrap_err().to_string();
-        assert!(e.starts_with("s.csv:3: onsets of MN_pro must not decrease"), "{e}");
+        let e = SpikeTable::parse("neuron,t_ms\nMN_pro,3\nMN_pro,1\n", "s.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("s.csv:3: onsets of MN_pro must not decrease"),
+            "{e}"
+        );
     }
 }

@@ -7,7 +7,9 @@ use super::atomic::AtomicFile;
 use crate::sim::closed_loop::{Sample, MOTONEURONS};
 
 /// Columns after the state names.
-pub const TRACE_TAIL: [&str; 9] = ["k_pro", "k_ret", "k_lev", "k_dep", "F_pro", "F_ret", "F_lev", "F_dep", "trigger"];
+pub const TRACE_TAIL: [&str; 9] = [
+    "k_pro", "k_ret", "k_lev", "k_dep", "F_pro", "F_ret", "F_lev", "F_dep", "trigger",
+];
 
 /// trace.csv: `t_ms, alpha_deg, beta_deg`, every state by its `describe`
 /// name, the four moduli [mN/mm²], the four forces [mN] and the trigger (0/1).
@@ -49,12 +51,21 @@ pub fn header(states: &[String]) -> String {
 /// One trace row. Numbers use Rust's shortest round-trip form, so the file
 /// read back gives the same f64 values.
 pub fn write_row(f: &mut impl Write, s: &Sample<'_>, alpha: usize) -> io::Result<()> {
-    write!(f, "{},{},{}", s.t, s.y[alpha].to_degrees(), s.y[alpha + 2].to_degrees())?;
+    write!(
+        f,
+        "{},{},{}",
+        s.t,
+        s.y[alpha].to_degrees(),
+        s.y[alpha + 2].to_degrees()
+    )?;
     for v in s.y {
         write!(f, ",{v}")?;
     }
     let k = &s.k;
-    for v in [k.k_protractor, k.k_retractor, k.k_levator, k.k_depressor].iter().chain(&s.forces) {
+    for v in [k.k_protractor, k.k_retractor, k.k_levator, k.k_depressor]
+        .iter()
+        .chain(&s.forces)
+    {
         write!(f, ",{v}")?;
     }
     writeln!(f, ",{}", u8::from(s.trigger))
@@ -71,7 +82,10 @@ impl SpikeWriter {
     pub fn create(path: &Path) -> io::Result<Self> {
         let mut file = AtomicFile::create(path)?;
         writeln!(file, "neuron,t_ms")?;
-        Ok(SpikeWriter { file, counts: [0; 4] })
+        Ok(SpikeWriter {
+            file,
+            counts: [0; 4],
+        })
     }
 
     pub fn write(&mut self, spikes: &[(usize, f64)]) -> io::Result<()> {

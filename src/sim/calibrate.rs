@@ -76,7 +76,11 @@ pub enum CalibrationError {
     #[error("the model lacks {0}, which the open-loop targets need")]
     Missing(String),
     #[error("calibration did not converge in {iterations} iterations: period {period:.3} ms, C3 share {share:.4}")]
-    NoConvergence { iterations: usize, period: f64, share: f64 },
+    NoConvergence {
+        iterations: usize,
+        period: f64,
+        share: f64,
+    },
     #[error("the closed-loop run for the trigger schedule failed: {0}")]
     ClosedLoop(#[from] super::closed_loop::RunError),
 }
@@ -90,8 +94,18 @@ pub struct Row {
     pub pass: bool,
 }
 
-pub(crate) fn row(target: impl Into<String>, value: impl Into<String>, requirement: impl Into<String>, pass: bool) -> Row {
-    Row { target: target.into(), value: value.into(), requirement: requirement.into(), pass }
+pub(crate) fn row(
+    target: impl Into<String>,
+    value: impl Into<String>,
+    requirement: impl Into<String>,
+    pass: bool,
+) -> Row {
+    Row {
+        target: target.into(),
+        value: value.into(),
+        requirement: requirement.into(),
+        pass,
+    }
 }
 
 /// Timing of a half-centre pair from the sign changes of V_a − V_b.
@@ -130,7 +144,10 @@ fn active_intervals(crossings: &[&Crossing], t_end: f64) -> Vec<(f64, f64)> {
 }
 
 fn overlap(intervals: &[(f64, f64)], from: f64, to: f64) -> f64 {
-    intervals.iter().map(|&(a, b)| (b.min(to) - a.max(from)).max(0.0)).sum()
+    intervals
+        .iter()
+        .map(|&(a, b)| (b.min(to) - a.max(from)).max(0.0))
+        .sum()
 }
 
 fn of_probe(crossings: &[Crossing], probe: usize) -> Vec<&Crossing> {
@@ -139,7 +156,11 @@ fn of_probe(crossings: &[Crossing], probe: usize) -> Vec<&Crossing> {
 
 /// Period and share of a half-centre from the rising crossings after `from`.
 fn rhythm(crossings: &[&Crossing], from: f64) -> Option<Rhythm> {
-    let rises: Vec<f64> = crossings.iter().filter(|c| c.rising && c.t >= from).map(|c| c.t).collect();
+    let rises: Vec<f64> = crossings
+        .iter()
+        .filter(|c| c.rising && c.t >= from)
+        .map(|c| c.t)
+        .collect();
     if rises.len() < 3 {
         return None;
     }
@@ -147,7 +168,9 @@ fn rhythm(crossings: &[&Crossing], from: f64) -> Option<Rhythm> {
     let mut shares = Vec::new();
     for w in rises.windows(2) {
         let period = w[1] - w[0];
-        let fall = crossings.iter().find(|c| !c.rising && c.t > w[0] && c.t < w[1])?;
+        let fall = crossings
+            .iter()
+            .find(|c| !c.rising && c.t > w[0] && c.t < w[1])?;
         periods.push(period);
         shares.push((fall.t - w[0]) / period);
     }
@@ -174,8 +197,14 @@ struct Cells {
 
 impl Cells {
     fn find(net: &Network) -> Result<Cells, CalibrationError> {
-        let n = |name: &str| net.neuron(name).ok_or_else(|| CalibrationError::Missing(format!("neuron {name}")));
-        let i = |name: &str| net.input(name).ok_or_else(|| CalibrationError::Missing(format!("a drive with input \"{name}\"")));
+        let n = |name: &str| {
+            net.neuron(name)
+                .ok_or_else(|| CalibrationError::Missing(format!("neuron {name}")))
+        };
+        let i = |name: &str| {
+            net.input(name)
+                .ok_or_else(|| CalibrationError::Missing(format!("a drive with input \"{name}\"")))
+        };
         Ok(Cells {
             c1: n("C1")?,
             c2: n("C2")?,
@@ -183,7 +212,12 @@ impl Cells {
             c4: n("C4")?,
             forward: i("forward")?,
             beta: i("beta_trigger")?,
-            motoneurons: vec![(n("MN_pro")?, "MN_pro"), (n("MN_ret")?, "MN_ret"), (n("MN_lev")?, "MN_lev"), (n("MN_dep")?, "MN_dep")],
+            motoneurons: vec![
+                (n("MN_pro")?, "MN_pro"),
+                (n("MN_ret")?, "MN_ret"),
+                (n("MN_lev")?, "MN_lev"),
+                (n("MN_dep")?, "MN_dep"),
+            ],
         })
     }
 }
@@ -199,7 +233,11 @@ fn forward_levels(net: &Network, cells: &Cells) -> Vec<f64> {
 /// neurons (Decision D9), so removing them changes nothing upstream and
 /// spares the solver their spikes.
 fn nonspiking(net: &Network) -> Network {
-    let keep: Vec<bool> = net.kinds.iter().map(|&k| k != NeuronKind::Motoneuron).collect();
+    let keep: Vec<bool> = net
+        .kinds
+        .iter()
+        .map(|&k| k != NeuronKind::Motoneuron)
+        .collect();
     net.subnetwork(&keep)
 }
 
@@ -207,8 +245,15 @@ fn nonspiking(net: &Network) -> Network {
 pub fn ld_rhythm(net: &Network, options: &Options) -> Result<Option<Rhythm>, CalibrationError> {
     let sub = nonspiking(net);
     let cells = Cells::find(net)?;
-    let (c3, c4) = (sub.neuron(&net.names[cells.c3]).unwrap(), sub.neuron(&net.names[cells.c4]).unwrap());
-    let probes = [Probe::Difference { a: sub.offsets[c3], b: sub.offsets[c4], offset: 0.0 }];
+    let (c3, c4) = (
+        sub.neuron(&net.names[cells.c3]).unwrap(),
+        sub.neuron(&net.names[cells.c4]).unwrap(),
+    );
+    let probes = [Probe::Difference {
+        a: sub.offsets[c3],
+        b: sub.offsets[c4],
+        offset: 0.0,
+    }];
     let run = Run {
         y0: sub.initial_state(),
         t_end: 4000.0,
@@ -236,28 +281,68 @@ impl Evaluation {
 
 /// Measures every open-loop target on `net`. `spike_threshold` [mV] marks
 /// motoneuron spike onsets (the model's coupling.spike_threshold).
-pub fn evaluate(net: &Network, spike_threshold: f64, options: &Options) -> Result<Evaluation, CalibrationError> {
+pub fn evaluate(
+    net: &Network,
+    spike_threshold: f64,
+    options: &Options,
+) -> Result<Evaluation, CalibrationError> {
     let cells = Cells::find(net)?;
     let mut rows = Vec::new();
 
     // 1. The driven run: all 18 neurons, IN4 input on INPUT_ON_MS of every INPUT_PERIOD_MS.
     let v = |i: usize| net.offsets[i];
     let mut probes = vec![
-        Probe::Difference { a: v(cells.c3), b: v(cells.c4), offset: 0.0 },
-        Probe::Difference { a: v(cells.c1), b: v(cells.c2), offset: 0.0 },
-        Probe::Difference { a: v(cells.c1), b: v(cells.c2), offset: SWITCH_BAND_MV },
-        Probe::Difference { a: v(cells.c1), b: v(cells.c2), offset: -SWITCH_BAND_MV },
+        Probe::Difference {
+            a: v(cells.c3),
+            b: v(cells.c4),
+            offset: 0.0,
+        },
+        Probe::Difference {
+            a: v(cells.c1),
+            b: v(cells.c2),
+            offset: 0.0,
+        },
+        Probe::Difference {
+            a: v(cells.c1),
+            b: v(cells.c2),
+            offset: SWITCH_BAND_MV,
+        },
+        Probe::Difference {
+            a: v(cells.c1),
+            b: v(cells.c2),
+            offset: -SWITCH_BAND_MV,
+        },
     ];
     let first_mn_probe = probes.len();
-    probes.extend(cells.motoneurons.iter().map(|&(i, _)| Probe::Threshold { index: v(i), level: spike_threshold }));
-    let onsets: Vec<f64> = (0..INPUT_CYCLES).map(|k| SETTLE_MS + k as f64 * INPUT_PERIOD_MS).collect();
+    probes.extend(cells.motoneurons.iter().map(|&(i, _)| Probe::Threshold {
+        index: v(i),
+        level: spike_threshold,
+    }));
+    let onsets: Vec<f64> = (0..INPUT_CYCLES)
+        .map(|k| SETTLE_MS + k as f64 * INPUT_PERIOD_MS)
+        .collect();
     let mut switches = Vec::new();
     for &on in &onsets {
-        switches.push(Switch { t: on, input: cells.beta, level: 1.0 });
-        switches.push(Switch { t: on + INPUT_ON_MS, input: cells.beta, level: 0.0 });
+        switches.push(Switch {
+            t: on,
+            input: cells.beta,
+            level: 1.0,
+        });
+        switches.push(Switch {
+            t: on + INPUT_ON_MS,
+            input: cells.beta,
+            level: 0.0,
+        });
     }
     let t_end = SETTLE_MS + INPUT_CYCLES as f64 * INPUT_PERIOD_MS;
-    let run = Run { y0: net.initial_state(), t_end, levels: forward_levels(net, &cells), switches, probes: &probes, sample_dt: None };
+    let run = Run {
+        y0: net.initial_state(),
+        t_end,
+        levels: forward_levels(net, &cells),
+        switches,
+        probes: &probes,
+        sample_dt: None,
+    };
     let trace = simulate(net, &run, options)?;
 
     // LD CPG: autonomous period and levator share.
@@ -267,7 +352,10 @@ pub fn evaluate(net: &Network, spike_threshold: f64, options: &Options) -> Resul
             let dev = (r.period_mean / TARGET_PERIOD_MS - 1.0).abs();
             rows.push(row(
                 "LD CPG period (C3/C4 alternation, mean over the driven run)",
-                format!("{:.2} ms ({} cycles, {:.2}–{:.2} ms)", r.period_mean, r.cycles, r.period_min, r.period_max),
+                format!(
+                    "{:.2} ms ({} cycles, {:.2}–{:.2} ms)",
+                    r.period_mean, r.cycles, r.period_min, r.period_max
+                ),
                 format!("{TARGET_PERIOD_MS} ms ± {:.0} %", PERIOD_TOLERANCE * 100.0),
                 dev <= PERIOD_TOLERANCE,
             ));
@@ -278,15 +366,32 @@ pub fn evaluate(net: &Network, spike_threshold: f64, options: &Options) -> Resul
                 (r.share_a - TARGET_C3_SHARE).abs() <= SHARE_TOLERANCE,
             ));
         }
-        None => rows.push(row("LD CPG oscillates autonomously", "fewer than 3 cycles", "oscillation", false)),
+        None => rows.push(row(
+            "LD CPG oscillates autonomously",
+            "fewer than 3 cycles",
+            "oscillation",
+            false,
+        )),
     }
 
     // PR CPG following the input: one C1 and one C2 burst per input cycle.
-    let up: Vec<f64> = of_probe(&trace.crossings, 2).iter().filter(|c| c.rising).map(|c| c.t).collect();
-    let down: Vec<f64> = of_probe(&trace.crossings, 3).iter().filter(|c| !c.rising).map(|c| c.t).collect();
+    let up: Vec<f64> = of_probe(&trace.crossings, 2)
+        .iter()
+        .filter(|c| c.rising)
+        .map(|c| c.t)
+        .collect();
+    let down: Vec<f64> = of_probe(&trace.crossings, 3)
+        .iter()
+        .filter(|c| !c.rising)
+        .map(|c| c.t)
+        .collect();
     let mut wrong = 0usize;
     for &on in &onsets {
-        let in_cycle = |ts: &[f64]| ts.iter().filter(|&&t| t >= on && t < on + INPUT_PERIOD_MS).count();
+        let in_cycle = |ts: &[f64]| {
+            ts.iter()
+                .filter(|&&t| t >= on && t < on + INPUT_PERIOD_MS)
+                .count()
+        };
         wrong += in_cycle(&up).abs_diff(1) + in_cycle(&down).abs_diff(1);
     }
     rows.push(row(
@@ -296,23 +401,53 @@ pub fn evaluate(net: &Network, spike_threshold: f64, options: &Options) -> Resul
         wrong == 0,
     ));
     let active_c1 = active_intervals(&of_probe(&trace.crossings, 1), t_end);
-    let on_time: f64 = onsets.iter().map(|&on| overlap(&active_c1, on, on + INPUT_ON_MS)).sum();
-    let off_time: f64 = onsets.iter().map(|&on| (INPUT_PERIOD_MS - INPUT_ON_MS) - overlap(&active_c1, on + INPUT_ON_MS, on + INPUT_PERIOD_MS)).sum();
+    let on_time: f64 = onsets
+        .iter()
+        .map(|&on| overlap(&active_c1, on, on + INPUT_ON_MS))
+        .sum();
+    let off_time: f64 = onsets
+        .iter()
+        .map(|&on| {
+            (INPUT_PERIOD_MS - INPUT_ON_MS)
+                - overlap(&active_c1, on + INPUT_ON_MS, on + INPUT_PERIOD_MS)
+        })
+        .sum();
     let on_share = on_time / (INPUT_CYCLES as f64 * INPUT_ON_MS);
     let off_share = off_time / (INPUT_CYCLES as f64 * (INPUT_PERIOD_MS - INPUT_ON_MS));
-    rows.push(row("PR CPG: share of input-on time with C1 active", format!("{on_share:.4}"), ">= 0.9", on_share >= 0.9));
-    rows.push(row("PR CPG: share of input-off time with C2 active", format!("{off_share:.4}"), ">= 0.8", off_share >= 0.8));
+    rows.push(row(
+        "PR CPG: share of input-on time with C1 active",
+        format!("{on_share:.4}"),
+        ">= 0.9",
+        on_share >= 0.9,
+    ));
+    rows.push(row(
+        "PR CPG: share of input-off time with C2 active",
+        format!("{off_share:.4}"),
+        ">= 0.8",
+        off_share >= 0.8,
+    ));
 
     // Motoneurons: spikes only while disinhibited; bursts that adapt. Only
     // bursts that start after settling and end before the run does count.
     let ld_cycles = ld.map_or(0, |r| r.cycles);
     for (k, &(mn, name)) in cells.motoneurons.iter().enumerate() {
-        let all: Vec<&Crossing> = of_probe(&trace.crossings, first_mn_probe + k).into_iter().filter(|c| c.rising).collect();
+        let all: Vec<&Crossing> = of_probe(&trace.crossings, first_mn_probe + k)
+            .into_iter()
+            .filter(|c| c.rising)
+            .collect();
         let spikes: Vec<&Crossing> = all.iter().copied().filter(|c| c.t >= SETTLE_MS).collect();
-        let inhibitory: Vec<&network::Synapse> = net.synapses.iter().filter(|s| s.post == mn && s.kind == SynapseKind::Inhibitory).collect();
+        let inhibitory: Vec<&network::Synapse> = net
+            .synapses
+            .iter()
+            .filter(|s| s.post == mn && s.kind == SynapseKind::Inhibitory)
+            .collect();
         let inhibited = spikes
             .iter()
-            .filter(|c| inhibitory.iter().any(|s| s.activation(net, &c.state) > INHIBITED_ACTIVATION))
+            .filter(|c| {
+                inhibitory
+                    .iter()
+                    .any(|s| s.activation(net, &c.state) > INHIBITED_ACTIVATION)
+            })
             .count();
         rows.push(row(
             format!("{name}: spikes while inhibited (release > {INHIBITED_ACTIVATION})"),
@@ -321,8 +456,15 @@ pub fn evaluate(net: &Network, spike_threshold: f64, options: &Options) -> Resul
             inhibited == 0 && !spikes.is_empty(),
         ));
         let times: Vec<f64> = all.iter().map(|c| c.t).collect();
-        let bursts: Vec<Vec<f64>> = bursts(&times).into_iter().filter(|b| b[0] >= SETTLE_MS && b[b.len() - 1] <= t_end - BURST_GAP_MS).collect();
-        let expected = if name == "MN_lev" || name == "MN_dep" { ld_cycles } else { INPUT_CYCLES };
+        let bursts: Vec<Vec<f64>> = bursts(&times)
+            .into_iter()
+            .filter(|b| b[0] >= SETTLE_MS && b[b.len() - 1] <= t_end - BURST_GAP_MS)
+            .collect();
+        let expected = if name == "MN_lev" || name == "MN_dep" {
+            ld_cycles
+        } else {
+            INPUT_CYCLES
+        };
         rows.push(row(
             format!("{name}: complete bursts after settling"),
             bursts.len().to_string(),
@@ -334,7 +476,12 @@ pub fn evaluate(net: &Network, spike_threshold: f64, options: &Options) -> Resul
             .filter(|b| b.len() >= 3)
             .map(|b| (b[1] - b[0]) / (b[b.len() - 1] - b[b.len() - 2]))
             .fold(f64::NAN, f64::max);
-        let first_rate = bursts.iter().filter(|b| b.len() >= 2).map(|b| 1000.0 / (b[1] - b[0])).sum::<f64>() / bursts.len().max(1) as f64;
+        let first_rate = bursts
+            .iter()
+            .filter(|b| b.len() >= 2)
+            .map(|b| 1000.0 / (b[1] - b[0]))
+            .sum::<f64>()
+            / bursts.len().max(1) as f64;
         rows.push(row(
             format!("{name}: worst first/last interspike interval in a burst"),
             format!("{worst:.3} (mean onset rate {first_rate:.0} Hz)"),
@@ -347,7 +494,12 @@ pub fn evaluate(net: &Network, spike_threshold: f64, options: &Options) -> Resul
     rows.push(pr_quiescence(net, options)?);
 
     // Interneurons by themselves: no oscillation, with all inputs off or on.
-    for (i, _) in net.kinds.iter().enumerate().filter(|(_, &k)| k == NeuronKind::Interneuron) {
+    for (i, _) in net
+        .kinds
+        .iter()
+        .enumerate()
+        .filter(|(_, &k)| k == NeuronKind::Interneuron)
+    {
         let mut keep = vec![false; net.names.len()];
         keep[i] = true;
         let alone = net.subnetwork(&keep);
@@ -362,7 +514,13 @@ pub fn evaluate(net: &Network, spike_threshold: f64, options: &Options) -> Resul
                 sample_dt: Some(1.0),
             };
             let trace = simulate(&alone, &run, options)?;
-            worst = worst.max(range(trace.samples.iter().filter(|(t, _)| *t >= 2000.0).map(|(_, y)| y[0])));
+            worst = worst.max(range(
+                trace
+                    .samples
+                    .iter()
+                    .filter(|(t, _)| *t >= 2000.0)
+                    .map(|(_, y)| y[0]),
+            ));
         }
         rows.push(row(
             format!("{} alone: voltage range over its last second", net.names[i]),
@@ -375,7 +533,9 @@ pub fn evaluate(net: &Network, spike_threshold: f64, options: &Options) -> Resul
 }
 
 fn range(values: impl Iterator<Item = f64>) -> f64 {
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
     hi - lo
 }
 
@@ -398,21 +558,51 @@ pub const QUIESCENCE_KICK_MV: f64 = 25.0;
 /// The PR half-centre without the IN4 input, in the whole nonspiking
 /// network, from a start with C1 depolarised: (switches after 1 s, range of
 /// V_C1 over the last 3 s [mV], final V_C1 [mV]).
-pub fn pr_without_input(net: &Network, options: &Options) -> Result<(usize, f64, f64), CalibrationError> {
+pub fn pr_without_input(
+    net: &Network,
+    options: &Options,
+) -> Result<(usize, f64, f64), CalibrationError> {
     let cells = Cells::find(net)?;
     let sub = nonspiking(net);
-    let (c1, c2) = (sub.neuron(&net.names[cells.c1]).unwrap(), sub.neuron(&net.names[cells.c2]).unwrap());
+    let (c1, c2) = (
+        sub.neuron(&net.names[cells.c1]).unwrap(),
+        sub.neuron(&net.names[cells.c2]).unwrap(),
+    );
     let probes = [
-        Probe::Difference { a: sub.offsets[c1], b: sub.offsets[c2], offset: SWITCH_BAND_MV },
-        Probe::Difference { a: sub.offsets[c1], b: sub.offsets[c2], offset: -SWITCH_BAND_MV },
+        Probe::Difference {
+            a: sub.offsets[c1],
+            b: sub.offsets[c2],
+            offset: SWITCH_BAND_MV,
+        },
+        Probe::Difference {
+            a: sub.offsets[c1],
+            b: sub.offsets[c2],
+            offset: -SWITCH_BAND_MV,
+        },
     ];
     let mut y0 = sub.initial_state();
     y0[sub.offsets[c1]] += QUIESCENCE_KICK_MV;
-    let run = Run { y0, t_end: 5000.0, levels: forward_levels(&sub, &cells), switches: vec![], probes: &probes, sample_dt: Some(1.0) };
+    let run = Run {
+        y0,
+        t_end: 5000.0,
+        levels: forward_levels(&sub, &cells),
+        switches: vec![],
+        probes: &probes,
+        sample_dt: Some(1.0),
+    };
     let trace = simulate(&sub, &run, options)?;
     let switches = trace.crossings.iter().filter(|c| c.t >= SETTLE_MS).count();
-    let r = range(trace.samples.iter().filter(|(t, _)| *t >= 2000.0).map(|(_, y)| y[sub.offsets[c1]]));
-    let v_c1 = trace.samples.last().map_or(f64::NAN, |(_, y)| y[sub.offsets[c1]]);
+    let r = range(
+        trace
+            .samples
+            .iter()
+            .filter(|(t, _)| *t >= 2000.0)
+            .map(|(_, y)| y[sub.offsets[c1]]),
+    );
+    let v_c1 = trace
+        .samples
+        .last()
+        .map_or(f64::NAN, |(_, y)| y[sub.offsets[c1]]);
     Ok((switches, r, v_c1))
 }
 
@@ -456,8 +646,20 @@ pub(crate) enum KnobTarget {
 /// time constant of every type-A neuron (it sets the period) and the drive
 /// to C3 (it sets the levator share at fixed gapp4).
 pub const KNOBS: [Knob; 2] = [
-    Knob { label: "neuron_types.cpg.tau_h_max", unit: "ms", start: 605.0, fd_step: 0.01, target: KnobTarget::TypeParameter(NeuronKind::Cpg, "tau_h_max") },
-    Knob { label: "drives[gapp3].g", unit: "nS", start: 0.35, fd_step: 0.02, target: KnobTarget::Drives(&["gapp3"]) },
+    Knob {
+        label: "neuron_types.cpg.tau_h_max",
+        unit: "ms",
+        start: 605.0,
+        fd_step: 0.01,
+        target: KnobTarget::TypeParameter(NeuronKind::Cpg, "tau_h_max"),
+    },
+    Knob {
+        label: "drives[gapp3].g",
+        unit: "nS",
+        start: 0.35,
+        fd_step: 0.02,
+        target: KnobTarget::Drives(&["gapp3"]),
+    },
 ];
 
 /// The PR step's parameter: the persistent sodium conductance of C1 and C2,
@@ -465,7 +667,13 @@ pub const KNOBS: [Knob; 2] = [
 /// oscillate by itself: the paper places the PR CPG just outside its
 /// oscillatory regime (p. 3268, "PR network"). With the type-A default (5 nS) the pair
 /// oscillates even without central drive, so the drive cannot be the knob.
-pub const PR_NAP: Knob = Knob { label: "neurons[C1, C2].parameters.g_NaP", unit: "nS", start: 5.0, fd_step: 0.0, target: KnobTarget::NeuronParameter(&["C1", "C2"], "g_NaP") };
+pub const PR_NAP: Knob = Knob {
+    label: "neurons[C1, C2].parameters.g_NaP",
+    unit: "nS",
+    start: 5.0,
+    fd_step: 0.0,
+    target: KnobTarget::NeuronParameter(&["C1", "C2"], "g_NaP"),
+};
 /// g_NaP of C1 and C2 = this fraction of the oscillation threshold.
 pub const PR_NAP_FRACTION: f64 = 0.9;
 /// Bisection steps on the threshold (resolution start / 2^steps).
@@ -474,19 +682,50 @@ const PR_BISECTIONS: usize = 12;
 impl Knob {
     pub fn get(&self, file: &ModelFile) -> Option<f64> {
         match self.target {
-            KnobTarget::TypeParameter(kind, key) => file.neuron_types.of(kind).get(key).map(|p| p.value),
-            KnobTarget::Drives(names) => file.drives.iter().find(|d| d.name == names[0]).map(|d| d.g.value),
-            KnobTarget::NeuronParameter(names, key) => file.neurons.iter().find(|n| n.name == names[0]).and_then(|n| n.parameters.get(key)).map(|p| p.value),
+            KnobTarget::TypeParameter(kind, key) => {
+                file.neuron_types.of(kind).get(key).map(|p| p.value)
+            }
+            KnobTarget::Drives(names) => file
+                .drives
+                .iter()
+                .find(|d| d.name == names[0])
+                .map(|d| d.g.value),
+            KnobTarget::NeuronParameter(names, key) => file
+                .neurons
+                .iter()
+                .find(|n| n.name == names[0])
+                .and_then(|n| n.parameters.get(key))
+                .map(|p| p.value),
         }
     }
 
     /// Sets the value and records how it was obtained.
-    pub fn set(&self, file: &mut ModelFile, value: f64, source: &str) -> Result<(), CalibrationError> {
+    pub fn set(
+        &self,
+        file: &mut ModelFile,
+        value: f64,
+        source: &str,
+    ) -> Result<(), CalibrationError> {
         let mut params: Vec<&mut crate::model::Param> = match self.target {
-            KnobTarget::TypeParameter(kind, key) => file.neuron_types.of_mut(kind).get_mut(key).into_iter().collect(),
-            KnobTarget::Drives(names) => file.drives.iter_mut().filter(|d| names.contains(&d.name.as_str())).map(|d| &mut d.g).collect(),
+            KnobTarget::TypeParameter(kind, key) => file
+                .neuron_types
+                .of_mut(kind)
+                .get_mut(key)
+                .into_iter()
+                .collect(),
+            KnobTarget::Drives(names) => file
+                .drives
+                .iter_mut()
+                .filter(|d| names.contains(&d.name.as_str()))
+                .map(|d| &mut d.g)
+                .collect(),
             KnobTarget::NeuronParameter(names, key) => {
-                let kind_default = file.neurons.iter().find(|n| n.name == names[0]).and_then(|n| file.neuron_types.of(n.kind).get(key)).cloned();
+                let kind_default = file
+                    .neurons
+                    .iter()
+                    .find(|n| n.name == names[0])
+                    .and_then(|n| file.neuron_types.of(n.kind).get(key))
+                    .cloned();
                 file.neurons
                     .iter_mut()
                     .filter(|n| names.contains(&n.name.as_str()))
@@ -547,7 +786,12 @@ fn stored(unit: &str, x: f64) -> f64 {
     (x * scale).round() / scale
 }
 
-pub(crate) fn with_values(file: &ModelFile, knobs: &[Knob], values: &[f64], source: &str) -> Result<ModelFile, CalibrationError> {
+pub(crate) fn with_values(
+    file: &ModelFile,
+    knobs: &[Knob],
+    values: &[f64],
+    source: &str,
+) -> Result<ModelFile, CalibrationError> {
     let mut f = file.clone();
     for (knob, &v) in knobs.iter().zip(values) {
         knob.set(&mut f, v, source)?;
@@ -555,7 +799,12 @@ pub(crate) fn with_values(file: &ModelFile, knobs: &[Knob], values: &[f64], sour
     Ok(f)
 }
 
-fn measure(file: &ModelFile, values: [f64; 2], label: &str, options: &Options) -> Result<(f64, f64), CalibrationError> {
+fn measure(
+    file: &ModelFile,
+    values: [f64; 2],
+    label: &str,
+    options: &Options,
+) -> Result<(f64, f64), CalibrationError> {
     let f = with_values(file, &KNOBS, &values, "")?;
     let net = network::lower(&f, label)?;
     match ld_rhythm(&net, options)? {
@@ -569,10 +818,20 @@ fn measure(file: &ModelFile, values: [f64; 2], label: &str, options: &Options) -
 /// Step 1: damped Newton on (τ̄_h, gapp3) for the LD period and share.
 /// Step 2: bisection for the PR drive at which the PR pair starts to
 /// oscillate by itself; gapp1 = gapp2 are set to a fixed fraction of it.
-pub fn calibrate(file: &ModelFile, label: &str, options: &Options, mut log: impl FnMut(&str)) -> Result<Calibration, CalibrationError> {
+pub fn calibrate(
+    file: &ModelFile,
+    label: &str,
+    options: &Options,
+    mut log: impl FnMut(&str),
+) -> Result<Calibration, CalibrationError> {
     // Every knob back at its start, so the result does not depend on what
     // the file held (the solver's error control sees all states at once).
-    let file = &with_values(file, &[KNOBS[0], KNOBS[1], PR_NAP], &[KNOBS[0].start, KNOBS[1].start, PR_NAP.start], "starting value")?;
+    let file = &with_values(
+        file,
+        &[KNOBS[0], KNOBS[1], PR_NAP],
+        &[KNOBS[0].start, KNOBS[1].start, PR_NAP.start],
+        "starting value",
+    )?;
     let mut x = [KNOBS[0].start, KNOBS[1].start];
     let mut iterations = Vec::new();
     let goal = [TARGET_PERIOD_MS, TARGET_C3_SHARE];
@@ -583,9 +842,17 @@ pub fn calibrate(file: &ModelFile, label: &str, options: &Options, mut log: impl
             "  LD: {} = {:.4} {}, {} = {:.5} {} -> period {:.3} ms, C3 share {:.5}",
             KNOBS[0].label, x[0], KNOBS[0].unit, KNOBS[1].label, x[1], KNOBS[1].unit, period, share
         ));
-        iterations.push(Iterate { values: x, period, share });
+        iterations.push(Iterate {
+            values: x,
+            period,
+            share,
+        });
         if !(period.is_finite() && share.is_finite()) {
-            return Err(CalibrationError::NoConvergence { iterations: iterations.len(), period, share });
+            return Err(CalibrationError::NoConvergence {
+                iterations: iterations.len(),
+                period,
+                share,
+            });
         }
         let r = [period - goal[0], share - goal[1]];
         if r[0].abs() < PERIOD_CONVERGED_MS && r[1].abs() < SHARE_CONVERGED {
@@ -611,10 +878,19 @@ pub fn calibrate(file: &ModelFile, label: &str, options: &Options, mut log: impl
         }
         let det = jac[0][0] * jac[1][1] - jac[0][1] * jac[1][0];
         if !det.is_finite() || det == 0.0 {
-            return Err(CalibrationError::NoConvergence { iterations: iterations.len(), period, share });
+            return Err(CalibrationError::NoConvergence {
+                iterations: iterations.len(),
+                period,
+                share,
+            });
         }
-        let dx = [(-r[0] * jac[1][1] + r[1] * jac[0][1]) / det, (-r[1] * jac[0][0] + r[0] * jac[1][0]) / det];
-        let worst = (0..2).map(|j| (dx[j] / x[j]).abs() / MAX_RELATIVE_STEP).fold(1.0, f64::max);
+        let dx = [
+            (-r[0] * jac[1][1] + r[1] * jac[0][1]) / det,
+            (-r[1] * jac[0][0] + r[0] * jac[1][0]) / det,
+        ];
+        let worst = (0..2)
+            .map(|j| (dx[j] / x[j]).abs() / MAX_RELATIVE_STEP)
+            .fold(1.0, f64::max);
         for j in 0..2 {
             x[j] += dx[j] / worst;
         }
@@ -623,18 +899,27 @@ pub fn calibrate(file: &ModelFile, label: &str, options: &Options, mut log: impl
         Some(f) => f,
         None => {
             let last = iterations.last().expect("at least one iteration");
-            return Err(CalibrationError::NoConvergence { iterations: iterations.len(), period: last.period, share: last.share });
+            return Err(CalibrationError::NoConvergence {
+                iterations: iterations.len(),
+                period: last.period,
+                share: last.share,
+            });
         }
     };
 
     // Step 2: the PR excitability threshold, by bisection on the quiescence test.
     let quiet = |g: f64| -> Result<bool, CalibrationError> {
         let f = with_values(&ld_file, &[PR_NAP], &[g], "")?;
-        Ok(is_quiescent(pr_without_input(&network::lower(&f, label)?, options)?))
+        Ok(is_quiescent(pr_without_input(
+            &network::lower(&f, label)?,
+            options,
+        )?))
     };
     let (mut lo, mut hi) = (0.0, PR_NAP.start);
     if !quiet(lo)? || quiet(hi)? {
-        return Err(CalibrationError::Missing(format!("a PR pair at rest with g_NaP = {lo} nS and oscillating with {hi} nS")));
+        return Err(CalibrationError::Missing(format!(
+            "a PR pair at rest with g_NaP = {lo} nS and oscillating with {hi} nS"
+        )));
     }
     for _ in 0..PR_BISECTIONS {
         let mid = 0.5 * (lo + hi);
@@ -644,12 +929,18 @@ pub fn calibrate(file: &ModelFile, label: &str, options: &Options, mut log: impl
             hi = mid;
         }
     }
-    log(&format!("  PR: the C1/C2 pair rests with g_NaP = {lo:.5} nS and oscillates with {hi:.5} nS"));
+    log(&format!(
+        "  PR: the C1/C2 pair rests with g_NaP = {lo:.5} nS and oscillates with {hi:.5} nS"
+    ));
     let g = stored("nS", PR_NAP_FRACTION * lo);
     let source = format!(
         "stickleg calibrate, step 2: {PR_NAP_FRACTION} x the largest g_NaP at which the PR pair, C1 kicked by {QUIESCENCE_KICK_MV} mV, stays at rest ({lo:.5} nS; it oscillates at {hi:.5} nS; {PR_BISECTIONS} bisections on [0, {}] nS)",
         PR_NAP.start
     );
     let file = with_values(&ld_file, &[PR_NAP], &[g], &source)?;
-    Ok(Calibration { file, iterations, pr_bracket: (lo, hi) })
+    Ok(Calibration {
+        file,
+        iterations,
+        pr_bracket: (lo, hi),
+    })
 }

@@ -45,7 +45,9 @@ pub enum RunError {
     Missing(String),
     #[error("writing output: {0}")]
     Output(#[from] std::io::Error),
-    #[error("the event loop made no progress at t = {t} ms (a bug: please report it with the scenario)")]
+    #[error(
+        "the event loop made no progress at t = {t} ms (a bug: please report it with the scenario)"
+    )]
     Stalled { t: f64 },
     #[error("the model cannot be integrated partitioned: {0}")]
     Partition(String),
@@ -120,7 +122,13 @@ pub(crate) fn forces(leg: &Leg, y: &[f64], k: &Moduli) -> [f64; 4] {
 /// position nearer to the start angle.
 pub(crate) fn couplings(model: &Model, alpha0: f64, beta0: f64) -> (PairCoupling, PairCoupling) {
     let (c, mu, m) = (&model.coupling, &model.muscles, &model.mechanics);
-    let near = |x: f64, lo: f64, hi: f64, at_lo: [f64; 2], at_hi: [f64; 2]| if (x - lo).abs() <= (hi - x).abs() { at_lo } else { at_hi };
+    let near = |x: f64, lo: f64, hi: f64, at_lo: [f64; 2], at_hi: [f64; 2]| {
+        if (x - lo).abs() <= (hi - x).abs() {
+            at_lo
+        } else {
+            at_hi
+        }
+    };
     let pr_k = near(
         alpha0,
         m.pr.alpha_protracted,
@@ -136,8 +144,22 @@ pub(crate) fn couplings(model: &Model, alpha0: f64, beta0: f64) -> (PairCoupling
         [mu.ld_levated.k_first, mu.ld_levated.k_second],
     );
     (
-        PairCoupling::new([mu.pr_protracted, mu.pr_retracted], [c.a0_protractor, c.a0_retractor], c.b, c.ap_duration, c.rule, pr_k),
-        PairCoupling::new([mu.ld_levated, mu.ld_depressed], [c.a0_levator, c.a0_depressor], c.b, c.ap_duration, c.rule, ld_k),
+        PairCoupling::new(
+            [mu.pr_protracted, mu.pr_retracted],
+            [c.a0_protractor, c.a0_retractor],
+            c.b,
+            c.ap_duration,
+            c.rule,
+            pr_k,
+        ),
+        PairCoupling::new(
+            [mu.ld_levated, mu.ld_depressed],
+            [c.a0_levator, c.a0_depressor],
+            c.b,
+            c.ap_duration,
+            c.rule,
+            ld_k,
+        ),
     )
 }
 
@@ -163,10 +185,19 @@ pub struct RunConfig {
 }
 
 /// Runs the scenario and hands every output step, from t = 0 to t_end, to `sink`.
-pub fn run(scenario: &Scenario, config: &RunConfig, mut sink: impl FnMut(&Sample<'_>) -> std::io::Result<()>) -> Result<Outcome, RunError> {
+pub fn run(
+    scenario: &Scenario,
+    config: &RunConfig,
+    mut sink: impl FnMut(&Sample<'_>) -> std::io::Result<()>,
+) -> Result<Outcome, RunError> {
     let mut setup = Setup::new(scenario)?;
     let mut integration: Box<dyn Integration> = match &config.partition {
-        None => Box::new(Monolithic::new(&setup, &config.options, config.onsets, config.profile)?),
+        None => Box::new(Monolithic::new(
+            &setup,
+            &config.options,
+            config.onsets,
+            config.profile,
+        )?),
         Some(p) => Box::new(Partitioned::new(&setup, p, config.onsets)?),
     };
     driver::drive(&mut setup, integration.as_mut(), config, &mut sink)

@@ -62,7 +62,10 @@ impl Event {
 
     /// Known before the run reaches it, so the leader stops there exactly.
     fn is_stop(&self, ap_ends_stop: bool) -> bool {
-        matches!(self, Event::Command { .. } | Event::Switch { .. } | Event::End) || (ap_ends_stop && *self == Event::ApEnd)
+        matches!(
+            self,
+            Event::Command { .. } | Event::Switch { .. } | Event::End
+        ) || (ap_ends_stop && *self == Event::ApEnd)
     }
 }
 
@@ -77,7 +80,10 @@ impl Eq for Timed {}
 impl Ord for Timed {
     // Reversed, so that the max-heap pops the earliest event first.
     fn cmp(&self, other: &Self) -> Ordering {
-        other.t.total_cmp(&self.t).then_with(|| other.event.rank().cmp(&self.event.rank()))
+        other
+            .t
+            .total_cmp(&self.t)
+            .then_with(|| other.event.rank().cmp(&self.event.rank()))
     }
 }
 
@@ -108,7 +114,11 @@ impl EventQueue {
 
     /// The earliest stop event after `t`.
     pub fn next_stop(&self, t: f64, ap_ends_stop: bool) -> f64 {
-        self.heap.iter().filter(|e| e.event.is_stop(ap_ends_stop) && e.t > t && !time_eq(e.t, t)).map(|e| e.t).fold(f64::INFINITY, f64::min)
+        self.heap
+            .iter()
+            .filter(|e| e.event.is_stop(ap_ends_stop) && e.t > t && !time_eq(e.t, t))
+            .map(|e| e.t)
+            .fold(f64::INFINITY, f64::min)
     }
 }
 
@@ -156,7 +166,9 @@ impl OutputGrid {
     /// `until` but for rounding counts), from `next` on.
     pub fn times_until(&self, until: f64) -> impl Iterator<Item = f64> + '_ {
         let slack = 1e-12 * until.abs().max(1.0);
-        (self.next..=self.last()).map(|k| self.time(k)).take_while(move |&t| t <= until + slack)
+        (self.next..=self.last())
+            .map(|k| self.time(k))
+            .take_while(move |&t| t <= until + slack)
     }
 }
 
@@ -179,7 +191,11 @@ impl Rows {
 
     /// Drops the rows after `t`.
     pub fn truncate_after(&mut self, t: f64) {
-        let keep = self.t.iter().position(|&r| r > t && !time_eq(r, t)).unwrap_or(self.t.len());
+        let keep = self
+            .t
+            .iter()
+            .position(|&r| r > t && !time_eq(r, t))
+            .unwrap_or(self.t.len());
         self.t.truncate(keep);
         self.y.truncate(keep * self.n);
         self.k.truncate(keep);
@@ -228,7 +244,12 @@ pub trait Integration {
     /// One step of the leading instance, at most to `limit`, with every
     /// other instance brought to the same time. Rows for the output times
     /// of `grid` passed are written to `report.rows`.
-    fn step(&mut self, limit: f64, grid: &OutputGrid, report: &mut StepReport) -> Result<(), RunError>;
+    fn step(
+        &mut self,
+        limit: f64,
+        grid: &OutputGrid,
+        report: &mut StepReport,
+    ) -> Result<(), RunError>;
     /// The switched inputs changed at [`Self::time`]: every instance takes
     /// `levels` and restarts there.
     fn restart(&mut self, levels: &[f64]) -> Result<(), RunError>;
@@ -253,7 +274,10 @@ pub struct OnsetFilter {
 
 impl OnsetFilter {
     pub fn new(ap_duration: f64) -> Self {
-        OnsetFilter { last: [f64::NEG_INFINITY; 4], ap_duration }
+        OnsetFilter {
+            last: [f64::NEG_INFINITY; 4],
+            ap_duration,
+        }
     }
 
     /// Records `t` as the last onset of `mn` (when a cut step drops later ones).
@@ -300,17 +324,28 @@ pub struct Setup<'a> {
 impl<'a> Setup<'a> {
     pub fn new(scenario: &'a Scenario) -> Result<Self, RunError> {
         let model = &scenario.model;
-        let label = scenario.model_path.as_ref().map_or("built-in".to_string(), |p| p.display().to_string());
+        let label = scenario
+            .model_path
+            .as_ref()
+            .map_or("built-in".to_string(), |p| p.display().to_string());
         let leg = Leg::new(model, &label)?;
         let net = &leg.network;
         let missing = |what: String| RunError::Missing(what);
         let mut mn = [0; 4];
         for (i, name) in MOTONEURONS.iter().enumerate() {
-            mn[i] = net.neuron(name).ok_or_else(|| missing(format!("neuron {name}")))?;
+            mn[i] = net
+                .neuron(name)
+                .ok_or_else(|| missing(format!("neuron {name}")))?;
         }
-        let input = |name: &str| net.input(name).ok_or_else(|| missing(format!("a drive with input \"{name}\"")));
+        let input = |name: &str| {
+            net.input(name)
+                .ok_or_else(|| missing(format!("a drive with input \"{name}\"")))
+        };
         let beta_input = input("beta_trigger")?;
-        let direction_inputs = [(Direction::Forward, input("forward")?), (Direction::Backward, input("backward")?)];
+        let direction_inputs = [
+            (Direction::Forward, input("forward")?),
+            (Direction::Backward, input("backward")?),
+        ];
         let alpha0 = scenario.file.alpha0_deg.to_radians();
         let beta0 = scenario.file.beta0_deg.to_radians();
         let (pr, ld) = super::closed_loop::couplings(model, alpha0, beta0);
@@ -319,7 +354,18 @@ impl<'a> Setup<'a> {
         let trigger = beta0 < model.mechanics.ld.beta_trigger;
         let mut levels = vec![0.0; net.inputs.len()];
         levels[beta_input] = if trigger { 1.0 } else { 0.0 };
-        let mut setup = Setup { scenario, leg, mn, beta_input, direction_inputs, y0, levels, trigger, pr, ld };
+        let mut setup = Setup {
+            scenario,
+            leg,
+            mn,
+            beta_input,
+            direction_inputs,
+            y0,
+            levels,
+            trigger,
+            pr,
+            ld,
+        };
         setup.set_direction(scenario.file.commands[0].direction);
         Ok(setup)
     }
@@ -349,11 +395,28 @@ pub fn drive(
     }
     let y0 = setup.y0.clone();
     let k0 = integration.moduli(0.0);
-    sink(&Sample { t: 0.0, y: &y0, k: k0, forces: forces(&setup.leg, &y0, &k0), trigger: setup.trigger, new_spikes: &[] })?;
+    sink(&Sample {
+        t: 0.0,
+        y: &y0,
+        k: k0,
+        forces: forces(&setup.leg, &y0, &k0),
+        trigger: setup.trigger,
+        new_spikes: &[],
+    })?;
 
     let ap_duration = setup.scenario.model.coupling.ap_duration;
-    let mut grid = OutputGrid { dt: config.dt, next: 1, end: config.t_end };
-    let mut report = StepReport { rows: Rows { n: setup.leg.n_states(), ..Rows::default() }, ..StepReport::default() };
+    let mut grid = OutputGrid {
+        dt: config.dt,
+        next: 1,
+        end: config.t_end,
+    };
+    let mut report = StepReport {
+        rows: Rows {
+            n: setup.leg.n_states(),
+            ..Rows::default()
+        },
+        ..StepReport::default()
+    };
     let mut new_spikes: Vec<(usize, f64)> = Vec::new();
     let mut stalled = 0;
     loop {
@@ -390,7 +453,14 @@ pub fn drive(
                 Event::ApEnd => {}
                 Event::Output { row } => {
                     let (y, k) = (report.rows.state(row), report.rows.k[row]);
-                    sink(&Sample { t: te, y, k, forces: forces(&setup.leg, y, &k), trigger: setup.trigger, new_spikes: &new_spikes })?;
+                    sink(&Sample {
+                        t: te,
+                        y,
+                        k,
+                        forces: forces(&setup.leg, y, &k),
+                        trigger: setup.trigger,
+                        new_spikes: &new_spikes,
+                    })?;
                     new_spikes.clear();
                     grid.next += 1;
                 }
@@ -410,7 +480,9 @@ pub fn drive(
                     restart = true;
                 }
                 Event::End => done = true,
-                Event::Switch { .. } | Event::Crossing { .. } => unreachable!("open-loop events are not queued in a closed-loop run"),
+                Event::Switch { .. } | Event::Crossing { .. } => {
+                    unreachable!("open-loop events are not queued in a closed-loop run")
+                }
             }
         }
         if done {
@@ -436,6 +508,11 @@ pub fn drive(
     outcome.warning_count = warnings.len();
     outcome.warnings = warnings.into_iter().take(20).collect();
     let (rhs_s, roots_s) = integration.callback_time();
-    outcome.timing = Timing { total_s: started.elapsed().as_secs_f64(), rhs_s, roots_s, output_and_events_s: handling.as_secs_f64() };
+    outcome.timing = Timing {
+        total_s: started.elapsed().as_secs_f64(),
+        rhs_s,
+        roots_s,
+        output_and_events_s: handling.as_secs_f64(),
+    };
     Ok(outcome)
 }

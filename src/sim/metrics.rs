@@ -37,11 +37,19 @@ impl Stat {
     pub fn of(values: &[f64]) -> Stat {
         let n = values.len();
         if n == 0 {
-            return Stat { mean: f64::NAN, sd: f64::NAN, n };
+            return Stat {
+                mean: f64::NAN,
+                sd: f64::NAN,
+                n,
+            };
         }
         let mean = values.iter().sum::<f64>() / n as f64;
         let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n.max(2) - 1) as f64;
-        Stat { mean, sd: if n > 1 { var.sqrt() } else { 0.0 }, n }
+        Stat {
+            mean,
+            sd: if n > 1 { var.sqrt() } else { 0.0 },
+            n,
+        }
     }
 }
 
@@ -81,7 +89,8 @@ impl Record {
         for &(i, t) in &outcome.spikes {
             self.spikes[i].push(t);
         }
-        self.trigger_changes.extend_from_slice(&outcome.trigger_changes);
+        self.trigger_changes
+            .extend_from_slice(&outcome.trigger_changes);
     }
 }
 
@@ -165,11 +174,19 @@ pub fn turning_points(x: &[f64], hysteresis: f64) -> Vec<Turn> {
             None if rising => seeking = Some(true),
             None if falling => seeking = Some(false),
             Some(false) if rising => {
-                out.push(Turn { index: lo_end, value: x[lo], is_max: false });
+                out.push(Turn {
+                    index: lo_end,
+                    value: x[lo],
+                    is_max: false,
+                });
                 seeking = Some(true);
             }
             Some(true) if falling => {
-                out.push(Turn { index: hi_end, value: x[hi], is_max: true });
+                out.push(Turn {
+                    index: hi_end,
+                    value: x[hi],
+                    is_max: true,
+                });
                 seeking = Some(false);
             }
             _ => continue,
@@ -201,7 +218,10 @@ fn on_time(changes: &[(f64, bool)], at_start: bool, a: f64, b: f64) -> f64 {
     let mut state = at_start;
     let mut t_prev: f64 = 0.0;
     let mut on: f64 = 0.0;
-    for &(t, s) in changes.iter().chain(std::iter::once(&(f64::INFINITY, at_start))) {
+    for &(t, s) in changes
+        .iter()
+        .chain(std::iter::once(&(f64::INFINITY, at_start)))
+    {
         if state {
             on += (t.min(b) - t_prev.max(a)).max(0.0);
         }
@@ -214,10 +234,19 @@ fn on_time(changes: &[(f64, bool)], at_start: bool, a: f64, b: f64) -> f64 {
 /// Phase metrics of one angle from its turning points in `window`:
 /// rise fractions (minimum → next maximum over the minimum-to-minimum
 /// period), the minima and maxima [deg], and the times of the maxima [ms].
-fn angle_phases(t: &[f64], x: &[f64], dt: f64, window: (f64, f64)) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+fn angle_phases(
+    t: &[f64],
+    x: &[f64],
+    dt: f64,
+    window: (f64, f64),
+) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
     let s = smooth(x, dt, SMOOTHING_MS);
-    let tp: Vec<Turn> = turning_points(&s, TURN_HYSTERESIS_DEG).into_iter().filter(|p| t[p.index] >= window.0 && t[p.index] < window.1).collect();
-    let (mut rise, mut mins, mut maxs, mut max_times) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let tp: Vec<Turn> = turning_points(&s, TURN_HYSTERESIS_DEG)
+        .into_iter()
+        .filter(|p| t[p.index] >= window.0 && t[p.index] < window.1)
+        .collect();
+    let (mut rise, mut mins, mut maxs, mut max_times) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for w in tp.windows(3) {
         if !w[0].is_max && w[1].is_max && !w[2].is_max {
             rise.push((t[w[1].index] - t[w[0].index]) / (t[w[2].index] - t[w[0].index]));
@@ -241,7 +270,11 @@ pub fn compute(r: &Record, dt: f64) -> BTreeMap<&'static str, Stat> {
 
 /// Is the trigger on (the leg in stance) at time t?
 pub fn trigger_at(r: &Record, t: f64) -> bool {
-    r.trigger_changes.iter().take_while(|c| c.0 <= t).last().map_or(r.trigger_at_start, |c| c.1)
+    r.trigger_changes
+        .iter()
+        .take_while(|c| c.0 <= t)
+        .last()
+        .map_or(r.trigger_at_start, |c| c.1)
 }
 
 /// Every metric, over the cycles (levator onset to levator onset) that start
@@ -251,11 +284,17 @@ pub fn compute_window(r: &Record, dt: f64, window: (f64, f64)) -> BTreeMap<&'sta
     let (from, to) = window;
     let spans: Vec<Vec<(f64, f64)>> = r.spikes.iter().map(|s| burst_spans(s)).collect();
     let (pro, ret, lev, dep) = (&spans[0], &spans[1], &spans[2], &spans[3]);
-    let onsets: Vec<f64> = lev.iter().map(|b| b.0).filter(|&t| t >= from && t < to).collect();
+    let onsets: Vec<f64> = lev
+        .iter()
+        .map(|b| b.0)
+        .filter(|&t| t >= from && t < to)
+        .collect();
     let cycles: Vec<(f64, f64)> = onsets.windows(2).map(|w| (w[0], w[1])).collect();
-    let in_cycle = |bs: &[(f64, f64)], (a, b): (f64, f64)| bs.iter().find(|x| x.0 >= a && x.0 < b).copied();
+    let in_cycle =
+        |bs: &[(f64, f64)], (a, b): (f64, f64)| bs.iter().find(|x| x.0 >= a && x.0 < b).copied();
     let mut period = Vec::new();
-    let (mut f_lev, mut f_ret, mut f_pro, mut f_dep, mut f_trig) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut f_lev, mut f_ret, mut f_pro, mut f_dep, mut f_trig) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for &(a, b) in &cycles {
         let p = b - a;
         period.push(p);
@@ -280,10 +319,20 @@ pub fn compute_window(r: &Record, dt: f64, window: (f64, f64)) -> BTreeMap<&'sta
     // in swing (trigger off) and of protractor spikes in stance.
     let (mut ret_swing, mut pro_stance) = (Vec::new(), Vec::new());
     for &(a, b) in &cycles {
-        for (spikes, in_stance, out) in [(&r.spikes[1], false, &mut ret_swing), (&r.spikes[0], true, &mut pro_stance)] {
-            let inside: Vec<f64> = spikes.iter().copied().filter(|&t| t >= a && t < b).collect();
+        for (spikes, in_stance, out) in [
+            (&r.spikes[1], false, &mut ret_swing),
+            (&r.spikes[0], true, &mut pro_stance),
+        ] {
+            let inside: Vec<f64> = spikes
+                .iter()
+                .copied()
+                .filter(|&t| t >= a && t < b)
+                .collect();
             if !inside.is_empty() {
-                let n = inside.iter().filter(|&&t| trigger_at(r, t) == in_stance).count();
+                let n = inside
+                    .iter()
+                    .filter(|&&t| trigger_at(r, t) == in_stance)
+                    .count();
                 out.push(n as f64 / inside.len() as f64);
             }
         }
@@ -291,7 +340,10 @@ pub fn compute_window(r: &Record, dt: f64, window: (f64, f64)) -> BTreeMap<&'sta
     m.insert("retractor_spikes_in_swing", Stat::of(&ret_swing));
     m.insert("protractor_spikes_in_stance", Stat::of(&pro_stance));
     // Where the PR bursts lie: 1 if a burst's midpoint is in stance, else 0.
-    for (bs, name) in [(&r.spikes[1], "retractor_bursts_in_stance"), (&r.spikes[0], "protractor_bursts_in_stance")] {
+    for (bs, name) in [
+        (&r.spikes[1], "retractor_bursts_in_stance"),
+        (&r.spikes[0], "protractor_bursts_in_stance"),
+    ] {
         let placed: Vec<f64> = bursts(bs)
             .into_iter()
             .filter(|b| b[0] >= from && b[0] < to && cycles.last().is_some_and(|c| b[0] < c.1))
@@ -313,7 +365,12 @@ pub fn compute_window(r: &Record, dt: f64, window: (f64, f64)) -> BTreeMap<&'sta
     let lead: Vec<f64> = ret
         .iter()
         .filter(|b| b.0 >= from && b.0 < to)
-        .filter_map(|b| dep.iter().map(|d| b.0 - d.0).filter(|&l| l.abs() < 250.0).min_by(|x, y| x.abs().total_cmp(&y.abs())))
+        .filter_map(|b| {
+            dep.iter()
+                .map(|d| b.0 - d.0)
+                .filter(|&l| l.abs() < 250.0)
+                .min_by(|x, y| x.abs().total_cmp(&y.abs()))
+        })
         .collect();
     m.insert("depressor_lead_ms", Stat::of(&lead));
 
@@ -322,14 +379,25 @@ pub fn compute_window(r: &Record, dt: f64, window: (f64, f64)) -> BTreeMap<&'sta
         .trigger_changes
         .iter()
         .filter(|&&(t, on)| !on && t >= from && t < to)
-        .filter_map(|&(t, _)| max_a_t.iter().map(|&tm| tm - t).filter(|&d| d > -100.0 && d < 200.0).min_by(|x, y| x.abs().total_cmp(&y.abs())))
+        .filter_map(|&(t, _)| {
+            max_a_t
+                .iter()
+                .map(|&tm| tm - t)
+                .filter(|&d| d > -100.0 && d < 200.0)
+                .min_by(|x, y| x.abs().total_cmp(&y.abs()))
+        })
         .collect();
     m.insert("retraction_after_liftoff_ms", Stat::of(&after));
 
     // Force transients at burst onsets (Fig. 7): peak in the first
     // PEAK_WINDOW_MS over the mean of the burst's second half, and its delay.
     for (bs, f, ratio_name, delay_name) in [
-        (dep, &r.f_dep, "depressor_peak_ratio", "depressor_peak_delay_ms"),
+        (
+            dep,
+            &r.f_dep,
+            "depressor_peak_ratio",
+            "depressor_peak_delay_ms",
+        ),
         (lev, &r.f_lev, "levator_peak_ratio", "levator_peak_delay_ms"),
     ] {
         let (mut ratios, mut delays) = (Vec::new(), Vec::new());
@@ -340,7 +408,12 @@ pub fn compute_window(r: &Record, dt: f64, window: (f64, f64)) -> BTreeMap<&'sta
             if i1 <= i0 || j1 <= j0 || j1 >= r.t.len() - 1 {
                 continue;
             }
-            let (ipk, peak) = (i0..=i1).map(|i| (i, f[i])).fold((i0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+            let (ipk, peak) = (i0..=i1)
+                .map(|i| (i, f[i]))
+                .fold(
+                    (i0, f64::NEG_INFINITY),
+                    |a, b| if b.1 > a.1 { b } else { a },
+                );
             let late = f[j0..j1].iter().sum::<f64>() / (j1 - j0) as f64;
             ratios.push(peak / late);
             delays.push(r.t[ipk] - t0);
@@ -352,7 +425,12 @@ pub fn compute_window(r: &Record, dt: f64, window: (f64, f64)) -> BTreeMap<&'sta
 }
 
 fn row(target: &str, value: String, requirement: &str, pass: bool) -> Row {
-    Row { target: target.into(), value, requirement: requirement.into(), pass }
+    Row {
+        target: target.into(),
+        value,
+        requirement: requirement.into(),
+        pass,
+    }
 }
 
 /// Which walking pattern a set of metrics should show.
@@ -365,45 +443,152 @@ pub use crate::model::Direction;
 /// (retractor in swing, protractor in stance).
 pub fn walking_targets(m: &BTreeMap<&'static str, Stat>, direction: Direction) -> Vec<Row> {
     let g = |k: &str| m.get(k).map_or(f64::NAN, |s| s.mean);
-    let s = |k: &str| m.get(k).map_or("missing".to_string(), |s| format!("{:.4} ± {:.4} (n = {})", s.mean, s.sd, s.n));
+    let s = |k: &str| {
+        m.get(k).map_or("missing".to_string(), |s| {
+            format!("{:.4} ± {:.4} (n = {})", s.mean, s.sd, s.n)
+        })
+    };
     let within = |k: &str, c: f64, tol: f64| (g(k) - c).abs() <= tol;
     let mut rows = vec![
-        row("step period [ms]", s("step_period_ms"), "500 ± 25", within("step_period_ms", 500.0, 25.0)),
-        row("levator burst fraction", s("levator_burst_fraction"), "0.375 ± 0.05", within("levator_burst_fraction", 0.375, 0.05)),
+        row(
+            "step period [ms]",
+            s("step_period_ms"),
+            "500 ± 25",
+            within("step_period_ms", 500.0, 25.0),
+        ),
+        row(
+            "levator burst fraction",
+            s("levator_burst_fraction"),
+            "0.375 ± 0.05",
+            within("levator_burst_fraction", 0.375, 0.05),
+        ),
         row(
             "levation fraction (β min → max) vs levator burst fraction",
-            format!("{:.4} vs {:.4}", g("levation_fraction"), g("levator_burst_fraction")),
+            format!(
+                "{:.4} vs {:.4}",
+                g("levation_fraction"),
+                g("levator_burst_fraction")
+            ),
             "differ by <= 0.05",
             (g("levation_fraction") - g("levator_burst_fraction")).abs() <= 0.05,
         ),
-        row("alpha min [deg]", s("alpha_min_deg"), "28 ± 3", within("alpha_min_deg", 28.0, 3.0)),
-        row("alpha max [deg]", s("alpha_max_deg"), "128 ± 3", within("alpha_max_deg", 128.0, 3.0)),
-        row("beta min [deg]", s("beta_min_deg"), "30 ± 3", within("beta_min_deg", 30.0, 3.0)),
-        row("beta max [deg]", s("beta_max_deg"), "60 ± 3", within("beta_max_deg", 60.0, 3.0)),
-        row("depressor force peak at stance onset / later level", s("depressor_peak_ratio"), ">= 1.2", g("depressor_peak_ratio") >= 1.2),
-        row("depressor peak delay after burst onset [ms]", s("depressor_peak_delay_ms"), "<= 10", g("depressor_peak_delay_ms") <= 10.0),
-        row("levator force peak at swing onset / later level", s("levator_peak_ratio"), ">= 1.2", g("levator_peak_ratio") >= 1.2),
-        row("levator peak delay after burst onset [ms]", s("levator_peak_delay_ms"), "<= 10", g("levator_peak_delay_ms") <= 10.0),
+        row(
+            "alpha min [deg]",
+            s("alpha_min_deg"),
+            "28 ± 3",
+            within("alpha_min_deg", 28.0, 3.0),
+        ),
+        row(
+            "alpha max [deg]",
+            s("alpha_max_deg"),
+            "128 ± 3",
+            within("alpha_max_deg", 128.0, 3.0),
+        ),
+        row(
+            "beta min [deg]",
+            s("beta_min_deg"),
+            "30 ± 3",
+            within("beta_min_deg", 30.0, 3.0),
+        ),
+        row(
+            "beta max [deg]",
+            s("beta_max_deg"),
+            "60 ± 3",
+            within("beta_max_deg", 60.0, 3.0),
+        ),
+        row(
+            "depressor force peak at stance onset / later level",
+            s("depressor_peak_ratio"),
+            ">= 1.2",
+            g("depressor_peak_ratio") >= 1.2,
+        ),
+        row(
+            "depressor peak delay after burst onset [ms]",
+            s("depressor_peak_delay_ms"),
+            "<= 10",
+            g("depressor_peak_delay_ms") <= 10.0,
+        ),
+        row(
+            "levator force peak at swing onset / later level",
+            s("levator_peak_ratio"),
+            ">= 1.2",
+            g("levator_peak_ratio") >= 1.2,
+        ),
+        row(
+            "levator peak delay after burst onset [ms]",
+            s("levator_peak_delay_ms"),
+            "<= 10",
+            g("levator_peak_delay_ms") <= 10.0,
+        ),
     ];
     match direction {
         Direction::Forward => rows.extend([
-            row("retractor bursts centred in stance, share", s("retractor_bursts_in_stance"), "1", g("retractor_bursts_in_stance") == 1.0),
-            row("protractor bursts centred in swing, share", format!("{:.4}", 1.0 - g("protractor_bursts_in_stance")), "1", g("protractor_bursts_in_stance") == 0.0),
+            row(
+                "retractor bursts centred in stance, share",
+                s("retractor_bursts_in_stance"),
+                "1",
+                g("retractor_bursts_in_stance") == 1.0,
+            ),
+            row(
+                "protractor bursts centred in swing, share",
+                format!("{:.4}", 1.0 - g("protractor_bursts_in_stance")),
+                "1",
+                g("protractor_bursts_in_stance") == 0.0,
+            ),
             row(
                 "retractor burst longer than protractor burst",
-                format!("{:.4} vs {:.4}", g("retractor_burst_fraction"), g("protractor_burst_fraction")),
+                format!(
+                    "{:.4} vs {:.4}",
+                    g("retractor_burst_fraction"),
+                    g("protractor_burst_fraction")
+                ),
                 "retractor > protractor",
                 g("retractor_burst_fraction") > g("protractor_burst_fraction"),
             ),
-            row("retraction longer than protraction (α)", s("retraction_fraction"), "> 0.5", g("retraction_fraction") > 0.5),
-            row("depressor burst leads retractor burst [ms]", s("depressor_lead_ms"), "> 0", g("depressor_lead_ms") > 0.0),
-            row("femur still retracts after lift-off [ms]", s("retraction_after_liftoff_ms"), "> 0", g("retraction_after_liftoff_ms") > 0.0),
+            row(
+                "retraction longer than protraction (α)",
+                s("retraction_fraction"),
+                "> 0.5",
+                g("retraction_fraction") > 0.5,
+            ),
+            row(
+                "depressor burst leads retractor burst [ms]",
+                s("depressor_lead_ms"),
+                "> 0",
+                g("depressor_lead_ms") > 0.0,
+            ),
+            row(
+                "femur still retracts after lift-off [ms]",
+                s("retraction_after_liftoff_ms"),
+                "> 0",
+                g("retraction_after_liftoff_ms") > 0.0,
+            ),
         ]),
         Direction::Backward => rows.extend([
-            row("retractor bursts centred in swing (β > 38°), share", format!("{:.4}", 1.0 - g("retractor_bursts_in_stance")), "1", g("retractor_bursts_in_stance") == 0.0),
-            row("protractor bursts centred in stance (β < 38°), share", s("protractor_bursts_in_stance"), "1", g("protractor_bursts_in_stance") == 1.0),
-            row("retractor spikes in swing, share (reported)", s("retractor_spikes_in_swing"), "> 0.5", g("retractor_spikes_in_swing") > 0.5),
-            row("protractor spikes in stance, share (reported)", s("protractor_spikes_in_stance"), "> 0.5", g("protractor_spikes_in_stance") > 0.5),
+            row(
+                "retractor bursts centred in swing (β > 38°), share",
+                format!("{:.4}", 1.0 - g("retractor_bursts_in_stance")),
+                "1",
+                g("retractor_bursts_in_stance") == 0.0,
+            ),
+            row(
+                "protractor bursts centred in stance (β < 38°), share",
+                s("protractor_bursts_in_stance"),
+                "1",
+                g("protractor_bursts_in_stance") == 1.0,
+            ),
+            row(
+                "retractor spikes in swing, share (reported)",
+                s("retractor_spikes_in_swing"),
+                "> 0.5",
+                g("retractor_spikes_in_swing") > 0.5,
+            ),
+            row(
+                "protractor spikes in stance, share (reported)",
+                s("protractor_spikes_in_stance"),
+                "> 0.5",
+                g("protractor_spikes_in_stance") > 0.5,
+            ),
         ]),
     }
     rows
@@ -421,7 +606,9 @@ mod tests {
     #[test]
     fn turning_points_of_a_sine_fall_at_its_extremes() {
         let dt = 0.5;
-        let x: Vec<f64> = (0..4000).map(|i| 50.0 * (2.0 * std::f64::consts::PI * i as f64 * dt / 500.0).sin()).collect();
+        let x: Vec<f64> = (0..4000)
+            .map(|i| 50.0 * (2.0 * std::f64::consts::PI * i as f64 * dt / 500.0).sin())
+            .collect();
         let tp = turning_points(&x, 5.0);
         // Maxima at 125 + 500 k ms, minima at 375 + 500 k ms; the plateau
         // end lies where the sine has moved 0.5 of 50 away: 500/(2π)·acos(0.99) ≈ 11.3 ms later.
@@ -433,7 +620,10 @@ mod tests {
             assert!((p.value.abs() - 50.0).abs() < 1e-3);
         }
         assert_eq!(tp.len(), 8, "{tp:?}");
-        assert!(tp.windows(2).all(|w| w[0].is_max != w[1].is_max), "alternating");
+        assert!(
+            tp.windows(2).all(|w| w[0].is_max != w[1].is_max),
+            "alternating"
+        );
     }
 
     #[test]
@@ -456,7 +646,9 @@ mod tests {
         let line: Vec<f64> = (0..100).map(|i| i as f64).collect();
         let s = smooth(&line, 0.5, 5.0);
         assert!((s[50] - 50.0).abs() < 1e-12);
-        let zig: Vec<f64> = (0..100).map(|i| if i % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        let zig: Vec<f64> = (0..100)
+            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
         assert!(smooth(&zig, 0.5, 5.0)[50].abs() < 0.1);
     }
 

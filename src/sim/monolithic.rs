@@ -14,7 +14,9 @@ use crate::system::jacobian::JacobianLayout;
 use crate::system::leg::{Leg, Moduli};
 
 use super::closed_loop::{OnsetDetection, RunError};
-use super::driver::{side_of, time_eq, InstanceStats, Integration, OnsetFilter, OutputGrid, Setup, StepReport};
+use super::driver::{
+    side_of, time_eq, InstanceStats, Integration, OnsetFilter, OutputGrid, Setup, StepReport,
+};
 
 struct LegProblem {
     /// Time the callbacks (costs two clock reads per call: `bench` only).
@@ -38,7 +40,12 @@ impl LegProblem {
     fn moduli(&self, t: f64) -> Moduli {
         let [k_protractor, k_retractor] = self.pairs[0].moduli(t);
         let [k_levator, k_depressor] = self.pairs[1].moduli(t);
-        Moduli { k_protractor, k_retractor, k_levator, k_depressor }
+        Moduli {
+            k_protractor,
+            k_retractor,
+            k_levator,
+            k_depressor,
+        }
     }
 }
 
@@ -60,7 +67,11 @@ impl OdeProblem for LegProblem {
     fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
         let start = self.profile.then(std::time::Instant::now);
         for i in 0..4 {
-            g[i] = if self.mn_roots { y[self.mn_v[i]] - self.spike_threshold } else { 1.0 };
+            g[i] = if self.mn_roots {
+                y[self.mn_v[i]] - self.spike_threshold
+            } else {
+                1.0
+            };
         }
         g[4] = y[self.beta] - self.beta_trigger;
         if let Some(s) = start {
@@ -75,7 +86,8 @@ impl OdeProblem for LegProblem {
     }
     fn jacobian(&mut self, t: f64, y: &[f64], values: &mut [f64]) {
         let k = self.moduli(t);
-        self.leg.jacobian(&self.jacobian, y, &self.levels, &k, values);
+        self.leg
+            .jacobian(&self.jacobian, y, &self.levels, &k, values);
     }
 }
 
@@ -89,7 +101,12 @@ pub struct Monolithic {
 }
 
 impl Monolithic {
-    pub fn new(setup: &Setup<'_>, options: &Options, onsets: OnsetDetection, profile: bool) -> Result<Self, RunError> {
+    pub fn new(
+        setup: &Setup<'_>,
+        options: &Options,
+        onsets: OnsetDetection,
+        profile: bool,
+    ) -> Result<Self, RunError> {
         let leg = setup.leg.clone();
         let mn_v = setup.mn.map(|i| leg.network.offsets[i]);
         let model = &setup.scenario.model;
@@ -111,7 +128,12 @@ impl Monolithic {
         let mut options = options.clone();
         options.root_directions = Some(vec![1, 1, 1, 1, 0]);
         let ode = Integrator::new(problem, 0.0, &setup.y0, &options)?;
-        Ok(Monolithic { ode, filter: OnsetFilter::new(model.coupling.ap_duration), onsets, prev_v: mn_v.map(|o| setup.y0[o]) })
+        Ok(Monolithic {
+            ode,
+            filter: OnsetFilter::new(model.coupling.ap_duration),
+            onsets,
+            prev_v: mn_v.map(|o| setup.y0[o]),
+        })
     }
 
     /// An accepted onset drives its pair's muscles from `t` on.
@@ -135,7 +157,12 @@ impl Integration for Monolithic {
         true
     }
 
-    fn step(&mut self, limit: f64, grid: &OutputGrid, report: &mut StepReport) -> Result<(), RunError> {
+    fn step(
+        &mut self,
+        limit: f64,
+        grid: &OutputGrid,
+        report: &mut StepReport,
+    ) -> Result<(), RunError> {
         // Set every time: CVODE forgets a stop time once it reaches it.
         self.ode.set_stop_time(limit)?;
         // CVODE takes tout only for its first step size after a (re)start;
@@ -149,14 +176,19 @@ impl Integration for Monolithic {
         let mut restart = false;
         // Rows at the output times passed, read from the step's interpolant.
         for t in grid.times_until(reached) {
-            let y = if time_eq(t, reached) || t > reached { self.ode.state() } else { self.ode.dky(t, 0)? };
+            let y = if time_eq(t, reached) || t > reached {
+                self.ode.state()
+            } else {
+                self.ode.dky(t, 0)?
+            };
             report.rows.y.extend_from_slice(y);
             report.rows.t.push(t);
             report.rows.k.push(self.ode.problem().moduli(t));
             if self.onsets == OnsetDetection::OutputSteps {
                 // The paper's scheme: an onset is seen at the first output step
                 // above threshold and dated there; the step ends there.
-                let (mn_v, threshold) = (self.ode.problem().mn_v, self.ode.problem().spike_threshold);
+                let (mn_v, threshold) =
+                    (self.ode.problem().mn_v, self.ode.problem().spike_threshold);
                 let row = report.rows.len() - 1;
                 let mut found = false;
                 for (i, &o) in mn_v.iter().enumerate() {
@@ -203,7 +235,10 @@ impl Integration for Monolithic {
     }
 
     fn stats(&self) -> Result<Vec<InstanceStats>, RunError> {
-        Ok(vec![InstanceStats { name: "leg".into(), stats: self.ode.stats()? }])
+        Ok(vec![InstanceStats {
+            name: "leg".into(),
+            stats: self.ode.stats()?,
+        }])
     }
 
     fn warnings(&self) -> Vec<String> {

@@ -97,9 +97,17 @@ pub fn simulate(net: &Network, run: &Run<'_>, options: &Options) -> Result<Trace
     assert_eq!(run.levels.len(), net.inputs.len(), "one level per input");
     let mut switches = run.switches.clone();
     switches.sort_by(|a, b| a.t.total_cmp(&b.t));
-    let problem = NetworkProblem { net, levels: run.levels.clone(), probes: run.probes };
+    let problem = NetworkProblem {
+        net,
+        levels: run.levels.clone(),
+        probes: run.probes,
+    };
     let mut ode = Integrator::new(problem, 0.0, &run.y0, options)?;
-    let mut trace = Trace { crossings: Vec::new(), samples: Vec::new(), stats: Stats::default() };
+    let mut trace = Trace {
+        crossings: Vec::new(),
+        samples: Vec::new(),
+        stats: Stats::default(),
+    };
     let mut queue = EventQueue::default();
     queue.push(run.t_end, Event::End);
     for (index, s) in switches.iter().enumerate() {
@@ -108,7 +116,11 @@ pub fn simulate(net: &Network, run: &Run<'_>, options: &Options) -> Result<Trace
         }
     }
     // Open-loop samples stay on the grid (the calibration's metrics assume it).
-    let mut grid = run.sample_dt.map(|dt| OutputGrid { dt, next: 1, end: f64::INFINITY });
+    let mut grid = run.sample_dt.map(|dt| OutputGrid {
+        dt,
+        next: 1,
+        end: f64::INFINITY,
+    });
     if grid.is_some() {
         trace.samples.push((0.0, run.y0.clone()));
     }
@@ -129,28 +141,45 @@ pub fn simulate(net: &Network, run: &Run<'_>, options: &Options) -> Result<Trace
         if let Some(g) = grid.as_mut() {
             let times: Vec<f64> = g.times_until(reached).collect();
             for ts in times {
-                let y = if time_eq(ts, reached) || ts > reached { ode.state().to_vec() } else { ode.dky(ts, 0)?.to_vec() };
+                let y = if time_eq(ts, reached) || ts > reached {
+                    ode.state().to_vec()
+                } else {
+                    ode.dky(ts, 0)?.to_vec()
+                };
                 trace.samples.push((ts, y));
                 g.next += 1;
             }
         }
         if let Status::Root(info) = &status {
             for (probe, &dir) in info.iter().enumerate().filter(|(_, d)| **d != 0) {
-                queue.push(reached, Event::Crossing { probe, rising: dir > 0 });
+                queue.push(
+                    reached,
+                    Event::Crossing {
+                        probe,
+                        rising: dir > 0,
+                    },
+                );
             }
         }
         let mut switched = false;
         let mut done = false;
         while let Some((_, event)) = queue.pop_until(reached) {
             match event {
-                Event::Crossing { probe, rising } => trace.crossings.push(Crossing { probe, t: reached, rising, state: ode.state().to_vec() }),
+                Event::Crossing { probe, rising } => trace.crossings.push(Crossing {
+                    probe,
+                    t: reached,
+                    rising,
+                    state: ode.state().to_vec(),
+                }),
                 Event::Switch { index } => {
                     let s = switches[index];
                     ode.problem_mut().levels[s.input] = s.level;
                     switched = true;
                 }
                 Event::End => done = true,
-                _ => unreachable!("only switches, crossings and the end are queued in an open-loop run"),
+                _ => unreachable!(
+                    "only switches, crossings and the end are queued in an open-loop run"
+                ),
             }
         }
         if done {

@@ -21,7 +21,10 @@
 //! from their states at the step start. All restart there with the trigger
 //! switched. Nothing is approximated beyond each instance's own tolerance.
 
-use crate::cvode::{CvodeError, Integrator, JacobianSource, LinearSolverKind, OdeProblem, Options, SparsityPattern, Status};
+use crate::cvode::{
+    CvodeError, Integrator, JacobianSource, LinearSolverKind, OdeProblem, Options, SparsityPattern,
+    Status,
+};
 use crate::model::Mechanics;
 use crate::system::coupling::PairCoupling;
 use crate::system::jacobian::JacobianLayout;
@@ -30,8 +33,8 @@ use crate::system::mechanics;
 use crate::system::network::{Cell, Network};
 
 use super::closed_loop::{OnsetDetection, RunError, MOTONEURONS};
-use super::driver::{time_eq, InstanceStats, Integration, OutputGrid, Setup, StepReport};
 use super::driver::{side_of, OnsetFilter};
+use super::driver::{time_eq, InstanceStats, Integration, OutputGrid, Setup, StepReport};
 
 /// How far the network runs ahead by default [ms] (README: 2–20 ms cost
 /// within 6 % of each other).
@@ -65,7 +68,11 @@ impl PartitionOptions {
     pub fn from_base(base: &Options) -> Self {
         // The 4- and 2-state instances have no analytic Jacobian: Newton
         // there uses dense LU on difference quotients.
-        let small = Options { linear_solver: LinearSolverKind::Dense, jacobian: JacobianSource::FiniteDifference, ..base.clone() };
+        let small = Options {
+            linear_solver: LinearSolverKind::Dense,
+            jacobian: JacobianSource::FiniteDifference,
+            ..base.clone()
+        };
         PartitionOptions {
             network: base.scaled(0.01),
             motoneurons: small.clone(),
@@ -95,7 +102,10 @@ struct Pieces {
 
 impl Pieces {
     fn all(dim: usize) -> Self {
-        Pieces { components: (0..dim).collect(), ..Default::default() }
+        Pieces {
+            components: (0..dim).collect(),
+            ..Default::default()
+        }
     }
 
     fn clear(&mut self) {
@@ -105,7 +115,11 @@ impl Pieces {
     }
 
     /// Appends the leader's last step, from `t_lo` to its end.
-    fn push<P: OdeProblem>(&mut self, t_lo: f64, ode: &mut Integrator<P>) -> Result<(), CvodeError> {
+    fn push<P: OdeProblem>(
+        &mut self,
+        t_lo: f64,
+        ode: &mut Integrator<P>,
+    ) -> Result<(), CvodeError> {
         let t_n = ode.internal_time()?;
         let order = ode.last_order()?;
         let offset = self.coeffs.len();
@@ -128,8 +142,19 @@ impl Pieces {
     /// A copy holding only `components` (leader indices).
     fn select(&self, components: &[usize]) -> Pieces {
         let m = self.components.len();
-        let pos: Vec<usize> = components.iter().map(|j| self.components.iter().position(|x| x == j).expect("a kept component")).collect();
-        let mut out = Pieces { components: components.to_vec(), ..Default::default() };
+        let pos: Vec<usize> = components
+            .iter()
+            .map(|j| {
+                self.components
+                    .iter()
+                    .position(|x| x == j)
+                    .expect("a kept component")
+            })
+            .collect();
+        let mut out = Pieces {
+            components: components.to_vec(),
+            ..Default::default()
+        };
         for &(lo, t_n, order, offset) in &self.spans {
             let new_offset = out.coeffs.len();
             for k in 0..=order {
@@ -198,7 +223,8 @@ impl OdeProblem for NetworkProblem {
     }
     fn jacobian(&mut self, _t: f64, y: &[f64], values: &mut [f64]) {
         values.fill(0.0);
-        self.net.add_jacobian(&self.jacobian, 0, y, &self.levels, values);
+        self.net
+            .add_jacobian(&self.jacobian, 0, y, &self.levels, values);
     }
 }
 
@@ -225,7 +251,11 @@ impl OdeProblem for MnProblem {
         1
     }
     fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
-        g[0] = if self.roots { y[0] - self.threshold } else { 1.0 };
+        g[0] = if self.roots {
+            y[0] - self.threshold
+        } else {
+            1.0
+        };
     }
     fn component_units(&self) -> Option<&[&'static str]> {
         Some(&self.units)
@@ -309,7 +339,11 @@ fn units_of(n: usize) -> Vec<&'static str> {
 }
 
 impl Partitioned {
-    pub fn new(setup: &Setup<'_>, options: &PartitionOptions, onsets: OnsetDetection) -> Result<Self, RunError> {
+    pub fn new(
+        setup: &Setup<'_>,
+        options: &PartitionOptions,
+        onsets: OnsetDetection,
+    ) -> Result<Self, RunError> {
         let net = &setup.leg.network;
         let split = net.split(&setup.mn).map_err(RunError::Partition)?;
         let leader = split.leader.clone();
@@ -327,7 +361,17 @@ impl Partitioned {
         }
         let units = leader.state_names().into_iter().map(|(_, u)| u).collect();
         let jacobian = leader.jacobian_layout();
-        let network = Integrator::new(NetworkProblem { net: leader, levels: setup.levels.clone(), units, jacobian }, 0.0, &y_net, &options.network)?;
+        let network = Integrator::new(
+            NetworkProblem {
+                net: leader,
+                levels: setup.levels.clone(),
+                units,
+                jacobian,
+            },
+            0.0,
+            &y_net,
+            &options.network,
+        )?;
         let model = &setup.scenario.model;
         let mut mn_options = options.motoneurons.clone();
         mn_options.root_directions = Some(vec![1]);
@@ -335,7 +379,11 @@ impl Partitioned {
         let mut mns = Vec::new();
         let mut mn_sources = Vec::new();
         for (k, mut cell) in split.cells.into_iter().enumerate() {
-            let mut sources: Vec<usize> = cell.synapses.iter().flat_map(|s| std::iter::once(s.pre).chain(s.gate.map(|g| g.0))).collect();
+            let mut sources: Vec<usize> = cell
+                .synapses
+                .iter()
+                .flat_map(|s| std::iter::once(s.pre).chain(s.gate.map(|g| g.0)))
+                .collect();
             sources.sort_unstable();
             sources.dedup();
             // From leader offsets to positions in `sources`, which is what the
@@ -357,14 +405,28 @@ impl Partitioned {
                 threshold: model.coupling.spike_threshold,
                 roots: onsets == OnsetDetection::Roots,
             };
-            mns.push(Integrator::new(problem, 0.0, &setup.y0[mn_full[k]..mn_full[k] + n], &mn_options)?);
+            mns.push(Integrator::new(
+                problem,
+                0.0,
+                &setup.y0[mn_full[k]..mn_full[k] + n],
+                &mn_options,
+            )?);
         }
         let alpha = setup.leg.alpha_index();
         let joint = |levation: bool, pair: &PairCoupling, y: &[f64]| {
-            let problem = JointProblem { levation, restart_at_onsets: options.restart_joints_at_onsets, mechanics: model.mechanics, pair: pair.clone(), trigger_angle: model.mechanics.ld.beta_trigger };
+            let problem = JointProblem {
+                levation,
+                restart_at_onsets: options.restart_joints_at_onsets,
+                mechanics: model.mechanics,
+                pair: pair.clone(),
+                trigger_angle: model.mechanics.ld.beta_trigger,
+            };
             Integrator::new(problem, 0.0, y, &options.joints)
         };
-        let joints = [joint(false, &setup.pr, &setup.y0[alpha..alpha + 2])?, joint(true, &setup.ld, &setup.y0[alpha + 2..alpha + 4])?];
+        let joints = [
+            joint(false, &setup.pr, &setup.y0[alpha..alpha + 2])?,
+            joint(true, &setup.ld, &setup.y0[alpha + 2..alpha + 4])?,
+        ];
         Ok(Partitioned {
             network,
             mns,
@@ -390,16 +452,29 @@ impl Partitioned {
         report.rows.y.resize(base + report.rows.n, 0.0);
         self.pieces.state(t, &mut self.scratch);
         for &(full, lead, len) in &self.network_map {
-            report.rows.y[base + full..base + full + len].copy_from_slice(&self.scratch[lead..lead + len]);
+            report.rows.y[base + full..base + full + len]
+                .copy_from_slice(&self.scratch[lead..lead + len]);
         }
         report.rows.t.push(t);
-        report.rows.k.push(Moduli { k_protractor: 0.0, k_retractor: 0.0, k_levator: 0.0, k_depressor: 0.0 });
+        report.rows.k.push(Moduli {
+            k_protractor: 0.0,
+            k_retractor: 0.0,
+            k_levator: 0.0,
+            k_depressor: 0.0,
+        });
         Ok(())
     }
 
     /// Brings motoneuron `k` from the step start to `until`, recording its
     /// onsets and (if `rows`) its states at the output times.
-    fn follow_mn(&mut self, k: usize, until: f64, times: &[f64], report: &mut StepReport, rows: bool) -> Result<(), RunError> {
+    fn follow_mn(
+        &mut self,
+        k: usize,
+        until: f64,
+        times: &[f64],
+        report: &mut StepReport,
+        rows: bool,
+    ) -> Result<(), RunError> {
         let ode = &mut self.mns[k];
         ode.set_stop_time(until)?;
         let off = self.mn_full[k];
@@ -448,10 +523,20 @@ impl Partitioned {
     /// Brings joint `j` (0 PR, 1 LD) from the step start to `until`, applying
     /// its motoneurons' `onsets` (sorted) as it passes them. Returns the time
     /// of a trigger crossing (LD only), where the joint stops.
-    fn follow_joint(&mut self, j: usize, until: f64, onsets: &[(usize, f64)], times: &[f64], report: &mut StepReport) -> Result<Option<(f64, bool)>, RunError> {
+    fn follow_joint(
+        &mut self,
+        j: usize,
+        until: f64,
+        onsets: &[(usize, f64)],
+        times: &[f64],
+        report: &mut StepReport,
+    ) -> Result<Option<(f64, bool)>, RunError> {
         let ode = &mut self.joints[j];
         let off = self.alpha + 2 * j;
-        let mut pending = onsets.iter().filter(|(mn, _)| side_of(*mn).0 == j).peekable();
+        let mut pending = onsets
+            .iter()
+            .filter(|(mn, _)| side_of(*mn).0 == j)
+            .peekable();
         let mut row = times.iter().enumerate().peekable();
         loop {
             let t = ode.time();
@@ -459,7 +544,12 @@ impl Partitioned {
                 return Ok(None);
             }
             let next_onset = pending.peek().map_or(f64::INFINITY, |&&(_, ts)| ts);
-            let next_ap_end = ode.problem().pair.next_ap_end(t).filter(|&e| !time_eq(e, t)).unwrap_or(f64::INFINITY);
+            let next_ap_end = ode
+                .problem()
+                .pair
+                .next_ap_end(t)
+                .filter(|&e| !time_eq(e, t))
+                .unwrap_or(f64::INFINITY);
             let seg_end = next_onset.min(next_ap_end).min(until);
             if !time_eq(seg_end, t) {
                 ode.set_stop_time(seg_end)?;
@@ -477,7 +567,8 @@ impl Partitioned {
                     if let Some(&(r, &t_out)) = row.peek() {
                         if time_eq(t_ret, t_out) {
                             let n = report.rows.n;
-                            report.rows.y[r * n + off..r * n + off + 2].copy_from_slice(ode.state());
+                            report.rows.y[r * n + off..r * n + off + 2]
+                                .copy_from_slice(ode.state());
                             let [k1, k2] = ode.problem().pair.moduli(t_out);
                             let k = &mut report.rows.k[r];
                             if j == 0 {
@@ -534,13 +625,22 @@ impl Partitioned {
         Ok(())
     }
 
-    fn rewind_pr(&mut self, t: f64, start: f64, snap: &Snapshot, onsets: &[(usize, f64)]) -> Result<(), RunError> {
+    fn rewind_pr(
+        &mut self,
+        t: f64,
+        start: f64,
+        snap: &Snapshot,
+        onsets: &[(usize, f64)],
+    ) -> Result<(), RunError> {
         if let Ok(y) = self.joints[0].dky(t, 0) {
             let y = y.to_vec();
             self.joints[0].reinit(t, &y)?;
             return Ok(());
         }
-        self.joints[0].problem_mut().pair = snap.pair.clone().expect("the PR snapshot holds its coupling");
+        self.joints[0].problem_mut().pair = snap
+            .pair
+            .clone()
+            .expect("the PR snapshot holds its coupling");
         self.joints[0].reinit(start, &snap.y)?;
         let mut scratch = StepReport::default();
         let before: Vec<(usize, f64)> = onsets.iter().copied().filter(|&(_, ts)| ts <= t).collect();
@@ -559,7 +659,12 @@ impl Integration for Partitioned {
         false
     }
 
-    fn step(&mut self, limit: f64, grid: &OutputGrid, report: &mut StepReport) -> Result<(), RunError> {
+    fn step(
+        &mut self,
+        limit: f64,
+        grid: &OutputGrid,
+        report: &mut StepReport,
+    ) -> Result<(), RunError> {
         let start = self.t;
         self.fresh = false;
         // The network leads by up to `lead`, step by step, keeping each step.
@@ -585,8 +690,16 @@ impl Integration for Partitioned {
             self.network_row(t, report)?;
         }
         let (filter_at_start, prev_v_at_start) = (self.filter, self.prev_v);
-        let snaps: Vec<Snapshot> = (0..4).map(|k| Snapshot { y: self.mns[k].state().to_vec(), pair: None }).collect();
-        let pr_snap = Snapshot { y: self.joints[0].state().to_vec(), pair: Some(self.joints[0].problem().pair.clone()) };
+        let snaps: Vec<Snapshot> = (0..4)
+            .map(|k| Snapshot {
+                y: self.mns[k].state().to_vec(),
+                pair: None,
+            })
+            .collect();
+        let pr_snap = Snapshot {
+            y: self.joints[0].state().to_vec(),
+            pair: Some(self.joints[0].problem().pair.clone()),
+        };
         for k in 0..4 {
             self.follow_mn(k, reached, &times, report, true)?;
         }
@@ -596,7 +709,9 @@ impl Integration for Partitioned {
         if let Some((t_star, on)) = self.follow_joint(1, reached, &onsets, &times, report)? {
             // Cut the step at the crossing: what lies before it stands.
             report.rows.truncate_after(t_star);
-            report.onsets.retain(|&(_, ts)| ts <= t_star || time_eq(ts, t_star));
+            report
+                .onsets
+                .retain(|&(_, ts)| ts <= t_star || time_eq(ts, t_star));
             report.crossing = Some(on);
             for (k, snap) in snaps.iter().enumerate() {
                 self.rewind_mn(k, t_star, start, snap)?;
@@ -620,9 +735,13 @@ impl Integration for Partitioned {
                 if time_eq(report.rows.t[last], t_star) {
                     // A row at the crossing itself: the LD joint stopped there first.
                     let off = self.alpha + 2;
-                    report.rows.y[last * n + off..last * n + off + 2].copy_from_slice(self.joints[1].state());
+                    report.rows.y[last * n + off..last * n + off + 2]
+                        .copy_from_slice(self.joints[1].state());
                     let [k1, k2] = self.joints[1].problem().pair.moduli(t_star);
-                    (report.rows.k[last].k_levator, report.rows.k[last].k_depressor) = (k1, k2);
+                    (
+                        report.rows.k[last].k_levator,
+                        report.rows.k[last].k_depressor,
+                    ) = (k1, k2);
                 }
             }
             reached = t_star;
@@ -658,16 +777,33 @@ impl Integration for Partitioned {
     fn moduli(&self, t: f64) -> Moduli {
         let [k_protractor, k_retractor] = self.joints[0].problem().pair.moduli(t);
         let [k_levator, k_depressor] = self.joints[1].problem().pair.moduli(t);
-        Moduli { k_protractor, k_retractor, k_levator, k_depressor }
+        Moduli {
+            k_protractor,
+            k_retractor,
+            k_levator,
+            k_depressor,
+        }
     }
 
     fn stats(&self) -> Result<Vec<InstanceStats>, RunError> {
-        let mut out = vec![InstanceStats { name: "network".into(), stats: self.network.stats()? }];
+        let mut out = vec![InstanceStats {
+            name: "network".into(),
+            stats: self.network.stats()?,
+        }];
         for (k, m) in self.mns.iter().enumerate() {
-            out.push(InstanceStats { name: MOTONEURONS[k].into(), stats: m.stats()? });
+            out.push(InstanceStats {
+                name: MOTONEURONS[k].into(),
+                stats: m.stats()?,
+            });
         }
-        out.push(InstanceStats { name: "joint_pr".into(), stats: self.joints[0].stats()? });
-        out.push(InstanceStats { name: "joint_ld".into(), stats: self.joints[1].stats()? });
+        out.push(InstanceStats {
+            name: "joint_pr".into(),
+            stats: self.joints[0].stats()?,
+        });
+        out.push(InstanceStats {
+            name: "joint_ld".into(),
+            stats: self.joints[1].stats()?,
+        });
         Ok(out)
     }
 

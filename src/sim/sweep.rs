@@ -81,10 +81,30 @@ impl SweepSpec {
         let m = &model.mechanics;
         let mu = &model.muscles;
         let (start, target, pair, b_v): (f64, f64, &StationaryPair, f64) = match kind {
-            SweepKind::PrStance => (m.pr.alpha_protracted, m.pr.alpha_retracted, &mu.pr_retracted, m.pr.b_v),
-            SweepKind::PrSwing => (m.pr.alpha_retracted, m.pr.alpha_protracted, &mu.pr_protracted, m.pr.b_v),
-            SweepKind::LdUp => (m.ld.beta_depressed, m.ld.beta_levated, &mu.ld_levated, m.ld.b_v),
-            SweepKind::LdDown => (m.ld.beta_levated, m.ld.beta_depressed, &mu.ld_depressed, m.ld.b_v),
+            SweepKind::PrStance => (
+                m.pr.alpha_protracted,
+                m.pr.alpha_retracted,
+                &mu.pr_retracted,
+                m.pr.b_v,
+            ),
+            SweepKind::PrSwing => (
+                m.pr.alpha_retracted,
+                m.pr.alpha_protracted,
+                &mu.pr_protracted,
+                m.pr.b_v,
+            ),
+            SweepKind::LdUp => (
+                m.ld.beta_depressed,
+                m.ld.beta_levated,
+                &mu.ld_levated,
+                m.ld.b_v,
+            ),
+            SweepKind::LdDown => (
+                m.ld.beta_levated,
+                m.ld.beta_depressed,
+                &mu.ld_depressed,
+                m.ld.b_v,
+            ),
         };
         let k_second = match moduli {
             Moduli::Printed => pair.k_second,
@@ -176,7 +196,13 @@ pub fn output_times(t_end: f64, dt: f64) -> Vec<f64> {
 }
 
 /// Runs one sweep from rest, sampling every `dt_ms`.
-pub fn run(model: &Model, kind: SweepKind, moduli: Moduli, dt_ms: f64, options: &Options) -> Result<SweepResult, cvode::CvodeError> {
+pub fn run(
+    model: &Model,
+    kind: SweepKind,
+    moduli: Moduli,
+    dt_ms: f64,
+    options: &Options,
+) -> Result<SweepResult, cvode::CvodeError> {
     let spec = SweepSpec::from_model(model, kind, moduli);
     let rhs = sweep_rhs(model, &spec);
     let eval = rhs.clone();
@@ -199,11 +225,15 @@ pub fn run(model: &Model, kind: SweepKind, moduli: Moduli, dt_ms: f64, options: 
         });
     }
     let last = *samples.last().expect("at least t = 0 and T_sw");
-    let peak = samples.iter().map(|s| s.velocity_deg_per_s.abs()).fold(0.0, f64::max);
+    let peak = samples
+        .iter()
+        .map(|s| s.velocity_deg_per_s.abs())
+        .fold(0.0, f64::max);
     Ok(SweepResult {
         spec,
         angle_at_t_sw_deg: last.angle_deg,
-        relative_error_percent: 100.0 * (last.angle_deg - spec.target_deg).abs() / spec.target_deg.abs(),
+        relative_error_percent: 100.0 * (last.angle_deg - spec.target_deg).abs()
+            / spec.target_deg.abs(),
         velocity_at_t_sw_deg_per_s: last.velocity_deg_per_s,
         acceleration_at_t_sw_deg_per_s2: last.acceleration_deg_per_s2,
         peak_velocity_deg_per_s: peak,

@@ -33,10 +33,34 @@ use super::openloop::{simulate, Run, Switch};
 /// mirror-symmetric). Starts: round values inside the region where a
 /// plateau exists at all (found by a scan, see the README).
 pub const IN_KNOBS: [Knob; 4] = [
-    Knob { label: "neurons[IN1, IN2].parameters.g_NaP", unit: "nS", start: 10.0, fd_step: 2.0, target: KnobTarget::NeuronParameter(&["IN1", "IN2"], "g_NaP") },
-    Knob { label: "neurons[IN1, IN2].parameters.theta_h", unit: "mV", start: -40.0, fd_step: 2.0, target: KnobTarget::NeuronParameter(&["IN1", "IN2"], "theta_h") },
-    Knob { label: "neurons[IN1, IN2].parameters.sigma_h", unit: "mV", start: 10.0, fd_step: 1.0, target: KnobTarget::NeuronParameter(&["IN1", "IN2"], "sigma_h") },
-    Knob { label: "neurons[IN1, IN2].parameters.tau_h_max", unit: "ms", start: 400.0, fd_step: 0.25, target: KnobTarget::NeuronParameter(&["IN1", "IN2"], "tau_h_max") },
+    Knob {
+        label: "neurons[IN1, IN2].parameters.g_NaP",
+        unit: "nS",
+        start: 10.0,
+        fd_step: 2.0,
+        target: KnobTarget::NeuronParameter(&["IN1", "IN2"], "g_NaP"),
+    },
+    Knob {
+        label: "neurons[IN1, IN2].parameters.theta_h",
+        unit: "mV",
+        start: -40.0,
+        fd_step: 2.0,
+        target: KnobTarget::NeuronParameter(&["IN1", "IN2"], "theta_h"),
+    },
+    Knob {
+        label: "neurons[IN1, IN2].parameters.sigma_h",
+        unit: "mV",
+        start: 10.0,
+        fd_step: 1.0,
+        target: KnobTarget::NeuronParameter(&["IN1", "IN2"], "sigma_h"),
+    },
+    Knob {
+        label: "neurons[IN1, IN2].parameters.tau_h_max",
+        unit: "ms",
+        start: 400.0,
+        fd_step: 0.25,
+        target: KnobTarget::NeuronParameter(&["IN1", "IN2"], "tau_h_max"),
+    },
 ];
 
 /// The stance whose start the bench commands follow: the first one after
@@ -66,19 +90,32 @@ const DT: f64 = 0.5;
 
 /// β-trigger switches (t [ms], on) of forward walking in closed loop, up
 /// to `t_end` (the scenario's start posture).
-pub fn trigger_schedule(scenario: &Scenario, t_end: f64, options: &Options) -> Result<Vec<(f64, bool)>, RunError> {
+pub fn trigger_schedule(
+    scenario: &Scenario,
+    t_end: f64,
+    options: &Options,
+) -> Result<Vec<(f64, bool)>, RunError> {
     let mut s = scenario.clone();
     s.file.t_end_ms = t_end;
     s.file.commands.truncate(1);
     s.file.commands[0].direction = Direction::Forward;
-    let config = RunConfig { t_end, dt: 5.0, onsets: OnsetDetection::Roots, options: options.clone(), keep_events: true, profile: false, partition: None };
+    let config = RunConfig {
+        t_end,
+        dt: 5.0,
+        onsets: OnsetDetection::Roots,
+        options: options.clone(),
+        keep_events: true,
+        profile: false,
+        partition: None,
+    };
     Ok(closed_loop::run(&s, &config, |_| Ok(()))?.trigger_changes)
 }
 
 /// The schedule for `file`: forward walking from the default posture (as
 /// `models/forward.json`) at rtol = atol = 1e-7, long enough for the bench.
 pub fn schedule_for(file: &ModelFile, label: &str) -> Result<Vec<(f64, bool)>, CalibrationError> {
-    let text = serde_json::to_string(file).map_err(|e| CalibrationError::Missing(format!("a serialisable model ({e})")))?;
+    let text = serde_json::to_string(file)
+        .map_err(|e| CalibrationError::Missing(format!("a serialisable model ({e})")))?;
     let model = crate::model::parse(&text, label)?;
     let t_end = schedule_length();
     let scenario = Scenario::default_for(model, None, text, t_end);
@@ -95,7 +132,10 @@ pub fn schedule_for(file: &ModelFile, label: &str) -> Result<Vec<(f64, bool)>, C
 
 /// The stance onset the bench commands follow.
 pub fn bench_stance(schedule: &[(f64, bool)]) -> Option<f64> {
-    schedule.iter().find(|&&(t, on)| on && t > BENCH_STANCE_AFTER_MS).map(|&(t, _)| t)
+    schedule
+        .iter()
+        .find(|&&(t, on)| on && t > BENCH_STANCE_AFTER_MS)
+        .map(|&(t, _)| t)
 }
 
 /// Time needed from the schedule: up to the end of the bench runs [ms].
@@ -122,43 +162,113 @@ struct Bench {
 impl Bench {
     fn new(file: &ModelFile, label: &str) -> Result<Bench, CalibrationError> {
         let full = network::lower(file, label)?;
-        let keep: Vec<bool> = full.kinds.iter().map(|&k| k != NeuronKind::Motoneuron).collect();
+        let keep: Vec<bool> = full
+            .kinds
+            .iter()
+            .map(|&k| k != NeuronKind::Motoneuron)
+            .collect();
         let missing = |what: &str| CalibrationError::Missing(what.to_string());
         let release = |pre: &str, post: &str| -> Result<(f64, f64), CalibrationError> {
-            let (a, b) = (full.neuron(pre).ok_or_else(|| missing(pre))?, full.neuron(post).ok_or_else(|| missing(post))?);
-            full.synapses.iter().find(|s| s.pre == a && s.post == b).map(|s| (s.theta, s.sigma)).ok_or_else(|| missing(&format!("the synapse {pre} -> {post}")))
+            let (a, b) = (
+                full.neuron(pre).ok_or_else(|| missing(pre))?,
+                full.neuron(post).ok_or_else(|| missing(post))?,
+            );
+            full.synapses
+                .iter()
+                .find(|s| s.pre == a && s.post == b)
+                .map(|s| (s.theta, s.sigma))
+                .ok_or_else(|| missing(&format!("the synapse {pre} -> {post}")))
         };
         let release = [release("IN1", "MN_pro")?, release("IN2", "MN_ret")?];
         let net = full.subnetwork(&keep);
-        let state = |n: &str| net.neuron(n).map(|i| net.offsets[i]).ok_or_else(|| missing(n));
+        let state = |n: &str| {
+            net.neuron(n)
+                .map(|i| net.offsets[i])
+                .ok_or_else(|| missing(n))
+        };
         let idx = [state("C1")?, state("C2")?, state("IN1")?, state("IN2")?];
-        let input = |n: &str| net.input(n).ok_or_else(|| missing(&format!("a drive with input \"{n}\"")));
-        let inputs = [input("beta_trigger")?, input("forward")?, input("backward")?];
-        Ok(Bench { net, idx, release, inputs })
+        let input = |n: &str| {
+            net.input(n)
+                .ok_or_else(|| missing(&format!("a drive with input \"{n}\"")))
+        };
+        let inputs = [
+            input("beta_trigger")?,
+            input("forward")?,
+            input("backward")?,
+        ];
+        Ok(Bench {
+            net,
+            idx,
+            release,
+            inputs,
+        })
     }
 
-    fn run(&self, schedule: &[(f64, bool)], from: Direction, command: Option<f64>, t_end: f64, options: &Options) -> Result<Samples, CalibrationError> {
+    fn run(
+        &self,
+        schedule: &[(f64, bool)],
+        from: Direction,
+        command: Option<f64>,
+        t_end: f64,
+        options: &Options,
+    ) -> Result<Samples, CalibrationError> {
         let [beta, fw, bw] = self.inputs;
         let mut levels = vec![0.0; self.net.inputs.len()];
         // Forward walking starts at β = 30°, below the 38° threshold.
         levels[beta] = 1.0;
         levels[if from == Direction::Forward { fw } else { bw }] = 1.0;
-        let mut switches: Vec<Switch> =
-            schedule.iter().filter(|x| x.0 < t_end).map(|&(t, on)| Switch { t, input: beta, level: if on { 1.0 } else { 0.0 } }).collect();
+        let mut switches: Vec<Switch> = schedule
+            .iter()
+            .filter(|x| x.0 < t_end)
+            .map(|&(t, on)| Switch {
+                t,
+                input: beta,
+                level: if on { 1.0 } else { 0.0 },
+            })
+            .collect();
         if let Some(t) = command {
             let to_forward = from == Direction::Backward;
-            switches.push(Switch { t, input: fw, level: if to_forward { 1.0 } else { 0.0 } });
-            switches.push(Switch { t, input: bw, level: if to_forward { 0.0 } else { 1.0 } });
+            switches.push(Switch {
+                t,
+                input: fw,
+                level: if to_forward { 1.0 } else { 0.0 },
+            });
+            switches.push(Switch {
+                t,
+                input: bw,
+                level: if to_forward { 0.0 } else { 1.0 },
+            });
         }
-        let run = Run { y0: self.net.initial_state(), t_end, levels, switches, probes: &[], sample_dt: Some(DT) };
+        let run = Run {
+            y0: self.net.initial_state(),
+            t_end,
+            levels,
+            switches,
+            probes: &[],
+            sample_dt: Some(DT),
+        };
         let trace = simulate(&self.net, &run, options)?;
-        let mut s = Samples { t: Vec::new(), c1: Vec::new(), c2: Vec::new(), in1: Vec::new(), in2: Vec::new() };
+        let mut s = Samples {
+            t: Vec::new(),
+            c1: Vec::new(),
+            c2: Vec::new(),
+            in1: Vec::new(),
+            in2: Vec::new(),
+        };
         for (t, y) in &trace.samples {
             s.t.push(*t);
             s.c1.push(y[self.idx[0]]);
             s.c2.push(y[self.idx[1]]);
-            s.in1.push(boltzmann(y[self.idx[2]], self.release[0].0, self.release[0].1));
-            s.in2.push(boltzmann(y[self.idx[3]], self.release[1].0, self.release[1].1));
+            s.in1.push(boltzmann(
+                y[self.idx[2]],
+                self.release[0].0,
+                self.release[0].1,
+            ));
+            s.in2.push(boltzmann(
+                y[self.idx[3]],
+                self.release[1].0,
+                self.release[1].1,
+            ));
         }
         Ok(s)
     }
@@ -172,7 +282,9 @@ fn intervals(t: &[f64], on: impl Fn(usize) -> bool) -> Vec<(f64, f64)> {
 
 /// First time after `t0` at which `release` is below [`OFF_RELEASE`].
 fn off_after(s: &Samples, release: &[f64], t0: f64) -> f64 {
-    (0..s.t.len()).find(|&i| s.t[i] > t0 && release[i] < OFF_RELEASE).map_or(f64::INFINITY, |i| s.t[i] - t0)
+    (0..s.t.len())
+        .find(|&i| s.t[i] > t0 && release[i] < OFF_RELEASE)
+        .map_or(f64::INFINITY, |i| s.t[i] - t0)
 }
 
 /// Steady walking: for every CPG burst after [`STEADY_FROM_MS`], the lag of
@@ -181,7 +293,11 @@ fn off_after(s: &Samples, release: &[f64], t0: f64) -> f64 {
 fn steady(s: &Samples, dir: Direction, to: f64) -> (f64, f64, f64, f64) {
     let c1 = intervals(&s.t, |i| s.c1[i] > s.c2[i]);
     let c2 = intervals(&s.t, |i| s.c2[i] > s.c1[i]);
-    let (drives_in1, drives_in2) = if dir == Direction::Forward { (&c1, &c2) } else { (&c2, &c1) };
+    let (drives_in1, drives_in2) = if dir == Direction::Forward {
+        (&c1, &c2)
+    } else {
+        (&c2, &c1)
+    };
     let (mut on_lag, mut lead, mut off_lag, mut cover): (f64, f64, f64, f64) = (0.0, 0.0, 0.0, 1.0);
     for (bursts, release) in [(drives_in1, &s.in1), (drives_in2, &s.in2)] {
         let active = intervals(&s.t, |i| release[i] > ACTIVE_RELEASE);
@@ -209,14 +325,32 @@ pub struct SwitchBench {
 }
 
 /// Runs the bench on `file` with the trigger `schedule`.
-pub fn evaluate(file: &ModelFile, label: &str, schedule: &[(f64, bool)], options: &Options) -> Result<SwitchBench, CalibrationError> {
+pub fn evaluate(
+    file: &ModelFile,
+    label: &str,
+    schedule: &[(f64, bool)],
+    options: &Options,
+) -> Result<SwitchBench, CalibrationError> {
     let bench = Bench::new(file, label)?;
-    let stance = bench_stance(schedule).ok_or_else(|| CalibrationError::Missing(format!("a stance after {BENCH_STANCE_AFTER_MS} ms in the trigger schedule")))?;
+    let stance = bench_stance(schedule).ok_or_else(|| {
+        CalibrationError::Missing(format!(
+            "a stance after {BENCH_STANCE_AFTER_MS} ms in the trigger schedule"
+        ))
+    })?;
     let t_end = stance + BENCH_AFTER_MS;
     let mut rows = Vec::new();
     let mut margins = Vec::new();
-    let mut check = |rows: &mut Vec<Row>, target: String, value: f64, unit: &str, limit: f64, at_least: bool| {
-        let m = if at_least { (value - limit) / limit.abs().max(0.1) } else { (limit - value) / limit };
+    let mut check = |rows: &mut Vec<Row>,
+                     target: String,
+                     value: f64,
+                     unit: &str,
+                     limit: f64,
+                     at_least: bool| {
+        let m = if at_least {
+            (value - limit) / limit.abs().max(0.1)
+        } else {
+            (limit - value) / limit
+        };
         margins.push(m);
         let req = format!("{} {limit}{unit}", if at_least { ">=" } else { "<=" });
         rows.push(row(target, format!("{value:.3}{unit}"), req, m >= 0.0));
@@ -225,30 +359,88 @@ pub fn evaluate(file: &ModelFile, label: &str, schedule: &[(f64, bool)], options
         let s = bench.run(schedule, dir, None, t_end, options)?;
         let (on, lead, off, cover) = steady(&s, dir, t_end);
         let d = format!("{dir:?}").to_lowercase();
-        check(&mut rows, format!("IN bench, {d} walking: IN1/IN2 onset after their CPG neuron's, worst"), on, " ms", MAX_LAG_MS, false);
-        check(&mut rows, format!("IN bench, {d} walking: IN1/IN2 onset before their CPG neuron's, worst"), lead, " ms", MAX_LEAD_MS, false);
+        check(
+            &mut rows,
+            format!("IN bench, {d} walking: IN1/IN2 onset after their CPG neuron's, worst"),
+            on,
+            " ms",
+            MAX_LAG_MS,
+            false,
+        );
+        check(
+            &mut rows,
+            format!("IN bench, {d} walking: IN1/IN2 onset before their CPG neuron's, worst"),
+            lead,
+            " ms",
+            MAX_LEAD_MS,
+            false,
+        );
         check(&mut rows, format!("IN bench, {d} walking: IN1/IN2 release < {OFF_RELEASE} after their CPG burst, worst"), off, " ms", MAX_LAG_MS, false);
-        check(&mut rows, format!("IN bench, {d} walking: share of each CPG burst with its IN active, least"), cover, "", MIN_COVER, true);
+        check(
+            &mut rows,
+            format!("IN bench, {d} walking: share of each CPG burst with its IN active, least"),
+            cover,
+            "",
+            MIN_COVER,
+            true,
+        );
     }
-    for (from, to) in [(Direction::Backward, Direction::Forward), (Direction::Forward, Direction::Backward)] {
+    for (from, to) in [
+        (Direction::Backward, Direction::Forward),
+        (Direction::Forward, Direction::Backward),
+    ] {
         for delay in BENCH_COMMAND_DELAYS_MS {
             let t_c = stance + delay;
             let s = bench.run(schedule, from, Some(t_c), t_end, options)?;
             // The cut interneuron: IN2 when the new direction is forward
             // (Fig. 11), IN1 when it is backward (Fig. 10); the other one is
             // the interneuron the command connects to C1.
-            let (held, held_name, new, new_name) = if to == Direction::Forward { (&s.in2, "IN2", &s.in1, "IN1") } else { (&s.in1, "IN1", &s.in2, "IN2") };
-            let c1_end = intervals(&s.t, |i| s.c1[i] > s.c2[i]).into_iter().find(|x| x.1 > t_c).map_or(f64::NAN, |x| x.1);
-            let c2_end = intervals(&s.t, |i| s.c2[i] > s.c1[i]).into_iter().find(|x| x.1 > t_c).map_or(f64::NAN, |x| x.1);
-            let hold = (0..s.t.len()).filter(|&i| s.t[i] >= t_c && s.t[i] <= c2_end).map(|i| held[i]).fold(f64::INFINITY, f64::min);
+            let (held, held_name, new, new_name) = if to == Direction::Forward {
+                (&s.in2, "IN2", &s.in1, "IN1")
+            } else {
+                (&s.in1, "IN1", &s.in2, "IN2")
+            };
+            let c1_end = intervals(&s.t, |i| s.c1[i] > s.c2[i])
+                .into_iter()
+                .find(|x| x.1 > t_c)
+                .map_or(f64::NAN, |x| x.1);
+            let c2_end = intervals(&s.t, |i| s.c2[i] > s.c1[i])
+                .into_iter()
+                .find(|x| x.1 > t_c)
+                .map_or(f64::NAN, |x| x.1);
+            let hold = (0..s.t.len())
+                .filter(|&i| s.t[i] >= t_c && s.t[i] <= c2_end)
+                .map(|i| held[i])
+                .fold(f64::INFINITY, f64::min);
             let at = format!("IN bench, {from:?} -> {to:?} {delay} ms into a stance");
             check(&mut rows, format!("{at}: {held_name} release from the command to the end of the next swing, least"), hold, "", ACTIVE_RELEASE, true);
-            check(&mut rows, format!("{at}: {held_name} release < {OFF_RELEASE} after that swing"), off_after(&s, held, c2_end), " ms", MAX_LAG_MS, false);
-            check(&mut rows, format!("{at}: {new_name} release < {OFF_RELEASE} after the stance"), off_after(&s, new, c1_end), " ms", MAX_LAG_MS, false);
+            check(
+                &mut rows,
+                format!("{at}: {held_name} release < {OFF_RELEASE} after that swing"),
+                off_after(&s, held, c2_end),
+                " ms",
+                MAX_LAG_MS,
+                false,
+            );
+            check(
+                &mut rows,
+                format!("{at}: {new_name} release < {OFF_RELEASE} after the stance"),
+                off_after(&s, new, c1_end),
+                " ms",
+                MAX_LAG_MS,
+                false,
+            );
         }
     }
     let margin = margins.iter().copied().fold(f64::INFINITY, f64::min);
-    Ok(SwitchBench { rows, margin: if margin.is_nan() { f64::NEG_INFINITY } else { margin } })
+    Ok(SwitchBench {
+        rows,
+        margin: if margin.is_nan() {
+            f64::NEG_INFINITY
+        } else {
+            margin
+        },
+    })
 }
 
 /// Search steps smaller than this fraction of the first ones end the search.
@@ -277,7 +469,13 @@ pub struct Step3 {
 /// Compass search on [`IN_KNOBS`] from their starts (τ̄_h in log steps),
 /// maximising the bench's smallest margin. Deterministic: the same file and
 /// schedule give the same result.
-pub fn calibrate(file: &ModelFile, label: &str, schedule: &[(f64, bool)], options: &Options, mut log: impl FnMut(&str)) -> Result<Step3, CalibrationError> {
+pub fn calibrate(
+    file: &ModelFile,
+    label: &str,
+    schedule: &[(f64, bool)],
+    options: &Options,
+    mut log: impl FnMut(&str),
+) -> Result<Step3, CalibrationError> {
     let eval = |x: &[f64; 4]| -> Result<(f64, ModelFile), CalibrationError> {
         let values: Vec<f64> = IN_KNOBS.iter().zip(x).map(|(k, &v)| stored(k, v)).collect();
         let f = with_values(file, &IN_KNOBS, &values, "")?;
@@ -287,7 +485,9 @@ pub fn calibrate(file: &ModelFile, label: &str, schedule: &[(f64, bool)], option
     let mut step = IN_KNOBS.map(|k| k.fd_step);
     let mut best = eval(&x)?.0;
     let mut evaluations = 1;
-    log(&format!("  IN1/IN2: start {x:?}: smallest margin {best:.4}"));
+    log(&format!(
+        "  IN1/IN2: start {x:?}: smallest margin {best:.4}"
+    ));
     for _ in 0..MAX_SEARCH_ROUNDS {
         // The eight neighbours, in a fixed order; evaluated side by side
         // (each is a separate open-loop run), chosen in that order, so the
@@ -297,7 +497,11 @@ pub fn calibrate(file: &ModelFile, label: &str, schedule: &[(f64, bool)], option
             for sign in [1.0, -1.0] {
                 let mut y = x;
                 // τ̄_h moves by a factor, the others by a step.
-                y[j] = if IN_KNOBS[j].unit == "ms" { x[j] * (1.0 + step[j]).powf(sign) } else { x[j] + sign * step[j] };
+                y[j] = if IN_KNOBS[j].unit == "ms" {
+                    x[j] * (1.0 + step[j]).powf(sign)
+                } else {
+                    x[j] + sign * step[j]
+                };
                 if IN_KNOBS[j].unit != "mV" && y[j] <= 0.0 {
                     continue;
                 }
@@ -305,8 +509,14 @@ pub fn calibrate(file: &ModelFile, label: &str, schedule: &[(f64, bool)], option
             }
         }
         let margins: Vec<Result<f64, CalibrationError>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = candidates.iter().map(|y| scope.spawn(|| eval(y).map(|r| r.0))).collect();
-            handles.into_iter().map(|h| h.join().expect("a bench evaluation panicked")).collect()
+            let handles: Vec<_> = candidates
+                .iter()
+                .map(|y| scope.spawn(|| eval(y).map(|r| r.0)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("a bench evaluation panicked"))
+                .collect()
         });
         let mut improved = None;
         for (y, m) in candidates.iter().zip(margins) {
@@ -320,7 +530,10 @@ pub fn calibrate(file: &ModelFile, label: &str, schedule: &[(f64, bool)], option
             Some((m, y)) => {
                 best = m;
                 x = y;
-                log(&format!("  IN1/IN2: {:?}: smallest margin {best:.4}", x.map(|v| (v * 1000.0).round() / 1000.0)));
+                log(&format!(
+                    "  IN1/IN2: {:?}: smallest margin {best:.4}",
+                    x.map(|v| (v * 1000.0).round() / 1000.0)
+                ));
             }
             None => {
                 for s in step.iter_mut() {
@@ -339,5 +552,10 @@ pub fn calibrate(file: &ModelFile, label: &str, schedule: &[(f64, bool)], option
     );
     let file = with_values(file, &IN_KNOBS, &values, &source)?;
     let bench = evaluate(&file, label, schedule, options)?;
-    Ok(Step3 { file, values, bench, evaluations })
+    Ok(Step3 {
+        file,
+        values,
+        bench,
+        evaluations,
+    })
 }

@@ -58,8 +58,17 @@ pub struct SwitchReport {
 /// Where the trigger state changes next after t (end of the stance or
 /// swing t falls in), and where the current one began.
 fn phase_bounds(r: &Record, t: f64) -> (f64, f64) {
-    let start = r.trigger_changes.iter().rev().find(|c| c.0 <= t).map_or(0.0, |c| c.0);
-    let end = r.trigger_changes.iter().find(|c| c.0 > t).map_or(f64::INFINITY, |c| c.0);
+    let start = r
+        .trigger_changes
+        .iter()
+        .rev()
+        .find(|c| c.0 <= t)
+        .map_or(0.0, |c| c.0);
+    let end = r
+        .trigger_changes
+        .iter()
+        .find(|c| c.0 > t)
+        .map_or(f64::INFINITY, |c| c.0);
     (start, end)
 }
 
@@ -114,19 +123,24 @@ pub fn report(r: &Record, dt: f64, t_c: f64, to: Direction, in2_release: &[f64])
     let transition = established - t_c;
 
     let (phase_start, phase_end) = phase_bounds(r, t_c);
-    let next_ret_burst = bursts(ret).into_iter().find(|b| b[0] >= phase_end).map_or(f64::INFINITY, |b| b[0]);
-    let (prev_start, prev_end) = (phase_start - period_before, phase_bounds(r, phase_start - period_before + 1.0).1);
+    let next_ret_burst = bursts(ret)
+        .into_iter()
+        .find(|b| b[0] >= phase_end)
+        .map_or(f64::INFINITY, |b| b[0]);
+    let (prev_start, prev_end) = (
+        phase_start - period_before,
+        phase_bounds(r, phase_start - period_before + 1.0).1,
+    );
     // IN2 "stays active across the switch" (Fig. 11): from the command
     // through the next phase, where the other CPG neuron takes it over,
     // up to the onset of the phase after that.
     let next_phase_end = phase_bounds(r, phase_end + 1.0).1;
-    let in2_min = r
-        .t
-        .iter()
-        .zip(in2_release)
-        .filter(|(t, _)| **t >= t_c && **t < next_phase_end)
-        .map(|(_, v)| *v)
-        .fold(f64::INFINITY, f64::min);
+    let in2_min =
+        r.t.iter()
+            .zip(in2_release)
+            .filter(|(t, _)| **t >= t_c && **t < next_phase_end)
+            .map(|(_, v)| *v)
+            .fold(f64::INFINITY, f64::min);
     SwitchReport {
         to,
         t_command_ms: t_c,
@@ -163,7 +177,12 @@ pub struct Recorded {
 impl Recorded {
     /// A copy of the record and outcome (the per-step extras are dropped).
     pub fn clone_light(&self) -> Recorded {
-        Recorded { record: self.record.clone(), in2_release: Vec::new(), outcome: self.outcome.clone(), cpg_v: Vec::new() }
+        Recorded {
+            record: self.record.clone(),
+            in2_release: Vec::new(),
+            outcome: self.outcome.clone(),
+            cpg_v: Vec::new(),
+        }
     }
 }
 
@@ -191,7 +210,14 @@ pub fn record_run_with(
         .iter()
         .find(|s| s.pre == in2 && s.post == mn_ret)
         .ok_or_else(|| RunError::Missing("the synapse IN2 -> MN_ret".into()))?;
-    let cpg: Vec<usize> = ["C1", "C2", "C3", "C4"].iter().map(|n| net.neuron(n).map(|i| net.offsets[i]).ok_or_else(|| missing(n))).collect::<Result<_, _>>()?;
+    let cpg: Vec<usize> = ["C1", "C2", "C3", "C4"]
+        .iter()
+        .map(|n| {
+            net.neuron(n)
+                .map(|i| net.offsets[i])
+                .ok_or_else(|| missing(n))
+        })
+        .collect::<Result<_, _>>()?;
     let mut record = Record::default();
     let mut in2_release = Vec::new();
     let mut cpg_v = Vec::new();
@@ -205,30 +231,62 @@ pub fn record_run_with(
         sink(s)
     })?;
     record.add_events(&outcome);
-    Ok(Recorded { record, in2_release, outcome, cpg_v })
+    Ok(Recorded {
+        record,
+        in2_release,
+        outcome,
+        cpg_v,
+    })
 }
 
 /// The scenario `base` with the commands [(0, from), (t_c, to)] and length t_end.
-pub fn switch_scenario(base: &Scenario, from: Direction, to: Direction, t_c: f64, t_end: f64) -> Scenario {
+pub fn switch_scenario(
+    base: &Scenario,
+    from: Direction,
+    to: Direction,
+    t_c: f64,
+    t_end: f64,
+) -> Scenario {
     let mut s = base.clone();
     s.file.name = format!("{:?} -> {:?} at {t_c:.1} ms", from, to).to_lowercase();
     s.file.t_end_ms = t_end;
-    s.file.commands = vec![CommandSpec { t_ms: 0.0, direction: from }, CommandSpec { t_ms: t_c, direction: to }];
+    s.file.commands = vec![
+        CommandSpec {
+            t_ms: 0.0,
+            direction: from,
+        },
+        CommandSpec {
+            t_ms: t_c,
+            direction: to,
+        },
+    ];
     s
 }
 
 /// Everything `stickleg run` checks on a scenario: the walking targets of
 /// each direction over its own cycles (the first second skipped, and one
 /// step after each command), then each switch's targets.
-pub fn scenario_targets(scenario: &Scenario, rec: &Recorded, dt: f64) -> (Vec<super::calibrate::Row>, Vec<SwitchReport>) {
+pub fn scenario_targets(
+    scenario: &Scenario,
+    rec: &Recorded,
+    dt: f64,
+) -> (Vec<super::calibrate::Row>, Vec<SwitchReport>) {
     let commands = &scenario.file.commands;
     let mut rows = Vec::new();
     let mut reports = Vec::new();
     for (i, c) in commands.iter().enumerate() {
-        let from = if i == 0 { metrics::SKIP_MS } else { c.t_ms + metrics::SETTLE_AFTER_COMMAND_MS };
+        let from = if i == 0 {
+            metrics::SKIP_MS
+        } else {
+            c.t_ms + metrics::SETTLE_AFTER_COMMAND_MS
+        };
         let to = commands.get(i + 1).map_or(f64::INFINITY, |n| n.t_ms);
         let m = metrics::compute_window(&rec.record, dt, (from, to));
-        let label = if commands.len() == 1 { String::new() } else { format!("{:?} from {from:.0} ms: ", c.direction).to_lowercase() };
+        let label = if commands.len() == 1 {
+            String::new()
+        } else {
+            format!("{:?} from {from:.0} ms: ", c.direction).to_lowercase()
+        };
         for mut r in metrics::walking_targets(&m, c.direction) {
             r.target = format!("{label}{}", r.target);
             rows.push(r);
@@ -264,18 +322,43 @@ pub struct PhasePlan {
 /// Sends the command `from → to` at `plan.phases` evenly spaced phases of
 /// one step cycle after `plan.settle_ms`, running `plan.after_ms` past each
 /// command.
-pub fn phase_study(base: &Scenario, from: Direction, to: Direction, plan: PhasePlan, config: &RunConfig, mut progress: impl FnMut(&PhaseRow)) -> Result<Vec<PhaseRow>, RunError> {
-    let PhasePlan { phases: n, settle_ms: settle, after_ms: after } = plan;
+pub fn phase_study(
+    base: &Scenario,
+    from: Direction,
+    to: Direction,
+    plan: PhasePlan,
+    config: &RunConfig,
+    mut progress: impl FnMut(&PhaseRow),
+) -> Result<Vec<PhaseRow>, RunError> {
+    let PhasePlan {
+        phases: n,
+        settle_ms: settle,
+        after_ms: after,
+    } = plan;
     // Where the cycles fall: levator onsets of the unswitched run.
     let mut reference = base.clone();
-    reference.file.commands = vec![CommandSpec { t_ms: 0.0, direction: from }];
+    reference.file.commands = vec![CommandSpec {
+        t_ms: 0.0,
+        direction: from,
+    }];
     reference.file.t_end_ms = settle + 600.0;
-    let cfg = RunConfig { t_end: settle + 600.0, ..config.clone() };
+    let cfg = RunConfig {
+        t_end: settle + 600.0,
+        ..config.clone()
+    };
     let rec = record_run(&reference, &cfg)?;
     let onsets: Vec<f64> = bursts(&rec.record.spikes[2]).iter().map(|b| b[0]).collect();
     // The first levator onset in the last step period before `settle`.
-    let start = onsets.iter().copied().find(|&t| t >= settle - 500.0).unwrap_or(settle);
-    let next = onsets.iter().copied().find(|&t| t > start + 100.0).unwrap_or(start + 500.0);
+    let start = onsets
+        .iter()
+        .copied()
+        .find(|&t| t >= settle - 500.0)
+        .unwrap_or(settle);
+    let next = onsets
+        .iter()
+        .copied()
+        .find(|&t| t > start + 100.0)
+        .unwrap_or(start + 500.0);
     let period = next - start;
     let mut rows = Vec::new();
     for k in 0..n {
@@ -283,9 +366,16 @@ pub fn phase_study(base: &Scenario, from: Direction, to: Direction, plan: PhaseP
         let phase = (k as f64 + 0.5) / n as f64;
         let t_c = start + phase * period;
         let s = switch_scenario(base, from, to, t_c, t_c + after);
-        let cfg = RunConfig { t_end: t_c + after, ..config.clone() };
+        let cfg = RunConfig {
+            t_end: t_c + after,
+            ..config.clone()
+        };
         let r = record_run(&s, &cfg)?;
-        let row = PhaseRow { from, phase_requested: phase, report: report(&r.record, cfg.dt, t_c, to, &r.in2_release) };
+        let row = PhaseRow {
+            from,
+            phase_requested: phase,
+            report: report(&r.record, cfg.dt, t_c, to, &r.in2_release),
+        };
         progress(&row);
         rows.push(row);
     }
@@ -293,7 +383,12 @@ pub fn phase_study(base: &Scenario, from: Direction, to: Direction, plan: PhaseP
 }
 
 fn row(target: String, value: String, requirement: &str, pass: bool) -> super::calibrate::Row {
-    super::calibrate::Row { target, value, requirement: requirement.into(), pass }
+    super::calibrate::Row {
+        target,
+        value,
+        requirement: requirement.into(),
+        pass,
+    }
 }
 
 /// The paper's claims about a switch, checked on its report: Fig. 10 for
@@ -301,10 +396,31 @@ fn row(target: String, value: String, requirement: &str, pass: bool) -> super::c
 /// unchanged step period and a transition within one step.
 pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<super::calibrate::Row> {
     let change = (x.period_after_ms / x.period_before_ms - 1.0) * 100.0;
-    let at = format!("command at {:.1} ms (phase {:.3}, {})", x.t_command_ms, x.phase, if x.in_stance { "stance" } else { "swing" });
+    let at = format!(
+        "command at {:.1} ms (phase {:.3}, {})",
+        x.t_command_ms,
+        x.phase,
+        if x.in_stance { "stance" } else { "swing" }
+    );
     let mut rows = vec![
-        row(format!("{at}: new pattern within one step [ms]"), format!("{:.1} ({:.3} periods)", x.transition_ms, x.transition_periods), "<= 1 period", x.transition_periods <= 1.0),
-        row(format!("{at}: step period after vs before [%]"), format!("{change:+.3} ({:.2} vs {:.2} ms)", x.period_after_ms, x.period_before_ms), "within ± 2 %", change.abs() <= 2.0),
+        row(
+            format!("{at}: new pattern within one step [ms]"),
+            format!(
+                "{:.1} ({:.3} periods)",
+                x.transition_ms, x.transition_periods
+            ),
+            "<= 1 period",
+            x.transition_periods <= 1.0,
+        ),
+        row(
+            format!("{at}: step period after vs before [%]"),
+            format!(
+                "{change:+.3} ({:.2} vs {:.2} ms)",
+                x.period_after_ms, x.period_before_ms
+            ),
+            "within ± 2 %",
+            change.abs() <= 2.0,
+        ),
     ];
     // The first burst of a PR MN after the end of the command's stance or swing.
     let (_, phase_end) = phase_bounds(r, x.t_command_ms);
@@ -312,8 +428,12 @@ pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<super::calibrate::Row
     let full = |b: &Option<Vec<f64>>, want_stance: bool| {
         b.as_ref().map_or((false, "none".to_string()), |b| {
             let span = b[b.len() - 1] - b[0];
-            let ok = trigger_at(r, 0.5 * (b[0] + b[b.len() - 1])) == want_stance && span >= 0.2 * x.period_before_ms;
-            (ok, format!("{} spikes over {span:.1} ms from {:.1} ms", b.len(), b[0]))
+            let ok = trigger_at(r, 0.5 * (b[0] + b[b.len() - 1])) == want_stance
+                && span >= 0.2 * x.period_before_ms;
+            (
+                ok,
+                format!("{} spikes over {span:.1} ms from {:.1} ms", b.len(), b[0]),
+            )
         })
     };
     match x.to {
@@ -327,12 +447,20 @@ pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<super::calibrate::Row
             let here = x.retractor_spikes_before_in_phase + x.retractor_spikes_rest_of_phase;
             rows.push(row(
                 format!("{at}: short retractor activity in the stance of the command"),
-                format!("{here} spikes (a full stance burst had {})", x.retractor_spikes_previous_phase),
+                format!(
+                    "{here} spikes (a full stance burst had {})",
+                    x.retractor_spikes_previous_phase
+                ),
                 ">= 1 and fewer than a full burst, command in stance",
                 x.in_stance && here >= 1 && here < x.retractor_spikes_previous_phase,
             ));
             let (ok, v) = full(&next_burst(&r.spikes[1]), false);
-            rows.push(row(format!("{at}: then a full retractor burst in the next swing"), v, "in swing, >= 0.2 period", ok));
+            rows.push(row(
+                format!("{at}: then a full retractor burst in the next swing"),
+                v,
+                "in swing, >= 0.2 period",
+                ok,
+            ));
         }
         Direction::Forward => {
             rows.push(row(
@@ -342,9 +470,24 @@ pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<super::calibrate::Row
                 x.in_stance && x.protractor_spikes_before_in_phase >= 1,
             ));
             let (ok, v) = full(&next_burst(&r.spikes[0]), false);
-            rows.push(row(format!("{at}: then a full protractor burst in the next swing"), v, "in swing, >= 0.2 period", ok));
-            rows.push(row(format!("{at}: retractor pause around the command [periods]"), format!("{:.3}", x.retractor_pause_periods), "1 ± 0.15", (x.retractor_pause_periods - 1.0).abs() <= 0.15));
-            rows.push(row(format!("{at}: IN2 release from the command to the end of the next phase, minimum"), format!("{:.3}", x.in2_min_release), ">= 0.5 (IN2 stays active)", x.in2_min_release >= 0.5));
+            rows.push(row(
+                format!("{at}: then a full protractor burst in the next swing"),
+                v,
+                "in swing, >= 0.2 period",
+                ok,
+            ));
+            rows.push(row(
+                format!("{at}: retractor pause around the command [periods]"),
+                format!("{:.3}", x.retractor_pause_periods),
+                "1 ± 0.15",
+                (x.retractor_pause_periods - 1.0).abs() <= 0.15,
+            ));
+            rows.push(row(
+                format!("{at}: IN2 release from the command to the end of the next phase, minimum"),
+                format!("{:.3}", x.in2_min_release),
+                ">= 0.5 (IN2 stays active)",
+                x.in2_min_release >= 0.5,
+            ));
         }
     }
     rows

@@ -57,7 +57,15 @@ pub struct MuscleLaw {
 impl MuscleLaw {
     /// A muscle at modulus `k` at time `t`, decaying from there.
     pub fn resting(t: f64, k: f64, b: f64) -> Self {
-        MuscleLaw { t0: t, k0: k, k_inf: k, rate: 0.0, t_end: t, k_end: k, b }
+        MuscleLaw {
+            t0: t,
+            k0: k,
+            k_inf: k,
+            rate: 0.0,
+            t_end: t,
+            k_end: k,
+            b,
+        }
     }
 
     /// k(t) for t ≥ the start of the current piece.
@@ -76,7 +84,15 @@ impl MuscleLaw {
         let rate = a0 + self.b;
         let t_end = t + duration;
         let k_end = k_inf - (k_inf - k0) * (-rate * duration).exp();
-        *self = MuscleLaw { t0: t, k0, k_inf, rate, t_end, k_end, b: self.b };
+        *self = MuscleLaw {
+            t0: t,
+            k0,
+            k_inf,
+            rate,
+            t_end,
+            k_end,
+            b: self.b,
+        };
     }
 
     /// End of the AP currently driving the muscle, if one is.
@@ -103,13 +119,23 @@ pub struct PairCoupling {
 
 impl PairCoupling {
     /// Both muscles at rest at time 0 with moduli `k` (first, second).
-    pub fn new(targets: [StationaryPair; 2], a0: [f64; 2], b: f64, ap_duration: f64, rule: CouplingRule, k: [f64; 2]) -> Self {
+    pub fn new(
+        targets: [StationaryPair; 2],
+        a0: [f64; 2],
+        b: f64,
+        ap_duration: f64,
+        rule: CouplingRule,
+        k: [f64; 2],
+    ) -> Self {
         PairCoupling {
             targets,
             a0,
             ap_duration,
             rule,
-            muscles: [MuscleLaw::resting(0.0, k[0], b), MuscleLaw::resting(0.0, k[1], b)],
+            muscles: [
+                MuscleLaw::resting(0.0, k[0], b),
+                MuscleLaw::resting(0.0, k[1], b),
+            ],
             last: None,
         }
     }
@@ -138,7 +164,10 @@ impl PairCoupling {
 
     /// The earliest end of an AP still driving a muscle after `t`.
     pub fn next_ap_end(&self, t: f64) -> Option<f64> {
-        self.muscles.iter().filter_map(|m| m.ap_end(t)).reduce(f64::min)
+        self.muscles
+            .iter()
+            .filter_map(|m| m.ap_end(t))
+            .reduce(f64::min)
     }
 }
 
@@ -148,8 +177,16 @@ mod tests {
 
     fn pair(rule: CouplingRule) -> PairCoupling {
         let targets = [
-            StationaryPair { k_first: 1808.1, k_second: 160.0, t_sw: 187.5 },
-            StationaryPair { k_first: 879.21, k_second: 800.0, t_sw: 312.5 },
+            StationaryPair {
+                k_first: 1808.1,
+                k_second: 160.0,
+                t_sw: 187.5,
+            },
+            StationaryPair {
+                k_first: 879.21,
+                k_second: 800.0,
+                t_sw: 312.5,
+            },
         ];
         PairCoupling::new(targets, [15.0, 5.0], 0.01, 1.0, rule, [0.0, 0.0])
     }

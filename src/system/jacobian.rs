@@ -42,7 +42,8 @@ impl JacobianLayout {
         for c in 0..n {
             offsets[c + 1] += offsets[c];
         }
-        let pattern = SparsityPattern::try_from_offsets_and_indices(n, n, offsets, rows).expect("sorted, unique entries form a valid pattern");
+        let pattern = SparsityPattern::try_from_offsets_and_indices(n, n, offsets, rows)
+            .expect("sorted, unique entries form a valid pattern");
         JacobianLayout { pattern, slot, n }
     }
 
@@ -68,7 +69,10 @@ impl JacobianLayout {
     #[inline]
     fn add(&self, values: &mut [f64], row: usize, col: usize, v: f64) {
         let k = self.slot[row * self.n + col];
-        debug_assert!(k != usize::MAX, "({row}, {col}) is not in the Jacobian pattern");
+        debug_assert!(
+            k != usize::MAX,
+            "({row}, {col}) is not in the Jacobian pattern"
+        );
         values[k] += v;
     }
 }
@@ -106,8 +110,17 @@ impl Network {
 
     /// Adds ∂f/∂y of the network (states at `base` onward in the layout) to
     /// `values`, with the switched inputs at `levels` [per ms].
-    pub fn add_jacobian(&self, layout: &JacobianLayout, base: usize, y: &[f64], levels: &[f64], values: &mut [f64]) {
-        let add = |values: &mut [f64], r: usize, c: usize, v: f64| layout.add(values, base + r, base + c, v);
+    pub fn add_jacobian(
+        &self,
+        layout: &JacobianLayout,
+        base: usize,
+        y: &[f64],
+        levels: &[f64],
+        values: &mut [f64],
+    ) {
+        let add = |values: &mut [f64], r: usize, c: usize, v: f64| {
+            layout.add(values, base + r, base + c, v)
+        };
         for (p, &o) in self.params.iter().zip(&self.offsets) {
             let v = y[o];
             match p {
@@ -115,31 +128,61 @@ impl Network {
                     let g = &p.gating;
                     let h = y[o + 1];
                     let (m, dm) = (g.m_inf(v), g.m_inf_prime(v));
-                    add(values, o, o, -(p.g_nap * h * (dm * (v - p.e_na) + m) + p.g_l) / p.c);
+                    add(
+                        values,
+                        o,
+                        o,
+                        -(p.g_nap * h * (dm * (v - p.e_na) + m) + p.g_l) / p.c,
+                    );
                     add(values, o, o + 1, -p.g_nap * m * (v - p.e_na) / p.c);
                     let tau = g.tau_h(v);
                     let h_inf = g.h_inf(v);
-                    add(values, o + 1, o, g.h_inf_prime(v) / tau - (h_inf - h) * g.tau_h_prime(v) / (tau * tau));
+                    add(
+                        values,
+                        o + 1,
+                        o,
+                        g.h_inf_prime(v) / tau - (h_inf - h) * g.tau_h_prime(v) / (tau * tau),
+                    );
                     add(values, o + 1, o + 1, -1.0 / tau);
                 }
                 NeuronParams::Mn(p) => {
                     let (h, n, q) = (y[o + 1], y[o + 2], y[o + 3]);
                     let (m, dm) = (wb::m_inf(v), wb::m_inf_prime(v));
                     let n3 = n * n * n;
-                    let dv = p.g_na * h * (3.0 * m * m * dm * (v - p.e_na) + m * m * m) + p.g_k * n3 * n + p.g_m * q + p.g_l;
+                    let dv = p.g_na * h * (3.0 * m * m * dm * (v - p.e_na) + m * m * m)
+                        + p.g_k * n3 * n
+                        + p.g_m * q
+                        + p.g_l;
                     add(values, o, o, -dv / p.c);
                     add(values, o, o + 1, -p.g_na * m * m * m * (v - p.e_na) / p.c);
                     add(values, o, o + 2, -4.0 * p.g_k * n3 * (v - p.e_k) / p.c);
                     add(values, o, o + 3, -p.g_m * (v - p.e_k) / p.c);
                     let gates = [
-                        (wb::alpha_h(v), wb::beta_h(v), wb::alpha_h_prime(v), wb::beta_h_prime(v), h),
-                        (wb::alpha_n(v), wb::beta_n(v), wb::alpha_n_prime(v), wb::beta_n_prime(v), n),
+                        (
+                            wb::alpha_h(v),
+                            wb::beta_h(v),
+                            wb::alpha_h_prime(v),
+                            wb::beta_h_prime(v),
+                            h,
+                        ),
+                        (
+                            wb::alpha_n(v),
+                            wb::beta_n(v),
+                            wb::alpha_n_prime(v),
+                            wb::beta_n_prime(v),
+                            n,
+                        ),
                     ];
                     for (k, (a, b, da, db, x)) in gates.into_iter().enumerate() {
                         add(values, o + 1 + k, o, p.phi * (da * (1.0 - x) - db * x));
                         add(values, o + 1 + k, o + 1 + k, -p.phi * (a + b));
                     }
-                    add(values, o + 3, o, boltzmann_prime(v, p.theta_q, p.sigma_q) / p.tau_q);
+                    add(
+                        values,
+                        o + 3,
+                        o,
+                        boltzmann_prime(v, p.theta_q, p.sigma_q) / p.tau_q,
+                    );
                     add(values, o + 3, o + 3, -1.0 / p.tau_q);
                 }
             }
@@ -152,12 +195,23 @@ impl Network {
             let (open, gate) = match s.gate {
                 Some(g) => {
                     let vg = y[self.offsets[g.neuron]];
-                    (1.0 - boltzmann(vg, g.theta, g.sigma), Some((self.offsets[g.neuron], -boltzmann_prime(vg, g.theta, g.sigma))))
+                    (
+                        1.0 - boltzmann(vg, g.theta, g.sigma),
+                        Some((
+                            self.offsets[g.neuron],
+                            -boltzmann_prime(vg, g.theta, g.sigma),
+                        )),
+                    )
                 }
                 None => (1.0, None),
             };
             add(values, post, post, -s.g * release * open / c);
-            add(values, post, pre, -s.g * boltzmann_prime(y[pre], s.theta, s.sigma) * open * drive / c);
+            add(
+                values,
+                post,
+                pre,
+                -s.g * boltzmann_prime(y[pre], s.theta, s.sigma) * open * drive / c,
+            );
             if let Some((og, d_open)) = gate {
                 add(values, post, og, -s.g * release * d_open * drive / c);
             }
@@ -165,7 +219,12 @@ impl Network {
         for d in &self.drives {
             let level = d.input.map_or(1.0, |k| levels[k]);
             let o = self.offsets[d.post];
-            add(values, o, o, -d.g * level / self.params[d.post].capacitance());
+            add(
+                values,
+                o,
+                o,
+                -d.g * level / self.params[d.post].capacitance(),
+            );
         }
     }
 }
@@ -184,13 +243,33 @@ impl Leg {
     }
 
     /// ∂f/∂y of [`Leg::rhs`] at `y`, one value per entry of `layout` [per ms].
-    pub fn jacobian(&self, layout: &JacobianLayout, y: &[f64], levels: &[f64], k: &Moduli, values: &mut [f64]) {
+    pub fn jacobian(
+        &self,
+        layout: &JacobianLayout,
+        y: &[f64],
+        levels: &[f64],
+        k: &Moduli,
+        values: &mut [f64],
+    ) {
         values.fill(0.0);
         let n = self.alpha_index();
-        self.network.add_jacobian(layout, 0, &y[..n], levels, values);
+        self.network
+            .add_jacobian(layout, 0, &y[..n], levels, values);
         let m = &self.mechanics;
-        let (d_alpha, d_alpha_dot) = mechanics::pr_acceleration_partials(&m.pr, m.inertia_scale, k.k_protractor, k.k_retractor, y[n]);
-        let (d_beta, d_beta_dot) = mechanics::ld_acceleration_partials(&m.ld, m.inertia_scale, k.k_levator, k.k_depressor, y[n + 2]);
+        let (d_alpha, d_alpha_dot) = mechanics::pr_acceleration_partials(
+            &m.pr,
+            m.inertia_scale,
+            k.k_protractor,
+            k.k_retractor,
+            y[n],
+        );
+        let (d_beta, d_beta_dot) = mechanics::ld_acceleration_partials(
+            &m.ld,
+            m.inertia_scale,
+            k.k_levator,
+            k.k_depressor,
+            y[n + 2],
+        );
         // d/dt[ms] = 10⁻³ d/dt[s] on both rows of each joint (Decision D4).
         for (i, (dx, dv)) in [(n, (d_alpha, d_alpha_dot)), (n + 2, (d_beta, d_beta_dot))] {
             layout.add(values, i, i + 1, SECONDS_PER_MS);

@@ -11,7 +11,12 @@ use super::network::{self, Network};
 
 /// The mechanical states after the neuronal ones, with their units. Angles
 /// are radians inside the state vector; interfaces report degrees.
-pub const MECHANICAL_STATES: [(&str, &str); 4] = [("alpha", "rad"), ("alpha_dot", "rad/s"), ("beta", "rad"), ("beta_dot", "rad/s")];
+pub const MECHANICAL_STATES: [(&str, &str); 4] = [
+    ("alpha", "rad"),
+    ("alpha_dot", "rad/s"),
+    ("beta", "rad"),
+    ("beta_dot", "rad/s"),
+];
 
 /// Number of states D1 prescribes for the paper's network.
 pub const PAPER_STATE_COUNT: usize = 48;
@@ -34,7 +39,10 @@ pub struct Leg {
 impl Leg {
     /// Lowers the model's network; `label` names the file in errors.
     pub fn new(model: &Model, label: &str) -> Result<Leg, ModelError> {
-        Ok(Leg { network: network::lower(&model.file, label)?, mechanics: model.mechanics })
+        Ok(Leg {
+            network: network::lower(&model.file, label)?,
+            mechanics: model.mechanics,
+        })
     }
 
     pub fn n_states(&self) -> usize {
@@ -59,8 +67,22 @@ impl Leg {
         let n = self.network.n_states;
         self.network.rhs(&y[..n], levels, &mut dy[..n]);
         let m = &self.mechanics;
-        let (da, dad) = mechanics::pr_derivatives(&m.pr, m.inertia_scale, k.k_protractor, k.k_retractor, y[n], y[n + 1]);
-        let (db, dbd) = mechanics::ld_derivatives(&m.ld, m.inertia_scale, k.k_levator, k.k_depressor, y[n + 2], y[n + 3]);
+        let (da, dad) = mechanics::pr_derivatives(
+            &m.pr,
+            m.inertia_scale,
+            k.k_protractor,
+            k.k_retractor,
+            y[n],
+            y[n + 1],
+        );
+        let (db, dbd) = mechanics::ld_derivatives(
+            &m.ld,
+            m.inertia_scale,
+            k.k_levator,
+            k.k_depressor,
+            y[n + 2],
+            y[n + 3],
+        );
         dy[n] = da;
         dy[n + 1] = dad;
         dy[n + 2] = db;

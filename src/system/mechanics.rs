@@ -57,7 +57,14 @@ pub fn derived(pr: &PrJoint, ld: &LdJoint) -> Derived {
 
 /// Eq. 11: α̈ [rad/s²] for moduli k_P, k_R, at angle α [rad] and α̇ [rad/s].
 /// `inertia_scale` multiplies I (Decision D4; 1 = as printed).
-pub fn pr_acceleration(j: &PrJoint, inertia_scale: f64, k_p: f64, k_r: f64, alpha: f64, alpha_dot: f64) -> f64 {
+pub fn pr_acceleration(
+    j: &PrJoint,
+    inertia_scale: f64,
+    k_p: f64,
+    k_r: f64,
+    alpha: f64,
+    alpha_dot: f64,
+) -> f64 {
     let (l_p, l_r) = pr_lengths(j, alpha);
     let f_p = muscle_force(k_p, l_p, j.l_min_protractor);
     let f_r = muscle_force(k_r, l_r, j.l_min_retractor);
@@ -66,7 +73,14 @@ pub fn pr_acceleration(j: &PrJoint, inertia_scale: f64, k_p: f64, k_r: f64, alph
 }
 
 /// Eq. 17: β̈ [rad/s²] for moduli k_L, k_D at angle β [rad] and β̇ [rad/s].
-pub fn ld_acceleration(j: &LdJoint, inertia_scale: f64, k_l: f64, k_d: f64, beta: f64, beta_dot: f64) -> f64 {
+pub fn ld_acceleration(
+    j: &LdJoint,
+    inertia_scale: f64,
+    k_l: f64,
+    k_d: f64,
+    beta: f64,
+    beta_dot: f64,
+) -> f64 {
     let (l_l, l_d) = ld_lengths(j, beta);
     let f_l = muscle_force(k_l, l_l, j.l_min_levator);
     let f_d = muscle_force(k_d, l_d, j.l_min_depressor);
@@ -85,22 +99,45 @@ fn force_per_length_prime(k: f64, l: f64, l_min: f64) -> f64 {
 }
 
 /// ∂α̈/∂α [1/s²] and ∂α̈/∂α̇ [1/s] of Eq. 11 (for the analytic Jacobian).
-pub fn pr_acceleration_partials(j: &PrJoint, inertia_scale: f64, k_p: f64, k_r: f64, alpha: f64) -> (f64, f64) {
+pub fn pr_acceleration_partials(
+    j: &PrJoint,
+    inertia_scale: f64,
+    k_p: f64,
+    k_r: f64,
+    alpha: f64,
+) -> (f64, f64) {
     let (l_p, l_r) = pr_lengths(j, alpha);
     let (s, c) = alpha.sin_cos();
-    let pull = muscle_force(k_r, l_r, j.l_min_retractor) / l_r - muscle_force(k_p, l_p, j.l_min_protractor) / l_p;
+    let pull = muscle_force(k_r, l_r, j.l_min_retractor) / l_r
+        - muscle_force(k_p, l_p, j.l_min_protractor) / l_p;
     let rd = j.r * j.d;
     // From the cosine theorem: dl_R/dα = −rd sin α / l_R, dl_P/dα = rd sin α / l_P.
-    let dpull = force_per_length_prime(k_r, l_r, j.l_min_retractor) * (-rd * s / l_r) - force_per_length_prime(k_p, l_p, j.l_min_protractor) * (rd * s / l_p);
+    let dpull = force_per_length_prime(k_r, l_r, j.l_min_retractor) * (-rd * s / l_r)
+        - force_per_length_prime(k_p, l_p, j.l_min_protractor) * (rd * s / l_p);
     let inertia = j.inertia * inertia_scale;
-    (rd * (c * pull + s * dpull) / inertia, -j.b_v * j.d * j.d / inertia)
+    (
+        rd * (c * pull + s * dpull) / inertia,
+        -j.b_v * j.d * j.d / inertia,
+    )
 }
 
 /// ∂β̈/∂β [1/s²] and ∂β̈/∂β̇ [1/s] of Eq. 17.
-pub fn ld_acceleration_partials(j: &LdJoint, inertia_scale: f64, k_l: f64, k_d: f64, beta: f64) -> (f64, f64) {
+pub fn ld_acceleration_partials(
+    j: &LdJoint,
+    inertia_scale: f64,
+    k_l: f64,
+    k_d: f64,
+    beta: f64,
+) -> (f64, f64) {
     let (l_l, l_d) = ld_lengths(j, beta);
     // dl_L/dβ = −r, dl_D/dβ = r; dF/dl = 2k (l − l_min) while stretched.
-    let df = |k: f64, l: f64, l_min: f64| if l > l_min { 2.0 * k * (l - l_min) } else { 0.0 };
+    let df = |k: f64, l: f64, l_min: f64| {
+        if l > l_min {
+            2.0 * k * (l - l_min)
+        } else {
+            0.0
+        }
+    };
     let d_pull = -j.r * df(k_l, l_l, j.l_min_levator) - j.r * df(k_d, l_d, j.l_min_depressor);
     let inertia = j.inertia * inertia_scale;
     (j.r * d_pull / inertia, -j.b_v * j.r * j.r / inertia)
@@ -110,13 +147,27 @@ pub fn ld_acceleration_partials(j: &LdJoint, inertia_scale: f64, k_l: f64, k_d: 
 pub const SECONDS_PER_MS: f64 = S_PER_MS;
 
 /// Time derivatives of (α, α̇) per millisecond, for a solver running in ms.
-pub fn pr_derivatives(j: &PrJoint, inertia_scale: f64, k_p: f64, k_r: f64, alpha: f64, alpha_dot: f64) -> (f64, f64) {
+pub fn pr_derivatives(
+    j: &PrJoint,
+    inertia_scale: f64,
+    k_p: f64,
+    k_r: f64,
+    alpha: f64,
+    alpha_dot: f64,
+) -> (f64, f64) {
     let acc = pr_acceleration(j, inertia_scale, k_p, k_r, alpha, alpha_dot);
     (alpha_dot * S_PER_MS, acc * S_PER_MS)
 }
 
 /// Time derivatives of (β, β̇) per millisecond.
-pub fn ld_derivatives(j: &LdJoint, inertia_scale: f64, k_l: f64, k_d: f64, beta: f64, beta_dot: f64) -> (f64, f64) {
+pub fn ld_derivatives(
+    j: &LdJoint,
+    inertia_scale: f64,
+    k_l: f64,
+    k_d: f64,
+    beta: f64,
+    beta_dot: f64,
+) -> (f64, f64) {
     let acc = ld_acceleration(j, inertia_scale, k_l, k_d, beta, beta_dot);
     (beta_dot * S_PER_MS, acc * S_PER_MS)
 }
@@ -132,7 +183,8 @@ pub fn pr_overdamped_velocity(j: &PrJoint, k_p: f64, k_r: f64, alpha: f64) -> f6
 /// Overdamped limit of Eq. 17: β̇ [rad/s] = (c6/c7)(F_L − F_D).
 pub fn ld_overdamped_velocity(j: &LdJoint, k_l: f64, k_d: f64, beta: f64) -> f64 {
     let (l_l, l_d) = ld_lengths(j, beta);
-    (muscle_force(k_l, l_l, j.l_min_levator) - muscle_force(k_d, l_d, j.l_min_depressor)) / (j.b_v * j.r)
+    (muscle_force(k_l, l_l, j.l_min_levator) - muscle_force(k_d, l_d, j.l_min_depressor))
+        / (j.b_v * j.r)
 }
 
 /// Eqs. 20–21: the ratio k_R/k_P that makes α_e [rad] a rest point of Eq. 11.
@@ -234,16 +286,28 @@ mod tests {
             let (da, dad) = pr_acceleration_partials(&pr, 1.0, 25.0, 429.0, a);
             let na = fd(&|x| pr_acceleration(&pr, 1.0, 25.0, 429.0, x, 0.3), a);
             let nad = fd(&|x| pr_acceleration(&pr, 1.0, 25.0, 429.0, a, x), 0.3);
-            assert!((da - na).abs() <= 1e-6 * na.abs().max(1.0), "{deg}: {da} vs {na}");
-            assert!((dad - nad).abs() <= 1e-6 * nad.abs(), "{deg}: {dad} vs {nad}");
+            assert!(
+                (da - na).abs() <= 1e-6 * na.abs().max(1.0),
+                "{deg}: {da} vs {na}"
+            );
+            assert!(
+                (dad - nad).abs() <= 1e-6 * nad.abs(),
+                "{deg}: {dad} vs {nad}"
+            );
         }
         for deg in [25.0, 30.0, 45.0, 60.0, 70.0] {
             let b = f64::to_radians(deg);
             let (db, dbd) = ld_acceleration_partials(&ld, 1.0, 1808.1, 160.0, b);
             let nb = fd(&|x| ld_acceleration(&ld, 1.0, 1808.1, 160.0, x, -0.2), b);
             let nbd = fd(&|x| ld_acceleration(&ld, 1.0, 1808.1, 160.0, b, x), -0.2);
-            assert!((db - nb).abs() <= 1e-6 * nb.abs().max(1.0), "{deg}: {db} vs {nb}");
-            assert!((dbd - nbd).abs() <= 1e-6 * nbd.abs(), "{deg}: {dbd} vs {nbd}");
+            assert!(
+                (db - nb).abs() <= 1e-6 * nb.abs().max(1.0),
+                "{deg}: {db} vs {nb}"
+            );
+            assert!(
+                (dbd - nbd).abs() <= 1e-6 * nbd.abs(),
+                "{deg}: {dbd} vs {nbd}"
+            );
         }
     }
 

@@ -175,7 +175,10 @@ impl Lowering<'_> {
                     let names: Vec<&str> = keys.iter().map(|(n, _)| *n).collect();
                     Err(self.invalid(
                         format!("{prefix}.{extra}"),
-                        format!("is not a parameter of kind {kind_name} (expected: {})", names.join(", ")),
+                        format!(
+                            "is not a parameter of kind {kind_name} (expected: {})",
+                            names.join(", ")
+                        ),
                         format!("\"{extra}\""),
                     ))
                 }
@@ -229,11 +232,22 @@ pub fn lower(file: &ModelFile, label: &str) -> Result<Network, ModelError> {
     let mut offsets = Vec::new();
     let mut n_states = 0;
     for (i, n) in file.neurons.iter().enumerate() {
-        if n.name.trim().is_empty() || n.name.contains(|c: char| c.is_whitespace() || c == '.' || c == ',') {
-            return Err(lw.invalid(format!("neurons[{i}].name"), "must be non-empty, without spaces, dots or commas", format!("\"{}\"", n.name)));
+        if n.name.trim().is_empty()
+            || n.name
+                .contains(|c: char| c.is_whitespace() || c == '.' || c == ',')
+        {
+            return Err(lw.invalid(
+                format!("neurons[{i}].name"),
+                "must be non-empty, without spaces, dots or commas",
+                format!("\"{}\"", n.name),
+            ));
         }
         if let Some(&j) = index.get(n.name.as_str()) {
-            return Err(lw.invalid(format!("neurons[{i}].name"), format!("duplicates neurons[{j}].name"), format!("\"{}\"", n.name)));
+            return Err(lw.invalid(
+                format!("neurons[{i}].name"),
+                format!("duplicates neurons[{j}].name"),
+                format!("\"{}\"", n.name),
+            ));
         }
         index.insert(&n.name, i);
         let v = lw.params(i, n.kind, file.neuron_types.of(n.kind), &n.parameters)?;
@@ -244,7 +258,13 @@ pub fn lower(file: &ModelFile, label: &str) -> Result<Network, ModelError> {
                 e_l: v[2],
                 g_nap: v[3],
                 e_na: v[4],
-                gating: NapGating { theta_m: v[5], sigma_m: v[6], theta_h: v[7], sigma_h: v[8], tau_h_max: v[9] },
+                gating: NapGating {
+                    theta_m: v[5],
+                    sigma_m: v[6],
+                    theta_h: v[7],
+                    sigma_h: v[8],
+                    tau_h_max: v[9],
+                },
             }),
             NeuronKind::Motoneuron => NeuronParams::Mn(MnParams {
                 c: v[0],
@@ -268,7 +288,13 @@ pub fn lower(file: &ModelFile, label: &str) -> Result<Network, ModelError> {
     }
 
     let resolve = |path: String, name: &str| {
-        index.get(name).copied().ok_or_else(|| lw.invalid(path, "must name a neuron listed in `neurons`", format!("\"{name}\"")))
+        index.get(name).copied().ok_or_else(|| {
+            lw.invalid(
+                path,
+                "must name a neuron listed in `neurons`",
+                format!("\"{name}\""),
+            )
+        })
     };
 
     let mut seen: HashMap<(usize, usize, SynapseKind), usize> = HashMap::new();
@@ -277,26 +303,55 @@ pub fn lower(file: &ModelFile, label: &str) -> Result<Network, ModelError> {
         let pre = resolve(format!("connections[{i}].pre"), &s.pre)?;
         let post = resolve(format!("connections[{i}].post"), &s.post)?;
         if pre == post {
-            return Err(lw.invalid(format!("connections[{i}].post"), "must differ from pre (no autapses in the model)", format!("\"{}\"", s.post)));
+            return Err(lw.invalid(
+                format!("connections[{i}].post"),
+                "must differ from pre (no autapses in the model)",
+                format!("\"{}\"", s.post),
+            ));
         }
         if kinds[pre] == NeuronKind::Motoneuron {
             // D9: graded synapses need a nonspiking presynaptic cell.
-            return Err(lw.invalid(format!("connections[{i}].pre"), "must be a nonspiking neuron (motoneurons have no synapses onto neurons)", format!("\"{}\"", s.pre)));
+            return Err(lw.invalid(
+                format!("connections[{i}].pre"),
+                "must be a nonspiking neuron (motoneurons have no synapses onto neurons)",
+                format!("\"{}\"", s.pre),
+            ));
         }
         if let Some(j) = seen.insert((pre, post, s.kind), i) {
-            return Err(lw.invalid(format!("connections[{i}]"), format!("duplicates connections[{j}] (same pre, post and kind)"), format!("{} -> {}", s.pre, s.post)));
+            return Err(lw.invalid(
+                format!("connections[{i}]"),
+                format!("duplicates connections[{j}] (same pre, post and kind)"),
+                format!("{} -> {}", s.pre, s.post),
+            ));
         }
         let gate = match &s.gated_by {
             Some(g) => {
                 let neuron = resolve(format!("connections[{i}].gated_by.neuron"), &g.neuron)?;
                 if neuron == pre || neuron == post {
-                    return Err(lw.invalid(format!("connections[{i}].gated_by.neuron"), "must be a third neuron, neither pre nor post", format!("\"{}\"", g.neuron)));
+                    return Err(lw.invalid(
+                        format!("connections[{i}].gated_by.neuron"),
+                        "must be a third neuron, neither pre nor post",
+                        format!("\"{}\"", g.neuron),
+                    ));
                 }
-                Some(Gate { neuron, theta: g.threshold.value, sigma: g.slope.value })
+                Some(Gate {
+                    neuron,
+                    theta: g.threshold.value,
+                    sigma: g.slope.value,
+                })
             }
             None => None,
         };
-        synapses.push(Synapse { pre, post, kind: s.kind, g: s.g.value, e_rev: s.reversal.value, theta: s.threshold.value, sigma: s.slope.value, gate });
+        synapses.push(Synapse {
+            pre,
+            post,
+            kind: s.kind,
+            g: s.g.value,
+            e_rev: s.reversal.value,
+            theta: s.threshold.value,
+            sigma: s.slope.value,
+            gate,
+        });
     }
 
     let mut drives = Vec::new();
@@ -304,28 +359,61 @@ pub fn lower(file: &ModelFile, label: &str) -> Result<Network, ModelError> {
     let mut drive_names: HashMap<&str, usize> = HashMap::new();
     for (i, d) in file.drives.iter().enumerate() {
         if let Some(j) = drive_names.insert(&d.name, i) {
-            return Err(lw.invalid(format!("drives[{i}].name"), format!("duplicates drives[{j}].name"), format!("\"{}\"", d.name)));
+            return Err(lw.invalid(
+                format!("drives[{i}].name"),
+                format!("duplicates drives[{j}].name"),
+                format!("\"{}\"", d.name),
+            ));
         }
         if d.targets.is_empty() {
-            return Err(lw.invalid(format!("drives[{i}].targets"), "must name at least one neuron", "[]"));
+            return Err(lw.invalid(
+                format!("drives[{i}].targets"),
+                "must name at least one neuron",
+                "[]",
+            ));
         }
-        let input = d.input.as_ref().map(|name| match inputs.iter().position(|n| n == name) {
-            Some(k) => k,
-            None => {
-                inputs.push(name.clone());
-                inputs.len() - 1
-            }
-        });
+        let input = d
+            .input
+            .as_ref()
+            .map(|name| match inputs.iter().position(|n| n == name) {
+                Some(k) => k,
+                None => {
+                    inputs.push(name.clone());
+                    inputs.len() - 1
+                }
+            });
         for (j, target) in d.targets.iter().enumerate() {
             let post = resolve(format!("drives[{i}].targets[{j}]"), target)?;
-            if drives.iter().any(|e: &Drive| e.name == d.name && e.post == post) {
-                return Err(lw.invalid(format!("drives[{i}].targets[{j}]"), "names a neuron twice in one drive", format!("\"{target}\"")));
+            if drives
+                .iter()
+                .any(|e: &Drive| e.name == d.name && e.post == post)
+            {
+                return Err(lw.invalid(
+                    format!("drives[{i}].targets[{j}]"),
+                    "names a neuron twice in one drive",
+                    format!("\"{target}\""),
+                ));
             }
-            drives.push(Drive { name: d.name.clone(), post, g: d.g.value, e_rev: d.reversal.value, input });
+            drives.push(Drive {
+                name: d.name.clone(),
+                post,
+                g: d.g.value,
+                e_rev: d.reversal.value,
+                input,
+            });
         }
     }
 
-    Ok(Network { names, kinds, params, offsets, synapses, drives, inputs, n_states })
+    Ok(Network {
+        names,
+        kinds,
+        params,
+        offsets,
+        synapses,
+        drives,
+        inputs,
+        n_states,
+    })
 }
 
 impl Network {
@@ -334,7 +422,11 @@ impl Network {
         self.names
             .iter()
             .zip(&self.kinds)
-            .flat_map(|(n, &k)| state_variables(k).iter().map(move |(v, u)| (format!("{n}.{v}"), *u)))
+            .flat_map(|(n, &k)| {
+                state_variables(k)
+                    .iter()
+                    .map(move |(v, u)| (format!("{n}.{v}"), *u))
+            })
             .collect()
     }
 
@@ -412,14 +504,20 @@ impl Network {
     /// a gate), since then the coupling would not be one-way.
     pub fn split(&self, followers: &[usize]) -> Result<Split, String> {
         for &f in followers {
-            if let Some(s) = self.synapses.iter().find(|s| s.pre == f || s.gate.is_some_and(|g| g.neuron == f)) {
+            if let Some(s) = self
+                .synapses
+                .iter()
+                .find(|s| s.pre == f || s.gate.is_some_and(|g| g.neuron == f))
+            {
                 return Err(format!(
                     "{} drives {} (as presynaptic cell or gate): the partitioned solver needs cells with no outgoing synapses",
                     self.names[f], self.names[s.post]
                 ));
             }
         }
-        let keep: Vec<bool> = (0..self.names.len()).map(|i| !followers.contains(&i)).collect();
+        let keep: Vec<bool> = (0..self.names.len())
+            .map(|i| !followers.contains(&i))
+            .collect();
         let leader = self.subnetwork(&keep);
         // Offsets of the kept neurons in the leader's state vector.
         let mut leader_offset = vec![usize::MAX; self.names.len()];
@@ -444,10 +542,19 @@ impl Network {
                         gate: s.gate.map(|g| (leader_offset[g.neuron], g.theta, g.sigma)),
                     })
                     .collect(),
-                drives: self.drives.iter().filter(|d| d.post == f).map(|d| (d.g, d.e_rev, d.input)).collect(),
+                drives: self
+                    .drives
+                    .iter()
+                    .filter(|d| d.post == f)
+                    .map(|d| (d.g, d.e_rev, d.input))
+                    .collect(),
             })
             .collect();
-        Ok(Split { leader, leader_offset, cells })
+        Ok(Split {
+            leader,
+            leader_offset,
+            cells,
+        })
     }
 
     /// The network restricted to the neurons with `keep[i]`: synapses and
@@ -476,11 +583,22 @@ impl Network {
             net.n_states += state_variables(self.kinds[i]).len();
         }
         for s in self.synapses.iter().filter(|s| keep[s.pre] && keep[s.post]) {
-            let gate = s.gate.filter(|g| keep[g.neuron]).map(|g| Gate { neuron: new_index[g.neuron], ..g });
-            net.synapses.push(Synapse { pre: new_index[s.pre], post: new_index[s.post], gate, ..*s });
+            let gate = s.gate.filter(|g| keep[g.neuron]).map(|g| Gate {
+                neuron: new_index[g.neuron],
+                ..g
+            });
+            net.synapses.push(Synapse {
+                pre: new_index[s.pre],
+                post: new_index[s.post],
+                gate,
+                ..*s
+            });
         }
         for d in self.drives.iter().filter(|d| keep[d.post]) {
-            net.drives.push(Drive { post: new_index[d.post], ..d.clone() });
+            net.drives.push(Drive {
+                post: new_index[d.post],
+                ..d.clone()
+            });
         }
         net
     }
@@ -536,7 +654,12 @@ impl Cell {
         self.params.intrinsic(y, dy);
         let v = y[0];
         for s in &self.synapses {
-            let act = release(source(s.pre), s.theta, s.sigma, s.gate.map(|(o, th, sg)| (source(o), th, sg)));
+            let act = release(
+                source(s.pre),
+                s.theta,
+                s.sigma,
+                s.gate.map(|(o, th, sg)| (source(o), th, sg)),
+            );
             dy[0] -= s.g * act * (v - s.e_rev);
         }
         for &(g, e, input) in &self.drives {
@@ -549,7 +672,13 @@ impl Cell {
 impl Synapse {
     /// Transmitter release in [0, 1]: s∞(V_pre), times 1 − s∞(V_gate) if gated.
     pub fn activation(&self, net: &Network, y: &[f64]) -> f64 {
-        release(y[net.offsets[self.pre]], self.theta, self.sigma, self.gate.map(|g| (y[net.offsets[g.neuron]], g.theta, g.sigma)))
+        release(
+            y[net.offsets[self.pre]],
+            self.theta,
+            self.sigma,
+            self.gate
+                .map(|g| (y[net.offsets[g.neuron]], g.theta, g.sigma)),
+        )
     }
 }
 

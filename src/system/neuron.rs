@@ -185,7 +185,13 @@ mod tests {
     use super::*;
 
     fn gating() -> NapGating {
-        NapGating { theta_m: -40.0, sigma_m: 6.0, theta_h: -48.0, sigma_h: 6.0, tau_h_max: 600.0 }
+        NapGating {
+            theta_m: -40.0,
+            sigma_m: 6.0,
+            theta_h: -48.0,
+            sigma_h: 6.0,
+            tau_h_max: 600.0,
+        }
     }
 
     #[test]
@@ -219,12 +225,24 @@ mod tests {
         let g = gating();
         for i in 0..=400 {
             let v = -150.0 + i as f64 * 0.5;
-            for x in [g.m_inf(v), g.h_inf(v), wb::m_inf(v), boltzmann(v, -35.0, 10.0)] {
+            for x in [
+                g.m_inf(v),
+                g.h_inf(v),
+                wb::m_inf(v),
+                boltzmann(v, -35.0, 10.0),
+            ] {
                 assert!((0.0..=1.0).contains(&x) && x.is_finite(), "V = {v}: {x}");
             }
             let t = g.tau_h(v);
             assert!(t > 0.0 && t <= g.tau_h_max + 1e-9, "V = {v}: τ_h = {t}");
-            for r in [wb::alpha_m(v), wb::beta_m(v), wb::alpha_h(v), wb::beta_h(v), wb::alpha_n(v), wb::beta_n(v)] {
+            for r in [
+                wb::alpha_m(v),
+                wb::beta_m(v),
+                wb::alpha_h(v),
+                wb::beta_h(v),
+                wb::alpha_n(v),
+                wb::beta_n(v),
+            ] {
                 assert!(r.is_finite() && r >= 0.0, "V = {v}: rate {r}");
             }
         }
@@ -246,7 +264,10 @@ mod tests {
     fn derivatives_match_difference_quotients() {
         let g = gating();
         for x in [-8.0, -1.0, -1e-3, -2e-5, 0.0, 3e-5, 0.5, 4.0] {
-            assert!((exprelr_prime(x) - numeric(exprelr, x)).abs() < 1e-9, "exprelr' at {x}");
+            assert!(
+                (exprelr_prime(x) - numeric(exprelr, x)).abs() < 1e-9,
+                "exprelr' at {x}"
+            );
         }
         type Pair = (fn(f64) -> f64, fn(f64) -> f64);
         let wb_pairs: [Pair; 7] = [
@@ -262,16 +283,25 @@ mod tests {
             let v = -100.0 + 2.5 * i as f64 + 0.01;
             for (k, (f, df)) in wb_pairs.iter().enumerate() {
                 let (a, n) = (df(v), numeric(f, v));
-                assert!((a - n).abs() <= 1e-7 * n.abs().max(1e-3), "pair {k} at V = {v}: {a} vs {n}");
+                assert!(
+                    (a - n).abs() <= 1e-7 * n.abs().max(1e-3),
+                    "pair {k} at V = {v}: {a} vs {n}"
+                );
             }
             let checks = [
                 (g.m_inf_prime(v), numeric(|v| g.m_inf(v), v)),
                 (g.h_inf_prime(v), numeric(|v| g.h_inf(v), v)),
                 (g.tau_h_prime(v), numeric(|v| g.tau_h(v), v)),
-                (boltzmann_prime(v, -30.0, 4.0), numeric(|v| boltzmann(v, -30.0, 4.0), v)),
+                (
+                    boltzmann_prime(v, -30.0, 4.0),
+                    numeric(|v| boltzmann(v, -30.0, 4.0), v),
+                ),
             ];
             for (k, (a, n)) in checks.iter().enumerate() {
-                assert!((a - n).abs() <= 1e-7 * n.abs().max(1e-3), "NaP check {k} at V = {v}: {a} vs {n}");
+                assert!(
+                    (a - n).abs() <= 1e-7 * n.abs().max(1e-3),
+                    "NaP check {k} at V = {v}: {a} vs {n}"
+                );
             }
         }
         // The 0/0 points of α_m and α_n.
