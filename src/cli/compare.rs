@@ -53,6 +53,9 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     let rtol = non_negative("--rtol", args.rtol)?;
     let atol = super::positive("--atol", args.atol)?;
     let onset_tol = non_negative("--onset-tol-ms", args.onset_tol_ms)?;
+    for p in [&args.reference, &args.other] {
+        check_set(p)?;
+    }
     let read = |p: &PathBuf| {
         std::fs::read_to_string(p)
             .map_err(|e| CliError::input(format!("{}: cannot read: {e}", p.display())))
@@ -130,6 +133,20 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         Ok(())
     } else {
         Err(CliError::Mismatch(summary))
+    }
+}
+
+/// A file from a stickleg output folder is compared only if its folder
+/// holds one run's set (its record's sha256 list matches): exit 1 if not.
+fn check_set(path: &std::path::Path) -> Result<(), CliError> {
+    use crate::output::set::{self, SetError};
+    match set::verify_file(path) {
+        Ok(_) => Ok(()),
+        Err(e @ SetError::NoManifest { .. }) => {
+            eprintln!("warning: {e}; {} is compared unchecked", path.display());
+            Ok(())
+        }
+        Err(e) => Err(CliError::Mismatch(e.to_string())),
     }
 }
 

@@ -9,7 +9,7 @@ use anyhow::Context;
 
 use super::run::DEFAULT_T_END_MS;
 use super::solver::{KindTolerances, LEGACY_RUN};
-use super::{positive, prepare_out_dir, print_stdout, CliError, SolverArgs, RUN_DEFAULTS};
+use super::{begin_out, commit_out, positive, print_stdout, CliError, SolverArgs, RUN_DEFAULTS};
 use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
 use crate::model;
 use crate::output::atomic::AtomicFile;
@@ -172,7 +172,8 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
     super::check_closed_loop(&scenario, &args.input)?;
     scenario.file.t_end_ms = t_end;
     let setups = setups(&args.solver)?;
-    let out = prepare_out_dir(&args.out)?;
+    let staging = begin_out(&args.out)?;
+    let out = staging.dir().to_path_buf();
     let (reference, ref_wall) = solve(
         &scenario,
         t_end,
@@ -248,9 +249,24 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
         ));
     }
     csv.commit().context("writing convergence.csv")?;
+    crate::output::set::write_record(
+        &out,
+        "convergence.json",
+        serde_json::json!({
+            "stickleg_version": env!("CARGO_PKG_VERSION"),
+            "command": "convergence",
+            "scenario": args.input.display().to_string(),
+            "t_end_ms": t_end,
+            "reference": {"setup": "BDF, Newton iteration, dense", "rtol": REFERENCE, "atol": REFERENCE},
+            "tolerances": TOLERANCES,
+            "setups": setups.iter().map(|s| s.0.clone()).collect::<Vec<_>>(),
+        }),
+    )
+    .context("writing convergence.json")?;
+    commit_out(staging)?;
     text.push_str(&format!(
-        "wrote {}\n",
-        out.join("convergence.csv").display()
+        "wrote convergence.csv and convergence.json to {}\n",
+        args.out.display()
     ));
     print_stdout(&text)
 }

@@ -59,6 +59,34 @@ pub enum Command {
     /// Check a trace or spike file against a reference: weighted RMS error,
     /// largest error and its time per column (exit 1 beyond tolerance).
     Compare(compare::CompareArgs),
+    /// Check that an output folder holds one run's complete set: every file
+    /// its record (run.json, sweeps.json, …) lists, with that length and
+    /// sha256 (exit 1 if not).
+    Verify(VerifyArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct VerifyArgs {
+    /// Output folder of run, sweep, phases, convergence or replicate.
+    pub dir: PathBuf,
+}
+
+fn verify(args: &VerifyArgs) -> Result<(), CliError> {
+    use crate::output::set;
+    let dir = &args.dir;
+    let record = set::record_of(dir).ok_or_else(|| {
+        CliError::input(format!(
+            "{}: no stickleg record ({}) in this folder",
+            dir.display(),
+            set::RECORDS.join(", ")
+        ))
+    })?;
+    let files = set::verify(dir, record).map_err(|e| CliError::Mismatch(e.to_string()))?;
+    print_stdout(&format!(
+        "{}: {} files as {record} lists them (length and sha256): one run's set\n",
+        dir.display(),
+        files.len()
+    ))
 }
 
 /// A failure, split by who can fix it: bad input (exit status 2) or a run
@@ -149,6 +177,23 @@ pub(crate) fn prepare_out_dir(dir: &Path) -> Result<PathBuf, CliError> {
     Ok(dir.to_path_buf())
 }
 
+/// Begins writing the output folder `--out DIR` through a staging folder
+/// (see [`crate::output::set`]), with an error naming the flag.
+pub(crate) fn begin_out(dir: &Path) -> Result<crate::output::set::Staging, CliError> {
+    crate::output::set::Staging::begin(dir)
+        .map_err(|e| CliError::input(format!("--out {}: {e}", dir.display())))
+}
+
+/// Swaps a written output folder in.
+pub(crate) fn commit_out(staging: crate::output::set::Staging) -> Result<(), CliError> {
+    let target = staging.target().display().to_string();
+    staging.commit().map_err(|e| {
+        CliError::Run(anyhow::anyhow!(
+            "{target}: cannot put the written folder in place: {e}"
+        ))
+    })
+}
+
 /// Writes `text` to stdout; a closed pipe (`stickleg describe | head`) is
 /// not an error.
 pub(crate) fn print_stdout(text: &str) -> Result<(), CliError> {
@@ -173,5 +218,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Bench(args) => bench::run(&args),
         Command::Convergence(args) => convergence::run(&args),
         Command::Compare(args) => compare::run(&args),
+        Command::Verify(args) => verify(&args),
     }
 }

@@ -8,7 +8,7 @@ use anyhow::Context;
 
 use super::run::DEFAULT_T_END_MS;
 use super::RUN_DEFAULTS;
-use super::{positive, prepare_out_dir, print_stdout, CliError, SolverArgs};
+use super::{begin_out, commit_out, positive, print_stdout, CliError, SolverArgs};
 use crate::model::{self, Direction};
 use crate::output;
 use crate::sim::closed_loop::{OnsetDetection, RunConfig};
@@ -66,7 +66,8 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
             .as_deref()
             .unwrap_or(std::path::Path::new("built-in models/leg.json")),
     )?;
-    let out = prepare_out_dir(&args.out)?;
+    let staging = begin_out(&args.out)?;
+    let out = staging.dir().to_path_buf();
     let config = RunConfig {
         t_end: 0.0,
         dt: 0.5,
@@ -102,13 +103,14 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
         rows.extend(r);
     }
     write_files(&out, &rows, settle, after)?;
+    commit_out(staging)?;
     let worst = rows
         .iter()
         .map(|r| r.report.transition_periods)
         .fold(0.0, f64::max);
     print_stdout(&format!(
         "longest transition: {worst:.3} step periods; wrote phases.csv and phases.json to {}\n",
-        out.display()
+        args.out.display()
     ))
 }
 
@@ -150,9 +152,10 @@ pub(crate) fn write_files(
         .context("writing phases.csv")?;
     }
     csv.commit().context("writing phases.csv")?;
-    output::write_json(
-        &out.join("phases.json"),
-        &serde_json::json!({ "settle_ms": settle, "after_ms": after, "rows": rows }),
+    output::set::write_record(
+        out,
+        "phases.json",
+        serde_json::json!({ "settle_ms": settle, "after_ms": after, "rows": rows }),
     )
     .context("writing phases.json")?;
     Ok(())

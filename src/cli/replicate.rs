@@ -15,7 +15,7 @@ use super::phases::{AFTER_MS, SETTLE_MS};
 use super::run::{execute, RunDone, RunSettings};
 use super::sweep::{STATIONARY_PERCENT, SWEEP_DEFAULTS};
 use super::RUN_DEFAULTS;
-use super::{prepare_out_dir, print_stdout, CliError, SolverArgs};
+use super::{begin_out, commit_out, prepare_out_dir, print_stdout, CliError, SolverArgs};
 use crate::cvode;
 use crate::model::Direction;
 use crate::model::{self, Scenario};
@@ -115,7 +115,9 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
             Ok((name, what, s, path))
         })
         .collect::<Result<_, _>>()?;
-    let out = prepare_out_dir(&args.out)?;
+    let staging = begin_out(&args.out)?;
+    let out = staging.dir().to_path_buf();
+    let shown = args.out.clone();
 
     // The phase study's runs: a reference run and one per phase, each
     // direction (their length is known only roughly before they start).
@@ -181,12 +183,19 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
                 };
                 let mut last = 0.0;
                 let done = prepare_out_dir(&out.join(name)).and_then(|dir| {
-                    execute(scenario.clone(), path, &settings, &dir, |t| {
-                        if t - last >= 50.0 {
-                            bar.inc((t - last) as u64);
-                            last = t;
-                        }
-                    })
+                    execute(
+                        scenario.clone(),
+                        path,
+                        &settings,
+                        &dir,
+                        &shown.join(name),
+                        |t| {
+                            if t - last >= 50.0 {
+                                bar.inc((t - last) as u64);
+                                last = t;
+                            }
+                        },
+                    )
                 });
                 results.lock().expect("no panic while holding the lock")[i] = Some(done);
             });
@@ -288,9 +297,28 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
         &sweep_options,
         started.elapsed().as_secs_f64(),
     );
-    let report_path = out.join("REPORT.md");
-    output::write_file(&report_path, report.as_bytes())
-        .with_context(|| format!("writing {}", report_path.display()))?;
+    output::write_file(&out.join("REPORT.md"), report.as_bytes())
+        .with_context(|| format!("writing {}", shown.join("REPORT.md").display()))?;
+    // The scenario folders' sets must hold together before the whole is
+    // swapped in (each run.json lists its siblings' sha256).
+    for r in &runs {
+        output::set::verify(&out.join(r.name), "run.json")
+            .map_err(|e| CliError::Run(anyhow::anyhow!("checking scenario {}: {e}", r.name)))?;
+    }
+    output::set::write_record(
+        &out,
+        "replicate.json",
+        serde_json::json!({
+            "stickleg_version": env!("CARGO_PKG_VERSION"),
+            "command": "replicate",
+            "scenarios": runs.iter().map(|r| r.name).collect::<Vec<_>>(),
+            "phases": args.phases,
+            "wall_time_s": started.elapsed().as_secs_f64(),
+        }),
+    )
+    .with_context(|| format!("writing {}", shown.join("replicate.json").display()))?;
+    commit_out(staging)?;
+    let report_path = shown.join("REPORT.md");
 
     let judged: Vec<bool> = lines.iter().filter_map(|l| l.pass).collect();
     let passed = judged.iter().filter(|&&p| p).count();
@@ -310,8 +338,8 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
         "report: {}\nfigures: {}\ndata: {}/sweeps and {}/<scenario>/ (trace.csv, spikes.csv, run.json)\n",
         report_path.display(),
         figures.iter().map(|(f, _)| format!("{f}.png")).collect::<Vec<_>>().join(", "),
-        out.display(),
-        out.display()
+        shown.display(),
+        shown.display()
     ));
     print_stdout(&text)
 }

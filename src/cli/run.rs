@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::Context;
 use serde_json::json;
 
-use super::{positive, prepare_out_dir, print_stdout, CliError, SolverArgs};
+use super::{begin_out, commit_out, positive, print_stdout, CliError, SolverArgs};
 use crate::cvode;
 use crate::model::{self, Scenario};
 use crate::output::{self, trace::TraceWriter};
@@ -59,6 +59,7 @@ pub const DEFAULT_T_END_MS: f64 = 14_000.0;
 /// run in the folder are left as they were.
 fn keep_partial(
     out: &std::path::Path,
+    shown: &std::path::Path,
     trace: TraceWriter,
     spikes: output::trace::SpikeWriter,
     error: &crate::sim::closed_loop::RunError,
@@ -70,8 +71,7 @@ fn keep_partial(
         RunError::Stalled { t } => (Some(*t), None),
         _ => (None, None),
     };
-    let partial = out.join("trace.partial.csv");
-    let kept = trace.commit_as(&partial).is_ok();
+    let kept = trace.commit_as(&out.join("trace.partial.csv")).is_ok();
     let spikes_kept = spikes.commit_as(&out.join("spikes.partial.csv")).is_ok();
     let note = json!({
         "status": "failed",
@@ -90,7 +90,7 @@ fn keep_partial(
     if kept {
         msg.push_str(&format!(
             "\nthe trace up to the failure is in {}",
-            partial.display()
+            shown.join("trace.partial.csv").display()
         ));
         if noted {
             msg.push_str(" (run.partial.json says more)");
@@ -141,9 +141,29 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         metrics: !args.no_metrics,
     };
     super::check_closed_loop(&scenario, &args.input)?;
-    let out = prepare_out_dir(&args.out)?;
-    let done = execute(scenario, &args.input, &settings, &out, |_| {})?;
-    print_stdout(&done.text)
+    let staging = begin_out(&args.out)?;
+    let target = staging.target().to_path_buf();
+    let done = match execute(
+        scenario,
+        &args.input,
+        &settings,
+        staging.dir(),
+        &target,
+        |_| {},
+    ) {
+        Ok(done) => done,
+        Err(e) => {
+            // Partial files go beside the earlier set; the rest is dropped.
+            staging.keep_partial();
+            return Err(e);
+        }
+    };
+    commit_out(staging)?;
+    print_stdout(&format!(
+        "{}wrote trace.csv, spikes.csv and run.json to {}\n",
+        done.text,
+        args.out.display()
+    ))
 }
 
 /// A number for a message: plain in the usual range, else in e-notation
@@ -180,12 +200,15 @@ pub struct RunDone {
 
 /// Runs `scenario` (read from `input`, and checked by
 /// [`super::check_closed_loop`]) and writes trace.csv, spikes.csv and
-/// run.json to `out`; `progress` sees the simulated time of every output step.
+/// run.json (last, with the others' sha256) to `out`, a staging folder that
+/// will appear as `shown` (the name messages use); `progress` sees the
+/// simulated time of every output step.
 pub fn execute(
     mut scenario: Scenario,
     input: &std::path::Path,
     settings: &RunSettings,
     out: &std::path::Path,
+    shown: &std::path::Path,
     mut progress: impl FnMut(f64),
 ) -> Result<RunDone, CliError> {
     let RunSettings {
@@ -203,8 +226,8 @@ pub fn execute(
     let leg = Leg::new(&scenario.model, &label).map_err(|e| CliError::input(e.to_string()))?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
 
-    let trace_path = out.join("trace.csv");
-    let mut trace = TraceWriter::create(&trace_path, &names, leg.alpha_index())
+    let trace_path = shown.join("trace.csv");
+    let mut trace = TraceWriter::create(&out.join("trace.csv"), &names, leg.alpha_index())
         .with_context(|| format!("creating {}", trace_path.display()))?;
     let config = RunConfig {
         t_end,
@@ -227,18 +250,24 @@ pub fn execute(
         .commands
         .retain(|c| c.t_ms < t_end || c.t_ms == 0.0);
     let started = Instant::now();
-    let spikes_path = out.join("spikes.csv");
-    let mut spikes = output::trace::SpikeWriter::create(&spikes_path)
+    let spikes_path = shown.join("spikes.csv");
+    let mut spikes = output::trace::SpikeWriter::create(&out.join("spikes.csv"))
         .with_context(|| format!("creating {}", spikes_path.display()))?;
+    // An I/O error (a full disk) names the file it hit.
+    let named = |path: &std::path::Path| {
+        let path = path.display().to_string();
+        move |e: std::io::Error| std::io::Error::new(e.kind(), format!("{path}: {e}"))
+    };
     let rec = match switching::record_run_with(&scenario, &config, with_metrics, |s| {
         progress(s.t);
-        spikes.write(s.new_spikes)?;
-        trace.row(s)
+        spikes.write(s.new_spikes).map_err(named(&spikes_path))?;
+        trace.row(s).map_err(named(&trace_path))
     }) {
         Ok(rec) => rec,
         Err(e) => {
             return Err(keep_partial(
                 out,
+                shown,
                 trace,
                 spikes,
                 &e,
@@ -251,14 +280,6 @@ pub fn execute(
         .commit()
         .with_context(|| format!("writing {}", trace_path.display()))?;
     let outcome = &rec.outcome;
-    // A complete run supersedes the leftovers of an earlier failed one.
-    for stale in [
-        "trace.partial.csv",
-        "spikes.partial.csv",
-        "run.partial.json",
-    ] {
-        let _ = std::fs::remove_file(out.join(stale));
-    }
     let spike_counts = spikes.counts;
     spikes
         .commit()
@@ -329,9 +350,8 @@ pub fn execute(
         "targets": if m.get("step_period_ms").is_some_and(|s| s.n > 0) { json!(targets) } else { json!([]) },
         "targets_judged": with_metrics && m.get("step_period_ms").is_some_and(|s| s.n > 0),
     });
-    let json_path = out.join("run.json");
-    output::write_json(&json_path, &run_json)
-        .with_context(|| format!("writing {}", json_path.display()))?;
+    output::set::write_record(out, "run.json", run_json.clone())
+        .with_context(|| format!("writing {}", shown.join("run.json").display()))?;
 
     let mut text = format!(
         "{} ms of {} in {wall:.2} s wall time ({} steps, {} spikes, {} trigger switches)\n\ntargets (means over the cycles after {} ms):\n",
@@ -376,10 +396,6 @@ pub fn execute(
     } else if !with_metrics {
         text.push_str("(metrics and targets skipped: --no-metrics)\n");
     }
-    text.push_str(&format!(
-        "wrote trace.csv, spikes.csv and run.json to {}\n",
-        out.display()
-    ));
     Ok(RunDone {
         record: run_json,
         targets,

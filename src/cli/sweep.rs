@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use serde_json::json;
 
-use super::{load_model, positive, prepare_out_dir, CliError, SolverArgs};
+use super::{begin_out, commit_out, load_model, positive, CliError, SolverArgs};
 use crate::cvode;
 use crate::output;
 use crate::sim::sweep::{self, Moduli, SweepKind, SweepResult};
@@ -55,13 +55,14 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             "--dt-ms: must not exceed the shortest sweep ({shortest} ms), got {dt}"
         )));
     }
-    let out = prepare_out_dir(&args.out)?;
-    let results = execute(&model, &label, args.moduli, dt, &options, &out)?;
+    let staging = begin_out(&args.out)?;
+    let results = execute(&model, &label, args.moduli, dt, &options, staging.dir())?;
+    commit_out(staging)?;
     print_table(&results);
     println!("rel.err% = |angle(T_sw) - target| / target; vel/peak% = |velocity(T_sw)| / max |velocity|; moduli: {:?}", args.moduli);
     println!(
         "wrote 4 sweep CSV files and sweeps.json to {}",
-        out.display()
+        args.out.display()
     );
     Ok(())
 }
@@ -100,8 +101,7 @@ pub fn execute(
         "criterion": { "relative_error_percent_below": STATIONARY_PERCENT },
         "sweeps": results.iter().map(summary).collect::<Vec<_>>(),
     });
-    let path = out.join("sweeps.json");
-    output::write_json(&path, &record).with_context(|| format!("writing {}", path.display()))?;
+    output::set::write_record(out, "sweeps.json", record).context("writing sweeps.json")?;
     Ok(results)
 }
 

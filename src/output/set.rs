@@ -1,0 +1,592 @@
+//! Result folders that appear whole or not at all.
+//!
+//! A command that writes a folder (run, sweep, phases, convergence,
+//! replicate) writes into a fresh hidden sibling, the *staging* folder
+//! `.<name>.staging-<pid>-<n>`, and swaps it in when everything is written:
+//! with `renameat2(RENAME_EXCHANGE)` when the folder exists (one atomic
+//! step: a reader sees the old set or the new one, never a mix), with a
+//! plain rename when it does not. The old set, now under the staging name,
+//! is then deleted.
+//!
+//! The folder's *record* (run.json, sweeps.json, phases.json,
+//! convergence.json, replicate.json) is written last and lists every other
+//! file of the set under `"files"` with its byte length and sha256, so a
+//! reader can check that what it finds is one run's output ([`verify`]).
+//!
+//! Files in the old folder that belong to no stickleg set (neither listed in
+//! its record nor named like an output) are hard-linked into the staging
+//! folder before the swap, so they survive it. A failed command moves its
+//! partial files (names containing `.partial.`) into the folder beside the
+//! intact earlier set. Staging folders and temporary files of processes that
+//! no longer run are removed by the next command writing to the same place,
+//! which says so on stderr.
+
+use std::collections::BTreeMap;
+use std::ffi::CString;
+use std::io::{self, Read};
+use std::os::unix::ffi::OsStrExt;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use serde::{Deserialize, Serialize};
+
+/// One file of a set, as the record lists it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FileEntry {
+    pub bytes: u64,
+    pub sha256: String,
+}
+
+/// The files of a folder by relative path (`/`-separated), without hidden
+/// files, partial files and the record itself.
+pub type Manifest = BTreeMap<String, FileEntry>;
+
+/// A folder's set does not hold together.
+#[derive(Debug, thiserror::Error)]
+pub enum SetError {
+    #[error("{path}: cannot read: {source}")]
+    Io { path: String, source: io::Error },
+    #[error("{record}: not a stickleg record with a \"files\" list ({why})")]
+    NoManifest { record: String, why: String },
+    #[error("{file} is listed in {record} but missing: the folder does not hold the set {record} describes")]
+    Missing { file: String, record: String },
+    #[error("{file} does not match {record} ({what}): the folder mixes the output of two runs, or the file was changed after the run")]
+    Mismatch {
+        file: String,
+        record: String,
+        what: String,
+    },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(io::Error) -> SetError + '_ {
+    move |source| SetError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// The sha256 and length of a file, read in blocks.
+pub fn file_entry(path: &Path) -> io::Result<FileEntry> {
+    use sha2::{Digest, Sha256};
+    let mut f = std::fs::File::open(path)?;
+    let mut hasher = Sha256::new();
+    let mut buf = vec![0u8; 1 << 16];
+    let mut bytes = 0u64;
+    loop {
+        let n = f.read(&mut buf)?;
+        if n == 0 {
+            break;
+        }
+        bytes += n as u64;
+        hasher.update(&buf[..n]);
+    }
+    let sha256 = hasher
+        .finalize()
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    Ok(FileEntry { bytes, sha256 })
+}
+
+/// Whether a name is one a set never lists: hidden (temporary files,
+/// staging folders) or partial data of a failed run.
+fn unlisted(name: &str) -> bool {
+    name.starts_with('.') || name.contains(".partial.")
+}
+
+/// Every file under `dir` but hidden ones, partial ones and `record`
+/// itself (at the top level), with its sha256.
+pub fn manifest(dir: &Path, record: &str) -> io::Result<Manifest> {
+    let mut out = Manifest::new();
+    fn walk(dir: &Path, prefix: &str, record: &str, out: &mut Manifest) -> io::Result<()> {
+        let mut entries: Vec<_> = std::fs::read_dir(dir)?.collect::<Result<_, _>>()?;
+        entries.sort_by_key(|e| e.file_name());
+        for e in entries {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if unlisted(&name) || (prefix.is_empty() && name == record) {
+                continue;
+            }
+            let rel = format!("{prefix}{name}");
+            let kind = e.file_type()?;
+            if kind.is_dir() {
+                walk(&e.path(), &format!("{rel}/"), record, out)?;
+            } else if kind.is_file() {
+                out.insert(rel, file_entry(&e.path())?);
+            }
+        }
+        Ok(())
+    }
+    walk(dir, "", record, &mut out)?;
+    Ok(out)
+}
+
+/// Writes a folder's record as its last file: `value` (a JSON object)
+/// with `"files"` set to the manifest of everything else in `dir`.
+pub fn write_record(dir: &Path, name: &str, mut value: serde_json::Value) -> io::Result<()> {
+    let files = manifest(dir, name)?;
+    let obj = value
+        .as_object_mut()
+        .ok_or_else(|| io::Error::other("a record must be a JSON object"))?;
+    obj.insert(
+        "files".into(),
+        serde_json::to_value(&files).map_err(io::Error::other)?,
+    );
+    super::write_json(&dir.join(name), &value)
+}
+
+/// The record names stickleg writes, in the order [`verify_folder`] looks
+/// for them.
+pub const RECORDS: [&str; 5] = [
+    "run.json",
+    "sweeps.json",
+    "phases.json",
+    "convergence.json",
+    "replicate.json",
+];
+
+/// Checks that every file `dir/record` lists is there with its length and
+/// sha256; returns the manifest.
+pub fn verify(dir: &Path, record: &str) -> Result<Manifest, SetError> {
+    let path = dir.join(record);
+    let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
+    let label = path.display().to_string();
+    let value: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| SetError::NoManifest {
+            record: label.clone(),
+            why: e.to_string(),
+        })?;
+    let files = value.get("files").ok_or_else(|| SetError::NoManifest {
+        record: label.clone(),
+        why: "no \"files\" field; written by a stickleg before sets were checked?".into(),
+    })?;
+    let files: Manifest =
+        serde_json::from_value(files.clone()).map_err(|e| SetError::NoManifest {
+            record: label.clone(),
+            why: format!("\"files\": {e}"),
+        })?;
+    for (rel, want) in &files {
+        let p = dir.join(rel);
+        let file = p.display().to_string();
+        let got = match file_entry(&p) {
+            Ok(g) => g,
+            Err(e) if e.kind() == io::ErrorKind::NotFound => {
+                return Err(SetError::Missing {
+                    file,
+                    record: label,
+                })
+            }
+            Err(e) => return Err(io_err(&p)(e)),
+        };
+        if got.bytes != want.bytes {
+            return Err(SetError::Mismatch {
+                file,
+                record: label,
+                what: format!("{} bytes, the record says {}", got.bytes, want.bytes),
+            });
+        }
+        if got.sha256 != want.sha256 {
+            return Err(SetError::Mismatch {
+                file,
+                record: label,
+                what: "sha256 differs".into(),
+            });
+        }
+    }
+    Ok(files)
+}
+
+/// The record of the folder `dir`, if it has one of [`RECORDS`].
+pub fn record_of(dir: &Path) -> Option<&'static str> {
+    RECORDS.into_iter().find(|r| dir.join(r).is_file())
+}
+
+/// For a file that a reader is about to use: if its folder has a record
+/// listing it, checks the whole set (so that a trace is never compared
+/// beside spikes of another run) and the file itself. `Ok(None)` when the
+/// folder has no record (a file written by another program).
+pub fn verify_file(path: &Path) -> Result<Option<PathBuf>, SetError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let Some(record) = record_of(dir) else {
+        return Ok(None);
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    // A file the set does not list (a partial file, one a user put there)
+    // is not the record's business.
+    let listed: Option<Manifest> = std::fs::read_to_string(dir.join(record))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| serde_json::from_value(v.get("files")?.clone()).ok());
+    if listed.is_some_and(|l| !l.contains_key(&name)) {
+        return Ok(None);
+    }
+    verify(dir, record).map(|_| Some(dir.join(record)))
+}
+
+fn pid_running(pid: u32) -> bool {
+    pid == std::process::id() || Path::new("/proc").join(pid.to_string()).exists()
+}
+
+/// The pid in a name `….staging-<pid>-<n>` or `.<file>.tmp-<pid>`.
+fn pid_in(name: &str, marker: &str) -> Option<u32> {
+    let rest = &name[name.rfind(marker)? + marker.len()..];
+    rest.split('-').next()?.parse().ok()
+}
+
+/// Removes staging folders next to `target` and temporary files inside it
+/// that belong to processes no longer running; says so on stderr.
+pub fn remove_stale(target: &Path) {
+    let (Some(parent), Some(base)) = (target.parent(), target.file_name()) else {
+        return;
+    };
+    let prefix = format!(".{}.staging-", base.to_string_lossy());
+    if let Ok(entries) = std::fs::read_dir(parent) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if !name.starts_with(&prefix) {
+                continue;
+            }
+            if let Some(pid) = pid_in(&name, ".staging-").filter(|&p| !pid_running(p)) {
+                if std::fs::remove_dir_all(e.path()).is_ok() {
+                    eprintln!(
+                        "note: removed {}, left by process {pid} (no longer running)",
+                        e.path().display()
+                    );
+                }
+            }
+        }
+    }
+    if let Ok(entries) = std::fs::read_dir(target) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let pid = if name.starts_with('.') {
+                pid_in(&name, ".tmp-").or_else(|| pid_in(&name, "write-test-"))
+            } else {
+                None
+            };
+            if let Some(pid) = pid.filter(|&p| !pid_running(p)) {
+                if std::fs::remove_file(e.path()).is_ok() {
+                    eprintln!(
+                        "note: removed {}, left by process {pid} (no longer running)",
+                        e.path().display()
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// A folder being written: files go to [`Staging::dir`]; [`Staging::commit`]
+/// swaps it in; dropping it uncommitted removes it.
+pub struct Staging {
+    target: PathBuf,
+    dir: PathBuf,
+    done: bool,
+}
+
+static COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Why a staging folder could not be begun (the caller names the flag).
+#[derive(Debug, thiserror::Error)]
+pub enum BeginError {
+    #[error("cannot create the output folder: {0}")]
+    Create(io::Error),
+    #[error("is not a folder")]
+    NotAFolder,
+    #[error("is the current folder or holds it; name a folder inside it instead")]
+    HoldsCwd,
+    #[error("has no folder name")]
+    NoName,
+    #[error("cannot create a staging folder beside it: {0}")]
+    Staging(io::Error),
+}
+
+impl Staging {
+    /// Prepares to write the folder `target` (created with its parents when
+    /// missing; its earlier content is untouched until commit).
+    pub fn begin(target: &Path) -> Result<Staging, BeginError> {
+        let target = absolute(target)?;
+        if target.exists() && !target.is_dir() {
+            return Err(BeginError::NotAFolder);
+        }
+        if let Ok(cwd) = std::env::current_dir().and_then(|c| c.canonicalize()) {
+            if target.exists() && cwd.starts_with(target.canonicalize().unwrap_or_default()) {
+                return Err(BeginError::HoldsCwd);
+            }
+        }
+        remove_stale(&target);
+        let base = target.file_name().ok_or(BeginError::NoName)?;
+        let parent = target.parent().ok_or(BeginError::NoName)?;
+        let dir = parent.join(format!(
+            ".{}.staging-{}-{}",
+            base.to_string_lossy(),
+            std::process::id(),
+            COUNTER.fetch_add(1, Ordering::SeqCst)
+        ));
+        std::fs::create_dir(&dir).map_err(BeginError::Staging)?;
+        Ok(Staging {
+            target,
+            dir,
+            done: false,
+        })
+    }
+
+    /// Where the files are written.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The folder the set will appear as.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Swaps the written folder in. Files of the old folder that are no
+    /// part of a stickleg set are kept (hard-linked across first).
+    pub fn commit(mut self) -> io::Result<()> {
+        sync_dir(&self.dir)?;
+        if self.target.is_dir() {
+            carry_foreign(&self.target, &self.dir)?;
+        }
+        match std::fs::rename(&self.dir, &self.target) {
+            Ok(()) => {}
+            // The folder exists and is not empty: exchange the two.
+            Err(_) if self.target.is_dir() => exchange(&self.dir, &self.target)?,
+            Err(e) => return Err(e),
+        }
+        self.done = true;
+        if let Some(parent) = self.target.parent() {
+            let _ = sync_dir(parent);
+        }
+        // `self.dir` now holds the old set (or nothing).
+        let _ = std::fs::remove_dir_all(&self.dir);
+        Ok(())
+    }
+
+    /// Moves the partial files written so far (names containing
+    /// `.partial.`, at any depth) into the target folder, beside whatever
+    /// set it holds, and removes the rest of the staging folder. Returns
+    /// the paths they now have.
+    pub fn keep_partial(mut self) -> Vec<PathBuf> {
+        let mut kept = Vec::new();
+        fn walk(from: &Path, to: &Path, kept: &mut Vec<PathBuf>) {
+            let Ok(entries) = std::fs::read_dir(from) else {
+                return;
+            };
+            for e in entries.flatten() {
+                let name = e.file_name();
+                let (src, dst) = (e.path(), to.join(&name));
+                if e.file_type().is_ok_and(|t| t.is_dir()) {
+                    walk(&src, &dst, kept);
+                } else if name.to_string_lossy().contains(".partial.")
+                    && std::fs::create_dir_all(to).is_ok()
+                    && std::fs::rename(&src, &dst).is_ok()
+                {
+                    kept.push(dst);
+                }
+            }
+        }
+        walk(&self.dir, &self.target, &mut kept);
+        self.done = true;
+        let _ = std::fs::remove_dir_all(&self.dir);
+        kept
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
+}
+
+fn absolute(target: &Path) -> Result<PathBuf, BeginError> {
+    if target.exists() {
+        return target.canonicalize().map_err(BeginError::Create);
+    }
+    let name = target
+        .file_name()
+        .filter(|n| *n != "." && *n != "..")
+        .ok_or(BeginError::NoName)?;
+    let parent = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent).map_err(BeginError::Create)?;
+    Ok(parent
+        .canonicalize()
+        .map_err(BeginError::Create)?
+        .join(name))
+}
+
+fn sync_dir(dir: &Path) -> io::Result<()> {
+    std::fs::File::open(dir)?.sync_all()
+}
+
+/// Hard-links the files of `old` that belong to no set into `new` (same
+/// relative path), so that the swap does not take them away.
+fn carry_foreign(old: &Path, new: &Path) -> io::Result<()> {
+    let listed: Manifest = record_of(old)
+        .and_then(|r| std::fs::read_to_string(old.join(r)).ok())
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| serde_json::from_value(v.get("files")?.clone()).ok())
+        .unwrap_or_default();
+    let ours = |rel: &str| {
+        let top = rel.split('/').next().unwrap_or(rel);
+        RECORDS.contains(&top)
+            || listed.contains_key(rel)
+            || listed.keys().any(|k| k.starts_with(&format!("{top}/")))
+    };
+    fn walk(from: &Path, to: &Path, prefix: &str, ours: &dyn Fn(&str) -> bool) -> io::Result<()> {
+        for e in std::fs::read_dir(from)?.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let rel = format!("{prefix}{name}");
+            if unlisted(&name) || ours(&rel) {
+                continue;
+            }
+            let dst = to.join(&name);
+            if e.file_type()?.is_dir() {
+                std::fs::create_dir_all(&dst)?;
+                walk(&e.path(), &dst, &format!("{rel}/"), ours)?;
+            } else if !dst.exists() {
+                std::fs::hard_link(e.path(), &dst)
+                    .or_else(|_| std::fs::copy(e.path(), &dst).map(|_| ()))?;
+            }
+        }
+        Ok(())
+    }
+    walk(old, new, "", &ours)
+}
+
+/// Exchanges two paths atomically (Linux renameat2 RENAME_EXCHANGE).
+fn exchange(a: &Path, b: &Path) -> io::Result<()> {
+    let ca = CString::new(a.as_os_str().as_bytes()).map_err(io::Error::other)?;
+    let cb = CString::new(b.as_os_str().as_bytes()).map_err(io::Error::other)?;
+    // SAFETY: two valid NUL-terminated paths; renameat2 only reads them.
+    let rc = unsafe {
+        libc::renameat2(
+            libc::AT_FDCWD,
+            ca.as_ptr(),
+            libc::AT_FDCWD,
+            cb.as_ptr(),
+            libc::RENAME_EXCHANGE,
+        )
+    };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(io::Error::last_os_error())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("stickleg-set-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn write_set(target: &Path, content: &str) {
+        let s = Staging::begin(target).unwrap();
+        std::fs::write(s.dir().join("a.csv"), content).unwrap();
+        std::fs::create_dir(s.dir().join("sub")).unwrap();
+        std::fs::write(s.dir().join("sub/b.csv"), content).unwrap();
+        write_record(s.dir(), "run.json", serde_json::json!({"run": content})).unwrap();
+        s.commit().unwrap();
+    }
+
+    #[test]
+    fn a_set_replaces_the_old_one_whole_and_keeps_foreign_files() {
+        let d = scratch("swap");
+        let target = d.join("out");
+        write_set(&target, "one");
+        std::fs::write(target.join("notes.txt"), "mine").unwrap();
+        std::fs::write(target.join("trace.partial.csv"), "old partial").unwrap();
+        write_set(&target, "two");
+        assert_eq!(
+            std::fs::read_to_string(target.join("a.csv")).unwrap(),
+            "two"
+        );
+        assert_eq!(
+            std::fs::read_to_string(target.join("notes.txt")).unwrap(),
+            "mine"
+        );
+        assert!(!target.join("trace.partial.csv").exists());
+        let files = verify(&target, "run.json").unwrap();
+        assert_eq!(files.keys().collect::<Vec<_>>(), ["a.csv", "sub/b.csv"]);
+        // Nothing staged is left beside it.
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn verify_finds_a_changed_a_missing_and_a_swapped_file() {
+        let d = scratch("verify");
+        let target = d.join("out");
+        write_set(&target, "one");
+        std::fs::write(target.join("a.csv"), "onf").unwrap();
+        assert!(matches!(
+            verify(&target, "run.json"),
+            Err(SetError::Mismatch { .. })
+        ));
+        std::fs::write(target.join("a.csv"), "one!").unwrap();
+        assert!(matches!(
+            verify(&target, "run.json"),
+            Err(SetError::Mismatch { .. })
+        ));
+        std::fs::remove_file(target.join("a.csv")).unwrap();
+        assert!(matches!(
+            verify(&target, "run.json"),
+            Err(SetError::Missing { .. })
+        ));
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn an_uncommitted_set_leaves_the_old_one_and_keeps_partials_beside_it() {
+        let d = scratch("fail");
+        let target = d.join("out");
+        write_set(&target, "one");
+        {
+            let s = Staging::begin(&target).unwrap();
+            std::fs::write(s.dir().join("a.csv"), "half").unwrap();
+        }
+        verify(&target, "run.json").unwrap();
+        let s = Staging::begin(&target).unwrap();
+        std::fs::write(s.dir().join("a.csv"), "half").unwrap();
+        std::fs::write(s.dir().join("a.partial.csv"), "half").unwrap();
+        let kept = s.keep_partial();
+        assert_eq!(kept, [target.join("a.partial.csv")]);
+        verify(&target, "run.json").unwrap();
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn stale_staging_of_a_dead_process_is_removed() {
+        let d = scratch("stale");
+        let target = d.join("out");
+        write_set(&target, "one");
+        // pid 0 never names a user process (and /proc/0 does not exist).
+        let stale = d.join(".out.staging-0-7");
+        std::fs::create_dir(&stale).unwrap();
+        std::fs::write(target.join(".trace.csv.tmp-0"), "x").unwrap();
+        let live = d.join(format!(".out.staging-{}-99", std::process::id()));
+        std::fs::create_dir(&live).unwrap();
+        remove_stale(&target);
+        assert!(!stale.exists());
+        assert!(!target.join(".trace.csv.tmp-0").exists());
+        assert!(live.exists(), "a running process's staging folder is left");
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+}
