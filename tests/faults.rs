@@ -431,3 +431,44 @@ fn the_loader_never_panics_on_mutated_model_files() {
         "accepted {accepted}, refused {refused}"
     );
 }
+
+#[test]
+fn meaningless_results_are_refused_or_flagged() {
+    let dir = scratch("meaningless");
+    // Too short a settling walk: no cycle to take the command's phase from.
+    let ph = dir.join("phases");
+    let out = stickleg(&[
+        "phases",
+        "--settle-ms",
+        "300",
+        "--phases",
+        "1",
+        "--after-ms",
+        "300",
+        "--out",
+        ph.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--settle-ms") && err.contains("nothing was written"),
+        "{err}"
+    );
+    assert!(!ph.exists(), "no folder of NaN phases");
+    // A run that ends before its switch command says so on the terminal.
+    let sw = dir.join("sw");
+    let out = stickleg(&[
+        "run",
+        models().join("switch_fb.json").to_str().unwrap(),
+        "--t-end-ms",
+        "500",
+        "--out",
+        sw.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("warning: the command Backward at 7018 ms") && err.contains("not applied"),
+        "{err}"
+    );
+}

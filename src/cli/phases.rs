@@ -100,6 +100,18 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
             ));
         })
         .context("phase study run failed")?;
+        // Without a complete cycle before the command's, the phase and the
+        // periods are undefined: refuse rather than write NaN.
+        if let Some(x) = r.iter().map(|row| &row.report).find(|x| {
+            !(x.phase.is_finite()
+                && x.period_before_ms.is_finite()
+                && x.transition_periods.is_finite())
+        }) {
+            return Err(CliError::input(format!(
+                "--settle-ms: {settle} ms of walking {from:?} gave no complete step cycle before the command at {:.1} ms, so its phase and the step periods are undefined; settle longer (default 2000 ms); nothing was written",
+                x.t_command_ms
+            )));
+        }
         rows.extend(r);
     }
     write_files(&out, &rows, settle, after)?;

@@ -245,6 +245,17 @@ pub fn execute(
         .iter()
         .filter(|c| c.t_ms >= t_end)
         .count();
+    for c in scenario
+        .file
+        .commands
+        .iter()
+        .filter(|c| c.t_ms >= t_end && c.t_ms > 0.0)
+    {
+        eprintln!(
+            "warning: the command {:?} at {} ms falls at or after the end of this {t_end} ms run and is not applied (run.json: \"commands_after_t_end_ignored\")",
+            c.direction, c.t_ms
+        );
+    }
     scenario
         .file
         .commands
