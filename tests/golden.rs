@@ -17,14 +17,28 @@
 //! accuracy bar of the README (same spikes, onsets within 0.01 ms, α and β
 //! within 0.05°).
 //!
-//! Regenerate with `UPDATE_GOLDEN=1 cargo test --release --test golden`.
+//! The check is `stickleg compare`'s strict rule: in every column the WRMS
+//! over time and the largest weighted error at any one row are ≤ 1, the
+//! rerun covers the whole window, and the trigger is compared as switch
+//! times. A golden file names the model by the sha256 of its numbers
+//! (citations and descriptions excluded), so editing a source string does
+//! not force regeneration.
+//!
+//! A snapshot pins CVODE's statistics of a short run (steps, RHS
+//! evaluations, ReInits), so that a change in event handling shows as such;
+//! its ReInit count is checked against the run's own events.
+//!
+//! Regenerate with `UPDATE_GOLDEN=1 cargo test --release --test golden`: it
+//! prints the old-vs-new comparison of every file before overwriting it.
 
 use std::path::{Path, PathBuf};
 
 use stickleg::cli::{MONOLITHIC_RUN, RUN_DEFAULTS};
 use stickleg::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
 use stickleg::model;
-use stickleg::output::compare::{compare_spikes, compare_traces, Tolerance};
+use stickleg::output::compare::{
+    compare_spikes, compare_traces, compare_traces_with, Rules, Tolerance,
+};
 use stickleg::output::table::{SpikeTable, Table};
 use stickleg::output::{sha256_hex, trace};
 use stickleg::sim::closed_loop::PartitionOptions;
@@ -117,13 +131,13 @@ fn run_with(name: &str, options: Options, partition: Option<PartitionOptions>) -
     };
     let head = format!(
         "# stickleg golden file: models/{name}.json, {} to {} ms\n\
-         # model models/leg.json sha256 {}\n\
+         # model numbers sha256 {} (models/leg.json without source, provenance and description)\n\
          # scenario models/{name}.json sha256 {}\n\
          # SUNDIALS {}, CVODE {method_name}; {tolerances}; onsets by root finding\n\
          # regenerate: UPDATE_GOLDEN=1 cargo test --release --test golden\n",
         WINDOW_MS.0,
         WINDOW_MS.1,
-        sha256_hex(&s.model_text),
+        model::numbers_sha256(&s.model_text).unwrap(),
         sha256_hex(&s.scenario_text),
         stickleg::cvode::sundials_version(),
     );
@@ -159,13 +173,20 @@ fn read(path: &Path) -> String {
         .unwrap_or_else(|e| panic!("{}: {e}; create it with UPDATE_GOLDEN=1", path.display()))
 }
 
-/// The sha256 recorded on a golden file's `# model` line.
+/// The numbers sha256 recorded on a golden file's `# model` line.
 fn recorded_model_sha(text: &str) -> String {
     text.lines()
-        .find_map(|l| l.strip_prefix("# model models/leg.json sha256 "))
+        .find_map(|l| l.strip_prefix("# model numbers sha256 "))
         .expect("golden file names its model")
-        .trim()
+        .split_whitespace()
+        .next()
+        .unwrap()
         .to_string()
+}
+
+/// The golden files' rule: `stickleg compare`'s strict one.
+fn rules() -> Rules {
+    Rules::strict(ONSET_TOL_MS)
 }
 
 /// Checks `trace`/`spikes` against the golden files; returns the largest
@@ -179,17 +200,20 @@ fn check(name: &str, what: &str, trace_text: &str, spike_text: &str) -> (String,
         "{name}: columns changed; regenerate with UPDATE_GOLDEN=1 if intended"
     );
     assert_eq!(golden.rows(), other.rows(), "{name}: row count");
-    let c = compare_traces(&golden, &other, |_| true, tolerance).unwrap();
+    let c = compare_traces_with(&golden, &other, |_| true, tolerance, rules()).unwrap();
+    assert!(c.coverage.complete, "{name}, {what}: {:?}", c.coverage);
+    // The largest weighted error at any row, over the numeric columns.
     let worst = c
         .columns
         .iter()
-        .max_by(|a, b| a.wrms.total_cmp(&b.wrms))
+        .filter(|c| c.switches.is_none())
+        .max_by(|a, b| a.max_weighted.total_cmp(&b.max_weighted))
         .unwrap();
     for col in &c.columns {
         assert!(
             col.pass,
-            "{name}, {what}: {} WRMS {:.3} > 1 (max |error| {:.3e} at {} ms)",
-            col.column, col.wrms, col.max_abs_error, col.at_ms
+            "{name}, {what}: {} WRMS {:.3}, largest weighted error {:.3} at {} ms (max |error| {:.3e} at {} ms), switches {:?}",
+            col.column, col.wrms, col.max_weighted, col.max_weighted_at_ms, col.max_abs_error, col.at_ms, col.switches
         );
     }
     let gs = SpikeTable::parse(&read(&sp), &sp.display().to_string()).unwrap();
@@ -207,7 +231,43 @@ fn check(name: &str, what: &str, trace_text: &str, spike_text: &str) -> (String,
         .iter()
         .map(|n| n.max_onset_difference_ms)
         .fold(0.0, f64::max);
-    (worst.column.clone(), worst.wrms, onset)
+    (worst.column.clone(), worst.max_weighted, onset)
+}
+
+/// Before a golden file is overwritten: how the new one compares with it.
+fn report_update(name: &str, path: &Path, new_trace: &str) {
+    let Ok(old) = std::fs::read_to_string(path) else {
+        eprintln!("{name}: no golden file yet at {}", path.display());
+        return;
+    };
+    let (Ok(old), Ok(new)) = (Table::parse(&old, "old"), Table::parse(new_trace, "new")) else {
+        eprintln!("{name}: the old golden file does not parse; overwriting");
+        return;
+    };
+    match compare_traces_with(&old, &new, |_| true, tolerance, rules()) {
+        Ok(c) => {
+            let failed: Vec<String> = c
+                .columns
+                .iter()
+                .filter(|x| !x.pass)
+                .map(|x| {
+                    format!(
+                        "{} (largest weighted error {:.3} at {} ms)",
+                        x.column, x.max_weighted, x.max_weighted_at_ms
+                    )
+                })
+                .collect();
+            let worst = c.columns.iter().map(|x| x.max_weighted).fold(0.0, f64::max);
+            eprintln!(
+                "{name}: new vs old golden file: {} of {} columns beyond tolerance, largest weighted error {worst:.3e}{}{}",
+                failed.len(),
+                c.columns.len(),
+                if failed.is_empty() { "" } else { ": " },
+                failed.join(", ")
+            );
+        }
+        Err(e) => eprintln!("{name}: new vs old golden file: {e}"),
+    }
 }
 
 /// The rerun's setup: the golden files' method and tolerance, with KLU on
@@ -235,6 +295,7 @@ fn golden_and_second_method(name: &str) {
     );
     let (tp, sp) = golden_paths(name);
     if update {
+        report_update(name, &tp, &trace_text);
         std::fs::create_dir_all(tp.parent().unwrap()).unwrap();
         stickleg::output::write_file(&tp, trace_text.as_bytes()).unwrap();
         stickleg::output::write_file(&sp, spike_text.as_bytes()).unwrap();
@@ -242,20 +303,20 @@ fn golden_and_second_method(name: &str) {
     let model_text = std::fs::read_to_string(root().join("models/leg.json")).unwrap();
     assert_eq!(
         recorded_model_sha(&read(&tp)),
-        sha256_hex(&model_text),
-        "{name}: models/leg.json changed since the golden file was written; regenerate with UPDATE_GOLDEN=1 if intended"
+        model::numbers_sha256(&model_text).unwrap(),
+        "{name}: the numbers of models/leg.json changed since the golden file was written; regenerate with UPDATE_GOLDEN=1 if intended"
     );
-    let (col, wrms, onset) = check(name, "BDF rerun", &trace_text, &spike_text);
-    eprintln!("{name}: BDF rerun (KLU) vs golden: largest WRMS {col} = {wrms:.3e}, largest onset difference {onset:.3e} ms");
-    assert!(wrms <= 0.1, "{name}: the same method with another linear solver uses a tenth of the tolerance ({col}: {wrms:.3})");
+    let (col, worst, onset) = check(name, "BDF rerun", &trace_text, &spike_text);
+    eprintln!("{name}: BDF rerun (KLU) vs golden: largest weighted error {col} = {worst:.3e}, largest onset difference {onset:.3e} ms");
+    assert!(worst <= 0.1, "{name}: the same method with another linear solver uses a tenth of the tolerance ({col}: {worst:.3})");
 
     // The second method: Adams–Moulton, same tolerance, same checks.
     let (trace_text, spike_text) = run(name, second_method());
-    let (col, wrms, onset) = check(name, "Adams-Moulton", &trace_text, &spike_text);
-    eprintln!("{name}: Adams-Moulton vs golden: largest WRMS {col} = {wrms:.3e}, largest onset difference {onset:.3e} ms");
+    let (col, worst, onset) = check(name, "Adams-Moulton", &trace_text, &spike_text);
+    eprintln!("{name}: Adams-Moulton vs golden: largest weighted error {col} = {worst:.3e}, largest onset difference {onset:.3e} ms");
     assert!(
-        wrms <= 0.5,
-        "{name}: the two methods use more than half the tolerance ({col}: {wrms:.3})"
+        worst <= 1.0,
+        "{name}: the two methods differ beyond the tolerance at one row ({col}: {worst:.3})"
     );
 }
 
@@ -426,4 +487,106 @@ fn a_perturbed_copy_fails_the_golden_check() {
         .map(|x| x.column.as_str())
         .collect();
     assert_eq!(failed, ["alpha_deg"]);
+}
+
+/// The strict rule catches what a mean over time hides: ten flipped trigger
+/// rows, one row of MN_dep.V off by 0.3 mV, and a rerun that stopped early.
+#[test]
+fn local_errors_and_truncation_fail_the_golden_check() {
+    let (tp, _) = golden_paths("forward");
+    let golden = Table::parse(&read(&tp), "golden").unwrap();
+    let failed = |other: &Table| -> Vec<String> {
+        let c = compare_traces_with(&golden, other, |_| true, tolerance, rules()).unwrap();
+        let mut f: Vec<String> = c
+            .columns
+            .iter()
+            .filter(|x| !x.pass)
+            .map(|x| x.column.clone())
+            .collect();
+        if !c.coverage.complete {
+            f.push("coverage".into());
+        }
+        f
+    };
+    assert!(failed(&golden).is_empty(), "the file passes against itself");
+
+    let col = |name: &str| golden.header.iter().position(|h| h == name).unwrap();
+    let mut flipped = golden.clone();
+    let j = col("trigger");
+    for i in (40..).step_by(20).take(10) {
+        flipped.columns[j][i] = 1.0 - flipped.columns[j][i];
+    }
+    assert_eq!(failed(&flipped), ["trigger"]);
+    // The same flips pass the mean-over-time rule: why it is not enough.
+    let wrms = compare_traces(&golden, &flipped, |c| c == "trigger", tolerance).unwrap();
+    eprintln!("ten flipped trigger rows: WRMS {:.3}", wrms.columns[0].wrms);
+
+    let mut one_row = golden.clone();
+    one_row.columns[col("MN_dep.V")][200] += 0.3;
+    assert_eq!(failed(&one_row), ["MN_dep.V"]);
+
+    let mut truncated = golden.clone();
+    let keep = golden.rows() / 2;
+    for c in &mut truncated.columns {
+        c.truncate(keep);
+    }
+    // (Its trigger has fewer switches too.)
+    assert!(failed(&truncated).contains(&"coverage".to_string()));
+}
+
+/// CVODE's statistics of a short monolithic run, pinned in a snapshot so
+/// that a change in event handling or solver setup shows as such. The
+/// independent check beside it: every spike onset and every trigger switch
+/// restarts the integrator (D12's events), so ReInits = onsets + switches.
+#[test]
+fn solver_statistics_snapshot() {
+    let path = root().join("models/forward.json");
+    let mut s = model::load_run_input(&path, 14_000.0).unwrap();
+    s.file.t_end_ms = 500.0;
+    let options = Options {
+        method: Method::Bdf,
+        rtol: 1e-7,
+        atol: AbsTol::Scalar(1e-7),
+        ..Options::default()
+    };
+    let config = RunConfig {
+        t_end: 500.0,
+        dt: 0.5,
+        onsets: OnsetDetection::Roots,
+        options,
+        keep_events: true,
+        profile: false,
+        partition: None,
+    };
+    let outcome = closed_loop::run(&s, &config, |_| Ok(())).unwrap();
+    let st = &outcome.stats;
+    assert_eq!(
+        st.reinits as usize,
+        outcome.spikes.len() + outcome.trigger_switch_count,
+        "one restart per onset and per trigger switch"
+    );
+    let snapshot = serde_json::json!({
+        "run": "models/forward.json, 500 ms, monolithic BDF + Newton + dense, rtol = atol = 1e-7",
+        "steps": st.steps,
+        "rhs_evals": st.rhs_evals,
+        "reinits": st.reinits,
+        "err_test_fails": st.err_test_fails,
+        "nonlin_conv_fails": st.nonlin_conv_fails,
+        "jac_evals": st.jac_evals,
+        "spikes": outcome.spikes.len(),
+        "trigger_switches": outcome.trigger_switch_count,
+    });
+    let file = root().join("tests/golden/solver_stats_forward_500ms.json");
+    let text = serde_json::to_string_pretty(&snapshot).unwrap() + "\n";
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        if let Ok(old) = std::fs::read_to_string(&file) {
+            eprintln!("solver statistics: old {old}new {text}");
+        }
+        stickleg::output::write_file(&file, text.as_bytes()).unwrap();
+    }
+    let pinned = read(&file);
+    assert_eq!(
+        pinned, text,
+        "CVODE's work on a short run changed (event handling or solver setup?); if intended, regenerate with UPDATE_GOLDEN=1"
+    );
 }

@@ -317,6 +317,7 @@ pub fn execute(
         "model": {
             "path": label,
             "sha256": output::sha256_hex(&scenario.model_text),
+            "numbers_sha256": model::numbers_sha256(&scenario.model_text),
             "file": scenario.model.file,
         },
         "t_end_ms": t_end,

@@ -180,3 +180,53 @@ pub fn builtin() -> Model {
     parse(BUILTIN_LEG, "models/leg.json")
         .expect("the built-in model file is valid (checked by tests)")
 }
+
+/// Keys of a model file that document a number without changing it.
+pub const DOCUMENTATION_KEYS: [&str; 3] = ["source", "provenance", "description"];
+
+/// The sha256 of a model file's *numbers*: the JSON with every
+/// [`DOCUMENTATION_KEYS`] entry removed, written canonically (keys sorted,
+/// no spaces). Editing a citation or a description leaves it unchanged;
+/// changing a value, a unit, a name or a connection changes it. Golden
+/// files and run.json name the model by it. `None` for text that is not JSON.
+pub fn numbers_sha256(text: &str) -> Option<String> {
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(m) => {
+                m.retain(|k, _| !DOCUMENTATION_KEYS.contains(&k.as_str()));
+                m.values_mut().for_each(strip);
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    let mut v: serde_json::Value = serde_json::from_str(text).ok()?;
+    strip(&mut v);
+    // serde_json's map is ordered by key (no preserve_order feature).
+    Some(crate::output::sha256_hex(&serde_json::to_string(&v).ok()?))
+}
+
+#[cfg(test)]
+mod numbers_hash_tests {
+    #[test]
+    fn a_citation_edit_keeps_the_hash_and_a_value_edit_changes_it() {
+        let text = super::BUILTIN_LEG;
+        let h = super::numbers_sha256(text).unwrap();
+        let v: serde_json::Value = serde_json::from_str(text).unwrap();
+        let pretty = serde_json::to_string_pretty(&v).unwrap();
+        assert_eq!(
+            super::numbers_sha256(&pretty).unwrap(),
+            h,
+            "layout does not count"
+        );
+        let cited = text.replacen("\"source\": \"", "\"source\": \"edited: ", 1);
+        assert_ne!(cited, text);
+        assert_eq!(super::numbers_sha256(&cited).unwrap(), h);
+        let mut changed: serde_json::Value = v.clone();
+        let m = &mut changed["mechanics"];
+        let key = m.as_object().unwrap().keys().next().unwrap().clone();
+        let old = m[&key]["value"].as_f64().unwrap();
+        m[&key]["value"] = serde_json::json!(old * 1.000001);
+        assert_ne!(super::numbers_sha256(&changed.to_string()).unwrap(), h);
+    }
+}
