@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use super::{print_stdout, CliError};
 use crate::output::compare::{self, Tolerance};
-use crate::output::table::{self, SpikeTable, Table};
+use crate::output::table::{self, SpikeTable, TraceReader};
 
 #[derive(Debug, clap::Args)]
 pub struct CompareArgs {
@@ -60,17 +60,18 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         std::fs::read_to_string(p)
             .map_err(|e| CliError::input(format!("{}: cannot read: {e}", p.display())))
     };
-    let (ref_text, other_text) = (read(&args.reference)?, read(&args.other)?);
+    let kind = |p: &PathBuf| {
+        table::is_spike_path(p)
+            .map_err(|e| CliError::input(format!("{}: cannot read: {e}", p.display())))
+    };
     let select = |name: &str| {
         args.columns.is_empty() || args.columns.iter().any(|p| compare::matches(p, name))
     };
     let bad = |e: table::TableError| CliError::input(e.to_string());
 
-    let (text, pass, summary) = match (
-        table::is_spike_file(&ref_text),
-        table::is_spike_file(&other_text),
-    ) {
+    let (text, pass, summary) = match (kind(&args.reference)?, kind(&args.other)?) {
         (true, true) => {
+            let (ref_text, other_text) = (read(&args.reference)?, read(&args.other)?);
             let r =
                 SpikeTable::parse(&ref_text, &args.reference.display().to_string()).map_err(bad)?;
             let o =
@@ -94,8 +95,9 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
             )
         }
         (false, false) => {
-            let r = Table::parse(&ref_text, &args.reference.display().to_string()).map_err(bad)?;
-            let o = Table::parse(&other_text, &args.other.display().to_string()).map_err(bad)?;
+            // Traces are streamed: two rows of the other file in memory.
+            let mut r = TraceReader::open(&args.reference).map_err(bad)?;
+            let mut o = TraceReader::open(&args.other).map_err(bad)?;
             let mut rules = if args.wrms_only {
                 compare::Rules::WRMS
             } else {
@@ -103,7 +105,7 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
             };
             rules.coverage = !args.allow_partial;
             let c =
-                compare::compare_traces_with(&r, &o, select, |_| Tolerance { rtol, atol }, rules)
+                compare::compare_rows(&mut r, &mut o, select, |_| Tolerance { rtol, atol }, rules)
                     .map_err(|e| CliError::input(e.to_string()))?;
             let failed = c.columns.iter().filter(|x| !x.pass).count();
             let text = if args.json {

@@ -23,7 +23,7 @@
 
 use serde::Serialize;
 
-use super::table::{SpikeTable, Table, TIME_COLUMN};
+use super::table::{SpikeTable, Table, TableError, TraceReader, TIME_COLUMN};
 
 /// Tolerances of one column, in the column's own unit.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -184,44 +184,177 @@ fn coverage(reference: &[f64], other: &[f64]) -> Coverage {
     }
 }
 
-/// The switch times of a 0/1 column: the time of each row whose value
-/// differs from the row before, with the step that led to it.
-fn switches(t: &[f64], v: &[f64]) -> Vec<(f64, f64)> {
-    (1..v.len())
-        .filter(|&i| v[i] != v[i - 1])
-        .map(|i| (t[i], t[i] - t[i - 1]))
-        .collect()
+/// A source of trace rows in time order: a [`Table`] in memory or a
+/// [`TraceReader`] over a file, so that a comparison never needs a whole
+/// file in memory (it keeps two rows of the other file, the time columns
+/// and the switch times of 0/1 columns).
+pub trait Rows {
+    fn label(&self) -> &str;
+    fn header(&self) -> &[String];
+    /// The next row into `row`; `false` at the end.
+    fn next_row(&mut self, row: &mut Vec<f64>) -> Result<bool, TableError>;
 }
 
-fn switch_report(
-    reference: &Table,
-    j: usize,
-    other: &Table,
-    k: usize,
-    tol_ms: f64,
-) -> (SwitchReport, bool) {
-    let r = switches(reference.time(), &reference.columns[j]);
-    let o = switches(other.time(), &other.columns[k]);
-    let other_is_binary = other.columns[k].iter().all(|&x| x == 0.0 || x == 1.0);
+impl<R: std::io::BufRead> Rows for TraceReader<R> {
+    fn label(&self) -> &str {
+        TraceReader::label(self)
+    }
+    fn header(&self) -> &[String] {
+        &self.header
+    }
+    fn next_row(&mut self, row: &mut Vec<f64>) -> Result<bool, TableError> {
+        TraceReader::next_row(self, row)
+    }
+}
+
+/// A [`Table`] read row by row.
+pub struct TableRows<'a> {
+    table: &'a Table,
+    next: usize,
+}
+
+impl<'a> TableRows<'a> {
+    pub fn new(table: &'a Table) -> Self {
+        TableRows { table, next: 0 }
+    }
+}
+
+impl Rows for TableRows<'_> {
+    fn label(&self) -> &str {
+        &self.table.label
+    }
+    fn header(&self) -> &[String] {
+        &self.table.header
+    }
+    fn next_row(&mut self, row: &mut Vec<f64>) -> Result<bool, TableError> {
+        if self.next >= self.table.rows() {
+            return Ok(false);
+        }
+        row.clear();
+        row.extend(self.table.columns.iter().map(|c| c[self.next]));
+        self.next += 1;
+        Ok(true)
+    }
+}
+
+/// The switches of a 0/1 column as its rows go by: the time of each row
+/// whose value differs from the row before, with the step that led to it.
+/// The list is kept only while every value is 0 or 1.
+#[derive(Default)]
+struct SwitchTrack {
+    last: Option<(f64, f64)>,
+    binary: bool,
+    changes: usize,
+    switches: Vec<(f64, f64)>,
+}
+
+impl SwitchTrack {
+    fn new() -> Self {
+        SwitchTrack {
+            binary: true,
+            ..Default::default()
+        }
+    }
+
+    fn push(&mut self, t: f64, v: f64) {
+        if let Some((t0, v0)) = self.last {
+            if v != v0 {
+                self.changes += 1;
+                if self.binary {
+                    self.switches.push((t, t - t0));
+                }
+            }
+        }
+        if v != 0.0 && v != 1.0 && self.binary {
+            self.binary = false;
+            self.switches = Vec::new();
+        }
+        self.last = Some((t, v));
+    }
+}
+
+fn switch_report(r: &SwitchTrack, o: &SwitchTrack, tol_ms: f64) -> (SwitchReport, bool) {
     let (mut worst, mut at_ms, mut within) = (0.0f64, f64::NAN, true);
-    for (a, b) in r.iter().zip(&o) {
+    for (a, b) in r.switches.iter().zip(&o.switches) {
         let d = (a.0 - b.0).abs();
         within &= d <= tol_ms + a.1.max(b.1);
         if d > worst || at_ms.is_nan() {
             (worst, at_ms) = (d, a.0);
         }
     }
-    let pass = within && r.len() == o.len() && other_is_binary;
+    let pass = within && r.switches.len() == o.changes && o.binary;
     (
         SwitchReport {
-            count_reference: r.len(),
-            count_other: o.len(),
+            count_reference: r.switches.len(),
+            count_other: o.changes,
             max_difference_ms: worst,
             at_ms,
-            other_is_binary,
+            other_is_binary: o.binary,
         },
         pass,
     )
+}
+
+/// Per compared column: the running sums and extremes.
+struct Accumulator {
+    name: String,
+    j: usize,
+    k: usize,
+    tol: Tolerance,
+    sum: f64,
+    max_w: (f64, f64),
+    max_abs: (f64, f64),
+    reference: SwitchTrack,
+    other: SwitchTrack,
+}
+
+/// The other file's side of the walk: the rows just before and at or
+/// after the current reference time, and every time seen (for coverage).
+struct OtherCursor<'a> {
+    rows: &'a mut dyn Rows,
+    prev: Vec<f64>,
+    cur: Vec<f64>,
+    have: bool,
+    times: Vec<f64>,
+}
+
+impl OtherCursor<'_> {
+    fn advance(&mut self, acc: &mut [Accumulator]) -> Result<(), TableError> {
+        std::mem::swap(&mut self.prev, &mut self.cur);
+        self.have = self.rows.next_row(&mut self.cur)?;
+        if self.have {
+            self.times.push(self.cur[0]);
+            for a in acc.iter_mut() {
+                a.other.push(self.cur[0], self.cur[a.k]);
+            }
+        }
+        Ok(())
+    }
+
+    /// Column `k` at reference time `t` by linear interpolation, once the
+    /// cursor stands on the first row at or after `t`; `None` outside.
+    fn at(&self, t: f64, k: usize) -> Option<f64> {
+        if !self.have {
+            return None;
+        }
+        if self.cur[0] == t {
+            return Some(self.cur[k]);
+        }
+        if self.times.len() < 2 {
+            return None; // before the other's first row
+        }
+        let w = (t - self.prev[0]) / (self.cur[0] - self.prev[0]);
+        Some(self.prev[k] + w * (self.cur[k] - self.prev[k]))
+    }
+}
+
+/// Why a streamed comparison stopped: a malformed file or no common ground.
+#[derive(Debug, thiserror::Error)]
+pub enum StreamError {
+    #[error(transparent)]
+    Table(#[from] TableError),
+    #[error(transparent)]
+    Compare(#[from] CompareError),
 }
 
 /// As [`compare_traces`], by the given rules.
@@ -232,88 +365,145 @@ pub fn compare_traces_with(
     tol: impl Fn(&str) -> Tolerance,
     rules: Rules,
 ) -> Result<TraceComparison, CompareError> {
-    let t = reference.time();
-    let (o0, o1) = (other.time()[0], other.time()[other.rows() - 1]);
-    let inside: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= o0 && t[i] <= o1).collect();
-    if inside.is_empty() {
-        return Err(CompareError::NoOverlap {
-            reference: reference.label.clone(),
-            other: other.label.clone(),
-            r0: t[0],
-            r1: t[t.len() - 1],
-            o0,
-            o1,
-        });
-    }
+    compare_rows(
+        &mut TableRows::new(reference),
+        &mut TableRows::new(other),
+        select,
+        tol,
+        rules,
+    )
+    .map_err(|e| match e {
+        StreamError::Compare(e) => e,
+        StreamError::Table(e) => unreachable!("a parsed table reads back: {e}"),
+    })
+}
+
+/// The comparison itself, one pass over both sources in time order.
+pub fn compare_rows(
+    reference: &mut dyn Rows,
+    other: &mut dyn Rows,
+    select: impl Fn(&str) -> bool,
+    tol: impl Fn(&str) -> Tolerance,
+    rules: Rules,
+) -> Result<TraceComparison, StreamError> {
+    let (rh, oh) = (reference.header().to_vec(), other.header().to_vec());
     let selected = |h: &&String| h.as_str() != TIME_COLUMN && select(h);
-    let mut columns = Vec::new();
+    let mut acc = Vec::new();
     let mut only_in_reference = Vec::new();
-    for (j, name) in reference
-        .header
-        .iter()
-        .enumerate()
-        .filter(|(_, h)| selected(h))
-    {
-        let Some(k) = other.header.iter().position(|h| h == name) else {
-            only_in_reference.push(name.clone());
-            continue;
-        };
-        let Tolerance { rtol, atol } = tol(name);
-        let (mut sum, mut max_abs, mut at_ms) = (0.0, 0.0, t[inside[0]]);
-        let (mut max_w, mut max_w_at) = (0.0f64, t[inside[0]]);
-        for &i in &inside {
-            let r = reference.columns[j][i];
-            let o = other
-                .interpolate(k, t[i])
-                .expect("inside the other's range");
-            let e = (o - r).abs();
-            let w = e / (atol + rtol * r.abs());
-            sum += w * w;
-            if w > max_w {
-                (max_w, max_w_at) = (w, t[i]);
-            }
-            if e > max_abs {
-                (max_abs, at_ms) = (e, t[i]);
-            }
+    for (j, name) in rh.iter().enumerate().filter(|(_, h)| selected(h)) {
+        match oh.iter().position(|h| h == name) {
+            Some(k) => acc.push(Accumulator {
+                name: name.clone(),
+                j,
+                k,
+                tol: tol(name),
+                sum: 0.0,
+                max_w: (0.0, f64::NAN),
+                max_abs: (0.0, f64::NAN),
+                reference: SwitchTrack::new(),
+                other: SwitchTrack::new(),
+            }),
+            None => only_in_reference.push(name.clone()),
         }
-        let wrms = (sum / inside.len() as f64).sqrt();
-        let binary = reference.columns[j].iter().all(|&x| x == 0.0 || x == 1.0);
-        let (switches, pass) = match rules.events_tol_ms {
-            Some(tol_ms) if binary => {
-                let (report, pass) = switch_report(reference, j, other, k, tol_ms);
-                (Some(report), pass)
-            }
-            _ => (None, wrms <= 1.0 && (!rules.max_weighted || max_w <= 1.0)),
-        };
-        columns.push(ColumnReport {
-            column: name.clone(),
-            rtol,
-            atol,
-            wrms,
-            max_weighted: max_w,
-            max_weighted_at_ms: max_w_at,
-            max_abs_error: max_abs,
-            at_ms,
-            switches,
-            pass,
-        });
     }
-    if columns.is_empty() {
-        return Err(CompareError::NoColumns);
-    }
-    let only_in_other = other
-        .header
+    let only_in_other: Vec<String> = oh
         .iter()
-        .filter(|h| selected(h) && !reference.header.contains(h))
+        .filter(|h| selected(h) && !rh.contains(h))
         .cloned()
         .collect();
-    let coverage = coverage(t, other.time());
+    if acc.is_empty() {
+        return Err(CompareError::NoColumns.into());
+    }
+
+    let mut rt = Vec::new();
+    let mut row = Vec::new();
+    let mut o = OtherCursor {
+        rows: other,
+        prev: Vec::new(),
+        cur: Vec::new(),
+        have: false,
+        times: Vec::new(),
+    };
+    o.advance(&mut acc)?;
+    let (mut compared, mut outside) = (0usize, 0usize);
+    while reference.next_row(&mut row)? {
+        let t = row[0];
+        rt.push(t);
+        while o.have && o.cur[0] < t {
+            o.advance(&mut acc)?;
+        }
+        let inside = o.at(t, 0).is_some();
+        for a in acc.iter_mut() {
+            let r = row[a.j];
+            a.reference.push(t, r);
+            let Some(v) = o.at(t, a.k) else { continue };
+            let e = (v - r).abs();
+            let w = e / (a.tol.atol + a.tol.rtol * r.abs());
+            a.sum += w * w;
+            if w > a.max_w.0 || a.max_w.1.is_nan() {
+                a.max_w = (w, t);
+            }
+            if e > a.max_abs.0 || a.max_abs.1.is_nan() {
+                a.max_abs = (e, t);
+            }
+        }
+        if inside {
+            compared += 1;
+        } else {
+            outside += 1;
+        }
+    }
+    while o.have {
+        o.advance(&mut acc)?;
+    }
+    let ot = o.times;
+    let other = o.rows;
+    if compared == 0 {
+        return Err(CompareError::NoOverlap {
+            reference: reference.label().to_string(),
+            other: other.label().to_string(),
+            r0: rt[0],
+            r1: rt[rt.len() - 1],
+            o0: ot[0],
+            o1: ot[ot.len() - 1],
+        }
+        .into());
+    }
+    let columns: Vec<ColumnReport> = acc
+        .into_iter()
+        .map(|a| {
+            let wrms = (a.sum / compared as f64).sqrt();
+            let (switches, pass) = match rules.events_tol_ms {
+                Some(tol_ms) if a.reference.binary => {
+                    let (report, pass) = switch_report(&a.reference, &a.other, tol_ms);
+                    (Some(report), pass)
+                }
+                _ => (
+                    None,
+                    wrms <= 1.0 && (!rules.max_weighted || a.max_w.0 <= 1.0),
+                ),
+            };
+            ColumnReport {
+                column: a.name,
+                rtol: a.tol.rtol,
+                atol: a.tol.atol,
+                wrms,
+                max_weighted: a.max_w.0,
+                max_weighted_at_ms: a.max_w.1,
+                max_abs_error: a.max_abs.0,
+                at_ms: a.max_abs.1,
+                switches,
+                pass,
+            }
+        })
+        .collect();
+    let coverage = coverage(&rt, &ot);
     let pass = columns.iter().all(|c| c.pass) && (!rules.coverage || coverage.complete);
     Ok(TraceComparison {
-        reference: reference.label.clone(),
-        other: other.label.clone(),
-        rows_compared: inside.len(),
-        rows_outside: t.len() - inside.len(),
+        reference: reference.label().to_string(),
+        other: other.label().to_string(),
+        rows_compared: compared,
+        rows_outside: outside,
         coverage,
         rules,
         columns,

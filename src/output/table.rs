@@ -76,14 +76,42 @@ fn read_text(path: &Path) -> Result<(String, String), TableError> {
     Ok((text, label))
 }
 
-impl Table {
-    pub fn read(path: &Path) -> Result<Table, TableError> {
-        let (text, label) = read_text(path)?;
-        Self::parse(&text, &label)
-    }
+/// A trace read row by row from any reader (a file is never loaded whole):
+/// the header is read on creation, then [`TraceReader::next_row`] gives one
+/// validated row at a time. [`Table::parse`] is this reader collected.
+pub struct TraceReader<R> {
+    lines: std::io::Lines<R>,
+    line: usize,
+    label: String,
+    pub comments: Vec<String>,
+    pub header: Vec<String>,
+    last_t: Option<f64>,
+    rows: usize,
+}
 
-    pub fn parse(text: &str, label: &str) -> Result<Table, TableError> {
-        let (comments, header, rows) = split(text, label)?;
+impl TraceReader<std::io::BufReader<std::fs::File>> {
+    pub fn open(path: &Path) -> Result<Self, TableError> {
+        let label = path.display().to_string();
+        let f = std::fs::File::open(path).map_err(|e| err(&label, format!("cannot read: {e}")))?;
+        Self::new(std::io::BufReader::with_capacity(1 << 16, f), &label)
+    }
+}
+
+impl<R: std::io::BufRead> TraceReader<R> {
+    /// Reads the comments and the header, and checks the header.
+    pub fn new(reader: R, label: &str) -> Result<Self, TableError> {
+        let mut r = TraceReader {
+            lines: reader.lines(),
+            line: 0,
+            label: label.to_string(),
+            comments: Vec::new(),
+            header: Vec::new(),
+            last_t: None,
+            rows: 0,
+        };
+        let header = r
+            .next_fields()?
+            .ok_or_else(|| err(label, "no header line (every line is empty or a # comment)"))?;
         if header.first().map(String::as_str) != Some(TIME_COLUMN) {
             return Err(err(
                 format!("{label}: header"),
@@ -102,46 +130,104 @@ impl Table {
                 ));
             }
         }
-        let mut columns = vec![Vec::with_capacity(rows.len()); header.len()];
-        for (line, fields) in rows {
-            if fields.len() != header.len() {
-                return Err(err(
-                    format!("{label}:{line}"),
-                    format!("{} fields, the header has {}", fields.len(), header.len()),
-                ));
-            }
-            for (j, f) in fields.iter().enumerate() {
-                let v: f64 = f
-                    .parse()
-                    .ok()
-                    .filter(|v: &f64| v.is_finite())
-                    .ok_or_else(|| {
-                        err(
-                            format!("{label}:{line}, column {}", header[j]),
-                            format!("must be a finite number, got `{f}`"),
-                        )
-                    })?;
-                columns[j].push(v);
-            }
-            let t = &columns[0];
-            if t.len() > 1 && t[t.len() - 1] <= t[t.len() - 2] {
-                return Err(err(
-                    format!("{label}:{line}, column {TIME_COLUMN}"),
-                    format!(
-                        "times must increase strictly, {} follows {}",
-                        t[t.len() - 1],
-                        t[t.len() - 2]
-                    ),
+        r.header = header;
+        Ok(r)
+    }
+
+    pub fn label(&self) -> &str {
+        &self.label
+    }
+
+    /// The fields of the next line that is neither empty nor a comment
+    /// (comments are collected on the way).
+    fn next_fields(&mut self) -> Result<Option<Vec<String>>, TableError> {
+        for line in self.lines.by_ref() {
+            self.line += 1;
+            let line = line.map_err(|e| {
+                err(
+                    format!("{}:{}", self.label, self.line),
+                    format!("cannot read: {e}"),
+                )
+            })?;
+            let line = line.trim_end_matches('\r');
+            if let Some(c) = line.strip_prefix('#') {
+                self.comments.push(c.trim().to_string());
+            } else if !line.trim().is_empty() {
+                return Ok(Some(
+                    line.split(',').map(|s| s.trim().to_string()).collect(),
                 ));
             }
         }
-        if columns[0].is_empty() {
-            return Err(err(label, "no data rows"));
+        Ok(None)
+    }
+
+    /// Reads the next row into `row` (one number per column); `false` at
+    /// the end of the file. A file without any row is an error.
+    pub fn next_row(&mut self, row: &mut Vec<f64>) -> Result<bool, TableError> {
+        let Some(fields) = self.next_fields()? else {
+            if self.rows == 0 {
+                return Err(err(&self.label, "no data rows"));
+            }
+            return Ok(false);
+        };
+        let (label, line) = (&self.label, self.line);
+        if fields.len() != self.header.len() {
+            return Err(err(
+                format!("{label}:{line}"),
+                format!(
+                    "{} fields, the header has {}",
+                    fields.len(),
+                    self.header.len()
+                ),
+            ));
+        }
+        row.clear();
+        for (j, f) in fields.iter().enumerate() {
+            let v: f64 = f
+                .parse()
+                .ok()
+                .filter(|v: &f64| v.is_finite())
+                .ok_or_else(|| {
+                    err(
+                        format!("{label}:{line}, column {}", self.header[j]),
+                        format!("must be a finite number, got `{f}`"),
+                    )
+                })?;
+            row.push(v);
+        }
+        if let Some(last) = self.last_t.filter(|&last| row[0] <= last) {
+            return Err(err(
+                format!("{label}:{line}, column {TIME_COLUMN}"),
+                format!("times must increase strictly, {} follows {last}", row[0]),
+            ));
+        }
+        self.last_t = Some(row[0]);
+        self.rows += 1;
+        Ok(true)
+    }
+}
+
+impl Table {
+    pub fn read(path: &Path) -> Result<Table, TableError> {
+        Self::collect(TraceReader::open(path)?)
+    }
+
+    pub fn parse(text: &str, label: &str) -> Result<Table, TableError> {
+        Self::collect(TraceReader::new(text.as_bytes(), label)?)
+    }
+
+    fn collect<R: std::io::BufRead>(mut r: TraceReader<R>) -> Result<Table, TableError> {
+        let mut columns = vec![Vec::new(); r.header.len()];
+        let mut row = Vec::new();
+        while r.next_row(&mut row)? {
+            for (c, &v) in columns.iter_mut().zip(&row) {
+                c.push(v);
+            }
         }
         Ok(Table {
-            label: label.to_string(),
-            comments,
-            header,
+            label: r.label,
+            comments: r.comments,
+            header: r.header,
             columns,
         })
     }
@@ -241,6 +327,20 @@ impl SpikeTable {
             onsets,
         })
     }
+}
+
+/// Whether the file at `path` is a spike file, by its first non-comment
+/// line (read alone, not the whole file).
+pub fn is_spike_path(path: &Path) -> std::io::Result<bool> {
+    use std::io::BufRead;
+    let f = std::io::BufReader::new(std::fs::File::open(path)?);
+    for line in f.lines() {
+        let line = line?;
+        if !line.starts_with('#') && !line.trim().is_empty() {
+            return Ok(line.trim() == SPIKE_HEADER);
+        }
+    }
+    Ok(false)
 }
 
 /// Whether a file's first non-comment line is a spike file's header.
