@@ -468,7 +468,63 @@ fn meaningless_results_are_refused_or_flagged() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
     assert!(
-        err.contains("warning: the command Backward at 7018 ms") && err.contains("not applied"),
+        err.contains("warning: the command Backward at 7027.1 ms") && err.contains("not applied"),
         "{err}"
     );
+}
+
+#[test]
+fn a_bad_start_block_is_refused_naming_its_place() {
+    let dir = scratch("start");
+    let text = std::fs::read_to_string(models().join("forward.json")).unwrap();
+    let base: Value = serde_json::from_str(&text).unwrap();
+    type Mutation = Box<dyn Fn(&mut Value)>;
+    let cases: Vec<(&str, Mutation, &[&str])> = vec![
+        (
+            "unknown",
+            Box::new(|v| {
+                v["start"]["state"]["XX.V"] = json!(-60.0);
+            }),
+            &["start.state.XX.V", "must name a state variable"],
+        ),
+        (
+            "missing",
+            Box::new(|v| {
+                v["start"]["state"].as_object_mut().unwrap().remove("IN3.h");
+            }),
+            &["start.state.IN3.h", "must be given"],
+        ),
+        (
+            "modulus",
+            Box::new(|v| {
+                v["start"]["moduli"]["k_lev"] = json!(-1.0);
+            }),
+            &["start.moduli.k_lev", ">= 0"],
+        ),
+        (
+            "angle",
+            Box::new(|v| {
+                v["alpha0_deg"] = json!(28.0);
+            }),
+            &["alpha0_deg", "must be start.state.alpha in degrees"],
+        ),
+    ];
+    for (name, mutate, needles) in cases {
+        let mut v = base.clone();
+        v["model"] = json!(models().join("leg.json").display().to_string());
+        mutate(&mut v);
+        let path = dir.join(format!("{name}.json"));
+        std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+        let out = dir.join(format!("out-{name}"));
+        expect_input_error(
+            &[
+                "run",
+                path.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            needles,
+        );
+        assert!(!out.exists(), "{name}: nothing written");
+    }
 }

@@ -1,5 +1,5 @@
 //! Golden files of the four scenarios: a 2 s stretch of each, around the
-//! switch command at 7018 ms, written by stickleg at tight tolerances and
+//! switch command at 7027.1 ms, written by stickleg at tight tolerances and
 //! checked with the code behind `stickleg compare`.
 //!
 //! Each golden file has an independent check beside it, so that it cannot
@@ -45,7 +45,7 @@ use stickleg::sim::closed_loop::PartitionOptions;
 use stickleg::sim::closed_loop::{self, OnsetDetection, RunConfig, MOTONEURONS};
 use stickleg::system::leg::Leg;
 
-/// The stretch kept [ms]: 6140–8140 ms, around the switch command at 7018 ms.
+/// The stretch kept [ms]: 6140–8140 ms, around the switch command at 7027.1 ms.
 const WINDOW_MS: (f64, f64) = (6140.0, 8140.0);
 /// Spacing of the kept rows [ms] (spikes are kept at full resolution).
 const STEP_MS: f64 = 5.0;
@@ -246,10 +246,11 @@ fn report_update(name: &str, path: &Path, new_trace: &str) {
     };
     match compare_traces_with(&old, &new, |_| true, tolerance, rules()) {
         Ok(c) => {
-            let failed: Vec<String> = c
-                .columns
+            let mut beyond: Vec<_> = c.columns.iter().filter(|x| !x.pass).collect();
+            beyond.sort_by(|a, b| b.max_weighted.total_cmp(&a.max_weighted));
+            let failed: Vec<String> = beyond
                 .iter()
-                .filter(|x| !x.pass)
+                .take(5)
                 .map(|x| {
                     format!(
                         "{} (largest weighted error {:.3} at {} ms)",
@@ -260,9 +261,9 @@ fn report_update(name: &str, path: &Path, new_trace: &str) {
             let worst = c.columns.iter().map(|x| x.max_weighted).fold(0.0, f64::max);
             eprintln!(
                 "{name}: new vs old golden file: {} of {} columns beyond tolerance, largest weighted error {worst:.3e}{}{}",
-                failed.len(),
+                beyond.len(),
                 c.columns.len(),
-                if failed.is_empty() { "" } else { ": " },
+                if failed.is_empty() { "" } else { "; worst: " },
                 failed.join(", ")
             );
         }

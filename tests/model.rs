@@ -256,12 +256,24 @@ fn a_key_given_twice_is_refused_even_inside_a_map() {
 fn a_broken_scenario_is_reported_as_a_scenario() {
     let dir = std::env::temp_dir().join(format!("stickleg-model-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let scenario = std::fs::read_to_string("models/forward.json")
-        .unwrap()
-        .replace(
-            "\"leg.json\"",
-            &format!("{:?}", std::fs::canonicalize("models/leg.json").unwrap()),
-        );
+    // A rest-start scenario (line 8 is beta0_deg).
+    let scenario = r#"{
+  "format": "stickleg-scenario/1",
+  "name": "forward",
+  "description": "forward walking from rest",
+  "model": "leg.json",
+  "t_end_ms": 14000,
+  "alpha0_deg": 28,
+  "beta0_deg": 30,
+  "commands": [
+    { "t_ms": 0, "direction": "forward" }
+  ]
+}
+"#
+    .replace(
+        "\"leg.json\"",
+        &format!("{:?}", std::fs::canonicalize("models/leg.json").unwrap()),
+    );
     for (name, text, needle) in [
         (
             "nan",

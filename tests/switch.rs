@@ -43,7 +43,7 @@ fn run(s: &Scenario, t_end: f64) -> Recorded {
 /// The switch command of the scenario files, moved ten steps earlier
 /// (10 × 500.15 ms) so that it falls at the same phase of a shorter run:
 /// 25 ms into a stance, after its first PR motoneuron AP.
-const T_COMMAND: f64 = 7018.0 - 10.0 * 500.15;
+const T_COMMAND: f64 = 7027.1 - 10.0 * 500.15;
 
 #[test]
 fn backward_walking_meets_its_targets_and_leaves_the_cpgs_untouched() {

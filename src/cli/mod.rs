@@ -8,6 +8,7 @@ mod describe;
 mod phases;
 mod replicate;
 mod run;
+mod settle;
 mod solver;
 mod sweep;
 
@@ -63,6 +64,10 @@ pub enum Command {
     /// its record (run.json, sweeps.json, …) lists, with that length and
     /// sha256 (exit 1 if not).
     Verify(VerifyArgs),
+    /// A settled start for a scenario: the state on the walking cycle after
+    /// a warm-up, at the first moment after a touch-down clear of every
+    /// spike, as the scenario's `start` block (printed, or written with --write).
+    Settle(settle::SettleArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -219,5 +224,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Convergence(args) => convergence::run(&args),
         Command::Compare(args) => compare::run(&args),
         Command::Verify(args) => verify(&args),
+        Command::Settle(args) => settle::run(&args),
     }
 }

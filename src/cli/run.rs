@@ -269,8 +269,10 @@ pub fn execute(
         let path = path.display().to_string();
         move |e: std::io::Error| std::io::Error::new(e.kind(), format!("{path}: {e}"))
     };
+    let mut k0 = None;
     let rec = match switching::record_run_with(&scenario, &config, with_metrics, |s| {
         progress(s.t);
+        k0.get_or_insert(s.k);
         spikes.write(s.new_spikes).map_err(named(&spikes_path))?;
         trace.row(s).map_err(named(&trace_path))
     }) {
@@ -321,6 +323,12 @@ pub fn execute(
             "file": scenario.model.file,
         },
         "t_end_ms": t_end,
+        "start": match &scenario.file.start {
+            Some(s) => json!({"kind": "settled", "procedure": s.procedure}),
+            None => json!({"kind": "rest", "alpha0_deg": scenario.file.alpha0_deg, "beta0_deg": scenario.file.beta0_deg,
+                "rule": "every neuron at its leak reversal with steady gates, the leg at rest; each pair's moduli at the stationary pair of the nearer end position"}),
+        },
+        "initial_moduli_mN_per_mm2": k0.map(|k| json!({"k_pro": k.k_protractor, "k_ret": k.k_retractor, "k_lev": k.k_levator, "k_dep": k.k_depressor})),
         "commands": scenario.file.commands,
         "commands_after_t_end_ignored": ignored,
         "trigger_switch_count": outcome.trigger_switch_count,

@@ -11,7 +11,8 @@ use std::path::Path;
 pub use error::ModelError;
 pub use param::{Param, Provenance};
 pub use scenario::{
-    load_run_input, parse_scenario, CommandSpec, Direction, Scenario, ScenarioFile, SCENARIO_FORMAT,
+    load_run_input, parse_scenario, CommandSpec, Direction, Scenario, ScenarioFile, StartModuli,
+    StartState, SCENARIO_FORMAT,
 };
 pub use schema::*;
 pub use validate::{Coupling, LdJoint, Mechanics, Model, Muscles, PrJoint, StationaryPair};

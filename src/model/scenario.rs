@@ -44,8 +44,37 @@ pub struct ScenarioFile {
     /// nearer end position, so the leg starts at rest.
     pub alpha0_deg: f64,
     pub beta0_deg: f64,
+    /// A settled start: the whole state and the moduli at t = 0 (instead
+    /// of the rest start at `alpha0_deg`/`beta0_deg`, which must then be the
+    /// state's angles). `stickleg settle` computes it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<StartState>,
     /// Walking-direction commands; the first must be at t = 0.
     pub commands: Vec<CommandSpec>,
+}
+
+/// The state a scenario starts from, taken from a run at a moment when no
+/// motoneuron AP is in progress (so the moduli only decay from their
+/// values, and the closed form of Eqs. 3–4 restarts exactly).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartState {
+    /// How it was obtained: the command that computed it and its rule.
+    pub procedure: String,
+    /// Every state variable by its name (`stickleg describe`), in its unit
+    /// (mV, 1, rad, rad/s).
+    pub state: std::collections::BTreeMap<String, f64>,
+    /// The muscle moduli at the start [mN/mm²].
+    pub moduli: StartModuli,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartModuli {
+    pub k_pro: f64,
+    pub k_ret: f64,
+    pub k_lev: f64,
+    pub k_dep: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -87,6 +116,7 @@ impl Scenario {
             t_end_ms,
             alpha0_deg: 28.0,
             beta0_deg: 30.0,
+            start: None,
             commands: vec![CommandSpec {
                 t_ms: 0.0,
                 direction: Direction::Forward,
@@ -142,6 +172,47 @@ fn check(file: &ScenarioFile, label: &str, model: &Model) -> Result<(), ModelErr
             &format!("must lie in the model's beta range [{b_lo}, {b_hi}] deg"),
             file.beta0_deg.to_string(),
         );
+    }
+    if let Some(s) = &file.start {
+        for (k, v) in [
+            ("k_pro", s.moduli.k_pro),
+            ("k_ret", s.moduli.k_ret),
+            ("k_lev", s.moduli.k_lev),
+            ("k_dep", s.moduli.k_dep),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(
+                    &format!("start.moduli.{k}"),
+                    "must be finite and >= 0 [mN/mm²]",
+                    v.to_string(),
+                );
+            }
+        }
+        if let Some((k, v)) = s.state.iter().find(|(_, v)| !v.is_finite()) {
+            return bad(&format!("start.state.{k}"), "must be finite", v.to_string());
+        }
+        for (key, name, deg) in [
+            ("alpha0_deg", "alpha", file.alpha0_deg),
+            ("beta0_deg", "beta", file.beta0_deg),
+        ] {
+            let Some(&rad) = s.state.get(name) else {
+                return bad(
+                    &format!("start.state.{name}"),
+                    "must be given (every state variable is)",
+                    "nothing".into(),
+                );
+            };
+            if (rad.to_degrees() - deg).abs() > 1e-9 * deg.abs().max(1.0) {
+                return bad(
+                    key,
+                    &format!(
+                        "must be start.state.{name} in degrees ({} deg)",
+                        rad.to_degrees()
+                    ),
+                    deg.to_string(),
+                );
+            }
+        }
     }
     match file.commands.first() {
         None => {

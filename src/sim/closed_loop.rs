@@ -120,7 +120,15 @@ pub(crate) fn forces(leg: &Leg, y: &[f64], k: &Moduli) -> [f64; 4] {
 
 /// The coupling of both pairs, at rest in the stationary pair of the end
 /// position nearer to the start angle.
-pub(crate) fn couplings(model: &Model, alpha0: f64, beta0: f64) -> (PairCoupling, PairCoupling) {
+/// `start`: the moduli (protractor, retractor, levator, depressor) of a
+/// settled start; without it each pair starts at the stationary moduli of
+/// the end position nearer the start posture (the leg at rest there).
+pub(crate) fn couplings(
+    model: &Model,
+    alpha0: f64,
+    beta0: f64,
+    start: Option<[f64; 4]>,
+) -> (PairCoupling, PairCoupling) {
     let (c, mu, m) = (&model.coupling, &model.muscles, &model.mechanics);
     let near = |x: f64, lo: f64, hi: f64, at_lo: [f64; 2], at_hi: [f64; 2]| {
         if (x - lo).abs() <= (hi - x).abs() {
@@ -143,6 +151,10 @@ pub(crate) fn couplings(model: &Model, alpha0: f64, beta0: f64) -> (PairCoupling
         [mu.ld_depressed.k_first, mu.ld_depressed.k_second],
         [mu.ld_levated.k_first, mu.ld_levated.k_second],
     );
+    let (pr_k, ld_k) = match start {
+        Some(k) => ([k[0], k[1]], [k[2], k[3]]),
+        None => (pr_k, ld_k),
+    };
     (
         PairCoupling::new(
             [mu.pr_protracted, mu.pr_retracted],

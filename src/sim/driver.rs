@@ -348,9 +348,57 @@ impl<'a> Setup<'a> {
         ];
         let alpha0 = scenario.file.alpha0_deg.to_radians();
         let beta0 = scenario.file.beta0_deg.to_radians();
-        let (pr, ld) = super::closed_loop::couplings(model, alpha0, beta0);
-        let mut y0 = net.initial_state();
-        y0.extend_from_slice(&[alpha0, 0.0, beta0, 0.0]);
+        let start = scenario.file.start.as_ref();
+        let (pr, ld) = super::closed_loop::couplings(
+            model,
+            alpha0,
+            beta0,
+            start.map(|s| {
+                [
+                    s.moduli.k_pro,
+                    s.moduli.k_ret,
+                    s.moduli.k_lev,
+                    s.moduli.k_dep,
+                ]
+            }),
+        );
+        let y0 = match start {
+            None => {
+                let mut y0 = net.initial_state();
+                y0.extend_from_slice(&[alpha0, 0.0, beta0, 0.0]);
+                y0
+            }
+            Some(s) => {
+                let names = leg.state_names();
+                let bad = |path: String, rule: &str, got: String| {
+                    RunError::Model(crate::model::ModelError::invalid(
+                        &scenario.file.name,
+                        &path,
+                        rule,
+                        got,
+                    ))
+                };
+                if let Some(k) = s.state.keys().find(|k| !names.iter().any(|(n, _)| n == *k)) {
+                    return Err(bad(
+                        format!("start.state.{k}"),
+                        "must name a state variable of the model (stickleg describe lists them)",
+                        k.clone(),
+                    ));
+                }
+                names
+                    .iter()
+                    .map(|(n, _)| {
+                        s.state.get(n).copied().ok_or_else(|| {
+                            bad(
+                                format!("start.state.{n}"),
+                                "must be given (every state variable is)",
+                                "nothing".into(),
+                            )
+                        })
+                    })
+                    .collect::<Result<Vec<f64>, _>>()?
+            }
+        };
         let trigger = beta0 < model.mechanics.ld.beta_trigger;
         let mut levels = vec![0.0; net.inputs.len()];
         levels[beta_input] = if trigger { 1.0 } else { 0.0 };

@@ -7,6 +7,7 @@ pub mod metrics;
 pub mod monolithic;
 pub mod openloop;
 pub mod partitioned;
+pub mod start;
 pub mod sweep;
 pub mod switch_bench;
 pub mod switching;

@@ -1,0 +1,66 @@
+//! `stickleg settle SCENARIO`: a settled start for a scenario (see
+//! [`crate::sim::start`]), printed as the scenario's `start` block or
+//! written into the scenario file.
+
+use std::path::PathBuf;
+
+use super::{positive, print_stdout, CliError};
+use crate::model;
+use crate::sim::start;
+
+#[derive(Debug, clap::Args)]
+pub struct SettleArgs {
+    /// Scenario file whose first walking direction is settled.
+    pub scenario: PathBuf,
+    /// Walking from the rest start before the touch-down the start is taken after [ms].
+    #[arg(long, default_value_t = 3000.0, allow_hyphen_values = true)]
+    pub warmup_ms: f64,
+    /// Write the start into the scenario file (atomically), with
+    /// alpha0_deg/beta0_deg set to its angles; otherwise print it.
+    #[arg(long)]
+    pub write: bool,
+}
+
+pub fn run(args: &SettleArgs) -> Result<(), CliError> {
+    let warmup = positive("--warmup-ms", args.warmup_ms)?;
+    let scenario = model::load_run_input(&args.scenario, 14_000.0)
+        .map_err(|e| CliError::input(e.to_string()))?;
+    if scenario.model_path.as_deref() == Some(args.scenario.as_path()) {
+        return Err(CliError::input(format!(
+            "{}: is a model file; settle needs a scenario file",
+            args.scenario.display()
+        )));
+    }
+    super::check_closed_loop(&scenario, &args.scenario)?;
+    let settled = start::settle(&scenario, warmup).map_err(|e| CliError::Run(e.into()))?;
+    let mut file = scenario.file.clone();
+    let s = &settled.start;
+    file.alpha0_deg = s.state["alpha"].to_degrees();
+    file.beta0_deg = s.state["beta"].to_degrees();
+    file.start = Some(s.clone());
+    let mut text = serde_json::to_string_pretty(&file).map_err(|e| CliError::Run(e.into()))?;
+    text.push('\n');
+    let summary = format!(
+        "touch-down at {} ms after a {warmup} ms warm-up; start taken at {} ms: alpha {:.4} deg, beta {:.4} deg, k_pro {:.3}, k_ret {:.3}, k_lev {:.3}, k_dep {:.3} mN/mm²\n",
+        settled.touchdown_ms,
+        settled.taken_ms,
+        file.alpha0_deg,
+        file.beta0_deg,
+        s.moduli.k_pro,
+        s.moduli.k_ret,
+        s.moduli.k_lev,
+        s.moduli.k_dep
+    );
+    if args.write {
+        crate::output::write_file(&args.scenario, text.as_bytes()).map_err(|e| {
+            CliError::Run(anyhow::anyhow!("writing {}: {e}", args.scenario.display()))
+        })?;
+        print_stdout(&format!(
+            "{summary}wrote the start into {}\n",
+            args.scenario.display()
+        ))
+    } else {
+        eprint!("{summary}");
+        print_stdout(&text)
+    }
+}

@@ -1,0 +1,137 @@
+//! A settled start for a scenario: the state on the walking cycle, away
+//! from any spike, so that a run does not begin on a knife-edge.
+//!
+//! The rest start (every neuron at its leak reversal, the leg at rest at
+//! α0, β0) makes the motoneurons fire their first APs about 1 ms in, and in
+//! the built-in model MN_ret and MN_pro fire within nanoseconds of each
+//! other: which comes last decides the PR pair's first target posture, and
+//! a change of an initial voltage far below any solver's tolerance flips
+//! it. The settled start avoids that: walk from the rest start for a
+//! warm-up, wait for a touch-down (β falling through the trigger angle, the
+//! start of a stance), then take the first output step that is more than
+//! [`MARGIN_MS`] from every MN spike onset and after the end of every AP.
+//! At that moment the moduli only decay (Eqs. 3–4 between APs), so the
+//! state and the four moduli are all a run needs to continue exactly.
+
+use super::closed_loop::{self, OnsetDetection, RunConfig, RunError};
+use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Options};
+use crate::model::{Scenario, StartModuli, StartState};
+use crate::system::leg::Leg;
+
+/// Distance of the chosen moment from every spike onset [ms].
+pub const MARGIN_MS: f64 = 1.0;
+/// Output step on which the moment is chosen [ms].
+pub const GRID_MS: f64 = 0.5;
+/// Tolerance of the settling run (rtol = atol), BDF + Newton + KLU.
+pub const SETTLE_TOL: f64 = 1e-9;
+
+/// Where the start was taken.
+#[derive(Debug, Clone)]
+pub struct Settled {
+    pub start: StartState,
+    /// The touch-down after the warm-up and the moment taken [ms of the
+    /// settling run].
+    pub touchdown_ms: f64,
+    pub taken_ms: f64,
+}
+
+/// The settled start of `scenario`'s first walking direction after
+/// `warmup_ms` of walking from the rest start.
+pub fn settle(scenario: &Scenario, warmup_ms: f64) -> Result<Settled, RunError> {
+    let mut s = scenario.clone();
+    // Always from the same rest start, whatever the scenario starts from
+    // now, so that the procedure reruns to the same numbers.
+    s.file.start = None;
+    s.file.alpha0_deg = s.model.mechanics.pr.alpha_protracted.to_degrees();
+    s.file.beta0_deg = s.model.mechanics.ld.beta_depressed.to_degrees();
+    s.file.commands.truncate(1);
+    // One step cycle (about 500 ms) after the warm-up holds a touch-down.
+    let t_end = warmup_ms + 700.0;
+    s.file.t_end_ms = t_end;
+    let config = RunConfig {
+        t_end,
+        dt: GRID_MS,
+        onsets: OnsetDetection::Roots,
+        options: Options {
+            method: Method::Bdf,
+            linear_solver: LinearSolverKind::Klu,
+            jacobian: JacobianSource::Analytic,
+            rtol: SETTLE_TOL,
+            atol: AbsTol::Scalar(SETTLE_TOL),
+            max_steps: 1_000_000,
+            ..Options::default()
+        },
+        keep_events: true,
+        profile: false,
+        partition: None,
+    };
+    let leg = Leg::new(&s.model, &s.file.name)?;
+    let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
+    // Every output sample from the first touch-down after the warm-up for
+    // 100 ms: (t, state, moduli).
+    let mut touchdown: Option<f64> = None;
+    let mut last_trigger: Option<bool> = None;
+    let mut samples: Vec<(f64, Vec<f64>, [f64; 4])> = Vec::new();
+    let outcome = closed_loop::run(&s, &config, |x| {
+        let was = last_trigger.replace(x.trigger);
+        if touchdown.is_none() && x.t >= warmup_ms && was == Some(false) && x.trigger {
+            touchdown = Some(x.t);
+        }
+        if touchdown.is_some_and(|td| x.t <= td + 100.0) {
+            let k = x.k;
+            samples.push((
+                x.t,
+                x.y.to_vec(),
+                [k.k_protractor, k.k_retractor, k.k_levator, k.k_depressor],
+            ));
+        }
+        Ok(())
+    })?;
+    let td = touchdown.ok_or_else(|| {
+        RunError::Missing(format!(
+            "a touch-down (beta falling through the trigger angle) in the {} ms after a {warmup_ms} ms warm-up",
+            t_end - warmup_ms
+        ))
+    })?;
+    let ap = s.model.coupling.ap_duration;
+    let clear = |t: f64| {
+        outcome
+            .spikes
+            .iter()
+            .all(|&(_, t0)| (t0 - t).abs() > MARGIN_MS && !(t0 <= t && t < t0 + ap + MARGIN_MS))
+    };
+    let (t, y, k) = samples
+        .into_iter()
+        .find(|(t, _, _)| clear(*t))
+        .ok_or_else(|| {
+            RunError::Missing(format!(
+                "a moment clear of spikes in the 100 ms after the touch-down at {td} ms"
+            ))
+        })?;
+    let direction = format!("{:?}", scenario.file.commands[0].direction).to_lowercase();
+    let procedure = format!(
+        "stickleg settle --warmup-ms {warmup_ms}: walking {direction} from the rest start \
+         (alpha0 {a} deg, beta0 {b} deg, the protracted and depressed end positions; every neuron at \
+         its leak reversal with steady gates; the moduli at the stationary pairs of those positions) \
+         with CVODE BDF + Newton + KLU on the analytic Jacobian, \
+         rtol = atol = {SETTLE_TOL:e}; the state at the first {GRID_MS} ms output step after the first \
+         touch-down past the warm-up (beta falling through the trigger angle, at {td} ms) that lies more \
+         than {MARGIN_MS} ms from every MN spike onset and after the end of every AP: {t} ms",
+        a = s.file.alpha0_deg,
+        b = s.file.beta0_deg,
+    );
+    Ok(Settled {
+        start: StartState {
+            procedure,
+            state: names.into_iter().zip(y).collect(),
+            moduli: StartModuli {
+                k_pro: k[0],
+                k_ret: k[1],
+                k_lev: k[2],
+                k_dep: k[3],
+            },
+        },
+        touchdown_ms: td,
+        taken_ms: t,
+    })
+}
