@@ -301,3 +301,15 @@ fn linked_sundials_is_version_6() {
     assert!(linked.starts_with("6."), "linked SUNDIALS is {linked}");
     assert_eq!(linked, cvode::HEADER_VERSION);
 }
+
+/// A problem without state is refused before CVODE (or a callback's slice)
+/// sees a null data pointer.
+#[test]
+fn an_empty_problem_is_refused() {
+    let p = stickleg::cvode::from_fn(0, |_t: f64, _y: &[f64], _dy: &mut [f64]| {});
+    match stickleg::cvode::Integrator::new(p, 0.0, &[], &stickleg::cvode::Options::default()) {
+        Err(stickleg::cvode::CvodeError::InvalidOption { name: "dim", .. }) => {}
+        Err(e) => panic!("expected the dim rule, got {e}"),
+        Ok(_) => panic!("an empty problem was accepted"),
+    }
+}

@@ -67,7 +67,7 @@ fn keep_partial(
 ) -> CliError {
     use crate::sim::closed_loop::RunError;
     let (t, hint) = match error {
-        RunError::Solver(e) => (e.time(), e.hint()),
+        RunError::Solver(e) => (e.time(), e.hint().map(hint_text)),
         RunError::Stalled { t } => (Some(*t), None),
         _ => (None, None),
     };
@@ -97,6 +97,21 @@ fn keep_partial(
         }
     }
     CliError::Run(anyhow::anyhow!(msg))
+}
+
+/// A solver hint in terms of this command's flags.
+pub(crate) fn hint_text(h: cvode::Hint) -> &'static str {
+    use cvode::Hint;
+    match h {
+        Hint::MoreSteps => "raise --max-steps, or check for chattering events",
+        Hint::LooserTolerances => {
+            "loosen --rtol/--atol; the requested accuracy is below machine precision"
+        }
+        Hint::UnmarkedDiscontinuity => {
+            "loosen --rtol/--atol, or check the model for discontinuities that are not solver events"
+        }
+        Hint::OutOfRange => "a parameter drives the model out of range; check the model file",
+    }
 }
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {

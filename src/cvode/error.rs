@@ -62,21 +62,36 @@ impl CvodeError {
         }
     }
 
-    /// A hint for the user about what to try, for the flags where one is useful.
-    pub fn hint(&self) -> Option<&'static str> {
+    /// What to try, for the failures where something is worth trying (the
+    /// caller words it in its own terms, e.g. naming its flags).
+    pub fn hint(&self) -> Option<Hint> {
         match self {
             Self::Flag { code, .. } => match *code {
-                sys::CV_TOO_MUCH_WORK => Some("raise --max-steps, or check for chattering events"),
-                sys::CV_TOO_MUCH_ACC => Some("loosen --rtol/--atol; the requested accuracy is below machine precision"),
-                sys::CV_ERR_FAILURE | sys::CV_CONV_FAILURE => {
-                    Some("loosen --rtol/--atol, or check the model for discontinuities that are not solver events")
-                }
+                sys::CV_TOO_MUCH_WORK => Some(Hint::MoreSteps),
+                sys::CV_TOO_MUCH_ACC => Some(Hint::LooserTolerances),
+                sys::CV_ERR_FAILURE | sys::CV_CONV_FAILURE => Some(Hint::UnmarkedDiscontinuity),
                 _ => None,
             },
-            Self::NonFinite { .. } => Some("a parameter drives the model out of range; check the model file"),
+            Self::NonFinite { .. } => Some(Hint::OutOfRange),
             _ => None,
         }
     }
+}
+
+/// What a failed solve suggests trying.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hint {
+    /// CV_TOO_MUCH_WORK: allow more steps per output interval, or look for
+    /// events that chatter.
+    MoreSteps,
+    /// CV_TOO_MUCH_ACC: the tolerances ask for more than machine precision.
+    LooserTolerances,
+    /// Repeated error-test or convergence failures: loosen the tolerances,
+    /// or a discontinuity of the right-hand side is not a solver event.
+    UnmarkedDiscontinuity,
+    /// The right-hand side produced a non-finite value: a parameter drives
+    /// the problem out of range.
+    OutOfRange,
 }
 
 /// The symbolic name of a CVODE return flag, as in `cvode.h`.

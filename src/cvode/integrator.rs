@@ -329,7 +329,7 @@ struct UserData<P> {
     n_roots: usize,
     failure: Option<Failure>,
     /// Messages from CVODE's error handler since the last successful call.
-    messages: Vec<String>,
+    messages: std::cell::RefCell<Vec<String>>,
     /// CVODE's warnings (error code CV_WARNING), kept for the caller.
     warnings: Vec<String>,
     /// Set when the analytic Jacobian is used.
@@ -385,6 +385,15 @@ impl<P: OdeProblem> Integrator<P> {
     pub fn new(problem: P, t0: f64, y0: &[f64], options: &Options) -> Result<Self, CvodeError> {
         let dim = problem.dim();
         let n_roots = problem.n_roots();
+        // An empty state would hand CVODE (and the callbacks' slices) a null
+        // data pointer.
+        if dim == 0 {
+            return Err(CvodeError::InvalidOption {
+                name: "dim",
+                rule: "must be at least 1 (a problem with no state has nothing to integrate)",
+                value: "0".into(),
+            });
+        }
         options.validate(dim, n_roots)?;
         if y0.len() != dim {
             return Err(CvodeError::InvalidOption {
@@ -480,7 +489,7 @@ impl<P: OdeProblem> Integrator<P> {
             dim,
             n_roots,
             failure: None,
-            messages: Vec::new(),
+            messages: Default::default(),
             warnings: Vec::new(),
             jacobian,
         });
@@ -601,7 +610,7 @@ impl<P: OdeProblem> Integrator<P> {
             return Err(self.failure("CVode", code, t));
         }
         self.t = tret;
-        self.data.get_mut().messages.clear();
+        self.data.get_mut().messages.get_mut().clear();
         let status = match code {
             sys::CV_ROOT_RETURN => {
                 let n = self.data.get().n_roots;
@@ -785,7 +794,7 @@ impl<P: OdeProblem> Integrator<P> {
         if code < 0 {
             // Setup calls cannot be reached by a callback failure, so the
             // message list alone explains them.
-            let messages = std::mem::take(&mut unsafe { &mut *self.data.as_ptr() }.messages);
+            let messages = self.data.get().messages.take();
             return Err(CvodeError::Flag {
                 function,
                 flag: flag_name(code),
@@ -801,7 +810,7 @@ impl<P: OdeProblem> Integrator<P> {
     /// the flag it caused CVODE to return.
     fn failure(&mut self, function: &'static str, code: c_int, t: f64) -> CvodeError {
         let data = self.data.get_mut();
-        let messages = std::mem::take(&mut data.messages);
+        let messages = data.messages.take();
         match data.failure.take() {
             Some(Failure::NonFinite { index, t, value }) => {
                 CvodeError::NonFinite { index, t, value }
@@ -1008,7 +1017,7 @@ unsafe extern "C" fn error_handler<P: OdeProblem>(
     if error_code == sys::CV_WARNING {
         data.warnings.push(line);
     } else {
-        data.messages.push(line);
+        data.messages.get_mut().push(line);
     }
 }
 

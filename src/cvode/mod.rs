@@ -9,7 +9,7 @@ mod handles;
 mod integrator;
 mod problem;
 
-pub use error::{flag_name, CvodeError};
+pub use error::{flag_name, CvodeError, Hint};
 pub use integrator::{
     sundials_version, AbsTol, Integrator, JacobianSource, LinearSolverKind, Method, Nonlinear,
     Options, Stats, Status,
