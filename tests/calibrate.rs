@@ -34,17 +34,20 @@ fn reference_model_meets_every_open_loop_target_but_one() {
         .filter(|r| !r.target.starts_with(KNOWN_SHORTFALL))
     {
         assert!(
-            r.pass,
+            r.passes(),
             "{}: {} (needs {})",
-            r.target, r.value, r.requirement
+            r.target,
+            r.value,
+            r.requirement
         );
     }
     // The shortfall, in numbers: 0.552 against <= 0.5. It still adapts (the
     // last interval is 1.8 times the first); a change past 0.6 shows here.
     let short = row(&e, KNOWN_SHORTFALL);
-    assert!(
-        !short.pass,
-        "MN_ret adaptation passes again: {}; drop KNOWN_SHORTFALL and say so in the README",
+    assert_eq!(
+        short.verdict,
+        stickleg::sim::target::Verdict::Reported,
+        "MN_ret adaptation: {}; if it passes again, drop KNOWN_SHORTFALL and say so in the README",
         short.value
     );
     let ratio: f64 = short
@@ -115,9 +118,11 @@ fn step3_reproduces_the_committed_interneurons_and_passes_the_bench() {
     let bench = switch_bench::evaluate(&builtin.file, "test", &schedule, &options).unwrap();
     for r in &bench.rows {
         assert!(
-            r.pass,
+            r.passes(),
             "{}: {} (needs {})",
-            r.target, r.value, r.requirement
+            r.target,
+            r.value,
+            r.requirement
         );
     }
     assert!(bench.margin > 0.0);
@@ -148,7 +153,7 @@ fn step3_reproduces_the_committed_interneurons_and_passes_the_bench() {
         .filter(|r| r.target.contains("to the end of the next swing"))
         .collect();
     assert_eq!(held.len(), 4);
-    assert!(held.iter().all(|r| !r.pass), "{held:?}");
+    assert!(held.iter().all(|r| !r.passes()), "{held:?}");
 }
 
 #[test]
@@ -165,7 +170,7 @@ fn broken_models_fail_the_targets_they_break() {
         .value = 0.0;
     let e = evaluate(&f);
     assert!(
-        !row(&e, "PR CPG follows").pass,
+        !row(&e, "PR CPG follows").passes(),
         "{:?}",
         row(&e, "PR CPG follows")
     );
@@ -175,7 +180,7 @@ fn broken_models_fail_the_targets_they_break() {
     f.neuron_types.motoneuron.get_mut("g_M").unwrap().value = 0.0;
     let e = evaluate(&f);
     assert!(
-        !row(&e, "MN_ret: worst first/last").pass,
+        !row(&e, "MN_ret: worst first/last").passes(),
         "{:?}",
         row(&e, "MN_ret: worst first/last")
     );

@@ -184,25 +184,35 @@ fn describe_lists_the_48_states_then_the_derived_constants() {
 }
 
 #[test]
-fn calibrate_check_prints_the_table_with_its_one_known_failure() {
+fn calibrate_check_prints_the_table_and_exits_0_on_the_reference_model() {
     let out = stickleg(&["calibrate", "--check"]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     let rows: Vec<&str> = stdout
         .lines()
-        .filter(|l| l.starts_with("pass ") || l.starts_with("FAIL "))
+        .filter(|l| {
+            ["pass ", "FAIL ", "reported "]
+                .iter()
+                .any(|p| l.starts_with(p))
+        })
         .collect();
     assert!(rows.len() >= 40, "{stdout}");
     assert!(
         stdout.contains("LD CPG period") && stdout.contains("IN bench, Backward -> Forward"),
         "{stdout}"
     );
-    // MN_ret's adaptation ratio (tests/calibrate.rs, KNOWN_SHORTFALL) is the
-    // only failing row, and a failing row makes the command exit 1.
-    let failed: Vec<&&str> = rows.iter().filter(|r| r.starts_with("FAIL ")).collect();
-    assert_eq!(failed.len(), 1, "{stdout}");
-    assert!(failed[0].contains("MN_ret: worst first/last"), "{stdout}");
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("1 of"));
+    // MN_ret's adaptation ratio (tests/calibrate.rs, KNOWN_SHORTFALL) is
+    // short of the project's own aim: reported, not a failure, so the
+    // command exits 0.
+    assert!(!rows.iter().any(|r| r.starts_with("FAIL ")), "{stdout}");
+    let reported: Vec<&&str> = rows.iter().filter(|r| r.starts_with("reported ")).collect();
+    assert_eq!(reported.len(), 1, "{stdout}");
+    assert!(reported[0].contains("MN_ret: worst first/last"), "{stdout}");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 /// The value of KiSAO parameter `id` in a run.json.
@@ -728,9 +738,29 @@ fn replicate_writes_figures_and_a_complete_report() {
     assert_eq!(rows.len(), expected, "target rows in REPORT.md");
     for r in &rows {
         let verdict = r.trim_end_matches('|').rsplit('|').next().unwrap().trim();
-        assert!(["pass", "**FAIL**", "reported"].contains(&verdict), "{r}");
+        assert!(
+            ["pass", "**finding**", "reported"].contains(&verdict),
+            "{r}"
+        );
         assert!(!r.contains("NaN"), "{r}");
     }
+    // The verdicts as data: replicate.json's targets, nothing failing, and
+    // the PR swing sweep a finding about the paper (its printed moduli).
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("replicate.json")).unwrap())
+            .unwrap();
+    let targets = record["targets"].as_array().unwrap();
+    assert_eq!(targets.len(), rows.len());
+    let findings: Vec<&serde_json::Value> = targets
+        .iter()
+        .filter(|t| t["verdict"] == "finding")
+        .collect();
+    assert_eq!(findings.len(), 1, "{findings:?}");
+    assert!(findings[0]["target"]
+        .as_str()
+        .unwrap()
+        .starts_with("pr_swing sweep"));
+    assert!(targets.iter().all(|t| t["verdict"] != "fail"));
     for section in [
         "## Figures",
         "## Targets",

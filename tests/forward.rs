@@ -222,9 +222,11 @@ fn two_second_forward_run_meets_the_targets() {
     let m = metrics::compute(&record, 0.5);
     for r in metrics::forward_targets(&m) {
         assert!(
-            r.pass,
+            r.passes(),
             "{}: {} (needs {})",
-            r.target, r.value, r.requirement
+            r.target,
+            r.value,
+            r.requirement
         );
     }
 }

@@ -52,9 +52,11 @@ fn backward_walking_meets_its_targets_and_leaves_the_cpgs_untouched() {
     let m = metrics::compute(&bw.record, 0.5);
     for r in metrics::walking_targets(&m, Direction::Backward) {
         assert!(
-            r.pass,
+            r.passes(),
             "{}: {} (needs {})",
-            r.target, r.value, r.requirement
+            r.target,
+            r.value,
+            r.requirement
         );
     }
     // Retractor and protractor trade places; no CPG neuron notices.
@@ -120,7 +122,7 @@ fn a_switch_keeps_the_cpgs_and_takes_effect_within_a_step() {
             .iter()
             .filter(|r| r.target.contains("within one step") || r.target.contains("period after"))
         {
-            assert!(r.pass, "{}: {}", r.target, r.value);
+            assert!(r.passes(), "{}: {}", r.target, r.value);
         }
     }
 }
@@ -138,9 +140,11 @@ fn switch_transients_follow_figs_10_and_11() {
         let x = switching::report(&rec.record, 0.5, T_COMMAND, to, &rec.in2_release);
         for r in switch_targets(&x, &rec.record) {
             assert!(
-                r.pass,
+                r.passes(),
                 "{from:?} -> {to:?}: {}: {} (needs {})",
-                r.target, r.value, r.requirement
+                r.target,
+                r.value,
+                r.requirement
             );
         }
     }

@@ -44,7 +44,7 @@ fn table(rows: &[Row]) -> String {
             |s: &str, w: usize| format!("{s}{}", " ".repeat(w.saturating_sub(s.chars().count())));
         out.push_str(&format!(
             "{}  {}  {}  [{}]\n",
-            if r.pass { "pass" } else { "FAIL" },
+            r.verdict.label(),
             pad(&r.target, w0),
             pad(&r.value, w1),
             r.requirement
@@ -124,7 +124,7 @@ pub fn run(args: &CalibrateArgs) -> Result<(), CliError> {
             .with_context(|| format!("--write {}: cannot write", path.display()))?;
         print_stdout(&format!("wrote {}\n", path.display()))?;
     }
-    let failed = rows.iter().filter(|r| !r.pass).count();
+    let failed = rows.iter().filter(|r| r.verdict.is_fail()).count();
     if failed > 0 {
         return Err(CliError::Run(anyhow::anyhow!(
             "{failed} of {} open-loop targets fail",

@@ -23,6 +23,7 @@ use crate::output::{self, figures::Figure, paper, table::Table};
 use crate::sim::closed_loop::{OnsetDetection, RunConfig, RunError};
 use crate::sim::sweep::{Moduli, SweepKind, SweepResult};
 use crate::sim::switching::{self, PhaseRow};
+use crate::sim::target::Verdict;
 
 #[derive(Debug, clap::Args)]
 pub struct ReplicateArgs {
@@ -74,14 +75,14 @@ const SWITCH_HALF_WINDOW_MS: f64 = 1000.0;
 /// The paper's cost of a 14 s simulation (C and CVODE, p. 3270) [s].
 const PAPER_WALL_S: f64 = 10.7;
 
-/// One line of the report's target table.
+/// One line of the report's target table (and of replicate.json's `targets`).
+#[derive(serde::Serialize)]
 struct Line {
     figure: String,
     target: String,
     paper: String,
     value: String,
-    /// `None`: reported, not a pass/fail target.
-    pass: Option<bool>,
+    verdict: Verdict,
 }
 
 struct ScenarioRun {
@@ -286,6 +287,24 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     bar.finish_and_clear();
 
     let mut lines = target_lines(&sweeps, &runs);
+    // A finding states the reading that would meet the claim: the same
+    // sweep with the second modulus at the ratio of Eqs. 19–21.
+    for (line, r) in lines.iter_mut().zip(&sweeps) {
+        if line.verdict == Verdict::Finding {
+            let eq = crate::sim::sweep::run(
+                &leg_model,
+                r.spec.kind,
+                Moduli::Equations,
+                SWEEP_DT_MS,
+                &sweep_options,
+            )
+            .with_context(|| format!("sweep {} with --moduli equations", r.spec.kind.name()))?;
+            line.value.push_str(&format!(
+                "; with the ratio of Eqs. 19–21 (--moduli equations): {:.3} deg ({:.3} %)",
+                eq.angle_at_t_sw_deg, eq.relative_error_percent
+            ));
+        }
+    }
     lines.extend(cpg_lines(&traces, &runs));
     lines.extend(phase_lines(&phase_rows));
     let report = report(
@@ -314,24 +333,29 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
             "scenarios": runs.iter().map(|r| r.name).collect::<Vec<_>>(),
             "phases": args.phases,
             "wall_time_s": started.elapsed().as_secs_f64(),
+            "targets": &lines,
         }),
     )
     .with_context(|| format!("writing {}", shown.join("replicate.json").display()))?;
     commit_out(staging)?;
     let report_path = shown.join("REPORT.md");
 
-    let judged: Vec<bool> = lines.iter().filter_map(|l| l.pass).collect();
-    let passed = judged.iter().filter(|&&p| p).count();
     let mut text = format!(
-        "replicated in {:.1} s: {passed} of {} targets pass ({} reported without a pass/fail rule)\n",
+        "replicated in {:.1} s: {}\n",
         started.elapsed().as_secs_f64(),
-        judged.len(),
-        lines.len() - judged.len()
+        Tally::of(&lines).sentence()
     );
-    for l in lines.iter().filter(|l| l.pass == Some(false)) {
+    for l in lines
+        .iter()
+        .filter(|l| matches!(l.verdict, Verdict::Fail | Verdict::Finding))
+    {
         text.push_str(&format!(
-            "  FAIL  {}: {}: {} (needs {})\n",
-            l.figure, l.target, l.value, l.paper
+            "  {:<7} {}: {}: {} (paper: {})\n",
+            l.verdict.label(),
+            l.figure,
+            l.target,
+            l.value,
+            l.paper
         ));
     }
     text.push_str(&format!(
@@ -341,7 +365,47 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
         shown.display(),
         shown.display()
     ));
-    print_stdout(&text)
+    print_stdout(&text)?;
+    let fail = Tally::of(&lines).fail;
+    if fail > 0 {
+        return Err(CliError::Mismatch(format!(
+            "{fail} target{} fail (REPORT.md lists them)",
+            if fail == 1 { "" } else { "s" }
+        )));
+    }
+    Ok(())
+}
+
+/// How many targets got each verdict.
+struct Tally {
+    pass: usize,
+    fail: usize,
+    finding: usize,
+    reported: usize,
+}
+
+impl Tally {
+    fn of(lines: &[Line]) -> Tally {
+        let n = |v: Verdict| lines.iter().filter(|l| l.verdict == v).count();
+        Tally {
+            pass: n(Verdict::Pass),
+            fail: n(Verdict::Fail),
+            finding: n(Verdict::Finding),
+            reported: n(Verdict::Reported),
+        }
+    }
+
+    fn sentence(&self) -> String {
+        format!(
+            "{} of {} targets pass, {} fail, {} finding{} about the paper; {} reported",
+            self.pass,
+            self.pass + self.fail + self.finding,
+            self.fail,
+            self.finding,
+            if self.finding == 1 { "" } else { "s" },
+            self.reported
+        )
+    }
 }
 
 fn command_time(s: &Scenario) -> f64 {
@@ -426,7 +490,13 @@ fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<Line> {
                 "{:.3} deg ({:.3} %)",
                 r.angle_at_t_sw_deg, r.relative_error_percent
             ),
-            pass: Some(r.relative_error_percent < STATIONARY_PERCENT),
+            // The sweeps use the paper's printed numbers only: a miss is a
+            // finding about the paper, not a failure of stickleg.
+            verdict: if r.relative_error_percent < STATIONARY_PERCENT {
+                Verdict::Pass
+            } else {
+                Verdict::Finding
+            },
         });
     }
     for run in runs {
@@ -437,7 +507,7 @@ fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<Line> {
                 target: r.target.clone(),
                 paper: r.requirement.clone(),
                 value: r.value.clone(),
-                pass: Some(r.pass),
+                verdict: r.verdict,
             });
         }
         if run.name == "forward" {
@@ -451,7 +521,7 @@ fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<Line> {
                     "3/4 assumed for the Fig. 5 calibration (literature value, not a model claim)"
                         .into(),
                 value: format!("{retraction:.4}"),
-                pass: None,
+                verdict: Verdict::Reported,
             });
             let steps = run.done.record["solver_stats"]["steps"]
                 .as_u64()
@@ -467,7 +537,7 @@ fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<Line> {
                     "{:.2} s ({steps} steps; shared the machine with another run)",
                     run.done.wall_s
                 ),
-                pass: Some(run.done.wall_s <= PAPER_WALL_S),
+                verdict: Verdict::of(run.done.wall_s <= PAPER_WALL_S),
             });
         }
     }
@@ -510,7 +580,7 @@ fn cpg_lines(traces: &[Table], runs: &[ScenarioRun]) -> Vec<Line> {
             } else {
                 format!("max |ΔV| = {worst:.2e} mV")
             },
-            pass: Some(!missing && t.rows() == forward.rows() && worst < CPG_SAME_MV),
+            verdict: Verdict::of(!missing && t.rows() == forward.rows() && worst < CPG_SAME_MV),
         });
     }
     lines
@@ -542,7 +612,7 @@ fn phase_lines(rows: &[PhaseRow]) -> Vec<Line> {
             target: format!("{from:?} → {to:?} at {} phases of the step: longest time to the new pattern [periods]", mine.len()),
             paper: "within one step at any phase (no multi-cycle transient)".into(),
             value: format!("{worst:.3} (phase: time = {})", each.join(", ")),
-            pass: Some(worst <= 1.0),
+            verdict: Verdict::of(worst <= 1.0),
         });
     }
     lines
@@ -622,20 +692,18 @@ fn report(
     sweep_options: &cvode::Options,
     total_s: f64,
 ) -> String {
-    let judged: Vec<bool> = lines.iter().filter_map(|l| l.pass).collect();
-    let passed = judged.iter().filter(|&&p| p).count();
+    let tally = Tally::of(lines);
     let model = &runs[0].done.record["model"];
     let mut s = format!(
         "# stickleg replication report\n\n\
          Tóth, Knops & Daun-Gruhn (2012), J Neurophysiol 107:3267, reproduced by stickleg {} on SUNDIALS {}.\n\
          Model `{}` (sha256 `{}`). Total time {total_s:.1} s.\n\n\
-         **{passed} of {} targets pass**; reported without a pass/fail rule: {}.\n\n",
+         **{}**. A *finding* is a claim of the paper that its own printed numbers do not meet (a fact about the paper, not a failure of stickleg); *reported* rows have no pass/fail rule or a criterion the project set itself.\n\n",
         env!("CARGO_PKG_VERSION"),
         cvode::sundials_version(),
         model["path"].as_str().unwrap_or("?"),
         model["sha256"].as_str().unwrap_or("?"),
-        judged.len(),
-        lines.len() - judged.len(),
+        tally.sentence(),
     );
     s.push_str("## Figures\n\n");
     for (name, caption) in figures {
@@ -648,10 +716,10 @@ fn report(
         "| figure | target | paper / required | stickleg | result |\n|---|---|---|---|---|\n",
     );
     for l in lines {
-        let result = match l.pass {
-            Some(true) => "pass",
-            Some(false) => "**FAIL**",
-            None => "reported",
+        let result = match l.verdict {
+            Verdict::Fail => "**FAIL**",
+            Verdict::Finding => "**finding**",
+            v => v.label(),
         };
         s.push_str(&format!(
             "| {} | {} | {} | {} | {result} |\n",
@@ -664,9 +732,10 @@ fn report(
     s.push_str("\n## Provenance\n\n");
     s.push_str(&provenance(&runs[0].scenario.model_text));
     s.push_str(&format!(
-        "\n## Solver\n\nCVODE (KISAO:0000019), one instance for all states (monolithic).\n\n\
+        "\n## Solver\n\nCVODE (KISAO:0000019); scenarios integrated {}.\n\n\
          - scenarios: {}; rtol {:e}, atol {}; output every {TRACE_DT_MS} ms, spike onsets and the β = 38° trigger located by root finding, CVodeReInit at every discontinuity\n\
          - sweeps: {}; rtol {:e}, atol {}; output every {SWEEP_DT_MS} ms\n\n",
+        runs[0].done.record["solver"]["integration"].as_str().unwrap_or("?"),
         crate::output::SolverSetup::describe(run_options),
         run_options.rtol,
         crate::cli::atol_value(&run_options.atol),

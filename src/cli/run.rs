@@ -414,7 +414,7 @@ pub fn execute(
     for r in targets.iter().filter(|_| judged) {
         text.push_str(&format!(
             "{}  {:<60} {:<34} [{}]\n",
-            if r.pass { "pass" } else { "FAIL" },
+            r.verdict.label(),
             r.target,
             r.value,
             r.requirement

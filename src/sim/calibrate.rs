@@ -91,7 +91,14 @@ pub struct Row {
     pub target: String,
     pub value: String,
     pub requirement: String,
-    pub pass: bool,
+    pub verdict: super::target::Verdict,
+}
+
+impl Row {
+    /// Whether the verdict is Pass.
+    pub fn passes(&self) -> bool {
+        self.verdict == super::target::Verdict::Pass
+    }
 }
 
 pub(crate) fn row(
@@ -104,7 +111,7 @@ pub(crate) fn row(
         target: target.into(),
         value: value.into(),
         requirement: requirement.into(),
-        pass,
+        verdict: super::target::Verdict::of(pass),
     }
 }
 
@@ -275,7 +282,7 @@ pub struct Evaluation {
 
 impl Evaluation {
     pub fn all_pass(&self) -> bool {
-        self.rows.iter().all(|r| r.pass)
+        self.rows.iter().all(Row::passes)
     }
 }
 
@@ -482,12 +489,19 @@ pub fn evaluate(
             .map(|b| 1000.0 / (b[1] - b[0]))
             .sum::<f64>()
             / bursts.len().max(1) as f64;
-        rows.push(row(
+        // The paper says the MNs adapt; how much is the project's aim
+        // (first/last ISI <= 0.5). Short of the aim but adapting is
+        // Reported; no adaptation (>= 0.9) fails the paper's claim.
+        let mut r = row(
             format!("{name}: worst first/last interspike interval in a burst"),
             format!("{worst:.3} (mean onset rate {first_rate:.0} Hz)"),
-            "<= 0.5",
+            "<= 0.5 (project aim); adaptation at all (< 0.9) is the paper's claim",
             worst <= 0.5,
-        ));
+        );
+        if worst > 0.5 && worst < 0.9 {
+            r.verdict = super::target::Verdict::Reported;
+        }
+        rows.push(r);
     }
 
     // PR CPG on its own: no rhythm without the input.

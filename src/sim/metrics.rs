@@ -429,7 +429,7 @@ fn row(target: &str, value: String, requirement: &str, pass: bool) -> Row {
         target: target.into(),
         value,
         requirement: requirement.into(),
-        pass,
+        verdict: super::target::Verdict::of(pass),
     }
 }
 

@@ -11,3 +11,4 @@ pub mod start;
 pub mod sweep;
 pub mod switch_bench;
 pub mod switching;
+pub mod target;

@@ -387,7 +387,7 @@ fn row(target: String, value: String, requirement: &str, pass: bool) -> super::c
         target,
         value,
         requirement: requirement.into(),
-        pass,
+        verdict: super::target::Verdict::of(pass),
     }
 }
 
