@@ -109,8 +109,11 @@ fn calibration_from_its_fixed_start_reproduces_the_committed_values() {
 }
 
 /// Step 3 from its fixed start lands on the committed IN1/IN2 values, and
-/// the reference model passes every requirement of the IN bench.
+/// the reference model passes every requirement of the IN bench. The long
+/// tier (45 s, a compass search): `cargo test --release -- --ignored`,
+/// which CI runs after the default tier.
 #[test]
+#[ignore = "long tier: cargo test --release -- --ignored"]
 fn step3_reproduces_the_committed_interneurons_and_passes_the_bench() {
     let builtin = model::builtin();
     let schedule = switch_bench::schedule_for(&builtin.file, "test").unwrap();

@@ -1,20 +1,10 @@
 //! The `stickleg` binary, driven as a user would.
 
+mod common;
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
-fn stickleg(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_stickleg"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("stickleg-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
+use common::{scratch, stickleg};
 
 #[test]
 fn sweep_writes_four_csv_files_and_a_table() {
@@ -72,20 +62,9 @@ fn dt_flag_sets_the_output_step() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Exit status 2 with `needle` on stderr.
 fn expect_input_error(args: &[&str], needle: &str) {
-    let out = stickleg(args);
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains(needle),
-        "{args:?}: stderr `{err}` lacks `{needle}`"
-    );
-    assert!(!err.contains("panicked"), "{err}");
+    common::expect_input_error(args, &[needle]);
 }
 
 #[test]

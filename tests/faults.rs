@@ -2,38 +2,13 @@
 //! and a message naming the place; a failed run keeps its partial data under
 //! a partial name; runs are bit-identical; gates and moduli stay in range.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use std::path::Path;
+
+use common::{expect_input_error, models, scratch_dir as scratch, stickleg};
 
 use serde_json::{json, Value};
-
-fn stickleg(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_stickleg"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("stickleg-faults-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn models() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("models")
-}
-
-fn expect_input_error(args: &[&str], needles: &[&str]) {
-    let out = stickleg(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: stderr `{err}` lacks `{n}`");
-    }
-    assert!(!err.contains("panicked"), "{err}");
-}
 
 #[test]
 fn run_flags_out_of_range_are_refused_by_name() {

@@ -4,24 +4,13 @@
 //! complete set or the new complete set (checked by `stickleg verify`
 //! against run.json's sha256 list), plus at most files named partial.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
+
+use common::{bin, scratch_dir as scratch, stickleg};
 use std::time::{Duration, Instant};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_stickleg"))
-}
-
-fn stickleg(args: &[&str]) -> Output {
-    bin().args(args).output().expect("binary runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("stickleg-sets-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn forward() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))

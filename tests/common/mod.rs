@@ -1,0 +1,46 @@
+//! Helpers shared by the tests that drive the `stickleg` binary.
+#![allow(dead_code)] // each test crate uses its own subset
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The binary under test.
+pub fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_stickleg"))
+}
+
+/// Runs the binary with `args` and collects its output.
+pub fn stickleg(args: &[&str]) -> Output {
+    bin().args(args).output().expect("binary runs")
+}
+
+/// A fresh path under the temporary folder (removed if it existed, not
+/// created), unique to this test process and `name`.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("stickleg-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// As [`scratch`], created.
+pub fn scratch_dir(name: &str) -> PathBuf {
+    let dir = scratch(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The repository's models/ folder.
+pub fn models() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("models")
+}
+
+/// Expects exit status 2 (bad input) with every needle on stderr, and no panic.
+pub fn expect_input_error(args: &[&str], needles: &[&str]) {
+    let out = stickleg(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: stderr `{err}` lacks `{n}`");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+}
