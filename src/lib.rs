@@ -3,7 +3,8 @@
 //!
 //! Data flows one way: `model` (files, validation) → `system` (pure physics)
 //! → `cvode` (the solver wrapper) → `sim` (runs: events, sweeps) → `output`
-//! (files) → `cli`.
+//! (files) → `cli`. docs/architecture.md describes the layers; the
+//! modelling decisions the code cites as D1–D12 are in docs/decisions.md.
 #![forbid(unsafe_op_in_unsafe_fn)]
 
 pub mod cli;

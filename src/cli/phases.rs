@@ -1,5 +1,5 @@
 //! `stickleg phases`: the direction command at several phases of the step
-//! cycle, in both directions (the phase study of issue 5).
+//! cycle, in both directions (the phase study, docs/replication.md).
 
 use std::io::Write;
 use std::path::PathBuf;

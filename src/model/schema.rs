@@ -86,7 +86,7 @@ pub struct LdJointSpec {
     pub beta_trigger: Param,
 }
 
-/// Stationary elasticity moduli (§5.4 of the model notes), one pair per end
+/// Stationary elasticity moduli (the paper's Eqs. 19–21), one pair per end
 /// position, each with the time the paper allows to reach it (T_sw).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

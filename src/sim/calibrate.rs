@@ -9,7 +9,7 @@
 //! adapting rates; interneurons do not oscillate.
 //!
 //! The procedure is deterministic: it resets the calibrated parameters to
-//! fixed starting values (the checked starting point of the model notes)
+//! fixed starting values (recorded in `KNOBS`, see docs/calibration.md)
 //! and runs a damped Newton iteration with finite-difference slopes on the
 //! LD rhythm. Anyone rerunning it gets the same numbers.
 
@@ -639,8 +639,8 @@ fn pr_quiescence(net: &Network, options: &Options) -> Result<Row, CalibrationErr
 pub struct Knob {
     pub label: &'static str,
     pub unit: &'static str,
-    /// Where the iteration starts: the checked starting point of the model
-    /// notes (MODEL.md §2.7), so that reruns reproduce the result.
+    /// Where the iteration starts, fixed so that reruns reproduce the
+    /// result (docs/calibration.md).
     pub start: f64,
     /// Relative finite-difference step for the slope.
     pub fd_step: f64,

@@ -594,7 +594,7 @@ pub fn walking_targets(m: &BTreeMap<&'static str, Stat>, direction: Direction) -
     rows
 }
 
-/// The forward-walking targets (issue 4).
+/// The forward-walking targets (Figs. 6 and 7).
 pub fn forward_targets(m: &BTreeMap<&'static str, Stat>) -> Vec<Row> {
     walking_targets(m, Direction::Forward)
 }

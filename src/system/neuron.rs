@@ -4,7 +4,7 @@
 //! CPG neurons and interneurons with a persistent sodium current; spiking
 //! motoneurons with spike-frequency adaptation) and defers the equations to
 //! the group's earlier papers, which are not available. The forms here are
-//! the ones the model notes infer from that lineage: Butera/Rybak-type
+//! the ones inferred from that lineage (docs/model.md): Butera/Rybak-type
 //! persistent sodium for types A and B, Wang–Buzsáki (1996) sodium and
 //! potassium kinetics for the motoneurons, and a slow M-type potassium
 //! current for adaptation. Every number they take is a model-file parameter.
