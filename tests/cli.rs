@@ -25,6 +25,7 @@ fn sweep_writes_four_csv_files_and_a_table() {
         assert!(stdout.contains(name), "table lacks {name}:\n{stdout}");
         let text = std::fs::read_to_string(dir.join(format!("sweep_{name}.csv"))).unwrap();
         let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("# format stickleg-sweep/1"));
         assert_eq!(
             lines.next(),
             Some("t_ms,angle_deg,velocity_deg_per_s,acceleration_deg_per_s2")
@@ -58,7 +59,7 @@ fn dt_flag_sets_the_output_step() {
     let out = stickleg(&["sweep", "--out", dir.to_str().unwrap(), "--dt-ms", "2.5"]);
     assert!(out.status.success());
     let text = std::fs::read_to_string(dir.join("sweep_pr_swing.csv")).unwrap();
-    assert_eq!(text.lines().count(), 1 + 125 / 5 * 2 + 1);
+    assert_eq!(text.lines().count(), 2 + 125 / 5 * 2 + 1);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -222,16 +223,19 @@ fn run_writes_trace_spikes_and_run_json() {
         String::from_utf8_lossy(&out.stderr)
     );
     let trace = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
-    let header: Vec<&str> = trace.lines().next().unwrap().split(',').collect();
+    assert_eq!(trace.lines().next(), Some("# format stickleg-trace/1"));
+    let header: Vec<&str> = trace.lines().nth(1).unwrap().split(',').collect();
     assert_eq!(&header[..4], ["t_ms", "alpha_deg", "beta_deg", "C1.V"]);
     assert_eq!(header.len(), 3 + 48 + 9);
     assert_eq!(header[header.len() - 1], "trigger");
-    assert_eq!(trace.lines().count(), 1 + 601, "rows 0, 0.5, ..., 300 ms");
+    assert_eq!(trace.lines().count(), 2 + 601, "rows 0, 0.5, ..., 300 ms");
     let spikes = std::fs::read_to_string(dir.join("spikes.csv")).unwrap();
-    assert_eq!(spikes.lines().next(), Some("neuron,t_ms"));
+    let mut spike_lines = spikes.lines();
+    assert_eq!(spike_lines.next(), Some("# format stickleg-spikes/1"));
+    assert_eq!(spike_lines.next(), Some("neuron,t_ms"));
     assert!(spikes
         .lines()
-        .skip(1)
+        .skip(2)
         .all(|l| ["MN_pro", "MN_ret", "MN_lev", "MN_dep"].contains(&l.split(',').next().unwrap())));
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
@@ -392,7 +396,7 @@ fn convergence_and_bench_commands_run() {
     let csv = std::fs::read_to_string(dir.join("convergence.csv")).unwrap();
     let rows: Vec<Vec<&str>> = csv
         .lines()
-        .skip(1)
+        .skip(2)
         .map(|l| l.split(',').collect())
         .collect();
     assert_eq!(
@@ -476,11 +480,12 @@ fn compare_passes_a_file_against_itself_and_fails_a_perturbed_copy() {
     // Shift one value of one column: that column, and only it, fails.
     let text = std::fs::read_to_string(&trace).unwrap();
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    let row: Vec<String> = lines[200].split(',').map(str::to_string).collect();
+    // (line 0 is the format line, line 1 the header: line 201 is row 200)
+    let row: Vec<String> = lines[201].split(',').map(str::to_string).collect();
     let beta: f64 = row[2].parse().unwrap();
     let mut row = row;
     row[2] = (beta + 1.0).to_string();
-    lines[200] = row.join(",");
+    lines[201] = row.join(",");
     let perturbed = trace.with_file_name("perturbed.csv");
     std::fs::write(&perturbed, lines.join("\n") + "\n").unwrap();
     let out = stickleg(&["compare", t, perturbed.to_str().unwrap(), "--json"]);
@@ -687,7 +692,11 @@ fn replicate_writes_figures_and_a_complete_report() {
     }
     assert!(dir.join("sweeps/sweep_pr_stance.csv").is_file());
     let phases = std::fs::read_to_string(dir.join("phases/phases.csv")).unwrap();
-    assert_eq!(phases.lines().count(), 1 + 2 * 8, "8 phases each way");
+    assert_eq!(
+        phases.lines().count(),
+        2 + 2 * 8,
+        "format, header, 8 phases each way"
+    );
 
     // Every row of the target table has a value and a verdict; every
     // target of every run.json is in it.
@@ -769,10 +778,10 @@ fn write_trace(like: &std::path::Path, name: &str, header: &str, rows: &[Vec<Str
 fn compare_cannot_be_passed_by_a_broken_file() {
     let (trace, _) = short_run("compare-broken", &[]);
     let text = std::fs::read_to_string(&trace).unwrap();
-    let header = text.lines().next().unwrap().to_string();
+    let header = text.lines().nth(1).unwrap().to_string();
     let rows: Vec<Vec<String>> = text
         .lines()
-        .skip(1)
+        .skip(2)
         .map(|l| l.split(',').map(String::from).collect())
         .collect();
     let col = |name: &str| header.split(',').position(|h| h == name).unwrap();
@@ -908,7 +917,7 @@ fn the_state_at_t_end_is_written_even_off_the_output_grid() {
     let trace = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
     let times: Vec<&str> = trace
         .lines()
-        .skip(1)
+        .skip(2)
         .map(|l| l.split(',').next().unwrap())
         .collect();
     assert_eq!(times, ["0", "3", "6", "9", "10"]);

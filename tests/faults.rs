@@ -169,11 +169,11 @@ fn a_failed_run_keeps_partial_data_and_the_earlier_result() {
         "the earlier complete trace is intact"
     );
     let partial = std::fs::read_to_string(o.join("trace.partial.csv")).unwrap();
-    assert!(partial.starts_with("t_ms,alpha_deg,beta_deg,C1.V"));
+    assert!(partial.starts_with("# format stickleg-trace/1\nt_ms,alpha_deg,beta_deg,C1.V"));
     assert!(partial.lines().count() >= 2, "at least the initial row");
     assert!(std::fs::read_to_string(o.join("spikes.partial.csv"))
         .unwrap()
-        .starts_with("neuron,t_ms"));
+        .starts_with("# format stickleg-spikes/1\nneuron,t_ms"));
     let note: Value =
         serde_json::from_str(&std::fs::read_to_string(o.join("run.partial.json")).unwrap())
             .unwrap();
@@ -228,7 +228,7 @@ fn two_runs_give_identical_files_and_states_stay_in_range() {
     );
     // Gating variables in [0, 1] and moduli ≥ 0 at every output step.
     let text = std::fs::read_to_string(a.join("trace.csv")).unwrap();
-    let mut lines = text.lines();
+    let mut lines = text.lines().skip(1);
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let gates: Vec<usize> = header
         .iter()

@@ -96,7 +96,7 @@ fn time_setup(
         }
         if best
             .as_ref()
-            .map_or(true, |b| outcome.timing.total_s < b.timing.total_s)
+            .is_none_or(|b| outcome.timing.total_s < b.timing.total_s)
         {
             best = Some(outcome);
         }

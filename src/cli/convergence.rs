@@ -185,7 +185,7 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
         AtomicFile::create(&out.join("convergence.csv")).context("creating convergence.csv")?;
     writeln!(
         csv,
-        "setup,rtol,wall_s,steps,spike_count_diff,spike_dt_max_ms,spike_dt_mean_ms,{}",
+        "# format stickleg-convergence/1\nsetup,rtol,wall_s,steps,spike_count_diff,spike_dt_max_ms,spike_dt_mean_ms,{}",
         METRICS.join(",")
     )
     .context("writing")?;

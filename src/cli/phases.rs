@@ -135,7 +135,7 @@ pub(crate) fn write_files(
 ) -> Result<(), CliError> {
     let mut csv = output::atomic::AtomicFile::create(&out.join("phases.csv"))
         .context("creating phases.csv")?;
-    writeln!(csv, "{HEADER}").context("writing phases.csv")?;
+    writeln!(csv, "# format stickleg-phases/1\n{HEADER}").context("writing phases.csv")?;
     for row in rows {
         let x = &row.report;
         writeln!(

@@ -74,6 +74,7 @@ fn keep_partial(
     let kept = trace.commit_as(&out.join("trace.partial.csv")).is_ok();
     let spikes_kept = spikes.commit_as(&out.join("spikes.partial.csv")).is_ok();
     let note = json!({
+        "format": "stickleg-run-partial/1",
         "status": "failed",
         "error": error.to_string(),
         "t_reached_ms": t,

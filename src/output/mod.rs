@@ -28,7 +28,7 @@ pub fn write_sweep_csv(path: &Path, result: &SweepResult) -> std::io::Result<()>
 
 /// A sweep's samples as CSV text, header included.
 pub fn sweep_csv(result: &SweepResult) -> String {
-    let mut text = format!("{SWEEP_HEADER}\n");
+    let mut text = format!("# format stickleg-sweep/1\n{SWEEP_HEADER}\n");
     for s in &result.samples {
         text.push_str(&format!(
             "{},{},{},{}\n",

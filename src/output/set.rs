@@ -120,13 +120,20 @@ pub fn manifest(dir: &Path, record: &str) -> io::Result<Manifest> {
     Ok(out)
 }
 
+/// The format tag of a record: `stickleg-run/1` for run.json, and so on.
+pub fn record_format(name: &str) -> String {
+    format!("stickleg-{}/1", name.trim_end_matches(".json"))
+}
+
 /// Writes a folder's record as its last file: `value` (a JSON object)
-/// with `"files"` set to the manifest of everything else in `dir`.
+/// with `"format"` set to its [`record_format`] and `"files"` to the
+/// manifest of everything else in `dir`.
 pub fn write_record(dir: &Path, name: &str, mut value: serde_json::Value) -> io::Result<()> {
     let files = manifest(dir, name)?;
     let obj = value
         .as_object_mut()
         .ok_or_else(|| io::Error::other("a record must be a JSON object"))?;
+    obj.insert("format".into(), record_format(name).into());
     obj.insert(
         "files".into(),
         serde_json::to_value(&files).map_err(io::Error::other)?,

@@ -6,6 +6,10 @@ use std::path::Path;
 use super::atomic::AtomicFile;
 use crate::sim::closed_loop::{Sample, MOTONEURONS};
 
+/// The format line each CSV file begins with (readers skip `#` lines).
+pub const TRACE_FORMAT: &str = "# format stickleg-trace/1";
+pub const SPIKES_FORMAT: &str = "# format stickleg-spikes/1";
+
 /// Columns after the state names.
 pub const TRACE_TAIL: [&str; 9] = [
     "k_pro", "k_ret", "k_lev", "k_dep", "F_pro", "F_ret", "F_lev", "F_dep", "trigger",
@@ -22,7 +26,7 @@ impl TraceWriter {
     /// `states` are the state names in state-vector order; `alpha` is α's index.
     pub fn create(path: &Path, states: &[String], alpha: usize) -> io::Result<Self> {
         let mut file = AtomicFile::create(path)?;
-        writeln!(file, "{}", header(states))?;
+        writeln!(file, "{TRACE_FORMAT}\n{}", header(states))?;
         Ok(TraceWriter { file, alpha })
     }
 
@@ -81,7 +85,7 @@ pub struct SpikeWriter {
 impl SpikeWriter {
     pub fn create(path: &Path) -> io::Result<Self> {
         let mut file = AtomicFile::create(path)?;
-        writeln!(file, "neuron,t_ms")?;
+        writeln!(file, "{SPIKES_FORMAT}\nneuron,t_ms")?;
         Ok(SpikeWriter {
             file,
             counts: [0; 4],

@@ -522,7 +522,7 @@ pub fn calibrate(
         for (y, m) in candidates.iter().zip(margins) {
             let m = m?;
             evaluations += 1;
-            if m > best && improved.as_ref().map_or(true, |(bm, _)| m > *bm) {
+            if m > best && improved.as_ref().is_none_or(|(bm, _)| m > *bm) {
                 improved = Some((m, *y));
             }
         }
