@@ -12,7 +12,7 @@ fn evaluate(file: &ModelFile) -> Evaluation {
     calibrate::evaluate(&net, -20.0, &calibrate::solver_options()).unwrap()
 }
 
-fn row<'a>(e: &'a Evaluation, starts_with: &str) -> &'a calibrate::Row {
+fn row<'a>(e: &'a Evaluation, starts_with: &str) -> &'a stickleg::sim::target::Row {
     e.rows
         .iter()
         .find(|r| r.target.starts_with(starts_with))
@@ -204,10 +204,10 @@ fn broken_models_fail_the_targets_they_break() {
 
 #[test]
 fn bursts_split_at_long_gaps() {
-    let b = calibrate::bursts(&[0.0, 3.0, 7.0, 100.0, 104.0, 300.0]);
+    let b = stickleg::sim::analysis::bursts(&[0.0, 3.0, 7.0, 100.0, 104.0, 300.0]);
     assert_eq!(
         b,
         vec![vec![0.0, 3.0, 7.0], vec![100.0, 104.0], vec![300.0]]
     );
-    assert!(calibrate::bursts(&[]).is_empty());
+    assert!(stickleg::sim::analysis::bursts(&[]).is_empty());
 }

@@ -7,8 +7,9 @@ use anyhow::Context;
 
 use crate::model::{self, ModelFile};
 use crate::output;
-use crate::sim::calibrate::{self, Evaluation, Row, KNOBS, PR_NAP};
+use crate::sim::calibrate::{self, Evaluation, KNOBS, PR_NAP};
 use crate::sim::switch_bench::{self, IN_KNOBS};
+use crate::sim::target::Row;
 use crate::system::network;
 
 use super::{load_model, print_stdout, CliError};

@@ -209,7 +209,7 @@ pub struct RunSettings {
 /// `stickleg run` prints.
 pub struct RunDone {
     pub record: serde_json::Value,
-    pub targets: Vec<crate::sim::calibrate::Row>,
+    pub targets: Vec<crate::sim::target::Row>,
     pub wall_s: f64,
     pub text: String,
 }

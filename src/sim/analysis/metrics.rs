@@ -9,8 +9,9 @@
 
 use std::collections::BTreeMap;
 
-use super::calibrate::{bursts, Row};
-use super::closed_loop::{Outcome, Sample};
+use crate::sim::analysis::bursts;
+use crate::sim::closed_loop::{Outcome, Sample};
+use crate::sim::target::Row;
 
 /// Metrics are taken over the cycles after this time [ms].
 pub const SKIP_MS: f64 = 1000.0;
@@ -429,7 +430,7 @@ fn row(target: &str, value: String, requirement: &str, pass: bool) -> Row {
         target: target.into(),
         value,
         requirement: requirement.into(),
-        verdict: super::target::Verdict::of(pass),
+        verdict: crate::sim::target::Verdict::of(pass),
     }
 }
 

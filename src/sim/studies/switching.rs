@@ -11,9 +11,9 @@
 
 use crate::model::{CommandSpec, Direction, Scenario};
 
-use super::calibrate::bursts;
-use super::closed_loop::{self, RunConfig, RunError};
-use super::metrics::{self, trigger_at, Record};
+use crate::sim::analysis::bursts;
+use crate::sim::closed_loop::{self, RunConfig, RunError};
+use crate::sim::metrics::{self, trigger_at, Record};
 
 /// What a command did.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -270,7 +270,7 @@ pub fn scenario_targets(
     scenario: &Scenario,
     rec: &Recorded,
     dt: f64,
-) -> (Vec<super::calibrate::Row>, Vec<SwitchReport>) {
+) -> (Vec<crate::sim::target::Row>, Vec<SwitchReport>) {
     let commands = &scenario.file.commands;
     let mut rows = Vec::new();
     let mut reports = Vec::new();
@@ -382,19 +382,19 @@ pub fn phase_study(
     Ok(rows)
 }
 
-fn row(target: String, value: String, requirement: &str, pass: bool) -> super::calibrate::Row {
-    super::calibrate::Row {
+fn row(target: String, value: String, requirement: &str, pass: bool) -> crate::sim::target::Row {
+    crate::sim::target::Row {
         target,
         value,
         requirement: requirement.into(),
-        verdict: super::target::Verdict::of(pass),
+        verdict: crate::sim::target::Verdict::of(pass),
     }
 }
 
 /// The paper's claims about a switch, checked on its report: Fig. 10 for
 /// forward → backward, Fig. 11 for backward → forward, and for both the
 /// unchanged step period and a transition within one step.
-pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<super::calibrate::Row> {
+pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<crate::sim::target::Row> {
     let change = (x.period_after_ms / x.period_before_ms - 1.0) * 100.0;
     let at = format!(
         "command at {:.1} ms (phase {:.3}, {})",

@@ -25,9 +25,10 @@ use crate::model::{Direction, ModelFile, NeuronKind, Scenario};
 use crate::system::network::{self, Network};
 use crate::system::neuron::boltzmann;
 
-use super::calibrate::{row, with_values, CalibrationError, Knob, KnobTarget, Row};
-use super::closed_loop::{self, OnsetDetection, RunConfig, RunError};
-use super::openloop::{simulate, Run, Switch};
+use crate::sim::calibrate::{with_values, CalibrationError, Knob, KnobTarget};
+use crate::sim::closed_loop::{self, OnsetDetection, RunConfig, RunError};
+use crate::sim::openloop::{simulate, Run, Switch};
+use crate::sim::target::{row, Row};
 
 /// The calibrated parameters: IN1 and IN2 share them (the network is
 /// mirror-symmetric). Starts: round values inside the region where a
@@ -277,7 +278,7 @@ impl Bench {
 /// The closed intervals where `on(i)` holds (an interval still open at the
 /// end of the run is left out).
 fn intervals(t: &[f64], on: impl Fn(usize) -> bool) -> Vec<(f64, f64)> {
-    super::metrics::on_intervals(t, on).0
+    crate::sim::metrics::on_intervals(t, on).0
 }
 
 /// First time after `t0` at which `release` is below [`OFF_RELEASE`].

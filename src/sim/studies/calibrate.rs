@@ -17,7 +17,9 @@ use crate::cvode::{AbsTol, CvodeError, Options};
 use crate::model::{ModelError, ModelFile, NeuronKind, Provenance, SynapseKind};
 use crate::system::network::{self, Network};
 
-use super::openloop::{simulate, Crossing, Probe, Run, Switch};
+use crate::sim::analysis::{bursts, BURST_GAP_MS};
+use crate::sim::openloop::{simulate, Crossing, Probe, Run, Switch};
+use crate::sim::target::{row, Row};
 
 /// Step period the LD CPG must reach by itself [ms] (paper: T ≈ 500 ms).
 pub const TARGET_PERIOD_MS: f64 = 500.0;
@@ -43,8 +45,6 @@ pub const SETTLE_MS: f64 = 1000.0;
 /// count as a switch of the active cell [mV]: keeps a quiescent pair, whose
 /// two cells sit at nearly the same voltage, from counting as bursting.
 pub const SWITCH_BAND_MV: f64 = 5.0;
-/// Spikes further apart than this start a new burst [ms].
-pub const BURST_GAP_MS: f64 = 50.0;
 /// A motoneuron counts as inhibited when an inhibitory synapse onto it
 /// releases more than this fraction of its maximum.
 pub const INHIBITED_ACTIVATION: f64 = 0.5;
@@ -82,37 +82,7 @@ pub enum CalibrationError {
         share: f64,
     },
     #[error("the closed-loop run for the trigger schedule failed: {0}")]
-    ClosedLoop(#[from] super::closed_loop::RunError),
-}
-
-/// One line of the target table.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Row {
-    pub target: String,
-    pub value: String,
-    pub requirement: String,
-    pub verdict: super::target::Verdict,
-}
-
-impl Row {
-    /// Whether the verdict is Pass.
-    pub fn passes(&self) -> bool {
-        self.verdict == super::target::Verdict::Pass
-    }
-}
-
-pub(crate) fn row(
-    target: impl Into<String>,
-    value: impl Into<String>,
-    requirement: impl Into<String>,
-    pass: bool,
-) -> Row {
-    Row {
-        target: target.into(),
-        value: value.into(),
-        requirement: requirement.into(),
-        verdict: super::target::Verdict::of(pass),
-    }
+    ClosedLoop(#[from] crate::sim::closed_loop::RunError),
 }
 
 /// Timing of a half-centre pair from the sign changes of V_a − V_b.
@@ -499,7 +469,7 @@ pub fn evaluate(
             worst <= 0.5,
         );
         if worst > 0.5 && worst < 0.9 {
-            r.verdict = super::target::Verdict::Reported;
+            r.verdict = crate::sim::target::Verdict::Reported;
         }
         rows.push(r);
     }
@@ -551,18 +521,6 @@ fn range(values: impl Iterator<Item = f64>) -> f64 {
         (lo.min(v), hi.max(v))
     });
     hi - lo
-}
-
-/// Spike times split into bursts at gaps longer than [`BURST_GAP_MS`].
-pub fn bursts(times: &[f64]) -> Vec<Vec<f64>> {
-    let mut out: Vec<Vec<f64>> = Vec::new();
-    for &t in times {
-        match out.last_mut() {
-            Some(b) if t - b[b.len() - 1] <= BURST_GAP_MS => b.push(t),
-            _ => out.push(vec![t]),
-        }
-    }
-    out
 }
 
 /// C1 starts this far above its leak reversal in the quiescence test [mV],

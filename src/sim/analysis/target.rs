@@ -41,3 +41,33 @@ impl Verdict {
         }
     }
 }
+
+/// One line of the target table.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Row {
+    pub target: String,
+    pub value: String,
+    pub requirement: String,
+    pub verdict: Verdict,
+}
+
+impl Row {
+    /// Whether the verdict is Pass.
+    pub fn passes(&self) -> bool {
+        self.verdict == Verdict::Pass
+    }
+}
+
+pub(crate) fn row(
+    target: impl Into<String>,
+    value: impl Into<String>,
+    requirement: impl Into<String>,
+    pass: bool,
+) -> Row {
+    Row {
+        target: target.into(),
+        value: value.into(),
+        requirement: requirement.into(),
+        verdict: Verdict::of(pass),
+    }
+}
