@@ -100,22 +100,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     let run_options = args.solver.options(&RUN_DEFAULTS)?;
     let partition = args.solver.partition(&RUN_DEFAULTS)?;
     let sweep_options = args.solver.options(&SWEEP_DEFAULTS)?;
-    let scenarios: Vec<(&str, &str, Scenario, PathBuf)> = SCENARIOS
-        .iter()
-        .map(|&(name, what)| {
-            let path = args.models.join(format!("{name}.json"));
-            if !path.is_file() {
-                return Err(CliError::input(format!(
-                    "--models {}: no scenario file {name}.json there",
-                    args.models.display()
-                )));
-            }
-            let s = model::load_run_input(&path, super::run::DEFAULT_T_END_MS)
-                .map_err(|e| CliError::input(e.to_string()))?;
-            super::check_closed_loop(&s, &path)?;
-            Ok((name, what, s, path))
-        })
-        .collect::<Result<_, _>>()?;
+    let scenarios = load_scenarios(&args.models)?;
     let staging = begin_out(&args.out)?;
     let out = staging.dir().to_path_buf();
     let shown = args.out.clone();
@@ -125,17 +110,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     let phase_ms = 2.0 * (SETTLE_MS + 600.0 + args.phases as f64 * (SETTLE_MS + 250.0 + AFTER_MS));
     let total_ms: f64 = scenarios.iter().map(|s| s.2.file.t_end_ms).sum::<f64>()
         + if args.phases > 0 { phase_ms } else { 0.0 };
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::with_draw_target(Some(total_ms as u64), ProgressDrawTarget::stderr())
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{prefix:>10} [{bar:40}] {pos}/{len} simulated ms, {elapsed} elapsed, about {eta} left  {msg}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    bar.set_prefix("replicate");
+    let bar = progress_bar(args.quiet, total_ms);
 
     // Fig. 5 and its LD counterpart.
     bar.set_message("sweeps");
@@ -167,11 +142,231 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
         partition: partition.clone(),
         metrics: true,
     };
+    let runs = run_scenarios(scenarios, &settings, args.jobs, &out, &shown, &bar)?;
+
+    // The phase study, one direction per thread.
+    let mut phase_rows = Vec::new();
+    if args.phases > 0 {
+        bar.set_message("phase study");
+        let config = RunConfig {
+            t_end: 0.0,
+            dt: TRACE_DT_MS,
+            onsets: OnsetDetection::Roots,
+            options: run_options.clone(),
+            keep_events: true,
+            profile: false,
+            partition: partition.clone(),
+        };
+        phase_rows = phase_study(&runs[0].scenario, args.phases, &config, &bar)?;
+        let dir = prepare_out_dir(&out.join("phases"))?;
+        super::phases::write_files(&dir, &phase_rows, SETTLE_MS, AFTER_MS)?;
+    }
+    bar.set_position(total_ms as u64);
+
+    bar.set_message("figures");
+    let read = |p: PathBuf| {
+        Table::read(&p)
+            .map_err(|e| CliError::Run(anyhow::anyhow!("reading back {}: {e}", p.display())))
+    };
+    let traces: Vec<Table> = runs
+        .iter()
+        .map(|r| read(out.join(r.name).join("trace.csv")))
+        .collect::<Result<_, _>>()?;
+    let sweep_tables: Vec<Table> = SweepKind::ALL
+        .iter()
+        .map(|k| read(sweep_dir.join(format!("sweep_{}.csv", k.name()))))
+        .collect::<Result<_, _>>()?;
+    let figures = draw_figures(&out, &sweep_tables, &traces, &runs)?;
+    bar.finish_and_clear();
+
+    let mut lines = target_lines(&sweeps, &runs);
+    add_readings_to_findings(&mut lines, &sweeps, &leg_model, &sweep_options)?;
+    lines.extend(cpg_lines(&traces, &runs));
+    lines.extend(phase_lines(&phase_rows));
+    let report = report(
+        &lines,
+        &sweeps,
+        &runs,
+        &figures,
+        &run_options,
+        &sweep_options,
+        started.elapsed().as_secs_f64(),
+    );
+    output::write_file(&out.join("REPORT.md"), report.as_bytes())
+        .with_context(|| format!("writing {}", shown.join("REPORT.md").display()))?;
+    // The scenario folders' sets must hold together before the whole is
+    // swapped in (each run.json lists its siblings' sha256).
+    for r in &runs {
+        output::set::verify(&out.join(r.name), "run.json")
+            .map_err(|e| CliError::Run(anyhow::anyhow!("checking scenario {}: {e}", r.name)))?;
+    }
+    output::set::write_record(
+        &out,
+        "replicate.json",
+        serde_json::json!({
+            "stickleg_version": env!("CARGO_PKG_VERSION"),
+            "command": "replicate",
+            "scenarios": runs.iter().map(|r| r.name).collect::<Vec<_>>(),
+            "phases": args.phases,
+            "wall_time_s": started.elapsed().as_secs_f64(),
+            "targets": &lines,
+        }),
+    )
+    .with_context(|| format!("writing {}", shown.join("replicate.json").display()))?;
+    commit_out(staging)?;
+    let text = summary(&lines, &figures, &shown, started.elapsed().as_secs_f64());
+    print_stdout(&text)?;
+    let fail = Tally::of(&lines).fail;
+    if fail > 0 {
+        return Err(CliError::Mismatch(format!(
+            "{fail} target{} fail (REPORT.md lists them)",
+            if fail == 1 { "" } else { "s" }
+        )));
+    }
+    Ok(())
+}
+
+/// A finding states the reading that would meet the claim: the same sweep
+/// with the second modulus at the ratio of Eqs. 19–21.
+fn add_readings_to_findings(
+    lines: &mut [Line],
+    sweeps: &[SweepResult],
+    model: &model::Model,
+    options: &cvode::Options,
+) -> Result<(), CliError> {
+    for (line, r) in lines.iter_mut().zip(sweeps) {
+        if line.verdict == Verdict::Finding {
+            let eq =
+                crate::sim::sweep::run(model, r.spec.kind, Moduli::Equations, SWEEP_DT_MS, options)
+                    .with_context(|| {
+                        format!("sweep {} with --moduli equations", r.spec.kind.name())
+                    })?;
+            line.value.push_str(&format!(
+                "; with the ratio of Eqs. 19–21 (--moduli equations): {:.3} deg ({:.3} %)",
+                eq.angle_at_t_sw_deg, eq.relative_error_percent
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// What the command prints at the end: the tally, the failures and
+/// findings, and where the files are.
+fn summary(lines: &[Line], figures: &[(String, String)], shown: &Path, wall_s: f64) -> String {
+    let mut text = format!(
+        "replicated in {:.1} s: {}\n",
+        wall_s,
+        Tally::of(lines).sentence()
+    );
+    for l in lines
+        .iter()
+        .filter(|l| matches!(l.verdict, Verdict::Fail | Verdict::Finding))
+    {
+        text.push_str(&format!(
+            "  {:<7} {}: {}: {} (paper: {})\n",
+            l.verdict.label(),
+            l.figure,
+            l.target,
+            l.value,
+            l.paper
+        ));
+    }
+    text.push_str(&format!(
+        "report: {}\nfigures: {}\ndata: {}/sweeps and {}/<scenario>/ (trace.csv, spikes.csv, run.json)\n",
+        shown.join("REPORT.md").display(),
+        figures.iter().map(|(f, _)| format!("{f}.png")).collect::<Vec<_>>().join(", "),
+        shown.display(),
+        shown.display()
+    ));
+    text
+}
+
+/// How many targets got each verdict.
+struct Tally {
+    pass: usize,
+    fail: usize,
+    finding: usize,
+    reported: usize,
+}
+
+impl Tally {
+    fn of(lines: &[Line]) -> Tally {
+        let n = |v: Verdict| lines.iter().filter(|l| l.verdict == v).count();
+        Tally {
+            pass: n(Verdict::Pass),
+            fail: n(Verdict::Fail),
+            finding: n(Verdict::Finding),
+            reported: n(Verdict::Reported),
+        }
+    }
+
+    fn sentence(&self) -> String {
+        format!(
+            "{} of {} targets pass, {} fail, {} finding{} about the paper; {} reported",
+            self.pass,
+            self.pass + self.fail + self.finding,
+            self.fail,
+            self.finding,
+            if self.finding == 1 { "" } else { "s" },
+            self.reported
+        )
+    }
+}
+
+/// A scenario of [`SCENARIOS`]: name, what it shows, the loaded file, its path.
+type ScenarioFileRef = (&'static str, &'static str, Scenario, PathBuf);
+
+/// The four scenario files under `--models`, checked before anything runs.
+fn load_scenarios(models: &Path) -> Result<Vec<ScenarioFileRef>, CliError> {
+    SCENARIOS
+        .iter()
+        .map(|&(name, what)| {
+            let path = models.join(format!("{name}.json"));
+            if !path.is_file() {
+                return Err(CliError::input(format!(
+                    "--models {}: no scenario file {name}.json there",
+                    models.display()
+                )));
+            }
+            let s = model::load_run_input(&path, super::run::DEFAULT_T_END_MS)
+                .map_err(|e| CliError::input(e.to_string()))?;
+            super::check_closed_loop(&s, &path)?;
+            Ok((name, what, s, path))
+        })
+        .collect()
+}
+
+/// The progress bar over simulated milliseconds (hidden with `--quiet`).
+fn progress_bar(quiet: bool, total_ms: f64) -> ProgressBar {
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::with_draw_target(Some(total_ms as u64), ProgressDrawTarget::stderr())
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{prefix:>10} [{bar:40}] {pos}/{len} simulated ms, {elapsed} elapsed, about {eta} left  {msg}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix("replicate");
+    bar
+}
+
+/// Runs the scenarios, `jobs` at a time, each into `out/<name>`; each
+/// reports its simulated time to `bar`.
+fn run_scenarios(
+    scenarios: Vec<ScenarioFileRef>,
+    settings: &RunSettings,
+    jobs: usize,
+    out: &Path,
+    shown: &Path,
+    bar: &ProgressBar,
+) -> Result<Vec<ScenarioRun>, CliError> {
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Result<RunDone, CliError>>>> =
         Mutex::new((0..scenarios.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
-        for _ in 0..args.jobs.min(scenarios.len()) {
+        for _ in 0..jobs.min(scenarios.len()) {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::SeqCst);
                 let Some((name, _, scenario, path)) = scenarios.get(i) else {
@@ -219,193 +414,49 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
         });
     }
 
-    // The phase study, one direction per thread.
-    let mut phase_rows = Vec::new();
-    if args.phases > 0 {
-        bar.set_message("phase study");
-        let base = &runs[0].scenario;
-        let config = RunConfig {
-            t_end: 0.0,
-            dt: TRACE_DT_MS,
-            onsets: OnsetDetection::Roots,
-            options: run_options.clone(),
-            keep_events: true,
-            profile: false,
-            partition: partition.clone(),
-        };
-        let studies: Vec<Result<Vec<PhaseRow>, RunError>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = [
-                (Direction::Forward, Direction::Backward),
-                (Direction::Backward, Direction::Forward),
-            ]
-            .into_iter()
-            .map(|(from, to)| {
-                let (bar, config) = (&bar, &config);
-                scope.spawn(move || {
-                    switching::phase_study(
-                        base,
-                        from,
-                        to,
-                        switching::PhasePlan {
-                            phases: args.phases,
-                            settle_ms: SETTLE_MS,
-                            after_ms: AFTER_MS,
-                        },
-                        config,
-                        |row| bar.inc((row.report.t_command_ms + AFTER_MS) as u64),
-                    )
-                })
+    Ok(runs)
+}
+
+/// The phase study, one direction per thread.
+fn phase_study(
+    base: &Scenario,
+    phases: usize,
+    config: &RunConfig,
+    bar: &ProgressBar,
+) -> Result<Vec<PhaseRow>, CliError> {
+    let studies: Vec<Result<Vec<PhaseRow>, RunError>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = [
+            (Direction::Forward, Direction::Backward),
+            (Direction::Backward, Direction::Forward),
+        ]
+        .into_iter()
+        .map(|(from, to)| {
+            scope.spawn(move || {
+                switching::phase_study(
+                    base,
+                    from,
+                    to,
+                    switching::PhasePlan {
+                        phases,
+                        settle_ms: SETTLE_MS,
+                        after_ms: AFTER_MS,
+                    },
+                    config,
+                    |row| bar.inc((row.report.t_command_ms + AFTER_MS) as u64),
+                )
             })
-            .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("phase study thread"))
-                .collect()
-        });
-        for s in studies {
-            phase_rows.extend(s.context("phase study run failed")?);
-        }
-        let dir = prepare_out_dir(&out.join("phases"))?;
-        super::phases::write_files(&dir, &phase_rows, SETTLE_MS, AFTER_MS)?;
+        })
+        .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("phase study thread"))
+            .collect()
+    });
+    let mut rows = Vec::new();
+    for s in studies {
+        rows.extend(s.context("phase study run failed")?);
     }
-    bar.set_position(total_ms as u64);
-
-    bar.set_message("figures");
-    let read = |p: PathBuf| {
-        Table::read(&p)
-            .map_err(|e| CliError::Run(anyhow::anyhow!("reading back {}: {e}", p.display())))
-    };
-    let traces: Vec<Table> = runs
-        .iter()
-        .map(|r| read(out.join(r.name).join("trace.csv")))
-        .collect::<Result<_, _>>()?;
-    let sweep_tables: Vec<Table> = SweepKind::ALL
-        .iter()
-        .map(|k| read(sweep_dir.join(format!("sweep_{}.csv", k.name()))))
-        .collect::<Result<_, _>>()?;
-    let figures = draw_figures(&out, &sweep_tables, &traces, &runs)?;
-    bar.finish_and_clear();
-
-    let mut lines = target_lines(&sweeps, &runs);
-    // A finding states the reading that would meet the claim: the same
-    // sweep with the second modulus at the ratio of Eqs. 19–21.
-    for (line, r) in lines.iter_mut().zip(&sweeps) {
-        if line.verdict == Verdict::Finding {
-            let eq = crate::sim::sweep::run(
-                &leg_model,
-                r.spec.kind,
-                Moduli::Equations,
-                SWEEP_DT_MS,
-                &sweep_options,
-            )
-            .with_context(|| format!("sweep {} with --moduli equations", r.spec.kind.name()))?;
-            line.value.push_str(&format!(
-                "; with the ratio of Eqs. 19–21 (--moduli equations): {:.3} deg ({:.3} %)",
-                eq.angle_at_t_sw_deg, eq.relative_error_percent
-            ));
-        }
-    }
-    lines.extend(cpg_lines(&traces, &runs));
-    lines.extend(phase_lines(&phase_rows));
-    let report = report(
-        &lines,
-        &sweeps,
-        &runs,
-        &figures,
-        &run_options,
-        &sweep_options,
-        started.elapsed().as_secs_f64(),
-    );
-    output::write_file(&out.join("REPORT.md"), report.as_bytes())
-        .with_context(|| format!("writing {}", shown.join("REPORT.md").display()))?;
-    // The scenario folders' sets must hold together before the whole is
-    // swapped in (each run.json lists its siblings' sha256).
-    for r in &runs {
-        output::set::verify(&out.join(r.name), "run.json")
-            .map_err(|e| CliError::Run(anyhow::anyhow!("checking scenario {}: {e}", r.name)))?;
-    }
-    output::set::write_record(
-        &out,
-        "replicate.json",
-        serde_json::json!({
-            "stickleg_version": env!("CARGO_PKG_VERSION"),
-            "command": "replicate",
-            "scenarios": runs.iter().map(|r| r.name).collect::<Vec<_>>(),
-            "phases": args.phases,
-            "wall_time_s": started.elapsed().as_secs_f64(),
-            "targets": &lines,
-        }),
-    )
-    .with_context(|| format!("writing {}", shown.join("replicate.json").display()))?;
-    commit_out(staging)?;
-    let report_path = shown.join("REPORT.md");
-
-    let mut text = format!(
-        "replicated in {:.1} s: {}\n",
-        started.elapsed().as_secs_f64(),
-        Tally::of(&lines).sentence()
-    );
-    for l in lines
-        .iter()
-        .filter(|l| matches!(l.verdict, Verdict::Fail | Verdict::Finding))
-    {
-        text.push_str(&format!(
-            "  {:<7} {}: {}: {} (paper: {})\n",
-            l.verdict.label(),
-            l.figure,
-            l.target,
-            l.value,
-            l.paper
-        ));
-    }
-    text.push_str(&format!(
-        "report: {}\nfigures: {}\ndata: {}/sweeps and {}/<scenario>/ (trace.csv, spikes.csv, run.json)\n",
-        report_path.display(),
-        figures.iter().map(|(f, _)| format!("{f}.png")).collect::<Vec<_>>().join(", "),
-        shown.display(),
-        shown.display()
-    ));
-    print_stdout(&text)?;
-    let fail = Tally::of(&lines).fail;
-    if fail > 0 {
-        return Err(CliError::Mismatch(format!(
-            "{fail} target{} fail (REPORT.md lists them)",
-            if fail == 1 { "" } else { "s" }
-        )));
-    }
-    Ok(())
-}
-
-/// How many targets got each verdict.
-struct Tally {
-    pass: usize,
-    fail: usize,
-    finding: usize,
-    reported: usize,
-}
-
-impl Tally {
-    fn of(lines: &[Line]) -> Tally {
-        let n = |v: Verdict| lines.iter().filter(|l| l.verdict == v).count();
-        Tally {
-            pass: n(Verdict::Pass),
-            fail: n(Verdict::Fail),
-            finding: n(Verdict::Finding),
-            reported: n(Verdict::Reported),
-        }
-    }
-
-    fn sentence(&self) -> String {
-        format!(
-            "{} of {} targets pass, {} fail, {} finding{} about the paper; {} reported",
-            self.pass,
-            self.pass + self.fail + self.finding,
-            self.fail,
-            self.finding,
-            if self.finding == 1 { "" } else { "s" },
-            self.reported
-        )
-    }
+    Ok(rows)
 }
 
 fn command_time(s: &Scenario) -> f64 {
