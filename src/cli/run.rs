@@ -182,6 +182,87 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     ))
 }
 
+/// run.json's `solver` block: the integration, each instance kind's setup
+/// and the common settings.
+fn solver_block(
+    options: &cvode::Options,
+    partition: Option<&crate::sim::closed_loop::PartitionOptions>,
+) -> serde_json::Value {
+    json!({
+        "integration": match partition {
+            None => "monolithic (one CVODE instance for all states)",
+            Some(_) => "partitioned (one CVODE instance for the 14 other cells, one per motoneuron, one per joint)",
+        },
+        "instances": partition.map(|p| json!({
+            "network": output::SolverSetup::describe(&p.network),
+            "motoneurons": output::SolverSetup::describe(&p.motoneurons),
+            "joints": output::SolverSetup::describe(&p.joints),
+        })),
+        "setup": output::SolverSetup::describe(options),
+        "method": options.method,
+        "nonlinear_solver": options.nonlinear,
+        "linear_solver": output::SolverSetup::of(options).linear_solver,
+        "jacobian": output::SolverSetup::of(options).jacobian,
+        "rtol": options.rtol,
+        "atol": options.atol,
+        "max_steps_per_output": options.max_steps,
+        "suits": output::SolverSetup::suits(options),
+    })
+}
+
+/// What `stickleg run` prints: the headline, the targets (when a complete
+/// cycle was measured) and the main fractions. `m`: the metrics, `None`
+/// with --no-metrics.
+fn summary_text(
+    headline: &str,
+    t_end: f64,
+    m: Option<&std::collections::BTreeMap<&'static str, metrics::Stat>>,
+    targets: &[crate::sim::target::Row],
+) -> String {
+    let with_metrics = m.is_some();
+    let empty = Default::default();
+    let m = m.unwrap_or(&empty);
+    let mut text = format!(
+        "{headline}\n\ntargets (means over the cycles after {} ms):\n",
+        metrics::SKIP_MS
+    );
+    // The step metrics average whole cycles after SKIP_MS: a shorter run has
+    // none, and its targets would read NaN. Say so instead of judging.
+    let cycles = m.get("step_period_ms").map_or(0, |s| s.n);
+    let judged = with_metrics && cycles > 0;
+    if with_metrics && !judged {
+        eprintln!(
+            "warning: no complete step cycle after {} ms in this {t_end} ms run: the step metrics and targets are not judged (run.json: \"targets_judged\": false)",
+            metrics::SKIP_MS
+        );
+        text.push_str(&format!(
+            "(no complete step cycle after {} ms: targets not judged)\n",
+            metrics::SKIP_MS
+        ));
+    }
+    for r in targets.iter().filter(|_| judged) {
+        text.push_str(&format!(
+            "{}  {:<60} {:<34} [{}]\n",
+            r.verdict.label(),
+            r.target,
+            r.value,
+            r.requirement
+        ));
+    }
+    let g = |k: &str| m.get(k).map_or(f64::NAN, |s| s.mean);
+    if judged {
+        text.push_str(&format!(
+            "trigger on (beta < 38 deg) for {:.4} of the period; retractor burst {:.4}, retraction {:.4}\n",
+            g("trigger_on_fraction"),
+            g("retractor_burst_fraction"),
+            g("retraction_fraction")
+        ));
+    } else if !with_metrics {
+        text.push_str("(metrics and targets skipped: --no-metrics)\n");
+    }
+    text
+}
+
 /// A number for a message: plain in the usual range, else in e-notation
 /// (1e308 rather than 309 digits).
 fn num(x: f64) -> String {
@@ -352,26 +433,7 @@ pub fn execute(
         "switches": switches,
         "output_step_ms": dt,
         "spike_onsets": onsets,
-        "solver": {
-            "integration": match partition {
-                None => "monolithic (one CVODE instance for all states)",
-                Some(_) => "partitioned (one CVODE instance for the 14 other cells, one per motoneuron, one per joint)",
-            },
-            "instances": partition.as_ref().map(|p| json!({
-                "network": output::SolverSetup::describe(&p.network),
-                "motoneurons": output::SolverSetup::describe(&p.motoneurons),
-                "joints": output::SolverSetup::describe(&p.joints),
-            })),
-            "setup": output::SolverSetup::describe(options),
-            "method": options.method,
-            "nonlinear_solver": options.nonlinear,
-            "linear_solver": output::SolverSetup::of(options).linear_solver,
-            "jacobian": output::SolverSetup::of(options).jacobian,
-            "rtol": options.rtol,
-            "atol": options.atol,
-            "max_steps_per_output": options.max_steps,
-            "suits": output::SolverSetup::suits(options),
-        },
+        "solver": solver_block(options, partition.as_ref()),
         "kisao": output::kisao(options),
         "solver_stats": outcome.stats,
         "solver_stats_per_instance": outcome.instances,
@@ -389,49 +451,19 @@ pub fn execute(
     output::set::write_record(out, "run.json", run_json.clone())
         .with_context(|| format!("writing {}", shown.join("run.json").display()))?;
 
-    let mut text = format!(
-        "{} ms of {} in {wall:.2} s wall time ({} steps, {} spikes, {} trigger switches)\n\ntargets (means over the cycles after {} ms):\n",
+    let text = summary_text(
+        &format!(
+            "{} ms of {} in {wall:.2} s wall time ({} steps, {} spikes, {} trigger switches)",
+            t_end,
+            scenario.file.name,
+            outcome.stats.steps,
+            spike_counts.iter().sum::<usize>(),
+            outcome.trigger_switch_count
+        ),
         t_end,
-        scenario.file.name,
-        outcome.stats.steps,
-        spike_counts.iter().sum::<usize>(),
-        outcome.trigger_switch_count,
-        metrics::SKIP_MS
+        with_metrics.then_some(&m),
+        &targets,
     );
-    // The step metrics average whole cycles after SKIP_MS: a shorter run has
-    // none, and its targets would read NaN. Say so instead of judging.
-    let cycles = m.get("step_period_ms").map_or(0, |s| s.n);
-    let judged = with_metrics && cycles > 0;
-    if with_metrics && !judged {
-        eprintln!(
-            "warning: no complete step cycle after {} ms in this {t_end} ms run: the step metrics and targets are not judged (run.json: \"targets_judged\": false)",
-            metrics::SKIP_MS
-        );
-        text.push_str(&format!(
-            "(no complete step cycle after {} ms: targets not judged)\n",
-            metrics::SKIP_MS
-        ));
-    }
-    for r in targets.iter().filter(|_| judged) {
-        text.push_str(&format!(
-            "{}  {:<60} {:<34} [{}]\n",
-            r.verdict.label(),
-            r.target,
-            r.value,
-            r.requirement
-        ));
-    }
-    let g = |k: &str| m.get(k).map_or(f64::NAN, |s| s.mean);
-    if judged {
-        text.push_str(&format!(
-            "trigger on (beta < 38 deg) for {:.4} of the period; retractor burst {:.4}, retraction {:.4}\n",
-            g("trigger_on_fraction"),
-            g("retractor_burst_fraction"),
-            g("retraction_fraction")
-        ));
-    } else if !with_metrics {
-        text.push_str("(metrics and targets skipped: --no-metrics)\n");
-    }
     Ok(RunDone {
         record: run_json,
         targets,
