@@ -35,10 +35,7 @@ pub struct PhasesArgs {
     pub solver: SolverArgs,
 }
 
-/// Walking before the cycle the commands fall in [ms].
-pub(crate) const SETTLE_MS: f64 = 2000.0;
-/// Simulated time after each command [ms].
-pub(crate) const AFTER_MS: f64 = 1500.0;
+pub(crate) use crate::sim::switching::{PHASE_AFTER_MS as AFTER_MS, PHASE_SETTLE_MS as SETTLE_MS};
 
 const HEADER: &str = "from,to,phase_requested,phase,t_command_ms,in_stance,transition_ms,transition_periods,protractor_spikes_in_transient,retractor_spikes_in_transient,protractor_spikes_rest_of_phase,retractor_spikes_rest_of_phase,protractor_spikes_before_in_phase,retractor_spikes_before_in_phase,retractor_pause_periods,protractor_pause_periods,in2_min_release,period_before_ms,period_after_ms";
 

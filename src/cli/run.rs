@@ -31,8 +31,8 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
     pub dt_ms: f64,
     /// How spike onsets are found: root finding, or the paper's check at output steps.
-    #[arg(long, value_enum, default_value_t = OnsetDetection::Roots)]
-    pub onsets: OnsetDetection,
+    #[arg(long, value_enum, default_value_t = OnsetsArg::Roots)]
+    pub onsets: OnsetsArg,
     /// Skip the step metrics and targets: nothing but the events is kept in
     /// memory, so memory stays flat however long the run (for very long runs).
     #[arg(long)]
@@ -46,6 +46,24 @@ pub struct RunArgs {
     pub max_rows: u64,
     #[command(flatten)]
     pub solver: SolverArgs,
+}
+
+/// `--onsets`: how spike onsets are found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OnsetsArg {
+    /// Upward threshold crossings located by CVODE's root finding
+    Roots,
+    /// The paper's scheme: an onset is recognised at the first output step at which V is above threshold and was below it one step before, and is dated to that output step
+    OutputSteps,
+}
+
+impl From<OnsetsArg> for OnsetDetection {
+    fn from(a: OnsetsArg) -> Self {
+        match a {
+            OnsetsArg::Roots => OnsetDetection::Roots,
+            OnsetsArg::OutputSteps => OnsetDetection::OutputSteps,
+        }
+    }
 }
 
 /// Default solver setup of closed-loop runs.
@@ -151,7 +169,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let settings = RunSettings {
         t_end,
         dt,
-        onsets: args.onsets,
+        onsets: args.onsets.into(),
         options: args.solver.options(&RUN_DEFAULTS)?,
         partition: args.solver.partition(&RUN_DEFAULTS)?,
         metrics: !args.no_metrics,

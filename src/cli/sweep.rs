@@ -26,8 +26,8 @@ pub struct SweepArgs {
     pub inertia_scale: Option<f64>,
     /// Stationary moduli: as printed in the paper, or with the second one
     /// scaled to the ratio of Eqs. 19–21.
-    #[arg(long, value_enum, default_value_t = Moduli::Printed)]
-    pub moduli: Moduli,
+    #[arg(long, value_enum, default_value_t = ModuliArg::Printed)]
+    pub moduli: ModuliArg,
     #[command(flatten)]
     pub solver: SolverArgs,
 }
@@ -36,8 +36,25 @@ pub struct SweepArgs {
 /// serve as a reference for other solvers.
 pub use super::solver::REFERENCE_DEFAULTS as SWEEP_DEFAULTS;
 
-/// The paper's acceptance criterion for the sweeps (pp. 3272–3273).
-pub const STATIONARY_PERCENT: f64 = 1.0;
+pub use crate::sim::sweep::STATIONARY_PERCENT;
+
+/// `--moduli`: which stationary moduli drive the sweeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModuliArg {
+    /// Both moduli as printed in the paper (the default)
+    Printed,
+    /// The printed first modulus (k_P or k_L) and the second scaled to the ratio of Eqs. 19–21, which makes the target an exact rest point
+    Equations,
+}
+
+impl From<ModuliArg> for Moduli {
+    fn from(a: ModuliArg) -> Self {
+        match a {
+            ModuliArg::Printed => Moduli::Printed,
+            ModuliArg::Equations => Moduli::Equations,
+        }
+    }
+}
 
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let (mut model, label) = load_model(args.model.as_deref())?;
@@ -48,7 +65,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let dt = positive("--dt-ms", args.dt_ms)?;
     let shortest = SweepKind::ALL
         .iter()
-        .map(|&k| sweep::SweepSpec::from_model(&model, k, args.moduli).t_sw_ms)
+        .map(|&k| sweep::SweepSpec::from_model(&model, k, args.moduli.into()).t_sw_ms)
         .fold(f64::INFINITY, f64::min);
     if dt > shortest {
         return Err(CliError::input(format!(
@@ -56,7 +73,14 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         )));
     }
     let staging = begin_out(&args.out)?;
-    let results = execute(&model, &label, args.moduli, dt, &options, staging.dir())?;
+    let results = execute(
+        &model,
+        &label,
+        args.moduli.into(),
+        dt,
+        &options,
+        staging.dir(),
+    )?;
     commit_out(staging)?;
     print_table(&results);
     println!("rel.err% = |angle(T_sw) - target| / target; vel/peak% = |velocity(T_sw)| / max |velocity|; moduli: {:?}", args.moduli);

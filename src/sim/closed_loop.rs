@@ -24,7 +24,7 @@ use super::partitioned::Partitioned;
 pub const MOTONEURONS: [&str; 4] = ["MN_pro", "MN_ret", "MN_lev", "MN_dep"];
 
 /// How spike onsets are found (Decision D2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum OnsetDetection {
     /// Upward threshold crossings located by CVODE's root finding.

@@ -48,8 +48,12 @@ impl SweepKind {
     }
 }
 
+/// The paper's acceptance criterion for the sweeps (pp. 3272–3273): the
+/// angle at T_sw within this many percent of the target.
+pub const STATIONARY_PERCENT: f64 = 1.0;
+
 /// Which stationary moduli drive a sweep (Decision D5).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Moduli {
     /// Both moduli as printed in the paper (the default).

@@ -15,6 +15,11 @@ use crate::sim::analysis::bursts;
 use crate::sim::closed_loop::{self, RunConfig, RunError};
 use crate::sim::metrics::{self, trigger_at, Record};
 
+/// The phase study's default walk before the cycle the commands fall in [ms].
+pub const PHASE_SETTLE_MS: f64 = 2000.0;
+/// The phase study's default simulated time after each command [ms].
+pub const PHASE_AFTER_MS: f64 = 1500.0;
+
 /// What a command did.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SwitchReport {
