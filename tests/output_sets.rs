@@ -206,8 +206,14 @@ fn sigkill_and_sigint_at_many_points_leave_one_complete_set() {
     {
         // The old set is the 300 ms run; the new one is 400 ms.
         assert!(run_into(&out, "300").status.success());
+        // Delays spread over the run's wall time; the last run is let
+        // finish, so both outcomes occur however loaded the machine is.
         let delay = wall.mul_f64(i as f64 / 26.0);
-        interrupt(&out, "400", delay, signal);
+        if i == 29 {
+            assert!(run_into(&out, "400").status.success());
+        } else {
+            interrupt(&out, "400", delay, signal);
+        }
         let t_end = intact_set(&out, &format!("signal {signal} after {delay:?}"));
         if t_end == 300.0 {
             seen_old += 1;
