@@ -381,8 +381,10 @@ fn the_run_default_meets_the_accuracy_bar_on_every_golden_file() {
 }
 
 /// The best monolithic setup too, should anyone choose it: it was the run
-/// default before the partitioned solver.
+/// default before the partitioned solver. Long tier (15 s): it checks a
+/// setup that is not the default.
 #[test]
+#[ignore = "long tier: cargo test --release -- --ignored"]
 fn the_monolithic_adams_setup_meets_the_accuracy_bar_on_every_golden_file() {
     for name in SCENARIOS {
         meets_the_bar(name, "monolithic Adams", MONOLITHIC_RUN.options(), None);
