@@ -562,9 +562,11 @@ fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<Line> {
             });
         }
         if run.name == "forward" {
-            let retraction = run.done.record["metrics"]["retraction_fraction"]["mean"]
-                .as_f64()
-                .unwrap_or(f64::NAN);
+            let retraction = run
+                .done
+                .metrics
+                .get("retraction_fraction")
+                .map_or(f64::NAN, |s| s.mean);
             lines.push(Line {
                 figure: fig.into(),
                 target: "retraction share of the step (α rising)".into(),
@@ -574,9 +576,7 @@ fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<Line> {
                 value: format!("{retraction:.4}"),
                 verdict: Verdict::Reported,
             });
-            let steps = run.done.record["solver_stats"]["steps"]
-                .as_u64()
-                .unwrap_or(0);
+            let steps = run.done.stats.steps;
             lines.push(Line {
                 figure: "performance".into(),
                 target: format!(
@@ -744,7 +744,7 @@ fn report(
     total_s: f64,
 ) -> String {
     let tally = Tally::of(lines);
-    let model = &runs[0].done.record["model"];
+    let first = &runs[0].done;
     let mut s = format!(
         "# stickleg replication report\n\n\
          Tóth, Knops & Daun-Gruhn (2012), J Neurophysiol 107:3267, reproduced by stickleg {} on SUNDIALS {}.\n\
@@ -752,8 +752,8 @@ fn report(
          **{}**. A *finding* is a claim of the paper that its own printed numbers do not meet (a fact about the paper, not a failure of stickleg); *reported* rows have no pass/fail rule or a criterion the project set itself.\n\n",
         env!("CARGO_PKG_VERSION"),
         cvode::sundials_version(),
-        model["path"].as_str().unwrap_or("?"),
-        model["sha256"].as_str().unwrap_or("?"),
+        first.model_label,
+        first.model_sha256,
         tally.sentence(),
     );
     s.push_str("## Figures\n\n");
@@ -786,7 +786,7 @@ fn report(
         "\n## Solver\n\nCVODE (KISAO:0000019); scenarios integrated {}.\n\n\
          - scenarios: {}; rtol {:e}, atol {}; output every {TRACE_DT_MS} ms, spike onsets and the β = 38° trigger located by root finding, CVodeReInit at every discontinuity\n\
          - sweeps: {}; rtol {:e}, atol {}; output every {SWEEP_DT_MS} ms\n\n",
-        runs[0].done.record["solver"]["integration"].as_str().unwrap_or("?"),
+        first.integration,
         crate::output::SolverSetup::describe(run_options),
         run_options.rtol,
         crate::cli::atol_value(&run_options.atol),
@@ -810,24 +810,21 @@ fn report(
         ));
     }
     for run in runs {
-        let j = &run.done.record;
-        let st = &j["solver_stats"];
-        let spikes: u64 = j["spike_counts"]
-            .as_object()
-            .map_or(0, |m| m.values().filter_map(|v| v.as_u64()).sum());
+        let st = &run.done.stats;
+        let spikes: usize = run.done.spike_counts.iter().sum();
         s.push_str(&format!(
             "| {} ({}) | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {spikes} |\n",
             run.name,
             run.what,
-            j["t_end_ms"],
+            run.done.t_end_ms,
             run.done.wall_s,
-            st["steps"],
-            st["rhs_evals"],
-            st["jac_evals"],
-            st["lin_solv_setups"],
-            st["err_test_fails"],
-            st["root_evals"],
-            st["reinits"]
+            st.steps,
+            st.rhs_evals,
+            st.jac_evals,
+            st.lin_solv_setups,
+            st.err_test_fails,
+            st.root_evals,
+            st.reinits
         ));
     }
     s.push_str(

@@ -202,15 +202,20 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
 
 /// run.json's `solver` block: the integration, each instance kind's setup
 /// and the common settings.
+fn integration_name(partitioned: bool) -> &'static str {
+    if partitioned {
+        "partitioned (one CVODE instance for the 14 other cells, one per motoneuron, one per joint)"
+    } else {
+        "monolithic (one CVODE instance for all states)"
+    }
+}
+
 fn solver_block(
     options: &cvode::Options,
     partition: Option<&crate::sim::closed_loop::PartitionOptions>,
 ) -> serde_json::Value {
     json!({
-        "integration": match partition {
-            None => "monolithic (one CVODE instance for all states)",
-            Some(_) => "partitioned (one CVODE instance for the 14 other cells, one per motoneuron, one per joint)",
-        },
+        "integration": integration_name(partition.is_some()),
         "instances": partition.map(|p| json!({
             "network": output::SolverSetup::describe(&p.network),
             "motoneurons": output::SolverSetup::describe(&p.motoneurons),
@@ -304,13 +309,23 @@ pub struct RunSettings {
     pub metrics: bool,
 }
 
-/// A finished run: what `run.json` holds, the target rows, and the summary
-/// `stickleg run` prints.
+/// A finished run, typed: the target rows, the printed summary and what the
+/// replication report needs (run.json holds all of it and more).
 pub struct RunDone {
-    pub record: serde_json::Value,
     pub targets: Vec<crate::sim::target::Row>,
     pub wall_s: f64,
     pub text: String,
+    /// The model file's path (or "built-in") and sha256.
+    pub model_label: String,
+    pub model_sha256: String,
+    /// How the leg was integrated, in words.
+    pub integration: &'static str,
+    pub stats: cvode::Stats,
+    /// Onsets per motoneuron, in the order of `MOTONEURONS`.
+    pub spike_counts: [usize; 4],
+    pub t_end_ms: f64,
+    /// The step metrics (empty with --no-metrics).
+    pub metrics: std::collections::BTreeMap<&'static str, metrics::Stat>,
 }
 
 /// Runs `scenario` (read from `input`, and checked by
@@ -466,7 +481,7 @@ pub fn execute(
         "targets": if m.get("step_period_ms").is_some_and(|s| s.n > 0) { json!(targets) } else { json!([]) },
         "targets_judged": with_metrics && m.get("step_period_ms").is_some_and(|s| s.n > 0),
     });
-    output::set::write_record(out, "run.json", run_json.clone())
+    output::set::write_record(out, "run.json", run_json)
         .with_context(|| format!("writing {}", shown.join("run.json").display()))?;
 
     let text = summary_text(
@@ -483,9 +498,15 @@ pub fn execute(
         &targets,
     );
     Ok(RunDone {
-        record: run_json,
         targets,
         wall_s: wall,
         text,
+        model_sha256: output::sha256_hex(&scenario.model_text),
+        model_label: label,
+        integration: integration_name(partition.is_some()),
+        stats: outcome.stats,
+        spike_counts,
+        t_end_ms: t_end,
+        metrics: m,
     })
 }
