@@ -175,7 +175,31 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
         ));
     }
     let m = &model.mechanics;
-    let pr = &m.pr;
+    // In file order, so that the first error is the first in the file.
+    let (pr, ld) = (pr_joint(&c, &m.pr)?, ld_joint(&c, &m.ld)?);
+    let mechanics = Mechanics {
+        inertia_scale: c.num(
+            "mechanics.inertia_scale",
+            &m.inertia_scale,
+            "1",
+            Range::Positive,
+        )?,
+        pr,
+        ld,
+    };
+    let muscles = muscles(&c, &model.muscles)?;
+    let coupling = coupling(&c, &model.coupling)?;
+    network_numbers(&c, &model)?;
+    Ok(Model {
+        file: model,
+        mechanics,
+        muscles,
+        coupling,
+    })
+}
+
+/// `mechanics.pr`: the PR joint's numbers, α's end positions in order.
+fn pr_joint(c: &Checker, pr: &super::schema::PrJointSpec) -> Result<PrJoint, ModelError> {
     let pr_joint = PrJoint {
         r: c.num("mechanics.pr.r", &pr.r, LENGTH, Range::Positive)?,
         d: c.num("mechanics.pr.d", &pr.d, LENGTH, Range::Positive)?,
@@ -208,7 +232,12 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
             pr.alpha_protracted.value.to_string(),
         ));
     }
-    let ld = &m.ld;
+    Ok(pr_joint)
+}
+
+/// `mechanics.ld`: the LD joint's numbers, the trigger between β's end
+/// positions, the levator never shorter than its minimum.
+fn ld_joint(c: &Checker, ld: &super::schema::LdJointSpec) -> Result<LdJoint, ModelError> {
     let ld_joint = LdJoint {
         r: c.num("mechanics.ld.r", &ld.r, LENGTH, Range::Positive)?,
         d: c.num("mechanics.ld.d", &ld.d, LENGTH, Range::Positive)?,
@@ -254,18 +283,11 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
             ld.l_min_levator.value.to_string(),
         ));
     }
-    let mechanics = Mechanics {
-        inertia_scale: c.num(
-            "mechanics.inertia_scale",
-            &m.inertia_scale,
-            "1",
-            Range::Positive,
-        )?,
-        pr: pr_joint,
-        ld: ld_joint,
-    };
+    Ok(ld_joint)
+}
 
-    let mu = &model.muscles;
+/// `muscles`: the four stationary pairs.
+fn muscles(c: &Checker, mu: &super::schema::MusclesSpec) -> Result<Muscles, ModelError> {
     // Both joints' pairs share one shape; only the muscle names differ.
     let pair = |name: &str,
                 muscles: [(&str, &Param); 2],
@@ -311,8 +333,11 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
         ld_levated: ld_pair("ld_levated", &mu.ld_levated)?,
         ld_depressed: ld_pair("ld_depressed", &mu.ld_depressed)?,
     };
+    Ok(muscles)
+}
 
-    let co = &model.coupling;
+/// `coupling`: the rates, the AP duration and the spike threshold.
+fn coupling(c: &Checker, co: &super::schema::CouplingSpec) -> Result<Coupling, ModelError> {
     let coupling = Coupling {
         b: c.num("coupling.b", &co.b, RATE, Range::NonNegative)?,
         a0_protractor: c.num(
@@ -348,7 +373,12 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
         )?,
         rule: co.rule,
     };
+    Ok(coupling)
+}
 
+/// The network sections, as far as their numbers go (names are resolved
+/// when the network is lowered).
+fn network_numbers(c: &Checker, model: &ModelFile) -> Result<(), ModelError> {
     // The network sections are checked here only as far as their numbers
     // go; names are resolved when the network is lowered.
     for (kind, set) in [
@@ -424,10 +454,5 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
             Range::Any,
         )?;
     }
-    Ok(Model {
-        file: model,
-        mechanics,
-        muscles,
-        coupling,
-    })
+    Ok(())
 }
