@@ -267,142 +267,14 @@ pub fn evaluate(
     let mut rows = Vec::new();
 
     // 1. The driven run: all 18 neurons, IN4 input on INPUT_ON_MS of every INPUT_PERIOD_MS.
-    let v = |i: usize| net.offsets[i];
-    let mut probes = vec![
-        Probe::Difference {
-            a: v(cells.c3),
-            b: v(cells.c4),
-            offset: 0.0,
-        },
-        Probe::Difference {
-            a: v(cells.c1),
-            b: v(cells.c2),
-            offset: 0.0,
-        },
-        Probe::Difference {
-            a: v(cells.c1),
-            b: v(cells.c2),
-            offset: SWITCH_BAND_MV,
-        },
-        Probe::Difference {
-            a: v(cells.c1),
-            b: v(cells.c2),
-            offset: -SWITCH_BAND_MV,
-        },
-    ];
-    let first_mn_probe = probes.len();
-    probes.extend(cells.motoneurons.iter().map(|&(i, _)| Probe::Threshold {
-        index: v(i),
-        level: spike_threshold,
-    }));
-    let onsets: Vec<f64> = (0..INPUT_CYCLES)
-        .map(|k| SETTLE_MS + k as f64 * INPUT_PERIOD_MS)
-        .collect();
-    let mut switches = Vec::new();
-    for &on in &onsets {
-        switches.push(Switch {
-            t: on,
-            input: cells.beta,
-            level: 1.0,
-        });
-        switches.push(Switch {
-            t: on + INPUT_ON_MS,
-            input: cells.beta,
-            level: 0.0,
-        });
-    }
-    let t_end = SETTLE_MS + INPUT_CYCLES as f64 * INPUT_PERIOD_MS;
-    let run = Run {
-        y0: net.initial_state(),
-        t_end,
-        levels: forward_levels(net, &cells),
-        switches,
-        probes: &probes,
-        sample_dt: None,
-    };
-    let trace = simulate(net, &run, options)?;
+    let (trace, onsets, t_end, first_mn_probe) = driven_run(net, &cells, spike_threshold, options)?;
 
     // LD CPG: autonomous period and levator share.
     let ld = rhythm(&of_probe(&trace.crossings, 0), SETTLE_MS);
-    match ld {
-        Some(r) => {
-            let dev = (r.period_mean / TARGET_PERIOD_MS - 1.0).abs();
-            rows.push(row(
-                "LD CPG period (C3/C4 alternation, mean over the driven run)",
-                format!(
-                    "{:.2} ms ({} cycles, {:.2}–{:.2} ms)",
-                    r.period_mean, r.cycles, r.period_min, r.period_max
-                ),
-                format!("{TARGET_PERIOD_MS} ms ± {:.0} %", PERIOD_TOLERANCE * 100.0),
-                dev <= PERIOD_TOLERANCE,
-            ));
-            rows.push(row(
-                "LD CPG: C3 (levator) share of the period",
-                format!("{:.4}", r.share_a),
-                format!("{TARGET_C3_SHARE} ± {SHARE_TOLERANCE}"),
-                (r.share_a - TARGET_C3_SHARE).abs() <= SHARE_TOLERANCE,
-            ));
-        }
-        None => rows.push(row(
-            "LD CPG oscillates autonomously",
-            "fewer than 3 cycles",
-            "oscillation",
-            false,
-        )),
-    }
+    rows.extend(ld_rows(ld));
 
     // PR CPG following the input: one C1 and one C2 burst per input cycle.
-    let up: Vec<f64> = of_probe(&trace.crossings, 2)
-        .iter()
-        .filter(|c| c.rising)
-        .map(|c| c.t)
-        .collect();
-    let down: Vec<f64> = of_probe(&trace.crossings, 3)
-        .iter()
-        .filter(|c| !c.rising)
-        .map(|c| c.t)
-        .collect();
-    let mut wrong = 0usize;
-    for &on in &onsets {
-        let in_cycle = |ts: &[f64]| {
-            ts.iter()
-                .filter(|&&t| t >= on && t < on + INPUT_PERIOD_MS)
-                .count()
-        };
-        wrong += in_cycle(&up).abs_diff(1) + in_cycle(&down).abs_diff(1);
-    }
-    rows.push(row(
-        format!("PR CPG follows the IN4 input: extra or missing C1/C2 bursts over {INPUT_CYCLES} cycles"),
-        format!("{wrong} ({} C1 and {} C2 onsets after the input started)", up.iter().filter(|&&t| t >= SETTLE_MS).count(), down.iter().filter(|&&t| t >= SETTLE_MS).count()),
-        "0",
-        wrong == 0,
-    ));
-    let active_c1 = active_intervals(&of_probe(&trace.crossings, 1), t_end);
-    let on_time: f64 = onsets
-        .iter()
-        .map(|&on| overlap(&active_c1, on, on + INPUT_ON_MS))
-        .sum();
-    let off_time: f64 = onsets
-        .iter()
-        .map(|&on| {
-            (INPUT_PERIOD_MS - INPUT_ON_MS)
-                - overlap(&active_c1, on + INPUT_ON_MS, on + INPUT_PERIOD_MS)
-        })
-        .sum();
-    let on_share = on_time / (INPUT_CYCLES as f64 * INPUT_ON_MS);
-    let off_share = off_time / (INPUT_CYCLES as f64 * (INPUT_PERIOD_MS - INPUT_ON_MS));
-    rows.push(row(
-        "PR CPG: share of input-on time with C1 active",
-        format!("{on_share:.4}"),
-        ">= 0.9",
-        on_share >= 0.9,
-    ));
-    rows.push(row(
-        "PR CPG: share of input-off time with C2 active",
-        format!("{off_share:.4}"),
-        ">= 0.8",
-        off_share >= 0.8,
-    ));
+    rows.extend(pr_follow_rows(&trace, &onsets, t_end));
 
     // Motoneurons: spikes only while disinhibited; bursts that adapt. Only
     // bursts that start after settling and end before the run does count.
@@ -514,6 +386,163 @@ pub fn evaluate(
         ));
     }
     Ok(Evaluation { rows, ld })
+}
+
+/// The open-loop run the targets are measured on: all 18 neurons, the IN4
+/// input on for INPUT_ON_MS of every INPUT_PERIOD_MS after settling.
+/// Returns the trace, the input onsets, the end time and the index of the
+/// first motoneuron probe.
+fn driven_run(
+    net: &Network,
+    cells: &Cells,
+    spike_threshold: f64,
+    options: &Options,
+) -> Result<(crate::sim::openloop::Trace, Vec<f64>, f64, usize), CalibrationError> {
+    let v = |i: usize| net.offsets[i];
+    let mut probes = vec![
+        Probe::Difference {
+            a: v(cells.c3),
+            b: v(cells.c4),
+            offset: 0.0,
+        },
+        Probe::Difference {
+            a: v(cells.c1),
+            b: v(cells.c2),
+            offset: 0.0,
+        },
+        Probe::Difference {
+            a: v(cells.c1),
+            b: v(cells.c2),
+            offset: SWITCH_BAND_MV,
+        },
+        Probe::Difference {
+            a: v(cells.c1),
+            b: v(cells.c2),
+            offset: -SWITCH_BAND_MV,
+        },
+    ];
+    let first_mn_probe = probes.len();
+    probes.extend(cells.motoneurons.iter().map(|&(i, _)| Probe::Threshold {
+        index: v(i),
+        level: spike_threshold,
+    }));
+    let onsets: Vec<f64> = (0..INPUT_CYCLES)
+        .map(|k| SETTLE_MS + k as f64 * INPUT_PERIOD_MS)
+        .collect();
+    let mut switches = Vec::new();
+    for &on in &onsets {
+        switches.push(Switch {
+            t: on,
+            input: cells.beta,
+            level: 1.0,
+        });
+        switches.push(Switch {
+            t: on + INPUT_ON_MS,
+            input: cells.beta,
+            level: 0.0,
+        });
+    }
+    let t_end = SETTLE_MS + INPUT_CYCLES as f64 * INPUT_PERIOD_MS;
+    let run = Run {
+        y0: net.initial_state(),
+        t_end,
+        levels: forward_levels(net, cells),
+        switches,
+        probes: &probes,
+        sample_dt: None,
+    };
+    let trace = simulate(net, &run, options)?;
+    Ok((trace, onsets, t_end, first_mn_probe))
+}
+
+/// The LD CPG's rows: its autonomous period and levator share.
+fn ld_rows(ld: Option<Rhythm>) -> Vec<Row> {
+    let mut rows = Vec::new();
+    match ld {
+        Some(r) => {
+            let dev = (r.period_mean / TARGET_PERIOD_MS - 1.0).abs();
+            rows.push(row(
+                "LD CPG period (C3/C4 alternation, mean over the driven run)",
+                format!(
+                    "{:.2} ms ({} cycles, {:.2}–{:.2} ms)",
+                    r.period_mean, r.cycles, r.period_min, r.period_max
+                ),
+                format!("{TARGET_PERIOD_MS} ms ± {:.0} %", PERIOD_TOLERANCE * 100.0),
+                dev <= PERIOD_TOLERANCE,
+            ));
+            rows.push(row(
+                "LD CPG: C3 (levator) share of the period",
+                format!("{:.4}", r.share_a),
+                format!("{TARGET_C3_SHARE} ± {SHARE_TOLERANCE}"),
+                (r.share_a - TARGET_C3_SHARE).abs() <= SHARE_TOLERANCE,
+            ));
+        }
+        None => rows.push(row(
+            "LD CPG oscillates autonomously",
+            "fewer than 3 cycles",
+            "oscillation",
+            false,
+        )),
+    }
+    rows
+}
+
+/// The PR CPG's rows: one C1 and one C2 burst per input cycle, and C1
+/// active while the input is on.
+fn pr_follow_rows(trace: &crate::sim::openloop::Trace, onsets: &[f64], t_end: f64) -> Vec<Row> {
+    let mut rows = Vec::new();
+    let up: Vec<f64> = of_probe(&trace.crossings, 2)
+        .iter()
+        .filter(|c| c.rising)
+        .map(|c| c.t)
+        .collect();
+    let down: Vec<f64> = of_probe(&trace.crossings, 3)
+        .iter()
+        .filter(|c| !c.rising)
+        .map(|c| c.t)
+        .collect();
+    let mut wrong = 0usize;
+    for &on in onsets {
+        let in_cycle = |ts: &[f64]| {
+            ts.iter()
+                .filter(|&&t| t >= on && t < on + INPUT_PERIOD_MS)
+                .count()
+        };
+        wrong += in_cycle(&up).abs_diff(1) + in_cycle(&down).abs_diff(1);
+    }
+    rows.push(row(
+        format!("PR CPG follows the IN4 input: extra or missing C1/C2 bursts over {INPUT_CYCLES} cycles"),
+        format!("{wrong} ({} C1 and {} C2 onsets after the input started)", up.iter().filter(|&&t| t >= SETTLE_MS).count(), down.iter().filter(|&&t| t >= SETTLE_MS).count()),
+        "0",
+        wrong == 0,
+    ));
+    let active_c1 = active_intervals(&of_probe(&trace.crossings, 1), t_end);
+    let on_time: f64 = onsets
+        .iter()
+        .map(|&on| overlap(&active_c1, on, on + INPUT_ON_MS))
+        .sum();
+    let off_time: f64 = onsets
+        .iter()
+        .map(|&on| {
+            (INPUT_PERIOD_MS - INPUT_ON_MS)
+                - overlap(&active_c1, on + INPUT_ON_MS, on + INPUT_PERIOD_MS)
+        })
+        .sum();
+    let on_share = on_time / (INPUT_CYCLES as f64 * INPUT_ON_MS);
+    let off_share = off_time / (INPUT_CYCLES as f64 * (INPUT_PERIOD_MS - INPUT_ON_MS));
+    rows.push(row(
+        "PR CPG: share of input-on time with C1 active",
+        format!("{on_share:.4}"),
+        ">= 0.9",
+        on_share >= 0.9,
+    ));
+    rows.push(row(
+        "PR CPG: share of input-off time with C2 active",
+        format!("{off_share:.4}"),
+        ">= 0.8",
+        off_share >= 0.8,
+    ));
+    rows
 }
 
 fn range(values: impl Iterator<Item = f64>) -> f64 {
