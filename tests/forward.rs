@@ -6,7 +6,7 @@ use std::path::Path;
 
 use stickleg::cvode::{AbsTol, Options};
 use stickleg::model::{self, CouplingRule, Scenario, StationaryPair};
-use stickleg::sim::closed_loop::{self, OnsetDetection, RunConfig};
+use stickleg::sim::closed_loop::{self, RunConfig};
 use stickleg::sim::metrics::{self, Record};
 use stickleg::system::coupling::{PairCoupling, Side};
 use stickleg::system::leg::Leg;
@@ -194,15 +194,7 @@ fn run(t_end: f64, tol: f64) -> Record {
         max_steps: 500_000,
         ..Options::default()
     };
-    let config = RunConfig {
-        t_end,
-        dt: 0.5,
-        onsets: OnsetDetection::Roots,
-        options,
-        keep_events: true,
-        profile: false,
-        partition: None,
-    };
+    let config = RunConfig::new(t_end, options, None);
     let mut record = Record::default();
     let a = leg.alpha_index();
     let outcome = closed_loop::run(&scenario, &config, |s| {

@@ -42,7 +42,7 @@ use stickleg::output::compare::{
 use stickleg::output::table::{SpikeTable, Table};
 use stickleg::output::{sha256_hex, trace};
 use stickleg::sim::closed_loop::PartitionOptions;
-use stickleg::sim::closed_loop::{self, OnsetDetection, RunConfig, MOTONEURONS};
+use stickleg::sim::closed_loop::{self, RunConfig, MOTONEURONS};
 use stickleg::system::leg::Leg;
 
 /// The stretch kept [ms]: 6140–8140 ms, around the switch command at 7027.1 ms.
@@ -121,13 +121,8 @@ fn run_with(name: &str, options: Options, partition: Option<PartitionOptions>) -
         serde_json::to_string(&options.atol).unwrap()
     );
     let config = RunConfig {
-        t_end: WINDOW_MS.1,
-        dt: 0.5,
-        onsets: OnsetDetection::Roots,
-        options,
         keep_events: false,
-        profile: false,
-        partition,
+        ..RunConfig::new(WINDOW_MS.1, options, partition)
     };
     let head = format!(
         "# stickleg golden file: models/{name}.json, {} to {} ms\n\
@@ -216,9 +211,17 @@ fn check(name: &str, what: &str, trace_text: &str, spike_text: &str) -> (String,
             col.column, col.wrms, col.max_weighted, col.max_weighted_at_ms, col.max_abs_error, col.at_ms, col.switches
         );
     }
-    let gs = SpikeTable::parse(&read(&sp), &sp.display().to_string()).unwrap();
+    let onset = spikes_within(name, what, &sp, spike_text, ONSET_TOL_MS);
+    (worst.column.clone(), worst.max_weighted, onset)
+}
+
+/// Asserts that every neuron of `spike_text` has the golden file's onset
+/// count and every onset within `tol_ms` of it; returns the largest
+/// difference [ms].
+fn spikes_within(name: &str, what: &str, golden: &Path, spike_text: &str, tol_ms: f64) -> f64 {
+    let gs = SpikeTable::parse(&read(golden), &golden.display().to_string()).unwrap();
     let os = SpikeTable::parse(spike_text, what).unwrap();
-    let s = compare_spikes(&gs, &os, |_| true, ONSET_TOL_MS);
+    let s = compare_spikes(&gs, &os, |_| true, tol_ms);
     for n in &s.neurons {
         assert!(
             n.pass,
@@ -226,12 +229,10 @@ fn check(name: &str, what: &str, trace_text: &str, spike_text: &str) -> (String,
             n.neuron, n.count_reference, n.count_other, n.max_onset_difference_ms
         );
     }
-    let onset = s
-        .neurons
+    s.neurons
         .iter()
         .map(|n| n.max_onset_difference_ms)
-        .fold(0.0, f64::max);
-    (worst.column.clone(), worst.max_weighted, onset)
+        .fold(0.0, f64::max)
 }
 
 /// Before a golden file is overwritten: how the new one compares with it.
@@ -340,21 +341,7 @@ fn meets_the_bar(name: &str, label: &str, options: Options, partition: Option<Pa
             col.at_ms
         );
     }
-    let gs = SpikeTable::parse(&read(&sp), "golden").unwrap();
-    let os = SpikeTable::parse(&spike_text, "default").unwrap();
-    let s = compare_spikes(&gs, &os, |_| true, 0.01);
-    for n in &s.neurons {
-        assert!(
-            n.pass,
-            "{name}: {} has {} vs {} onsets, largest difference {:.3e} ms",
-            n.neuron, n.count_reference, n.count_other, n.max_onset_difference_ms
-        );
-    }
-    let onset = s
-        .neurons
-        .iter()
-        .map(|n| n.max_onset_difference_ms)
-        .fold(0.0, f64::max);
+    let onset = spikes_within(name, label, &sp, &spike_text, 0.01);
     let angle = c
         .columns
         .iter()
@@ -552,15 +539,7 @@ fn solver_statistics_snapshot() {
         atol: AbsTol::Scalar(1e-7),
         ..Options::default()
     };
-    let config = RunConfig {
-        t_end: 500.0,
-        dt: 0.5,
-        onsets: OnsetDetection::Roots,
-        options,
-        keep_events: true,
-        profile: false,
-        partition: None,
-    };
+    let config = RunConfig::new(500.0, options, None);
     let outcome = closed_loop::run(&s, &config, |_| Ok(())).unwrap();
     let st = &outcome.stats;
     assert_eq!(

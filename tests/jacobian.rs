@@ -6,7 +6,7 @@ use std::path::Path;
 
 use stickleg::cli::RUN_DEFAULTS;
 use stickleg::model::{self, Scenario};
-use stickleg::sim::closed_loop::{self, OnsetDetection, RunConfig};
+use stickleg::sim::closed_loop::{self, RunConfig};
 use stickleg::system::leg::{Leg, Moduli};
 
 const SCENARIOS: [&str; 4] = [
@@ -28,13 +28,8 @@ fn trajectory(s: &Scenario, t_end: f64) -> Vec<(Vec<f64>, Moduli)> {
     let mut s = s.clone();
     s.file.t_end_ms = t_end;
     let config = RunConfig {
-        t_end,
-        dt: 0.5,
-        onsets: OnsetDetection::Roots,
-        options: RUN_DEFAULTS.options(),
         keep_events: false,
-        profile: false,
-        partition: None,
+        ..RunConfig::new(t_end, RUN_DEFAULTS.options(), None)
     };
     let mut out = Vec::new();
     closed_loop::run(&s, &config, |sample| {

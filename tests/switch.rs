@@ -6,7 +6,7 @@ use std::path::Path;
 use stickleg::cli::MONOLITHIC_RUN;
 use stickleg::cvode::Options;
 use stickleg::model::{self, Direction, Scenario};
-use stickleg::sim::closed_loop::{OnsetDetection, RunConfig};
+use stickleg::sim::closed_loop::RunConfig;
 use stickleg::sim::metrics;
 use stickleg::sim::switching::{self, record_run, switch_scenario, switch_targets, Recorded};
 
@@ -18,15 +18,7 @@ fn config(t_end: f64) -> RunConfig {
         max_steps: 500_000,
         ..MONOLITHIC_RUN.options()
     };
-    RunConfig {
-        t_end,
-        dt: 0.5,
-        onsets: OnsetDetection::Roots,
-        options,
-        keep_events: true,
-        profile: false,
-        partition: None,
-    }
+    RunConfig::new(t_end, options, None)
 }
 
 fn scenario(name: &str) -> Scenario {

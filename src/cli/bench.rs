@@ -13,7 +13,7 @@ use crate::model;
 use crate::output::trace::TraceWriter;
 use crate::output::SolverSetup;
 use crate::sim::closed_loop::PartitionOptions;
-use crate::sim::closed_loop::{self, OnsetDetection, RunConfig};
+use crate::sim::closed_loop::{self, RunConfig};
 use crate::system::leg::Leg;
 
 #[derive(Debug, clap::Args)]
@@ -59,13 +59,8 @@ fn time_setup(
     profile: bool,
 ) -> anyhow::Result<closed_loop::Outcome> {
     let config = RunConfig {
-        t_end,
-        dt: 0.5,
-        onsets: OnsetDetection::Roots,
-        options: setup.0.clone(),
-        keep_events: true,
         profile,
-        partition: setup.1.clone(),
+        ..RunConfig::new(t_end, setup.0.clone(), setup.1.clone())
     };
     let leg = Leg::new(&scenario.model, "model")?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();

@@ -15,7 +15,7 @@ use crate::model;
 use crate::output::atomic::AtomicFile;
 use crate::output::SolverSetup;
 use crate::sim::closed_loop::PartitionOptions;
-use crate::sim::closed_loop::{OnsetDetection, RunConfig};
+use crate::sim::closed_loop::RunConfig;
 use crate::sim::metrics;
 use crate::sim::switching::{record_run, Recorded};
 
@@ -135,15 +135,7 @@ fn solve(
 ) -> Result<(Recorded, f64), CliError> {
     let tol = options.rtol;
     let partition = partitioned.then(|| PartitionOptions::from_base(&options));
-    let config = RunConfig {
-        t_end,
-        dt: 0.5,
-        onsets: OnsetDetection::Roots,
-        options,
-        keep_events: true,
-        profile: false,
-        partition,
-    };
+    let config = RunConfig::new(t_end, options, partition);
     let started = std::time::Instant::now();
     let rec = record_run(scenario, &config).with_context(|| format!("run at rtol {tol:e}"))?;
     Ok((rec, started.elapsed().as_secs_f64()))

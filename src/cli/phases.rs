@@ -11,7 +11,7 @@ use super::RUN_DEFAULTS;
 use super::{begin_out, commit_out, positive, print_stdout, CliError, SolverArgs};
 use crate::model::{self, Direction};
 use crate::output;
-use crate::sim::closed_loop::{OnsetDetection, RunConfig};
+use crate::sim::closed_loop::RunConfig;
 use crate::sim::switching::{self, PhaseRow};
 
 #[derive(Debug, clap::Args)]
@@ -65,15 +65,7 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
     )?;
     let staging = begin_out(&args.out)?;
     let out = staging.dir().to_path_buf();
-    let config = RunConfig {
-        t_end: 0.0,
-        dt: 0.5,
-        onsets: OnsetDetection::Roots,
-        options,
-        keep_events: true,
-        profile: false,
-        partition,
-    };
+    let config = RunConfig::new(0.0, options, partition);
     let mut rows: Vec<PhaseRow> = Vec::new();
     print_stdout("from      to        phase  stance  transition        pro/ret spikes in transient  ret pause  IN2 min release\n")?;
     for (from, to) in [

@@ -149,13 +149,8 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     if args.phases > 0 {
         bar.set_message("phase study");
         let config = RunConfig {
-            t_end: 0.0,
             dt: TRACE_DT_MS,
-            onsets: OnsetDetection::Roots,
-            options: run_options.clone(),
-            keep_events: true,
-            profile: false,
-            partition: partition.clone(),
+            ..RunConfig::new(0.0, run_options.clone(), partition.clone())
         };
         phase_rows = phase_study(&runs[0].scenario, args.phases, &config, &bar)?;
         let dir = prepare_out_dir(&out.join("phases"))?;

@@ -360,13 +360,10 @@ pub fn execute(
     let mut trace = TraceWriter::create(&out.join("trace.csv"), &names, leg.alpha_index())
         .with_context(|| format!("creating {}", trace_path.display()))?;
     let config = RunConfig {
-        t_end,
         dt,
         onsets,
-        options: options.clone(),
         keep_events: with_metrics,
-        profile: false,
-        partition: partition.clone(),
+        ..RunConfig::new(t_end, options.clone(), partition.clone())
     };
     scenario.file.t_end_ms = t_end;
     let ignored = scenario
@@ -437,6 +434,7 @@ pub fn execute(
         (Default::default(), (Vec::new(), Vec::new()))
     };
 
+    let model_sha256 = output::sha256_hex(&scenario.model_text);
     let is_scenario = scenario.model_path.as_deref() != Some(input);
     let run_json = json!({
         "stickleg_version": env!("CARGO_PKG_VERSION"),
@@ -448,7 +446,7 @@ pub fn execute(
         },
         "model": {
             "path": label,
-            "sha256": output::sha256_hex(&scenario.model_text),
+            "sha256": model_sha256,
             "numbers_sha256": model::numbers_sha256(&scenario.model_text),
             "file": scenario.model.file,
         },
@@ -501,7 +499,7 @@ pub fn execute(
         targets,
         wall_s: wall,
         text,
-        model_sha256: output::sha256_hex(&scenario.model_text),
+        model_sha256,
         model_label: label,
         integration: integration_name(partition.is_some()),
         stats: outcome.stats,

@@ -151,9 +151,8 @@ pub const RECORDS: [&str; 5] = [
     "replicate.json",
 ];
 
-/// Checks that every file `dir/record` lists is there with its length and
-/// sha256; returns the manifest.
-pub fn verify(dir: &Path, record: &str) -> Result<Manifest, SetError> {
+/// The `"files"` list of the record `dir/record`.
+pub fn read_manifest(dir: &Path, record: &str) -> Result<Manifest, SetError> {
     let path = dir.join(record);
     let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
     let label = path.display().to_string();
@@ -171,7 +170,21 @@ pub fn verify(dir: &Path, record: &str) -> Result<Manifest, SetError> {
             record: label.clone(),
             why: format!("\"files\": {e}"),
         })?;
-    for (rel, want) in &files {
+    Ok(files)
+}
+
+/// Checks that every file `dir/record` lists is there with its length and
+/// sha256; returns the manifest.
+pub fn verify(dir: &Path, record: &str) -> Result<Manifest, SetError> {
+    let files = read_manifest(dir, record)?;
+    check_files(dir, &dir.join(record).display().to_string(), &files)?;
+    Ok(files)
+}
+
+/// Every file of `files` under `dir`, against its length and sha256.
+fn check_files(dir: &Path, label: &str, files: &Manifest) -> Result<(), SetError> {
+    let label = label.to_string();
+    for (rel, want) in files {
         let p = dir.join(rel);
         let file = p.display().to_string();
         let got = match file_entry(&p) {
@@ -199,7 +212,7 @@ pub fn verify(dir: &Path, record: &str) -> Result<Manifest, SetError> {
             });
         }
     }
-    Ok(files)
+    Ok(())
 }
 
 /// The record of the folder `dir`, if it has one of [`RECORDS`].
@@ -225,14 +238,13 @@ pub fn verify_file(path: &Path) -> Result<Option<PathBuf>, SetError> {
         .unwrap_or_default();
     // A file the set does not list (a partial file, one a user put there)
     // is not the record's business.
-    let listed: Option<Manifest> = std::fs::read_to_string(dir.join(record))
-        .ok()
-        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-        .and_then(|v| serde_json::from_value(v.get("files")?.clone()).ok());
-    if listed.is_some_and(|l| !l.contains_key(&name)) {
+    let files = read_manifest(dir, record)?;
+    if !files.contains_key(&name) {
         return Ok(None);
     }
-    verify(dir, record).map(|_| Some(dir.join(record)))
+    let record_path = dir.join(record);
+    check_files(dir, &record_path.display().to_string(), &files)?;
+    Ok(Some(record_path))
 }
 
 fn pid_running(pid: u32) -> bool {
@@ -440,9 +452,7 @@ fn sync_dir(dir: &Path) -> io::Result<()> {
 /// relative path), so that the swap does not take them away.
 fn carry_foreign(old: &Path, new: &Path) -> io::Result<()> {
     let listed: Manifest = record_of(old)
-        .and_then(|r| std::fs::read_to_string(old.join(r)).ok())
-        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-        .and_then(|v| serde_json::from_value(v.get("files")?.clone()).ok())
+        .and_then(|r| read_manifest(old, r).ok())
         .unwrap_or_default();
     let ours = |rel: &str| {
         let top = rel.split('/').next().unwrap_or(rel);

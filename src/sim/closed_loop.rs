@@ -196,6 +196,23 @@ pub struct RunConfig {
     pub partition: Option<PartitionOptions>,
 }
 
+impl RunConfig {
+    /// A run to `t_end` [ms] with `options` (partitioned when `partition`
+    /// is given): output every 0.5 ms, onsets by root finding, every event
+    /// kept, no profiling. Struct update syntax changes the rest.
+    pub fn new(t_end: f64, options: Options, partition: Option<PartitionOptions>) -> Self {
+        RunConfig {
+            t_end,
+            dt: 0.5,
+            onsets: OnsetDetection::Roots,
+            options,
+            keep_events: true,
+            profile: false,
+            partition,
+        }
+    }
+}
+
 /// Runs the scenario and hands every output step, from t = 0 to t_end, to `sink`.
 pub fn run(
     scenario: &Scenario,

@@ -13,7 +13,7 @@
 //! At that moment the moduli only decay (Eqs. 3–4 between APs), so the
 //! state and the four moduli are all a run needs to continue exactly.
 
-use super::closed_loop::{self, OnsetDetection, RunConfig, RunError};
+use super::closed_loop::{self, RunConfig, RunError};
 use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Options};
 use crate::model::{Scenario, StartModuli, StartState};
 use crate::system::leg::Leg;
@@ -48,22 +48,18 @@ pub fn settle(scenario: &Scenario, warmup_ms: f64) -> Result<Settled, RunError> 
     // One step cycle (about 500 ms) after the warm-up holds a touch-down.
     let t_end = warmup_ms + 700.0;
     s.file.t_end_ms = t_end;
+    let options = Options {
+        method: Method::Bdf,
+        linear_solver: LinearSolverKind::Klu,
+        jacobian: JacobianSource::Analytic,
+        rtol: SETTLE_TOL,
+        atol: AbsTol::Scalar(SETTLE_TOL),
+        max_steps: 1_000_000,
+        ..Options::default()
+    };
     let config = RunConfig {
-        t_end,
         dt: GRID_MS,
-        onsets: OnsetDetection::Roots,
-        options: Options {
-            method: Method::Bdf,
-            linear_solver: LinearSolverKind::Klu,
-            jacobian: JacobianSource::Analytic,
-            rtol: SETTLE_TOL,
-            atol: AbsTol::Scalar(SETTLE_TOL),
-            max_steps: 1_000_000,
-            ..Options::default()
-        },
-        keep_events: true,
-        profile: false,
-        partition: None,
+        ..RunConfig::new(t_end, options, None)
     };
     let leg = Leg::new(&s.model, &s.file.name)?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();

@@ -26,7 +26,7 @@ use crate::system::network::{self, Network};
 use crate::system::neuron::boltzmann;
 
 use crate::sim::calibrate::{with_values, CalibrationError, Knob, KnobTarget};
-use crate::sim::closed_loop::{self, OnsetDetection, RunConfig, RunError};
+use crate::sim::closed_loop::{self, RunConfig, RunError};
 use crate::sim::openloop::{simulate, Run, Switch};
 use crate::sim::target::{row, Row};
 
@@ -101,13 +101,8 @@ pub fn trigger_schedule(
     s.file.commands.truncate(1);
     s.file.commands[0].direction = Direction::Forward;
     let config = RunConfig {
-        t_end,
         dt: 5.0,
-        onsets: OnsetDetection::Roots,
-        options: options.clone(),
-        keep_events: true,
-        profile: false,
-        partition: None,
+        ..RunConfig::new(t_end, options.clone(), None)
     };
     Ok(closed_loop::run(&s, &config, |_| Ok(()))?.trigger_changes)
 }
