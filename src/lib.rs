@@ -1,7 +1,8 @@
 //! stickleg: the stick-insect middle-leg model of Tóth, Knops & Daun-Gruhn
 //! (2012, J Neurophysiol 107:3267) on SUNDIALS CVODE.
 //!
-//! Data flows one way: `model` (files, validation) → `system` (pure physics)
+//! Data flows one way: `neuron` (kinds) → `model` (files, validation,
+//! lowering) → `system` (pure physics)
 //! → `cvode` (the solver wrapper) → `sim` (runs: events, sweeps) → `output`
 //! (files) → `cli`. docs/architecture.md describes the layers; the
 //! modelling decisions the code cites as D1–D12 are in docs/decisions.md.
@@ -10,6 +11,7 @@
 pub mod cli;
 pub mod cvode;
 pub mod model;
+pub mod neuron;
 pub mod output;
 pub mod sim;
 pub mod system;

@@ -12,32 +12,25 @@ fn evaluate(file: &ModelFile) -> Evaluation {
     calibrate::evaluate(&net, -20.0, &calibrate::solver_options()).unwrap()
 }
 
-fn row<'a>(e: &'a Evaluation, starts_with: &str) -> &'a stickleg::sim::target::Row {
-    e.rows
-        .iter()
-        .find(|r| r.target.starts_with(starts_with))
-        .unwrap_or_else(|| panic!("no row {starts_with}"))
+fn row<'a>(e: &'a Evaluation, id: &str) -> &'a stickleg::sim::target::Target {
+    stickleg::sim::target::find(&e.rows, id).unwrap_or_else(|| panic!("no target {id}"))
 }
 
 /// The one open-loop target the reference model misses, since IN2 has a
 /// plateau (step 3): MN_ret's first interspike interval is no longer at
 /// most half its last. IN2's release falls over ~20 ms after its CPG burst
 /// instead of at once, so the retractor burst starts at a lower rate.
-const KNOWN_SHORTFALL: &str = "MN_ret: worst first/last";
+const KNOWN_SHORTFALL: &str = "mn_ret.adaptation";
 
 #[test]
 fn reference_model_meets_every_open_loop_target_but_one() {
     let e = evaluate(&model::builtin().file);
-    for r in e
-        .rows
-        .iter()
-        .filter(|r| !r.target.starts_with(KNOWN_SHORTFALL))
-    {
+    for r in e.rows.iter().filter(|r| r.id != KNOWN_SHORTFALL) {
         assert!(
             r.passes(),
             "{}: {} (needs {})",
-            r.target,
-            r.value,
+            r.name,
+            r.shown,
             r.requirement
         );
     }
@@ -48,15 +41,9 @@ fn reference_model_meets_every_open_loop_target_but_one() {
         short.verdict,
         stickleg::sim::target::Verdict::Reported,
         "MN_ret adaptation: {}; if it passes again, drop KNOWN_SHORTFALL and say so in the README",
-        short.value
+        short.shown
     );
-    let ratio: f64 = short
-        .value
-        .split_whitespace()
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
+    let ratio = short.value.expect("the ratio is the target's value");
     assert!(ratio < 0.6, "MN_ret first/last ISI {ratio}");
     // The numbers behind the verdicts, with the tolerances.
     let ld = e.ld.expect("the LD CPG oscillates");
@@ -72,16 +59,13 @@ fn reference_model_meets_every_open_loop_target_but_one() {
     );
     // Motoneuron rows and one row per interneuron are all there.
     assert_eq!(
-        e.rows
-            .iter()
-            .filter(|r| r.target.starts_with("MN_"))
-            .count(),
+        e.rows.iter().filter(|r| r.id.starts_with("mn_")).count(),
         12
     );
     assert_eq!(
         e.rows
             .iter()
-            .filter(|r| r.target.contains(" alone:"))
+            .filter(|r| r.id.ends_with(".alone_does_not_oscillate"))
             .count(),
         8
     );
@@ -123,8 +107,8 @@ fn step3_reproduces_the_committed_interneurons_and_passes_the_bench() {
         assert!(
             r.passes(),
             "{}: {} (needs {})",
-            r.target,
-            r.value,
+            r.name,
+            r.shown,
             r.requirement
         );
     }
@@ -153,7 +137,7 @@ fn step3_reproduces_the_committed_interneurons_and_passes_the_bench() {
     let held: Vec<_> = bench
         .rows
         .iter()
-        .filter(|r| r.target.contains("to the end of the next swing"))
+        .filter(|r| r.id.ends_with(".held_release"))
         .collect();
     assert_eq!(held.len(), 4);
     assert!(held.iter().all(|r| !r.passes()), "{held:?}");
@@ -173,19 +157,23 @@ fn broken_models_fail_the_targets_they_break() {
         .value = 0.0;
     let e = evaluate(&f);
     assert!(
-        !row(&e, "PR CPG follows").passes(),
+        !row(&e, "pr_cpg.follows_input").passes(),
         "{:?}",
-        row(&e, "PR CPG follows")
+        row(&e, "pr_cpg.follows_input")
     );
 
     // Without the adaptation current the motoneurons do not adapt.
     let mut f = base.clone();
-    f.neuron_types.motoneuron.get_mut("g_M").unwrap().value = 0.0;
+    f.neuron_types
+        .of_mut("motoneuron")
+        .get_mut("g_M")
+        .unwrap()
+        .value = 0.0;
     let e = evaluate(&f);
     assert!(
-        !row(&e, "MN_ret: worst first/last").passes(),
+        !row(&e, "mn_ret.adaptation").passes(),
         "{:?}",
-        row(&e, "MN_ret: worst first/last")
+        row(&e, "mn_ret.adaptation")
     );
 
     // A PR pair as excitable as the LD one oscillates by itself.

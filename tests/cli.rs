@@ -186,7 +186,7 @@ fn calibrate_check_prints_the_table_and_exits_0_on_the_reference_model() {
     assert!(!rows.iter().any(|r| r.starts_with("FAIL ")), "{stdout}");
     let reported: Vec<&&str> = rows.iter().filter(|r| r.starts_with("reported ")).collect();
     assert_eq!(reported.len(), 1, "{stdout}");
-    assert!(reported[0].contains("MN_ret: worst first/last"), "{stdout}");
+    assert!(reported[0].contains("MN_ret"), "{stdout}");
     assert_eq!(
         out.status.code(),
         Some(0),
@@ -715,7 +715,7 @@ fn replicate_writes_figures_and_a_complete_report() {
         let targets = j["targets"].as_array().unwrap();
         assert!(!targets.is_empty(), "{run}");
         for t in targets {
-            let name = t["target"].as_str().unwrap().replace('|', "\\|");
+            let name = t["name"].as_str().unwrap().replace('|', "\\|");
             assert!(
                 rows.iter().any(|r| r.contains(&name)),
                 "{run}: `{name}` not in REPORT.md"
@@ -744,10 +744,14 @@ fn replicate_writes_figures_and_a_complete_report() {
         .filter(|t| t["verdict"] == "finding")
         .collect();
     assert_eq!(findings.len(), 1, "{findings:?}");
-    assert!(findings[0]["target"]
-        .as_str()
-        .unwrap()
-        .starts_with("pr_swing sweep"));
+    assert_eq!(findings[0]["id"], "pr_swing_sweep");
+    // Target ids are unique, and each has the paper's place.
+    let ids: std::collections::BTreeSet<&str> =
+        targets.iter().map(|t| t["id"].as_str().unwrap()).collect();
+    assert_eq!(ids.len(), targets.len(), "duplicate target ids");
+    assert!(targets
+        .iter()
+        .all(|t| !t["paper"].as_str().unwrap().is_empty()));
     assert!(targets.iter().all(|t| t["verdict"] != "fail"));
     for section in [
         "## Figures",

@@ -216,8 +216,8 @@ fn two_second_forward_run_meets_the_targets() {
         assert!(
             r.passes(),
             "{}: {} (needs {})",
-            r.target,
-            r.value,
+            r.name,
+            r.shown,
             r.requirement
         );
     }

@@ -138,17 +138,11 @@ fn kind_defaults_fill_in_and_are_checked_at_their_own_path() {
         .unwrap()
         .remove("g_M");
     let net = lower(&v).unwrap();
-    match net.params[3] {
-        network::NeuronParams::Mn(m) => assert_eq!(m.g_m, 12.0),
-        other => panic!("{other:?}"),
-    }
+    assert_eq!(net.parameter(3, "g_M"), Some(12.0));
     // A neuron's own value wins over its kind's default.
     let mut v2 = v.clone();
     v2["neurons"][3]["parameters"]["g_M"] = p(30.0, "nS");
-    match lower(&v2).unwrap().params[3] {
-        network::NeuronParams::Mn(m) => assert_eq!(m.g_m, 30.0),
-        other => panic!("{other:?}"),
-    }
+    assert_eq!(lower(&v2).unwrap().parameter(3, "g_M"), Some(30.0));
     let mut v3 = v.clone();
     v3["neuron_types"]["motoneuron"]["g_M"] = p(-1.0, "nS");
     expect(v3, "neuron_types.motoneuron.g_M.value", ">= 0");
@@ -277,7 +271,7 @@ fn rhs_matches_the_membrane_equations_written_out() {
         .unwrap()
         .g
         .value;
-    let tau_h_max = m.file.neuron_types.cpg["tau_h_max"].value;
+    let tau_h_max = m.file.neuron_types.of("cpg")["tau_h_max"].value;
     let (vc, h) = (-35.0, 0.4);
     let m_inf = s_inf(vc, -40.0, 6.0);
     let i = 5.0 * m_inf * h * (vc - 50.0)

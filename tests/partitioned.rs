@@ -10,7 +10,6 @@ use stickleg::cli::RUN_DEFAULTS;
 use stickleg::model::{self, Scenario};
 use stickleg::sim::closed_loop::{self, OnsetDetection, RunConfig, RunError, MOTONEURONS};
 use stickleg::system::leg::Leg;
-use stickleg::system::network;
 
 fn scenario(name: &str) -> Scenario {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
@@ -74,7 +73,7 @@ fn a_split_off_motoneuron_computes_what_the_whole_network_computes() {
         let mut lead = vec![0.0; split.leader.n_states];
         for i in 0..net.names.len() {
             if split.leader_offset[i] != usize::MAX {
-                let n = network::state_variables(net.kinds[i]).len();
+                let n = net.kinds[i].states().len();
                 lead[split.leader_offset[i]..split.leader_offset[i] + n]
                     .copy_from_slice(&y[net.offsets[i]..net.offsets[i] + n]);
             }
@@ -83,7 +82,7 @@ fn a_split_off_motoneuron_computes_what_the_whole_network_computes() {
         split.leader.rhs(&lead, &levels, &mut part);
         for i in 0..net.names.len() {
             if split.leader_offset[i] != usize::MAX {
-                let n = network::state_variables(net.kinds[i]).len();
+                let n = net.kinds[i].states().len();
                 assert_eq!(
                     &part[split.leader_offset[i]..split.leader_offset[i] + n],
                     &whole[net.offsets[i]..net.offsets[i] + n],

@@ -7,7 +7,7 @@ use stickleg::cli::MONOLITHIC_RUN;
 use stickleg::cvode::Options;
 use stickleg::model::{self, Direction, Scenario};
 use stickleg::sim::closed_loop::RunConfig;
-use stickleg::sim::metrics;
+use stickleg::sim::metrics::{self, Metric};
 use stickleg::sim::switching::{self, record_run, switch_scenario, switch_targets, Recorded};
 
 /// One CVODE instance, so that a run with a command is bit for bit the run
@@ -46,15 +46,15 @@ fn backward_walking_meets_its_targets_and_leaves_the_cpgs_untouched() {
         assert!(
             r.passes(),
             "{}: {} (needs {})",
-            r.target,
-            r.value,
+            r.name,
+            r.shown,
             r.requirement
         );
     }
     // Retractor and protractor trade places; no CPG neuron notices.
     let mf = metrics::compute(&fw.record, 0.5);
-    assert_eq!(mf["retractor_bursts_in_stance"].mean, 1.0);
-    assert_eq!(m["retractor_bursts_in_stance"].mean, 0.0);
+    assert_eq!(mf.mean(Metric::RetractorBurstsInStance), 1.0);
+    assert_eq!(m.mean(Metric::RetractorBurstsInStance), 0.0);
     let worst = fw
         .cpg_v
         .iter()
@@ -65,7 +65,7 @@ fn backward_walking_meets_its_targets_and_leaves_the_cpgs_untouched() {
         worst < 0.05,
         "C1–C4 differ by up to {worst} mV between forward and backward walking"
     );
-    assert!((m["step_period_ms"].mean - mf["step_period_ms"].mean).abs() < 0.5);
+    assert!((m.mean(Metric::StepPeriodMs) - mf.mean(Metric::StepPeriodMs)).abs() < 0.5);
 }
 
 #[test]
@@ -112,9 +112,9 @@ fn a_switch_keeps_the_cpgs_and_takes_effect_within_a_step() {
         let rows = switch_targets(&x, &rec.record);
         for r in rows
             .iter()
-            .filter(|r| r.target.contains("within one step") || r.target.contains("period after"))
+            .filter(|r| ["transition_within_one_step", "period_unchanged"].contains(&r.id.as_str()))
         {
-            assert!(r.passes(), "{}: {}", r.target, r.value);
+            assert!(r.passes(), "{}: {}", r.name, r.shown);
         }
     }
 }
@@ -134,8 +134,8 @@ fn switch_transients_follow_figs_10_and_11() {
             assert!(
                 r.passes(),
                 "{from:?} -> {to:?}: {}: {} (needs {})",
-                r.target,
-                r.value,
+                r.name,
+                r.shown,
                 r.requirement
             );
         }

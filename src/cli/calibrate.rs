@@ -9,7 +9,7 @@ use crate::model::{self, ModelFile};
 use crate::output;
 use crate::sim::calibrate::{self, Evaluation, KNOBS, PR_NAP};
 use crate::sim::switch_bench::{self, IN_KNOBS};
-use crate::sim::target::Row;
+use crate::sim::target::Target;
 use crate::system::network;
 
 use super::{load_model, print_stdout, CliError};
@@ -28,15 +28,15 @@ pub struct CalibrateArgs {
     pub check: bool,
 }
 
-fn table(rows: &[Row]) -> String {
+fn table(rows: &[Target]) -> String {
     let w0 = rows
         .iter()
-        .map(|r| r.target.chars().count())
+        .map(|r| r.name.chars().count())
         .max()
         .unwrap_or(0);
     let w1 = rows
         .iter()
-        .map(|r| r.value.chars().count())
+        .map(|r| r.shown.chars().count())
         .max()
         .unwrap_or(0);
     let mut out = String::new();
@@ -46,8 +46,8 @@ fn table(rows: &[Row]) -> String {
         out.push_str(&format!(
             "{}  {}  {}  [{}]\n",
             r.verdict.label(),
-            pad(&r.target, w0),
-            pad(&r.value, w1),
+            pad(&r.name, w0),
+            pad(&r.shown, w1),
             r.requirement
         ));
     }
@@ -110,7 +110,7 @@ pub fn run(args: &CalibrateArgs) -> Result<(), CliError> {
     let trigger = schedule(&file, &label)?;
     let bench = switch_bench::evaluate(&file, &label, &trigger, &options)
         .context("evaluating the IN bench")?;
-    let rows: Vec<Row> = eval.rows.iter().chain(&bench.rows).cloned().collect();
+    let rows: Vec<Target> = eval.rows.iter().chain(&bench.rows).cloned().collect();
     print_stdout(&format!(
         "\nopen-loop targets ({label}{}):\n",
         if args.check { "" } else { ", calibrated" }

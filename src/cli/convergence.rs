@@ -16,7 +16,7 @@ use crate::output::atomic::AtomicFile;
 use crate::output::SolverSetup;
 use crate::sim::closed_loop::PartitionOptions;
 use crate::sim::closed_loop::RunConfig;
-use crate::sim::metrics;
+use crate::sim::metrics::{self, Metric};
 use crate::sim::switching::{record_run, Recorded};
 
 #[derive(Debug, clap::Args)]
@@ -118,13 +118,13 @@ fn setups(args: &SolverArgs) -> Result<Vec<Setup>, CliError> {
 
 const TOLERANCES: [f64; 6] = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9];
 const REFERENCE: f64 = 1e-10;
-const METRICS: [&str; 6] = [
-    "step_period_ms",
-    "levator_burst_fraction",
-    "retractor_burst_fraction",
-    "retraction_fraction",
-    "alpha_max_deg",
-    "depressor_lead_ms",
+const METRICS: [Metric; 6] = [
+    Metric::StepPeriodMs,
+    Metric::LevatorBurstFraction,
+    Metric::RetractorBurstFraction,
+    Metric::RetractionFraction,
+    Metric::AlphaMaxDeg,
+    Metric::DepressorLeadMs,
 ];
 
 fn solve(
@@ -178,7 +178,7 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
     writeln!(
         csv,
         "# format stickleg-convergence/1\nsetup,rtol,wall_s,steps,spike_count_diff,spike_dt_max_ms,spike_dt_mean_ms,{}",
-        METRICS.join(",")
+        METRICS.map(Metric::name).join(",")
     )
     .context("writing")?;
     let mut text = format!(
@@ -199,7 +199,7 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
                 "\n{name}\nrtol    wall s    steps    spikes±  max|Δt| ms  mean|Δt| ms  {}\n",
                 METRICS
                     .iter()
-                    .map(|m| format!("Δ{m}"))
+                    .map(|m| format!("Δ{}", m.name()))
                     .collect::<Vec<_>>()
                     .join("  ")
             ));
@@ -214,14 +214,11 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
         };
         let m = metrics::compute(&rec.record, 0.5);
         let (cd, worst, mean) = spike_deviation(&rec, &reference);
-        let values: Vec<f64> = METRICS
-            .iter()
-            .map(|k| m.get(k).map_or(f64::NAN, |s| s.mean))
-            .collect();
+        let values: Vec<f64> = METRICS.iter().map(|&k| m.mean(k)).collect();
         let deltas: Vec<String> = METRICS
             .iter()
             .zip(&values)
-            .map(|(k, v)| format!("{:+.2e}", v - ref_m.get(k).map_or(f64::NAN, |s| s.mean)))
+            .map(|(k, v)| format!("{:+.2e}", v - ref_m.mean(*k)))
             .collect();
         writeln!(
             csv,

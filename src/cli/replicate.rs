@@ -23,7 +23,7 @@ use crate::output::{self, figures::Figure, paper, table::Table};
 use crate::sim::closed_loop::{OnsetDetection, RunConfig, RunError};
 use crate::sim::sweep::{Moduli, SweepKind, SweepResult};
 use crate::sim::switching::{self, PhaseRow};
-use crate::sim::target::Verdict;
+use crate::sim::target::{target, Target, Verdict};
 
 #[derive(Debug, clap::Args)]
 pub struct ReplicateArgs {
@@ -75,14 +75,23 @@ const SWITCH_HALF_WINDOW_MS: f64 = 1000.0;
 /// The paper's cost of a 14 s simulation (C and CVODE, p. 3270) [s].
 const PAPER_WALL_S: f64 = 10.7;
 
-/// One line of the report's target table (and of replicate.json's `targets`).
-#[derive(serde::Serialize)]
-struct Line {
+/// A line of the replication table: a [`Target`] whose `paper` names the
+/// figure or scenario it belongs to.
+type Line = Target;
+
+/// A replication line: `id` unique in replicate.json, `figure` the figure
+/// or scenario, `name` the claim, `requirement` what the paper says.
+fn line(
+    id: String,
     figure: String,
-    target: String,
-    paper: String,
-    value: String,
+    name: String,
+    requirement: String,
+    shown: String,
     verdict: Verdict,
+) -> Target {
+    target(id, name, shown, requirement, false)
+        .in_paper(figure)
+        .with_verdict(verdict)
 }
 
 struct ScenarioRun {
@@ -236,7 +245,7 @@ fn add_readings_to_findings(
                     .with_context(|| {
                         format!("sweep {} with --moduli equations", r.spec.kind.name())
                     })?;
-            line.value.push_str(&format!(
+            line.shown.push_str(&format!(
                 "; with the ratio of Eqs. 19–21 (--moduli equations): {:.3} deg ({:.3} %)",
                 eq.angle_at_t_sw_deg, eq.relative_error_percent
             ));
@@ -260,10 +269,10 @@ fn summary(lines: &[Line], figures: &[(String, String)], shown: &Path, wall_s: f
         text.push_str(&format!(
             "  {:<7} {}: {}: {} (paper: {})\n",
             l.verdict.label(),
-            l.figure,
-            l.target,
-            l.value,
-            l.paper
+            l.paper,
+            l.name,
+            l.shown,
+            l.requirement
         ));
     }
     text.push_str(&format!(
@@ -521,70 +530,67 @@ fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<Line> {
         } else {
             "Fig. 5 (LD)"
         };
-        lines.push(Line {
-            figure: fig.into(),
-            target: format!(
+        lines.push(line(
+            format!("{}_sweep", r.spec.kind.name()),
+            fig.into(),
+            format!(
                 "{} sweep: angle at T_sw = {} ms",
                 r.spec.kind.name(),
                 r.spec.t_sw_ms
             ),
-            paper: format!(
+            format!(
                 "{:.1} deg, relative error < {STATIONARY_PERCENT} %",
                 r.spec.target_deg
             ),
-            value: format!(
+            format!(
                 "{:.3} deg ({:.3} %)",
                 r.angle_at_t_sw_deg, r.relative_error_percent
             ),
-            // The sweeps use the paper's printed numbers only: a miss is a
-            // finding about the paper, not a failure of stickleg.
-            verdict: if r.relative_error_percent < STATIONARY_PERCENT {
+            if r.relative_error_percent < STATIONARY_PERCENT {
                 Verdict::Pass
             } else {
                 Verdict::Finding
             },
-        });
+        ));
     }
     for run in runs {
         let fig = figure_label(run.name);
         for r in &run.done.targets {
-            lines.push(Line {
-                figure: fig.into(),
-                target: r.target.clone(),
-                paper: r.requirement.clone(),
-                value: r.value.clone(),
-                verdict: r.verdict,
+            lines.push(Target {
+                id: format!("{}.{}", run.name, r.id),
+                paper: fig.into(),
+                ..r.clone()
             });
         }
         if run.name == "forward" {
             let retraction = run
                 .done
                 .metrics
-                .get("retraction_fraction")
-                .map_or(f64::NAN, |s| s.mean);
-            lines.push(Line {
-                figure: fig.into(),
-                target: "retraction share of the step (α rising)".into(),
-                paper:
-                    "3/4 assumed for the Fig. 5 calibration (literature value, not a model claim)"
-                        .into(),
-                value: format!("{retraction:.4}"),
-                verdict: Verdict::Reported,
-            });
+                .mean(crate::sim::metrics::Metric::RetractionFraction);
+            lines.push(line(
+                "forward.retraction_share".to_string(),
+                fig.into(),
+                "retraction share of the step (α rising)".into(),
+                "3/4 assumed for the Fig. 5 calibration (literature value, not a model claim)"
+                    .into(),
+                format!("{retraction:.4}"),
+                Verdict::Reported,
+            ));
             let steps = run.done.stats.steps;
-            lines.push(Line {
-                figure: "performance".into(),
-                target: format!(
+            lines.push(line(
+                "performance.wall_time".to_string(),
+                "performance".into(),
+                format!(
                     "wall time of {} ms of forward walking",
                     run.scenario.file.t_end_ms
                 ),
-                paper: format!("{PAPER_WALL_S} s (C + CVODE, p. 3270)"),
-                value: format!(
+                format!("{PAPER_WALL_S} s (C + CVODE, p. 3270)"),
+                format!(
                     "{:.2} s ({steps} steps; shared the machine with another run)",
                     run.done.wall_s
                 ),
-                verdict: Verdict::of(run.done.wall_s <= PAPER_WALL_S),
-            });
+                Verdict::of(run.done.wall_s <= PAPER_WALL_S),
+            ));
         }
     }
     lines
@@ -614,20 +620,21 @@ fn cpg_lines(traces: &[Table], runs: &[ScenarioRun]) -> Vec<Line> {
                 _ => missing = true,
             }
         }
-        lines.push(Line {
-            figure: figure_label(run.name).into(),
-            target: format!(
+        lines.push(line(
+            format!("{}.cpg_unchanged", run.name),
+            figure_label(run.name).into(),
+            format!(
                 "C1–C4 the same as in forward walking, over all {} ms",
                 run.scenario.file.t_end_ms
             ),
-            paper: format!("CPG activity unchanged (max |ΔV| < {CPG_SAME_MV} mV)"),
-            value: if missing {
+            format!("CPG activity unchanged (max |ΔV| < {CPG_SAME_MV} mV)"),
+            if missing {
                 "C1–C4 columns missing".into()
             } else {
                 format!("max |ΔV| = {worst:.2e} mV")
             },
-            verdict: Verdict::of(!missing && t.rows() == forward.rows() && worst < CPG_SAME_MV),
-        });
+            Verdict::of(!missing && t.rows() == forward.rows() && worst < CPG_SAME_MV),
+        ));
     }
     lines
 }
@@ -653,13 +660,14 @@ fn phase_lines(rows: &[PhaseRow]) -> Vec<Line> {
             .iter()
             .map(|r| format!("{:.2}: {:.0} ms", r.report.phase, r.report.transition_ms))
             .collect();
-        lines.push(Line {
-            figure: format!("{fig}, phase study"),
-            target: format!("{from:?} → {to:?} at {} phases of the step: longest time to the new pattern [periods]", mine.len()),
-            paper: "within one step at any phase (no multi-cycle transient)".into(),
-            value: format!("{worst:.3} (phase: time = {})", each.join(", ")),
-            verdict: Verdict::of(worst <= 1.0),
-        });
+        lines.push(line(
+                format!("phase_study.{from:?}_to_{to:?}").to_lowercase(),
+                format!("{fig}, phase study"),
+                format!("{from:?} → {to:?} at {} phases of the step: longest time to the new pattern [periods]", mine.len()),
+                "within one step at any phase (no multi-cycle transient)".into(),
+                format!("{worst:.3} (phase: time = {})", each.join(", ")),
+                Verdict::of(worst <= 1.0),
+            ));
     }
     lines
 }
@@ -769,10 +777,10 @@ fn report(
         };
         s.push_str(&format!(
             "| {} | {} | {} | {} | {result} |\n",
-            l.figure,
-            md_escape(&l.target),
-            md_escape(&l.paper),
-            md_escape(&l.value)
+            l.paper,
+            md_escape(&l.name),
+            md_escape(&l.requirement),
+            md_escape(&l.shown)
         ));
     }
     s.push_str("\n## Provenance\n\n");

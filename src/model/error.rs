@@ -24,6 +24,13 @@ pub enum ModelError {
         rule: String,
         got: String,
     },
+    /// Valid, but without a cell or input a command needs.
+    #[error("{file}: {needed_by} needs {missing}, which the model does not have")]
+    Lacks {
+        file: String,
+        needed_by: String,
+        missing: String,
+    },
 }
 
 impl ModelError {
@@ -46,7 +53,7 @@ impl ModelError {
     pub fn json_path(&self) -> Option<&str> {
         match self {
             Self::Parse { path, .. } | Self::Invalid { path, .. } => Some(path),
-            Self::Io { .. } => None,
+            Self::Io { .. } | Self::Lacks { .. } => None,
         }
     }
 }

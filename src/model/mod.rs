@@ -1,15 +1,21 @@
 //! Model files: serde types, validation, provenance. No solver state here.
 
 mod error;
+pub mod network;
 mod param;
+pub mod roles;
 mod scenario;
 mod schema;
 mod validate;
 
 use std::path::Path;
 
+use crate::neuron::Registry;
+
 pub use error::ModelError;
+pub use network::{lower, lower_with, Network};
 pub use param::{Param, Provenance};
+pub use roles::{ClosedLoopCells, PaperCells, Roles};
 pub use scenario::{
     load_run_input, parse_scenario, CommandSpec, Direction, Scenario, ScenarioFile, StartModuli,
     StartState, SCENARIO_FORMAT,
@@ -167,7 +173,18 @@ pub(crate) fn read_input(path: &Path) -> Result<String, ModelError> {
 
 /// Parses and validates model-file text; `label` names it in errors.
 pub fn parse(text: &str, label: &str) -> Result<Model, ModelError> {
-    validate::validate(from_json(text, label)?, label)
+    parse_with(text, label, &Registry::standard())
+}
+
+/// [`parse`] with the neuron kinds of `kinds` (the standard ones and any
+/// registered beside them).
+pub fn parse_with(text: &str, label: &str, kinds: &Registry) -> Result<Model, ModelError> {
+    validate::validate(from_json(text, label)?, label, kinds)
+}
+
+/// Validates a model file already in memory (e.g. one a study edited).
+pub fn from_file(file: ModelFile, label: &str) -> Result<Model, ModelError> {
+    validate::validate(file, label, &Registry::standard())
 }
 
 /// Reads, parses and validates a model file.

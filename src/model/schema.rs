@@ -145,44 +145,22 @@ pub enum CouplingRule {
     OwnMuscle,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum NeuronKind {
-    /// Nonspiking, persistent sodium (C1–C4, SF, SB): states V, h.
-    Cpg,
-    /// Nonspiking interneuron (IN1–IN7, INCS): states V, h.
-    Interneuron,
-    /// Spiking with adaptation (MN_pro, MN_ret, MN_lev, MN_dep): V, h_Na, n, q.
-    Motoneuron,
-}
-
-/// Default parameter sets per neuron kind (types A, B and C of the paper).
+/// Default parameter sets by neuron kind (types A, B and C of the paper:
+/// `cpg`, `interneuron`, `motoneuron`); the kinds and their parameters are
+/// checked against the neuron registry when the network is lowered.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NeuronTypesSpec {
-    #[serde(default)]
-    pub cpg: BTreeMap<String, Param>,
-    #[serde(default)]
-    pub interneuron: BTreeMap<String, Param>,
-    #[serde(default)]
-    pub motoneuron: BTreeMap<String, Param>,
-}
+#[serde(transparent)]
+pub struct NeuronTypesSpec(pub BTreeMap<String, BTreeMap<String, Param>>);
 
 impl NeuronTypesSpec {
-    pub fn of(&self, kind: NeuronKind) -> &BTreeMap<String, Param> {
-        match kind {
-            NeuronKind::Cpg => &self.cpg,
-            NeuronKind::Interneuron => &self.interneuron,
-            NeuronKind::Motoneuron => &self.motoneuron,
-        }
+    /// The defaults of the kind named `kind` (empty if none are given).
+    pub fn of(&self, kind: &str) -> &BTreeMap<String, Param> {
+        static EMPTY: BTreeMap<String, Param> = BTreeMap::new();
+        self.0.get(kind).unwrap_or(&EMPTY)
     }
 
-    pub fn of_mut(&mut self, kind: NeuronKind) -> &mut BTreeMap<String, Param> {
-        match kind {
-            NeuronKind::Cpg => &mut self.cpg,
-            NeuronKind::Interneuron => &mut self.interneuron,
-            NeuronKind::Motoneuron => &mut self.motoneuron,
-        }
+    pub fn of_mut(&mut self, kind: &str) -> &mut BTreeMap<String, Param> {
+        self.0.entry(kind.to_string()).or_default()
     }
 }
 
@@ -190,7 +168,9 @@ impl NeuronTypesSpec {
 #[serde(deny_unknown_fields)]
 pub struct NeuronSpec {
     pub name: String,
-    pub kind: NeuronKind,
+    /// A kind of the neuron registry: `cpg`, `interneuron` or `motoneuron`
+    /// for the paper's types A, B and C.
+    pub kind: String,
     /// Membrane and channel parameters by name, overriding the kind's
     /// defaults in `neuron_types`; the names each kind needs are checked
     /// when the network is lowered.

@@ -2,8 +2,11 @@
 //! range and in the unit the field requires; angles converted to radians.
 
 use super::error::ModelError;
+use super::network::{lower_with, Network};
 use super::param::Param;
+use super::roles::{ClosedLoopCells, PaperCells, Roles};
 use super::schema::{CouplingRule, ModelFile, FORMAT};
+use crate::neuron::Registry;
 
 /// Validated mechanics of one joint pair, in the paper's units (mm, g·mm²,
 /// mN/(mm/s)); angles in radians.
@@ -91,6 +94,24 @@ pub struct Model {
     pub mechanics: Mechanics,
     pub muscles: Muscles,
     pub coupling: Coupling,
+    /// The network, lowered to index tables.
+    pub network: Network,
+    /// The cells and inputs the commands address by role.
+    pub roles: Roles,
+    /// The name errors give the file.
+    pub label: String,
+}
+
+impl Model {
+    /// The closed loop's cells, or the error naming what the model lacks.
+    pub fn closed_loop(&self) -> Result<&ClosedLoopCells, ModelError> {
+        self.roles.closed_loop(&self.label)
+    }
+
+    /// The paper studies' cells, or the error naming what the model lacks.
+    pub fn paper_cells(&self) -> Result<&PaperCells, ModelError> {
+        self.roles.paper(&self.label)
+    }
 }
 
 /// A rule a number must satisfy.
@@ -165,7 +186,7 @@ const TIME: &str = "ms";
 const RATE: &str = "1/ms";
 
 /// Checks a parsed model file; `file` labels errors (a path or "built-in").
-pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
+pub fn validate(model: ModelFile, file: &str, kinds: &Registry) -> Result<Model, ModelError> {
     let c = Checker { file };
     if model.format != FORMAT {
         return Err(c.invalid(
@@ -190,11 +211,15 @@ pub fn validate(model: ModelFile, file: &str) -> Result<Model, ModelError> {
     let muscles = muscles(&c, &model.muscles)?;
     let coupling = coupling(&c, &model.coupling)?;
     network_numbers(&c, &model)?;
+    let network = lower_with(&model, file, kinds)?;
     Ok(Model {
+        roles: Roles::resolve(&network),
+        network,
         file: model,
         mechanics,
         muscles,
         coupling,
+        label: file.to_string(),
     })
 }
 
@@ -379,32 +404,8 @@ fn coupling(c: &Checker, co: &super::schema::CouplingSpec) -> Result<Coupling, M
 /// The network sections, as far as their numbers go (names are resolved
 /// when the network is lowered).
 fn network_numbers(c: &Checker, model: &ModelFile) -> Result<(), ModelError> {
-    // The network sections are checked here only as far as their numbers
-    // go; names are resolved when the network is lowered.
-    for (kind, set) in [
-        ("cpg", &model.neuron_types.cpg),
-        ("interneuron", &model.neuron_types.interneuron),
-        ("motoneuron", &model.neuron_types.motoneuron),
-    ] {
-        for (key, p) in set {
-            c.num(
-                &format!("neuron_types.{kind}.{key}"),
-                p,
-                &p.unit,
-                Range::Any,
-            )?;
-        }
-    }
-    for (i, n) in model.neurons.iter().enumerate() {
-        for (key, p) in &n.parameters {
-            c.num(
-                &format!("neurons[{i}].parameters.{key}"),
-                p,
-                &p.unit,
-                Range::Any,
-            )?;
-        }
-    }
+    // Neuron parameters are checked against their kind's table when the
+    // network is lowered; names are resolved there too.
     for (i, s) in model.connections.iter().enumerate() {
         c.num(
             &format!("connections[{i}].g"),

@@ -21,7 +21,7 @@ use super::partitioned::Partitioned;
 
 /// The four motoneurons in the order of every per-MN table here and in
 /// the outputs.
-pub const MOTONEURONS: [&str; 4] = ["MN_pro", "MN_ret", "MN_lev", "MN_dep"];
+pub use crate::model::roles::MOTONEURONS;
 
 /// How spike onsets are found (Decision D2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]

@@ -22,7 +22,7 @@ use crate::model::{Direction, Scenario};
 use crate::system::coupling::{PairCoupling, Side};
 use crate::system::leg::{Leg, Moduli};
 
-use super::closed_loop::{forces, Outcome, RunConfig, RunError, Sample, Timing, MOTONEURONS};
+use super::closed_loop::{forces, Outcome, RunConfig, RunError, Sample, Timing};
 
 /// What happens at an instant of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -330,21 +330,12 @@ impl<'a> Setup<'a> {
             .map_or("built-in".to_string(), |p| p.display().to_string());
         let leg = Leg::new(model, &label)?;
         let net = &leg.network;
-        let missing = |what: String| RunError::Missing(what);
-        let mut mn = [0; 4];
-        for (i, name) in MOTONEURONS.iter().enumerate() {
-            mn[i] = net
-                .neuron(name)
-                .ok_or_else(|| missing(format!("neuron {name}")))?;
-        }
-        let input = |name: &str| {
-            net.input(name)
-                .ok_or_else(|| missing(format!("a drive with input \"{name}\"")))
-        };
-        let beta_input = input("beta_trigger")?;
+        let cells = model.closed_loop()?;
+        let mn = cells.motoneurons;
+        let beta_input = cells.beta_trigger;
         let direction_inputs = [
-            (Direction::Forward, input("forward")?),
-            (Direction::Backward, input("backward")?),
+            (Direction::Forward, cells.forward),
+            (Direction::Backward, cells.backward),
         ];
         let alpha0 = scenario.file.alpha0_deg.to_radians();
         let beta0 = scenario.file.beta0_deg.to_radians();

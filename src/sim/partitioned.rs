@@ -350,7 +350,7 @@ impl Partitioned {
         let mut network_map = Vec::new();
         for i in 0..net.names.len() {
             if split.leader_offset[i] != usize::MAX {
-                let len = crate::system::network::state_variables(net.kinds[i]).len();
+                let len = net.kinds[i].states().len();
                 network_map.push((net.offsets[i], split.leader_offset[i], len));
             }
         }

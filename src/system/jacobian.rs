@@ -15,8 +15,8 @@ use nalgebra_sparse::pattern::SparsityPattern;
 
 use super::leg::{Leg, Moduli};
 use super::mechanics::{self, SECONDS_PER_MS};
-use super::network::{Network, NeuronParams};
-use super::neuron::{boltzmann, boltzmann_prime, wang_buzsaki as wb};
+use super::network::Network;
+use crate::neuron::channels::{boltzmann, boltzmann_prime};
 
 /// The Jacobian's sparsity pattern (compressed sparse columns) with a
 /// lookup from (row, column) to the position of its value.
@@ -79,11 +79,8 @@ impl JacobianLayout {
 
 /// The (column, row) entries of the network's block, offset by `base`.
 fn network_entries(net: &Network, base: usize, entries: &mut BTreeSet<(usize, usize)>) {
-    for (p, &o) in net.params.iter().zip(&net.offsets) {
-        let n_local = match p {
-            NeuronParams::Nap(_) => 2,
-            NeuronParams::Mn(_) => 4,
-        };
+    for (k, &o) in net.kinds.iter().zip(&net.offsets) {
+        let n_local = k.states().len();
         for k in 0..n_local {
             // V depends on every state of its cell; each gate on V and itself.
             entries.insert((base + o + k, base + o));
@@ -121,75 +118,13 @@ impl Network {
         let add = |values: &mut [f64], r: usize, c: usize, v: f64| {
             layout.add(values, base + r, base + c, v)
         };
-        for (p, &o) in self.params.iter().zip(&self.offsets) {
-            let v = y[o];
-            match p {
-                NeuronParams::Nap(p) => {
-                    let g = &p.gating;
-                    let h = y[o + 1];
-                    let (m, dm) = (g.m_inf(v), g.m_inf_prime(v));
-                    add(
-                        values,
-                        o,
-                        o,
-                        -(p.g_nap * h * (dm * (v - p.e_na) + m) + p.g_l) / p.c,
-                    );
-                    add(values, o, o + 1, -p.g_nap * m * (v - p.e_na) / p.c);
-                    let tau = g.tau_h(v);
-                    let h_inf = g.h_inf(v);
-                    add(
-                        values,
-                        o + 1,
-                        o,
-                        g.h_inf_prime(v) / tau - (h_inf - h) * g.tau_h_prime(v) / (tau * tau),
-                    );
-                    add(values, o + 1, o + 1, -1.0 / tau);
-                }
-                NeuronParams::Mn(p) => {
-                    let (h, n, q) = (y[o + 1], y[o + 2], y[o + 3]);
-                    let (m, dm) = (wb::m_inf(v), wb::m_inf_prime(v));
-                    let n3 = n * n * n;
-                    let dv = p.g_na * h * (3.0 * m * m * dm * (v - p.e_na) + m * m * m)
-                        + p.g_k * n3 * n
-                        + p.g_m * q
-                        + p.g_l;
-                    add(values, o, o, -dv / p.c);
-                    add(values, o, o + 1, -p.g_na * m * m * m * (v - p.e_na) / p.c);
-                    add(values, o, o + 2, -4.0 * p.g_k * n3 * (v - p.e_k) / p.c);
-                    add(values, o, o + 3, -p.g_m * (v - p.e_k) / p.c);
-                    let gates = [
-                        (
-                            wb::alpha_h(v),
-                            wb::beta_h(v),
-                            wb::alpha_h_prime(v),
-                            wb::beta_h_prime(v),
-                            h,
-                        ),
-                        (
-                            wb::alpha_n(v),
-                            wb::beta_n(v),
-                            wb::alpha_n_prime(v),
-                            wb::beta_n_prime(v),
-                            n,
-                        ),
-                    ];
-                    for (k, (a, b, da, db, x)) in gates.into_iter().enumerate() {
-                        add(values, o + 1 + k, o, p.phi * (da * (1.0 - x) - db * x));
-                        add(values, o + 1 + k, o + 1 + k, -p.phi * (a + b));
-                    }
-                    add(
-                        values,
-                        o + 3,
-                        o,
-                        boltzmann_prime(v, p.theta_q, p.sigma_q) / p.tau_q,
-                    );
-                    add(values, o + 3, o + 3, -1.0 / p.tau_q);
-                }
-            }
+        for ((k, p), &o) in self.kinds.iter().zip(&self.params).zip(&self.offsets) {
+            let n = k.states().len();
+            k.jacobian(p, &y[o..o + n], &mut |r, c, v| add(values, o + r, o + c, v));
         }
         for s in &self.synapses {
             let (pre, post) = (self.offsets[s.pre], self.offsets[s.post]);
-            let c = self.params[s.post].capacitance();
+            let c = self.kinds[s.post].capacitance(&self.params[s.post]);
             let drive = y[post] - s.e_rev;
             let release = boltzmann(y[pre], s.theta, s.sigma);
             let (open, gate) = match s.gate {
@@ -223,7 +158,7 @@ impl Network {
                 values,
                 o,
                 o,
-                -d.g * level / self.params[d.post].capacitance(),
+                -d.g * level / self.kinds[d.post].capacitance(&self.params[d.post]),
             );
         }
     }

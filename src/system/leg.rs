@@ -7,7 +7,7 @@
 use crate::model::{Mechanics, Model, ModelError};
 
 use super::mechanics;
-use super::network::{self, Network};
+use super::network::Network;
 
 /// The mechanical states after the neuronal ones, with their units. Angles
 /// are radians inside the state vector; interfaces report degrees.
@@ -37,10 +37,11 @@ pub struct Leg {
 }
 
 impl Leg {
-    /// Lowers the model's network; `label` names the file in errors.
-    pub fn new(model: &Model, label: &str) -> Result<Leg, ModelError> {
+    /// The leg of a loaded model (whose network is lowered already).
+    /// `_label` is kept for callers that name the file.
+    pub fn new(model: &Model, _label: &str) -> Result<Leg, ModelError> {
         Ok(Leg {
-            network: network::lower(&model.file, label)?,
+            network: model.network.clone(),
             mechanics: model.mechanics,
         })
     }

@@ -5,4 +5,3 @@ pub mod jacobian;
 pub mod leg;
 pub mod mechanics;
 pub mod network;
-pub mod neuron;

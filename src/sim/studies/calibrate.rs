@@ -14,12 +14,13 @@
 //! LD rhythm. Anyone rerunning it gets the same numbers.
 
 use crate::cvode::{AbsTol, CvodeError, Options};
-use crate::model::{ModelError, ModelFile, NeuronKind, Provenance, SynapseKind};
+use crate::model::roles::MOTONEURONS;
+use crate::model::{ModelError, ModelFile, Provenance, SynapseKind};
 use crate::system::network::{self, Network};
 
 use crate::sim::analysis::{bursts, BURST_GAP_MS};
 use crate::sim::openloop::{simulate, Crossing, Probe, Run, Switch};
-use crate::sim::target::{row, Row};
+use crate::sim::target::{target, Target, Verdict};
 
 /// Step period the LD CPG must reach by itself [ms] (paper: T ≈ 500 ms).
 pub const TARGET_PERIOD_MS: f64 = 500.0;
@@ -173,27 +174,27 @@ struct Cells {
 }
 
 impl Cells {
+    /// The roles of the model's cells (resolved by the model loader),
+    /// here for a network a calibration step lowered itself.
     fn find(net: &Network) -> Result<Cells, CalibrationError> {
-        let n = |name: &str| {
-            net.neuron(name)
-                .ok_or_else(|| CalibrationError::Missing(format!("neuron {name}")))
-        };
-        let i = |name: &str| {
-            net.input(name)
-                .ok_or_else(|| CalibrationError::Missing(format!("a drive with input \"{name}\"")))
-        };
+        let roles = crate::model::Roles::resolve(net);
+        let lacks = |e: ModelError| CalibrationError::Missing(e.to_string());
+        let loop_cells = roles.closed_loop("the network").map_err(lacks)?;
+        let paper = roles.paper("the network").map_err(lacks)?;
+        let [c1, c2, c3, c4] = paper.cpg;
+        let [pro, ret, lev, dep] = loop_cells.motoneurons;
         Ok(Cells {
-            c1: n("C1")?,
-            c2: n("C2")?,
-            c3: n("C3")?,
-            c4: n("C4")?,
-            forward: i("forward")?,
-            beta: i("beta_trigger")?,
+            c1,
+            c2,
+            c3,
+            c4,
+            forward: loop_cells.forward,
+            beta: loop_cells.beta_trigger,
             motoneurons: vec![
-                (n("MN_pro")?, "MN_pro"),
-                (n("MN_ret")?, "MN_ret"),
-                (n("MN_lev")?, "MN_lev"),
-                (n("MN_dep")?, "MN_dep"),
+                (pro, MOTONEURONS[0]),
+                (ret, MOTONEURONS[1]),
+                (lev, MOTONEURONS[2]),
+                (dep, MOTONEURONS[3]),
             ],
         })
     }
@@ -210,22 +211,23 @@ fn forward_levels(net: &Network, cells: &Cells) -> Vec<f64> {
 /// neurons (Decision D9), so removing them changes nothing upstream and
 /// spares the solver their spikes.
 fn nonspiking(net: &Network) -> Network {
-    let keep: Vec<bool> = net
-        .kinds
-        .iter()
-        .map(|&k| k != NeuronKind::Motoneuron)
-        .collect();
-    net.subnetwork(&keep)
+    net.subnetwork(&nonspiking_cells(net))
+}
+
+fn nonspiking_cells(net: &Network) -> Vec<bool> {
+    net.kinds.iter().map(|k| !k.spiking()).collect()
+}
+
+/// The index of the nonspiking neuron `i` in [`nonspiking`]`(net)`.
+fn in_nonspiking(net: &Network, i: usize) -> usize {
+    Network::kept_index(&nonspiking_cells(net), i).expect("a nonspiking neuron")
 }
 
 /// The LD rhythm of the network on its own (4 s, the first 1.5 s discarded).
 pub fn ld_rhythm(net: &Network, options: &Options) -> Result<Option<Rhythm>, CalibrationError> {
     let sub = nonspiking(net);
     let cells = Cells::find(net)?;
-    let (c3, c4) = (
-        sub.neuron(&net.names[cells.c3]).unwrap(),
-        sub.neuron(&net.names[cells.c4]).unwrap(),
-    );
+    let (c3, c4) = (in_nonspiking(net, cells.c3), in_nonspiking(net, cells.c4));
     let probes = [Probe::Difference {
         a: sub.offsets[c3],
         b: sub.offsets[c4],
@@ -246,13 +248,13 @@ pub fn ld_rhythm(net: &Network, options: &Options) -> Result<Option<Rhythm>, Cal
 /// Everything measured on the open-loop network.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Evaluation {
-    pub rows: Vec<Row>,
+    pub rows: Vec<Target>,
     pub ld: Option<Rhythm>,
 }
 
 impl Evaluation {
     pub fn all_pass(&self) -> bool {
-        self.rows.iter().all(Row::passes)
+        self.rows.iter().all(Target::passes)
     }
 }
 
@@ -298,7 +300,8 @@ pub fn evaluate(
                     .any(|s| s.activation(net, &c.state) > INHIBITED_ACTIVATION)
             })
             .count();
-        rows.push(row(
+        rows.push(target(
+            format!("{}.spikes_while_inhibited", name.to_lowercase()),
             format!("{name}: spikes while inhibited (release > {INHIBITED_ACTIVATION})"),
             format!("{inhibited} of {}", spikes.len()),
             "0, with spikes present",
@@ -309,12 +312,10 @@ pub fn evaluate(
             .into_iter()
             .filter(|b| b[0] >= SETTLE_MS && b[b.len() - 1] <= t_end - BURST_GAP_MS)
             .collect();
-        let expected = if name == "MN_lev" || name == "MN_dep" {
-            ld_cycles
-        } else {
-            INPUT_CYCLES
-        };
-        rows.push(row(
+        // The LD motoneurons (lev, dep) follow the LD rhythm.
+        let expected = if k >= 2 { ld_cycles } else { INPUT_CYCLES };
+        rows.push(target(
+            format!("{}.complete_bursts", name.to_lowercase()),
             format!("{name}: complete bursts after settling"),
             bursts.len().to_string(),
             format!("{expected} ± 1 (one per cycle)"),
@@ -334,14 +335,16 @@ pub fn evaluate(
         // The paper says the MNs adapt; how much is the project's aim
         // (first/last ISI <= 0.5). Short of the aim but adapting is
         // Reported; no adaptation (>= 0.9) fails the paper's claim.
-        let mut r = row(
+        let mut r = target(
+            format!("{}.adaptation", name.to_lowercase()),
             format!("{name}: worst first/last interspike interval in a burst"),
             format!("{worst:.3} (mean onset rate {first_rate:.0} Hz)"),
             "<= 0.5 (project aim); adaptation at all (< 0.9) is the paper's claim",
             worst <= 0.5,
-        );
+        )
+        .with_value(worst, "1");
         if worst > 0.5 && worst < 0.9 {
-            r.verdict = crate::sim::target::Verdict::Reported;
+            r.verdict = Verdict::Reported;
         }
         rows.push(r);
     }
@@ -354,7 +357,7 @@ pub fn evaluate(
         .kinds
         .iter()
         .enumerate()
-        .filter(|(_, &k)| k == NeuronKind::Interneuron)
+        .filter(|(_, k)| k.name() == crate::neuron::nap::INTERNEURON.name)
     {
         let mut keep = vec![false; net.names.len()];
         keep[i] = true;
@@ -378,7 +381,8 @@ pub fn evaluate(
                     .map(|(_, y)| y[0]),
             ));
         }
-        rows.push(row(
+        rows.push(target(
+            format!("{}.alone_does_not_oscillate", net.names[i].to_lowercase()),
             format!("{} alone: voltage range over its last second", net.names[i]),
             format!("{worst:.2e} mV"),
             format!("< {STEADY_RANGE_MV} mV"),
@@ -456,12 +460,13 @@ fn driven_run(
 }
 
 /// The LD CPG's rows: its autonomous period and levator share.
-fn ld_rows(ld: Option<Rhythm>) -> Vec<Row> {
+fn ld_rows(ld: Option<Rhythm>) -> Vec<Target> {
     let mut rows = Vec::new();
     match ld {
         Some(r) => {
             let dev = (r.period_mean / TARGET_PERIOD_MS - 1.0).abs();
-            rows.push(row(
+            rows.push(target(
+                "ld_cpg.period",
                 "LD CPG period (C3/C4 alternation, mean over the driven run)",
                 format!(
                     "{:.2} ms ({} cycles, {:.2}–{:.2} ms)",
@@ -470,14 +475,16 @@ fn ld_rows(ld: Option<Rhythm>) -> Vec<Row> {
                 format!("{TARGET_PERIOD_MS} ms ± {:.0} %", PERIOD_TOLERANCE * 100.0),
                 dev <= PERIOD_TOLERANCE,
             ));
-            rows.push(row(
+            rows.push(target(
+                "ld_cpg.levator_share",
                 "LD CPG: C3 (levator) share of the period",
                 format!("{:.4}", r.share_a),
                 format!("{TARGET_C3_SHARE} ± {SHARE_TOLERANCE}"),
                 (r.share_a - TARGET_C3_SHARE).abs() <= SHARE_TOLERANCE,
             ));
         }
-        None => rows.push(row(
+        None => rows.push(target(
+            "ld_cpg.oscillates",
             "LD CPG oscillates autonomously",
             "fewer than 3 cycles",
             "oscillation",
@@ -489,7 +496,7 @@ fn ld_rows(ld: Option<Rhythm>) -> Vec<Row> {
 
 /// The PR CPG's rows: one C1 and one C2 burst per input cycle, and C1
 /// active while the input is on.
-fn pr_follow_rows(trace: &crate::sim::openloop::Trace, onsets: &[f64], t_end: f64) -> Vec<Row> {
+fn pr_follow_rows(trace: &crate::sim::openloop::Trace, onsets: &[f64], t_end: f64) -> Vec<Target> {
     let mut rows = Vec::new();
     let up: Vec<f64> = of_probe(&trace.crossings, 2)
         .iter()
@@ -510,7 +517,8 @@ fn pr_follow_rows(trace: &crate::sim::openloop::Trace, onsets: &[f64], t_end: f6
         };
         wrong += in_cycle(&up).abs_diff(1) + in_cycle(&down).abs_diff(1);
     }
-    rows.push(row(
+    rows.push(target(
+        "pr_cpg.follows_input",
         format!("PR CPG follows the IN4 input: extra or missing C1/C2 bursts over {INPUT_CYCLES} cycles"),
         format!("{wrong} ({} C1 and {} C2 onsets after the input started)", up.iter().filter(|&&t| t >= SETTLE_MS).count(), down.iter().filter(|&&t| t >= SETTLE_MS).count()),
         "0",
@@ -530,13 +538,15 @@ fn pr_follow_rows(trace: &crate::sim::openloop::Trace, onsets: &[f64], t_end: f6
         .sum();
     let on_share = on_time / (INPUT_CYCLES as f64 * INPUT_ON_MS);
     let off_share = off_time / (INPUT_CYCLES as f64 * (INPUT_PERIOD_MS - INPUT_ON_MS));
-    rows.push(row(
+    rows.push(target(
+        "pr_cpg.c1_share_input_on",
         "PR CPG: share of input-on time with C1 active",
         format!("{on_share:.4}"),
         ">= 0.9",
         on_share >= 0.9,
     ));
-    rows.push(row(
+    rows.push(target(
+        "pr_cpg.c2_share_input_off",
         "PR CPG: share of input-off time with C2 active",
         format!("{off_share:.4}"),
         ">= 0.8",
@@ -565,10 +575,7 @@ pub fn pr_without_input(
 ) -> Result<(usize, f64, f64), CalibrationError> {
     let cells = Cells::find(net)?;
     let sub = nonspiking(net);
-    let (c1, c2) = (
-        sub.neuron(&net.names[cells.c1]).unwrap(),
-        sub.neuron(&net.names[cells.c2]).unwrap(),
-    );
+    let (c1, c2) = (in_nonspiking(net, cells.c1), in_nonspiking(net, cells.c2));
     let probes = [
         Probe::Difference {
             a: sub.offsets[c1],
@@ -611,9 +618,10 @@ fn is_quiescent((switches, r, _): (usize, f64, f64)) -> bool {
     switches == 0 && r < QUIESCENT_RANGE_MV
 }
 
-fn pr_quiescence(net: &Network, options: &Options) -> Result<Row, CalibrationError> {
+fn pr_quiescence(net: &Network, options: &Options) -> Result<Target, CalibrationError> {
     let m = pr_without_input(net, options)?;
-    Ok(row(
+    Ok(target(
+        "pr_cpg.quiescent_without_input",
         format!("PR CPG without input (C1 kicked {QUIESCENCE_KICK_MV} mV): C1/C2 switches after 1 s; C1 range over the last 3 s"),
         format!("{} switches; {:.2e} mV (C1 at {:.2} mV)", m.0, m.1, m.2),
         format!("0; < {QUIESCENT_RANGE_MV} mV"),
@@ -636,7 +644,8 @@ pub struct Knob {
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum KnobTarget {
-    TypeParameter(NeuronKind, &'static str),
+    /// A parameter of a kind's defaults in `neuron_types` (kind, name).
+    TypeParameter(&'static str, &'static str),
     /// One value for every drive named.
     Drives(&'static [&'static str]),
     /// One value for a parameter of every neuron named, overriding its kind's default.
@@ -652,7 +661,7 @@ pub const KNOBS: [Knob; 2] = [
         unit: "ms",
         start: 605.0,
         fd_step: 0.01,
-        target: KnobTarget::TypeParameter(NeuronKind::Cpg, "tau_h_max"),
+        target: KnobTarget::TypeParameter("cpg", "tau_h_max"),
     },
     Knob {
         label: "drives[gapp3].g",
@@ -725,7 +734,7 @@ impl Knob {
                     .neurons
                     .iter()
                     .find(|n| n.name == names[0])
-                    .and_then(|n| file.neuron_types.of(n.kind).get(key))
+                    .and_then(|n| file.neuron_types.of(&n.kind).get(key))
                     .cloned();
                 file.neurons
                     .iter_mut()

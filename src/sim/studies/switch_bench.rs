@@ -21,14 +21,14 @@
 //! smallest margin.
 
 use crate::cvode::Options;
-use crate::model::{Direction, ModelFile, NeuronKind, Scenario};
-use crate::system::network::{self, Network};
-use crate::system::neuron::boltzmann;
+use crate::model::{Direction, ModelFile, Scenario};
+use crate::neuron::channels::boltzmann;
+use crate::system::network::Network;
 
 use crate::sim::calibrate::{with_values, CalibrationError, Knob, KnobTarget};
 use crate::sim::closed_loop::{self, RunConfig, RunError};
 use crate::sim::openloop::{simulate, Run, Switch};
-use crate::sim::target::{row, Row};
+use crate::sim::target::{target, Target};
 
 /// The calibrated parameters: IN1 and IN2 share them (the network is
 /// mirror-symmetric). Starts: round values inside the region where a
@@ -110,9 +110,10 @@ pub fn trigger_schedule(
 /// The schedule for `file`: forward walking from the default posture (as
 /// `models/forward.json`) at rtol = atol = 1e-7, long enough for the bench.
 pub fn schedule_for(file: &ModelFile, label: &str) -> Result<Vec<(f64, bool)>, CalibrationError> {
+    // The text only names the model (its hash in the run record).
     let text = serde_json::to_string(file)
         .map_err(|e| CalibrationError::Missing(format!("a serialisable model ({e})")))?;
-    let model = crate::model::parse(&text, label)?;
+    let model = crate::model::from_file(file.clone(), label)?;
     let t_end = schedule_length();
     let scenario = Scenario::default_for(model, None, text, t_end);
     let options = Options {
@@ -157,41 +158,32 @@ struct Bench {
 
 impl Bench {
     fn new(file: &ModelFile, label: &str) -> Result<Bench, CalibrationError> {
-        let full = network::lower(file, label)?;
-        let keep: Vec<bool> = full
-            .kinds
-            .iter()
-            .map(|&k| k != NeuronKind::Motoneuron)
-            .collect();
-        let missing = |what: &str| CalibrationError::Missing(what.to_string());
-        let release = |pre: &str, post: &str| -> Result<(f64, f64), CalibrationError> {
-            let (a, b) = (
-                full.neuron(pre).ok_or_else(|| missing(pre))?,
-                full.neuron(post).ok_or_else(|| missing(post))?,
-            );
+        let model = crate::model::from_file(file.clone(), label)?;
+        let full = &model.network;
+        let cells = *model.closed_loop()?;
+        let paper = *model.paper_cells()?;
+        let keep: Vec<bool> = full.kinds.iter().map(|k| !k.spiking()).collect();
+        let release = |pre: usize, post: usize| -> Result<(f64, f64), CalibrationError> {
             full.synapses
                 .iter()
-                .find(|s| s.pre == a && s.post == b)
+                .find(|s| s.pre == pre && s.post == post)
                 .map(|s| (s.theta, s.sigma))
-                .ok_or_else(|| missing(&format!("the synapse {pre} -> {post}")))
+                .ok_or_else(|| {
+                    CalibrationError::Missing(format!(
+                        "the synapse {} -> {}",
+                        full.names[pre], full.names[post]
+                    ))
+                })
         };
-        let release = [release("IN1", "MN_pro")?, release("IN2", "MN_ret")?];
+        let [pro, ret, _, _] = cells.motoneurons;
+        let release = [release(paper.in1, pro)?, release(paper.in2, ret)?];
         let net = full.subnetwork(&keep);
-        let state = |n: &str| {
-            net.neuron(n)
-                .map(|i| net.offsets[i])
-                .ok_or_else(|| missing(n))
-        };
-        let idx = [state("C1")?, state("C2")?, state("IN1")?, state("IN2")?];
-        let input = |n: &str| {
-            net.input(n)
-                .ok_or_else(|| missing(&format!("a drive with input \"{n}\"")))
-        };
-        let inputs = [
-            input("beta_trigger")?,
-            input("forward")?,
-            input("backward")?,
-        ];
+        // The nonspiking cells are all kept.
+        let state = |i: usize| net.offsets[Network::kept_index(&keep, i).expect("kept")];
+        let [c1, c2, _, _] = paper.cpg;
+        let idx = [state(c1), state(c2), state(paper.in1), state(paper.in2)];
+        // The subnetwork keeps the inputs' indices.
+        let inputs = [cells.beta_trigger, cells.forward, cells.backward];
         Ok(Bench {
             net,
             idx,
@@ -315,7 +307,7 @@ fn steady(s: &Samples, dir: Direction, to: f64) -> (f64, f64, f64, f64) {
 /// The bench's verdict: one row per requirement, and the smallest margin.
 #[derive(Debug, Clone)]
 pub struct SwitchBench {
-    pub rows: Vec<Row>,
+    pub rows: Vec<Target>,
     /// Smallest normalised margin over the requirements (≥ 0: all pass).
     pub margin: f64,
 }
@@ -336,8 +328,8 @@ pub fn evaluate(
     let t_end = stance + BENCH_AFTER_MS;
     let mut rows = Vec::new();
     let mut margins = Vec::new();
-    let mut check = |rows: &mut Vec<Row>,
-                     target: String,
+    let mut check = |rows: &mut Vec<Target>,
+                     (id, name): (String, String),
                      value: f64,
                      unit: &str,
                      limit: f64,
@@ -349,7 +341,8 @@ pub fn evaluate(
         };
         margins.push(m);
         let req = format!("{} {limit}{unit}", if at_least { ">=" } else { "<=" });
-        rows.push(row(target, format!("{value:.3}{unit}"), req, m >= 0.0));
+        let t = target(id, name, format!("{value:.3}{unit}"), req, m >= 0.0);
+        rows.push(t.with_value(value, unit.trim()));
     };
     for dir in [Direction::Forward, Direction::Backward] {
         let s = bench.run(schedule, dir, None, t_end, options)?;
@@ -357,7 +350,10 @@ pub fn evaluate(
         let d = format!("{dir:?}").to_lowercase();
         check(
             &mut rows,
-            format!("IN bench, {d} walking: IN1/IN2 onset after their CPG neuron's, worst"),
+            (
+                format!("{d}.in_onset_lag"),
+                format!("IN bench, {d} walking: IN1/IN2 onset after their CPG neuron's, worst"),
+            ),
             on,
             " ms",
             MAX_LAG_MS,
@@ -365,16 +361,22 @@ pub fn evaluate(
         );
         check(
             &mut rows,
-            format!("IN bench, {d} walking: IN1/IN2 onset before their CPG neuron's, worst"),
+            (
+                format!("{d}.in_onset_lead"),
+                format!("IN bench, {d} walking: IN1/IN2 onset before their CPG neuron's, worst"),
+            ),
             lead,
             " ms",
             MAX_LEAD_MS,
             false,
         );
-        check(&mut rows, format!("IN bench, {d} walking: IN1/IN2 release < {OFF_RELEASE} after their CPG burst, worst"), off, " ms", MAX_LAG_MS, false);
+        check(&mut rows, (format!("{d}.in_off_lag"), format!("IN bench, {d} walking: IN1/IN2 release < {OFF_RELEASE} after their CPG burst, worst")), off, " ms", MAX_LAG_MS, false);
         check(
             &mut rows,
-            format!("IN bench, {d} walking: share of each CPG burst with its IN active, least"),
+            (
+                format!("{d}.in_cover"),
+                format!("IN bench, {d} walking: share of each CPG burst with its IN active, least"),
+            ),
             cover,
             "",
             MIN_COVER,
@@ -409,10 +411,14 @@ pub fn evaluate(
                 .map(|i| held[i])
                 .fold(f64::INFINITY, f64::min);
             let at = format!("IN bench, {from:?} -> {to:?} {delay} ms into a stance");
-            check(&mut rows, format!("{at}: {held_name} release from the command to the end of the next swing, least"), hold, "", ACTIVE_RELEASE, true);
+            let key = format!("{from:?}_to_{to:?}_{delay}ms").to_lowercase();
+            check(&mut rows, (format!("{key}.held_release"), format!("{at}: {held_name} release from the command to the end of the next swing, least")), hold, "", ACTIVE_RELEASE, true);
             check(
                 &mut rows,
-                format!("{at}: {held_name} release < {OFF_RELEASE} after that swing"),
+                (
+                    format!("{key}.held_off_lag"),
+                    format!("{at}: {held_name} release < {OFF_RELEASE} after that swing"),
+                ),
                 off_after(&s, held, c2_end),
                 " ms",
                 MAX_LAG_MS,
@@ -420,7 +426,10 @@ pub fn evaluate(
             );
             check(
                 &mut rows,
-                format!("{at}: {new_name} release < {OFF_RELEASE} after the stance"),
+                (
+                    format!("{key}.new_off_lag"),
+                    format!("{at}: {new_name} release < {OFF_RELEASE} after the stance"),
+                ),
                 off_after(&s, new, c1_end),
                 " ms",
                 MAX_LAG_MS,

@@ -14,6 +14,7 @@ use crate::model::{CommandSpec, Direction, Scenario};
 use crate::sim::analysis::bursts;
 use crate::sim::closed_loop::{self, RunConfig, RunError};
 use crate::sim::metrics::{self, trigger_at, Record};
+use crate::sim::target::{target, Target};
 
 /// The phase study's default walk before the cycle the commands fall in [ms].
 pub const PHASE_SETTLE_MS: f64 = 2000.0;
@@ -102,7 +103,7 @@ pub fn report(r: &Record, dt: f64, t_c: f64, to: Direction, in2_release: &[f64])
         _ => (f64::NAN, f64::NAN),
     };
     let after = metrics::compute_window(r, dt, (t_c, f64::INFINITY));
-    let period_after = after.get("step_period_ms").map_or(f64::NAN, |s| s.mean);
+    let period_after = after.mean(metrics::Metric::StepPeriodMs);
     let phase = (t_c - last_lev) / period_before;
 
     // PR bursts starting after the command, each placed in stance or swing.
@@ -207,22 +208,14 @@ pub fn record_run_with(
 ) -> Result<Recorded, RunError> {
     let leg = crate::system::leg::Leg::new(&scenario.model, "model")?;
     let net = &leg.network;
-    let missing = |n: &str| RunError::Missing(format!("neuron {n}"));
-    let in2 = net.neuron("IN2").ok_or_else(|| missing("IN2"))?;
-    let mn_ret = net.neuron("MN_ret").ok_or_else(|| missing("MN_ret"))?;
+    let paper = *scenario.model.paper_cells()?;
+    let (in2, mn_ret) = (paper.in2, scenario.model.closed_loop()?.motoneurons[1]);
     let syn = *net
         .synapses
         .iter()
         .find(|s| s.pre == in2 && s.post == mn_ret)
         .ok_or_else(|| RunError::Missing("the synapse IN2 -> MN_ret".into()))?;
-    let cpg: Vec<usize> = ["C1", "C2", "C3", "C4"]
-        .iter()
-        .map(|n| {
-            net.neuron(n)
-                .map(|i| net.offsets[i])
-                .ok_or_else(|| missing(n))
-        })
-        .collect::<Result<_, _>>()?;
+    let cpg = paper.cpg.map(|i| net.offsets[i]);
     let mut record = Record::default();
     let mut in2_release = Vec::new();
     let mut cpg_v = Vec::new();
@@ -275,7 +268,7 @@ pub fn scenario_targets(
     scenario: &Scenario,
     rec: &Recorded,
     dt: f64,
-) -> (Vec<crate::sim::target::Row>, Vec<SwitchReport>) {
+) -> (Vec<Target>, Vec<SwitchReport>) {
     let commands = &scenario.file.commands;
     let mut rows = Vec::new();
     let mut reports = Vec::new();
@@ -292,13 +285,22 @@ pub fn scenario_targets(
         } else {
             format!("{:?} from {from:.0} ms: ", c.direction).to_lowercase()
         };
+        let prefix = if commands.len() == 1 {
+            String::new()
+        } else {
+            format!("{:?}_{i}.", c.direction).to_lowercase()
+        };
         for mut r in metrics::walking_targets(&m, c.direction) {
-            r.target = format!("{label}{}", r.target);
+            r.name = format!("{label}{}", r.name);
+            r.id = format!("{prefix}{}", r.id);
             rows.push(r);
         }
         if i > 0 {
             let x = report(&rec.record, dt, c.t_ms, c.direction, &rec.in2_release);
-            rows.extend(switch_targets(&x, &rec.record));
+            rows.extend(switch_targets(&x, &rec.record).into_iter().map(|mut r| {
+                r.id = format!("switch_{i}.{}", r.id);
+                r
+            }));
             reports.push(x);
         }
     }
@@ -387,19 +389,21 @@ pub fn phase_study(
     Ok(rows)
 }
 
-fn row(target: String, value: String, requirement: &str, pass: bool) -> crate::sim::target::Row {
-    crate::sim::target::Row {
-        target,
-        value,
-        requirement: requirement.into(),
-        verdict: crate::sim::target::Verdict::of(pass),
-    }
+/// A switch target: `id` within the switch, the figure showing it.
+fn row(
+    (id, paper): (&str, &str),
+    name: String,
+    shown: String,
+    requirement: &str,
+    pass: bool,
+) -> Target {
+    target(id, name, shown, requirement, pass).in_paper(paper)
 }
 
 /// The paper's claims about a switch, checked on its report: Fig. 10 for
 /// forward → backward, Fig. 11 for backward → forward, and for both the
 /// unchanged step period and a transition within one step.
-pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<crate::sim::target::Row> {
+pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<Target> {
     let change = (x.period_after_ms / x.period_before_ms - 1.0) * 100.0;
     let at = format!(
         "command at {:.1} ms (phase {:.3}, {})",
@@ -409,6 +413,7 @@ pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<crate::sim::target::R
     );
     let mut rows = vec![
         row(
+            ("transition_within_one_step", "Figs. 10-11"),
             format!("{at}: new pattern within one step [ms]"),
             format!(
                 "{:.1} ({:.3} periods)",
@@ -418,6 +423,7 @@ pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<crate::sim::target::R
             x.transition_periods <= 1.0,
         ),
         row(
+            ("period_unchanged", "Figs. 10-11"),
             format!("{at}: step period after vs before [%]"),
             format!(
                 "{change:+.3} ({:.2} vs {:.2} ms)",
@@ -444,6 +450,7 @@ pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<crate::sim::target::R
     match x.to {
         Direction::Backward => {
             rows.push(row(
+                ("protractor_silent", "Fig. 10"),
                 format!("{at}: protractor silent until the retractor's swing burst (Fig. 10)"),
                 x.protractor_spikes_until_next_retractor_burst.to_string(),
                 "0 spikes",
@@ -451,6 +458,7 @@ pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<crate::sim::target::R
             ));
             let here = x.retractor_spikes_before_in_phase + x.retractor_spikes_rest_of_phase;
             rows.push(row(
+                ("short_retractor_activity", "Fig. 10"),
                 format!("{at}: short retractor activity in the stance of the command"),
                 format!(
                     "{here} spikes (a full stance burst had {})",
@@ -461,6 +469,7 @@ pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<crate::sim::target::R
             ));
             let (ok, v) = full(&next_burst(&r.spikes[1]), false);
             rows.push(row(
+                ("full_retractor_burst_in_swing", "Fig. 10"),
                 format!("{at}: then a full retractor burst in the next swing"),
                 v,
                 "in swing, >= 0.2 period",
@@ -469,6 +478,7 @@ pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<crate::sim::target::R
         }
         Direction::Forward => {
             rows.push(row(
+                ("protractor_activity_before", "Fig. 11"),
                 format!("{at}: protractor activity in the stance before the command (Fig. 11)"),
                 x.protractor_spikes_before_in_phase.to_string(),
                 ">= 1 spike, command in stance",
@@ -476,18 +486,21 @@ pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<crate::sim::target::R
             ));
             let (ok, v) = full(&next_burst(&r.spikes[0]), false);
             rows.push(row(
+                ("full_protractor_burst_in_swing", "Fig. 11"),
                 format!("{at}: then a full protractor burst in the next swing"),
                 v,
                 "in swing, >= 0.2 period",
                 ok,
             ));
             rows.push(row(
+                ("retractor_pause", "Fig. 11"),
                 format!("{at}: retractor pause around the command [periods]"),
                 format!("{:.3}", x.retractor_pause_periods),
                 "1 ± 0.15",
                 (x.retractor_pause_periods - 1.0).abs() <= 0.15,
             ));
             rows.push(row(
+                ("in2_stays_active", "Fig. 11"),
                 format!("{at}: IN2 release from the command to the end of the next phase, minimum"),
                 format!("{:.3}", x.in2_min_release),
                 ">= 0.5 (IN2 stays active)",

@@ -2,19 +2,15 @@
 //! with the default forward-walking scenario).
 
 use std::path::PathBuf;
-use std::time::Instant;
 
-use anyhow::Context;
 use serde_json::json;
 
 use super::{begin_out, commit_out, positive, print_stdout, CliError, SolverArgs};
 use crate::cvode;
 use crate::model::{self, Scenario};
 use crate::output::{self, trace::TraceWriter};
-use crate::sim::closed_loop::{OnsetDetection, RunConfig, MOTONEURONS};
+use crate::sim::closed_loop::OnsetDetection;
 use crate::sim::metrics;
-use crate::sim::switching;
-use crate::system::leg::Leg;
 
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
@@ -71,11 +67,16 @@ pub use super::RUN_DEFAULTS;
 /// Length of a run of a bare model file [ms] (the paper's typical 14 s).
 pub const DEFAULT_T_END_MS: f64 = 14_000.0;
 
+mod execute;
+pub mod record;
+
+pub use execute::execute;
+
 /// A failed run keeps its trace and spikes up to the failure as
 /// `trace.partial.csv` and `spikes.partial.csv`, with `run.partial.json`
 /// saying what failed, when and what to try; files of an earlier complete
 /// run in the folder are left as they were.
-fn keep_partial(
+pub(super) fn keep_partial(
     out: &std::path::Path,
     shown: &std::path::Path,
     trace: TraceWriter,
@@ -200,47 +201,14 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     ))
 }
 
-/// run.json's `solver` block: the integration, each instance kind's setup
-/// and the common settings.
-fn integration_name(partitioned: bool) -> &'static str {
-    if partitioned {
-        "partitioned (one CVODE instance for the 14 other cells, one per motoneuron, one per joint)"
-    } else {
-        "monolithic (one CVODE instance for all states)"
-    }
-}
-
-fn solver_block(
-    options: &cvode::Options,
-    partition: Option<&crate::sim::closed_loop::PartitionOptions>,
-) -> serde_json::Value {
-    json!({
-        "integration": integration_name(partition.is_some()),
-        "instances": partition.map(|p| json!({
-            "network": output::SolverSetup::describe(&p.network),
-            "motoneurons": output::SolverSetup::describe(&p.motoneurons),
-            "joints": output::SolverSetup::describe(&p.joints),
-        })),
-        "setup": output::SolverSetup::describe(options),
-        "method": options.method,
-        "nonlinear_solver": options.nonlinear,
-        "linear_solver": output::SolverSetup::of(options).linear_solver,
-        "jacobian": output::SolverSetup::of(options).jacobian,
-        "rtol": options.rtol,
-        "atol": options.atol,
-        "max_steps_per_output": options.max_steps,
-        "suits": output::SolverSetup::suits(options),
-    })
-}
-
 /// What `stickleg run` prints: the headline, the targets (when a complete
 /// cycle was measured) and the main fractions. `m`: the metrics, `None`
 /// with --no-metrics.
-fn summary_text(
+pub(super) fn summary_text(
     headline: &str,
     t_end: f64,
-    m: Option<&std::collections::BTreeMap<&'static str, metrics::Stat>>,
-    targets: &[crate::sim::target::Row],
+    m: Option<&metrics::Metrics>,
+    targets: &[crate::sim::target::Target],
 ) -> String {
     let with_metrics = m.is_some();
     let empty = Default::default();
@@ -251,7 +219,7 @@ fn summary_text(
     );
     // The step metrics average whole cycles after SKIP_MS: a shorter run has
     // none, and its targets would read NaN. Say so instead of judging.
-    let cycles = m.get("step_period_ms").map_or(0, |s| s.n);
+    let cycles = m.cycles();
     let judged = with_metrics && cycles > 0;
     if with_metrics && !judged {
         eprintln!(
@@ -267,18 +235,18 @@ fn summary_text(
         text.push_str(&format!(
             "{}  {:<60} {:<34} [{}]\n",
             r.verdict.label(),
-            r.target,
-            r.value,
+            r.name,
+            r.shown,
             r.requirement
         ));
     }
-    let g = |k: &str| m.get(k).map_or(f64::NAN, |s| s.mean);
     if judged {
+        use metrics::Metric;
         text.push_str(&format!(
             "trigger on (beta < 38 deg) for {:.4} of the period; retractor burst {:.4}, retraction {:.4}\n",
-            g("trigger_on_fraction"),
-            g("retractor_burst_fraction"),
-            g("retraction_fraction")
+            m.mean(Metric::TriggerOnFraction),
+            m.mean(Metric::RetractorBurstFraction),
+            m.mean(Metric::RetractionFraction)
         ));
     } else if !with_metrics {
         text.push_str("(metrics and targets skipped: --no-metrics)\n");
@@ -312,7 +280,7 @@ pub struct RunSettings {
 /// A finished run, typed: the target rows, the printed summary and what the
 /// replication report needs (run.json holds all of it and more).
 pub struct RunDone {
-    pub targets: Vec<crate::sim::target::Row>,
+    pub targets: Vec<crate::sim::target::Target>,
     pub wall_s: f64,
     pub text: String,
     /// The model file's path (or "built-in") and sha256.
@@ -325,186 +293,5 @@ pub struct RunDone {
     pub spike_counts: [usize; 4],
     pub t_end_ms: f64,
     /// The step metrics (empty with --no-metrics).
-    pub metrics: std::collections::BTreeMap<&'static str, metrics::Stat>,
-}
-
-/// Runs `scenario` (read from `input`, and checked by
-/// [`super::check_closed_loop`]) and writes trace.csv, spikes.csv and
-/// run.json (last, with the others' sha256) to `out`, a staging folder that
-/// will appear as `shown` (the name messages use); `progress` sees the
-/// simulated time of every output step.
-pub fn execute(
-    mut scenario: Scenario,
-    input: &std::path::Path,
-    settings: &RunSettings,
-    out: &std::path::Path,
-    shown: &std::path::Path,
-    mut progress: impl FnMut(f64),
-) -> Result<RunDone, CliError> {
-    let RunSettings {
-        t_end,
-        dt,
-        onsets,
-        ref options,
-        ref partition,
-        metrics: with_metrics,
-    } = *settings;
-    let label = scenario
-        .model_path
-        .as_ref()
-        .map_or("built-in".into(), |p| p.display().to_string());
-    let leg = Leg::new(&scenario.model, &label).map_err(|e| CliError::input(e.to_string()))?;
-    let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
-
-    let trace_path = shown.join("trace.csv");
-    let mut trace = TraceWriter::create(&out.join("trace.csv"), &names, leg.alpha_index())
-        .with_context(|| format!("creating {}", trace_path.display()))?;
-    let config = RunConfig {
-        dt,
-        onsets,
-        keep_events: with_metrics,
-        ..RunConfig::new(t_end, options.clone(), partition.clone())
-    };
-    scenario.file.t_end_ms = t_end;
-    let ignored = scenario
-        .file
-        .commands
-        .iter()
-        .filter(|c| c.t_ms >= t_end)
-        .count();
-    for c in scenario
-        .file
-        .commands
-        .iter()
-        .filter(|c| c.t_ms >= t_end && c.t_ms > 0.0)
-    {
-        eprintln!(
-            "warning: the command {:?} at {} ms falls at or after the end of this {t_end} ms run and is not applied (run.json: \"commands_after_t_end_ignored\")",
-            c.direction, c.t_ms
-        );
-    }
-    scenario
-        .file
-        .commands
-        .retain(|c| c.t_ms < t_end || c.t_ms == 0.0);
-    let started = Instant::now();
-    let spikes_path = shown.join("spikes.csv");
-    let mut spikes = output::trace::SpikeWriter::create(&out.join("spikes.csv"))
-        .with_context(|| format!("creating {}", spikes_path.display()))?;
-    // An I/O error (a full disk) names the file it hit.
-    let named = |path: &std::path::Path| {
-        let path = path.display().to_string();
-        move |e: std::io::Error| std::io::Error::new(e.kind(), format!("{path}: {e}"))
-    };
-    let mut k0 = None;
-    let rec = match switching::record_run_with(&scenario, &config, with_metrics, |s| {
-        progress(s.t);
-        k0.get_or_insert(s.k);
-        spikes.write(s.new_spikes).map_err(named(&spikes_path))?;
-        trace.row(s).map_err(named(&trace_path))
-    }) {
-        Ok(rec) => rec,
-        Err(e) => {
-            return Err(keep_partial(
-                out,
-                shown,
-                trace,
-                spikes,
-                &e,
-                started.elapsed().as_secs_f64(),
-            ))
-        }
-    };
-    let wall = started.elapsed().as_secs_f64();
-    trace
-        .commit()
-        .with_context(|| format!("writing {}", trace_path.display()))?;
-    let outcome = &rec.outcome;
-    let spike_counts = spikes.counts;
-    spikes
-        .commit()
-        .with_context(|| format!("writing {}", spikes_path.display()))?;
-    let record = &rec.record;
-    let (m, (targets, switches)) = if with_metrics {
-        (
-            metrics::compute(record, dt),
-            switching::scenario_targets(&scenario, &rec, dt),
-        )
-    } else {
-        (Default::default(), (Vec::new(), Vec::new()))
-    };
-
-    let model_sha256 = output::sha256_hex(&scenario.model_text);
-    let is_scenario = scenario.model_path.as_deref() != Some(input);
-    let run_json = json!({
-        "stickleg_version": env!("CARGO_PKG_VERSION"),
-        "sundials_version": cvode::sundials_version(),
-        "scenario": if is_scenario {
-            json!({"path": input.display().to_string(), "sha256": output::sha256_hex(&scenario.scenario_text), "file": scenario.file})
-        } else {
-            json!({"default": scenario.file})
-        },
-        "model": {
-            "path": label,
-            "sha256": model_sha256,
-            "numbers_sha256": model::numbers_sha256(&scenario.model_text),
-            "file": scenario.model.file,
-        },
-        "t_end_ms": t_end,
-        "start": match &scenario.file.start {
-            Some(s) => json!({"kind": "settled", "procedure": s.procedure}),
-            None => json!({"kind": "rest", "alpha0_deg": scenario.file.alpha0_deg, "beta0_deg": scenario.file.beta0_deg,
-                "rule": "every neuron at its leak reversal with steady gates, the leg at rest; each pair's moduli at the stationary pair of the nearer end position"}),
-        },
-        "initial_moduli_mN_per_mm2": k0.map(|k| json!({"k_pro": k.k_protractor, "k_ret": k.k_retractor, "k_lev": k.k_levator, "k_dep": k.k_depressor})),
-        "commands": scenario.file.commands,
-        "commands_after_t_end_ignored": ignored,
-        "trigger_switch_count": outcome.trigger_switch_count,
-        "trigger_switches": outcome.trigger_changes.iter().map(|&(t, on)| json!({"t_ms": t, "on": on})).collect::<Vec<_>>(),
-        "switches": switches,
-        "output_step_ms": dt,
-        "spike_onsets": onsets,
-        "solver": solver_block(options, partition.as_ref()),
-        "kisao": output::kisao(options),
-        "solver_stats": outcome.stats,
-        "solver_stats_per_instance": outcome.instances,
-        "solver_warnings": outcome.warning_count,
-        "solver_warnings_first": outcome.warnings,
-        "wall_time_s": wall,
-        "timing": outcome.timing,
-        "spike_counts": MOTONEURONS.iter().enumerate().map(|(i, n)| (n.to_string(), spike_counts[i])).collect::<std::collections::BTreeMap<_, _>>(),
-        "metrics_after_ms": metrics::SKIP_MS,
-        "metrics": m,
-        // Without a complete cycle there is nothing to judge (no NaN rows).
-        "targets": if m.get("step_period_ms").is_some_and(|s| s.n > 0) { json!(targets) } else { json!([]) },
-        "targets_judged": with_metrics && m.get("step_period_ms").is_some_and(|s| s.n > 0),
-    });
-    output::set::write_record(out, "run.json", run_json)
-        .with_context(|| format!("writing {}", shown.join("run.json").display()))?;
-
-    let text = summary_text(
-        &format!(
-            "{} ms of {} in {wall:.2} s wall time ({} steps, {} spikes, {} trigger switches)",
-            t_end,
-            scenario.file.name,
-            outcome.stats.steps,
-            spike_counts.iter().sum::<usize>(),
-            outcome.trigger_switch_count
-        ),
-        t_end,
-        with_metrics.then_some(&m),
-        &targets,
-    );
-    Ok(RunDone {
-        targets,
-        wall_s: wall,
-        text,
-        model_sha256,
-        model_label: label,
-        integration: integration_name(partition.is_some()),
-        stats: outcome.stats,
-        spike_counts,
-        t_end_ms: t_end,
-        metrics: m,
-    })
+    pub metrics: metrics::Metrics,
 }

@@ -1,4 +1,4 @@
-//! Gating and rate functions of the three neuron types, as pure functions.
+//! Gating and rate functions of the neuron kinds, as pure functions.
 //!
 //! The paper gives only the neuron types (Hodgkin–Huxley type; nonspiking
 //! CPG neurons and interneurons with a persistent sodium current; spiking
