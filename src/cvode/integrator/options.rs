@@ -1,0 +1,301 @@
+//! What an integrator is asked for (method, iteration, linear solver, tolerances, limits) and what it reports (status, statistics).
+
+#[allow(unused_imports)]
+use super::*;
+
+/// Linear multistep method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Backward differentiation formulas (orders 1–5): the choice for stiff systems.
+    Bdf,
+    /// Adams–Moulton (orders 1–12): the choice for nonstiff systems.
+    Adams,
+}
+
+/// How CVODE solves the implicit equation of each step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum Nonlinear {
+    /// Newton iteration with a linear solver ([`LinearSolverKind`]); needed
+    /// where the problem is stiff.
+    Newton,
+    /// Fixed-point (functional) iteration, no Jacobian, no linear algebra;
+    /// `anderson` previous iterates are kept for Anderson acceleration
+    /// (0: plain). Converges only while the step is below the stiff limit.
+    FixedPoint { anderson: usize },
+}
+
+/// The direct linear solver behind Newton iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LinearSolverKind {
+    /// Dense LU (SUNLinSol_Dense).
+    Dense,
+    /// Sparse LU on the Jacobian's pattern (SUNLinSol_KLU); needs an analytic Jacobian.
+    Klu,
+}
+
+/// Where the Newton iteration's Jacobian comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JacobianSource {
+    /// CVODE's difference quotients (dense solver only).
+    FiniteDifference,
+    /// The problem's own [`OdeProblem::jacobian`].
+    Analytic,
+}
+
+impl Method {
+    pub(super) fn lmm(self) -> c_int {
+        match self {
+            Self::Bdf => sys::CV_BDF,
+            Self::Adams => sys::CV_ADAMS,
+        }
+    }
+}
+
+/// Absolute tolerance: one value for all components, one per component, or
+/// one per unit of the components ([`OdeProblem::component_units`]), so that
+/// states of different scales (mV and gates) get tolerances of their own.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(untagged)]
+pub enum AbsTol {
+    Scalar(f64),
+    PerComponent(Vec<f64>),
+    ByUnit(std::collections::BTreeMap<String, f64>),
+}
+
+impl AbsTol {
+    /// The value per component, where the tolerance depends on the component.
+    pub(super) fn resolve(&self, units: Option<&[&str]>) -> Result<Option<Vec<f64>>, CvodeError> {
+        match self {
+            AbsTol::Scalar(_) => Ok(None),
+            AbsTol::PerComponent(v) => Ok(Some(v.clone())),
+            AbsTol::ByUnit(map) => {
+                let units = units.ok_or(CvodeError::InvalidOption {
+                    name: "atol",
+                    rule: "per unit needs a problem that names its components' units",
+                    value: format!("{map:?}"),
+                })?;
+                units
+                    .iter()
+                    .map(|u| {
+                        map.get(*u)
+                            .copied()
+                            .ok_or_else(|| CvodeError::InvalidOption {
+                                name: "atol",
+                                rule: "needs a value for every unit of the state",
+                                value: format!(
+                                    "no value for \"{u}\" (given: {})",
+                                    map.keys().cloned().collect::<Vec<_>>().join(", ")
+                                ),
+                            })
+                    })
+                    .collect::<Result<Vec<_>, _>>()
+                    .map(Some)
+            }
+        }
+    }
+}
+
+/// Integrator settings. Times are in the caller's unit (stickleg uses ms).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    pub method: Method,
+    pub rtol: f64,
+    pub atol: AbsTol,
+    /// Maximum internal steps per call to [`Integrator::advance`].
+    pub max_steps: i64,
+    /// Upper bound on the internal step size; `None` leaves CVODE's default (∞).
+    pub max_step: Option<f64>,
+    /// First step size; `None` lets CVODE estimate it.
+    pub init_step: Option<f64>,
+    /// Per root function: +1 rising only, −1 falling only, 0 both.
+    pub root_directions: Option<Vec<i32>>,
+    /// Relative change of γ = h·β₀ that triggers a new linear-solver setup
+    /// (`CVodeSetDeltaGammaMaxLSetup`; CVODE's default 0.3 when `None`).
+    pub delta_gamma_max_lsetup: Option<f64>,
+    pub nonlinear: Nonlinear,
+    /// Used by Newton iteration only.
+    pub linear_solver: LinearSolverKind,
+    /// Used by Newton iteration only; KLU needs `Analytic`.
+    pub jacobian: JacobianSource,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            method: Method::Bdf,
+            rtol: 1e-6,
+            atol: AbsTol::Scalar(1e-8),
+            max_steps: 100_000,
+            max_step: None,
+            init_step: None,
+            root_directions: None,
+            delta_gamma_max_lsetup: None,
+            nonlinear: Nonlinear::Newton,
+            linear_solver: LinearSolverKind::Dense,
+            jacobian: JacobianSource::FiniteDifference,
+        }
+    }
+}
+
+impl Options {
+    /// These options with rtol and every absolute tolerance times `f`.
+    pub fn scaled(&self, f: f64) -> Options {
+        let atol = match &self.atol {
+            AbsTol::Scalar(a) => AbsTol::Scalar(a * f),
+            AbsTol::PerComponent(v) => AbsTol::PerComponent(v.iter().map(|a| a * f).collect()),
+            AbsTol::ByUnit(m) => {
+                AbsTol::ByUnit(m.iter().map(|(u, a)| (u.clone(), a * f)).collect())
+            }
+        };
+        Options {
+            rtol: self.rtol * f,
+            atol,
+            ..self.clone()
+        }
+    }
+
+    /// Checks every option before CVODE sees it (CVODE would accept some
+    /// nonsense, e.g. a NaN tolerance, and fail much later and obscurely).
+    pub fn validate(&self, dim: usize, n_roots: usize) -> Result<(), CvodeError> {
+        let bad = |name, rule, value: String| Err(CvodeError::InvalidOption { name, rule, value });
+        if !(self.rtol.is_finite() && self.rtol > 0.0) {
+            return bad("rtol", "must be finite and > 0", self.rtol.to_string());
+        }
+        match &self.atol {
+            AbsTol::Scalar(a) => {
+                if !(a.is_finite() && *a >= 0.0) {
+                    return bad("atol", "must be finite and >= 0", a.to_string());
+                }
+            }
+            AbsTol::ByUnit(map) => {
+                if let Some((u, a)) = map.iter().find(|(_, a)| !(a.is_finite() && **a >= 0.0)) {
+                    return bad(
+                        "atol",
+                        "every unit's value must be finite and >= 0",
+                        format!("{a} for \"{u}\""),
+                    );
+                }
+            }
+            AbsTol::PerComponent(v) => {
+                if v.len() != dim {
+                    return bad(
+                        "atol",
+                        "needs one value per state component",
+                        format!("{} values for {dim} states", v.len()),
+                    );
+                }
+                if let Some((i, a)) = v
+                    .iter()
+                    .enumerate()
+                    .find(|(_, a)| !(a.is_finite() && **a >= 0.0))
+                {
+                    return bad(
+                        "atol",
+                        "every component must be finite and >= 0",
+                        format!("{a} at index {i}"),
+                    );
+                }
+            }
+        }
+        if self.max_steps <= 0 {
+            return bad("max_steps", "must be > 0", self.max_steps.to_string());
+        }
+        for (name, value) in [
+            ("max_step", self.max_step),
+            ("init_step", self.init_step),
+            ("delta_gamma_max_lsetup", self.delta_gamma_max_lsetup),
+        ] {
+            if let Some(h) = value {
+                if !(h.is_finite() && h > 0.0) {
+                    return bad(name, "must be finite and > 0", h.to_string());
+                }
+            }
+        }
+        if self.nonlinear == Nonlinear::Newton
+            && self.linear_solver == LinearSolverKind::Klu
+            && self.jacobian != JacobianSource::Analytic
+        {
+            return bad(
+                "jacobian",
+                "KLU needs the analytic Jacobian (it has no difference quotients)",
+                "finite_difference".into(),
+            );
+        }
+        if let Nonlinear::FixedPoint { anderson } = self.nonlinear {
+            if anderson > dim {
+                return bad(
+                    "anderson",
+                    "must not exceed the number of states",
+                    format!("{anderson} for {dim} states"),
+                );
+            }
+        }
+        if let Some(dirs) = &self.root_directions {
+            if dirs.len() != n_roots {
+                return bad(
+                    "root_directions",
+                    "needs one entry per root function",
+                    format!("{} for {n_roots}", dirs.len()),
+                );
+            }
+            if let Some(d) = dirs.iter().find(|d| !(-1..=1).contains(*d)) {
+                return bad(
+                    "root_directions",
+                    "entries must be -1, 0 or +1",
+                    d.to_string(),
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Why [`Integrator::advance`] returned.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Status {
+    /// Reached the requested output time.
+    Tout,
+    /// Reached the stop time set with [`Integrator::set_stop_time`].
+    Stop,
+    /// A root was found; per root function: +1 rising, −1 falling, 0 none.
+    Root(Vec<i32>),
+}
+
+/// CVODE's work counters, cumulative since the integrator was created.
+/// CVODE resets its own counters at every ReInit; the wrapper carries them over.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Stats {
+    pub steps: i64,
+    pub rhs_evals: i64,
+    /// RHS evaluations spent on finite-difference Jacobians.
+    pub rhs_evals_jacobian: i64,
+    pub jac_evals: i64,
+    pub lin_solv_setups: i64,
+    pub err_test_fails: i64,
+    pub nonlin_iters: i64,
+    pub nonlin_conv_fails: i64,
+    pub root_evals: i64,
+    pub reinits: i64,
+}
+
+impl std::ops::Add for Stats {
+    type Output = Stats;
+    fn add(self, o: Stats) -> Stats {
+        Stats {
+            steps: self.steps + o.steps,
+            rhs_evals: self.rhs_evals + o.rhs_evals,
+            rhs_evals_jacobian: self.rhs_evals_jacobian + o.rhs_evals_jacobian,
+            jac_evals: self.jac_evals + o.jac_evals,
+            lin_solv_setups: self.lin_solv_setups + o.lin_solv_setups,
+            err_test_fails: self.err_test_fails + o.err_test_fails,
+            nonlin_iters: self.nonlin_iters + o.nonlin_iters,
+            nonlin_conv_fails: self.nonlin_conv_fails + o.nonlin_conv_fails,
+            root_evals: self.root_evals + o.root_evals,
+            reinits: self.reinits + o.reinits,
+        }
+    }
+}

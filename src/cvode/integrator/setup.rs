@@ -1,0 +1,296 @@
+//! Setting an integrator up: checking the inputs, choosing the Jacobian,
+//! the nonlinear and linear solvers, and handing CVODE every option.
+
+#[allow(unused_imports)]
+use super::*;
+
+/// The solvers a setup uses: CVODE's fixed-point solver, or a matrix and a
+/// linear solver for Newton's method.
+type Solvers = (
+    Option<NonlinearSolver>,
+    Option<Matrix>,
+    Option<LinearSolver>,
+);
+
+/// Refuses an empty state, a wrong-sized or non-finite start and a
+/// non-finite start time.
+fn check_start(
+    dim: usize,
+    n_roots: usize,
+    t0: f64,
+    y0: &[f64],
+    options: &Options,
+) -> Result<(), CvodeError> {
+    // An empty state would hand CVODE (and the callbacks' slices) a null
+    // data pointer.
+    if dim == 0 {
+        return Err(CvodeError::InvalidOption {
+            name: "dim",
+            rule: "must be at least 1 (a problem with no state has nothing to integrate)",
+            value: "0".into(),
+        });
+    }
+    options.validate(dim, n_roots)?;
+    if y0.len() != dim {
+        return Err(CvodeError::InvalidOption {
+            name: "y0",
+            rule: "must have one value per state component",
+            value: format!("{} values for {dim} states", y0.len()),
+        });
+    }
+    if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
+        return Err(CvodeError::InvalidOption {
+            name: "y0",
+            rule: "must be finite",
+            value: format!("{} at index {i}", y0[i]),
+        });
+    }
+    if !t0.is_finite() {
+        return Err(CvodeError::InvalidOption {
+            name: "t0",
+            rule: "must be finite",
+            value: t0.to_string(),
+        });
+    }
+
+    Ok(())
+}
+
+/// The analytic Jacobian's storage when `options` ask for it, after
+/// checking the problem's pattern.
+fn jacobian_data<P: OdeProblem>(
+    problem: &P,
+    dim: usize,
+    options: &Options,
+) -> Result<Option<JacobianData>, CvodeError> {
+    let analytic =
+        options.nonlinear == Nonlinear::Newton && options.jacobian == JacobianSource::Analytic;
+    let jacobian = match (analytic, problem.jacobian_pattern()) {
+        (false, _) => None,
+        (true, Some(p)) => {
+            if p.major_dim() != dim || p.minor_dim() != dim {
+                return Err(CvodeError::InvalidOption {
+                    name: "jacobian_pattern",
+                    rule: "must be square with one row and column per state",
+                    value: format!("{} x {} for {dim} states", p.minor_dim(), p.major_dim()),
+                });
+            }
+            if let Some(i) = (0..dim).find(|&i| p.lane(i).binary_search(&i).is_err()) {
+                return Err(CvodeError::InvalidOption {
+                    name: "jacobian_pattern",
+                    rule: "must hold the whole diagonal",
+                    value: format!("no entry ({i}, {i})"),
+                });
+            }
+            Some(JacobianData::new(
+                p,
+                options.linear_solver == LinearSolverKind::Klu,
+            ))
+        }
+        (true, None) => {
+            return Err(CvodeError::InvalidOption {
+                name: "jacobian",
+                rule: "analytic needs a problem with a Jacobian",
+                value: "analytic".into(),
+            });
+        }
+    };
+
+    Ok(jacobian)
+}
+
+/// The absolute tolerance per component, if not one scalar.
+fn per_component_atol<P: OdeProblem>(
+    problem: &P,
+    dim: usize,
+    options: &Options,
+) -> Result<Option<Vec<f64>>, CvodeError> {
+    let per_component = options.atol.resolve(problem.component_units())?;
+    if let Some(v) = &per_component {
+        if v.len() != dim {
+            return Err(CvodeError::InvalidOption {
+                name: "atol",
+                rule: "needs one value per state component",
+                value: format!("{} values for {dim} states", v.len()),
+            });
+        }
+    }
+
+    Ok(per_component)
+}
+
+fn solvers(
+    ctx: &Context,
+    y: &Vector,
+    dim: usize,
+    jacobian: &Option<JacobianData>,
+    options: &Options,
+) -> Result<Solvers, CvodeError> {
+    let (nonlin, matrix, linsol) = match options.nonlinear {
+        Nonlinear::FixedPoint { anderson } => (
+            Some(NonlinearSolver::fixed_point(&ctx, &y, anderson)?),
+            None,
+            None,
+        ),
+        Nonlinear::Newton => {
+            let matrix = match &jacobian {
+                Some(j) if j.sparse => Matrix::sparse_csc(&ctx, dim, j.values.len())?,
+                _ => Matrix::dense(&ctx, dim)?,
+            };
+            let linsol = match options.linear_solver {
+                LinearSolverKind::Dense => LinearSolver::dense(&ctx, &y, &matrix)?,
+                LinearSolverKind::Klu => LinearSolver::klu(&ctx, &y, &matrix)?,
+            };
+            (None, Some(matrix), Some(linsol))
+        }
+    };
+    Ok((nonlin, matrix, linsol))
+}
+
+impl<P: OdeProblem> Integrator<P> {
+    /// Sets up CVODE at (t0, y0) with the method, nonlinear solver, linear
+    /// solver and Jacobian that `options` name.
+    pub fn new(problem: P, t0: f64, y0: &[f64], options: &Options) -> Result<Self, CvodeError> {
+        let dim = problem.dim();
+        let n_roots = problem.n_roots();
+        check_start(dim, n_roots, t0, y0, options)?;
+        let jacobian = jacobian_data(&problem, dim, options)?;
+        let per_component = per_component_atol(&problem, dim, options)?;
+        let ctx = Context::new()?;
+        let mut y = Vector::from_slice(&ctx, y0)?;
+        y.enable_fused_ops()?;
+        let dky = Vector::new(&ctx, dim)?;
+        let (nonlin, matrix, linsol) = solvers(&ctx, &y, dim, &jacobian, options)?;
+        let mem = CvodeMem::new(&ctx, options.method.lmm())?;
+        let data = Pinned::new(UserData {
+            problem,
+            dim,
+            n_roots,
+            failure: None,
+            messages: Default::default(),
+            warnings: Vec::new(),
+            jacobian,
+        });
+        let mut this = Self {
+            mem,
+            _nonlin: nonlin,
+            linsol,
+            matrix,
+            y,
+            dky,
+            _abstol: None,
+            data,
+            ctx,
+            t: t0,
+            reinits: 0,
+            carried: Stats::default(),
+            poisoned: false,
+        };
+
+        this.configure(t0, options, per_component)?;
+        this.configure_solvers(options, n_roots)?;
+        Ok(this)
+    }
+
+    /// The error handler, the right-hand side, the user data and the
+    /// tolerances.
+    fn configure(
+        &mut self,
+        t0: f64,
+        options: &Options,
+        per_component: Option<Vec<f64>>,
+    ) -> Result<(), CvodeError> {
+        let this = self;
+        let raw = this.mem.raw();
+        let ud = this.data.as_ptr() as *mut c_void;
+        // SAFETY: `raw` is a live CVODE block; `ud` outlives it (drop order);
+        // the handler only appends to the user data's message lists.
+        unsafe {
+            this.check(
+                "CVodeSetErrHandlerFn",
+                sys::CVodeSetErrHandlerFn(raw, Some(error_handler::<P>), ud),
+            )?;
+            this.check(
+                "CVodeInit",
+                sys::CVodeInit(raw, Some(rhs_trampoline::<P>), t0, this.y.raw()),
+            )?;
+            this.check("CVodeSetUserData", sys::CVodeSetUserData(raw, ud))?;
+            match (&options.atol, per_component) {
+                (AbsTol::Scalar(a), _) => this.check(
+                    "CVodeSStolerances",
+                    sys::CVodeSStolerances(raw, options.rtol, *a),
+                )?,
+                (_, Some(v)) => {
+                    let abstol = Vector::from_slice(&this.ctx, &v)?;
+                    this.check(
+                        "CVodeSVtolerances",
+                        sys::CVodeSVtolerances(raw, options.rtol, abstol.raw()),
+                    )?;
+                    this._abstol = Some(abstol);
+                }
+                (_, None) => unreachable!("resolve gives values for every non-scalar tolerance"),
+            }
+        }
+        Ok(())
+    }
+
+    /// The linear and nonlinear solvers, the step limits and the roots.
+    fn configure_solvers(&mut self, options: &Options, n_roots: usize) -> Result<(), CvodeError> {
+        let this = self;
+        let raw = this.mem.raw();
+        let has_jacobian = this.data.get().jacobian.is_some();
+        // SAFETY: `raw` is a live CVODE block owning none of the solvers,
+        // matrices or arrays handed to it here, which `this` keeps alive
+        // at least as long.
+        unsafe {
+            if let (Some(ls), Some(m)) = (&this.linsol, &this.matrix) {
+                this.check(
+                    "CVodeSetLinearSolver",
+                    sys::CVodeSetLinearSolver(raw, ls.raw(), m.raw()),
+                )?;
+                if has_jacobian {
+                    this.check(
+                        "CVodeSetJacFn",
+                        sys::CVodeSetJacFn(raw, Some(jacobian_trampoline::<P>)),
+                    )?;
+                }
+            }
+            if let Some(nls) = &this._nonlin {
+                this.check(
+                    "CVodeSetNonlinearSolver",
+                    sys::CVodeSetNonlinearSolver(raw, nls.raw()),
+                )?;
+            }
+            this.check(
+                "CVodeSetMaxNumSteps",
+                sys::CVodeSetMaxNumSteps(raw, options.max_steps as c_long),
+            )?;
+            if let Some(h) = options.max_step {
+                this.check("CVodeSetMaxStep", sys::CVodeSetMaxStep(raw, h))?;
+            }
+            if let Some(h) = options.init_step {
+                this.check("CVodeSetInitStep", sys::CVodeSetInitStep(raw, h))?;
+            }
+            if let Some(d) = options.delta_gamma_max_lsetup {
+                this.check(
+                    "CVodeSetDeltaGammaMaxLSetup",
+                    sys::CVodeSetDeltaGammaMaxLSetup(raw, d),
+                )?;
+            }
+            if n_roots > 0 {
+                this.check(
+                    "CVodeRootInit",
+                    sys::CVodeRootInit(raw, n_roots as c_int, Some(root_trampoline::<P>)),
+                )?;
+                if let Some(dirs) = &options.root_directions {
+                    let mut dirs: Vec<c_int> = dirs.iter().map(|&d| d as c_int).collect();
+                    this.check(
+                        "CVodeSetRootDirection",
+                        sys::CVodeSetRootDirection(raw, dirs.as_mut_ptr()),
+                    )?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
