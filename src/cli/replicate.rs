@@ -187,15 +187,40 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     add_readings_to_findings(&mut lines, &sweeps, &leg_model, &sweep_options)?;
     lines.extend(cpg_lines(&traces, &runs));
     lines.extend(phase_lines(&phase_rows));
-    let report = report(
-        &lines,
-        &sweeps,
-        &runs,
-        &figures,
-        &run_options,
-        &sweep_options,
-        started.elapsed().as_secs_f64(),
-    );
+    let solver_words = |o: &cvode::Options| {
+        format!(
+            "{}; rtol {:e}, atol {}",
+            output::SolverSetup::describe(o),
+            o.rtol,
+            crate::cli::atol_value(&o.atol)
+        )
+    };
+    let first = &runs[0];
+    let report = output::report::render(&output::report::Report {
+        targets: &lines,
+        sweeps: &sweeps,
+        runs: runs
+            .iter()
+            .map(|r| output::report::ReportRun {
+                name: r.name,
+                what: r.what,
+                t_end_ms: r.done.t_end_ms,
+                wall_s: r.done.wall_s,
+                stats: r.done.stats,
+                spike_counts: r.done.spike_counts,
+            })
+            .collect(),
+        figures: &figures,
+        model_label: &first.done.model_label,
+        model_sha256: &first.done.model_sha256,
+        model_text: &first.scenario.model_text,
+        integration: first.done.integration,
+        run_solver: solver_words(&run_options),
+        sweep_solver: solver_words(&sweep_options),
+        trace_dt_ms: TRACE_DT_MS,
+        sweep_dt_ms: SWEEP_DT_MS,
+        total_s: started.elapsed().as_secs_f64(),
+    });
     output::write_file(&out.join("REPORT.md"), report.as_bytes())
         .with_context(|| format!("writing {}", shown.join("REPORT.md").display()))?;
     // The scenario folders' sets must hold together before the whole is
@@ -220,7 +245,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     commit_out(staging)?;
     let text = summary(&lines, &figures, &shown, started.elapsed().as_secs_f64());
     print_stdout(&text)?;
-    let fail = Tally::of(&lines).fail;
+    let fail = output::report::Tally::of(&lines).fail;
     if fail > 0 {
         return Err(CliError::Mismatch(format!(
             "{fail} target{} fail (REPORT.md lists them)",
@@ -260,7 +285,7 @@ fn summary(lines: &[Line], figures: &[(String, String)], shown: &Path, wall_s: f
     let mut text = format!(
         "replicated in {:.1} s: {}\n",
         wall_s,
-        Tally::of(lines).sentence()
+        output::report::Tally::of(lines).sentence()
     );
     for l in lines
         .iter()
@@ -283,38 +308,6 @@ fn summary(lines: &[Line], figures: &[(String, String)], shown: &Path, wall_s: f
         shown.display()
     ));
     text
-}
-
-/// How many targets got each verdict.
-struct Tally {
-    pass: usize,
-    fail: usize,
-    finding: usize,
-    reported: usize,
-}
-
-impl Tally {
-    fn of(lines: &[Line]) -> Tally {
-        let n = |v: Verdict| lines.iter().filter(|l| l.verdict == v).count();
-        Tally {
-            pass: n(Verdict::Pass),
-            fail: n(Verdict::Fail),
-            finding: n(Verdict::Finding),
-            reported: n(Verdict::Reported),
-        }
-    }
-
-    fn sentence(&self) -> String {
-        format!(
-            "{} of {} targets pass, {} fail, {} finding{} about the paper; {} reported",
-            self.pass,
-            self.pass + self.fail + self.finding,
-            self.fail,
-            self.finding,
-            if self.finding == 1 { "" } else { "s" },
-            self.reported
-        )
-    }
 }
 
 /// A scenario of [`SCENARIOS`]: name, what it shows, the loaded file, its path.
@@ -670,173 +663,4 @@ fn phase_lines(rows: &[PhaseRow]) -> Vec<Line> {
             ));
     }
     lines
-}
-
-fn md_escape(s: &str) -> String {
-    s.replace('|', "\\|")
-}
-
-/// Counts the model file's parameters by provenance and lists the
-/// calibrated ones with their procedure.
-fn provenance(model_text: &str) -> String {
-    fn walk(v: &serde_json::Value, path: &str, out: &mut Vec<(String, String, String)>) {
-        match v {
-            serde_json::Value::Object(m) => {
-                if let (Some(p), Some(s)) = (
-                    m.get("provenance").and_then(|p| p.as_str()),
-                    m.get("source").and_then(|s| s.as_str()),
-                ) {
-                    if m.contains_key("value") {
-                        out.push((path.to_string(), p.to_string(), s.to_string()));
-                        return;
-                    }
-                }
-                for (k, x) in m {
-                    walk(x, &format!("{path}.{k}"), out);
-                }
-            }
-            serde_json::Value::Array(a) => {
-                for (i, x) in a.iter().enumerate() {
-                    let name = x
-                        .get("name")
-                        .and_then(|n| n.as_str())
-                        .map_or(i.to_string(), str::to_string);
-                    walk(x, &format!("{path}[{name}]"), out);
-                }
-            }
-            _ => {}
-        }
-    }
-    let Ok(v) = serde_json::from_str::<serde_json::Value>(model_text) else {
-        return "(model file unreadable)\n".into();
-    };
-    let mut params = Vec::new();
-    walk(&v, "", &mut params);
-    let mut s = String::from("| provenance | parameters | meaning |\n|---|---|---|\n");
-    for (p, meaning) in [
-        ("paper", "printed in the paper (equation or page in the model file)"),
-        ("inferred", "follows from the authors' related work or the paper's logic"),
-        ("calibrated", "set by `stickleg calibrate` against the behaviour the paper states (rhythm, switching)"),
-        ("guessed", "a starting value: not in the paper, not calibrated"),
-    ] {
-        s.push_str(&format!("| {p} | {} | {meaning} |\n", params.iter().filter(|x| x.1 == p).count()));
-    }
-    s.push_str("\nCalibrated parameters:\n\n");
-    for (path, _, source) in params.iter().filter(|x| x.1 == "calibrated") {
-        s.push_str(&format!(
-            "- `{}`: {}\n",
-            path.trim_start_matches('.'),
-            md_escape(source)
-        ));
-    }
-    s.push_str(
-        "\nThe mechanics, muscle and coupling constants are the paper's; the neuron and synapse \
-         parameters are not published and are guessed or calibrated. Every value's source is in `models/leg.json`.\n",
-    );
-    s
-}
-
-#[allow(clippy::too_many_arguments)]
-fn report(
-    lines: &[Line],
-    sweeps: &[SweepResult],
-    runs: &[ScenarioRun],
-    figures: &[(String, String)],
-    run_options: &cvode::Options,
-    sweep_options: &cvode::Options,
-    total_s: f64,
-) -> String {
-    let tally = Tally::of(lines);
-    let first = &runs[0].done;
-    let mut s = format!(
-        "# stickleg replication report\n\n\
-         Tóth, Knops & Daun-Gruhn (2012), J Neurophysiol 107:3267, reproduced by stickleg {} on SUNDIALS {}.\n\
-         Model `{}` (sha256 `{}`). Total time {total_s:.1} s.\n\n\
-         **{}**. A *finding* is a claim of the paper that its own printed numbers do not meet (a fact about the paper, not a failure of stickleg); *reported* rows have no pass/fail rule or a criterion the project set itself.\n\n",
-        env!("CARGO_PKG_VERSION"),
-        cvode::sundials_version(),
-        first.model_label,
-        first.model_sha256,
-        tally.sentence(),
-    );
-    s.push_str("## Figures\n\n");
-    for (name, caption) in figures {
-        s.push_str(&format!(
-            "- [{name}.png]({name}.png) ([svg]({name}.svg)): {caption}\n"
-        ));
-    }
-    s.push_str("\n## Targets\n\nStep metrics are means over the cycles after the first second (and one step after each command).\n\n");
-    s.push_str(
-        "| figure | target | paper / required | stickleg | result |\n|---|---|---|---|---|\n",
-    );
-    for l in lines {
-        let result = match l.verdict {
-            Verdict::Fail => "**FAIL**",
-            Verdict::Finding => "**finding**",
-            v => v.label(),
-        };
-        s.push_str(&format!(
-            "| {} | {} | {} | {} | {result} |\n",
-            l.paper,
-            md_escape(&l.name),
-            md_escape(&l.requirement),
-            md_escape(&l.shown)
-        ));
-    }
-    s.push_str("\n## Provenance\n\n");
-    s.push_str(&provenance(&runs[0].scenario.model_text));
-    s.push_str(&format!(
-        "\n## Solver\n\nCVODE (KISAO:0000019); scenarios integrated {}.\n\n\
-         - scenarios: {}; rtol {:e}, atol {}; output every {TRACE_DT_MS} ms, spike onsets and the β = 38° trigger located by root finding, CVodeReInit at every discontinuity\n\
-         - sweeps: {}; rtol {:e}, atol {}; output every {SWEEP_DT_MS} ms\n\n",
-        first.integration,
-        crate::output::SolverSetup::describe(run_options),
-        run_options.rtol,
-        crate::cli::atol_value(&run_options.atol),
-        crate::output::SolverSetup::describe(sweep_options),
-        sweep_options.rtol,
-        crate::cli::atol_value(&sweep_options.atol),
-    ));
-    s.push_str("| run | simulated [ms] | wall [s] | steps | RHS evals | Jacobian evals | LS setups | error-test fails | root evals | ReInits | spikes |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
-    for r in sweeps {
-        let st = &r.stats;
-        s.push_str(&format!(
-            "| sweep {} | {} | | {} | {} | {} | {} | {} | {} | | |\n",
-            r.spec.kind.name(),
-            r.spec.t_sw_ms,
-            st.steps,
-            st.rhs_evals,
-            st.jac_evals,
-            st.lin_solv_setups,
-            st.err_test_fails,
-            st.root_evals
-        ));
-    }
-    for run in runs {
-        let st = &run.done.stats;
-        let spikes: usize = run.done.spike_counts.iter().sum();
-        s.push_str(&format!(
-            "| {} ({}) | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {spikes} |\n",
-            run.name,
-            run.what,
-            run.done.t_end_ms,
-            run.done.wall_s,
-            st.steps,
-            st.rhs_evals,
-            st.jac_evals,
-            st.lin_solv_setups,
-            st.err_test_fails,
-            st.root_evals,
-            st.reinits
-        ));
-    }
-    s.push_str(
-        "\nWall times are those of this run; the scenarios ran side by side (`--jobs`), so each shared the machine.\n\n\
-         ## Data\n\n\
-         - `sweeps/`: `sweep_*.csv` (t_ms, angle_deg, velocity_deg_per_s, acceleration_deg_per_s2) and `sweeps.json`\n\
-         - `phases/`: `phases.csv` and `phases.json`, the switch at several phases of the step (as `stickleg phases` writes them)\n\
-         - `<scenario>/`: `trace.csv` (every state, the moduli, forces and trigger), `spikes.csv` (neuron,t_ms), `run.json` (settings, KiSAO terms, statistics, metrics, targets)\n\n\
-         Check another integrator against these files with `stickleg compare` (see the README).\n",
-    );
-    s
 }

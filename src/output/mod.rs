@@ -4,6 +4,7 @@ pub mod atomic;
 pub mod compare;
 pub mod figures;
 pub mod paper;
+pub mod report;
 pub mod set;
 pub mod table;
 pub mod trace;
