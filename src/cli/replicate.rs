@@ -25,6 +25,14 @@ use crate::sim::sweep::{Moduli, SweepKind, SweepResult};
 use crate::sim::switching::{self, PhaseRow};
 use crate::sim::target::{target, Target, Verdict};
 
+mod lines;
+#[allow(unused_imports)]
+pub use lines::*;
+
+mod runs;
+#[allow(unused_imports)]
+pub use runs::*;
+
 #[derive(Debug, clap::Args)]
 pub struct ReplicateArgs {
     /// Folder for the figures, REPORT.md and the data of every run.
@@ -79,26 +87,22 @@ const PAPER_WALL_S: f64 = 10.7;
 /// figure or scenario it belongs to.
 type Line = Target;
 
-/// A replication line: `id` unique in replicate.json, `figure` the figure
-/// or scenario, `name` the claim, `requirement` what the paper says.
-fn line(
-    id: String,
-    figure: String,
-    name: String,
-    requirement: String,
-    shown: String,
-    verdict: Verdict,
-) -> Target {
-    target(id, name, shown, requirement, false)
-        .in_paper(figure)
-        .with_verdict(verdict)
-}
-
 struct ScenarioRun {
     name: &'static str,
     what: &'static str,
     scenario: Scenario,
     done: RunDone,
+}
+
+/// Where a replication writes and how it integrates.
+struct Job {
+    /// The staging folder, and the name messages give it.
+    out: PathBuf,
+    shown: PathBuf,
+    run_options: cvode::Options,
+    partition: Option<crate::sim::closed_loop::PartitionOptions>,
+    sweep_options: cvode::Options,
+    bar: ProgressBar,
 }
 
 pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
@@ -111,126 +115,55 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     let sweep_options = args.solver.options(&SWEEP_DEFAULTS)?;
     let scenarios = load_scenarios(&args.models)?;
     let staging = begin_out(&args.out)?;
-    let out = staging.dir().to_path_buf();
-    let shown = args.out.clone();
-
     // The phase study's runs: a reference run and one per phase, each
     // direction (their length is known only roughly before they start).
     let phase_ms = 2.0 * (SETTLE_MS + 600.0 + args.phases as f64 * (SETTLE_MS + 250.0 + AFTER_MS));
     let total_ms: f64 = scenarios.iter().map(|s| s.2.file.t_end_ms).sum::<f64>()
         + if args.phases > 0 { phase_ms } else { 0.0 };
-    let bar = progress_bar(args.quiet, total_ms);
+    let job = Job {
+        out: staging.dir().to_path_buf(),
+        shown: args.out.clone(),
+        run_options,
+        partition,
+        sweep_options,
+        bar: progress_bar(args.quiet, total_ms),
+    };
 
     // Fig. 5 and its LD counterpart.
-    bar.set_message("sweeps");
-    let sweep_dir = prepare_out_dir(&out.join("sweeps"))?;
-    let (leg_model, leg_label) = {
-        let p = &scenarios[0].2;
-        (
-            p.model.clone(),
-            p.model_path
-                .as_ref()
-                .map_or("built-in".into(), |p| p.display().to_string()),
-        )
-    };
-    let sweeps = super::sweep::execute(
-        &leg_model,
-        &leg_label,
-        Moduli::Printed,
-        SWEEP_DT_MS,
-        &sweep_options,
-        &sweep_dir,
-    )?;
-
+    let leg_model = scenarios[0].2.model.clone();
+    let sweeps = sweeps(&job, &scenarios[0].2)?;
     // The scenarios, `--jobs` at a time; each reports its simulated time.
     let settings = RunSettings {
         t_end: 0.0,
         dt: TRACE_DT_MS,
         onsets: OnsetDetection::Roots,
-        options: run_options.clone(),
-        partition: partition.clone(),
+        options: job.run_options.clone(),
+        partition: job.partition.clone(),
         metrics: true,
     };
-    let runs = run_scenarios(scenarios, &settings, args.jobs, &out, &shown, &bar)?;
+    let runs = run_scenarios(
+        scenarios, &settings, args.jobs, &job.out, &job.shown, &job.bar,
+    )?;
+    let phase_rows = phases(&job, &runs[0].scenario, args.phases)?;
+    job.bar.set_position(total_ms as u64);
 
-    // The phase study, one direction per thread.
-    let mut phase_rows = Vec::new();
-    if args.phases > 0 {
-        bar.set_message("phase study");
-        let config = RunConfig {
-            dt: TRACE_DT_MS,
-            ..RunConfig::new(0.0, run_options.clone(), partition.clone())
-        };
-        phase_rows = phase_study(&runs[0].scenario, args.phases, &config, &bar)?;
-        let dir = prepare_out_dir(&out.join("phases"))?;
-        super::phases::write_files(&dir, &phase_rows, SETTLE_MS, AFTER_MS)?;
-    }
-    bar.set_position(total_ms as u64);
-
-    bar.set_message("figures");
-    let read = |p: PathBuf| {
-        Table::read(&p)
-            .map_err(|e| CliError::Run(anyhow::anyhow!("reading back {}: {e}", p.display())))
-    };
-    let traces: Vec<Table> = runs
-        .iter()
-        .map(|r| read(out.join(r.name).join("trace.csv")))
-        .collect::<Result<_, _>>()?;
-    let sweep_tables: Vec<Table> = SweepKind::ALL
-        .iter()
-        .map(|k| read(sweep_dir.join(format!("sweep_{}.csv", k.name()))))
-        .collect::<Result<_, _>>()?;
-    let figures = draw_figures(&out, &sweep_tables, &traces, &runs)?;
-    bar.finish_and_clear();
+    job.bar.set_message("figures");
+    let (traces, figures) = figures(&job, &runs)?;
+    job.bar.finish_and_clear();
 
     let mut lines = target_lines(&sweeps, &runs);
-    add_readings_to_findings(&mut lines, &sweeps, &leg_model, &sweep_options)?;
+    add_readings_to_findings(&mut lines, &sweeps, &leg_model, &job.sweep_options)?;
     lines.extend(cpg_lines(&traces, &runs));
     lines.extend(phase_lines(&phase_rows));
-    let solver_words = |o: &cvode::Options| {
-        format!(
-            "{}; rtol {:e}, atol {}",
-            output::SolverSetup::describe(o),
-            o.rtol,
-            crate::cli::atol_value(&o.atol)
-        )
-    };
-    let first = &runs[0];
-    let report = output::report::render(&output::report::Report {
-        targets: &lines,
-        sweeps: &sweeps,
-        runs: runs
-            .iter()
-            .map(|r| output::report::ReportRun {
-                name: r.name,
-                what: r.what,
-                t_end_ms: r.done.t_end_ms,
-                wall_s: r.done.wall_s,
-                stats: r.done.stats,
-                spike_counts: r.done.spike_counts,
-            })
-            .collect(),
-        figures: &figures,
-        model_label: &first.done.model_label,
-        model_sha256: &first.done.model_sha256,
-        model_text: &first.scenario.model_text,
-        integration: first.done.integration,
-        run_solver: solver_words(&run_options),
-        sweep_solver: solver_words(&sweep_options),
-        trace_dt_ms: TRACE_DT_MS,
-        sweep_dt_ms: SWEEP_DT_MS,
-        total_s: started.elapsed().as_secs_f64(),
-    });
-    output::write_file(&out.join("REPORT.md"), report.as_bytes())
-        .with_context(|| format!("writing {}", shown.join("REPORT.md").display()))?;
+    write_report(&job, &lines, &sweeps, &runs, &figures, started)?;
     // The scenario folders' sets must hold together before the whole is
     // swapped in (each run.json lists its siblings' sha256).
     for r in &runs {
-        output::set::verify(&out.join(r.name), "run.json")
+        output::set::verify(&job.out.join(r.name), "run.json")
             .map_err(|e| CliError::Run(anyhow::anyhow!("checking scenario {}: {e}", r.name)))?;
     }
     output::set::write_record(
-        &out,
+        &job.out,
         "replicate.json",
         serde_json::json!({
             "stickleg_version": env!("CARGO_PKG_VERSION"),
@@ -241,9 +174,14 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
             "targets": &lines,
         }),
     )
-    .with_context(|| format!("writing {}", shown.join("replicate.json").display()))?;
+    .with_context(|| format!("writing {}", job.shown.join("replicate.json").display()))?;
     commit_out(staging)?;
-    let text = summary(&lines, &figures, &shown, started.elapsed().as_secs_f64());
+    let text = summary(
+        &lines,
+        &figures,
+        &job.shown,
+        started.elapsed().as_secs_f64(),
+    );
     print_stdout(&text)?;
     let fail = output::report::Tally::of(&lines).fail;
     if fail > 0 {
@@ -255,27 +193,114 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// A finding states the reading that would meet the claim: the same sweep
-/// with the second modulus at the ratio of Eqs. 19–21.
-fn add_readings_to_findings(
-    lines: &mut [Line],
-    sweeps: &[SweepResult],
-    model: &model::Model,
-    options: &cvode::Options,
-) -> Result<(), CliError> {
-    for (line, r) in lines.iter_mut().zip(sweeps) {
-        if line.verdict == Verdict::Finding {
-            let eq =
-                crate::sim::sweep::run(model, r.spec.kind, Moduli::Equations, SWEEP_DT_MS, options)
-                    .with_context(|| {
-                        format!("sweep {} with --moduli equations", r.spec.kind.name())
-                    })?;
-            line.shown.push_str(&format!(
-                "; with the ratio of Eqs. 19–21 (--moduli equations): {:.3} deg ({:.3} %)",
-                eq.angle_at_t_sw_deg, eq.relative_error_percent
-            ));
-        }
+/// The stationary sweeps (Fig. 5 and its LD counterpart) of the model of
+/// `first`, into sweeps/.
+fn sweeps(job: &Job, first: &Scenario) -> Result<Vec<SweepResult>, CliError> {
+    job.bar.set_message("sweeps");
+    let sweep_dir = prepare_out_dir(&job.out.join("sweeps"))?;
+    let label = first
+        .model_path
+        .as_ref()
+        .map_or("built-in".into(), |p| p.display().to_string());
+    super::sweep::execute(
+        &first.model,
+        &label,
+        Moduli::Printed,
+        SWEEP_DT_MS,
+        &job.sweep_options,
+        &sweep_dir,
+    )
+}
+
+/// The phase study (one direction per thread) into phases/, if asked for.
+fn phases(job: &Job, forward: &Scenario, n: usize) -> Result<Vec<PhaseRow>, CliError> {
+    if n == 0 {
+        return Ok(Vec::new());
     }
+    job.bar.set_message("phase study");
+    let config = RunConfig {
+        dt: TRACE_DT_MS,
+        ..RunConfig::new(0.0, job.run_options.clone(), job.partition.clone())
+    };
+    let rows = phase_study(forward, n, &config, &job.bar)?;
+    let dir = prepare_out_dir(&job.out.join("phases"))?;
+    super::phases::write_files(&dir, &rows, SETTLE_MS, AFTER_MS)?;
+    Ok(rows)
+}
+
+/// Reads the traces and sweeps back and draws the figures: (the scenarios'
+/// traces, (figure, caption) of each figure).
+fn figures(
+    job: &Job,
+    runs: &[ScenarioRun],
+) -> Result<(Vec<Table>, Vec<(String, String)>), CliError> {
+    let read = |p: PathBuf| {
+        Table::read(&p)
+            .map_err(|e| CliError::Run(anyhow::anyhow!("reading back {}: {e}", p.display())))
+    };
+    let traces: Vec<Table> = runs
+        .iter()
+        .map(|r| read(job.out.join(r.name).join("trace.csv")))
+        .collect::<Result<_, _>>()?;
+    let sweep_tables: Vec<Table> = SweepKind::ALL
+        .iter()
+        .map(|k| {
+            read(
+                job.out
+                    .join("sweeps")
+                    .join(format!("sweep_{}.csv", k.name())),
+            )
+        })
+        .collect::<Result<_, _>>()?;
+    let figures = draw_figures(&job.out, &sweep_tables, &traces, runs)?;
+    Ok((traces, figures))
+}
+
+/// REPORT.md.
+fn write_report(
+    job: &Job,
+    lines: &[Target],
+    sweeps: &[SweepResult],
+    runs: &[ScenarioRun],
+    figures: &[(String, String)],
+    started: Instant,
+) -> Result<(), CliError> {
+    let solver_words = |o: &cvode::Options| {
+        format!(
+            "{}; rtol {:e}, atol {}",
+            output::SolverSetup::describe(o),
+            o.rtol,
+            crate::cli::atol_value(&o.atol)
+        )
+    };
+    let first = &runs[0];
+    let report = output::report::render(&output::report::Report {
+        targets: lines,
+        sweeps,
+        runs: runs
+            .iter()
+            .map(|r| output::report::ReportRun {
+                name: r.name,
+                what: r.what,
+                t_end_ms: r.done.t_end_ms,
+                wall_s: r.done.wall_s,
+                stats: r.done.stats,
+                spike_counts: r.done.spike_counts,
+            })
+            .collect(),
+        figures,
+        model_label: &first.done.model_label,
+        model_sha256: &first.done.model_sha256,
+        model_text: &first.scenario.model_text,
+        integration: first.done.integration,
+        run_solver: solver_words(&job.run_options),
+        sweep_solver: solver_words(&job.sweep_options),
+        trace_dt_ms: TRACE_DT_MS,
+        sweep_dt_ms: SWEEP_DT_MS,
+        total_s: started.elapsed().as_secs_f64(),
+    });
+    output::write_file(&job.out.join("REPORT.md"), report.as_bytes())
+        .with_context(|| format!("writing {}", job.shown.join("REPORT.md").display()))?;
     Ok(())
 }
 
@@ -308,159 +333,6 @@ fn summary(lines: &[Line], figures: &[(String, String)], shown: &Path, wall_s: f
         shown.display()
     ));
     text
-}
-
-/// A scenario of [`SCENARIOS`]: name, what it shows, the loaded file, its path.
-type ScenarioFileRef = (&'static str, &'static str, Scenario, PathBuf);
-
-/// The four scenario files under `--models`, checked before anything runs.
-fn load_scenarios(models: &Path) -> Result<Vec<ScenarioFileRef>, CliError> {
-    SCENARIOS
-        .iter()
-        .map(|&(name, what)| {
-            let path = models.join(format!("{name}.json"));
-            if !path.is_file() {
-                return Err(CliError::input(format!(
-                    "--models {}: no scenario file {name}.json there",
-                    models.display()
-                )));
-            }
-            let s = model::load_run_input(&path, super::run::DEFAULT_T_END_MS)
-                .map_err(|e| CliError::input(e.to_string()))?;
-            super::check_closed_loop(&s, &path)?;
-            Ok((name, what, s, path))
-        })
-        .collect()
-}
-
-/// The progress bar over simulated milliseconds (hidden with `--quiet`).
-fn progress_bar(quiet: bool, total_ms: f64) -> ProgressBar {
-    let bar = if quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::with_draw_target(Some(total_ms as u64), ProgressDrawTarget::stderr())
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{prefix:>10} [{bar:40}] {pos}/{len} simulated ms, {elapsed} elapsed, about {eta} left  {msg}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    bar.set_prefix("replicate");
-    bar
-}
-
-/// Runs the scenarios, `jobs` at a time, each into `out/<name>`; each
-/// reports its simulated time to `bar`.
-fn run_scenarios(
-    scenarios: Vec<ScenarioFileRef>,
-    settings: &RunSettings,
-    jobs: usize,
-    out: &Path,
-    shown: &Path,
-    bar: &ProgressBar,
-) -> Result<Vec<ScenarioRun>, CliError> {
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<RunDone, CliError>>>> =
-        Mutex::new((0..scenarios.len()).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.min(scenarios.len()) {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::SeqCst);
-                let Some((name, _, scenario, path)) = scenarios.get(i) else {
-                    break;
-                };
-                bar.set_message(format!("running {name}"));
-                let settings = RunSettings {
-                    t_end: scenario.file.t_end_ms,
-                    ..settings.clone()
-                };
-                let mut last = 0.0;
-                let done = prepare_out_dir(&out.join(name)).and_then(|dir| {
-                    execute(
-                        scenario.clone(),
-                        path,
-                        &settings,
-                        &dir,
-                        &shown.join(name),
-                        |t| {
-                            if t - last >= 50.0 {
-                                bar.inc((t - last) as u64);
-                                last = t;
-                            }
-                        },
-                    )
-                });
-                results.lock().expect("no panic while holding the lock")[i] = Some(done);
-            });
-        }
-    });
-    let mut runs = Vec::new();
-    for ((name, what, scenario, _), r) in scenarios
-        .into_iter()
-        .zip(results.into_inner().expect("threads done"))
-    {
-        let done = r.expect("every scenario ran").map_err(|e| match e {
-            CliError::Run(err) => CliError::Run(err.context(format!("scenario {name}"))),
-            other => other,
-        })?;
-        runs.push(ScenarioRun {
-            name,
-            what,
-            scenario,
-            done,
-        });
-    }
-
-    Ok(runs)
-}
-
-/// The phase study, one direction per thread.
-fn phase_study(
-    base: &Scenario,
-    phases: usize,
-    config: &RunConfig,
-    bar: &ProgressBar,
-) -> Result<Vec<PhaseRow>, CliError> {
-    let studies: Vec<Result<Vec<PhaseRow>, RunError>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = [
-            (Direction::Forward, Direction::Backward),
-            (Direction::Backward, Direction::Forward),
-        ]
-        .into_iter()
-        .map(|(from, to)| {
-            scope.spawn(move || {
-                switching::phase_study(
-                    base,
-                    from,
-                    to,
-                    switching::PhasePlan {
-                        phases,
-                        settle_ms: SETTLE_MS,
-                        after_ms: AFTER_MS,
-                    },
-                    config,
-                    |row| bar.inc((row.report.t_command_ms + AFTER_MS) as u64),
-                )
-            })
-        })
-        .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("phase study thread"))
-            .collect()
-    });
-    let mut rows = Vec::new();
-    for s in studies {
-        rows.extend(s.context("phase study run failed")?);
-    }
-    Ok(rows)
-}
-
-fn command_time(s: &Scenario) -> f64 {
-    s.file
-        .commands
-        .get(1)
-        .map_or(s.file.t_end_ms / 2.0, |c| c.t_ms)
 }
 
 /// Draws every figure from the files on disk; returns (name, caption).
@@ -513,154 +385,4 @@ fn draw_figures(
         drawn.push((fig.name, caption));
     }
     Ok(drawn)
-}
-
-fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<Line> {
-    let mut lines = Vec::new();
-    for r in sweeps {
-        let fig = if r.spec.kind.is_pr() {
-            "Fig. 5"
-        } else {
-            "Fig. 5 (LD)"
-        };
-        lines.push(line(
-            format!("{}_sweep", r.spec.kind.name()),
-            fig.into(),
-            format!(
-                "{} sweep: angle at T_sw = {} ms",
-                r.spec.kind.name(),
-                r.spec.t_sw_ms
-            ),
-            format!(
-                "{:.1} deg, relative error < {STATIONARY_PERCENT} %",
-                r.spec.target_deg
-            ),
-            format!(
-                "{:.3} deg ({:.3} %)",
-                r.angle_at_t_sw_deg, r.relative_error_percent
-            ),
-            if r.relative_error_percent < STATIONARY_PERCENT {
-                Verdict::Pass
-            } else {
-                Verdict::Finding
-            },
-        ));
-    }
-    for run in runs {
-        let fig = figure_label(run.name);
-        for r in &run.done.targets {
-            lines.push(Target {
-                id: format!("{}.{}", run.name, r.id),
-                paper: fig.into(),
-                ..r.clone()
-            });
-        }
-        if run.name == "forward" {
-            let retraction = run
-                .done
-                .metrics
-                .mean(crate::sim::metrics::Metric::RetractionFraction);
-            lines.push(line(
-                "forward.retraction_share".to_string(),
-                fig.into(),
-                "retraction share of the step (α rising)".into(),
-                "3/4 assumed for the Fig. 5 calibration (literature value, not a model claim)"
-                    .into(),
-                format!("{retraction:.4}"),
-                Verdict::Reported,
-            ));
-            let steps = run.done.stats.steps;
-            lines.push(line(
-                "performance.wall_time".to_string(),
-                "performance".into(),
-                format!(
-                    "wall time of {} ms of forward walking",
-                    run.scenario.file.t_end_ms
-                ),
-                format!("{PAPER_WALL_S} s (C + CVODE, p. 3270)"),
-                format!(
-                    "{:.2} s ({steps} steps; shared the machine with another run)",
-                    run.done.wall_s
-                ),
-                Verdict::of(run.done.wall_s <= PAPER_WALL_S),
-            ));
-        }
-    }
-    lines
-}
-
-/// Largest allowed difference of the CPG voltages between two scenarios
-/// [mV]: the CPGs get no input that depends on the direction, so only the
-/// solver's error separates them (tolerance 1e-7 gives ~1e-3 mV).
-const CPG_SAME_MV: f64 = 0.05;
-
-/// The paper's claim that a direction change leaves the CPGs alone: C1–C4
-/// of every other scenario against forward walking, sample by sample.
-fn cpg_lines(traces: &[Table], runs: &[ScenarioRun]) -> Vec<Line> {
-    let forward = &traces[0];
-    let mut lines = Vec::new();
-    for (t, run) in traces.iter().zip(runs).skip(1) {
-        let mut worst: f64 = 0.0;
-        let mut missing = false;
-        for c in ["C1.V", "C2.V", "C3.V", "C4.V"] {
-            match (forward.column(c), t.column(c)) {
-                (Some(a), Some(b)) => {
-                    worst = a
-                        .iter()
-                        .zip(b)
-                        .fold(worst, |w, (x, y)| w.max((x - y).abs()))
-                }
-                _ => missing = true,
-            }
-        }
-        lines.push(line(
-            format!("{}.cpg_unchanged", run.name),
-            figure_label(run.name).into(),
-            format!(
-                "C1–C4 the same as in forward walking, over all {} ms",
-                run.scenario.file.t_end_ms
-            ),
-            format!("CPG activity unchanged (max |ΔV| < {CPG_SAME_MV} mV)"),
-            if missing {
-                "C1–C4 columns missing".into()
-            } else {
-                format!("max |ΔV| = {worst:.2e} mV")
-            },
-            Verdict::of(!missing && t.rows() == forward.rows() && worst < CPG_SAME_MV),
-        ));
-    }
-    lines
-}
-
-/// The paper's claim that a switch takes effect within a step at whatever
-/// phase the command comes: per direction, the longest time to the new
-/// pattern over the phases, and each phase's time.
-fn phase_lines(rows: &[PhaseRow]) -> Vec<Line> {
-    let mut lines = Vec::new();
-    for (from, to, fig) in [
-        (Direction::Forward, Direction::Backward, "Fig. 10"),
-        (Direction::Backward, Direction::Forward, "Fig. 11"),
-    ] {
-        let mine: Vec<&PhaseRow> = rows.iter().filter(|r| r.from == from).collect();
-        if mine.is_empty() {
-            continue;
-        }
-        let worst = mine
-            .iter()
-            .map(|r| r.report.transition_periods)
-            .fold(0.0, f64::max);
-        let each: Vec<String> = mine
-            .iter()
-            .map(|r| format!("{:.2}: {:.0} ms", r.report.phase, r.report.transition_ms))
-            .collect();
-        lines.push(line(
-                format!("phase_study.{from:?}_to_{to:?}").to_lowercase(),
-                format!("{fig}, phase study"),
-                format!("{from:?} → {to:?} at {} phases of the step: longest time to the new pattern [periods]", mine.len()),
-                "within one step at any phase (no multi-cycle transient)".into(),
-                format!("{worst:.3} (phase: time = {})", each.join(", ")),
-                Verdict::of(worst <= 1.0),
-            ));
-    }
-    lines
 }
