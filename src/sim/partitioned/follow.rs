@@ -1,0 +1,277 @@
+//! The followers of the partitioned leg: each motoneuron and each joint
+//! integrated up to the network's time, and rewound when an event cuts a
+//! step short.
+
+#[allow(unused_imports)]
+use super::*;
+
+impl Partitioned {
+    /// Brings motoneuron `k` from the step start to `until`, recording its
+    /// onsets and (if `rows`) its states at the output times.
+    pub(super) fn follow_mn(
+        &mut self,
+        k: usize,
+        until: f64,
+        times: &[f64],
+        report: &mut StepReport,
+        rows: bool,
+    ) -> Result<(), RunError> {
+        let ode = &mut self.mns[k];
+        ode.set_stop_time(until)?;
+        let off = self.mn_full[k];
+        for (r, &t_out) in times.iter().enumerate() {
+            if t_out > until && !time_eq(t_out, until) {
+                break;
+            }
+            loop {
+                let (t, status) = ode.advance(t_out)?;
+                match status {
+                    Status::Root(_) => {
+                        if self.filter.accept(k, t) {
+                            report.onsets.push((k, t));
+                        }
+                    }
+                    _ => break,
+                }
+                if time_eq(t, t_out) {
+                    break;
+                }
+            }
+            let y = ode.state();
+            if rows {
+                let n = report.rows.n;
+                report.rows.y[r * n + off..r * n + off + y.len()].copy_from_slice(y);
+            }
+            if self.onsets == OnsetDetection::OutputSteps {
+                let (v, threshold) = (y[0], ode.problem().threshold);
+                if self.prev_v[k] < threshold && v >= threshold && self.filter.accept(k, t_out) {
+                    report.onsets.push((k, t_out));
+                }
+                self.prev_v[k] = v;
+            }
+        }
+        while !time_eq(ode.time(), until) {
+            let (t, status) = ode.advance(until)?;
+            if let Status::Root(_) = status {
+                if self.filter.accept(k, t) {
+                    report.onsets.push((k, t));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Brings joint `j` (0 PR, 1 LD) from the step start to `until`, applying
+    /// its motoneurons' `onsets` (sorted) as it passes them. Returns the time
+    /// of a trigger crossing (LD only), where the joint stops.
+    pub(super) fn follow_joint(
+        &mut self,
+        j: usize,
+        until: f64,
+        onsets: &[(usize, f64)],
+        times: &[f64],
+        report: &mut StepReport,
+    ) -> Result<Option<(f64, bool)>, RunError> {
+        let ode = &mut self.joints[j];
+        let off = self.alpha + 2 * j;
+        let mut pending = onsets
+            .iter()
+            .filter(|(mn, _)| side_of(*mn).0 == j)
+            .peekable();
+        let mut row = times.iter().enumerate().peekable();
+        loop {
+            let t = ode.time();
+            if time_eq(t, until) {
+                return Ok(None);
+            }
+            let next_onset = pending.peek().map_or(f64::INFINITY, |&&(_, ts)| ts);
+            let next_ap_end = ode
+                .problem()
+                .pair
+                .next_ap_end(t)
+                .filter(|&e| !time_eq(e, t))
+                .unwrap_or(f64::INFINITY);
+            let seg_end = next_onset.min(next_ap_end).min(until);
+            if !time_eq(seg_end, t) {
+                ode.set_stop_time(seg_end)?;
+                // The output times within this piece, then its end.
+                loop {
+                    let target = match row.peek() {
+                        Some(&(_, &t_out)) if t_out <= seg_end || time_eq(t_out, seg_end) => t_out,
+                        _ => seg_end,
+                    };
+                    let (t_ret, status) = ode.advance(target)?;
+                    if let Status::Root(info) = status {
+                        // Falling through the trigger angle switches the trigger on.
+                        return Ok(Some((t_ret, info[0] < 0)));
+                    }
+                    if let Some(&(r, &t_out)) = row.peek() {
+                        if time_eq(t_ret, t_out) {
+                            let n = report.rows.n;
+                            report.rows.y[r * n + off..r * n + off + 2]
+                                .copy_from_slice(ode.state());
+                            let [k1, k2] = ode.problem().pair.moduli(t_out);
+                            let k = &mut report.rows.k[r];
+                            if j == 0 {
+                                (k.k_protractor, k.k_retractor) = (k1, k2);
+                            } else {
+                                (k.k_levator, k.k_depressor) = (k1, k2);
+                            }
+                            row.next();
+                        }
+                    }
+                    if time_eq(t_ret, seg_end) {
+                        break;
+                    }
+                }
+            }
+            // Onsets at this time drive the muscles from here on: restart.
+            // k(t) stays continuous, but it turns from a slow decay into a
+            // rise at a0 + b (5–15 per ms). Stepping on over that with the
+            // old history put the β crossings 4–7 µs off with a 5 ms lead,
+            // 200 times the joint's tolerance; restarting keeps them within
+            // 0.12 µs.
+            let mut restart = false;
+            while let Some(&&(mn, ts)) = pending.peek() {
+                if !time_eq(ts, ode.time()) && ts > ode.time() {
+                    break;
+                }
+                ode.problem_mut().pair.spike(side_of(mn).1, ts);
+                restart = true;
+                pending.next();
+            }
+            if restart && ode.problem().restart_at_onsets {
+                let (t, y) = (ode.time(), ode.state().to_vec());
+                ode.reinit(t, &y)?;
+            }
+        }
+    }
+
+    /// Puts a follower back to `t` after it went past it: from its own
+    /// interpolant if `t` lies in its last step, else by integrating again
+    /// from its snapshot at the step start.
+    pub(super) fn rewind_mn(
+        &mut self,
+        k: usize,
+        t: f64,
+        start: f64,
+        snap: &Snapshot,
+    ) -> Result<(), RunError> {
+        if let Ok(y) = self.mns[k].dky(t, 0) {
+            let y = y.to_vec();
+            self.mns[k].reinit(t, &y)?;
+            return Ok(());
+        }
+        // The onsets up to t were found in the first pass and stand; this
+        // pass only recovers the state at t.
+        let keep = self.filter;
+        self.mns[k].reinit(start, &snap.y)?;
+        let mut scratch = StepReport::default();
+        self.follow_mn(k, t, &[], &mut scratch, false)?;
+        self.filter = keep;
+        Ok(())
+    }
+
+    pub(super) fn rewind_pr(
+        &mut self,
+        t: f64,
+        start: f64,
+        snap: &Snapshot,
+        onsets: &[(usize, f64)],
+    ) -> Result<(), RunError> {
+        if let Ok(y) = self.joints[0].dky(t, 0) {
+            let y = y.to_vec();
+            self.joints[0].reinit(t, &y)?;
+            return Ok(());
+        }
+        self.joints[0].problem_mut().pair = snap
+            .pair
+            .clone()
+            .expect("the PR snapshot holds its coupling");
+        self.joints[0].reinit(start, &snap.y)?;
+        let mut scratch = StepReport::default();
+        let before: Vec<(usize, f64)> = onsets.iter().copied().filter(|&(_, ts)| ts <= t).collect();
+        self.follow_joint(0, t, &before, &[], &mut scratch)?;
+        Ok(())
+    }
+
+    /// Steps the network from `start` up to `lead` ahead (not past
+    /// `limit`), keeping each step's interpolant; returns the time reached.
+    pub(super) fn lead_network(&mut self, start: f64, limit: f64) -> Result<f64, RunError> {
+        // The network leads by up to `lead`, step by step, keeping each step.
+        let horizon = limit.min(start + self.lead);
+        // Set every time: CVODE forgets a stop time once it reaches it.
+        self.network.set_stop_time(horizon)?;
+        self.pieces.clear();
+        let mut t_lo = start;
+        let mut reached = start;
+        while !time_eq(reached, horizon) {
+            let (t, _) = self.network.step(horizon)?;
+            self.pieces.push(t_lo, &mut self.network)?;
+            t_lo = self.network.internal_time()?;
+            reached = if time_eq(t, horizon) { horizon } else { t };
+        }
+        Ok(reached)
+    }
+
+    /// Cuts the step at the LD joint's trigger crossing `t_star` (trigger
+    /// `on` after it): what lies before it stands, everything else is
+    /// rewound to `t_star`.
+    pub(super) fn cut_at_crossing(
+        &mut self,
+        t_star: f64,
+        on: bool,
+        at: &AtStart,
+        report: &mut StepReport,
+    ) -> Result<(), RunError> {
+        // Cut the step at the crossing: what lies before it stands.
+        report.rows.truncate_after(t_star);
+        report
+            .onsets
+            .retain(|&(_, ts)| ts <= t_star || time_eq(ts, t_star));
+        report.crossing = Some(on);
+        for (k, snap) in at.snaps.iter().enumerate() {
+            self.rewind_mn(k, t_star, at.t, snap)?;
+        }
+        self.rewind_pr(t_star, at.t, &at.pr_snap, &report.onsets)?;
+        self.pieces.state(t_star, &mut self.scratch);
+        self.network.reinit(t_star, &self.scratch)?;
+        let y = self.joints[1].state().to_vec();
+        self.joints[1].reinit(t_star, &y)?;
+        // The onset filter and the output-step voltages as they stood at t*.
+        self.filter = at.filter;
+        for &(k, ts) in &report.onsets {
+            self.filter.set(k, ts);
+        }
+        self.prev_v = at.prev_v;
+        let n = report.rows.n;
+        if let Some(last) = report.rows.len().checked_sub(1) {
+            for k in 0..4 {
+                self.prev_v[k] = report.rows.y[last * n + self.mn_full[k]];
+            }
+            if time_eq(report.rows.t[last], t_star) {
+                // A row at the crossing itself: the LD joint stopped there first.
+                let off = self.alpha + 2;
+                report.rows.y[last * n + off..last * n + off + 2]
+                    .copy_from_slice(self.joints[1].state());
+                let [k1, k2] = self.joints[1].problem().pair.moduli(t_star);
+                (
+                    report.rows.k[last].k_levator,
+                    report.rows.k[last].k_depressor,
+                ) = (k1, k2);
+            }
+        }
+        self.fresh = true;
+        Ok(())
+    }
+}
+
+/// What a step's rewind returns to: its start time, the onset filter and
+/// output-step voltages then, and the followers' states.
+pub(super) struct AtStart {
+    pub(super) t: f64,
+    pub(super) filter: OnsetFilter,
+    pub(super) prev_v: [f64; 4],
+    pub(super) snaps: Vec<Snapshot>,
+    pub(super) pr_snap: Snapshot,
+}
