@@ -24,208 +24,13 @@ use crate::system::leg::{Leg, Moduli};
 
 use super::closed_loop::{forces, Outcome, RunConfig, RunError, Sample, Timing};
 
-/// What happens at an instant of a run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Event {
-    /// A motoneuron's spike onset (index into [`MOTONEURONS`]).
-    SpikeOnset { mn: usize },
-    /// The end of the AP started by an onset: k(t) changes form (dk/dt jumps).
-    ApEnd,
-    /// The k-th output row of the current window is due.
-    Output { row: usize },
-    /// β crossed the trigger angle; `on` while β is below it.
-    TriggerCrossing { on: bool },
-    /// The scenario's k-th direction command.
-    Command { index: usize },
-    /// The k-th scheduled switch of an input (open-loop runs).
-    Switch { index: usize },
-    /// A probe's crossing (open-loop runs): which probe, which way.
-    Crossing { probe: usize, rising: bool },
-    /// The end of the run.
-    End,
-}
+mod events;
+#[allow(unused_imports)]
+pub use events::*;
 
-impl Event {
-    /// Order of events at one instant: an onset shows in the output row of
-    /// its time, the row shows the inputs before a switch at that time, and
-    /// the end comes last.
-    fn rank(&self) -> u8 {
-        match self {
-            Event::SpikeOnset { .. } | Event::Crossing { .. } => 0,
-            Event::ApEnd => 1,
-            Event::Output { .. } => 2,
-            Event::TriggerCrossing { .. } => 3,
-            Event::Command { .. } | Event::Switch { .. } => 4,
-            Event::End => 5,
-        }
-    }
-
-    /// Known before the run reaches it, so the leader stops there exactly.
-    fn is_stop(&self, ap_ends_stop: bool) -> bool {
-        matches!(
-            self,
-            Event::Command { .. } | Event::Switch { .. } | Event::End
-        ) || (ap_ends_stop && *self == Event::ApEnd)
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Timed {
-    t: f64,
-    event: Event,
-}
-
-impl Eq for Timed {}
-
-impl Ord for Timed {
-    // Reversed, so that the max-heap pops the earliest event first.
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .t
-            .total_cmp(&self.t)
-            .then_with(|| other.event.rank().cmp(&self.event.rank()))
-    }
-}
-
-impl PartialOrd for Timed {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-/// The run's events, earliest first.
-#[derive(Debug, Default)]
-pub struct EventQueue {
-    heap: BinaryHeap<Timed>,
-}
-
-impl EventQueue {
-    pub fn push(&mut self, t: f64, event: Event) {
-        self.heap.push(Timed { t, event });
-    }
-
-    /// The earliest event at or before `t` (to rounding), if any.
-    pub fn pop_until(&mut self, t: f64) -> Option<(f64, Event)> {
-        match self.heap.peek() {
-            Some(e) if e.t <= t || time_eq(e.t, t) => self.heap.pop().map(|e| (e.t, e.event)),
-            _ => None,
-        }
-    }
-
-    /// The earliest stop event after `t`.
-    pub fn next_stop(&self, t: f64, ap_ends_stop: bool) -> f64 {
-        self.heap
-            .iter()
-            .filter(|e| e.event.is_stop(ap_ends_stop) && e.t > t && !time_eq(e.t, t))
-            .map(|e| e.t)
-            .fold(f64::INFINITY, f64::min)
-    }
-}
-
-/// Two times equal to rounding [ms].
-pub fn time_eq(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-9 * a.abs().max(1.0)
-}
-
-/// The output grid k·dt, k = 1, 2, …, closed by the end of the run: when dt
-/// does not divide it, the end is the last output time all the same.
-#[derive(Debug, Clone, Copy)]
-pub struct OutputGrid {
-    pub dt: f64,
-    /// Index of the next output time not yet produced.
-    pub next: usize,
-    /// The last output time (∞: none).
-    pub end: f64,
-}
-
-impl OutputGrid {
-    /// Index of the last output time, the end.
-    fn last(&self) -> usize {
-        if self.end.is_finite() {
-            // The end, unless k·dt hits it to rounding.
-            let k = (self.end / self.dt).floor() as usize;
-            if time_eq(k as f64 * self.dt, self.end) {
-                k
-            } else {
-                k + 1
-            }
-        } else {
-            usize::MAX
-        }
-    }
-
-    pub fn time(&self, k: usize) -> f64 {
-        if k >= self.last() {
-            self.end
-        } else {
-            k as f64 * self.dt
-        }
-    }
-
-    /// The output times up to `until` (to the last bits: a time that is
-    /// `until` but for rounding counts), from `next` on.
-    pub fn times_until(&self, until: f64) -> impl Iterator<Item = f64> + '_ {
-        let slack = 1e-12 * until.abs().max(1.0);
-        (self.next..=self.last())
-            .map(|k| self.time(k))
-            .take_while(move |&t| t <= until + slack)
-    }
-}
-
-/// Output rows of one step: time, full state (in the monolithic layout) and
-/// moduli, in flat storage reused from step to step.
-#[derive(Debug, Default)]
-pub struct Rows {
-    pub n: usize,
-    pub t: Vec<f64>,
-    pub y: Vec<f64>,
-    pub k: Vec<Moduli>,
-}
-
-impl Rows {
-    pub fn clear(&mut self) {
-        self.t.clear();
-        self.y.clear();
-        self.k.clear();
-    }
-
-    /// Drops the rows after `t`.
-    pub fn truncate_after(&mut self, t: f64) {
-        let keep = self
-            .t
-            .iter()
-            .position(|&r| r > t && !time_eq(r, t))
-            .unwrap_or(self.t.len());
-        self.t.truncate(keep);
-        self.y.truncate(keep * self.n);
-        self.k.truncate(keep);
-    }
-
-    pub fn len(&self) -> usize {
-        self.t.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
-    }
-
-    pub fn state(&self, row: usize) -> &[f64] {
-        &self.y[row * self.n..(row + 1) * self.n]
-    }
-}
-
-/// What one step of an integration found.
-#[derive(Debug, Default)]
-pub struct StepReport {
-    /// Time every instance stands at now.
-    pub reached: f64,
-    /// Accepted spike onsets in the step: (motoneuron, time), in time order.
-    pub onsets: Vec<(usize, f64)>,
-    /// A trigger crossing at `reached`: trigger on after it.
-    pub crossing: Option<bool>,
-    /// States at the output times passed.
-    pub rows: Rows,
-}
+mod rows;
+#[allow(unused_imports)]
+pub use rows::*;
 
 /// One CVODE instance's counters, by the role it plays.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -426,7 +231,6 @@ pub fn drive(
 ) -> Result<Outcome, RunError> {
     let started = std::time::Instant::now();
     let mut handling = std::time::Duration::ZERO;
-    let mut outcome = Outcome::default();
     let mut queue = EventQueue::default();
     queue.push(config.t_end, Event::End);
     for (index, c) in setup.scenario.file.commands.iter().enumerate().skip(1) {
@@ -442,13 +246,6 @@ pub fn drive(
         trigger: setup.trigger,
         new_spikes: &[],
     })?;
-
-    let ap_duration = setup.scenario.model.coupling.ap_duration;
-    let mut grid = OutputGrid {
-        dt: config.dt,
-        next: 1,
-        end: config.t_end,
-    };
     let mut report = StepReport {
         rows: Rows {
             n: setup.leg.n_states(),
@@ -456,79 +253,46 @@ pub fn drive(
         },
         ..StepReport::default()
     };
-    let mut new_spikes: Vec<(usize, f64)> = Vec::new();
+    let mut h = Handler {
+        ap_duration: setup.scenario.model.coupling.ap_duration,
+        setup,
+        config,
+        outcome: Outcome::default(),
+        queue,
+        grid: OutputGrid {
+            dt: config.dt,
+            next: 1,
+            end: config.t_end,
+        },
+        new_spikes: Vec::new(),
+    };
     let mut stalled = 0;
     loop {
         let t = integration.time();
-        let limit = queue.next_stop(t, integration.ap_ends_stop());
+        let limit = h.queue.next_stop(t, integration.ap_ends_stop());
         report.onsets.clear();
         report.crossing = None;
         report.rows.clear();
-        integration.step(limit, &grid, &mut report)?;
+        integration.step(limit, &h.grid, &mut report)?;
         let handling_started = std::time::Instant::now();
         let reached = report.reached;
-        for &(mn, ts) in &report.onsets {
-            queue.push(ts, Event::SpikeOnset { mn });
+        h.queue_step(&report);
+        let mut flow = Flow::default();
+        while let Some((te, event)) = h.queue.pop_until(reached) {
+            h.handle(
+                te,
+                event,
+                integration.ap_ends_stop(),
+                &report,
+                sink,
+                &mut flow,
+            )?;
         }
-        for row in 0..report.rows.len() {
-            queue.push(report.rows.t[row], Event::Output { row });
-        }
-        if let Some(on) = report.crossing {
-            queue.push(reached, Event::TriggerCrossing { on });
-        }
-        let mut restart = false;
-        let mut done = false;
-        while let Some((te, event)) = queue.pop_until(reached) {
-            match event {
-                Event::SpikeOnset { mn } => {
-                    new_spikes.push((mn, te));
-                    if config.keep_events {
-                        outcome.spikes.push((mn, te));
-                    }
-                    if integration.ap_ends_stop() {
-                        queue.push(te + ap_duration, Event::ApEnd);
-                    }
-                }
-                Event::ApEnd => {}
-                Event::Output { row } => {
-                    let (y, k) = (report.rows.state(row), report.rows.k[row]);
-                    sink(&Sample {
-                        t: te,
-                        y,
-                        k,
-                        forces: forces(&setup.leg, y, &k),
-                        trigger: setup.trigger,
-                        new_spikes: &new_spikes,
-                    })?;
-                    new_spikes.clear();
-                    grid.next += 1;
-                }
-                Event::TriggerCrossing { on } => {
-                    if on != setup.trigger {
-                        setup.trigger = on;
-                        setup.levels[setup.beta_input] = if on { 1.0 } else { 0.0 };
-                        outcome.trigger_switch_count += 1;
-                        if config.keep_events {
-                            outcome.trigger_changes.push((te, on));
-                        }
-                        restart = true;
-                    }
-                }
-                Event::Command { index } => {
-                    setup.set_direction(setup.scenario.file.commands[index].direction);
-                    restart = true;
-                }
-                Event::End => done = true,
-                Event::Switch { .. } | Event::Crossing { .. } => {
-                    unreachable!("open-loop events are not queued in a closed-loop run")
-                }
-            }
-        }
-        if done {
+        if flow.done {
             break;
         }
-        if restart {
-            integration.restart(&setup.levels)?;
+        if flow.restart {
+            integration.restart(&h.setup.levels)?;
         }
         handling += handling_started.elapsed();
         // Events at one instant take a few passes; more means a loop.
@@ -537,6 +301,112 @@ pub fn drive(
             return Err(RunError::Stalled { t: reached });
         }
     }
+    finish(h.outcome, config, integration, started, handling)
+}
+
+/// What the events of one step ask the loop to do.
+#[derive(Default)]
+struct Flow {
+    /// Restart the integration (an input changed).
+    restart: bool,
+    /// The run's end was reached.
+    done: bool,
+}
+
+/// The event loop's state between steps.
+struct Handler<'s, 'a> {
+    setup: &'s mut Setup<'a>,
+    config: &'s RunConfig,
+    outcome: Outcome,
+    queue: EventQueue,
+    grid: OutputGrid,
+    /// Onsets since the last output row.
+    new_spikes: Vec<(usize, f64)>,
+    ap_duration: f64,
+}
+
+impl Handler<'_, '_> {
+    /// Queues what a step reported: its onsets, rows and trigger crossing.
+    fn queue_step(&mut self, report: &StepReport) {
+        for &(mn, ts) in &report.onsets {
+            self.queue.push(ts, Event::SpikeOnset { mn });
+        }
+        for row in 0..report.rows.len() {
+            self.queue.push(report.rows.t[row], Event::Output { row });
+        }
+        if let Some(on) = report.crossing {
+            self.queue
+                .push(report.reached, Event::TriggerCrossing { on });
+        }
+    }
+
+    /// Handles one event at `te`.
+    fn handle(
+        &mut self,
+        te: f64,
+        event: Event,
+        ap_ends_stop: bool,
+        report: &StepReport,
+        sink: &mut dyn FnMut(&Sample<'_>) -> std::io::Result<()>,
+        flow: &mut Flow,
+    ) -> Result<(), RunError> {
+        let setup = &mut *self.setup;
+        match event {
+            Event::SpikeOnset { mn } => {
+                self.new_spikes.push((mn, te));
+                if self.config.keep_events {
+                    self.outcome.spikes.push((mn, te));
+                }
+                if ap_ends_stop {
+                    self.queue.push(te + self.ap_duration, Event::ApEnd);
+                }
+            }
+            Event::ApEnd => {}
+            Event::Output { row } => {
+                let (y, k) = (report.rows.state(row), report.rows.k[row]);
+                sink(&Sample {
+                    t: te,
+                    y,
+                    k,
+                    forces: forces(&setup.leg, y, &k),
+                    trigger: setup.trigger,
+                    new_spikes: &self.new_spikes,
+                })?;
+                self.new_spikes.clear();
+                self.grid.next += 1;
+            }
+            Event::TriggerCrossing { on } => {
+                if on != setup.trigger {
+                    setup.trigger = on;
+                    setup.levels[setup.beta_input] = if on { 1.0 } else { 0.0 };
+                    self.outcome.trigger_switch_count += 1;
+                    if self.config.keep_events {
+                        self.outcome.trigger_changes.push((te, on));
+                    }
+                    flow.restart = true;
+                }
+            }
+            Event::Command { index } => {
+                setup.set_direction(setup.scenario.file.commands[index].direction);
+                flow.restart = true;
+            }
+            Event::End => flow.done = true,
+            Event::Switch { .. } | Event::Crossing { .. } => {
+                unreachable!("open-loop events are not queued in a closed-loop run")
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The run's statistics, warnings and timing, added to its events.
+fn finish(
+    mut outcome: Outcome,
+    config: &RunConfig,
+    integration: &dyn Integration,
+    started: std::time::Instant,
+    handling: std::time::Duration,
+) -> Result<Outcome, RunError> {
     if !config.keep_events {
         outcome.spikes.clear();
     }
