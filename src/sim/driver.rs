@@ -164,36 +164,7 @@ impl<'a> Setup<'a> {
                 y0.extend_from_slice(&[alpha0, 0.0, beta0, 0.0]);
                 y0
             }
-            Some(s) => {
-                let names = leg.state_names();
-                let bad = |path: String, rule: &str, got: String| {
-                    RunError::Model(crate::model::ModelError::invalid(
-                        &scenario.file.name,
-                        &path,
-                        rule,
-                        got,
-                    ))
-                };
-                if let Some(k) = s.state.keys().find(|k| !names.iter().any(|(n, _)| n == *k)) {
-                    return Err(bad(
-                        format!("start.state.{k}"),
-                        "must name a state variable of the model (stickleg describe lists them)",
-                        k.clone(),
-                    ));
-                }
-                names
-                    .iter()
-                    .map(|(n, _)| {
-                        s.state.get(n).copied().ok_or_else(|| {
-                            bad(
-                                format!("start.state.{n}"),
-                                "must be given (every state variable is)",
-                                "nothing".into(),
-                            )
-                        })
-                    })
-                    .collect::<Result<Vec<f64>, _>>()?
-            }
+            Some(s) => settled_state(scenario, &leg, s)?,
         };
         let trigger = beta0 < model.mechanics.ld.beta_trigger;
         let mut levels = vec![0.0; net.inputs.len()];
@@ -424,4 +395,41 @@ fn finish(
         output_and_events_s: handling.as_secs_f64(),
     };
     Ok(outcome)
+}
+
+/// The start state a scenario gives by name: every state variable, and
+/// nothing else.
+fn settled_state(
+    scenario: &Scenario,
+    leg: &Leg,
+    s: &crate::model::StartState,
+) -> Result<Vec<f64>, RunError> {
+    let names = leg.state_names();
+    let bad = |path: String, rule: &str, got: String| {
+        RunError::Model(crate::model::ModelError::invalid(
+            &scenario.file.name,
+            &path,
+            rule,
+            got,
+        ))
+    };
+    if let Some(k) = s.state.keys().find(|k| !names.iter().any(|(n, _)| n == *k)) {
+        return Err(bad(
+            format!("start.state.{k}"),
+            "must name a state variable of the model (stickleg describe lists them)",
+            k.clone(),
+        ));
+    }
+    names
+        .iter()
+        .map(|(n, _)| {
+            s.state.get(n).copied().ok_or_else(|| {
+                bad(
+                    format!("start.state.{n}"),
+                    "must be given (every state variable is)",
+                    "nothing".into(),
+                )
+            })
+        })
+        .collect::<Result<Vec<f64>, _>>()
 }
