@@ -30,6 +30,10 @@ use crate::sim::closed_loop::{self, RunConfig, RunError};
 use crate::sim::openloop::{simulate, Run, Switch};
 use crate::sim::target::{target, Target};
 
+mod bench;
+#[allow(unused_imports)]
+pub use bench::*;
+
 /// The calibrated parameters: IN1 and IN2 share them (the network is
 /// mirror-symmetric). Starts: round values inside the region where a
 /// plateau exists at all (found by a scan, see the README).
@@ -140,176 +144,41 @@ pub fn schedule_length() -> f64 {
     BENCH_STANCE_AFTER_MS + 500.0 + BENCH_AFTER_MS
 }
 
-/// Samples of one bench run: C1, C2 and the IN1 → MN_pro, IN2 → MN_ret releases.
-struct Samples {
-    t: Vec<f64>,
-    c1: Vec<f64>,
-    c2: Vec<f64>,
-    in1: Vec<f64>,
-    in2: Vec<f64>,
-}
-
-struct Bench {
-    net: Network,
-    idx: [usize; 4],
-    release: [(f64, f64); 2],
-    inputs: [usize; 3],
-}
-
-impl Bench {
-    fn new(file: &ModelFile, label: &str) -> Result<Bench, CalibrationError> {
-        let model = crate::model::from_file(file.clone(), label)?;
-        let full = &model.network;
-        let cells = *model.closed_loop()?;
-        let paper = *model.paper_cells()?;
-        let keep: Vec<bool> = full.kinds.iter().map(|k| !k.spiking()).collect();
-        let release = |pre: usize, post: usize| -> Result<(f64, f64), CalibrationError> {
-            full.synapses
-                .iter()
-                .find(|s| s.pre == pre && s.post == post)
-                .map(|s| (s.theta, s.sigma))
-                .ok_or_else(|| {
-                    CalibrationError::Missing(format!(
-                        "the synapse {} -> {}",
-                        full.names[pre], full.names[post]
-                    ))
-                })
-        };
-        let [pro, ret, _, _] = cells.motoneurons;
-        let release = [release(paper.in1, pro)?, release(paper.in2, ret)?];
-        let net = full.subnetwork(&keep);
-        // The nonspiking cells are all kept.
-        let state = |i: usize| net.offsets[Network::kept_index(&keep, i).expect("kept")];
-        let [c1, c2, _, _] = paper.cpg;
-        let idx = [state(c1), state(c2), state(paper.in1), state(paper.in2)];
-        // The subnetwork keeps the inputs' indices.
-        let inputs = [cells.beta_trigger, cells.forward, cells.backward];
-        Ok(Bench {
-            net,
-            idx,
-            release,
-            inputs,
-        })
-    }
-
-    fn run(
-        &self,
-        schedule: &[(f64, bool)],
-        from: Direction,
-        command: Option<f64>,
-        t_end: f64,
-        options: &Options,
-    ) -> Result<Samples, CalibrationError> {
-        let [beta, fw, bw] = self.inputs;
-        let mut levels = vec![0.0; self.net.inputs.len()];
-        // Forward walking starts at β = 30°, below the 38° threshold.
-        levels[beta] = 1.0;
-        levels[if from == Direction::Forward { fw } else { bw }] = 1.0;
-        let mut switches: Vec<Switch> = schedule
-            .iter()
-            .filter(|x| x.0 < t_end)
-            .map(|&(t, on)| Switch {
-                t,
-                input: beta,
-                level: if on { 1.0 } else { 0.0 },
-            })
-            .collect();
-        if let Some(t) = command {
-            let to_forward = from == Direction::Backward;
-            switches.push(Switch {
-                t,
-                input: fw,
-                level: if to_forward { 1.0 } else { 0.0 },
-            });
-            switches.push(Switch {
-                t,
-                input: bw,
-                level: if to_forward { 0.0 } else { 1.0 },
-            });
-        }
-        let run = Run {
-            y0: self.net.initial_state(),
-            t_end,
-            levels,
-            switches,
-            probes: &[],
-            sample_dt: Some(DT),
-        };
-        let trace = simulate(&self.net, &run, options)?;
-        let mut s = Samples {
-            t: Vec::new(),
-            c1: Vec::new(),
-            c2: Vec::new(),
-            in1: Vec::new(),
-            in2: Vec::new(),
-        };
-        for (t, y) in &trace.samples {
-            s.t.push(*t);
-            s.c1.push(y[self.idx[0]]);
-            s.c2.push(y[self.idx[1]]);
-            s.in1.push(boltzmann(
-                y[self.idx[2]],
-                self.release[0].0,
-                self.release[0].1,
-            ));
-            s.in2.push(boltzmann(
-                y[self.idx[3]],
-                self.release[1].0,
-                self.release[1].1,
-            ));
-        }
-        Ok(s)
-    }
-}
-
-/// The closed intervals where `on(i)` holds (an interval still open at the
-/// end of the run is left out).
-fn intervals(t: &[f64], on: impl Fn(usize) -> bool) -> Vec<(f64, f64)> {
-    crate::sim::metrics::on_intervals(t, on).0
-}
-
-/// First time after `t0` at which `release` is below [`OFF_RELEASE`].
-fn off_after(s: &Samples, release: &[f64], t0: f64) -> f64 {
-    (0..s.t.len())
-        .find(|&i| s.t[i] > t0 && release[i] < OFF_RELEASE)
-        .map_or(f64::INFINITY, |i| s.t[i] - t0)
-}
-
-/// Steady walking: for every CPG burst after [`STEADY_FROM_MS`], the lag of
-/// its interneuron's onset and offset and the share of the burst covered.
-/// Forward, C1 drives IN1 and C2 drives IN2; backward the other way round.
-fn steady(s: &Samples, dir: Direction, to: f64) -> (f64, f64, f64, f64) {
-    let c1 = intervals(&s.t, |i| s.c1[i] > s.c2[i]);
-    let c2 = intervals(&s.t, |i| s.c2[i] > s.c1[i]);
-    let (drives_in1, drives_in2) = if dir == Direction::Forward {
-        (&c1, &c2)
-    } else {
-        (&c2, &c1)
-    };
-    let (mut on_lag, mut lead, mut off_lag, mut cover): (f64, f64, f64, f64) = (0.0, 0.0, 0.0, 1.0);
-    for (bursts, release) in [(drives_in1, &s.in1), (drives_in2, &s.in2)] {
-        let active = intervals(&s.t, |i| release[i] > ACTIVE_RELEASE);
-        for &(a, b) in bursts.iter().filter(|x| x.0 > STEADY_FROM_MS && x.1 < to) {
-            match active.iter().find(|x| x.1 > a && x.0 < b) {
-                Some(&(ia, ib)) => {
-                    on_lag = on_lag.max(ia - a);
-                    lead = lead.max(a - ia);
-                    cover = cover.min((ib.min(b) - ia.max(a)) / (b - a));
-                }
-                None => cover = 0.0,
-            }
-            off_lag = off_lag.max(off_after(s, release, b));
-        }
-    }
-    (on_lag, lead, off_lag, cover)
-}
-
 /// The bench's verdict: one row per requirement, and the smallest margin.
 #[derive(Debug, Clone)]
 pub struct SwitchBench {
     pub rows: Vec<Target>,
     /// Smallest normalised margin over the requirements (≥ 0: all pass).
     pub margin: f64,
+}
+
+/// The bench's rows as they are checked, with each one's normalised margin.
+#[derive(Default)]
+struct Checks {
+    rows: Vec<Target>,
+    margins: Vec<f64>,
+}
+
+impl Checks {
+    /// `value` [unit] against `limit`: at least it, or at most.
+    fn check(
+        &mut self,
+        (id, name): (String, String),
+        value: f64,
+        unit: &str,
+        limit: f64,
+        at_least: bool,
+    ) {
+        let m = if at_least {
+            (value - limit) / limit.abs().max(0.1)
+        } else {
+            (limit - value) / limit
+        };
+        self.margins.push(m);
+        let req = format!("{} {limit}{unit}", if at_least { ">=" } else { "<=" });
+        let t = target(id, name, format!("{value:.3}{unit}"), req, m >= 0.0);
+        self.rows.push(t.with_value(value, unit.trim()));
+    }
 }
 
 /// Runs the bench on `file` with the trigger `schedule`.
@@ -326,30 +195,34 @@ pub fn evaluate(
         ))
     })?;
     let t_end = stance + BENCH_AFTER_MS;
-    let mut rows = Vec::new();
-    let mut margins = Vec::new();
-    let mut check = |rows: &mut Vec<Target>,
-                     (id, name): (String, String),
-                     value: f64,
-                     unit: &str,
-                     limit: f64,
-                     at_least: bool| {
-        let m = if at_least {
-            (value - limit) / limit.abs().max(0.1)
+    let mut checks = Checks::default();
+    steady_checks(&mut checks, &bench, schedule, t_end, options)?;
+    switch_checks(&mut checks, &bench, schedule, (stance, t_end), options)?;
+    let margin = checks.margins.iter().copied().fold(f64::INFINITY, f64::min);
+    Ok(SwitchBench {
+        rows: checks.rows,
+        margin: if margin.is_nan() {
+            f64::NEG_INFINITY
         } else {
-            (limit - value) / limit
-        };
-        margins.push(m);
-        let req = format!("{} {limit}{unit}", if at_least { ">=" } else { "<=" });
-        let t = target(id, name, format!("{value:.3}{unit}"), req, m >= 0.0);
-        rows.push(t.with_value(value, unit.trim()));
-    };
+            margin
+        },
+    })
+}
+
+/// Steady walking in each direction: the interneurons follow their CPG
+/// neurons.
+fn steady_checks(
+    checks: &mut Checks,
+    bench: &Bench,
+    schedule: &[(f64, bool)],
+    t_end: f64,
+    options: &Options,
+) -> Result<(), CalibrationError> {
     for dir in [Direction::Forward, Direction::Backward] {
         let s = bench.run(schedule, dir, None, t_end, options)?;
         let (on, lead, off, cover) = steady(&s, dir, t_end);
         let d = format!("{dir:?}").to_lowercase();
-        check(
-            &mut rows,
+        checks.check(
             (
                 format!("{d}.in_onset_lag"),
                 format!("IN bench, {d} walking: IN1/IN2 onset after their CPG neuron's, worst"),
@@ -359,8 +232,7 @@ pub fn evaluate(
             MAX_LAG_MS,
             false,
         );
-        check(
-            &mut rows,
+        checks.check(
             (
                 format!("{d}.in_onset_lead"),
                 format!("IN bench, {d} walking: IN1/IN2 onset before their CPG neuron's, worst"),
@@ -370,9 +242,8 @@ pub fn evaluate(
             MAX_LEAD_MS,
             false,
         );
-        check(&mut rows, (format!("{d}.in_off_lag"), format!("IN bench, {d} walking: IN1/IN2 release < {OFF_RELEASE} after their CPG burst, worst")), off, " ms", MAX_LAG_MS, false);
-        check(
-            &mut rows,
+        checks.check((format!("{d}.in_off_lag"), format!("IN bench, {d} walking: IN1/IN2 release < {OFF_RELEASE} after their CPG burst, worst")), off, " ms", MAX_LAG_MS, false);
+        checks.check(
             (
                 format!("{d}.in_cover"),
                 format!("IN bench, {d} walking: share of each CPG burst with its IN active, least"),
@@ -383,6 +254,18 @@ pub fn evaluate(
             true,
         );
     }
+    Ok(())
+}
+
+/// A command early in a stance, each way: the cut interneuron holds its
+/// release through the next swing, and both fall silent after.
+fn switch_checks(
+    checks: &mut Checks,
+    bench: &Bench,
+    schedule: &[(f64, bool)],
+    (stance, t_end): (f64, f64),
+    options: &Options,
+) -> Result<(), CalibrationError> {
     for (from, to) in [
         (Direction::Backward, Direction::Forward),
         (Direction::Forward, Direction::Backward),
@@ -412,9 +295,8 @@ pub fn evaluate(
                 .fold(f64::INFINITY, f64::min);
             let at = format!("IN bench, {from:?} -> {to:?} {delay} ms into a stance");
             let key = format!("{from:?}_to_{to:?}_{delay}ms").to_lowercase();
-            check(&mut rows, (format!("{key}.held_release"), format!("{at}: {held_name} release from the command to the end of the next swing, least")), hold, "", ACTIVE_RELEASE, true);
-            check(
-                &mut rows,
+            checks.check((format!("{key}.held_release"), format!("{at}: {held_name} release from the command to the end of the next swing, least")), hold, "", ACTIVE_RELEASE, true);
+            checks.check(
                 (
                     format!("{key}.held_off_lag"),
                     format!("{at}: {held_name} release < {OFF_RELEASE} after that swing"),
@@ -424,8 +306,7 @@ pub fn evaluate(
                 MAX_LAG_MS,
                 false,
             );
-            check(
-                &mut rows,
+            checks.check(
                 (
                     format!("{key}.new_off_lag"),
                     format!("{at}: {new_name} release < {OFF_RELEASE} after the stance"),
@@ -437,14 +318,41 @@ pub fn evaluate(
             );
         }
     }
-    let margin = margins.iter().copied().fold(f64::INFINITY, f64::min);
-    Ok(SwitchBench {
-        rows,
-        margin: if margin.is_nan() {
-            f64::NEG_INFINITY
-        } else {
-            margin
-        },
+    Ok(())
+}
+
+/// The compass search's neighbours of `x`: each knob up and down by its
+/// step, in a fixed order (τ̄_h by a factor, the others by a step; only
+/// midpoints may go negative).
+fn neighbours(x: &[f64; 4], step: &[f64; 4]) -> Vec<[f64; 4]> {
+    let mut candidates = Vec::new();
+    for j in 0..4 {
+        for sign in [1.0, -1.0] {
+            let mut y = *x;
+            y[j] = if IN_KNOBS[j].unit == "ms" {
+                x[j] * (1.0 + step[j]).powf(sign)
+            } else {
+                x[j] + sign * step[j]
+            };
+            if IN_KNOBS[j].unit != "mV" && y[j] <= 0.0 {
+                continue;
+            }
+            candidates.push(y);
+        }
+    }
+    candidates
+}
+
+/// `f` of each candidate, evaluated side by side (each is a separate
+/// open-loop run) and returned in the candidates' order, so the search
+/// does not depend on the number of threads.
+fn side_by_side<T: Sync, R: Send>(candidates: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = candidates.iter().map(|y| scope.spawn(|| f(y))).collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a bench evaluation panicked"))
+            .collect()
     })
 }
 
@@ -494,35 +402,8 @@ pub fn calibrate(
         "  IN1/IN2: start {x:?}: smallest margin {best:.4}"
     ));
     for _ in 0..MAX_SEARCH_ROUNDS {
-        // The eight neighbours, in a fixed order; evaluated side by side
-        // (each is a separate open-loop run), chosen in that order, so the
-        // result does not depend on the number of threads.
-        let mut candidates = Vec::new();
-        for j in 0..4 {
-            for sign in [1.0, -1.0] {
-                let mut y = x;
-                // τ̄_h moves by a factor, the others by a step.
-                y[j] = if IN_KNOBS[j].unit == "ms" {
-                    x[j] * (1.0 + step[j]).powf(sign)
-                } else {
-                    x[j] + sign * step[j]
-                };
-                if IN_KNOBS[j].unit != "mV" && y[j] <= 0.0 {
-                    continue;
-                }
-                candidates.push(y);
-            }
-        }
-        let margins: Vec<Result<f64, CalibrationError>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = candidates
-                .iter()
-                .map(|y| scope.spawn(|| eval(y).map(|r| r.0)))
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("a bench evaluation panicked"))
-                .collect()
-        });
+        let candidates = neighbours(&x, &step);
+        let margins = side_by_side(&candidates, |y| eval(y).map(|r| r.0));
         let mut improved = None;
         for (y, m) in candidates.iter().zip(margins) {
             let m = m?;
