@@ -30,6 +30,14 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::{Deserialize, Serialize};
 
+mod stale;
+#[allow(unused_imports)]
+pub use stale::*;
+
+mod swap;
+#[allow(unused_imports)]
+pub use swap::*;
+
 /// One file of a set, as the record lists it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FileEntry {
@@ -247,59 +255,6 @@ pub fn verify_file(path: &Path) -> Result<Option<PathBuf>, SetError> {
     Ok(Some(record_path))
 }
 
-fn pid_running(pid: u32) -> bool {
-    pid == std::process::id() || Path::new("/proc").join(pid.to_string()).exists()
-}
-
-/// The pid in a name `….staging-<pid>-<n>` or `.<file>.tmp-<pid>`.
-fn pid_in(name: &str, marker: &str) -> Option<u32> {
-    let rest = &name[name.rfind(marker)? + marker.len()..];
-    rest.split('-').next()?.parse().ok()
-}
-
-/// Removes staging folders next to `target` and temporary files inside it
-/// that belong to processes no longer running; says so on stderr.
-pub fn remove_stale(target: &Path) {
-    let (Some(parent), Some(base)) = (target.parent(), target.file_name()) else {
-        return;
-    };
-    let prefix = format!(".{}.staging-", base.to_string_lossy());
-    if let Ok(entries) = std::fs::read_dir(parent) {
-        for e in entries.flatten() {
-            let name = e.file_name().to_string_lossy().into_owned();
-            if !name.starts_with(&prefix) {
-                continue;
-            }
-            if let Some(pid) = pid_in(&name, ".staging-").filter(|&p| !pid_running(p)) {
-                if std::fs::remove_dir_all(e.path()).is_ok() {
-                    eprintln!(
-                        "note: removed {}, left by process {pid} (no longer running)",
-                        e.path().display()
-                    );
-                }
-            }
-        }
-    }
-    if let Ok(entries) = std::fs::read_dir(target) {
-        for e in entries.flatten() {
-            let name = e.file_name().to_string_lossy().into_owned();
-            let pid = if name.starts_with('.') {
-                pid_in(&name, ".tmp-").or_else(|| pid_in(&name, "write-test-"))
-            } else {
-                None
-            };
-            if let Some(pid) = pid.filter(|&p| !pid_running(p)) {
-                if std::fs::remove_file(e.path()).is_ok() {
-                    eprintln!(
-                        "note: removed {}, left by process {pid} (no longer running)",
-                        e.path().display()
-                    );
-                }
-            }
-        }
-    }
-}
-
 /// A folder being written: files go to [`Staging::dir`]; [`Staging::commit`]
 /// swaps it in; dropping it uncommitted removes it.
 pub struct Staging {
@@ -425,185 +380,5 @@ impl Drop for Staging {
     }
 }
 
-fn absolute(target: &Path) -> Result<PathBuf, BeginError> {
-    if target.exists() {
-        return target.canonicalize().map_err(BeginError::Create);
-    }
-    let name = target
-        .file_name()
-        .filter(|n| *n != "." && *n != "..")
-        .ok_or(BeginError::NoName)?;
-    let parent = match target.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&parent).map_err(BeginError::Create)?;
-    Ok(parent
-        .canonicalize()
-        .map_err(BeginError::Create)?
-        .join(name))
-}
-
-fn sync_dir(dir: &Path) -> io::Result<()> {
-    std::fs::File::open(dir)?.sync_all()
-}
-
-/// Hard-links the files of `old` that belong to no set into `new` (same
-/// relative path), so that the swap does not take them away.
-fn carry_foreign(old: &Path, new: &Path) -> io::Result<()> {
-    let listed: Manifest = record_of(old)
-        .and_then(|r| read_manifest(old, r).ok())
-        .unwrap_or_default();
-    let ours = |rel: &str| {
-        let top = rel.split('/').next().unwrap_or(rel);
-        RECORDS.contains(&top)
-            || listed.contains_key(rel)
-            || listed.keys().any(|k| k.starts_with(&format!("{top}/")))
-    };
-    fn walk(from: &Path, to: &Path, prefix: &str, ours: &dyn Fn(&str) -> bool) -> io::Result<()> {
-        for e in std::fs::read_dir(from)?.flatten() {
-            let name = e.file_name().to_string_lossy().into_owned();
-            let rel = format!("{prefix}{name}");
-            if unlisted(&name) || ours(&rel) {
-                continue;
-            }
-            let dst = to.join(&name);
-            if e.file_type()?.is_dir() {
-                std::fs::create_dir_all(&dst)?;
-                walk(&e.path(), &dst, &format!("{rel}/"), ours)?;
-            } else if !dst.exists() {
-                std::fs::hard_link(e.path(), &dst)
-                    .or_else(|_| std::fs::copy(e.path(), &dst).map(|_| ()))?;
-            }
-        }
-        Ok(())
-    }
-    walk(old, new, "", &ours)
-}
-
-/// Exchanges two paths atomically (Linux renameat2 RENAME_EXCHANGE).
-fn exchange(a: &Path, b: &Path) -> io::Result<()> {
-    let ca = CString::new(a.as_os_str().as_bytes()).map_err(io::Error::other)?;
-    let cb = CString::new(b.as_os_str().as_bytes()).map_err(io::Error::other)?;
-    // SAFETY: two valid NUL-terminated paths; renameat2 only reads them.
-    let rc = unsafe {
-        libc::renameat2(
-            libc::AT_FDCWD,
-            ca.as_ptr(),
-            libc::AT_FDCWD,
-            cb.as_ptr(),
-            libc::RENAME_EXCHANGE,
-        )
-    };
-    if rc == 0 {
-        Ok(())
-    } else {
-        Err(io::Error::last_os_error())
-    }
-}
-
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn scratch(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("stickleg-set-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        d
-    }
-
-    fn write_set(target: &Path, content: &str) {
-        let s = Staging::begin(target).unwrap();
-        std::fs::write(s.dir().join("a.csv"), content).unwrap();
-        std::fs::create_dir(s.dir().join("sub")).unwrap();
-        std::fs::write(s.dir().join("sub/b.csv"), content).unwrap();
-        write_record(s.dir(), "run.json", serde_json::json!({"run": content})).unwrap();
-        s.commit().unwrap();
-    }
-
-    #[test]
-    fn a_set_replaces_the_old_one_whole_and_keeps_foreign_files() {
-        let d = scratch("swap");
-        let target = d.join("out");
-        write_set(&target, "one");
-        std::fs::write(target.join("notes.txt"), "mine").unwrap();
-        std::fs::write(target.join("trace.partial.csv"), "old partial").unwrap();
-        write_set(&target, "two");
-        assert_eq!(
-            std::fs::read_to_string(target.join("a.csv")).unwrap(),
-            "two"
-        );
-        assert_eq!(
-            std::fs::read_to_string(target.join("notes.txt")).unwrap(),
-            "mine"
-        );
-        assert!(!target.join("trace.partial.csv").exists());
-        let files = verify(&target, "run.json").unwrap();
-        assert_eq!(files.keys().collect::<Vec<_>>(), ["a.csv", "sub/b.csv"]);
-        // Nothing staged is left beside it.
-        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
-        std::fs::remove_dir_all(&d).unwrap();
-    }
-
-    #[test]
-    fn verify_finds_a_changed_a_missing_and_a_swapped_file() {
-        let d = scratch("verify");
-        let target = d.join("out");
-        write_set(&target, "one");
-        std::fs::write(target.join("a.csv"), "onf").unwrap();
-        assert!(matches!(
-            verify(&target, "run.json"),
-            Err(SetError::Mismatch { .. })
-        ));
-        std::fs::write(target.join("a.csv"), "one!").unwrap();
-        assert!(matches!(
-            verify(&target, "run.json"),
-            Err(SetError::Mismatch { .. })
-        ));
-        std::fs::remove_file(target.join("a.csv")).unwrap();
-        assert!(matches!(
-            verify(&target, "run.json"),
-            Err(SetError::Missing { .. })
-        ));
-        std::fs::remove_dir_all(&d).unwrap();
-    }
-
-    #[test]
-    fn an_uncommitted_set_leaves_the_old_one_and_keeps_partials_beside_it() {
-        let d = scratch("fail");
-        let target = d.join("out");
-        write_set(&target, "one");
-        {
-            let s = Staging::begin(&target).unwrap();
-            std::fs::write(s.dir().join("a.csv"), "half").unwrap();
-        }
-        verify(&target, "run.json").unwrap();
-        let s = Staging::begin(&target).unwrap();
-        std::fs::write(s.dir().join("a.csv"), "half").unwrap();
-        std::fs::write(s.dir().join("a.partial.csv"), "half").unwrap();
-        let kept = s.keep_partial();
-        assert_eq!(kept, [target.join("a.partial.csv")]);
-        verify(&target, "run.json").unwrap();
-        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
-        std::fs::remove_dir_all(&d).unwrap();
-    }
-
-    #[test]
-    fn stale_staging_of_a_dead_process_is_removed() {
-        let d = scratch("stale");
-        let target = d.join("out");
-        write_set(&target, "one");
-        // pid 0 never names a user process (and /proc/0 does not exist).
-        let stale = d.join(".out.staging-0-7");
-        std::fs::create_dir(&stale).unwrap();
-        std::fs::write(target.join(".trace.csv.tmp-0"), "x").unwrap();
-        let live = d.join(format!(".out.staging-{}-99", std::process::id()));
-        std::fs::create_dir(&live).unwrap();
-        remove_stale(&target);
-        assert!(!stale.exists());
-        assert!(!target.join(".trace.csv.tmp-0").exists());
-        assert!(live.exists(), "a running process's staging folder is left");
-        std::fs::remove_dir_all(&d).unwrap();
-    }
-}
+mod tests;

@@ -1,0 +1,81 @@
+//! The file-system steps of a swap: absolute paths, directory syncs, the atomic exchange and carrying a user's own files across.
+
+#[allow(unused_imports)]
+use super::*;
+
+pub(super) fn absolute(target: &Path) -> Result<PathBuf, BeginError> {
+    if target.exists() {
+        return target.canonicalize().map_err(BeginError::Create);
+    }
+    let name = target
+        .file_name()
+        .filter(|n| *n != "." && *n != "..")
+        .ok_or(BeginError::NoName)?;
+    let parent = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent).map_err(BeginError::Create)?;
+    Ok(parent
+        .canonicalize()
+        .map_err(BeginError::Create)?
+        .join(name))
+}
+
+pub(super) fn sync_dir(dir: &Path) -> io::Result<()> {
+    std::fs::File::open(dir)?.sync_all()
+}
+
+/// Hard-links the files of `old` that belong to no set into `new` (same
+/// relative path), so that the swap does not take them away.
+pub(super) fn carry_foreign(old: &Path, new: &Path) -> io::Result<()> {
+    let listed: Manifest = record_of(old)
+        .and_then(|r| read_manifest(old, r).ok())
+        .unwrap_or_default();
+    let ours = |rel: &str| {
+        let top = rel.split('/').next().unwrap_or(rel);
+        RECORDS.contains(&top)
+            || listed.contains_key(rel)
+            || listed.keys().any(|k| k.starts_with(&format!("{top}/")))
+    };
+    fn walk(from: &Path, to: &Path, prefix: &str, ours: &dyn Fn(&str) -> bool) -> io::Result<()> {
+        for e in std::fs::read_dir(from)?.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let rel = format!("{prefix}{name}");
+            if unlisted(&name) || ours(&rel) {
+                continue;
+            }
+            let dst = to.join(&name);
+            if e.file_type()?.is_dir() {
+                std::fs::create_dir_all(&dst)?;
+                walk(&e.path(), &dst, &format!("{rel}/"), ours)?;
+            } else if !dst.exists() {
+                std::fs::hard_link(e.path(), &dst)
+                    .or_else(|_| std::fs::copy(e.path(), &dst).map(|_| ()))?;
+            }
+        }
+        Ok(())
+    }
+    walk(old, new, "", &ours)
+}
+
+/// Exchanges two paths atomically (Linux renameat2 RENAME_EXCHANGE).
+pub(super) fn exchange(a: &Path, b: &Path) -> io::Result<()> {
+    let ca = CString::new(a.as_os_str().as_bytes()).map_err(io::Error::other)?;
+    let cb = CString::new(b.as_os_str().as_bytes()).map_err(io::Error::other)?;
+    // SAFETY: two valid NUL-terminated paths; renameat2 only reads them.
+    let rc = unsafe {
+        libc::renameat2(
+            libc::AT_FDCWD,
+            ca.as_ptr(),
+            libc::AT_FDCWD,
+            cb.as_ptr(),
+            libc::RENAME_EXCHANGE,
+        )
+    };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(io::Error::last_os_error())
+    }
+}
