@@ -13,16 +13,26 @@ pub struct DescribeArgs {
     pub model: Option<PathBuf>,
 }
 
+/// Appends one formatted line.
+macro_rules! line {
+    ($out:ident, $($arg:tt)*) => {{
+        $out.push_str(&format!($($arg)*));
+        $out.push('\n');
+    }};
+}
+
 pub fn run(args: &DescribeArgs) -> Result<(), CliError> {
     let (model, label) = load_model(args.model.as_deref())?;
     let leg = Leg::new(&model, &label).map_err(|e| CliError::input(e.to_string()))?;
     let mut out = String::new();
-    macro_rules! line {
-        ($out:ident, $($arg:tt)*) => {{
-            $out.push_str(&format!($($arg)*));
-            $out.push('\n');
-        }};
-    }
+    states(&mut out, &leg, &label);
+    jacobian(&mut out, &leg);
+    constants(&mut out, &model);
+    print_stdout(&out)
+}
+
+/// Every state with its index and unit, and the network's size.
+fn states(out: &mut String, leg: &Leg, label: &str) {
     for (i, (name, unit)) in leg.state_names().iter().enumerate() {
         line!(out, "{i} {name} {unit}");
     }
@@ -48,6 +58,10 @@ pub fn run(args: &DescribeArgs) -> Result<(), CliError> {
         net.drives.len(),
         net.inputs.join(", ")
     );
+}
+
+/// The analytic Jacobian's pattern, column by column.
+fn jacobian(out: &mut String, leg: &Leg) {
     let jac = leg.jacobian_layout();
     let n = leg.n_states();
     line!(
@@ -75,6 +89,11 @@ pub fn run(args: &DescribeArgs) -> Result<(), CliError> {
             );
         }
     }
+}
+
+/// The mechanical constants derived from the model, and the stationary
+/// pairs' ratios beside those of Eqs. 19-21.
+fn constants(out: &mut String, model: &crate::model::Model) {
     let m = &model.mechanics;
     let d = mechanics::derived(&m.pr, &m.ld);
     let pr = &model.muscles;
@@ -129,5 +148,4 @@ pub fn run(args: &DescribeArgs) -> Result<(), CliError> {
             pair.k_second / pair.k_first
         );
     }
-    print_stdout(&out)
 }

@@ -9,6 +9,10 @@ use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, 
 use crate::sim::closed_loop::PartitionOptions;
 use crate::sim::partitioned::DEFAULT_LEAD_MS;
 
+mod defaults;
+#[allow(unused_imports)]
+pub use defaults::*;
+
 /// Solver settings shared by the commands; a flag not given takes the
 /// command's default ([`SolverDefaults`]).
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -113,121 +117,6 @@ pub enum JacobianArg {
     FiniteDifference,
 }
 
-/// Absolute tolerances per kind of state, by the unit the state carries.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct KindTolerances {
-    /// Membrane voltages [mV].
-    pub mv: f64,
-    /// Gating variables [1].
-    pub gate: f64,
-    /// Joint angles [rad].
-    pub rad: f64,
-    /// Angular velocities [rad/s].
-    pub rad_s: f64,
-}
-
-impl KindTolerances {
-    pub fn by_unit(&self) -> AbsTol {
-        AbsTol::ByUnit(BTreeMap::from([
-            ("mV".into(), self.mv),
-            ("1".into(), self.gate),
-            ("rad".into(), self.rad),
-            ("rad/s".into(), self.rad_s),
-        ]))
-    }
-}
-
-/// A command's solver defaults.
-#[derive(Debug, Clone, Copy)]
-pub struct SolverDefaults {
-    pub method: Method,
-    /// The nonlinear solver when --nonlinear is not given, by method.
-    pub nonlinear: fn(Method) -> Nonlinear,
-    pub linear_solver: LinearSolverKind,
-    pub rtol: f64,
-    /// Per kind of state, or one value for all (`None` in `per_kind`).
-    pub atol: f64,
-    pub per_kind: Option<KindTolerances>,
-    /// One CVODE instance per cell group instead of one for all.
-    pub partitioned: bool,
-}
-
-/// Closed-loop runs (run, replicate, phases, bench): the fastest setup that
-/// meets the accuracy bar on all four scenarios (README, "Choosing a
-/// solver"): partitioned, every instance Adams + fixed point at rtol 1e-7
-/// with per-kind atol, the network at 1/100 of that.
-pub const RUN_DEFAULTS: SolverDefaults = SolverDefaults {
-    method: Method::Adams,
-    nonlinear: fixed_point_with_adams,
-    linear_solver: LinearSolverKind::Klu,
-    rtol: 1e-7,
-    atol: 1e-7,
-    per_kind: Some(KindTolerances {
-        mv: 1e-6,
-        gate: 1e-8,
-        rad: 1e-7,
-        rad_s: 1e-6,
-    }),
-    partitioned: true,
-};
-
-/// The best monolithic setup (one CVODE instance): the run default's
-/// settings without the partitioning.
-pub const MONOLITHIC_RUN: SolverDefaults = SolverDefaults {
-    partitioned: false,
-    ..RUN_DEFAULTS
-};
-
-/// The reference setup: BDF, Newton, dense solver with CVODE's own
-/// difference-quotient Jacobian, one tolerance for all states (sweeps; the
-/// golden files are this setup at 1e-9 / 1e-10).
-pub const REFERENCE_DEFAULTS: SolverDefaults = SolverDefaults {
-    method: Method::Bdf,
-    nonlinear: always_newton,
-    linear_solver: LinearSolverKind::Dense,
-    rtol: 1e-10,
-    atol: 1e-12,
-    per_kind: None,
-    partitioned: false,
-};
-
-/// Adams with fixed-point iteration, BDF with Newton: each method with the
-/// iteration that suits the problems it is for.
-fn fixed_point_with_adams(method: Method) -> Nonlinear {
-    match method {
-        Method::Adams => Nonlinear::FixedPoint { anderson: 0 },
-        Method::Bdf => Nonlinear::Newton,
-    }
-}
-
-fn always_newton(_: Method) -> Nonlinear {
-    Nonlinear::Newton
-}
-
-/// The setup closed-loop runs had before the solver choice (speed-ups are
-/// quoted against it): BDF + Newton + dense, rtol = atol = 1e-7.
-pub const LEGACY_RUN: SolverDefaults = SolverDefaults {
-    rtol: 1e-7,
-    atol: 1e-7,
-    ..REFERENCE_DEFAULTS
-};
-
-impl SolverDefaults {
-    /// These defaults as options, no flag given.
-    pub fn options(&self) -> Options {
-        SolverArgs::default_for_options()
-            .options(self)
-            .expect("the built-in defaults are valid")
-    }
-
-    /// The partitioned solver's settings of these defaults, if they use it.
-    pub fn partition_options(&self) -> Option<PartitionOptions> {
-        SolverArgs::default_for_options()
-            .partition(self)
-            .expect("the built-in defaults are valid")
-    }
-}
-
 impl SolverArgs {
     /// No solver flag given (other than --max-steps).
     pub fn is_default(&self) -> bool {
@@ -282,56 +171,7 @@ impl SolverArgs {
         p.restart_joints_at_onsets = !self.no_joint_restart;
         for spec in &self.instance {
             let bad = |rule: &str| CliError::input(format!("--instance {spec}: {rule}"));
-            let (kind, setup) = spec.split_once('=').ok_or_else(|| {
-                bad("must be KIND=METHOD+ITERATION[+LINEAR][@FACTOR], e.g. joints=bdf+newton+dense")
-            })?;
-            let (setup, factor) = match setup.split_once('@') {
-                Some((s, f)) => {
-                    let f: f64 = f
-                        .parse()
-                        .map_err(|_| bad("FACTOR (after @) must be a number"))?;
-                    if !(f.is_finite() && f > 0.0) {
-                        return Err(bad("FACTOR (after @) must be finite and > 0"));
-                    }
-                    (s, Some(f))
-                }
-                None => (setup, None),
-            };
-            let parts: Vec<&str> = setup.split('+').collect();
-            let method = match parts.first().copied() {
-                Some("bdf") => Method::Bdf,
-                Some("adams") => Method::Adams,
-                _ => return Err(bad("METHOD must be bdf or adams")),
-            };
-            let nonlinear = match parts.get(1).copied() {
-                Some("newton") => Nonlinear::Newton,
-                Some("fixed-point") => Nonlinear::FixedPoint {
-                    anderson: self.anderson,
-                },
-                _ => return Err(bad("ITERATION must be newton or fixed-point")),
-            };
-            let (linear_solver, jacobian) = match (nonlinear, parts.get(2).copied(), parts.len()) {
-                (_, _, n) if n > 3 => return Err(bad("has more than three parts")),
-                (Nonlinear::FixedPoint { .. }, Some(l), _) => {
-                    return Err(bad(&format!(
-                        "fixed-point iteration takes no linear solver, got {l}"
-                    )))
-                }
-                (_, None | Some("dense"), _) => {
-                    (LinearSolverKind::Dense, JacobianSource::FiniteDifference)
-                }
-                (_, Some("klu"), _) if kind == "network" => {
-                    (LinearSolverKind::Klu, JacobianSource::Analytic)
-                }
-                (_, Some("klu"), _) => {
-                    return Err(bad(
-                        "KLU is for the network (the 4- and 2-state instances use dense)",
-                    ))
-                }
-                (_, Some(l), _) => {
-                    return Err(bad(&format!("LINEAR must be dense or klu, got {l}")))
-                }
-            };
+            let (kind, setup, factor) = parse_instance(spec, self.anderson)?;
             let target = match kind {
                 "network" => &mut p.network,
                 "motoneurons" => &mut p.motoneurons,
@@ -343,10 +183,10 @@ impl SolverArgs {
                 None => target.clone(),
             };
             *target = Options {
-                method,
-                nonlinear,
-                linear_solver,
-                jacobian,
+                method: setup.method,
+                nonlinear: setup.nonlinear,
+                linear_solver: setup.linear_solver,
+                jacobian: setup.jacobian,
                 ..tolerances
             };
         }
@@ -367,8 +207,48 @@ impl SolverArgs {
                 self.max_steps
             )));
         }
+        let atol = self.atol_for(defaults)?;
+        let method = match self.method {
+            Some(MethodArg::Bdf) => Method::Bdf,
+            Some(MethodArg::Adams) => Method::Adams,
+            None => defaults.method,
+        };
+        let nonlinear = self.nonlinear_for(defaults, method)?;
+        let linear_solver = match self.linear_solver {
+            Some(LinearSolverArg::Dense) => LinearSolverKind::Dense,
+            Some(LinearSolverArg::Klu) => LinearSolverKind::Klu,
+            None => defaults.linear_solver,
+        };
+        let jacobian = match (self.jacobian, linear_solver) {
+            (Some(JacobianArg::FiniteDifference), LinearSolverKind::Klu) => {
+                return Err(CliError::input("--jacobian: finite-difference needs --linear-solver dense (KLU works on the analytic Jacobian's pattern)"));
+            }
+            (Some(JacobianArg::Analytic), _) | (None, LinearSolverKind::Klu) => {
+                JacobianSource::Analytic
+            }
+            (Some(JacobianArg::FiniteDifference), _) | (None, LinearSolverKind::Dense) => {
+                JacobianSource::FiniteDifference
+            }
+        };
+        Ok(Options {
+            method,
+            rtol,
+            atol,
+            max_steps: self.max_steps,
+            nonlinear,
+            linear_solver,
+            jacobian,
+            ..Options::default()
+        })
+    }
+}
+
+impl SolverArgs {
+    /// The absolute tolerance: --atol for every state, or per kind of
+    /// state (--atol-mv and the like), else the defaults'.
+    fn atol_for(&self, defaults: &SolverDefaults) -> Result<AbsTol, CliError> {
         let kind_flags = [self.atol_mv, self.atol_gate, self.atol_rad, self.atol_rad_s];
-        let atol = match (self.atol, defaults.per_kind) {
+        Ok(match (self.atol, defaults.per_kind) {
             (Some(a), _) => {
                 if let Some(flag) = kind_flags.iter().position(Option::is_some) {
                     let name = ["--atol-mv", "--atol-gate", "--atol-rad", "--atol-rad-s"][flag];
@@ -394,12 +274,17 @@ impl SolverArgs {
                 .by_unit()
             }
             (None, _) => AbsTol::Scalar(positive("--atol", defaults.atol)?),
-        };
-        let method = match self.method {
-            Some(MethodArg::Bdf) => Method::Bdf,
-            Some(MethodArg::Adams) => Method::Adams,
-            None => defaults.method,
-        };
+        })
+    }
+
+    /// The nonlinear iteration: --nonlinear, else Newton when a linear
+    /// solver or Jacobian is named, else the defaults' for `method`;
+    /// --anderson and the linear-solver flags checked against it.
+    fn nonlinear_for(
+        &self,
+        defaults: &SolverDefaults,
+        method: Method,
+    ) -> Result<Nonlinear, CliError> {
         let nonlinear = match self.nonlinear {
             Some(NonlinearArg::Newton) => Nonlinear::Newton,
             Some(NonlinearArg::FixedPoint) => Nonlinear::FixedPoint {
@@ -430,31 +315,6 @@ impl SolverArgs {
             };
             return Err(CliError::input(format!("{flag}: fixed-point iteration uses no linear solver or Jacobian; drop the flag or use --nonlinear newton")));
         }
-        let linear_solver = match self.linear_solver {
-            Some(LinearSolverArg::Dense) => LinearSolverKind::Dense,
-            Some(LinearSolverArg::Klu) => LinearSolverKind::Klu,
-            None => defaults.linear_solver,
-        };
-        let jacobian = match (self.jacobian, linear_solver) {
-            (Some(JacobianArg::FiniteDifference), LinearSolverKind::Klu) => {
-                return Err(CliError::input("--jacobian: finite-difference needs --linear-solver dense (KLU works on the analytic Jacobian's pattern)"));
-            }
-            (Some(JacobianArg::Analytic), _) | (None, LinearSolverKind::Klu) => {
-                JacobianSource::Analytic
-            }
-            (Some(JacobianArg::FiniteDifference), _) | (None, LinearSolverKind::Dense) => {
-                JacobianSource::FiniteDifference
-            }
-        };
-        Ok(Options {
-            method,
-            rtol,
-            atol,
-            max_steps: self.max_steps,
-            nonlinear,
-            linear_solver,
-            jacobian,
-            ..Options::default()
-        })
+        Ok(nonlinear)
     }
 }

@@ -174,46 +174,63 @@ fn check(file: &ScenarioFile, label: &str, model: &Model) -> Result<(), ModelErr
         );
     }
     if let Some(s) = &file.start {
-        for (k, v) in [
-            ("k_pro", s.moduli.k_pro),
-            ("k_ret", s.moduli.k_ret),
-            ("k_lev", s.moduli.k_lev),
-            ("k_dep", s.moduli.k_dep),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(
-                    &format!("start.moduli.{k}"),
-                    "must be finite and >= 0 [mN/mm²]",
-                    v.to_string(),
-                );
-            }
-        }
-        if let Some((k, v)) = s.state.iter().find(|(_, v)| !v.is_finite()) {
-            return bad(&format!("start.state.{k}"), "must be finite", v.to_string());
-        }
-        for (key, name, deg) in [
-            ("alpha0_deg", "alpha", file.alpha0_deg),
-            ("beta0_deg", "beta", file.beta0_deg),
-        ] {
-            let Some(&rad) = s.state.get(name) else {
-                return bad(
-                    &format!("start.state.{name}"),
-                    "must be given (every state variable is)",
-                    "nothing".into(),
-                );
-            };
-            if (rad.to_degrees() - deg).abs() > 1e-9 * deg.abs().max(1.0) {
-                return bad(
-                    key,
-                    &format!(
-                        "must be start.state.{name} in degrees ({} deg)",
-                        rad.to_degrees()
-                    ),
-                    deg.to_string(),
-                );
-            }
+        check_start(file, s, label)?;
+    }
+    check_commands(file, label)
+}
+
+/// A settled start: moduli finite and >= 0, every state finite, and the
+/// angles the same as the file's alpha0_deg and beta0_deg.
+fn check_start(file: &ScenarioFile, s: &StartState, label: &str) -> Result<(), ModelError> {
+    let bad =
+        |path: &str, rule: &str, got: String| Err(ModelError::invalid(label, path, rule, got));
+    for (k, v) in [
+        ("k_pro", s.moduli.k_pro),
+        ("k_ret", s.moduli.k_ret),
+        ("k_lev", s.moduli.k_lev),
+        ("k_dep", s.moduli.k_dep),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return bad(
+                &format!("start.moduli.{k}"),
+                "must be finite and >= 0 [mN/mm²]",
+                v.to_string(),
+            );
         }
     }
+    if let Some((k, v)) = s.state.iter().find(|(_, v)| !v.is_finite()) {
+        return bad(&format!("start.state.{k}"), "must be finite", v.to_string());
+    }
+    for (key, name, deg) in [
+        ("alpha0_deg", "alpha", file.alpha0_deg),
+        ("beta0_deg", "beta", file.beta0_deg),
+    ] {
+        let Some(&rad) = s.state.get(name) else {
+            return bad(
+                &format!("start.state.{name}"),
+                "must be given (every state variable is)",
+                "nothing".into(),
+            );
+        };
+        if (rad.to_degrees() - deg).abs() > 1e-9 * deg.abs().max(1.0) {
+            return bad(
+                key,
+                &format!(
+                    "must be start.state.{name} in degrees ({} deg)",
+                    rad.to_degrees()
+                ),
+                deg.to_string(),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The commands: the first at 0 ms, the others later in turn, none after
+/// t_end_ms.
+fn check_commands(file: &ScenarioFile, label: &str) -> Result<(), ModelError> {
+    let bad =
+        |path: &str, rule: &str, got: String| Err(ModelError::invalid(label, path, rule, got));
     match file.commands.first() {
         None => {
             return bad(
