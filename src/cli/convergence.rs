@@ -127,6 +127,50 @@ const METRICS: [Metric; 6] = [
     Metric::DepressorLeadMs,
 ];
 
+/// One run against the reference: the text line (steps, spike deviations,
+/// metric differences) and the CSV fields after setup, rtol and wall time.
+fn compare_to_reference(
+    rec: &Recorded,
+    reference: &Recorded,
+    ref_m: &metrics::Metrics,
+) -> (String, String) {
+    let m = metrics::compute(&rec.record, 0.5);
+    let (cd, worst, mean) = spike_deviation(rec, reference);
+    let values: Vec<f64> = METRICS.iter().map(|&k| m.mean(k)).collect();
+    let deltas: Vec<String> = METRICS
+        .iter()
+        .zip(&values)
+        .map(|(k, v)| format!("{:+.2e}", v - ref_m.mean(*k)))
+        .collect();
+    let steps = rec.outcome.stats.steps;
+    let row = format!(
+        "{steps},{cd},{worst},{mean},{}",
+        values
+            .iter()
+            .map(|v| v.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    );
+    let line = format!(
+        "{steps:>8} {cd:>8} {worst:>11.2e} {mean:>12.2e}  {}",
+        deltas.join("  ")
+    );
+    (line, row)
+}
+
+/// convergence.csv with its format line and header.
+fn create_csv(out: &std::path::Path) -> Result<AtomicFile, CliError> {
+    let mut csv =
+        AtomicFile::create(&out.join("convergence.csv")).context("creating convergence.csv")?;
+    writeln!(
+        csv,
+        "# format stickleg-convergence/1\nsetup,rtol,wall_s,steps,spike_count_diff,spike_dt_max_ms,spike_dt_mean_ms,{}",
+        METRICS.map(Metric::name).join(",")
+    )
+    .context("writing")?;
+    Ok(csv)
+}
+
 fn solve(
     scenario: &model::Scenario,
     t_end: f64,
@@ -173,14 +217,7 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
         false,
     )?;
     let ref_m = metrics::compute(&reference.record, 0.5);
-    let mut csv =
-        AtomicFile::create(&out.join("convergence.csv")).context("creating convergence.csv")?;
-    writeln!(
-        csv,
-        "# format stickleg-convergence/1\nsetup,rtol,wall_s,steps,spike_count_diff,spike_dt_max_ms,spike_dt_mean_ms,{}",
-        METRICS.map(Metric::name).join(",")
-    )
-    .context("writing")?;
+    let mut csv = create_csv(&out)?;
     let mut text = format!(
         "{} for {t_end} ms; reference: BDF + Newton + dense, rtol = atol = {REFERENCE:e} ({} steps, {ref_wall:.2} s)\n\
          per-kind tolerances scale with rtol; wall times include metrics, on a shared machine\n",
@@ -212,30 +249,9 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
             None => (reference.clone_light(), ref_wall),
             Some((o, p)) => solve(&scenario, t_end, o, p)?,
         };
-        let m = metrics::compute(&rec.record, 0.5);
-        let (cd, worst, mean) = spike_deviation(&rec, &reference);
-        let values: Vec<f64> = METRICS.iter().map(|&k| m.mean(k)).collect();
-        let deltas: Vec<String> = METRICS
-            .iter()
-            .zip(&values)
-            .map(|(k, v)| format!("{:+.2e}", v - ref_m.mean(*k)))
-            .collect();
-        writeln!(
-            csv,
-            "{name},{tol:e},{wall},{},{cd},{worst},{mean},{}",
-            rec.outcome.stats.steps,
-            values
-                .iter()
-                .map(|v| v.to_string())
-                .collect::<Vec<_>>()
-                .join(",")
-        )
-        .context("writing")?;
-        text.push_str(&format!(
-            "{tol:<7.0e} {wall:>7.2} {:>8} {cd:>8} {worst:>11.2e} {mean:>12.2e}  {}\n",
-            rec.outcome.stats.steps,
-            deltas.join("  ")
-        ));
+        let (line, row) = compare_to_reference(&rec, &reference, &ref_m);
+        writeln!(csv, "{name},{tol:e},{wall},{row}").context("writing")?;
+        text.push_str(&format!("{tol:<7.0e} {wall:>7.2} {line}\n"));
     }
     csv.commit().context("writing convergence.csv")?;
     crate::output::set::write_record(

@@ -89,6 +89,59 @@ pub struct Run<'a> {
     pub sample_dt: Option<f64>,
 }
 
+/// Handles the events due by `reached`: crossings are recorded, switches
+/// set their input. Returns (an input switched, the end is reached).
+fn handle_events(
+    queue: &mut EventQueue,
+    reached: f64,
+    ode: &mut Integrator<NetworkProblem<'_>>,
+    switches: &[Switch],
+    trace: &mut Trace,
+) -> (bool, bool) {
+    let (mut switched, mut done) = (false, false);
+    while let Some((_, event)) = queue.pop_until(reached) {
+        match event {
+            Event::Crossing { probe, rising } => trace.crossings.push(Crossing {
+                probe,
+                t: reached,
+                rising,
+                state: ode.state().to_vec(),
+            }),
+            Event::Switch { index } => {
+                let s = switches[index];
+                ode.problem_mut().levels[s.input] = s.level;
+                switched = true;
+            }
+            Event::End => done = true,
+            _ => {
+                unreachable!("only switches, crossings and the end are queued in an open-loop run")
+            }
+        }
+    }
+    (switched, done)
+}
+
+/// The samples on the grid up to `reached`: the state there, the
+/// interpolant before it.
+fn sample(
+    ode: &mut Integrator<NetworkProblem<'_>>,
+    g: &mut OutputGrid,
+    reached: f64,
+    samples: &mut Vec<(f64, Vec<f64>)>,
+) -> Result<(), CvodeError> {
+    let times: Vec<f64> = g.times_until(reached).collect();
+    for ts in times {
+        let y = if time_eq(ts, reached) || ts > reached {
+            ode.state().to_vec()
+        } else {
+            ode.dky(ts, 0)?.to_vec()
+        };
+        samples.push((ts, y));
+        g.next += 1;
+    }
+    Ok(())
+}
+
 /// Integrates the network from t = 0 to `run.t_end`: one internal step at
 /// a time, with the switches and the end as stop times and the samples and
 /// crossings as events of the closed loop's queue ([`super::driver`]),
@@ -139,16 +192,7 @@ pub fn simulate(net: &Network, run: &Run<'_>, options: &Options) -> Result<Trace
         let (t_ret, status) = ode.step(tout)?;
         let reached = if time_eq(t_ret, limit) { limit } else { t_ret };
         if let Some(g) = grid.as_mut() {
-            let times: Vec<f64> = g.times_until(reached).collect();
-            for ts in times {
-                let y = if time_eq(ts, reached) || ts > reached {
-                    ode.state().to_vec()
-                } else {
-                    ode.dky(ts, 0)?.to_vec()
-                };
-                trace.samples.push((ts, y));
-                g.next += 1;
-            }
+            sample(&mut ode, g, reached, &mut trace.samples)?;
         }
         if let Status::Root(info) = &status {
             for (probe, &dir) in info.iter().enumerate().filter(|(_, d)| **d != 0) {
@@ -161,27 +205,7 @@ pub fn simulate(net: &Network, run: &Run<'_>, options: &Options) -> Result<Trace
                 );
             }
         }
-        let mut switched = false;
-        let mut done = false;
-        while let Some((_, event)) = queue.pop_until(reached) {
-            match event {
-                Event::Crossing { probe, rising } => trace.crossings.push(Crossing {
-                    probe,
-                    t: reached,
-                    rising,
-                    state: ode.state().to_vec(),
-                }),
-                Event::Switch { index } => {
-                    let s = switches[index];
-                    ode.problem_mut().levels[s.input] = s.level;
-                    switched = true;
-                }
-                Event::End => done = true,
-                _ => unreachable!(
-                    "only switches, crossings and the end are queued in an open-loop run"
-                ),
-            }
-        }
+        let (switched, done) = handle_events(&mut queue, reached, &mut ode, &switches, &mut trace);
         if done {
             break;
         }
