@@ -146,11 +146,9 @@ impl Figure {
         Ok(())
     }
 
-    fn draw_panel<DB: DrawingBackend>(
-        &self,
-        p: &Panel,
-        area: &DrawingArea<DB, Shift>,
-    ) -> Result<(), FigureError> {
+    /// The panel's time range and its value range (given, or the data's
+    /// with 6 % padding).
+    fn ranges(&self, p: &Panel) -> Result<((f64, f64), (f64, f64)), FigureError> {
         let all_t = p.series.iter().flat_map(|s| s.t.iter().copied());
         let (t0, t1) = all_t.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
             (a.min(t), b.max(t))
@@ -158,7 +156,7 @@ impl Figure {
         if !t0.is_finite() || t1 <= t0 {
             return Err(self.error(format!("panel `{}` has no data", p.title)));
         }
-        let (y0, y1) = p.y_range.unwrap_or_else(|| {
+        let y = p.y_range.unwrap_or_else(|| {
             let (lo, hi) = p
                 .series
                 .iter()
@@ -170,6 +168,15 @@ impl Figure {
             let pad = if hi > lo { 0.06 * (hi - lo) } else { 1.0 };
             (lo - pad, hi + pad)
         });
+        Ok(((t0, t1), y))
+    }
+
+    fn draw_panel<DB: DrawingBackend>(
+        &self,
+        p: &Panel,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<(), FigureError> {
+        let ((t0, t1), (y0, y1)) = self.ranges(p)?;
         let mut chart = ChartBuilder::on(area)
             .caption(&p.title, (FAMILY, 14))
             .margin_left(8)
@@ -192,32 +199,31 @@ impl Figure {
             .axis_desc_style((FAMILY, 12))
             .draw()
             .map_err(|e| self.error(e))?;
+        // Boxes, command marks and levels under the curves.
+        let mut shapes: Vec<(Vec<(f64, f64)>, ShapeKind)> = Vec::new();
         for &(a, b) in &p.boxes {
-            chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    [(a.max(t0), y0), (b.min(t1), y1)],
-                    BOX.filled(),
-                )))
-                .map_err(|e| self.error(e))?;
+            shapes.push((vec![(a.max(t0), y0), (b.min(t1), y1)], ShapeKind::Box));
         }
         for &t in &p.marks {
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [(t, y0), (t, y1)],
-                    6,
-                    4,
-                    BLACK.stroke_width(1),
-                ))
-                .map_err(|e| self.error(e))?;
+            shapes.push((vec![(t, y0), (t, y1)], ShapeKind::Mark));
         }
         for &y in &p.levels {
+            shapes.push((vec![(t0, y), (t1, y)], ShapeKind::Level));
+        }
+        for (points, kind) in shapes {
+            let colour = match kind {
+                ShapeKind::Box => {
+                    let area = Rectangle::new([points[0], points[1]], BOX.filled());
+                    chart
+                        .draw_series(std::iter::once(area))
+                        .map_err(|e| self.error(e))?;
+                    continue;
+                }
+                ShapeKind::Mark => BLACK,
+                ShapeKind::Level => RGBColor(120, 120, 120),
+            };
             chart
-                .draw_series(DashedLineSeries::new(
-                    [(t0, y), (t1, y)],
-                    6,
-                    4,
-                    RGBColor(120, 120, 120).stroke_width(1),
-                ))
+                .draw_series(DashedLineSeries::new(points, 6, 4, colour.stroke_width(1)))
                 .map_err(|e| self.error(e))?;
         }
         for s in &p.series {
@@ -244,6 +250,16 @@ impl Figure {
         }
         Ok(())
     }
+}
+
+/// What a shape under a panel's curves shows.
+enum ShapeKind {
+    /// A shaded time interval.
+    Box,
+    /// A dashed vertical line (a command).
+    Mark,
+    /// A dashed horizontal line (a level, e.g. a target angle).
+    Level,
 }
 
 /// A tick label without trailing zeros: 100, 0.25, -2000.
