@@ -35,9 +35,25 @@ pub struct Settled {
     pub taken_ms: f64,
 }
 
-/// The settled start of `scenario`'s first walking direction after
-/// `warmup_ms` of walking from the rest start.
-pub fn settle(scenario: &Scenario, warmup_ms: f64) -> Result<Settled, RunError> {
+/// The procedure in words, as the scenario file records it.
+fn procedure(scenario: &Scenario, s: &Scenario, warmup_ms: f64, td: f64, t: f64) -> String {
+    let direction = format!("{:?}", scenario.file.commands[0].direction).to_lowercase();
+    format!(
+        "stickleg settle --warmup-ms {warmup_ms}: walking {direction} from the rest start \
+         (alpha0 {a} deg, beta0 {b} deg, the protracted and depressed end positions; every neuron at \
+         its leak reversal with steady gates; the moduli at the stationary pairs of those positions) \
+         with CVODE BDF + Newton + KLU on the analytic Jacobian, \
+         rtol = atol = {SETTLE_TOL:e}; the state at the first {GRID_MS} ms output step after the first \
+         touch-down past the warm-up (beta falling through the trigger angle, at {td} ms) that lies more \
+         than {MARGIN_MS} ms from every MN spike onset and after the end of every AP: {t} ms",
+        a = s.file.alpha0_deg,
+        b = s.file.beta0_deg,
+    )
+}
+
+/// The settling run: `scenario`'s first direction from the rest start at
+/// the end positions, one step past the warm-up, with its solver setup.
+fn settling_run(scenario: &Scenario, warmup_ms: f64) -> (Scenario, RunConfig) {
     let mut s = scenario.clone();
     // Always from the same rest start, whatever the scenario starts from
     // now, so that the procedure reruns to the same numbers.
@@ -61,6 +77,14 @@ pub fn settle(scenario: &Scenario, warmup_ms: f64) -> Result<Settled, RunError> 
         dt: GRID_MS,
         ..RunConfig::new(t_end, options, None)
     };
+    (s, config)
+}
+
+/// The settled start of `scenario`'s first walking direction after
+/// `warmup_ms` of walking from the rest start.
+pub fn settle(scenario: &Scenario, warmup_ms: f64) -> Result<Settled, RunError> {
+    let (s, config) = settling_run(scenario, warmup_ms);
+    let t_end = config.t_end;
     let leg = Leg::new(&s.model, &s.file.name)?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
     // Every output sample from the first touch-down after the warm-up for
@@ -104,18 +128,7 @@ pub fn settle(scenario: &Scenario, warmup_ms: f64) -> Result<Settled, RunError> 
                 "a moment clear of spikes in the 100 ms after the touch-down at {td} ms"
             ))
         })?;
-    let direction = format!("{:?}", scenario.file.commands[0].direction).to_lowercase();
-    let procedure = format!(
-        "stickleg settle --warmup-ms {warmup_ms}: walking {direction} from the rest start \
-         (alpha0 {a} deg, beta0 {b} deg, the protracted and depressed end positions; every neuron at \
-         its leak reversal with steady gates; the moduli at the stationary pairs of those positions) \
-         with CVODE BDF + Newton + KLU on the analytic Jacobian, \
-         rtol = atol = {SETTLE_TOL:e}; the state at the first {GRID_MS} ms output step after the first \
-         touch-down past the warm-up (beta falling through the trigger angle, at {td} ms) that lies more \
-         than {MARGIN_MS} ms from every MN spike onset and after the end of every AP: {t} ms",
-        a = s.file.alpha0_deg,
-        b = s.file.beta0_deg,
-    );
+    let procedure = procedure(scenario, &s, warmup_ms, td, t);
     Ok(Settled {
         start: StartState {
             procedure,

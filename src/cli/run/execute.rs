@@ -170,41 +170,48 @@ fn provenance<'a>(
     (scenario_block, model_block, start)
 }
 
-/// Runs `scenario` (read from `input`, and checked by
-/// [`crate::cli::check_closed_loop`]) and writes trace.csv, spikes.csv and
-/// run.json (last, with the others' sha256) to `out`, a staging folder that
-/// will appear as `shown` (the name messages use); `progress` sees the
-/// simulated time of every output step.
-pub fn execute(
-    mut scenario: Scenario,
-    input: &Path,
-    settings: &RunSettings,
-    out: &Path,
-    shown: &Path,
-    mut progress: impl FnMut(f64),
-) -> Result<RunDone, CliError> {
-    let (t_end, dt) = (settings.t_end, settings.dt);
-    let label = scenario
-        .model_path
-        .as_ref()
-        .map_or("built-in".into(), |p| p.display().to_string());
-    scenario.file.t_end_ms = t_end;
-    let ignored = drop_late_commands(&mut scenario, t_end);
-    let run = integrate(&scenario, settings, (out, shown), &mut progress)?;
-    let outcome = &run.rec.outcome;
-    let (m, (targets, switches)) = if settings.metrics {
+/// The step metrics, the targets and the switch reports of a run (empty
+/// with --no-metrics), and whether any complete step was measured.
+struct Measured {
+    metrics: metrics::Metrics,
+    targets: Vec<crate::sim::target::Target>,
+    switches: Vec<crate::sim::switching::SwitchReport>,
+    judged: bool,
+}
+
+fn measure(scenario: &Scenario, rec: &Recorded, settings: &RunSettings) -> Measured {
+    let dt = settings.dt;
+    let (metrics, (targets, switches)) = if settings.metrics {
         (
-            metrics::compute(&run.rec.record, dt),
-            switching::scenario_targets(&scenario, &run.rec, dt),
+            metrics::compute(&rec.record, dt),
+            switching::scenario_targets(scenario, rec, dt),
         )
     } else {
         (Default::default(), (Vec::new(), Vec::new()))
     };
     // Without a complete cycle there is nothing to judge (no NaN rows).
-    let judged = settings.metrics && m.cycles() > 0;
-    let (scenario_block, model_block, start) = provenance(&scenario, input, label.clone());
-    let model_sha256 = model_block.sha256.clone();
-    let record = RunRecord {
+    let judged = settings.metrics && metrics.cycles() > 0;
+    Measured {
+        metrics,
+        targets,
+        switches,
+        judged,
+    }
+}
+
+/// run.json's contents. `source`: the input path and the model's label.
+fn run_record<'a>(
+    scenario: &'a Scenario,
+    (input, label): (&Path, String),
+    settings: &RunSettings,
+    run: &'a Integrated,
+    ignored: usize,
+    measured: &'a Measured,
+) -> RunRecord<'a> {
+    let (t_end, dt) = (settings.t_end, settings.dt);
+    let outcome = &run.rec.outcome;
+    let (scenario_block, model_block, start) = provenance(scenario, input, label);
+    RunRecord {
         stickleg_version: env!("CARGO_PKG_VERSION"),
         sundials_version: cvode::sundials_version(),
         scenario: scenario_block,
@@ -220,7 +227,7 @@ pub fn execute(
             .iter()
             .map(|&(t_ms, on)| TriggerSwitch { t_ms, on })
             .collect(),
-        switches: &switches,
+        switches: &measured.switches,
         output_step_ms: dt,
         spike_onsets: settings.onsets,
         solver: solver_block(&settings.options, settings.partition.as_ref()),
@@ -233,10 +240,48 @@ pub fn execute(
         timing: outcome.timing,
         spike_counts: MOTONEURONS.into_iter().zip(run.spike_counts).collect(),
         metrics_after_ms: metrics::SKIP_MS,
-        metrics: &m,
-        targets: if judged { &targets } else { &[] },
-        targets_judged: judged,
-    };
+        metrics: &measured.metrics,
+        targets: if measured.judged {
+            &measured.targets
+        } else {
+            &[]
+        },
+        targets_judged: measured.judged,
+    }
+}
+
+/// Runs `scenario` (read from `input`, and checked by
+/// [`crate::cli::check_closed_loop`]) and writes trace.csv, spikes.csv and
+/// run.json (last, with the others' sha256) to `out`, a staging folder that
+/// will appear as `shown` (the name messages use); `progress` sees the
+/// simulated time of every output step.
+pub fn execute(
+    mut scenario: Scenario,
+    input: &Path,
+    settings: &RunSettings,
+    out: &Path,
+    shown: &Path,
+    mut progress: impl FnMut(f64),
+) -> Result<RunDone, CliError> {
+    let t_end = settings.t_end;
+    let label = scenario
+        .model_path
+        .as_ref()
+        .map_or("built-in".into(), |p| p.display().to_string());
+    scenario.file.t_end_ms = t_end;
+    let ignored = drop_late_commands(&mut scenario, t_end);
+    let run = integrate(&scenario, settings, (out, shown), &mut progress)?;
+    let outcome = &run.rec.outcome;
+    let measured = measure(&scenario, &run.rec, settings);
+    let model_sha256 = output::sha256_hex(&scenario.model_text);
+    let record = run_record(
+        &scenario,
+        (input, label.clone()),
+        settings,
+        &run,
+        ignored,
+        &measured,
+    );
     let value = serde_json::to_value(&record).context("serialising run.json")?;
     output::set::write_record(out, "run.json", value)
         .with_context(|| format!("writing {}", shown.join("run.json").display()))?;
@@ -252,11 +297,11 @@ pub fn execute(
             outcome.trigger_switch_count
         ),
         t_end,
-        settings.metrics.then_some(&m),
-        &targets,
+        settings.metrics.then_some(&measured.metrics),
+        &measured.targets,
     );
     Ok(RunDone {
-        targets,
+        targets: measured.targets,
         wall_s: run.wall,
         text,
         model_sha256,
@@ -265,6 +310,6 @@ pub fn execute(
         stats: outcome.stats,
         spike_counts: run.spike_counts,
         t_end_ms: t_end,
-        metrics: m,
+        metrics: measured.metrics,
     })
 }
