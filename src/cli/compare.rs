@@ -49,6 +49,9 @@ fn non_negative(flag: &str, v: f64) -> Result<f64, CliError> {
     }
 }
 
+/// What a comparison prints, whether it passed, and its one-line verdict.
+type Compared = (String, bool, String);
+
 pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     let rtol = non_negative("--rtol", args.rtol)?;
     let atol = super::positive("--atol", args.atol)?;
@@ -56,69 +59,13 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     for p in [&args.reference, &args.other] {
         check_set(p)?;
     }
-    let read = |p: &PathBuf| {
-        std::fs::read_to_string(p)
-            .map_err(|e| CliError::input(format!("{}: cannot read: {e}", p.display())))
-    };
     let kind = |p: &PathBuf| {
         table::is_spike_path(p)
             .map_err(|e| CliError::input(format!("{}: cannot read: {e}", p.display())))
     };
-    let select = |name: &str| {
-        args.columns.is_empty() || args.columns.iter().any(|p| compare::matches(p, name))
-    };
-    let bad = |e: table::TableError| CliError::input(e.to_string());
-
     let (text, pass, summary) = match (kind(&args.reference)?, kind(&args.other)?) {
-        (true, true) => {
-            let (ref_text, other_text) = (read(&args.reference)?, read(&args.other)?);
-            let r =
-                SpikeTable::parse(&ref_text, &args.reference.display().to_string()).map_err(bad)?;
-            let o =
-                SpikeTable::parse(&other_text, &args.other.display().to_string()).map_err(bad)?;
-            let c = compare::compare_spikes(&r, &o, select, onset_tol);
-            if c.neurons.is_empty() {
-                return Err(CliError::input(
-                    "--columns: no neuron of either spike file is selected",
-                ));
-            }
-            let failed = c.neurons.iter().filter(|n| !n.pass).count();
-            let text = if args.json {
-                json(&c)?
-            } else {
-                spike_table(&c)
-            };
-            (
-                text,
-                c.pass,
-                format!("{failed} of {} neurons beyond tolerance", c.neurons.len()),
-            )
-        }
-        (false, false) => {
-            // Traces are streamed: two rows of the other file in memory.
-            let mut r = TraceReader::open(&args.reference).map_err(bad)?;
-            let mut o = TraceReader::open(&args.other).map_err(bad)?;
-            let mut rules = if args.wrms_only {
-                compare::Rules::WRMS
-            } else {
-                compare::Rules::strict(onset_tol)
-            };
-            rules.coverage = !args.allow_partial;
-            let c =
-                compare::compare_rows(&mut r, &mut o, select, |_| Tolerance { rtol, atol }, rules)
-                    .map_err(|e| CliError::input(e.to_string()))?;
-            let failed = c.columns.iter().filter(|x| !x.pass).count();
-            let text = if args.json {
-                json(&c)?
-            } else {
-                trace_table(&c)
-            };
-            let mut summary = format!("{failed} of {} columns beyond tolerance", c.columns.len());
-            if rules.coverage && !c.coverage.complete {
-                summary.push_str(&format!("; {}", coverage_text(&c.coverage, &c.other)));
-            }
-            (text, c.pass, summary)
-        }
+        (true, true) => spikes(args, onset_tol)?,
+        (false, false) => traces(args, Tolerance { rtol, atol }, onset_tol)?,
         (r, _) => {
             let kind = |spikes: bool| if spikes { "a spike file" } else { "a trace" };
             return Err(CliError::input(format!(
@@ -136,6 +83,70 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     } else {
         Err(CliError::Mismatch(summary))
     }
+}
+
+/// `--columns`: every column, or those matching one of the patterns.
+fn selected(args: &CompareArgs) -> impl Fn(&str) -> bool + '_ {
+    |name: &str| args.columns.is_empty() || args.columns.iter().any(|p| compare::matches(p, name))
+}
+
+fn table_error(e: table::TableError) -> CliError {
+    CliError::input(e.to_string())
+}
+
+/// Two spike files, neuron by neuron.
+fn spikes(args: &CompareArgs, onset_tol: f64) -> Result<Compared, CliError> {
+    let read = |p: &PathBuf| {
+        std::fs::read_to_string(p)
+            .map_err(|e| CliError::input(format!("{}: cannot read: {e}", p.display())))
+    };
+    let (ref_text, other_text) = (read(&args.reference)?, read(&args.other)?);
+    let r =
+        SpikeTable::parse(&ref_text, &args.reference.display().to_string()).map_err(table_error)?;
+    let o =
+        SpikeTable::parse(&other_text, &args.other.display().to_string()).map_err(table_error)?;
+    let c = compare::compare_spikes(&r, &o, selected(args), onset_tol);
+    if c.neurons.is_empty() {
+        return Err(CliError::input(
+            "--columns: no neuron of either spike file is selected",
+        ));
+    }
+    let failed = c.neurons.iter().filter(|n| !n.pass).count();
+    let text = if args.json {
+        json(&c)?
+    } else {
+        spike_table(&c)
+    };
+    Ok((
+        text,
+        c.pass,
+        format!("{failed} of {} neurons beyond tolerance", c.neurons.len()),
+    ))
+}
+
+/// Two traces, streamed: two rows of the other file in memory.
+fn traces(args: &CompareArgs, tol: Tolerance, onset_tol: f64) -> Result<Compared, CliError> {
+    let mut r = TraceReader::open(&args.reference).map_err(table_error)?;
+    let mut o = TraceReader::open(&args.other).map_err(table_error)?;
+    let mut rules = if args.wrms_only {
+        compare::Rules::WRMS
+    } else {
+        compare::Rules::strict(onset_tol)
+    };
+    rules.coverage = !args.allow_partial;
+    let c = compare::compare_rows(&mut r, &mut o, selected(args), |_| tol, rules)
+        .map_err(|e| CliError::input(e.to_string()))?;
+    let failed = c.columns.iter().filter(|x| !x.pass).count();
+    let text = if args.json {
+        json(&c)?
+    } else {
+        trace_table(&c)
+    };
+    let mut summary = format!("{failed} of {} columns beyond tolerance", c.columns.len());
+    if rules.coverage && !c.coverage.complete {
+        summary.push_str(&format!("; {}", coverage_text(&c.coverage, &c.other)));
+    }
+    Ok((text, c.pass, summary))
 }
 
 /// A file from a stickleg output folder is compared only if its folder

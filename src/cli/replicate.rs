@@ -156,25 +156,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     lines.extend(cpg_lines(&traces, &runs));
     lines.extend(phase_lines(&phase_rows));
     write_report(&job, &lines, &sweeps, &runs, &figures, started)?;
-    // The scenario folders' sets must hold together before the whole is
-    // swapped in (each run.json lists its siblings' sha256).
-    for r in &runs {
-        output::set::verify(&job.out.join(r.name), "run.json")
-            .map_err(|e| CliError::Run(anyhow::anyhow!("checking scenario {}: {e}", r.name)))?;
-    }
-    output::set::write_record(
-        &job.out,
-        "replicate.json",
-        serde_json::json!({
-            "stickleg_version": env!("CARGO_PKG_VERSION"),
-            "command": "replicate",
-            "scenarios": runs.iter().map(|r| r.name).collect::<Vec<_>>(),
-            "phases": args.phases,
-            "wall_time_s": started.elapsed().as_secs_f64(),
-            "targets": &lines,
-        }),
-    )
-    .with_context(|| format!("writing {}", job.shown.join("replicate.json").display()))?;
+    write_record(&job, args.phases, &runs, &lines, started)?;
     commit_out(staging)?;
     let text = summary(
         &lines,
@@ -190,6 +172,36 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
             if fail == 1 { "" } else { "s" }
         )));
     }
+    Ok(())
+}
+
+/// replicate.json, after checking that each scenario folder holds one
+/// run's set (each run.json lists its siblings' sha256).
+fn write_record(
+    job: &Job,
+    phases: usize,
+    runs: &[ScenarioRun],
+    lines: &[Target],
+    started: Instant,
+) -> Result<(), CliError> {
+    // Before the whole is swapped in.
+    for r in runs {
+        output::set::verify(&job.out.join(r.name), "run.json")
+            .map_err(|e| CliError::Run(anyhow::anyhow!("checking scenario {}: {e}", r.name)))?;
+    }
+    output::set::write_record(
+        &job.out,
+        "replicate.json",
+        serde_json::json!({
+            "stickleg_version": env!("CARGO_PKG_VERSION"),
+            "command": "replicate",
+            "scenarios": runs.iter().map(|r| r.name).collect::<Vec<_>>(),
+            "phases": phases,
+            "wall_time_s": started.elapsed().as_secs_f64(),
+            "targets": lines,
+        }),
+    )
+    .with_context(|| format!("writing {}", job.shown.join("replicate.json").display()))?;
     Ok(())
 }
 

@@ -133,22 +133,9 @@ pub fn provenance(model_text: &str) -> String {
     s
 }
 
-/// REPORT.md.
-pub fn render(r: &Report) -> String {
-    let (lines, sweeps, runs, figures) = (r.targets, r.sweeps, &r.runs, r.figures);
-    let total_s = r.total_s;
-    let tally = Tally::of(lines);
-    let mut s = format!(
-        "# stickleg replication report\n\n\
-         Tóth, Knops & Daun-Gruhn (2012), J Neurophysiol 107:3267, reproduced by stickleg {} on SUNDIALS {}.\n\
-         Model `{}` (sha256 `{}`). Total time {total_s:.1} s.\n\n\
-         **{}**. A *finding* is a claim of the paper that its own printed numbers do not meet (a fact about the paper, not a failure of stickleg); *reported* rows have no pass/fail rule or a criterion the project set itself.\n\n",
-        env!("CARGO_PKG_VERSION"),
-        cvode::sundials_version(),
-        r.model_label,
-        r.model_sha256,
-        tally.sentence(),
-    );
+/// The figure list and the target table.
+fn figures_and_targets(figures: &[(String, String)], lines: &[Target]) -> String {
+    let mut s = String::new();
     s.push_str("## Figures\n\n");
     for (name, caption) in figures {
         s.push_str(&format!(
@@ -173,14 +160,12 @@ pub fn render(r: &Report) -> String {
             md_escape(&l.shown)
         ));
     }
-    s.push_str("\n## Provenance\n\n");
-    s.push_str(&provenance(r.model_text));
-    s.push_str(&format!(
-        "\n## Solver\n\nCVODE (KISAO:0000019); scenarios integrated {}.\n\n\
-         - scenarios: {}; output every {} ms, spike onsets and the β = 38° trigger located by root finding, CVodeReInit at every discontinuity\n\
-         - sweeps: {}; output every {} ms\n\n",
-        r.integration, r.run_solver, r.trace_dt_ms, r.sweep_solver, r.sweep_dt_ms,
-    ));
+    s
+}
+
+/// The solver statistics of each sweep and scenario.
+fn statistics(sweeps: &[SweepResult], runs: &[ReportRun]) -> String {
+    let mut s = String::new();
     s.push_str("| run | simulated [ms] | wall [s] | steps | RHS evals | Jacobian evals | LS setups | error-test fails | root evals | ReInits | spikes |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
     for w in sweeps.iter() {
         let st = &w.stats;
@@ -214,6 +199,35 @@ pub fn render(r: &Report) -> String {
             st.reinits
         ));
     }
+    s
+}
+
+/// REPORT.md.
+pub fn render(r: &Report) -> String {
+    let (lines, sweeps, runs, figures) = (r.targets, r.sweeps, &r.runs, r.figures);
+    let total_s = r.total_s;
+    let tally = Tally::of(lines);
+    let mut s = format!(
+        "# stickleg replication report\n\n\
+         Tóth, Knops & Daun-Gruhn (2012), J Neurophysiol 107:3267, reproduced by stickleg {} on SUNDIALS {}.\n\
+         Model `{}` (sha256 `{}`). Total time {total_s:.1} s.\n\n\
+         **{}**. A *finding* is a claim of the paper that its own printed numbers do not meet (a fact about the paper, not a failure of stickleg); *reported* rows have no pass/fail rule or a criterion the project set itself.\n\n",
+        env!("CARGO_PKG_VERSION"),
+        cvode::sundials_version(),
+        r.model_label,
+        r.model_sha256,
+        tally.sentence(),
+    );
+    s.push_str(&figures_and_targets(figures, lines));
+    s.push_str("\n## Provenance\n\n");
+    s.push_str(&provenance(r.model_text));
+    s.push_str(&format!(
+        "\n## Solver\n\nCVODE (KISAO:0000019); scenarios integrated {}.\n\n\
+         - scenarios: {}; output every {} ms, spike onsets and the β = 38° trigger located by root finding, CVodeReInit at every discontinuity\n\
+         - sweeps: {}; output every {} ms\n\n",
+        r.integration, r.run_solver, r.trace_dt_ms, r.sweep_solver, r.sweep_dt_ms,
+    ));
+    s.push_str(&statistics(sweeps, runs));
     s.push_str(
         "\nWall times are those of this run; the scenarios ran side by side (`--jobs`), so each shared the machine.\n\n\
          ## Data\n\n\

@@ -67,6 +67,48 @@ pub enum AbsTol {
 }
 
 impl AbsTol {
+    /// Every value finite and >= 0; one per component if given so.
+    fn check(&self, dim: usize) -> Result<(), CvodeError> {
+        let bad = |name, rule, value: String| Err(CvodeError::InvalidOption { name, rule, value });
+        match self {
+            AbsTol::Scalar(a) => {
+                if !(a.is_finite() && *a >= 0.0) {
+                    return bad("atol", "must be finite and >= 0", a.to_string());
+                }
+            }
+            AbsTol::ByUnit(map) => {
+                if let Some((u, a)) = map.iter().find(|(_, a)| !(a.is_finite() && **a >= 0.0)) {
+                    return bad(
+                        "atol",
+                        "every unit's value must be finite and >= 0",
+                        format!("{a} for \"{u}\""),
+                    );
+                }
+            }
+            AbsTol::PerComponent(v) => {
+                if v.len() != dim {
+                    return bad(
+                        "atol",
+                        "needs one value per state component",
+                        format!("{} values for {dim} states", v.len()),
+                    );
+                }
+                if let Some((i, a)) = v
+                    .iter()
+                    .enumerate()
+                    .find(|(_, a)| !(a.is_finite() && **a >= 0.0))
+                {
+                    return bad(
+                        "atol",
+                        "every component must be finite and >= 0",
+                        format!("{a} at index {i}"),
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The value per component, where the tolerance depends on the component.
     pub(super) fn resolve(&self, units: Option<&[&str]>) -> Result<Option<Vec<f64>>, CvodeError> {
         match self {
@@ -165,42 +207,7 @@ impl Options {
         if !(self.rtol.is_finite() && self.rtol > 0.0) {
             return bad("rtol", "must be finite and > 0", self.rtol.to_string());
         }
-        match &self.atol {
-            AbsTol::Scalar(a) => {
-                if !(a.is_finite() && *a >= 0.0) {
-                    return bad("atol", "must be finite and >= 0", a.to_string());
-                }
-            }
-            AbsTol::ByUnit(map) => {
-                if let Some((u, a)) = map.iter().find(|(_, a)| !(a.is_finite() && **a >= 0.0)) {
-                    return bad(
-                        "atol",
-                        "every unit's value must be finite and >= 0",
-                        format!("{a} for \"{u}\""),
-                    );
-                }
-            }
-            AbsTol::PerComponent(v) => {
-                if v.len() != dim {
-                    return bad(
-                        "atol",
-                        "needs one value per state component",
-                        format!("{} values for {dim} states", v.len()),
-                    );
-                }
-                if let Some((i, a)) = v
-                    .iter()
-                    .enumerate()
-                    .find(|(_, a)| !(a.is_finite() && **a >= 0.0))
-                {
-                    return bad(
-                        "atol",
-                        "every component must be finite and >= 0",
-                        format!("{a} at index {i}"),
-                    );
-                }
-            }
-        }
+        self.atol.check(dim)?;
         if self.max_steps <= 0 {
             return bad("max_steps", "must be > 0", self.max_steps.to_string());
         }

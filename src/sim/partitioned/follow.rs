@@ -107,16 +107,7 @@ impl Partitioned {
                     }
                     if let Some(&(r, &t_out)) = row.peek() {
                         if time_eq(t_ret, t_out) {
-                            let n = report.rows.n;
-                            report.rows.y[r * n + off..r * n + off + 2]
-                                .copy_from_slice(ode.state());
-                            let [k1, k2] = ode.problem().pair.moduli(t_out);
-                            let k = &mut report.rows.k[r];
-                            if j == 0 {
-                                (k.k_protractor, k.k_retractor) = (k1, k2);
-                            } else {
-                                (k.k_levator, k.k_depressor) = (k1, k2);
-                            }
+                            joint_row(ode, j, off, (r, t_out), report);
                             row.next();
                         }
                     }
@@ -263,6 +254,26 @@ impl Partitioned {
         }
         self.fresh = true;
         Ok(())
+    }
+}
+
+/// Writes joint `j`'s angle, velocity (at `off`) and moduli into row `r`
+/// (at `t_out`) of the step's report.
+fn joint_row(
+    ode: &Integrator<JointProblem>,
+    j: usize,
+    off: usize,
+    (r, t_out): (usize, f64),
+    report: &mut StepReport,
+) {
+    let n = report.rows.n;
+    report.rows.y[r * n + off..r * n + off + 2].copy_from_slice(ode.state());
+    let [k1, k2] = ode.problem().pair.moduli(t_out);
+    let k = &mut report.rows.k[r];
+    if j == 0 {
+        (k.k_protractor, k.k_retractor) = (k1, k2);
+    } else {
+        (k.k_levator, k.k_depressor) = (k1, k2);
     }
 }
 
