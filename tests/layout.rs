@@ -20,7 +20,10 @@ fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
 
 fn all_sources() -> Vec<PathBuf> {
     let mut files = Vec::new();
-    sources(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"), &mut files);
+    sources(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
+        &mut files,
+    );
     files.sort();
     assert!(files.len() > 50, "found {} source files", files.len());
     files
@@ -76,9 +79,9 @@ fn functions(text: &str) -> Vec<(String, usize, usize)> {
         let Some(at) = code.find("fn ") else { continue };
         let before = code[..at].trim();
         let keywords = ["", "pub", "const", "unsafe", "async", "extern \"C\""];
-        let qualified = before
-            .split_whitespace()
-            .all(|w| keywords.contains(&w) || w.starts_with("pub(") || w == "\"C\"" || w == "extern");
+        let qualified = before.split_whitespace().all(|w| {
+            keywords.contains(&w) || w.starts_with("pub(") || w == "\"C\"" || w == "extern"
+        });
         if !qualified || !(at == 0 || code[..at].ends_with(' ')) {
             continue;
         }
@@ -158,9 +161,9 @@ fn nothing_points_outside_the_repository() {
     for path in files {
         let text = std::fs::read_to_string(&path).unwrap();
         for (i, line) in text.lines().enumerate() {
-            let issue = line.match_indices("issue ").any(|(at, _)| {
-                line[at + 6..].starts_with(|c: char| c.is_ascii_digit())
-            });
+            let issue = line
+                .match_indices("issue ")
+                .any(|(at, _)| line[at + 6..].starts_with(|c: char| c.is_ascii_digit()));
             if issue || line.contains("MODEL.md") || line.contains("../shared") {
                 hits.push(format!("{}:{}: {line}", path.display(), i + 1));
             }
@@ -170,6 +173,9 @@ fn nothing_points_outside_the_repository() {
     // The decisions the code cites (D1–D12) are defined in the repository.
     let decisions = std::fs::read_to_string(root.join("docs/decisions.md")).unwrap();
     for d in 1..=12 {
-        assert!(decisions.contains(&format!("D{d}")), "docs/decisions.md lacks D{d}");
+        assert!(
+            decisions.contains(&format!("D{d}")),
+            "docs/decisions.md lacks D{d}"
+        );
     }
 }

@@ -128,9 +128,17 @@ pub fn manifest(dir: &Path, record: &str) -> io::Result<Manifest> {
     Ok(out)
 }
 
-/// The format tag of a record: `stickleg-run/1` for run.json, and so on.
+/// The format tag of a record: `stickleg-run/2` for run.json, and so on.
+/// run.json and replicate.json are at version 2: their targets carry an
+/// id, the paper's place, a numeric value with its unit and the printed
+/// value as `shown` (version 1 had `target` and a printed `value`).
 pub fn record_format(name: &str) -> String {
-    format!("stickleg-{}/1", name.trim_end_matches(".json"))
+    let stem = name.trim_end_matches(".json");
+    let version = match stem {
+        "run" | "replicate" => 2,
+        _ => 1,
+    };
+    format!("stickleg-{stem}/{version}")
 }
 
 /// Writes a folder's record as its last file: `value` (a JSON object)
