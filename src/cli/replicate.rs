@@ -240,12 +240,12 @@ fn phases(job: &Job, forward: &Scenario, n: usize) -> Result<Vec<PhaseRow>, CliE
     Ok(rows)
 }
 
+/// The scenarios' traces read back, and (figure, caption) of each figure.
+type Drawn = (Vec<Table>, Vec<(String, String)>);
+
 /// Reads the traces and sweeps back and draws the figures: (the scenarios'
 /// traces, (figure, caption) of each figure).
-fn figures(
-    job: &Job,
-    runs: &[ScenarioRun],
-) -> Result<(Vec<Table>, Vec<(String, String)>), CliError> {
+fn figures(job: &Job, runs: &[ScenarioRun]) -> Result<Drawn, CliError> {
     let read = |p: PathBuf| {
         Table::read(&p)
             .map_err(|e| CliError::Run(anyhow::anyhow!("reading back {}: {e}", p.display())))

@@ -148,7 +148,7 @@ impl Figure {
 
     /// The panel's time range and its value range (given, or the data's
     /// with 6 % padding).
-    fn ranges(&self, p: &Panel) -> Result<((f64, f64), (f64, f64)), FigureError> {
+    fn ranges(&self, p: &Panel) -> Result<Ranges, FigureError> {
         let all_t = p.series.iter().flat_map(|s| s.t.iter().copied());
         let (t0, t1) = all_t.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
             (a.min(t), b.max(t))
@@ -251,6 +251,9 @@ impl Figure {
         Ok(())
     }
 }
+
+/// A panel's (t0, t1) and (y0, y1).
+type Ranges = ((f64, f64), (f64, f64));
 
 /// What a shape under a panel's curves shows.
 enum ShapeKind {

@@ -128,18 +128,18 @@ fn solvers(
 ) -> Result<Solvers, CvodeError> {
     let (nonlin, matrix, linsol) = match options.nonlinear {
         Nonlinear::FixedPoint { anderson } => (
-            Some(NonlinearSolver::fixed_point(&ctx, &y, anderson)?),
+            Some(NonlinearSolver::fixed_point(ctx, y, anderson)?),
             None,
             None,
         ),
         Nonlinear::Newton => {
             let matrix = match &jacobian {
-                Some(j) if j.sparse => Matrix::sparse_csc(&ctx, dim, j.values.len())?,
-                _ => Matrix::dense(&ctx, dim)?,
+                Some(j) if j.sparse => Matrix::sparse_csc(ctx, dim, j.values.len())?,
+                _ => Matrix::dense(ctx, dim)?,
             };
             let linsol = match options.linear_solver {
-                LinearSolverKind::Dense => LinearSolver::dense(&ctx, &y, &matrix)?,
-                LinearSolverKind::Klu => LinearSolver::klu(&ctx, &y, &matrix)?,
+                LinearSolverKind::Dense => LinearSolver::dense(ctx, y, &matrix)?,
+                LinearSolverKind::Klu => LinearSolver::klu(ctx, y, &matrix)?,
             };
             (None, Some(matrix), Some(linsol))
         }

@@ -123,11 +123,17 @@ pub fn switch_targets(x: &SwitchReport, r: &Record) -> Vec<Target> {
 /// What the direction-specific rows share: the report, the command's
 /// wording, the first PR burst after the command's phase and whether it
 /// is a full burst in the phase asked for (with its description).
+/// The first burst of spikes after the command's phase.
+type NextBurst<'a> = dyn Fn(&[f64]) -> Option<Vec<f64>> + 'a;
+/// Whether a burst is a full one in the phase asked for (stance if true),
+/// and how it reads.
+type FullBurst<'a> = dyn Fn(&Option<Vec<f64>>, bool) -> (bool, String) + 'a;
+
 struct Context<'a> {
     x: &'a SwitchReport,
     at: &'a str,
-    next_burst: &'a dyn Fn(&[f64]) -> Option<Vec<f64>>,
-    full: &'a dyn Fn(&Option<Vec<f64>>, bool) -> (bool, String),
+    next_burst: &'a NextBurst<'a>,
+    full: &'a FullBurst<'a>,
 }
 
 /// Fig. 10: forward to backward.
