@@ -1,7 +1,5 @@
 //! The solver flags every simulating command shares, and each command's defaults.
 
-use std::collections::BTreeMap;
-
 use clap::ValueEnum;
 
 use super::{positive, CliError};
@@ -10,6 +8,7 @@ use crate::sim::closed_loop::PartitionOptions;
 use crate::sim::partitioned::DEFAULT_LEAD_MS;
 
 mod defaults;
+pub use crate::sim::setups::*;
 #[allow(unused_imports)]
 pub use defaults::*;
 

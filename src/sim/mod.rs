@@ -14,6 +14,7 @@ pub mod driver;
 pub mod monolithic;
 pub mod openloop;
 pub mod partitioned;
+pub mod setups;
 pub mod start;
 pub mod studies;
 pub mod sweep;
