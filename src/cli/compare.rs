@@ -50,9 +50,12 @@ fn non_negative(flag: &str, v: f64) -> Result<f64, CliError> {
 }
 
 /// What a comparison prints, whether it passed, and its one-line verdict.
-type Compared = (String, bool, String);
+pub type Compared = (String, bool, String);
 
-pub fn run(args: &CompareArgs) -> Result<(), CliError> {
+/// The comparison `args` ask for: the table (or its JSON with `--json`),
+/// whether everything passed, and the one-line verdict. Bad input (flags,
+/// unreadable or mixed files) is an error; a difference is not.
+pub fn compare(args: &CompareArgs) -> Result<Compared, CliError> {
     let rtol = non_negative("--rtol", args.rtol)?;
     let atol = super::positive("--atol", args.atol)?;
     let onset_tol = non_negative("--onset-tol-ms", args.onset_tol_ms)?;
@@ -63,20 +66,24 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         table::is_spike_path(p)
             .map_err(|e| CliError::input(format!("{}: cannot read: {e}", p.display())))
     };
-    let (text, pass, summary) = match (kind(&args.reference)?, kind(&args.other)?) {
-        (true, true) => spikes(args, onset_tol)?,
-        (false, false) => traces(args, Tolerance { rtol, atol }, onset_tol)?,
+    match (kind(&args.reference)?, kind(&args.other)?) {
+        (true, true) => spikes(args, onset_tol),
+        (false, false) => traces(args, Tolerance { rtol, atol }, onset_tol),
         (r, _) => {
             let kind = |spikes: bool| if spikes { "a spike file" } else { "a trace" };
-            return Err(CliError::input(format!(
+            Err(CliError::input(format!(
                 "{} is {} but {} is {}: compare files of one kind",
                 args.reference.display(),
                 kind(r),
                 args.other.display(),
                 kind(!r)
-            )));
+            )))
         }
-    };
+    }
+}
+
+pub fn run(args: &CompareArgs) -> Result<(), CliError> {
+    let (text, pass, summary) = compare(args)?;
     print_stdout(&text)?;
     if pass {
         Ok(())

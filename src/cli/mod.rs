@@ -2,12 +2,12 @@
 
 mod bench;
 mod calibrate;
-mod compare;
+pub mod compare;
 mod convergence;
 mod describe;
 mod phases;
 mod replicate;
-mod run;
+pub mod run;
 mod settle;
 mod solver;
 mod sweep;
@@ -133,7 +133,7 @@ pub(crate) fn atol_value(atol: &AbsTol) -> String {
     }
 }
 
-pub(crate) fn positive(flag: &str, value: f64) -> Result<f64, CliError> {
+pub fn positive(flag: &str, value: f64) -> Result<f64, CliError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {

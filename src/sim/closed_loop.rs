@@ -123,7 +123,7 @@ pub(crate) fn forces(leg: &Leg, y: &[f64], k: &Moduli) -> [f64; 4] {
 /// `start`: the moduli (protractor, retractor, levator, depressor) of a
 /// settled start; without it each pair starts at the stationary moduli of
 /// the end position nearer the start posture (the leg at rest there).
-pub(crate) fn couplings(
+pub fn couplings(
     model: &Model,
     alpha0: f64,
     beta0: f64,

@@ -1,0 +1,545 @@
+//! The Python module `stickleg._stickleg`: the model's exact right-hand
+//! side and Jacobian, the closed-form muscle coupling, and the closed loop,
+//! from the same Rust code the `stickleg` command runs. The Python package
+//! (`stickleg/__init__.py`) wraps it with scipy and pandas types.
+//!
+//! Errors are Python exceptions, never a crash: bad input raises ValueError
+//! with the command line's message (naming the JSON path, the key or the
+//! index), a solver failure RuntimeError with CVODE's flag and the time.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use stickleg::cli::{self, CliError, SolverArgs, RUN_DEFAULTS};
+use stickleg::model;
+use stickleg::output::table::{SpikeTable, Table};
+use stickleg::sim::closed_loop::{self, OnsetDetection, MOTONEURONS};
+use stickleg::sim::driver::{side_of, OnsetFilter};
+use stickleg::sim::partitioned::DEFAULT_LEAD_MS;
+use stickleg::system::coupling::PairCoupling;
+use stickleg::system::jacobian::JacobianLayout;
+use stickleg::system::leg::{Leg, Moduli};
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// The moduli's keys in `inputs`, in the order of [`Moduli`].
+const MODULI: [&str; 4] = ["k_pro", "k_ret", "k_lev", "k_dep"];
+
+/// A model file, loaded and checked.
+#[pyclass(subclass, frozen, module = "stickleg._stickleg")]
+struct Model {
+    model: model::Model,
+    leg: Leg,
+    layout: JacobianLayout,
+}
+
+impl Model {
+    /// The state `y` as a slice, checked for length and finiteness.
+    fn state<'a>(&self, y: &'a [f64]) -> PyResult<&'a [f64]> {
+        let n = self.leg.n_states();
+        if y.len() != n {
+            return Err(value_error(format!(
+                "y: must have {n} values (one per state, see state_names), got {}",
+                y.len()
+            )));
+        }
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            return Err(value_error(format!(
+                "y[{i}] ({}): must be finite, got {}",
+                self.leg.state_names()[i].0,
+                y[i]
+            )));
+        }
+        Ok(y)
+    }
+
+    /// The switched inputs' levels (in the network's order) and the moduli.
+    fn inputs(&self, inputs: &Bound<'_, PyDict>) -> PyResult<(Vec<f64>, Moduli)> {
+        let net = &self.leg.network;
+        let mut given: BTreeMap<String, f64> = BTreeMap::new();
+        for (k, v) in inputs.iter() {
+            let key: String = k
+                .extract()
+                .map_err(|_| value_error("inputs: keys must be strings"))?;
+            let value: f64 = v
+                .extract()
+                .map_err(|_| value_error(format!("inputs[{key:?}]: must be a number")))?;
+            given.insert(key, value);
+        }
+        let known: Vec<&str> = net
+            .inputs
+            .iter()
+            .map(String::as_str)
+            .chain(MODULI)
+            .collect();
+        if let Some(k) = given.keys().find(|k| !known.contains(&k.as_str())) {
+            return Err(value_error(format!(
+                "inputs: unknown key {k:?} (expected: {})",
+                known.join(", ")
+            )));
+        }
+        let get = |k: &str| {
+            given.get(k).copied().ok_or_else(|| {
+                value_error(format!(
+                    "inputs: missing {k:?} (expected: {})",
+                    known.join(", ")
+                ))
+            })
+        };
+        let mut levels = Vec::with_capacity(net.inputs.len());
+        for name in &net.inputs {
+            let v = get(name)?;
+            if v != 0.0 && v != 1.0 {
+                return Err(value_error(format!(
+                    "inputs[{name:?}]: must be 0 or 1 (a switched input), got {v}"
+                )));
+            }
+            levels.push(v);
+        }
+        let mut k = [0.0; 4];
+        for (slot, name) in k.iter_mut().zip(MODULI) {
+            let v = get(name)?;
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(value_error(format!(
+                    "inputs[{name:?}]: must be finite and >= 0 [mN/mm²], got {v}"
+                )));
+            }
+            *slot = v;
+        }
+        let moduli = Moduli {
+            k_protractor: k[0],
+            k_retractor: k[1],
+            k_levator: k[2],
+            k_depressor: k[3],
+        };
+        Ok((levels, moduli))
+    }
+}
+
+/// A state vector from numpy (float64) or any sequence of numbers.
+fn vector(y: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    if let Ok(a) = y.extract::<PyReadonlyArray1<'_, f64>>() {
+        return Ok(a.as_array().to_vec());
+    }
+    y.extract::<Vec<f64>>()
+        .map_err(|_| value_error("y: must be a 1-d array or sequence of numbers"))
+}
+
+fn finite_time(t_ms: f64) -> PyResult<f64> {
+    if t_ms.is_finite() {
+        Ok(t_ms)
+    } else {
+        Err(value_error(format!("t_ms: must be finite, got {t_ms}")))
+    }
+}
+
+#[pymethods]
+impl Model {
+    #[new]
+    #[pyo3(signature = (path = None))]
+    fn new(path: Option<PathBuf>) -> PyResult<Self> {
+        let model = match path {
+            Some(p) => model::load(&p).map_err(value_error)?,
+            None => model::builtin(),
+        };
+        let leg = Leg::new(&model, "").map_err(value_error)?;
+        let layout = leg.jacobian_layout();
+        Ok(Model { model, leg, layout })
+    }
+
+    /// Every state's name, in state-vector order (as `stickleg describe`).
+    #[getter]
+    fn state_names(&self) -> Vec<String> {
+        self.leg.state_names().into_iter().map(|(n, _)| n).collect()
+    }
+
+    /// Every state's unit (mV, 1, rad, rad/s).
+    #[getter]
+    fn state_units(&self) -> Vec<&'static str> {
+        self.leg.state_names().into_iter().map(|(_, u)| u).collect()
+    }
+
+    /// The keys `inputs` must have: the switched inputs (0/1), then the
+    /// four moduli [mN/mm²].
+    #[getter]
+    fn input_names(&self) -> Vec<String> {
+        let net = &self.leg.network;
+        net.inputs
+            .iter()
+            .cloned()
+            .chain(MODULI.map(String::from))
+            .collect()
+    }
+
+    /// Where the file came from.
+    #[getter]
+    fn label(&self) -> String {
+        self.model.label.clone()
+    }
+
+    /// A spike onset is an upward crossing of this voltage [mV].
+    #[getter]
+    fn spike_threshold_mv(&self) -> f64 {
+        self.model.coupling.spike_threshold
+    }
+
+    /// An onset within this time of the previous one of the same
+    /// motoneuron is not a new onset [ms].
+    #[getter]
+    fn ap_duration_ms(&self) -> f64 {
+        self.model.coupling.ap_duration
+    }
+
+    /// The β trigger (on below this angle: stance) [deg].
+    #[getter]
+    fn beta_trigger_deg(&self) -> f64 {
+        self.model.mechanics.ld.beta_trigger.to_degrees()
+    }
+
+    /// The index of each motoneuron's V in the state vector.
+    #[getter]
+    fn motoneuron_index(&self) -> PyResult<BTreeMap<&'static str, usize>> {
+        let cells = self.model.closed_loop().map_err(value_error)?;
+        let net = &self.leg.network;
+        Ok(MOTONEURONS
+            .into_iter()
+            .zip(cells.motoneurons.map(|i| net.offsets[i]))
+            .collect())
+    }
+
+    /// The index of α in the state vector (α̇, β, β̇ follow) [rad].
+    #[getter]
+    fn alpha_index(&self) -> usize {
+        self.leg.alpha_index()
+    }
+
+    /// The rest start: every neuron at its leak reversal with steady gates,
+    /// the leg at rest at the given angles.
+    #[pyo3(signature = (alpha0_deg = 28.0, beta0_deg = 30.0))]
+    fn initial_state<'py>(
+        &self,
+        py: Python<'py>,
+        alpha0_deg: f64,
+        beta0_deg: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if !(alpha0_deg.is_finite() && beta0_deg.is_finite()) {
+            return Err(value_error("alpha0_deg, beta0_deg: must be finite"));
+        }
+        let mut y = self.leg.network.initial_state();
+        y.extend_from_slice(&[alpha0_deg.to_radians(), 0.0, beta0_deg.to_radians(), 0.0]);
+        Ok(y.into_pyarray(py))
+    }
+
+    /// dy/dt [per ms] at state `y` with `inputs` (a dict of the switched
+    /// inputs, 0/1, and the moduli k_pro, k_ret, k_lev, k_dep [mN/mm²]).
+    /// The system is autonomous: `t_ms` is checked, not used.
+    fn rhs<'py>(
+        &self,
+        py: Python<'py>,
+        t_ms: f64,
+        y: &Bound<'py, PyAny>,
+        inputs: &Bound<'py, PyDict>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        finite_time(t_ms)?;
+        let y = vector(y)?;
+        let y = self.state(&y)?;
+        let (levels, k) = self.inputs(inputs)?;
+        let mut dy = vec![0.0; y.len()];
+        self.leg.rhs(y, &levels, &k, &mut dy);
+        Ok(dy.into_pyarray(py))
+    }
+
+    /// The analytic Jacobian as CSC arrays (data, indices, indptr, n).
+    fn _jacobian_csc<'py>(
+        &self,
+        py: Python<'py>,
+        t_ms: f64,
+        y: &Bound<'py, PyAny>,
+        inputs: &Bound<'py, PyDict>,
+    ) -> PyResult<JacobianArrays<'py>> {
+        finite_time(t_ms)?;
+        let y = vector(y)?;
+        let y = self.state(&y)?;
+        let (levels, k) = self.inputs(inputs)?;
+        let mut values = vec![0.0; self.layout.nnz()];
+        self.leg.jacobian(&self.layout, y, &levels, &k, &mut values);
+        let p = self.layout.pattern();
+        let to_i64 = |v: &[usize]| v.iter().map(|&i| i as i64).collect::<Vec<i64>>();
+        Ok((
+            values.into_pyarray(py),
+            to_i64(p.minor_indices()).into_pyarray(py),
+            to_i64(p.major_offsets()).into_pyarray(py),
+            self.layout.dim(),
+        ))
+    }
+
+    /// The closed-form muscle coupling k(t) of both pairs, starting from
+    /// the moduli `k0` (a dict k_pro, k_ret, k_lev, k_dep [mN/mm²]) or, if
+    /// not given, from the stationary pair of the end position nearer the
+    /// start angles (the rest start's rule).
+    #[pyo3(signature = (k0 = None, alpha0_deg = 28.0, beta0_deg = 30.0))]
+    fn coupling(
+        &self,
+        k0: Option<&Bound<'_, PyDict>>,
+        alpha0_deg: f64,
+        beta0_deg: f64,
+    ) -> PyResult<Coupling> {
+        let start = match k0 {
+            None => None,
+            Some(d) => {
+                let mut k = [0.0; 4];
+                for (slot, name) in k.iter_mut().zip(MODULI) {
+                    let v: f64 = d
+                        .get_item(name)?
+                        .ok_or_else(|| value_error(format!("k0: missing {name:?}")))?
+                        .extract()
+                        .map_err(|_| value_error(format!("k0[{name:?}]: must be a number")))?;
+                    if !(v.is_finite() && v >= 0.0) {
+                        return Err(value_error(format!(
+                            "k0[{name:?}]: must be finite and >= 0, got {v}"
+                        )));
+                    }
+                    *slot = v;
+                }
+                Some(k)
+            }
+        };
+        let (pr, ld) = closed_loop::couplings(
+            &self.model,
+            alpha0_deg.to_radians(),
+            beta0_deg.to_radians(),
+            start,
+        );
+        Ok(Coupling {
+            pairs: [pr, ld],
+            filter: OnsetFilter::new(self.model.coupling.ap_duration),
+            last: f64::NEG_INFINITY,
+        })
+    }
+}
+
+type JacobianArrays<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<i64>>,
+    usize,
+);
+
+/// The muscle moduli k(t) of Eqs. 2-4 in closed form, driven by the
+/// motoneurons' spike onsets.
+#[pyclass(module = "stickleg._stickleg")]
+struct Coupling {
+    /// The PR and the LD pair.
+    pairs: [PairCoupling; 2],
+    filter: OnsetFilter,
+    /// The latest onset fed [ms].
+    last: f64,
+}
+
+#[pymethods]
+impl Coupling {
+    /// Feeds a spike onset of `neuron` (MN_pro, MN_ret, MN_lev or MN_dep) at
+    /// `t_ms`, in time order. Returns False, and changes nothing, for an
+    /// onset within one AP of that neuron's previous onset, as stickleg
+    /// does.
+    fn onset(&mut self, neuron: &str, t_ms: f64) -> PyResult<bool> {
+        let mn = MOTONEURONS
+            .iter()
+            .position(|&n| n == neuron)
+            .ok_or_else(|| {
+                value_error(format!(
+                    "neuron: must be one of {}, got {neuron:?}",
+                    MOTONEURONS.join(", ")
+                ))
+            })?;
+        finite_time(t_ms)?;
+        if t_ms < self.last {
+            return Err(value_error(format!(
+                "t_ms: onsets must come in time order ({t_ms} after {})",
+                self.last
+            )));
+        }
+        if !self.filter.accept(mn, t_ms) {
+            return Ok(false);
+        }
+        self.last = t_ms;
+        let (pair, side) = side_of(mn);
+        self.pairs[pair].spike(side, t_ms);
+        Ok(true)
+    }
+
+    /// The four moduli at `t_ms` [mN/mm²], as a dict for `inputs`.
+    fn moduli(&self, t_ms: f64) -> PyResult<BTreeMap<&'static str, f64>> {
+        finite_time(t_ms)?;
+        let [p, r] = self.pairs[0].moduli(t_ms);
+        let [l, d] = self.pairs[1].moduli(t_ms);
+        Ok(MODULI.into_iter().zip([p, r, l, d]).collect())
+    }
+
+    /// The next end of an AP after `t_ms` (where k(t) changes its law), if
+    /// one is pending [ms].
+    fn next_ap_end(&self, t_ms: f64) -> Option<f64> {
+        self.pairs
+            .iter()
+            .filter_map(|p| p.next_ap_end(t_ms))
+            .fold(None, |a: Option<f64>, e| Some(a.map_or(e, |a| a.min(e))))
+    }
+}
+
+/// A unique scratch folder for one run's files.
+fn scratch() -> PathBuf {
+    static N: AtomicUsize = AtomicUsize::new(0);
+    std::env::temp_dir().join(format!(
+        "stickleg-py-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::Relaxed)
+    ))
+}
+
+/// The command's error as an exception; the pointer to partial files is
+/// dropped, since the scratch folder that held them is gone.
+fn run_error(e: CliError) -> PyErr {
+    match e {
+        CliError::Input(m) => PyValueError::new_err(m),
+        other => {
+            let text = other.to_string();
+            let kept: Vec<&str> = text
+                .lines()
+                .filter(|l| !l.starts_with("the trace up to the failure"))
+                .collect();
+            PyRuntimeError::new_err(kept.join("\n"))
+        }
+    }
+}
+
+/// What a run gives back: trace columns, spike onsets, run.json's text.
+type RunOutput = (
+    Vec<String>,
+    Vec<Vec<f64>>,
+    BTreeMap<String, Vec<f64>>,
+    String,
+);
+
+/// Runs a scenario (or a model with the default scenario) as `stickleg run`
+/// does, into a scratch folder that is removed afterwards.
+fn run_files(
+    path: &Path,
+    t_end_ms: Option<f64>,
+    (rtol, atol): (Option<f64>, Option<f64>),
+    dt_ms: f64,
+) -> Result<RunOutput, CliError> {
+    let t_end_flag = t_end_ms.map(|t| cli::positive("t_end_ms", t)).transpose()?;
+    let scenario = model::load_run_input(path, t_end_flag.unwrap_or(cli::run::DEFAULT_T_END_MS))
+        .map_err(|e| CliError::input(e.to_string()))?;
+    let t_end = t_end_flag.unwrap_or(scenario.file.t_end_ms);
+    let dt = cli::positive("dt_ms", dt_ms)?;
+    if dt > t_end {
+        return Err(CliError::input(format!(
+            "dt_ms: must not exceed the run's length ({t_end} ms), got {dt}"
+        )));
+    }
+    scenario
+        .model
+        .closed_loop()
+        .map_err(|e| CliError::input(e.to_string()))?;
+    let args = SolverArgs {
+        rtol,
+        atol,
+        max_steps: 100_000,
+        lead_ms: DEFAULT_LEAD_MS,
+        ..SolverArgs::default()
+    };
+    let settings = cli::run::RunSettings {
+        t_end,
+        dt,
+        onsets: OnsetDetection::Roots,
+        options: args.options(&RUN_DEFAULTS)?,
+        partition: args.partition(&RUN_DEFAULTS)?,
+        metrics: true,
+    };
+    let dir = scratch();
+    std::fs::create_dir_all(&dir).map_err(|e| CliError::Run(e.into()))?;
+    let result = (|| {
+        cli::run::execute(scenario, path, &settings, &dir, &dir, |_| {})?;
+        let read = |e: stickleg::output::table::TableError| CliError::Run(anyhow::anyhow!("{e}"));
+        let trace = Table::read(&dir.join("trace.csv")).map_err(read)?;
+        let spikes = SpikeTable::read(&dir.join("spikes.csv")).map_err(read)?;
+        let record =
+            std::fs::read_to_string(dir.join("run.json")).map_err(|e| CliError::Run(e.into()))?;
+        Ok((trace.header, trace.columns, spikes.onsets, record))
+    })();
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
+/// The closed loop, as `stickleg run`: (column names, columns, onsets by
+/// neuron, run.json). Releases the GIL while it integrates.
+#[pyfunction]
+#[pyo3(signature = (path, t_end_ms = None, rtol = None, atol = None, dt_ms = 0.5))]
+fn _run(
+    py: Python<'_>,
+    path: PathBuf,
+    t_end_ms: Option<f64>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    dt_ms: f64,
+) -> PyResult<RunOutput> {
+    py.allow_threads(|| run_files(&path, t_end_ms, (rtol, atol), dt_ms))
+        .map_err(run_error)
+}
+
+/// `stickleg compare --json`: (report as JSON, passed).
+#[pyfunction]
+#[pyo3(signature = (reference, other, rtol = 1e-3, atol = 1e-3, onset_tol_ms = 0.1, allow_partial = false))]
+fn _compare(
+    py: Python<'_>,
+    reference: PathBuf,
+    other: PathBuf,
+    rtol: f64,
+    atol: f64,
+    onset_tol_ms: f64,
+    allow_partial: bool,
+) -> PyResult<(String, bool)> {
+    let args = cli::compare::CompareArgs {
+        reference,
+        other,
+        rtol,
+        atol,
+        onset_tol_ms,
+        columns: Vec::new(),
+        json: true,
+        allow_partial,
+        wrms_only: false,
+    };
+    py.allow_threads(|| cli::compare::compare(&args))
+        .map(|(text, pass, _)| (text, pass))
+        .map_err(|e| match e {
+            CliError::Run(e) => PyRuntimeError::new_err(e.to_string()),
+            other => PyValueError::new_err(other.to_string()),
+        })
+}
+
+/// The linked SUNDIALS version.
+#[pyfunction]
+fn sundials_version() -> String {
+    stickleg::cvode::sundials_version()
+}
+
+#[pymodule]
+fn _stickleg(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Model>()?;
+    m.add_class::<Coupling>()?;
+    m.add_function(wrap_pyfunction!(_run, m)?)?;
+    m.add_function(wrap_pyfunction!(_compare, m)?)?;
+    m.add_function(wrap_pyfunction!(sundials_version, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

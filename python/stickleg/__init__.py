@@ -1,0 +1,157 @@
+"""stickleg: the stick-insect middle leg of Toth, Knops & Daun-Gruhn (2012).
+
+The model's exact right-hand side, its analytic Jacobian and the closed-form
+muscle coupling k(t), for driving the model with another solver, and the
+closed loop on SUNDIALS CVODE as ``stickleg run`` runs it.
+
+    import stickleg
+    m = stickleg.Model()                       # the built-in models/leg.json
+    y0 = m.initial_state(alpha0_deg=28.0, beta0_deg=30.0)
+    c = m.coupling()
+    inputs = {"beta_trigger": 1, "forward": 1, "backward": 0, **c.moduli(0.0)}
+    dy = m.rhs(0.0, y0, inputs)                # dy/dt [per ms]
+    r = stickleg.run("models/forward.json", t_end_ms=2000)
+    r.trace["alpha_deg"], r.spikes["MN_ret"], r.targets
+
+Times are in ms, voltages in mV, angles inside the state vector in rad
+(``alpha_deg`` and ``beta_deg`` in traces), moduli in mN/mm^2.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+
+from . import _stickleg
+from ._stickleg import Coupling, sundials_version
+
+__all__ = ["Model", "Coupling", "Scenario", "Result", "run", "compare", "sundials_version"]
+__version__ = _stickleg.__version__
+
+
+class Model(_stickleg.Model):
+    """A model file, loaded and checked (default: the built-in models/leg.json).
+
+    A bad file raises ValueError naming the file, the JSON path and the rule
+    broken, e.g. ``leg.json: `neurons[3].parameters.g_M.value`: must be >= 0``.
+    """
+
+    def jacobian(self, t_ms: float, y, inputs: Dict[str, float]):
+        """The analytic Jacobian d(rhs)/dy at ``y`` [per ms], a scipy.sparse CSC matrix."""
+        import scipy.sparse
+
+        data, indices, indptr, n = self._jacobian_csc(t_ms, y, inputs)
+        return scipy.sparse.csc_matrix((data, indices, indptr), shape=(n, n))
+
+
+class Scenario:
+    """A scenario file: its model, its start state and moduli, its commands.
+
+    ``y0`` and ``k0`` are the state and moduli at t = 0 that ``stickleg run``
+    starts from: the settled start the file records, or the rest start at
+    its angles.
+    """
+
+    def __init__(self, path: str):
+        with open(path, encoding="utf-8") as f:
+            spec = json.load(f)
+        if not isinstance(spec, dict) or "model" not in spec:
+            raise ValueError(f"{path}: not a scenario file (no `model`)")
+        import os
+
+        self.path = path
+        self.model = Model(os.path.join(os.path.dirname(path), spec["model"]))
+        self.t_end_ms: float = float(spec["t_end_ms"])
+        self.commands: List[Dict[str, Any]] = list(spec["commands"])
+        alpha0, beta0 = float(spec["alpha0_deg"]), float(spec["beta0_deg"])
+        start = spec.get("start")
+        if start is None:
+            self.y0 = self.model.initial_state(alpha0, beta0)
+            self.k0 = None
+        else:
+            names = self.model.state_names
+            self.y0 = np.array([float(start["state"][n]) for n in names])
+            self.k0 = {k: float(v) for k, v in start["moduli"].items()}
+        self.alpha0_deg, self.beta0_deg = alpha0, beta0
+
+    def coupling(self) -> Coupling:
+        """The muscle coupling at t = 0 of this scenario."""
+        return self.model.coupling(self.k0, self.alpha0_deg, self.beta0_deg)
+
+
+class Result:
+    """A finished closed-loop run.
+
+    trace:   dict column -> numpy array, the columns of trace.csv
+    spikes:  dict motoneuron -> numpy array of spike onsets [ms]
+    metrics: the step metrics (name -> mean, sd, n), as run.json
+    targets: the paper's targets with id, value, requirement and verdict
+    info:    the whole run.json record (solver, statistics, provenance)
+    """
+
+    def __init__(self, columns, data, spikes, record: str):
+        self.trace: Dict[str, np.ndarray] = {
+            c: np.asarray(v, dtype=float) for c, v in zip(columns, data)
+        }
+        self.spikes: Dict[str, np.ndarray] = {
+            n: np.asarray(v, dtype=float) for n, v in spikes.items()
+        }
+        self.info: Dict[str, Any] = json.loads(record)
+        self.metrics: Dict[str, Any] = self.info.get("metrics", {})
+        self.targets: List[Dict[str, Any]] = self.info.get("targets", [])
+
+    def to_pandas(self):
+        """The trace as a pandas DataFrame indexed by t_ms (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.trace).set_index("t_ms")
+
+    def target(self, id: str) -> Dict[str, Any]:
+        """The target with this id (KeyError if there is none)."""
+        for t in self.targets:
+            if t["id"] == id:
+                return t
+        raise KeyError(id)
+
+    def __repr__(self) -> str:
+        n = len(next(iter(self.trace.values()), []))
+        spikes = sum(len(v) for v in self.spikes.values())
+        return f"<stickleg.Result: {n} rows, {spikes} spike onsets, {len(self.targets)} targets>"
+
+
+def run(
+    path: str,
+    t_end_ms: Optional[float] = None,
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    dt_ms: float = 0.5,
+) -> Result:
+    """Runs a scenario (or a model file with the default forward scenario) as
+    ``stickleg run`` does, with its default solver unless rtol/atol are given.
+
+    The GIL is released while CVODE integrates, so runs in threads use every
+    core. Bad input raises ValueError; a solver failure RuntimeError with
+    CVODE's flag and the time it was reached.
+    """
+    return Result(*_stickleg._run(str(path), t_end_ms, rtol, atol, dt_ms))
+
+
+def compare(
+    reference: str,
+    other: str,
+    rtol: float = 1e-3,
+    atol: float = 1e-3,
+    onset_tol_ms: float = 0.1,
+    allow_partial: bool = False,
+) -> Dict[str, Any]:
+    """``stickleg compare --json`` of two traces or two spike files: the
+    report as a dict, with ``pass`` saying whether everything is within
+    tolerance."""
+    text, passed = _stickleg._compare(
+        str(reference), str(other), rtol, atol, onset_tol_ms, allow_partial
+    )
+    report = json.loads(text)
+    report["pass"] = passed
+    return report

@@ -1,0 +1,180 @@
+"""The Python package against the Rust crate it is built from."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import threading
+
+import numpy as np
+import pytest
+
+import stickleg
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+MODELS = os.path.join(ROOT, "models")
+FORWARD = os.path.join(MODELS, "forward.json")
+
+
+@pytest.fixture(scope="module")
+def model():
+    return stickleg.Model()
+
+
+def inputs_at(model, y, t=0.0):
+    c = model.coupling()
+    return {"beta_trigger": 1, "forward": 1, "backward": 0, **c.moduli(t)}
+
+
+def test_state_names_and_units(model):
+    assert len(model.state_names) == 48
+    assert model.state_names[:2] == ["C1.V", "C1.h"]
+    assert model.state_names[-4:] == ["alpha", "alpha_dot", "beta", "beta_dot"]
+    assert model.state_units[0] == "mV" and model.state_units[-2] == "rad"
+    assert model.input_names == ["beta_trigger", "forward", "backward", "k_pro", "k_ret", "k_lev", "k_dep"]
+    # The same model from its file.
+    assert stickleg.Model(os.path.join(MODELS, "leg.json")).state_names == model.state_names
+
+
+def test_rhs_equals_the_rust_rhs_bit_for_bit(model):
+    out = subprocess.run(
+        ["cargo", "run", "--quiet", "--release", "--example", "rhs_reference", "--", "400"],
+        cwd=ROOT, check=True, capture_output=True, text=True,
+    )
+    cases = json.loads(out.stdout)
+    assert len(cases) == 400
+    for case in cases:
+        dy = model.rhs(0.0, np.array(case["y"]), case["inputs"])
+        want = np.array(case["dy"])
+        assert dy.view(np.int64).tolist() == want.view(np.int64).tolist()
+
+
+def test_jacobian_matches_central_differences(model):
+    rng = np.random.default_rng(7)
+    y0 = model.initial_state()
+    inputs = inputs_at(model, y0)
+    units = model.state_units
+    for _ in range(20):
+        y = y0 + np.where(np.array(units) == "mV", rng.uniform(-20, 20, 48), rng.uniform(-0.05, 0.05, 48))
+        J = model.jacobian(0.0, y, inputs).toarray()
+        num = np.zeros((48, 48))
+        for j in range(48):
+            h = 1e-4 if units[j] == "mV" else 1e-6
+            up, down = y.copy(), y.copy()
+            up[j] += h
+            down[j] -= h
+            num[:, j] = (model.rhs(0.0, up, inputs) - model.rhs(0.0, down, inputs)) / (2 * h)
+        scale = np.maximum(1.0, np.abs(num))
+        assert np.max(np.abs(J - num) / scale) < 1e-5
+
+
+def test_coupling_follows_onsets_and_filters_within_an_ap(model):
+    c = model.coupling()
+    before = c.moduli(10.0)
+    assert c.onset("MN_ret", 10.0)
+    assert not c.onset("MN_ret", 10.0 + 0.5 * model.ap_duration_ms)  # inside the AP
+    after = c.moduli(10.0 + model.ap_duration_ms)
+    assert after["k_ret"] != before["k_ret"]
+    assert c.next_ap_end(10.0) == pytest.approx(10.0 + model.ap_duration_ms)
+    with pytest.raises(ValueError, match="MN_pro, MN_ret"):
+        c.onset("C1", 20.0)
+    with pytest.raises(ValueError, match="time order"):
+        c.onset("MN_pro", 5.0)
+
+
+def test_bad_input_raises_value_error(model, tmp_path):
+    with open(os.path.join(MODELS, "leg.json")) as f:
+        spec = json.load(f)
+    spec["connections"][0]["g"]["value"] = -1.0
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(spec))
+    with pytest.raises(ValueError, match=r"connections\[0\]\.g"):
+        stickleg.Model(str(bad))
+    y = model.initial_state()
+    inputs = inputs_at(model, y)
+    with pytest.raises(ValueError, match="missing"):
+        model.rhs(0.0, y, {k: v for k, v in inputs.items() if k != "k_dep"})
+    with pytest.raises(ValueError, match="unknown key"):
+        model.rhs(0.0, y, {**inputs, "sideways": 1})
+    with pytest.raises(ValueError, match="48 values"):
+        model.rhs(0.0, y[:47], inputs)
+    y_nan = y.copy()
+    y_nan[5] = np.nan
+    with pytest.raises(ValueError, match=r"y\[5\]"):
+        model.jacobian(0.0, y_nan, inputs)
+    with pytest.raises(ValueError, match="0 or 1"):
+        model.rhs(0.0, y, {**inputs, "forward": 0.5})
+    with pytest.raises(ValueError, match="dt_ms"):
+        stickleg.run(FORWARD, t_end_ms=100, dt_ms=0)
+    with pytest.raises(ValueError):
+        stickleg.run(str(bad), t_end_ms=100)
+
+
+def test_a_solver_failure_raises_runtime_error_with_the_flag_and_time():
+    with pytest.raises(RuntimeError, match=r"CV_\w+.*t = "):
+        stickleg.run(FORWARD, t_end_ms=100, rtol=1e-30, atol=1e-30)
+    # The interpreter carries on.
+    assert stickleg.run(FORWARD, t_end_ms=50).trace["t_ms"][-1] == 50.0
+
+
+def test_run_gives_the_trace_spikes_metrics_and_targets():
+    r = stickleg.run(FORWARD, t_end_ms=2000)
+    header = ["t_ms", "alpha_deg", "beta_deg"] + stickleg.Model().state_names
+    assert list(r.trace)[: len(header)] == header
+    assert list(r.trace)[-1] == "trigger"
+    assert r.trace["t_ms"].size == 4001 and r.trace["t_ms"][-1] == 2000.0
+    assert set(r.spikes) == {"MN_pro", "MN_ret", "MN_lev", "MN_dep"}
+    assert all(np.all(np.diff(v) > 0) for v in r.spikes.values())
+    assert r.info["format"] == "stickleg-run/2"
+    assert r.metrics["step_period_ms"]["n"] >= 1
+    period = r.target("step_period")
+    assert period["verdict"] == "pass" and abs(period["value"] - 500) < 25
+    pd = pytest.importorskip("pandas")
+    df = r.to_pandas()
+    assert isinstance(df, pd.DataFrame) and df.index.name == "t_ms"
+
+
+def test_compare_reports_like_the_command(tmp_path):
+    golden = os.path.join(ROOT, "tests", "golden")
+    trace = next(os.path.join(golden, f) for f in sorted(os.listdir(golden)) if f.endswith(".csv") and "spikes" not in f)
+    same = stickleg.compare(trace, trace)
+    assert same["pass"] and same["columns"]
+    other = tmp_path / "other.csv"
+    lines = open(trace).read().splitlines()
+    header = [l for l in lines if not l.startswith("#")][0].split(",")
+    col = header.index("alpha_deg")
+    body = []
+    for l in lines:
+        if l.startswith("#") or l.startswith("t_ms"):
+            body.append(l)
+        else:
+            v = l.split(",")
+            v[col] = str(float(v[col]) + 1.0)
+            body.append(",".join(v))
+    other.write_text("\n".join(body) + "\n")
+    shifted = stickleg.compare(trace, str(other), rtol=1e-3, atol=1e-3)
+    assert not shifted["pass"]
+    assert [c["column"] for c in shifted["columns"] if not c["pass"]] == ["alpha_deg"]
+
+
+def test_two_threads_run_side_by_side():
+    results = []
+
+    def one():
+        results.append(stickleg.run(FORWARD, t_end_ms=1000))
+
+    threads = [threading.Thread(target=one) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(results) == 2
+    assert np.array_equal(results[0].trace["alpha_deg"], results[1].trace["alpha_deg"])
+
+
+@pytest.mark.parametrize("script", ["scipy_closed_loop.py", "tour.py", "parallel_runs.py"])
+def test_examples_run(script, tmp_path):
+    env = {**os.environ, "MPLBACKEND": "Agg", "STICKLEG_OUT": str(tmp_path)}
+    out = subprocess.run([sys.executable, os.path.join(ROOT, "examples", script)], cwd=tmp_path, env=env, capture_output=True, text=True)
+    print(out.stdout)
+    assert out.returncode == 0, out.stdout + out.stderr
