@@ -1,5 +1,6 @@
 //! Command-line interface: argument types and the commands behind them.
 
+mod batch;
 mod bench;
 mod calibrate;
 pub mod compare;
@@ -60,6 +61,10 @@ pub enum Command {
     /// Check a trace or spike file against a reference: weighted RMS error,
     /// largest error and its time per column (exit 1 beyond tolerance).
     Compare(compare::CompareArgs),
+    /// Many runs of one scenario with parameters varied by path (a list, a
+    /// grid, a Latin hypercube or one at a time), resumable and shardable;
+    /// `batch merge` joins shards.
+    Batch(batch::BatchArgs),
     /// Check that an output folder holds one run's complete set: every file
     /// its record (run.json, sweeps.json, …) lists, with that length and
     /// sha256 (exit 1 if not).
@@ -223,6 +228,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Bench(args) => bench::run(&args),
         Command::Convergence(args) => convergence::run(&args),
         Command::Compare(args) => compare::run(&args),
+        Command::Batch(args) => batch::run(&args),
         Command::Verify(args) => verify(&args),
         Command::Settle(args) => settle::run(&args),
     }

@@ -17,8 +17,8 @@ pub use network::{lower, lower_with, Network};
 pub use param::{Param, Provenance};
 pub use roles::{ClosedLoopCells, PaperCells, Roles};
 pub use scenario::{
-    load_run_input, parse_scenario, CommandSpec, Direction, Scenario, ScenarioFile, StartModuli,
-    StartState, SCENARIO_FORMAT,
+    load_run_input, parse_scenario, scenario_from_texts, CommandSpec, Direction, Scenario,
+    ScenarioFile, StartModuli, StartState, SCENARIO_FORMAT,
 };
 pub use schema::*;
 pub use validate::{Coupling, LdJoint, Mechanics, Model, Muscles, PrJoint, StationaryPair};

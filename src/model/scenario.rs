@@ -277,6 +277,26 @@ pub fn parse_scenario(text: &str, label: &str, dir: &Path) -> Result<Scenario, M
     })
 }
 
+/// A scenario and its model from text already in memory (a batch's edited
+/// copies); `model_path` is where the model's text came from.
+pub fn scenario_from_texts(
+    text: &str,
+    label: &str,
+    model_text: String,
+    model_path: PathBuf,
+) -> Result<Scenario, ModelError> {
+    let file: ScenarioFile = super::from_json(text, label)?;
+    let model = super::parse(&model_text, &model_path.display().to_string())?;
+    check(&file, label, &model)?;
+    Ok(Scenario {
+        file,
+        model_path: Some(model_path),
+        model_text,
+        model,
+        scenario_text: text.to_string(),
+    })
+}
+
 /// Reads either a scenario or a model file (told apart by `format`). A model
 /// file gets the default scenario with `t_end_ms`.
 pub fn load_run_input(path: &Path, t_end_ms: f64) -> Result<Scenario, ModelError> {

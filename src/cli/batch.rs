@@ -1,0 +1,405 @@
+//! `stickleg batch`: many runs of one scenario with parameters varied by
+//! path, resumable and shardable; `stickleg batch merge` joins shards.
+//!
+//! DIR/batch.json records the spec (and the base files' text) and the
+//! shard; each finished run is DIR/runs/ID.json, written atomically when
+//! the run ends, and DIR/results.jsonl and DIR/results.csv are rewritten
+//! (atomically) from them after every run. A rerun of the same command
+//! skips the runs that have their file, so a batch killed at any moment
+//! loses at most the runs in progress.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde_json::{json, Value};
+
+use super::{print_stdout, CliError, SolverArgs, RUN_DEFAULTS};
+use crate::model::{self, Scenario};
+use crate::output;
+use crate::sim::closed_loop::RunConfig;
+use crate::sim::metrics;
+use crate::sim::studies::batch::{self, BatchRun, BatchSpec, PathTarget};
+use crate::sim::switching;
+
+mod results;
+
+#[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct BatchArgs {
+    #[command(subcommand)]
+    pub merge: Option<MergeCommand>,
+    /// The batch spec (JSON, "format": "stickleg-batch/1").
+    pub spec: Option<PathBuf>,
+    /// Folder for batch.json, runs/ and results.csv/.jsonl (created if missing).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Runs at a time.
+    #[arg(long, default_value_t = 2)]
+    pub jobs: usize,
+    /// Run only the K-th of N disjoint parts (1-based), e.g. 2/4, for a
+    /// scheduler's job array; join the parts with `batch merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Keep each run's folder (trace.csv, spikes.csv, run.json) in runs/ID/.
+    #[arg(long)]
+    pub keep_runs: bool,
+    /// Hide the progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum MergeCommand {
+    /// Join shard folders of one batch into --out, checking that every run
+    /// of the design is there exactly once.
+    Merge {
+        /// The shard folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// A batch, loaded: the spec, the base files' JSON and where they are.
+pub(crate) struct Loaded {
+    pub spec: BatchSpec,
+    pub scenario: Value,
+    pub scenario_path: PathBuf,
+    pub model: Value,
+    pub model_path: PathBuf,
+}
+
+fn read_json(path: &Path) -> Result<(String, Value), CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::input(format!("{}: cannot read: {e}", path.display())))?;
+    let v = serde_json::from_str(&text)
+        .map_err(|e| CliError::input(format!("{}: not JSON: {e}", path.display())))?;
+    Ok((text, v))
+}
+
+impl Loaded {
+    pub(crate) fn read(spec_path: &Path) -> Result<Loaded, CliError> {
+        let label = spec_path.display().to_string();
+        let (spec_text, _) = read_json(spec_path)?;
+        let spec: BatchSpec =
+            model::from_json(&spec_text, &label).map_err(|e| CliError::input(e.to_string()))?;
+        spec.check(&label)
+            .map_err(|e| CliError::input(e.to_string()))?;
+        let dir = spec_path.parent().unwrap_or(Path::new("."));
+        let scenario_path = dir.join(&spec.scenario);
+        let (_, scenario) = read_json(&scenario_path)?;
+        let model_rel = scenario
+            .get("model")
+            .and_then(Value::as_str)
+            .ok_or_else(|| {
+                CliError::input(format!(
+                    "{}: `model`: must name the model file",
+                    scenario_path.display()
+                ))
+            })?;
+        let model_path = scenario_path
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(model_rel);
+        let (_, model) = read_json(&model_path)?;
+        Ok(Loaded {
+            spec,
+            scenario,
+            scenario_path,
+            model,
+            model_path,
+        })
+    }
+
+    /// The base value at `path` (model or scenario file).
+    fn base(&self, path: &str) -> Result<f64, String> {
+        match batch::target_of(path) {
+            PathTarget::Model => batch::get(&self.model, path),
+            PathTarget::Scenario => batch::get(&self.scenario, path),
+        }
+    }
+
+    /// Every run of the design, each path checked against the base files.
+    pub(crate) fn runs(&self) -> Result<Vec<BatchRun>, CliError> {
+        for (i, v) in self.spec.vary.iter().enumerate() {
+            self.base(&v.path).map_err(|rule| {
+                CliError::input(format!(
+                    "batch spec: `vary[{i}].path` \"{}\": {rule}",
+                    v.path
+                ))
+            })?;
+        }
+        Ok(self.spec.runs(|p| self.base(p).expect("checked")))
+    }
+
+    /// The scenario of `run`: the base files with its overrides, checked.
+    pub(crate) fn scenario(&self, run: &BatchRun) -> Result<Scenario, CliError> {
+        let (mut m, mut s) = (self.model.clone(), self.scenario.clone());
+        for (path, x) in &run.overrides {
+            let root = match batch::target_of(path) {
+                PathTarget::Model => &mut m,
+                PathTarget::Scenario => &mut s,
+            };
+            batch::apply(root, path, *x).map_err(|rule| {
+                CliError::input(format!("batch run {}: `{path}`: {rule}", run.id))
+            })?;
+        }
+        if let Some(t) = self.spec.t_end_ms {
+            s["t_end_ms"] = t.into();
+            if let Some(cs) = s["commands"].as_array_mut() {
+                cs.retain(|c| c["t_ms"].as_f64().is_some_and(|tc| tc < t || tc == 0.0));
+            }
+        }
+        let label = format!("{} (batch run {})", self.scenario_path.display(), run.id);
+        let scenario = model::scenario_from_texts(
+            &s.to_string(),
+            &label,
+            m.to_string(),
+            self.model_path.clone(),
+        )
+        .map_err(|e| {
+            let overrides: Vec<String> = run
+                .overrides
+                .iter()
+                .map(|(p, v)| format!("{p} = {v}"))
+                .collect();
+            CliError::input(format!("{e} (with {})", overrides.join(", ")))
+        })?;
+        scenario
+            .model
+            .closed_loop()
+            .map_err(|e| CliError::input(e.to_string()))?;
+        Ok(scenario)
+    }
+}
+
+/// `K/N` with 1 <= K <= N.
+fn parse_shard(s: &str) -> Result<(usize, usize), CliError> {
+    let bad = || CliError::input(format!("--shard: must be K/N with 1 <= K <= N, got {s}"));
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (k.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
+    if k == 0 || n == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+pub fn run(args: &BatchArgs) -> Result<(), CliError> {
+    if let Some(MergeCommand::Merge { dirs, out }) = &args.merge {
+        return results::merge(dirs, out);
+    }
+    let spec_path = args.spec.as_ref().ok_or_else(|| {
+        CliError::input("SPEC: a batch spec is required (or `batch merge DIR... --out DIR`)")
+    })?;
+    let out = args
+        .out
+        .as_ref()
+        .ok_or_else(|| CliError::input("--out: the batch's folder is required"))?;
+    if args.jobs == 0 {
+        return Err(CliError::input("--jobs: must be >= 1, got 0"));
+    }
+    let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+    let loaded = Loaded::read(spec_path)?;
+    let all = loaded.runs()?;
+    // Every run is checked before any runs: a value out of range stops the batch here.
+    let scenarios: Vec<Scenario> = all
+        .iter()
+        .map(|r| loaded.scenario(r))
+        .collect::<Result<_, _>>()?;
+    let options = args.solver.options(&RUN_DEFAULTS)?;
+    let partition = args.solver.partition(&RUN_DEFAULTS)?;
+    let mine: Vec<usize> = match shard {
+        Some((k, n)) => batch::shard(all.clone(), k, n)
+            .iter()
+            .map(|r| r.index)
+            .collect(),
+        None => (0..all.len()).collect(),
+    };
+    let runs_dir = results::prepare(out, &loaded, shard)?;
+    let todo: Vec<usize> = mine
+        .iter()
+        .copied()
+        .filter(|&i| !runs_dir.join(format!("{}.json", all[i].id)).is_file())
+        .collect();
+    let bar = progress(args.quiet, todo.len(), mine.len() - todo.len());
+    let job = Job {
+        all: &all,
+        scenarios: &scenarios,
+        options: &options,
+        partition: &partition,
+        keep_runs: args.keep_runs,
+        runs_dir: &runs_dir,
+        out,
+    };
+    job.run_all(&todo, args.jobs, &bar)?;
+    bar.finish_and_clear();
+    results::write_tables(out)?;
+    let failed = results::count_failed(out)?;
+    print_stdout(&format!(
+        "{} runs of {} in {} ({} run now, {} done before{}); results.csv and results.jsonl in {}\n",
+        mine.len(),
+        all.len(),
+        shard.map_or("the whole design".to_string(), |(k, n)| format!(
+            "shard {k}/{n}"
+        )),
+        todo.len(),
+        mine.len() - todo.len(),
+        if failed > 0 {
+            format!(", {failed} failed")
+        } else {
+            String::new()
+        },
+        out.display()
+    ))
+}
+
+/// What the workers share.
+struct Job<'a> {
+    all: &'a [BatchRun],
+    scenarios: &'a [Scenario],
+    options: &'a crate::cvode::Options,
+    partition: &'a Option<crate::sim::closed_loop::PartitionOptions>,
+    keep_runs: bool,
+    runs_dir: &'a Path,
+    out: &'a Path,
+}
+
+impl Job<'_> {
+    /// Runs `todo` (indices into the design), `jobs` at a time; each run's
+    /// file and the tables are written as it ends.
+    fn run_all(&self, todo: &[usize], jobs: usize, bar: &ProgressBar) -> Result<(), CliError> {
+        let next = AtomicUsize::new(0);
+        let lock = Mutex::new(());
+        let first_error: Mutex<Option<CliError>> = Mutex::new(None);
+        std::thread::scope(|scope| {
+            for _ in 0..jobs.min(todo.len().max(1)) {
+                scope.spawn(|| loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&i) = todo.get(k) else { break };
+                    let (run, scenario) = (&self.all[i], self.scenarios[i].clone());
+                    let row = one_run(
+                        run,
+                        scenario,
+                        self.options,
+                        self.partition,
+                        self.keep_runs.then(|| self.runs_dir.join(&run.id)),
+                    );
+                    let _guard = lock.lock().expect("not poisoned");
+                    let written =
+                        output::write_json(&self.runs_dir.join(format!("{}.json", run.id)), &row)
+                            .map_err(|e| CliError::Run(e.into()))
+                            .and_then(|_| results::write_tables(self.out));
+                    if let Err(e) = written {
+                        first_error.lock().expect("not poisoned").get_or_insert(e);
+                        break;
+                    }
+                    bar.inc(1);
+                });
+            }
+        });
+        if let Some(e) = first_error.into_inner().expect("not poisoned") {
+            return Err(e);
+        }
+        Ok(())
+    }
+}
+
+fn progress(quiet: bool, todo: usize, done: usize) -> ProgressBar {
+    use std::io::IsTerminal;
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar =
+        ProgressBar::with_draw_target(Some((todo + done) as u64), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{prefix:>6} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, about {eta} left",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_prefix("batch");
+    bar.set_position(done as u64);
+    bar
+}
+
+/// One run's row: its overrides, status, wall time, metrics, targets and
+/// switch reports. A failed run is a row too (its error in `error`).
+fn one_run(
+    run: &BatchRun,
+    scenario: Scenario,
+    options: &crate::cvode::Options,
+    partition: &Option<crate::sim::closed_loop::PartitionOptions>,
+    keep: Option<PathBuf>,
+) -> Value {
+    let started = std::time::Instant::now();
+    let t_end = scenario.file.t_end_ms;
+    let measured: Result<
+        (
+            metrics::Metrics,
+            Vec<crate::sim::target::Target>,
+            Vec<switching::SwitchReport>,
+        ),
+        String,
+    > = match keep {
+        Some(dir) => {
+            let settings = super::run::RunSettings {
+                t_end,
+                dt: 0.5,
+                onsets: crate::sim::closed_loop::OnsetDetection::Roots,
+                options: options.clone(),
+                partition: partition.clone(),
+                metrics: true,
+            };
+            let input = scenario.model_path.clone().unwrap_or_default();
+            std::fs::create_dir_all(&dir)
+                .map_err(|e| e.to_string())
+                .and_then(|_| {
+                    super::run::execute(scenario, &input, &settings, &dir, &dir, |_| {})
+                        .map_err(|e| e.to_string())
+                })
+                .map(|done| (done.metrics, done.targets, Vec::new()))
+        }
+        None => {
+            let config = RunConfig::new(t_end, options.clone(), partition.clone());
+            switching::record_run(&scenario, &config)
+                .map_err(|e| e.to_string())
+                .map(|rec| {
+                    let m = metrics::compute(&rec.record, config.dt);
+                    let (targets, switches) =
+                        switching::scenario_targets(&scenario, &rec, config.dt);
+                    (m, targets, switches)
+                })
+        }
+    };
+    let overrides: serde_json::Map<String, Value> = run
+        .overrides
+        .iter()
+        .map(|(p, v)| (p.clone(), (*v).into()))
+        .collect();
+    let mut row = json!({
+        "id": run.id,
+        "index": run.index,
+        "overrides": overrides,
+        "t_end_ms": t_end,
+        "wall_time_s": started.elapsed().as_secs_f64(),
+    });
+    match measured {
+        Ok((m, targets, switches)) => {
+            row["status"] = "ok".into();
+            row["metrics"] = serde_json::to_value(&m).unwrap_or(Value::Null);
+            row["targets"] = serde_json::to_value(&targets).unwrap_or(Value::Null);
+            row["switches"] = serde_json::to_value(&switches).unwrap_or(Value::Null);
+        }
+        Err(e) => {
+            row["status"] = "failed".into();
+            row["error"] = e.into();
+        }
+    }
+    row
+}

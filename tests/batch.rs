@@ -1,0 +1,317 @@
+//! `stickleg batch`: designs, paths, shards and their merge, resuming
+//! after a kill.
+
+mod common;
+
+use std::path::Path;
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+
+use common::{bin, expect_input_error, models, scratch_dir, stickleg};
+use stickleg::sim::studies::batch::{self, BatchSpec, Design, Vary};
+
+fn vary(path: &str, values: Option<Vec<f64>>, range: Option<(f64, f64)>) -> Vary {
+    Vary {
+        path: path.into(),
+        values,
+        min: range.map(|r| r.0),
+        max: range.map(|r| r.1),
+    }
+}
+
+fn spec(vary: Vec<Vary>, design: Design) -> BatchSpec {
+    BatchSpec {
+        format: batch::BATCH_FORMAT.into(),
+        name: "test".into(),
+        description: String::new(),
+        scenario: models().join("forward.json").display().to_string(),
+        t_end_ms: Some(1200.0),
+        vary,
+        design,
+    }
+}
+
+fn write_spec(dir: &Path, s: &BatchSpec) -> String {
+    let path = dir.join("spec.json");
+    std::fs::write(&path, serde_json::to_string_pretty(s).unwrap()).unwrap();
+    path.display().to_string()
+}
+
+#[test]
+fn designs_give_their_runs_with_stable_distinct_ids() {
+    let grid = spec(
+        vec![
+            vary("a", Some(vec![1.0, 2.0]), None),
+            vary("b", Some(vec![3.0, 4.0, 5.0]), None),
+        ],
+        Design::Grid,
+    );
+    grid.check("g").unwrap();
+    let runs = grid.runs(|_| 0.0);
+    assert_eq!(runs.len(), 6);
+    assert_eq!(
+        runs[1].overrides,
+        [("a".to_string(), 1.0), ("b".to_string(), 4.0)]
+    );
+    let ids: std::collections::BTreeSet<_> = runs.iter().map(|r| r.id.clone()).collect();
+    assert_eq!(ids.len(), 6);
+    assert_eq!(
+        runs,
+        grid.runs(|_| 0.0),
+        "the same design gives the same ids"
+    );
+
+    // A Latin hypercube puts one sample in each stratum of each range.
+    let lhs = spec(
+        vec![
+            vary("a", None, Some((0.0, 10.0))),
+            vary("b", None, Some((-1.0, 1.0))),
+        ],
+        Design::LatinHypercube {
+            samples: 8,
+            seed: 3,
+        },
+    );
+    lhs.check("l").unwrap();
+    let runs = lhs.runs(|_| 0.0);
+    for (k, (lo, hi)) in [(0, (0.0, 10.0)), (1, (-1.0, 1.0))] {
+        let mut strata: Vec<usize> = runs
+            .iter()
+            .map(|r| ((r.overrides[k].1 - lo) / (hi - lo) * 8.0) as usize)
+            .collect();
+        strata.sort_unstable();
+        assert_eq!(strata, (0..8).collect::<Vec<_>>());
+    }
+
+    // One at a time: the base, then each parameter at ±10 %.
+    let oat = spec(
+        vec![vary("a", None, None), vary("b", None, None)],
+        Design::OneAtATime { percent: 10.0 },
+    );
+    oat.check("o").unwrap();
+    let runs = oat.runs(|p| if p == "a" { 2.0 } else { 50.0 });
+    let values: Vec<Vec<(String, f64)>> = runs.into_iter().map(|r| r.overrides).collect();
+    assert_eq!(values[0], []);
+    assert_eq!(values.len(), 5);
+    assert!((values[1][0].1 - 1.8).abs() < 1e-12 && (values[4][0].1 - 55.0).abs() < 1e-12);
+
+    // The shards of a design are disjoint and together the whole.
+    let all = grid.runs(|_| 0.0);
+    let mut joined: Vec<usize> = (1..=4)
+        .flat_map(|k| batch::shard(all.clone(), k, 4))
+        .map(|r| r.index)
+        .collect();
+    joined.sort_unstable();
+    assert_eq!(joined, (0..6).collect::<Vec<_>>());
+}
+
+#[test]
+fn paths_set_model_and_scenario_values_and_bad_ones_are_refused() {
+    let mut model: serde_json::Value = serde_json::from_str(stickleg::model::BUILTIN_LEG).unwrap();
+    batch::apply(&mut model, "drives.gapp3.g", 0.5).unwrap();
+    let g = model["drives"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|d| d["name"] == "gapp3")
+        .unwrap()["g"]["value"]
+        .clone();
+    assert_eq!(g, 0.5);
+    // A neuron parameter its kind supplies is copied into the neuron first.
+    batch::apply(&mut model, "neurons.C1.parameters.tau_h_max", 700.0).unwrap();
+    assert_eq!(
+        batch::get(&model, "neurons.C1.parameters.tau_h_max").unwrap(),
+        700.0
+    );
+    assert_eq!(
+        batch::get(&model, "neurons.C2.parameters.tau_h_max").unwrap(),
+        batch::get(&model, "neuron_types.cpg.tau_h_max").unwrap()
+    );
+    assert!(batch::get(&model, "neurons.C9.parameters.g_L")
+        .unwrap_err()
+        .contains("C9"));
+    assert!(batch::get(&model, "coupling.nothing").is_err());
+    assert_eq!(
+        batch::target_of("commands[1].t_ms"),
+        batch::PathTarget::Scenario
+    );
+    assert_eq!(
+        batch::target_of("coupling.ap_duration"),
+        batch::PathTarget::Model
+    );
+
+    let dir = scratch_dir("batch-bad");
+    let bad = spec(
+        vec![vary("drives.nothing.g", Some(vec![1.0]), None)],
+        Design::List,
+    );
+    let path = write_spec(&dir, &bad);
+    let out = dir.join("out");
+    expect_input_error(
+        &["batch", &path, "--out", out.to_str().unwrap()],
+        &["vary[0].path", "drives.nothing.g"],
+    );
+    // A value out of range is refused before any run, naming its path.
+    let neg = spec(
+        vec![vary("drives.gapp3.g", Some(vec![0.3, -1.0]), None)],
+        Design::List,
+    );
+    let path = write_spec(&dir, &neg);
+    expect_input_error(
+        &["batch", &path, "--out", out.to_str().unwrap()],
+        &["drives", "must be >= 0", "drives.gapp3.g = -1"],
+    );
+    assert!(!out.exists(), "nothing is written for a bad spec");
+}
+
+#[test]
+fn two_shards_merged_equal_the_unsharded_batch_row_for_row() {
+    let dir = scratch_dir("batch-shards");
+    let mut s = spec(
+        vec![
+            vary("drives.gapp3.g", Some(vec![0.33, 0.36]), None),
+            vary("neurons.IN2.parameters.g_NaP", Some(vec![1.0, 1.2]), None),
+        ],
+        Design::Grid,
+    );
+    s.t_end_ms = Some(2600.0);
+    let path = write_spec(&dir, &s);
+    let d = |n: &str| dir.join(n).display().to_string();
+    for args in [
+        vec!["batch", &path, "--out", &d("all")],
+        vec!["batch", &path, "--out", &d("s1"), "--shard", "1/2"],
+        vec!["batch", &path, "--out", &d("s2"), "--shard", "2/2"],
+    ] {
+        let out = stickleg(&args);
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    // One shard alone is not the whole design.
+    let partial = stickleg(&["batch", "merge", &d("s1"), "--out", &d("m1")]);
+    assert_eq!(partial.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&partial.stderr).contains("2 of 4 runs missing"));
+    // Twice the same shard is refused too.
+    let twice = stickleg(&[
+        "batch",
+        "merge",
+        &d("s1"),
+        &d("s1"),
+        &d("s2"),
+        "--out",
+        &d("m2"),
+    ]);
+    assert_eq!(twice.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&twice.stderr).contains("more than one folder"));
+    let merged = stickleg(&["batch", "merge", &d("s1"), &d("s2"), "--out", &d("merged")]);
+    assert!(
+        merged.status.success(),
+        "{}",
+        String::from_utf8_lossy(&merged.stderr)
+    );
+    let read = |n: &str| std::fs::read_to_string(dir.join(n).join("results.csv")).unwrap();
+    assert_eq!(read("merged"), read("all"));
+    assert_eq!(read("all").lines().count(), 2 + 4);
+    // The runs differ: the parameters reached the model.
+    let all = read("all");
+    let header: Vec<&str> = all.lines().nth(1).unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "step_period_ms").unwrap();
+    let periods: Vec<&str> = all
+        .lines()
+        .skip(2)
+        .map(|l| l.split(',').nth(col).unwrap())
+        .collect();
+    assert!(periods.windows(2).any(|w| w[0] != w[1]), "{periods:?}");
+}
+
+#[test]
+fn a_batch_killed_half_way_resumes_with_every_run_once() {
+    let dir = scratch_dir("batch-kill");
+    let s = spec(
+        vec![vary(
+            "drives.gapp3.g",
+            Some((0..8).map(|i| 0.30 + 0.01 * i as f64).collect()),
+            None,
+        )],
+        Design::List,
+    );
+    let path = write_spec(&dir, &s);
+    let out = dir.join("out");
+    let args = [
+        "batch",
+        &path,
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "1",
+    ];
+    let runs_dir = out.join("runs");
+    let mut child = bin()
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Kill it once two runs are done and before the last.
+    let started = Instant::now();
+    let done = || {
+        std::fs::read_dir(&runs_dir).map_or(0, |d| {
+            d.filter(|e| {
+                e.as_ref()
+                    .unwrap()
+                    .path()
+                    .extension()
+                    .is_some_and(|x| x == "json")
+            })
+            .count()
+        })
+    };
+    while done() < 2 && started.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let before = done();
+    assert!((2..8).contains(&before), "{before} runs done when killed");
+    let rerun = stickleg(&args);
+    assert!(
+        rerun.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rerun.stderr)
+    );
+    let text = String::from_utf8_lossy(&rerun.stdout);
+    assert!(
+        text.contains(&format!("{} run now, {before} done before", 8 - before)),
+        "{text}"
+    );
+    let lines: Vec<String> = std::fs::read_to_string(out.join("results.jsonl"))
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    assert_eq!(lines.len(), 8);
+    let ids: std::collections::BTreeSet<String> = lines
+        .iter()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["id"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    let want: std::collections::BTreeSet<String> =
+        s.runs(|_| 0.0).into_iter().map(|r| r.id).collect();
+    assert_eq!(ids, want, "every run exactly once");
+    // Nothing half-written is left.
+    let leftovers: Vec<_> = std::fs::read_dir(&runs_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.ends_with(".json"))
+        .collect();
+    assert!(
+        leftovers.is_empty() || leftovers.iter().all(|n| n.starts_with('.')),
+        "{leftovers:?}"
+    );
+}
