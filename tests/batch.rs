@@ -174,7 +174,7 @@ fn two_shards_merged_equal_the_unsharded_batch_row_for_row() {
         ],
         Design::Grid,
     );
-    s.t_end_ms = Some(2600.0);
+    s.t_end_ms = Some(2100.0);
     let path = write_spec(&dir, &s);
     let d = |n: &str| dir.join(n).display().to_string();
     for args in [
@@ -224,6 +224,41 @@ fn two_shards_merged_equal_the_unsharded_batch_row_for_row() {
         .map(|l| l.split(',').nth(col).unwrap())
         .collect();
     assert!(periods.windows(2).any(|w| w[0] != w[1]), "{periods:?}");
+    // Their plots: a line over one parameter, a heat map over two.
+    for extra in [vec![], vec!["--y", "neurons.IN2.parameters.g_NaP"]] {
+        let mut args = vec![
+            "batch",
+            "plot",
+            &d("all"),
+            "--x",
+            "drives.gapp3.g",
+            "--z",
+            "step_period_ms",
+        ];
+        args.extend(extra);
+        let out = stickleg(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let pngs: Vec<String> = std::fs::read_dir(dir.join("all"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("plot_") && n.ends_with(".png"))
+        .collect();
+    assert_eq!(pngs.len(), 2, "{pngs:?}");
+    let bad = stickleg(&[
+        "batch",
+        "plot",
+        &d("all"),
+        "--x",
+        "drives.gapp3.g",
+        "--z",
+        "nothing",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
 }
 
 #[test]

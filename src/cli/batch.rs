@@ -29,7 +29,7 @@ mod results;
 #[command(args_conflicts_with_subcommands = true)]
 pub struct BatchArgs {
     #[command(subcommand)]
-    pub merge: Option<MergeCommand>,
+    pub command: Option<BatchCommand>,
     /// The batch spec (JSON, "format": "stickleg-batch/1").
     pub spec: Option<PathBuf>,
     /// Folder for batch.json, runs/ and results.csv/.jsonl (created if missing).
@@ -53,7 +53,7 @@ pub struct BatchArgs {
 }
 
 #[derive(Debug, clap::Subcommand)]
-pub enum MergeCommand {
+pub enum BatchCommand {
     /// Join shard folders of one batch into --out, checking that every run
     /// of the design is there exactly once.
     Merge {
@@ -62,6 +62,22 @@ pub enum MergeCommand {
         dirs: Vec<PathBuf>,
         #[arg(long)]
         out: PathBuf,
+    },
+    /// Plot a column of a batch's results.csv over one varied parameter (a
+    /// line) or two (a heat map): DIR/plot_*.svg and .png.
+    Plot {
+        /// The batch folder.
+        dir: PathBuf,
+        /// The varied parameter on the x axis (its path).
+        #[arg(long)]
+        x: String,
+        /// A second varied parameter: a heat map over x and y.
+        #[arg(long)]
+        y: Option<String>,
+        /// The column plotted: a metric (step_period_ms, ...) or a switch's
+        /// transition (switch_1.transition_ms).
+        #[arg(long)]
+        z: String,
     },
 }
 
@@ -190,8 +206,10 @@ fn parse_shard(s: &str) -> Result<(usize, usize), CliError> {
 }
 
 pub fn run(args: &BatchArgs) -> Result<(), CliError> {
-    if let Some(MergeCommand::Merge { dirs, out }) = &args.merge {
-        return results::merge(dirs, out);
+    match &args.command {
+        Some(BatchCommand::Merge { dirs, out }) => return results::merge(dirs, out),
+        Some(BatchCommand::Plot { dir, x, y, z }) => return results::plot(dir, x, y.as_deref(), z),
+        None => {}
     }
     let spec_path = args.spec.as_ref().ok_or_else(|| {
         CliError::input("SPEC: a batch spec is required (or `batch merge DIR... --out DIR`)")

@@ -11,7 +11,7 @@ use plotters::prelude::*;
 /// The font embedded at build time (build.rs: DejaVu Sans by default), so
 /// text is measured and drawn the same on every machine.
 static FONT: &[u8] = include_bytes!(env!("STICKLEG_FONT_PATH"));
-const FAMILY: &str = "sans-serif";
+pub(crate) const FAMILY: &str = "sans-serif";
 
 /// The paper's colour code.
 pub const BLUE: RGBColor = RGBColor(0, 70, 200);
@@ -42,6 +42,8 @@ pub struct Panel {
     pub marks: Vec<f64>,
     /// Dashed horizontal reference lines, in the panel's unit.
     pub levels: Vec<f64>,
+    /// The x axis's label; `None`: time, "t [ms]".
+    pub x_label: Option<String>,
 }
 
 #[derive(Debug, Clone)]
@@ -67,7 +69,7 @@ pub enum FigureError {
     },
 }
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         for style in [FontStyle::Normal, FontStyle::Bold] {
@@ -118,7 +120,7 @@ impl Figure {
         Ok(written)
     }
 
-    fn error(&self, e: impl std::fmt::Display) -> FigureError {
+    pub(crate) fn error(&self, e: impl std::fmt::Display) -> FigureError {
         FigureError::Draw {
             figure: self.name.clone(),
             message: e.to_string(),
@@ -189,7 +191,7 @@ impl Figure {
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc("t [ms]")
+            .x_desc(p.x_label.as_deref().unwrap_or("t [ms]"))
             .y_desc(&p.y_label)
             .x_labels(8)
             .y_labels(4)

@@ -5,6 +5,7 @@ pub mod compare;
 pub mod figures;
 pub mod paper;
 pub mod report;
+pub mod scan;
 pub mod set;
 pub mod table;
 pub mod trace;

@@ -258,3 +258,72 @@ pub(super) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), CliError> {
         out.display()
     ))
 }
+
+/// The (x[, y], z) columns of a folder's results.csv, for the runs that
+/// finished; an empty cell is NaN.
+fn columns(dir: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CliError> {
+    let path = dir.join("results.csv");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| CliError::input(format!("{}: cannot read: {e}", path.display())))?;
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let mut idx = Vec::new();
+    for n in names {
+        let i = header.iter().position(|h| h == n).ok_or_else(|| {
+            CliError::input(format!(
+                "{n}: not a column of {} (see its header)",
+                path.display()
+            ))
+        })?;
+        idx.push(i);
+    }
+    let status = header.iter().position(|h| *h == "status");
+    let mut out = vec![Vec::new(); names.len()];
+    for l in lines {
+        let cells: Vec<&str> = l.split(',').collect();
+        if status.is_some_and(|s| cells.get(s) != Some(&"ok")) {
+            continue;
+        }
+        for (k, &i) in idx.iter().enumerate() {
+            out[k].push(
+                cells
+                    .get(i)
+                    .and_then(|c| c.parse().ok())
+                    .unwrap_or(f64::NAN),
+            );
+        }
+    }
+    Ok(out)
+}
+
+/// `batch plot`: a line over x, or a heat map over x and y.
+pub(super) fn plot(dir: &Path, x: &str, y: Option<&str>, z: &str) -> Result<(), CliError> {
+    let stem = |s: &str| s.replace(['.', '[', ']', '/'], "_");
+    let (name, written) = match y {
+        None => {
+            let c = columns(dir, &[x, z])?;
+            let points: Vec<(f64, f64)> = c[0].iter().copied().zip(c[1].iter().copied()).collect();
+            let name = format!("plot_{}_by_{}", stem(z), stem(x));
+            let fig = output::scan::line(&name, &format!("{z} over {x}"), (x, &points), z);
+            (name, fig.render(dir))
+        }
+        Some(y) => {
+            let c = columns(dir, &[x, y, z])?;
+            let name = format!("plot_{}_by_{}_and_{}", stem(z), stem(x), stem(y));
+            let map = output::scan::HeatMap {
+                name: name.clone(),
+                title: format!("{z} over {x} and {y}"),
+                x_label: x.into(),
+                y_label: y.into(),
+                z_label: z.into(),
+                cells: (0..c[0].len())
+                    .map(|i| (c[0][i], c[1][i], c[2][i]))
+                    .collect(),
+            };
+            (name, map.render(dir))
+        }
+    };
+    let written = written.map_err(|e| CliError::Run(anyhow::anyhow!("{e}")))?;
+    let shown: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    print_stdout(&format!("{name}: wrote {}\n", shown.join(" and ")))
+}
