@@ -225,11 +225,12 @@ fn two_shards_merged_equal_the_unsharded_batch_row_for_row() {
         .collect();
     assert!(periods.windows(2).any(|w| w[0] != w[1]), "{periods:?}");
     // Their plots: a line over one parameter, a heat map over two.
+    let all_dir = d("all");
     for extra in [vec![], vec!["--y", "neurons.IN2.parameters.g_NaP"]] {
         let mut args = vec![
             "batch",
             "plot",
-            &d("all"),
+            &all_dir,
             "--x",
             "drives.gapp3.g",
             "--z",
