@@ -351,3 +351,62 @@ fn a_batch_killed_half_way_resumes_with_every_run_once() {
         "{leftovers:?}"
     );
 }
+
+#[test]
+fn sensitivity_moves_every_uncertain_parameter_and_re_measures_the_targets() {
+    let text = std::fs::read_to_string(models().join("leg.json")).unwrap();
+    let model: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let params = batch::uncertain_parameters(&model);
+    // Counted independently, in the file's text.
+    let count = |p: &str| text.matches(&format!("\"provenance\": \"{p}\"")).count();
+    let (calibrated, guessed) = (count("calibrated"), count("guessed"));
+    assert_eq!(
+        params.iter().filter(|p| p.1 == "calibrated").count(),
+        calibrated
+    );
+    assert_eq!(params.iter().filter(|p| p.1 == "guessed").count(), guessed);
+    for (path, _) in &params {
+        batch::get(&model, path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    }
+
+    let dir = scratch_dir("sensitivity");
+    let out = dir.join("out");
+    let run = stickleg(&[
+        "sensitivity",
+        "--only",
+        "gapp3",
+        "--t-end-ms",
+        "2100",
+        "--out",
+        out.to_str().unwrap(),
+        "--models",
+        models().to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let csv = std::fs::read_to_string(out.join("sensitivity.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(2)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert!(!rows.is_empty());
+    assert!(rows
+        .iter()
+        .all(|r| r[1] == "drives.gapp3.g" && r[2] == "calibrated"));
+    let changes: std::collections::BTreeSet<&str> = rows.iter().map(|r| r[3]).collect();
+    assert_eq!(
+        changes,
+        ["+10.000", "-10.000"]
+            .into_iter()
+            .map(|c| c.trim_start_matches('+'))
+            .collect()
+    );
+    assert!(std::fs::read_to_string(out.join("SENSITIVITY.md"))
+        .unwrap()
+        .contains("## Robust"));
+}

@@ -9,6 +9,7 @@ mod describe;
 mod phases;
 mod replicate;
 pub mod run;
+mod sensitivity;
 mod settle;
 mod solver;
 mod sweep;
@@ -65,6 +66,10 @@ pub enum Command {
     /// grid, a Latin hypercube or one at a time), resumable and shardable;
     /// `batch merge` joins shards.
     Batch(batch::BatchArgs),
+    /// Every calibrated or guessed parameter moved by ±x % one at a time in
+    /// both switch scenarios, every target re-measured: sensitivity.csv and
+    /// SENSITIVITY.md.
+    Sensitivity(sensitivity::SensitivityArgs),
     /// Check that an output folder holds one run's complete set: every file
     /// its record (run.json, sweeps.json, …) lists, with that length and
     /// sha256 (exit 1 if not).
@@ -229,6 +234,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Convergence(args) => convergence::run(&args),
         Command::Compare(args) => compare::run(&args),
         Command::Batch(args) => batch::run(&args),
+        Command::Sensitivity(args) => sensitivity::run(&args),
         Command::Verify(args) => verify(&args),
         Command::Settle(args) => settle::run(&args),
     }

@@ -62,7 +62,8 @@ pub enum Design {
     /// `samples` runs, each parameter's range cut into that many strata,
     /// one sample per stratum, shuffled per parameter (seeded).
     LatinHypercube { samples: usize, seed: u64 },
-    /// The base, then each parameter alone at base × (1 ± percent/100).
+    /// The base, then each parameter alone at base × (1 ± percent/100);
+    /// a parameter whose base value is 0 is left out.
     OneAtATime { percent: f64 },
 }
 
@@ -295,8 +296,12 @@ impl BatchSpec {
             }
             Design::OneAtATime { percent } => {
                 let mut sets = vec![Vec::new()];
+                // A parameter at 0 has no ±x % (it is left out).
                 for p in &paths {
                     let b = base(p);
+                    if b == 0.0 {
+                        continue;
+                    }
                     for sign in [-1.0, 1.0] {
                         sets.push(vec![(p.clone(), b * (1.0 + sign * percent / 100.0))]);
                     }
@@ -341,4 +346,45 @@ fn latin_hypercube(vary: &[Vary], samples: usize, seed: u64) -> Vec<Vec<f64>> {
 /// The runs of shard `k` of `n` (1-based): every n-th run from the k-th.
 pub fn shard(runs: Vec<BatchRun>, k: usize, n: usize) -> Vec<BatchRun> {
     runs.into_iter().filter(|r| r.index % n == k - 1).collect()
+}
+
+/// (path, provenance) of every parameter of `model` that is calibrated or
+/// guessed, in file order; list elements by name where they have one.
+pub fn uncertain_parameters(model: &serde_json::Value) -> Vec<(String, String)> {
+    fn walk(v: &serde_json::Value, path: &str, out: &mut Vec<(String, String)>) {
+        match v {
+            serde_json::Value::Object(m) => {
+                if let (Some(p), Some(_)) = (
+                    m.get("provenance").and_then(serde_json::Value::as_str),
+                    m.get("value"),
+                ) {
+                    if p == "calibrated" || p == "guessed" {
+                        out.push((path.to_string(), p.to_string()));
+                    }
+                    return;
+                }
+                for (k, x) in m {
+                    let sub = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
+                    walk(x, &sub, out);
+                }
+            }
+            serde_json::Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    let sub = match x.get("name").and_then(serde_json::Value::as_str) {
+                        Some(n) => format!("{path}.{n}"),
+                        None => format!("{path}[{i}]"),
+                    };
+                    walk(x, &sub, out);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    walk(model, "", &mut out);
+    out
 }
