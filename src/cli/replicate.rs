@@ -50,6 +50,11 @@ pub struct ReplicateArgs {
     /// No progress bar (it is also hidden when stderr is not a terminal).
     #[arg(long)]
     pub quiet: bool,
+    /// Also move every calibrated or guessed parameter by ±10 % (as
+    /// `stickleg sensitivity`, into sensitivity/) and add the result to
+    /// REPORT.md (some 10 minutes more on two cores).
+    #[arg(long)]
+    pub sensitivity: bool,
     #[command(flatten)]
     pub solver: SolverArgs,
 }
@@ -155,7 +160,12 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     add_readings_to_findings(&mut lines, &sweeps, &leg_model, &job.sweep_options)?;
     lines.extend(cpg_lines(&traces, &runs));
     lines.extend(phase_lines(&phase_rows));
-    write_report(&job, &lines, &sweeps, &runs, &figures, started)?;
+    let sensitivity = if args.sensitivity {
+        Some(sensitivity(&job, args)?)
+    } else {
+        None
+    };
+    write_report(&job, &lines, &sweeps, &runs, &figures, sensitivity, started)?;
     write_record(&job, args.phases, &runs, &lines, started)?;
     commit_out(staging)?;
     let text = summary(
@@ -268,6 +278,40 @@ fn figures(job: &Job, runs: &[ScenarioRun]) -> Result<Drawn, CliError> {
     Ok((traces, figures))
 }
 
+/// `stickleg sensitivity` into sensitivity/, and its summary for REPORT.md
+/// (its headings one level down).
+fn sensitivity(job: &Job, args: &ReplicateArgs) -> Result<String, CliError> {
+    job.bar.set_message("sensitivity");
+    let out = job.out.join("sensitivity");
+    super::sensitivity::run(&super::sensitivity::SensitivityArgs {
+        out: out.clone(),
+        percent: 10.0,
+        models: args.models.clone(),
+        t_end_ms: 8800.0,
+        only: None,
+        jobs: args.jobs,
+        quiet: true,
+        solver: args.solver.clone(),
+    })?;
+    let md = std::fs::read_to_string(out.join("SENSITIVITY.md"))
+        .map_err(|e| CliError::Run(anyhow::anyhow!("reading SENSITIVITY.md: {e}")))?;
+    let body: Vec<String> = md
+        .lines()
+        .skip(1)
+        .map(|l| {
+            if l.starts_with("## ") {
+                format!("#{l}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    Ok(format!(
+        "{}\nThe whole table is `sensitivity/sensitivity.csv`; the figure `sensitivity/sensitivity_tornado.png`.\n",
+        body.join("\n")
+    ))
+}
+
 /// REPORT.md.
 fn write_report(
     job: &Job,
@@ -275,6 +319,7 @@ fn write_report(
     sweeps: &[SweepResult],
     runs: &[ScenarioRun],
     figures: &[(String, String)],
+    sensitivity: Option<String>,
     started: Instant,
 ) -> Result<(), CliError> {
     let solver_words = |o: &cvode::Options| {
@@ -310,6 +355,7 @@ fn write_report(
         trace_dt_ms: TRACE_DT_MS,
         sweep_dt_ms: SWEEP_DT_MS,
         total_s: started.elapsed().as_secs_f64(),
+        sensitivity,
     });
     output::write_file(&job.out.join("REPORT.md"), report.as_bytes())
         .with_context(|| format!("writing {}", job.shown.join("REPORT.md").display()))?;

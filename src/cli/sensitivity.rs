@@ -212,6 +212,7 @@ fn write_outputs(
     }
     let p = out.join("sensitivity.csv");
     output::write_file(&p, csv.as_bytes()).map_err(|e| CliError::Run(e.into()))?;
+    tornado(out, rows, &rel)?;
     let md = report(rows, params, percent, wall_s, &rel);
     let p = out.join("SENSITIVITY.md");
     output::write_file(&p, md.as_bytes()).map_err(|e| CliError::Run(e.into()))?;
@@ -223,6 +224,56 @@ fn write_outputs(
         rows.len(),
         out.display()
     ))
+}
+
+/// The parameters that move some target's value the most: per parameter,
+/// the largest relative change of any target at −x % and at +x % (signed),
+/// the 25 largest (sensitivity_tornado.svg/.png).
+fn tornado(
+    out: &Path,
+    rows: &[Moved],
+    rel: &dyn Fn(&Moved) -> Option<f64>,
+) -> Result<(), CliError> {
+    let mut by: Vec<(String, f64, f64)> = Vec::new();
+    for r in rows {
+        let Some(x) = rel(r).filter(|x| x.is_finite()) else {
+            continue;
+        };
+        let i = match by.iter().position(|b| b.0 == r.parameter) {
+            Some(i) => i,
+            None => {
+                by.push((r.parameter.clone(), 0.0, 0.0));
+                by.len() - 1
+            }
+        };
+        let slot = if r.percent < 0.0 {
+            &mut by[i].1
+        } else {
+            &mut by[i].2
+        };
+        if x.abs() > slot.abs() {
+            *slot = x;
+        }
+    }
+    by.sort_by(|a, b| {
+        b.1.abs()
+            .max(b.2.abs())
+            .total_cmp(&a.1.abs().max(a.2.abs()))
+    });
+    by.truncate(25);
+    if by.is_empty() {
+        return Ok(());
+    }
+    let fig = output::scan::Tornado {
+        name: "sensitivity_tornado".into(),
+        title: "largest relative change of any target's value (blue: parameter -x %, red: +x %)"
+            .into(),
+        x_label: "relative change of the target value".into(),
+        rows: by,
+    };
+    fig.render(out)
+        .map_err(|e| CliError::Run(anyhow::anyhow!("{e}")))?;
+    Ok(())
 }
 
 /// SENSITIVITY.md: the targets no perturbation moves off their verdict,

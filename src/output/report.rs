@@ -34,6 +34,8 @@ pub struct Report<'a> {
     pub trace_dt_ms: f64,
     pub sweep_dt_ms: f64,
     pub total_s: f64,
+    /// The sensitivity study's summary, when it ran.
+    pub sensitivity: Option<String>,
 }
 
 /// How many targets got each verdict.
@@ -219,6 +221,10 @@ pub fn render(r: &Report) -> String {
         tally.sentence(),
     );
     s.push_str(&figures_and_targets(figures, lines));
+    if let Some(text) = &r.sensitivity {
+        s.push_str("\n## Sensitivity to the calibrated and guessed parameters\n");
+        s.push_str(text);
+    }
     s.push_str("\n## Provenance\n\n");
     s.push_str(&provenance(r.model_text));
     s.push_str(&format!(

@@ -218,3 +218,111 @@ impl HeatMap {
         Ok(())
     }
 }
+
+/// A tornado chart: one bar pair per row, (label, change at −x %, change
+/// at +x %), largest first, centred on zero.
+pub struct Tornado {
+    pub name: String,
+    pub title: String,
+    pub x_label: String,
+    pub rows: Vec<(String, f64, f64)>,
+}
+
+impl Tornado {
+    /// Writes `<dir>/<name>.svg` and `.png`.
+    pub fn render(&self, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
+        register_font();
+        let height = 80 + 22 * self.rows.len().max(1) as u32;
+        let mut written = Vec::new();
+        for ext in ["svg", "png"] {
+            let path = dir.join(format!("{}.{ext}", self.name));
+            let tmp = dir.join(format!(".{}.tmp-{}.{ext}", self.name, std::process::id()));
+            let drawn = if ext == "svg" {
+                let root = SVGBackend::new(&tmp, (1000, height)).into_drawing_area();
+                self.draw(&root)
+                    .and_then(|_| root.present().map_err(|e| self.error(e)))
+            } else {
+                let root = BitMapBackend::new(&tmp, (1000, height)).into_drawing_area();
+                self.draw(&root)
+                    .and_then(|_| root.present().map_err(|e| self.error(e)))
+            };
+            if let Err(e) = drawn {
+                let _ = std::fs::remove_file(&tmp);
+                return Err(e);
+            }
+            std::fs::rename(&tmp, &path).map_err(|source| FigureError::Io {
+                path: path.display().to_string(),
+                source,
+            })?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+
+    fn error(&self, e: impl std::fmt::Display) -> FigureError {
+        FigureError::Draw {
+            figure: self.name.clone(),
+            message: e.to_string(),
+        }
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), FigureError> {
+        let n = self.rows.len();
+        let reach = self
+            .rows
+            .iter()
+            .flat_map(|r| [r.1.abs(), r.2.abs()])
+            .filter(|x| x.is_finite())
+            .fold(0.0, f64::max)
+            .max(1e-12);
+        root.fill(&WHITE).map_err(|e| self.error(e))?;
+        let labels: Vec<String> = self.rows.iter().map(|r| r.0.clone()).collect();
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, (FAMILY, 15))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(330)
+            .build_cartesian_2d(
+                -reach * 1.05..reach * 1.05,
+                (0..n.max(1) - 1).into_segmented(),
+            )
+            .map_err(|e| self.error(e))?;
+        chart
+            .configure_mesh()
+            .disable_y_mesh()
+            .x_desc(&self.x_label)
+            .y_labels(n)
+            .y_label_formatter(&|s| match s {
+                SegmentValue::CenterOf(i) => labels.get(n - 1 - *i).cloned().unwrap_or_default(),
+                _ => String::new(),
+            })
+            .label_style((FAMILY, 11))
+            .draw()
+            .map_err(|e| self.error(e))?;
+        for (k, (_, minus, plus)) in self.rows.iter().enumerate() {
+            let j = n - 1 - k;
+            for (v, colour) in [
+                (*minus, RGBColor(40, 90, 200)),
+                (*plus, RGBColor(200, 40, 40)),
+            ] {
+                if !v.is_finite() {
+                    continue;
+                }
+                let bar = Rectangle::new(
+                    [
+                        (0.0, SegmentValue::Exact(j)),
+                        (v, SegmentValue::Exact(j + 1)),
+                    ],
+                    colour.mix(0.75).filled(),
+                );
+                chart
+                    .draw_series(std::iter::once(bar))
+                    .map_err(|e| self.error(e))?;
+            }
+        }
+        Ok(())
+    }
+}
