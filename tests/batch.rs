@@ -178,7 +178,7 @@ fn two_shards_merged_equal_the_unsharded_batch_row_for_row() {
     let path = write_spec(&dir, &s);
     let d = |n: &str| dir.join(n).display().to_string();
     for args in [
-        vec!["batch", &path, "--out", &d("all")],
+        vec!["batch", &path, "--out", &d("all"), "--keep-runs"],
         vec!["batch", &path, "--out", &d("s1"), "--shard", "1/2"],
         vec!["batch", &path, "--out", &d("s2"), "--shard", "2/2"],
     ] {
@@ -212,7 +212,14 @@ fn two_shards_merged_equal_the_unsharded_batch_row_for_row() {
         String::from_utf8_lossy(&merged.stderr)
     );
     let read = |n: &str| std::fs::read_to_string(dir.join(n).join("results.csv")).unwrap();
+    // The kept runs (written by `stickleg run`'s code) and the shards' (in
+    // memory) give the same table.
     assert_eq!(read("merged"), read("all"));
+    let kept = std::fs::read_dir(dir.join("all").join("runs"))
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().path().join("run.json").is_file())
+        .count();
+    assert_eq!(kept, 4, "--keep-runs keeps each run's folder");
     assert_eq!(read("all").lines().count(), 2 + 4);
     // The runs differ: the parameters reached the model.
     let all = read("all");

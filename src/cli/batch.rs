@@ -346,6 +346,59 @@ fn progress(quiet: bool, todo: usize, done: usize) -> ProgressBar {
     bar
 }
 
+/// A run's metrics, targets and switch reports, as JSON.
+type Measured = Result<(Value, Value, Value), String>;
+
+fn as_json(x: &impl serde::Serialize) -> Value {
+    serde_json::to_value(x).unwrap_or(Value::Null)
+}
+
+/// The run in memory (no files).
+fn measure(
+    scenario: &Scenario,
+    options: &crate::cvode::Options,
+    partition: &Option<crate::sim::closed_loop::PartitionOptions>,
+) -> Measured {
+    let config = RunConfig::new(scenario.file.t_end_ms, options.clone(), partition.clone());
+    let rec = switching::record_run(scenario, &config).map_err(|e| e.to_string())?;
+    let m = metrics::compute(&rec.record, config.dt);
+    let (mut targets, switches) = switching::scenario_targets(scenario, &rec, config.dt);
+    // As run.json: without a complete step there is nothing to judge.
+    if m.cycles() == 0 {
+        targets.clear();
+    }
+    Ok((as_json(&m), as_json(&targets), as_json(&switches)))
+}
+
+/// The run as `stickleg run` makes it, its folder kept in `dir`; the same
+/// numbers as [`measure`], read from its run.json.
+fn measure_kept(
+    scenario: Scenario,
+    options: &crate::cvode::Options,
+    partition: &Option<crate::sim::closed_loop::PartitionOptions>,
+    dir: &Path,
+) -> Measured {
+    let settings = super::run::RunSettings {
+        t_end: scenario.file.t_end_ms,
+        dt: RunConfig::new(0.0, options.clone(), None).dt,
+        onsets: crate::sim::closed_loop::OnsetDetection::Roots,
+        options: options.clone(),
+        partition: partition.clone(),
+        metrics: true,
+    };
+    let input = scenario.model_path.clone().unwrap_or_default();
+    std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+    super::run::execute(scenario, &input, &settings, dir, dir, |_| {})
+        .map_err(|e| e.to_string())?;
+    let text = std::fs::read_to_string(dir.join("run.json")).map_err(|e| e.to_string())?;
+    let record: Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
+    Ok((
+        record["metrics"].clone(),
+        record["targets"].clone(),
+        record["switches"].clone(),
+    ))
+}
+
 /// One run's row: its overrides, status, wall time, metrics, targets and
 /// switch reports. A failed run is a row too (its error in `error`).
 fn one_run(
@@ -357,43 +410,9 @@ fn one_run(
 ) -> Value {
     let started = std::time::Instant::now();
     let t_end = scenario.file.t_end_ms;
-    let measured: Result<
-        (
-            metrics::Metrics,
-            Vec<crate::sim::target::Target>,
-            Vec<switching::SwitchReport>,
-        ),
-        String,
-    > = match keep {
-        Some(dir) => {
-            let settings = super::run::RunSettings {
-                t_end,
-                dt: 0.5,
-                onsets: crate::sim::closed_loop::OnsetDetection::Roots,
-                options: options.clone(),
-                partition: partition.clone(),
-                metrics: true,
-            };
-            let input = scenario.model_path.clone().unwrap_or_default();
-            std::fs::create_dir_all(&dir)
-                .map_err(|e| e.to_string())
-                .and_then(|_| {
-                    super::run::execute(scenario, &input, &settings, &dir, &dir, |_| {})
-                        .map_err(|e| e.to_string())
-                })
-                .map(|done| (done.metrics, done.targets, Vec::new()))
-        }
-        None => {
-            let config = RunConfig::new(t_end, options.clone(), partition.clone());
-            switching::record_run(&scenario, &config)
-                .map_err(|e| e.to_string())
-                .map(|rec| {
-                    let m = metrics::compute(&rec.record, config.dt);
-                    let (targets, switches) =
-                        switching::scenario_targets(&scenario, &rec, config.dt);
-                    (m, targets, switches)
-                })
-        }
+    let measured = match keep {
+        Some(dir) => measure_kept(scenario, options, partition, &dir),
+        None => measure(&scenario, options, partition),
     };
     let overrides: serde_json::Map<String, Value> = run
         .overrides
@@ -410,9 +429,9 @@ fn one_run(
     match measured {
         Ok((m, targets, switches)) => {
             row["status"] = "ok".into();
-            row["metrics"] = serde_json::to_value(&m).unwrap_or(Value::Null);
-            row["targets"] = serde_json::to_value(&targets).unwrap_or(Value::Null);
-            row["switches"] = serde_json::to_value(&switches).unwrap_or(Value::Null);
+            row["metrics"] = m;
+            row["targets"] = targets;
+            row["switches"] = switches;
         }
         Err(e) => {
             row["status"] = "failed".into();

@@ -210,6 +210,15 @@ fn write_outputs(
             r.verdict != r.base_verdict
         );
     }
+    // Parameters at 0 have no ±x %: listed, not moved.
+    for (path, provenance) in params {
+        if !rows.iter().any(|r| &r.parameter == path) {
+            let _ = writeln!(
+                csv,
+                "all,{path},{provenance},0,(not moved: its value is 0),,,,,,false"
+            );
+        }
+    }
     let p = out.join("sensitivity.csv");
     output::write_file(&p, csv.as_bytes()).map_err(|e| CliError::Run(e.into()))?;
     tornado(out, rows, &rel)?;
