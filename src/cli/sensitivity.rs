@@ -302,7 +302,7 @@ fn report(
         .filter(|p| !moved_params.contains(p))
         .collect();
     let mut s = format!(
-        "# Sensitivity of the paper's targets\n\nEvery calibrated or guessed parameter ({} here) moved by −{percent} % and +{percent} % one at a time, in switch_fb and switch_bf (both walking directions and both switches); {} runs in {wall_s:.0} s. {} parameters are 0 in the model and were not moved: {}.\n\n",
+        "# Sensitivity of the paper's targets\n\nEvery calibrated or guessed parameter ({} here) moved by −{percent} % and +{percent} % one at a time, in switch_fb and switch_bf (both walking directions and both switches); {} runs ({wall_s:.0} s for this invocation; runs finished earlier are reused). {} parameters are 0 in the model and were not moved: {}.\n\n",
         params.len(),
         SCENARIOS.len() * (1 + 2 * moved_params.len()),
         zero.len(),
@@ -326,11 +326,48 @@ fn report(
         .collect();
     let _ = writeln!(
         s,
-        "## Robust\n\n{} of {} targets keep their verdict under every perturbation:\n\n{}\n",
+        "## Robust\n\n{} of {} targets keep their verdict under every perturbation{}{}\n",
         robust.len(),
         targets.len(),
+        if robust.is_empty() { "." } else { ": " },
         robust.join(", ")
     );
+    s.push_str("## How many perturbations move each target\n\n| target | verdict | perturbations that change it | parameters |\n|---|---|---|---|\n");
+    let mut counts: Vec<(String, String, usize, usize, Vec<&str>)> = targets
+        .iter()
+        .map(|(sc, t)| {
+            let mine: Vec<&Moved> = rows
+                .iter()
+                .filter(|r| r.scenario == *sc && r.target == *t)
+                .collect();
+            let changed: Vec<&Moved> = mine
+                .iter()
+                .copied()
+                .filter(|r| r.verdict != r.base_verdict)
+                .collect();
+            let mut params: Vec<&str> = changed.iter().map(|r| r.parameter.as_str()).collect();
+            params.dedup();
+            let base = mine
+                .first()
+                .map_or(String::new(), |r| r.base_verdict.clone());
+            (format!("{sc}.{t}"), base, changed.len(), mine.len(), params)
+        })
+        .collect();
+    counts.sort_by(|a, b| a.2.cmp(&b.2).then(a.0.cmp(&b.0)));
+    for (t, base, n, of, params) in &counts {
+        let shown: Vec<String> = params.iter().take(4).map(|p| format!("`{p}`")).collect();
+        let more = if params.len() > 4 {
+            format!(" and {} more", params.len() - 4)
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            s,
+            "| {t} | {base} | {n} of {of} | {}{more} |",
+            shown.join(", ")
+        );
+    }
+    s.push('\n');
     s.push_str("## Verdicts that change\n\n| parameter | provenance | change | target | verdict (base → moved) |\n|---|---|---|---|---|\n");
     for r in rows.iter().filter(|r| r.verdict != r.base_verdict) {
         let _ = writeln!(
