@@ -266,15 +266,7 @@ pub fn parse_scenario(text: &str, label: &str, dir: &Path) -> Result<Scenario, M
     let file: ScenarioFile = super::from_json(text, label)?;
     let model_path = dir.join(&file.model);
     let model_text = super::read_input(&model_path)?;
-    let model = super::parse(&model_text, &model_path.display().to_string())?;
-    check(&file, label, &model)?;
-    Ok(Scenario {
-        file,
-        model_path: Some(model_path),
-        model_text,
-        model,
-        scenario_text: text.to_string(),
-    })
+    scenario_from_texts(text, label, model_text, model_path)
 }
 
 /// A scenario and its model from text already in memory (a batch's edited

@@ -81,6 +81,77 @@ pub(crate) fn register_font() {
     });
 }
 
+/// Something drawn on one canvas, written as SVG and PNG by [`render_chart`].
+pub(crate) trait Chart {
+    fn name(&self) -> &str;
+    /// Width and height [px].
+    fn size(&self) -> (u32, u32);
+    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>)
+        -> Result<(), FigureError>;
+
+    fn fail(&self, e: impl std::fmt::Display) -> FigureError {
+        FigureError::Draw {
+            figure: self.name().to_string(),
+            message: e.to_string(),
+        }
+    }
+}
+
+/// Writes `<dir>/<name>.svg` and `.png` of `chart`, each under a temporary
+/// name first (the backend picks the encoder by the extension, so the
+/// temporary name keeps it), and returns their paths.
+pub(crate) fn render_chart<C: Chart>(chart: &C, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
+    register_font();
+    let size = chart.size();
+    let mut written = Vec::new();
+    for ext in ["svg", "png"] {
+        let path = dir.join(format!("{}.{ext}", chart.name()));
+        let tmp = dir.join(format!(
+            ".{}.tmp-{}.{ext}",
+            chart.name(),
+            std::process::id()
+        ));
+        let drawn = if ext == "svg" {
+            let root = SVGBackend::new(&tmp, size).into_drawing_area();
+            chart
+                .draw_on(&root)
+                .and_then(|_| root.present().map_err(|e| chart.fail(e)))
+        } else {
+            let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+            chart
+                .draw_on(&root)
+                .and_then(|_| root.present().map_err(|e| chart.fail(e)))
+        };
+        if let Err(e) = drawn {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(e);
+        }
+        std::fs::rename(&tmp, &path).map_err(|source| FigureError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+impl Chart for Figure {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn size(&self) -> (u32, u32) {
+        (self.width, self.height())
+    }
+
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<(), FigureError> {
+        self.draw(root)
+    }
+}
+
 impl Figure {
     fn height(&self) -> u32 {
         let rows = self.panels.len().div_ceil(self.columns.max(1)) as u32;
@@ -90,34 +161,7 @@ impl Figure {
     /// Writes `<dir>/<name>.svg` and `<dir>/<name>.png`, each under a
     /// temporary name first, and returns their paths.
     pub fn render(&self, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
-        register_font();
-        let size = (self.width, self.height());
-        let mut written = Vec::new();
-        for ext in ["svg", "png"] {
-            let path = dir.join(format!("{}.{ext}", self.name));
-            // The backend picks the encoder by the extension, so the
-            // temporary name keeps it.
-            let tmp = dir.join(format!(".{}.tmp-{}.{ext}", self.name, std::process::id()));
-            let drawn = if ext == "svg" {
-                let root = SVGBackend::new(&tmp, size).into_drawing_area();
-                self.draw(&root)
-                    .and_then(|_| root.present().map_err(|e| self.error(e)))
-            } else {
-                let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-                self.draw(&root)
-                    .and_then(|_| root.present().map_err(|e| self.error(e)))
-            };
-            if let Err(e) = drawn {
-                let _ = std::fs::remove_file(&tmp);
-                return Err(e);
-            }
-            std::fs::rename(&tmp, &path).map_err(|source| FigureError::Io {
-                path: path.display().to_string(),
-                source,
-            })?;
-            written.push(path);
-        }
-        Ok(written)
+        render_chart(self, dir)
     }
 
     pub(crate) fn error(&self, e: impl std::fmt::Display) -> FigureError {

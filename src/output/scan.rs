@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use super::figures::{register_font, Figure, FigureError, Panel, Series, FAMILY};
+use super::figures::{render_chart, Chart, Figure, FigureError, Panel, Series, FAMILY};
 
 /// A metric over one varied parameter: one line, points in x order.
 pub fn line(
@@ -76,41 +76,27 @@ fn unique(values: impl Iterator<Item = f64>) -> Vec<f64> {
     v
 }
 
+impl Chart for HeatMap {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn size(&self) -> (u32, u32) {
+        (900, 600)
+    }
+
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), FigureError> {
+        self.draw(root)
+    }
+}
+
 impl HeatMap {
     /// Writes `<dir>/<name>.svg` and `.png`.
     pub fn render(&self, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
-        register_font();
-        let mut written = Vec::new();
-        for ext in ["svg", "png"] {
-            let path = dir.join(format!("{}.{ext}", self.name));
-            let tmp = dir.join(format!(".{}.tmp-{}.{ext}", self.name, std::process::id()));
-            let drawn = if ext == "svg" {
-                let root = SVGBackend::new(&tmp, (900, 600)).into_drawing_area();
-                self.draw(&root)
-                    .and_then(|_| root.present().map_err(|e| self.error(e)))
-            } else {
-                let root = BitMapBackend::new(&tmp, (900, 600)).into_drawing_area();
-                self.draw(&root)
-                    .and_then(|_| root.present().map_err(|e| self.error(e)))
-            };
-            if let Err(e) = drawn {
-                let _ = std::fs::remove_file(&tmp);
-                return Err(e);
-            }
-            std::fs::rename(&tmp, &path).map_err(|source| FigureError::Io {
-                path: path.display().to_string(),
-                source,
-            })?;
-            written.push(path);
-        }
-        Ok(written)
-    }
-
-    fn error(&self, e: impl std::fmt::Display) -> FigureError {
-        FigureError::Draw {
-            figure: self.name.clone(),
-            message: e.to_string(),
-        }
+        render_chart(self, dir)
     }
 
     fn draw<DB: DrawingBackend>(
@@ -126,14 +112,14 @@ impl HeatMap {
             .filter(|z| z.is_finite())
             .collect();
         if xs.is_empty() || ys.is_empty() {
-            return Err(self.error("no cells to draw"));
+            return Err(self.fail("no cells to draw"));
         }
         let (lo, hi) = zs
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &z| {
                 (a.min(z), b.max(z))
             });
-        root.fill(&WHITE).map_err(|e| self.error(e))?;
+        root.fill(&WHITE).map_err(|e| self.fail(e))?;
         let (plot, bar) = root.split_horizontally(760);
         let mut chart = ChartBuilder::on(&plot)
             .caption(&self.title, (FAMILY, 16))
@@ -144,7 +130,7 @@ impl HeatMap {
                 (0..xs.len() - 1).into_segmented(),
                 (0..ys.len() - 1).into_segmented(),
             )
-            .map_err(|e| self.error(e))?;
+            .map_err(|e| self.fail(e))?;
         // Labels at the cells' centres.
         let tick = |v: &[f64], s: &SegmentValue<usize>| match s {
             SegmentValue::CenterOf(i) => v.get(*i).map_or(String::new(), |x| {
@@ -166,7 +152,7 @@ impl HeatMap {
             .y_label_formatter(&|i| tick(&ys, i))
             .label_style((FAMILY, 11))
             .draw()
-            .map_err(|e| self.error(e))?;
+            .map_err(|e| self.fail(e))?;
         let span = if hi > lo { hi - lo } else { 1.0 };
         for &(x, y, z) in &self.cells {
             let (i, j) = (
@@ -186,7 +172,7 @@ impl HeatMap {
                     ],
                     fill.filled(),
                 )))
-                .map_err(|e| self.error(e))?;
+                .map_err(|e| self.fail(e))?;
         }
         self.draw_bar(&bar, lo, hi)
     }
@@ -205,7 +191,7 @@ impl HeatMap {
                 [(20, y0 - 4), (45, y0)],
                 colour(k as f64 / 99.0).filled(),
             ))
-            .map_err(|e| self.error(e))?;
+            .map_err(|e| self.fail(e))?;
         }
         for (text, y) in [
             (format!("{hi:.4}"), 110),
@@ -213,7 +199,7 @@ impl HeatMap {
             (self.z_label.clone(), 90),
         ] {
             area.draw_text(&text, &style, (10, y - 12))
-                .map_err(|e| self.error(e))?;
+                .map_err(|e| self.fail(e))?;
         }
         Ok(())
     }
@@ -228,42 +214,27 @@ pub struct Tornado {
     pub rows: Vec<(String, f64, f64)>,
 }
 
+impl Chart for Tornado {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn size(&self) -> (u32, u32) {
+        (1000, 80 + 22 * self.rows.len().max(1) as u32)
+    }
+
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), FigureError> {
+        self.draw(root)
+    }
+}
+
 impl Tornado {
     /// Writes `<dir>/<name>.svg` and `.png`.
     pub fn render(&self, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
-        register_font();
-        let height = 80 + 22 * self.rows.len().max(1) as u32;
-        let mut written = Vec::new();
-        for ext in ["svg", "png"] {
-            let path = dir.join(format!("{}.{ext}", self.name));
-            let tmp = dir.join(format!(".{}.tmp-{}.{ext}", self.name, std::process::id()));
-            let drawn = if ext == "svg" {
-                let root = SVGBackend::new(&tmp, (1000, height)).into_drawing_area();
-                self.draw(&root)
-                    .and_then(|_| root.present().map_err(|e| self.error(e)))
-            } else {
-                let root = BitMapBackend::new(&tmp, (1000, height)).into_drawing_area();
-                self.draw(&root)
-                    .and_then(|_| root.present().map_err(|e| self.error(e)))
-            };
-            if let Err(e) = drawn {
-                let _ = std::fs::remove_file(&tmp);
-                return Err(e);
-            }
-            std::fs::rename(&tmp, &path).map_err(|source| FigureError::Io {
-                path: path.display().to_string(),
-                source,
-            })?;
-            written.push(path);
-        }
-        Ok(written)
-    }
-
-    fn error(&self, e: impl std::fmt::Display) -> FigureError {
-        FigureError::Draw {
-            figure: self.name.clone(),
-            message: e.to_string(),
-        }
+        render_chart(self, dir)
     }
 
     fn draw<DB: DrawingBackend>(
@@ -278,7 +249,7 @@ impl Tornado {
             .filter(|x| x.is_finite())
             .fold(0.0, f64::max)
             .max(1e-12);
-        root.fill(&WHITE).map_err(|e| self.error(e))?;
+        root.fill(&WHITE).map_err(|e| self.fail(e))?;
         let labels: Vec<String> = self.rows.iter().map(|r| r.0.clone()).collect();
         let mut chart = ChartBuilder::on(root)
             .caption(&self.title, (FAMILY, 15))
@@ -289,7 +260,7 @@ impl Tornado {
                 -reach * 1.05..reach * 1.05,
                 (0..n.max(1) - 1).into_segmented(),
             )
-            .map_err(|e| self.error(e))?;
+            .map_err(|e| self.fail(e))?;
         chart
             .configure_mesh()
             .disable_y_mesh()
@@ -301,7 +272,7 @@ impl Tornado {
             })
             .label_style((FAMILY, 11))
             .draw()
-            .map_err(|e| self.error(e))?;
+            .map_err(|e| self.fail(e))?;
         for (k, (_, minus, plus)) in self.rows.iter().enumerate() {
             let j = n - 1 - k;
             for (v, colour) in [
@@ -320,7 +291,7 @@ impl Tornado {
                 );
                 chart
                     .draw_series(std::iter::once(bar))
-                    .map_err(|e| self.error(e))?;
+                    .map_err(|e| self.fail(e))?;
             }
         }
         Ok(())
