@@ -285,29 +285,10 @@ fn tornado(
     Ok(())
 }
 
-/// SENSITIVITY.md: the targets no perturbation moves off their verdict,
-/// the parameters that move one, and the largest relative changes.
-fn report(
-    rows: &[Moved],
-    params: &[(String, String)],
-    percent: f64,
-    wall_s: f64,
-    rel: &dyn Fn(&Moved) -> Option<f64>,
-) -> String {
-    let moved_params: std::collections::BTreeSet<&str> =
-        rows.iter().map(|r| r.parameter.as_str()).collect();
-    let zero: Vec<&str> = params
-        .iter()
-        .map(|p| p.0.as_str())
-        .filter(|p| !moved_params.contains(p))
-        .collect();
-    let mut s = format!(
-        "# Sensitivity of the paper's targets\n\nEvery calibrated or guessed parameter ({} here) moved by −{percent} % and +{percent} % one at a time, in switch_fb and switch_bf (both walking directions and both switches); {} runs ({wall_s:.0} s for this invocation; runs finished earlier are reused). {} parameters are 0 in the model and were not moved: {}.\n\n",
-        params.len(),
-        SCENARIOS.len() * (1 + 2 * moved_params.len()),
-        zero.len(),
-        if zero.is_empty() { "none".to_string() } else { zero.iter().map(|z| format!("`{z}`")).collect::<Vec<_>>().join(", ") }
-    );
+/// The robust targets, and per target the perturbations that change its
+/// verdict (fewest first).
+fn per_target(rows: &[Moved]) -> String {
+    let mut s = String::new();
     let mut targets: Vec<(&str, &str)> = rows
         .iter()
         .map(|r| (r.scenario, r.target.as_str()))
@@ -368,6 +349,33 @@ fn report(
         );
     }
     s.push('\n');
+    s
+}
+
+/// SENSITIVITY.md: the targets no perturbation moves off their verdict,
+/// the parameters that move one, and the largest relative changes.
+fn report(
+    rows: &[Moved],
+    params: &[(String, String)],
+    percent: f64,
+    wall_s: f64,
+    rel: &dyn Fn(&Moved) -> Option<f64>,
+) -> String {
+    let moved_params: std::collections::BTreeSet<&str> =
+        rows.iter().map(|r| r.parameter.as_str()).collect();
+    let zero: Vec<&str> = params
+        .iter()
+        .map(|p| p.0.as_str())
+        .filter(|p| !moved_params.contains(p))
+        .collect();
+    let mut s = format!(
+        "# Sensitivity of the paper's targets\n\nEvery calibrated or guessed parameter ({} here) moved by −{percent} % and +{percent} % one at a time, in switch_fb and switch_bf (both walking directions and both switches); {} runs ({wall_s:.0} s for this invocation; runs finished earlier are reused). {} parameters are 0 in the model and were not moved: {}.\n\n",
+        params.len(),
+        SCENARIOS.len() * (1 + 2 * moved_params.len()),
+        zero.len(),
+        if zero.is_empty() { "none".to_string() } else { zero.iter().map(|z| format!("`{z}`")).collect::<Vec<_>>().join(", ") }
+    );
+    s.push_str(&per_target(rows));
     s.push_str("## Verdicts that change\n\n| parameter | provenance | change | target | verdict (base → moved) |\n|---|---|---|---|---|\n");
     for r in rows.iter().filter(|r| r.verdict != r.base_verdict) {
         let _ = writeln!(
