@@ -104,16 +104,11 @@ impl Model {
             }
             levels.push(v);
         }
-        let mut k = [0.0; 4];
-        for (slot, name) in k.iter_mut().zip(MODULI) {
-            let v = get(name)?;
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(value_error(format!(
-                    "inputs[{name:?}]: must be finite and >= 0 [mN/mm²], got {v}"
-                )));
-            }
-            *slot = v;
+        // A missing modulus is named with the full list of keys.
+        for name in MODULI {
+            get(name)?;
         }
+        let k = moduli_of(inputs, "inputs")?;
         let moduli = Moduli {
             k_protractor: k[0],
             k_retractor: k[1],
@@ -122,6 +117,26 @@ impl Model {
         };
         Ok((levels, moduli))
     }
+}
+
+/// The four moduli [mN/mm²] from a dict's k_pro, k_ret, k_lev, k_dep,
+/// each finite and >= 0; `what` names the dict in errors.
+fn moduli_of(d: &Bound<'_, PyDict>, what: &str) -> PyResult<[f64; 4]> {
+    let mut k = [0.0; 4];
+    for (slot, name) in k.iter_mut().zip(MODULI) {
+        let v: f64 = d
+            .get_item(name)?
+            .ok_or_else(|| value_error(format!("{what}: missing {name:?}")))?
+            .extract()
+            .map_err(|_| value_error(format!("{what}[{name:?}]: must be a number")))?;
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(value_error(format!(
+                "{what}[{name:?}]: must be finite and >= 0 [mN/mm²], got {v}"
+            )));
+        }
+        *slot = v;
+    }
+    Ok(k)
 }
 
 /// A state vector from numpy (float64) or any sequence of numbers.
@@ -294,23 +309,7 @@ impl Model {
     ) -> PyResult<Coupling> {
         let start = match k0 {
             None => None,
-            Some(d) => {
-                let mut k = [0.0; 4];
-                for (slot, name) in k.iter_mut().zip(MODULI) {
-                    let v: f64 = d
-                        .get_item(name)?
-                        .ok_or_else(|| value_error(format!("k0: missing {name:?}")))?
-                        .extract()
-                        .map_err(|_| value_error(format!("k0[{name:?}]: must be a number")))?;
-                    if !(v.is_finite() && v >= 0.0) {
-                        return Err(value_error(format!(
-                            "k0[{name:?}]: must be finite and >= 0, got {v}"
-                        )));
-                    }
-                    *slot = v;
-                }
-                Some(k)
-            }
+            Some(d) => Some(moduli_of(d, "k0")?),
         };
         let (pr, ld) = closed_loop::couplings(
             &self.model,

@@ -19,9 +19,12 @@ use super::{print_stdout, CliError, SolverArgs, RUN_DEFAULTS};
 use crate::model::{self, Scenario};
 use crate::output;
 use crate::sim::closed_loop::RunConfig;
-use crate::sim::metrics;
 use crate::sim::studies::batch::{self, BatchRun, BatchSpec, PathTarget};
 use crate::sim::switching;
+
+mod measure;
+#[allow(unused_imports)]
+pub use measure::*;
 
 mod results;
 
@@ -253,11 +256,12 @@ pub fn run(args: &BatchArgs) -> Result<(), CliError> {
         keep_runs: args.keep_runs,
         runs_dir: &runs_dir,
         out,
+        paths: loaded.spec.vary.iter().map(|v| v.path.clone()).collect(),
     };
-    job.run_all(&todo, args.jobs, &bar)?;
+    let mut rows = job.run_all(results::finished(out)?, &todo, args.jobs, &bar)?;
     bar.finish_and_clear();
-    results::write_tables(out)?;
-    let failed = results::count_failed(out)?;
+    results::write_rows(out, &job.paths, &mut rows)?;
+    let failed = rows.iter().filter(|r| r["status"] != "ok").count();
     print_stdout(&format!(
         "{} runs of {} in {} ({} run now, {} done before{}); results.csv and results.jsonl in {}\n",
         mine.len(),
@@ -285,14 +289,23 @@ struct Job<'a> {
     keep_runs: bool,
     runs_dir: &'a Path,
     out: &'a Path,
+    /// The varied parameters (the tables' columns).
+    paths: Vec<String>,
 }
 
 impl Job<'_> {
     /// Runs `todo` (indices into the design), `jobs` at a time; each run's
-    /// file and the tables are written as it ends.
-    fn run_all(&self, todo: &[usize], jobs: usize, bar: &ProgressBar) -> Result<(), CliError> {
+    /// file and the tables (from `done`, the rows finished before, and the
+    /// new ones, kept in memory) are written as it ends. Returns all rows.
+    fn run_all(
+        &self,
+        done: Vec<Value>,
+        todo: &[usize],
+        jobs: usize,
+        bar: &ProgressBar,
+    ) -> Result<Vec<Value>, CliError> {
         let next = AtomicUsize::new(0);
-        let lock = Mutex::new(());
+        let rows = Mutex::new(done);
         let first_error: Mutex<Option<CliError>> = Mutex::new(None);
         std::thread::scope(|scope| {
             for _ in 0..jobs.min(todo.len().max(1)) {
@@ -307,11 +320,14 @@ impl Job<'_> {
                         self.partition,
                         self.keep_runs.then(|| self.runs_dir.join(&run.id)),
                     );
-                    let _guard = lock.lock().expect("not poisoned");
+                    let mut rows = rows.lock().expect("not poisoned");
                     let written =
                         output::write_json(&self.runs_dir.join(format!("{}.json", run.id)), &row)
                             .map_err(|e| CliError::Run(e.into()))
-                            .and_then(|_| results::write_tables(self.out));
+                            .and_then(|_| {
+                                rows.push(row);
+                                results::write_rows(self.out, &self.paths, &mut rows)
+                            });
                     if let Err(e) = written {
                         first_error.lock().expect("not poisoned").get_or_insert(e);
                         break;
@@ -323,7 +339,7 @@ impl Job<'_> {
         if let Some(e) = first_error.into_inner().expect("not poisoned") {
             return Err(e);
         }
-        Ok(())
+        Ok(rows.into_inner().expect("not poisoned"))
     }
 }
 
@@ -344,99 +360,4 @@ fn progress(quiet: bool, todo: usize, done: usize) -> ProgressBar {
     bar.set_prefix("batch");
     bar.set_position(done as u64);
     bar
-}
-
-/// A run's metrics, targets and switch reports, as JSON.
-type Measured = Result<(Value, Value, Value), String>;
-
-fn as_json(x: &impl serde::Serialize) -> Value {
-    serde_json::to_value(x).unwrap_or(Value::Null)
-}
-
-/// The run in memory (no files).
-fn measure(
-    scenario: &Scenario,
-    options: &crate::cvode::Options,
-    partition: &Option<crate::sim::closed_loop::PartitionOptions>,
-) -> Measured {
-    let config = RunConfig::new(scenario.file.t_end_ms, options.clone(), partition.clone());
-    let rec = switching::record_run(scenario, &config).map_err(|e| e.to_string())?;
-    let m = metrics::compute(&rec.record, config.dt);
-    let (mut targets, switches) = switching::scenario_targets(scenario, &rec, config.dt);
-    // As run.json: without a complete step there is nothing to judge.
-    if m.cycles() == 0 {
-        targets.clear();
-    }
-    Ok((as_json(&m), as_json(&targets), as_json(&switches)))
-}
-
-/// The run as `stickleg run` makes it, its folder kept in `dir`; the same
-/// numbers as [`measure`], read from its run.json.
-fn measure_kept(
-    scenario: Scenario,
-    options: &crate::cvode::Options,
-    partition: &Option<crate::sim::closed_loop::PartitionOptions>,
-    dir: &Path,
-) -> Measured {
-    let settings = super::run::RunSettings {
-        t_end: scenario.file.t_end_ms,
-        dt: RunConfig::new(0.0, options.clone(), None).dt,
-        onsets: crate::sim::closed_loop::OnsetDetection::Roots,
-        options: options.clone(),
-        partition: partition.clone(),
-        metrics: true,
-    };
-    let input = scenario.model_path.clone().unwrap_or_default();
-    std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
-    super::run::execute(scenario, &input, &settings, dir, dir, |_| {})
-        .map_err(|e| e.to_string())?;
-    let text = std::fs::read_to_string(dir.join("run.json")).map_err(|e| e.to_string())?;
-    let record: Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
-    Ok((
-        record["metrics"].clone(),
-        record["targets"].clone(),
-        record["switches"].clone(),
-    ))
-}
-
-/// One run's row: its overrides, status, wall time, metrics, targets and
-/// switch reports. A failed run is a row too (its error in `error`).
-fn one_run(
-    run: &BatchRun,
-    scenario: Scenario,
-    options: &crate::cvode::Options,
-    partition: &Option<crate::sim::closed_loop::PartitionOptions>,
-    keep: Option<PathBuf>,
-) -> Value {
-    let started = std::time::Instant::now();
-    let t_end = scenario.file.t_end_ms;
-    let measured = match keep {
-        Some(dir) => measure_kept(scenario, options, partition, &dir),
-        None => measure(&scenario, options, partition),
-    };
-    let overrides: serde_json::Map<String, Value> = run
-        .overrides
-        .iter()
-        .map(|(p, v)| (p.clone(), (*v).into()))
-        .collect();
-    let mut row = json!({
-        "id": run.id,
-        "index": run.index,
-        "overrides": overrides,
-        "t_end_ms": t_end,
-        "wall_time_s": started.elapsed().as_secs_f64(),
-    });
-    match measured {
-        Ok((m, targets, switches)) => {
-            row["status"] = "ok".into();
-            row["metrics"] = m;
-            row["targets"] = targets;
-            row["switches"] = switches;
-        }
-        Err(e) => {
-            row["status"] = "failed".into();
-            row["error"] = e.into();
-        }
-    }
-    row
 }

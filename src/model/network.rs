@@ -64,6 +64,20 @@ pub struct Network {
 }
 
 impl Network {
+    /// A network of no neurons with the switched inputs `inputs`.
+    pub fn empty(inputs: Vec<String>) -> Network {
+        Network {
+            names: Vec::new(),
+            kinds: Vec::new(),
+            params: Vec::new(),
+            offsets: Vec::new(),
+            synapses: Vec::new(),
+            drives: Vec::new(),
+            inputs,
+            n_states: 0,
+        }
+    }
+
     /// The index of a neuron by name (for setting up, never in the RHS).
     pub fn neuron(&self, name: &str) -> Option<usize> {
         self.names.iter().position(|n| n == name)
@@ -234,16 +248,7 @@ pub fn lower_with(
     registry: &Registry,
 ) -> Result<Network, ModelError> {
     let lw = Lowering { label, registry };
-    let mut net = Network {
-        names: Vec::new(),
-        kinds: Vec::new(),
-        params: Vec::new(),
-        offsets: Vec::new(),
-        synapses: Vec::new(),
-        drives: Vec::new(),
-        inputs: Vec::new(),
-        n_states: 0,
-    };
+    let mut net = Network::empty(Vec::new());
     let index = lw.neurons(file, &mut net)?;
     let resolve = |path: String, name: &str| {
         index.get(name).copied().ok_or_else(|| {

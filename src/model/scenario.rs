@@ -266,7 +266,7 @@ pub fn parse_scenario(text: &str, label: &str, dir: &Path) -> Result<Scenario, M
     let file: ScenarioFile = super::from_json(text, label)?;
     let model_path = dir.join(&file.model);
     let model_text = super::read_input(&model_path)?;
-    scenario_from_texts(text, label, model_text, model_path)
+    assemble(file, text, label, model_text, model_path)
 }
 
 /// A scenario and its model from text already in memory (a batch's edited
@@ -278,6 +278,17 @@ pub fn scenario_from_texts(
     model_path: PathBuf,
 ) -> Result<Scenario, ModelError> {
     let file: ScenarioFile = super::from_json(text, label)?;
+    assemble(file, text, label, model_text, model_path)
+}
+
+/// The scenario `file` (parsed from `text`) with its model, both checked.
+fn assemble(
+    file: ScenarioFile,
+    text: &str,
+    label: &str,
+    model_text: String,
+    model_path: PathBuf,
+) -> Result<Scenario, ModelError> {
     let model = super::parse(&model_text, &model_path.display().to_string())?;
     check(&file, label, &model)?;
     Ok(Scenario {

@@ -141,16 +141,7 @@ impl Network {
     pub fn subnetwork(&self, keep: &[bool]) -> Network {
         assert_eq!(keep.len(), self.names.len());
         let mut new_index = vec![usize::MAX; keep.len()];
-        let mut net = Network {
-            names: Vec::new(),
-            kinds: Vec::new(),
-            params: Vec::new(),
-            offsets: Vec::new(),
-            synapses: Vec::new(),
-            drives: Vec::new(),
-            inputs: self.inputs.clone(),
-            n_states: 0,
-        };
+        let mut net = Network::empty(self.inputs.clone());
         for i in (0..keep.len()).filter(|&i| keep[i]) {
             new_index[i] = net.names.len();
             net.names.push(self.names[i].clone());

@@ -177,25 +177,30 @@ fn csv(paths: &[String], rows: &[Value]) -> String {
 /// Rewrites results.jsonl and results.csv from runs/ (each atomically).
 pub(super) fn write_tables(dir: &Path) -> Result<(), CliError> {
     let loaded = load_record(dir)?;
-    let rows = rows(dir)?;
+    let paths: Vec<String> = loaded.spec.vary.iter().map(|v| v.path.clone()).collect();
+    let mut rows = rows(dir)?;
+    write_rows(dir, &paths, &mut rows)
+}
+
+/// Writes results.jsonl and results.csv (each atomically) from `rows`,
+/// which it puts in design order; `paths` are the varied parameters.
+pub(super) fn write_rows(dir: &Path, paths: &[String], rows: &mut [Value]) -> Result<(), CliError> {
+    rows.sort_by_key(|r| r["index"].as_u64().unwrap_or(u64::MAX));
     let mut jsonl = String::new();
-    for r in &rows {
+    for r in rows.iter() {
         jsonl.push_str(&serde_json::to_string(r).expect("serialisable"));
         jsonl.push('\n');
     }
-    let paths: Vec<String> = loaded.spec.vary.iter().map(|v| v.path.clone()).collect();
-    for (name, text) in [
-        ("results.jsonl", jsonl),
-        ("results.csv", csv(&paths, &rows)),
-    ] {
+    for (name, text) in [("results.jsonl", jsonl), ("results.csv", csv(paths, rows))] {
         let p = dir.join(name);
         output::write_file(&p, text.as_bytes()).map_err(io(&p))?;
     }
     Ok(())
 }
 
-pub(super) fn count_failed(dir: &Path) -> Result<usize, CliError> {
-    Ok(rows(dir)?.iter().filter(|r| r["status"] != "ok").count())
+/// The finished runs of a folder, in design order.
+pub(super) fn finished(dir: &Path) -> Result<Vec<Value>, CliError> {
+    rows(dir)
 }
 
 /// Joins shard folders into `out`: one batch, every run of the design

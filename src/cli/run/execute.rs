@@ -172,14 +172,14 @@ fn provenance<'a>(
 
 /// The step metrics, the targets and the switch reports of a run (empty
 /// with --no-metrics), and whether any complete step was measured.
-struct Measured {
-    metrics: metrics::Metrics,
-    targets: Vec<crate::sim::target::Target>,
-    switches: Vec<crate::sim::switching::SwitchReport>,
-    judged: bool,
+pub(crate) struct Measured {
+    pub metrics: metrics::Metrics,
+    pub targets: Vec<crate::sim::target::Target>,
+    pub switches: Vec<crate::sim::switching::SwitchReport>,
+    pub judged: bool,
 }
 
-fn measure(scenario: &Scenario, rec: &Recorded, settings: &RunSettings) -> Measured {
+pub(crate) fn measure(scenario: &Scenario, rec: &Recorded, settings: &RunSettings) -> Measured {
     let dt = settings.dt;
     let (metrics, (targets, switches)) = if settings.metrics {
         (

@@ -71,6 +71,7 @@ mod execute;
 pub mod record;
 
 pub use execute::execute;
+pub(crate) use execute::measure;
 
 /// A failed run keeps its trace and spikes up to the failure as
 /// `trace.partial.csv` and `spikes.partial.csv`, with `run.partial.json`

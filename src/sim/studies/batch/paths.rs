@@ -65,8 +65,8 @@ fn named<'v>(array: &'v mut [Value], name: &str) -> Option<&'v mut Value> {
 }
 
 /// The number or parameter at `path` in `root`, created from the kind's
-/// default for a neuron parameter (`model` holds neuron_types).
-fn locate<'v>(root: &'v mut Value, path: &str, defaults: &Value) -> Result<&'v mut Value, String> {
+/// default for a neuron parameter (`types` is the model's neuron_types).
+fn locate<'v>(root: &'v mut Value, path: &str, types: &Value) -> Result<&'v mut Value, String> {
     let steps = steps(path)?;
     let mut cur = root;
     let mut kind: Option<String> = None;
@@ -91,7 +91,7 @@ fn locate<'v>(root: &'v mut Value, path: &str, defaults: &Value) -> Result<&'v m
                         // A neuron parameter its kind's defaults give.
                         let default = kind
                             .as_deref()
-                            .and_then(|k| defaults.get("neuron_types")?.get(k)?.get(*key))
+                            .and_then(|k| types.get(k)?.get(*key))
                             .filter(|_| last);
                         match default {
                             Some(d) => {
@@ -111,8 +111,7 @@ fn locate<'v>(root: &'v mut Value, path: &str, defaults: &Value) -> Result<&'v m
 /// The value at `path` in `root` (a number, or a parameter's value).
 pub fn get(root: &Value, path: &str) -> Result<f64, String> {
     let mut copy = root.clone();
-    let defaults = root.clone();
-    let v = locate(&mut copy, path, &defaults)?;
+    let v = locate(&mut copy, path, &root["neuron_types"])?;
     number_of(v).ok_or_else(|| "is not a number or a parameter".to_string())
 }
 
@@ -126,8 +125,8 @@ fn number_of(v: &Value) -> Option<f64> {
 
 /// Sets the value at `path` in `root` to `x`.
 pub fn apply(root: &mut Value, path: &str, x: f64) -> Result<(), String> {
-    let defaults = root.clone();
-    let v = locate(root, path, &defaults)?;
+    let types = root.get("neuron_types").cloned().unwrap_or(Value::Null);
+    let v = locate(root, path, &types)?;
     match v {
         Value::Number(_) => *v = x.into(),
         Value::Object(o) if o.get("value").is_some_and(Value::is_number) => {
