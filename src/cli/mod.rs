@@ -13,6 +13,7 @@ mod sensitivity;
 mod settle;
 mod solver;
 mod sweep;
+mod view;
 
 pub use solver::{SolverArgs, SolverDefaults, MONOLITHIC_RUN, REFERENCE_DEFAULTS, RUN_DEFAULTS};
 
@@ -78,6 +79,10 @@ pub enum Command {
     /// a warm-up, at the first moment after a touch-down clear of every
     /// spike, as the scenario's `start` block (printed, or written with --write).
     Settle(settle::SettleArgs),
+    /// One self-contained HTML page that animates a run folder: the leg
+    /// from above and from the side, its muscles, the motoneuron rasters,
+    /// C1–C4, α and β (offline; `#t=4450` in its address opens that moment).
+    View(view::ViewArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -237,5 +242,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Sensitivity(args) => sensitivity::run(&args),
         Command::Verify(args) => verify(&args),
         Command::Settle(args) => settle::run(&args),
+        Command::View(args) => view::run(&args),
     }
 }

@@ -9,6 +9,7 @@ pub mod scan;
 pub mod set;
 pub mod table;
 pub mod trace;
+pub mod view;
 
 use std::io::Write;
 use std::path::Path;

@@ -1,0 +1,383 @@
+//! What the view shows, read from a run folder: the trace resampled onto a
+//! coarse grid, the motoneuron onsets, the commands and the leg's geometry.
+//!
+//! Numbers go into the page as integers in fixed units (0.01° for angles,
+//! 0.01 mV for voltages, 0.1 mN/mm² for moduli, 0.01 ms for onsets), each
+//! series as its first value followed by differences. That keeps a 14 s
+//! run's page at a few hundred kB while the drawing stays exact to well
+//! below a pixel.
+
+use std::path::Path;
+
+use serde::Serialize;
+use serde_json::Value;
+
+use super::ViewError;
+use crate::output::table::{SpikeTable, TraceReader};
+
+/// The trace columns the leg drawing needs: without any of them there is
+/// no view (exit 2).
+pub const REQUIRED: [&str; 6] = ["alpha_deg", "beta_deg", "k_pro", "k_ret", "k_lev", "k_dep"];
+/// Columns drawn when present (a model without the paper's CPG cells still
+/// has a leg to show).
+pub const OPTIONAL: [&str; 5] = ["C1.V", "C2.V", "C3.V", "C4.V", "trigger"];
+/// The motoneurons whose onsets are drawn as rasters, in spikes.csv's names.
+pub const MOTONEURONS: [&str; 4] = ["MN_pro", "MN_ret", "MN_lev", "MN_dep"];
+
+/// One series on the grid: `values[i] = (d[0] + … + d[i]) / scale`.
+#[derive(Debug, Serialize)]
+pub struct Series {
+    pub scale: f64,
+    pub d: Vec<i64>,
+}
+
+impl Series {
+    fn encode(values: &[f64], scale: f64) -> Series {
+        let mut last = 0i64;
+        let d = values
+            .iter()
+            .map(|v| {
+                let q = (v * scale).round() as i64;
+                let step = q - last;
+                last = q;
+                step
+            })
+            .collect();
+        Series { scale, d }
+    }
+}
+
+/// The fixed unit of each column, as its scale to integers.
+fn scale_of(column: &str) -> f64 {
+    match column {
+        "alpha_deg" | "beta_deg" => 100.0,
+        "trigger" => 1.0,
+        c if c.starts_with('k') => 10.0,
+        _ => 100.0,
+    }
+}
+
+/// The leg's geometry and ranges, from the model the run used.
+#[derive(Debug, Serialize)]
+pub struct Geometry {
+    pub pr_r_mm: f64,
+    pub pr_d_mm: f64,
+    pub alpha_protracted_deg: f64,
+    pub alpha_retracted_deg: f64,
+    pub ld_r_mm: f64,
+    pub ld_d_mm: f64,
+    pub beta_depressed_deg: f64,
+    pub beta_levated_deg: f64,
+    pub beta_trigger_deg: f64,
+}
+
+#[derive(Debug, Serialize)]
+pub struct Command {
+    pub t_ms: f64,
+    pub direction: String,
+}
+
+/// Everything the page draws.
+#[derive(Debug, Serialize)]
+pub struct ViewData {
+    pub format: &'static str,
+    pub title: String,
+    pub description: String,
+    pub t0_ms: f64,
+    pub step_ms: f64,
+    pub samples: usize,
+    /// Each drawn column by its trace.csv name.
+    pub series: std::collections::BTreeMap<String, Series>,
+    /// Motoneuron onsets in the window [0.01 ms], by spikes.csv name.
+    pub spikes: std::collections::BTreeMap<String, Series>,
+    pub commands: Vec<Command>,
+    pub geometry: Geometry,
+}
+
+/// The part of the run to show and how finely.
+#[derive(Debug, Clone, Copy)]
+pub struct Window {
+    pub from_ms: Option<f64>,
+    pub to_ms: Option<f64>,
+    pub step_ms: f64,
+}
+
+/// The three files of a run folder, each checked before any is read.
+fn files(dir: &Path) -> Result<[std::path::PathBuf; 3], ViewError> {
+    if !dir.is_dir() {
+        return Err(ViewError::Missing(format!(
+            "{}: no such folder (give the folder `stickleg run --out` wrote)",
+            dir.display()
+        )));
+    }
+    let paths = ["trace.csv", "spikes.csv", "run.json"].map(|f| dir.join(f));
+    let missing: Vec<String> = paths
+        .iter()
+        .filter(|p| !p.is_file())
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    if !missing.is_empty() {
+        return Err(ViewError::Missing(format!(
+            "{}: missing {} (a `stickleg run` folder holds trace.csv, spikes.csv and run.json)",
+            dir.display(),
+            missing.join(", ")
+        )));
+    }
+    Ok(paths)
+}
+
+/// Reads a run folder into what the view draws.
+pub fn read(dir: &Path, window: Window) -> Result<ViewData, ViewError> {
+    let [trace, spikes, record] = files(dir)?;
+    let record_text = std::fs::read_to_string(&record)
+        .map_err(|e| ViewError::bad(record.display(), format!("cannot read: {e}")))?;
+    let record: Value = serde_json::from_str(&record_text)
+        .map_err(|e| ViewError::bad(record.display(), format!("not JSON: {e}")))?;
+    let run = RunFacts::of(&record, &dir.join("run.json"))?;
+    let (t0, columns) = resample(&trace, window)?;
+    let samples = columns.first().map_or(0, |(_, v)| v.len());
+    let t1 = t0 + (samples.saturating_sub(1)) as f64 * window.step_ms;
+    let onsets = SpikeTable::read(&spikes).map_err(|e| ViewError::bad(&e.place, &e.rule))?;
+    let spikes = MOTONEURONS
+        .iter()
+        .map(|&n| {
+            let times: Vec<f64> = onsets
+                .onsets
+                .get(n)
+                .map(|ts| {
+                    ts.iter()
+                        .copied()
+                        .filter(|t| (t0..=t1).contains(t))
+                        .collect()
+                })
+                .unwrap_or_default();
+            (n.to_string(), Series::encode(&times, 100.0))
+        })
+        .collect();
+    let series = columns
+        .into_iter()
+        .map(|(name, values)| {
+            let s = Series::encode(&values, scale_of(&name));
+            (name, s)
+        })
+        .collect();
+    Ok(ViewData {
+        format: "stickleg-view/1",
+        title: run.title,
+        description: run.description,
+        t0_ms: t0,
+        step_ms: window.step_ms,
+        samples,
+        series,
+        spikes,
+        commands: run.commands,
+        geometry: run.geometry,
+    })
+}
+
+/// What run.json contributes: names, commands and geometry.
+struct RunFacts {
+    title: String,
+    description: String,
+    commands: Vec<Command>,
+    geometry: Geometry,
+}
+
+impl RunFacts {
+    fn of(record: &Value, path: &Path) -> Result<RunFacts, ViewError> {
+        let place = path.display().to_string();
+        let format = record.get("format").and_then(Value::as_str).unwrap_or("");
+        if format != "stickleg-run/2" {
+            return Err(ViewError::bad(
+                &place,
+                format!("`format` must be stickleg-run/2 (a run record), got `{format}`"),
+            ));
+        }
+        let scenario = record
+            .pointer("/scenario/file")
+            .or_else(|| record.pointer("/scenario/default"));
+        let text = |key: &str| {
+            scenario
+                .and_then(|s| s.get(key))
+                .and_then(Value::as_str)
+                .unwrap_or("")
+                .to_string()
+        };
+        let number = |pointer: &str| {
+            record
+                .pointer(pointer)
+                .and_then(Value::as_f64)
+                .ok_or_else(|| {
+                    ViewError::bad(
+                        &place,
+                        format!("`{pointer}` must be a number (the model's geometry)"),
+                    )
+                })
+        };
+        let pr = |k: &str| number(&format!("/model/file/mechanics/pr/{k}/value"));
+        let ld = |k: &str| number(&format!("/model/file/mechanics/ld/{k}/value"));
+        let geometry = Geometry {
+            pr_r_mm: pr("r")?,
+            pr_d_mm: pr("d")?,
+            alpha_protracted_deg: pr("alpha_protracted")?,
+            alpha_retracted_deg: pr("alpha_retracted")?,
+            ld_r_mm: ld("r")?,
+            ld_d_mm: ld("d")?,
+            beta_depressed_deg: ld("beta_depressed")?,
+            beta_levated_deg: ld("beta_levated")?,
+            beta_trigger_deg: ld("beta_trigger")?,
+        };
+        let commands = record
+            .get("commands")
+            .and_then(Value::as_array)
+            .ok_or_else(|| ViewError::bad(&place, "`commands` must be a list"))?
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let t_ms = c.get("t_ms").and_then(Value::as_f64);
+                let direction = c.get("direction").and_then(Value::as_str);
+                match (t_ms, direction) {
+                    (Some(t_ms), Some(d)) => Ok(Command {
+                        t_ms,
+                        direction: d.to_string(),
+                    }),
+                    _ => Err(ViewError::bad(
+                        &place,
+                        format!("`commands[{i}]` must have a number t_ms and a direction"),
+                    )),
+                }
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(RunFacts {
+            title: text("name"),
+            description: text("description"),
+            commands,
+            geometry,
+        })
+    }
+}
+
+/// Named columns of samples.
+type Columns = Vec<(String, Vec<f64>)>;
+
+/// The drawn columns of trace.csv, linearly interpolated onto the grid
+/// `t0, t0 + step, …` inside the window; the trace is streamed, never held.
+fn resample(path: &Path, window: Window) -> Result<(f64, Columns), ViewError> {
+    let mut reader = TraceReader::open(path).map_err(|e| ViewError::bad(&e.place, &e.rule))?;
+    let label = path.display().to_string();
+    let missing: Vec<&str> = REQUIRED
+        .iter()
+        .copied()
+        .filter(|c| !reader.header.iter().any(|h| h == c))
+        .collect();
+    if !missing.is_empty() {
+        return Err(ViewError::Missing(format!(
+            "{label}: no column {} (the leg is drawn from them; a `stickleg run` trace has them)",
+            missing.join(", ")
+        )));
+    }
+    let index: Vec<(String, usize)> = REQUIRED
+        .iter()
+        .chain(OPTIONAL.iter())
+        .filter_map(|c| {
+            reader
+                .header
+                .iter()
+                .position(|h| h == c)
+                .map(|j| (c.to_string(), j))
+        })
+        .collect();
+    let mut grid = Grid::new(window);
+    let (mut row, mut prev) = (Vec::new(), Vec::<f64>::new());
+    while reader
+        .next_row(&mut row)
+        .map_err(|e| ViewError::bad(&e.place, &e.rule))?
+    {
+        grid.take(&prev, &row, &index);
+        std::mem::swap(&mut prev, &mut row);
+    }
+    let last = prev[0];
+    grid.finish(&label, last)?;
+    let columns = index
+        .iter()
+        .zip(grid.values)
+        .map(|((name, _), v)| (name.clone(), v))
+        .collect();
+    Ok((grid.t0.unwrap_or(0.0), columns))
+}
+
+/// The resampling grid as rows stream past.
+struct Grid {
+    window: Window,
+    t0: Option<f64>,
+    first_row: Option<f64>,
+    next: usize,
+    values: Vec<Vec<f64>>,
+}
+
+impl Grid {
+    fn new(window: Window) -> Grid {
+        Grid {
+            window,
+            t0: None,
+            first_row: None,
+            next: 0,
+            values: Vec::new(),
+        }
+    }
+
+    fn grid_time(&self, i: usize) -> f64 {
+        self.t0.unwrap_or(0.0) + i as f64 * self.window.step_ms
+    }
+
+    /// Adds the grid points in (prev.t, row.t] (or at row.t for the first row).
+    fn take(&mut self, prev: &[f64], row: &[f64], index: &[(String, usize)]) {
+        let t = row[0];
+        if self.first_row.is_none() {
+            self.first_row = Some(t);
+            self.values = vec![Vec::new(); index.len()];
+            let from = self.window.from_ms.unwrap_or(t).max(t);
+            self.t0 = Some(from);
+        }
+        let end = self.window.to_ms.unwrap_or(f64::INFINITY);
+        loop {
+            let g = self.grid_time(self.next);
+            if g > t + 1e-9 || g > end + 1e-9 {
+                return;
+            }
+            let w = if prev.is_empty() || t <= prev[0] {
+                1.0
+            } else {
+                ((g - prev[0]) / (t - prev[0])).clamp(0.0, 1.0)
+            };
+            for (k, (_, j)) in index.iter().enumerate() {
+                let a = if prev.is_empty() { row[*j] } else { prev[*j] };
+                self.values[k].push(a + w * (row[*j] - a));
+            }
+            self.next += 1;
+        }
+    }
+
+    /// Checks that the window met the trace.
+    fn finish(&self, label: &str, last: f64) -> Result<(), ViewError> {
+        let first = self.first_row.unwrap_or(0.0);
+        let flag = |name: &str, v: f64| {
+            ViewError::Range(format!(
+                "{name} {v}: outside {label}, which covers {first} to {last} ms"
+            ))
+        };
+        if let Some(f) = self.window.from_ms.filter(|&f| f < first || f > last) {
+            return Err(flag("--from-ms", f));
+        }
+        if let Some(t) = self.window.to_ms.filter(|&t| t < first || t > last) {
+            return Err(flag("--to-ms", t));
+        }
+        if self.next < 2 {
+            return Err(ViewError::Range(format!(
+                "{label}: the window holds fewer than two samples at --step-ms {}",
+                self.window.step_ms
+            )));
+        }
+        Ok(())
+    }
+}

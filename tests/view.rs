@@ -1,0 +1,306 @@
+//! `stickleg view`: the page in a real browser (headless Chromium, Debian's
+//! `chromium` package, which the README's test command installs), its
+//! independence from the network, and its refusals of bad folders.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+use common::{expect_input_error, models, scratch_dir, stickleg};
+
+/// The flags of every browser start: no sandbox (CI runs as root), no GPU,
+/// nothing that reaches the network, a fresh profile each time.
+const CHROMIUM_FLAGS: [&str; 9] = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--hide-scrollbars",
+];
+
+fn chromium() -> &'static str {
+    static FOUND: OnceLock<&'static str> = OnceLock::new();
+    FOUND.get_or_init(|| {
+        ["chromium", "chromium-browser", "google-chrome"]
+            .into_iter()
+            .find(|b| {
+                Command::new(b)
+                    .arg("--version")
+                    .output()
+                    .is_ok_and(|o| o.status.success())
+            })
+            .expect(
+                "no Chromium found: these tests drive the page in a real browser; \
+                 install Debian's `chromium` package (the README's test command does)",
+            )
+    })
+}
+
+/// What one headless page load gave: stderr's console lines and stdout.
+struct Load {
+    console: Vec<String>,
+    stdout: String,
+}
+
+/// Loads `url` in a fresh headless Chromium with `extra` flags.
+fn load(url: &str, extra: &[&str], profile: &Path) -> Load {
+    let out = Command::new(chromium())
+        .args(CHROMIUM_FLAGS)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args([
+            "--enable-logging=stderr",
+            "--v=0",
+            "--window-size=1200,1200",
+        ])
+        .args(extra)
+        .arg(url)
+        .output()
+        .expect("chromium runs");
+    assert!(out.status.success(), "chromium failed on {url}: {out:?}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    Load {
+        // Chromium logs every console message and uncaught exception of the
+        // page as a `CONSOLE` line; the page itself logs nothing.
+        console: stderr
+            .lines()
+            .filter(|l| l.contains("CONSOLE"))
+            .map(String::from)
+            .collect(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+    }
+}
+
+fn file_url(path: &Path, fragment: &str) -> String {
+    format!(
+        "file://{}{fragment}",
+        path.canonicalize().unwrap().display()
+    )
+}
+
+/// A screenshot of the page at `fragment`, decoded: (width, RGBA bytes).
+fn screenshot(page: &Path, fragment: &str, dir: &Path, name: &str) -> (usize, Vec<u8>) {
+    let png = dir.join(format!("{name}.png"));
+    let shot = format!("--screenshot={}", png.display());
+    let l = load(
+        &file_url(page, fragment),
+        &[&shot],
+        &dir.join(format!("profile-{name}")),
+    );
+    assert!(
+        l.console.is_empty(),
+        "console output at {fragment}: {:?}",
+        l.console
+    );
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    let rgba: Vec<u8> = match info.color_type {
+        png::ColorType::Rgba => buf,
+        png::ColorType::Rgb => buf
+            .chunks(3)
+            .flat_map(|p| [p[0], p[1], p[2], 255])
+            .collect(),
+        other => panic!("unexpected PNG colour type {other:?}"),
+    };
+    (info.width as usize, rgba)
+}
+
+/// A forward run of 5 s and its view, made once for all tests here.
+fn forward_view() -> &'static (PathBuf, PathBuf) {
+    static VIEW: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
+    VIEW.get_or_init(|| {
+        let dir = scratch_dir("view-forward");
+        let run = dir.join("run");
+        let scenario = models().join("forward.json");
+        let out = stickleg(&[
+            "run",
+            scenario.to_str().unwrap(),
+            "--t-end-ms",
+            "5000",
+            "--out",
+            run.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let page = dir.join("view.html");
+        let out = stickleg(&[
+            "view",
+            run.to_str().unwrap(),
+            "--out",
+            page.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        (run, page)
+    })
+}
+
+/// The `data-*` attribute `name` of the <html> element in dumped DOM text.
+fn root_attribute(dom: &str, name: &str) -> Option<String> {
+    let root = &dom[dom.find("<html")?..];
+    let root = &root[..root.find('>')?];
+    let key = format!("{name}=\"");
+    let at = root.find(&key)? + key.len();
+    Some(root[at..at + root[at..].find('"')?].to_string())
+}
+
+#[test]
+fn the_harness_sees_a_page_error() {
+    // The console check below is only worth something if it can fail.
+    let dir = scratch_dir("view-harness");
+    let page = dir.join("broken.html");
+    std::fs::write(
+        &page,
+        "<!doctype html><html><body><script>notDefined();</script></body></html>",
+    )
+    .unwrap();
+    let l = load(&file_url(&page, ""), &["--dump-dom"], &dir.join("profile"));
+    assert!(
+        l.console.iter().any(|c| c.contains("notDefined")),
+        "the uncaught error was not seen: {:?}",
+        l.console
+    );
+}
+
+#[test]
+fn the_page_loads_without_console_output_and_reports_ready() {
+    let (_, page) = forward_view();
+    let dir = scratch_dir("view-load");
+    let l = load(
+        &file_url(page, "#t=4450"),
+        &["--dump-dom"],
+        &dir.join("profile"),
+    );
+    assert!(l.console.is_empty(), "console output: {:?}", l.console);
+    assert_eq!(
+        root_attribute(&l.stdout, "data-view").as_deref(),
+        Some("ready")
+    );
+    assert_eq!(root_attribute(&l.stdout, "data-errors"), None);
+    // The fragment set the clock.
+    assert!(
+        l.stdout.contains("t = 4450.0 ms"),
+        "the clock does not show #t=4450"
+    );
+}
+
+#[test]
+fn the_leg_moves_between_two_moments_and_a_moment_draws_the_same_twice() {
+    let (_, page) = forward_view();
+    let dir = scratch_dir("view-shots");
+    let dom = load(
+        &file_url(page, "#t=4200"),
+        &["--dump-dom"],
+        &dir.join("profile-dom"),
+    )
+    .stdout;
+    let rect: Vec<usize> = root_attribute(&dom, "data-leg-rect")
+        .expect("the page reports where the leg is drawn")
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let [x, y, w, h] = rect[..] else {
+        panic!("{rect:?}")
+    };
+    let (width, early) = screenshot(page, "#t=4200", &dir, "early");
+    let (_, late) = screenshot(page, "#t=4450", &dir, "late");
+    let (_, again) = screenshot(page, "#t=4450", &dir, "again");
+    assert!(again == late, "two screenshots at #t=4450 differ");
+    let pixel = |img: &[u8], px: usize, py: usize| {
+        let i = 4 * (py * width + px);
+        img[i..i + 4].to_vec()
+    };
+    let mut changed = 0;
+    for py in y..y + h {
+        for px in x..(x + w).min(width) {
+            if pixel(&early, px, py) != pixel(&late, px, py) {
+                changed += 1;
+            }
+        }
+    }
+    eprintln!("{changed} of {} pixels of the leg area changed", w * h);
+    // At 4200 ms the foot is on the ground at the end of a stance (α near
+    // 127°), at 4450 ms it is lifted and protracted (α near 29°): the femur
+    // alone covers thousands of pixels.
+    assert!(
+        changed > 5000,
+        "only {changed} pixels of the leg area changed"
+    );
+}
+
+#[test]
+fn the_page_names_no_network_resource() {
+    let (_, page) = forward_view();
+    let html = std::fs::read_to_string(page).unwrap();
+    for needle in [
+        "://",
+        "src=",
+        "href=",
+        "<link",
+        "@import",
+        "url(",
+        "fetch(",
+        "XMLHttpRequest",
+        "WebSocket",
+        "EventSource",
+        "sendBeacon",
+        "import(",
+        "<iframe",
+        "<img",
+    ] {
+        assert!(!html.contains(needle), "the page contains `{needle}`");
+    }
+    assert!(html.len() < 400_000, "a 5 s view is {} bytes", html.len());
+}
+
+#[test]
+fn a_bad_folder_exits_2_naming_what_is_missing() {
+    let (run, _) = forward_view();
+    let dir = scratch_dir("view-bad");
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    // No trace.csv.
+    let partial = dir.join("no-trace");
+    std::fs::create_dir_all(&partial).unwrap();
+    for f in ["spikes.csv", "run.json"] {
+        std::fs::copy(run.join(f), partial.join(f)).unwrap();
+    }
+    expect_input_error(&["view", &s(&partial)], &["trace.csv"]);
+    assert!(!partial.join("view.html").exists(), "a page was written");
+    // A trace without the angles.
+    let no_angles = dir.join("no-angles");
+    std::fs::create_dir_all(&no_angles).unwrap();
+    for f in ["spikes.csv", "run.json"] {
+        std::fs::copy(run.join(f), no_angles.join(f)).unwrap();
+    }
+    std::fs::write(
+        no_angles.join("trace.csv"),
+        "t_ms,k_pro,k_ret,k_lev,k_dep\n0,1,1,1,1\n1,1,1,1,1\n",
+    )
+    .unwrap();
+    expect_input_error(&["view", &s(&no_angles)], &["alpha_deg", "beta_deg"]);
+    // Not a folder at all, and a window outside the trace.
+    expect_input_error(&["view", &s(&dir.join("nowhere"))], &["no such folder"]);
+    expect_input_error(
+        &["view", &s(run), "--from-ms", "6000"],
+        &["--from-ms", "5000"],
+    );
+    expect_input_error(
+        &["view", &s(run), "--from-ms", "300", "--to-ms", "200"],
+        &["--to-ms"],
+    );
+    expect_input_error(&["view", &s(run), "--step-ms", "0"], &["--step-ms"]);
+}
