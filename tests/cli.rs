@@ -685,10 +685,22 @@ fn replicate_writes_figures_and_a_complete_report() {
             "{fig}.svg"
         );
     }
+    let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
     for run in ["forward", "backward", "switch_fb", "switch_bf"] {
         for f in ["trace.csv", "spikes.csv", "run.json"] {
             assert!(dir.join(run).join(f).is_file(), "{run}/{f}");
         }
+        // One animated view per scenario, linked from the report (the
+        // browser tests of the page are in tests/view.rs).
+        let view = std::fs::read_to_string(dir.join(format!("views/{run}.html"))).unwrap();
+        assert!(
+            view.contains("\"format\":\"stickleg-view/1\""),
+            "views/{run}.html"
+        );
+        assert!(
+            report.contains(&format!("](views/{run}.html)")),
+            "REPORT.md does not link views/{run}.html"
+        );
     }
     assert!(dir.join("sweeps/sweep_pr_stance.csv").is_file());
     let phases = std::fs::read_to_string(dir.join("phases/phases.csv")).unwrap();
@@ -700,7 +712,6 @@ fn replicate_writes_figures_and_a_complete_report() {
 
     // Every row of the target table has a value and a verdict; every
     // target of every run.json is in it.
-    let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
     let section =
         &report[report.find("## Targets").unwrap()..report.find("## Provenance").unwrap()];
     let rows: Vec<&str> = section

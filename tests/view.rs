@@ -158,6 +158,13 @@ fn root_attribute(dom: &str, name: &str) -> Option<String> {
     Some(root[at..at + root[at..].find('"')?].to_string())
 }
 
+/// The time the page's clock shows [ms], from dumped DOM text.
+fn clock_ms(dom: &str) -> f64 {
+    let clock = &dom[dom.find("id=\"clock\">").expect("the page has a clock")..];
+    let value = clock.split("t = ").nth(1).expect("the clock shows a time");
+    value.split(' ').next().unwrap().parse().unwrap()
+}
+
 #[test]
 fn the_harness_sees_a_page_error() {
     // The console check below is only worth something if it can fail.
@@ -303,4 +310,24 @@ fn a_bad_folder_exits_2_naming_what_is_missing() {
         &["--to-ms"],
     );
     expect_input_error(&["view", &s(run), "--step-ms", "0"], &["--step-ms"]);
+}
+
+#[test]
+fn play_in_the_fragment_starts_the_animation() {
+    // Headless Chromium runs animation frames in virtual time; how many it
+    // runs in a budget varies, so only the direction is checked: the clock
+    // moved on from the fragment's moment and stayed inside the run.
+    let (_, page) = forward_view();
+    let dir = scratch_dir("view-play");
+    let l = load(
+        &file_url(page, "#t=4000&play&speed=0.5"),
+        &["--virtual-time-budget=500", "--dump-dom"],
+        &dir.join("profile"),
+    );
+    assert!(l.console.is_empty(), "console output: {:?}", l.console);
+    let t = clock_ms(&l.stdout);
+    assert!(
+        t > 4000.0 && t <= 5000.0,
+        "after play the clock shows {t} ms"
+    );
 }

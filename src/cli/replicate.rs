@@ -29,6 +29,7 @@ mod lines;
 #[allow(unused_imports)]
 pub use lines::*;
 
+mod report;
 mod runs;
 #[allow(unused_imports)]
 pub use runs::*;
@@ -154,6 +155,8 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
 
     job.bar.set_message("figures");
     let (traces, figures) = figures(&job, &runs)?;
+    job.bar.set_message("views");
+    let views = report::write_views(&job, &runs)?;
     job.bar.finish_and_clear();
 
     let mut lines = target_lines(&sweeps, &runs);
@@ -165,7 +168,12 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     } else {
         None
     };
-    write_report(&job, &lines, &sweeps, &runs, &figures, sensitivity, started)?;
+    let pages = report::Pages {
+        figures: &figures,
+        views: &views,
+        sensitivity,
+    };
+    report::write_report(&job, &lines, &sweeps, &runs, &pages, started)?;
     write_record(&job, args.phases, &runs, &lines, started)?;
     commit_out(staging)?;
     let text = summary(
@@ -312,56 +320,6 @@ fn sensitivity(job: &Job, args: &ReplicateArgs) -> Result<String, CliError> {
     ))
 }
 
-/// REPORT.md.
-fn write_report(
-    job: &Job,
-    lines: &[Target],
-    sweeps: &[SweepResult],
-    runs: &[ScenarioRun],
-    figures: &[(String, String)],
-    sensitivity: Option<String>,
-    started: Instant,
-) -> Result<(), CliError> {
-    let solver_words = |o: &cvode::Options| {
-        format!(
-            "{}; rtol {:e}, atol {}",
-            output::SolverSetup::describe(o),
-            o.rtol,
-            crate::cli::atol_value(&o.atol)
-        )
-    };
-    let first = &runs[0];
-    let report = output::report::render(&output::report::Report {
-        targets: lines,
-        sweeps,
-        runs: runs
-            .iter()
-            .map(|r| output::report::ReportRun {
-                name: r.name,
-                what: r.what,
-                t_end_ms: r.done.t_end_ms,
-                wall_s: r.done.wall_s,
-                stats: r.done.stats,
-                spike_counts: r.done.spike_counts,
-            })
-            .collect(),
-        figures,
-        model_label: &first.done.model_label,
-        model_sha256: &first.done.model_sha256,
-        model_text: &first.scenario.model_text,
-        integration: first.done.integration,
-        run_solver: solver_words(&job.run_options),
-        sweep_solver: solver_words(&job.sweep_options),
-        trace_dt_ms: TRACE_DT_MS,
-        sweep_dt_ms: SWEEP_DT_MS,
-        total_s: started.elapsed().as_secs_f64(),
-        sensitivity,
-    });
-    output::write_file(&job.out.join("REPORT.md"), report.as_bytes())
-        .with_context(|| format!("writing {}", job.shown.join("REPORT.md").display()))?;
-    Ok(())
-}
-
 /// What the command prints at the end: the tally, the failures and
 /// findings, and where the files are.
 fn summary(lines: &[Line], figures: &[(String, String)], shown: &Path, wall_s: f64) -> String {
@@ -384,9 +342,10 @@ fn summary(lines: &[Line], figures: &[(String, String)], shown: &Path, wall_s: f
         ));
     }
     text.push_str(&format!(
-        "report: {}\nfigures: {}\ndata: {}/sweeps and {}/<scenario>/ (trace.csv, spikes.csv, run.json)\n",
+        "report: {}\nfigures: {}\nviews: {}/views/<scenario>.html (open in a browser)\ndata: {}/sweeps and {}/<scenario>/ (trace.csv, spikes.csv, run.json)\n",
         shown.join("REPORT.md").display(),
         figures.iter().map(|(f, _)| format!("{f}.png")).collect::<Vec<_>>().join(", "),
+        shown.display(),
         shown.display(),
         shown.display()
     ));

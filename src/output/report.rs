@@ -23,6 +23,8 @@ pub struct Report<'a> {
     pub runs: Vec<ReportRun<'a>>,
     /// (file stem, caption) of each figure.
     pub figures: &'a [(String, String)],
+    /// (file, caption) of each scenario's animated view.
+    pub views: &'a [(String, String)],
     pub model_label: &'a str,
     pub model_sha256: &'a str,
     pub model_text: &'a str,
@@ -204,6 +206,21 @@ fn statistics(sweeps: &[SweepResult], runs: &[ReportRun]) -> String {
     s
 }
 
+/// The list of animated views, if any.
+fn views(views: &[(String, String)]) -> String {
+    if views.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from(
+        "Watch each scenario step: these pages animate the leg (from above and from the side, muscles shaded by their moduli) beside the motoneuron rasters, C1–C4, α and β; they open offline in any browser, and `#t=4450` at the end of the address opens that moment.\n\n",
+    );
+    for (file, caption) in views {
+        s.push_str(&format!("- [{}]({file})\n", md_escape(caption)));
+    }
+    s.push('\n');
+    s
+}
+
 /// REPORT.md.
 pub fn render(r: &Report) -> String {
     let (lines, sweeps, runs, figures) = (r.targets, r.sweeps, &r.runs, r.figures);
@@ -220,6 +237,7 @@ pub fn render(r: &Report) -> String {
         r.model_sha256,
         tally.sentence(),
     );
+    s.push_str(&views(r.views));
     s.push_str(&figures_and_targets(figures, lines));
     if let Some(text) = &r.sensitivity {
         s.push_str("\n## Sensitivity to the calibrated and guessed parameters\n");
@@ -239,6 +257,7 @@ pub fn render(r: &Report) -> String {
          ## Data\n\n\
          - `sweeps/`: `sweep_*.csv` (t_ms, angle_deg, velocity_deg_per_s, acceleration_deg_per_s2) and `sweeps.json`\n\
          - `phases/`: `phases.csv` and `phases.json`, the switch at several phases of the step (as `stickleg phases` writes them)\n\
+         - `views/`: one self-contained HTML page per scenario (`stickleg view`), the leg animated beside its motoneurons\n\
          - `<scenario>/`: `trace.csv` (every state, the moduli, forces and trigger), `spikes.csv` (neuron,t_ms), `run.json` (settings, KiSAO terms, statistics, metrics, targets)\n\n\
          Check another integrator against these files with `stickleg compare` (see the README).\n",
     );

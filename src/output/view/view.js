@@ -450,7 +450,13 @@
 
   const start = hashTime();
   state.t = clamp(start === null ? T0 : start);
+  const speed = /(?:^#|&)speed=([0-9.]+)/.exec(location.hash);
+  if (speed && [...speedSelect.options].some((o) => o.value === speed[1])) {
+    speedSelect.value = speed[1];
+    state.speed = Number(speed[1]);
+  }
   draw();
+  if (/(?:^#|&)play(?:&|$)/.test(location.hash)) setPlaying(true);
   const rect = legCanvas.getBoundingClientRect();
   const root = document.documentElement;
   root.dataset.legRect = [rect.left + scrollX, rect.top + scrollY, rect.width, rect.height]

@@ -1,0 +1,88 @@
+//! REPORT.md and the animated view of each scenario it links.
+
+#[allow(unused_imports)]
+use super::*;
+
+/// What REPORT.md shows besides the targets: the figures, the views (file
+/// in the output folder, caption) and the sensitivity summary.
+pub(super) struct Pages<'a> {
+    pub figures: &'a [(String, String)],
+    pub views: &'a [(String, String)],
+    pub sensitivity: Option<String>,
+}
+
+/// One `stickleg view` page per scenario, as views/NAME.html: (file,
+/// caption) of each.
+pub(super) fn write_views(
+    job: &Job,
+    runs: &[ScenarioRun],
+) -> Result<Vec<(String, String)>, CliError> {
+    let dir = prepare_out_dir(&job.out.join("views"))?;
+    let whole = crate::output::view::Window {
+        from_ms: None,
+        to_ms: None,
+        step_ms: 1.0,
+    };
+    runs.iter()
+        .map(|r| {
+            let file = format!("views/{}.html", r.name);
+            let bytes = super::super::view::write_view(
+                &job.out.join(r.name),
+                &dir.join(format!("{}.html", r.name)),
+                whole,
+            )?;
+            let caption = format!("{} ({}, {:.0} kB)", r.name, r.what, bytes as f64 / 1000.0);
+            Ok((file, caption))
+        })
+        .collect()
+}
+
+/// REPORT.md.
+pub(super) fn write_report(
+    job: &Job,
+    lines: &[Target],
+    sweeps: &[SweepResult],
+    runs: &[ScenarioRun],
+    pages: &Pages,
+    started: Instant,
+) -> Result<(), CliError> {
+    let solver_words = |o: &cvode::Options| {
+        format!(
+            "{}; rtol {:e}, atol {}",
+            output::SolverSetup::describe(o),
+            o.rtol,
+            crate::cli::atol_value(&o.atol)
+        )
+    };
+    let first = &runs[0];
+    let report = output::report::render(&output::report::Report {
+        targets: lines,
+        sweeps,
+        runs: runs
+            .iter()
+            .map(|r| output::report::ReportRun {
+                name: r.name,
+                what: r.what,
+                t_end_ms: r.done.t_end_ms,
+                wall_s: r.done.wall_s,
+                stats: r.done.stats,
+                spike_counts: r.done.spike_counts,
+            })
+            .collect(),
+        figures: pages.figures,
+        views: pages.views,
+        model_label: &first.done.model_label,
+        model_sha256: &first.done.model_sha256,
+        model_text: &first.scenario.model_text,
+        integration: first.done.integration,
+        run_solver: solver_words(&job.run_options),
+        sweep_solver: solver_words(&job.sweep_options),
+        trace_dt_ms: TRACE_DT_MS,
+        sweep_dt_ms: SWEEP_DT_MS,
+        total_s: started.elapsed().as_secs_f64(),
+        sensitivity: pages.sensitivity.clone(),
+    });
+    output::write_file(&job.out.join("REPORT.md"), report.as_bytes())
+        .with_context(|| format!("writing {}", job.shown.join("REPORT.md").display()))?;
+    Ok(())
+}
