@@ -163,11 +163,10 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     add_readings_to_findings(&mut lines, &sweeps, &leg_model, &job.sweep_options)?;
     lines.extend(cpg_lines(&traces, &runs));
     lines.extend(phase_lines(&phase_rows));
-    let sensitivity = if args.sensitivity {
-        Some(sensitivity(&job, args)?)
-    } else {
-        None
-    };
+    let sensitivity = args
+        .sensitivity
+        .then(|| sensitivity(&job, args))
+        .transpose()?;
     let pages = report::Pages {
         figures: &figures,
         views: &views,
