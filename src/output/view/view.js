@@ -225,11 +225,19 @@
     text(ctx, "anterior ↑", 48, 48, GREY);
     text(ctx, "thorax", 48, 312, GREY);
     const dir = (a) => [Math.sin(a * DEG), -Math.cos(a * DEG)];
-    const ends = [[G.alpha_protracted_deg, "protracted"], [G.alpha_retracted_deg, "retracted"]];
-    for (const [a, name] of ends) {
-      const len = femur + tibia + 10;
-      dashedRay(ctx, J, Math.atan2(dir(a)[1], dir(a)[0]), len, "#bbb");
-      text(ctx, a + "° " + name, J[0] + len * dir(a)[0] + 6, J[1] + len * dir(a)[1] + 12, GREY);
+    // The range of α: the two extremes as rays, an arc between them with
+    // the ends labelled, near the joint where nothing else is drawn.
+    const angle = (a) => Math.atan2(dir(a)[1], dir(a)[0]);
+    const [lo, hi] = [G.alpha_protracted_deg, G.alpha_retracted_deg];
+    for (const a of [lo, hi]) dashedRay(ctx, J, angle(a), femur + tibia + 10, "#bbb");
+    ctx.save();
+    ctx.strokeStyle = "#bbb"; ctx.setLineDash([2, 3]);
+    ctx.beginPath(); ctx.arc(J[0], J[1], 78, angle(lo), angle(hi)); ctx.stroke();
+    ctx.restore();
+    // Each label on the side of its ray away from the range, so the femur
+    // at an extreme does not cover it.
+    for (const [a, dx, dy] of [[lo, -34, 0], [hi, 4, 14]]) {
+      text(ctx, a + "°", J[0] + 84 * dir(a)[0] + dx, J[1] + 84 * dir(a)[1] + dy, GREY);
     }
     const u = dir(alpha);
     const P0 = [J[0], J[1] - G.pr_r_mm * mm], R0 = [J[0], J[1] + G.pr_r_mm * mm];
