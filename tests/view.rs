@@ -310,6 +310,11 @@ fn a_bad_folder_exits_2_naming_what_is_missing() {
         &["--to-ms"],
     );
     expect_input_error(&["view", &s(run), "--step-ms", "0"], &["--step-ms"]);
+    expect_input_error(
+        &["view", &s(run), "--gif-fps", "30"],
+        &["--gif-fps", "1/100 s"],
+    );
+    expect_input_error(&["view", &s(run), "--gif-speed", "-1"], &["--gif-speed"]);
 }
 
 #[test]
@@ -329,5 +334,102 @@ fn play_in_the_fragment_starts_the_animation() {
     assert!(
         t > 4000.0 && t <= 5000.0,
         "after play the clock shows {t} ms"
+    );
+}
+
+#[test]
+fn gif_has_one_frame_per_step_of_simulated_time_and_the_leg_moves() {
+    let (run, _) = forward_view();
+    let dir = scratch_dir("view-gif");
+    let gif = dir.join("leg.gif");
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    // 4200–4400 ms at 0.25× and 25 frames/s: a frame every 10 ms, 21 frames.
+    let out = stickleg(&[
+        "view",
+        &s(run),
+        "--from-ms",
+        "4200",
+        "--to-ms",
+        "4400",
+        "--out",
+        &s(&dir.join("v.html")),
+        "--gif",
+        &s(&gif),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(&gif).unwrap())
+        .unwrap();
+    assert_eq!((decoder.width(), decoder.height()), (1160, 370));
+    let mut frames = Vec::new();
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        assert_eq!(frame.delay, 4, "25 frames/s is 4/100 s per frame");
+        frames.push(frame.buffer.to_vec());
+    }
+    assert_eq!(frames.len(), 21);
+    assert!(
+        frames[0] != frames[20],
+        "the first and last frame are the same"
+    );
+    // Too many frames for a GIF: refused before anything is written.
+    let long = dir.join("long.gif");
+    // (5000 ms at 0.1× and 25 frames/s: 1250 frames.)
+    expect_input_error(
+        &["view", &s(run), "--gif", &s(&long), "--gif-speed", "0.1"],
+        &["--gif", "1250 frames"],
+    );
+    assert!(!long.exists());
+}
+
+#[test]
+fn the_trace_is_resampled_exactly_where_it_is_linear() {
+    // A made-up run folder whose angles are linear in time, sampled every
+    // 0.5 ms: the view's grid (0.3 ms here) must give the line back to the
+    // page's resolution (0.01 deg).
+    let (run, _) = forward_view();
+    let dir = scratch_dir("view-linear");
+    for f in ["spikes.csv", "run.json"] {
+        std::fs::copy(run.join(f), dir.join(f)).unwrap();
+    }
+    let mut trace = String::from("t_ms,alpha_deg,beta_deg,k_pro,k_ret,k_lev,k_dep\n");
+    for i in 0..=200 {
+        let t = 0.5 * i as f64;
+        trace.push_str(&format!(
+            "{t},{},{},25,429,900,800\n",
+            30.0 + 0.9 * t,
+            60.0 - 0.25 * t
+        ));
+    }
+    std::fs::write(dir.join("trace.csv"), trace).unwrap();
+    let window = stickleg::output::view::Window {
+        from_ms: Some(10.0),
+        to_ms: Some(90.0),
+        step_ms: 0.3,
+    };
+    let data = stickleg::output::view::data::read(&dir, window).unwrap();
+    assert_eq!(data.t0_ms, 10.0);
+    assert_eq!(data.samples, 267, "10 to 90 ms every 0.3 ms");
+    let alpha = data.values("alpha_deg").unwrap();
+    let beta = data.values("beta_deg").unwrap();
+    for (i, (a, b)) in alpha.iter().zip(&beta).enumerate() {
+        let t = 10.0 + 0.3 * i as f64;
+        assert!(
+            (a - (30.0 + 0.9 * t)).abs() <= 0.005 + 1e-9,
+            "alpha at {t} ms: {a}"
+        );
+        assert!(
+            (b - (60.0 - 0.25 * t)).abs() <= 0.005 + 1e-9,
+            "beta at {t} ms: {b}"
+        );
+    }
+    assert!(
+        data.values("C1.V").is_none(),
+        "an absent optional column is left out"
     );
 }

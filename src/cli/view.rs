@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use super::{print_stdout, CliError};
+use crate::output::view::gif::GifPace;
 use crate::output::view::{self, ViewError, Window};
 
 #[derive(Debug, clap::Args)]
@@ -21,7 +22,22 @@ pub struct ViewArgs {
     /// Sample interval of the page's traces [ms]; spike onsets keep 0.01 ms.
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub step_ms: f64,
+    /// Also write the leg's two views as an animated GIF (for slides) over
+    /// the same window, at most 600 frames.
+    #[arg(long)]
+    pub gif: Option<PathBuf>,
+    /// Frames per second of the GIF: 10, 20, 25 or 50 (a GIF times its
+    /// frames in 1/100 s, so other rates would not play at --gif-speed).
+    #[arg(long, default_value_t = 25)]
+    pub gif_fps: u32,
+    /// Simulated time per real time in the GIF (0.25: one 500 ms step
+    /// lasts 2 s).
+    #[arg(long, default_value_t = 0.25, allow_hyphen_values = true)]
+    pub gif_speed: f64,
 }
+
+/// Most frames a GIF may have (600 frames of 1160 × 370 px are some 10 MB).
+const MAX_GIF_FRAMES: f64 = 600.0;
 
 impl From<ViewError> for CliError {
     fn from(e: ViewError) -> Self {
@@ -53,8 +69,11 @@ fn window(args: &ViewArgs) -> Result<Window, CliError> {
 
 /// Writes the view of `run_dir` to `out` (atomically); returns its size [bytes].
 pub fn write_view(run_dir: &Path, out: &Path, window: Window) -> Result<usize, CliError> {
-    let data = view::data::read(run_dir, window)?;
-    let page = view::render(&data);
+    write_page(&view::data::read(run_dir, window)?, out)
+}
+
+fn write_page(data: &view::ViewData, out: &Path) -> Result<usize, CliError> {
+    let page = view::render(data);
     crate::output::write_file(out, page.as_bytes()).map_err(|e| {
         CliError::input(format!(
             "--out {}: cannot write the page: {e}",
@@ -66,14 +85,45 @@ pub fn write_view(run_dir: &Path, out: &Path, window: Window) -> Result<usize, C
 
 pub fn run(args: &ViewArgs) -> Result<(), CliError> {
     let window = window(args)?;
+    if ![10, 20, 25, 50].contains(&args.gif_fps) {
+        return Err(CliError::input(format!(
+            "--gif-fps: must be 10, 20, 25 or 50 (a GIF times frames in 1/100 s), got {}",
+            args.gif_fps
+        )));
+    }
+    let pace = GifPace {
+        fps: args.gif_fps,
+        speed: super::positive("--gif-speed", args.gif_speed)?,
+    };
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| args.run_dir.join("view.html"));
-    let bytes = write_view(&args.run_dir, &out, window)?;
-    print_stdout(&format!(
+    let data = view::data::read(&args.run_dir, window)?;
+    let span_ms = (data.samples - 1) as f64 * data.step_ms;
+    if args.gif.is_some() && span_ms / pace.frame_ms() > MAX_GIF_FRAMES {
+        return Err(CliError::input(format!(
+            "--gif: {span_ms} ms at --gif-speed {} and --gif-fps {} would be {:.0} frames, \
+             more than {MAX_GIF_FRAMES}; choose a shorter window with --from-ms/--to-ms",
+            pace.speed,
+            pace.fps,
+            span_ms / pace.frame_ms()
+        )));
+    }
+    let bytes = write_page(&data, &out)?;
+    let mut text = format!(
         "wrote {} ({:.0} kB, self-contained: open it in any browser, offline)\n",
         out.display(),
         bytes as f64 / 1000.0
-    ))
+    );
+    if let Some(path) = &args.gif {
+        let frames = view::gif::write(&data, path, pace).map_err(|e| {
+            CliError::input(format!(
+                "--gif {}: cannot write the GIF: {e}",
+                path.display()
+            ))
+        })?;
+        text.push_str(&format!("wrote {} ({frames} frames)\n", path.display()));
+    }
+    print_stdout(&text)
 }

@@ -47,6 +47,20 @@ impl Series {
     }
 }
 
+impl Series {
+    /// The values back, in the column's own unit.
+    pub fn decode(&self) -> Vec<f64> {
+        let mut acc = 0i64;
+        self.d
+            .iter()
+            .map(|step| {
+                acc += step;
+                acc as f64 / self.scale
+            })
+            .collect()
+    }
+}
+
 /// The fixed unit of each column, as its scale to integers.
 fn scale_of(column: &str) -> f64 {
     match column {
@@ -92,6 +106,13 @@ pub struct ViewData {
     pub spikes: std::collections::BTreeMap<String, Series>,
     pub commands: Vec<Command>,
     pub geometry: Geometry,
+}
+
+impl ViewData {
+    /// A drawn column's samples on the grid, if the trace had it.
+    pub fn values(&self, column: &str) -> Option<Vec<f64>> {
+        self.series.get(column).map(Series::decode)
+    }
 }
 
 /// The part of the run to show and how finely.

@@ -8,6 +8,7 @@
 //! time-aligned traces (motoneuron rasters, C1–C4, α, β).
 
 pub mod data;
+pub mod gif;
 
 use std::fmt::Display;
 
