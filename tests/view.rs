@@ -433,3 +433,37 @@ fn the_trace_is_resampled_exactly_where_it_is_linear() {
         "an absent optional column is left out"
     );
 }
+
+#[test]
+fn text_from_run_json_cannot_break_the_page() {
+    // A scenario name and description that would end the data block, open
+    // a script or be taken for a placeholder, if they were pasted in raw.
+    let (run, _) = forward_view();
+    let dir = scratch_dir("view-escape");
+    for f in ["trace.csv", "spikes.csv"] {
+        std::fs::copy(run.join(f), dir.join(f)).unwrap();
+    }
+    let mut record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    let hostile = "</script><script>console.log('injected')</script> {{data}} <!-- & \"";
+    record["scenario"]["file"]["name"] = hostile.into();
+    record["scenario"]["file"]["description"] = hostile.into();
+    std::fs::write(dir.join("run.json"), record.to_string()).unwrap();
+    let page = dir.join("view.html");
+    let out = stickleg(&["view", dir.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let l = load(
+        &file_url(&page, "#t=100"),
+        &["--dump-dom"],
+        &dir.join("profile"),
+    );
+    assert!(l.console.is_empty(), "console output: {:?}", l.console);
+    assert_eq!(
+        root_attribute(&l.stdout, "data-view").as_deref(),
+        Some("ready")
+    );
+}

@@ -52,9 +52,10 @@ fn escape_html(text: &str) -> String {
 /// The page for `data`.
 pub fn render(data: &ViewData) -> String {
     let json = serde_json::to_string(data).expect("view data serialise");
-    // Inside <script>, only "</" could end the element early; "<\/" is the
-    // same JSON string.
-    let json = json.replace("</", "<\\/").replace("<!--", "<\\!--");
+    // Inside <script>, "</script" or "<!--" in a string would end or
+    // change the element; `<` can only occur inside JSON strings, where
+    // \u003c is the same character.
+    let json = json.replace('<', "\\u003c");
     let title = if data.title.is_empty() {
         "stickleg run".to_string()
     } else {
