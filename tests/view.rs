@@ -149,6 +149,16 @@ fn forward_view() -> &'static (PathBuf, PathBuf) {
     })
 }
 
+/// A scratch folder holding `files` copied from the forward run's folder.
+fn folder_with(name: &str, files: &[&str]) -> PathBuf {
+    let (run, _) = forward_view();
+    let dir = scratch_dir(name);
+    for f in files {
+        std::fs::copy(run.join(f), dir.join(f)).unwrap();
+    }
+    dir
+}
+
 /// The `data-*` attribute `name` of the <html> element in dumped DOM text.
 fn root_attribute(dom: &str, name: &str) -> Option<String> {
     let root = &dom[dom.find("<html")?..];
@@ -280,19 +290,11 @@ fn a_bad_folder_exits_2_naming_what_is_missing() {
     let dir = scratch_dir("view-bad");
     let s = |p: &Path| p.to_str().unwrap().to_string();
     // No trace.csv.
-    let partial = dir.join("no-trace");
-    std::fs::create_dir_all(&partial).unwrap();
-    for f in ["spikes.csv", "run.json"] {
-        std::fs::copy(run.join(f), partial.join(f)).unwrap();
-    }
+    let partial = folder_with("view-no-trace", &["spikes.csv", "run.json"]);
     expect_input_error(&["view", &s(&partial)], &["trace.csv"]);
     assert!(!partial.join("view.html").exists(), "a page was written");
     // A trace without the angles.
-    let no_angles = dir.join("no-angles");
-    std::fs::create_dir_all(&no_angles).unwrap();
-    for f in ["spikes.csv", "run.json"] {
-        std::fs::copy(run.join(f), no_angles.join(f)).unwrap();
-    }
+    let no_angles = folder_with("view-no-angles", &["spikes.csv", "run.json"]);
     std::fs::write(
         no_angles.join("trace.csv"),
         "t_ms,k_pro,k_ret,k_lev,k_dep\n0,1,1,1,1\n1,1,1,1,1\n",
@@ -392,11 +394,7 @@ fn the_trace_is_resampled_exactly_where_it_is_linear() {
     // A made-up run folder whose angles are linear in time, sampled every
     // 0.5 ms: the view's grid (0.3 ms here) must give the line back to the
     // page's resolution (0.01 deg).
-    let (run, _) = forward_view();
-    let dir = scratch_dir("view-linear");
-    for f in ["spikes.csv", "run.json"] {
-        std::fs::copy(run.join(f), dir.join(f)).unwrap();
-    }
+    let dir = folder_with("view-linear", &["spikes.csv", "run.json"]);
     let mut trace = String::from("t_ms,alpha_deg,beta_deg,k_pro,k_ret,k_lev,k_dep\n");
     for i in 0..=200 {
         let t = 0.5 * i as f64;
@@ -439,10 +437,7 @@ fn text_from_run_json_cannot_break_the_page() {
     // A scenario name and description that would end the data block, open
     // a script or be taken for a placeholder, if they were pasted in raw.
     let (run, _) = forward_view();
-    let dir = scratch_dir("view-escape");
-    for f in ["trace.csv", "spikes.csv"] {
-        std::fs::copy(run.join(f), dir.join(f)).unwrap();
-    }
+    let dir = folder_with("view-escape", &["trace.csv", "spikes.csv"]);
     let mut record: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
     let hostile = "</script><script>console.log('injected')</script> {{data}} <!-- & \"";

@@ -205,31 +205,48 @@ fn top_view(area: &Area, g: &Geometry, alpha: f64, k: [f64; 4], on_ground: bool)
     muscle(area, (j.0, j.1 - g.pr_r_mm * mm), insertion, RED, k[0])?;
     muscle(area, (j.0, j.1 + g.pr_r_mm * mm), insertion, BLUE, k[1])?;
     let knee = along(j, u, femur);
-    rod(area, j, knee, 10.0)?;
-    let foot = along(knee, u, tibia);
+    limb(area, j, knee, along(knee, u, tibia), on_ground)?;
+    let muscles = [("protractor", k[0], RED), ("retractor", k[1], BLUE)];
+    let title = "top view: protraction ↔ retraction";
+    readout(
+        area,
+        (40.0, 400.0),
+        title,
+        &format!("α = {alpha:.1}°"),
+        muscles,
+    )
+}
+
+/// The femur as a rod from the joint to the knee, the tibia on to the foot,
+/// the joint, and the foot (filled on the ground).
+fn limb(
+    area: &Area,
+    joint: (f64, f64),
+    knee: (f64, f64),
+    foot: (f64, f64),
+    on_ground: bool,
+) -> Drawn {
+    rod(area, joint, knee, 10.0)?;
     area.draw(&Polygon::new(band(knee, foot, 3.0), GREY.filled()))
         .map_err(err)?;
-    dot(area, foot, 7, on_ground)?;
-    dot(area, j, 5, true)?;
-    label(
-        area,
-        "top view: protraction ↔ retraction",
-        (40.0, 18.0),
-        INK,
-    )?;
-    label(area, &format!("α = {alpha:.1}°"), (400.0, 60.0), INK)?;
-    label(
-        area,
-        &format!("protractor k = {:.0} mN/mm²", k[0]),
-        (400.0, 84.0),
-        RED,
-    )?;
-    label(
-        area,
-        &format!("retractor k = {:.0} mN/mm²", k[1]),
-        (400.0, 104.0),
-        BLUE,
-    )
+    dot(area, joint, 5, true)?;
+    dot(area, foot, 7, on_ground)
+}
+
+/// A view's title at `x.0`, and its angle and two moduli at `x.1`.
+fn readout(
+    area: &Area,
+    x: (f64, f64),
+    title: &str,
+    angle: &str,
+    muscles: [(&str, f64, RGBColor); 2],
+) -> Drawn {
+    label(area, title, (x.0, 18.0), INK)?;
+    label(area, angle, (x.1, 60.0), INK)?;
+    for ((name, k, color), y) in muscles.into_iter().zip([84.0, 104.0]) {
+        label(area, &format!("{name} k = {k:.0} mN/mm²"), (x.1, y), color)?;
+    }
+    Ok(())
 }
 
 /// As the page: β from the stretched joint, levator above, depressor
@@ -284,28 +301,14 @@ fn side_view(area: &Area, g: &Geometry, beta: f64, k: [f64; 4], on_ground: bool)
         k[3],
     )?;
     rod(area, body, b, 9.0)?;
-    rod(area, b, knee, 10.0)?;
-    area.draw(&Polygon::new(band(knee, foot, 3.0), GREY.filled()))
-        .map_err(err)?;
-    dot(area, b, 5, true)?;
-    dot(area, foot, 6, on_ground)?;
-    label(
+    limb(area, b, knee, foot, on_ground)?;
+    let muscles = [("levator", k[2], BLUE), ("depressor", k[3], RED)];
+    let title = "side view: levation ↔ depression";
+    readout(
         area,
-        "side view: levation ↔ depression",
-        (ox + 10.0, 18.0),
-        INK,
-    )?;
-    label(area, &format!("β = {beta:.1}°"), (ox + 360.0, 60.0), INK)?;
-    label(
-        area,
-        &format!("levator k = {:.0} mN/mm²", k[2]),
-        (ox + 360.0, 84.0),
-        BLUE,
-    )?;
-    label(
-        area,
-        &format!("depressor k = {:.0} mN/mm²", k[3]),
-        (ox + 360.0, 104.0),
-        RED,
+        (ox + 10.0, ox + 360.0),
+        title,
+        &format!("β = {beta:.1}°"),
+        muscles,
     )
 }
