@@ -113,6 +113,16 @@ fn screenshot(page: &Path, fragment: &str, dir: &Path, name: &str) -> (usize, Ve
     (info.width as usize, rgba)
 }
 
+/// Runs the binary, which must succeed.
+fn succeed(args: &[&str]) {
+    let out = stickleg(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// A forward run of 5 s and its view, made once for all tests here.
 fn forward_view() -> &'static (PathBuf, PathBuf) {
     static VIEW: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
@@ -120,7 +130,7 @@ fn forward_view() -> &'static (PathBuf, PathBuf) {
         let dir = scratch_dir("view-forward");
         let run = dir.join("run");
         let scenario = models().join("forward.json");
-        let out = stickleg(&[
+        succeed(&[
             "run",
             scenario.to_str().unwrap(),
             "--t-end-ms",
@@ -128,23 +138,13 @@ fn forward_view() -> &'static (PathBuf, PathBuf) {
             "--out",
             run.to_str().unwrap(),
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
         let page = dir.join("view.html");
-        let out = stickleg(&[
+        succeed(&[
             "view",
             run.to_str().unwrap(),
             "--out",
             page.to_str().unwrap(),
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
         (run, page)
     })
 }
@@ -175,6 +175,24 @@ fn clock_ms(dom: &str) -> f64 {
     value.split(' ').next().unwrap().parse().unwrap()
 }
 
+/// The page's DOM after a headless load of `page` at `fragment` (with
+/// `extra` flags), checked: no console output, and the page says it is ready.
+fn ready_dom(page: &Path, fragment: &str, extra: &[&str], dir: &Path) -> String {
+    let flags: Vec<&str> = extra.iter().copied().chain(["--dump-dom"]).collect();
+    let l = load(&file_url(page, fragment), &flags, &dir.join("profile-dom"));
+    assert!(
+        l.console.is_empty(),
+        "console output at {fragment}: {:?}",
+        l.console
+    );
+    assert_eq!(
+        root_attribute(&l.stdout, "data-view").as_deref(),
+        Some("ready")
+    );
+    assert_eq!(root_attribute(&l.stdout, "data-errors"), None);
+    l.stdout
+}
+
 #[test]
 fn the_harness_sees_a_page_error() {
     // The console check below is only worth something if it can fail.
@@ -196,35 +214,15 @@ fn the_harness_sees_a_page_error() {
 #[test]
 fn the_page_loads_without_console_output_and_reports_ready() {
     let (_, page) = forward_view();
-    let dir = scratch_dir("view-load");
-    let l = load(
-        &file_url(page, "#t=4450"),
-        &["--dump-dom"],
-        &dir.join("profile"),
-    );
-    assert!(l.console.is_empty(), "console output: {:?}", l.console);
-    assert_eq!(
-        root_attribute(&l.stdout, "data-view").as_deref(),
-        Some("ready")
-    );
-    assert_eq!(root_attribute(&l.stdout, "data-errors"), None);
-    // The fragment set the clock.
-    assert!(
-        l.stdout.contains("t = 4450.0 ms"),
-        "the clock does not show #t=4450"
-    );
+    let dom = ready_dom(page, "#t=4450", &[], &scratch_dir("view-load"));
+    assert_eq!(clock_ms(&dom), 4450.0, "the clock does not show #t=4450");
 }
 
 #[test]
 fn the_leg_moves_between_two_moments_and_a_moment_draws_the_same_twice() {
     let (_, page) = forward_view();
     let dir = scratch_dir("view-shots");
-    let dom = load(
-        &file_url(page, "#t=4200"),
-        &["--dump-dom"],
-        &dir.join("profile-dom"),
-    )
-    .stdout;
+    let dom = ready_dom(page, "#t=4200", &[], &dir);
     let rect: Vec<usize> = root_attribute(&dom, "data-leg-rect")
         .expect("the page reports where the leg is drawn")
         .split(',')
@@ -326,13 +324,13 @@ fn play_in_the_fragment_starts_the_animation() {
     // moved on from the fragment's moment and stayed inside the run.
     let (_, page) = forward_view();
     let dir = scratch_dir("view-play");
-    let l = load(
-        &file_url(page, "#t=4000&play&speed=0.5"),
-        &["--virtual-time-budget=500", "--dump-dom"],
-        &dir.join("profile"),
+    let dom = ready_dom(
+        page,
+        "#t=4000&play&speed=0.5",
+        &["--virtual-time-budget=500"],
+        &dir,
     );
-    assert!(l.console.is_empty(), "console output: {:?}", l.console);
-    let t = clock_ms(&l.stdout);
+    let t = clock_ms(&dom);
     assert!(
         t > 4000.0 && t <= 5000.0,
         "after play the clock shows {t} ms"
@@ -346,7 +344,7 @@ fn gif_has_one_frame_per_step_of_simulated_time_and_the_leg_moves() {
     let gif = dir.join("leg.gif");
     let s = |p: &Path| p.to_str().unwrap().to_string();
     // 4200–4400 ms at 0.25× and 25 frames/s: a frame every 10 ms, 21 frames.
-    let out = stickleg(&[
+    succeed(&[
         "view",
         &s(run),
         "--from-ms",
@@ -358,11 +356,6 @@ fn gif_has_one_frame_per_step_of_simulated_time_and_the_leg_moves() {
         "--gif",
         &s(&gif),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let mut options = gif::DecodeOptions::new();
     options.set_color_output(gif::ColorOutput::RGBA);
     let mut decoder = options
@@ -445,20 +438,6 @@ fn text_from_run_json_cannot_break_the_page() {
     record["scenario"]["file"]["description"] = hostile.into();
     std::fs::write(dir.join("run.json"), record.to_string()).unwrap();
     let page = dir.join("view.html");
-    let out = stickleg(&["view", dir.to_str().unwrap()]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let l = load(
-        &file_url(&page, "#t=100"),
-        &["--dump-dom"],
-        &dir.join("profile"),
-    );
-    assert!(l.console.is_empty(), "console output: {:?}", l.console);
-    assert_eq!(
-        root_attribute(&l.stdout, "data-view").as_deref(),
-        Some("ready")
-    );
+    succeed(&["view", dir.to_str().unwrap()]);
+    ready_dom(&page, "#t=100", &[], &dir);
 }
