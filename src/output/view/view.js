@@ -117,7 +117,8 @@
     return m ? Number(m[1]) : null;
   }
   function setPlaying(on) {
-    state.playing = on && state.t < T1;
+    if (on && state.t >= T1) state.t = T0; // play at the end starts over
+    state.playing = on;
     playButton.textContent = state.playing ? "pause" : "play";
     if (state.playing) {
       state.last = performance.now();
@@ -135,6 +136,9 @@
     else requestAnimationFrame(frame);
   }
   playButton.addEventListener("click", () => setPlaying(!state.playing));
+  // Space is the document's key (below); a focused button would otherwise
+  // also take it as a click when the key comes up, and toggle twice.
+  playButton.addEventListener("keyup", (e) => { if (e.key === " ") e.preventDefault(); });
   speedSelect.addEventListener("change", () => { state.speed = Number(speedSelect.value); });
   spanSelect.addEventListener("change", () => { state.span = Number(spanSelect.value); draw(); });
   scrub.addEventListener("input", () => { seek(Number(scrub.value)); });
@@ -321,7 +325,9 @@
   // ---- the traces -----------------------------------------------------
   function windowOf(t) {
     if (!(state.span > 0) || state.span >= T1 - T0) return [T0, T1];
-    const a = T0 + Math.floor((t - T0) / state.span) * state.span;
+    let a = T0 + Math.floor((t - T0) / state.span) * state.span;
+    // At the very end, stay on the last page rather than open an empty one.
+    if (a + 1e-9 >= T1 && a > T0) a -= state.span;
     return [a, a + state.span];
   }
   // A series from a to b as one min/max pair per pixel column.
