@@ -171,7 +171,12 @@ fn root_attribute(dom: &str, name: &str) -> Option<String> {
 /// The time the page's clock shows [ms], from dumped DOM text.
 fn clock_ms(dom: &str) -> f64 {
     let clock = &dom[dom.find("id=\"clock\">").expect("the page has a clock")..];
-    let value = clock.split("t = ").nth(1).expect("the clock shows a time");
+    shown_ms(clock)
+}
+
+/// The time in a clock text such as `t = 4450.0 ms · forward` [ms].
+fn shown_ms(text: &str) -> f64 {
+    let value = text.split("t = ").nth(1).expect("the clock shows a time");
     value.split(' ').next().unwrap().parse().unwrap()
 }
 
@@ -440,4 +445,164 @@ fn text_from_run_json_cannot_break_the_page() {
     let page = dir.join("view.html");
     succeed(&["view", dir.to_str().unwrap()]);
     ready_dom(&page, "#t=100", &[], &dir);
+}
+
+/// A headless Chromium with one page, driven over the DevTools protocol:
+/// key presses and script evaluation, as a user's browser would get them.
+struct DevTools {
+    child: std::process::Child,
+    socket: tungstenite::WebSocket<tungstenite::stream::MaybeTlsStream<std::net::TcpStream>>,
+    session: Option<String>,
+    next_id: u64,
+}
+
+impl DevTools {
+    fn open(url: &str, profile: &Path) -> DevTools {
+        use std::io::BufRead;
+        let mut child = Command::new(chromium())
+            .args(CHROMIUM_FLAGS)
+            .arg(format!("--user-data-dir={}", profile.display()))
+            .args([
+                "--remote-debugging-port=0",
+                "--window-size=1200,1200",
+                "about:blank",
+            ])
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("chromium starts");
+        let mut stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+        let mut line = String::new();
+        let ws = loop {
+            line.clear();
+            assert!(
+                stderr.read_line(&mut line).unwrap() > 0,
+                "chromium gave no DevTools address"
+            );
+            if let Some((_, url)) = line.split_once("DevTools listening on ") {
+                break url.trim().to_string();
+            }
+        };
+        // Keep draining stderr, or Chromium blocks once the pipe is full.
+        std::thread::spawn(move || for _ in stderr.lines() {});
+        let (socket, _) = tungstenite::connect(ws.as_str()).expect("DevTools connection");
+        let mut d = DevTools {
+            child,
+            socket,
+            session: None,
+            next_id: 0,
+        };
+        let target = d.call("Target.createTarget", serde_json::json!({ "url": url }));
+        let attach = serde_json::json!({ "targetId": target["targetId"], "flatten": true });
+        let session = d.call("Target.attachToTarget", attach)["sessionId"].clone();
+        d.session = Some(session.as_str().unwrap().to_string());
+        d.until("the page to be ready", |d| {
+            d.eval("document.documentElement.dataset.view") == "ready"
+        });
+        d
+    }
+
+    fn call(&mut self, method: &str, params: serde_json::Value) -> serde_json::Value {
+        self.next_id += 1;
+        let mut message =
+            serde_json::json!({ "id": self.next_id, "method": method, "params": params });
+        if let Some(s) = &self.session {
+            message["sessionId"] = s.clone().into();
+        }
+        self.socket.send(message.to_string().into()).unwrap();
+        loop {
+            let text = self.socket.read().unwrap().into_text().unwrap();
+            let reply: serde_json::Value = serde_json::from_str(&text).unwrap();
+            if reply["id"] == self.next_id {
+                assert!(reply.get("error").is_none(), "{method}: {reply}");
+                return reply["result"].clone();
+            }
+        }
+    }
+
+    fn eval(&mut self, expression: &str) -> serde_json::Value {
+        let params = serde_json::json!({ "expression": expression, "returnByValue": true });
+        self.call("Runtime.evaluate", params)["result"]["value"].clone()
+    }
+
+    /// Presses and releases `key` (a DOM key name) with its key code.
+    fn key(&mut self, key: &str, code: u32, shift: bool) {
+        for kind in ["keyDown", "keyUp"] {
+            let text = if key == " " && kind == "keyDown" {
+                " "
+            } else {
+                ""
+            };
+            let event = serde_json::json!({
+                "type": kind, "key": key, "windowsVirtualKeyCode": code,
+                "modifiers": if shift { 8 } else { 0 }, "text": text,
+            });
+            self.call("Input.dispatchKeyEvent", event);
+        }
+    }
+
+    /// (the clock's time [ms], the address's fragment).
+    fn clock(&mut self) -> (f64, String) {
+        let text = self.eval("document.getElementById('clock').textContent");
+        let hash = self.eval("location.hash");
+        (
+            shown_ms(text.as_str().unwrap()),
+            hash.as_str().unwrap().into(),
+        )
+    }
+
+    /// Waits up to 10 s for `done`.
+    fn until(&mut self, what: &str, mut done: impl FnMut(&mut DevTools) -> bool) {
+        let start = std::time::Instant::now();
+        while !done(self) {
+            assert!(start.elapsed().as_secs() < 10, "waited 10 s for {what}");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+    }
+}
+
+impl Drop for DevTools {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+#[test]
+fn keys_scrub_bar_and_address_move_the_clock() {
+    let (_, page) = forward_view();
+    let dir = scratch_dir("view-keys");
+    let mut b = DevTools::open(&file_url(page, "#t=4450"), &dir.join("profile"));
+    assert_eq!(b.clock(), (4450.0, "#t=4450".into()));
+    let steps: [(&str, u32, bool, f64); 5] = [
+        ("ArrowRight", 39, false, 4460.0),
+        ("ArrowRight", 39, true, 4560.0),
+        ("ArrowLeft", 37, false, 4550.0),
+        ("Home", 36, false, 0.0),
+        ("End", 35, false, 5000.0),
+    ];
+    for (key, code, shift, want) in steps {
+        b.key(key, code, shift);
+        assert_eq!(b.clock(), (want, format!("#t={want:.1}")), "after {key}");
+    }
+    // Another time typed into the address.
+    b.eval("location.hash = '#t=1234.5'");
+    b.until("the clock to follow the address", |b| b.clock().0 == 1234.5);
+    // The scrub bar.
+    b.eval("const s = document.getElementById('scrub'); s.value = '3000'; s.dispatchEvent(new Event('input')); s.dispatchEvent(new Event('change'));");
+    assert_eq!(b.clock(), (3000.0, "#t=3000.0".into()));
+    // Space plays, space pauses; the address then holds the paused time.
+    b.key(" ", 32, false);
+    assert_eq!(
+        b.eval("document.getElementById('play').textContent"),
+        "pause"
+    );
+    b.until("the clock to move", |b| b.clock().0 > 3050.0);
+    b.key(" ", 32, false);
+    assert_eq!(
+        b.eval("document.getElementById('play').textContent"),
+        "play"
+    );
+    let (t, hash) = b.clock();
+    assert_eq!(hash, format!("#t={t:.1}"));
+    assert!(b.eval("document.documentElement.dataset.errors").is_null());
 }
