@@ -11,8 +11,10 @@ use std::sync::OnceLock;
 use common::{expect_input_error, models, scratch_dir, stickleg};
 
 /// The flags of every browser start: no sandbox (CI runs as root), no GPU,
-/// nothing that reaches the network, a fresh profile each time.
-const CHROMIUM_FLAGS: [&str; 9] = [
+/// nothing that reaches the network, a fresh profile each time, and no
+/// reliance on a large /dev/shm (containers often have 64 MB).
+const CHROMIUM_FLAGS: [&str; 10] = [
+    "--disable-dev-shm-usage",
     "--headless",
     "--no-sandbox",
     "--disable-gpu",
