@@ -151,6 +151,12 @@ fn forward_view() -> &'static (PathBuf, PathBuf) {
     })
 }
 
+/// The forward run's run.json.
+fn forward_record() -> serde_json::Value {
+    let (run, _) = forward_view();
+    serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap()
+}
+
 /// A scratch folder holding `files` copied from the forward run's folder.
 fn folder_with(name: &str, files: &[&str]) -> PathBuf {
     let (run, _) = forward_view();
@@ -223,6 +229,13 @@ fn the_page_loads_without_console_output_and_reports_ready() {
     let (_, page) = forward_view();
     let dom = ready_dom(page, "#t=4450", &[], &scratch_dir("view-load"));
     assert_eq!(clock_ms(&dom), 4450.0, "the clock does not show #t=4450");
+    // The page names the trace it shows by the sha256 run.json records.
+    let record = forward_record();
+    let sha = record["files"]["trace.csv"]["sha256"].as_str().unwrap();
+    assert!(
+        dom.contains(&format!("<code id=\"sha\">{sha}</code>")),
+        "no sha256 {sha}"
+    );
 }
 
 #[test]
@@ -436,10 +449,8 @@ fn the_trace_is_resampled_exactly_where_it_is_linear() {
 fn text_from_run_json_cannot_break_the_page() {
     // A scenario name and description that would end the data block, open
     // a script or be taken for a placeholder, if they were pasted in raw.
-    let (run, _) = forward_view();
     let dir = folder_with("view-escape", &["trace.csv", "spikes.csv"]);
-    let mut record: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    let mut record = forward_record();
     let hostile = "</script><script>console.log('injected')</script> {{data}} <!-- & \"";
     record["scenario"]["file"]["name"] = hostile.into();
     record["scenario"]["file"]["description"] = hostile.into();

@@ -106,6 +106,9 @@ pub struct ViewData {
     pub spikes: std::collections::BTreeMap<String, Series>,
     pub commands: Vec<Command>,
     pub geometry: Geometry,
+    /// The sha256 of the trace.csv shown, as run.json records it (empty if
+    /// it does not), so that a page names the run it was made from.
+    pub trace_sha256: String,
 }
 
 impl ViewData {
@@ -193,6 +196,7 @@ pub fn read(dir: &Path, window: Window) -> Result<ViewData, ViewError> {
         spikes,
         commands: run.commands,
         geometry: run.geometry,
+        trace_sha256: run.trace_sha256,
     })
 }
 
@@ -202,6 +206,7 @@ struct RunFacts {
     description: String,
     commands: Vec<Command>,
     geometry: Geometry,
+    trace_sha256: String,
 }
 
 impl RunFacts {
@@ -269,7 +274,13 @@ impl RunFacts {
                 }
             })
             .collect::<Result<_, _>>()?;
+        let trace_sha256 = record
+            .pointer("/files/trace.csv/sha256")
+            .and_then(Value::as_str)
+            .unwrap_or("")
+            .to_string();
         Ok(RunFacts {
+            trace_sha256,
             title: text("name"),
             description: text("description"),
             commands,

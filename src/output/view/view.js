@@ -103,6 +103,7 @@
   const scrub = document.getElementById("scrub");
   const clock = document.getElementById("clock");
   document.getElementById("step").textContent = String(DT);
+  document.getElementById("sha").textContent = D.trace_sha256 || "(not recorded)";
   scrub.min = String(T0);
   scrub.max = String(T1);
   scrub.step = String(DT / 2);
