@@ -698,7 +698,7 @@ fn replicate_writes_figures_and_a_complete_report() {
             "views/{run}.html"
         );
         assert!(
-            report.contains(&format!("](views/{run}.html)")),
+            report.contains(&format!("](views/{run}.html")),
             "REPORT.md does not link views/{run}.html"
         );
     }

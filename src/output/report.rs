@@ -23,7 +23,7 @@ pub struct Report<'a> {
     pub runs: Vec<ReportRun<'a>>,
     /// (file stem, caption) of each figure.
     pub figures: &'a [(String, String)],
-    /// (file, caption) of each scenario's animated view.
+    /// (link, caption) of each scenario's animated view.
     pub views: &'a [(String, String)],
     pub model_label: &'a str,
     pub model_sha256: &'a str,

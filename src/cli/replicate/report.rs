@@ -11,7 +11,7 @@ pub(super) struct Pages<'a> {
     pub sensitivity: Option<String>,
 }
 
-/// One `stickleg view` page per scenario, as views/NAME.html: (file,
+/// One `stickleg view` page per scenario, as views/NAME.html: (link,
 /// caption) of each.
 pub(super) fn write_views(
     job: &Job,
@@ -25,14 +25,20 @@ pub(super) fn write_views(
     };
     runs.iter()
         .map(|r| {
-            let file = format!("views/{}.html", r.name);
             let bytes = super::super::view::write_view(
                 &job.out.join(r.name),
                 &dir.join(format!("{}.html", r.name)),
                 whole,
             )?;
-            let caption = format!("{} ({}, {:.0} kB)", r.name, r.what, bytes as f64 / 1000.0);
-            Ok((file, caption))
+            let mut link = format!("views/{}.html", r.name);
+            let mut caption = format!("{} ({}, {:.0} kB)", r.name, r.what, bytes as f64 / 1000.0);
+            // A switch scenario's link opens just before its command.
+            if let Some(c) = r.scenario.file.commands.iter().find(|c| c.t_ms > 0.0) {
+                let at = (c.t_ms - 100.0).max(0.0);
+                link.push_str(&format!("#t={at:.0}"));
+                caption.push_str(&format!(", opens at {at:.0} ms, 100 ms before the command"));
+            }
+            Ok((link, caption))
         })
         .collect()
 }
