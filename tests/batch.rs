@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-use common::{bin, expect_input_error, models, scratch_dir, stickleg};
+use common::{bin, expect_input_error, models, scratch_dir, stickleg, succeed};
 use stickleg::sim::studies::batch::{self, BatchSpec, Design, Vary};
 
 fn vary(path: &str, values: Option<Vec<f64>>, range: Option<(f64, f64)>) -> Vary {
@@ -205,12 +205,7 @@ fn two_shards_merged_equal_the_unsharded_batch_row_for_row() {
     ]);
     assert_eq!(twice.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&twice.stderr).contains("more than one folder"));
-    let merged = stickleg(&["batch", "merge", &d("s1"), &d("s2"), "--out", &d("merged")]);
-    assert!(
-        merged.status.success(),
-        "{}",
-        String::from_utf8_lossy(&merged.stderr)
-    );
+    succeed(&["batch", "merge", &d("s1"), &d("s2"), "--out", &d("merged")]);
     let read = |n: &str| std::fs::read_to_string(dir.join(n).join("results.csv")).unwrap();
     // The kept runs (written by `stickleg run`'s code) and the shards' (in
     // memory) give the same table.
@@ -378,7 +373,7 @@ fn sensitivity_moves_every_uncertain_parameter_and_re_measures_the_targets() {
 
     let dir = scratch_dir("sensitivity");
     let out = dir.join("out");
-    let run = stickleg(&[
+    succeed(&[
         "sensitivity",
         "--only",
         "gapp3",
@@ -390,11 +385,6 @@ fn sensitivity_moves_every_uncertain_parameter_and_re_measures_the_targets() {
         models().to_str().unwrap(),
         "--quiet",
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
     let csv = std::fs::read_to_string(out.join("sensitivity.csv")).unwrap();
     let rows: Vec<Vec<&str>> = csv
         .lines()

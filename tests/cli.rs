@@ -4,17 +4,12 @@ mod common;
 
 use std::path::PathBuf;
 
-use common::{scratch, stickleg};
+use common::{scratch, stickleg, succeed};
 
 #[test]
 fn sweep_writes_four_csv_files_and_a_table() {
     let dir = scratch("sweep");
-    let out = stickleg(&["sweep", "--out", dir.to_str().unwrap()]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = succeed(&["sweep", "--out", dir.to_str().unwrap()]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     for (name, t_sw) in [
         ("pr_stance", 375.0),
@@ -119,12 +114,7 @@ fn bad_model_file_exits_2_naming_the_json_path() {
 
 #[test]
 fn describe_lists_the_48_states_then_the_derived_constants() {
-    let out = stickleg(&["describe"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = succeed(&["describe"]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     let states: Vec<&str> = stdout.lines().take_while(|l| !l.is_empty()).collect();
     assert_eq!(states.len(), 48);
@@ -209,7 +199,7 @@ fn kisao_param(run: &serde_json::Value, id: &str) -> serde_json::Value {
 fn run_writes_trace_spikes_and_run_json() {
     let dir = scratch("run");
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
-    let out = stickleg(&[
+    succeed(&[
         "run",
         scenario,
         "--out",
@@ -217,11 +207,6 @@ fn run_writes_trace_spikes_and_run_json() {
         "--t-end-ms",
         "300",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let trace = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
     assert_eq!(trace.lines().next(), Some("# format stickleg-trace/1"));
     let header: Vec<&str> = trace.lines().nth(1).unwrap().split(',').collect();
@@ -263,7 +248,7 @@ fn run_writes_trace_spikes_and_run_json() {
     assert_eq!(run["solver"]["nonlinear_solver"]["kind"], "fixed_point");
 
     // Another setup is named as such.
-    let out = stickleg(&[
+    succeed(&[
         "run",
         scenario,
         "--out",
@@ -277,11 +262,6 @@ fn run_writes_trace_spikes_and_run_json() {
         "--atol",
         "1e-7",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
     assert_eq!(run["kisao"]["method"]["kisao_id"], "KISAO:0000288");
@@ -380,7 +360,7 @@ fn bad_scenarios_exit_2_naming_the_place() {
 fn convergence_and_bench_commands_run() {
     let dir = scratch("convergence");
     let fw = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
-    let out = stickleg(&[
+    succeed(&[
         "convergence",
         fw,
         "--out",
@@ -388,11 +368,6 @@ fn convergence_and_bench_commands_run() {
         "--t-end-ms",
         "200",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let csv = std::fs::read_to_string(dir.join("convergence.csv")).unwrap();
     let rows: Vec<Vec<&str>> = csv
         .lines()
@@ -411,7 +386,7 @@ fn convergence_and_bench_commands_run() {
     }
     assert_eq!(rows[30][0], "reference");
     assert_eq!(dt[30], 0.0);
-    let bench = stickleg(&[
+    let bench = succeed(&[
         "bench",
         fw,
         "--t-end-ms",
@@ -420,11 +395,6 @@ fn convergence_and_bench_commands_run() {
         "1",
         "--no-output",
     ]);
-    assert!(
-        bench.status.success(),
-        "{}",
-        String::from_utf8_lossy(&bench.stderr)
-    );
     let text = String::from_utf8_lossy(&bench.stdout);
     for needle in [
         "wall time",
@@ -465,12 +435,7 @@ fn short_run(name: &str, extra: &[&str]) -> (PathBuf, PathBuf) {
 fn compare_passes_a_file_against_itself_and_fails_a_perturbed_copy() {
     let (trace, spikes) = short_run("compare", &[]);
     let t = trace.to_str().unwrap();
-    let out = stickleg(&["compare", t, t]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = succeed(&["compare", t, t]);
     let table = String::from_utf8_lossy(&out.stdout);
     assert!(
         table.contains("alpha_deg") && table.contains("MN_dep.V") && !table.contains("FAIL"),
@@ -913,7 +878,7 @@ fn compare_cannot_be_passed_by_a_broken_file() {
 fn the_state_at_t_end_is_written_even_off_the_output_grid() {
     let dir = scratch("tend");
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
-    let out = stickleg(&[
+    succeed(&[
         "run",
         scenario,
         "--out",
@@ -924,11 +889,6 @@ fn the_state_at_t_end_is_written_even_off_the_output_grid() {
         "3",
         "--no-metrics",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let trace = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
     let times: Vec<&str> = trace
         .lines()
@@ -1035,7 +995,7 @@ fn runaway_work_is_refused_before_it_starts() {
         "--max-rows",
     );
     // Raised limits are honoured.
-    let ok = stickleg(&[
+    succeed(&[
         "run",
         scenario,
         "--out",
@@ -1048,11 +1008,6 @@ fn runaway_work_is_refused_before_it_starts() {
         "41",
         "--no-metrics",
     ]);
-    assert!(
-        ok.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ok.stderr)
-    );
     expect_input_error(
         &[
             "run",
@@ -1079,7 +1034,7 @@ fn runaway_work_is_refused_before_it_starts() {
 fn a_run_too_short_for_the_metrics_says_so_instead_of_printing_nan() {
     let dir = scratch("short");
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
-    let out = stickleg(&[
+    let out = succeed(&[
         "run",
         scenario,
         "--out",
@@ -1087,11 +1042,6 @@ fn a_run_too_short_for_the_metrics_says_so_instead_of_printing_nan() {
         "--t-end-ms",
         "300",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     assert!(String::from_utf8_lossy(&out.stderr).contains("not judged"));
     assert!(!String::from_utf8_lossy(&out.stdout).contains("NaN"));
     let json = std::fs::read_to_string(dir.join("run.json")).unwrap();

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-use common::{expect_input_error, models, scratch_dir, stickleg};
+use common::{expect_input_error, models, scratch_dir, succeed};
 
 /// The flags of every browser start: no sandbox (CI runs as root), no GPU,
 /// nothing that reaches the network, a fresh profile each time, and no
@@ -113,16 +113,6 @@ fn screenshot(page: &Path, fragment: &str, dir: &Path, name: &str) -> (usize, Ve
         other => panic!("unexpected PNG colour type {other:?}"),
     };
     (info.width as usize, rgba)
-}
-
-/// Runs the binary, which must succeed.
-fn succeed(args: &[&str]) {
-    let out = stickleg(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 /// A forward run of 5 s and its view, made once for all tests here.

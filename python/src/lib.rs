@@ -62,6 +62,21 @@ impl Model {
     }
 
     /// The switched inputs' levels (in the network's order) and the moduli.
+    /// The checked arguments of `rhs` and `jacobian`: the state, the
+    /// switched inputs' levels and the moduli.
+    fn point(
+        &self,
+        t_ms: f64,
+        y: &Bound<'_, PyAny>,
+        inputs: &Bound<'_, PyDict>,
+    ) -> PyResult<(Vec<f64>, Vec<f64>, Moduli)> {
+        finite_time(t_ms)?;
+        let y = vector(y)?;
+        self.state(&y)?;
+        let (levels, k) = self.inputs(inputs)?;
+        Ok((y, levels, k))
+    }
+
     fn inputs(&self, inputs: &Bound<'_, PyDict>) -> PyResult<(Vec<f64>, Moduli)> {
         let net = &self.leg.network;
         let mut given: BTreeMap<String, f64> = BTreeMap::new();
@@ -263,10 +278,8 @@ impl Model {
         y: &Bound<'py, PyAny>,
         inputs: &Bound<'py, PyDict>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        finite_time(t_ms)?;
-        let y = vector(y)?;
-        let y = self.state(&y)?;
-        let (levels, k) = self.inputs(inputs)?;
+        let (y, levels, k) = self.point(t_ms, y, inputs)?;
+        let y = y.as_slice();
         let mut dy = vec![0.0; y.len()];
         self.leg.rhs(y, &levels, &k, &mut dy);
         Ok(dy.into_pyarray(py))
@@ -280,10 +293,8 @@ impl Model {
         y: &Bound<'py, PyAny>,
         inputs: &Bound<'py, PyDict>,
     ) -> PyResult<JacobianArrays<'py>> {
-        finite_time(t_ms)?;
-        let y = vector(y)?;
-        let y = self.state(&y)?;
-        let (levels, k) = self.inputs(inputs)?;
+        let (y, levels, k) = self.point(t_ms, y, inputs)?;
+        let y = y.as_slice();
         let mut values = vec![0.0; self.layout.nnz()];
         self.leg.jacobian(&self.layout, y, &levels, &k, &mut values);
         let p = self.layout.pattern();

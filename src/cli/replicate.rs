@@ -4,6 +4,8 @@
 //! target checked.
 
 use std::path::{Path, PathBuf};
+
+use crate::output::figures::Chart as _;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;

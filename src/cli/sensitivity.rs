@@ -6,6 +6,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use crate::output::figures::Chart as _;
+
 use serde_json::Value;
 
 use super::batch::{BatchArgs, Loaded};

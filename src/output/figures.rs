@@ -89,6 +89,14 @@ pub(crate) trait Chart {
     fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>)
         -> Result<(), FigureError>;
 
+    /// Writes `<dir>/<name>.svg` and `.png` (see [`render_chart`]).
+    fn render(&self, dir: &Path) -> Result<Vec<PathBuf>, FigureError>
+    where
+        Self: Sized,
+    {
+        render_chart(self, dir)
+    }
+
     fn fail(&self, e: impl std::fmt::Display) -> FigureError {
         FigureError::Draw {
             figure: self.name().to_string(),
@@ -148,31 +156,7 @@ impl Chart for Figure {
         &self,
         root: &DrawingArea<DB, Shift>,
     ) -> Result<(), FigureError> {
-        self.draw(root)
-    }
-}
-
-impl Figure {
-    fn height(&self) -> u32 {
-        let rows = self.panels.len().div_ceil(self.columns.max(1)) as u32;
-        40 + rows * self.panel_height
-    }
-
-    /// Writes `<dir>/<name>.svg` and `<dir>/<name>.png`, each under a
-    /// temporary name first, and returns their paths.
-    pub fn render(&self, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
-        render_chart(self, dir)
-    }
-
-    pub(crate) fn error(&self, e: impl std::fmt::Display) -> FigureError {
-        FigureError::Draw {
-            figure: self.name.clone(),
-            message: e.to_string(),
-        }
-    }
-
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
-        root.fill(&WHITE).map_err(|e| self.error(e))?;
+        root.fill(&WHITE).map_err(|e| self.fail(e))?;
         let (title_area, body) = root.split_vertically(40);
         title_area
             .draw_text(
@@ -183,13 +167,20 @@ impl Figure {
                     .color(&BLACK),
                 (12, 10),
             )
-            .map_err(|e| self.error(e))?;
+            .map_err(|e| self.fail(e))?;
         let rows = self.panels.len().div_ceil(self.columns.max(1));
         let cells = body.split_evenly((rows, self.columns.max(1)));
         for (panel, area) in self.panels.iter().zip(cells.iter()) {
             self.draw_panel(panel, area)?;
         }
         Ok(())
+    }
+}
+
+impl Figure {
+    fn height(&self) -> u32 {
+        let rows = self.panels.len().div_ceil(self.columns.max(1)) as u32;
+        40 + rows * self.panel_height
     }
 
     /// The panel's time range and its value range (given, or the data's
@@ -200,7 +191,7 @@ impl Figure {
             (a.min(t), b.max(t))
         });
         if !t0.is_finite() || t1 <= t0 {
-            return Err(self.error(format!("panel `{}` has no data", p.title)));
+            return Err(self.fail(format!("panel `{}` has no data", p.title)));
         }
         let y = p.y_range.unwrap_or_else(|| {
             let (lo, hi) = p
@@ -231,7 +222,7 @@ impl Figure {
             .x_label_area_size(30)
             .y_label_area_size(64)
             .build_cartesian_2d(t0..t1, y0..y1)
-            .map_err(|e| self.error(e))?;
+            .map_err(|e| self.fail(e))?;
         chart
             .configure_mesh()
             .disable_mesh()
@@ -244,7 +235,7 @@ impl Figure {
             .label_style((FAMILY, 12))
             .axis_desc_style((FAMILY, 12))
             .draw()
-            .map_err(|e| self.error(e))?;
+            .map_err(|e| self.fail(e))?;
         // Boxes, command marks and levels under the curves.
         let mut shapes: Vec<(Vec<(f64, f64)>, ShapeKind)> = Vec::new();
         for &(a, b) in &p.boxes {
@@ -262,7 +253,7 @@ impl Figure {
                     let area = Rectangle::new([points[0], points[1]], BOX.filled());
                     chart
                         .draw_series(std::iter::once(area))
-                        .map_err(|e| self.error(e))?;
+                        .map_err(|e| self.fail(e))?;
                     continue;
                 }
                 ShapeKind::Mark => BLACK,
@@ -270,13 +261,13 @@ impl Figure {
             };
             chart
                 .draw_series(DashedLineSeries::new(points, 6, 4, colour.stroke_width(1)))
-                .map_err(|e| self.error(e))?;
+                .map_err(|e| self.fail(e))?;
         }
         for s in &p.series {
             let points = s.t.iter().copied().zip(s.y.iter().copied());
             let drawn = chart
                 .draw_series(LineSeries::new(points, s.colour.stroke_width(1)))
-                .map_err(|e| self.error(e))?;
+                .map_err(|e| self.fail(e))?;
             if p.series.len() > 1 {
                 let colour = s.colour;
                 drawn.label(&s.label).legend(move |(x, y)| {
@@ -292,7 +283,7 @@ impl Figure {
                 .border_style(RGBColor(180, 180, 180))
                 .label_font((FAMILY, 11))
                 .draw()
-                .map_err(|e| self.error(e))?;
+                .map_err(|e| self.fail(e))?;
         }
         Ok(())
     }

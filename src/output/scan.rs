@@ -1,11 +1,9 @@
 //! Figures of a parameter scan (a batch's results.csv): a line over one
 //! varied parameter, a heat map over two.
 
-use std::path::{Path, PathBuf};
-
 use plotters::prelude::*;
 
-use super::figures::{render_chart, Chart, Figure, FigureError, Panel, Series, FAMILY};
+use super::figures::{Chart, Figure, FigureError, Panel, Series, FAMILY};
 
 /// A metric over one varied parameter: one line, points in x order.
 pub fn line(
@@ -89,20 +87,6 @@ impl Chart for HeatMap {
         &self,
         root: &DrawingArea<DB, plotters::coord::Shift>,
     ) -> Result<(), FigureError> {
-        self.draw(root)
-    }
-}
-
-impl HeatMap {
-    /// Writes `<dir>/<name>.svg` and `.png`.
-    pub fn render(&self, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
-        render_chart(self, dir)
-    }
-
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, plotters::coord::Shift>,
-    ) -> Result<(), FigureError> {
         let xs = unique(self.cells.iter().map(|c| c.0));
         let ys = unique(self.cells.iter().map(|c| c.1));
         let zs: Vec<f64> = self
@@ -176,7 +160,9 @@ impl HeatMap {
         }
         self.draw_bar(&bar, lo, hi)
     }
+}
 
+impl HeatMap {
     /// The colour bar with the z range.
     fn draw_bar<DB: DrawingBackend>(
         &self,
@@ -224,20 +210,6 @@ impl Chart for Tornado {
     }
 
     fn draw_on<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, plotters::coord::Shift>,
-    ) -> Result<(), FigureError> {
-        self.draw(root)
-    }
-}
-
-impl Tornado {
-    /// Writes `<dir>/<name>.svg` and `.png`.
-    pub fn render(&self, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
-        render_chart(self, dir)
-    }
-
-    fn draw<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, plotters::coord::Shift>,
     ) -> Result<(), FigureError> {
@@ -297,3 +269,5 @@ impl Tornado {
         Ok(())
     }
 }
+
+impl Tornado {}

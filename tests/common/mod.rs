@@ -14,6 +14,17 @@ pub fn stickleg(args: &[&str]) -> Output {
     bin().args(args).output().expect("binary runs")
 }
 
+/// Runs the binary with `args`, which must succeed, and returns its output.
+pub fn succeed(args: &[&str]) -> Output {
+    let out = stickleg(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// A fresh path under the temporary folder (removed if it existed, not
 /// created), unique to this test process and `name`.
 pub fn scratch(name: &str) -> PathBuf {

@@ -30,16 +30,7 @@ pub(super) fn settings(
 /// The run in memory (no files), measured as `stickleg run` measures it
 /// (targets only when a complete step was measured, as run.json).
 pub(super) fn measure(scenario: &Scenario, settings: &crate::cli::run::RunSettings) -> Measured {
-    let config = RunConfig {
-        dt: settings.dt,
-        onsets: settings.onsets,
-        ..RunConfig::new(
-            settings.t_end,
-            settings.options.clone(),
-            settings.partition.clone(),
-        )
-    };
-    let rec = switching::record_run(scenario, &config).map_err(|e| e.to_string())?;
+    let rec = switching::record_run(scenario, &settings.config()).map_err(|e| e.to_string())?;
     let m = crate::cli::run::measure(scenario, &rec, settings);
     let targets = if m.judged { &m.targets[..] } else { &[] };
     Ok((as_json(&m.metrics), as_json(&targets), as_json(&m.switches)))

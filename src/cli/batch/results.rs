@@ -5,6 +5,8 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
+use crate::output::figures::Chart as _;
+
 use serde_json::{json, Value};
 
 use super::Loaded;

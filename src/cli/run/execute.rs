@@ -15,7 +15,7 @@ use crate::cli::CliError;
 use crate::cvode;
 use crate::model::{self, Scenario};
 use crate::output::{self, trace::SpikeWriter, trace::TraceWriter};
-use crate::sim::closed_loop::{PartitionOptions, RunConfig, MOTONEURONS};
+use crate::sim::closed_loop::{PartitionOptions, MOTONEURONS};
 use crate::sim::metrics;
 use crate::sim::switching::{self, Recorded};
 use crate::system::leg::{Leg, Moduli};
@@ -90,16 +90,7 @@ fn integrate(
         .with_context(|| format!("creating {}", trace_path.display()))?;
     let mut spikes = SpikeWriter::create(&out.join("spikes.csv"))
         .with_context(|| format!("creating {}", spikes_path.display()))?;
-    let config = RunConfig {
-        dt: settings.dt,
-        onsets: settings.onsets,
-        keep_events: settings.metrics,
-        ..RunConfig::new(
-            settings.t_end,
-            settings.options.clone(),
-            settings.partition.clone(),
-        )
-    };
+    let config = settings.config();
     // An I/O error (a full disk) names the file it hit.
     let named = |path: &Path| {
         let path = path.display().to_string();

@@ -278,6 +278,23 @@ pub struct RunSettings {
     pub metrics: bool,
 }
 
+impl RunSettings {
+    /// The closed-loop configuration these settings ask for (events kept
+    /// for the metrics when they are computed).
+    pub fn config(&self) -> crate::sim::closed_loop::RunConfig {
+        crate::sim::closed_loop::RunConfig {
+            dt: self.dt,
+            onsets: self.onsets,
+            keep_events: self.metrics,
+            ..crate::sim::closed_loop::RunConfig::new(
+                self.t_end,
+                self.options.clone(),
+                self.partition.clone(),
+            )
+        }
+    }
+}
+
 /// A finished run, typed: the target rows, the printed summary and what the
 /// replication report needs (run.json holds all of it and more).
 pub struct RunDone {

@@ -20,7 +20,7 @@ use crate::output::table::{SpikeTable, TraceReader};
 pub const REQUIRED: [&str; 6] = ["alpha_deg", "beta_deg", "k_pro", "k_ret", "k_lev", "k_dep"];
 /// Columns drawn when present (a model without the paper's CPG cells still
 /// has a leg to show).
-pub const OPTIONAL: [&str; 5] = ["C1.V", "C2.V", "C3.V", "C4.V", "trigger"];
+pub const OPTIONAL: [&str; 4] = ["C1.V", "C2.V", "C3.V", "C4.V"];
 /// The motoneurons whose onsets are drawn as rasters, in spikes.csv's names.
 pub const MOTONEURONS: [&str; 4] = ["MN_pro", "MN_ret", "MN_lev", "MN_dep"];
 
@@ -65,7 +65,6 @@ impl Series {
 fn scale_of(column: &str) -> f64 {
     match column {
         "alpha_deg" | "beta_deg" => 100.0,
-        "trigger" => 1.0,
         c if c.starts_with('k') => 10.0,
         _ => 100.0,
     }
