@@ -10,6 +10,7 @@
 
 pub mod cli;
 pub mod cvode;
+pub mod files;
 pub mod model;
 pub mod neuron;
 pub mod output;

@@ -185,9 +185,19 @@ fn calibrate_check_prints_the_table_and_exits_0_on_the_reference_model() {
     );
 }
 
-/// The value of KiSAO parameter `id` in a run.json.
-fn kisao_param(run: &serde_json::Value, id: &str) -> serde_json::Value {
-    let params = run["kisao"]["parameters"].as_array().unwrap();
+/// The record of instance kind `kind` in a run.json's solver block.
+fn instance<'a>(run: &'a serde_json::Value, kind: &str) -> &'a serde_json::Value {
+    run["solver"]["instances"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|i| i["kind"] == kind)
+        .unwrap_or_else(|| panic!("no instance {kind}"))
+}
+
+/// The value of KiSAO parameter `id` of instance kind `kind` in a run.json.
+fn kisao_param(run: &serde_json::Value, kind: &str, id: &str) -> serde_json::Value {
+    let params = instance(run, kind)["kisao"]["parameters"].as_array().unwrap();
     params
         .iter()
         .find(|p| p["kisao_id"] == id)
@@ -232,20 +242,35 @@ fn run_writes_trace_spikes_and_run_json() {
         run["sundials_version"].as_str().unwrap().split('.').next(),
         Some("6")
     );
-    // The algorithm in KiSAO terms.
-    assert_eq!(run["kisao"]["algorithm"]["kisao_id"], "KISAO:0000019");
-    // The default setup: Adams-Moulton with fixed-point (functional) iteration.
-    assert_eq!(run["kisao"]["method"]["kisao_id"], "KISAO:0000280");
-    let param = |id: &str| kisao_param(&run, id);
-    assert_eq!(param("KISAO:0000209"), 1e-7);
-    assert_eq!(param("KISAO:0000476"), "Functional");
-    assert_eq!(param("KISAO:0000477"), "none");
-    assert_eq!(
-        param("KISAO:0000211")["mV"],
-        1e-6,
-        "absolute tolerance per unit"
-    );
-    assert_eq!(run["solver"]["nonlinear_solver"]["kind"], "fixed_point");
+    // Each instance kind's algorithm in KiSAO terms: the default setup is
+    // partitioned, every instance Adams-Moulton with fixed-point
+    // (functional) iteration, the network at 1/100 of the tolerances.
+    assert_eq!(run["solver"]["integration"], "partitioned");
+    assert_eq!(run["solver"]["lead_ms"], 5.0);
+    assert_eq!(run["solver"]["restart_joints_at_onsets"], true);
+    for (kind, count, rtol, atol_mv) in [
+        ("network", 1, 1e-9, 1e-8),
+        ("motoneurons", 4, 1e-7, 1e-6),
+        ("joints", 2, 1e-7, 1e-6),
+    ] {
+        let i = instance(&run, kind);
+        assert_eq!(i["count"], count, "{kind}");
+        assert_eq!(i["kisao"]["algorithm"]["kisao_id"], "KISAO:0000019");
+        assert_eq!(i["kisao"]["method"]["kisao_id"], "KISAO:0000280");
+        assert_eq!(i["options"]["rtol"], rtol, "{kind}");
+        assert_eq!(i["options"]["nonlinear"]["kind"], "fixed_point");
+        assert_eq!(i["max_order"], 12);
+        let param = |id: &str| kisao_param(&run, kind, id);
+        assert_eq!(param("KISAO:0000209"), rtol, "{kind}");
+        assert_eq!(param("KISAO:0000476"), "Functional");
+        assert_eq!(param("KISAO:0000477"), "none");
+        assert_eq!(param("KISAO:0000219"), 12, "maximum Adams order");
+        assert_eq!(
+            param("KISAO:0000211")["mV"],
+            atol_mv,
+            "absolute tolerance per unit"
+        );
+    }
 
     // Another setup is named as such.
     succeed(&[
@@ -261,16 +286,103 @@ fn run_writes_trace_spikes_and_run_json() {
         "klu",
         "--atol",
         "1e-7",
+        "--solver",
+        "monolithic",
     ]);
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
-    assert_eq!(run["kisao"]["method"]["kisao_id"], "KISAO:0000288");
-    let param = |id: &str| kisao_param(&run, id);
+    assert_eq!(run["solver"]["integration"], "monolithic");
+    assert!(run["solver"].get("lead_ms").is_none());
+    let leg = instance(&run, "leg");
+    assert_eq!(leg["kisao"]["method"]["kisao_id"], "KISAO:0000288");
+    let param = |id: &str| kisao_param(&run, "leg", id);
     assert_eq!(param("KISAO:0000476"), "Newton");
     assert_eq!(param("KISAO:0000477"), "KLU");
     assert_eq!(param("KISAO:0000211"), 1e-7);
-    assert_eq!(run["solver"]["jacobian"], "analytic");
+    assert_eq!(param("KISAO:0000220"), 5, "maximum BDF order");
+    assert_eq!(leg["options"]["jacobian"], "analytic");
     assert!(run["solver_stats"]["jac_evals"].as_i64().unwrap() > 0);
+}
+
+/// A run's record states its setup so fully that `--setup-from` runs it
+/// again to the byte: a partitioned run with every kind of flag changed,
+/// and a monolithic one.
+#[test]
+fn a_recorded_setup_runs_again_byte_for_byte() {
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
+    let cases: [&[&str]; 2] = [
+        &[
+            "--rtol",
+            "3e-7",
+            "--atol-mv",
+            "2e-6",
+            "--instance",
+            "joints=bdf+newton+dense",
+            "--instance",
+            "network=adams+fixed-point@0.05",
+            "--lead-ms",
+            "3",
+            "--no-joint-restart",
+            "--max-steps",
+            "50000",
+        ],
+        &["--solver", "monolithic", "--method", "bdf", "--atol", "1e-8"],
+    ];
+    for (k, flags) in cases.iter().enumerate() {
+        let first = scratch(&format!("setup-from-{k}"));
+        let again = scratch(&format!("setup-from-{k}-again"));
+        let mut args = vec!["run", scenario, "--out", first.to_str().unwrap()];
+        args.extend(["--t-end-ms", "150"]);
+        args.extend(flags.iter());
+        succeed(&args);
+        let record = first.join("run.json");
+        succeed(&[
+            "run",
+            scenario,
+            "--out",
+            again.to_str().unwrap(),
+            "--t-end-ms",
+            "150",
+            "--setup-from",
+            record.to_str().unwrap(),
+        ]);
+        for f in ["trace.csv", "spikes.csv"] {
+            assert!(
+                std::fs::read(first.join(f)).unwrap() == std::fs::read(again.join(f)).unwrap(),
+                "{flags:?}: {f} differs"
+            );
+        }
+        let read = |d: &std::path::Path| -> serde_json::Value {
+            serde_json::from_str(&std::fs::read_to_string(d.join("run.json")).unwrap()).unwrap()
+        };
+        let solver = read(&first)["solver"].clone();
+        assert_eq!(solver, read(&again)["solver"], "{flags:?}");
+        if k == 0 {
+            assert_eq!(solver["lead_ms"], 3.0);
+            assert_eq!(solver["restart_joints_at_onsets"], false);
+            assert_eq!(instance(&read(&first), "network")["options"]["rtol"], 3e-7 * 0.05);
+        }
+        // The setup cannot be mixed with other solver flags.
+        common::expect_input_error(
+            &[
+                "run",
+                scenario,
+                "--out",
+                again.to_str().unwrap(),
+                "--setup-from",
+                record.to_str().unwrap(),
+                "--rtol",
+                "1e-6",
+            ],
+            &["--setup-from", "drop the other solver flags"],
+        );
+        std::fs::remove_dir_all(&first).unwrap();
+        std::fs::remove_dir_all(&again).unwrap();
+    }
+    common::expect_input_error(
+        &["run", scenario, "--out", "/tmp/x", "--setup-from", "/dev/zero"],
+        &["--setup-from /dev/zero", "character device"],
+    );
 }
 
 #[test]
@@ -729,6 +841,12 @@ fn replicate_writes_figures_and_a_complete_report() {
         .iter()
         .all(|t| !t["paper"].as_str().unwrap().is_empty()));
     assert!(targets.iter().all(|t| t["verdict"] != "fail"));
+    // A wall time is shown, never judged: it depends on the machine.
+    let wall = targets
+        .iter()
+        .find(|t| t["id"] == "performance.wall_time")
+        .unwrap();
+    assert_eq!(wall["verdict"], "reported", "{wall}");
     for section in [
         "## Figures",
         "## Targets",
@@ -738,6 +856,35 @@ fn replicate_writes_figures_and_a_complete_report() {
         "SUNDIALS 6.",
     ] {
         assert!(report.contains(section), "REPORT.md lacks {section}");
+    }
+    replicate_again_under_load(&dir, targets);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// replicate with both cores kept busy by two other processes: exit 0 and
+/// every target's verdict and value as in the run without the load (only
+/// the wall time's shown text may differ).
+fn replicate_again_under_load(first: &std::path::Path, targets: &[serde_json::Value]) {
+    let dir = first.with_file_name(format!(
+        "{}-loaded",
+        first.file_name().unwrap().to_string_lossy()
+    ));
+    let load = common::CpuLoad::start(2);
+    let models = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
+    let args = ["replicate", "--out", dir.to_str().unwrap(), "--models", models];
+    succeed(&args);
+    drop(load);
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("replicate.json")).unwrap())
+            .unwrap();
+    let loaded = record["targets"].as_array().unwrap();
+    assert_eq!(loaded.len(), targets.len());
+    for (a, b) in targets.iter().zip(loaded) {
+        assert_eq!(
+            (&a["id"], &a["verdict"], &a["value"]),
+            (&b["id"], &b["verdict"], &b["value"]),
+            "under load"
+        );
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

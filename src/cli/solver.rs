@@ -82,6 +82,10 @@ pub struct SolverArgs {
     /// Most internal steps CVODE may take between two output times.
     #[arg(long, default_value_t = 100_000, allow_hyphen_values = true)]
     pub max_steps: i64,
+    /// The solver setup recorded in a run.json (its `solver` block), to run
+    /// exactly that setup again; no other solver flag may be given with it.
+    #[arg(long, value_name = "RUN_JSON")]
+    pub setup_from: Option<std::path::PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -134,6 +138,44 @@ impl SolverArgs {
             && [self.atol_mv, self.atol_gate, self.atol_rad, self.atol_rad_s]
                 .iter()
                 .all(Option::is_none)
+            && self.setup_from.is_none()
+    }
+
+    /// The setup recorded in `--setup-from`'s run.json, if the flag is
+    /// given (and no other solver flag with it).
+    fn recorded(&self) -> Result<Option<(Options, Option<PartitionOptions>)>, CliError> {
+        let Some(path) = &self.setup_from else {
+            return Ok(None);
+        };
+        let flag = format!("--setup-from {}", path.display());
+        let others = SolverArgs {
+            setup_from: None,
+            max_steps: Self::default_for_options().max_steps,
+            ..self.clone()
+        };
+        if !others.is_default() {
+            return Err(CliError::input(format!(
+                "{flag}: the recorded setup is the whole setup; drop the other solver flags"
+            )));
+        }
+        #[derive(serde::Deserialize)]
+        struct Recorded {
+            solver: crate::sim::setups::SolverRecord,
+        }
+        let text = crate::files::read_text_bounded(path, crate::model::MAX_INPUT_BYTES)
+            .map_err(|e| CliError::input(format!("{flag}: cannot read: {e}")))?;
+        let r: Recorded = serde_json::from_str(&text).map_err(|e| {
+            CliError::input(format!("{flag}: not a run.json with a solver block: {e}"))
+        })?;
+        let setup = r.solver.setup().map_err(|e| CliError::input(format!("{flag}: {e}")))?;
+        let (o, p) = &setup;
+        for o in std::iter::once(o).chain(p.iter().flat_map(|p| [&p.network, &p.motoneurons, &p.joints])) {
+            o.validate(1, 0).or_else(|e| match e {
+                crate::cvode::CvodeError::InvalidOption { name: "atol", .. } => Ok(()),
+                e => Err(e),
+            }).map_err(|e| CliError::input(format!("{flag}: {e}")))?;
+        }
+        Ok(Some(setup))
     }
 
     fn default_for_options() -> Self {
@@ -151,6 +193,9 @@ impl SolverArgs {
         &self,
         defaults: &SolverDefaults,
     ) -> Result<Option<PartitionOptions>, CliError> {
+        if let Some((_, partition)) = self.recorded()? {
+            return Ok(partition);
+        }
         let partitioned = match self.solver {
             Some(SolverArg::Partitioned) => true,
             Some(SolverArg::Monolithic) => false,
@@ -194,6 +239,9 @@ impl SolverArgs {
 
     /// The options: each flag given, else `defaults`.
     pub fn options(&self, defaults: &SolverDefaults) -> Result<Options, CliError> {
+        if let Some((options, _)) = self.recorded()? {
+            return Ok(options);
+        }
         let rtol = positive("--rtol", self.rtol.unwrap_or(defaults.rtol))?;
         if rtol >= 1.0 {
             return Err(CliError::input(format!(

@@ -7,6 +7,7 @@
 mod error;
 mod handles;
 mod integrator;
+pub mod kisao;
 mod problem;
 
 pub use error::{flag_name, CvodeError, Hint};
@@ -14,6 +15,7 @@ pub use integrator::{
     sundials_version, AbsTol, Integrator, JacobianSource, LinearSolverKind, Method, Nonlinear,
     Options, Stats, Status,
 };
+pub use kisao::Kisao;
 pub use problem::{from_fn, FnProblem, OdeProblem, SparsityPattern};
 
 /// The version string of the SUNDIALS headers stickleg was compiled against.

@@ -151,24 +151,10 @@ pub const MAX_INPUT_BYTES: u64 = 16 * 1024 * 1024;
 
 /// Reads a model or scenario file, refusing one larger than [`MAX_INPUT_BYTES`].
 pub(crate) fn read_input(path: &Path) -> Result<String, ModelError> {
-    use std::io::Read;
-    let io = |source| ModelError::Io {
+    crate::files::read_text_bounded(path, MAX_INPUT_BYTES).map_err(|source| ModelError::Io {
         path: path.to_path_buf(),
         source,
-    };
-    let file = std::fs::File::open(path).map_err(io)?;
-    let mut bytes = Vec::new();
-    file.take(MAX_INPUT_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(io)?;
-    if bytes.len() as u64 > MAX_INPUT_BYTES {
-        return Err(io(std::io::Error::other(format!(
-            "larger than {} MiB; not a model or scenario file",
-            MAX_INPUT_BYTES / (1024 * 1024)
-        ))));
-    }
-    String::from_utf8(bytes)
-        .map_err(|e| io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))
+    })
 }
 
 /// Parses and validates model-file text; `label` names it in errors.

@@ -64,26 +64,7 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> std::io::Resul
 /// Adams–Moulton) and the parameters CVODE exposes under KiSAO ids
 /// (OpenCOR's and libOpenCOR's usage).
 pub fn kisao(options: &crate::cvode::Options) -> serde_json::Value {
-    use crate::cvode::Method;
-    let (method_id, method) = match options.method {
-        Method::Bdf => ("KISAO:0000288", "BDF"),
-        Method::Adams => ("KISAO:0000280", "Adams-Moulton"),
-    };
-    let atol = serde_json::json!(options.atol);
-    let setup = SolverSetup::of(options);
-    serde_json::json!({
-        "algorithm": {"kisao_id": "KISAO:0000019", "name": "CVODE"},
-        "method": {"kisao_id": method_id, "name": method},
-        "parameters": [
-            {"kisao_id": "KISAO:0000209", "name": "relative tolerance", "value": options.rtol},
-            {"kisao_id": "KISAO:0000211", "name": "absolute tolerance", "value": atol},
-            {"kisao_id": "KISAO:0000415", "name": "maximum number of steps", "value": options.max_steps},
-            {"kisao_id": "KISAO:0000467", "name": "maximum step size (0: no limit)", "value": options.max_step.unwrap_or(0.0)},
-            {"kisao_id": "KISAO:0000475", "name": "integration method", "value": method},
-            {"kisao_id": "KISAO:0000476", "name": "iteration type", "value": setup.iteration},
-            {"kisao_id": "KISAO:0000477", "name": "linear solver", "value": setup.linear_solver},
-        ],
-    })
+    serde_json::to_value(crate::cvode::Kisao::of(options)).unwrap_or_default()
 }
 
 /// The nonlinear and linear solver of a setup in words, for run.json, the
@@ -139,29 +120,8 @@ impl SolverSetup {
         }
     }
 
-    /// One line, e.g. "BDF, Newton iteration, KLU sparse solver, analytic Jacobian".
+    /// One line, e.g. "BDF, Newton iteration, KLU linear solver, analytic Jacobian".
     pub fn describe(options: &crate::cvode::Options) -> String {
-        let s = Self::of(options);
-        let method = match options.method {
-            crate::cvode::Method::Bdf => "BDF",
-            crate::cvode::Method::Adams => "Adams-Moulton",
-        };
-        match options.nonlinear {
-            crate::cvode::Nonlinear::FixedPoint { anderson: 0 } => {
-                format!("{method}, fixed-point iteration")
-            }
-            crate::cvode::Nonlinear::FixedPoint { anderson } => format!(
-                "{method}, fixed-point iteration with Anderson acceleration (depth {anderson})"
-            ),
-            crate::cvode::Nonlinear::Newton => format!(
-                "{method}, Newton iteration, {} linear solver, {} Jacobian",
-                s.linear_solver,
-                if s.jacobian == "analytic" {
-                    "analytic"
-                } else {
-                    "finite-difference"
-                }
-            ),
-        }
+        options.describe()
     }
 }

@@ -132,10 +132,14 @@ pub fn manifest(dir: &Path, record: &str) -> io::Result<Manifest> {
 /// run.json and replicate.json are at version 2: their targets carry an
 /// id, the paper's place, a numeric value with its unit and the printed
 /// value as `shown` (version 1 had `target` and a printed `value`).
+/// run.json is at version 3: its `solver` block lists every instance kind
+/// with its full options and KiSAO terms (version 2 had one set of
+/// tolerances and one KiSAO block, which a partitioned network overrode).
 pub fn record_format(name: &str) -> String {
     let stem = name.trim_end_matches(".json");
     let version = match stem {
-        "run" | "replicate" => 2,
+        "run" => 3,
+        "replicate" => 2,
         _ => 1,
     };
     format!("stickleg-{stem}/{version}")

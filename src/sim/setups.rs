@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::cvode::{AbsTol, LinearSolverKind, Method, Nonlinear};
+use crate::cvode::{AbsTol, LinearSolverKind, Method, Nonlinear, Options};
 
 /// Absolute tolerances per kind of state, by the unit the state carries.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -105,3 +105,112 @@ pub const LEGACY_RUN: SolverDefaults = SolverDefaults {
     atol: 1e-7,
     ..REFERENCE_DEFAULTS
 };
+
+/// How the leg was integrated, as run.json records it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegrationKind {
+    /// One CVODE instance for all states.
+    Monolithic,
+    /// One instance for the 14 other cells, one per motoneuron, one per
+    /// joint, coupled exactly at events (Decision D12).
+    Partitioned,
+}
+
+/// One kind of CVODE instance as it ran: its options in full, CVODE's
+/// largest order for its method, and its KiSAO terms.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct InstanceRecord {
+    /// "leg" (monolithic), or "network", "motoneurons", "joints".
+    pub kind: String,
+    /// How many instances of this kind ran.
+    pub count: usize,
+    /// The setup in words ("Adams-Moulton, fixed-point iteration").
+    pub setup: String,
+    pub options: Options,
+    /// CVODE's largest order for the method (its default; not lowered).
+    pub max_order: u32,
+    pub kisao: crate::cvode::Kisao,
+}
+
+/// The solver block of run.json: exactly what ran, derived from the
+/// options that ran, and read back by [`SolverRecord::setup`] to run the
+/// same setup again.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SolverRecord {
+    pub integration: IntegrationKind,
+    /// Partitioned only: how far the network runs ahead [ms].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lead_ms: Option<f64>,
+    /// Partitioned only: the joints restart at their muscles' onsets.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restart_joints_at_onsets: Option<bool>,
+    pub instances: Vec<InstanceRecord>,
+}
+
+impl SolverRecord {
+    /// The record of a run with `options` (monolithic) or `partition`.
+    pub fn of(
+        options: &Options,
+        partition: Option<&crate::sim::partitioned::PartitionOptions>,
+    ) -> SolverRecord {
+        let instance = |kind: &str, count: usize, o: &Options| InstanceRecord {
+            kind: kind.into(),
+            count,
+            setup: o.describe(),
+            options: o.clone(),
+            max_order: o.max_order(),
+            kisao: crate::cvode::Kisao::of(o),
+        };
+        match partition {
+            None => SolverRecord {
+                integration: IntegrationKind::Monolithic,
+                lead_ms: None,
+                restart_joints_at_onsets: None,
+                instances: vec![instance("leg", 1, options)],
+            },
+            Some(p) => SolverRecord {
+                integration: IntegrationKind::Partitioned,
+                lead_ms: Some(p.lead_ms),
+                restart_joints_at_onsets: Some(p.restart_joints_at_onsets),
+                instances: vec![
+                    instance("network", 1, &p.network),
+                    instance("motoneurons", 4, &p.motoneurons),
+                    instance("joints", 2, &p.joints),
+                ],
+            },
+        }
+    }
+
+    /// The options that ran: (the monolithic instance's options, or for a
+    /// partitioned run the motoneurons' as the common ones, which it does
+    /// not use; the partition, if partitioned).
+    pub fn setup(
+        &self,
+    ) -> Result<(Options, Option<crate::sim::partitioned::PartitionOptions>), String> {
+        let find = |kind: &str| {
+            self.instances
+                .iter()
+                .find(|i| i.kind == kind)
+                .map(|i| i.options.clone())
+                .ok_or_else(|| format!("solver.instances: no instance of kind \"{kind}\""))
+        };
+        match self.integration {
+            IntegrationKind::Monolithic => Ok((find("leg")?, None)),
+            IntegrationKind::Partitioned => {
+                let p = crate::sim::partitioned::PartitionOptions {
+                    network: find("network")?,
+                    motoneurons: find("motoneurons")?,
+                    joints: find("joints")?,
+                    lead_ms: self
+                        .lead_ms
+                        .ok_or("solver.lead_ms: missing for a partitioned run")?,
+                    restart_joints_at_onsets: self.restart_joints_at_onsets.ok_or(
+                        "solver.restart_joints_at_onsets: missing for a partitioned run",
+                    )?,
+                };
+                Ok((p.motoneurons.clone(), Some(p)))
+            }
+        }
+    }
+}

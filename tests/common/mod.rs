@@ -55,3 +55,33 @@ pub fn expect_input_error(args: &[&str], needles: &[&str]) {
     }
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// Busy processes that load the machine's cores while they live (killed
+/// on drop), so that a test can show its verdict does not depend on load.
+pub struct CpuLoad(Vec<std::process::Child>);
+
+impl CpuLoad {
+    /// `n` processes, each spinning one core in a shell loop; each ends
+    /// by itself after 15 minutes should the test die before its drop.
+    pub fn start(n: usize) -> CpuLoad {
+        CpuLoad(
+            (0..n)
+                .map(|_| {
+                    Command::new("timeout")
+                        .args(["900", "sh", "-c", "while :; do :; done"])
+                        .spawn()
+                        .expect("a busy process starts")
+                })
+                .collect(),
+        )
+    }
+}
+
+impl Drop for CpuLoad {
+    fn drop(&mut self) {
+        for c in &mut self.0 {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}

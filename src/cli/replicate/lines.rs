@@ -96,7 +96,10 @@ pub(super) fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<
                 format!("{retraction:.4}"),
                 Verdict::Reported,
             ));
+            // A wall time depends on the machine and its load: shown beside
+            // the paper's figure, never judged.
             let steps = run.done.stats.steps;
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
             lines.push(line(
                 "performance.wall_time".to_string(),
                 "performance".into(),
@@ -104,12 +107,12 @@ pub(super) fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<
                     "wall time of {} ms of forward walking",
                     run.scenario.file.t_end_ms
                 ),
-                format!("{PAPER_WALL_S} s (C + CVODE, p. 3270)"),
+                format!("{PAPER_WALL_S} s on the authors' machine (C + CVODE, p. 3270); not judged"),
                 format!(
-                    "{:.2} s ({steps} steps; shared the machine with another run)",
+                    "{:.2} s on {cores} cores ({steps} steps; shared the machine with another run)",
                     run.done.wall_s
                 ),
-                Verdict::of(run.done.wall_s <= PAPER_WALL_S),
+                Verdict::Reported,
             ));
         }
     }

@@ -7,15 +7,15 @@ use std::time::Instant;
 use anyhow::Context;
 
 use super::record::{
-    Instances, ModelBlock, ModuliBlock, RunRecord, ScenarioBlock, SolverBlock, StartBlock,
-    TriggerSwitch, REST_RULE,
+    ModelBlock, ModuliBlock, RunRecord, ScenarioBlock, StartBlock, TriggerSwitch, REST_RULE,
 };
 use super::{keep_partial, summary_text, RunDone, RunSettings};
 use crate::cli::CliError;
 use crate::cvode;
 use crate::model::{self, Scenario};
 use crate::output::{self, trace::SpikeWriter, trace::TraceWriter};
-use crate::sim::closed_loop::{PartitionOptions, MOTONEURONS};
+use crate::sim::closed_loop::MOTONEURONS;
+use crate::sim::setups::SolverRecord;
 use crate::sim::metrics;
 use crate::sim::switching::{self, Recorded};
 use crate::system::leg::{Leg, Moduli};
@@ -26,28 +26,6 @@ pub(crate) fn integration_name(partitioned: bool) -> &'static str {
         "partitioned (one CVODE instance for the 14 other cells, one per motoneuron, one per joint)"
     } else {
         "monolithic (one CVODE instance for all states)"
-    }
-}
-
-fn solver_block(options: &cvode::Options, partition: Option<&PartitionOptions>) -> SolverBlock {
-    use output::SolverSetup;
-    let setup = SolverSetup::of(options);
-    SolverBlock {
-        integration: integration_name(partition.is_some()),
-        instances: partition.map(|p| Instances {
-            network: SolverSetup::describe(&p.network),
-            motoneurons: SolverSetup::describe(&p.motoneurons),
-            joints: SolverSetup::describe(&p.joints),
-        }),
-        setup: SolverSetup::describe(options),
-        method: options.method,
-        nonlinear_solver: options.nonlinear,
-        linear_solver: setup.linear_solver,
-        jacobian: setup.jacobian,
-        rtol: options.rtol,
-        atol: options.atol.clone(),
-        max_steps_per_output: options.max_steps,
-        suits: SolverSetup::suits(options),
     }
 }
 
@@ -221,8 +199,7 @@ fn run_record<'a>(
         switches: &measured.switches,
         output_step_ms: dt,
         spike_onsets: settings.onsets,
-        solver: solver_block(&settings.options, settings.partition.as_ref()),
-        kisao: output::kisao(&settings.options),
+        solver: SolverRecord::of(&settings.options, settings.partition.as_ref()),
         solver_stats: outcome.stats,
         solver_stats_per_instance: &outcome.instances,
         solver_warnings: outcome.warning_count,

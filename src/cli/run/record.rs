@@ -6,11 +6,12 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use crate::cvode::{self, Stats};
+use crate::cvode::Stats;
 use crate::model::{CommandSpec, ModelFile, ScenarioFile};
 use crate::sim::closed_loop::{OnsetDetection, Timing};
 use crate::sim::driver::InstanceStats;
 use crate::sim::metrics::Metrics;
+use crate::sim::setups::SolverRecord;
 use crate::sim::switching::SwitchReport;
 use crate::sim::target::Target;
 use crate::system::leg::Moduli;
@@ -81,31 +82,6 @@ pub struct TriggerSwitch {
     pub on: bool,
 }
 
-/// Each partitioned instance kind's setup.
-#[derive(Serialize)]
-pub struct Instances {
-    pub network: String,
-    pub motoneurons: String,
-    pub joints: String,
-}
-
-/// The solver block: the integration, each instance kind's setup and the
-/// common settings.
-#[derive(Serialize)]
-pub struct SolverBlock {
-    pub integration: &'static str,
-    pub instances: Option<Instances>,
-    pub setup: String,
-    pub method: cvode::Method,
-    pub nonlinear_solver: cvode::Nonlinear,
-    pub linear_solver: &'static str,
-    pub jacobian: &'static str,
-    pub rtol: f64,
-    pub atol: cvode::AbsTol,
-    pub max_steps_per_output: i64,
-    pub suits: &'static str,
-}
-
 /// Everything run.json records of one run.
 #[derive(Serialize)]
 pub struct RunRecord<'a> {
@@ -124,8 +100,8 @@ pub struct RunRecord<'a> {
     pub switches: &'a [SwitchReport],
     pub output_step_ms: f64,
     pub spike_onsets: OnsetDetection,
-    pub solver: SolverBlock,
-    pub kisao: serde_json::Value,
+    /// Every CVODE instance kind's full setup, with its KiSAO terms.
+    pub solver: SolverRecord,
     pub solver_stats: Stats,
     pub solver_stats_per_instance: &'a [InstanceStats],
     pub solver_warnings: usize,

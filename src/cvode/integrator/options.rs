@@ -14,8 +14,8 @@ pub enum Method {
 }
 
 /// How CVODE solves the implicit equation of each step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case", tag = "kind")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind", deny_unknown_fields)]
 pub enum Nonlinear {
     /// Newton iteration with a linear solver ([`LinearSolverKind`]); needed
     /// where the problem is stiff.
@@ -58,7 +58,7 @@ impl Method {
 /// Absolute tolerance: one value for all components, one per component, or
 /// one per unit of the components ([`OdeProblem::component_units`]), so that
 /// states of different scales (mV and gates) get tolerances of their own.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(untagged)]
 pub enum AbsTol {
     Scalar(f64),
@@ -142,7 +142,10 @@ impl AbsTol {
 }
 
 /// Integrator settings. Times are in the caller's unit (stickleg uses ms).
-#[derive(Debug, Clone, PartialEq)]
+/// Serialised as run.json records each instance's setup, and read back
+/// from there to run the same setup again.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Options {
     pub method: Method,
     pub rtol: f64,
@@ -184,6 +187,41 @@ impl Default for Options {
 }
 
 impl Options {
+    /// The largest order CVODE uses with these options: its default for
+    /// the method (stickleg never lowers it): 5 for BDF, 12 for Adams.
+    pub fn max_order(&self) -> u32 {
+        match self.method {
+            Method::Bdf => 5,
+            Method::Adams => 12,
+        }
+    }
+
+    /// The setup in one line, e.g. "BDF, Newton iteration, KLU linear
+    /// solver, analytic Jacobian".
+    pub fn describe(&self) -> String {
+        let method = match self.method {
+            Method::Bdf => "BDF",
+            Method::Adams => "Adams-Moulton",
+        };
+        match self.nonlinear {
+            Nonlinear::FixedPoint { anderson: 0 } => format!("{method}, fixed-point iteration"),
+            Nonlinear::FixedPoint { anderson } => format!(
+                "{method}, fixed-point iteration with Anderson acceleration (depth {anderson})"
+            ),
+            Nonlinear::Newton => format!(
+                "{method}, Newton iteration, {} linear solver, {} Jacobian",
+                match self.linear_solver {
+                    LinearSolverKind::Dense => "Dense",
+                    LinearSolverKind::Klu => "KLU",
+                },
+                match self.jacobian {
+                    JacobianSource::Analytic => "analytic",
+                    JacobianSource::FiniteDifference => "finite-difference",
+                }
+            ),
+        }
+    }
+
     /// These options with rtol and every absolute tolerance times `f`.
     pub fn scaled(&self, f: f64) -> Options {
         let atol = match &self.atol {

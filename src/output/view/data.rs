@@ -212,10 +212,11 @@ impl RunFacts {
     fn of(record: &Value, path: &Path) -> Result<RunFacts, ViewError> {
         let place = path.display().to_string();
         let format = record.get("format").and_then(Value::as_str).unwrap_or("");
-        if format != "stickleg-run/2" {
+        let expected = crate::output::set::record_format("run.json");
+        if format != expected {
             return Err(ViewError::bad(
                 &place,
-                format!("`format` must be stickleg-run/2 (a run record), got `{format}`"),
+                format!("`format` must be {expected} (a run record), got `{format}`"),
             ));
         }
         let scenario = record

@@ -1,0 +1,99 @@
+//! The Kinetic Simulation Algorithm Ontology (KiSAO) terms of a setup, as
+//! SED-ML and run records name a simulation's algorithm.
+
+use serde::{Deserialize, Serialize};
+
+use super::{LinearSolverKind, Method, Nonlinear, Options};
+
+/// A KiSAO term with its name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Term {
+    pub kisao_id: String,
+    pub name: String,
+}
+
+/// A KiSAO algorithm parameter and its value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Parameter {
+    pub kisao_id: String,
+    pub name: String,
+    pub value: serde_json::Value,
+}
+
+/// The algorithm (CVODE), its method and every parameter that was set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Kisao {
+    pub algorithm: Term,
+    pub method: Term,
+    pub parameters: Vec<Parameter>,
+}
+
+fn term(id: &str, name: &str) -> Term {
+    Term {
+        kisao_id: id.into(),
+        name: name.into(),
+    }
+}
+
+fn parameter(id: &str, name: &str, value: serde_json::Value) -> Parameter {
+    Parameter {
+        kisao_id: id.into(),
+        name: name.into(),
+        value,
+    }
+}
+
+impl Kisao {
+    /// The terms of `options`.
+    pub fn of(options: &Options) -> Kisao {
+        let (method_id, method) = match options.method {
+            Method::Bdf => ("KISAO:0000288", "BDF"),
+            Method::Adams => ("KISAO:0000280", "Adams-Moulton"),
+        };
+        let (iteration, linear) = match options.nonlinear {
+            Nonlinear::FixedPoint { .. } => ("Functional", "none"),
+            Nonlinear::Newton => (
+                "Newton",
+                match options.linear_solver {
+                    LinearSolverKind::Dense => "Dense",
+                    LinearSolverKind::Klu => "KLU",
+                },
+            ),
+        };
+        let atol = serde_json::to_value(&options.atol).unwrap_or_default();
+        
+        Kisao {
+            algorithm: term("KISAO:0000019", "CVODE"),
+            method: term(method_id, method),
+            parameters: vec![
+                parameter("KISAO:0000209", "relative tolerance", serde_json::json!(options.rtol)),
+                parameter("KISAO:0000211", "absolute tolerance", atol),
+                parameter(
+                    "KISAO:0000415",
+                    "maximum number of steps",
+                    serde_json::json!(options.max_steps),
+                ),
+                parameter(
+                    "KISAO:0000467",
+                    "maximum step size (0: no limit)",
+                    serde_json::json!(options.max_step.unwrap_or(0.0)),
+                ),
+                match options.method {
+                    Method::Bdf => parameter(
+                        "KISAO:0000220",
+                        "maximum BDF order",
+                        serde_json::json!(options.max_order()),
+                    ),
+                    Method::Adams => parameter(
+                        "KISAO:0000219",
+                        "maximum Adams order",
+                        serde_json::json!(options.max_order()),
+                    ),
+                },
+                parameter("KISAO:0000475", "integration method", serde_json::json!(method)),
+                parameter("KISAO:0000476", "iteration type", serde_json::json!(iteration)),
+                parameter("KISAO:0000477", "linear solver", serde_json::json!(linear)),
+            ],
+        }
+    }
+}
