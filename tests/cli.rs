@@ -197,7 +197,9 @@ fn instance<'a>(run: &'a serde_json::Value, kind: &str) -> &'a serde_json::Value
 
 /// The value of KiSAO parameter `id` of instance kind `kind` in a run.json.
 fn kisao_param(run: &serde_json::Value, kind: &str, id: &str) -> serde_json::Value {
-    let params = instance(run, kind)["kisao"]["parameters"].as_array().unwrap();
+    let params = instance(run, kind)["kisao"]["parameters"]
+        .as_array()
+        .unwrap();
     params
         .iter()
         .find(|p| p["kisao_id"] == id)
@@ -326,7 +328,14 @@ fn a_recorded_setup_runs_again_byte_for_byte() {
             "--max-steps",
             "50000",
         ],
-        &["--solver", "monolithic", "--method", "bdf", "--atol", "1e-8"],
+        &[
+            "--solver",
+            "monolithic",
+            "--method",
+            "bdf",
+            "--atol",
+            "1e-8",
+        ],
     ];
     for (k, flags) in cases.iter().enumerate() {
         let first = scratch(&format!("setup-from-{k}"));
@@ -360,7 +369,10 @@ fn a_recorded_setup_runs_again_byte_for_byte() {
         if k == 0 {
             assert_eq!(solver["lead_ms"], 3.0);
             assert_eq!(solver["restart_joints_at_onsets"], false);
-            assert_eq!(instance(&read(&first), "network")["options"]["rtol"], 3e-7 * 0.05);
+            assert_eq!(
+                instance(&read(&first), "network")["options"]["rtol"],
+                3e-7 * 0.05
+            );
         }
         // The setup cannot be mixed with other solver flags.
         common::expect_input_error(
@@ -380,7 +392,14 @@ fn a_recorded_setup_runs_again_byte_for_byte() {
         std::fs::remove_dir_all(&again).unwrap();
     }
     common::expect_input_error(
-        &["run", scenario, "--out", "/tmp/x", "--setup-from", "/dev/zero"],
+        &[
+            "run",
+            scenario,
+            "--out",
+            "/tmp/x",
+            "--setup-from",
+            "/dev/zero",
+        ],
         &["--setup-from /dev/zero", "character device"],
     );
 }
@@ -871,7 +890,13 @@ fn replicate_again_under_load(first: &std::path::Path, targets: &[serde_json::Va
     ));
     let load = common::CpuLoad::start(2);
     let models = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
-    let args = ["replicate", "--out", dir.to_str().unwrap(), "--models", models];
+    let args = [
+        "replicate",
+        "--out",
+        dir.to_str().unwrap(),
+        "--models",
+        models,
+    ];
     succeed(&args);
     drop(load);
     let record: serde_json::Value =

@@ -304,3 +304,157 @@ fn a_broken_scenario_is_reported_as_a_scenario() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Every `source` string of every shipped model and scenario file (and
+/// strings `source`-like anywhere in them) points at something a reader of
+/// the repository can open (a settled start's `procedure` is the command
+/// that made it, rerunnable as it stands): a place in the paper (a page, equation,
+/// figure or table), a decision of docs/decisions.md, or a file of the
+/// repository with, for a Markdown page, a heading the `#anchor` names.
+#[test]
+fn every_provenance_source_resolves_to_the_paper_or_a_repository_file() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let decisions = std::fs::read_to_string(root.join("docs/decisions.md")).unwrap();
+    let mut checked = 0;
+    for entry in std::fs::read_dir(root.join("models")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "json") {
+            continue;
+        }
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let mut sources = Vec::new();
+        collect_sources(&v, &mut sources);
+        for s in sources {
+            let at = format!("{}: source {s:?}", path.display());
+            let (paper, files) = references(&s);
+            assert!(
+                paper || !files.is_empty(),
+                "{at}: names neither the paper's page, equation or figure nor a repository file"
+            );
+            for d in decision_refs(&s) {
+                assert!(
+                    decisions.contains(&format!("**{d} ")),
+                    "{at}: no {d} in docs/decisions.md"
+                );
+            }
+            for (file, anchor) in files {
+                let target = root.join(&file);
+                assert!(target.is_file(), "{at}: {file} is not in the repository");
+                if let Some(anchor) = anchor {
+                    let text = std::fs::read_to_string(&target).unwrap();
+                    assert!(
+                        text.lines()
+                            .filter(|l| l.starts_with('#'))
+                            .any(|l| slug(l.trim_start_matches('#')) == anchor),
+                        "{at}: {file} has no heading #{anchor}"
+                    );
+                }
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 150, "only {checked} sources found");
+}
+
+fn collect_sources(v: &Value, out: &mut Vec<String>) {
+    match v {
+        Value::Object(o) => {
+            for (k, x) in o {
+                match (k.as_str(), x) {
+                    ("source", Value::String(s)) => out.push(s.clone()),
+                    _ => collect_sources(x, out),
+                }
+            }
+        }
+        Value::Array(a) => a.iter().for_each(|x| collect_sources(x, out)),
+        _ => {}
+    }
+}
+
+/// Whether `s` cites the paper, and the repository paths it names (with
+/// their `#anchor`).
+fn references(s: &str) -> (bool, Vec<(String, Option<String>)>) {
+    let words: Vec<&str> = s.split_whitespace().collect();
+    let paper = words.windows(2).any(|w| {
+        let number = w[1]
+            .trim_start_matches('(')
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_digit());
+        matches!(
+            w[0].trim_start_matches('('),
+            "p." | "Eq." | "Eqs." | "Fig." | "Figs." | "Table"
+        ) && number
+    }) || !decision_refs(s).is_empty();
+    let files = s
+        .split(|c: char| c.is_whitespace() || "(),;".contains(c))
+        .filter(|w| {
+            ["docs/", "models/", "src/", "tests/"]
+                .iter()
+                .any(|p| w.starts_with(p))
+        })
+        .map(|w| {
+            let w = w.trim_end_matches(['.', ':']);
+            match w.split_once('#') {
+                Some((f, a)) => (f.to_string(), Some(a.to_string())),
+                None => (w.to_string(), None),
+            }
+        })
+        .collect();
+    (paper, files)
+}
+
+/// The decisions `s` names ("Decision D5", "D12").
+fn decision_refs(s: &str) -> Vec<String> {
+    s.split(|c: char| !c.is_ascii_alphanumeric())
+        .filter(|w| {
+            w.len() >= 2 && w.starts_with('D') && w[1..].chars().all(|c| c.is_ascii_digit())
+        })
+        .map(str::to_string)
+        .collect()
+}
+
+/// A heading's anchor as GitHub makes it: lower case, spaces to '-',
+/// punctuation dropped.
+fn slug(heading: &str) -> String {
+    heading
+        .trim()
+        .to_lowercase()
+        .chars()
+        .filter_map(|c| match c {
+            ' ' => Some('-'),
+            c if c.is_alphanumeric() || c == '-' || c == '_' => Some(c),
+            _ => None,
+        })
+        .collect()
+}
+
+/// A neuron parameter, like every other number, must say where it comes
+/// from (an empty `source` was accepted there).
+#[test]
+fn an_empty_source_is_refused_for_neuron_parameters_and_defaults() {
+    let mut v = base();
+    let (i, key) = v["neurons"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+        .find_map(|(i, n)| {
+            let k = n["parameters"].as_object()?.keys().next()?.clone();
+            Some((i, k))
+        })
+        .expect("a neuron with its own parameters");
+    v["neurons"][i]["parameters"][&key]["source"] = json!(" ");
+    expect_invalid(
+        v,
+        &format!("neurons[{i}].parameters.{key}.source"),
+        "where the value comes from",
+    );
+    let mut v = base();
+    v["neuron_types"]["motoneuron"]["g_K"]["source"] = json!("");
+    expect_invalid(
+        v,
+        "neuron_types.motoneuron.g_K.source",
+        "where the value comes from",
+    );
+}

@@ -346,6 +346,7 @@ type JacobianArrays<'py> = (
 /// The muscle moduli k(t) of Eqs. 2-4 in closed form, driven by the
 /// motoneurons' spike onsets.
 #[pyclass(module = "stickleg._stickleg")]
+#[derive(Clone)]
 struct Coupling {
     /// The PR and the LD pair.
     pairs: [PairCoupling; 2],
@@ -386,22 +387,92 @@ impl Coupling {
         Ok(true)
     }
 
-    /// The four moduli at `t_ms` [mN/mm²], as a dict for `inputs`.
+    /// The four moduli at `t_ms` [mN/mm²], as a dict for `inputs`. The
+    /// closed form holds from the last onset fed on: a `t_ms` before it is
+    /// refused (an integrator that rejects a step must roll back with a
+    /// `copy()` taken before the onset).
     fn moduli(&self, t_ms: f64) -> PyResult<BTreeMap<&'static str, f64>> {
-        finite_time(t_ms)?;
+        self.after_last_onset(t_ms)?;
         let [p, r] = self.pairs[0].moduli(t_ms);
         let [l, d] = self.pairs[1].moduli(t_ms);
         Ok(MODULI.into_iter().zip([p, r, l, d]).collect())
     }
 
     /// The next end of an AP after `t_ms` (where k(t) changes its law), if
-    /// one is pending [ms].
-    fn next_ap_end(&self, t_ms: f64) -> Option<f64> {
-        self.pairs
+    /// one is pending [ms]; `t_ms` as for `moduli`.
+    fn next_ap_end(&self, t_ms: f64) -> PyResult<Option<f64>> {
+        self.after_last_onset(t_ms)?;
+        Ok(self
+            .pairs
             .iter()
             .filter_map(|p| p.next_ap_end(t_ms))
-            .fold(None, |a: Option<f64>, e| Some(a.map_or(e, |a| a.min(e))))
+            .reduce(f64::min))
     }
+
+    /// The latest onset fed [ms] (−inf before the first).
+    #[getter]
+    fn last_onset_ms(&self) -> f64 {
+        self.last
+    }
+
+    /// An independent copy, to roll back to (e.g. before a step that an
+    /// integrator may reject).
+    fn copy(&self) -> Coupling {
+        self.clone()
+    }
+
+    fn __copy__(&self) -> Coupling {
+        self.clone()
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Coupling {
+        self.clone()
+    }
+
+    /// Pickling: the state as exact numbers (no decimal round trip).
+    fn __reduce__(slf: &Bound<'_, Self>) -> PyResult<(PyObject, (Vec<f64>,))> {
+        let py = slf.py();
+        let c = slf.borrow();
+        let mut v = c.pairs[0].to_numbers();
+        v.extend(c.pairs[1].to_numbers());
+        v.extend(c.filter.to_numbers());
+        v.push(c.last);
+        let restore = py
+            .import("stickleg._stickleg")?
+            .getattr("_coupling_from_state")?;
+        Ok((restore.unbind(), (v,)))
+    }
+}
+
+impl Coupling {
+    fn after_last_onset(&self, t_ms: f64) -> PyResult<()> {
+        finite_time(t_ms)?;
+        if t_ms < self.last {
+            return Err(value_error(format!(
+                "t_ms: {t_ms} ms is before the last onset fed, at {} ms; the closed form holds from there on (roll back with a copy() taken earlier)",
+                self.last
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// A Coupling from the numbers its `__reduce__` wrote.
+#[pyfunction]
+fn _coupling_from_state(v: Vec<f64>) -> PyResult<Coupling> {
+    let n = PairCoupling::NUMBERS;
+    let bad = || value_error("not a pickled stickleg Coupling");
+    if v.len() != 2 * n + 6 {
+        return Err(bad());
+    }
+    let pr = PairCoupling::from_numbers(&v[..n]).ok_or_else(bad)?;
+    let ld = PairCoupling::from_numbers(&v[n..2 * n]).ok_or_else(bad)?;
+    let filter = OnsetFilter::from_numbers(v[2 * n..2 * n + 5].try_into().map_err(|_| bad())?);
+    Ok(Coupling {
+        pairs: [pr, ld],
+        filter,
+        last: v[2 * n + 5],
+    })
 }
 
 /// A unique scratch folder for one run's files.
@@ -549,6 +620,7 @@ fn _stickleg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Coupling>()?;
     m.add_function(wrap_pyfunction!(_run, m)?)?;
     m.add_function(wrap_pyfunction!(_compare, m)?)?;
+    m.add_function(wrap_pyfunction!(_coupling_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(sundials_version, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -82,6 +82,34 @@ def test_coupling_follows_onsets_and_filters_within_an_ap(model):
         c.onset("MN_pro", 5.0)
 
 
+def test_coupling_refuses_a_time_before_the_last_onset_and_rolls_back(model):
+    import copy
+    import pickle
+
+    c = model.coupling()
+    before = c.copy()
+    assert c.onset("MN_pro", 10.0)
+    assert c.last_onset_ms == 10.0
+    # The closed form holds from the last onset on: an earlier time is an
+    # error naming both times, never a modulus of -1e11.
+    for call in (c.moduli, c.next_ap_end):
+        with pytest.raises(ValueError, match="5 ms is before the last onset fed, at 10 ms"):
+            call(5.0)
+    # A copy taken before the onset answers for the earlier time, and is
+    # independent of the original.
+    assert before.moduli(5.0) == model.coupling().moduli(5.0)
+    assert before.last_onset_ms == -np.inf
+    later = c.moduli(12.5)
+    for twin in (c.copy(), copy.copy(c), copy.deepcopy(c), pickle.loads(pickle.dumps(c))):
+        assert twin.moduli(12.5) == later
+        assert twin.next_ap_end(10.2) == c.next_ap_end(10.2)
+        assert not twin.onset("MN_pro", 10.5)  # the AP filter came along
+        assert twin.onset("MN_ret", 30.0)
+    assert c.moduli(12.5) == later  # the twins' onsets did not reach c
+    with pytest.raises(ValueError, match="not a pickled"):
+        stickleg._stickleg._coupling_from_state([1.0, 2.0])
+
+
 def test_bad_input_raises_value_error(model, tmp_path):
     with open(os.path.join(MODELS, "leg.json")) as f:
         spec = json.load(f)
@@ -125,7 +153,7 @@ def test_run_gives_the_trace_spikes_metrics_and_targets():
     assert r.trace["t_ms"].size == 4001 and r.trace["t_ms"][-1] == 2000.0
     assert set(r.spikes) == {"MN_pro", "MN_ret", "MN_lev", "MN_dep"}
     assert all(np.all(np.diff(v) > 0) for v in r.spikes.values())
-    assert r.info["format"] == "stickleg-run/2"
+    assert r.info["format"] == "stickleg-run/3"
     assert r.metrics["step_period_ms"]["n"] >= 1
     period = r.target("step_period")
     assert period["verdict"] == "pass" and abs(period["value"] - 500) < 25

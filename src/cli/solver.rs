@@ -167,13 +167,21 @@ impl SolverArgs {
         let r: Recorded = serde_json::from_str(&text).map_err(|e| {
             CliError::input(format!("{flag}: not a run.json with a solver block: {e}"))
         })?;
-        let setup = r.solver.setup().map_err(|e| CliError::input(format!("{flag}: {e}")))?;
+        let setup = r
+            .solver
+            .setup()
+            .map_err(|e| CliError::input(format!("{flag}: {e}")))?;
         let (o, p) = &setup;
-        for o in std::iter::once(o).chain(p.iter().flat_map(|p| [&p.network, &p.motoneurons, &p.joints])) {
-            o.validate(1, 0).or_else(|e| match e {
-                crate::cvode::CvodeError::InvalidOption { name: "atol", .. } => Ok(()),
-                e => Err(e),
-            }).map_err(|e| CliError::input(format!("{flag}: {e}")))?;
+        for o in std::iter::once(o).chain(
+            p.iter()
+                .flat_map(|p| [&p.network, &p.motoneurons, &p.joints]),
+        ) {
+            o.validate(1, 0)
+                .or_else(|e| match e {
+                    crate::cvode::CvodeError::InvalidOption { name: "atol", .. } => Ok(()),
+                    e => Err(e),
+                })
+                .map_err(|e| CliError::input(format!("{flag}: {e}")))?;
         }
         Ok(Some(setup))
     }

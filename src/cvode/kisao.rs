@@ -61,12 +61,16 @@ impl Kisao {
             ),
         };
         let atol = serde_json::to_value(&options.atol).unwrap_or_default();
-        
+
         Kisao {
             algorithm: term("KISAO:0000019", "CVODE"),
             method: term(method_id, method),
             parameters: vec![
-                parameter("KISAO:0000209", "relative tolerance", serde_json::json!(options.rtol)),
+                parameter(
+                    "KISAO:0000209",
+                    "relative tolerance",
+                    serde_json::json!(options.rtol),
+                ),
                 parameter("KISAO:0000211", "absolute tolerance", atol),
                 parameter(
                     "KISAO:0000415",
@@ -90,8 +94,16 @@ impl Kisao {
                         serde_json::json!(options.max_order()),
                     ),
                 },
-                parameter("KISAO:0000475", "integration method", serde_json::json!(method)),
-                parameter("KISAO:0000476", "iteration type", serde_json::json!(iteration)),
+                parameter(
+                    "KISAO:0000475",
+                    "integration method",
+                    serde_json::json!(method),
+                ),
+                parameter(
+                    "KISAO:0000476",
+                    "iteration type",
+                    serde_json::json!(iteration),
+                ),
                 parameter("KISAO:0000477", "linear solver", serde_json::json!(linear)),
             ],
         }

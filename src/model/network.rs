@@ -187,6 +187,14 @@ impl Lowering<'_> {
                     p.value.to_string(),
                 ));
             }
+            // As every other number of the file (validate.rs, `num`).
+            if p.source.trim().is_empty() {
+                return Err(self.invalid(
+                    format!("{path}.source"),
+                    "must say where the value comes from",
+                    "an empty string",
+                ));
+            }
             values.push(p.value);
         }
         Ok(values)

@@ -90,6 +90,21 @@ impl OnsetFilter {
         self.last[mn] = t;
     }
 
+    /// The last onset of each motoneuron (−∞ before the first) and the AP
+    /// duration, as [`OnsetFilter::from_numbers`] takes them.
+    pub fn to_numbers(&self) -> [f64; 5] {
+        let [a, b, c, d] = self.last;
+        [a, b, c, d, self.ap_duration]
+    }
+
+    pub fn from_numbers(v: [f64; 5]) -> Self {
+        let [a, b, c, d, ap_duration] = v;
+        OnsetFilter {
+            last: [a, b, c, d],
+            ap_duration,
+        }
+    }
+
     pub fn accept(&mut self, mn: usize, t: f64) -> bool {
         if t - self.last[mn] < self.ap_duration {
             return false;

@@ -205,9 +205,9 @@ impl SolverRecord {
                     lead_ms: self
                         .lead_ms
                         .ok_or("solver.lead_ms: missing for a partitioned run")?,
-                    restart_joints_at_onsets: self.restart_joints_at_onsets.ok_or(
-                        "solver.restart_joints_at_onsets: missing for a partitioned run",
-                    )?,
+                    restart_joints_at_onsets: self
+                        .restart_joints_at_onsets
+                        .ok_or("solver.restart_joints_at_onsets: missing for a partitioned run")?,
                 };
                 Ok((p.motoneurons.clone(), Some(p)))
             }

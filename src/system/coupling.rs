@@ -95,6 +95,26 @@ impl MuscleLaw {
         };
     }
 
+    /// The law as 7 numbers, for [`PairCoupling::to_numbers`].
+    fn to_numbers(self) -> [f64; 7] {
+        [
+            self.t0, self.k0, self.k_inf, self.rate, self.t_end, self.k_end, self.b,
+        ]
+    }
+
+    fn from_numbers(v: [f64; 7]) -> Self {
+        let [t0, k0, k_inf, rate, t_end, k_end, b] = v;
+        MuscleLaw {
+            t0,
+            k0,
+            k_inf,
+            rate,
+            t_end,
+            k_end,
+            b,
+        }
+    }
+
     /// End of the AP currently driving the muscle, if one is.
     pub fn ap_end(&self, t: f64) -> Option<f64> {
         (t < self.t_end).then_some(self.t_end)
@@ -162,6 +182,64 @@ impl PairCoupling {
         [self.muscles[0].value(t), self.muscles[1].value(t)]
     }
 
+    /// Length of [`PairCoupling::to_numbers`].
+    pub const NUMBERS: usize = 6 + 2 + 1 + 1 + 14 + 1;
+
+    /// The whole state as numbers (exact: no decimal round trip), for a
+    /// copy that crosses a process boundary (Python's pickle).
+    pub fn to_numbers(&self) -> Vec<f64> {
+        let mut v = Vec::with_capacity(Self::NUMBERS);
+        for t in &self.targets {
+            v.extend([t.k_first, t.k_second, t.t_sw]);
+        }
+        v.extend(self.a0);
+        v.push(self.ap_duration);
+        v.push(match self.rule {
+            CouplingRule::Pair => 0.0,
+            CouplingRule::OwnMuscle => 1.0,
+        });
+        for m in self.muscles {
+            v.extend(m.to_numbers());
+        }
+        v.push(match self.last {
+            None => 0.0,
+            Some(Side::First) => 1.0,
+            Some(Side::Second) => 2.0,
+        });
+        v
+    }
+
+    /// The state [`PairCoupling::to_numbers`] wrote, or `None` for numbers
+    /// it cannot have written.
+    pub fn from_numbers(v: &[f64]) -> Option<Self> {
+        if v.len() != Self::NUMBERS {
+            return None;
+        }
+        let pair = |i: usize| StationaryPair {
+            k_first: v[i],
+            k_second: v[i + 1],
+            t_sw: v[i + 2],
+        };
+        let law = |i: usize| MuscleLaw::from_numbers(v[i..i + 7].try_into().unwrap());
+        Some(PairCoupling {
+            targets: [pair(0), pair(3)],
+            a0: [v[6], v[7]],
+            ap_duration: v[8],
+            rule: match v[9] {
+                0.0 => CouplingRule::Pair,
+                1.0 => CouplingRule::OwnMuscle,
+                _ => return None,
+            },
+            muscles: [law(10), law(17)],
+            last: match v[24] {
+                0.0 => None,
+                1.0 => Some(Side::First),
+                2.0 => Some(Side::Second),
+                _ => return None,
+            },
+        })
+    }
+
     /// The earliest end of an AP still driving a muscle after `t`.
     pub fn next_ap_end(&self, t: f64) -> Option<f64> {
         self.muscles
@@ -189,6 +267,20 @@ mod tests {
             },
         ];
         PairCoupling::new(targets, [15.0, 5.0], 0.01, 1.0, rule, [0.0, 0.0])
+    }
+
+    #[test]
+    fn the_state_as_numbers_restores_the_same_coupling() {
+        let mut p = pair(CouplingRule::OwnMuscle);
+        p.spike(Side::Second, 3.0);
+        p.spike(Side::First, 40.25);
+        let v = p.to_numbers();
+        assert_eq!(v.len(), PairCoupling::NUMBERS);
+        assert_eq!(PairCoupling::from_numbers(&v), Some(p.clone()));
+        assert_eq!(PairCoupling::from_numbers(&v[1..]), None);
+        let mut bad = v.clone();
+        bad[24] = 7.0;
+        assert_eq!(PairCoupling::from_numbers(&bad), None);
     }
 
     #[test]

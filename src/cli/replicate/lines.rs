@@ -107,7 +107,9 @@ pub(super) fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<
                     "wall time of {} ms of forward walking",
                     run.scenario.file.t_end_ms
                 ),
-                format!("{PAPER_WALL_S} s on the authors' machine (C + CVODE, p. 3270); not judged"),
+                format!(
+                    "{PAPER_WALL_S} s on the authors' machine (C + CVODE, p. 3270); not judged"
+                ),
                 format!(
                     "{:.2} s on {cores} cores ({steps} steps; shared the machine with another run)",
                     run.done.wall_s

@@ -15,8 +15,8 @@ use crate::cvode;
 use crate::model::{self, Scenario};
 use crate::output::{self, trace::SpikeWriter, trace::TraceWriter};
 use crate::sim::closed_loop::MOTONEURONS;
-use crate::sim::setups::SolverRecord;
 use crate::sim::metrics;
+use crate::sim::setups::SolverRecord;
 use crate::sim::switching::{self, Recorded};
 use crate::system::leg::{Leg, Moduli};
 

@@ -356,7 +356,7 @@ fn ld_step(
         if r[0].abs() < PERIOD_CONVERGED_MS && r[1].abs() < SHARE_CONVERGED {
             let values = [stored(KNOBS[0].unit, x[0]), stored(KNOBS[1].unit, x[1])];
             let source = format!(
-                "stickleg calibrate, step 1: damped Newton on (tau_h_max of type A, gapp3) from ({} ms, {} nS) to an LD period of {TARGET_PERIOD_MS} ms and a C3 share of 3/8 (reached {period:.2} ms, {share:.4} in {} iterations)",
+                "stickleg calibrate, step 1 (docs/calibration.md): damped Newton on (tau_h_max of type A, gapp3) from ({} ms, {} nS) to an LD period of {TARGET_PERIOD_MS} ms and a C3 share of 3/8 (reached {period:.2} ms, {share:.4} in {} iterations)",
                 KNOBS[0].start,
                 KNOBS[1].start,
                 iterations.len()
@@ -441,7 +441,7 @@ fn pr_step(
     ));
     let g = stored("nS", PR_NAP_FRACTION * lo);
     let source = format!(
-        "stickleg calibrate, step 2: {PR_NAP_FRACTION} x the largest g_NaP at which the PR pair, C1 kicked by {QUIESCENCE_KICK_MV} mV, stays at rest ({lo:.5} nS; it oscillates at {hi:.5} nS; {PR_BISECTIONS} bisections on [0, {}] nS)",
+        "stickleg calibrate, step 2 (docs/calibration.md): {PR_NAP_FRACTION} x the largest g_NaP at which the PR pair, C1 kicked by {QUIESCENCE_KICK_MV} mV, stays at rest ({lo:.5} nS; it oscillates at {hi:.5} nS; {PR_BISECTIONS} bisections on [0, {}] nS)",
         PR_NAP.start
     );
     Ok((with_values(ld_file, &[PR_NAP], &[g], &source)?, (lo, hi)))

@@ -433,7 +433,7 @@ pub fn calibrate(
     }
     let values = [0, 1, 2, 3].map(|j| stored(&IN_KNOBS[j], x[j]));
     let source = format!(
-        "stickleg calibrate, step 3: compass search on (g_NaP, theta_h, sigma_h, tau_h_max) of IN1 = IN2 from ({}, {}, {}, {}) maximising the smallest margin of the IN bench (commands {:?} ms into a stance; smallest margin {best:.3} after {evaluations} evaluations)",
+        "stickleg calibrate, step 3 (docs/calibration.md): compass search on (g_NaP, theta_h, sigma_h, tau_h_max) of IN1 = IN2 from ({}, {}, {}, {}) maximising the smallest margin of the IN bench (commands {:?} ms into a stance; smallest margin {best:.3} after {evaluations} evaluations)",
         IN_KNOBS[0].start, IN_KNOBS[1].start, IN_KNOBS[2].start, IN_KNOBS[3].start, BENCH_COMMAND_DELAYS_MS
     );
     let file = with_values(file, &IN_KNOBS, &values, &source)?;

@@ -182,9 +182,12 @@ pub fn report(r: &Record, dt: f64, t_c: f64, to: Direction, in2_release: &[f64])
 /// A run with its record and the IN2 release at each output step.
 pub struct Recorded {
     pub record: Record,
+    /// Empty when the model has no IN2 -> MN_ret synapse (or no samples
+    /// were kept).
     pub in2_release: Vec<f64>,
     pub outcome: closed_loop::Outcome,
-    /// C1–C4 voltages at each output step [mV].
+    /// C1–C4 voltages at each output step [mV]; empty when the model lacks
+    /// the paper's cells.
     pub cpg_v: Vec<[f64; 4]>,
 }
 
@@ -216,14 +219,18 @@ pub fn record_run_with(
 ) -> Result<Recorded, RunError> {
     let leg = crate::system::leg::Leg::new(&scenario.model, "model")?;
     let net = &leg.network;
-    let paper = *scenario.model.paper_cells()?;
-    let (in2, mn_ret) = (paper.in2, scenario.model.closed_loop()?.motoneurons[1]);
-    let syn = *net
-        .synapses
-        .iter()
-        .find(|s| s.pre == in2 && s.post == mn_ret)
-        .ok_or_else(|| RunError::Missing("the synapse IN2 -> MN_ret".into()))?;
-    let cpg = paper.cpg.map(|i| net.offsets[i]);
+    // The switch analysis needs the paper's cells (IN2 and its synapse
+    // onto MN_ret, C1-C4); a model without them runs and is recorded
+    // without it, and its IN2 target is left out.
+    let paper = scenario.model.paper_cells().ok().copied();
+    let mn_ret = scenario.model.closed_loop()?.motoneurons[1];
+    let syn = paper.and_then(|p| {
+        net.synapses
+            .iter()
+            .find(|s| s.pre == p.in2 && s.post == mn_ret)
+            .copied()
+    });
+    let cpg = paper.map(|p| p.cpg.map(|i| net.offsets[i]));
     let mut record = Record::default();
     let mut in2_release = Vec::new();
     let mut cpg_v = Vec::new();
@@ -231,8 +238,12 @@ pub fn record_run_with(
     let outcome = closed_loop::run(scenario, config, |s| {
         if keep_samples {
             record.push(s, a);
-            in2_release.push(syn.activation(net, s.y));
-            cpg_v.push([s.y[cpg[0]], s.y[cpg[1]], s.y[cpg[2]], s.y[cpg[3]]]);
+            if let Some(syn) = &syn {
+                in2_release.push(syn.activation(net, s.y));
+            }
+            if let Some(c) = cpg {
+                cpg_v.push(c.map(|i| s.y[i]));
+            }
         }
         sink(s)
     })?;

@@ -39,15 +39,24 @@ pub fn scenario_targets(
         }
         if i > 0 {
             let x = report(&rec.record, dt, c.t_ms, c.direction, &rec.in2_release);
-            rows.extend(switch_targets(&x, &rec.record).into_iter().map(|mut r| {
-                r.id = format!("switch_{i}.{}", r.id);
-                r
-            }));
+            let has_in2 = !rec.in2_release.is_empty();
+            rows.extend(
+                switch_targets(&x, &rec.record)
+                    .into_iter()
+                    .filter(|r| has_in2 || r.id != IN2_TARGET)
+                    .map(|mut r| {
+                        r.id = format!("switch_{i}.{}", r.id);
+                        r
+                    }),
+            );
             reports.push(x);
         }
     }
     (rows, reports)
 }
+
+/// The id of the switch target on IN2, which needs the IN2 -> MN_ret synapse.
+const IN2_TARGET: &str = "in2_stays_active";
 
 /// A switch target: `id` within the switch, the figure showing it.
 pub(super) fn row(
@@ -196,7 +205,7 @@ fn forward_rows(c: &Context, r: &Record) -> Vec<Target> {
         (x.retractor_pause_periods - 1.0).abs() <= 0.15,
     ));
     rows.push(row(
-        ("in2_stays_active", "Fig. 11"),
+        (IN2_TARGET, "Fig. 11"),
         format!("{at}: IN2 release from the command to the end of the next phase, minimum"),
         format!("{:.3}", x.in2_min_release),
         ">= 0.5 (IN2 stays active)",
