@@ -51,6 +51,10 @@ pub struct BatchArgs {
     /// Hide the progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Most runs a design may have (a guard against a mistyped size:
+    /// every run is checked before the first starts).
+    #[arg(long, default_value_t = 100_000)]
+    pub max_runs: usize,
     #[command(flatten)]
     pub solver: SolverArgs,
 }
@@ -93,11 +97,13 @@ pub(crate) struct Loaded {
     pub model_path: PathBuf,
 }
 
+/// A spec, scenario or model file: bounded in size, a regular file, and
+/// parsed as strictly as `run` parses it (a key given twice is an error).
 fn read_json(path: &Path) -> Result<(String, Value), CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::input(format!("{}: cannot read: {e}", path.display())))?;
-    let v = serde_json::from_str(&text)
-        .map_err(|e| CliError::input(format!("{}: not JSON: {e}", path.display())))?;
+    let label = path.display().to_string();
+    let text = crate::files::read_text_bounded(path, model::MAX_INPUT_BYTES)
+        .map_err(|e| CliError::input(format!("{label}: cannot read: {e}")))?;
+    let v = model::from_json(&text, &label).map_err(|e| CliError::input(e.to_string()))?;
     Ok((text, v))
 }
 
@@ -143,15 +149,51 @@ impl Loaded {
         }
     }
 
-    /// Every run of the design, each path checked against the base files.
-    pub(crate) fn runs(&self) -> Result<Vec<BatchRun>, CliError> {
+    /// Every run of the design, each path checked against the base files,
+    /// no two paths naming one number, and at most `max_runs` of them.
+    pub(crate) fn runs(&self, max_runs: usize) -> Result<Vec<BatchRun>, CliError> {
+        let mut pointers: Vec<(String, usize)> = Vec::new();
         for (i, v) in self.spec.vary.iter().enumerate() {
-            self.base(&v.path).map_err(|rule| {
+            let at = |rule: String| {
                 CliError::input(format!(
                     "batch spec: `vary[{i}].path` \"{}\": {rule}",
                     v.path
                 ))
-            })?;
+            };
+            self.base(&v.path).map_err(at)?;
+            let root = match batch::target_of(&v.path) {
+                PathTarget::Model => ("model", &self.model),
+                PathTarget::Scenario => ("scenario", &self.scenario),
+            };
+            let pointer = format!(
+                "{}:{}",
+                root.0,
+                batch::pointer(root.1, &v.path).map_err(at)?
+            );
+            if let Some((_, j)) = pointers.iter().find(|(p, _)| *p == pointer) {
+                return Err(at(format!(
+                    "names the same number as vary[{j}].path \"{}\" (the {} file's {}); vary it once",
+                    self.spec.vary[*j].path,
+                    root.0,
+                    pointer.split_once(':').map_or("", |x| x.1)
+                )));
+            }
+            pointers.push((pointer, i));
+        }
+        let nonzero = self
+            .spec
+            .vary
+            .iter()
+            .filter(|v| self.base(&v.path).is_ok_and(|b| b != 0.0))
+            .count();
+        match self.spec.run_count(nonzero) {
+            Some(n) if n <= max_runs => {}
+            n => {
+                return Err(CliError::input(format!(
+                    "batch spec: `design`: has {} runs, more than --max-runs ({max_runs}); raise that if you mean it",
+                    n.map_or("more than 2^64".to_string(), |n| n.to_string())
+                )))
+            }
         }
         Ok(self.spec.runs(|p| self.base(p).expect("checked")))
     }
@@ -193,9 +235,31 @@ impl Loaded {
             .model
             .closed_loop()
             .map_err(|e| CliError::input(e.to_string()))?;
+        let t_end = scenario.file.t_end_ms;
+        let limits = crate::sim::limits::check_run(
+            t_end,
+            BATCH_DT_MS,
+            crate::sim::limits::MAX_T_END_MS,
+            crate::sim::limits::MAX_ROWS,
+        );
+        limits.map_err(|e| {
+            let place = match (
+                self.spec.t_end_ms,
+                run.overrides.iter().any(|(p, _)| p == "t_end_ms"),
+            ) {
+                (Some(_), _) => "batch spec: `t_end_ms`".to_string(),
+                (None, true) => format!("batch run {}: `t_end_ms`", run.id),
+                (None, false) => format!("{}: `t_end_ms`", self.scenario_path.display()),
+            };
+            CliError::input(format!("{place}: {e}"))
+        })?;
         Ok(scenario)
     }
 }
+
+/// The output step of a batch's runs [ms] (its metrics are `run`'s at
+/// its default step).
+const BATCH_DT_MS: f64 = 0.5;
 
 /// `K/N` with 1 <= K <= N.
 fn parse_shard(s: &str) -> Result<(usize, usize), CliError> {
@@ -226,14 +290,15 @@ pub fn run(args: &BatchArgs) -> Result<(), CliError> {
     }
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     let loaded = Loaded::read(spec_path)?;
-    let all = loaded.runs()?;
-    // Every run is checked before any runs: a value out of range stops the batch here.
-    let scenarios: Vec<Scenario> = all
-        .iter()
-        .map(|r| loaded.scenario(r))
-        .collect::<Result<_, _>>()?;
+    let all = loaded.runs(args.max_runs)?;
     let options = args.solver.options(&RUN_DEFAULTS)?;
     let partition = args.solver.partition(&RUN_DEFAULTS)?;
+    // Every run is checked before any runs: a value out of range stops
+    // the batch here. Each is built again when it starts, so memory does
+    // not grow with the design.
+    for r in &all {
+        loaded.scenario(r)?;
+    }
     let mine: Vec<usize> = match shard {
         Some((k, n)) => batch::shard(all.clone(), k, n)
             .iter()
@@ -241,7 +306,8 @@ pub fn run(args: &BatchArgs) -> Result<(), CliError> {
             .collect(),
         None => (0..all.len()).collect(),
     };
-    let runs_dir = results::prepare(out, &loaded, shard)?;
+    let solver = crate::sim::setups::SolverRecord::of(&options, partition.as_ref());
+    let (runs_dir, _lock) = results::prepare(out, &loaded, &solver, shard)?;
     let todo: Vec<usize> = mine
         .iter()
         .copied()
@@ -250,7 +316,7 @@ pub fn run(args: &BatchArgs) -> Result<(), CliError> {
     let bar = progress(args.quiet, todo.len(), mine.len() - todo.len());
     let job = Job {
         all: &all,
-        scenarios: &scenarios,
+        loaded: &loaded,
         options: &options,
         partition: &partition,
         keep_runs: args.keep_runs,
@@ -258,7 +324,7 @@ pub fn run(args: &BatchArgs) -> Result<(), CliError> {
         out,
         paths: loaded.spec.vary.iter().map(|v| v.path.clone()).collect(),
     };
-    let mut rows = job.run_all(results::finished(out)?, &todo, args.jobs, &bar)?;
+    let mut rows = job.run_all(results::finished(out, &all)?, &todo, args.jobs, &bar)?;
     bar.finish_and_clear();
     results::write_rows(out, &job.paths, &mut rows)?;
     let failed = rows.iter().filter(|r| r["status"] != "ok").count();
@@ -283,7 +349,7 @@ pub fn run(args: &BatchArgs) -> Result<(), CliError> {
 /// What the workers share.
 struct Job<'a> {
     all: &'a [BatchRun],
-    scenarios: &'a [Scenario],
+    loaded: &'a Loaded,
     options: &'a crate::cvode::Options,
     partition: &'a Option<crate::sim::closed_loop::PartitionOptions>,
     keep_runs: bool,
@@ -312,7 +378,11 @@ impl Job<'_> {
                 scope.spawn(|| loop {
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&i) = todo.get(k) else { break };
-                    let (run, scenario) = (&self.all[i], self.scenarios[i].clone());
+                    let run = &self.all[i];
+                    let scenario = self
+                        .loaded
+                        .scenario(run)
+                        .expect("checked before the first run");
                     let row = one_run(
                         run,
                         scenario,

@@ -153,7 +153,8 @@ pub fn positive(flag: &str, value: f64) -> Result<f64, CliError> {
         Ok(value)
     } else {
         Err(CliError::input(format!(
-            "{flag}: must be finite and > 0, got {value}"
+            "{flag}: must be finite and > 0, got {}",
+            crate::sim::limits::num(value)
         )))
     }
 }

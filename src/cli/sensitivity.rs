@@ -46,13 +46,31 @@ pub struct SensitivityArgs {
 const SCENARIOS: [&str; 2] = ["switch_fb", "switch_bf"];
 
 pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
+    // Every flag is checked before anything is written.
     let percent = super::positive("--percent", args.percent)?;
+    if percent >= 100.0 {
+        return Err(CliError::input(format!(
+            "--percent: must be < 100 (a parameter moved by -100 % or more changes sign), got {percent}"
+        )));
+    }
     let t_end = super::positive("--t-end-ms", args.t_end_ms)?;
+    crate::sim::limits::check_run(
+        t_end,
+        0.5,
+        crate::sim::limits::MAX_T_END_MS,
+        crate::sim::limits::MAX_ROWS,
+    )
+    .map_err(|e| CliError::input(format!("--t-end-ms: {e}")))?;
+    if args.jobs == 0 {
+        return Err(CliError::input("--jobs: must be >= 1, got 0"));
+    }
+    args.solver.options(&super::RUN_DEFAULTS)?;
+    args.solver.partition(&super::RUN_DEFAULTS)?;
     let leg = args.models.join("leg.json");
-    let text = std::fs::read_to_string(&leg)
+    let text = crate::files::read_text_bounded(&leg, crate::model::MAX_INPUT_BYTES)
         .map_err(|e| CliError::input(format!("--models: cannot read {}: {e}", leg.display())))?;
-    let model: Value = serde_json::from_str(&text)
-        .map_err(|e| CliError::input(format!("{}: not JSON: {e}", leg.display())))?;
+    let model: Value = crate::model::from_json(&text, &leg.display().to_string())
+        .map_err(|e| CliError::input(e.to_string()))?;
     let params: Vec<(String, String)> = uncertain_parameters(&model)
         .into_iter()
         .filter(|(p, _)| args.only.as_deref().is_none_or(|o| p.contains(o)))
@@ -93,6 +111,7 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
             shard: None,
             keep_runs: false,
             quiet: args.quiet,
+            max_runs: usize::MAX,
             solver: args.solver.clone(),
         })?;
         let loaded = Loaded::read(&spec_path)?;
@@ -127,7 +146,7 @@ fn compare_to_base(
     dir: &Path,
     params: &[(String, String)],
 ) -> Result<Vec<Moved>, CliError> {
-    let runs = loaded.runs()?;
+    let runs = loaded.runs(usize::MAX)?;
     let read = |id: &str| -> Result<Value, CliError> {
         let p = dir.join("runs").join(format!("{id}.json"));
         let text = std::fs::read_to_string(&p)
@@ -137,6 +156,15 @@ fn compare_to_base(
     };
     let base = read(&runs[0].id)?;
     let base_targets = base["targets"].as_array().cloned().unwrap_or_default();
+    if base_targets.is_empty() {
+        // Without a judged target nothing can move: say so, rather than
+        // report every parameter as unmoved.
+        return Err(CliError::input(format!(
+            "--t-end-ms: the base run of {scenario} ({} ms) judged no target ({}): the runs are too short; the default is 8800 ms",
+            base["t_end_ms"].as_f64().or(loaded.spec.t_end_ms).unwrap_or(f64::NAN),
+            base["status"].as_str().unwrap_or("no status")
+        )));
+    }
     let mut out = Vec::new();
     for run in &runs[1..] {
         let (path, x) = &run.overrides[0];

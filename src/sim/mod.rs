@@ -11,6 +11,7 @@
 pub mod analysis;
 pub mod closed_loop;
 pub mod driver;
+pub mod limits;
 pub mod monolithic;
 pub mod openloop;
 pub mod partitioned;

@@ -13,7 +13,8 @@ use super::Loaded;
 use crate::cli::{print_stdout, CliError};
 use crate::output;
 use crate::sim::metrics::Metric;
-use crate::sim::studies::batch::BatchSpec;
+use crate::sim::setups::SolverRecord;
+use crate::sim::studies::batch::{BatchRun, BatchSpec};
 
 const RECORD: &str = "batch.json";
 const RECORD_FORMAT: &str = "stickleg-batch-record/1";
@@ -22,34 +23,80 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
     move |e| CliError::Run(anyhow::anyhow!("{}: {e}", path.display()))
 }
 
-/// The identity of a batch: its spec and base files, canonically.
-fn batch_sha(loaded: &Loaded) -> String {
+/// The identity of a batch: its spec, base files and solver setup,
+/// canonically. Runs of one identity can share a folder and merge.
+fn batch_sha(loaded: &Loaded, solver: &SolverRecord) -> String {
     let spec = serde_json::to_string(&loaded.spec).expect("serialisable");
-    output::sha256_hex(&format!("{spec}\n{}\n{}", loaded.scenario, loaded.model))
+    let solver = serde_json::to_string(solver).expect("serialisable");
+    output::sha256_hex(&format!(
+        "{spec}\n{}\n{}\n{solver}",
+        loaded.scenario, loaded.model
+    ))
+}
+
+/// The folder's lock file, held while a batch writes there.
+const LOCK: &str = ".batch.lock";
+
+/// Takes `out`'s lock for as long as the returned file lives: a second
+/// batch into the same folder (started at the same moment, or while one
+/// runs) is refused instead of mixing its runs in.
+fn lock(out: &Path) -> Result<std::fs::File, CliError> {
+    let path = out.join(LOCK);
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|e| CliError::input(format!("--out {}: cannot lock it: {e}", out.display())))?;
+    match file.try_lock() {
+        Ok(()) => Ok(file),
+        Err(std::fs::TryLockError::WouldBlock) => Err(CliError::input(format!(
+            "--out {}: another stickleg batch is writing there; wait for it or use another folder",
+            out.display()
+        ))),
+        Err(std::fs::TryLockError::Error(e)) => Err(CliError::input(format!(
+            "--out {}: cannot lock it: {e}",
+            out.display()
+        ))),
+    }
 }
 
 /// Creates `out` and its record, or checks that the record there is this
-/// batch's (same spec and base files, same shard); returns runs/.
+/// batch's (same spec, base files and solver setup, same shard); takes the
+/// folder's lock and clears what a killed batch left half-written.
+/// Returns runs/ and the lock.
 pub(super) fn prepare(
     out: &Path,
     loaded: &Loaded,
+    solver: &SolverRecord,
     shard: Option<(usize, usize)>,
-) -> Result<PathBuf, CliError> {
+) -> Result<(PathBuf, std::fs::File), CliError> {
     let runs = out.join("runs");
     std::fs::create_dir_all(&runs)
         .map_err(|e| CliError::input(format!("--out {}: cannot create it: {e}", out.display())))?;
-    let sha = batch_sha(loaded);
+    let held = lock(out)?;
+    for d in [out, runs.as_path()] {
+        output::set::remove_stale(d);
+    }
+    let sha = batch_sha(loaded, solver);
     let shard_text = shard.map(|(k, n)| format!("{k}/{n}"));
     let record = out.join(RECORD);
     if record.is_file() {
-        let text = std::fs::read_to_string(&record).map_err(io(&record))?;
-        let old: Value = serde_json::from_str(&text)
-            .map_err(|e| CliError::input(format!("{}: not JSON: {e}", record.display())))?;
+        let old = read_record(out)?;
         if old["batch_sha256"] != sha.as_str() {
-            return Err(CliError::input(format!(
-                "--out {}: holds the results of another batch (other spec or base files); use another folder",
-                out.display()
-            )));
+            let same_files = load_record(out)
+                .is_ok_and(|(l, _)| batch_sha(&l, solver) == batch_sha(loaded, solver));
+            return Err(CliError::input(if same_files {
+                format!(
+                    "--out {}: holds this batch run with other solver settings (its batch.json: \"solver\"); use those flags or another folder",
+                    out.display()
+                )
+            } else {
+                format!(
+                    "--out {}: holds the results of another batch (other spec or base files); use another folder",
+                    out.display()
+                )
+            }));
         }
         if old["shard"] != json!(shard_text) {
             return Err(CliError::input(format!(
@@ -59,7 +106,7 @@ pub(super) fn prepare(
                 json!(shard_text)
             )));
         }
-        return Ok(runs);
+        return Ok((runs, held));
     }
     let value = json!({
         "format": RECORD_FORMAT,
@@ -71,41 +118,80 @@ pub(super) fn prepare(
         "scenario": loaded.scenario,
         "model_path": loaded.model_path.display().to_string(),
         "model": loaded.model,
+        "solver": solver,
     });
     output::write_json(&record, &value).map_err(io(&record))?;
-    Ok(runs)
+    Ok((runs, held))
 }
 
-/// The batch a folder's record describes.
-fn load_record(dir: &Path) -> Result<Loaded, CliError> {
+/// A folder's batch.json, as JSON.
+fn read_record(dir: &Path) -> Result<Value, CliError> {
     let path = dir.join(RECORD);
-    let text = std::fs::read_to_string(&path)
+    let text = crate::files::read_text_bounded(&path, 4 * crate::model::MAX_INPUT_BYTES)
         .map_err(|e| CliError::input(format!("{}: not a batch folder ({e})", dir.display())))?;
-    let v: Value = serde_json::from_str(&text)
-        .map_err(|e| CliError::input(format!("{}: not JSON: {e}", path.display())))?;
+    serde_json::from_str(&text)
+        .map_err(|e| CliError::input(format!("{}: not JSON: {e}", path.display())))
+}
+
+/// The batch a folder's record describes, and the solver setup it ran.
+fn load_record(dir: &Path) -> Result<(Loaded, SolverRecord), CliError> {
+    let path = dir.join(RECORD);
+    let v = read_record(dir)?;
     let spec: BatchSpec = serde_json::from_value(v["spec"].clone())
         .map_err(|e| CliError::input(format!("{}: `spec`: {e}", path.display())))?;
-    Ok(Loaded {
+    let solver: SolverRecord = serde_json::from_value(v["solver"].clone()).map_err(|e| {
+        CliError::input(format!(
+            "{}: `solver`: {e} (a batch folder of an older stickleg: run it again)",
+            path.display()
+        ))
+    })?;
+    let loaded = Loaded {
         spec,
         scenario: v["scenario"].clone(),
         scenario_path: PathBuf::from(v["scenario_path"].as_str().unwrap_or("")),
         model: v["model"].clone(),
         model_path: PathBuf::from(v["model_path"].as_str().unwrap_or("")),
-    })
+    };
+    Ok((loaded, solver))
 }
 
-/// The finished runs of a folder, in design order.
-fn rows(dir: &Path) -> Result<Vec<Value>, CliError> {
+/// The finished runs of a folder that belong to `design`, in design
+/// order. A file of runs/ that is not a run of the design (a stray copy, a
+/// note) is passed over with a warning, never made a row.
+fn rows(dir: &Path, design: &[BatchRun]) -> Result<Vec<Value>, CliError> {
     let runs = dir.join("runs");
     let mut out = Vec::new();
     for entry in std::fs::read_dir(&runs).map_err(io(&runs))? {
         let path = entry.map_err(io(&runs))?.path();
-        if path.extension().is_some_and(|e| e == "json") {
-            let text = std::fs::read_to_string(&path).map_err(io(&path))?;
-            let row = serde_json::from_str::<Value>(&text)
-                .map_err(|e| CliError::Run(anyhow::anyhow!("{}: {e}", path.display())))?;
-            out.push(row);
+        let Some(id) = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .and_then(|n| n.strip_suffix(".json"))
+        else {
+            continue;
+        };
+        if id.starts_with('.') {
+            continue;
         }
+        let Some(run) = design.iter().find(|r| r.id == id) else {
+            eprintln!(
+                "warning: {}: not a run of this batch's design; left out of the tables",
+                path.display()
+            );
+            continue;
+        };
+        let text = crate::files::read_text_bounded(&path, crate::model::MAX_INPUT_BYTES)
+            .map_err(io(&path))?;
+        let row = serde_json::from_str::<Value>(&text)
+            .map_err(|e| CliError::Run(anyhow::anyhow!("{}: {e}", path.display())))?;
+        if row["id"] != run.id.as_str() || row["index"] != run.index {
+            eprintln!(
+                "warning: {}: its id or index is not its name's run; left out of the tables",
+                path.display()
+            );
+            continue;
+        }
+        out.push(row);
     }
     out.sort_by_key(|r| r["index"].as_u64().unwrap_or(u64::MAX));
     Ok(out)
@@ -176,14 +262,6 @@ fn csv(paths: &[String], rows: &[Value]) -> String {
     s
 }
 
-/// Rewrites results.jsonl and results.csv from runs/ (each atomically).
-pub(super) fn write_tables(dir: &Path) -> Result<(), CliError> {
-    let loaded = load_record(dir)?;
-    let paths: Vec<String> = loaded.spec.vary.iter().map(|v| v.path.clone()).collect();
-    let mut rows = rows(dir)?;
-    write_rows(dir, &paths, &mut rows)
-}
-
 /// Writes results.jsonl and results.csv (each atomically) from `rows`,
 /// which it puts in design order; `paths` are the varied parameters.
 pub(super) fn write_rows(dir: &Path, paths: &[String], rows: &mut [Value]) -> Result<(), CliError> {
@@ -201,34 +279,38 @@ pub(super) fn write_rows(dir: &Path, paths: &[String], rows: &mut [Value]) -> Re
 }
 
 /// The finished runs of a folder, in design order.
-pub(super) fn finished(dir: &Path) -> Result<Vec<Value>, CliError> {
-    rows(dir)
+pub(super) fn finished(dir: &Path, design: &[BatchRun]) -> Result<Vec<Value>, CliError> {
+    rows(dir, design)
 }
 
-/// Joins shard folders into `out`: one batch, every run of the design
-/// exactly once (exit 1 naming what is missing or twice there).
+/// Joins shard folders into `out`: one batch (spec, base files and solver
+/// setup), every run of the design exactly once (exit 1 naming what is
+/// missing or twice there); kept run folders (--keep-runs) come along.
 pub(super) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), CliError> {
-    let loaded = load_record(&dirs[0])?;
-    let sha = batch_sha(&loaded);
+    let (loaded, solver) = load_record(&dirs[0])?;
+    let sha = batch_sha(&loaded, &solver);
+    let design = loaded.runs(usize::MAX)?;
     let mut all = Vec::new();
     for d in dirs {
-        if batch_sha(&load_record(d)?) != sha {
+        let (l, sv) = load_record(d)?;
+        if batch_sha(&l, &sv) != sha {
+            let why = if batch_sha(&l, &solver) == sha {
+                "the same batch with other solver settings"
+            } else {
+                "another batch"
+            };
             return Err(CliError::input(format!(
-                "{}: holds another batch than {}",
+                "{}: holds {why} than {}",
                 d.display(),
                 dirs[0].display()
             )));
         }
-        all.extend(rows(d)?.into_iter().map(|r| (d.clone(), r)));
+        all.extend(rows(d, &design)?.into_iter().map(|r| (d.clone(), r)));
     }
-    let design = loaded.runs()?;
     let mut seen = BTreeSet::new();
     let mut problems = Vec::new();
-    for (d, r) in &all {
+    for (_, r) in &all {
         let id = r["id"].as_str().unwrap_or("").to_string();
-        if !design.iter().any(|x| x.id == id) {
-            problems.push(format!("{}: run {id} is not in the design", d.display()));
-        }
         if !seen.insert(id.clone()) {
             problems.push(format!("run {id} is in more than one folder"));
         }
@@ -252,25 +334,56 @@ pub(super) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), CliError> {
             problems.join("; ")
         )));
     }
-    let runs = prepare(out, &loaded, None)?;
-    for (_, r) in &all {
-        let p = runs.join(format!("{}.json", r["id"].as_str().unwrap_or("")));
+    let (runs, _lock) = prepare(out, &loaded, &solver, None)?;
+    let mut kept = 0;
+    for (d, r) in &all {
+        let id = r["id"].as_str().unwrap_or("");
+        let p = runs.join(format!("{id}.json"));
         output::write_json(&p, r).map_err(io(&p))?;
+        let folder = d.join("runs").join(id);
+        if folder.is_dir() {
+            copy_folder(&folder, &runs.join(id))?;
+            kept += 1;
+        }
     }
-    write_tables(out)?;
+    let paths: Vec<String> = loaded.spec.vary.iter().map(|v| v.path.clone()).collect();
+    let mut rows = rows(out, &design)?;
+    write_rows(out, &paths, &mut rows)?;
     print_stdout(&format!(
-        "merged {} runs from {} folders into {} (every run of the design once)\n",
+        "merged {} runs from {} folders into {} (every run of the design once{})\n",
         all.len(),
         dirs.len(),
-        out.display()
+        out.display(),
+        if kept > 0 {
+            format!("; {kept} kept run folders copied")
+        } else {
+            String::new()
+        }
     ))
+}
+
+/// Copies a kept run's folder (its files, each atomically; the copy is
+/// checked against the run's record).
+fn copy_folder(from: &Path, to: &Path) -> Result<(), CliError> {
+    std::fs::create_dir_all(to).map_err(io(to))?;
+    for entry in std::fs::read_dir(from).map_err(io(from))? {
+        let e = entry.map_err(io(from))?;
+        if e.file_type().map_err(io(from))?.is_file() {
+            let bytes = std::fs::read(e.path()).map_err(io(&e.path()))?;
+            let target = to.join(e.file_name());
+            output::write_file(&target, &bytes).map_err(io(&target))?;
+        }
+    }
+    output::set::verify(to, "run.json")
+        .map(|_| ())
+        .map_err(|e| CliError::Run(anyhow::anyhow!("{}: {e}", to.display())))
 }
 
 /// The (x[, y], z) columns of a folder's results.csv, for the runs that
 /// finished; an empty cell is NaN.
 fn columns(dir: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CliError> {
     let path = dir.join("results.csv");
-    let text = std::fs::read_to_string(&path)
+    let text = crate::files::read_text_bounded(&path, 1 << 30)
         .map_err(|e| CliError::input(format!("{}: cannot read: {e}", path.display())))?;
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
@@ -303,19 +416,43 @@ fn columns(dir: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CliError> {
     Ok(out)
 }
 
-/// `batch plot`: a line over x, or a heat map over x and y.
+/// `batch plot`: a line over x, or a heat map over x and y. Bad input
+/// (a column that is not there, or one with no finite value) exits 2.
 pub(super) fn plot(dir: &Path, x: &str, y: Option<&str>, z: &str) -> Result<(), CliError> {
     let stem = |s: &str| s.replace(['.', '[', ']', '/'], "_");
+    let names: Vec<&str> = [Some(x), y, Some(z)].into_iter().flatten().collect();
+    let c = columns(dir, &names)?;
+    // Only points with every coordinate finite are drawn (a heat map
+    // shows a missing z as a blank cell, but needs its place).
+    let n = c[0].len();
+    let finite = |i: usize, k: usize| c[k][i].is_finite();
+    let drawable = (0..n)
+        .filter(|&i| (0..c.len()).all(|k| finite(i, k)))
+        .count();
+    if drawable == 0 {
+        let flags: Vec<String> = ["--x", "--y", "--z"]
+            .iter()
+            .zip([Some(x), y, Some(z)])
+            .filter_map(|(f, v)| v.map(|v| format!("{f} {v}")))
+            .collect();
+        return Err(CliError::input(format!(
+            "{}: {} has no run with a finite value in every column ({} finished runs; failed runs and metrics not measured are empty)",
+            dir.join("results.csv").display(),
+            flags.join(", "),
+            n
+        )));
+    }
     let (name, written) = match y {
         None => {
-            let c = columns(dir, &[x, z])?;
-            let points: Vec<(f64, f64)> = c[0].iter().copied().zip(c[1].iter().copied()).collect();
+            let points: Vec<(f64, f64)> = (0..n)
+                .filter(|&i| finite(i, 0) && finite(i, 1))
+                .map(|i| (c[0][i], c[1][i]))
+                .collect();
             let name = format!("plot_{}_by_{}", stem(z), stem(x));
             let fig = output::scan::line(&name, &format!("{z} over {x}"), (x, &points), z);
             (name, fig.render(dir))
         }
         Some(y) => {
-            let c = columns(dir, &[x, y, z])?;
             let name = format!("plot_{}_by_{}_and_{}", stem(z), stem(x), stem(y));
             let map = output::scan::HeatMap {
                 name: name.clone(),
@@ -323,14 +460,15 @@ pub(super) fn plot(dir: &Path, x: &str, y: Option<&str>, z: &str) -> Result<(), 
                 x_label: x.into(),
                 y_label: y.into(),
                 z_label: z.into(),
-                cells: (0..c[0].len())
+                cells: (0..n)
+                    .filter(|&i| finite(i, 0) && finite(i, 1))
                     .map(|i| (c[0][i], c[1][i], c[2][i]))
                     .collect(),
             };
             (name, map.render(dir))
         }
     };
-    let written = written.map_err(|e| CliError::Run(anyhow::anyhow!("{e}")))?;
+    let written = written.map_err(|e| CliError::input(format!("{}: {e}", dir.display())))?;
     let shown: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     print_stdout(&format!("{name}: wrote {}\n", shown.join(" and ")))
 }

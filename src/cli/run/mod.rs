@@ -10,6 +10,7 @@ use crate::cvode;
 use crate::model::{self, Scenario};
 use crate::output::{self, trace::TraceWriter};
 use crate::sim::closed_loop::OnsetDetection;
+use crate::sim::limits;
 use crate::sim::metrics;
 
 #[derive(Debug, clap::Args)]
@@ -34,11 +35,11 @@ pub struct RunArgs {
     #[arg(long)]
     pub no_metrics: bool,
     /// Longest run accepted [ms] (a guard against a mistyped --t-end-ms).
-    #[arg(long, default_value_t = 1.0e7, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = limits::MAX_T_END_MS, allow_hyphen_values = true)]
     pub max_t_end_ms: f64,
     /// Most rows trace.csv may get, t_end / dt + 1 (about 1 kB each; the
     /// default allows some 10 GB).
-    #[arg(long, default_value_t = 10_000_000)]
+    #[arg(long, default_value_t = limits::MAX_ROWS)]
     pub max_rows: u64,
     #[command(flatten)]
     pub solver: SolverArgs,
@@ -145,29 +146,19 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::input(e.to_string()))?;
     let t_end = t_end_flag.unwrap_or(scenario.file.t_end_ms);
     let dt = positive("--dt-ms", args.dt_ms)?;
-    if dt > t_end {
-        return Err(CliError::input(format!(
-            "--dt-ms: must not exceed the run's length ({t_end} ms), got {dt}"
-        )));
-    }
     let max_t_end = positive("--max-t-end-ms", args.max_t_end_ms)?;
-    if t_end > max_t_end {
-        return Err(CliError::input(format!(
-            "--t-end-ms: {} ms is longer than --max-t-end-ms ({} ms); raise that if you mean it",
-            num(t_end),
-            num(max_t_end)
-        )));
-    }
-    let rows = (t_end / dt).ceil() + 1.0;
-    if rows > args.max_rows as f64 {
-        return Err(CliError::input(format!(
-            "--dt-ms: {} ms over {} ms gives {} rows of trace.csv, more than --max-rows ({}); raise that if you mean it",
-            num(dt),
-            num(t_end),
-            num(rows),
-            args.max_rows
-        )));
-    }
+    limits::check_run(t_end, dt, max_t_end, args.max_rows).map_err(|e| {
+        use limits::LimitError;
+        CliError::input(match e {
+            LimitError::TooLong { .. } => {
+                format!("--t-end-ms: {e}; raise --max-t-end-ms if you mean it")
+            }
+            LimitError::TooManyRows { .. } => {
+                format!("--dt-ms: {e}; raise --max-rows if you mean it")
+            }
+            e => format!("--dt-ms: {e}"),
+        })
+    })?;
     let settings = RunSettings {
         t_end,
         dt,
@@ -253,16 +244,6 @@ pub(super) fn summary_text(
         text.push_str("(metrics and targets skipped: --no-metrics)\n");
     }
     text
-}
-
-/// A number for a message: plain in the usual range, else in e-notation
-/// (1e308 rather than 309 digits).
-fn num(x: f64) -> String {
-    if x == 0.0 || (1e-3..1e7).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
 }
 
 /// What a run is asked to do, flags already checked.

@@ -8,7 +8,7 @@
 
 mod paths;
 
-pub use paths::{apply, get, target_of, Target as PathTarget};
+pub use paths::{apply, get, pointer, target_of, Target as PathTarget};
 
 use serde::{Deserialize, Serialize};
 
@@ -150,6 +150,14 @@ impl BatchSpec {
         }
         for (i, v) in self.vary.iter().enumerate() {
             self.check_vary(label, i, v)?;
+            if self.t_end_ms.is_some() && v.path == "t_end_ms" {
+                return Err(invalid(
+                    label,
+                    format!("vary[{i}].path"),
+                    "varies t_end_ms, which the spec's own t_end_ms sets for every run: drop one of the two",
+                    "\"t_end_ms\"",
+                ));
+            }
         }
         match self.design {
             Design::List => {
@@ -250,6 +258,20 @@ impl BatchSpec {
             }
         }
         Ok(())
+    }
+
+    /// How many runs the design has (`None` beyond `usize`), without
+    /// making them. `nonzero` counts the varied parameters whose base
+    /// value is not 0 (one at a time leaves the others out).
+    pub fn run_count(&self, nonzero: usize) -> Option<usize> {
+        match &self.design {
+            Design::List => Some(self.vary[0].values.as_ref().map_or(0, Vec::len)),
+            Design::Grid => self.vary.iter().try_fold(1usize, |n, v| {
+                n.checked_mul(v.values.as_ref().map_or(0, Vec::len))
+            }),
+            Design::LatinHypercube { samples, .. } => Some(*samples),
+            Design::OneAtATime { .. } => nonzero.checked_mul(2)?.checked_add(1),
+        }
     }
 
     /// Every run of the design, in order. `base(path)` gives a parameter's

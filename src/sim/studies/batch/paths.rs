@@ -57,33 +57,40 @@ fn steps(path: &str) -> Result<Vec<Step<'_>>, String> {
     Ok(out)
 }
 
-/// The element of `array` named `name` (its `name` field), if any.
-fn named<'v>(array: &'v mut [Value], name: &str) -> Option<&'v mut Value> {
-    array
-        .iter_mut()
-        .find(|x| x.get("name").and_then(Value::as_str) == Some(name))
-}
-
 /// The number or parameter at `path` in `root`, created from the kind's
-/// default for a neuron parameter (`types` is the model's neuron_types).
-fn locate<'v>(root: &'v mut Value, path: &str, types: &Value) -> Result<&'v mut Value, String> {
+/// default for a neuron parameter (`types` is the model's neuron_types),
+/// and its JSON pointer in `root` (array elements by index).
+fn locate<'v>(
+    root: &'v mut Value,
+    path: &str,
+    types: &Value,
+) -> Result<(&'v mut Value, String), String> {
     let steps = steps(path)?;
+    let mut pointer = String::new();
     let mut cur = root;
     let mut kind: Option<String> = None;
     for (i, step) in steps.iter().enumerate() {
         let last = i + 1 == steps.len();
         cur = match step {
-            Step::Index(k) => cur
-                .as_array_mut()
-                .and_then(|a| a.get_mut(*k))
-                .ok_or_else(|| format!("has no element [{k}] there"))?,
+            Step::Index(k) => {
+                pointer.push_str(&format!("/{k}"));
+                cur.as_array_mut()
+                    .and_then(|a| a.get_mut(*k))
+                    .ok_or_else(|| format!("has no element [{k}] there"))?
+            }
             Step::Key(key) => {
                 if cur.is_array() {
-                    let el = named(cur.as_array_mut().expect("an array"), key)
+                    let array = cur.as_array_mut().expect("an array");
+                    let at = array
+                        .iter()
+                        .position(|x| x.get("name").and_then(Value::as_str) == Some(key))
                         .ok_or_else(|| format!("names no element \"{key}\" there"))?;
+                    pointer.push_str(&format!("/{at}"));
+                    let el = &mut array[at];
                     kind = el.get("kind").and_then(Value::as_str).map(str::to_string);
                     el
                 } else {
+                    pointer.push_str(&format!("/{}", key.replace('~', "~0").replace('/', "~1")));
                     let obj = cur
                         .as_object_mut()
                         .ok_or_else(|| format!("goes through a value that has no key \"{key}\""))?;
@@ -105,13 +112,26 @@ fn locate<'v>(root: &'v mut Value, path: &str, types: &Value) -> Result<&'v mut 
             }
         };
     }
-    Ok(cur)
+    // A parameter and its `value` are one number.
+    if cur.get("value").is_some_and(Value::is_number) {
+        pointer.push_str("/value");
+    }
+    Ok((cur, pointer))
+}
+
+/// The JSON pointer of the number `path` sets in `root`
+/// (`/neurons/5/parameters/g_NaP/value`): two paths that name one number
+/// (`drives.gapp3.g` and `drives[2].g.value`) have the same pointer.
+pub fn pointer(root: &Value, path: &str) -> Result<String, String> {
+    let mut copy = root.clone();
+    let types = root.get("neuron_types").cloned().unwrap_or(Value::Null);
+    locate(&mut copy, path, &types).map(|(_, p)| p)
 }
 
 /// The value at `path` in `root` (a number, or a parameter's value).
 pub fn get(root: &Value, path: &str) -> Result<f64, String> {
     let mut copy = root.clone();
-    let v = locate(&mut copy, path, &root["neuron_types"])?;
+    let (v, _) = locate(&mut copy, path, &root["neuron_types"])?;
     number_of(v).ok_or_else(|| "is not a number or a parameter".to_string())
 }
 
@@ -126,7 +146,7 @@ fn number_of(v: &Value) -> Option<f64> {
 /// Sets the value at `path` in `root` to `x`.
 pub fn apply(root: &mut Value, path: &str, x: f64) -> Result<(), String> {
     let types = root.get("neuron_types").cloned().unwrap_or(Value::Null);
-    let v = locate(root, path, &types)?;
+    let (v, _) = locate(root, path, &types)?;
     match v {
         Value::Number(_) => *v = x.into(),
         Value::Object(o) if o.get("value").is_some_and(Value::is_number) => {
