@@ -6,10 +6,9 @@
 use std::io::Read;
 use std::path::Path;
 
-/// The bytes of `path`, which must be (or link to) a regular file of at
-/// most `max_bytes`.
-pub fn read_bounded(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>> {
-    // Checked before opening: opening a FIFO blocks until a writer comes.
+/// `path` is (or links to) a regular file, checked without opening it
+/// (opening a FIFO blocks until a writer comes).
+pub fn check_regular(path: &Path) -> std::io::Result<std::fs::Metadata> {
     let meta = std::fs::metadata(path)?;
     if !meta.is_file() {
         return Err(std::io::Error::new(
@@ -17,6 +16,13 @@ pub fn read_bounded(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>> {
             format!("not a regular file ({})", kind_of(&meta.file_type())),
         ));
     }
+    Ok(meta)
+}
+
+/// The bytes of `path`, which must be (or link to) a regular file of at
+/// most `max_bytes`.
+pub fn read_bounded(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>> {
+    check_regular(path)?;
     let mut bytes = Vec::new();
     std::fs::File::open(path)?
         .take(max_bytes + 1)

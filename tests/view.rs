@@ -157,6 +157,18 @@ fn folder_with(name: &str, files: &[&str]) -> PathBuf {
     dir
 }
 
+/// Records a made-up folder's files in its run.json again (as `run` would
+/// have, had it written them), so that the view accepts them.
+fn rerecord(dir: &Path) {
+    let path = dir.join("run.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let o = v.as_object_mut().unwrap();
+    o.remove("format");
+    o.remove("files");
+    stickleg::output::set::write_record(dir, "run.json", v).unwrap();
+}
+
 /// The `data-*` attribute `name` of the <html> element in dumped DOM text.
 fn root_attribute(dom: &str, name: &str) -> Option<String> {
     let root = &dom[dom.find("<html")?..];
@@ -308,6 +320,7 @@ fn a_bad_folder_exits_2_naming_what_is_missing() {
         "t_ms,k_pro,k_ret,k_lev,k_dep\n0,1,1,1,1\n1,1,1,1,1\n",
     )
     .unwrap();
+    rerecord(&no_angles);
     expect_input_error(&["view", &s(&no_angles)], &["alpha_deg", "beta_deg"]);
     // Not a folder at all, and a window outside the trace.
     expect_input_error(&["view", &s(&dir.join("nowhere"))], &["no such folder"]);
@@ -408,6 +421,7 @@ fn the_trace_is_resampled_exactly_where_it_is_linear() {
         ));
     }
     std::fs::write(dir.join("trace.csv"), trace).unwrap();
+    rerecord(&dir);
     let window = stickleg::output::view::Window {
         from_ms: Some(10.0),
         to_ms: Some(90.0),

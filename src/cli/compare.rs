@@ -97,21 +97,21 @@ fn selected(args: &CompareArgs) -> impl Fn(&str) -> bool + '_ {
     |name: &str| args.columns.is_empty() || args.columns.iter().any(|p| compare::matches(p, name))
 }
 
+/// The format tags stickleg's trace and spike files carry.
+const TRACE_TAG: &str = "stickleg-trace/1";
+const SPIKES_TAG: &str = "stickleg-spikes/1";
+
 fn table_error(e: table::TableError) -> CliError {
     CliError::input(e.to_string())
 }
 
 /// Two spike files, neuron by neuron.
 fn spikes(args: &CompareArgs, onset_tol: f64) -> Result<Compared, CliError> {
-    let read = |p: &PathBuf| {
-        std::fs::read_to_string(p)
-            .map_err(|e| CliError::input(format!("{}: cannot read: {e}", p.display())))
-    };
-    let (ref_text, other_text) = (read(&args.reference)?, read(&args.other)?);
-    let r =
-        SpikeTable::parse(&ref_text, &args.reference.display().to_string()).map_err(table_error)?;
-    let o =
-        SpikeTable::parse(&other_text, &args.other.display().to_string()).map_err(table_error)?;
+    let r = SpikeTable::read(&args.reference).map_err(table_error)?;
+    let o = SpikeTable::read(&args.other).map_err(table_error)?;
+    for t in [&r, &o] {
+        table::check_format_tag(&t.comments, SPIKES_TAG, &t.label).map_err(table_error)?;
+    }
     let c = compare::compare_spikes(&r, &o, selected(args), onset_tol);
     if c.neurons.is_empty() {
         return Err(CliError::input(
@@ -135,6 +135,9 @@ fn spikes(args: &CompareArgs, onset_tol: f64) -> Result<Compared, CliError> {
 fn traces(args: &CompareArgs, tol: Tolerance, onset_tol: f64) -> Result<Compared, CliError> {
     let mut r = TraceReader::open(&args.reference).map_err(table_error)?;
     let mut o = TraceReader::open(&args.other).map_err(table_error)?;
+    for t in [&r, &o] {
+        table::check_format_tag(&t.comments, TRACE_TAG, t.label()).map_err(table_error)?;
+    }
     let mut rules = if args.wrms_only {
         compare::Rules::WRMS
     } else {

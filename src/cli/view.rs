@@ -83,6 +83,34 @@ fn write_page(data: &view::ViewData, out: &Path) -> Result<usize, CliError> {
     Ok(page.len())
 }
 
+/// An output path `flag` names: a regular file or a free name in an
+/// existing folder (a folder, a device or a FIFO there is refused, never
+/// replaced).
+fn check_target(flag: &str, path: &Path) -> Result<(), CliError> {
+    let bad = |rule: String| CliError::input(format!("{flag} {}: {rule}", path.display()));
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() => Err(bad(format!(
+            "is {}, not a file; name a file to write",
+            crate::files::kind_of(&m.file_type())
+        ))),
+        Ok(_) => Ok(()),
+        Err(_) => {
+            let parent = match path.parent() {
+                Some(p) if !p.as_os_str().is_empty() => p,
+                _ => Path::new("."),
+            };
+            if parent.is_dir() {
+                Ok(())
+            } else {
+                Err(bad(format!(
+                    "its folder {} does not exist",
+                    parent.display()
+                )))
+            }
+        }
+    }
+}
+
 pub fn run(args: &ViewArgs) -> Result<(), CliError> {
     let window = window(args)?;
     if ![10, 20, 25, 50].contains(&args.gif_fps) {
@@ -110,20 +138,24 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
             span_ms / pace.frame_ms()
         )));
     }
-    let bytes = write_page(&data, &out)?;
-    let mut text = format!(
-        "wrote {} ({:.0} kB, self-contained: open it in any browser, offline)\n",
-        out.display(),
-        bytes as f64 / 1000.0
-    );
+    // Both targets checked before either is written; the GIF (the one
+    // more likely to fail) first, so a failure leaves no page behind.
+    check_target("--out", &out)?;
+    let mut gif_text = String::new();
     if let Some(path) = &args.gif {
+        check_target("--gif", path)?;
         let frames = view::gif::write(&data, path, pace).map_err(|e| {
             CliError::input(format!(
                 "--gif {}: cannot write the GIF: {e}",
                 path.display()
             ))
         })?;
-        text.push_str(&format!("wrote {} ({frames} frames)\n", path.display()));
+        gif_text = format!("wrote {} ({frames} frames)\n", path.display());
     }
-    print_stdout(&text)
+    let bytes = write_page(&data, &out)?;
+    print_stdout(&format!(
+        "wrote {} ({:.0} kB, self-contained: open it in any browser, offline)\n{gif_text}",
+        out.display(),
+        bytes as f64 / 1000.0
+    ))
 }

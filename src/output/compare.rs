@@ -275,15 +275,21 @@ pub fn compare_rows(
     };
     o.advance(&mut acc)?;
     let (mut compared, mut outside) = (0usize, 0usize);
+    // A partial file (coverage not required) is judged only where it has
+    // data: reference rows outside it, or inside one of its gaps, are
+    // neither compared nor counted in the reference's switches.
+    let partial = !rules.coverage;
     while reference.next_row(&mut row)? {
         let t = row[0];
+        let step = rt.last().map(|&p| t - p);
         rt.push(t);
         while o.have && o.cur[0] < t {
             o.advance(&mut acc)?;
         }
-        let inside = o.at(t, 0).is_some();
+        let inside = o.at(t, 0).is_some() && !(partial && o.bridges_a_gap(t, step));
         for a in acc.iter_mut() {
-            a.add(t, row[a.j], o.at(t, a.k));
+            let other = if inside { o.at(t, a.k) } else { None };
+            a.add(t, row[a.j], other, partial);
         }
         if inside {
             compared += 1;

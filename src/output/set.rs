@@ -171,25 +171,47 @@ pub const RECORDS: [&str; 5] = [
     "replicate.json",
 ];
 
-/// The `"files"` list of the record `dir/record`.
+/// The `"files"` list of the record `dir/record`, checked: the record
+/// states the format stickleg writes under that name, lists at least one
+/// file, and names each by a plain
+/// relative path inside the folder (no `..`, no absolute path).
 pub fn read_manifest(dir: &Path, record: &str) -> Result<Manifest, SetError> {
     let path = dir.join(record);
-    let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
     let label = path.display().to_string();
-    let value: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| SetError::NoManifest {
-            record: label.clone(),
-            why: e.to_string(),
-        })?;
-    let files = value.get("files").ok_or_else(|| SetError::NoManifest {
+    let bad = |why: String| SetError::NoManifest {
         record: label.clone(),
-        why: "no \"files\" field; written by a stickleg before sets were checked?".into(),
+        why,
+    };
+    let text = crate::files::read_text_bounded(&path, crate::model::MAX_INPUT_BYTES * 4)
+        .map_err(io_err(&path))?;
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    let format = value.get("format").and_then(serde_json::Value::as_str);
+    let expected = record_format(record);
+    if format != Some(expected.as_str()) {
+        return Err(bad(format!(
+            "its \"format\" is {}, not {expected}",
+            format.map_or("missing".to_string(), |f| format!("\"{f}\""))
+        )));
+    }
+    let files = value.get("files").ok_or_else(|| {
+        bad("no \"files\" field; written by a stickleg before sets were checked?".into())
     })?;
     let files: Manifest =
-        serde_json::from_value(files.clone()).map_err(|e| SetError::NoManifest {
-            record: label.clone(),
-            why: format!("\"files\": {e}"),
-        })?;
+        serde_json::from_value(files.clone()).map_err(|e| bad(format!("\"files\": {e}")))?;
+    if files.is_empty() {
+        return Err(bad("\"files\" lists no file".into()));
+    }
+    if let Some(rel) = files.keys().find(|rel| {
+        let p = Path::new(rel.as_str());
+        rel.is_empty()
+            || !p
+                .components()
+                .all(|c| matches!(c, std::path::Component::Normal(_)))
+    }) {
+        return Err(bad(format!(
+            "\"files\" lists \"{rel}\", which is not a plain path inside the folder"
+        )));
+    }
     Ok(files)
 }
 
@@ -207,6 +229,28 @@ fn check_files(dir: &Path, label: &str, files: &Manifest) -> Result<(), SetError
     for (rel, want) in files {
         let p = dir.join(rel);
         let file = p.display().to_string();
+        // A listed file is one stickleg wrote: a regular file, never a
+        // link, FIFO or device (which would be read forever).
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if !m.is_file() => {
+                return Err(SetError::Mismatch {
+                    file,
+                    record: label,
+                    what: format!(
+                        "it is {}, not the regular file the record lists",
+                        crate::files::kind_of(&m.file_type())
+                    ),
+                })
+            }
+            Ok(m) if m.len() != want.bytes => {
+                return Err(SetError::Mismatch {
+                    file,
+                    record: label,
+                    what: format!("{} bytes, the record says {}", m.len(), want.bytes),
+                })
+            }
+            _ => {}
+        }
         let got = match file_entry(&p) {
             Ok(g) => g,
             Err(e) if e.kind() == io::ErrorKind::NotFound => {

@@ -71,9 +71,29 @@ fn split(text: &str, label: &str) -> Result<Split, TableError> {
 /// A file's text and the label its errors carry (its path).
 fn read_text(path: &Path) -> Result<(String, String), TableError> {
     let label = path.display().to_string();
-    let text =
-        std::fs::read_to_string(path).map_err(|e| err(&label, format!("cannot read: {e}")))?;
+    let text = crate::files::read_text_bounded(path, MAX_TABLE_BYTES)
+        .map_err(|e| err(&label, format!("cannot read: {e}")))?;
     Ok((text, label))
+}
+
+/// Largest table read whole [bytes] (traces are streamed, never read whole).
+pub const MAX_TABLE_BYTES: u64 = 1 << 30;
+
+/// A `# format NAME` comment, if the file has one, must be `expected`
+/// (`stickleg-trace/1`): a tagged file of another kind or version is
+/// refused; a file without a tag (another program's) is read as it is.
+pub fn check_format_tag(
+    comments: &[String],
+    expected: &str,
+    label: &str,
+) -> Result<(), TableError> {
+    match comments.iter().find_map(|c| c.strip_prefix("format ")) {
+        Some(tag) if tag.trim() != expected => Err(err(
+            label,
+            format!("its `# format {}` is not {expected}", tag.trim()),
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// A trace read row by row from any reader (a file is never loaded whole):
@@ -92,6 +112,7 @@ pub struct TraceReader<R> {
 impl TraceReader<std::io::BufReader<std::fs::File>> {
     pub fn open(path: &Path) -> Result<Self, TableError> {
         let label = path.display().to_string();
+        crate::files::check_regular(path).map_err(|e| err(&label, format!("cannot read: {e}")))?;
         let f = std::fs::File::open(path).map_err(|e| err(&label, format!("cannot read: {e}")))?;
         Self::new(std::io::BufReader::with_capacity(1 << 16, f), &label)
     }
@@ -332,8 +353,11 @@ impl SpikeTable {
 /// Whether the file at `path` is a spike file, by its first non-comment
 /// line (read alone, not the whole file).
 pub fn is_spike_path(path: &Path) -> std::io::Result<bool> {
-    use std::io::BufRead;
-    let f = std::io::BufReader::new(std::fs::File::open(path)?);
+    use std::io::{BufRead, Read};
+    crate::files::check_regular(path)?;
+    // The header is within the first MiB of any table (a file of one
+    // endless line, /dev/zero-like, is not read to its end).
+    let f = std::io::BufReader::new(std::fs::File::open(path)?.take(1 << 20));
     for line in f.lines() {
         let line = line?;
         if !line.starts_with('#') && !line.trim().is_empty() {

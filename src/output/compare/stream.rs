@@ -39,6 +39,24 @@ impl OtherCursor<'_> {
         Ok(())
     }
 
+    /// Whether the value at `t` would be interpolated across a gap of the
+    /// other file: its two rows around `t` more than three steps apart
+    /// (the larger of its own step before them and `reference_step`).
+    pub(super) fn bridges_a_gap(&self, t: f64, reference_step: Option<f64>) -> bool {
+        let n = self.times.len();
+        if !self.have || self.cur[0] == t || n < 2 {
+            return false;
+        }
+        let span = self.cur[0] - self.prev[0];
+        let own = if n >= 3 {
+            self.times[n - 2] - self.times[n - 3]
+        } else {
+            span
+        };
+        let step = own.max(reference_step.unwrap_or(0.0));
+        span > 3.0 * step * (1.0 + 1e-9)
+    }
+
     /// Column `k` at reference time `t` by linear interpolation, once the
     /// cursor stands on the first row at or after `t`; `None` outside.
     pub(super) fn at(&self, t: f64, k: usize) -> Option<f64> {
@@ -94,8 +112,12 @@ pub(super) fn pair_columns(
 
 impl Accumulator {
     /// Adds the reference's value `r` at `t` and the other's value there,
-    /// if the other covers `t`.
-    pub(super) fn add(&mut self, t: f64, r: f64, other: Option<f64>) {
+    /// if the other covers `t`; with `partial`, a row the other does not
+    /// cover is left out of the reference's switches too.
+    pub(super) fn add(&mut self, t: f64, r: f64, other: Option<f64>, partial: bool) {
+        if partial && other.is_none() {
+            return;
+        }
         self.reference.push(t, r);
         let Some(v) = other else { return };
         let e = (v - r).abs();

@@ -149,14 +149,37 @@ fn files(dir: &Path) -> Result<[std::path::PathBuf; 3], ViewError> {
     Ok(paths)
 }
 
+/// Most samples a page's traces may have (at 1 ms, 14 s are 14 001; a
+/// million make a page of some 35 MB).
+const MAX_SAMPLES: f64 = 1.0e6;
+
 /// Reads a run folder into what the view draws.
 pub fn read(dir: &Path, window: Window) -> Result<ViewData, ViewError> {
     let [trace, spikes, record] = files(dir)?;
-    let record_text = std::fs::read_to_string(&record)
+    let record_text = crate::files::read_text_bounded(&record, crate::model::MAX_INPUT_BYTES)
         .map_err(|e| ViewError::bad(record.display(), format!("cannot read: {e}")))?;
     let record: Value = serde_json::from_str(&record_text)
         .map_err(|e| ViewError::bad(record.display(), format!("not JSON: {e}")))?;
     let run = RunFacts::of(&record, &dir.join("run.json"))?;
+    // The page names the trace by the sha256 run.json records: the files
+    // must be the ones recorded (an edited trace is not drawn under it).
+    crate::output::set::verify(dir, "run.json").map_err(|e| {
+        ViewError::bad(
+            dir.display(),
+            format!("{e}; the view draws only the files run.json records"),
+        )
+    })?;
+    let t_end = record["t_end_ms"].as_f64().unwrap_or(0.0);
+    let span = window.to_ms.unwrap_or(t_end) - window.from_ms.unwrap_or(0.0);
+    let wanted = span / window.step_ms + 1.0;
+    if wanted > MAX_SAMPLES {
+        return Err(ViewError::Range(format!(
+            "--step-ms: {} ms over {} ms gives {} samples, more than the {MAX_SAMPLES} a page holds; take a larger step or a shorter window",
+            crate::sim::limits::num(window.step_ms),
+            crate::sim::limits::num(span),
+            crate::sim::limits::num(wanted.ceil())
+        )));
+    }
     let (t0, columns) = resample(&trace, window)?;
     let samples = columns.first().map_or(0, |(_, v)| v.len());
     let t1 = t0 + (samples.saturating_sub(1)) as f64 * window.step_ms;
