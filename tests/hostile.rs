@@ -724,3 +724,169 @@ fn compare_allow_partial_passes_exact_partial_copies() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `settle` lacked run's guard on its length; `settle --write` through a
+/// symlink replaced the link with a file; a folder it cannot write was
+/// found only after the work.
+#[test]
+fn settle_guards_its_length_and_writes_through_links() {
+    let dir = scratch_dir("settle-hostile");
+    expect_input_error(
+        &[
+            "settle",
+            common::models().join("forward.json").to_str().unwrap(),
+            "--warmup-ms",
+            "1e308",
+        ],
+        &["--warmup-ms", "1e308 ms"],
+    );
+    edited(&dir, "leg.json", |_| {});
+    let real = edited(&dir, "forward.json", |v| {
+        v.as_object_mut().unwrap().remove("start");
+    });
+    let link = dir.join("link.json");
+    std::os::unix::fs::symlink("forward.json", &link).unwrap();
+    succeed(&[
+        "settle",
+        link.to_str().unwrap(),
+        "--warmup-ms",
+        "600",
+        "--write",
+    ]);
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink(),
+        "the link was replaced"
+    );
+    assert!(
+        read_json(&real)["start"].is_object(),
+        "the start went into the link's target"
+    );
+    let left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+    // A target that is a folder is refused before the settling run.
+    let folder = dir.join("folder.json");
+    std::fs::create_dir(&folder).unwrap();
+    let out = stickleg(&["settle", folder.to_str().unwrap(), "--write"]);
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Adams + fixed-point iteration on a stiff parameter set (a 1e9 nS
+/// synapse) crept at its stability limit with no hint, some 1000 times
+/// slower; now the run stops naming the flag that fixes it, and that flag
+/// runs it.
+#[test]
+fn a_stiff_parameter_set_stops_fixed_point_iteration_with_the_flag_to_use() {
+    let dir = scratch_dir("stiff");
+    let model = edited(&dir, "leg.json", |v| {
+        v["connections"][0]["g"]["value"] = 1e9.into()
+    });
+    let out = dir.join("run").display().to_string();
+    let args = [
+        "run",
+        model.to_str().unwrap(),
+        "--out",
+        &out,
+        "--t-end-ms",
+        "300",
+    ];
+    let r = stickleg(&args);
+    assert_eq!(r.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("stiff for fixed-point iteration")
+            && err.contains("--instance network=bdf+newton"),
+        "{err}"
+    );
+    let partial = read_json(&dir.join("run/run.partial.json"));
+    assert!(partial["t_reached_ms"].as_f64().unwrap() < 300.0);
+    let mut fixed = args.to_vec();
+    fixed.extend(["--instance", "network=bdf+newton+klu"]);
+    succeed(&fixed);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The small ones: `--atol 10` was blamed on the model; `--instance
+/// foo=bar` blamed METHOD, not KIND; a path was printed twice; a scenario
+/// given for a model was "unknown field `model`"; a byte-order mark was
+/// invisible; a 1e308 came out in 309 digits.
+#[test]
+fn messages_name_the_real_cause_once_and_briefly() {
+    let dir = scratch_dir("messages");
+    let fw = common::models().join("forward.json");
+    let fw = fw.to_str().unwrap();
+    let out = dir.join("o").display().to_string();
+    expect_input_error(
+        &["run", fw, "--out", &out, "--atol", "10"],
+        &["--atol: must be < 1", "--atol-mv"],
+    );
+    expect_input_error(
+        &["run", fw, "--out", &out, "--atol-gate", "2"],
+        &["--atol-gate: must be < 1"],
+    );
+    expect_input_error(
+        &["run", fw, "--out", &out, "--instance", "foo=bar"],
+        &["KIND must be", "\"foo\""],
+    );
+    let model = edited(&dir, "leg.json", |v| rename_neuron(v, "MN_pro", "MN_x"));
+    let m = model.to_str().unwrap();
+    let r = stickleg(&["run", m, "--out", &out]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(err.matches(m).count(), 1, "{err}");
+    expect_input_error(
+        &["describe", fw],
+        &["is a scenario file", "not a model file"],
+    );
+    let bom = dir.join("bom.json");
+    let mut bytes = b"\xEF\xBB\xBF".to_vec();
+    bytes.extend(std::fs::read(common::models().join("leg.json")).unwrap());
+    std::fs::write(&bom, bytes).unwrap();
+    expect_input_error(&["describe", bom.to_str().unwrap()], &["byte-order mark"]);
+    let r = stickleg(&["run", fw, "--out", &out, "--t-end-ms", "-1e308"]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("-1e308") && err.len() < 200, "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A batch killed mid-write left its temporary files for good; the next
+/// run of the batch removes those of processes no longer running.
+#[test]
+fn a_killed_batchs_temporary_files_are_cleared_on_resume() {
+    let dir = scratch_dir("batch-temp");
+    let out = small_batch(&dir, "b", &[]);
+    // What a batch killed during a write leaves: a temporary file named
+    // for a process that no longer runs.
+    let mut gone = std::process::Command::new("true").spawn().unwrap();
+    let pid = gone.id();
+    gone.wait().unwrap();
+    for f in [
+        format!("b/runs/.abc.json.tmp-{pid}"),
+        format!("b/.results.csv.tmp-{pid}"),
+    ] {
+        std::fs::write(dir.join(f), "half").unwrap();
+    }
+    succeed(&[
+        "batch",
+        dir.join("spec.json").to_str().unwrap(),
+        "--out",
+        &out,
+    ]);
+    for d in ["b", "b/runs"] {
+        let left: Vec<String> = std::fs::read_dir(dir.join(d))
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains(".tmp-"))
+            .collect();
+        assert!(left.is_empty(), "{d}: {left:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -21,6 +21,7 @@ use stickleg::model;
 use stickleg::output::table::{SpikeTable, Table};
 use stickleg::sim::closed_loop::{self, OnsetDetection, MOTONEURONS};
 use stickleg::sim::driver::{side_of, OnsetFilter};
+use stickleg::sim::limits;
 use stickleg::sim::partitioned::DEFAULT_LEAD_MS;
 use stickleg::system::coupling::PairCoupling;
 use stickleg::system::jacobian::JacobianLayout;
@@ -42,6 +43,14 @@ struct Model {
 }
 
 impl Model {
+    /// Start angles as a scenario file must have them (the command's rule).
+    fn start_angles(&self, alpha0_deg: f64, beta0_deg: f64) -> PyResult<()> {
+        match model::start_angles_rule(&self.model, alpha0_deg, beta0_deg) {
+            Some((field, rule, got)) => Err(value_error(format!("{field}: {rule}, got {got}"))),
+            None => Ok(()),
+        }
+    }
+
     /// The state `y` as a slice, checked for length and finiteness.
     fn state<'a>(&self, y: &'a [f64]) -> PyResult<&'a [f64]> {
         let n = self.leg.n_states();
@@ -260,9 +269,7 @@ impl Model {
         alpha0_deg: f64,
         beta0_deg: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        if !(alpha0_deg.is_finite() && beta0_deg.is_finite()) {
-            return Err(value_error("alpha0_deg, beta0_deg: must be finite"));
-        }
+        self.start_angles(alpha0_deg, beta0_deg)?;
         let mut y = self.leg.network.initial_state();
         y.extend_from_slice(&[alpha0_deg.to_radians(), 0.0, beta0_deg.to_radians(), 0.0]);
         Ok(y.into_pyarray(py))
@@ -318,9 +325,21 @@ impl Model {
         alpha0_deg: f64,
         beta0_deg: f64,
     ) -> PyResult<Coupling> {
+        self.start_angles(alpha0_deg, beta0_deg)?;
         let start = match k0 {
             None => None,
-            Some(d) => Some(moduli_of(d, "k0")?),
+            Some(d) => {
+                for key in d.keys() {
+                    let name: String = key.str()?.extract()?;
+                    if !MODULI.contains(&name.as_str()) {
+                        return Err(value_error(format!(
+                            "k0: unknown key {name:?} (the moduli are {})",
+                            MODULI.join(", ")
+                        )));
+                    }
+                }
+                Some(moduli_of(d, "k0")?)
+            }
         };
         let (pr, ld) = closed_loop::couplings(
             &self.model,
@@ -512,6 +531,7 @@ type RunOutput = (
 /// Runs a scenario (or a model with the default scenario) as `stickleg run`
 /// does, into a scratch folder that is removed afterwards.
 fn run_files(
+    interrupt: impl FnMut(f64) -> std::io::Result<()>,
     path: &Path,
     t_end_ms: Option<f64>,
     (rtol, atol): (Option<f64>, Option<f64>),
@@ -522,11 +542,14 @@ fn run_files(
         .map_err(|e| CliError::input(e.to_string()))?;
     let t_end = t_end_flag.unwrap_or(scenario.file.t_end_ms);
     let dt = cli::positive("dt_ms", dt_ms)?;
-    if dt > t_end {
-        return Err(CliError::input(format!(
-            "dt_ms: must not exceed the run's length ({t_end} ms), got {dt}"
-        )));
-    }
+    // The guards of `stickleg run` (its --max-t-end-ms and --max-rows).
+    limits::check_run(t_end, dt, limits::MAX_T_END_MS, limits::MAX_ROWS).map_err(|e| {
+        let arg = match e {
+            limits::LimitError::TooLong { .. } => "t_end_ms",
+            _ => "dt_ms",
+        };
+        CliError::input(format!("{arg}: {e}"))
+    })?;
     scenario
         .model
         .closed_loop()
@@ -549,7 +572,7 @@ fn run_files(
     let dir = scratch();
     std::fs::create_dir_all(&dir).map_err(|e| CliError::Run(e.into()))?;
     let result = (|| {
-        cli::run::execute(scenario, path, &settings, &dir, &dir, |_| {})?;
+        cli::run::execute(scenario, path, &settings, &dir, &dir, interrupt)?;
         let read = |e: stickleg::output::table::TableError| CliError::Run(anyhow::anyhow!("{e}"));
         let trace = Table::read(&dir.join("trace.csv")).map_err(read)?;
         let spikes = SpikeTable::read(&dir.join("spikes.csv")).map_err(read)?;
@@ -573,8 +596,52 @@ fn _run(
     atol: Option<f64>,
     dt_ms: f64,
 ) -> PyResult<RunOutput> {
-    py.allow_threads(|| run_files(&path, t_end_ms, (rtol, atol), dt_ms))
-        .map_err(run_error)
+    // Ctrl-C: every few hundred output steps the run takes the GIL back
+    // for a moment to let Python's signal handlers run (in the main
+    // thread; elsewhere this is a no-op); a KeyboardInterrupt stops it.
+    let mut raised: Option<PyErr> = None;
+    let mut steps = 0u32;
+    let interrupt = |_t: f64| {
+        steps += 1;
+        if steps % 256 != 0 {
+            return Ok(());
+        }
+        match Python::with_gil(|py| py.check_signals()) {
+            Ok(()) => Ok(()),
+            Err(e) => {
+                raised = Some(e);
+                Err(std::io::Error::new(
+                    std::io::ErrorKind::Interrupted,
+                    "interrupted",
+                ))
+            }
+        }
+    };
+    let result = py.allow_threads(|| run_files(interrupt, &path, t_end_ms, (rtol, atol), dt_ms));
+    match (result, raised) {
+        (_, Some(e)) => Err(e),
+        (r, None) => r.map_err(run_error),
+    }
+}
+
+/// A scenario file read and checked as `stickleg run` reads it: (the
+/// checked file as JSON, the model's path). Python's Scenario is built on
+/// it, so it refuses what the command refuses.
+#[pyfunction]
+fn _scenario(path: PathBuf) -> PyResult<(String, String)> {
+    let scenario = model::load_run_input(&path, cli::run::DEFAULT_T_END_MS)
+        .map_err(|e| value_error(e.to_string()))?;
+    let model_path = match &scenario.model_path {
+        Some(m) if m != &path => m.display().to_string(),
+        _ => {
+            return Err(value_error(format!(
+                "{}: is a model file, not a scenario file",
+                path.display()
+            )))
+        }
+    };
+    let text = serde_json::to_string(&scenario.file).map_err(value_error)?;
+    Ok((text, model_path))
 }
 
 /// `stickleg compare --json`: (report as JSON, passed).
@@ -621,6 +688,7 @@ fn _stickleg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_run, m)?)?;
     m.add_function(wrap_pyfunction!(_compare, m)?)?;
     m.add_function(wrap_pyfunction!(_coupling_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(sundials_version, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -55,14 +55,13 @@ class Scenario:
     """
 
     def __init__(self, path: str):
-        with open(path, encoding="utf-8") as f:
-            spec = json.load(f)
-        if not isinstance(spec, dict) or "model" not in spec:
-            raise ValueError(f"{path}: not a scenario file (no `model`)")
-        import os
-
+        # Read and checked by the same code as `stickleg run` reads it:
+        # what the command refuses (a negative t_end_ms, an angle out of
+        # range, a bad start block) raises ValueError here too.
+        text, model_path = _stickleg._scenario(str(path))
+        spec = json.loads(text)
         self.path = path
-        self.model = Model(os.path.join(os.path.dirname(path), spec["model"]))
+        self.model = Model(model_path)
         self.t_end_ms: float = float(spec["t_end_ms"])
         self.commands: List[Dict[str, Any]] = list(spec["commands"])
         alpha0, beta0 = float(spec["alpha0_deg"]), float(spec["beta0_deg"])

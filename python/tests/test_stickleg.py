@@ -206,3 +206,56 @@ def test_examples_run(script, tmp_path):
     out = subprocess.run([sys.executable, os.path.join(ROOT, "examples", script)], cwd=tmp_path, env=env, capture_output=True, text=True)
     print(out.stdout)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_python_refuses_what_the_command_refuses(model, tmp_path):
+    # The runaway guards of `stickleg run`.
+    with pytest.raises(ValueError, match="t_end_ms: 1e308 ms is longer"):
+        stickleg.run(FORWARD, t_end_ms=1e308)
+    with pytest.raises(ValueError, match="dt_ms: .*1e-12 ms"):
+        stickleg.run(FORWARD, t_end_ms=14000, dt_ms=1e-12)
+    # A scenario is checked by the command's own code.
+    with open(FORWARD) as f:
+        spec = json.load(f)
+    spec["model"] = os.path.join(MODELS, "leg.json")
+    for key, value, message in [
+        ("t_end_ms", -1, r"`t_end_ms`: must be finite and > 0"),
+        ("alpha0_deg", 1000, r"`alpha0_deg`: must lie in the model's alpha range"),
+    ]:
+        bad = dict(spec, **{key: value})
+        bad.pop("start")
+        p = tmp_path / f"bad_{key}.json"
+        p.write_text(json.dumps(bad))
+        with pytest.raises(ValueError, match=message):
+            stickleg.Scenario(str(p))
+    with pytest.raises(ValueError, match="is a model file"):
+        stickleg.Scenario(os.path.join(MODELS, "leg.json"))
+    with pytest.raises(ValueError, match="alpha0_deg: must lie"):
+        model.initial_state(1000.0, 30.0)
+    with pytest.raises(ValueError, match="beta0_deg: must lie"):
+        model.coupling(beta0_deg=float("nan"))
+    k0 = model.coupling().moduli(0.0)
+    with pytest.raises(ValueError, match='k0: unknown key "k_foo"'):
+        model.coupling({**k0, "k_foo": 1.0})
+
+
+def test_ctrl_c_stops_a_run():
+    import signal
+
+    code = (
+        "import sys, stickleg\n"
+        "print('started', flush=True)\n"
+        "try:\n"
+        f"    stickleg.run({FORWARD!r}, t_end_ms=1e6)\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', flush=True)\n"
+        "    sys.exit(3)\n"
+    )
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "started"
+    import time
+
+    time.sleep(1.0)  # into the integration
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=300)  # a hang guard, not a verdict
+    assert p.returncode == 3 and "interrupted" in out

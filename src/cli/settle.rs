@@ -23,6 +23,13 @@ pub struct SettleArgs {
 
 pub fn run(args: &SettleArgs) -> Result<(), CliError> {
     let warmup = positive("--warmup-ms", args.warmup_ms)?;
+    if warmup > crate::sim::limits::MAX_T_END_MS {
+        return Err(CliError::input(format!(
+            "--warmup-ms: {} ms is longer than the longest run accepted ({} ms)",
+            crate::sim::limits::num(warmup),
+            crate::sim::limits::num(crate::sim::limits::MAX_T_END_MS)
+        )));
+    }
     let scenario = model::load_run_input(&args.scenario, 14_000.0)
         .map_err(|e| CliError::input(e.to_string()))?;
     if scenario.model_path.as_deref() == Some(args.scenario.as_path()) {
@@ -32,6 +39,11 @@ pub fn run(args: &SettleArgs) -> Result<(), CliError> {
         )));
     }
     super::check_closed_loop(&scenario, &args.scenario)?;
+    if args.write {
+        // Before the work: the file must be one that can be replaced.
+        crate::output::atomic::check_writable(&args.scenario)
+            .map_err(|e| CliError::input(format!("--write {}: {e}", args.scenario.display())))?;
+    }
     let settled = start::settle(&scenario, warmup).map_err(|e| CliError::Run(e.into()))?;
     let mut file = scenario.file.clone();
     let s = &settled.start;

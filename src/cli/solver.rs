@@ -311,7 +311,14 @@ impl SolverArgs {
                         "--atol: sets every state's tolerance and cannot be combined with {name}"
                     )));
                 }
-                AbsTol::Scalar(positive("--atol", a)?)
+                let a = positive("--atol", a)?;
+                if a >= 1.0 {
+                    return Err(CliError::input(format!(
+                        "--atol: must be < 1 (it applies to the gating variables too, which lie in [0, 1]: a tolerance of 1 controls nothing there), got {}; loosen the voltages alone with --atol-mv",
+                        crate::sim::limits::num(a)
+                    )));
+                }
+                AbsTol::Scalar(a)
             }
             (None, per_kind) if per_kind.is_some() || kind_flags.iter().any(Option::is_some) => {
                 let base = per_kind.unwrap_or(KindTolerances {
@@ -322,7 +329,13 @@ impl SolverArgs {
                 });
                 KindTolerances {
                     mv: positive("--atol-mv", self.atol_mv.unwrap_or(base.mv))?,
-                    gate: positive("--atol-gate", self.atol_gate.unwrap_or(base.gate))?,
+                    gate: match positive("--atol-gate", self.atol_gate.unwrap_or(base.gate))? {
+                        g if g >= 1.0 => return Err(CliError::input(format!(
+                            "--atol-gate: must be < 1 (the gating variables lie in [0, 1]), got {}",
+                            crate::sim::limits::num(g)
+                        ))),
+                        g => g,
+                    },
                     rad: positive("--atol-rad", self.atol_rad.unwrap_or(base.rad))?,
                     rad_s: positive("--atol-rad-s", self.atol_rad_s.unwrap_or(base.rad_s))?,
                 }

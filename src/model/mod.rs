@@ -17,8 +17,8 @@ pub use network::{lower, lower_with, Network};
 pub use param::{Param, Provenance};
 pub use roles::{ClosedLoopCells, PaperCells, Roles};
 pub use scenario::{
-    load_run_input, parse_scenario, scenario_from_texts, CommandSpec, Direction, Scenario,
-    ScenarioFile, StartModuli, StartState, SCENARIO_FORMAT,
+    load_run_input, parse_scenario, scenario_from_texts, start_angles_rule, CommandSpec, Direction,
+    Scenario, ScenarioFile, StartModuli, StartState, SCENARIO_FORMAT,
 };
 pub use schema::*;
 pub use validate::{Coupling, LdJoint, Mechanics, Model, Muscles, PrJoint, StationaryPair};
@@ -165,6 +165,23 @@ pub fn parse(text: &str, label: &str) -> Result<Model, ModelError> {
 /// [`parse`] with the neuron kinds of `kinds` (the standard ones and any
 /// registered beside them).
 pub fn parse_with(text: &str, label: &str, kinds: &Registry) -> Result<Model, ModelError> {
+    // A scenario given where a model is expected: say so, rather than
+    // "unknown field `model`".
+    #[derive(serde::Deserialize)]
+    struct Format {
+        format: Option<String>,
+    }
+    if let Ok(Format { format: Some(f) }) = serde_json::from_str::<Format>(text) {
+        if f.starts_with("stickleg-scenario/") {
+            return Err(ModelError::Parse {
+                file: label.to_string(),
+                path: "format".into(),
+                message: format!(
+                    "is a scenario file (\"{f}\"), not a model file; give the model it names in `model`, or the scenario to a command that takes one (run, settle)"
+                ),
+            });
+        }
+    }
     validate::validate(from_json(text, label)?, label, kinds)
 }
 

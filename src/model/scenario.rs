@@ -150,33 +150,46 @@ fn check(file: &ScenarioFile, label: &str, model: &Model) -> Result<(), ModelErr
             file.t_end_ms.to_string(),
         );
     }
-    let m = &model.mechanics;
-    let (a_lo, a_hi) = (
-        m.pr.alpha_protracted.to_degrees(),
-        m.pr.alpha_retracted.to_degrees(),
-    );
-    if !(file.alpha0_deg >= a_lo && file.alpha0_deg <= a_hi) {
-        return bad(
-            "alpha0_deg",
-            &format!("must lie in the model's alpha range [{a_lo}, {a_hi}] deg"),
-            file.alpha0_deg.to_string(),
-        );
-    }
-    let (b_lo, b_hi) = (
-        m.ld.beta_depressed.to_degrees(),
-        m.ld.beta_levated.to_degrees(),
-    );
-    if !(file.beta0_deg >= b_lo && file.beta0_deg <= b_hi) {
-        return bad(
-            "beta0_deg",
-            &format!("must lie in the model's beta range [{b_lo}, {b_hi}] deg"),
-            file.beta0_deg.to_string(),
-        );
+    if let Some((field, rule, got)) = start_angles_rule(model, file.alpha0_deg, file.beta0_deg) {
+        return bad(field, &rule, got.to_string());
     }
     if let Some(s) = &file.start {
         check_start(file, s, label)?;
     }
     check_commands(file, label)
+}
+
+/// The rule start angles [deg] break, if any: each within the model's
+/// range of its joint. (field, rule, value).
+pub fn start_angles_rule(
+    model: &Model,
+    alpha0_deg: f64,
+    beta0_deg: f64,
+) -> Option<(&'static str, String, f64)> {
+    let m = &model.mechanics;
+    let (a_lo, a_hi) = (
+        m.pr.alpha_protracted.to_degrees(),
+        m.pr.alpha_retracted.to_degrees(),
+    );
+    if !(alpha0_deg >= a_lo && alpha0_deg <= a_hi) {
+        return Some((
+            "alpha0_deg",
+            format!("must lie in the model's alpha range [{a_lo}, {a_hi}] deg"),
+            alpha0_deg,
+        ));
+    }
+    let (b_lo, b_hi) = (
+        m.ld.beta_depressed.to_degrees(),
+        m.ld.beta_levated.to_degrees(),
+    );
+    if !(beta0_deg >= b_lo && beta0_deg <= b_hi) {
+        return Some((
+            "beta0_deg",
+            format!("must lie in the model's beta range [{b_lo}, {b_hi}] deg"),
+            beta0_deg,
+        ));
+    }
+    None
 }
 
 /// A settled start: moduli finite and >= 0, every state finite, and the

@@ -52,6 +52,15 @@ fn destination(path: &Path) -> io::Result<PathBuf> {
     ))
 }
 
+/// Whether `path` can be written as [`write_file`] writes it: a regular
+/// file or a free name (through links), in a folder that takes a new file.
+/// For a long command to find out before its work, not after.
+pub fn check_writable(path: &Path) -> io::Result<()> {
+    let f = AtomicFile::create(path)?;
+    drop(f); // never committed: the probe is removed
+    Ok(())
+}
+
 impl AtomicFile {
     pub fn create(path: &Path) -> io::Result<Self> {
         let path = &destination(path)?;

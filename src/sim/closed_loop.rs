@@ -51,6 +51,16 @@ pub enum RunError {
     Stalled { t: f64 },
     #[error("the model cannot be integrated partitioned: {0}")]
     Partition(String),
+    #[error(
+        "the problem is stiff for fixed-point iteration: the {instance} instance had {fails} convergence failures in {steps} steps by t = {t} ms, and would creep on at its stability limit; use {flag}"
+    )]
+    Stiff {
+        instance: String,
+        fails: i64,
+        steps: i64,
+        t: f64,
+        flag: String,
+    },
 }
 
 /// What a run records at each output step.

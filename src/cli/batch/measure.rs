@@ -45,7 +45,7 @@ pub(super) fn measure_kept(
 ) -> Measured {
     let input = scenario.model_path.clone().unwrap_or_default();
     std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
-    crate::cli::run::execute(scenario, &input, settings, dir, dir, |_| {})
+    crate::cli::run::execute(scenario, &input, settings, dir, dir, |_| Ok(()))
         .map_err(|e| e.to_string())?;
     let text = std::fs::read_to_string(dir.join("run.json")).map_err(|e| e.to_string())?;
     let record: Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;

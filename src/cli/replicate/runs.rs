@@ -80,6 +80,7 @@ pub(super) fn run_scenarios(
                                 bar.inc((t - last) as u64);
                                 last = t;
                             }
+                            Ok(())
                         },
                     )
                 });

@@ -59,7 +59,7 @@ fn integrate(
     scenario: &Scenario,
     settings: &RunSettings,
     (out, shown): (&Path, &Path),
-    progress: &mut dyn FnMut(f64),
+    progress: &mut dyn FnMut(f64) -> std::io::Result<()>,
 ) -> Result<Integrated, CliError> {
     let leg = Leg::new(&scenario.model, "").map_err(|e| CliError::input(e.to_string()))?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
@@ -77,7 +77,7 @@ fn integrate(
     let started = Instant::now();
     let mut k0 = None;
     let recorded = switching::record_run_with(scenario, &config, settings.metrics, |s| {
-        progress(s.t);
+        progress(s.t)?;
         k0.get_or_insert(s.k);
         spikes.write(s.new_spikes).map_err(named(&spikes_path))?;
         trace.row(s).map_err(named(&trace_path))
@@ -222,14 +222,15 @@ fn run_record<'a>(
 /// [`crate::cli::check_closed_loop`]) and writes trace.csv, spikes.csv and
 /// run.json (last, with the others' sha256) to `out`, a staging folder that
 /// will appear as `shown` (the name messages use); `progress` sees the
-/// simulated time of every output step.
+/// simulated time of every output step, and stops the run by returning an
+/// error (a caller's interrupt).
 pub fn execute(
     mut scenario: Scenario,
     input: &Path,
     settings: &RunSettings,
     out: &Path,
     shown: &Path,
-    mut progress: impl FnMut(f64),
+    mut progress: impl FnMut(f64) -> std::io::Result<()>,
 ) -> Result<RunDone, CliError> {
     let t_end = settings.t_end;
     let label = scenario

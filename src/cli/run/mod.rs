@@ -89,7 +89,7 @@ pub(super) fn keep_partial(
     use crate::sim::closed_loop::RunError;
     let (t, hint) = match error {
         RunError::Solver(e) => (e.time(), e.hint().map(hint_text)),
-        RunError::Stalled { t } => (Some(*t), None),
+        RunError::Stalled { t } | RunError::Stiff { t, .. } => (Some(*t), None),
         _ => (None, None),
     };
     let kept = trace.commit_as(&out.join("trace.partial.csv")).is_ok();
@@ -132,7 +132,9 @@ pub(crate) fn hint_text(h: cvode::Hint) -> &'static str {
         Hint::UnmarkedDiscontinuity => {
             "loosen --rtol/--atol, or check the model for discontinuities that are not solver events"
         }
-        Hint::OutOfRange => "a parameter drives the model out of range; check the model file",
+        Hint::OutOfRange => {
+            "a state left its range: tolerances too loose to control it (--rtol, --atol, --atol-mv, ...) or a parameter of the model file can drive it there"
+        }
     }
 }
 
@@ -176,7 +178,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         &settings,
         staging.dir(),
         &target,
-        |_| {},
+        |_| Ok(()),
     ) {
         Ok(done) => done,
         Err(e) => {

@@ -13,6 +13,9 @@ pub(super) struct InstanceSetup {
     pub(super) jacobian: JacobianSource,
 }
 
+/// The kinds of instance `--instance` sets up.
+pub(super) const INSTANCE_KINDS: [&str; 3] = ["network", "motoneurons", "joints"];
+
 /// Parses `KIND=METHOD+ITERATION[+LINEAR][@FACTOR]`: (kind, setup, factor).
 pub(super) fn parse_instance(
     spec: &str,
@@ -22,6 +25,12 @@ pub(super) fn parse_instance(
     let (kind, setup) = spec.split_once('=').ok_or_else(|| {
         bad("must be KIND=METHOD+ITERATION[+LINEAR][@FACTOR], e.g. joints=bdf+newton+dense")
     })?;
+    if !INSTANCE_KINDS.contains(&kind) {
+        return Err(bad(&format!(
+            "KIND must be {}, got {kind:?}",
+            INSTANCE_KINDS.join(", ")
+        )));
+    }
     let (setup, factor) = match setup.split_once('@') {
         Some((s, f)) => {
             let f: f64 = f
