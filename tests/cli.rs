@@ -860,6 +860,31 @@ fn replicate_writes_figures_and_a_complete_report() {
         .iter()
         .all(|t| !t["paper"].as_str().unwrap().is_empty()));
     assert!(targets.iter().all(|t| t["verdict"] != "fail"));
+    // The README and docs/replication.md quote this tally.
+    let n = |v: &str| targets.iter().filter(|t| t["verdict"] == v).count();
+    let (pass, reported) = (n("pass"), n("reported"));
+    let judged = pass + n("finding") + n("fail");
+    let page = |p: &str| {
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/").to_string() + p)
+            .unwrap()
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    for (p, sentence) in [
+        (
+            "README.md",
+            format!("checks {judged} targets: {pass} pass, none fails"),
+        ),
+        ("README.md", format!("{reported} more are reported")),
+        (
+            "docs/replication.md",
+            format!("{pass} of {judged} targets pass, none fails"),
+        ),
+        ("docs/replication.md", format!("{reported} are reported")),
+    ] {
+        assert!(page(p).contains(&sentence), "{p} does not say `{sentence}`");
+    }
     // A wall time is shown, never judged: it depends on the machine.
     let wall = targets
         .iter()
@@ -1197,7 +1222,7 @@ fn runaway_work_is_refused_before_it_starts() {
     );
     // A device that never ends is not read to the end.
     if std::path::Path::new("/dev/zero").exists() {
-        expect_input_error(&["run", "/dev/zero", "--out", out], "larger than 16 MiB");
+        expect_input_error(&["run", "/dev/zero", "--out", out], "not a regular file");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -5,7 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{expect_input_error, scratch, scratch_dir, stickleg, succeed};
+use common::{expect_input_error, scratch_dir, stickleg, succeed};
 use serde_json::Value;
 
 fn read_json(path: &Path) -> Value {
@@ -605,7 +605,8 @@ fn verify_refuses_records_that_point_outside_or_at_non_files() {
         std::fs::write(&record_path, v.to_string()).unwrap();
     };
     let entry = original["files"]["trace.csv"].clone();
-    let cases: Vec<(Box<dyn Fn(&mut Value)>, &str)> = vec![
+    type Edit<'a> = Box<dyn Fn(&mut Value) + 'a>;
+    let cases: Vec<(Edit, &str)> = vec![
         (
             Box::new(|v: &mut Value| v["files"]["../x"] = entry.clone()),
             "not a plain path",

@@ -603,7 +603,7 @@ fn _run(
     let mut steps = 0u32;
     let interrupt = |_t: f64| {
         steps += 1;
-        if steps % 256 != 0 {
+        if !steps.is_multiple_of(256) {
             return Ok(());
         }
         match Python::with_gil(|py| py.check_signals()) {

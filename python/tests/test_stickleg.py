@@ -259,3 +259,34 @@ def test_ctrl_c_stops_a_run():
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate(timeout=300)  # a hang guard, not a verdict
     assert p.returncode == 3 and "interrupted" in out
+
+
+def test_the_api_table_of_docs_python_md_gives_the_real_signatures():
+    import inspect
+    import re
+
+    with open(os.path.join(ROOT, "docs", "python.md"), encoding="utf-8") as f:
+        doc = f.read()
+    checked = 0
+    for name in ["run", "compare"]:
+        m = re.search(rf"`stickleg\.{name}\(([^`]*)\)`", doc)
+        assert m, f"docs/python.md has no row for stickleg.{name}"
+        shown = [p.strip() for p in m.group(1).split(",") if p.strip()]
+        real = [
+            str(p).replace(": str", "").replace(": float", "").replace(": bool", "")
+            .replace(": Optional[float]", "").replace(" = ", "=")
+            for p in inspect.signature(getattr(stickleg, name)).parameters.values()
+        ]
+        assert shown == real, f"stickleg.{name}: docs {shown}, code {real}"
+        checked += 1
+    assert checked == 2
+
+
+def test_the_examples_lengths_in_docs_python_md_are_the_examples():
+    import re
+
+    with open(os.path.join(ROOT, "docs", "python.md"), encoding="utf-8") as f:
+        doc = f.read()
+    with open(os.path.join(ROOT, "examples", "parallel_runs.py"), encoding="utf-8") as f:
+        t_end = float(re.search(r"^T_END = ([0-9.]+)", f.read(), re.M).group(1))
+    assert f"each run {t_end:.0f} ms" in doc

@@ -26,6 +26,7 @@ mod measure;
 #[allow(unused_imports)]
 pub use measure::*;
 
+mod merge;
 mod results;
 
 #[derive(Debug, clap::Args)]
@@ -274,7 +275,7 @@ fn parse_shard(s: &str) -> Result<(usize, usize), CliError> {
 
 pub fn run(args: &BatchArgs) -> Result<(), CliError> {
     match &args.command {
-        Some(BatchCommand::Merge { dirs, out }) => return results::merge(dirs, out),
+        Some(BatchCommand::Merge { dirs, out }) => return merge::merge(dirs, out),
         Some(BatchCommand::Plot { dir, x, y, z }) => return results::plot(dir, x, y.as_deref(), z),
         None => {}
     }

@@ -330,10 +330,12 @@ impl SolverArgs {
                 KindTolerances {
                     mv: positive("--atol-mv", self.atol_mv.unwrap_or(base.mv))?,
                     gate: match positive("--atol-gate", self.atol_gate.unwrap_or(base.gate))? {
-                        g if g >= 1.0 => return Err(CliError::input(format!(
+                        g if g >= 1.0 => {
+                            return Err(CliError::input(format!(
                             "--atol-gate: must be < 1 (the gating variables lie in [0, 1]), got {}",
                             crate::sim::limits::num(g)
-                        ))),
+                        )))
+                        }
                         g => g,
                     },
                     rad: positive("--atol-rad", self.atol_rad.unwrap_or(base.rad))?,

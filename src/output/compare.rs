@@ -288,14 +288,9 @@ pub fn compare_rows(
         }
         let inside = o.at(t, 0).is_some() && !(partial && o.bridges_a_gap(t, step));
         for a in acc.iter_mut() {
-            let other = if inside { o.at(t, a.k) } else { None };
-            a.add(t, row[a.j], other, partial);
+            a.add(t, row[a.j], o.at(t, a.k).filter(|_| inside), partial);
         }
-        if inside {
-            compared += 1;
-        } else {
-            outside += 1;
-        }
+        *if inside { &mut compared } else { &mut outside } += 1;
     }
     while o.have {
         o.advance(&mut acc)?;

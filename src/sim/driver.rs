@@ -32,6 +32,9 @@ mod rows;
 #[allow(unused_imports)]
 pub use rows::*;
 
+mod stiffness;
+use stiffness::StiffnessWatch;
+
 /// One CVODE instance's counters, by the role it plays.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct InstanceStats {
@@ -232,13 +235,7 @@ pub fn drive(
         trigger: setup.trigger,
         new_spikes: &[],
     })?;
-    let mut report = StepReport {
-        rows: Rows {
-            n: setup.leg.n_states(),
-            ..Rows::default()
-        },
-        ..StepReport::default()
-    };
+    let mut report = StepReport::for_states(setup.leg.n_states());
     let mut h = Handler {
         ap_duration: setup.scenario.model.coupling.ap_duration,
         setup,
@@ -253,13 +250,11 @@ pub fn drive(
         new_spikes: Vec::new(),
     };
     let mut stalled = 0;
-    let (mut passes, mut next_check) = (0u64, STIFFNESS_CHECK_MS);
+    let mut stiffness = StiffnessWatch::default();
     loop {
         let t = integration.time();
         let limit = h.queue.next_stop(t, integration.ap_ends_stop());
-        report.onsets.clear();
-        report.crossing = None;
-        report.rows.clear();
+        report.clear();
         integration.step(limit, &h.grid, &mut report)?;
         let handling_started = std::time::Instant::now();
         let reached = report.reached;
@@ -287,66 +282,9 @@ pub fn drive(
         if stalled > 100 {
             return Err(RunError::Stalled { t: reached });
         }
-        passes += 1;
-        if passes % STIFFNESS_CHECK_PASSES == 0 || reached >= next_check {
-            check_stiffness(integration, config, reached)?;
-            next_check = reached + STIFFNESS_CHECK_MS;
-        }
+        stiffness.look(integration, config, reached)?;
     }
     finish(h.outcome, config, integration, started, handling)
-}
-
-/// How often the solver's convergence failures are looked at: every this
-/// many passes of the event loop or this much simulated time [ms],
-/// whichever comes first (a look asks every instance for its counters).
-const STIFFNESS_CHECK_PASSES: u64 = 4096;
-const STIFFNESS_CHECK_MS: f64 = 1.0;
-/// An instance with at least this many nonlinear convergence failures, at
-/// least [`STIFF_FAILURE_SHARE`] of its steps, is stiff for its iteration.
-const STIFF_FAILURES: i64 = 2000;
-const STIFF_FAILURE_SHARE: f64 = 0.2;
-
-/// Fixed-point iteration on a stiff problem does not fail: it creeps, at
-/// steps cut to the stability limit after failure upon failure (1000x
-/// slower on a parameter set with a 1e9 nS synapse). Such an instance stops
-/// the run with the flag that fixes it, rather than run for hours.
-fn check_stiffness(
-    integration: &dyn Integration,
-    config: &RunConfig,
-    t: f64,
-) -> Result<(), RunError> {
-    for i in integration.stats()? {
-        let (fails, steps) = (i.stats.nonlin_conv_fails, i.stats.steps);
-        if fails < STIFF_FAILURES || (fails as f64) < STIFF_FAILURE_SHARE * steps as f64 {
-            continue;
-        }
-        let (options, kind) = match &config.partition {
-            None => (&config.options, None),
-            Some(p) => match i.name.as_str() {
-                "network" => (&p.network, Some("network")),
-                n if n.starts_with("joint") => (&p.joints, Some("joints")),
-                _ => (&p.motoneurons, Some("motoneurons")),
-            },
-        };
-        if !matches!(
-            options.nonlinear,
-            crate::cvode::Nonlinear::FixedPoint { .. }
-        ) {
-            continue;
-        }
-        let flag = match kind {
-            None => "--method bdf (BDF with Newton iteration)".to_string(),
-            Some(k) => format!("--instance {k}=bdf+newton, or --method bdf for every instance"),
-        };
-        return Err(RunError::Stiff {
-            instance: i.name.clone(),
-            fails,
-            steps,
-            t,
-            flag,
-        });
-    }
-    Ok(())
 }
 
 /// What the events of one step ask the loop to do.

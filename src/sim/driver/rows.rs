@@ -102,3 +102,23 @@ pub struct StepReport {
     /// States at the output times passed.
     pub rows: Rows,
 }
+
+impl StepReport {
+    /// Empty, for the states of a leg of `n` states.
+    pub fn for_states(n: usize) -> StepReport {
+        StepReport {
+            rows: Rows {
+                n,
+                ..Rows::default()
+            },
+            ..StepReport::default()
+        }
+    }
+
+    /// Cleared for the next step.
+    pub fn clear(&mut self) {
+        self.onsets.clear();
+        self.crossing = None;
+        self.rows.clear();
+    }
+}

@@ -267,6 +267,8 @@ fn stored(unit: &str, x: f64) -> f64 {
     (x * scale).round() / scale
 }
 
+/// The source of a value under trial (an iterate; never written to a file).
+pub(crate) const ITERATE_SOURCE: &str = "stickleg calibrate (docs/calibration.md): a trial value";
 pub(crate) fn with_values(
     file: &ModelFile,
     knobs: &[Knob],
@@ -286,7 +288,7 @@ fn measure(
     label: &str,
     options: &Options,
 ) -> Result<(f64, f64), CalibrationError> {
-    let f = with_values(file, &KNOBS, &values, "")?;
+    let f = with_values(file, &KNOBS, &values, ITERATE_SOURCE)?;
     let net = network::lower(&f, label)?;
     match ld_rhythm(&net, options)? {
         Some(r) => Ok((r.period_mean, r.share_a)),
@@ -416,7 +418,7 @@ fn pr_step(
     log: &mut impl FnMut(&str),
 ) -> Result<(ModelFile, (f64, f64)), CalibrationError> {
     let quiet = |g: f64| -> Result<bool, CalibrationError> {
-        let f = with_values(ld_file, &[PR_NAP], &[g], "")?;
+        let f = with_values(ld_file, &[PR_NAP], &[g], ITERATE_SOURCE)?;
         Ok(is_quiescent(pr_without_input(
             &network::lower(&f, label)?,
             options,

@@ -25,7 +25,7 @@ use crate::model::{Direction, ModelFile, Scenario};
 use crate::neuron::channels::boltzmann;
 use crate::system::network::Network;
 
-use crate::sim::calibrate::{with_values, CalibrationError, Knob, KnobTarget};
+use crate::sim::calibrate::{with_values, CalibrationError, Knob, KnobTarget, ITERATE_SOURCE};
 use crate::sim::closed_loop::{self, RunConfig, RunError};
 use crate::sim::openloop::{simulate, Run, Switch};
 use crate::sim::target::{target, Target};
@@ -391,7 +391,7 @@ pub fn calibrate(
 ) -> Result<Step3, CalibrationError> {
     let eval = |x: &[f64; 4]| -> Result<(f64, ModelFile), CalibrationError> {
         let values: Vec<f64> = IN_KNOBS.iter().zip(x).map(|(k, &v)| stored(k, v)).collect();
-        let f = with_values(file, &IN_KNOBS, &values, "")?;
+        let f = with_values(file, &IN_KNOBS, &values, ITERATE_SOURCE)?;
         Ok((evaluate(&f, label, schedule, options)?.margin, f))
     };
     let mut x = IN_KNOBS.map(|k| k.start);
