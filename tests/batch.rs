@@ -306,7 +306,12 @@ fn a_batch_killed_half_way_resumes_with_every_run_once() {
             .count()
         })
     };
-    while done() < 2 && started.elapsed() < Duration::from_secs(60) {
+    // However slow the machine: wait while the batch runs (a guard of
+    // 15 minutes against a hang, not a verdict on speed).
+    while done() < 2
+        && child.try_wait().unwrap().is_none()
+        && started.elapsed() < Duration::from_secs(900)
+    {
         std::thread::sleep(Duration::from_millis(20));
     }
     child.kill().unwrap();

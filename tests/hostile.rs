@@ -891,3 +891,30 @@ fn a_killed_batchs_temporary_files_are_cleared_on_resume() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// With runs too short to judge a target, sensitivity reported every
+/// moved parameter as "0 and not moved"; now it says the runs are too
+/// short.
+#[test]
+fn sensitivity_says_when_its_runs_are_too_short_to_judge() {
+    let dir = scratch_dir("sensitivity-short");
+    let models = common::models().display().to_string();
+    let out = dir.join("out").display().to_string();
+    expect_input_error(
+        &[
+            "sensitivity",
+            "--models",
+            &models,
+            "--out",
+            &out,
+            "--t-end-ms",
+            "300",
+            "--only",
+            "drives.gapp3",
+            "--quiet",
+        ],
+        &["--t-end-ms", "judged no target", "too short"],
+    );
+    assert!(!dir.join("out/SENSITIVITY.md").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -567,11 +567,13 @@ impl DevTools {
         )
     }
 
-    /// Waits up to 10 s for `done`.
+    /// Waits for `done`; after 120 s the test stops as hung (a guard
+    /// against a page that never gets there, generous enough for a
+    /// loaded machine: no verdict on speed).
     fn until(&mut self, what: &str, mut done: impl FnMut(&mut DevTools) -> bool) {
         let start = std::time::Instant::now();
         while !done(self) {
-            assert!(start.elapsed().as_secs() < 10, "waited 10 s for {what}");
+            assert!(start.elapsed().as_secs() < 120, "waited 120 s for {what}");
             std::thread::sleep(std::time::Duration::from_millis(20));
         }
     }
