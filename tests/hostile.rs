@@ -21,6 +21,25 @@ fn edited(dir: &Path, name: &str, edit: impl FnOnce(&mut Value)) -> std::path::P
     path
 }
 
+/// The names in folder `dir` that contain `part`.
+fn names_containing(dir: &Path, part: &str) -> Vec<String> {
+    names_where(dir, |n| n.contains(part))
+}
+
+/// The names in folder `dir` that start with `prefix`.
+fn names_starting(dir: &Path, prefix: &str) -> Vec<String> {
+    names_where(dir, |n| n.starts_with(prefix))
+}
+
+fn names_where(dir: &Path, keep: impl Fn(&str) -> bool) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| keep(n))
+        .collect()
+}
+
 /// Renames neuron `from` to `to` in every place a model names it.
 fn rename_neuron(v: &mut Value, from: &str, to: &str) {
     match v {
@@ -558,12 +577,7 @@ fn view_never_replaces_a_device_and_fails_before_writing() {
         &["--gif", "a folder"],
     );
     assert!(!page.exists(), "the page was written before the GIF failed");
-    let left: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.contains(".tmp-"))
-        .collect();
+    let left = names_containing(dir.as_path(), ".tmp-");
     assert!(left.is_empty(), "temporary files left: {left:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -765,12 +779,7 @@ fn settle_guards_its_length_and_writes_through_links() {
         read_json(&real)["start"].is_object(),
         "the start went into the link's target"
     );
-    let left: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with('.'))
-        .collect();
+    let left = names_starting(dir.as_path(), ".");
     assert!(left.is_empty(), "{left:?}");
     // A target that is a folder is refused before the settling run.
     let folder = dir.join("folder.json");
@@ -881,12 +890,7 @@ fn a_killed_batchs_temporary_files_are_cleared_on_resume() {
         &out,
     ]);
     for d in ["b", "b/runs"] {
-        let left: Vec<String> = std::fs::read_dir(dir.join(d))
-            .unwrap()
-            .flatten()
-            .map(|e| e.file_name().to_string_lossy().into_owned())
-            .filter(|n| n.contains(".tmp-"))
-            .collect();
+        let left = names_containing(&dir.join(d), ".tmp-");
         assert!(left.is_empty(), "{d}: {left:?}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
