@@ -901,8 +901,62 @@ fn replicate_writes_figures_and_a_complete_report() {
     ] {
         assert!(report.contains(section), "REPORT.md lacks {section}");
     }
+    replication_md_quotes_this_run(&dir);
     replicate_again_under_load(&dir, targets);
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// docs/replication.md's figures of the switches and the phase study are
+/// the ones this replication gives (phases.csv, the switch reports).
+fn replication_md_quotes_this_run(dir: &std::path::Path) {
+    let page = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/replication.md"))
+        .unwrap();
+    let phases = std::fs::read_to_string(dir.join("phases/phases.csv")).unwrap();
+    let transitions: Vec<String> = phases
+        .lines()
+        .skip(2)
+        .filter(|l| l.starts_with("Forward,Backward"))
+        .map(|l| {
+            format!(
+                "{:.0}",
+                l.split(',').nth(6).unwrap().parse::<f64>().unwrap()
+            )
+        })
+        .collect();
+    let switch = |run: &str| -> serde_json::Value {
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join(run).join("run.json")).unwrap())
+                .unwrap();
+        j["switches"][0].clone()
+    };
+    let (fb, bf) = (switch("switch_fb"), switch("switch_bf"));
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+    for quoted in [
+        format!(
+            "| transition, either direction [ms] | {} |",
+            transitions.join(" | ")
+        ),
+        format!(
+            "| new pattern | within the step | {:.0} ms ({:.2} of a period) |",
+            f(&fb, "transition_ms"),
+            f(&fb, "transition_periods")
+        ),
+        format!(
+            "retractor pause {:.3} periods",
+            f(&bf, "retractor_pause_periods")
+        ),
+        format!(
+            "{:.0} retractor spikes at the switch (a stance burst has {:.0})",
+            f(&fb, "retractor_spikes_before_in_phase") + f(&fb, "retractor_spikes_rest_of_phase"),
+            f(&fb, "retractor_spikes_previous_phase")
+        ),
+        format!("{:.2} ms before and after", f(&fb, "period_before_ms")),
+    ] {
+        assert!(
+            page.contains(&quoted),
+            "docs/replication.md does not say `{quoted}`"
+        );
+    }
 }
 
 /// replicate with both cores kept busy by two other processes: exit 0 and
