@@ -262,6 +262,7 @@ def test_ctrl_c_stops_a_run():
 
 
 def test_the_api_table_of_docs_python_md_gives_the_real_signatures():
+    import ast
     import inspect
     import re
 
@@ -271,10 +272,12 @@ def test_the_api_table_of_docs_python_md_gives_the_real_signatures():
     for name in ["run", "compare"]:
         m = re.search(rf"`stickleg\.{name}\(([^`]*)\)`", doc)
         assert m, f"docs/python.md has no row for stickleg.{name}"
-        shown = [p.strip() for p in m.group(1).split(",") if p.strip()]
+        shown = []
+        for p in (p.strip() for p in m.group(1).split(",") if p.strip()):
+            key, _, value = p.partition("=")
+            shown.append((key, ast.literal_eval(value) if value else inspect.Parameter.empty))
         real = [
-            str(p).replace(": str", "").replace(": float", "").replace(": bool", "")
-            .replace(": Optional[float]", "").replace(" = ", "=")
+            (p.name, p.default)
             for p in inspect.signature(getattr(stickleg, name)).parameters.values()
         ]
         assert shown == real, f"stickleg.{name}: docs {shown}, code {real}"
