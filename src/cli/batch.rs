@@ -325,7 +325,7 @@ pub fn run(args: &BatchArgs) -> Result<(), CliError> {
         out,
         paths: loaded.spec.vary.iter().map(|v| v.path.clone()).collect(),
     };
-    let mut rows = job.run_all(results::finished(out, &all)?, &todo, args.jobs, &bar)?;
+    let mut rows = job.run_all(results::rows(out, &all)?, &todo, args.jobs, &bar)?;
     bar.finish_and_clear();
     results::write_rows(out, &job.paths, &mut rows)?;
     let failed = rows.iter().filter(|r| r["status"] != "ok").count();

@@ -11,7 +11,6 @@ use super::{print_stdout, CliError, SolverArgs};
 use crate::cvode::Options;
 use crate::model;
 use crate::output::trace::TraceWriter;
-use crate::output::SolverSetup;
 use crate::sim::closed_loop::PartitionOptions;
 use crate::sim::closed_loop::{self, RunConfig};
 use crate::system::leg::Leg;
@@ -272,13 +271,13 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         if args.no_output { "no output" } else { "writing trace.csv" },
         args.repeat,
         match &setup.1 {
-            None => format!("monolithic, {}", SolverSetup::describe(&options)),
+            None => format!("monolithic, {}", options.describe()),
             Some(p) => format!(
                 "partitioned; network: {}, rtol {:e}; motoneurons: {}; joints: {}",
-                SolverSetup::describe(&p.network),
+                p.network.describe(),
                 p.network.rtol,
-                SolverSetup::describe(&p.motoneurons),
-                SolverSetup::describe(&p.joints)
+                p.motoneurons.describe(),
+                p.joints.describe()
             ),
         },
         tm.total_s,

@@ -13,7 +13,6 @@ use super::{begin_out, commit_out, positive, print_stdout, CliError, SolverArgs,
 use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
 use crate::model;
 use crate::output::atomic::AtomicFile;
-use crate::output::SolverSetup;
 use crate::sim::closed_loop::PartitionOptions;
 use crate::sim::closed_loop::RunConfig;
 use crate::sim::metrics::{self, Metric};
@@ -82,7 +81,7 @@ fn setups(args: &SolverArgs) -> Result<Vec<Setup>, CliError> {
         let name = format!(
             "{}{}",
             if partitioned { "partitioned, " } else { "" },
-            SolverSetup::describe(&o)
+            o.describe()
         );
         return Ok(vec![(name, o, per_kind, partitioned)]);
     }

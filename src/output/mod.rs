@@ -119,9 +119,4 @@ impl SolverSetup {
             (Method::Adams, Nonlinear::Newton, _) => "a second method for cross-checks",
         }
     }
-
-    /// One line, e.g. "BDF, Newton iteration, KLU linear solver, analytic Jacobian".
-    pub fn describe(options: &crate::cvode::Options) -> String {
-        options.describe()
-    }
 }

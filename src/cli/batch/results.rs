@@ -277,11 +277,6 @@ pub(super) fn write_rows(dir: &Path, paths: &[String], rows: &mut [Value]) -> Re
     Ok(())
 }
 
-/// The finished runs of a folder, in design order.
-pub(super) fn finished(dir: &Path, design: &[BatchRun]) -> Result<Vec<Value>, CliError> {
-    rows(dir, design)
-}
-
 /// The (x[, y], z) columns of a folder's results.csv, for the runs that
 /// finished; an empty cell is NaN.
 fn columns(dir: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CliError> {

@@ -55,7 +55,7 @@ pub(super) fn write_report(
     let solver_words = |o: &cvode::Options| {
         format!(
             "{}; rtol {:e}, atol {}",
-            output::SolverSetup::describe(o),
+            o.describe(),
             o.rtol,
             crate::cli::atol_value(&o.atol)
         )
