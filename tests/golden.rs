@@ -114,7 +114,7 @@ fn run_with(name: &str, options: Options, partition: Option<PartitionOptions>) -
     s.file.t_end_ms = WINDOW_MS.1;
     let leg = Leg::new(&s.model, "leg.json").unwrap();
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
-    let method_name = stickleg::output::SolverSetup::describe(&options);
+    let method_name = options.describe();
     let tolerances = format!(
         "rtol {:e}, atol {}",
         options.rtol,
