@@ -309,3 +309,141 @@ fn wrap(text: &str) -> String {
     out.push_str(&line);
     out
 }
+
+/// Each sweep of a `stickleg sweep` run, by name, from its sweeps.json.
+fn sweeps(dir: &Path, flags: &[&str]) -> Vec<Value> {
+    let mut args = vec!["sweep", "--out", dir.to_str().unwrap()];
+    args.extend(flags);
+    succeed(&args);
+    let record: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sweeps.json")).unwrap()).unwrap();
+    record["sweeps"].as_array().unwrap().clone()
+}
+
+fn sweep<'a>(all: &'a [Value], name: &str) -> &'a Value {
+    all.iter().find(|s| s["sweep"] == name).unwrap()
+}
+
+/// Asserts that `page` quotes `fragment` (a figure a test measured, as the
+/// prose writes it).
+fn quotes(page: &str, fragment: &str) {
+    let doc = std::fs::read_to_string(root().join(page)).unwrap();
+    let flat = doc.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(
+        flat.contains(fragment),
+        "{page} should say `{fragment}` (measured now)"
+    );
+}
+
+/// docs/model.md: the Fig. 5 sweep table, the PR swing's miss and the
+/// moduli ratios, from `stickleg sweep` with printed and with the
+/// equations' moduli.
+#[test]
+fn model_md_sweeps() {
+    let dir = scratch_dir("docs-sweeps");
+    let printed = sweeps(&dir.join("printed"), &[]);
+    let equations = sweeps(&dir.join("equations"), &["--moduli", "equations"]);
+    let f = |s: &Value, k: &str| s[k].as_f64().unwrap_or_else(|| panic!("{k}"));
+    let mut table = String::from(
+        "Measured with the defaults (printed moduli, Eqs. 11 and 17 as printed, BDF, rtol 1e-10) by tests/docs.rs:\n\n| sweep | moduli [mN/mm²] | T_sw [ms] | target | angle at T_sw | rel. error | \\|vel\\|/peak at T_sw |\n|---|---|---|---|---|---|---|\n",
+    );
+    let (mut within, mut missed) = (0, Vec::new());
+    for s in &printed {
+        let joint_pr = s["joint"] == "PR";
+        let (first, second) = if joint_pr {
+            ("k_P", "k_R")
+        } else {
+            ("k_L", "k_D")
+        };
+        let err = f(s, "relative_error_percent");
+        let name = s["sweep"].as_str().unwrap();
+        let label = match name {
+            "pr_stance" => "PR stance",
+            "pr_swing" => "PR swing",
+            "ld_up" => "LD up",
+            _ => "LD down",
+        };
+        let err_text = if s["within_criterion"] == true {
+            within += 1;
+            format!("{err:.3} %")
+        } else {
+            missed.push(label);
+            format!("**{err:.3} %**")
+        };
+        table.push_str(&format!(
+            "| {label} | {first} {}, {second} {} | {} | {:.0}° | {:.3}° | {err_text} | {:.3} % |\n",
+            f(s, "k_first_mN_per_mm2"),
+            f(s, "k_second_mN_per_mm2"),
+            f(s, "t_sw_ms"),
+            f(s, "target_deg"),
+            f(s, "angle_at_t_sw_deg"),
+            f(s, "velocity_residual_percent"),
+        ));
+    }
+    region("docs/model.md", "sweep-table", &table);
+
+    let swing = sweep(&printed, "pr_swing");
+    let (lowest_ms, lowest_deg) = lowest_angle(&dir.join("printed/sweep_pr_swing.csv"));
+    let angle = f(swing, "angle_at_t_sw_deg");
+    let err = f(swing, "relative_error_percent");
+    let all_within = equations.iter().all(|s| s["within_criterion"] == true);
+    let text = format!(
+        "The paper reports every sweep stationary within 1 % at T_sw. {within} of 4 are here; {} misses. The PR swing's error, |α(T_sw) − 28°| / 28°, is {err:.3} %, {:.2} percentage points over: α overshoots to {lowest_deg:.2}° at {lowest_ms} ms and is still creeping back at {} ms, its velocity {:.2} % of the peak and its angle error {:.2} % of the 100° swept. With `--moduli equations` (the retractor or depressor modulus rescaled to the stationary ratio of Eqs. 19–21) {} (PR swing {:.2} %). stickleg keeps the printed values as defaults and shows both.",
+        missed.join(", "),
+        err - 1.0,
+        f(swing, "t_sw_ms"),
+        f(swing, "velocity_residual_percent"),
+        (angle - 28.0).abs(),
+        if all_within { "all four sweeps end within 1 %" } else { "NOT all four sweeps end within 1 %" },
+        f(sweep(&equations, "pr_swing"), "relative_error_percent"),
+    );
+    region("docs/model.md", "sweep-swing", &wrap(&text));
+
+    let ratio = |name: &str, digits: usize| {
+        let s = sweep(&printed, name);
+        (
+            format!("{:.*}", digits, f(s, "ratio_printed")),
+            format!("{:.*}", digits, f(s, "ratio_stationary_eq19_21")),
+        )
+    };
+    let (stance, swing_r, up, down) = (
+        ratio("pr_stance", 3),
+        ratio("pr_swing", 4),
+        ratio("ld_up", 4),
+        ratio("ld_down", 5),
+    );
+    let up_sweep = sweep(&printed, "ld_up");
+    let k_l_implied = f(up_sweep, "k_second_mN_per_mm2") / f(up_sweep, "ratio_stationary_eq19_21");
+    let text = format!(
+        "The table also prints the moduli ratio as printed beside the one Eqs. 19–21 give: k_R/k_P {} vs {} at 128°, {} vs {} at 28°; k_D/k_L {} vs {} at 60° (the printed k_L = {} against {k_l_implied:.1} implied) and {} vs {} at 30°.",
+        stance.0, stance.1, swing_r.0, swing_r.1, up.0, up.1,
+        f(up_sweep, "k_first_mN_per_mm2"), down.0, down.1,
+    );
+    region("docs/model.md", "sweep-ratios", &wrap(&text));
+    for page in ["docs/model.md", "docs/decisions.md"] {
+        quotes(page, &format!("{k_l_implied:.1}"));
+        quotes(
+            page,
+            &format!(
+                "{:.2} and {}",
+                f(sweep(&printed, "pr_stance"), "ratio_stationary_eq19_21"),
+                swing_r.1
+            ),
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The time [ms] and angle [°] of the lowest angle in a sweep CSV.
+fn lowest_angle(csv: &Path) -> (f64, f64) {
+    let text = std::fs::read_to_string(csv).unwrap();
+    text.lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .map(|l| {
+            let mut cols = l.split(',').map(|c| c.parse::<f64>().unwrap());
+            (cols.next().unwrap(), cols.next().unwrap())
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap()
+}
