@@ -2,6 +2,9 @@
 //! reproducibility of the calibration, and targets that must fail when the
 //! model is broken on purpose.
 
+mod common;
+
+use common::pages::quotes;
 use stickleg::model::{self, ModelFile};
 use stickleg::sim::calibrate::{self, Evaluation, KNOBS, PR_NAP};
 use stickleg::sim::switch_bench::{self, IN_KNOBS};
@@ -123,6 +126,13 @@ fn step3_reproduces_the_committed_interneurons_and_passes_the_bench() {
             knob.label
         );
     }
+    quotes(
+        "docs/calibration.md",
+        &format!(
+            "after {} evaluations, smallest margin {:.3}",
+            step3.evaluations, step3.bench.margin
+        ),
+    );
     // Passive interneurons (the starting point before step 3) fail the bench:
     // the cut interneuron falls silent at once.
     let mut passive = builtin.file.clone();

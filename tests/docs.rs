@@ -8,37 +8,12 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use common::pages::{quotes, region, wrap};
 use common::{scratch_dir, stickleg, succeed};
 use serde_json::Value;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// Checks (or, when blessing, writes) the region `name` of `page`.
-fn region(page: &str, name: &str, text: &str) {
-    let path = root().join(page);
-    let doc = std::fs::read_to_string(&path).unwrap();
-    let (open, close) = (
-        format!("<!-- generated: {name} -->\n"),
-        format!("<!-- end: {name} -->"),
-    );
-    let start = doc
-        .find(&open)
-        .unwrap_or_else(|| panic!("{page} has no region {name}"))
-        + open.len();
-    let end = start + doc[start..].find(&close).expect("the region is closed");
-    let want = format!("{}\n", text.trim_end());
-    if std::env::var_os("STICKLEG_BLESS_DOCS").is_some() {
-        let new = format!("{}{want}{}", &doc[..start], &doc[end..]);
-        std::fs::write(&path, new).unwrap();
-        return;
-    }
-    assert_eq!(
-        &doc[start..end],
-        want,
-        "{page}, region {name}: the page says otherwise than the commands give now (STICKLEG_BLESS_DOCS=1 writes it)"
-    );
 }
 
 fn json_of(args: &[&str]) -> Value {
@@ -291,25 +266,6 @@ fn unit_of(column: &str) -> &'static str {
     }
 }
 
-/// Prose wrapped at 76 columns, as the pages are.
-fn wrap(text: &str) -> String {
-    let mut out = String::new();
-    let mut line = String::new();
-    for word in text.split_whitespace() {
-        if !line.is_empty() && line.len() + 1 + word.len() > 76 {
-            out.push_str(&line);
-            out.push('\n');
-            line.clear();
-        }
-        if !line.is_empty() {
-            line.push(' ');
-        }
-        line.push_str(word);
-    }
-    out.push_str(&line);
-    out
-}
-
 /// Each sweep of a `stickleg sweep` run, by name, from its sweeps.json.
 fn sweeps(dir: &Path, flags: &[&str]) -> Vec<Value> {
     let mut args = vec!["sweep", "--out", dir.to_str().unwrap()];
@@ -322,17 +278,6 @@ fn sweeps(dir: &Path, flags: &[&str]) -> Vec<Value> {
 
 fn sweep<'a>(all: &'a [Value], name: &str) -> &'a Value {
     all.iter().find(|s| s["sweep"] == name).unwrap()
-}
-
-/// Asserts that `page` quotes `fragment` (a figure a test measured, as the
-/// prose writes it).
-fn quotes(page: &str, fragment: &str) {
-    let doc = std::fs::read_to_string(root().join(page)).unwrap();
-    let flat = doc.split_whitespace().collect::<Vec<_>>().join(" ");
-    assert!(
-        flat.contains(fragment),
-        "{page} should say `{fragment}` (measured now)"
-    );
 }
 
 /// docs/model.md: the Fig. 5 sweep table, the PR swing's miss and the
@@ -446,4 +391,78 @@ fn lowest_angle(csv: &Path) -> (f64, f64) {
         })
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .unwrap()
+}
+
+/// One target row of `stickleg calibrate --check`: verdict, target,
+/// measured, required.
+fn target_row(line: &str) -> Option<[String; 4]> {
+    let (verdict, rest) = line.split_once(' ')?;
+    if !["pass", "fail", "reported"].contains(&verdict) {
+        return None;
+    }
+    let (body, required) = rest.trim().rsplit_once('[')?;
+    let (target, measured) = body.trim().split_once("  ")?;
+    Some([
+        verdict.to_string(),
+        target.trim().to_string(),
+        measured.trim().to_string(),
+        required.trim_end_matches(']').to_string(),
+    ])
+}
+
+/// docs/calibration.md: the open-loop target table, as `stickleg calibrate
+/// --check` prints it, and the figures its prose quotes.
+#[test]
+fn calibration_md_check_table() {
+    let out = succeed(&["calibrate", "--check"]);
+    let rows: Vec<[String; 4]> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .filter_map(target_row)
+        .collect();
+    assert!(rows.len() > 40, "{rows:?}");
+    let mut table =
+        String::from("| verdict | target (open loop) | measured | required |\n|---|---|---|---|\n");
+    for [verdict, target, measured, required] in &rows {
+        let verdict = if verdict == "pass" {
+            verdict.clone()
+        } else {
+            format!("**{verdict}**")
+        };
+        let required = required.replace("<=", "≤").replace(">=", "≥");
+        table.push_str(&format!(
+            "| {verdict} | {target} | {measured} | {required} |\n"
+        ));
+    }
+    region("docs/calibration.md", "calibrate-check", &table);
+    let find = |target: &str| {
+        rows.iter()
+            .find(|r| r[1] == target)
+            .unwrap_or_else(|| panic!("no row {target}"))
+    };
+    let ret = find("MN_ret: worst first/last interspike interval in a burst");
+    let (ratio, rate) = ret[2].split_once(" (mean onset rate ").unwrap();
+    quotes(
+        "docs/calibration.md",
+        &format!("MN_ret's first interspike interval is {ratio} of its last"),
+    );
+    quotes(
+        "docs/calibration.md",
+        &format!("a mean onset rate of {}", rate.trim_end_matches(')')),
+    );
+    quotes(
+        "docs/model.md",
+        &format!("missed by the retractor MN, {ratio},"),
+    );
+    let hold = ["15", "40"]
+        .iter()
+        .map(|ms| {
+            find(&format!("IN bench, Backward -> Forward {ms} ms into a stance: IN2 release from the command to the end of the next swing, least"))[2].clone()
+        })
+        .min()
+        .unwrap();
+    quotes(
+        "docs/calibration.md",
+        &format!("(IN hold {hold} against ≥ 0.5)"),
+    );
 }

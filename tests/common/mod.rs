@@ -1,6 +1,8 @@
 //! Helpers shared by the tests that drive the `stickleg` binary.
 #![allow(dead_code)] // each test crate uses its own subset
 
+pub mod pages;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
