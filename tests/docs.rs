@@ -252,6 +252,29 @@ fn closed_loop_md_forward_table() {
         text.push_str(&format!("| {what} | {measured} | {target} |\n"));
     }
     region("docs/closed-loop.md", "forward-table", &text);
+    let trigger = format!("{:.3}", mean("trigger_on_fraction"));
+    quotes(
+        "docs/closed-loop.md",
+        &format!("that is {trigger} of the period"),
+    );
+    quotes(
+        "docs/calibration.md",
+        &format!("gives the trigger ({trigger})"),
+    );
+    quotes(
+        "docs/closed-loop.md",
+        &format!(
+            "The retraction share lands at {:.2} of the period",
+            mean("retraction_fraction")
+        ),
+    );
+    quotes(
+        "docs/closed-loop.md",
+        &format!(
+            "keeps rising for another {:.0} ms",
+            mean("retraction_after_liftoff_ms")
+        ),
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -465,4 +488,120 @@ fn calibration_md_check_table() {
         "docs/calibration.md",
         &format!("(IN hold {hold} against ≥ 0.5)"),
     );
+}
+
+/// Each motoneuron's onsets [ms] in a run's spikes.csv.
+fn onsets(dir: &Path) -> std::collections::BTreeMap<String, Vec<f64>> {
+    let text = std::fs::read_to_string(dir.join("spikes.csv")).unwrap();
+    let mut out = std::collections::BTreeMap::<String, Vec<f64>>::new();
+    for line in text.lines().filter(|l| !l.starts_with('#')).skip(1) {
+        let (neuron, t) = line.split_once(',').unwrap();
+        out.entry(neuron.to_string())
+            .or_default()
+            .push(t.parse().unwrap());
+    }
+    out
+}
+
+/// How an output-step run dates the reference's onsets: (lags [ms] of the
+/// onsets it found, onsets it missed). An onset is found when the other
+/// run has one after it by at most `dt_ms` plus the 1 ms AP (the scheme's
+/// late onsets feed back into the loop, so lags exceed one output step).
+fn dated(reference: &[f64], other: &[f64], dt_ms: f64) -> (Vec<f64>, usize) {
+    let (mut lags, mut missed) = (Vec::new(), 0);
+    for &t in reference {
+        let next = other.partition_point(|&o| o < t);
+        match other.get(next) {
+            Some(&o) if o - t <= dt_ms + 1.0 => lags.push(o - t),
+            _ => missed += 1,
+        }
+    }
+    (lags, missed)
+}
+
+fn metric(dir: &Path, key: &str) -> f64 {
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    r["metrics"][key]["mean"]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key}"))
+}
+
+/// docs/closed-loop.md: root-found onsets against the paper's output-step
+/// scheme, 14 s of forward walking at Δt = 0.5 and 0.1 ms.
+#[test]
+fn closed_loop_md_onset_schemes() {
+    let dir = scratch_dir("docs-onsets");
+    let roots = run(&dir, "roots", &[]);
+    let coarse = run(&dir, "steps", &["--onsets", "output-steps"]);
+    let fine = run(
+        &dir,
+        "fine",
+        &["--onsets", "output-steps", "--dt-ms", "0.1"],
+    );
+    let reference = onsets(&roots);
+    let compare = |dir: &Path, dt: f64| {
+        let other = onsets(dir);
+        reference
+            .iter()
+            .map(|(n, r)| (n.clone(), r.len(), dated(r, &other[n], dt)))
+            .collect::<Vec<_>>()
+    };
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let group_lag = |rows: &[(String, usize, (Vec<f64>, usize))], names: [&str; 2]| {
+        let all: Vec<f64> = rows
+            .iter()
+            .filter(|r| names.contains(&r.0.as_str()))
+            .flat_map(|r| r.2 .0.clone())
+            .collect();
+        mean(&all)
+    };
+    let max_lag = |rows: &[(String, usize, (Vec<f64>, usize))]| {
+        rows.iter()
+            .flat_map(|r| r.2 .0.iter().copied())
+            .fold(0.0, f64::max)
+    };
+    let missed_text = |rows: &[(String, usize, (Vec<f64>, usize))]| {
+        let missed: Vec<String> = rows
+            .iter()
+            .filter(|r| r.2 .1 > 0)
+            .map(|r| format!("{} of {} {} spikes", r.2 .1, r.1, r.0))
+            .collect();
+        if missed.is_empty() {
+            "no spike".to_string()
+        } else {
+            missed.join(", ")
+        }
+    };
+    let c = compare(&coarse, 0.5);
+    let f = compare(&fine, 0.1);
+    let fractions = [
+        "levator_burst_fraction",
+        "levation_fraction",
+        "retractor_burst_fraction",
+        "protractor_burst_fraction",
+        "retraction_fraction",
+        "trigger_on_fraction",
+    ];
+    let moved = |key: &str| (metric(&coarse, key) - metric(&roots, key)).abs();
+    let fraction_move = fractions.iter().map(|k| moved(k)).fold(0.0, f64::max);
+    let text = format!(
+        "Spike onsets by root finding against the paper's scheme, in which an onset is recognised at the first output step above threshold (`--onsets output-steps`), over 14 s of forward walking, by tests/docs.rs:\n\n\
+         - At Δt = 0.5 ms the paper's scheme dates onsets {:.2} ms late on average for the LD motoneurons and {:.2} ms late for the PR ones (at most {:.2} ms).\n\
+         - At Δt = 0.5 ms it has no onset within Δt + 1 ms after {} (a spike whose time above −20 mV falls between two output steps is not seen).\n\
+         - The metrics move by at most {fraction_move:.4} in any fraction, {:.2} ms in the depressor lead and {:.4}° in α's maximum.\n\
+         - At Δt = 0.1 ms it misses {}, and the mean lag is {:.3} ms (LD) and {:.3} ms (PR), at most {:.3} ms.",
+        group_lag(&c, ["MN_lev", "MN_dep"]),
+        group_lag(&c, ["MN_pro", "MN_ret"]),
+        max_lag(&c),
+        missed_text(&c),
+        moved("depressor_lead_ms"),
+        moved("alpha_max_deg"),
+        missed_text(&f),
+        group_lag(&f, ["MN_lev", "MN_dep"]),
+        group_lag(&f, ["MN_pro", "MN_ret"]),
+        max_lag(&f),
+    );
+    region("docs/closed-loop.md", "onset-schemes", &text);
+    std::fs::remove_dir_all(&dir).unwrap();
 }
