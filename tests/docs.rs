@@ -519,6 +519,14 @@ fn dated(reference: &[f64], other: &[f64], dt_ms: f64) -> (Vec<f64>, usize) {
     (lags, missed)
 }
 
+/// One motoneuron's onsets as another scheme dated them.
+struct Dated {
+    neuron: String,
+    count: usize,
+    lags: Vec<f64>,
+    missed: usize,
+}
+
 fn metric(dir: &Path, key: &str) -> f64 {
     let r: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
@@ -544,28 +552,36 @@ fn closed_loop_md_onset_schemes() {
         let other = onsets(dir);
         reference
             .iter()
-            .map(|(n, r)| (n.clone(), r.len(), dated(r, &other[n], dt)))
+            .map(|(n, r)| {
+                let (lags, missed) = dated(r, &other[n], dt);
+                Dated {
+                    neuron: n.clone(),
+                    count: r.len(),
+                    lags,
+                    missed,
+                }
+            })
             .collect::<Vec<_>>()
     };
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    let group_lag = |rows: &[(String, usize, (Vec<f64>, usize))], names: [&str; 2]| {
+    let group_lag = |rows: &[Dated], names: [&str; 2]| {
         let all: Vec<f64> = rows
             .iter()
-            .filter(|r| names.contains(&r.0.as_str()))
-            .flat_map(|r| r.2 .0.clone())
+            .filter(|r| names.contains(&r.neuron.as_str()))
+            .flat_map(|r| r.lags.clone())
             .collect();
         mean(&all)
     };
-    let max_lag = |rows: &[(String, usize, (Vec<f64>, usize))]| {
+    let max_lag = |rows: &[Dated]| {
         rows.iter()
-            .flat_map(|r| r.2 .0.iter().copied())
+            .flat_map(|r| r.lags.iter().copied())
             .fold(0.0, f64::max)
     };
-    let missed_text = |rows: &[(String, usize, (Vec<f64>, usize))]| {
+    let missed_text = |rows: &[Dated]| {
         let missed: Vec<String> = rows
             .iter()
-            .filter(|r| r.2 .1 > 0)
-            .map(|r| format!("{} of {} {} spikes", r.2 .1, r.1, r.0))
+            .filter(|r| r.missed > 0)
+            .map(|r| format!("{} of {} {} spikes", r.missed, r.count, r.neuron))
             .collect();
         if missed.is_empty() {
             "no spike".to_string()
