@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
+use common::pages::quotes;
 use common::{expect_input_error, models, scratch_dir, succeed};
 
 /// The flags of every browser start: no sandbox (CI runs as root), no GPU,
@@ -624,4 +625,45 @@ fn keys_scrub_bar_and_address_move_the_clock() {
     let (t, hash) = b.clock();
     assert_eq!(hash, format!("#t={t:.1}"));
     assert!(b.eval("document.documentElement.dataset.errors").is_null());
+}
+
+/// docs/view.md's sizes: a 14 s run's page at the default grid and at
+/// `--step-ms 0.5`, and the GIF of one step (4000–5000 ms).
+#[test]
+fn the_sizes_docs_view_md_quotes() {
+    let dir = scratch_dir("view-sizes");
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let run = dir.join("run");
+    succeed(&["run", &s(&models().join("forward.json")), "--out", &s(&run)]);
+    let size = |p: &Path| std::fs::metadata(p).unwrap().len() as f64;
+    let page = |name: &str, extra: &[&str]| {
+        let out = dir.join(name);
+        succeed(&[&["view", &s(&run), "--out", &s(&out)][..], extra].concat());
+        size(&out)
+    };
+    let (default, fine) = (page("a.html", &[]), page("b.html", &["--step-ms", "0.5"]));
+    quotes(
+        "docs/view.md",
+        &format!(
+            "A 14 s run's page is {:.0} kB ({:.0} kB at `--step-ms 0.5`)",
+            default / 1e3,
+            fine / 1e3
+        ),
+    );
+    let gif = dir.join("step.gif");
+    let window = ["--from-ms", "4000", "--to-ms", "5000", "--gif", &s(&gif)];
+    page("c.html", &window);
+    let decoder = gif::DecodeOptions::new()
+        .read_info(std::fs::File::open(&gif).unwrap())
+        .unwrap();
+    let (width, height) = (decoder.width(), decoder.height());
+    let frames = decoder.into_iter().count();
+    quotes(
+        "docs/view.md",
+        &format!(
+            "{frames} frames of {width} × {height} px) is {:.1} MB",
+            size(&gif) / 1e6
+        ),
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }
