@@ -206,6 +206,32 @@ def test_examples_run(script, tmp_path):
     out = subprocess.run([sys.executable, os.path.join(ROOT, "examples", script)], cwd=tmp_path, env=env, capture_output=True, text=True)
     print(out.stdout)
     assert out.returncode == 0, out.stdout + out.stderr
+    check_quoted_figures(script, out.stdout)
+
+
+def check_quoted_figures(script, stdout):
+    """docs/python.md quotes what the examples print: checked here, where they run."""
+    import re
+
+    with open(os.path.join(ROOT, "docs", "python.md"), encoding="utf-8") as f:
+        doc = " ".join(f.read().split())
+
+    def short(x):  # 4.8e-05 as the page writes it: 4.8e-5
+        mantissa, exponent = f"{x:.1e}".split("e")
+        return f"{mantissa}e{int(exponent)}"
+
+    if script == "scipy_closed_loop.py":
+        rows = re.findall(r"^\S+: (\d+) onsets \(stickleg (\d+)\), largest difference (\S+) ms$", stdout, re.M)
+        assert rows and all(a == b for a, b, _ in rows), stdout
+        total, worst = sum(int(a) for a, _, _ in rows), max(float(w) for _, _, w in rows)
+        quoted = f"the same {total} onsets, the largest difference {short(worst)} ms"
+    elif script == "tour.py":
+        shifts = [float(x) for x in re.findall(r"largest shift (\S+) ms$", stdout, re.M)]
+        p1, p2 = (float(x) for x in re.search(r"step period (\S+) ms at rtol 1e-7, (\S+) ms at rtol 1e-5", stdout).groups())
+        quoted = f"(onsets up to {max(shifts):.2g} ms, the step period by {abs(p1 - p2):.3f} ms)"
+    else:
+        return
+    assert quoted in doc, f"docs/python.md should say {quoted!r}"
 
 
 def test_python_refuses_what_the_command_refuses(model, tmp_path):
