@@ -621,3 +621,69 @@ fn closed_loop_md_onset_schemes() {
     region("docs/closed-loop.md", "onset-schemes", &text);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// docs/studies.md: the switch study's transition times over the
+/// command's phase and IN2's g_NaP, from `examples/switch_study.json` (40
+/// runs of 8.8 s: the long tier).
+#[test]
+#[ignore = "long tier: cargo test --release -- --ignored"]
+fn studies_md_switch_study() {
+    let dir = scratch_dir("docs-switch-study");
+    let out = dir.join("study");
+    let spec = root().join("examples/switch_study.json");
+    succeed(&[
+        "batch",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (t, g, phase, transition) = (
+        col("commands[1].t_ms"),
+        col("neurons.IN2.parameters.g_NaP"),
+        col("switch_1.phase"),
+        col("switch_1.transition_ms"),
+    );
+    let targets: Vec<usize> = (0..header.len())
+        .filter(|&i| header[i].starts_with("target:"))
+        .collect();
+    let verdicts = rows.len() * targets.len();
+    let failing = rows
+        .iter()
+        .flat_map(|r| targets.iter().map(move |&i| r[i]))
+        .filter(|v| *v == "fail")
+        .count();
+    let mut g_values: Vec<&str> = rows.iter().map(|r| r[g]).collect();
+    g_values.dedup();
+    g_values.sort_by(|a, b| a.parse::<f64>().unwrap().total_cmp(&b.parse().unwrap()));
+    g_values.dedup();
+    let mut times: Vec<&str> = rows.iter().map(|r| r[t]).collect();
+    times.dedup();
+    let mut table = format!(
+        "Measured by tests/docs.rs (long tier): the transition time [ms] of each run, by the command's moment (and its phase in the step) and IN2's g_NaP [nS]; {failing} of the {verdicts} target verdicts of the {} runs fail.\n\n| command [ms] | phase | {} |\n|---|---|{}\n",
+        rows.len(),
+        g_values.iter().map(|v| format!("g_NaP {v}")).collect::<Vec<_>>().join(" | "),
+        "---|".repeat(g_values.len()),
+    );
+    for time in times {
+        let of_time: Vec<&Vec<&str>> = rows.iter().filter(|r| r[t] == time).collect();
+        let cells: Vec<String> = g_values
+            .iter()
+            .map(|v| {
+                let r = of_time.iter().find(|r| r[g] == *v).unwrap();
+                format!("{:.0}", r[transition].parse::<f64>().unwrap())
+            })
+            .collect();
+        let phase: f64 = of_time[0][phase].parse().unwrap();
+        table.push_str(&format!(
+            "| {time} | {phase:.2} | {} |\n",
+            cells.join(" | ")
+        ));
+    }
+    region("docs/studies.md", "switch-study", &table);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
