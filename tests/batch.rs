@@ -372,6 +372,10 @@ fn sensitivity_moves_every_uncertain_parameter_and_re_measures_the_targets() {
         calibrated
     );
     assert_eq!(params.iter().filter(|p| p.1 == "guessed").count(), guessed);
+    common::pages::quotes(
+        "docs/studies.md",
+        &format!("`calibrated` ({calibrated}) or `guessed` ({guessed})"),
+    );
     for (path, _) in &params {
         batch::get(&model, path).unwrap_or_else(|e| panic!("{path}: {e}"));
     }

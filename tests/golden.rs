@@ -31,6 +31,8 @@
 //! Regenerate with `UPDATE_GOLDEN=1 cargo test --release --test golden`: it
 //! prints the old-vs-new comparison of every file before overwriting it.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use stickleg::cli::{MONOLITHIC_RUN, RUN_DEFAULTS};
@@ -510,6 +512,10 @@ fn local_errors_and_truncation_fail_the_golden_check() {
     // The same flips pass the mean-over-time rule: why it is not enough.
     let wrms = compare_traces(&golden, &flipped, |c| c == "trigger", tolerance).unwrap();
     eprintln!("ten flipped trigger rows: WRMS {:.3}", wrms.columns[0].wrms);
+    common::pages::quotes(
+        "docs/testing.md",
+        &format!("ten flipped trigger rows (WRMS {:.2}", wrms.columns[0].wrms),
+    );
 
     let mut one_row = golden.clone();
     one_row.columns[col("MN_dep.V")][200] += 0.3;
@@ -566,6 +572,34 @@ fn solver_statistics_snapshot() {
         }
         stickleg::output::write_file(&file, text.as_bytes()).unwrap();
     }
+    let grouped = |n: i64| {
+        let digits = n.to_string();
+        let mut out = String::new();
+        for (i, c) in digits.chars().enumerate() {
+            if i > 0 && (digits.len() - i) % 3 == 0 {
+                out.push(' ');
+            }
+            out.push(c);
+        }
+        out
+    };
+    common::pages::quotes(
+        "docs/testing.md",
+        &format!(
+            "({} steps, {} RHS evaluations, {} ReInits)",
+            grouped(st.steps as i64),
+            grouped(st.rhs_evals as i64),
+            st.reinits
+        ),
+    );
+    common::pages::quotes(
+        "docs/testing.md",
+        &format!(
+            "({} onsets + {} trigger switches)",
+            outcome.spikes.len(),
+            outcome.trigger_switch_count
+        ),
+    );
     let pinned = read(&file);
     assert_eq!(
         pinned, text,
