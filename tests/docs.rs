@@ -687,3 +687,171 @@ fn studies_md_switch_study() {
     region("docs/studies.md", "switch-study", &table);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// docs/studies.md: the sensitivity study at ±10 %, its totals, the
+/// perturbations that change most verdicts, the step period's and the
+/// switch targets' counts and the largest relative change (the long tier:
+/// 550 runs of 8.8 s).
+#[test]
+#[ignore = "long tier: cargo test --release -- --ignored"]
+fn studies_md_sensitivity() {
+    let dir = scratch_dir("docs-sensitivity");
+    succeed(&["sensitivity", "--out", dir.to_str().unwrap()]);
+    let summary = std::fs::read_to_string(dir.join("SENSITIVITY.md")).unwrap();
+    let params: usize = summary
+        .split_once("Every calibrated or guessed parameter (")
+        .unwrap()
+        .1
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let text = std::fs::read_to_string(dir.join("sensitivity.csv")).unwrap();
+    let (not_moved, rows): (Vec<Vec<&str>>, Vec<Vec<&str>>) = text
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .partition(|r| r[0] == "all");
+    let not_moved: Vec<&str> = not_moved.iter().map(|r| r[1]).collect();
+    let flipped = |r: &Vec<&str>| r[10] == "true";
+    let changed = rows.iter().filter(|r| flipped(r)).count();
+    let perturbations = |scenario: &str| {
+        let mut p: Vec<(&str, &str)> = rows
+            .iter()
+            .filter(|r| r[0] == scenario)
+            .map(|r| (r[1], r[3]))
+            .collect();
+        p.sort();
+        p.dedup();
+        p.len()
+    };
+    let per_scenario = perturbations("switch_fb");
+    assert_eq!(per_scenario, perturbations("switch_bf"));
+    let mut by_target = std::collections::BTreeMap::<String, usize>::new();
+    let mut by_perturbation = std::collections::BTreeMap::<(String, String), usize>::new();
+    for r in &rows {
+        *by_target.entry(format!("{}.{}", r[0], r[4])).or_default() += flipped(r) as usize;
+        *by_perturbation
+            .entry((r[1].to_string(), r[3].to_string()))
+            .or_default() += flipped(r) as usize;
+    }
+    let robust = by_target.values().filter(|n| **n == 0).count();
+    let mut top: Vec<_> = by_perturbation.iter().collect();
+    top.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
+    let largest = rows
+        .iter()
+        .filter_map(|r| r[7].parse::<f64>().ok().map(|x| (x.abs(), r)))
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .unwrap();
+    let scenario_runs = 2 * (per_scenario + 1);
+    let mut out = format!(
+        "Measured on the reference model at ±10 % by tests/docs.rs (long tier): {params} parameters, {} moved and {} not (value 0); {per_scenario} perturbations of each of the two scenarios, {scenario_runs} runs with the unperturbed ones; {changed} of the {} target verdicts change, and {robust} of the {} targets keep their verdict under every perturbation of their scenario. The largest relative change is {:.1}×: `{}` at {} % moves {}.{} from {} to {}.\n\nThe perturbations that change the most verdicts:\n\n| parameter | change [%] | verdicts changed |\n|---|---|---|\n",
+        params - not_moved.len(),
+        not_moved.len(),
+        rows.len(),
+        by_target.len(),
+        largest.0,
+        largest.1[1],
+        largest.1[3],
+        largest.1[0],
+        largest.1[4],
+        largest.1[5],
+        largest.1[6],
+    );
+    for ((parameter, change), n) in top.iter().take(5) {
+        out.push_str(&format!("| `{parameter}` | {change} | {n} |\n"));
+    }
+    out.push_str(&format!(
+        "\nThe step period and the switch targets, by the number of the {per_scenario} perturbations of their scenario that change their verdict:\n\n| target | perturbations that change it |\n|---|---|\n"
+    ));
+    for (target, n) in &by_target {
+        if target.ends_with(".step_period") || target.contains(".switch_") {
+            out.push_str(&format!("| {target} | {n} |\n"));
+        }
+    }
+    region("docs/studies.md", "sensitivity", &out);
+    // The parameters not moved are the reversal potentials at 0 mV.
+    let model: Value =
+        serde_json::from_str(&std::fs::read_to_string(root().join("models/leg.json")).unwrap())
+            .unwrap();
+    for p in &not_moved {
+        assert!(p.ends_with(".reversal"), "{p} is not a reversal potential");
+        let value = stickleg::sim::studies::batch::get(&model, p).unwrap();
+        assert_eq!(value, 0.0, "{p}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// docs/reliability.md: `stickleg convergence` over 3 s of forward walking,
+/// every setup at rtol 1e-4 … 1e-9 against the rtol 1e-10 reference (the
+/// long tier).
+#[test]
+#[ignore = "long tier: cargo test --release -- --ignored"]
+fn reliability_md_convergence() {
+    let dir = scratch_dir("docs-convergence");
+    succeed(&["convergence", "--out", dir.to_str().unwrap()]);
+    let text = std::fs::read_to_string(dir.join("convergence.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    let (reference, runs): (Vec<_>, Vec<_>) = rows.into_iter().partition(|r| r[0] == "reference");
+    let mut setups: Vec<&str> = runs.iter().map(|r| r[0]).collect();
+    setups.dedup();
+    let mut tolerances: Vec<&str> = runs.iter().map(|r| r[1]).collect();
+    tolerances.sort_by(|a, b| b.parse::<f64>().unwrap().total_cmp(&a.parse().unwrap()));
+    tolerances.dedup();
+    let at = |setup: &str, rtol: &str| {
+        runs.iter()
+            .find(|r| r[0] == setup && r[1] == rtol)
+            .unwrap_or_else(|| panic!("{setup} {rtol}"))
+    };
+    let dt = |r: &Vec<&str>| r[5].parse::<f64>().unwrap();
+    let steps = |r: &Vec<&str>| r[3].parse::<f64>().unwrap();
+    let same_count = runs.iter().all(|r| r[4] == "0");
+    let mut out = format!(
+        "Measured by tests/docs.rs (long tier) for 3 s of forward walking: {}; the largest spike-time error [ms] and the steps (the reference took {} steps):\n\n| rtol | {} |\n|---|{}\n",
+        if same_count { "every run has the reference's spike count".to_string() } else { format!("{} runs differ from the reference's spike count", runs.iter().filter(|r| r[4] != "0").count()) },
+        reference[0][3],
+        setups.join(" | "),
+        "---|".repeat(setups.len()),
+    );
+    for rtol in &tolerances {
+        let cells: Vec<String> = setups
+            .iter()
+            .map(|s| {
+                let r = at(s, rtol);
+                format!("{:.2} ({})", dt(r), r[3])
+            })
+            .collect();
+        out.push_str(&format!("| {rtol} | {} |\n", cells.join(" | ")));
+    }
+    // Adams against BDF at equal tolerance: accuracy and steps.
+    let ratios: Vec<(f64, f64)> = tolerances
+        .iter()
+        .map(|t| {
+            let (b, a) = (at("bdf-newton-dense", t), at("adams-fixed-point", t));
+            (dt(b) / dt(a), 1.0 - steps(a) / steps(b))
+        })
+        .collect();
+    let fewer = |f: fn(f64, f64) -> f64| ratios.iter().map(|r| r.1).fold(ratios[0].1, f) * 100.0;
+    let same_steps = tolerances.iter().all(|t| {
+        (steps(at("bdf-newton-dense", t)) / steps(at("bdf-newton-klu", t)) - 1.0).abs() < 0.01
+    });
+    out.push_str(&format!(
+        "\nAt equal tolerance Adams + fixed point is {:.1} to {:.1} times as accurate as BDF + Newton + dense ({:.1} times at {}) with {:.0}–{:.0} % fewer steps. KLU and dense take {} steps (within 1 %).\n",
+        ratios.iter().map(|r| r.0).fold(f64::INFINITY, f64::min),
+        ratios.iter().map(|r| r.0).fold(0.0, f64::max),
+        ratios.last().unwrap().0,
+        tolerances.last().unwrap(),
+        fewer(f64::min),
+        fewer(f64::max),
+        if same_steps { "the same" } else { "NOT the same" },
+    ));
+    region("docs/reliability.md", "convergence", &out);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

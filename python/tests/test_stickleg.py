@@ -225,6 +225,9 @@ def check_quoted_figures(script, stdout):
         assert rows and all(a == b for a, b, _ in rows), stdout
         total, worst = sum(int(a) for a, _, _ in rows), max(float(w) for _, _, w in rows)
         quoted = f"the same {total} onsets, the largest difference {short(worst)} ms"
+        with open(os.path.join(ROOT, "README.md"), encoding="utf-8") as f:
+            readme = " ".join(f.read().split())
+        assert "agrees with stickleg within 5e-5 ms" in readme and worst < 5e-5, worst
     elif script == "tour.py":
         shifts = [float(x) for x in re.findall(r"largest shift (\S+) ms$", stdout, re.M)]
         p1, p2 = (float(x) for x in re.search(r"step period (\S+) ms at rtol 1e-7, (\S+) ms at rtol 1e-5", stdout).groups())
