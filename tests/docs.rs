@@ -855,3 +855,24 @@ fn reliability_md_convergence() {
     region("docs/reliability.md", "convergence", &out);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// docs/performance.md: the Jacobian's sparsity, as `stickleg describe`
+/// prints it.
+#[test]
+fn performance_md_jacobian_pattern() {
+    let out = String::from_utf8(succeed(&["describe"]).stdout).unwrap();
+    let line = out
+        .lines()
+        .find_map(|l| l.strip_prefix("# analytic Jacobian: "))
+        .unwrap();
+    let words: Vec<&str> = line.split(' ').collect();
+    let (nonzeros, of, share) = (words[0], words[3], words[4]);
+    let n = (of.parse::<f64>().unwrap().sqrt()) as usize;
+    quotes(
+        "docs/performance.md",
+        &format!(
+            "{nonzeros} nonzeros of {n} × {n} ({} %)",
+            share.trim_start_matches('(')
+        ),
+    );
+}
