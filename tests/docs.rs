@@ -8,7 +8,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::pages::{quotes, region, wrap};
+use common::pages::{grouped, quotes, region, wrap};
 use common::{scratch_dir, stickleg, succeed};
 use serde_json::Value;
 
@@ -816,7 +816,7 @@ fn reliability_md_convergence() {
     let mut out = format!(
         "Measured by tests/docs.rs (long tier) for 3 s of forward walking: {}; the largest spike-time error [ms] and the steps (the reference took {} steps):\n\n| rtol | {} |\n|---|{}\n",
         if same_count { "every run has the reference's spike count".to_string() } else { format!("{} runs differ from the reference's spike count", runs.iter().filter(|r| r[4] != "0").count()) },
-        reference[0][3],
+        grouped(reference[0][3]),
         setups.join(" | "),
         "---|".repeat(setups.len()),
     );
@@ -825,7 +825,7 @@ fn reliability_md_convergence() {
             .iter()
             .map(|s| {
                 let r = at(s, rtol);
-                format!("{:.2} ({})", dt(r), r[3])
+                format!("{} ({})", two_digits(dt(r)), grouped(r[3]))
             })
             .collect();
         out.push_str(&format!("| {rtol} | {} |\n", cells.join(" | ")));
@@ -875,4 +875,13 @@ fn performance_md_jacobian_pattern() {
             share.trim_start_matches('(')
         ),
     );
+}
+
+/// `x` to two significant digits, in plain notation (0.82, 0.0068).
+fn two_digits(x: f64) -> String {
+    if x == 0.0 {
+        return "0".to_string();
+    }
+    let decimals = (1 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.decimals$}")
 }

@@ -572,23 +572,12 @@ fn solver_statistics_snapshot() {
         }
         stickleg::output::write_file(&file, text.as_bytes()).unwrap();
     }
-    let grouped = |n: i64| {
-        let digits = n.to_string();
-        let mut out = String::new();
-        for (i, c) in digits.chars().enumerate() {
-            if i > 0 && (digits.len() - i).is_multiple_of(3) {
-                out.push(' ');
-            }
-            out.push(c);
-        }
-        out
-    };
     common::pages::quotes(
         "docs/testing.md",
         &format!(
             "({} steps, {} RHS evaluations, {} ReInits)",
-            grouped(st.steps as i64),
-            grouped(st.rhs_evals as i64),
+            common::pages::grouped(&st.steps.to_string()),
+            common::pages::grouped(&st.rhs_evals.to_string()),
             st.reinits
         ),
     );

@@ -62,3 +62,15 @@ pub fn wrap(text: &str) -> String {
     out.push_str(&line);
     out
 }
+
+/// A whole number with its thousands apart: 494 803.
+pub fn grouped(n: &str) -> String {
+    let mut out = String::new();
+    for (i, c) in n.chars().enumerate() {
+        if i > 0 && (n.len() - i).is_multiple_of(3) {
+            out.push(' ');
+        }
+        out.push(c);
+    }
+    out
+}
