@@ -458,3 +458,78 @@ fn an_empty_source_is_refused_for_neuron_parameters_and_defaults() {
         "where the value comes from",
     );
 }
+
+/// The number tokens of a JSON text, as written (outside strings).
+fn number_tokens(text: &str) -> Vec<&str> {
+    let (bytes, mut out, mut i) = (text.as_bytes(), Vec::new(), 0);
+    while i < bytes.len() {
+        match bytes[i] {
+            b'"' => {
+                i += 1;
+                while bytes[i] != b'"' {
+                    i += if bytes[i] == b'\\' { 2 } else { 1 };
+                }
+                i += 1;
+            }
+            b'-' | b'0'..=b'9' => {
+                let start = i;
+                while i < bytes.len()
+                    && matches!(bytes[i], b'0'..=b'9' | b'-' | b'+' | b'.' | b'e' | b'E')
+                {
+                    i += 1;
+                }
+                out.push(&text[start..i]);
+            }
+            _ => i += 1,
+        }
+    }
+    out
+}
+
+/// Every number in every JSON file the project ships (models, examples,
+/// test inputs) reads as the f64 nearest its decimal text: serde_json with
+/// `float_roundtrip`, as Rust's own correctly rounded parse gives it.
+/// Without the feature, 0.44392601317942315 read 1 ulp off.
+#[test]
+fn every_shipped_json_number_reads_exactly() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    for dir in ["models", "examples", "tests/golden", "tests/slurm"] {
+        for entry in std::fs::read_dir(root.join(dir)).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "json") {
+                files.push(path);
+            }
+        }
+    }
+    assert!(files.len() >= 8, "{files:?}");
+    let mut checked = 0;
+    for path in &files {
+        let text = std::fs::read_to_string(path).unwrap();
+        for token in number_tokens(&text) {
+            let exact: f64 = token.parse().unwrap();
+            let read: f64 = serde_json::from_str(token).unwrap();
+            assert_eq!(
+                read.to_bits(),
+                exact.to_bits(),
+                "{}: {token} reads as {read:?}, not {exact:?}",
+                path.display()
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 400, "{checked}");
+    // The value that showed the problem, and the shortest round trip of
+    // numbers written by the project.
+    for x in [
+        0.44392601317942315_f64,
+        0.1 + 0.2,
+        1.0 / 3.0,
+        6.02214076e23,
+        5e-324,
+    ] {
+        let text = serde_json::to_string(&x).unwrap();
+        let back: f64 = serde_json::from_str(&text).unwrap();
+        assert_eq!(back.to_bits(), x.to_bits(), "{text}");
+    }
+}
