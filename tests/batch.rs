@@ -165,7 +165,7 @@ fn paths_set_model_and_scenario_values_and_bad_ones_are_refused() {
 }
 
 #[test]
-fn two_shards_merged_equal_the_unsharded_batch_row_for_row() {
+fn two_shards_merged_equal_the_unsharded_batch_byte_for_byte() {
     let dir = scratch_dir("batch-shards");
     let mut s = spec(
         vec![
@@ -205,11 +205,32 @@ fn two_shards_merged_equal_the_unsharded_batch_row_for_row() {
     ]);
     assert_eq!(twice.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&twice.stderr).contains("more than one folder"));
+    // Shard 2 resumed: one of its runs removed and the shard run again.
+    let runs2 = dir.join("s2").join("runs");
+    let first = std::fs::read_dir(&runs2)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "json"))
+        .unwrap();
+    std::fs::remove_file(&first).unwrap();
+    let resumed = succeed(&["batch", &path, "--out", &d("s2"), "--shard", "2/2"]);
+    assert!(
+        String::from_utf8_lossy(&resumed.stdout).contains("(1 run now, 1 done before)"),
+        "{}",
+        String::from_utf8_lossy(&resumed.stdout)
+    );
     succeed(&["batch", "merge", &d("s1"), &d("s2"), "--out", &d("merged")]);
     let read = |n: &str| std::fs::read_to_string(dir.join(n).join("results.csv")).unwrap();
     // The kept runs (written by `stickleg run`'s code) and the shards' (in
-    // memory) give the same table.
-    assert_eq!(read("merged"), read("all"));
+    // memory) give the same tables, byte for byte (numbers parse exactly,
+    // and wall times stay in runs/ID.json).
+    for table in ["results.csv", "results.jsonl"] {
+        let bytes = |n: &str| std::fs::read(dir.join(n).join(table)).unwrap();
+        assert!(
+            bytes("merged") == bytes("all"),
+            "merged {table} differs from the unsharded one"
+        );
+    }
     let kept = std::fs::read_dir(dir.join("all").join("runs"))
         .unwrap()
         .filter(|e| e.as_ref().unwrap().path().join("run.json").is_file())

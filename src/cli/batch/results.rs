@@ -262,12 +262,18 @@ fn csv(paths: &[String], rows: &[Value]) -> String {
 }
 
 /// Writes results.jsonl and results.csv (each atomically) from `rows`,
-/// which it puts in design order; `paths` are the varied parameters.
+/// which it puts in design order; `paths` are the varied parameters. The
+/// tables hold what a rerun reproduces: each run's wall time stays in its
+/// runs/ID.json, so shards merged equal the unsharded batch byte for byte.
 pub(super) fn write_rows(dir: &Path, paths: &[String], rows: &mut [Value]) -> Result<(), CliError> {
     rows.sort_by_key(|r| r["index"].as_u64().unwrap_or(u64::MAX));
     let mut jsonl = String::new();
     for r in rows.iter() {
-        jsonl.push_str(&serde_json::to_string(r).expect("serialisable"));
+        let mut r = r.clone();
+        if let Some(fields) = r.as_object_mut() {
+            fields.remove("wall_time_s");
+        }
+        jsonl.push_str(&serde_json::to_string(&r).expect("serialisable"));
         jsonl.push('\n');
     }
     for (name, text) in [("results.jsonl", jsonl), ("results.csv", csv(paths, rows))] {
