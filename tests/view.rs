@@ -645,7 +645,7 @@ fn the_sizes_docs_view_md_quotes() {
     quotes(
         "docs/view.md",
         &format!(
-            "A 14 s run's page is {:.0} kB ({:.0} kB at `--step-ms 0.5`)",
+            "A 14 s run's page is {:.0} kB ({:.0} kB at `--step-ms 0.5`",
             default / 1e3,
             fine / 1e3
         ),
