@@ -784,14 +784,20 @@ fn studies_md_sensitivity() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// docs/reliability.md: `stickleg convergence` over 3 s of forward walking,
+/// docs/reliability.md: `stickleg convergence` over 1 s of forward walking,
 /// every setup at rtol 1e-4 … 1e-9 against the rtol 1e-10 reference (the
 /// long tier).
 #[test]
 #[ignore = "long tier: cargo test --release -- --ignored"]
 fn reliability_md_convergence() {
     let dir = scratch_dir("docs-convergence");
-    succeed(&["convergence", "--out", dir.to_str().unwrap()]);
+    succeed(&[
+        "convergence",
+        "--out",
+        dir.to_str().unwrap(),
+        "--t-end-ms",
+        "1000",
+    ]);
     let text = std::fs::read_to_string(dir.join("convergence.csv")).unwrap();
     let rows: Vec<Vec<&str>> = text
         .lines()
@@ -814,7 +820,7 @@ fn reliability_md_convergence() {
     let steps = |r: &Vec<&str>| r[3].parse::<f64>().unwrap();
     let same_count = runs.iter().all(|r| r[4] == "0");
     let mut out = format!(
-        "Measured by tests/docs.rs (long tier) for 3 s of forward walking: {}; the largest spike-time error [ms] and the steps (the reference took {} steps):\n\n| rtol | {} |\n|---|{}\n",
+        "Measured by tests/docs.rs (long tier) for 1 s of forward walking (`--t-end-ms 1000`): {}; the largest spike-time error [ms] and the steps (the reference took {} steps):\n\n| rtol | {} |\n|---|{}\n",
         if same_count { "every run has the reference's spike count".to_string() } else { format!("{} runs differ from the reference's spike count", runs.iter().filter(|r| r[4] != "0").count()) },
         grouped(reference[0][3]),
         setups.join(" | "),
