@@ -772,15 +772,26 @@ fn studies_md_sensitivity() {
         }
     }
     region("docs/studies.md", "sensitivity", &out);
-    // The parameters not moved are the reversal potentials at 0 mV.
+    // The parameters not moved are 0 in the model; the page says which.
     let model: Value =
         serde_json::from_str(&std::fs::read_to_string(root().join("models/leg.json")).unwrap())
             .unwrap();
     for p in &not_moved {
-        assert!(p.ends_with(".reversal"), "{p} is not a reversal potential");
         let value = stickleg::sim::studies::batch::get(&model, p).unwrap();
         assert_eq!(value, 0.0, "{p}");
     }
+    let reversals = not_moved
+        .iter()
+        .filter(|p| p.ends_with(".reversal"))
+        .count();
+    quotes(
+        "docs/studies.md",
+        &format!(
+            "{} are: {reversals} reversal potentials of excitatory synapses at 0 mV, and two conductances at 0 nS",
+            not_moved.len()
+        ),
+    );
+    assert_eq!(not_moved.len() - reversals, 2, "{not_moved:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
