@@ -638,9 +638,7 @@ fn studies_md_switch_study() {
         out.to_str().unwrap(),
     ]);
     let text = std::fs::read_to_string(out.join("results.csv")).unwrap();
-    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let (header, rows) = csv_table(&text);
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let (t, g, phase, transition) = (
         col("commands[1].t_ms"),
@@ -708,12 +706,8 @@ fn studies_md_sensitivity() {
         .parse()
         .unwrap();
     let text = std::fs::read_to_string(dir.join("sensitivity.csv")).unwrap();
-    let (not_moved, rows): (Vec<Vec<&str>>, Vec<Vec<&str>>) = text
-        .lines()
-        .filter(|l| !l.starts_with('#'))
-        .skip(1)
-        .map(|l| l.split(',').collect::<Vec<_>>())
-        .partition(|r| r[0] == "all");
+    let (not_moved, rows): (Vec<Vec<&str>>, Vec<Vec<&str>>) =
+        csv_table(&text).1.into_iter().partition(|r| r[0] == "all");
     let not_moved: Vec<&str> = not_moved.iter().map(|r| r[1]).collect();
     let flipped = |r: &Vec<&str>| r[10] == "true";
     let changed = rows.iter().filter(|r| flipped(r)).count();
@@ -810,12 +804,7 @@ fn reliability_md_convergence() {
         "1000",
     ]);
     let text = std::fs::read_to_string(dir.join("convergence.csv")).unwrap();
-    let rows: Vec<Vec<&str>> = text
-        .lines()
-        .filter(|l| !l.starts_with('#'))
-        .skip(1)
-        .map(|l| l.split(',').collect())
-        .collect();
+    let rows = csv_table(&text).1;
     let (reference, runs): (Vec<_>, Vec<_>) = rows.into_iter().partition(|r| r[0] == "reference");
     let mut setups: Vec<&str> = runs.iter().map(|r| r[0]).collect();
     setups.dedup();
@@ -901,4 +890,12 @@ fn two_digits(x: f64) -> String {
     }
     let decimals = (1 - x.abs().log10().floor() as i32).max(0) as usize;
     format!("{x:.decimals$}")
+}
+
+/// A stickleg CSV (comment lines, then a header): its header and rows,
+/// split at commas.
+fn csv_table(text: &str) -> (Vec<&str>, Vec<Vec<&str>>) {
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header = lines.next().unwrap_or("").split(',').collect();
+    (header, lines.map(|l| l.split(',').collect()).collect())
 }
