@@ -75,6 +75,9 @@ JobCompType=jobcomp/none
 MpiDefault=none
 SwitchType=switch/none
 SchedulerType=sched/builtin
+# Schedule a batch job as soon as it is submitted or a node frees, not on
+# the default 3 s batch_sched_delay tick.
+SchedulerParameters=batch_sched_delay=0
 SelectType=select/cons_tres
 SelectTypeParameters=CR_CPU
 ReturnToService=2
@@ -97,11 +100,22 @@ for _ in $(seq 100); do
     sleep 0.2
 done
 sinfo -h -o %t | grep -qx idle || { echo "tier.sh: the node never became idle" >&2; sinfo >&2 || true; exit 1; }
-echo "== SLURM up: $(sinfo -h -o '%P %D %t %c')"
+echo "== SLURM up: $(sinfo -h -o '%P %D %t %c') (at ${SECONDS} s)"
 
 # Waits until every job has left the queue.
 drain() {
-    while [[ -n $(squeue -h -o %i) ]]; do bg sleep 0.5; done
+    while [[ -n $(squeue -h -o %i) ]]; do bg sleep 0.2; done
+}
+# Submits one job (sbatch flags, then the script and its arguments), waits
+# for it and succeeds when it completed with exit 0. Polling squeue here is
+# faster than `sbatch --wait`, which checks every few seconds.
+job() {
+    local id state
+    id=$(sbatch --parsable "$@")
+    id=${id%%;*}
+    drain
+    state=$(scontrol -o show job "$id" | grep -o 'JobState=[A-Z]*' | sort -u)
+    [[ $state == JobState=COMPLETED ]]
 }
 
 study=tests/slurm/study.json
@@ -113,20 +127,20 @@ bg "$bin" batch "$study" --out "$work/whole" --quiet
 for f in results.csv results.jsonl; do
     cmp "$work/whole/$f" "$out/all/$f" || { echo "tier.sh: merged $f differs from the unsharded batch"; exit 1; }
 done
-echo "== the merged shards equal the unsharded batch byte for byte (results.csv, results.jsonl)"
+echo "== the merged shards equal the unsharded batch byte for byte (results.csv, results.jsonl) (at ${SECONDS} s)"
 
 # A task resubmitted alone runs its own shard: shard 3 again, nothing to do.
 rm -rf "$out/all"
-bg sbatch --wait --array=3 -o "$out/slurm/%x-%A_%a.out" --export=ALL,STICKLEG="$bin" \
-    examples/slurm_batch.sh shard "$study" "$out" 4 >/dev/null
-bg sbatch --wait -o "$out/slurm/%x-%j.out" --export=ALL,STICKLEG="$bin" \
-    examples/slurm_batch.sh merge "$study" "$out" 4 >/dev/null
+job --array=3 -o "$out/slurm/%x-%A_%a.out" --export=ALL,STICKLEG="$bin" \
+    examples/slurm_batch.sh shard "$study" "$out" 4
+job -o "$out/slurm/%x-%j.out" --export=ALL,STICKLEG="$bin" \
+    examples/slurm_batch.sh merge "$study" "$out" 4
 cmp "$work/whole/results.csv" "$out/all/results.csv"
-echo "== a single-task resubmission (--array=3) and a second merge give the same results"
+echo "== a single-task resubmission (--array=3) and a second merge give the same results (at ${SECONDS} s)"
 
 # Array ids outside 1..N are refused, and the merge refuses a missing shard.
-if bg sbatch --wait --array=0 -o "$work/zero.out" --export=ALL,STICKLEG="$bin" \
-    examples/slurm_batch.sh shard "$study" "$work/zero" 4 >/dev/null; then
+if job --array=0 -o "$work/zero.out" --export=ALL,STICKLEG="$bin" \
+    examples/slurm_batch.sh shard "$study" "$work/zero" 4; then
     echo "tier.sh: array id 0 was accepted"; exit 1
 fi
 grep -q "array id 0 is not a shard number" "$work/zero.out"
@@ -136,7 +150,7 @@ if "$bin" batch merge "$out/shard-1" "$out/shard-3" "$out/shard-4" --out "$out/a
 fi
 cat "$work/merge.err"
 [[ ! -e $out/all/results.csv ]]
-echo "== array id 0 refused; a merge missing shard 2 refused and wrote nothing"
+echo "== array id 0 refused; a merge missing shard 2 refused and wrote nothing (at ${SECONDS} s)"
 
 # Failing tasks cancel the dependent merge (--kill-on-invalid-dep=yes): the
 # queue empties instead of holding the merge forever.
@@ -145,5 +159,5 @@ STICKLEG=$bin bg bash examples/slurm_batch.sh submit "$work/bad.json" "$work/bad
 drain
 [[ ! -e $work/bad/all ]]
 grep -l "error" "$work"/bad/slurm/stickleg-batch-*.out >/dev/null
-echo "== failing tasks: the merge was cancelled, not left pending"
-echo "== SLURM tier passed"
+echo "== failing tasks: the merge was cancelled, not left pending (at ${SECONDS} s)"
+echo "== SLURM tier passed (at ${SECONDS} s)"
