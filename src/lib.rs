@@ -10,6 +10,8 @@
 
 pub mod cli;
 pub mod cvode;
+pub mod export;
+pub mod expr;
 pub mod files;
 pub mod model;
 pub mod neuron;

@@ -6,6 +6,7 @@ mod calibrate;
 pub mod compare;
 mod convergence;
 mod describe;
+mod export;
 mod phases;
 mod replicate;
 pub mod run;
@@ -83,6 +84,10 @@ pub enum Command {
     /// from above and from the side, its muscles, the motoneuron rasters,
     /// C1–C4, α and β (offline; `#t=4450` in its address opens that moment).
     View(view::ViewArgs),
+    /// The model in another simulator's format: `export sbml SCENARIO
+    /// --out FILE.xml` writes SBML L3V1 core for COPASI, libRoadRunner,
+    /// Tellurium and other SBML tools (docs/export.md).
+    Export(export::ExportArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -254,5 +259,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Verify(args) => verify(&args),
         Command::Settle(args) => settle::run(&args),
         Command::View(args) => view::run(&args),
+        Command::Export(args) => export::run(&args),
     }
 }

@@ -107,10 +107,28 @@ pub trait Kind: Sync + 'static {
     /// state there. Writes the states into `y`.
     fn rest(&self, p: &[f64], y: &mut [f64]);
 
+    /// The kind's equations as expression trees over its own states and
+    /// parameters ([`crate::expr::Var::State`], [`crate::expr::Var::Param`]),
+    /// for the exporters. `None`: the kind cannot be exported.
+    fn expressions(&self) -> Option<Expressions> {
+        None
+    }
+
     /// Membrane capacitance [pF]: the first parameter.
     fn capacitance(&self, p: &[f64]) -> f64 {
         p[0]
     }
+}
+
+/// A kind's equations as [`Kind::currents`] and [`Kind::rest`] compute them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Expressions {
+    /// −ΣI of the intrinsic currents [pA] (`dy[0]` of [`Kind::currents`]).
+    pub current: crate::expr::Expr,
+    /// The gates' rates [1/ms], in state order after V.
+    pub rates: Vec<crate::expr::Expr>,
+    /// The resting state, V first ([`Kind::rest`]).
+    pub rest: Vec<crate::expr::Expr>,
 }
 
 /// A registered kind, compared and printed by name.

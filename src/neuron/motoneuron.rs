@@ -8,7 +8,8 @@
 //!   dq/dt = (q∞(V) − q) / τ_q
 
 use super::channels::{boltzmann, boltzmann_prime, wang_buzsaki as wb};
-use super::{Field, Kind, Range};
+use super::{Expressions, Field, Kind, Range};
+use crate::expr::{self, exp, exprelr, num, one, param, pow, state, Expr};
 
 pub static MOTONEURON: Motoneuron = Motoneuron;
 
@@ -149,5 +150,83 @@ impl Kind for Motoneuron {
         y[1] = wb::alpha_h(v) / (wb::alpha_h(v) + wb::beta_h(v));
         y[2] = wb::alpha_n(v) / (wb::alpha_n(v) + wb::beta_n(v));
         y[3] = boltzmann(v, p.theta_q, p.sigma_q);
+    }
+
+    fn expressions(&self) -> Option<Expressions> {
+        Some(expressions())
+    }
+}
+
+/// Wang–Buzsáki's rates as trees, in the forms of `channels::wang_buzsaki`.
+mod rates {
+    use super::*;
+
+    fn mv(v: f64) -> Expr {
+        num(v, "mV")
+    }
+
+    fn per_ms(v: f64) -> Expr {
+        num(v, "1/ms")
+    }
+
+    /// exp(−(V + shift)/scale).
+    fn decay(v: &Expr, shift: f64, scale: f64) -> Expr {
+        exp(-((v.clone() + mv(shift)) / mv(scale)))
+    }
+
+    pub fn alpha_m(v: &Expr) -> Expr {
+        per_ms(1.0) * exprelr(-((v.clone() + mv(35.0)) / mv(10.0)))
+    }
+
+    pub fn beta_m(v: &Expr) -> Expr {
+        per_ms(4.0) * decay(v, 60.0, 18.0)
+    }
+
+    pub fn alpha_h(v: &Expr) -> Expr {
+        per_ms(0.07) * decay(v, 58.0, 20.0)
+    }
+
+    pub fn beta_h(v: &Expr) -> Expr {
+        per_ms(1.0) / (one(1.0) + decay(v, 28.0, 10.0))
+    }
+
+    pub fn alpha_n(v: &Expr) -> Expr {
+        per_ms(0.1) * exprelr(-((v.clone() + mv(34.0)) / mv(10.0)))
+    }
+
+    pub fn beta_n(v: &Expr) -> Expr {
+        per_ms(0.125) * decay(v, 44.0, 80.0)
+    }
+
+    /// α / (α + β): a gate's steady state.
+    pub fn steady(a: Expr, b: Expr) -> Expr {
+        a.clone() / (a + b)
+    }
+}
+
+/// The equations of [`Kind::currents`] and [`Kind::rest`] as trees.
+fn expressions() -> Expressions {
+    let [_c, g_l, e_l, g_na, e_na, g_k, e_k, phi, g_m, theta_q, sigma_q, tau_q] =
+        std::array::from_fn(param);
+    let (v, h, n, q) = (state(0), state(1), state(2), state(3));
+    let m = rates::steady(rates::alpha_m(&v), rates::beta_m(&v));
+    let i_na = g_na * pow(m, 3) * h.clone() * (v.clone() - e_na);
+    let i_k = g_k * pow(n.clone(), 4) * (v.clone() - e_k.clone());
+    let i_m = g_m * q.clone() * (v.clone() - e_k);
+    let gate = |a: Expr, b: Expr, x: Expr| phi.clone() * (a * (one(1.0) - x.clone()) - b * x);
+    let q_inf = |v: Expr| expr::boltzmann(v, theta_q.clone(), sigma_q.clone());
+    Expressions {
+        current: -(i_na + i_k + i_m + g_l * (v.clone() - e_l.clone())),
+        rates: vec![
+            gate(rates::alpha_h(&v), rates::beta_h(&v), h),
+            gate(rates::alpha_n(&v), rates::beta_n(&v), n),
+            (q_inf(v) - q) / tau_q,
+        ],
+        rest: vec![
+            e_l.clone(),
+            rates::steady(rates::alpha_h(&e_l), rates::beta_h(&e_l)),
+            rates::steady(rates::alpha_n(&e_l), rates::beta_n(&e_l)),
+            q_inf(e_l),
+        ],
     }
 }

@@ -7,7 +7,8 @@
 //!   dh/dt   = (h∞(V) − h) / τ_h(V)
 
 use super::channels::NapGating;
-use super::{Field, Kind, Range};
+use super::{Expressions, Field, Kind, Range};
+use crate::expr::{boltzmann, cosh, one, param, state, Expr};
 
 /// Type A.
 pub static CPG: Nap = Nap { name: "cpg" };
@@ -117,5 +118,25 @@ impl Kind for Nap {
         let p = P::of(p);
         y[0] = p.e_l;
         y[1] = p.gating.h_inf(p.e_l);
+    }
+
+    fn expressions(&self) -> Option<Expressions> {
+        Some(expressions())
+    }
+}
+
+/// The equations of [`Kind::currents`] and [`Kind::rest`] as trees; the
+/// parameters by their index in [`PARAMETERS`].
+fn expressions() -> Expressions {
+    let [_c, g_l, e_l, g_nap, e_na, theta_m, sigma_m, theta_h, sigma_h, tau_h_max] =
+        std::array::from_fn(param);
+    let h_inf = |v: Expr| one(1.0) - boltzmann(v, theta_h.clone(), sigma_h.clone());
+    let (v, h) = (state(0), state(1));
+    let i_nap = g_nap * boltzmann(v.clone(), theta_m, sigma_m) * h.clone() * (v.clone() - e_na);
+    let tau_h = tau_h_max / cosh((v.clone() - theta_h.clone()) / (one(2.0) * sigma_h.clone()));
+    Expressions {
+        current: -(i_nap + g_l * (v.clone() - e_l.clone())),
+        rates: vec![(h_inf(v) - h) / tau_h],
+        rest: vec![e_l.clone(), h_inf(e_l)],
     }
 }

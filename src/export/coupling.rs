@@ -1,0 +1,250 @@
+//! The neuromuscular coupling as SBML carries it: each modulus k(t) in the
+//! closed form of Eqs. 3–4 as an assignment rule over parameters that
+//! events set (Decisions D2, D3), and the events of stickleg's closed loop:
+//! spike onsets with the AP filter, AP ends, the β trigger and the
+//! direction commands.
+
+use crate::expr::{exp, named, one, piecewise, time, Expr, Rel};
+use crate::model::{CouplingRule, Direction, Scenario};
+
+use super::document::{sbml_id, Condition, Document, Event, Quantity};
+use super::network::input_id;
+
+/// The muscles in the order of the motoneurons that drive them.
+pub const MUSCLES: [&str; 4] = ["pro", "ret", "lev", "dep"];
+/// Each muscle's a0 and its modulus in a target posture, by model-file key.
+const A0: [&str; 4] = [
+    "a0_protractor",
+    "a0_retractor",
+    "a0_levator",
+    "a0_depressor",
+];
+const K_KEY: [&str; 4] = ["k_protractor", "k_retractor", "k_levator", "k_depressor"];
+/// The target posture after an AP of each motoneuron (Appendix).
+const POSTURE: [&str; 4] = [
+    "pr_protracted",
+    "pr_retracted",
+    "ld_levated",
+    "ld_depressed",
+];
+
+/// The parameters of muscle `m`'s current piece, by suffix and unit.
+const PIECE: [(&str, &str, &str); 7] = [
+    ("t0", "ms", "start of the current piece of k(t)"),
+    ("k0", "mN/mm^2", "modulus at the start of the current AP"),
+    (
+        "target",
+        "mN/mm^2",
+        "stationary modulus the current AP drives toward",
+    ),
+    ("rate", "1/ms", "a0 + b of the current AP"),
+    (
+        "ap_end",
+        "ms",
+        "end of the current AP (the decay starts here)",
+    ),
+    ("k_end", "mN/mm^2", "modulus at ap_end"),
+    ("in_ap", "1", "1 while an AP drives the muscle, else 0"),
+];
+
+fn c(key: &str) -> Expr {
+    named(sbml_id(&format!("coupling.{key}")))
+}
+
+fn piece(m: usize, suffix: &str) -> String {
+    format!("k_{}_{suffix}", MUSCLES[m])
+}
+
+/// The moduli's rules and parameters, starting at rest at `k_start`
+/// (expressions for each muscle's modulus at t = 0), and every event.
+pub fn add(scenario: &Scenario, doc: &mut Document, k_start: [Expr; 4]) {
+    for (m, k0) in k_start.into_iter().enumerate() {
+        for (suffix, unit, what) in PIECE {
+            let value = match suffix {
+                "in_ap" | "t0" | "ap_end" | "rate" => Some(0.0),
+                _ => None,
+            };
+            doc.quantities.push(Quantity {
+                id: piece(m, suffix),
+                name: piece(m, suffix),
+                unit,
+                value,
+                constant: false,
+                notes: format!("set by the events: {what}"),
+            });
+            if value.is_none() {
+                doc.initial_assignments.push((piece(m, suffix), k0.clone()));
+            }
+        }
+        let v = |s: &str| named(piece(m, s));
+        let rising = v("target") - (v("target") - v("k0")) * exp(-(v("rate") * (time() - v("t0"))));
+        let decaying = v("k_end") * exp(-(c("b") * (time() - v("ap_end"))));
+        doc.quantities.push(Quantity {
+            id: format!("k_{}", MUSCLES[m]),
+            name: format!("k_{}", MUSCLES[m]),
+            unit: "mN/mm^2",
+            value: None,
+            constant: false,
+            notes: "elasticity modulus in closed form (Eqs. 3-4, Decision D2)".into(),
+        });
+        doc.assignment_rules.push((
+            format!("k_{}", MUSCLES[m]),
+            v("in_ap") * rising + (one(1.0) - v("in_ap")) * decaying,
+        ));
+    }
+    onsets(scenario, doc);
+    trigger(scenario, doc);
+    commands(scenario, doc);
+}
+
+/// One event per motoneuron: V above the spike threshold. Every assignment
+/// holds only if the last onset is an AP duration ago (the AP filter), so
+/// that a crossing inside an AP changes nothing, as in stickleg's driver.
+fn onsets(scenario: &Scenario, doc: &mut Document) {
+    let model = &scenario.model;
+    let cells = model.closed_loop().expect("checked before the export");
+    for (j, &mn) in cells.motoneurons.iter().enumerate() {
+        let name = &model.network.names[mn];
+        let last = sbml_id(&format!("{name}.last_onset"));
+        let count = sbml_id(&format!("{name}.onsets"));
+        doc.quantities.push(Quantity {
+            id: last.clone(),
+            name: format!("{name}.last_onset"),
+            unit: "ms",
+            value: None,
+            constant: false,
+            notes: "time of the last accepted spike onset".into(),
+        });
+        doc.initial_assignments
+            .push((last.clone(), -c("ap_duration")));
+        doc.quantities.push(Quantity {
+            id: count.clone(),
+            name: format!("{name}.onsets"),
+            unit: "1",
+            value: Some(0.0),
+            constant: false,
+            notes: "number of accepted spike onsets so far".into(),
+        });
+        let accept = |new: Expr, id: &str| {
+            let old = named(id);
+            (
+                id.to_string(),
+                piecewise(
+                    new,
+                    Rel::Geq,
+                    time() - named(last.clone()),
+                    c("ap_duration"),
+                    old,
+                ),
+            )
+        };
+        let mut assignments = vec![
+            accept(time(), &last),
+            accept(named(count.clone()) + one(1.0), &count),
+        ];
+        let pair = j / 2;
+        for m in [2 * pair, 2 * pair + 1] {
+            if model.coupling.rule == CouplingRule::OwnMuscle && m != j {
+                continue;
+            }
+            let target = named(sbml_id(&format!("muscles.{}.{}", POSTURE[j], K_KEY[m])));
+            let rate = c(A0[m]) + c("b");
+            let k_now = named(format!("k_{}", MUSCLES[m]));
+            let k_end = target.clone()
+                - (target.clone() - k_now.clone()) * exp(-(rate.clone() * c("ap_duration")));
+            for (suffix, value) in [
+                ("k0", k_now),
+                ("t0", time()),
+                ("target", target),
+                ("rate", rate),
+                ("ap_end", time() + c("ap_duration")),
+                ("k_end", k_end),
+                ("in_ap", one(1.0)),
+            ] {
+                assignments.push(accept(value, &piece(m, suffix)));
+            }
+        }
+        doc.events.push(Event {
+            id: sbml_id(&format!("{name}.onset")),
+            trigger: Condition {
+                a: named(sbml_id(&format!("{name}.V"))),
+                rel: Rel::Gt,
+                b: c("spike_threshold"),
+            },
+            priority: 4,
+            persistent: true,
+            assignments,
+        });
+    }
+    for m in 0..4 {
+        doc.events.push(Event {
+            id: piece(m, "ap_ends"),
+            trigger: Condition {
+                a: time(),
+                rel: Rel::Geq,
+                b: named(piece(m, "ap_end")),
+            },
+            priority: 3,
+            // An onset at the same instant moves ap_end and cancels it.
+            persistent: false,
+            assignments: vec![(piece(m, "in_ap"), one(0.0))],
+        });
+    }
+}
+
+/// The β trigger to IN4 (Decision D10): on while β is below its angle.
+fn trigger(scenario: &Scenario, doc: &mut Document) {
+    let net = &scenario.model.network;
+    let cells = scenario
+        .model
+        .closed_loop()
+        .expect("checked before the export");
+    let level = input_id(&net.inputs[cells.beta_trigger]);
+    let angle = named(sbml_id("mechanics.ld.beta_trigger"))
+        * crate::expr::num(std::f64::consts::PI / 180.0, "rad/deg");
+    for (id, rel, on) in [
+        ("beta_trigger_on", Rel::Lt, 1.0),
+        ("beta_trigger_off", Rel::Gt, 0.0),
+    ] {
+        doc.events.push(Event {
+            id: id.into(),
+            trigger: Condition {
+                a: named("beta"),
+                rel,
+                b: angle.clone(),
+            },
+            priority: 2,
+            persistent: true,
+            assignments: vec![(level.clone(), one(on))],
+        });
+    }
+}
+
+/// The scenario's direction commands after the first, as time events.
+fn commands(scenario: &Scenario, doc: &mut Document) {
+    let net = &scenario.model.network;
+    let cells = scenario
+        .model
+        .closed_loop()
+        .expect("checked before the export");
+    for (k, cmd) in scenario.file.commands.iter().enumerate().skip(1) {
+        let levels = [
+            (cells.forward, cmd.direction == Direction::Forward),
+            (cells.backward, cmd.direction == Direction::Backward),
+        ];
+        doc.events.push(Event {
+            id: format!("command_{k}"),
+            trigger: Condition {
+                a: time(),
+                rel: Rel::Geq,
+                b: named(sbml_id(&format!("commands[{k}].t_ms"))),
+            },
+            priority: 1,
+            persistent: true,
+            assignments: levels
+                .iter()
+                .map(|&(i, on)| (input_id(&net.inputs[i]), one(if on { 1.0 } else { 0.0 })))
+                .collect(),
+        });
+    }
+}
