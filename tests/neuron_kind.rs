@@ -210,3 +210,15 @@ fn the_closed_loop_runs_with_the_new_kind() {
     assert!(v.iter().all(|&v| (-90.0..0.0).contains(&v)), "{v:?}");
     assert!(v.iter().any(|&vx| vx > -62.0 + 1.0), "C1 depolarises X");
 }
+
+#[test]
+fn a_kind_without_expressions_cannot_be_exported_and_the_error_names_it() {
+    let text = leg_with_extra_cell().to_string();
+    let m = model::parse_with(&text, "x.json", &registry()).unwrap();
+    let scenario = Scenario::default_for(m, None, text, 300.0);
+    let e = stickleg::export::document(&scenario).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "neuron X: kind adapting states no expressions, so it cannot be exported"
+    );
+}
