@@ -125,6 +125,15 @@ fn onsets(scenario: &Scenario, doc: &mut Document) {
             constant: false,
             notes: "number of accepted spike onsets so far".into(),
         });
+        let crossings = sbml_id(&format!("{name}.crossings"));
+        doc.quantities.push(Quantity {
+            id: crossings.clone(),
+            name: format!("{name}.crossings"),
+            unit: "1",
+            value: Some(0.0),
+            constant: false,
+            notes: "number of upward threshold crossings, accepted or inside an AP".into(),
+        });
         let accept = |new: Expr, id: &str| {
             let old = named(id);
             (
@@ -141,6 +150,7 @@ fn onsets(scenario: &Scenario, doc: &mut Document) {
         let mut assignments = vec![
             accept(time(), &last),
             accept(named(count.clone()) + one(1.0), &count),
+            (crossings.clone(), named(crossings.clone()) + one(1.0)),
         ];
         let pair = j / 2;
         for m in [2 * pair, 2 * pair + 1] {

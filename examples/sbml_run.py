@@ -1,0 +1,124 @@
+"""Run a model that `stickleg export sbml` wrote in libRoadRunner or COPASI
+and write the result as stickleg's trace.csv and spikes.csv, so that
+`stickleg compare` judges it against a stickleg run.
+
+    python examples/sbml_run.py MODEL.xml --simulator roadrunner --out DIR \\
+        [--t-end-ms T] [--dt-ms 0.5] [--rtol 1e-10] [--atol 1e-10]
+
+Needs `pip install libroadrunner python-libsbml` (roadrunner) or
+`pip install copasi-basico python-libsbml` (copasi).
+
+Spike onsets come from the exported counters: each motoneuron's
+`<MN>_onsets` counts its accepted onsets and `<MN>_last_onset` holds the
+time of the last one [ms], so an onset between two output times is read
+exactly (an AP lasts longer than the output step, so there is at most one
+per step and neuron).
+"""
+import argparse
+import math
+import os
+import sys
+
+import libsbml
+
+MOTONEURONS = ["MN_pro", "MN_ret", "MN_lev", "MN_dep"]
+EXTRA = ["k_pro", "k_ret", "k_lev", "k_dep", "F_pro", "F_ret", "F_lev", "F_dep"]
+
+
+def columns(xml):
+    """(id, stickleg name) of every state (a parameter with a rate rule)."""
+    model = libsbml.readSBMLFromFile(xml).getModel()
+    rated = [r.getVariable() for r in model.getListOfRules() if r.isRate()]
+    return [(i, model.getParameter(i).getName()) for i in rated], model.getParameter("t_end_ms").getValue()
+
+
+def counters():
+    return [f"{m}_last_onset" for m in MOTONEURONS] + [f"{m}_onsets" for m in MOTONEURONS]
+
+
+def simulate_roadrunner(xml, ids, t_end, dt, rtol, atol):
+    import roadrunner
+
+    r = roadrunner.RoadRunner(xml)
+    r.integrator.relative_tolerance = rtol
+    r.integrator.absolute_tolerance = atol
+    r.integrator.maximum_num_steps = 10**8
+    r.timeCourseSelections = ["time"] + ids
+    res = r.simulate(0.0, t_end, int(round(t_end / dt)) + 1)
+    return [list(row) for row in res]
+
+
+def simulate_copasi(xml, ids, names, t_end, dt, rtol, atol):
+    import basico
+
+    basico.load_model(xml)
+    basico.set_task_settings(
+        basico.T.TIME_COURSE,
+        {"method": {"Relative Tolerance": rtol, "Absolute Tolerance": atol, "Max Internal Steps": 10**8}},
+    )
+    # COPASI addresses quantities by their SBML name.
+    selection = ["Time"] + [f"Values[{names[i]}]" for i in ids]
+    tc = basico.run_time_course_with_output(
+        output_selection=selection, duration=t_end, intervals=int(round(t_end / dt)), use_initial_values=True
+    )
+    return tc.values.tolist()
+
+
+def onsets(rows, index):
+    """(neuron, onset time [ms]) from the counters, in time order."""
+    found = []
+    for m in MOTONEURONS:
+        last, count = index[f"{m}_last_onset"], index[f"{m}_onsets"]
+        for prev, row in zip(rows, rows[1:]):
+            step = round(row[count] - prev[count])
+            if step > 1:
+                sys.exit(f"{m}: {step} onsets between two output times; use a smaller --dt-ms")
+            if step == 1:
+                found.append((m, row[last]))
+    return sorted(found, key=lambda x: x[1])
+
+
+def write(out, states, rows, index):
+    os.makedirs(out, exist_ok=True)
+    names = ["alpha_deg", "beta_deg"] + [n for _, n in states] + EXTRA + ["trigger"]
+    with open(os.path.join(out, "trace.csv"), "w") as f:
+        f.write("# format stickleg-trace/1\n")
+        f.write(",".join(["t_ms"] + names) + "\n")
+        for row in rows:
+            values = [math.degrees(row[index["alpha"]]), math.degrees(row[index["beta"]])]
+            values += [row[index[i]] for i, _ in states]
+            values += [row[index[i]] for i in EXTRA] + [row[index["input_beta_trigger"]]]
+            f.write(",".join(repr(float(v)) for v in [row[0]] + values) + "\n")
+    with open(os.path.join(out, "spikes.csv"), "w") as f:
+        f.write("# format stickleg-spikes/1\nneuron,t_ms\n")
+        for m, t in onsets(rows, index):
+            f.write(f"{m},{float(t)!r}\n")
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("model", help="SBML file from `stickleg export sbml`")
+    p.add_argument("--simulator", choices=["roadrunner", "copasi"], required=True)
+    p.add_argument("--out", required=True, help="folder for trace.csv and spikes.csv")
+    p.add_argument("--t-end-ms", type=float, help="default: the scenario's t_end_ms")
+    p.add_argument("--dt-ms", type=float, default=0.5, help="output step [ms] (default 0.5)")
+    p.add_argument("--rtol", type=float, default=1e-10)
+    p.add_argument("--atol", type=float, default=1e-10)
+    a = p.parse_args(argv)
+    states, t_end = columns(a.model)
+    t_end = a.t_end_ms or t_end
+    ids = [i for i, _ in states] + EXTRA + ["input_beta_trigger"] + counters()
+    if a.simulator == "roadrunner":
+        rows = simulate_roadrunner(a.model, ids, t_end, a.dt_ms, a.rtol, a.atol)
+    else:
+        names = dict(states)
+        names.update({i: i.replace("_last_onset", ".last_onset").replace("_onsets", ".onsets") for i in counters()})
+        names.update({i: i for i in EXTRA})
+        names["input_beta_trigger"] = "input beta_trigger"
+        rows = simulate_copasi(a.model, ids, names, t_end, a.dt_ms, a.rtol, a.atol)
+    index = {i: k + 1 for k, i in enumerate(ids)}
+    write(a.out, states, rows, index)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,231 @@
+"""`stickleg export sbml` checked by tools no one here wrote: libsbml's
+consistency checks, a unit check of our own in SI scale, and the exported
+model run in libRoadRunner (CVODE) and COPASI (LSODA), judged against
+stickleg at 1e-10 by `stickleg compare`."""
+import importlib.util
+import json
+import math
+import os
+import subprocess
+
+import pytest
+
+import libsbml
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+MODELS = os.path.join(ROOT, "models")
+SCENARIOS = ["forward", "backward", "switch_fb", "switch_bf"]
+# Onsets within 1e-3 ms, angles within 1e-3 degrees (the issue's bar).
+ONSET_TOL_MS = 1e-3
+ANGLE_TOL_DEG = 1e-3
+
+spec = importlib.util.spec_from_file_location("sbml_run", os.path.join(ROOT, "examples", "sbml_run.py"))
+sbml_run = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(sbml_run)
+
+
+@pytest.fixture(scope="module")
+def binary():
+    subprocess.run(["cargo", "build", "--quiet", "--release", "--bin", "stickleg"], cwd=ROOT, check=True)
+    return os.path.join(ROOT, "target", "release", "stickleg")
+
+
+def stickleg(binary, *args, check=True):
+    out = subprocess.run([binary, *args], capture_output=True, text=True)
+    if check and out.returncode != 0:
+        raise AssertionError(f"stickleg {' '.join(args)}: exit {out.returncode}\n{out.stdout}\n{out.stderr}")
+    return out
+
+
+def export(binary, tmp_path, scenario, *extra):
+    xml = str(tmp_path / f"{os.path.basename(scenario)}.xml")
+    stickleg(binary, "export", "sbml", scenario, "--out", xml, *extra)
+    return xml
+
+
+def reference(binary, tmp_path, scenario, t_end):
+    out = str(tmp_path / ("ref-" + os.path.basename(scenario)))
+    stickleg(binary, "run", scenario, "--out", out, "--t-end-ms", str(t_end), "--solver", "monolithic",
+             "--rtol", "1e-10", "--atol", "1e-10", "--no-metrics")
+    return out
+
+
+def judge(binary, ref, other):
+    """Every onset within ONSET_TOL_MS, α and β within ANGLE_TOL_DEG, the
+    same trigger switches: `stickleg compare` (exit 1 otherwise)."""
+    spikes = stickleg(binary, "compare", f"{ref}/spikes.csv", f"{other}/spikes.csv",
+                      "--onset-tol-ms", str(ONSET_TOL_MS), "--json", check=False)
+    assert spikes.returncode == 0, spikes.stdout + spikes.stderr
+    trace = stickleg(binary, "compare", f"{ref}/trace.csv", f"{other}/trace.csv", "--columns",
+                     "alpha_deg,beta_deg,trigger", "--rtol", "0", "--atol", str(ANGLE_TOL_DEG),
+                     "--onset-tol-ms", str(ONSET_TOL_MS), "--json", check=False)
+    assert trace.returncode == 0, trace.stdout + trace.stderr
+    return json.loads(spikes.stdout), json.loads(trace.stdout)
+
+
+def onset_count(folder):
+    with open(os.path.join(folder, "spikes.csv")) as f:
+        return sum(1 for line in f if line.startswith("MN_"))
+
+
+def consistency(xml):
+    doc = libsbml.readSBMLFromFile(xml)
+    assert doc.getNumErrors() == 0, doc.getErrorLog().toString()
+    doc.setConsistencyChecks(libsbml.LIBSBML_CAT_UNITS_CONSISTENCY, True)
+    n = doc.checkConsistency()
+    return [doc.getError(i).getMessage() for i in range(n)]
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_libsbml_finds_no_error_and_no_warning_units_included(binary, tmp_path, name):
+    xml = export(binary, tmp_path, os.path.join(MODELS, f"{name}.json"))
+    assert consistency(xml) == []
+
+
+def si(ud):
+    """A unit definition as (SI factor, {base kind: exponent})."""
+    u = libsbml.UnitDefinition.convertToSI(ud)
+    factor, dims = 1.0, {}
+    for i in range(u.getNumUnits()):
+        x = u.getUnit(i)
+        factor *= (x.getMultiplier() * 10 ** x.getScale()) ** x.getExponentAsDouble()
+        kind = libsbml.UnitKind_toString(x.getKind())
+        if kind not in ("dimensionless", "radian"):
+            dims[kind] = dims.get(kind, 0) + x.getExponentAsDouble()
+    return factor, {k: v for k, v in dims.items() if v}
+
+
+def scale_mismatches(xml):
+    """Every rule, event assignment and initial assignment whose math has
+    another SI scale than its variable (libsbml compares dimensions only,
+    so a ×1000 ms/s slip passes it)."""
+    model = libsbml.readSBMLFromFile(xml).getModel()
+    bad, n = [], 0
+
+    def check(what, var, ud, per_ms=False):
+        nonlocal n
+        n += 1
+        f_math, d_math = si(ud)
+        f_var, d_var = si(model.getParameter(var).getDerivedUnitDefinition())
+        if per_ms:  # a rate rule: the variable's unit per model time unit
+            d_var["second"] = d_var.get("second", 0) - 1
+            d_var = {k: v for k, v in d_var.items() if v}
+            f_var /= 1e-3
+        if d_math != d_var or not math.isclose(f_math, f_var, rel_tol=1e-12):
+            bad.append(f"{what} {var}: {f_math:g} {d_math} vs {f_var:g} {d_var}")
+
+    for r in model.getListOfRules():
+        assert not r.containsUndeclaredUnits(), r.getVariable()
+        check("rule", r.getVariable(), r.getDerivedUnitDefinition(), r.isRate())
+    for e in model.getListOfEvents():
+        for a in e.getListOfEventAssignments():
+            assert not a.containsUndeclaredUnits(), (e.getId(), a.getVariable())
+            check(f"event {e.getId()}", a.getVariable(), a.getDerivedUnitDefinition())
+    for a in model.getListOfInitialAssignments():
+        check("initial assignment", a.getSymbol(), a.getDerivedUnitDefinition())
+    return bad, n
+
+
+def test_every_rule_has_its_variables_unit_in_si_scale_and_a_slip_is_caught(binary, tmp_path):
+    xml = export(binary, tmp_path, os.path.join(MODELS, "forward.json"))
+    bad, n = scale_mismatches(xml)
+    assert bad == [] and n > 100, bad
+    # The same file with the ms/s factor's unit dropped: libsbml passes it,
+    # the scale check does not.
+    with open(xml) as f:
+        slipped = f.read().replace('sbml:units="s_per_ms"', 'sbml:units="dimensionless"')
+    path = str(tmp_path / "slipped.xml")
+    with open(path, "w") as f:
+        f.write(slipped)
+    assert consistency(path) == []
+    bad, _ = scale_mismatches(path)
+    assert sorted(b.split()[1].rstrip(":") for b in bad) == ["alpha", "alpha_dot", "beta", "beta_dot"], bad
+
+
+def run_external(xml, simulator, out, t_end):
+    sbml_run.main([xml, "--simulator", simulator, "--out", str(out), "--t-end-ms", str(t_end)])
+    return str(out)
+
+
+# forward: 2 s of walking (748 onsets); switch_fb: through its command at 7027.1 ms.
+CASES = [("forward", 2000.0, 748), ("switch_fb", 8000.0, 2944)]
+
+
+@pytest.fixture(scope="module")
+def references(binary, tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("refs")
+    return {name: reference(binary, tmp, os.path.join(MODELS, f"{name}.json"), t) for name, t, _ in CASES}
+
+
+@pytest.mark.parametrize("simulator", ["roadrunner", "copasi"])
+@pytest.mark.parametrize("name,t_end,onsets", CASES)
+def test_other_simulators_reproduce_stickleg_onset_by_onset(binary, tmp_path, references, simulator, name, t_end,
+                                                            onsets):
+    xml = export(binary, tmp_path, os.path.join(MODELS, f"{name}.json"))
+    other = run_external(xml, simulator, tmp_path / simulator, t_end)
+    spikes, trace = judge(binary, references[name], other)
+    assert onset_count(other) == onset_count(references[name]) == onsets
+    print(simulator, name, json.dumps(spikes)[:400])
+
+
+def scenario_with_model(tmp_path, scenario, model):
+    """A copy of `scenario` in tmp_path that names `model`."""
+    with open(os.path.join(MODELS, f"{scenario}.json")) as f:
+        s = json.load(f)
+    s["model"] = os.path.abspath(model)
+    path = str(tmp_path / f"{scenario}-variant.json")
+    with open(path, "w") as f:
+        json.dump(s, f)
+    return path
+
+
+def variant(tmp_path, edit):
+    with open(os.path.join(MODELS, "leg.json")) as f:
+        m = json.load(f)
+    edit(m)
+    path = str(tmp_path / "leg-variant.json")
+    with open(path, "w") as f:
+        json.dump(m, f)
+    return path
+
+
+def crossings_and_onsets(xml, t_end):
+    import roadrunner
+
+    r = roadrunner.RoadRunner(xml)
+    r.integrator.relative_tolerance = r.integrator.absolute_tolerance = 1e-10
+    mns = sbml_run.MOTONEURONS
+    r.timeCourseSelections = [f"{m}_crossings" for m in mns] + [f"{m}_onsets" for m in mns]
+    end = r.simulate(0.0, t_end, 2)[-1]
+    return sum(end[:4]), sum(end[4:])
+
+
+def test_the_ap_filter_a_5_ms_ap_with_crossings_inside_it_still_agrees(binary, tmp_path):
+    def long_ap(m):
+        m["coupling"]["ap_duration"]["value"] = 5.0
+
+    model = variant(tmp_path, long_ap)
+    scenario = scenario_with_model(tmp_path, "forward", model)
+    xml = export(binary, tmp_path, os.path.join(MODELS, "forward.json"), "--model", model)
+    crossings, accepted = crossings_and_onsets(xml, 1000.0)
+    assert crossings > accepted > 0, (crossings, accepted)
+    ref = reference(binary, tmp_path, scenario, 1000.0)
+    judge(binary, ref, run_external(xml, "roadrunner", tmp_path / "rr", 1000.0))
+    assert onset_count(ref) == accepted
+
+
+def test_a_mutated_model_is_followed_by_the_export(binary, tmp_path, references):
+    def stronger(m):
+        c = next(c for c in m["connections"] if c["pre"] == "IN2" and c["post"] == "MN_ret")
+        c["g"]["value"] *= 1.5
+
+    model = variant(tmp_path, stronger)
+    scenario = scenario_with_model(tmp_path, "forward", model)
+    xml = export(binary, tmp_path, scenario)
+    ref = reference(binary, tmp_path, scenario, 1000.0)
+    other = run_external(xml, "roadrunner", tmp_path / "rr", 1000.0)
+    judge(binary, ref, other)
+    # And the change matters: the unmutated run's onsets differ.
+    out = stickleg(binary, "compare", f"{references['forward']}/spikes.csv", f"{other}/spikes.csv",
+                   "--onset-tol-ms", str(ONSET_TOL_MS), check=False)
+    assert out.returncode == 1, out.stdout
