@@ -27,7 +27,8 @@ EXTRA = ["k_pro", "k_ret", "k_lev", "k_dep", "F_pro", "F_ret", "F_lev", "F_dep"]
 
 def columns(xml):
     """(id, stickleg name) of every state (a parameter with a rate rule)."""
-    model = libsbml.readSBMLFromFile(xml).getModel()
+    doc = libsbml.readSBMLFromFile(xml)  # the model lives only as long as its document
+    model = doc.getModel()
     rated = [r.getVariable() for r in model.getListOfRules() if r.isRate()]
     return [(i, model.getParameter(i).getName()) for i in rated], model.getParameter("t_end_ms").getValue()
 

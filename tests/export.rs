@@ -282,6 +282,40 @@ fn the_cli_writes_sbml_and_refuses_bad_input_before_writing() {
     ] {
         assert!(text.contains(needle), "lacks {needle}");
     }
+    // --omex: a zip of the manifest, the same SBML and the SED-ML.
+    let omex = dir.join("forward.omex");
+    succeed(&[
+        "export",
+        "sbml",
+        fwd.to_str().unwrap(),
+        "--omex",
+        omex.to_str().unwrap(),
+    ]);
+    let archive = std::fs::read(&omex).unwrap();
+    assert_eq!(&archive[..2], b"PK");
+    for name in ["manifest.xml", "model.xml", "simulation.sedml"] {
+        assert!(
+            archive.windows(name.len()).any(|w| w == name.as_bytes()),
+            "lacks {name}"
+        );
+    }
+    assert!(
+        archive.windows(text.len()).any(|w| w == text.as_bytes()),
+        "the same SBML, stored"
+    );
+    expect_input_error(&["export", "sbml", fwd.to_str().unwrap()], &["--out"]);
+    expect_input_error(
+        &[
+            "export",
+            "sbml",
+            fwd.to_str().unwrap(),
+            "--omex",
+            omex.to_str().unwrap(),
+            "--rtol",
+            "0",
+        ],
+        &["--rtol"],
+    );
     // A missing scenario, an unwritable --out and a model that fails
     // validation: exit 2 and the file already there untouched.
     let missing = dir.join("nope.json");

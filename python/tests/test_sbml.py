@@ -7,6 +7,7 @@ import json
 import math
 import os
 import subprocess
+import sys
 
 import pytest
 
@@ -99,7 +100,8 @@ def scale_mismatches(xml):
     """Every rule, event assignment and initial assignment whose math has
     another SI scale than its variable (libsbml compares dimensions only,
     so a ×1000 ms/s slip passes it)."""
-    model = libsbml.readSBMLFromFile(xml).getModel()
+    doc = libsbml.readSBMLFromFile(xml)  # the model lives only as long as its document
+    model = doc.getModel()
     bad, n = [], 0
 
     def check(what, var, ud, per_ms=False):
@@ -229,3 +231,62 @@ def test_a_mutated_model_is_followed_by_the_export(binary, tmp_path, references)
     out = stickleg(binary, "compare", f"{references['forward']}/spikes.csv", f"{other}/spikes.csv",
                    "--onset-tol-ms", str(ONSET_TOL_MS), check=False)
     assert out.returncode == 1, out.stdout
+
+
+def test_the_combine_archive_lists_its_files_and_its_sedml_reads_and_runs_in_copasi(binary, tmp_path):
+    import libcombine
+    import libsedml
+
+    omex = str(tmp_path / "forward.omex")
+    stickleg(binary, "export", "sbml", os.path.join(MODELS, "forward.json"), "--omex", omex, "--t-end-ms", "2000")
+    archive = libcombine.CombineArchive()
+    assert archive.initializeFromArchive(omex)
+    locations = sorted(archive.getEntry(i).getLocation() for i in range(archive.getNumEntries()))
+    assert locations == ["./manifest.xml", "./model.xml", "./simulation.sedml"]
+    assert archive.getMasterFile().getLocation() == "./simulation.sedml"
+    folder = tmp_path / "unpacked"
+    assert archive.extractTo(str(folder))
+    assert consistency(str(folder / "model.xml")) == []
+
+    sed = libsedml.readSedMLFromFile(str(folder / "simulation.sedml"))
+    assert sed.getNumErrors() == 0, sed.getErrorLog().toString()
+    assert (sed.getLevel(), sed.getVersion()) == (1, 4)
+    # Every reference resolves: the task's model and simulation, each data
+    # generator's task and SBML parameter, each data set's generator.
+    sbml_doc = libsbml.readSBMLFromFile(str(folder / "model.xml"))  # kept alive while its parameters are read
+    sbml_ids = {p.getId() for p in sbml_doc.getModel().getListOfParameters()}
+    task = sed.getTask(0)
+    assert sed.getModel(task.getModelReference()).getSource() == "model.xml"
+    sim = sed.getSimulation(task.getSimulationReference())
+    assert (sim.getOutputEndTime(), sim.getNumberOfSteps()) == (2000.0, 4000)
+    algorithm = sim.getAlgorithm()
+    params = {algorithm.getAlgorithmParameter(i).getKisaoID(): algorithm.getAlgorithmParameter(i).getValue()
+              for i in range(algorithm.getNumAlgorithmParameters())}
+    assert algorithm.getKisaoID() == "KISAO:0000019"
+    assert float(params["KISAO:0000209"]) == 1e-10 and float(params["KISAO:0000211"]) == 1e-10
+    assert params["KISAO:0000475"] == "BDF" and params["KISAO:0000476"] == "Newton"
+    targets = []
+    for g in sed.getListOfDataGenerators():
+        for v in g.getListOfVariables():
+            assert v.getTaskReference() == task.getId()
+            if v.isSetTarget():
+                targets.append(v.getTarget().split("@id='")[1].rstrip("']"))
+    assert set(targets) <= sbml_ids and {"alpha", "beta", "MN_pro_V", "MN_dep_onsets"} <= set(targets)
+    report = sed.getOutput(0)
+    generators = {g.getId() for g in sed.getListOfDataGenerators()}
+    assert all(report.getDataSet(i).getDataReference() in generators for i in range(report.getNumDataSets()))
+
+    # COPASI takes the simulation from the SED-ML. In a process of its own:
+    # COPASI's SED-ML reader and python-libsedml in one process crash.
+    code = (
+        "import COPASI, json, sys\n"
+        "dm = COPASI.CRootContainer.addDatamodel()\n"
+        "assert dm.importSEDML(sys.argv[1])\n"
+        "task = dm.getTask('Time-Course')\n"
+        "p, m = task.getProblem(), task.getMethod()\n"
+        "print(json.dumps([p.getDuration(), p.getStepNumber(), m.getParameter('Relative Tolerance').getValue(),"
+        " m.getParameter('Absolute Tolerance').getValue()]))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code, str(folder / "simulation.sedml")], capture_output=True,
+                         text=True, check=True)
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == [2000.0, 4000, 1e-10, 1e-10]

@@ -6,7 +6,7 @@ use crate::export;
 use crate::model::{self, Scenario};
 use crate::output::atomic;
 
-use super::{check_closed_loop, CliError};
+use super::{check_closed_loop, positive, CliError};
 
 #[derive(Debug, clap::Args)]
 pub struct ExportArgs {
@@ -29,8 +29,24 @@ pub struct SbmlArgs {
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
     /// The SBML file to write (replaced atomically).
-    #[arg(long, value_name = "FILE.xml")]
-    pub out: PathBuf,
+    #[arg(long, value_name = "FILE.xml", required_unless_present = "omex")]
+    pub out: Option<PathBuf>,
+    /// A COMBINE archive to write: the SBML, a SED-ML (L1V4) of the
+    /// scenario's simulation and the manifest.
+    #[arg(long, value_name = "FILE.omex")]
+    pub omex: Option<PathBuf>,
+    /// Relative tolerance the SED-ML asks for (stickleg's tight reference).
+    #[arg(long, default_value_t = 1e-10)]
+    pub rtol: f64,
+    /// Absolute tolerance the SED-ML asks for, one for every state.
+    #[arg(long, default_value_t = 1e-10)]
+    pub atol: f64,
+    /// Output step of the SED-ML's time course [ms].
+    #[arg(long, default_value_t = 0.5)]
+    pub dt_ms: f64,
+    /// End of the SED-ML's time course [ms] (default: the scenario's t_end_ms).
+    #[arg(long)]
+    pub t_end_ms: Option<f64>,
 }
 
 pub fn run(args: &ExportArgs) -> Result<(), CliError> {
@@ -58,12 +74,42 @@ fn load(scenario: &Path, model_file: Option<&Path>) -> Result<Scenario, CliError
 }
 
 fn sbml(args: &SbmlArgs) -> Result<(), CliError> {
+    let sim = export::sedml::Simulation {
+        rtol: positive("--rtol", args.rtol)?,
+        atol: positive("--atol", args.atol)?,
+        dt_ms: positive("--dt-ms", args.dt_ms)?,
+        t_end_ms: 0.0,
+    };
+    let t_end = args
+        .t_end_ms
+        .map(|t| positive("--t-end-ms", t))
+        .transpose()?;
     let scenario = load(&args.scenario, args.model.as_deref())?;
     check_closed_loop(&scenario, &args.scenario)?;
-    atomic::check_writable(&args.out)
-        .map_err(|e| CliError::input(format!("--out {}: {e}", args.out.display())))?;
+    let outputs = [("--out", &args.out), ("--omex", &args.omex)];
+    for (flag, path) in outputs {
+        if let Some(p) = path {
+            atomic::check_writable(p)
+                .map_err(|e| CliError::input(format!("{flag} {}: {e}", p.display())))?;
+        }
+    }
     let doc = export::document(&scenario).map_err(|e| CliError::input(e.to_string()))?;
-    atomic::write_file(&args.out, export::sbml::write(&doc).as_bytes())
-        .map_err(|e| CliError::Run(anyhow::anyhow!("--out {}: {e}", args.out.display())))?;
+    let sbml = export::sbml::write(&doc);
+    let sim = export::sedml::Simulation {
+        t_end_ms: t_end.unwrap_or(scenario.file.t_end_ms),
+        ..sim
+    };
+    let write = |flag: &str, p: &Path, bytes: &[u8]| {
+        atomic::write_file(p, bytes)
+            .map_err(|e| CliError::Run(anyhow::anyhow!("{flag} {}: {e}", p.display())))
+    };
+    if let Some(p) = &args.omex {
+        let archive = export::sedml::omex(&sbml, &export::sedml::write(&doc, &sim))
+            .map_err(|e| CliError::Run(anyhow::anyhow!("--omex {}: {e}", p.display())))?;
+        write("--omex", p, &archive)?;
+    }
+    if let Some(p) = &args.out {
+        write("--out", p, sbml.as_bytes())?;
+    }
     Ok(())
 }

@@ -97,6 +97,29 @@ pub fn add(scenario: &Scenario, doc: &mut Document, k_start: [Expr; 4]) {
     commands(scenario, doc);
 }
 
+/// A motoneuron's counters, by suffix: (id suffix, unit, value at t = 0 or
+/// `None` for an initial assignment, what it is).
+const COUNTERS: [(&str, &str, Option<f64>, &str); 3] = [
+    (
+        "last_onset",
+        "ms",
+        None,
+        "time of the last accepted spike onset",
+    ),
+    (
+        "onsets",
+        "1",
+        Some(0.0),
+        "number of accepted spike onsets so far",
+    ),
+    (
+        "crossings",
+        "1",
+        Some(0.0),
+        "number of upward threshold crossings, accepted or inside an AP",
+    ),
+];
+
 /// One event per motoneuron: V above the spike threshold. Every assignment
 /// holds only if the last onset is an AP duration ago (the AP filter), so
 /// that a crossing inside an AP changes nothing, as in stickleg's driver.
@@ -105,74 +128,32 @@ fn onsets(scenario: &Scenario, doc: &mut Document) {
     let cells = model.closed_loop().expect("checked before the export");
     for (j, &mn) in cells.motoneurons.iter().enumerate() {
         let name = &model.network.names[mn];
-        let last = sbml_id(&format!("{name}.last_onset"));
-        let count = sbml_id(&format!("{name}.onsets"));
-        doc.quantities.push(Quantity {
-            id: last.clone(),
-            name: format!("{name}.last_onset"),
-            unit: "ms",
-            value: None,
-            constant: false,
-            notes: "time of the last accepted spike onset".into(),
+        let [last, count, crossings] = COUNTERS.map(|(suffix, unit, value, what)| {
+            let id = sbml_id(&format!("{name}.{suffix}"));
+            doc.quantities.push(Quantity {
+                id: id.clone(),
+                name: format!("{name}.{suffix}"),
+                unit,
+                value,
+                constant: false,
+                notes: what.into(),
+            });
+            id
         });
         doc.initial_assignments
             .push((last.clone(), -c("ap_duration")));
-        doc.quantities.push(Quantity {
-            id: count.clone(),
-            name: format!("{name}.onsets"),
-            unit: "1",
-            value: Some(0.0),
-            constant: false,
-            notes: "number of accepted spike onsets so far".into(),
-        });
-        let crossings = sbml_id(&format!("{name}.crossings"));
-        doc.quantities.push(Quantity {
-            id: crossings.clone(),
-            name: format!("{name}.crossings"),
-            unit: "1",
-            value: Some(0.0),
-            constant: false,
-            notes: "number of upward threshold crossings, accepted or inside an AP".into(),
-        });
         let accept = |new: Expr, id: &str| {
-            let old = named(id);
-            (
-                id.to_string(),
-                piecewise(
-                    new,
-                    Rel::Geq,
-                    time() - named(last.clone()),
-                    c("ap_duration"),
-                    old,
-                ),
-            )
+            let since = time() - named(last.clone());
+            let kept = piecewise(new, Rel::Geq, since, c("ap_duration"), named(id));
+            (id.to_string(), kept)
         };
         let mut assignments = vec![
             accept(time(), &last),
             accept(named(count.clone()) + one(1.0), &count),
             (crossings.clone(), named(crossings.clone()) + one(1.0)),
         ];
-        let pair = j / 2;
-        for m in [2 * pair, 2 * pair + 1] {
-            if model.coupling.rule == CouplingRule::OwnMuscle && m != j {
-                continue;
-            }
-            let target = named(sbml_id(&format!("muscles.{}.{}", POSTURE[j], K_KEY[m])));
-            let rate = c(A0[m]) + c("b");
-            let k_now = named(format!("k_{}", MUSCLES[m]));
-            let k_end = target.clone()
-                - (target.clone() - k_now.clone()) * exp(-(rate.clone() * c("ap_duration")));
-            for (suffix, value) in [
-                ("k0", k_now),
-                ("t0", time()),
-                ("target", target),
-                ("rate", rate),
-                ("ap_end", time() + c("ap_duration")),
-                ("k_end", k_end),
-                ("in_ap", one(1.0)),
-            ] {
-                assignments.push(accept(value, &piece(m, suffix)));
-            }
+        for (id, value) in drive(model.coupling.rule, j) {
+            assignments.push(accept(value, &id));
         }
         doc.events.push(Event {
             id: sbml_id(&format!("{name}.onset")),
@@ -200,6 +181,35 @@ fn onsets(scenario: &Scenario, doc: &mut Document) {
             assignments: vec![(piece(m, "in_ap"), one(0.0))],
         });
     }
+}
+
+/// What an AP of motoneuron `j` assigns (`MuscleLaw::drive`): each muscle
+/// it drives starts a new piece toward the target posture of `j`.
+fn drive(rule: CouplingRule, j: usize) -> Vec<(String, Expr)> {
+    let pair = j / 2;
+    let mut out = Vec::new();
+    for m in [2 * pair, 2 * pair + 1] {
+        if rule == CouplingRule::OwnMuscle && m != j {
+            continue;
+        }
+        let target = named(sbml_id(&format!("muscles.{}.{}", POSTURE[j], K_KEY[m])));
+        let rate = c(A0[m]) + c("b");
+        let k_now = named(format!("k_{}", MUSCLES[m]));
+        let k_end = target.clone()
+            - (target.clone() - k_now.clone()) * exp(-(rate.clone() * c("ap_duration")));
+        for (suffix, value) in [
+            ("k0", k_now),
+            ("t0", time()),
+            ("target", target),
+            ("rate", rate),
+            ("ap_end", time() + c("ap_duration")),
+            ("k_end", k_end),
+            ("in_ap", one(1.0)),
+        ] {
+            out.push((piece(m, suffix), value));
+        }
+    }
+    out
 }
 
 /// The β trigger to IN4 (Decision D10): on while β is below its angle.

@@ -13,6 +13,7 @@ pub mod mechanics;
 pub mod network;
 pub mod params;
 pub mod sbml;
+pub mod sedml;
 pub mod units;
 
 pub use document::{sbml_id, Document, Quantity};
