@@ -163,9 +163,10 @@ pub fn boltzmann(v: Expr, theta: Expr, sigma: Expr) -> Expr {
     one(1.0) / (one(1.0) + exp(-((v - theta) / sigma)))
 }
 
-/// x / (exp(x) − 1): the Hodgkin–Huxley rate's shape. Its removable 0/0 at
-/// x = 0 is kept, as every simulator evaluates it; stickleg's series there
-/// (`neuron::channels::exprelr`, |x| < 1e-6) differs by less than 1e-10.
+/// x / (exp(x) − 1): the Hodgkin–Huxley rate's shape, as formats without
+/// `expm1` write it. Its rounding error is about 1e-16/|x| relative to
+/// stickleg's `neuron::channels::exprelr` (exp_m1, and a series within
+/// |x| < 1e-6): below 1e-10 for |x| ≥ 1e-6; 0/0 only at x = 0 itself.
 pub fn exprelr(x: Expr) -> Expr {
     x.clone() / (exp(x) - one(1.0))
 }
