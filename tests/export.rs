@@ -137,7 +137,7 @@ fn relative(a: f64, b: f64) -> f64 {
 
 #[test]
 fn the_exported_rate_rules_are_the_rust_right_hand_side_at_random_states() {
-    let mut rng = Rng(0x5EED_0F_57_1C_C1E6);
+    let mut rng = Rng(0x5EED_0F57_1CC1_E6E6);
     let mut worst = (0.0, String::new());
     let mut points = 0;
     for name in SCENARIOS {
