@@ -13,6 +13,7 @@ pub mod cvode;
 pub mod export;
 pub mod expr;
 pub mod files;
+pub mod hash;
 pub mod model;
 pub mod neuron;
 pub mod output;

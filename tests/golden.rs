@@ -42,7 +42,8 @@ use stickleg::output::compare::{
     compare_spikes, compare_traces, compare_traces_with, Rules, Tolerance,
 };
 use stickleg::output::table::{SpikeTable, Table};
-use stickleg::output::{sha256_hex, trace};
+use stickleg::hash::sha256_hex;
+use stickleg::output::trace;
 use stickleg::sim::closed_loop::PartitionOptions;
 use stickleg::sim::closed_loop::{self, RunConfig, MOTONEURONS};
 use stickleg::system::leg::Leg;

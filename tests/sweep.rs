@@ -206,7 +206,7 @@ fn sweep_golden_files() {
     use stickleg::output::compare::{compare_traces, Tolerance};
     use stickleg::output::table::Table;
     let m = model::builtin();
-    let sha = stickleg::output::sha256_hex(model::BUILTIN_LEG);
+    let sha = stickleg::hash::sha256_hex(model::BUILTIN_LEG);
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
     let tol = |c: &str| match c {
         "angle_deg" => Tolerance {

@@ -224,7 +224,7 @@ pub fn numbers_sha256(text: &str) -> Option<String> {
     let mut v: serde_json::Value = serde_json::from_str(text).ok()?;
     strip(&mut v);
     // serde_json's map is ordered by key (no preserve_order feature).
-    Some(crate::output::sha256_hex(&serde_json::to_string(&v).ok()?))
+    Some(crate::hash::sha256_hex(&serde_json::to_string(&v).ok()?))
 }
 
 #[cfg(test)]

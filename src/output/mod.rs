@@ -41,16 +41,6 @@ pub fn sweep_csv(result: &SweepResult) -> String {
     text
 }
 
-/// The sha256 of a text, as lowercase hex (run records and golden files
-/// name the model and scenario files by it).
-pub fn sha256_hex(text: &str) -> String {
-    use sha2::{Digest, Sha256};
-    Sha256::digest(text.as_bytes())
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
-
 /// Writes a serialisable value as pretty JSON.
 pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> std::io::Result<()> {
     let mut text = serde_json::to_vec_pretty(value).map_err(std::io::Error::other)?;

@@ -27,7 +27,7 @@ pub(super) fn io(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
 pub(super) fn batch_sha(loaded: &Loaded, solver: &SolverRecord) -> String {
     let spec = serde_json::to_string(&loaded.spec).expect("serialisable");
     let solver = serde_json::to_string(solver).expect("serialisable");
-    output::sha256_hex(&format!(
+    crate::hash::sha256_hex(&format!(
         "{spec}\n{}\n{}\n{solver}",
         loaded.scenario, loaded.model
     ))

@@ -112,7 +112,7 @@ fn provenance<'a>(
     let scenario_block = if is_scenario {
         ScenarioBlock::File {
             path: input.display().to_string(),
-            sha256: output::sha256_hex(&scenario.scenario_text),
+            sha256: crate::hash::sha256_hex(&scenario.scenario_text),
             file: &scenario.file,
         }
     } else {
@@ -122,7 +122,7 @@ fn provenance<'a>(
     };
     let model_block = ModelBlock {
         path: label,
-        sha256: output::sha256_hex(&scenario.model_text),
+        sha256: crate::hash::sha256_hex(&scenario.model_text),
         numbers_sha256: model::numbers_sha256(&scenario.model_text),
         file: &scenario.model.file,
     };
@@ -242,7 +242,7 @@ pub fn execute(
     let run = integrate(&scenario, settings, (out, shown), &mut progress)?;
     let outcome = &run.rec.outcome;
     let measured = measure(&scenario, &run.rec, settings);
-    let model_sha256 = output::sha256_hex(&scenario.model_text);
+    let model_sha256 = crate::hash::sha256_hex(&scenario.model_text);
     let record = run_record(
         &scenario,
         (input, label.clone()),

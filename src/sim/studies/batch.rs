@@ -90,7 +90,7 @@ impl BatchRun {
 /// (paths and values in shortest round-trip form, in order).
 pub fn run_id(overrides: &[(String, f64)]) -> String {
     let text: Vec<String> = overrides.iter().map(|(p, v)| format!("{p}={v}")).collect();
-    crate::output::sha256_hex(&text.join(";"))[..12].to_string()
+    crate::hash::sha256_hex(&text.join(";"))[..12].to_string()
 }
 
 fn invalid(
