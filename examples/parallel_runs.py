@@ -20,20 +20,20 @@ T_END = 3000.0
 
 def scenario_with_drive(g_ns, folder):
     """models/forward.json with the drive gapp3 (onto C3) set to g_ns."""
-    with open(os.path.join(models, "leg.json")) as f:
+    with open(os.path.join(models, "leg.json"), encoding="utf-8") as f:
         leg = json.load(f)
     for d in leg["drives"]:
         if d["name"] == "gapp3":
             d["g"]["value"] = g_ns
-    with open(os.path.join(models, "forward.json")) as f:
+    with open(os.path.join(models, "forward.json"), encoding="utf-8") as f:
         sc = json.load(f)
     model_path = os.path.join(folder, f"leg_gapp3_{g_ns}.json")
-    with open(model_path, "w") as f:
+    with open(model_path, "w", encoding="utf-8") as f:
         json.dump(leg, f)
     sc["model"] = os.path.basename(model_path)
     sc.pop("start", None)  # the settled start belongs to the reference model
     path = os.path.join(folder, f"forward_gapp3_{g_ns}.json")
-    with open(path, "w") as f:
+    with open(path, "w", encoding="utf-8") as f:
         json.dump(sc, f)
     return path
 

@@ -82,7 +82,7 @@ def onsets(rows, index):
 def write(out, states, rows, index):
     os.makedirs(out, exist_ok=True)
     names = ["alpha_deg", "beta_deg"] + [n for _, n in states] + EXTRA + ["trigger"]
-    with open(os.path.join(out, "trace.csv"), "w") as f:
+    with open(os.path.join(out, "trace.csv"), "w", encoding="utf-8") as f:
         f.write("# format stickleg-trace/1\n")
         f.write(",".join(["t_ms"] + names) + "\n")
         for row in rows:
@@ -90,7 +90,7 @@ def write(out, states, rows, index):
             values += [row[index[i]] for i, _ in states]
             values += [row[index[i]] for i in EXTRA] + [row[index["input_beta_trigger"]]]
             f.write(",".join(repr(float(v)) for v in [row[0]] + values) + "\n")
-    with open(os.path.join(out, "spikes.csv"), "w") as f:
+    with open(os.path.join(out, "spikes.csv"), "w", encoding="utf-8") as f:
         f.write("# format stickleg-spikes/1\nneuron,t_ms\n")
         for m, t in onsets(rows, index):
             f.write(f"{m},{float(t)!r}\n")

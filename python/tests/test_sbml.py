@@ -32,7 +32,7 @@ def binary():
 
 
 def stickleg(binary, *args, check=True):
-    out = subprocess.run([binary, *args], capture_output=True, text=True)
+    out = subprocess.run([binary, *args], capture_output=True, text=True, encoding="utf-8")
     if check and out.returncode != 0:
         raise AssertionError(f"stickleg {' '.join(args)}: exit {out.returncode}\n{out.stdout}\n{out.stderr}")
     return out
@@ -65,7 +65,7 @@ def judge(binary, ref, other):
 
 
 def onset_count(folder):
-    with open(os.path.join(folder, "spikes.csv")) as f:
+    with open(os.path.join(folder, "spikes.csv"), encoding="utf-8") as f:
         return sum(1 for line in f if line.startswith("MN_"))
 
 
@@ -134,10 +134,10 @@ def test_every_rule_has_its_variables_unit_in_si_scale_and_a_slip_is_caught(bina
     assert bad == [] and n > 100, bad
     # The same file with the ms/s factor's unit dropped: libsbml passes it,
     # the scale check does not.
-    with open(xml) as f:
+    with open(xml, encoding="utf-8") as f:
         slipped = f.read().replace('sbml:units="s_per_ms"', 'sbml:units="dimensionless"')
     path = str(tmp_path / "slipped.xml")
-    with open(path, "w") as f:
+    with open(path, "w", encoding="utf-8") as f:
         f.write(slipped)
     assert consistency(path) == []
     bad, _ = scale_mismatches(path)
@@ -172,21 +172,21 @@ def test_other_simulators_reproduce_stickleg_onset_by_onset(binary, tmp_path, re
 
 def scenario_with_model(tmp_path, scenario, model):
     """A copy of `scenario` in tmp_path that names `model`."""
-    with open(os.path.join(MODELS, f"{scenario}.json")) as f:
+    with open(os.path.join(MODELS, f"{scenario}.json"), encoding="utf-8") as f:
         s = json.load(f)
     s["model"] = os.path.abspath(model)
     path = str(tmp_path / f"{scenario}-variant.json")
-    with open(path, "w") as f:
+    with open(path, "w", encoding="utf-8") as f:
         json.dump(s, f)
     return path
 
 
 def variant(tmp_path, edit):
-    with open(os.path.join(MODELS, "leg.json")) as f:
+    with open(os.path.join(MODELS, "leg.json"), encoding="utf-8") as f:
         m = json.load(f)
     edit(m)
     path = str(tmp_path / "leg-variant.json")
-    with open(path, "w") as f:
+    with open(path, "w", encoding="utf-8") as f:
         json.dump(m, f)
     return path
 
@@ -288,5 +288,5 @@ def test_the_combine_archive_lists_its_files_and_its_sedml_reads_and_runs_in_cop
         " m.getParameter('Absolute Tolerance').getValue()]))\n"
     )
     out = subprocess.run([sys.executable, "-c", code, str(folder / "simulation.sedml")], capture_output=True,
-                         text=True, check=True)
+                         text=True, encoding="utf-8", check=True)
     assert json.loads(out.stdout.strip().splitlines()[-1]) == [2000.0, 4000, 1e-10, 1e-10]

@@ -39,7 +39,7 @@ def test_state_names_and_units(model):
 def test_rhs_equals_the_rust_rhs_bit_for_bit(model):
     out = subprocess.run(
         ["cargo", "run", "--quiet", "--release", "--example", "rhs_reference", "--", "400"],
-        cwd=ROOT, check=True, capture_output=True, text=True,
+        cwd=ROOT, check=True, capture_output=True, text=True, encoding="utf-8",
     )
     cases = json.loads(out.stdout)
     assert len(cases) == 400
@@ -111,7 +111,7 @@ def test_coupling_refuses_a_time_before_the_last_onset_and_rolls_back(model):
 
 
 def test_bad_input_raises_value_error(model, tmp_path):
-    with open(os.path.join(MODELS, "leg.json")) as f:
+    with open(os.path.join(MODELS, "leg.json"), encoding="utf-8") as f:
         spec = json.load(f)
     spec["connections"][0]["g"]["value"] = -1.0
     bad = tmp_path / "bad.json"
@@ -168,7 +168,7 @@ def test_compare_reports_like_the_command(tmp_path):
     same = stickleg.compare(trace, trace)
     assert same["pass"] and same["columns"]
     other = tmp_path / "other.csv"
-    lines = open(trace).read().splitlines()
+    lines = open(trace, encoding="utf-8").read().splitlines()
     header = [l for l in lines if not l.startswith("#")][0].split(",")
     col = header.index("alpha_deg")
     body = []
@@ -203,7 +203,7 @@ def test_two_threads_run_side_by_side():
 @pytest.mark.parametrize("script", ["scipy_closed_loop.py", "tour.py", "parallel_runs.py"])
 def test_examples_run(script, tmp_path):
     env = {**os.environ, "MPLBACKEND": "Agg", "STICKLEG_OUT": str(tmp_path)}
-    out = subprocess.run([sys.executable, os.path.join(ROOT, "examples", script)], cwd=tmp_path, env=env, capture_output=True, text=True)
+    out = subprocess.run([sys.executable, os.path.join(ROOT, "examples", script)], cwd=tmp_path, env=env, capture_output=True, text=True, encoding="utf-8")
     print(out.stdout)
     assert out.returncode == 0, out.stdout + out.stderr
     check_quoted_figures(script, out.stdout)
@@ -244,7 +244,7 @@ def test_python_refuses_what_the_command_refuses(model, tmp_path):
     with pytest.raises(ValueError, match="dt_ms: .*1e-12 ms"):
         stickleg.run(FORWARD, t_end_ms=14000, dt_ms=1e-12)
     # A scenario is checked by the command's own code.
-    with open(FORWARD) as f:
+    with open(FORWARD, encoding="utf-8") as f:
         spec = json.load(f)
     spec["model"] = os.path.join(MODELS, "leg.json")
     for key, value, message in [
@@ -280,7 +280,7 @@ def test_ctrl_c_stops_a_run():
         "    print('interrupted', flush=True)\n"
         "    sys.exit(3)\n"
     )
-    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, encoding="utf-8")
     assert p.stdout.readline().strip() == "started"
     import time
 
