@@ -4,7 +4,8 @@
 //! Data flows one way: `neuron` (kinds) → `model` (files, validation,
 //! lowering) → `system` (pure physics)
 //! → `cvode` (the solver wrapper) → `sim` (runs: events, sweeps) → `output`
-//! (files) → `cli`. docs/architecture.md describes the layers; the
+//! (sinks, files) → `session` (the use cases: run and record) → `cli`.
+//! docs/architecture.md describes the layers; the
 //! modelling decisions the code cites as D1–D12 are in docs/decisions.md.
 #![forbid(unsafe_op_in_unsafe_fn)]
 
@@ -17,5 +18,6 @@ pub mod hash;
 pub mod model;
 pub mod neuron;
 pub mod output;
+pub mod session;
 pub mod sim;
 pub mod system;

@@ -37,12 +37,12 @@ use std::path::{Path, PathBuf};
 
 use stickleg::cli::{MONOLITHIC_RUN, RUN_DEFAULTS};
 use stickleg::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
+use stickleg::hash::sha256_hex;
 use stickleg::model;
 use stickleg::output::compare::{
     compare_spikes, compare_traces, compare_traces_with, Rules, Tolerance,
 };
 use stickleg::output::table::{SpikeTable, Table};
-use stickleg::hash::sha256_hex;
 use stickleg::output::trace;
 use stickleg::sim::closed_loop::PartitionOptions;
 use stickleg::sim::closed_loop::{self, RunConfig, MOTONEURONS};
@@ -150,7 +150,7 @@ fn run_with(name: &str, options: Options, partition: Option<PartitionOptions>) -
         }
         let on_grid = ((x.t / STEP_MS).round() * STEP_MS - x.t).abs() < 1e-9;
         if on_grid && x.t >= WINDOW_MS.0 {
-            trace::write_row(&mut tr, x, a)?;
+            trace::write_row(&mut tr, &stickleg::session::run::row(x), a)?;
         }
         Ok(())
     })

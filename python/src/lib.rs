@@ -9,7 +9,6 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -18,7 +17,8 @@ use pyo3::types::PyDict;
 
 use stickleg::cli::{self, CliError, SolverArgs, RUN_DEFAULTS};
 use stickleg::model;
-use stickleg::output::table::{SpikeTable, Table};
+use stickleg::output::{self, memory::Arrays};
+use stickleg::session::{self, run::RunSettings};
 use stickleg::sim::closed_loop::{self, OnsetDetection, MOTONEURONS};
 use stickleg::sim::driver::{side_of, OnsetFilter};
 use stickleg::sim::limits;
@@ -494,29 +494,31 @@ fn _coupling_from_state(v: Vec<f64>) -> PyResult<Coupling> {
     })
 }
 
-/// A unique scratch folder for one run's files.
-fn scratch() -> PathBuf {
-    static N: AtomicUsize = AtomicUsize::new(0);
-    std::env::temp_dir().join(format!(
-        "stickleg-py-{}-{}",
-        std::process::id(),
-        N.fetch_add(1, Ordering::Relaxed)
-    ))
-}
-
-/// The command's error as an exception; the pointer to partial files is
-/// dropped, since the scratch folder that held them is gone.
+/// A run's error as an exception: bad input as ValueError, a failed
+/// integration as RuntimeError.
 fn run_error(e: CliError) -> PyErr {
     match e {
         CliError::Input(m) => PyValueError::new_err(m),
-        other => {
-            let text = other.to_string();
-            let kept: Vec<&str> = text
-                .lines()
-                .filter(|l| !l.starts_with("the trace up to the failure"))
-                .collect();
-            PyRuntimeError::new_err(kept.join("\n"))
-        }
+        other => PyRuntimeError::new_err(other.to_string()),
+    }
+}
+
+/// A failed run in words, with a hint in this package's argument names.
+fn failure_text(error: &closed_loop::RunError) -> String {
+    use stickleg::cvode::Hint;
+    let hint = match error {
+        closed_loop::RunError::Solver(e) => e.hint(),
+        _ => None,
+    };
+    let hint = hint.map(|h| match h {
+        Hint::MoreSteps => "check for chattering events",
+        Hint::LooserTolerances => "loosen rtol/atol; the requested accuracy is below machine precision",
+        Hint::UnmarkedDiscontinuity => "loosen rtol/atol, or check the model for discontinuities that are not solver events",
+        Hint::OutOfRange => "a state left its range: tolerances too loose to control it (rtol, atol) or a parameter of the model file can drive it there",
+    });
+    match hint {
+        Some(h) => format!("closed-loop run failed: {error}\nhint: {h}"),
+        None => format!("closed-loop run failed: {error}"),
     }
 }
 
@@ -529,9 +531,10 @@ type RunOutput = (
 );
 
 /// Runs a scenario (or a model with the default scenario) as `stickleg run`
-/// does, into a scratch folder that is removed afterwards.
-fn run_files(
-    interrupt: impl FnMut(f64) -> std::io::Result<()>,
+/// does, through the library's run with an in-memory sink: no file is
+/// written.
+fn run_arrays(
+    interrupt: &mut dyn FnMut(f64) -> std::io::Result<()>,
     path: &Path,
     t_end_ms: Option<f64>,
     (rtol, atol): (Option<f64>, Option<f64>),
@@ -561,7 +564,7 @@ fn run_files(
         lead_ms: DEFAULT_LEAD_MS,
         ..SolverArgs::default()
     };
-    let settings = cli::run::RunSettings {
+    let settings = RunSettings {
         t_end,
         dt,
         onsets: OnsetDetection::Roots,
@@ -569,19 +572,24 @@ fn run_files(
         partition: args.partition(&RUN_DEFAULTS)?,
         metrics: true,
     };
-    let dir = scratch();
-    std::fs::create_dir_all(&dir).map_err(|e| CliError::Run(e.into()))?;
-    let result = (|| {
-        cli::run::execute(scenario, path, &settings, &dir, &dir, interrupt)?;
-        let read = |e: stickleg::output::table::TableError| CliError::Run(anyhow::anyhow!("{e}"));
-        let trace = Table::read(&dir.join("trace.csv")).map_err(read)?;
-        let spikes = SpikeTable::read(&dir.join("spikes.csv")).map_err(read)?;
-        let record =
-            std::fs::read_to_string(dir.join("run.json")).map_err(|e| CliError::Run(e.into()))?;
-        Ok((trace.header, trace.columns, spikes.onsets, record))
-    })();
-    let _ = std::fs::remove_dir_all(&dir);
-    result
+    let (names, alpha) =
+        session::run::columns(&scenario).map_err(|e| CliError::input(e.to_string()))?;
+    let mut arrays = Arrays::new(&names, alpha, &MOTONEURONS);
+    let done = session::run::run(scenario, &settings, &mut [&mut arrays], interrupt)
+        .map_err(|f| CliError::Run(anyhow::anyhow!("{}", failure_text(&f.error))))?;
+    for w in &done.warnings {
+        eprintln!("warning: {w}");
+    }
+    let mut record =
+        serde_json::to_value(done.record(path)).map_err(|e| CliError::Run(e.into()))?;
+    if let Some(obj) = record.as_object_mut() {
+        obj.insert(
+            "format".into(),
+            output::set::record_format("run.json").into(),
+        );
+    }
+    let onsets = arrays.onsets_by_name();
+    Ok((arrays.header, arrays.columns, onsets, record.to_string()))
 }
 
 /// The closed loop, as `stickleg run`: (column names, columns, onsets by
@@ -617,7 +625,9 @@ fn _run(
             }
         }
     };
-    let result = py.allow_threads(|| run_files(interrupt, &path, t_end_ms, (rtol, atol), dt_ms));
+    let mut interrupt = interrupt;
+    let result =
+        py.allow_threads(|| run_arrays(&mut interrupt, &path, t_end_ms, (rtol, atol), dt_ms));
     match (result, raised) {
         (_, Some(e)) => Err(e),
         (r, None) => r.map_err(run_error),

@@ -322,3 +322,42 @@ def test_the_examples_lengths_in_docs_python_md_are_the_examples():
     with open(os.path.join(ROOT, "examples", "parallel_runs.py"), encoding="utf-8") as f:
         t_end = float(re.search(r"^T_END = ([0-9.]+)", f.read(), re.M).group(1))
     assert f"each run {t_end:.0f} ms" in doc
+
+
+def test_run_writes_no_file_and_gives_the_commands_numbers(tmp_path):
+    """stickleg.run holds the run in memory: with TMPDIR a plain file (so
+    no folder can be made under it, even by root) and an empty working
+    folder it runs, leaves the folder empty, and gives the same f64 values
+    as the trace.csv and spikes.csv `stickleg run` writes."""
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("")
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    code = (
+        "import json, sys, stickleg\n"
+        "r = stickleg.run(sys.argv[1], t_end_ms=1000)\n"
+        "json.dump({'trace': {k: v.tolist() for k, v in r.trace.items()},"
+        " 'spikes': {k: v.tolist() for k, v in r.spikes.items()}}, sys.stdout)\n"
+    )
+    env = {**os.environ, "TMPDIR": str(blocker), "TMP": str(blocker), "TEMP": str(blocker)}
+    out = subprocess.run([sys.executable, "-c", code, FORWARD], cwd=cwd, env=env,
+                         capture_output=True, text=True, encoding="utf-8")
+    assert out.returncode == 0, out.stderr
+    assert os.listdir(cwd) == []
+    got = json.loads(out.stdout)
+
+    subprocess.run(["cargo", "build", "--quiet", "--release", "--bin", "stickleg"], cwd=ROOT, check=True)
+    folder = tmp_path / "cli"
+    subprocess.run([os.path.join(ROOT, "target", "release", "stickleg"), "run", FORWARD,
+                    "--t-end-ms", "1000", "--out", str(folder)], check=True, capture_output=True)
+    rows = [l.split(",") for l in (folder / "trace.csv").read_text(encoding="utf-8").splitlines()
+            if not l.startswith("#")]
+    header, body = rows[0], rows[1:]
+    assert list(got["trace"]) == header
+    for i, name in enumerate(header):
+        assert got["trace"][name] == [float(r[i]) for r in body], name
+    onsets = {}
+    for l in (folder / "spikes.csv").read_text(encoding="utf-8").splitlines()[2:]:
+        neuron, t = l.split(",")
+        onsets.setdefault(neuron, []).append(float(t))
+    assert {k: v for k, v in got["spikes"].items() if v} == onsets

@@ -20,7 +20,6 @@ use crate::model::{self, Scenario};
 use crate::output;
 use crate::sim::closed_loop::RunConfig;
 use crate::sim::studies::batch::{self, BatchRun, BatchSpec, PathTarget};
-use crate::sim::switching;
 
 mod measure;
 #[allow(unused_imports)]

@@ -10,7 +10,7 @@ use super::RUN_DEFAULTS;
 use super::{print_stdout, CliError, SolverArgs};
 use crate::cvode::Options;
 use crate::model;
-use crate::output::trace::TraceWriter;
+use crate::output::trace::{Sink, TraceWriter};
 use crate::sim::closed_loop::PartitionOptions;
 use crate::sim::closed_loop::{self, RunConfig};
 use crate::system::leg::Leg;
@@ -71,12 +71,19 @@ fn time_setup(
             None
         } else {
             Some(
-                TraceWriter::create(&dir.join("trace.csv"), &names, leg.alpha_index())
-                    .context("scratch trace")?,
+                TraceWriter::create(
+                    &dir.join("trace.csv"),
+                    &dir.join("trace.csv"),
+                    &names,
+                    leg.alpha_index(),
+                )
+                .context("scratch trace")?,
             )
         };
         let outcome = closed_loop::run(scenario, &config, |s| {
-            trace.as_mut().map_or(Ok(()), |w| w.row(s))
+            trace
+                .as_mut()
+                .map_or(Ok(()), |w| w.step(&crate::session::run::row(s)))
         });
         let outcome = match outcome {
             Ok(o) => o,

@@ -14,7 +14,7 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::phases::{AFTER_MS, SETTLE_MS};
-use super::run::{execute, RunDone, RunSettings};
+use super::run::{execute, RunDone};
 use super::sweep::{STATIONARY_PERCENT, SWEEP_DEFAULTS};
 use super::RUN_DEFAULTS;
 use super::{begin_out, commit_out, prepare_out_dir, print_stdout, CliError, SolverArgs};
@@ -22,6 +22,7 @@ use crate::cvode;
 use crate::model::Direction;
 use crate::model::{self, Scenario};
 use crate::output::{self, figures::Figure, paper, table::Table};
+use crate::session::run::RunSettings;
 use crate::sim::closed_loop::{OnsetDetection, RunConfig, RunError};
 use crate::sim::sweep::{Moduli, SweepKind, SweepResult};
 use crate::sim::switching::{self, PhaseRow};

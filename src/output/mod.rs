@@ -3,6 +3,7 @@
 pub mod atomic;
 pub mod compare;
 pub mod figures;
+pub mod memory;
 pub mod paper;
 pub mod report;
 pub mod scan;

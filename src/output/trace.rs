@@ -4,7 +4,27 @@ use std::io::{self, Write};
 use std::path::Path;
 
 use super::atomic::AtomicFile;
-use crate::sim::closed_loop::{Sample, MOTONEURONS};
+
+/// One output step as a sink sees it: plain numbers, no solver types.
+#[derive(Debug, Clone, Copy)]
+pub struct Row<'a> {
+    pub t_ms: f64,
+    /// The state vector, in the model's state order.
+    pub y: &'a [f64],
+    /// Protractor, retractor, levator, depressor [mN/mm²].
+    pub moduli: [f64; 4],
+    /// The same muscles' forces [mN].
+    pub forces: [f64; 4],
+    pub trigger: bool,
+    /// Spike onsets since the previous row: (motoneuron index, time [ms]).
+    pub new_spikes: &'a [(usize, f64)],
+}
+
+/// Where a run's output steps go: a file format, or memory. A sink's error
+/// stops the run (a full disk, a caller's interrupt).
+pub trait Sink {
+    fn step(&mut self, row: &Row<'_>) -> io::Result<()>;
+}
 
 /// The format line each CSV file begins with (readers skip `#` lines).
 pub const TRACE_FORMAT: &str = "# format stickleg-trace/1";
@@ -20,18 +40,18 @@ pub const TRACE_TAIL: [&str; 9] = [
 pub struct TraceWriter {
     file: AtomicFile,
     alpha: usize,
+    /// Named in an I/O error.
+    shown: String,
 }
 
 impl TraceWriter {
-    /// `states` are the state names in state-vector order; `alpha` is α's index.
-    pub fn create(path: &Path, states: &[String], alpha: usize) -> io::Result<Self> {
-        let mut file = AtomicFile::create(path)?;
-        writeln!(file, "{TRACE_FORMAT}\n{}", header(states))?;
-        Ok(TraceWriter { file, alpha })
-    }
-
-    pub fn row(&mut self, s: &Sample<'_>) -> io::Result<()> {
-        write_row(&mut self.file, s, self.alpha)
+    /// `states` are the state names in state-vector order; `alpha` is α's
+    /// index; `shown` is the path an I/O error names.
+    pub fn create(path: &Path, shown: &Path, states: &[String], alpha: usize) -> io::Result<Self> {
+        let shown = shown.display().to_string();
+        let mut file = AtomicFile::create(path).map_err(|e| named(&shown, e))?;
+        writeln!(file, "{TRACE_FORMAT}\n{}", header(states)).map_err(|e| named(&shown, e))?;
+        Ok(TraceWriter { file, alpha, shown })
     }
 
     pub fn commit(self) -> io::Result<()> {
@@ -52,52 +72,64 @@ pub fn header(states: &[String]) -> String {
     h.join(",")
 }
 
+impl Sink for TraceWriter {
+    fn step(&mut self, row: &Row<'_>) -> io::Result<()> {
+        write_row(&mut self.file, row, self.alpha).map_err(|e| named(&self.shown, e))
+    }
+}
+
+/// An I/O error that names the file it hit.
+fn named(path: &str, e: io::Error) -> io::Error {
+    io::Error::new(e.kind(), format!("{path}: {e}"))
+}
+
+/// A trace row's numbers, in the header's order: t, α and β in degrees,
+/// the states, the moduli, the forces and the trigger (0 or 1).
+pub fn row_values<'a>(row: &'a Row<'_>, alpha: usize) -> impl Iterator<Item = f64> + 'a {
+    let angles = [
+        row.t_ms,
+        row.y[alpha].to_degrees(),
+        row.y[alpha + 2].to_degrees(),
+    ];
+    angles
+        .into_iter()
+        .chain(row.y.iter().copied())
+        .chain(row.moduli)
+        .chain(row.forces)
+        .chain([f64::from(u8::from(row.trigger))])
+}
+
 /// One trace row. Numbers use Rust's shortest round-trip form, so the file
 /// read back gives the same f64 values.
-pub fn write_row(f: &mut impl Write, s: &Sample<'_>, alpha: usize) -> io::Result<()> {
-    write!(
-        f,
-        "{},{},{}",
-        s.t,
-        s.y[alpha].to_degrees(),
-        s.y[alpha + 2].to_degrees()
-    )?;
-    for v in s.y {
+pub fn write_row(f: &mut impl Write, row: &Row<'_>, alpha: usize) -> io::Result<()> {
+    let (alpha_deg, beta_deg) = (row.y[alpha].to_degrees(), row.y[alpha + 2].to_degrees());
+    write!(f, "{},{alpha_deg},{beta_deg}", row.t_ms)?;
+    for v in row.y.iter().chain(&row.moduli).chain(&row.forces) {
         write!(f, ",{v}")?;
     }
-    let k = &s.k;
-    for v in [k.k_protractor, k.k_retractor, k.k_levator, k.k_depressor]
-        .iter()
-        .chain(&s.forces)
-    {
-        write!(f, ",{v}")?;
-    }
-    writeln!(f, ",{}", u8::from(s.trigger))
+    writeln!(f, ",{}", u8::from(row.trigger))
 }
 
 /// spikes.csv: `neuron,t_ms`, one row per motoneuron spike onset, in time
 /// order, streamed as the run goes.
 pub struct SpikeWriter {
     file: AtomicFile,
-    pub counts: [usize; 4],
+    /// The motoneurons' names, by index.
+    names: Vec<String>,
+    shown: String,
 }
 
 impl SpikeWriter {
-    pub fn create(path: &Path) -> io::Result<Self> {
-        let mut file = AtomicFile::create(path)?;
-        writeln!(file, "{SPIKES_FORMAT}\nneuron,t_ms")?;
+    /// `names`: the motoneurons by index; `shown`: the path an error names.
+    pub fn create(path: &Path, shown: &Path, names: &[&str]) -> io::Result<Self> {
+        let shown = shown.display().to_string();
+        let mut file = AtomicFile::create(path).map_err(|e| named(&shown, e))?;
+        writeln!(file, "{SPIKES_FORMAT}\nneuron,t_ms").map_err(|e| named(&shown, e))?;
         Ok(SpikeWriter {
             file,
-            counts: [0; 4],
+            names: names.iter().map(|n| n.to_string()).collect(),
+            shown,
         })
-    }
-
-    pub fn write(&mut self, spikes: &[(usize, f64)]) -> io::Result<()> {
-        for &(i, t) in spikes {
-            writeln!(self.file, "{},{t}", MOTONEURONS[i])?;
-            self.counts[i] += 1;
-        }
-        Ok(())
     }
 
     pub fn commit(self) -> io::Result<()> {
@@ -107,5 +139,14 @@ impl SpikeWriter {
     /// Keeps what was written under `path` (for a run that failed).
     pub fn commit_as(self, path: &Path) -> io::Result<()> {
         self.file.commit_as(path)
+    }
+}
+
+impl Sink for SpikeWriter {
+    fn step(&mut self, row: &Row<'_>) -> io::Result<()> {
+        for &(i, t) in row.new_spikes {
+            writeln!(self.file, "{},{t}", self.names[i]).map_err(|e| named(&self.shown, e))?;
+        }
+        Ok(())
     }
 }

@@ -15,9 +15,9 @@ pub(super) fn settings(
     scenario: &Scenario,
     options: &crate::cvode::Options,
     partition: &Option<crate::sim::closed_loop::PartitionOptions>,
-) -> crate::cli::run::RunSettings {
+) -> crate::session::run::RunSettings {
     let config = RunConfig::new(scenario.file.t_end_ms, options.clone(), partition.clone());
-    crate::cli::run::RunSettings {
+    crate::session::run::RunSettings {
         t_end: config.t_end,
         dt: config.dt,
         onsets: config.onsets,
@@ -29,9 +29,13 @@ pub(super) fn settings(
 
 /// The run in memory (no files), measured as `stickleg run` measures it
 /// (targets only when a complete step was measured, as run.json).
-pub(super) fn measure(scenario: &Scenario, settings: &crate::cli::run::RunSettings) -> Measured {
-    let rec = switching::record_run(scenario, &settings.config()).map_err(|e| e.to_string())?;
-    let m = crate::cli::run::measure(scenario, &rec, settings);
+pub(super) fn measure(
+    scenario: &Scenario,
+    settings: &crate::session::run::RunSettings,
+) -> Measured {
+    let run = crate::session::run::run(scenario.clone(), settings, &mut [], &mut |_| Ok(()))
+        .map_err(|f| f.error.to_string())?;
+    let m = &run.measured;
     let targets = if m.judged { &m.targets[..] } else { &[] };
     Ok((as_json(&m.metrics), as_json(&targets), as_json(&m.switches)))
 }
@@ -40,7 +44,7 @@ pub(super) fn measure(scenario: &Scenario, settings: &crate::cli::run::RunSettin
 /// numbers read from its run.json.
 pub(super) fn measure_kept(
     scenario: Scenario,
-    settings: &crate::cli::run::RunSettings,
+    settings: &crate::session::run::RunSettings,
     dir: &Path,
 ) -> Measured {
     let input = scenario.model_path.clone().unwrap_or_default();

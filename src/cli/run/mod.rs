@@ -9,6 +9,7 @@ use super::{begin_out, commit_out, positive, print_stdout, CliError, SolverArgs}
 use crate::cvode;
 use crate::model::{self, Scenario};
 use crate::output::{self, trace::TraceWriter};
+use crate::session::run::RunSettings;
 use crate::sim::closed_loop::OnsetDetection;
 use crate::sim::limits;
 use crate::sim::metrics;
@@ -69,10 +70,8 @@ pub use super::RUN_DEFAULTS;
 pub const DEFAULT_T_END_MS: f64 = 14_000.0;
 
 mod execute;
-pub mod record;
 
 pub use execute::execute;
-pub(crate) use execute::measure;
 
 /// A failed run keeps its trace and spikes up to the failure as
 /// `trace.partial.csv` and `spikes.partial.csv`, with `run.partial.json`
@@ -246,36 +245,6 @@ pub(super) fn summary_text(
         text.push_str("(metrics and targets skipped: --no-metrics)\n");
     }
     text
-}
-
-/// What a run is asked to do, flags already checked.
-#[derive(Debug, Clone)]
-pub struct RunSettings {
-    pub t_end: f64,
-    pub dt: f64,
-    pub onsets: OnsetDetection,
-    pub options: cvode::Options,
-    /// The partitioned solver's settings, if it is the one used.
-    pub partition: Option<crate::sim::closed_loop::PartitionOptions>,
-    /// Compute the step metrics and targets (keeps every sample in memory).
-    pub metrics: bool,
-}
-
-impl RunSettings {
-    /// The closed-loop configuration these settings ask for (events kept
-    /// for the metrics when they are computed).
-    pub fn config(&self) -> crate::sim::closed_loop::RunConfig {
-        crate::sim::closed_loop::RunConfig {
-            dt: self.dt,
-            onsets: self.onsets,
-            keep_events: self.metrics,
-            ..crate::sim::closed_loop::RunConfig::new(
-                self.t_end,
-                self.options.clone(),
-                self.partition.clone(),
-            )
-        }
-    }
 }
 
 /// A finished run, typed: the target rows, the printed summary and what the

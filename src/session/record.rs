@@ -1,0 +1,210 @@
+//! run.json, typed: every field the record holds, with its unit in its
+//! name. `output::set::write_record` adds the format tag and the manifest
+//! of the other files.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::run::Run;
+use crate::cvode::{self, Stats};
+use crate::hash::sha256_hex;
+use crate::model::{self, CommandSpec, ModelFile, ScenarioFile};
+use crate::sim::closed_loop::{OnsetDetection, Timing, MOTONEURONS};
+use crate::sim::driver::InstanceStats;
+use crate::sim::metrics::Metrics;
+use crate::sim::setups::SolverRecord;
+use crate::sim::switching::SwitchReport;
+use crate::sim::target::Target;
+use crate::system::leg::Moduli;
+
+/// The scenario block: the file read, or the default a bare model ran with.
+#[derive(Serialize)]
+#[serde(untagged)]
+pub enum ScenarioBlock<'a> {
+    File {
+        path: String,
+        sha256: String,
+        file: &'a ScenarioFile,
+    },
+    Default {
+        default: &'a ScenarioFile,
+    },
+}
+
+#[derive(Serialize)]
+pub struct ModelBlock<'a> {
+    pub path: String,
+    pub sha256: String,
+    /// The sha256 of the numbers alone (see `model::numbers_sha256`).
+    pub numbers_sha256: Option<String>,
+    pub file: &'a ModelFile,
+}
+
+/// How the run started.
+#[derive(Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum StartBlock<'a> {
+    /// From a state a settling run produced (`stickleg settle`).
+    Settled { procedure: &'a str },
+    /// From rest at the given angles.
+    Rest {
+        alpha0_deg: f64,
+        beta0_deg: f64,
+        rule: &'static str,
+    },
+}
+
+/// The rule of a rest start, in words.
+pub const REST_RULE: &str = "every neuron at its leak reversal with steady gates, the leg at rest; each pair's moduli at the stationary pair of the nearer end position";
+
+/// The four moduli [mN/mm²].
+#[derive(Serialize)]
+pub struct ModuliBlock {
+    pub k_pro: f64,
+    pub k_ret: f64,
+    pub k_lev: f64,
+    pub k_dep: f64,
+}
+
+impl From<Moduli> for ModuliBlock {
+    fn from(k: Moduli) -> Self {
+        ModuliBlock {
+            k_pro: k.k_protractor,
+            k_ret: k.k_retractor,
+            k_lev: k.k_levator,
+            k_dep: k.k_depressor,
+        }
+    }
+}
+
+#[derive(Serialize)]
+pub struct TriggerSwitch {
+    pub t_ms: f64,
+    pub on: bool,
+}
+
+/// Everything run.json records of one run.
+#[derive(Serialize)]
+pub struct RunRecord<'a> {
+    pub stickleg_version: &'static str,
+    pub sundials_version: String,
+    pub scenario: ScenarioBlock<'a>,
+    pub model: ModelBlock<'a>,
+    pub t_end_ms: f64,
+    pub start: StartBlock<'a>,
+    #[serde(rename = "initial_moduli_mN_per_mm2")]
+    pub initial_moduli: Option<ModuliBlock>,
+    pub commands: &'a [CommandSpec],
+    pub commands_after_t_end_ignored: usize,
+    pub trigger_switch_count: usize,
+    pub trigger_switches: Vec<TriggerSwitch>,
+    pub switches: &'a [SwitchReport],
+    pub output_step_ms: f64,
+    pub spike_onsets: OnsetDetection,
+    /// Every CVODE instance kind's full setup, with its KiSAO terms.
+    pub solver: SolverRecord,
+    pub solver_stats: Stats,
+    pub solver_stats_per_instance: &'a [InstanceStats],
+    pub solver_warnings: usize,
+    pub solver_warnings_first: &'a [String],
+    pub wall_time_s: f64,
+    pub timing: Timing,
+    /// Onsets per motoneuron, by name.
+    pub spike_counts: BTreeMap<&'static str, usize>,
+    pub metrics_after_ms: f64,
+    pub metrics: &'a Metrics,
+    /// Empty when no complete step was measured (nothing to judge).
+    pub targets: &'a [Target],
+    pub targets_judged: bool,
+}
+
+impl Run {
+    /// The model's label in records: its path, or "built-in".
+    pub fn model_label(&self) -> String {
+        self.scenario
+            .model_path
+            .as_ref()
+            .map_or("built-in".into(), |p| p.display().to_string())
+    }
+
+    /// The scenario, model and start blocks; `input`: the path the
+    /// scenario (or the bare model) was read from.
+    fn provenance(&self, input: &Path) -> (ScenarioBlock<'_>, ModelBlock<'_>, StartBlock<'_>) {
+        let scenario = &self.scenario;
+        let scenario_block = if scenario.model_path.as_deref() != Some(input) {
+            ScenarioBlock::File {
+                path: input.display().to_string(),
+                sha256: sha256_hex(&scenario.scenario_text),
+                file: &scenario.file,
+            }
+        } else {
+            ScenarioBlock::Default {
+                default: &scenario.file,
+            }
+        };
+        let model_block = ModelBlock {
+            path: self.model_label(),
+            sha256: sha256_hex(&scenario.model_text),
+            numbers_sha256: model::numbers_sha256(&scenario.model_text),
+            file: &scenario.model.file,
+        };
+        let start = match &scenario.file.start {
+            Some(s) => StartBlock::Settled {
+                procedure: &s.procedure,
+            },
+            None => StartBlock::Rest {
+                alpha0_deg: scenario.file.alpha0_deg,
+                beta0_deg: scenario.file.beta0_deg,
+                rule: REST_RULE,
+            },
+        };
+        (scenario_block, model_block, start)
+    }
+
+    /// run.json's contents (without the format tag and the file manifest,
+    /// which `output::set::write_record` adds); `input` as for provenance.
+    pub fn record(&self, input: &Path) -> RunRecord<'_> {
+        let settings = &self.settings;
+        let outcome = &self.recorded.outcome;
+        let measured = &self.measured;
+        let (scenario, model, start) = self.provenance(input);
+        RunRecord {
+            stickleg_version: env!("CARGO_PKG_VERSION"),
+            sundials_version: cvode::sundials_version(),
+            scenario,
+            model,
+            t_end_ms: settings.t_end,
+            start,
+            initial_moduli: self.k0.map(ModuliBlock::from),
+            commands: &self.scenario.file.commands,
+            commands_after_t_end_ignored: self.commands_after_t_end_ignored,
+            trigger_switch_count: outcome.trigger_switch_count,
+            trigger_switches: outcome
+                .trigger_changes
+                .iter()
+                .map(|&(t_ms, on)| TriggerSwitch { t_ms, on })
+                .collect(),
+            switches: &measured.switches,
+            output_step_ms: settings.dt,
+            spike_onsets: settings.onsets,
+            solver: SolverRecord::of(&settings.options, settings.partition.as_ref()),
+            solver_stats: outcome.stats,
+            solver_stats_per_instance: &outcome.instances,
+            solver_warnings: outcome.warning_count,
+            solver_warnings_first: &outcome.warnings,
+            wall_time_s: self.wall_s,
+            timing: outcome.timing,
+            spike_counts: MOTONEURONS.into_iter().zip(self.spike_counts).collect(),
+            metrics_after_ms: crate::sim::metrics::SKIP_MS,
+            metrics: &measured.metrics,
+            targets: if measured.judged {
+                &measured.targets
+            } else {
+                &[]
+            },
+            targets_judged: measured.judged,
+        }
+    }
+}

@@ -1,0 +1,191 @@
+//! Run a scenario and record it: integrate the closed loop, hand every
+//! output step to the caller's sinks (trace.csv, spikes.csv, memory), then
+//! measure the step metrics, the targets and the switches.
+
+use std::io;
+use std::time::Instant;
+
+use crate::cvode;
+use crate::model::{ModelError, Scenario};
+use crate::output::trace::{Row, Sink};
+use crate::sim::closed_loop::{OnsetDetection, PartitionOptions, RunConfig, RunError, Sample};
+use crate::sim::metrics;
+use crate::sim::switching::{self, Recorded, SwitchReport};
+use crate::sim::target::Target;
+use crate::system::leg::{Leg, Moduli};
+
+/// What a run is asked to do, every value already checked.
+#[derive(Debug, Clone)]
+pub struct RunSettings {
+    /// Length of the run [ms].
+    pub t_end: f64,
+    /// Output step [ms].
+    pub dt: f64,
+    pub onsets: OnsetDetection,
+    pub options: cvode::Options,
+    /// The partitioned solver's settings, if it is the one used.
+    pub partition: Option<PartitionOptions>,
+    /// Compute the step metrics and targets (keeps every sample in memory).
+    pub metrics: bool,
+}
+
+impl RunSettings {
+    /// The closed-loop configuration these settings ask for (events kept
+    /// for the metrics when they are computed).
+    pub fn config(&self) -> RunConfig {
+        RunConfig {
+            dt: self.dt,
+            onsets: self.onsets,
+            keep_events: self.metrics,
+            ..RunConfig::new(self.t_end, self.options.clone(), self.partition.clone())
+        }
+    }
+}
+
+/// How the leg was integrated, in words (run.json and REPORT.md).
+pub fn integration_name(partitioned: bool) -> &'static str {
+    if partitioned {
+        "partitioned (one CVODE instance for the 14 other cells, one per motoneuron, one per joint)"
+    } else {
+        "monolithic (one CVODE instance for all states)"
+    }
+}
+
+/// The state names in state order and α's index: what a sink's columns
+/// are made of.
+pub fn columns(scenario: &Scenario) -> Result<(Vec<String>, usize), ModelError> {
+    let leg = Leg::new(&scenario.model, "")?;
+    let names = leg.state_names().into_iter().map(|(n, _)| n).collect();
+    Ok((names, leg.alpha_index()))
+}
+
+/// An output step in the plain form the sinks take.
+pub fn row<'a>(s: &Sample<'a>) -> Row<'a> {
+    let k = &s.k;
+    Row {
+        t_ms: s.t,
+        y: s.y,
+        moduli: [k.k_protractor, k.k_retractor, k.k_levator, k.k_depressor],
+        forces: s.forces,
+        trigger: s.trigger,
+        new_spikes: s.new_spikes,
+    }
+}
+
+/// The step metrics, the targets and the switch reports of a run (empty
+/// without metrics), and whether any complete step was measured.
+pub struct Measured {
+    pub metrics: metrics::Metrics,
+    pub targets: Vec<Target>,
+    pub switches: Vec<SwitchReport>,
+    pub judged: bool,
+}
+
+/// Measures a recorded run as `settings` ask (nothing without metrics).
+pub fn measure(scenario: &Scenario, rec: &Recorded, settings: &RunSettings) -> Measured {
+    let dt = settings.dt;
+    let (metrics, (targets, switches)) = if settings.metrics {
+        (
+            metrics::compute(&rec.record, dt),
+            switching::scenario_targets(scenario, rec, dt),
+        )
+    } else {
+        (Default::default(), (Vec::new(), Vec::new()))
+    };
+    // Without a complete cycle there is nothing to judge (no NaN rows).
+    let judged = settings.metrics && metrics.cycles() > 0;
+    Measured {
+        metrics,
+        targets,
+        switches,
+        judged,
+    }
+}
+
+/// A finished run: the scenario as run (late commands dropped), the
+/// settings, the recording, its measurements and what the faces report.
+pub struct Run {
+    pub scenario: Scenario,
+    pub settings: RunSettings,
+    pub recorded: Recorded,
+    pub measured: Measured,
+    /// Wall time of the integration [s] (a measurement, never a verdict).
+    pub wall_s: f64,
+    /// Onsets per motoneuron, in the order of `MOTONEURONS`.
+    pub spike_counts: [usize; 4],
+    /// The moduli at the first output step.
+    pub k0: Option<Moduli>,
+    /// Commands at or after t_end, not applied.
+    pub commands_after_t_end_ignored: usize,
+    /// What the faces should pass on to the user (printed or warned).
+    pub warnings: Vec<String>,
+}
+
+/// A run that failed: why, and after how much wall time [s].
+#[derive(Debug)]
+pub struct RunFailure {
+    pub error: RunError,
+    pub wall_s: f64,
+}
+
+/// Drops the commands at or after `t_end` and returns how many were
+/// dropped with a warning for each; a command at 0 ms is the start's and
+/// always kept.
+fn drop_late_commands(scenario: &mut Scenario, t_end: f64) -> (usize, Vec<String>) {
+    let commands = &mut scenario.file.commands;
+    let ignored = commands.iter().filter(|c| c.t_ms >= t_end).count();
+    let warnings = commands
+        .iter()
+        .filter(|c| c.t_ms >= t_end && c.t_ms > 0.0)
+        .map(|c| {
+            format!(
+                "the command {:?} at {} ms falls at or after the end of this {t_end} ms run and is not applied (run.json: \"commands_after_t_end_ignored\")",
+                c.direction, c.t_ms
+            )
+        })
+        .collect();
+    commands.retain(|c| c.t_ms < t_end || c.t_ms == 0.0);
+    (ignored, warnings)
+}
+
+/// Runs `scenario` for `settings.t_end` ms, handing every output step to
+/// each of `sinks`; `progress` sees the simulated time of every output step
+/// and stops the run by returning an error (a caller's interrupt). The
+/// scenario must pass the closed loop's checks (`Model::closed_loop`).
+pub fn run(
+    mut scenario: Scenario,
+    settings: &RunSettings,
+    sinks: &mut [&mut dyn Sink],
+    progress: &mut dyn FnMut(f64) -> io::Result<()>,
+) -> Result<Run, RunFailure> {
+    let t_end = settings.t_end;
+    scenario.file.t_end_ms = t_end;
+    let (ignored, warnings) = drop_late_commands(&mut scenario, t_end);
+    let config = settings.config();
+    let started = Instant::now();
+    let mut k0 = None;
+    let mut spike_counts = [0; 4];
+    let recorded = switching::record_run_with(&scenario, &config, settings.metrics, |s| {
+        progress(s.t)?;
+        k0.get_or_insert(s.k);
+        for &(i, _) in s.new_spikes {
+            spike_counts[i] += 1;
+        }
+        let row = row(s);
+        sinks.iter_mut().try_for_each(|sink| sink.step(&row))
+    });
+    let wall_s = started.elapsed().as_secs_f64();
+    let recorded = recorded.map_err(|error| RunFailure { error, wall_s })?;
+    let measured = measure(&scenario, &recorded, settings);
+    Ok(Run {
+        scenario,
+        settings: settings.clone(),
+        recorded,
+        measured,
+        wall_s,
+        spike_counts,
+        k0,
+        commands_after_t_end_ignored: ignored,
+        warnings,
+    })
+}
