@@ -959,6 +959,35 @@ fn replication_md_quotes_this_run(dir: &std::path::Path) {
     }
 }
 
+/// The load helper leaves nothing running: its shell loops end with it
+/// (a loop left spinning would slow every later test and hold the output
+/// pipe of whoever ran `cargo test`).
+#[test]
+fn cpu_load_ends_its_loops_when_dropped() {
+    let load = common::CpuLoad::start(2);
+    let mut loops = Vec::new();
+    for _ in 0..100 {
+        loops = load.loops();
+        if loops.len() == 2 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert_eq!(loops.len(), 2, "two shell loops under timeout");
+    drop(load);
+    // Gone, or a zombie until init reaps it: never running.
+    for pid in loops {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        let state = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
+        let running = state
+            .rsplit(')')
+            .next()
+            .and_then(|r| r.split_whitespace().next())
+            .is_some_and(|s| s != "Z");
+        assert!(!running, "shell loop {pid} still runs: {state}");
+    }
+}
+
 /// replicate with both cores kept busy by two other processes: exit 0 and
 /// every target's verdict and value as in the run without the load (only
 /// the wall time's shown text may differ).

@@ -79,10 +79,43 @@ impl CpuLoad {
     }
 }
 
+impl CpuLoad {
+    /// The pids of the shell loops (the children of each `timeout`).
+    pub fn loops(&self) -> Vec<u32> {
+        let parents: Vec<u32> = self.0.iter().map(|c| c.id()).collect();
+        let mut found = Vec::new();
+        for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+            let Ok(stat) = std::fs::read_to_string(entry.path().join("stat")) else {
+                continue;
+            };
+            // pid (comm) state ppid ...: the fields after the last ')'.
+            let rest = &stat[stat.rfind(')').map_or(0, |i| i + 1)..];
+            let ppid = rest.split_whitespace().nth(1).and_then(|p| p.parse().ok());
+            if ppid.is_some_and(|p| parents.contains(&p)) {
+                found.extend(
+                    entry
+                        .file_name()
+                        .to_str()
+                        .and_then(|n| n.parse::<u32>().ok()),
+                );
+            }
+        }
+        found
+    }
+}
+
 impl Drop for CpuLoad {
+    /// SIGTERM to each `timeout`, which passes it on to its shell loop: a
+    /// SIGKILL (`Child::kill`) would end `timeout` alone and leave the loop
+    /// spinning, holding the test's output pipe, for its 15 minutes.
     fn drop(&mut self) {
         for c in &mut self.0 {
-            let _ = c.kill();
+            let term = Command::new("kill")
+                .args(["-TERM", &c.id().to_string()])
+                .status();
+            if !term.is_ok_and(|s| s.success()) {
+                let _ = c.kill();
+            }
             let _ = c.wait();
         }
     }
