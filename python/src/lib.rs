@@ -15,14 +15,16 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use stickleg::cli::{self, CliError, SolverArgs, RUN_DEFAULTS};
-use stickleg::model;
+use stickleg::cli::{self, CliError};
+use stickleg::model::{self, Scenario};
 use stickleg::output::{self, memory::Arrays};
-use stickleg::session::{self, run::RunSettings};
+use stickleg::session::{self, run::RunSettings, run::DEFAULT_T_END_MS};
 use stickleg::sim::closed_loop::{self, OnsetDetection, MOTONEURONS};
 use stickleg::sim::driver::{side_of, OnsetFilter};
 use stickleg::sim::limits;
 use stickleg::sim::partitioned::DEFAULT_LEAD_MS;
+use stickleg::sim::request::{Field, Iteration, Naming, SetupError, SolverRequest};
+use stickleg::sim::setups::RUN_DEFAULTS;
 use stickleg::system::coupling::PairCoupling;
 use stickleg::system::jacobian::JacobianLayout;
 use stickleg::system::leg::{Leg, Moduli};
@@ -494,12 +496,116 @@ fn _coupling_from_state(v: Vec<f64>) -> PyResult<Coupling> {
     })
 }
 
-/// A run's error as an exception: bad input as ValueError, a failed
-/// integration as RuntimeError.
-fn run_error(e: CliError) -> PyErr {
-    match e {
-        CliError::Input(m) => PyValueError::new_err(m),
-        other => PyRuntimeError::new_err(other.to_string()),
+/// Python's spelling of the solver choices: `rtol`, `nonlinear="newton"`.
+struct PythonNames;
+
+impl Naming for PythonNames {
+    fn field(&self, f: Field) -> String {
+        f.snake().to_string()
+    }
+    fn choice(&self, f: Field, value: &str) -> String {
+        match f {
+            Field::Instance => format!("instance {value:?}"),
+            _ => format!("{}={value:?}", f.snake()),
+        }
+    }
+    fn noun(&self) -> &'static str {
+        "argument"
+    }
+}
+
+/// A finite, positive number, or a ValueError naming the argument.
+fn positive(arg: &str, value: f64) -> PyResult<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(value_error(format!(
+            "{arg}: must be finite and > 0, got {value}"
+        )))
+    }
+}
+
+/// One of `table`'s names, or a ValueError listing them.
+fn pick<T: Copy>(arg: &str, value: Option<&str>, table: &[(&str, T)]) -> PyResult<Option<T>> {
+    let Some(v) = value else { return Ok(None) };
+    match table.iter().find(|(name, _)| *name == v) {
+        Some((_, t)) => Ok(Some(*t)),
+        None => {
+            let names: Vec<String> = table.iter().map(|(n, _)| format!("{n:?}")).collect();
+            Err(value_error(format!(
+                "{arg}: must be one of {}, got {v:?}",
+                names.join(", ")
+            )))
+        }
+    }
+}
+
+/// `stickleg.run`'s solver keywords, as Python passes them.
+struct SolverKeywords {
+    solver: Option<String>,
+    method: Option<String>,
+    nonlinear: Option<String>,
+    linear_solver: Option<String>,
+    jacobian: Option<String>,
+    anderson: usize,
+    instance: Vec<String>,
+    lead_ms: f64,
+    joint_restart: bool,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    atol_per_kind: [Option<f64>; 4],
+    max_steps: i64,
+}
+
+impl SolverKeywords {
+    /// The library's request; a misspelt choice is a ValueError naming it.
+    fn request(self) -> PyResult<SolverRequest> {
+        use stickleg::cvode::{JacobianSource as J, LinearSolverKind as L, Method as M};
+        let [atol_mv, atol_gate, atol_rad, atol_rad_s] = self.atol_per_kind;
+        Ok(SolverRequest {
+            partitioned: pick(
+                "solver",
+                self.solver.as_deref(),
+                &[("partitioned", true), ("monolithic", false)],
+            )?,
+            method: pick(
+                "method",
+                self.method.as_deref(),
+                &[("adams", M::Adams), ("bdf", M::Bdf)],
+            )?,
+            nonlinear: pick(
+                "nonlinear",
+                self.nonlinear.as_deref(),
+                &[
+                    ("fixed-point", Iteration::FixedPoint),
+                    ("newton", Iteration::Newton),
+                ],
+            )?,
+            linear_solver: pick(
+                "linear_solver",
+                self.linear_solver.as_deref(),
+                &[("dense", L::Dense), ("klu", L::Klu)],
+            )?,
+            jacobian: pick(
+                "jacobian",
+                self.jacobian.as_deref(),
+                &[
+                    ("analytic", J::Analytic),
+                    ("finite-difference", J::FiniteDifference),
+                ],
+            )?,
+            anderson: self.anderson,
+            instance: self.instance,
+            lead_ms: self.lead_ms,
+            joint_restart: self.joint_restart,
+            rtol: self.rtol,
+            atol: self.atol,
+            atol_mv,
+            atol_gate,
+            atol_rad,
+            atol_rad_s,
+            max_steps: self.max_steps,
+        })
     }
 }
 
@@ -511,10 +617,16 @@ fn failure_text(error: &closed_loop::RunError) -> String {
         _ => None,
     };
     let hint = hint.map(|h| match h {
-        Hint::MoreSteps => "check for chattering events",
-        Hint::LooserTolerances => "loosen rtol/atol; the requested accuracy is below machine precision",
-        Hint::UnmarkedDiscontinuity => "loosen rtol/atol, or check the model for discontinuities that are not solver events",
-        Hint::OutOfRange => "a state left its range: tolerances too loose to control it (rtol, atol) or a parameter of the model file can drive it there",
+        Hint::MoreSteps => "raise max_steps, or check for chattering events",
+        Hint::LooserTolerances => {
+            "loosen rtol/atol; the requested accuracy is below machine precision"
+        }
+        Hint::UnmarkedDiscontinuity => {
+            "loosen rtol/atol, or check the model for discontinuities that are not solver events"
+        }
+        Hint::OutOfRange => {
+            "a state left its range: tolerances too loose to control it (rtol, atol, atol_mv, ...) or a parameter of the model file can drive it there"
+        }
     });
     match hint {
         Some(h) => format!("closed-loop run failed: {error}\nhint: {h}"),
@@ -530,58 +642,65 @@ type RunOutput = (
     String,
 );
 
-/// Runs a scenario (or a model with the default scenario) as `stickleg run`
-/// does, through the library's run with an in-memory sink: no file is
-/// written.
-fn run_arrays(
-    interrupt: &mut dyn FnMut(f64) -> std::io::Result<()>,
+/// The settings `stickleg run` would use, every argument checked (in
+/// Python's names) before any work.
+fn run_settings(
     path: &Path,
     t_end_ms: Option<f64>,
-    (rtol, atol): (Option<f64>, Option<f64>),
     dt_ms: f64,
-) -> Result<RunOutput, CliError> {
-    let t_end_flag = t_end_ms.map(|t| cli::positive("t_end_ms", t)).transpose()?;
-    let scenario = model::load_run_input(path, t_end_flag.unwrap_or(cli::run::DEFAULT_T_END_MS))
-        .map_err(|e| CliError::input(e.to_string()))?;
-    let t_end = t_end_flag.unwrap_or(scenario.file.t_end_ms);
-    let dt = cli::positive("dt_ms", dt_ms)?;
+    solver: SolverKeywords,
+) -> PyResult<(Scenario, RunSettings)> {
+    let t_end_arg = t_end_ms.map(|t| positive("t_end_ms", t)).transpose()?;
+    let scenario = model::load_run_input(path, t_end_arg.unwrap_or(DEFAULT_T_END_MS))
+        .map_err(|e| value_error(e.to_string()))?;
+    let t_end = t_end_arg.unwrap_or(scenario.file.t_end_ms);
+    let dt = positive("dt_ms", dt_ms)?;
     // The guards of `stickleg run` (its --max-t-end-ms and --max-rows).
     limits::check_run(t_end, dt, limits::MAX_T_END_MS, limits::MAX_ROWS).map_err(|e| {
         let arg = match e {
             limits::LimitError::TooLong { .. } => "t_end_ms",
             _ => "dt_ms",
         };
-        CliError::input(format!("{arg}: {e}"))
+        value_error(format!("{arg}: {e}"))
     })?;
     scenario
         .model
         .closed_loop()
-        .map_err(|e| CliError::input(e.to_string()))?;
-    let args = SolverArgs {
-        rtol,
-        atol,
-        max_steps: 100_000,
-        lead_ms: DEFAULT_LEAD_MS,
-        ..SolverArgs::default()
-    };
+        .map_err(|e| value_error(e.to_string()))?;
+    let request = solver.request()?;
+    let setup = |e: SetupError| value_error(e.message);
     let settings = RunSettings {
         t_end,
         dt,
         onsets: OnsetDetection::Roots,
-        options: args.options(&RUN_DEFAULTS)?,
-        partition: args.partition(&RUN_DEFAULTS)?,
+        options: request
+            .options(&RUN_DEFAULTS, &PythonNames)
+            .map_err(setup)?,
+        partition: request
+            .partition(&RUN_DEFAULTS, &PythonNames)
+            .map_err(setup)?,
         metrics: true,
     };
+    Ok((scenario, settings))
+}
+
+/// Runs a scenario through the library's run with an in-memory sink: no
+/// file is written.
+fn run_arrays(
+    interrupt: &mut dyn FnMut(f64) -> std::io::Result<()>,
+    path: &Path,
+    scenario: Scenario,
+    settings: &RunSettings,
+) -> PyResult<RunOutput> {
     let (names, alpha) =
-        session::run::columns(&scenario).map_err(|e| CliError::input(e.to_string()))?;
+        session::run::columns(&scenario).map_err(|e| value_error(e.to_string()))?;
     let mut arrays = Arrays::new(&names, alpha, &MOTONEURONS);
-    let done = session::run::run(scenario, &settings, &mut [&mut arrays], interrupt)
-        .map_err(|f| CliError::Run(anyhow::anyhow!("{}", failure_text(&f.error))))?;
+    let done = session::run::run(scenario, settings, &mut [&mut arrays], interrupt)
+        .map_err(|f| PyRuntimeError::new_err(failure_text(&f.error)))?;
     for w in &done.warnings {
         eprintln!("warning: {w}");
     }
-    let mut record =
-        serde_json::to_value(done.record(path)).map_err(|e| CliError::Run(e.into()))?;
+    let mut record = serde_json::to_value(done.record(path)).map_err(value_error)?;
     if let Some(obj) = record.as_object_mut() {
         obj.insert(
             "format".into(),
@@ -593,23 +712,60 @@ fn run_arrays(
 }
 
 /// The closed loop, as `stickleg run`: (column names, columns, onsets by
-/// neuron, run.json). Releases the GIL while it integrates.
+/// neuron, run.json). Every solver choice of the command, in Python's
+/// names. Releases the GIL while it integrates.
 #[pyfunction]
-#[pyo3(signature = (path, t_end_ms = None, rtol = None, atol = None, dt_ms = 0.5))]
+#[pyo3(signature = (
+    path, t_end_ms = None, dt_ms = 0.5, *, solver = None, method = None, nonlinear = None,
+    linear_solver = None, jacobian = None, anderson = 0, instance = Vec::new(),
+    lead_ms = None, joint_restart = true, rtol = None, atol = None, atol_mv = None,
+    atol_gate = None, atol_rad = None, atol_rad_s = None, max_steps = 100_000
+))]
+#[allow(clippy::too_many_arguments)]
 fn _run(
     py: Python<'_>,
     path: PathBuf,
     t_end_ms: Option<f64>,
+    dt_ms: f64,
+    solver: Option<String>,
+    method: Option<String>,
+    nonlinear: Option<String>,
+    linear_solver: Option<String>,
+    jacobian: Option<String>,
+    anderson: usize,
+    instance: Vec<String>,
+    lead_ms: Option<f64>,
+    joint_restart: bool,
     rtol: Option<f64>,
     atol: Option<f64>,
-    dt_ms: f64,
+    atol_mv: Option<f64>,
+    atol_gate: Option<f64>,
+    atol_rad: Option<f64>,
+    atol_rad_s: Option<f64>,
+    max_steps: i64,
 ) -> PyResult<RunOutput> {
+    let keywords = SolverKeywords {
+        solver,
+        method,
+        nonlinear,
+        linear_solver,
+        jacobian,
+        anderson,
+        instance,
+        lead_ms: lead_ms.unwrap_or(DEFAULT_LEAD_MS),
+        joint_restart,
+        rtol,
+        atol,
+        atol_per_kind: [atol_mv, atol_gate, atol_rad, atol_rad_s],
+        max_steps,
+    };
+    let (scenario, settings) = run_settings(&path, t_end_ms, dt_ms, keywords)?;
     // Ctrl-C: every few hundred output steps the run takes the GIL back
     // for a moment to let Python's signal handlers run (in the main
     // thread; elsewhere this is a no-op); a KeyboardInterrupt stops it.
     let mut raised: Option<PyErr> = None;
     let mut steps = 0u32;
-    let interrupt = |_t: f64| {
+    let mut interrupt = |_t: f64| {
         steps += 1;
         if !steps.is_multiple_of(256) {
             return Ok(());
@@ -625,12 +781,10 @@ fn _run(
             }
         }
     };
-    let mut interrupt = interrupt;
-    let result =
-        py.allow_threads(|| run_arrays(&mut interrupt, &path, t_end_ms, (rtol, atol), dt_ms));
+    let result = py.allow_threads(|| run_arrays(&mut interrupt, &path, scenario, &settings));
     match (result, raised) {
         (_, Some(e)) => Err(e),
-        (r, None) => r.map_err(run_error),
+        (r, None) => r,
     }
 }
 
@@ -639,8 +793,8 @@ fn _run(
 /// it, so it refuses what the command refuses.
 #[pyfunction]
 fn _scenario(path: PathBuf) -> PyResult<(String, String)> {
-    let scenario = model::load_run_input(&path, cli::run::DEFAULT_T_END_MS)
-        .map_err(|e| value_error(e.to_string()))?;
+    let scenario =
+        model::load_run_input(&path, DEFAULT_T_END_MS).map_err(|e| value_error(e.to_string()))?;
     let model_path = match &scenario.model_path {
         Some(m) if m != &path => m.display().to_string(),
         _ => {

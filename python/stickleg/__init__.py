@@ -20,7 +20,8 @@ Times are in ms, voltages in mV, angles inside the state vector in rad
 from __future__ import annotations
 
 import json
-from typing import Any, Dict, List, Optional
+import os
+from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
 
@@ -121,20 +122,51 @@ class Result:
 
 
 def run(
-    path: str,
+    path: "str | os.PathLike",
     t_end_ms: Optional[float] = None,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
     dt_ms: float = 0.5,
+    *,
+    solver: Optional[str] = None,
+    method: Optional[str] = None,
+    nonlinear: Optional[str] = None,
+    linear_solver: Optional[str] = None,
+    jacobian: Optional[str] = None,
+    anderson: int = 0,
+    instance: Sequence[str] = (),
+    lead_ms: Optional[float] = None,
+    joint_restart: bool = True,
+    atol_mv: Optional[float] = None,
+    atol_gate: Optional[float] = None,
+    atol_rad: Optional[float] = None,
+    atol_rad_s: Optional[float] = None,
+    max_steps: int = 100_000,
 ) -> Result:
     """Runs a scenario (or a model file with the default forward scenario) as
-    ``stickleg run`` does, with its default solver unless rtol/atol are given.
+    ``stickleg run`` does, held in memory: no file is written.
+
+    Every solver choice of the command is a keyword, spelt as its flag
+    without the dashes (``--linear-solver klu`` is ``linear_solver="klu"``):
+    ``solver`` ("partitioned" or "monolithic"), ``method`` ("adams" or
+    "bdf"), ``nonlinear`` ("fixed-point" or "newton"), ``linear_solver``
+    ("dense" or "klu"), ``jacobian`` ("analytic" or "finite-difference"),
+    ``anderson``, ``instance`` (a list of ``KIND=SETUP`` strings),
+    ``lead_ms`` [ms, default 5], ``joint_restart``, ``rtol``, ``atol`` (every state) or
+    per kind ``atol_mv`` [mV], ``atol_gate`` [1], ``atol_rad`` [rad],
+    ``atol_rad_s`` [rad/s], and ``max_steps``. A choice not made takes the
+    command's default (docs/solvers.md).
 
     The GIL is released while CVODE integrates, so runs in threads use every
-    core. Bad input raises ValueError; a solver failure RuntimeError with
-    CVODE's flag and the time it was reached.
+    core. Bad input raises ValueError naming the argument, before any work; a
+    solver failure RuntimeError with CVODE's flag and the time it was reached.
     """
-    return Result(*_stickleg._run(str(path), t_end_ms, rtol, atol, dt_ms))
+    return Result(*_stickleg._run(
+        os.fspath(path), t_end_ms, dt_ms, solver=solver, method=method, nonlinear=nonlinear,
+        linear_solver=linear_solver, jacobian=jacobian, anderson=anderson, instance=list(instance),
+        lead_ms=lead_ms, joint_restart=joint_restart, rtol=rtol, atol=atol, atol_mv=atol_mv,
+        atol_gate=atol_gate, atol_rad=atol_rad, atol_rad_s=atol_rad_s, max_steps=max_steps,
+    ))
 
 
 def compare(

@@ -1,3 +1,4 @@
+import os
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -69,11 +70,26 @@ class Result:
     def target(self, id: str) -> Dict[str, Any]: ...
 
 def run(
-    path: str,
+    path: Union[str, os.PathLike[str]],
     t_end_ms: Optional[float] = ...,
     rtol: Optional[float] = ...,
     atol: Optional[float] = ...,
     dt_ms: float = ...,
+    *,
+    solver: Optional[str] = ...,
+    method: Optional[str] = ...,
+    nonlinear: Optional[str] = ...,
+    linear_solver: Optional[str] = ...,
+    jacobian: Optional[str] = ...,
+    anderson: int = ...,
+    instance: Sequence[str] = ...,
+    lead_ms: Optional[float] = ...,
+    joint_restart: bool = ...,
+    atol_mv: Optional[float] = ...,
+    atol_gate: Optional[float] = ...,
+    atol_rad: Optional[float] = ...,
+    atol_rad_s: Optional[float] = ...,
+    max_steps: int = ...,
 ) -> Result: ...
 def compare(
     reference: str,

@@ -302,7 +302,7 @@ def test_the_api_table_of_docs_python_md_gives_the_real_signatures():
         m = re.search(rf"`stickleg\.{name}\(([^`]*)\)`", doc)
         assert m, f"docs/python.md has no row for stickleg.{name}"
         shown = []
-        for p in (p.strip() for p in m.group(1).split(",") if p.strip()):
+        for p in (p.strip() for p in m.group(1).split(",") if p.strip() not in ("", "*")):
             key, _, value = p.partition("=")
             shown.append((key, ast.literal_eval(value) if value else inspect.Parameter.empty))
         real = [
@@ -361,3 +361,34 @@ def test_run_writes_no_file_and_gives_the_commands_numbers(tmp_path):
         neuron, t = l.split(",")
         onsets.setdefault(neuron, []).append(float(t))
     assert {k: v for k, v in got["spikes"].items() if v} == onsets
+
+
+def test_run_takes_the_commands_solver_choices_in_pythons_names():
+    mono = stickleg.run(FORWARD, t_end_ms=200, solver="monolithic", method="bdf", linear_solver="klu", rtol=1e-8)
+    solver = mono.info["solver"]
+    assert solver["integration"].startswith("monolithic")
+    (only,) = solver["instances"]
+    assert only["options"]["method"] == "bdf" and only["options"]["linear_solver"] == "klu"
+    assert only["options"]["nonlinear"] == {"kind": "newton"} and only["options"]["rtol"] == 1e-8
+    part = stickleg.run(FORWARD, t_end_ms=200, instance=["joints=bdf+newton+dense"], atol_mv=1e-5, lead_ms=2.0)
+    kinds = {i["kind"]: i["options"] for i in part.info["solver"]["instances"]}
+    assert kinds["joints"]["method"] == "bdf" and kinds["motoneurons"]["atol"]["mV"] == 1e-5
+    assert part.info["solver"]["lead_ms"] == 2.0
+    # The same onsets either way, to the tolerances' accuracy.
+    assert np.allclose(mono.spikes["MN_pro"], part.spikes["MN_pro"], atol=1e-2)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"solver": "mono"}, r"^solver: must be one of \"partitioned\", \"monolithic\", got \"mono\""),
+    ({"rtol": 2.0}, r"^rtol: must be < 1"),
+    ({"atol": 1e-6, "atol_mv": 1e-3}, r"^atol: .*cannot be combined with atol_mv$"),
+    ({"nonlinear": "fixed-point", "linear_solver": "klu"}, r"^linear_solver: .*drop the argument or use nonlinear=\"newton\""),
+    ({"jacobian": "finite-difference", "linear_solver": "klu"}, r"^jacobian: finite-difference needs linear_solver=\"dense\""),
+    ({"solver": "monolithic", "instance": ["joints=bdf+newton"]}, r"^instance \"joints=bdf\+newton\": applies to solver=\"partitioned\" only"),
+    ({"instance": ["legs=bdf+newton"]}, r"^instance \"legs=bdf\+newton\": KIND must be"),
+    ({"max_steps": 0}, r"^max_steps: must be > 0"),
+])
+def test_a_bad_solver_choice_is_a_value_error_in_pythons_names(kwargs, message):
+    with pytest.raises(ValueError, match=message) as e:
+        stickleg.run(FORWARD, t_end_ms=100, **kwargs)
+    assert "--" not in str(e.value)

@@ -2,15 +2,12 @@
 
 use clap::ValueEnum;
 
-use super::{positive, CliError};
-use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
+use super::CliError;
+use crate::cvode::{JacobianSource, LinearSolverKind, Method, Options};
 use crate::sim::closed_loop::PartitionOptions;
 use crate::sim::partitioned::DEFAULT_LEAD_MS;
-
-mod defaults;
+use crate::sim::request::{Flags, Iteration, SetupError, SolverRequest};
 pub use crate::sim::setups::*;
-#[allow(unused_imports)]
-pub use defaults::*;
 
 /// Solver settings shared by the commands; a flag not given takes the
 /// command's default ([`SolverDefaults`]).
@@ -194,6 +191,40 @@ impl SolverArgs {
         }
     }
 
+    /// The flags as the library's request (`--setup-from` aside).
+    pub fn request(&self) -> SolverRequest {
+        SolverRequest {
+            partitioned: self.solver.map(|s| s == SolverArg::Partitioned),
+            instance: self.instance.clone(),
+            lead_ms: self.lead_ms,
+            joint_restart: !self.no_joint_restart,
+            method: self.method.map(|m| match m {
+                MethodArg::Bdf => Method::Bdf,
+                MethodArg::Adams => Method::Adams,
+            }),
+            nonlinear: self.nonlinear.map(|n| match n {
+                NonlinearArg::Newton => Iteration::Newton,
+                NonlinearArg::FixedPoint => Iteration::FixedPoint,
+            }),
+            anderson: self.anderson,
+            linear_solver: self.linear_solver.map(|l| match l {
+                LinearSolverArg::Dense => LinearSolverKind::Dense,
+                LinearSolverArg::Klu => LinearSolverKind::Klu,
+            }),
+            jacobian: self.jacobian.map(|j| match j {
+                JacobianArg::Analytic => JacobianSource::Analytic,
+                JacobianArg::FiniteDifference => JacobianSource::FiniteDifference,
+            }),
+            rtol: self.rtol,
+            atol: self.atol,
+            atol_mv: self.atol_mv,
+            atol_gate: self.atol_gate,
+            atol_rad: self.atol_rad,
+            atol_rad_s: self.atol_rad_s,
+            max_steps: self.max_steps,
+        }
+    }
+
     /// The partitioned solver's settings per kind of instance, if it is the
     /// one chosen: the other flags' options for every instance, with
     /// `--instance` overriding one kind.
@@ -204,45 +235,7 @@ impl SolverArgs {
         if let Some((_, partition)) = self.recorded()? {
             return Ok(partition);
         }
-        let partitioned = match self.solver {
-            Some(SolverArg::Partitioned) => true,
-            Some(SolverArg::Monolithic) => false,
-            None => defaults.partitioned,
-        };
-        if !partitioned {
-            if let Some(i) = self.instance.first() {
-                return Err(CliError::input(format!(
-                    "--instance {i}: applies to --solver partitioned only"
-                )));
-            }
-            return Ok(None);
-        }
-        let base = self.options(defaults)?;
-        let mut p = PartitionOptions::from_base(&base);
-        p.lead_ms = positive("--lead-ms", self.lead_ms)?;
-        p.restart_joints_at_onsets = !self.no_joint_restart;
-        for spec in &self.instance {
-            let bad = |rule: &str| CliError::input(format!("--instance {spec}: {rule}"));
-            let (kind, setup, factor) = parse_instance(spec, self.anderson)?;
-            let target = match kind {
-                "network" => &mut p.network,
-                "motoneurons" => &mut p.motoneurons,
-                "joints" => &mut p.joints,
-                _ => return Err(bad("KIND must be network, motoneurons or joints")),
-            };
-            let tolerances = match factor {
-                Some(f) => base.scaled(f),
-                None => target.clone(),
-            };
-            *target = Options {
-                method: setup.method,
-                nonlinear: setup.nonlinear,
-                linear_solver: setup.linear_solver,
-                jacobian: setup.jacobian,
-                ..tolerances
-            };
-        }
-        Ok(Some(p))
+        self.request().partition(defaults, &Flags).map_err(input)
     }
 
     /// The options: each flag given, else `defaults`.
@@ -250,141 +243,11 @@ impl SolverArgs {
         if let Some((options, _)) = self.recorded()? {
             return Ok(options);
         }
-        let rtol = positive("--rtol", self.rtol.unwrap_or(defaults.rtol))?;
-        if rtol >= 1.0 {
-            return Err(CliError::input(format!(
-                "--rtol: must be < 1 (a relative error of 100 % controls nothing), got {rtol}"
-            )));
-        }
-        if self.max_steps <= 0 {
-            return Err(CliError::input(format!(
-                "--max-steps: must be > 0, got {}",
-                self.max_steps
-            )));
-        }
-        let atol = self.atol_for(defaults)?;
-        let method = match self.method {
-            Some(MethodArg::Bdf) => Method::Bdf,
-            Some(MethodArg::Adams) => Method::Adams,
-            None => defaults.method,
-        };
-        let nonlinear = self.nonlinear_for(defaults, method)?;
-        let linear_solver = match self.linear_solver {
-            Some(LinearSolverArg::Dense) => LinearSolverKind::Dense,
-            Some(LinearSolverArg::Klu) => LinearSolverKind::Klu,
-            None => defaults.linear_solver,
-        };
-        let jacobian = match (self.jacobian, linear_solver) {
-            (Some(JacobianArg::FiniteDifference), LinearSolverKind::Klu) => {
-                return Err(CliError::input("--jacobian: finite-difference needs --linear-solver dense (KLU works on the analytic Jacobian's pattern)"));
-            }
-            (Some(JacobianArg::Analytic), _) | (None, LinearSolverKind::Klu) => {
-                JacobianSource::Analytic
-            }
-            (Some(JacobianArg::FiniteDifference), _) | (None, LinearSolverKind::Dense) => {
-                JacobianSource::FiniteDifference
-            }
-        };
-        Ok(Options {
-            method,
-            rtol,
-            atol,
-            max_steps: self.max_steps,
-            nonlinear,
-            linear_solver,
-            jacobian,
-            ..Options::default()
-        })
+        self.request().options(defaults, &Flags).map_err(input)
     }
 }
 
-impl SolverArgs {
-    /// The absolute tolerance: --atol for every state, or per kind of
-    /// state (--atol-mv and the like), else the defaults'.
-    fn atol_for(&self, defaults: &SolverDefaults) -> Result<AbsTol, CliError> {
-        let kind_flags = [self.atol_mv, self.atol_gate, self.atol_rad, self.atol_rad_s];
-        Ok(match (self.atol, defaults.per_kind) {
-            (Some(a), _) => {
-                if let Some(flag) = kind_flags.iter().position(Option::is_some) {
-                    let name = ["--atol-mv", "--atol-gate", "--atol-rad", "--atol-rad-s"][flag];
-                    return Err(CliError::input(format!(
-                        "--atol: sets every state's tolerance and cannot be combined with {name}"
-                    )));
-                }
-                let a = positive("--atol", a)?;
-                if a >= 1.0 {
-                    return Err(CliError::input(format!(
-                        "--atol: must be < 1 (it applies to the gating variables too, which lie in [0, 1]: a tolerance of 1 controls nothing there), got {}; loosen the voltages alone with --atol-mv",
-                        crate::sim::limits::num(a)
-                    )));
-                }
-                AbsTol::Scalar(a)
-            }
-            (None, per_kind) if per_kind.is_some() || kind_flags.iter().any(Option::is_some) => {
-                let base = per_kind.unwrap_or(KindTolerances {
-                    mv: defaults.atol,
-                    gate: defaults.atol,
-                    rad: defaults.atol,
-                    rad_s: defaults.atol,
-                });
-                KindTolerances {
-                    mv: positive("--atol-mv", self.atol_mv.unwrap_or(base.mv))?,
-                    gate: match positive("--atol-gate", self.atol_gate.unwrap_or(base.gate))? {
-                        g if g >= 1.0 => {
-                            return Err(CliError::input(format!(
-                            "--atol-gate: must be < 1 (the gating variables lie in [0, 1]), got {}",
-                            crate::sim::limits::num(g)
-                        )))
-                        }
-                        g => g,
-                    },
-                    rad: positive("--atol-rad", self.atol_rad.unwrap_or(base.rad))?,
-                    rad_s: positive("--atol-rad-s", self.atol_rad_s.unwrap_or(base.rad_s))?,
-                }
-                .by_unit()
-            }
-            (None, _) => AbsTol::Scalar(positive("--atol", defaults.atol)?),
-        })
-    }
-
-    /// The nonlinear iteration: --nonlinear, else Newton when a linear
-    /// solver or Jacobian is named, else the defaults' for `method`;
-    /// --anderson and the linear-solver flags checked against it.
-    fn nonlinear_for(
-        &self,
-        defaults: &SolverDefaults,
-        method: Method,
-    ) -> Result<Nonlinear, CliError> {
-        let nonlinear = match self.nonlinear {
-            Some(NonlinearArg::Newton) => Nonlinear::Newton,
-            Some(NonlinearArg::FixedPoint) => Nonlinear::FixedPoint {
-                anderson: self.anderson,
-            },
-            // A linear solver named on its own asks for Newton iteration.
-            None if self.linear_solver.is_some() || self.jacobian.is_some() => Nonlinear::Newton,
-            None => match (defaults.nonlinear)(method) {
-                Nonlinear::FixedPoint { .. } => Nonlinear::FixedPoint {
-                    anderson: self.anderson,
-                },
-                n => n,
-            },
-        };
-        if nonlinear == Nonlinear::Newton && self.anderson > 0 {
-            return Err(CliError::input(format!(
-                "--anderson: applies to --nonlinear fixed-point only, got {} with Newton iteration",
-                self.anderson
-            )));
-        }
-        if matches!(nonlinear, Nonlinear::FixedPoint { .. })
-            && (self.linear_solver.is_some() || self.jacobian.is_some())
-        {
-            let flag = if self.linear_solver.is_some() {
-                "--linear-solver"
-            } else {
-                "--jacobian"
-            };
-            return Err(CliError::input(format!("{flag}: fixed-point iteration uses no linear solver or Jacobian; drop the flag or use --nonlinear newton")));
-        }
-        Ok(nonlinear)
-    }
+/// A request the library refused, as bad input.
+fn input(e: SetupError) -> CliError {
+    CliError::input(e.message)
 }

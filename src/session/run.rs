@@ -14,6 +14,9 @@ use crate::sim::switching::{self, Recorded, SwitchReport};
 use crate::sim::target::Target;
 use crate::system::leg::{Leg, Moduli};
 
+/// Length of a run of a bare model file [ms] (the paper's typical 14 s).
+pub const DEFAULT_T_END_MS: f64 = 14_000.0;
+
 /// What a run is asked to do, every value already checked.
 #[derive(Debug, Clone)]
 pub struct RunSettings {

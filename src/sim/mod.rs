@@ -15,6 +15,7 @@ pub mod limits;
 pub mod monolithic;
 pub mod openloop;
 pub mod partitioned;
+pub mod request;
 pub mod setups;
 pub mod start;
 pub mod studies;

@@ -1,7 +1,7 @@
 //! The solver setups runs start from (closed-loop runs, the reference,
-//! the paper's legacy setup) and per-kind absolute tolerances. The
-//! commands' flags change them (`cli::SolverArgs`); tests and library
-//! users take them from here.
+//! the paper's legacy setup) and per-kind absolute tolerances. A
+//! `sim::request::SolverRequest` (the CLI's flags, Python's arguments)
+//! changes them; tests and library users take them from here.
 
 use std::collections::BTreeMap;
 

@@ -66,8 +66,7 @@ impl From<OnsetsArg> for OnsetDetection {
 
 /// Default solver setup of closed-loop runs.
 pub use super::RUN_DEFAULTS;
-/// Length of a run of a bare model file [ms] (the paper's typical 14 s).
-pub const DEFAULT_T_END_MS: f64 = 14_000.0;
+pub use crate::session::run::DEFAULT_T_END_MS;
 
 mod execute;
 

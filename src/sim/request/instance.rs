@@ -1,27 +1,30 @@
-//! The built-in setups resolved as the flags would be (no flag given),
-//! and the parsing of `--instance` setups.
+//! The parsing of a per-kind instance setup, `KIND=METHOD+ITERATION[+LINEAR][@FACTOR]`.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{Field, Naming, SetupError};
+use crate::cvode::{JacobianSource, LinearSolverKind, Method, Nonlinear};
 
 /// An `--instance` spec's setup: method, iteration, linear solver and the
 /// Jacobian that goes with it.
-pub(super) struct InstanceSetup {
-    pub(super) method: Method,
-    pub(super) nonlinear: Nonlinear,
-    pub(super) linear_solver: LinearSolverKind,
-    pub(super) jacobian: JacobianSource,
+pub struct InstanceSetup {
+    pub method: Method,
+    pub nonlinear: Nonlinear,
+    pub linear_solver: LinearSolverKind,
+    pub jacobian: JacobianSource,
 }
 
 /// The kinds of instance `--instance` sets up.
-pub(super) const INSTANCE_KINDS: [&str; 3] = ["network", "motoneurons", "joints"];
+pub const INSTANCE_KINDS: [&str; 3] = ["network", "motoneurons", "joints"];
 
 /// Parses `KIND=METHOD+ITERATION[+LINEAR][@FACTOR]`: (kind, setup, factor).
-pub(super) fn parse_instance(
-    spec: &str,
+pub fn parse_instance<'a>(
+    spec: &'a str,
     anderson: usize,
-) -> Result<(&str, InstanceSetup, Option<f64>), CliError> {
-    let bad = |rule: &str| CliError::input(format!("--instance {spec}: {rule}"));
+    naming: &dyn Naming,
+) -> Result<(&'a str, InstanceSetup, Option<f64>), SetupError> {
+    let bad = |rule: &str| SetupError {
+        field: Field::Instance,
+        message: format!("{}: {rule}", naming.choice(Field::Instance, spec)),
+    };
     let (kind, setup) = spec.split_once('=').ok_or_else(|| {
         bad("must be KIND=METHOD+ITERATION[+LINEAR][@FACTOR], e.g. joints=bdf+newton+dense")
     })?;
@@ -82,22 +85,4 @@ pub(super) fn parse_instance(
         },
         factor,
     ))
-}
-
-/// The setups of `sim::setups`, resolved through the flags' logic with
-/// no flag given (so a setup means the same from a test as from the CLI).
-impl SolverDefaults {
-    /// These defaults as options, no flag given.
-    pub fn options(&self) -> Options {
-        SolverArgs::default_for_options()
-            .options(self)
-            .expect("the built-in defaults are valid")
-    }
-
-    /// The partitioned solver's settings of these defaults, if they use it.
-    pub fn partition_options(&self) -> Option<PartitionOptions> {
-        SolverArgs::default_for_options()
-            .partition(self)
-            .expect("the built-in defaults are valid")
-    }
 }

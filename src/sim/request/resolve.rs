@@ -1,0 +1,247 @@
+//! A [`SolverRequest`] resolved against a command's defaults.
+
+use super::*;
+
+impl SolverRequest {
+    /// The options: each choice made, else `defaults`'.
+    pub fn options(
+        &self,
+        defaults: &SolverDefaults,
+        naming: &dyn Naming,
+    ) -> Result<Options, SetupError> {
+        let rtol = positive(naming, Field::Rtol, self.rtol.unwrap_or(defaults.rtol))?;
+        if rtol >= 1.0 {
+            return Err(bad(
+                naming,
+                Field::Rtol,
+                format!("must be < 1 (a relative error of 100 % controls nothing), got {rtol}"),
+            ));
+        }
+        if self.max_steps <= 0 {
+            return Err(bad(
+                naming,
+                Field::MaxSteps,
+                format!("must be > 0, got {}", self.max_steps),
+            ));
+        }
+        let atol = self.atol_for(defaults, naming)?;
+        let method = self.method.unwrap_or(defaults.method);
+        let nonlinear = self.nonlinear_for(defaults, method, naming)?;
+        let linear_solver = self.linear_solver.unwrap_or(defaults.linear_solver);
+        let jacobian = match (self.jacobian, linear_solver) {
+            (Some(JacobianSource::FiniteDifference), LinearSolverKind::Klu) => {
+                return Err(bad(
+                    naming,
+                    Field::Jacobian,
+                    format!(
+                        "finite-difference needs {} (KLU works on the analytic Jacobian's pattern)",
+                        naming.choice(Field::LinearSolver, "dense")
+                    ),
+                ));
+            }
+            (Some(j), _) => j,
+            (None, LinearSolverKind::Klu) => JacobianSource::Analytic,
+            (None, LinearSolverKind::Dense) => JacobianSource::FiniteDifference,
+        };
+        Ok(Options {
+            method,
+            rtol,
+            atol,
+            max_steps: self.max_steps,
+            nonlinear,
+            linear_solver,
+            jacobian,
+            ..Options::default()
+        })
+    }
+
+    /// The partitioned solver's settings per kind of instance, if it is the
+    /// one chosen: the other choices' options for every instance, with
+    /// `instance` overriding one kind.
+    pub fn partition(
+        &self,
+        defaults: &SolverDefaults,
+        naming: &dyn Naming,
+    ) -> Result<Option<PartitionOptions>, SetupError> {
+        if !self.partitioned.unwrap_or(defaults.partitioned) {
+            if let Some(i) = self.instance.first() {
+                return Err(SetupError {
+                    field: Field::Instance,
+                    message: format!(
+                        "{}: applies to {} only",
+                        naming.choice(Field::Instance, i),
+                        naming.choice(Field::Solver, "partitioned")
+                    ),
+                });
+            }
+            return Ok(None);
+        }
+        let base = self.options(defaults, naming)?;
+        let mut p = PartitionOptions::from_base(&base);
+        p.lead_ms = positive(naming, Field::LeadMs, self.lead_ms)?;
+        p.restart_joints_at_onsets = self.joint_restart;
+        for spec in &self.instance {
+            let (kind, setup, factor) = parse_instance(spec, self.anderson, naming)?;
+            let target = match kind {
+                "network" => &mut p.network,
+                "motoneurons" => &mut p.motoneurons,
+                _ => &mut p.joints,
+            };
+            let tolerances = match factor {
+                Some(f) => base.scaled(f),
+                None => target.clone(),
+            };
+            *target = Options {
+                method: setup.method,
+                nonlinear: setup.nonlinear,
+                linear_solver: setup.linear_solver,
+                jacobian: setup.jacobian,
+                ..tolerances
+            };
+        }
+        Ok(Some(p))
+    }
+
+    /// The absolute tolerance: `atol` for every state, or per kind of state
+    /// (`atol_mv` and the like), else the defaults'.
+    fn atol_for(
+        &self,
+        defaults: &SolverDefaults,
+        naming: &dyn Naming,
+    ) -> Result<AbsTol, SetupError> {
+        let kinds = [
+            (Field::AtolMv, self.atol_mv),
+            (Field::AtolGate, self.atol_gate),
+            (Field::AtolRad, self.atol_rad),
+            (Field::AtolRadS, self.atol_rad_s),
+        ];
+        let any_kind = kinds.iter().find(|(_, v)| v.is_some()).map(|(f, _)| *f);
+        Ok(match (self.atol, defaults.per_kind) {
+            (Some(a), _) => {
+                if let Some(f) = any_kind {
+                    return Err(bad(
+                        naming,
+                        Field::Atol,
+                        format!(
+                            "sets every state's tolerance and cannot be combined with {}",
+                            naming.field(f)
+                        ),
+                    ));
+                }
+                let a = positive(naming, Field::Atol, a)?;
+                if a >= 1.0 {
+                    return Err(bad(naming, Field::Atol, format!(
+                        "must be < 1 (it applies to the gating variables too, which lie in [0, 1]: a tolerance of 1 controls nothing there), got {}; loosen the voltages alone with {}",
+                        crate::sim::limits::num(a),
+                        naming.field(Field::AtolMv)
+                    )));
+                }
+                AbsTol::Scalar(a)
+            }
+            (None, per_kind) if per_kind.is_some() || any_kind.is_some() => {
+                let base = per_kind.unwrap_or(KindTolerances {
+                    mv: defaults.atol,
+                    gate: defaults.atol,
+                    rad: defaults.atol,
+                    rad_s: defaults.atol,
+                });
+                let mv = positive(naming, Field::AtolMv, self.atol_mv.unwrap_or(base.mv))?;
+                let gate = positive(naming, Field::AtolGate, self.atol_gate.unwrap_or(base.gate))?;
+                if gate >= 1.0 {
+                    return Err(bad(
+                        naming,
+                        Field::AtolGate,
+                        format!(
+                            "must be < 1 (the gating variables lie in [0, 1]), got {}",
+                            crate::sim::limits::num(gate)
+                        ),
+                    ));
+                }
+                KindTolerances {
+                    mv,
+                    gate,
+                    rad: positive(naming, Field::AtolRad, self.atol_rad.unwrap_or(base.rad))?,
+                    rad_s: positive(
+                        naming,
+                        Field::AtolRadS,
+                        self.atol_rad_s.unwrap_or(base.rad_s),
+                    )?,
+                }
+                .by_unit()
+            }
+            (None, _) => AbsTol::Scalar(positive(naming, Field::Atol, defaults.atol)?),
+        })
+    }
+
+    /// The nonlinear iteration: `nonlinear`, else Newton when a linear
+    /// solver or Jacobian is named, else the defaults' for `method`;
+    /// `anderson` and the linear-solver choices checked against it.
+    fn nonlinear_for(
+        &self,
+        defaults: &SolverDefaults,
+        method: Method,
+        naming: &dyn Naming,
+    ) -> Result<Nonlinear, SetupError> {
+        let fixed_point = Nonlinear::FixedPoint {
+            anderson: self.anderson,
+        };
+        let nonlinear = match self.nonlinear {
+            Some(Iteration::Newton) => Nonlinear::Newton,
+            Some(Iteration::FixedPoint) => fixed_point,
+            // A linear solver named on its own asks for Newton iteration.
+            None if self.linear_solver.is_some() || self.jacobian.is_some() => Nonlinear::Newton,
+            None => match (defaults.nonlinear)(method) {
+                Nonlinear::FixedPoint { .. } => fixed_point,
+                n => n,
+            },
+        };
+        if nonlinear == Nonlinear::Newton && self.anderson > 0 {
+            return Err(bad(
+                naming,
+                Field::Anderson,
+                format!(
+                    "applies to {} only, got {} with Newton iteration",
+                    naming.choice(Field::Nonlinear, "fixed-point"),
+                    self.anderson
+                ),
+            ));
+        }
+        if matches!(nonlinear, Nonlinear::FixedPoint { .. })
+            && (self.linear_solver.is_some() || self.jacobian.is_some())
+        {
+            let f = if self.linear_solver.is_some() {
+                Field::LinearSolver
+            } else {
+                Field::Jacobian
+            };
+            return Err(bad(
+                naming,
+                f,
+                format!(
+                "fixed-point iteration uses no linear solver or Jacobian; drop the {} or use {}",
+                naming.noun(),
+                naming.choice(Field::Nonlinear, "newton")
+            ),
+            ));
+        }
+        Ok(nonlinear)
+    }
+}
+
+/// The setups of `sim::setups`, resolved as a request with no choice made
+/// (so a setup means the same from a test as from the CLI).
+impl SolverDefaults {
+    /// These defaults as options.
+    pub fn options(&self) -> Options {
+        SolverRequest::default()
+            .options(self, &Flags)
+            .expect("the built-in defaults are valid")
+    }
+
+    /// The partitioned solver's settings of these defaults, if they use it.
+    pub fn partition_options(&self) -> Option<PartitionOptions> {
+        SolverRequest::default()
+            .partition(self, &Flags)
+            .expect("the built-in defaults are valid")
+    }
+}
