@@ -634,12 +634,14 @@ fn failure_text(error: &closed_loop::RunError) -> String {
     }
 }
 
-/// What a run gives back: trace columns, spike onsets, run.json's text.
+/// What a run gives back: trace columns, spike onsets, run.json's text
+/// and the states' units.
 type RunOutput = (
     Vec<String>,
     Vec<Vec<f64>>,
     BTreeMap<String, Vec<f64>>,
     String,
+    Vec<&'static str>,
 );
 
 /// The settings `stickleg run` would use, every argument checked (in
@@ -692,8 +694,9 @@ fn run_arrays(
     scenario: Scenario,
     settings: &RunSettings,
 ) -> PyResult<RunOutput> {
-    let (names, alpha) =
-        session::run::columns(&scenario).map_err(|e| value_error(e.to_string()))?;
+    let leg = Leg::new(&scenario.model, "").map_err(|e| value_error(e.to_string()))?;
+    let (names, units): (Vec<String>, Vec<&'static str>) = leg.state_names().into_iter().unzip();
+    let alpha = leg.alpha_index();
     let mut arrays = Arrays::new(&names, alpha, &MOTONEURONS);
     let done = session::run::run(scenario, settings, &mut [&mut arrays], interrupt)
         .map_err(|f| PyRuntimeError::new_err(failure_text(&f.error)))?;
@@ -708,7 +711,13 @@ fn run_arrays(
         );
     }
     let onsets = arrays.onsets_by_name();
-    Ok((arrays.header, arrays.columns, onsets, record.to_string()))
+    Ok((
+        arrays.header,
+        arrays.columns,
+        onsets,
+        record.to_string(),
+        units,
+    ))
 }
 
 /// The closed loop, as `stickleg run`: (column names, columns, onsets by

@@ -82,19 +82,32 @@ class Scenario:
 
 
 class Result:
-    """A finished closed-loop run.
+    """A finished closed-loop run, held in memory.
 
-    trace:   dict column -> numpy array, the columns of trace.csv
+    t:       numpy (n,), the output times [ms], as scipy's ``OdeResult.t``
+    y:       numpy (48, n), the states in model order, as ``OdeResult.y``
+    names:   the 48 state names (``y``'s rows); units: their units
+    trace:   dict column -> numpy array, the columns of trace.csv (the state
+             columns are views of ``y``'s rows); column_units: each one's unit
     spikes:  dict motoneuron -> numpy array of spike onsets [ms]
     metrics: the step metrics (name -> mean, sd, n), as run.json
     targets: the paper's targets with id, value, requirement and verdict
     info:    the whole run.json record (solver, statistics, provenance)
     """
 
-    def __init__(self, columns, data, spikes, record: str):
+    def __init__(self, columns, data, spikes, record: str, units):
+        columns = list(columns)
+        self.units: List[str] = list(units)
+        first = columns.index("beta_deg") + 1
+        self.names: List[str] = columns[first:first + len(self.units)]
+        self.y: np.ndarray = np.array(data[first:first + len(self.units)], dtype=float).reshape(len(self.units), -1)
+        rows = {name: self.y[i] for i, name in enumerate(self.names)}
         self.trace: Dict[str, np.ndarray] = {
-            c: np.asarray(v, dtype=float) for c, v in zip(columns, data)
+            c: rows[c] if c in rows else np.asarray(v, dtype=float) for c, v in zip(columns, data)
         }
+        self.t: np.ndarray = self.trace["t_ms"]
+        state_units = dict(zip(self.names, self.units))
+        self.column_units: Dict[str, str] = {c: state_units.get(c) or _column_unit(c) for c in columns}
         self.spikes: Dict[str, np.ndarray] = {
             n: np.asarray(v, dtype=float) for n, v in spikes.items()
         }
@@ -108,6 +121,21 @@ class Result:
 
         return pd.DataFrame(self.trace).set_index("t_ms")
 
+    def to_xarray(self):
+        """The trace as an xarray Dataset on the coordinate t_ms, every
+        variable's unit in its ``units`` attribute (needs xarray)."""
+        import xarray as xr
+
+        t = ("t_ms", self.t, {"units": "ms"})
+        data = {c: ("t_ms", v, {"units": self.column_units[c]}) for c, v in self.trace.items() if c != "t_ms"}
+        return xr.Dataset(data, coords={"t_ms": t}, attrs={"scenario": self.info.get("scenario", {}).get("path", "")})
+
+    def targets_frame(self):
+        """The targets as a pandas DataFrame indexed by id (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.targets).set_index("id") if self.targets else pd.DataFrame()
+
     def target(self, id: str) -> Dict[str, Any]:
         """The target with this id (KeyError if there is none)."""
         for t in self.targets:
@@ -115,10 +143,42 @@ class Result:
                 return t
         raise KeyError(id)
 
-    def __repr__(self) -> str:
-        n = len(next(iter(self.trace.values()), []))
+    def _summary(self):
         spikes = sum(len(v) for v in self.spikes.values())
-        return f"<stickleg.Result: {n} rows, {spikes} spike onsets, {len(self.targets)} targets>"
+        passed = sum(1 for t in self.targets if t.get("verdict") == "pass")
+        return self.t.size, spikes, passed, len(self.targets)
+
+    def __repr__(self) -> str:
+        n, spikes, passed, targets = self._summary()
+        end = f" to {self.t[-1]:g} ms" if n else ""
+        return f"<stickleg.Result: {n} rows{end}, {spikes} spike onsets, {passed} of {targets} targets pass>"
+
+    def _repr_html_(self) -> str:
+        import html
+
+        n, spikes, passed, targets = self._summary()
+        rows = "".join(
+            f"<tr><td>{html.escape(t['id'])}</td><td>{html.escape(str(t.get('shown', t.get('value'))))}</td>"
+            f"<td>{html.escape(str(t.get('verdict')))}</td></tr>"
+            for t in self.targets
+        )
+        end = f"{self.t[-1]:g} ms" if n else "0 ms"
+        head = f"<p><b>stickleg.Result</b>: {n} rows to {end}, {spikes} spike onsets, {passed} of {targets} targets pass</p>"
+        table = f"<table><tr><th>target</th><th>value</th><th>verdict</th></tr>{rows}</table>" if rows else ""
+        return head + table
+
+
+def _column_unit(column: str) -> str:
+    """The unit of a trace column that is not a state."""
+    if column == "t_ms":
+        return "ms"
+    if column.endswith("_deg"):
+        return "deg"
+    if column.startswith("k_"):
+        return "mN/mm^2"
+    if column.startswith("F_"):
+        return "mN"
+    return "1"
 
 
 def run(

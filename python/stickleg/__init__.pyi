@@ -61,13 +61,21 @@ class Scenario:
     def coupling(self) -> Coupling: ...
 
 class Result:
+    t: npt.NDArray[np.float64]
+    y: npt.NDArray[np.float64]
+    names: List[str]
+    units: List[str]
     trace: Dict[str, npt.NDArray[np.float64]]
+    column_units: Dict[str, str]
     spikes: Dict[str, npt.NDArray[np.float64]]
     metrics: Dict[str, Any]
     targets: List[Dict[str, Any]]
     info: Dict[str, Any]
     def to_pandas(self) -> Any: ...
+    def to_xarray(self) -> Any: ...
+    def targets_frame(self) -> Any: ...
     def target(self, id: str) -> Dict[str, Any]: ...
+    def _repr_html_(self) -> str: ...
 
 def run(
     path: Union[str, os.PathLike[str]],

@@ -392,3 +392,38 @@ def test_a_bad_solver_choice_is_a_value_error_in_pythons_names(kwargs, message):
     with pytest.raises(ValueError, match=message) as e:
         stickleg.run(FORWARD, t_end_ms=100, **kwargs)
     assert "--" not in str(e.value)
+
+
+def test_result_has_t_and_y_as_scipy_gives_them_with_names_and_units():
+    r = stickleg.run(FORWARD, t_end_ms=600)
+    m = stickleg.Model()
+    assert r.t.shape == (1201,) and r.t[0] == 0.0 and r.t[-1] == 600.0
+    assert r.y.shape == (48, 1201)
+    assert r.names == m.state_names and r.units == m.state_units
+    # The trace's state columns are y's rows, not copies.
+    i = r.names.index("alpha")
+    assert np.shares_memory(r.trace["alpha"], r.y)
+    assert np.array_equal(np.degrees(r.y[i]), r.trace["alpha_deg"])
+    assert r.column_units["t_ms"] == "ms" and r.column_units["MN_pro.V"] == "mV"
+    assert r.column_units["k_pro"] == "mN/mm^2" and r.column_units["F_dep"] == "mN"
+    assert r.column_units["alpha_deg"] == "deg" and r.column_units["trigger"] == "1"
+    assert repr(r).startswith("<stickleg.Result: 1201 rows to 600 ms, ")
+    html = r._repr_html_()
+    assert "stickleg.Result" in html and "1201 rows" in html
+
+
+def test_result_to_xarray_carries_the_units():
+    xr = pytest.importorskip("xarray")
+    r = stickleg.run(FORWARD, t_end_ms=200)
+    ds = r.to_xarray()
+    assert isinstance(ds, xr.Dataset)
+    assert ds["MN_pro.V"].attrs["units"] == "mV" and ds["t_ms"].attrs["units"] == "ms"
+    assert np.array_equal(ds["alpha_deg"].values, r.trace["alpha_deg"])
+
+
+def test_targets_as_a_data_frame():
+    pd = pytest.importorskip("pandas")
+    r = stickleg.run(FORWARD, t_end_ms=2000)
+    df = r.targets_frame()
+    assert isinstance(df, pd.DataFrame) and "step_period" in df.index
+    assert df.loc["step_period", "verdict"] == "pass"
