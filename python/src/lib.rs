@@ -33,6 +33,58 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
+pyo3::create_exception!(
+    stickleg,
+    ModelError,
+    PyValueError,
+    "A model or scenario file that cannot be used: `file` names it and `path` is the JSON path of the value at fault (None where the error is not about one value)."
+);
+pyo3::create_exception!(
+    stickleg,
+    SolverError,
+    PyRuntimeError,
+    "The integration failed: `flag` is CVODE's return flag (e.g. 'CV_TOO_MUCH_WORK', None for a failure of another kind) and `t_ms` the time reached [ms] (None if unknown)."
+);
+
+/// A model error as `ModelError`, with its file and JSON path.
+fn model_error(e: &model::ModelError) -> PyErr {
+    use model::ModelError as E;
+    let (file, path) = match e {
+        E::Io { path, .. } => (path.display().to_string(), None),
+        E::Parse { file, path, .. } | E::Invalid { file, path, .. } => {
+            (file.clone(), Some(path.clone()))
+        }
+        E::Lacks { file, .. } => (file.clone(), None),
+    };
+    Python::with_gil(|py| {
+        let err = ModelError::new_err(e.to_string());
+        let value = err.value(py);
+        let _ = value.setattr("file", file);
+        let _ = value.setattr("path", path);
+        err
+    })
+}
+
+/// A failed run as `SolverError`, with CVODE's flag and the time reached.
+fn solver_error(e: &closed_loop::RunError) -> PyErr {
+    use closed_loop::RunError as R;
+    let (flag, t_ms) = match e {
+        R::Solver(c) => match c {
+            stickleg::cvode::CvodeError::Flag { flag, .. } => (Some(*flag), c.time()),
+            c => (None, c.time()),
+        },
+        R::Stalled { t } | R::Stiff { t, .. } => (None, Some(*t)),
+        _ => (None, None),
+    };
+    Python::with_gil(|py| {
+        let err = SolverError::new_err(failure_text(e));
+        let value = err.value(py);
+        let _ = value.setattr("flag", flag);
+        let _ = value.setattr("t_ms", t_ms);
+        err
+    })
+}
+
 /// The moduli's keys in `inputs`, in the order of [`Moduli`].
 const MODULI: [&str; 4] = ["k_pro", "k_ret", "k_lev", "k_dep"];
 
@@ -188,10 +240,10 @@ impl Model {
     #[pyo3(signature = (path = None))]
     fn new(path: Option<PathBuf>) -> PyResult<Self> {
         let model = match path {
-            Some(p) => model::load(&p).map_err(value_error)?,
+            Some(p) => model::load(&p).map_err(|e| model_error(&e))?,
             None => model::builtin(),
         };
-        let leg = Leg::new(&model, "").map_err(value_error)?;
+        let leg = Leg::new(&model, "").map_err(|e| model_error(&e))?;
         let layout = leg.jacobian_layout();
         Ok(Model { model, leg, layout })
     }
@@ -654,7 +706,7 @@ fn run_settings(
 ) -> PyResult<(Scenario, RunSettings)> {
     let t_end_arg = t_end_ms.map(|t| positive("t_end_ms", t)).transpose()?;
     let scenario = model::load_run_input(path, t_end_arg.unwrap_or(DEFAULT_T_END_MS))
-        .map_err(|e| value_error(e.to_string()))?;
+        .map_err(|e| model_error(&e))?;
     let t_end = t_end_arg.unwrap_or(scenario.file.t_end_ms);
     let dt = positive("dt_ms", dt_ms)?;
     // The guards of `stickleg run` (its --max-t-end-ms and --max-rows).
@@ -665,10 +717,7 @@ fn run_settings(
         };
         value_error(format!("{arg}: {e}"))
     })?;
-    scenario
-        .model
-        .closed_loop()
-        .map_err(|e| value_error(e.to_string()))?;
+    scenario.model.closed_loop().map_err(|e| model_error(&e))?;
     let request = solver.request()?;
     let setup = |e: SetupError| value_error(e.message);
     let settings = RunSettings {
@@ -694,12 +743,16 @@ fn run_arrays(
     scenario: Scenario,
     settings: &RunSettings,
 ) -> PyResult<RunOutput> {
-    let leg = Leg::new(&scenario.model, "").map_err(|e| value_error(e.to_string()))?;
+    let leg = Leg::new(&scenario.model, "").map_err(|e| model_error(&e))?;
     let (names, units): (Vec<String>, Vec<&'static str>) = leg.state_names().into_iter().unzip();
     let alpha = leg.alpha_index();
     let mut arrays = Arrays::new(&names, alpha, &MOTONEURONS);
-    let done = session::run::run(scenario, settings, &mut [&mut arrays], interrupt)
-        .map_err(|f| PyRuntimeError::new_err(failure_text(&f.error)))?;
+    let done = session::run::run(scenario, settings, &mut [&mut arrays], interrupt).map_err(
+        |f| match &f.error {
+            closed_loop::RunError::Model(e) => model_error(e),
+            e => solver_error(e),
+        },
+    )?;
     for w in &done.warnings {
         eprintln!("warning: {w}");
     }
@@ -802,8 +855,7 @@ fn _run(
 /// it, so it refuses what the command refuses.
 #[pyfunction]
 fn _scenario(path: PathBuf) -> PyResult<(String, String)> {
-    let scenario =
-        model::load_run_input(&path, DEFAULT_T_END_MS).map_err(|e| value_error(e.to_string()))?;
+    let scenario = model::load_run_input(&path, DEFAULT_T_END_MS).map_err(|e| model_error(&e))?;
     let model_path = match &scenario.model_path {
         Some(m) if m != &path => m.display().to_string(),
         _ => {
@@ -858,6 +910,8 @@ fn sundials_version() -> String {
 fn _stickleg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
     m.add_class::<Coupling>()?;
+    m.add("ModelError", m.py().get_type::<ModelError>())?;
+    m.add("SolverError", m.py().get_type::<SolverError>())?;
     m.add_function(wrap_pyfunction!(_run, m)?)?;
     m.add_function(wrap_pyfunction!(_compare, m)?)?;
     m.add_function(wrap_pyfunction!(_coupling_from_state, m)?)?;

@@ -26,9 +26,9 @@ from typing import Any, Dict, List, Optional, Sequence
 import numpy as np
 
 from . import _stickleg
-from ._stickleg import Coupling, sundials_version
+from ._stickleg import Coupling, ModelError, SolverError, sundials_version
 
-__all__ = ["Model", "Coupling", "Scenario", "Result", "run", "compare", "sundials_version"]
+__all__ = ["Model", "Coupling", "Scenario", "Result", "run", "compare", "sundials_version", "ModelError", "SolverError"]
 __version__ = _stickleg.__version__
 
 
@@ -218,8 +218,10 @@ def run(
     command's default (docs/solvers.md).
 
     The GIL is released while CVODE integrates, so runs in threads use every
-    core. Bad input raises ValueError naming the argument, before any work; a
-    solver failure RuntimeError with CVODE's flag and the time it was reached.
+    core. Bad input raises ValueError naming the argument, before any work
+    (ModelError, a ValueError, for a model or scenario file, with ``.file``
+    and the JSON ``.path``); a solver failure SolverError, a RuntimeError,
+    with CVODE's ``.flag`` and the time reached, ``.t_ms`` [ms].
     """
     return Result(*_stickleg._run(
         os.fspath(path), t_end_ms, dt_ms, solver=solver, method=method, nonlinear=nonlinear,

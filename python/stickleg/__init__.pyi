@@ -11,6 +11,14 @@ __version__: str
 
 def sundials_version() -> str: ...
 
+class ModelError(ValueError):
+    file: str
+    path: Optional[str]
+
+class SolverError(RuntimeError):
+    flag: Optional[str]
+    t_ms: Optional[float]
+
 class Coupling:
     def onset(self, neuron: str, t_ms: float) -> bool: ...
     def moduli(self, t_ms: float) -> Dict[str, float]: ...

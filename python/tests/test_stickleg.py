@@ -427,3 +427,20 @@ def test_targets_as_a_data_frame():
     df = r.targets_frame()
     assert isinstance(df, pd.DataFrame) and "step_period" in df.index
     assert df.loc["step_period", "verdict"] == "pass"
+
+
+def test_package_exceptions_say_where_and_when(tmp_path):
+    with open(os.path.join(MODELS, "leg.json"), encoding="utf-8") as f:
+        bad = json.load(f)
+    bad["bogus"] = 1
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(bad), encoding="utf-8")
+    with pytest.raises(stickleg.ModelError) as e:
+        stickleg.Model(path)
+    assert isinstance(e.value, ValueError) and e.value.path == "bogus" and e.value.file == str(path)
+    assert type(e.value).__module__ == "stickleg" and type(e.value).__name__ == "ModelError"
+    with pytest.raises(stickleg.SolverError) as e:
+        stickleg.run(FORWARD, t_end_ms=100, rtol=1e-30, atol=1e-30)
+    assert isinstance(e.value, RuntimeError)
+    assert e.value.flag == "CV_TOO_MUCH_ACC" and e.value.t_ms == 0.0
+    assert "hint: loosen rtol/atol" in str(e.value) and "--" not in str(e.value)
