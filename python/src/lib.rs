@@ -696,17 +696,61 @@ type RunOutput = (
     Vec<&'static str>,
 );
 
+/// The scenarios shipped with stickleg, compiled into the package.
+const SHIPPED: [(&str, &str); 4] = [
+    ("forward", include_str!("../../models/forward.json")),
+    ("backward", include_str!("../../models/backward.json")),
+    ("switch_fb", include_str!("../../models/switch_fb.json")),
+    ("switch_bf", include_str!("../../models/switch_bf.json")),
+];
+
+/// The names of the shipped scenarios.
+#[pyfunction]
+fn _shipped_names() -> Vec<&'static str> {
+    SHIPPED.iter().map(|(n, _)| *n).collect()
+}
+
+/// A shipped scenario with the built-in model, read from memory by the
+/// same code that reads a file (no file is read or written).
+fn shipped(name: &str) -> PyResult<Scenario> {
+    let Some((_, text)) = SHIPPED.iter().find(|(n, _)| *n == name) else {
+        return Err(value_error(format!(
+            "name: no scenario {name:?} ships with stickleg; the shipped ones are {}",
+            _shipped_names().join(", ")
+        )));
+    };
+    model::scenario_from_texts(
+        text,
+        &shipped_label(name),
+        model::BUILTIN_LEG.to_string(),
+        PathBuf::from("leg.json (shipped with stickleg)"),
+    )
+    .map_err(|e| model_error(&e))
+}
+
+/// How run.json and messages name a shipped scenario.
+fn shipped_label(name: &str) -> String {
+    format!("{name}.json (shipped with stickleg)")
+}
+
+/// The scenario a run reads: a file (or bare model file), or a shipped one.
+fn load_input(path: &Path, shipped_name: Option<&str>, t_end_ms: f64) -> PyResult<Scenario> {
+    match shipped_name {
+        Some(name) => shipped(name),
+        None => model::load_run_input(path, t_end_ms).map_err(|e| model_error(&e)),
+    }
+}
+
 /// The settings `stickleg run` would use, every argument checked (in
 /// Python's names) before any work.
 fn run_settings(
-    path: &Path,
+    (path, shipped_name): (&Path, Option<&str>),
     t_end_ms: Option<f64>,
     dt_ms: f64,
     solver: SolverKeywords,
 ) -> PyResult<(Scenario, RunSettings)> {
     let t_end_arg = t_end_ms.map(|t| positive("t_end_ms", t)).transpose()?;
-    let scenario = model::load_run_input(path, t_end_arg.unwrap_or(DEFAULT_T_END_MS))
-        .map_err(|e| model_error(&e))?;
+    let scenario = load_input(path, shipped_name, t_end_arg.unwrap_or(DEFAULT_T_END_MS))?;
     let t_end = t_end_arg.unwrap_or(scenario.file.t_end_ms);
     let dt = positive("dt_ms", dt_ms)?;
     // The guards of `stickleg run` (its --max-t-end-ms and --max-rows).
@@ -781,7 +825,7 @@ fn run_arrays(
     path, t_end_ms = None, dt_ms = 0.5, *, solver = None, method = None, nonlinear = None,
     linear_solver = None, jacobian = None, anderson = 0, instance = Vec::new(),
     lead_ms = None, joint_restart = true, rtol = None, atol = None, atol_mv = None,
-    atol_gate = None, atol_rad = None, atol_rad_s = None, max_steps = 100_000
+    atol_gate = None, atol_rad = None, atol_rad_s = None, max_steps = 100_000, shipped = None
 ))]
 #[allow(clippy::too_many_arguments)]
 fn _run(
@@ -805,6 +849,7 @@ fn _run(
     atol_rad: Option<f64>,
     atol_rad_s: Option<f64>,
     max_steps: i64,
+    shipped: Option<String>,
 ) -> PyResult<RunOutput> {
     let keywords = SolverKeywords {
         solver,
@@ -821,7 +866,12 @@ fn _run(
         atol_per_kind: [atol_mv, atol_gate, atol_rad, atol_rad_s],
         max_steps,
     };
-    let (scenario, settings) = run_settings(&path, t_end_ms, dt_ms, keywords)?;
+    let path = match &shipped {
+        Some(name) => PathBuf::from(shipped_label(name)),
+        None => path,
+    };
+    let (scenario, settings) =
+        run_settings((&path, shipped.as_deref()), t_end_ms, dt_ms, keywords)?;
     // Ctrl-C: every few hundred output steps the run takes the GIL back
     // for a moment to let Python's signal handlers run (in the main
     // thread; elsewhere this is a no-op); a KeyboardInterrupt stops it.
@@ -867,6 +917,13 @@ fn _scenario(path: PathBuf) -> PyResult<(String, String)> {
     };
     let text = serde_json::to_string(&scenario.file).map_err(value_error)?;
     Ok((text, model_path))
+}
+
+/// A shipped scenario, checked: its file as JSON (as `_scenario`).
+#[pyfunction]
+fn _shipped_scenario(name: &str) -> PyResult<String> {
+    let scenario = shipped(name)?;
+    serde_json::to_string(&scenario.file).map_err(value_error)
 }
 
 /// `stickleg compare --json`: (report as JSON, passed).
@@ -916,6 +973,8 @@ fn _stickleg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_compare, m)?)?;
     m.add_function(wrap_pyfunction!(_coupling_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(_shipped_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(_shipped_names, m)?)?;
     m.add_function(wrap_pyfunction!(sundials_version, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -28,7 +28,7 @@ import numpy as np
 from . import _stickleg
 from ._stickleg import Coupling, ModelError, SolverError, sundials_version
 
-__all__ = ["Model", "Coupling", "Scenario", "Result", "run", "compare", "sundials_version", "ModelError", "SolverError"]
+__all__ = ["Model", "Coupling", "Scenario", "Result", "run", "scenario", "scenarios", "compare", "sundials_version", "ModelError", "SolverError"]
 __version__ = _stickleg.__version__
 
 
@@ -55,14 +55,20 @@ class Scenario:
     its angles.
     """
 
-    def __init__(self, path: str):
+    def __init__(self, path: "str | os.PathLike", *, _shipped: Optional[str] = None):
         # Read and checked by the same code as `stickleg run` reads it:
         # what the command refuses (a negative t_end_ms, an angle out of
         # range, a bad start block) raises ValueError here too.
-        text, model_path = _stickleg._scenario(str(path))
+        if _shipped is None:
+            text, model_path = _stickleg._scenario(os.fspath(path))
+            self.model = Model(model_path)
+        else:
+            text = _stickleg._shipped_scenario(_shipped)
+            self.model = Model()
         spec = json.loads(text)
         self.path = path
-        self.model = Model(model_path)
+        self.name: str = spec["name"]
+        self.shipped: Optional[str] = _shipped
         self.t_end_ms: float = float(spec["t_end_ms"])
         self.commands: List[Dict[str, Any]] = list(spec["commands"])
         alpha0, beta0 = float(spec["alpha0_deg"]), float(spec["beta0_deg"])
@@ -79,6 +85,23 @@ class Scenario:
     def coupling(self) -> Coupling:
         """The muscle coupling at t = 0 of this scenario."""
         return self.model.coupling(self.k0, self.alpha0_deg, self.beta0_deg)
+
+    def __repr__(self) -> str:
+        where = f"shipped {self.shipped!r}" if self.shipped else repr(os.fspath(self.path))
+        return f"<stickleg.Scenario {self.name!r} ({where}): {self.t_end_ms:g} ms, {len(self.commands)} commands>"
+
+
+def scenarios() -> List[str]:
+    """The names of the scenarios shipped with stickleg (inside the package)."""
+    return list(_stickleg._shipped_names())
+
+
+def scenario(name: str) -> Scenario:
+    """A scenario shipped with stickleg, by name (see ``scenarios()``), with
+    the built-in model: it runs from any folder, no file is read or written.
+    ``stickleg.run(stickleg.scenario("switch_fb"))`` runs the paper's
+    forward-to-backward switch."""
+    return Scenario(f"{name}.json", _shipped=name)
 
 
 class Result:
@@ -182,7 +205,7 @@ def _column_unit(column: str) -> str:
 
 
 def run(
-    path: "str | os.PathLike",
+    path: "str | os.PathLike | Scenario",
     t_end_ms: Optional[float] = None,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
@@ -203,7 +226,8 @@ def run(
     atol_rad_s: Optional[float] = None,
     max_steps: int = 100_000,
 ) -> Result:
-    """Runs a scenario (or a model file with the default forward scenario) as
+    """Runs a scenario (a file, a model file with the default forward
+    scenario, or a ``Scenario``, e.g. ``stickleg.scenario("forward")``) as
     ``stickleg run`` does, held in memory: no file is written.
 
     Every solver choice of the command is a keyword, spelt as its flag
@@ -223,11 +247,15 @@ def run(
     and the JSON ``.path``); a solver failure SolverError, a RuntimeError,
     with CVODE's ``.flag`` and the time reached, ``.t_ms`` [ms].
     """
+    shipped = path.shipped if isinstance(path, Scenario) else None
+    if isinstance(path, Scenario):
+        path = path.path
     return Result(*_stickleg._run(
         os.fspath(path), t_end_ms, dt_ms, solver=solver, method=method, nonlinear=nonlinear,
         linear_solver=linear_solver, jacobian=jacobian, anderson=anderson, instance=list(instance),
         lead_ms=lead_ms, joint_restart=joint_restart, rtol=rtol, atol=atol, atol_mv=atol_mv,
         atol_gate=atol_gate, atol_rad=atol_rad, atol_rad_s=atol_rad_s, max_steps=max_steps,
+        shipped=shipped,
     ))
 
 

@@ -57,7 +57,9 @@ class Model:
     ) -> Coupling: ...
 
 class Scenario:
-    path: str
+    path: Union[str, os.PathLike[str]]
+    name: str
+    shipped: Optional[str]
     model: Model
     t_end_ms: float
     commands: List[Dict[str, Any]]
@@ -65,7 +67,7 @@ class Scenario:
     k0: Optional[Dict[str, float]]
     alpha0_deg: float
     beta0_deg: float
-    def __init__(self, path: str) -> None: ...
+    def __init__(self, path: Union[str, os.PathLike[str]]) -> None: ...
     def coupling(self) -> Coupling: ...
 
 class Result:
@@ -85,8 +87,10 @@ class Result:
     def target(self, id: str) -> Dict[str, Any]: ...
     def _repr_html_(self) -> str: ...
 
+def scenarios() -> List[str]: ...
+def scenario(name: str) -> Scenario: ...
 def run(
-    path: Union[str, os.PathLike[str]],
+    path: Union[str, os.PathLike[str], Scenario],
     t_end_ms: Optional[float] = ...,
     rtol: Optional[float] = ...,
     atol: Optional[float] = ...,

@@ -444,3 +444,35 @@ def test_package_exceptions_say_where_and_when(tmp_path):
     assert isinstance(e.value, RuntimeError)
     assert e.value.flag == "CV_TOO_MUCH_ACC" and e.value.t_ms == 0.0
     assert "hint: loosen rtol/atol" in str(e.value) and "--" not in str(e.value)
+
+
+def test_a_shipped_scenario_runs_from_any_folder_without_files(tmp_path):
+    """The notebook case: another folder, no clone at hand, TMPDIR unusable;
+    the shipped switch_fb runs with the monolithic BDF setup and gives the
+    same numbers as the file in models/."""
+    assert stickleg.scenarios() == ["forward", "backward", "switch_fb", "switch_bf"]
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("")
+    cwd = tmp_path / "notebook"
+    cwd.mkdir()
+    code = (
+        "import json, sys, stickleg\n"
+        "s = stickleg.scenario('switch_fb')\n"
+        "r = stickleg.run(s, t_end_ms=1200, solver='monolithic', method='bdf')\n"
+        "json.dump({'repr': repr(s), 'alpha': r.trace['alpha_deg'].tolist(),"
+        " 'pro': r.spikes['MN_pro'].tolist(), 'scenario': r.info['scenario']['path']}, sys.stdout)\n"
+    )
+    env = {**os.environ, "TMPDIR": str(blocker)}
+    out = subprocess.run([sys.executable, "-c", code], cwd=cwd, env=env,
+                         capture_output=True, text=True, encoding="utf-8")
+    assert out.returncode == 0, out.stderr
+    assert os.listdir(cwd) == []
+    got = json.loads(out.stdout)
+    assert got["repr"].startswith("<stickleg.Scenario 'switch_fb' (shipped 'switch_fb'): ")
+    assert got["scenario"] == "switch_fb.json (shipped with stickleg)"
+    ref = stickleg.run(os.path.join(MODELS, "switch_fb.json"), t_end_ms=1200, solver="monolithic", method="bdf")
+    assert got["alpha"] == ref.trace["alpha_deg"].tolist() and got["pro"] == ref.spikes["MN_pro"].tolist()
+    with pytest.raises(ValueError, match=r'^name: no scenario "sideways".*forward, backward, switch_fb, switch_bf'):
+        stickleg.scenario("sideways")
+    # The shipped scenario's start is the file's.
+    assert np.array_equal(stickleg.scenario("forward").y0, stickleg.Scenario(FORWARD).y0)
