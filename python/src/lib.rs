@@ -686,14 +686,15 @@ fn failure_text(error: &closed_loop::RunError) -> String {
     }
 }
 
-/// What a run gives back: trace columns, spike onsets, run.json's text
-/// and the states' units.
+/// What a run gives back: trace columns, spike onsets, run.json's text,
+/// the states' units and the run's warnings (Python warns them).
 type RunOutput = (
     Vec<String>,
     Vec<Vec<f64>>,
     BTreeMap<String, Vec<f64>>,
     String,
     Vec<&'static str>,
+    Vec<String>,
 );
 
 /// The scenarios shipped with stickleg, compiled into the package.
@@ -797,9 +798,7 @@ fn run_arrays(
             e => solver_error(e),
         },
     )?;
-    for w in &done.warnings {
-        eprintln!("warning: {w}");
-    }
+    let warnings = done.warnings.clone();
     let mut record = serde_json::to_value(done.record(path)).map_err(value_error)?;
     if let Some(obj) = record.as_object_mut() {
         obj.insert(
@@ -814,6 +813,7 @@ fn run_arrays(
         onsets,
         record.to_string(),
         units,
+        warnings,
     ))
 }
 

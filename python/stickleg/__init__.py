@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 import os
+import warnings
 from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
@@ -28,7 +29,7 @@ import numpy as np
 from . import _stickleg
 from ._stickleg import Coupling, ModelError, SolverError, sundials_version
 
-__all__ = ["Model", "Coupling", "Scenario", "Result", "run", "scenario", "scenarios", "compare", "sundials_version", "ModelError", "SolverError"]
+__all__ = ["Model", "Coupling", "Scenario", "Result", "run", "scenario", "scenarios", "compare", "sundials_version", "ModelError", "SolverError", "RunWarning"]
 __version__ = _stickleg.__version__
 
 
@@ -45,6 +46,11 @@ class Model(_stickleg.Model):
 
         data, indices, indptr, n = self._jacobian_csc(t_ms, y, inputs)
         return scipy.sparse.csc_matrix((data, indices, indptr), shape=(n, n))
+
+
+class RunWarning(UserWarning):
+    """What ``stickleg run`` prints as "warning:", e.g. a command at or after
+    the end of the run, which is not applied."""
 
 
 class Scenario:
@@ -118,7 +124,7 @@ class Result:
     info:    the whole run.json record (solver, statistics, provenance)
     """
 
-    def __init__(self, columns, data, spikes, record: str, units):
+    def __init__(self, columns, data, spikes, record: str, units, warnings_=()):
         columns = list(columns)
         self.units: List[str] = list(units)
         first = columns.index("beta_deg") + 1
@@ -250,13 +256,16 @@ def run(
     shipped = path.shipped if isinstance(path, Scenario) else None
     if isinstance(path, Scenario):
         path = path.path
-    return Result(*_stickleg._run(
+    out = _stickleg._run(
         os.fspath(path), t_end_ms, dt_ms, solver=solver, method=method, nonlinear=nonlinear,
         linear_solver=linear_solver, jacobian=jacobian, anderson=anderson, instance=list(instance),
         lead_ms=lead_ms, joint_restart=joint_restart, rtol=rtol, atol=atol, atol_mv=atol_mv,
         atol_gate=atol_gate, atol_rad=atol_rad, atol_rad_s=atol_rad_s, max_steps=max_steps,
         shipped=shipped,
-    ))
+    )
+    for message in out[-1]:
+        warnings.warn(message, RunWarning, stacklevel=2)
+    return Result(*out)
 
 
 def compare(

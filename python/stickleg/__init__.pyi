@@ -15,6 +15,8 @@ class ModelError(ValueError):
     file: str
     path: Optional[str]
 
+class RunWarning(UserWarning): ...
+
 class SolverError(RuntimeError):
     flag: Optional[str]
     t_ms: Optional[float]

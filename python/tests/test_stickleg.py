@@ -470,9 +470,16 @@ def test_a_shipped_scenario_runs_from_any_folder_without_files(tmp_path):
     got = json.loads(out.stdout)
     assert got["repr"].startswith("<stickleg.Scenario 'switch_fb' (shipped 'switch_fb'): ")
     assert got["scenario"] == "switch_fb.json (shipped with stickleg)"
-    ref = stickleg.run(os.path.join(MODELS, "switch_fb.json"), t_end_ms=1200, solver="monolithic", method="bdf")
+    with pytest.warns(stickleg.RunWarning, match="Backward at 7027.1 ms"):
+        ref = stickleg.run(os.path.join(MODELS, "switch_fb.json"), t_end_ms=1200, solver="monolithic", method="bdf")
     assert got["alpha"] == ref.trace["alpha_deg"].tolist() and got["pro"] == ref.spikes["MN_pro"].tolist()
     with pytest.raises(ValueError, match=r'^name: no scenario "sideways".*forward, backward, switch_fb, switch_bf'):
         stickleg.scenario("sideways")
     # The shipped scenario's start is the file's.
     assert np.array_equal(stickleg.scenario("forward").y0, stickleg.Scenario(FORWARD).y0)
+
+
+def test_run_warnings_go_through_pythons_warnings():
+    with pytest.warns(stickleg.RunWarning, match=r"command Backward at 7027\.1 ms falls at or after the end of this 1000 ms run"):
+        r = stickleg.run(stickleg.scenario("switch_fb"), t_end_ms=1000)
+    assert r.info["commands_after_t_end_ignored"] == 1
