@@ -568,13 +568,7 @@ impl Naming for PythonNames {
 
 /// A finite, positive number, or a ValueError naming the argument.
 fn positive(arg: &str, value: f64) -> PyResult<f64> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(value_error(format!(
-            "{arg}: must be finite and > 0, got {value}"
-        )))
-    }
+    limits::positive(arg, value).map_err(PyValueError::new_err)
 }
 
 /// One of `table`'s names, or a ValueError listing them.
@@ -589,75 +583,6 @@ fn pick<T: Copy>(arg: &str, value: Option<&str>, table: &[(&str, T)]) -> PyResul
                 names.join(", ")
             )))
         }
-    }
-}
-
-/// `stickleg.run`'s solver keywords, as Python passes them.
-struct SolverKeywords {
-    solver: Option<String>,
-    method: Option<String>,
-    nonlinear: Option<String>,
-    linear_solver: Option<String>,
-    jacobian: Option<String>,
-    anderson: usize,
-    instance: Vec<String>,
-    lead_ms: f64,
-    joint_restart: bool,
-    rtol: Option<f64>,
-    atol: Option<f64>,
-    atol_per_kind: [Option<f64>; 4],
-    max_steps: i64,
-}
-
-impl SolverKeywords {
-    /// The library's request; a misspelt choice is a ValueError naming it.
-    fn request(self) -> PyResult<SolverRequest> {
-        use stickleg::cvode::{JacobianSource as J, LinearSolverKind as L, Method as M};
-        let [atol_mv, atol_gate, atol_rad, atol_rad_s] = self.atol_per_kind;
-        Ok(SolverRequest {
-            partitioned: pick(
-                "solver",
-                self.solver.as_deref(),
-                &[("partitioned", true), ("monolithic", false)],
-            )?,
-            method: pick(
-                "method",
-                self.method.as_deref(),
-                &[("adams", M::Adams), ("bdf", M::Bdf)],
-            )?,
-            nonlinear: pick(
-                "nonlinear",
-                self.nonlinear.as_deref(),
-                &[
-                    ("fixed-point", Iteration::FixedPoint),
-                    ("newton", Iteration::Newton),
-                ],
-            )?,
-            linear_solver: pick(
-                "linear_solver",
-                self.linear_solver.as_deref(),
-                &[("dense", L::Dense), ("klu", L::Klu)],
-            )?,
-            jacobian: pick(
-                "jacobian",
-                self.jacobian.as_deref(),
-                &[
-                    ("analytic", J::Analytic),
-                    ("finite-difference", J::FiniteDifference),
-                ],
-            )?,
-            anderson: self.anderson,
-            instance: self.instance,
-            lead_ms: self.lead_ms,
-            joint_restart: self.joint_restart,
-            rtol: self.rtol,
-            atol: self.atol,
-            atol_mv,
-            atol_gate,
-            atol_rad,
-            atol_rad_s,
-            max_steps: self.max_steps,
-        })
     }
 }
 
@@ -748,7 +673,7 @@ fn run_settings(
     (path, shipped_name): (&Path, Option<&str>),
     t_end_ms: Option<f64>,
     dt_ms: f64,
-    solver: SolverKeywords,
+    request: &SolverRequest,
 ) -> PyResult<(Scenario, RunSettings)> {
     let t_end_arg = t_end_ms.map(|t| positive("t_end_ms", t)).transpose()?;
     let scenario = load_input(path, shipped_name, t_end_arg.unwrap_or(DEFAULT_T_END_MS))?;
@@ -763,7 +688,6 @@ fn run_settings(
         value_error(format!("{arg}: {e}"))
     })?;
     scenario.model.closed_loop().map_err(|e| model_error(&e))?;
-    let request = solver.request()?;
     let setup = |e: SetupError| value_error(e.message);
     let settings = RunSettings {
         t_end,
@@ -788,17 +712,19 @@ fn run_arrays(
     scenario: Scenario,
     settings: &RunSettings,
 ) -> PyResult<RunOutput> {
-    let leg = Leg::new(&scenario.model, "").map_err(|e| model_error(&e))?;
-    let (names, units): (Vec<String>, Vec<&'static str>) = leg.state_names().into_iter().unzip();
-    let alpha = leg.alpha_index();
+    let session::run::Columns {
+        names,
+        units,
+        alpha,
+    } = session::run::columns(&scenario).map_err(|e| model_error(&e))?;
     let mut arrays = Arrays::new(&names, alpha, &MOTONEURONS);
-    let done = session::run::run(scenario, settings, &mut [&mut arrays], interrupt).map_err(
+    let mut done = session::run::run(scenario, settings, &mut [&mut arrays], interrupt).map_err(
         |f| match &f.error {
             closed_loop::RunError::Model(e) => model_error(e),
             e => solver_error(e),
         },
     )?;
-    let warnings = done.warnings.clone();
+    let warnings = std::mem::take(&mut done.warnings);
     let mut record = serde_json::to_value(done.record(path)).map_err(value_error)?;
     if let Some(obj) = record.as_object_mut() {
         obj.insert(
@@ -851,19 +777,50 @@ fn _run(
     max_steps: i64,
     shipped: Option<String>,
 ) -> PyResult<RunOutput> {
-    let keywords = SolverKeywords {
-        solver,
-        method,
-        nonlinear,
-        linear_solver,
-        jacobian,
+    use stickleg::cvode::{JacobianSource as J, LinearSolverKind as L, Method as M};
+    // A misspelt choice is a ValueError naming it.
+    let request = SolverRequest {
+        partitioned: pick(
+            "solver",
+            solver.as_deref(),
+            &[("partitioned", true), ("monolithic", false)],
+        )?,
+        method: pick(
+            "method",
+            method.as_deref(),
+            &[("adams", M::Adams), ("bdf", M::Bdf)],
+        )?,
+        nonlinear: pick(
+            "nonlinear",
+            nonlinear.as_deref(),
+            &[
+                ("fixed-point", Iteration::FixedPoint),
+                ("newton", Iteration::Newton),
+            ],
+        )?,
+        linear_solver: pick(
+            "linear_solver",
+            linear_solver.as_deref(),
+            &[("dense", L::Dense), ("klu", L::Klu)],
+        )?,
+        jacobian: pick(
+            "jacobian",
+            jacobian.as_deref(),
+            &[
+                ("analytic", J::Analytic),
+                ("finite-difference", J::FiniteDifference),
+            ],
+        )?,
         anderson,
         instance,
         lead_ms: lead_ms.unwrap_or(DEFAULT_LEAD_MS),
         joint_restart,
         rtol,
         atol,
-        atol_per_kind: [atol_mv, atol_gate, atol_rad, atol_rad_s],
+        atol_mv,
+        atol_gate,
+        atol_rad,
+        atol_rad_s,
         max_steps,
     };
     let path = match &shipped {
@@ -871,7 +828,7 @@ fn _run(
         None => path,
     };
     let (scenario, settings) =
-        run_settings((&path, shipped.as_deref()), t_end_ms, dt_ms, keywords)?;
+        run_settings((&path, shipped.as_deref()), t_end_ms, dt_ms, &request)?;
     // Ctrl-C: every few hundred output steps the run takes the GIL back
     // for a moment to let Python's signal handlers run (in the main
     // thread; elsewhere this is a no-op); a KeyboardInterrupt stops it.

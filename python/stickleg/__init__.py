@@ -124,7 +124,7 @@ class Result:
     info:    the whole run.json record (solver, statistics, provenance)
     """
 
-    def __init__(self, columns, data, spikes, record: str, units, warnings_=()):
+    def __init__(self, columns, data, spikes, record: str, units):
         columns = list(columns)
         self.units: List[str] = list(units)
         first = columns.index("beta_deg") + 1
@@ -263,9 +263,10 @@ def run(
         atol_gate=atol_gate, atol_rad=atol_rad, atol_rad_s=atol_rad_s, max_steps=max_steps,
         shipped=shipped,
     )
-    for message in out[-1]:
+    *result, run_warnings = out
+    for message in run_warnings:
         warnings.warn(message, RunWarning, stacklevel=2)
-    return Result(*out)
+    return Result(*result)
 
 
 def compare(

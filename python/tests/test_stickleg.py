@@ -324,27 +324,34 @@ def test_the_examples_lengths_in_docs_python_md_are_the_examples():
     assert f"each run {t_end:.0f} ms" in doc
 
 
+def run_without_files(tmp_path, code, *args):
+    """Runs `code` in a fresh interpreter from an empty folder with TMPDIR a
+    plain file (so no folder can be made under it, even by root); asserts
+    it succeeded and left the folder empty; returns its stdout as JSON."""
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("")
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    env = {**os.environ, "TMPDIR": str(blocker), "TMP": str(blocker), "TEMP": str(blocker)}
+    out = subprocess.run([sys.executable, "-c", code, *args], cwd=cwd, env=env,
+                         capture_output=True, text=True, encoding="utf-8")
+    assert out.returncode == 0, out.stderr
+    assert os.listdir(cwd) == []
+    return json.loads(out.stdout)
+
+
 def test_run_writes_no_file_and_gives_the_commands_numbers(tmp_path):
     """stickleg.run holds the run in memory: with TMPDIR a plain file (so
     no folder can be made under it, even by root) and an empty working
     folder it runs, leaves the folder empty, and gives the same f64 values
     as the trace.csv and spikes.csv `stickleg run` writes."""
-    blocker = tmp_path / "not-a-folder"
-    blocker.write_text("")
-    cwd = tmp_path / "cwd"
-    cwd.mkdir()
     code = (
         "import json, sys, stickleg\n"
         "r = stickleg.run(sys.argv[1], t_end_ms=1000)\n"
         "json.dump({'trace': {k: v.tolist() for k, v in r.trace.items()},"
         " 'spikes': {k: v.tolist() for k, v in r.spikes.items()}}, sys.stdout)\n"
     )
-    env = {**os.environ, "TMPDIR": str(blocker), "TMP": str(blocker), "TEMP": str(blocker)}
-    out = subprocess.run([sys.executable, "-c", code, FORWARD], cwd=cwd, env=env,
-                         capture_output=True, text=True, encoding="utf-8")
-    assert out.returncode == 0, out.stderr
-    assert os.listdir(cwd) == []
-    got = json.loads(out.stdout)
+    got = run_without_files(tmp_path, code, FORWARD)
 
     subprocess.run(["cargo", "build", "--quiet", "--release", "--bin", "stickleg"], cwd=ROOT, check=True)
     folder = tmp_path / "cli"
@@ -451,10 +458,6 @@ def test_a_shipped_scenario_runs_from_any_folder_without_files(tmp_path):
     the shipped switch_fb runs with the monolithic BDF setup and gives the
     same numbers as the file in models/."""
     assert stickleg.scenarios() == ["forward", "backward", "switch_fb", "switch_bf"]
-    blocker = tmp_path / "not-a-folder"
-    blocker.write_text("")
-    cwd = tmp_path / "notebook"
-    cwd.mkdir()
     code = (
         "import json, sys, stickleg\n"
         "s = stickleg.scenario('switch_fb')\n"
@@ -462,12 +465,7 @@ def test_a_shipped_scenario_runs_from_any_folder_without_files(tmp_path):
         "json.dump({'repr': repr(s), 'alpha': r.trace['alpha_deg'].tolist(),"
         " 'pro': r.spikes['MN_pro'].tolist(), 'scenario': r.info['scenario']['path']}, sys.stdout)\n"
     )
-    env = {**os.environ, "TMPDIR": str(blocker)}
-    out = subprocess.run([sys.executable, "-c", code], cwd=cwd, env=env,
-                         capture_output=True, text=True, encoding="utf-8")
-    assert out.returncode == 0, out.stderr
-    assert os.listdir(cwd) == []
-    got = json.loads(out.stdout)
+    got = run_without_files(tmp_path, code)
     assert got["repr"].startswith("<stickleg.Scenario 'switch_fb' (shipped 'switch_fb'): ")
     assert got["scenario"] == "switch_fb.json (shipped with stickleg)"
     with pytest.warns(stickleg.RunWarning, match="Backward at 7027.1 ms"):

@@ -154,14 +154,7 @@ pub(crate) fn atol_value(atol: &AbsTol) -> String {
 }
 
 pub fn positive(flag: &str, value: f64) -> Result<f64, CliError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(CliError::input(format!(
-            "{flag}: must be finite and > 0, got {}",
-            crate::sim::limits::num(value)
-        )))
-    }
+    crate::sim::limits::positive(flag, value).map_err(CliError::input)
 }
 
 /// Loads `--model PATH`, or the built-in reference model.

@@ -99,15 +99,17 @@ pub fn row_values<'a>(row: &'a Row<'_>, alpha: usize) -> impl Iterator<Item = f6
         .chain([f64::from(u8::from(row.trigger))])
 }
 
-/// One trace row. Numbers use Rust's shortest round-trip form, so the file
-/// read back gives the same f64 values.
+/// One trace row: [`row_values`], comma-separated. Numbers use Rust's
+/// shortest round-trip form, so the file read back gives the same f64
+/// values (the trigger's 0.0 and 1.0 print as `0` and `1`).
 pub fn write_row(f: &mut impl Write, row: &Row<'_>, alpha: usize) -> io::Result<()> {
-    let (alpha_deg, beta_deg) = (row.y[alpha].to_degrees(), row.y[alpha + 2].to_degrees());
-    write!(f, "{},{alpha_deg},{beta_deg}", row.t_ms)?;
-    for v in row.y.iter().chain(&row.moduli).chain(&row.forces) {
-        write!(f, ",{v}")?;
+    for (i, v) in row_values(row, alpha).enumerate() {
+        if i > 0 {
+            f.write_all(b",")?;
+        }
+        write!(f, "{v}")?;
     }
-    writeln!(f, ",{}", u8::from(row.trigger))
+    writeln!(f)
 }
 
 /// spikes.csv: `neuron,t_ms`, one row per motoneuron spike onset, in time

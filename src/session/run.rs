@@ -54,12 +54,23 @@ pub fn integration_name(partitioned: bool) -> &'static str {
     }
 }
 
-/// The state names in state order and α's index: what a sink's columns
-/// are made of.
-pub fn columns(scenario: &Scenario) -> Result<(Vec<String>, usize), ModelError> {
+/// What a sink's columns are made of: the state names in state order,
+/// their units and α's index.
+pub struct Columns {
+    pub names: Vec<String>,
+    pub units: Vec<&'static str>,
+    pub alpha: usize,
+}
+
+/// The [`Columns`] of `scenario`'s model.
+pub fn columns(scenario: &Scenario) -> Result<Columns, ModelError> {
     let leg = Leg::new(&scenario.model, "")?;
-    let names = leg.state_names().into_iter().map(|(n, _)| n).collect();
-    Ok((names, leg.alpha_index()))
+    let (names, units) = leg.state_names().into_iter().unzip();
+    Ok(Columns {
+        names,
+        units,
+        alpha: leg.alpha_index(),
+    })
 }
 
 /// An output step in the plain form the sinks take.

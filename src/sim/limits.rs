@@ -58,6 +58,19 @@ pub fn check_run(t_end: f64, dt: f64, max_t_end: f64, max_rows: u64) -> Result<(
 
 /// A number for a message: plain in the usual range, else in e-notation
 /// (1e308 rather than 309 digits).
+/// `value` if it is finite and > 0, else the message "`name`: must be
+/// finite and > 0, got …" (each face passes its own spelling of `name`).
+pub fn positive(name: &str, value: f64) -> Result<f64, String> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(format!(
+            "{name}: must be finite and > 0, got {}",
+            num(value)
+        ))
+    }
+}
+
 pub fn num(x: f64) -> String {
     if x == 0.0 || !x.is_finite() || (1e-3..1e7).contains(&x.abs()) {
         format!("{x}")

@@ -27,7 +27,8 @@ pub fn execute(
     shown: &Path,
     mut progress: impl FnMut(f64) -> std::io::Result<()>,
 ) -> Result<RunDone, CliError> {
-    let (names, alpha) = run::columns(&scenario).map_err(|e| CliError::input(e.to_string()))?;
+    let run::Columns { names, alpha, .. } =
+        run::columns(&scenario).map_err(|e| CliError::input(e.to_string()))?;
     let (trace_path, spikes_path) = (shown.join("trace.csv"), shown.join("spikes.csv"));
     let mut trace = TraceWriter::create(&out.join("trace.csv"), &trace_path, &names, alpha)
         .with_context(|| format!("creating {}", trace_path.display()))?;

@@ -160,18 +160,8 @@ impl Default for SolverRequest {
 
 /// A finite, positive number, or an error naming its choice.
 fn positive(naming: &dyn Naming, f: Field, value: f64) -> Result<f64, SetupError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(SetupError {
-            field: f,
-            message: format!(
-                "{}: must be finite and > 0, got {}",
-                naming.field(f),
-                crate::sim::limits::num(value)
-            ),
-        })
-    }
+    crate::sim::limits::positive(&naming.field(f), value)
+        .map_err(|message| SetupError { field: f, message })
 }
 
 /// An error about `f`: "`f`: `rule`".
