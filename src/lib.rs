@@ -17,6 +17,7 @@ pub mod files;
 pub mod hash;
 pub mod model;
 pub mod neuron;
+pub mod numbers;
 pub mod output;
 pub mod session;
 pub mod sim;

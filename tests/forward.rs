@@ -6,7 +6,8 @@ use std::path::Path;
 
 use stickleg::cvode::{AbsTol, Options};
 use stickleg::model::{self, CouplingRule, Scenario, StationaryPair};
-use stickleg::sim::closed_loop::{self, RunConfig};
+use stickleg::sim::closed_loop;
+use stickleg::sim::config::{Integration, RunConfig};
 use stickleg::sim::metrics::{self, Record};
 use stickleg::system::coupling::{PairCoupling, Side};
 use stickleg::system::leg::Leg;
@@ -194,7 +195,7 @@ fn run(t_end: f64, tol: f64) -> Record {
         max_steps: 500_000,
         ..Options::default()
     };
-    let config = RunConfig::new(t_end, options, None);
+    let config = RunConfig::new(t_end, Integration::Monolithic(options));
     let mut record = Record::default();
     let a = leg.alpha_index();
     let outcome = closed_loop::run(&scenario, &config, |s| {

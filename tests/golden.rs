@@ -39,13 +39,14 @@ use stickleg::cli::{MONOLITHIC_RUN, RUN_DEFAULTS};
 use stickleg::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
 use stickleg::hash::sha256_hex;
 use stickleg::model;
+use stickleg::model::roles::MOTONEURONS;
 use stickleg::output::compare::{
     compare_spikes, compare_traces, compare_traces_with, Rules, Tolerance,
 };
 use stickleg::output::table::{SpikeTable, Table};
 use stickleg::output::trace;
-use stickleg::sim::closed_loop::PartitionOptions;
-use stickleg::sim::closed_loop::{self, RunConfig, MOTONEURONS};
+use stickleg::sim::closed_loop;
+use stickleg::sim::config::{Integration, RunConfig};
 use stickleg::system::leg::Leg;
 
 /// The stretch kept [ms]: 6140–8140 ms, around the switch command at 7027.1 ms.
@@ -107,11 +108,17 @@ fn second_method() -> Options {
 
 /// A golden-file run: (trace text, spike text), each headed by comments.
 fn run(name: &str, options: Options) -> (String, String) {
-    run_with(name, options, None)
+    run_with(name, Integration::Monolithic(options))
 }
 
-/// A run of the golden window's scenario, partitioned if `partition` is given.
-fn run_with(name: &str, options: Options, partition: Option<PartitionOptions>) -> (String, String) {
+/// A run of the golden window's scenario integrated as `integration`.
+fn run_with(name: &str, integration: Integration) -> (String, String) {
+    // A partitioned run is headed by its motoneurons' options, the common
+    // ones (the network runs at 1/100 of their tolerances).
+    let options = match &integration {
+        Integration::Monolithic(o) => o.clone(),
+        Integration::Partitioned(p) => p.motoneurons.clone(),
+    };
     let path = root().join("models").join(format!("{name}.json"));
     let mut s = model::load_run_input(&path, 14_000.0).unwrap();
     s.file.t_end_ms = WINDOW_MS.1;
@@ -125,7 +132,7 @@ fn run_with(name: &str, options: Options, partition: Option<PartitionOptions>) -
     );
     let config = RunConfig {
         keep_events: false,
-        ..RunConfig::new(WINDOW_MS.1, options, partition)
+        ..RunConfig::new(WINDOW_MS.1, integration)
     };
     let head = format!(
         "# stickleg golden file: models/{name}.json, {} to {} ms\n\
@@ -328,8 +335,8 @@ fn golden_and_second_method(name: &str) {
 /// The accuracy bar against the golden file (which is within ~2e-4 ms of
 /// an rtol = 1e-10 solve): equal spike counts, every onset within 0.01 ms,
 /// α and β within 0.05° at every golden row.
-fn meets_the_bar(name: &str, label: &str, options: Options, partition: Option<PartitionOptions>) {
-    let (trace_text, spike_text) = run_with(name, options, partition);
+fn meets_the_bar(name: &str, label: &str, integration: Integration) {
+    let (trace_text, spike_text) = run_with(name, integration);
     let (tp, sp) = golden_paths(name);
     let golden = Table::parse(&read(&tp), &tp.display().to_string()).unwrap();
     let other = Table::parse(&trace_text, "default").unwrap();
@@ -361,12 +368,7 @@ fn forward_golden_file_and_second_method() {
 #[test]
 fn the_run_default_meets_the_accuracy_bar_on_every_golden_file() {
     for name in SCENARIOS {
-        meets_the_bar(
-            name,
-            "run default",
-            RUN_DEFAULTS.options(),
-            RUN_DEFAULTS.partition_options(),
-        );
+        meets_the_bar(name, "run default", RUN_DEFAULTS.integration());
     }
 }
 
@@ -377,7 +379,7 @@ fn the_run_default_meets_the_accuracy_bar_on_every_golden_file() {
 #[ignore = "long tier: cargo test --release -- --ignored"]
 fn the_monolithic_adams_setup_meets_the_accuracy_bar_on_every_golden_file() {
     for name in SCENARIOS {
-        meets_the_bar(name, "monolithic Adams", MONOLITHIC_RUN.options(), None);
+        meets_the_bar(name, "monolithic Adams", MONOLITHIC_RUN.integration());
     }
 }
 
@@ -546,7 +548,7 @@ fn solver_statistics_snapshot() {
         atol: AbsTol::Scalar(1e-7),
         ..Options::default()
     };
-    let config = RunConfig::new(500.0, options, None);
+    let config = RunConfig::new(500.0, Integration::Monolithic(options));
     let outcome = closed_loop::run(&s, &config, |_| Ok(())).unwrap();
     let st = &outcome.stats;
     assert_eq!(

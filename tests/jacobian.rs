@@ -6,7 +6,8 @@ use std::path::Path;
 
 use stickleg::cli::RUN_DEFAULTS;
 use stickleg::model::{self, Scenario};
-use stickleg::sim::closed_loop::{self, RunConfig};
+use stickleg::sim::closed_loop;
+use stickleg::sim::config::{Integration, RunConfig};
 use stickleg::system::leg::{Leg, Moduli};
 
 const SCENARIOS: [&str; 4] = [
@@ -29,7 +30,7 @@ fn trajectory(s: &Scenario, t_end: f64) -> Vec<(Vec<f64>, Moduli)> {
     s.file.t_end_ms = t_end;
     let config = RunConfig {
         keep_events: false,
-        ..RunConfig::new(t_end, RUN_DEFAULTS.options(), None)
+        ..RunConfig::new(t_end, Integration::Monolithic(RUN_DEFAULTS.options()))
     };
     let mut out = Vec::new();
     closed_loop::run(&s, &config, |sample| {

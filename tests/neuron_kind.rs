@@ -9,7 +9,8 @@ use stickleg::cli::RUN_DEFAULTS;
 use stickleg::model::{self, ModelError, Scenario, BUILTIN_LEG};
 use stickleg::neuron::channels::{boltzmann, boltzmann_prime};
 use stickleg::neuron::{Field, Kind, Range, Registry};
-use stickleg::sim::closed_loop::{self, RunConfig};
+use stickleg::sim::closed_loop;
+use stickleg::sim::config::{Integration, RunConfig};
 
 /// A leaky cell with a slow voltage-gated potassium current:
 ///   C dV/dt = −g_L (V − E_L) − g_w w (V − E_w) − I_syn
@@ -198,7 +199,7 @@ fn the_closed_loop_runs_with_the_new_kind() {
     let mut v = Vec::new();
     let outcome = closed_loop::run(
         &scenario,
-        &RunConfig::new(300.0, RUN_DEFAULTS.options(), None),
+        &RunConfig::new(300.0, Integration::Monolithic(RUN_DEFAULTS.options())),
         |s| {
             v.push(s.y[v_index]);
             Ok(())

@@ -7,8 +7,11 @@
 use std::path::Path;
 
 use stickleg::cli::RUN_DEFAULTS;
+use stickleg::model::roles::MOTONEURONS;
 use stickleg::model::{self, Scenario};
-use stickleg::sim::closed_loop::{self, OnsetDetection, RunConfig, RunError, MOTONEURONS};
+use stickleg::sim::closed_loop;
+use stickleg::sim::config::{Integration, OnsetDetection, RunConfig};
+use stickleg::sim::outcome::RunError;
 use stickleg::system::leg::Leg;
 
 fn scenario(name: &str) -> Scenario {
@@ -17,20 +20,18 @@ fn scenario(name: &str) -> Scenario {
 }
 
 fn config(t_end: f64, onsets: OnsetDetection, partitioned: bool) -> RunConfig {
-    let options = RUN_DEFAULTS.options();
-    let partition = partitioned.then(|| {
-        RUN_DEFAULTS
-            .partition_options()
-            .expect("the run default is partitioned")
-    });
+    let integration = if partitioned {
+        RUN_DEFAULTS.integration()
+    } else {
+        Integration::Monolithic(RUN_DEFAULTS.options())
+    };
     RunConfig {
         t_end,
         dt: 0.5,
         onsets,
-        options,
+        integration,
         keep_events: true,
         profile: false,
-        partition,
     }
 }
 

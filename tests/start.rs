@@ -8,7 +8,8 @@ use std::path::Path;
 
 use stickleg::cli::RUN_DEFAULTS;
 use stickleg::model::{self, Scenario, StartModuli, StartState};
-use stickleg::sim::closed_loop::{self, RunConfig};
+use stickleg::sim::closed_loop;
+use stickleg::sim::config::RunConfig;
 use stickleg::sim::start;
 
 fn scenario(name: &str) -> Scenario {
@@ -23,11 +24,7 @@ fn run(s: &Scenario) -> (Vec<(f64, f64)>, [usize; 4]) {
     let mut s = s.clone();
     s.file.t_end_ms = T_END_MS;
     s.file.commands.truncate(1);
-    let config = RunConfig::new(
-        T_END_MS,
-        RUN_DEFAULTS.options(),
-        RUN_DEFAULTS.partition_options(),
-    );
+    let config = RunConfig::new(T_END_MS, RUN_DEFAULTS.integration());
     let leg = stickleg::system::leg::Leg::new(&s.model, "leg").unwrap();
     let a = leg.alpha_index();
     let mut alpha = Vec::new();

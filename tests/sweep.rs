@@ -231,7 +231,7 @@ fn sweep_golden_files() {
              # regenerate: UPDATE_GOLDEN=1 cargo test --release --test sweep\n{}",
             kind.name(),
             stickleg::cvode::sundials_version(),
-            stickleg::output::sweep_csv(&r)
+            stickleg::session::sweeps::sweep_csv(&r)
         );
         let path = dir.join(format!("sweep_{}.csv", kind.name()));
         if std::env::var_os("UPDATE_GOLDEN").is_some() {

@@ -6,7 +6,7 @@ use std::path::Path;
 use stickleg::cli::MONOLITHIC_RUN;
 use stickleg::cvode::Options;
 use stickleg::model::{self, Direction, Scenario};
-use stickleg::sim::closed_loop::RunConfig;
+use stickleg::sim::config::{Integration, RunConfig};
 use stickleg::sim::metrics::{self, Metric};
 use stickleg::sim::switching::{self, record_run, switch_scenario, switch_targets, Recorded};
 
@@ -18,7 +18,7 @@ fn config(t_end: f64) -> RunConfig {
         max_steps: 500_000,
         ..MONOLITHIC_RUN.options()
     };
-    RunConfig::new(t_end, options, None)
+    RunConfig::new(t_end, Integration::Monolithic(options))
 }
 
 fn scenario(name: &str) -> Scenario {

@@ -15,14 +15,15 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use stickleg::cli::{self, CliError};
+use stickleg::model::roles::MOTONEURONS;
 use stickleg::model::{self, Scenario};
 use stickleg::output::{self, memory::Arrays};
+use stickleg::session::compare::{CompareError, CompareRequest};
 use stickleg::session::{self, run::RunSettings, run::DEFAULT_T_END_MS};
-use stickleg::sim::closed_loop::{self, OnsetDetection, MOTONEURONS};
+use stickleg::sim::config::OnsetDetection;
+use stickleg::sim::config::DEFAULT_LEAD_MS;
 use stickleg::sim::driver::{side_of, OnsetFilter};
 use stickleg::sim::limits;
-use stickleg::sim::partitioned::DEFAULT_LEAD_MS;
 use stickleg::sim::request::{Field, Iteration, Naming, SetupError, SolverRequest};
 use stickleg::sim::setups::RUN_DEFAULTS;
 use stickleg::system::coupling::PairCoupling;
@@ -66,8 +67,8 @@ fn model_error(e: &model::ModelError) -> PyErr {
 }
 
 /// A failed run as `SolverError`, with CVODE's flag and the time reached.
-fn solver_error(e: &closed_loop::RunError) -> PyErr {
-    use closed_loop::RunError as R;
+fn solver_error(e: &stickleg::sim::outcome::RunError) -> PyErr {
+    use stickleg::sim::outcome::RunError as R;
     let (flag, t_ms) = match e {
         R::Solver(c) => match c {
             stickleg::cvode::CvodeError::Flag { flag, .. } => (Some(*flag), c.time()),
@@ -395,7 +396,7 @@ impl Model {
                 Some(moduli_of(d, "k0")?)
             }
         };
-        let (pr, ld) = closed_loop::couplings(
+        let (pr, ld) = stickleg::system::coupling::couplings(
             &self.model,
             alpha0_deg.to_radians(),
             beta0_deg.to_radians(),
@@ -568,7 +569,7 @@ impl Naming for PythonNames {
 
 /// A finite, positive number, or a ValueError naming the argument.
 fn positive(arg: &str, value: f64) -> PyResult<f64> {
-    limits::positive(arg, value).map_err(PyValueError::new_err)
+    stickleg::numbers::positive(arg, value).map_err(PyValueError::new_err)
 }
 
 /// One of `table`'s names, or a ValueError listing them.
@@ -587,10 +588,10 @@ fn pick<T: Copy>(arg: &str, value: Option<&str>, table: &[(&str, T)]) -> PyResul
 }
 
 /// A failed run in words, with a hint in this package's argument names.
-fn failure_text(error: &closed_loop::RunError) -> String {
+fn failure_text(error: &stickleg::sim::outcome::RunError) -> String {
     use stickleg::cvode::Hint;
     let hint = match error {
-        closed_loop::RunError::Solver(e) => e.hint(),
+        stickleg::sim::outcome::RunError::Solver(e) => e.hint(),
         _ => None,
     };
     let hint = hint.map(|h| match h {
@@ -693,11 +694,8 @@ fn run_settings(
         t_end,
         dt,
         onsets: OnsetDetection::Roots,
-        options: request
-            .options(&RUN_DEFAULTS, &PythonNames)
-            .map_err(setup)?,
-        partition: request
-            .partition(&RUN_DEFAULTS, &PythonNames)
+        integration: request
+            .integration(&RUN_DEFAULTS, &PythonNames)
             .map_err(setup)?,
         metrics: true,
     };
@@ -720,7 +718,7 @@ fn run_arrays(
     let mut arrays = Arrays::new(&names, alpha, &MOTONEURONS);
     let mut done = session::run::run(scenario, settings, &mut [&mut arrays], interrupt).map_err(
         |f| match &f.error {
-            closed_loop::RunError::Model(e) => model_error(e),
+            stickleg::sim::outcome::RunError::Model(e) => model_error(e),
             e => solver_error(e),
         },
     )?;
@@ -883,7 +881,8 @@ fn _shipped_scenario(name: &str) -> PyResult<String> {
     serde_json::to_string(&scenario.file).map_err(value_error)
 }
 
-/// `stickleg compare --json`: (report as JSON, passed).
+/// `stickleg compare`: (the report as a dict built here, passed, the
+/// warnings Python warns). Errors name the Python argument at fault.
 #[pyfunction]
 #[pyo3(signature = (reference, other, rtol = 1e-3, atol = 1e-3, onset_tol_ms = 0.1, allow_partial = false))]
 fn _compare(
@@ -894,24 +893,23 @@ fn _compare(
     atol: f64,
     onset_tol_ms: f64,
     allow_partial: bool,
-) -> PyResult<(String, bool)> {
-    let args = cli::compare::CompareArgs {
-        reference,
-        other,
+) -> PyResult<(PyObject, bool, Vec<String>)> {
+    let request = CompareRequest {
         rtol,
         atol,
         onset_tol_ms,
-        columns: Vec::new(),
-        json: true,
         allow_partial,
-        wrms_only: false,
+        ..CompareRequest::new(reference, other)
     };
-    py.allow_threads(|| cli::compare::compare(&args))
-        .map(|(text, pass, _)| (text, pass))
+    let done = py
+        .allow_threads(|| session::compare::compare(&request))
         .map_err(|e| match e {
-            CliError::Run(e) => PyRuntimeError::new_err(e.to_string()),
-            other => PyValueError::new_err(other.to_string()),
-        })
+            CompareError::Set(m) => PyRuntimeError::new_err(m),
+            e => PyValueError::new_err(e.to_string()),
+        })?;
+    let report = pythonize::pythonize(py, &done.comparison)
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok((report.unbind(), done.comparison.pass(), done.warnings))
 }
 
 /// The linked SUNDIALS version.

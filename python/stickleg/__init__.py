@@ -49,8 +49,9 @@ class Model(_stickleg.Model):
 
 
 class RunWarning(UserWarning):
-    """What ``stickleg run`` prints as "warning:", e.g. a command at or after
-    the end of the run, which is not applied."""
+    """What the command line prints as "warning:", e.g. a command at or after
+    the end of a run, which is not applied, or a file compared without its
+    folder's record to check it against."""
 
 
 class Scenario:
@@ -270,19 +271,50 @@ def run(
 
 
 def compare(
-    reference: str,
-    other: str,
+    reference: "os.PathLike[str] | str",
+    other: "os.PathLike[str] | str",
     rtol: float = 1e-3,
     atol: float = 1e-3,
     onset_tol_ms: float = 0.1,
     allow_partial: bool = False,
 ) -> Dict[str, Any]:
-    """``stickleg compare --json`` of two traces or two spike files: the
-    report as a dict, with ``pass`` saying whether everything is within
-    tolerance."""
-    text, passed = _stickleg._compare(
-        str(reference), str(other), rtol, atol, onset_tol_ms, allow_partial
+    """Compare two traces or two spike files, as ``stickleg compare`` does.
+
+    Parameters
+    ----------
+    reference, other : path-like
+        Two ``trace.csv`` files (first column ``t_ms``) or two ``spikes.csv``
+        files (``neuron,t_ms``); ``other`` is interpolated at the
+        reference's times.
+    rtol : float
+        Relative tolerance of trace values (>= 0).
+    atol : float
+        Absolute tolerance of trace values, in each column's unit (> 0).
+    onset_tol_ms : float
+        Largest allowed difference of matching spike onsets [ms] (>= 0).
+    allow_partial : bool
+        Accept an ``other`` trace that covers only part of the reference's
+        time range.
+
+    Returns
+    -------
+    dict
+        The report ``stickleg compare --json`` prints (per column or per
+        neuron), built in Rust, with ``pass`` saying whether everything is
+        within tolerance.
+
+    Raises
+    ------
+    ValueError
+        A tolerance out of range (named as the argument, e.g. ``atol``), an
+        unreadable file, or files of two kinds.
+    RuntimeError
+        A file of an output folder whose folder is not one run's set.
+    """
+    report, passed, notes = _stickleg._compare(
+        os.fspath(reference), os.fspath(other), rtol, atol, onset_tol_ms, allow_partial
     )
-    report = json.loads(text)
+    for message in notes:
+        warnings.warn(message, RunWarning, stacklevel=2)
     report["pass"] = passed
     return report

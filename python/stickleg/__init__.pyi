@@ -114,8 +114,8 @@ def run(
     max_steps: int = ...,
 ) -> Result: ...
 def compare(
-    reference: str,
-    other: str,
+    reference: Union[str, os.PathLike[str]],
+    other: Union[str, os.PathLike[str]],
     rtol: float = ...,
     atol: float = ...,
     onset_tol_ms: float = ...,

@@ -18,7 +18,7 @@ use serde_json::{json, Value};
 use super::{print_stdout, CliError, SolverArgs, RUN_DEFAULTS};
 use crate::model::{self, Scenario};
 use crate::output;
-use crate::sim::closed_loop::RunConfig;
+use crate::sim::config::{Integration, RunConfig};
 use crate::sim::studies::batch::{self, BatchRun, BatchSpec, PathTarget};
 
 mod measure;
@@ -291,8 +291,7 @@ pub fn run(args: &BatchArgs) -> Result<(), CliError> {
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     let loaded = Loaded::read(spec_path)?;
     let all = loaded.runs(args.max_runs)?;
-    let options = args.solver.options(&RUN_DEFAULTS)?;
-    let partition = args.solver.partition(&RUN_DEFAULTS)?;
+    let integration = args.solver.integration(&RUN_DEFAULTS)?;
     // Every run is checked before any runs: a value out of range stops
     // the batch here. Each is built again when it starts, so memory does
     // not grow with the design.
@@ -306,7 +305,7 @@ pub fn run(args: &BatchArgs) -> Result<(), CliError> {
             .collect(),
         None => (0..all.len()).collect(),
     };
-    let solver = crate::sim::setups::SolverRecord::of(&options, partition.as_ref());
+    let solver = crate::sim::setups::SolverRecord::of(&integration);
     let (runs_dir, _lock) = results::prepare(out, &loaded, &solver, shard)?;
     let todo: Vec<usize> = mine
         .iter()
@@ -317,8 +316,7 @@ pub fn run(args: &BatchArgs) -> Result<(), CliError> {
     let job = Job {
         all: &all,
         loaded: &loaded,
-        options: &options,
-        partition: &partition,
+        integration: &integration,
         keep_runs: args.keep_runs,
         runs_dir: &runs_dir,
         out,
@@ -350,8 +348,7 @@ pub fn run(args: &BatchArgs) -> Result<(), CliError> {
 struct Job<'a> {
     all: &'a [BatchRun],
     loaded: &'a Loaded,
-    options: &'a crate::cvode::Options,
-    partition: &'a Option<crate::sim::closed_loop::PartitionOptions>,
+    integration: &'a Integration,
     keep_runs: bool,
     runs_dir: &'a Path,
     out: &'a Path,
@@ -386,8 +383,7 @@ impl Job<'_> {
                     let row = one_run(
                         run,
                         scenario,
-                        self.options,
-                        self.partition,
+                        self.integration,
                         self.keep_runs.then(|| self.runs_dir.join(&run.id)),
                     );
                     let mut rows = rows.lock().expect("not poisoned");

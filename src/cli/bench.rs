@@ -11,8 +11,9 @@ use super::{print_stdout, CliError, SolverArgs};
 use crate::cvode::Options;
 use crate::model;
 use crate::output::trace::{Sink, TraceWriter};
-use crate::sim::closed_loop::PartitionOptions;
-use crate::sim::closed_loop::{self, RunConfig};
+use crate::sim::closed_loop;
+use crate::sim::config::RunConfig;
+use crate::sim::config::{Integration, PartitionOptions};
 use crate::system::leg::Leg;
 
 #[derive(Debug, clap::Args)]
@@ -56,16 +57,16 @@ fn time_setup(
     repeat: usize,
     no_output: bool,
     profile: bool,
-) -> anyhow::Result<closed_loop::Outcome> {
+) -> anyhow::Result<crate::sim::outcome::Outcome> {
     let config = RunConfig {
         profile,
-        ..RunConfig::new(t_end, setup.0.clone(), setup.1.clone())
+        ..RunConfig::new(t_end, setup.clone())
     };
     let leg = Leg::new(&scenario.model, "model")?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
     let dir = std::env::temp_dir().join(format!("stickleg-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).context("creating a scratch folder")?;
-    let mut best: Option<closed_loop::Outcome> = None;
+    let mut best: Option<crate::sim::outcome::Outcome> = None;
     for _ in 0..repeat {
         let mut trace = if no_output {
             None
@@ -106,14 +107,23 @@ fn time_setup(
     Ok(best.expect("at least one repetition"))
 }
 
-/// A solver setup: the options, and the partitioned solver's if it is used.
-type Setup = (Options, Option<PartitionOptions>);
+/// A solver setup.
+type Setup = Integration;
+
+/// The options a setup's tolerances are shown from: the one instance's, or
+/// the partitioned motoneurons' (the network runs at 1/100 of them).
+fn shown(setup: &Setup) -> &Options {
+    match setup {
+        Integration::Monolithic(o) => o,
+        Integration::Partitioned(p) => &p.motoneurons,
+    }
+}
 
 /// The setups `--compare` times, by name, before the one the flags give.
 fn compared_setups() -> Vec<(&'static str, Setup)> {
     use crate::cvode::{JacobianSource, LinearSolverKind, Method, Nonlinear};
     let legacy = LEGACY_RUN.options();
-    let mono = |o: Options| (o, None);
+    let mono = Integration::Monolithic;
     let monolithic_default = MONOLITHIC_RUN.options();
     vec![
         (
@@ -158,10 +168,7 @@ fn compared_setups() -> Vec<(&'static str, Setup)> {
         ),
         (
             "partitioned, Adams + fixed point per instance",
-            (
-                monolithic_default.clone(),
-                Some(PartitionOptions::from_base(&monolithic_default)),
-            ),
+            Integration::Partitioned(PartitionOptions::from_base(&monolithic_default)),
         ),
     ]
 }
@@ -191,7 +198,7 @@ fn compare(
     );
     let mut baseline = None;
     for (name, setup) in &setups {
-        let opts = &setup.0;
+        let opts = shown(setup);
         eprintln!("timing {name} ...");
         match time_setup(scenario, t_end, setup, args.repeat, args.no_output, false) {
             Ok(o) => {
@@ -222,7 +229,7 @@ fn compare(
 }
 
 /// "N" for one instance; "N (network a, MN_pro b, …)" for several.
-fn steps_per_instance(o: &closed_loop::Outcome) -> String {
+fn steps_per_instance(o: &crate::sim::outcome::Outcome) -> String {
     if o.instances.len() <= 1 {
         return o.stats.steps.to_string();
     }
@@ -248,12 +255,19 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     if args.repeat == 0 {
         return Err(CliError::input("--repeat: must be at least 1, got 0"));
     }
-    let mut options = args.solver.options(&RUN_DEFAULTS)?;
+    let mut setup = args.solver.integration(&RUN_DEFAULTS)?;
     if let Some(d) = args.delta_gamma_max {
-        options.delta_gamma_max_lsetup = Some(super::positive("--delta-gamma-max", d)?);
+        let d = Some(super::positive("--delta-gamma-max", d)?);
+        match &mut setup {
+            Integration::Monolithic(o) => o.delta_gamma_max_lsetup = d,
+            Integration::Partitioned(p) => {
+                for o in [&mut p.network, &mut p.motoneurons, &mut p.joints] {
+                    o.delta_gamma_max_lsetup = d;
+                }
+            }
+        }
     }
     Leg::new(&scenario.model, "model").map_err(|e| CliError::input(e.to_string()))?;
-    let setup = (options.clone(), args.solver.partition(&RUN_DEFAULTS)?);
     if args.compare {
         return compare(args, &scenario, t_end, &setup);
     }
@@ -277,9 +291,9 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         scenario.file.name,
         if args.no_output { "no output" } else { "writing trace.csv" },
         args.repeat,
-        match &setup.1 {
-            None => format!("monolithic, {}", options.describe()),
-            Some(p) => format!(
+        match &setup {
+            Integration::Monolithic(options) => format!("monolithic, {}", options.describe()),
+            Integration::Partitioned(p) => format!(
                 "partitioned; network: {}, rtol {:e}; motoneurons: {}; joints: {}",
                 p.network.describe(),
                 p.network.rtol,

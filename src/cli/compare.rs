@@ -3,8 +3,11 @@
 use std::path::PathBuf;
 
 use super::{print_stdout, CliError};
-use crate::output::compare::{self, Tolerance};
-use crate::output::table::{self, SpikeTable, TraceReader};
+use crate::output::compare;
+use crate::session::{
+    self,
+    compare::{CompareError, CompareRequest, Comparison},
+};
 
 #[derive(Debug, clap::Args)]
 pub struct CompareArgs {
@@ -39,13 +42,19 @@ pub struct CompareArgs {
     pub wrms_only: bool,
 }
 
-fn non_negative(flag: &str, v: f64) -> Result<f64, CliError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(CliError::input(format!(
-            "{flag}: must be finite and ≥ 0, got {v}"
-        )))
+impl CompareArgs {
+    /// The flags as the library's request.
+    pub fn request(&self) -> CompareRequest {
+        CompareRequest {
+            reference: self.reference.clone(),
+            other: self.other.clone(),
+            rtol: self.rtol,
+            atol: self.atol,
+            onset_tol_ms: self.onset_tol_ms,
+            columns: self.columns.clone(),
+            allow_partial: self.allow_partial,
+            wrms_only: self.wrms_only,
+        }
     }
 }
 
@@ -54,32 +63,38 @@ pub type Compared = (String, bool, String);
 
 /// The comparison `args` ask for: the table (or its JSON with `--json`),
 /// whether everything passed, and the one-line verdict. Bad input (flags,
-/// unreadable or mixed files) is an error; a difference is not.
+/// unreadable or mixed files) is an error; a difference is not; a folder
+/// that is not one run's set exits 1.
 pub fn compare(args: &CompareArgs) -> Result<Compared, CliError> {
-    let rtol = non_negative("--rtol", args.rtol)?;
-    let atol = super::positive("--atol", args.atol)?;
-    let onset_tol = non_negative("--onset-tol-ms", args.onset_tol_ms)?;
-    for p in [&args.reference, &args.other] {
-        check_set(p)?;
-    }
-    let kind = |p: &PathBuf| {
-        table::is_spike_path(p)
-            .map_err(|e| CliError::input(format!("{}: cannot read: {e}", p.display())))
-    };
-    match (kind(&args.reference)?, kind(&args.other)?) {
-        (true, true) => spikes(args, onset_tol),
-        (false, false) => traces(args, Tolerance { rtol, atol }, onset_tol),
-        (r, _) => {
-            let kind = |spikes: bool| if spikes { "a spike file" } else { "a trace" };
-            Err(CliError::input(format!(
-                "{} is {} but {} is {}: compare files of one kind",
-                args.reference.display(),
-                kind(r),
-                args.other.display(),
-                kind(!r)
-            )))
+    let done = session::compare::compare(&args.request()).map_err(|e| match e {
+        CompareError::Field { field, rule } => {
+            CliError::input(format!("--{}: {rule}", field.replace('_', "-")))
         }
+        CompareError::Input(m) => CliError::input(m),
+        CompareError::Set(m) => CliError::Mismatch(m),
+    })?;
+    for w in &done.warnings {
+        eprintln!("warning: {w}");
     }
+    let pass = done.comparison.pass();
+    let (text, summary) = match &done.comparison {
+        Comparison::Spikes(c) => {
+            let failed = c.neurons.iter().filter(|n| !n.pass).count();
+            (
+                if args.json { json(c)? } else { spike_table(c) },
+                format!("{failed} of {} neurons beyond tolerance", c.neurons.len()),
+            )
+        }
+        Comparison::Traces(c) => {
+            let failed = c.columns.iter().filter(|x| !x.pass).count();
+            let mut summary = format!("{failed} of {} columns beyond tolerance", c.columns.len());
+            if c.rules.coverage && !c.coverage.complete {
+                summary.push_str(&format!("; {}", coverage_text(&c.coverage, &c.other)));
+            }
+            (if args.json { json(c)? } else { trace_table(c) }, summary)
+        }
+    };
+    Ok((text, pass, summary))
 }
 
 pub fn run(args: &CompareArgs) -> Result<(), CliError> {
@@ -89,87 +104,6 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         Ok(())
     } else {
         Err(CliError::Mismatch(summary))
-    }
-}
-
-/// `--columns`: every column, or those matching one of the patterns.
-fn selected(args: &CompareArgs) -> impl Fn(&str) -> bool + '_ {
-    |name: &str| args.columns.is_empty() || args.columns.iter().any(|p| compare::matches(p, name))
-}
-
-/// The format tags stickleg's trace and spike files carry.
-const TRACE_TAG: &str = "stickleg-trace/1";
-const SPIKES_TAG: &str = "stickleg-spikes/1";
-
-fn table_error(e: table::TableError) -> CliError {
-    CliError::input(e.to_string())
-}
-
-/// Two spike files, neuron by neuron.
-fn spikes(args: &CompareArgs, onset_tol: f64) -> Result<Compared, CliError> {
-    let r = SpikeTable::read(&args.reference).map_err(table_error)?;
-    let o = SpikeTable::read(&args.other).map_err(table_error)?;
-    for t in [&r, &o] {
-        table::check_format_tag(&t.comments, SPIKES_TAG, &t.label).map_err(table_error)?;
-    }
-    let c = compare::compare_spikes(&r, &o, selected(args), onset_tol);
-    if c.neurons.is_empty() {
-        return Err(CliError::input(
-            "--columns: no neuron of either spike file is selected",
-        ));
-    }
-    let failed = c.neurons.iter().filter(|n| !n.pass).count();
-    let text = if args.json {
-        json(&c)?
-    } else {
-        spike_table(&c)
-    };
-    Ok((
-        text,
-        c.pass,
-        format!("{failed} of {} neurons beyond tolerance", c.neurons.len()),
-    ))
-}
-
-/// Two traces, streamed: two rows of the other file in memory.
-fn traces(args: &CompareArgs, tol: Tolerance, onset_tol: f64) -> Result<Compared, CliError> {
-    let mut r = TraceReader::open(&args.reference).map_err(table_error)?;
-    let mut o = TraceReader::open(&args.other).map_err(table_error)?;
-    for t in [&r, &o] {
-        table::check_format_tag(&t.comments, TRACE_TAG, t.label()).map_err(table_error)?;
-    }
-    let mut rules = if args.wrms_only {
-        compare::Rules::WRMS
-    } else {
-        compare::Rules::strict(onset_tol)
-    };
-    rules.coverage = !args.allow_partial;
-    let c = compare::compare_rows(&mut r, &mut o, selected(args), |_| tol, rules)
-        .map_err(|e| CliError::input(e.to_string()))?;
-    let failed = c.columns.iter().filter(|x| !x.pass).count();
-    let text = if args.json {
-        json(&c)?
-    } else {
-        trace_table(&c)
-    };
-    let mut summary = format!("{failed} of {} columns beyond tolerance", c.columns.len());
-    if rules.coverage && !c.coverage.complete {
-        summary.push_str(&format!("; {}", coverage_text(&c.coverage, &c.other)));
-    }
-    Ok((text, c.pass, summary))
-}
-
-/// A file from a stickleg output folder is compared only if its folder
-/// holds one run's set (its record's sha256 list matches): exit 1 if not.
-fn check_set(path: &std::path::Path) -> Result<(), CliError> {
-    use crate::output::set::{self, SetError};
-    match set::verify_file(path) {
-        Ok(_) => Ok(()),
-        Err(e @ SetError::NoManifest { .. }) => {
-            eprintln!("warning: {e}; {} is compared unchecked", path.display());
-            Ok(())
-        }
-        Err(e) => Err(CliError::Mismatch(e.to_string())),
     }
 }
 

@@ -13,8 +13,8 @@ use super::{begin_out, commit_out, positive, print_stdout, CliError, SolverArgs,
 use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
 use crate::model;
 use crate::output::atomic::AtomicFile;
-use crate::sim::closed_loop::PartitionOptions;
-use crate::sim::closed_loop::RunConfig;
+use crate::sim::config::RunConfig;
+use crate::sim::config::{Integration, PartitionOptions};
 use crate::sim::metrics::{self, Metric};
 use crate::sim::switching::{record_run, Recorded};
 
@@ -77,7 +77,7 @@ fn setups(args: &SolverArgs) -> Result<Vec<Setup>, CliError> {
         let per_kind = matches!(o.atol, AbsTol::ByUnit(_))
             .then_some(RUN_DEFAULTS.per_kind)
             .flatten();
-        let partitioned = args.partition(&RUN_DEFAULTS)?.is_some();
+        let partitioned = args.integration(&RUN_DEFAULTS)?.is_partitioned();
         let name = format!(
             "{}{}",
             if partitioned { "partitioned, " } else { "" },
@@ -177,8 +177,12 @@ fn solve(
     partitioned: bool,
 ) -> Result<(Recorded, f64), CliError> {
     let tol = options.rtol;
-    let partition = partitioned.then(|| PartitionOptions::from_base(&options));
-    let config = RunConfig::new(t_end, options, partition);
+    let integration = if partitioned {
+        Integration::Partitioned(PartitionOptions::from_base(&options))
+    } else {
+        Integration::Monolithic(options)
+    };
+    let config = RunConfig::new(t_end, integration);
     let started = std::time::Instant::now();
     let rec = record_run(scenario, &config).with_context(|| format!("run at rtol {tol:e}"))?;
     Ok((rec, started.elapsed().as_secs_f64()))

@@ -154,7 +154,7 @@ pub(crate) fn atol_value(atol: &AbsTol) -> String {
 }
 
 pub fn positive(flag: &str, value: f64) -> Result<f64, CliError> {
-    crate::sim::limits::positive(flag, value).map_err(CliError::input)
+    crate::numbers::positive(flag, value).map_err(CliError::input)
 }
 
 /// Loads `--model PATH`, or the built-in reference model.

@@ -11,7 +11,7 @@ use super::RUN_DEFAULTS;
 use super::{begin_out, commit_out, positive, print_stdout, CliError, SolverArgs};
 use crate::model::{self, Direction};
 use crate::output;
-use crate::sim::closed_loop::RunConfig;
+use crate::sim::config::RunConfig;
 use crate::sim::switching::{self, PhaseRow};
 
 #[derive(Debug, clap::Args)]
@@ -45,8 +45,7 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
     }
     let settle = positive("--settle-ms", args.settle_ms)?;
     let after = positive("--after-ms", args.after_ms)?;
-    let options = args.solver.options(&RUN_DEFAULTS)?;
-    let partition = args.solver.partition(&RUN_DEFAULTS)?;
+    let integration = args.solver.integration(&RUN_DEFAULTS)?;
     let base = match &args.model {
         Some(p) => model::load_run_input(p, DEFAULT_T_END_MS)
             .map_err(|e| CliError::input(e.to_string()))?,
@@ -65,7 +64,7 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
     )?;
     let staging = begin_out(&args.out)?;
     let out = staging.dir().to_path_buf();
-    let config = RunConfig::new(0.0, options, partition);
+    let config = RunConfig::new(0.0, integration);
     let mut rows: Vec<PhaseRow> = Vec::new();
     print_stdout("from      to        phase  stance  transition        pro/ret spikes in transient  ret pause  IN2 min release\n")?;
     for (from, to) in [

@@ -23,7 +23,8 @@ use crate::model::Direction;
 use crate::model::{self, Scenario};
 use crate::output::{self, figures::Figure, paper, table::Table};
 use crate::session::run::RunSettings;
-use crate::sim::closed_loop::{OnsetDetection, RunConfig, RunError};
+use crate::sim::config::{Integration, OnsetDetection, RunConfig};
+use crate::sim::outcome::RunError;
 use crate::sim::sweep::{Moduli, SweepKind, SweepResult};
 use crate::sim::switching::{self, PhaseRow};
 use crate::sim::target::{target, Target, Verdict};
@@ -108,8 +109,7 @@ struct Job {
     /// The staging folder, and the name messages give it.
     out: PathBuf,
     shown: PathBuf,
-    run_options: cvode::Options,
-    partition: Option<crate::sim::closed_loop::PartitionOptions>,
+    integration: Integration,
     sweep_options: cvode::Options,
     bar: ProgressBar,
 }
@@ -119,8 +119,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     if args.jobs == 0 {
         return Err(CliError::input("--jobs: must be >= 1, got 0"));
     }
-    let run_options = args.solver.options(&RUN_DEFAULTS)?;
-    let partition = args.solver.partition(&RUN_DEFAULTS)?;
+    let integration = args.solver.integration(&RUN_DEFAULTS)?;
     let sweep_options = args.solver.options(&SWEEP_DEFAULTS)?;
     let scenarios = load_scenarios(&args.models)?;
     let staging = begin_out(&args.out)?;
@@ -132,8 +131,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     let job = Job {
         out: staging.dir().to_path_buf(),
         shown: args.out.clone(),
-        run_options,
-        partition,
+        integration,
         sweep_options,
         bar: progress_bar(args.quiet, total_ms),
     };
@@ -146,8 +144,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
         t_end: 0.0,
         dt: TRACE_DT_MS,
         onsets: OnsetDetection::Roots,
-        options: job.run_options.clone(),
-        partition: job.partition.clone(),
+        integration: job.integration.clone(),
         metrics: true,
     };
     let runs = run_scenarios(
@@ -185,7 +182,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
         started.elapsed().as_secs_f64(),
     );
     print_stdout(&text)?;
-    let fail = output::report::Tally::of(&lines).fail;
+    let fail = crate::session::report::Tally::of(&lines).fail;
     if fail > 0 {
         return Err(CliError::Mismatch(format!(
             "{fail} target{} fail (REPORT.md lists them)",
@@ -252,7 +249,7 @@ fn phases(job: &Job, forward: &Scenario, n: usize) -> Result<Vec<PhaseRow>, CliE
     job.bar.set_message("phase study");
     let config = RunConfig {
         dt: TRACE_DT_MS,
-        ..RunConfig::new(0.0, job.run_options.clone(), job.partition.clone())
+        ..RunConfig::new(0.0, job.integration.clone())
     };
     let rows = phase_study(forward, n, &config, &job.bar)?;
     let dir = prepare_out_dir(&job.out.join("phases"))?;
@@ -328,7 +325,7 @@ fn summary(lines: &[Line], figures: &[(String, String)], shown: &Path, wall_s: f
     let mut text = format!(
         "replicated in {:.1} s: {}\n",
         wall_s,
-        output::report::Tally::of(lines).sentence()
+        crate::session::report::Tally::of(lines).sentence()
     );
     for l in lines
         .iter()

@@ -64,8 +64,7 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
     if args.jobs == 0 {
         return Err(CliError::input("--jobs: must be >= 1, got 0"));
     }
-    args.solver.options(&super::RUN_DEFAULTS)?;
-    args.solver.partition(&super::RUN_DEFAULTS)?;
+    args.solver.integration(&super::RUN_DEFAULTS)?;
     let leg = args.models.join("leg.json");
     let text = crate::files::read_text_bounded(&leg, crate::model::MAX_INPUT_BYTES)
         .map_err(|e| CliError::input(format!("--models: cannot read {}: {e}", leg.display())))?;

@@ -26,8 +26,8 @@ pub fn run(args: &SettleArgs) -> Result<(), CliError> {
     if warmup > crate::sim::limits::MAX_T_END_MS {
         return Err(CliError::input(format!(
             "--warmup-ms: {} ms is longer than the longest run accepted ({} ms)",
-            crate::sim::limits::num(warmup),
-            crate::sim::limits::num(crate::sim::limits::MAX_T_END_MS)
+            crate::numbers::num(warmup),
+            crate::numbers::num(crate::sim::limits::MAX_T_END_MS)
         )));
     }
     let scenario = model::load_run_input(&args.scenario, 14_000.0)

@@ -4,8 +4,7 @@ use clap::ValueEnum;
 
 use super::CliError;
 use crate::cvode::{JacobianSource, LinearSolverKind, Method, Options};
-use crate::sim::closed_loop::PartitionOptions;
-use crate::sim::partitioned::DEFAULT_LEAD_MS;
+use crate::sim::config::{Integration, DEFAULT_LEAD_MS};
 use crate::sim::request::{Flags, Iteration, SetupError, SolverRequest};
 pub use crate::sim::setups::*;
 
@@ -140,7 +139,7 @@ impl SolverArgs {
 
     /// The setup recorded in `--setup-from`'s run.json, if the flag is
     /// given (and no other solver flag with it).
-    fn recorded(&self) -> Result<Option<(Options, Option<PartitionOptions>)>, CliError> {
+    fn recorded(&self) -> Result<Option<Integration>, CliError> {
         let Some(path) = &self.setup_from else {
             return Ok(None);
         };
@@ -168,11 +167,11 @@ impl SolverArgs {
             .solver
             .setup()
             .map_err(|e| CliError::input(format!("{flag}: {e}")))?;
-        let (o, p) = &setup;
-        for o in std::iter::once(o).chain(
-            p.iter()
-                .flat_map(|p| [&p.network, &p.motoneurons, &p.joints]),
-        ) {
+        let instances = match &setup {
+            Integration::Monolithic(o) => vec![o],
+            Integration::Partitioned(p) => vec![&p.network, &p.motoneurons, &p.joints],
+        };
+        for o in instances {
             o.validate(1, 0)
                 .or_else(|e| match e {
                     crate::cvode::CvodeError::InvalidOption { name: "atol", .. } => Ok(()),
@@ -225,23 +224,23 @@ impl SolverArgs {
         }
     }
 
-    /// The partitioned solver's settings per kind of instance, if it is the
-    /// one chosen: the other flags' options for every instance, with
-    /// `--instance` overriding one kind.
-    pub fn partition(
-        &self,
-        defaults: &SolverDefaults,
-    ) -> Result<Option<PartitionOptions>, CliError> {
-        if let Some((_, partition)) = self.recorded()? {
-            return Ok(partition);
+    /// How the leg is integrated: the recorded setup, else the flags
+    /// resolved against `defaults`.
+    pub fn integration(&self, defaults: &SolverDefaults) -> Result<Integration, CliError> {
+        if let Some(integration) = self.recorded()? {
+            return Ok(integration);
         }
-        self.request().partition(defaults, &Flags).map_err(input)
+        self.request().integration(defaults, &Flags).map_err(input)
     }
 
     /// The options: each flag given, else `defaults`.
     pub fn options(&self, defaults: &SolverDefaults) -> Result<Options, CliError> {
-        if let Some((options, _)) = self.recorded()? {
-            return Ok(options);
+        // A recorded partitioned setup lends its motoneurons' options to
+        // the one-instance runs of a command (sweeps).
+        match self.recorded()? {
+            Some(Integration::Monolithic(o)) => return Ok(o),
+            Some(Integration::Partitioned(p)) => return Ok(p.motoneurons),
+            None => {}
         }
         self.request().options(defaults, &Flags).map_err(input)
     }

@@ -105,7 +105,7 @@ pub fn execute(
         let r = sweep::run(model, kind, moduli, dt, options)
             .with_context(|| format!("sweep {}", kind.name()))?;
         let path = out.join(format!("sweep_{}.csv", kind.name()));
-        output::write_sweep_csv(&path, &r)
+        crate::session::sweeps::write_sweep_csv(&path, &r)
             .with_context(|| format!("writing {}", path.display()))?;
         results.push(r);
     }

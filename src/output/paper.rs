@@ -63,7 +63,7 @@ fn trigger_intervals(table: &Table, window: (f64, f64)) -> Vec<(f64, f64)> {
         t.partition_point(|&x| x < window.0),
         t.partition_point(|&x| x <= window.1),
     );
-    let (mut out, open) = crate::sim::metrics::on_intervals(&t[i0..i1], |i| on[i0 + i] > 0.5);
+    let (mut out, open) = crate::numbers::on_intervals(&t[i0..i1], |i| on[i0 + i] > 0.5);
     out.extend(open.map(|s| (s, window.1)));
     out
 }

@@ -1,6 +1,10 @@
 //! The use cases every face calls (the floor between output/ and the faces):
-//! run a scenario and record it. The CLI and the Python binding parse their
+//! run a scenario and record it; compare a file against a reference; the
+//! sweeps' files and replicate's REPORT.md. The CLI and the Python binding parse their
 //! own arguments into these types, then print or return what they give.
 
+pub mod compare;
 pub mod record;
+pub mod report;
 pub mod run;
+pub mod sweeps;

@@ -10,10 +10,12 @@ use serde::Serialize;
 use super::run::Run;
 use crate::cvode::{self, Stats};
 use crate::hash::sha256_hex;
+use crate::model::roles::MOTONEURONS;
 use crate::model::{self, CommandSpec, ModelFile, ScenarioFile};
-use crate::sim::closed_loop::{OnsetDetection, Timing, MOTONEURONS};
-use crate::sim::driver::InstanceStats;
+use crate::sim::config::OnsetDetection;
 use crate::sim::metrics::Metrics;
+use crate::sim::outcome::InstanceStats;
+use crate::sim::outcome::Timing;
 use crate::sim::setups::SolverRecord;
 use crate::sim::switching::SwitchReport;
 use crate::sim::target::Target;
@@ -189,7 +191,7 @@ impl Run {
             switches: &measured.switches,
             output_step_ms: settings.dt,
             spike_onsets: settings.onsets,
-            solver: SolverRecord::of(&settings.options, settings.partition.as_ref()),
+            solver: SolverRecord::of(&settings.integration),
             solver_stats: outcome.stats,
             solver_stats_per_instance: &outcome.instances,
             solver_warnings: outcome.warning_count,

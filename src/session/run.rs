@@ -5,11 +5,11 @@
 use std::io;
 use std::time::Instant;
 
-use crate::cvode;
 use crate::model::{ModelError, Scenario};
 use crate::output::trace::{Row, Sink};
-use crate::sim::closed_loop::{OnsetDetection, PartitionOptions, RunConfig, RunError, Sample};
+use crate::sim::config::{Integration, OnsetDetection, RunConfig};
 use crate::sim::metrics;
+use crate::sim::outcome::{RunError, Sample};
 use crate::sim::switching::{self, Recorded, SwitchReport};
 use crate::sim::target::Target;
 use crate::system::leg::{Leg, Moduli};
@@ -25,9 +25,7 @@ pub struct RunSettings {
     /// Output step [ms].
     pub dt: f64,
     pub onsets: OnsetDetection,
-    pub options: cvode::Options,
-    /// The partitioned solver's settings, if it is the one used.
-    pub partition: Option<PartitionOptions>,
+    pub integration: Integration,
     /// Compute the step metrics and targets (keeps every sample in memory).
     pub metrics: bool,
 }
@@ -40,17 +38,8 @@ impl RunSettings {
             dt: self.dt,
             onsets: self.onsets,
             keep_events: self.metrics,
-            ..RunConfig::new(self.t_end, self.options.clone(), self.partition.clone())
+            ..RunConfig::new(self.t_end, self.integration.clone())
         }
-    }
-}
-
-/// How the leg was integrated, in words (run.json and REPORT.md).
-pub fn integration_name(partitioned: bool) -> &'static str {
-    if partitioned {
-        "partitioned (one CVODE instance for the 14 other cells, one per motoneuron, one per joint)"
-    } else {
-        "monolithic (one CVODE instance for all states)"
     }
 }
 

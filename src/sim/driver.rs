@@ -22,7 +22,8 @@ use crate::model::{Direction, Scenario};
 use crate::system::coupling::{PairCoupling, Side};
 use crate::system::leg::{Leg, Moduli};
 
-use super::closed_loop::{forces, Outcome, RunConfig, RunError, Sample, Timing};
+use super::config::RunConfig;
+use super::outcome::{InstanceStats, Outcome, RunError, Sample, Timing};
 
 mod events;
 #[allow(unused_imports)]
@@ -35,15 +36,8 @@ pub use rows::*;
 mod stiffness;
 use stiffness::StiffnessWatch;
 
-/// One CVODE instance's counters, by the role it plays.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct InstanceStats {
-    pub name: String,
-    pub stats: Stats,
-}
-
 /// What the driver asks of the integrators: monolithic or partitioned.
-pub trait Integration {
+pub trait Stepper {
     /// The time all instances stand at.
     fn time(&self) -> f64;
     /// Whether AP ends must stop the leading instance (they change k(t)'s
@@ -163,7 +157,7 @@ impl<'a> Setup<'a> {
         let alpha0 = scenario.file.alpha0_deg.to_radians();
         let beta0 = scenario.file.beta0_deg.to_radians();
         let start = scenario.file.start.as_ref();
-        let (pr, ld) = super::closed_loop::couplings(
+        let (pr, ld) = crate::system::coupling::couplings(
             model,
             alpha0,
             beta0,
@@ -214,7 +208,7 @@ impl<'a> Setup<'a> {
 /// handing every output step to `sink`.
 pub fn drive(
     setup: &mut Setup<'_>,
-    integration: &mut dyn Integration,
+    integration: &mut dyn Stepper,
     config: &RunConfig,
     sink: &mut dyn FnMut(&Sample<'_>) -> std::io::Result<()>,
 ) -> Result<Outcome, RunError> {
@@ -231,7 +225,7 @@ pub fn drive(
         t: 0.0,
         y: &y0,
         k: k0,
-        forces: forces(&setup.leg, &y0, &k0),
+        forces: setup.leg.forces(&y0, &k0),
         trigger: setup.trigger,
         new_spikes: &[],
     })?;
@@ -351,7 +345,7 @@ impl Handler<'_, '_> {
                     t: te,
                     y,
                     k,
-                    forces: forces(&setup.leg, y, &k),
+                    forces: setup.leg.forces(y, &k),
                     trigger: setup.trigger,
                     new_spikes: &self.new_spikes,
                 })?;
@@ -386,7 +380,7 @@ impl Handler<'_, '_> {
 fn finish(
     mut outcome: Outcome,
     config: &RunConfig,
-    integration: &dyn Integration,
+    integration: &dyn Stepper,
     started: std::time::Instant,
     handling: std::time::Duration,
 ) -> Result<Outcome, RunError> {

@@ -3,6 +3,8 @@
 //! starts a closed-loop run (run, batch, sensitivity, settle, Python)
 //! checks its length and output step here before any work.
 
+use crate::numbers::num;
+
 /// Longest run accepted by default [ms] (about 2.8 hours of walking).
 pub const MAX_T_END_MS: f64 = 1.0e7;
 /// Most output rows accepted by default, t_end / dt + 1 (trace.csv has
@@ -54,29 +56,6 @@ pub fn check_run(t_end: f64, dt: f64, max_t_end: f64, max_rows: u64) -> Result<(
         });
     }
     Ok(())
-}
-
-/// A number for a message: plain in the usual range, else in e-notation
-/// (1e308 rather than 309 digits).
-/// `value` if it is finite and > 0, else the message "`name`: must be
-/// finite and > 0, got …" (each face passes its own spelling of `name`).
-pub fn positive(name: &str, value: f64) -> Result<f64, String> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(format!(
-            "{name}: must be finite and > 0, got {}",
-            num(value)
-        ))
-    }
-}
-
-pub fn num(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || (1e-3..1e7).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
 }
 
 #[cfg(test)]

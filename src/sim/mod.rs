@@ -10,10 +10,12 @@
 
 pub mod analysis;
 pub mod closed_loop;
+pub mod config;
 pub mod driver;
 pub mod limits;
 pub mod monolithic;
 pub mod openloop;
+pub mod outcome;
 pub mod partitioned;
 pub mod request;
 pub mod setups;

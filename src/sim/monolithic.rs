@@ -13,10 +13,9 @@ use crate::system::coupling::PairCoupling;
 use crate::system::jacobian::JacobianLayout;
 use crate::system::leg::{Leg, Moduli};
 
-use super::closed_loop::{OnsetDetection, RunError};
-use super::driver::{
-    side_of, time_eq, InstanceStats, Integration, OnsetFilter, OutputGrid, Setup, StepReport,
-};
+use super::config::OnsetDetection;
+use super::driver::{side_of, time_eq, OnsetFilter, OutputGrid, Setup, StepReport, Stepper};
+use super::outcome::{InstanceStats, RunError};
 
 struct LegProblem {
     /// Time the callbacks (costs two clock reads per call: `bench` only).
@@ -148,7 +147,7 @@ impl Monolithic {
     }
 }
 
-impl Integration for Monolithic {
+impl Stepper for Monolithic {
     fn time(&self) -> f64 {
         self.ode.time()
     }

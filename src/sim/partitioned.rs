@@ -21,10 +21,7 @@
 //! from their states at the step start. All restart there with the trigger
 //! switched. Nothing is approximated beyond each instance's own tolerance.
 
-use crate::cvode::{
-    CvodeError, Integrator, JacobianSource, LinearSolverKind, OdeProblem, Options, SparsityPattern,
-    Status,
-};
+use crate::cvode::{CvodeError, Integrator, OdeProblem, SparsityPattern, Status};
 use crate::model::Mechanics;
 use crate::system::coupling::PairCoupling;
 use crate::system::jacobian::JacobianLayout;
@@ -32,62 +29,17 @@ use crate::system::leg::Moduli;
 use crate::system::mechanics;
 use crate::system::network::{Cell, Network};
 
-use super::closed_loop::{OnsetDetection, RunError, MOTONEURONS};
+use super::config::{OnsetDetection, PartitionOptions};
 use super::driver::{side_of, OnsetFilter};
-use super::driver::{time_eq, InstanceStats, Integration, OutputGrid, Setup, StepReport};
+use super::driver::{time_eq, OutputGrid, Setup, StepReport, Stepper};
+use super::outcome::{InstanceStats, RunError};
+use crate::model::roles::MOTONEURONS;
 
 mod follow;
 use follow::AtStart;
 mod problems;
 #[allow(unused_imports)]
 pub use problems::*;
-
-/// How far the network runs ahead by default [ms] (README: 2–20 ms cost
-/// within 6 % of each other).
-pub const DEFAULT_LEAD_MS: f64 = 5.0;
-
-/// The solver settings of each kind of instance.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PartitionOptions {
-    /// The 14 non-motoneuron cells (28 states).
-    pub network: Options,
-    /// Each motoneuron (4 states).
-    pub motoneurons: Options,
-    /// Each joint (2 states).
-    pub joints: Options,
-    /// How far the network may run ahead of the others before they follow
-    /// [ms]: longer leads mean fewer forced stops for the followers, and
-    /// more to integrate again when a trigger crossing cuts a lead short.
-    pub lead_ms: f64,
-    /// Restart the joints at their muscles' onsets (the default); off, they
-    /// only stop there (k(t) is continuous, only dk/dt jumps), which
-    /// measured far less accurate.
-    pub restart_joints_at_onsets: bool,
-}
-
-impl PartitionOptions {
-    /// Every instance with `base`, except the network at 1/100 of its
-    /// tolerances. Its error accumulates into the phase of the rhythm over
-    /// many steps; the motoneurons' is reset by every spike. At the base
-    /// tolerances the onsets drift by 3 µs per simulated second (42 µs after
-    /// 14 s); at 1/100 they stay within 2 µs over 14 s (README).
-    pub fn from_base(base: &Options) -> Self {
-        // The 4- and 2-state instances have no analytic Jacobian: Newton
-        // there uses dense LU on difference quotients.
-        let small = Options {
-            linear_solver: LinearSolverKind::Dense,
-            jacobian: JacobianSource::FiniteDifference,
-            ..base.clone()
-        };
-        PartitionOptions {
-            network: base.scaled(0.01),
-            motoneurons: small.clone(),
-            joints: small,
-            lead_ms: DEFAULT_LEAD_MS,
-            restart_joints_at_onsets: true,
-        }
-    }
-}
 
 /// A follower's state at the start of the current leader step, to integrate
 /// again from there if the step is cut short.
@@ -283,7 +235,7 @@ impl Partitioned {
     }
 }
 
-impl Integration for Partitioned {
+impl Stepper for Partitioned {
     fn time(&self) -> f64 {
         self.t
     }

@@ -6,6 +6,7 @@
 use std::collections::BTreeMap;
 
 use crate::cvode::{AbsTol, LinearSolverKind, Method, Nonlinear, Options};
+use crate::sim::config::{Integration, PartitionOptions};
 
 /// Absolute tolerances per kind of state, by the unit the state carries.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -149,11 +150,8 @@ pub struct SolverRecord {
 }
 
 impl SolverRecord {
-    /// The record of a run with `options` (monolithic) or `partition`.
-    pub fn of(
-        options: &Options,
-        partition: Option<&crate::sim::partitioned::PartitionOptions>,
-    ) -> SolverRecord {
+    /// The record of a run integrated as `integration`.
+    pub fn of(integration: &Integration) -> SolverRecord {
         let instance = |kind: &str, count: usize, o: &Options| InstanceRecord {
             kind: kind.into(),
             count,
@@ -162,14 +160,14 @@ impl SolverRecord {
             max_order: o.max_order(),
             kisao: crate::cvode::Kisao::of(o),
         };
-        match partition {
-            None => SolverRecord {
+        match integration {
+            Integration::Monolithic(options) => SolverRecord {
                 integration: IntegrationKind::Monolithic,
                 lead_ms: None,
                 restart_joints_at_onsets: None,
                 instances: vec![instance("leg", 1, options)],
             },
-            Some(p) => SolverRecord {
+            Integration::Partitioned(p) => SolverRecord {
                 integration: IntegrationKind::Partitioned,
                 lead_ms: Some(p.lead_ms),
                 restart_joints_at_onsets: Some(p.restart_joints_at_onsets),
@@ -182,12 +180,8 @@ impl SolverRecord {
         }
     }
 
-    /// The options that ran: (the monolithic instance's options, or for a
-    /// partitioned run the motoneurons' as the common ones, which it does
-    /// not use; the partition, if partitioned).
-    pub fn setup(
-        &self,
-    ) -> Result<(Options, Option<crate::sim::partitioned::PartitionOptions>), String> {
+    /// How the run was integrated, to integrate it so again.
+    pub fn setup(&self) -> Result<Integration, String> {
         let find = |kind: &str| {
             self.instances
                 .iter()
@@ -196,21 +190,18 @@ impl SolverRecord {
                 .ok_or_else(|| format!("solver.instances: no instance of kind \"{kind}\""))
         };
         match self.integration {
-            IntegrationKind::Monolithic => Ok((find("leg")?, None)),
-            IntegrationKind::Partitioned => {
-                let p = crate::sim::partitioned::PartitionOptions {
-                    network: find("network")?,
-                    motoneurons: find("motoneurons")?,
-                    joints: find("joints")?,
-                    lead_ms: self
-                        .lead_ms
-                        .ok_or("solver.lead_ms: missing for a partitioned run")?,
-                    restart_joints_at_onsets: self
-                        .restart_joints_at_onsets
-                        .ok_or("solver.restart_joints_at_onsets: missing for a partitioned run")?,
-                };
-                Ok((p.motoneurons.clone(), Some(p)))
-            }
+            IntegrationKind::Monolithic => Ok(Integration::Monolithic(find("leg")?)),
+            IntegrationKind::Partitioned => Ok(Integration::Partitioned(PartitionOptions {
+                network: find("network")?,
+                motoneurons: find("motoneurons")?,
+                joints: find("joints")?,
+                lead_ms: self
+                    .lead_ms
+                    .ok_or("solver.lead_ms: missing for a partitioned run")?,
+                restart_joints_at_onsets: self
+                    .restart_joints_at_onsets
+                    .ok_or("solver.restart_joints_at_onsets: missing for a partitioned run")?,
+            })),
         }
     }
 }

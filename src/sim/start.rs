@@ -13,7 +13,9 @@
 //! At that moment the moduli only decay (Eqs. 3–4 between APs), so the
 //! state and the four moduli are all a run needs to continue exactly.
 
-use super::closed_loop::{self, RunConfig, RunError};
+use super::closed_loop;
+use super::config::{Integration, RunConfig};
+use super::outcome::RunError;
 use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Options};
 use crate::model::{Scenario, StartModuli, StartState};
 use crate::system::leg::Leg;
@@ -75,7 +77,7 @@ fn settling_run(scenario: &Scenario, warmup_ms: f64) -> (Scenario, RunConfig) {
     };
     let config = RunConfig {
         dt: GRID_MS,
-        ..RunConfig::new(t_end, options, None)
+        ..RunConfig::new(t_end, Integration::Monolithic(options))
     };
     (s, config)
 }

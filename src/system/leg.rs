@@ -89,4 +89,19 @@ impl Leg {
         dy[n + 2] = db;
         dy[n + 3] = dbd;
     }
+
+    /// Muscle forces at the posture in `y` [mN]: protractor, retractor,
+    /// levator, depressor.
+    pub fn forces(&self, y: &[f64], k: &Moduli) -> [f64; 4] {
+        let m = &self.mechanics;
+        let n = self.alpha_index();
+        let (l_p, l_r) = mechanics::pr_lengths(&m.pr, y[n]);
+        let (l_l, l_d) = mechanics::ld_lengths(&m.ld, y[n + 2]);
+        [
+            mechanics::muscle_force(k.k_protractor, l_p, m.pr.l_min_protractor),
+            mechanics::muscle_force(k.k_retractor, l_r, m.pr.l_min_retractor),
+            mechanics::muscle_force(k.k_levator, l_l, m.ld.l_min_levator),
+            mechanics::muscle_force(k.k_depressor, l_d, m.ld.l_min_depressor),
+        ]
+    }
 }

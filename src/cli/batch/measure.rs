@@ -13,16 +13,14 @@ pub(super) fn as_json(x: &impl serde::Serialize) -> Value {
 /// The settings `stickleg run` would use for this run.
 pub(super) fn settings(
     scenario: &Scenario,
-    options: &crate::cvode::Options,
-    partition: &Option<crate::sim::closed_loop::PartitionOptions>,
+    integration: &Integration,
 ) -> crate::session::run::RunSettings {
-    let config = RunConfig::new(scenario.file.t_end_ms, options.clone(), partition.clone());
+    let config = RunConfig::new(scenario.file.t_end_ms, integration.clone());
     crate::session::run::RunSettings {
         t_end: config.t_end,
         dt: config.dt,
         onsets: config.onsets,
-        options: config.options,
-        partition: config.partition,
+        integration: config.integration,
         metrics: true,
     }
 }
@@ -65,13 +63,12 @@ pub(super) fn measure_kept(
 pub(super) fn one_run(
     run: &BatchRun,
     scenario: Scenario,
-    options: &crate::cvode::Options,
-    partition: &Option<crate::sim::closed_loop::PartitionOptions>,
+    integration: &Integration,
     keep: Option<PathBuf>,
 ) -> Value {
     let started = std::time::Instant::now();
     let t_end = scenario.file.t_end_ms;
-    let settings = settings(&scenario, options, partition);
+    let settings = settings(&scenario, integration);
     let measured = match keep {
         Some(dir) => measure_kept(scenario, &settings, &dir),
         None => measure(&scenario, &settings),

@@ -61,12 +61,12 @@ pub(super) fn write_report(
         )
     };
     let first = &runs[0];
-    let report = output::report::render(&output::report::Report {
+    let report = crate::session::report::render(&crate::session::report::Report {
         targets: lines,
         sweeps,
         runs: runs
             .iter()
-            .map(|r| output::report::ReportRun {
+            .map(|r| crate::session::report::ReportRun {
                 name: r.name,
                 what: r.what,
                 t_end_ms: r.done.t_end_ms,
@@ -81,7 +81,12 @@ pub(super) fn write_report(
         model_sha256: &first.done.model_sha256,
         model_text: &first.scenario.model_text,
         integration: first.done.integration,
-        run_solver: solver_words(&job.run_options),
+        run_solver: solver_words(match &job.integration {
+            // The motoneurons' options are the common ones (the network
+            // runs at 1/100 of their tolerances, as the report says).
+            Integration::Monolithic(o) => o,
+            Integration::Partitioned(p) => &p.motoneurons,
+        }),
         sweep_solver: solver_words(&job.sweep_options),
         trace_dt_ms: TRACE_DT_MS,
         sweep_dt_ms: SWEEP_DT_MS,

@@ -7,10 +7,10 @@ use anyhow::Context;
 
 use super::{keep_partial, summary_text, RunDone};
 use crate::cli::CliError;
+use crate::model::roles::MOTONEURONS;
 use crate::model::Scenario;
 use crate::output::{self, trace::SpikeWriter, trace::TraceWriter};
-use crate::session::run::{self, integration_name, RunSettings};
-use crate::sim::closed_loop::MOTONEURONS;
+use crate::session::run::{self, RunSettings};
 
 /// Runs `scenario` (read from `input`, and checked by
 /// [`crate::cli::check_closed_loop`]) and writes trace.csv, spikes.csv and
@@ -75,7 +75,7 @@ pub fn execute(
     Ok(RunDone {
         model_sha256: crate::hash::sha256_hex(&done.scenario.model_text),
         model_label: done.model_label(),
-        integration: integration_name(settings.partition.is_some()),
+        integration: settings.integration.describe(),
         wall_s: done.wall_s,
         text,
         stats,

@@ -10,7 +10,7 @@ use crate::cvode;
 use crate::model::{self, Scenario};
 use crate::output::{self, trace::TraceWriter};
 use crate::session::run::RunSettings;
-use crate::sim::closed_loop::OnsetDetection;
+use crate::sim::config::OnsetDetection;
 use crate::sim::limits;
 use crate::sim::metrics;
 
@@ -81,10 +81,10 @@ pub(super) fn keep_partial(
     shown: &std::path::Path,
     trace: TraceWriter,
     spikes: output::trace::SpikeWriter,
-    error: &crate::sim::closed_loop::RunError,
+    error: &crate::sim::outcome::RunError,
     wall: f64,
 ) -> CliError {
-    use crate::sim::closed_loop::RunError;
+    use crate::sim::outcome::RunError;
     let (t, hint) = match error {
         RunError::Solver(e) => (e.time(), e.hint().map(hint_text)),
         RunError::Stalled { t } | RunError::Stiff { t, .. } => (Some(*t), None),
@@ -163,8 +163,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         t_end,
         dt,
         onsets: args.onsets.into(),
-        options: args.solver.options(&RUN_DEFAULTS)?,
-        partition: args.solver.partition(&RUN_DEFAULTS)?,
+        integration: args.solver.integration(&RUN_DEFAULTS)?,
         metrics: !args.no_metrics,
     };
     super::check_closed_loop(&scenario, &args.input)?;

@@ -175,9 +175,9 @@ pub fn read(dir: &Path, window: Window) -> Result<ViewData, ViewError> {
     if wanted > MAX_SAMPLES {
         return Err(ViewError::Range(format!(
             "--step-ms: {} ms over {} ms gives {} samples, more than the {MAX_SAMPLES} a page holds; take a larger step or a shorter window",
-            crate::sim::limits::num(window.step_ms),
-            crate::sim::limits::num(span),
-            crate::sim::limits::num(wanted.ceil())
+            crate::numbers::num(window.step_ms),
+            crate::numbers::num(span),
+            crate::numbers::num(wanted.ceil())
         )));
     }
     let (t0, columns) = resample(&trace, window)?;

@@ -1,6 +1,7 @@
 //! A guard of the event loop: fixed-point iteration on a stiff problem.
 
-use super::{Integration, RunConfig, RunError};
+use super::{RunConfig, RunError, Stepper};
+use crate::sim::config::Integration;
 
 /// How often the solver's convergence failures are looked at: every this
 /// many passes of the event loop or this much simulated time [ms],
@@ -17,7 +18,7 @@ const STIFF_FAILURE_SHARE: f64 = 0.2;
 /// slower on a parameter set with a 1e9 nS synapse). Such an instance stops
 /// the run with the flag that fixes it, rather than run for hours.
 pub(super) fn check_stiffness(
-    integration: &dyn Integration,
+    integration: &dyn Stepper,
     config: &RunConfig,
     t: f64,
 ) -> Result<(), RunError> {
@@ -26,9 +27,9 @@ pub(super) fn check_stiffness(
         if fails < STIFF_FAILURES || (fails as f64) < STIFF_FAILURE_SHARE * steps as f64 {
             continue;
         }
-        let (options, kind) = match &config.partition {
-            None => (&config.options, None),
-            Some(p) => match i.name.as_str() {
+        let (options, kind) = match &config.integration {
+            Integration::Monolithic(options) => (options, None),
+            Integration::Partitioned(p) => match i.name.as_str() {
                 "network" => (&p.network, Some("network")),
                 n if n.starts_with("joint") => (&p.joints, Some("joints")),
                 _ => (&p.motoneurons, Some("motoneurons")),
@@ -67,7 +68,7 @@ impl StiffnessWatch {
     /// One pass of the event loop, which has reached `t` [ms].
     pub(super) fn look(
         &mut self,
-        integration: &dyn Integration,
+        integration: &dyn Stepper,
         config: &RunConfig,
         t: f64,
     ) -> Result<(), RunError> {

@@ -10,7 +10,7 @@ mod instance;
 use std::fmt;
 
 use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
-use crate::sim::partitioned::{PartitionOptions, DEFAULT_LEAD_MS};
+use crate::sim::config::{Integration, PartitionOptions, DEFAULT_LEAD_MS};
 use crate::sim::setups::{KindTolerances, SolverDefaults};
 
 use instance::parse_instance;
@@ -160,7 +160,7 @@ impl Default for SolverRequest {
 
 /// A finite, positive number, or an error naming its choice.
 fn positive(naming: &dyn Naming, f: Field, value: f64) -> Result<f64, SetupError> {
-    crate::sim::limits::positive(&naming.field(f), value)
+    crate::numbers::positive(&naming.field(f), value)
         .map_err(|message| SetupError { field: f, message })
 }
 

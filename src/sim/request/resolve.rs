@@ -55,14 +55,14 @@ impl SolverRequest {
         })
     }
 
-    /// The partitioned solver's settings per kind of instance, if it is the
-    /// one chosen: the other choices' options for every instance, with
+    /// How the leg is integrated: monolithic with [`Self::options`], or
+    /// partitioned with those options for every kind of instance and
     /// `instance` overriding one kind.
-    pub fn partition(
+    pub fn integration(
         &self,
         defaults: &SolverDefaults,
         naming: &dyn Naming,
-    ) -> Result<Option<PartitionOptions>, SetupError> {
+    ) -> Result<Integration, SetupError> {
         if !self.partitioned.unwrap_or(defaults.partitioned) {
             if let Some(i) = self.instance.first() {
                 return Err(SetupError {
@@ -74,7 +74,7 @@ impl SolverRequest {
                     ),
                 });
             }
-            return Ok(None);
+            return Ok(Integration::Monolithic(self.options(defaults, naming)?));
         }
         let base = self.options(defaults, naming)?;
         let mut p = PartitionOptions::from_base(&base);
@@ -99,7 +99,7 @@ impl SolverRequest {
                 ..tolerances
             };
         }
-        Ok(Some(p))
+        Ok(Integration::Partitioned(p))
     }
 
     /// The absolute tolerance: `atol` for every state, or per kind of state
@@ -132,7 +132,7 @@ impl SolverRequest {
                 if a >= 1.0 {
                     return Err(bad(naming, Field::Atol, format!(
                         "must be < 1 (it applies to the gating variables too, which lie in [0, 1]: a tolerance of 1 controls nothing there), got {}; loosen the voltages alone with {}",
-                        crate::sim::limits::num(a),
+                        crate::numbers::num(a),
                         naming.field(Field::AtolMv)
                     )));
                 }
@@ -153,7 +153,7 @@ impl SolverRequest {
                         Field::AtolGate,
                         format!(
                             "must be < 1 (the gating variables lie in [0, 1]), got {}",
-                            crate::sim::limits::num(gate)
+                            crate::numbers::num(gate)
                         ),
                     ));
                 }
@@ -238,10 +238,10 @@ impl SolverDefaults {
             .expect("the built-in defaults are valid")
     }
 
-    /// The partitioned solver's settings of these defaults, if they use it.
-    pub fn partition_options(&self) -> Option<PartitionOptions> {
+    /// How these defaults integrate the leg.
+    pub fn integration(&self) -> Integration {
         SolverRequest::default()
-            .partition(self, &Flags)
+            .integration(self, &Flags)
             .expect("the built-in defaults are valid")
     }
 }

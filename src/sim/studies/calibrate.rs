@@ -97,7 +97,7 @@ pub enum CalibrationError {
         share: f64,
     },
     #[error("the closed-loop run for the trigger schedule failed: {0}")]
-    ClosedLoop(#[from] crate::sim::closed_loop::RunError),
+    ClosedLoop(#[from] crate::sim::outcome::RunError),
 }
 
 /// A parameter the procedure settles.

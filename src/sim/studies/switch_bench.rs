@@ -26,8 +26,10 @@ use crate::neuron::channels::boltzmann;
 use crate::system::network::Network;
 
 use crate::sim::calibrate::{with_values, CalibrationError, Knob, KnobTarget, ITERATE_SOURCE};
-use crate::sim::closed_loop::{self, RunConfig, RunError};
+use crate::sim::closed_loop;
+use crate::sim::config::{Integration, RunConfig};
 use crate::sim::openloop::{simulate, Run, Switch};
+use crate::sim::outcome::RunError;
 use crate::sim::target::{target, Target};
 
 mod bench;
@@ -106,7 +108,7 @@ pub fn trigger_schedule(
     s.file.commands[0].direction = Direction::Forward;
     let config = RunConfig {
         dt: 5.0,
-        ..RunConfig::new(t_end, options.clone(), None)
+        ..RunConfig::new(t_end, Integration::Monolithic(options.clone()))
     };
     Ok(closed_loop::run(&s, &config, |_| Ok(()))?.trigger_changes)
 }

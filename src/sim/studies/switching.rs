@@ -12,8 +12,10 @@
 use crate::model::{CommandSpec, Direction, Scenario};
 
 use crate::sim::analysis::bursts;
-use crate::sim::closed_loop::{self, RunConfig, RunError};
+use crate::sim::closed_loop;
+use crate::sim::config::RunConfig;
 use crate::sim::metrics::{self, trigger_at, Record};
+use crate::sim::outcome::RunError;
 use crate::sim::target::{target, Target};
 
 mod targets;
@@ -185,7 +187,7 @@ pub struct Recorded {
     /// Empty when the model has no IN2 -> MN_ret synapse (or no samples
     /// were kept).
     pub in2_release: Vec<f64>,
-    pub outcome: closed_loop::Outcome,
+    pub outcome: crate::sim::outcome::Outcome,
     /// C1–C4 voltages at each output step [mV]; empty when the model lacks
     /// the paper's cells.
     pub cpg_v: Vec<[f64; 4]>,
@@ -215,7 +217,7 @@ pub fn record_run_with(
     scenario: &Scenario,
     config: &RunConfig,
     keep_samples: bool,
-    mut sink: impl FnMut(&closed_loop::Sample<'_>) -> std::io::Result<()>,
+    mut sink: impl FnMut(&crate::sim::outcome::Sample<'_>) -> std::io::Result<()>,
 ) -> Result<Recorded, RunError> {
     let leg = crate::system::leg::Leg::new(&scenario.model, "model")?;
     let net = &leg.network;

@@ -10,7 +10,7 @@
 use std::collections::BTreeMap;
 
 use crate::sim::analysis::bursts;
-use crate::sim::closed_loop::{Outcome, Sample};
+use crate::sim::outcome::{Outcome, Sample};
 use phases::{angle_phases, burst_spans, on_time};
 
 /// Metrics are taken over the cycles after this time [ms].
@@ -100,7 +100,7 @@ mod targets;
 #[cfg(test)]
 mod tests;
 
-pub use phases::{on_intervals, smooth, turning_points, Turn, PLATEAU_DEG};
+pub use phases::{smooth, turning_points, Turn, PLATEAU_DEG};
 pub use targets::{forward_targets, walking_targets, Direction};
 
 mod metric;

@@ -5,25 +5,6 @@ use crate::sim::analysis::bursts;
 
 use super::{SMOOTHING_MS, TURN_HYSTERESIS_DEG};
 
-/// The intervals of a sampled series in which `on(i)` holds, as (start,
-/// end) sample times, and the start of an interval still open at the last
-/// sample.
-pub fn on_intervals(t: &[f64], on: impl Fn(usize) -> bool) -> (Vec<(f64, f64)>, Option<f64>) {
-    let mut out = Vec::new();
-    let mut start = None;
-    for (i, &ti) in t.iter().enumerate() {
-        match (on(i), start) {
-            (true, None) => start = Some(ti),
-            (false, Some(a)) => {
-                out.push((a, ti));
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    (out, start)
-}
-
 /// Centred moving average over `width` [ms] of a series sampled every `dt`.
 pub fn smooth(x: &[f64], dt: f64, width: f64) -> Vec<f64> {
     let half = ((width / dt) / 2.0).round() as usize;

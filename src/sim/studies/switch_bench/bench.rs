@@ -128,7 +128,7 @@ impl Bench {
 /// The closed intervals where `on(i)` holds (an interval still open at the
 /// end of the run is left out).
 pub(super) fn intervals(t: &[f64], on: impl Fn(usize) -> bool) -> Vec<(f64, f64)> {
-    crate::sim::metrics::on_intervals(t, on).0
+    crate::numbers::on_intervals(t, on).0
 }
 
 /// First time after `t0` at which `release` is below [`OFF_RELEASE`].

@@ -1,0 +1,92 @@
+//! What a closed-loop run gives: the samples handed to its sink, its
+//! events and counters, and how it can fail.
+
+use crate::cvode::{CvodeError, Stats};
+use crate::model::ModelError;
+use crate::system::leg::Moduli;
+
+/// One CVODE instance's counters, by the role it plays.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct InstanceStats {
+    pub name: String,
+    pub stats: Stats,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    #[error(transparent)]
+    Solver(#[from] CvodeError),
+    #[error("the model lacks {0}, which the closed loop needs")]
+    Missing(String),
+    #[error("writing output: {0}")]
+    Output(#[from] std::io::Error),
+    #[error(
+        "the event loop made no progress at t = {t} ms (a bug: please report it with the scenario)"
+    )]
+    Stalled { t: f64 },
+    #[error("the model cannot be integrated partitioned: {0}")]
+    Partition(String),
+    #[error(
+        "the problem is stiff for fixed-point iteration: the {instance} instance had {fails} convergence failures in {steps} steps by t = {t} ms, and would creep on at its stability limit; use {flag}"
+    )]
+    Stiff {
+        instance: String,
+        fails: i64,
+        steps: i64,
+        t: f64,
+        flag: String,
+    },
+}
+
+/// What a run records at each output step.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<'a> {
+    pub t: f64,
+    pub y: &'a [f64],
+    pub k: Moduli,
+    /// Muscle forces [mN]: protractor, retractor, levator, depressor.
+    pub forces: [f64; 4],
+    pub trigger: bool,
+    /// Spike onsets since the previous sample: (MN index, time [ms]).
+    pub new_spikes: &'a [(usize, f64)],
+}
+
+/// Events and counters of a run; the samples go to the caller's sink.
+#[derive(Debug, Clone, Default)]
+pub struct Outcome {
+    /// (motoneuron index into [`crate::model::roles::MOTONEURONS`], onset time [ms]).
+    pub spikes: Vec<(usize, f64)>,
+    /// (time [ms], trigger on after it); empty unless events are kept.
+    pub trigger_changes: Vec<(f64, bool)>,
+    /// Number of trigger switches, kept or not.
+    pub trigger_switch_count: usize,
+    /// Summed over the CVODE instances.
+    pub stats: Stats,
+    /// Per instance: one ("leg") for the monolithic solve, seven partitioned.
+    pub instances: Vec<InstanceStats>,
+    pub timing: Timing,
+    /// CVODE's warnings during the run (the first 20) and their number.
+    pub warnings: Vec<String>,
+    pub warning_count: usize,
+}
+
+/// Where the wall time of a run went [s].
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Timing {
+    pub total_s: f64,
+    /// Inside the right-hand side (including the FD Jacobian's calls).
+    pub rhs_s: f64,
+    /// Inside the root functions.
+    pub roots_s: f64,
+    /// Handing samples to the sink (output) and handling events.
+    pub output_and_events_s: f64,
+}
+
+impl Timing {
+    /// The rest: CVODE's own work (linear algebra, error control, interpolation).
+    pub fn cvode_s(&self) -> f64 {
+        self.total_s - self.rhs_s - self.roots_s - self.output_and_events_s
+    }
+}
