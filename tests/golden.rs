@@ -36,7 +36,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use stickleg::cli::{MONOLITHIC_RUN, RUN_DEFAULTS};
-use stickleg::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
+use stickleg::cvode::{AbsTol, Method, Nonlinear, Options};
 use stickleg::hash::sha256_hex;
 use stickleg::model;
 use stickleg::model::roles::MOTONEURONS;
@@ -289,8 +289,7 @@ fn report_update(name: &str, path: &Path, new_trace: &str) {
 /// files themselves are written with `golden_options`.
 fn rerun_options() -> Options {
     Options {
-        linear_solver: LinearSolverKind::Klu,
-        jacobian: JacobianSource::Analytic,
+        nonlinear: Nonlinear::NEWTON_KLU,
         ..golden_options()
     }
 }

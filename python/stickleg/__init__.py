@@ -41,11 +41,12 @@ class Model(_stickleg.Model):
     """
 
     def jacobian(self, t_ms: float, y, inputs: Dict[str, float]):
-        """The analytic Jacobian d(rhs)/dy at ``y`` [per ms], a scipy.sparse CSC matrix."""
+        """The analytic Jacobian d(rhs)/dy at ``y`` [per ms], a ``scipy.sparse.csc_array``
+        (the sparse-array interface scipy recommends; ``.toarray()`` gives a dense array)."""
         import scipy.sparse
 
         data, indices, indptr, n = self._jacobian_csc(t_ms, y, inputs)
-        return scipy.sparse.csc_matrix((data, indices, indptr), shape=(n, n))
+        return scipy.sparse.csc_array((data, indices, indptr), shape=(n, n))
 
 
 class RunWarning(UserWarning):

@@ -56,7 +56,9 @@ def test_jacobian_matches_central_differences(model):
     units = model.state_units
     for _ in range(20):
         y = y0 + np.where(np.array(units) == "mV", rng.uniform(-20, 20, 48), rng.uniform(-0.05, 0.05, 48))
-        J = model.jacobian(0.0, y, inputs).toarray()
+        J = model.jacobian(0.0, y, inputs)
+        assert type(J).__name__ == "csc_array", type(J)
+        J = J.toarray()
         num = np.zeros((48, 48))
         for j in range(48):
             h = 1e-4 if units[j] == "mV" else 1e-6
@@ -183,6 +185,12 @@ def test_compare_reports_like_the_command(tmp_path):
     shifted = stickleg.compare(trace, str(other), rtol=1e-3, atol=1e-3)
     assert not shifted["pass"]
     assert [c["column"] for c in shifted["columns"] if not c["pass"]] == ["alpha_deg"]
+    # A path object works; a tolerance out of range is named as the argument.
+    assert stickleg.compare(trace, other)["pass"] is False
+    with pytest.raises(ValueError, match=r"^atol: must be finite and > 0"):
+        stickleg.compare(trace, other, atol=0.0)
+    with pytest.raises(ValueError, match=r"^onset_tol_ms: must be finite and ≥ 0"):
+        stickleg.compare(trace, other, onset_tol_ms=-1.0)
 
 
 def test_two_threads_run_side_by_side():

@@ -121,7 +121,7 @@ fn shown(setup: &Setup) -> &Options {
 
 /// The setups `--compare` times, by name, before the one the flags give.
 fn compared_setups() -> Vec<(&'static str, Setup)> {
-    use crate::cvode::{JacobianSource, LinearSolverKind, Method, Nonlinear};
+    use crate::cvode::{JacobianSource, Linear, Method, Nonlinear};
     let legacy = LEGACY_RUN.options();
     let mono = Integration::Monolithic;
     let monolithic_default = MONOLITHIC_RUN.options();
@@ -133,15 +133,16 @@ fn compared_setups() -> Vec<(&'static str, Setup)> {
         (
             "BDF + Newton + dense, analytic Jacobian",
             mono(Options {
-                jacobian: JacobianSource::Analytic,
+                nonlinear: Nonlinear::Newton(Linear::Dense {
+                    jacobian: JacobianSource::Analytic,
+                }),
                 ..legacy.clone()
             }),
         ),
         (
             "BDF + Newton + KLU",
             mono(Options {
-                linear_solver: LinearSolverKind::Klu,
-                jacobian: JacobianSource::Analytic,
+                nonlinear: Nonlinear::NEWTON_KLU,
                 ..legacy.clone()
             }),
         ),
@@ -149,8 +150,7 @@ fn compared_setups() -> Vec<(&'static str, Setup)> {
             "Adams + Newton + KLU",
             mono(Options {
                 method: Method::Adams,
-                linear_solver: LinearSolverKind::Klu,
-                jacobian: JacobianSource::Analytic,
+                nonlinear: Nonlinear::NEWTON_KLU,
                 ..legacy.clone()
             }),
         ),

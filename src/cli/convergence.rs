@@ -10,7 +10,7 @@ use anyhow::Context;
 use super::run::DEFAULT_T_END_MS;
 use super::solver::{KindTolerances, LEGACY_RUN};
 use super::{begin_out, commit_out, positive, print_stdout, CliError, SolverArgs, RUN_DEFAULTS};
-use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
+use crate::cvode::{AbsTol, Method, Nonlinear, Options};
 use crate::model;
 use crate::output::atomic::AtomicFile;
 use crate::sim::config::RunConfig;
@@ -87,8 +87,7 @@ fn setups(args: &SolverArgs) -> Result<Vec<Setup>, CliError> {
     }
     let legacy = LEGACY_RUN.options();
     let klu = Options {
-        linear_solver: LinearSolverKind::Klu,
-        jacobian: JacobianSource::Analytic,
+        nonlinear: Nonlinear::NEWTON_KLU,
         ..legacy.clone()
     };
     let fixed = Options {

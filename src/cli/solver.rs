@@ -5,7 +5,7 @@ use clap::ValueEnum;
 use super::CliError;
 use crate::cvode::{JacobianSource, LinearSolverKind, Method, Options};
 use crate::sim::config::{Integration, DEFAULT_LEAD_MS};
-use crate::sim::request::{Flags, Iteration, SetupError, SolverRequest};
+use crate::sim::request::{Flags, SetupError, SolverRequest};
 pub use crate::sim::setups::*;
 
 /// Solver settings shared by the commands; a flag not given takes the

@@ -11,6 +11,7 @@ use super::handles::{Context, CvodeMem, LinearSolver, Matrix, NonlinearSolver, P
 use super::problem::{OdeProblem, SparsityPattern};
 
 mod options;
+mod record;
 mod setup;
 #[allow(unused_imports)]
 pub use options::*;

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{LinearSolverKind, Method, Nonlinear, Options};
+use super::{Linear, Method, Nonlinear, Options};
 
 /// A KiSAO term with its name.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -52,13 +52,8 @@ impl Kisao {
         };
         let (iteration, linear) = match options.nonlinear {
             Nonlinear::FixedPoint { .. } => ("Functional", "none"),
-            Nonlinear::Newton => (
-                "Newton",
-                match options.linear_solver {
-                    LinearSolverKind::Dense => "Dense",
-                    LinearSolverKind::Klu => "KLU",
-                },
-            ),
+            Nonlinear::Newton(Linear::Dense { .. }) => ("Newton", "Dense"),
+            Nonlinear::Newton(Linear::Klu) => ("Newton", "KLU"),
         };
         let atol = serde_json::to_value(&options.atol).unwrap_or_default();
 

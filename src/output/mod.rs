@@ -55,13 +55,13 @@ impl SolverSetup {
                 jacobian: "none",
                 anderson_depth: anderson,
             },
-            Nonlinear::Newton => SolverSetup {
+            Nonlinear::Newton(linear) => SolverSetup {
                 iteration: "Newton",
-                linear_solver: match options.linear_solver {
+                linear_solver: match linear.kind() {
                     LinearSolverKind::Dense => "Dense",
                     LinearSolverKind::Klu => "KLU",
                 },
-                jacobian: match options.jacobian {
+                jacobian: match linear.jacobian() {
                     JacobianSource::FiniteDifference => "finite differences",
                     JacobianSource::Analytic => "analytic",
                 },
@@ -72,15 +72,15 @@ impl SolverSetup {
 
     /// Which case the setup suits, as measured (README, "Choosing a solver").
     pub fn suits(options: &crate::cvode::Options) -> &'static str {
-        use crate::cvode::{LinearSolverKind, Method, Nonlinear};
-        match (options.method, options.nonlinear, options.linear_solver) {
-            (Method::Adams, Nonlinear::FixedPoint { .. }, _) => {
+        use crate::cvode::{LinearSolverKind, Method};
+        match (options.method, options.nonlinear.linear().map(|l| l.kind())) {
+            (Method::Adams, None) => {
                 "nonstiff runs (inertia as printed): fastest; must not be used with --inertia-scale 0.001, where the joints' time constant is 7 us and the steps become stability-limited"
             }
-            (_, Nonlinear::FixedPoint { .. }, _) => "nonstiff runs; Adams is the usual partner of fixed-point iteration",
-            (Method::Bdf, Nonlinear::Newton, LinearSolverKind::Klu) => "stiff runs (--inertia-scale 0.001): fastest there; also the fastest Newton setup at printed inertia",
-            (Method::Bdf, Nonlinear::Newton, LinearSolverKind::Dense) => "the reference (golden files, sweeps): the paper's kind of setup; slowest for closed-loop runs",
-            (Method::Adams, Nonlinear::Newton, _) => "a second method for cross-checks",
+            (_, None) => "nonstiff runs; Adams is the usual partner of fixed-point iteration",
+            (Method::Bdf, Some(LinearSolverKind::Klu)) => "stiff runs (--inertia-scale 0.001): fastest there; also the fastest Newton setup at printed inertia",
+            (Method::Bdf, Some(LinearSolverKind::Dense)) => "the reference (golden files, sweeps): the paper's kind of setup; slowest for closed-loop runs",
+            (Method::Adams, Some(_)) => "a second method for cross-checks",
         }
     }
 }

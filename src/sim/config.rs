@@ -1,7 +1,7 @@
 //! What a closed-loop run is asked to do: how the leg is integrated, how
 //! onsets are found, what the run keeps.
 
-use crate::cvode::{JacobianSource, LinearSolverKind, Options};
+use crate::cvode::{Nonlinear, Options};
 
 /// How far the network runs ahead by default [ms] (README: 2–20 ms cost
 /// within 6 % of each other).
@@ -36,8 +36,10 @@ impl PartitionOptions {
         // The 4- and 2-state instances have no analytic Jacobian: Newton
         // there uses dense LU on difference quotients.
         let small = Options {
-            linear_solver: LinearSolverKind::Dense,
-            jacobian: JacobianSource::FiniteDifference,
+            nonlinear: match base.nonlinear {
+                Nonlinear::Newton(_) => Nonlinear::NEWTON_DENSE,
+                fixed_point => fixed_point,
+            },
             ..base.clone()
         };
         PartitionOptions {

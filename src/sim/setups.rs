@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::cvode::{AbsTol, LinearSolverKind, Method, Nonlinear, Options};
+use crate::cvode::{AbsTol, LinearSolverKind, Method, Options};
 use crate::sim::config::{Integration, PartitionOptions};
 
 /// Absolute tolerances per kind of state, by the unit the state carries.
@@ -32,12 +32,20 @@ impl KindTolerances {
     }
 }
 
+/// The iteration a setup asks for; Newton's linear solver is chosen beside
+/// it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Iteration {
+    Newton,
+    FixedPoint,
+}
+
 /// A command's solver defaults.
 #[derive(Debug, Clone, Copy)]
 pub struct SolverDefaults {
     pub method: Method,
     /// The nonlinear solver when --nonlinear is not given, by method.
-    pub nonlinear: fn(Method) -> Nonlinear,
+    pub nonlinear: fn(Method) -> Iteration,
     pub linear_solver: LinearSolverKind,
     pub rtol: f64,
     /// Per kind of state, or one value for all (`None` in `per_kind`).
@@ -88,15 +96,15 @@ pub const REFERENCE_DEFAULTS: SolverDefaults = SolverDefaults {
 
 /// Adams with fixed-point iteration, BDF with Newton: each method with the
 /// iteration that suits the problems it is for.
-pub(super) fn fixed_point_with_adams(method: Method) -> Nonlinear {
+pub(super) fn fixed_point_with_adams(method: Method) -> Iteration {
     match method {
-        Method::Adams => Nonlinear::FixedPoint { anderson: 0 },
-        Method::Bdf => Nonlinear::Newton,
+        Method::Adams => Iteration::FixedPoint,
+        Method::Bdf => Iteration::Newton,
     }
 }
 
-pub(super) fn always_newton(_: Method) -> Nonlinear {
-    Nonlinear::Newton
+pub(super) fn always_newton(_: Method) -> Iteration {
+    Iteration::Newton
 }
 
 /// The setup closed-loop runs had before the solver choice (speed-ups are

@@ -16,7 +16,7 @@
 use super::closed_loop;
 use super::config::{Integration, RunConfig};
 use super::outcome::RunError;
-use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Options};
+use crate::cvode::{AbsTol, Method, Nonlinear, Options};
 use crate::model::{Scenario, StartModuli, StartState};
 use crate::system::leg::Leg;
 
@@ -68,8 +68,7 @@ fn settling_run(scenario: &Scenario, warmup_ms: f64) -> (Scenario, RunConfig) {
     s.file.t_end_ms = t_end;
     let options = Options {
         method: Method::Bdf,
-        linear_solver: LinearSolverKind::Klu,
-        jacobian: JacobianSource::Analytic,
+        nonlinear: Nonlinear::NEWTON_KLU,
         rtol: SETTLE_TOL,
         atol: AbsTol::Scalar(SETTLE_TOL),
         max_steps: 1_000_000,

@@ -13,20 +13,79 @@ pub enum Method {
     Adams,
 }
 
-/// How CVODE solves the implicit equation of each step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case", tag = "kind", deny_unknown_fields)]
+/// How CVODE solves the implicit equation of each step. Only Newton
+/// iteration has a linear solver and a Jacobian, so no other iteration can
+/// be given one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Nonlinear {
-    /// Newton iteration with a linear solver ([`LinearSolverKind`]); needed
-    /// where the problem is stiff.
-    Newton,
+    /// Newton iteration with a direct linear solver; needed where the
+    /// problem is stiff.
+    Newton(Linear),
     /// Fixed-point (functional) iteration, no Jacobian, no linear algebra;
     /// `anderson` previous iterates are kept for Anderson acceleration
     /// (0: plain). Converges only while the step is below the stiff limit.
     FixedPoint { anderson: usize },
 }
 
-/// The direct linear solver behind Newton iteration.
+impl Nonlinear {
+    /// Newton iteration with dense LU on CVODE's difference quotients.
+    pub const NEWTON_DENSE: Nonlinear = Nonlinear::Newton(Linear::Dense {
+        jacobian: JacobianSource::FiniteDifference,
+    });
+    /// Newton iteration with KLU on the analytic Jacobian.
+    pub const NEWTON_KLU: Nonlinear = Nonlinear::Newton(Linear::Klu);
+    /// Plain fixed-point iteration.
+    pub const FIXED_POINT: Nonlinear = Nonlinear::FixedPoint { anderson: 0 };
+
+    pub fn is_newton(self) -> bool {
+        matches!(self, Nonlinear::Newton(_))
+    }
+
+    /// The linear solver, for Newton iteration.
+    pub fn linear(self) -> Option<Linear> {
+        match self {
+            Nonlinear::Newton(l) => Some(l),
+            Nonlinear::FixedPoint { .. } => None,
+        }
+    }
+}
+
+/// Newton iteration's direct linear solver with its Jacobian: KLU works on
+/// the analytic Jacobian's pattern, so it has no other.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Linear {
+    /// Dense LU (SUNLinSol_Dense) on `jacobian`.
+    Dense { jacobian: JacobianSource },
+    /// Sparse LU (SUNLinSol_KLU) on the analytic Jacobian.
+    Klu,
+}
+
+impl Linear {
+    /// `kind` with `jacobian`; `None` for KLU on difference quotients.
+    pub fn of(kind: LinearSolverKind, jacobian: JacobianSource) -> Option<Linear> {
+        match (kind, jacobian) {
+            (LinearSolverKind::Dense, jacobian) => Some(Linear::Dense { jacobian }),
+            (LinearSolverKind::Klu, JacobianSource::Analytic) => Some(Linear::Klu),
+            (LinearSolverKind::Klu, JacobianSource::FiniteDifference) => None,
+        }
+    }
+
+    pub fn kind(self) -> LinearSolverKind {
+        match self {
+            Linear::Dense { .. } => LinearSolverKind::Dense,
+            Linear::Klu => LinearSolverKind::Klu,
+        }
+    }
+
+    pub fn jacobian(self) -> JacobianSource {
+        match self {
+            Linear::Dense { jacobian } => jacobian,
+            Linear::Klu => JacobianSource::Analytic,
+        }
+    }
+}
+
+/// The direct linear solver behind Newton iteration, as named on its own.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LinearSolverKind {
@@ -143,9 +202,13 @@ impl AbsTol {
 
 /// Integrator settings. Times are in the caller's unit (stickleg uses ms).
 /// Serialised as run.json records each instance's setup, and read back
-/// from there to run the same setup again.
+/// from there to run the same setup again (in the flat form of
+/// [`super::record::OptionsRecord`]).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    into = "super::record::OptionsRecord",
+    try_from = "super::record::OptionsRecord"
+)]
 pub struct Options {
     pub method: Method,
     pub rtol: f64,
@@ -161,11 +224,8 @@ pub struct Options {
     /// Relative change of γ = h·β₀ that triggers a new linear-solver setup
     /// (`CVodeSetDeltaGammaMaxLSetup`; CVODE's default 0.3 when `None`).
     pub delta_gamma_max_lsetup: Option<f64>,
+    /// The iteration, with Newton's linear solver and Jacobian.
     pub nonlinear: Nonlinear,
-    /// Used by Newton iteration only.
-    pub linear_solver: LinearSolverKind,
-    /// Used by Newton iteration only; KLU needs `Analytic`.
-    pub jacobian: JacobianSource,
 }
 
 impl Default for Options {
@@ -179,9 +239,7 @@ impl Default for Options {
             init_step: None,
             root_directions: None,
             delta_gamma_max_lsetup: None,
-            nonlinear: Nonlinear::Newton,
-            linear_solver: LinearSolverKind::Dense,
-            jacobian: JacobianSource::FiniteDifference,
+            nonlinear: Nonlinear::NEWTON_DENSE,
         }
     }
 }
@@ -208,13 +266,13 @@ impl Options {
             Nonlinear::FixedPoint { anderson } => format!(
                 "{method}, fixed-point iteration with Anderson acceleration (depth {anderson})"
             ),
-            Nonlinear::Newton => format!(
+            Nonlinear::Newton(linear) => format!(
                 "{method}, Newton iteration, {} linear solver, {} Jacobian",
-                match self.linear_solver {
+                match linear.kind() {
                     LinearSolverKind::Dense => "Dense",
                     LinearSolverKind::Klu => "KLU",
                 },
-                match self.jacobian {
+                match linear.jacobian() {
                     JacobianSource::Analytic => "analytic",
                     JacobianSource::FiniteDifference => "finite-difference",
                 }
@@ -259,16 +317,6 @@ impl Options {
                     return bad(name, "must be finite and > 0", h.to_string());
                 }
             }
-        }
-        if self.nonlinear == Nonlinear::Newton
-            && self.linear_solver == LinearSolverKind::Klu
-            && self.jacobian != JacobianSource::Analytic
-        {
-            return bad(
-                "jacobian",
-                "KLU needs the analytic Jacobian (it has no difference quotients)",
-                "finite_difference".into(),
-            );
         }
         if let Nonlinear::FixedPoint { anderson } = self.nonlinear {
             if anderson > dim {

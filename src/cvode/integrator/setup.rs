@@ -63,8 +63,8 @@ fn jacobian_data<P: OdeProblem>(
     dim: usize,
     options: &Options,
 ) -> Result<Option<JacobianData>, CvodeError> {
-    let analytic =
-        options.nonlinear == Nonlinear::Newton && options.jacobian == JacobianSource::Analytic;
+    let linear = options.nonlinear.linear();
+    let analytic = linear.is_some_and(|l| l.jacobian() == JacobianSource::Analytic);
     let jacobian = match (analytic, problem.jacobian_pattern()) {
         (false, _) => None,
         (true, Some(p)) => {
@@ -82,10 +82,7 @@ fn jacobian_data<P: OdeProblem>(
                     value: format!("no entry ({i}, {i})"),
                 });
             }
-            Some(JacobianData::new(
-                p,
-                options.linear_solver == LinearSolverKind::Klu,
-            ))
+            Some(JacobianData::new(p, linear == Some(Linear::Klu)))
         }
         (true, None) => {
             return Err(CvodeError::InvalidOption {
@@ -132,14 +129,14 @@ fn solvers(
             None,
             None,
         ),
-        Nonlinear::Newton => {
+        Nonlinear::Newton(linear) => {
             let matrix = match &jacobian {
                 Some(j) if j.sparse => Matrix::sparse_csc(ctx, dim, j.values.len())?,
                 _ => Matrix::dense(ctx, dim)?,
             };
-            let linsol = match options.linear_solver {
-                LinearSolverKind::Dense => LinearSolver::dense(ctx, y, &matrix)?,
-                LinearSolverKind::Klu => LinearSolver::klu(ctx, y, &matrix)?,
+            let linsol = match linear {
+                Linear::Dense { .. } => LinearSolver::dense(ctx, y, &matrix)?,
+                Linear::Klu => LinearSolver::klu(ctx, y, &matrix)?,
             };
             (None, Some(matrix), Some(linsol))
         }

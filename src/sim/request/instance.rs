@@ -1,15 +1,13 @@
 //! The parsing of a per-kind instance setup, `KIND=METHOD+ITERATION[+LINEAR][@FACTOR]`.
 
 use super::{Field, Naming, SetupError};
-use crate::cvode::{JacobianSource, LinearSolverKind, Method, Nonlinear};
+use crate::cvode::{JacobianSource, Linear, Method, Nonlinear};
 
-/// An `--instance` spec's setup: method, iteration, linear solver and the
-/// Jacobian that goes with it.
+/// An `--instance` spec's setup: method and iteration (with Newton's
+/// linear solver and Jacobian).
 pub struct InstanceSetup {
     pub method: Method,
     pub nonlinear: Nonlinear,
-    pub linear_solver: LinearSolverKind,
-    pub jacobian: JacobianSource,
 }
 
 /// The kinds of instance `--instance` sets up.
@@ -52,37 +50,29 @@ pub fn parse_instance<'a>(
         Some("adams") => Method::Adams,
         _ => return Err(bad("METHOD must be bdf or adams")),
     };
-    let nonlinear = match parts.get(1).copied() {
-        Some("newton") => Nonlinear::Newton,
-        Some("fixed-point") => Nonlinear::FixedPoint { anderson },
+    let newton = match parts.get(1).copied() {
+        Some("newton") => true,
+        Some("fixed-point") => false,
         _ => return Err(bad("ITERATION must be newton or fixed-point")),
     };
-    let (linear_solver, jacobian) = match (nonlinear, parts.get(2).copied(), parts.len()) {
+    let nonlinear = match (newton, parts.get(2).copied(), parts.len()) {
         (_, _, n) if n > 3 => return Err(bad("has more than three parts")),
-        (Nonlinear::FixedPoint { .. }, Some(l), _) => {
+        (false, Some(l), _) => {
             return Err(bad(&format!(
                 "fixed-point iteration takes no linear solver, got {l}"
             )))
         }
-        (_, None | Some("dense"), _) => (LinearSolverKind::Dense, JacobianSource::FiniteDifference),
-        (_, Some("klu"), _) if kind == "network" => {
-            (LinearSolverKind::Klu, JacobianSource::Analytic)
-        }
-        (_, Some("klu"), _) => {
+        (false, None, _) => Nonlinear::FixedPoint { anderson },
+        (true, None | Some("dense"), _) => Nonlinear::Newton(Linear::Dense {
+            jacobian: JacobianSource::FiniteDifference,
+        }),
+        (true, Some("klu"), _) if kind == "network" => Nonlinear::NEWTON_KLU,
+        (true, Some("klu"), _) => {
             return Err(bad(
                 "KLU is for the network (the 4- and 2-state instances use dense)",
             ))
         }
-        (_, Some(l), _) => return Err(bad(&format!("LINEAR must be dense or klu, got {l}"))),
+        (true, Some(l), _) => return Err(bad(&format!("LINEAR must be dense or klu, got {l}"))),
     };
-    Ok((
-        kind,
-        InstanceSetup {
-            method,
-            nonlinear,
-            linear_solver,
-            jacobian,
-        },
-        factor,
-    ))
+    Ok((kind, InstanceSetup { method, nonlinear }, factor))
 }

@@ -9,9 +9,9 @@ mod instance;
 
 use std::fmt;
 
-use crate::cvode::{AbsTol, JacobianSource, LinearSolverKind, Method, Nonlinear, Options};
+use crate::cvode::{AbsTol, JacobianSource, Linear, LinearSolverKind, Method, Nonlinear, Options};
 use crate::sim::config::{Integration, PartitionOptions, DEFAULT_LEAD_MS};
-use crate::sim::setups::{KindTolerances, SolverDefaults};
+use crate::sim::setups::{Iteration, KindTolerances, SolverDefaults};
 
 use instance::parse_instance;
 
@@ -98,13 +98,6 @@ impl fmt::Display for SetupError {
 }
 
 impl std::error::Error for SetupError {}
-
-/// The iteration asked for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Iteration {
-    Newton,
-    FixedPoint,
-}
 
 /// Every solver choice; `None` (or the default) takes the command's.
 #[derive(Debug, Clone, PartialEq)]

@@ -26,22 +26,11 @@ impl SolverRequest {
         }
         let atol = self.atol_for(defaults, naming)?;
         let method = self.method.unwrap_or(defaults.method);
-        let nonlinear = self.nonlinear_for(defaults, method, naming)?;
-        let linear_solver = self.linear_solver.unwrap_or(defaults.linear_solver);
-        let jacobian = match (self.jacobian, linear_solver) {
-            (Some(JacobianSource::FiniteDifference), LinearSolverKind::Klu) => {
-                return Err(bad(
-                    naming,
-                    Field::Jacobian,
-                    format!(
-                        "finite-difference needs {} (KLU works on the analytic Jacobian's pattern)",
-                        naming.choice(Field::LinearSolver, "dense")
-                    ),
-                ));
-            }
-            (Some(j), _) => j,
-            (None, LinearSolverKind::Klu) => JacobianSource::Analytic,
-            (None, LinearSolverKind::Dense) => JacobianSource::FiniteDifference,
+        let nonlinear = match self.iteration_for(defaults, method, naming)? {
+            Iteration::FixedPoint => Nonlinear::FixedPoint {
+                anderson: self.anderson,
+            },
+            Iteration::Newton => Nonlinear::Newton(self.linear_for(defaults, naming)?),
         };
         Ok(Options {
             method,
@@ -49,9 +38,31 @@ impl SolverRequest {
             atol,
             max_steps: self.max_steps,
             nonlinear,
-            linear_solver,
-            jacobian,
             ..Options::default()
+        })
+    }
+
+    /// Newton iteration's linear solver: the one named, else the
+    /// defaults'; with the Jacobian named, else the one it works best with.
+    fn linear_for(
+        &self,
+        defaults: &SolverDefaults,
+        naming: &dyn Naming,
+    ) -> Result<Linear, SetupError> {
+        let kind = self.linear_solver.unwrap_or(defaults.linear_solver);
+        let jacobian = self.jacobian.unwrap_or(match kind {
+            LinearSolverKind::Klu => JacobianSource::Analytic,
+            LinearSolverKind::Dense => JacobianSource::FiniteDifference,
+        });
+        Linear::of(kind, jacobian).ok_or_else(|| {
+            bad(
+                naming,
+                Field::Jacobian,
+                format!(
+                    "finite-difference needs {} (KLU works on the analytic Jacobian's pattern)",
+                    naming.choice(Field::LinearSolver, "dense")
+                ),
+            )
         })
     }
 
@@ -94,8 +105,6 @@ impl SolverRequest {
             *target = Options {
                 method: setup.method,
                 nonlinear: setup.nonlinear,
-                linear_solver: setup.linear_solver,
-                jacobian: setup.jacobian,
                 ..tolerances
             };
         }
@@ -176,26 +185,19 @@ impl SolverRequest {
     /// The nonlinear iteration: `nonlinear`, else Newton when a linear
     /// solver or Jacobian is named, else the defaults' for `method`;
     /// `anderson` and the linear-solver choices checked against it.
-    fn nonlinear_for(
+    fn iteration_for(
         &self,
         defaults: &SolverDefaults,
         method: Method,
         naming: &dyn Naming,
-    ) -> Result<Nonlinear, SetupError> {
-        let fixed_point = Nonlinear::FixedPoint {
-            anderson: self.anderson,
-        };
+    ) -> Result<Iteration, SetupError> {
         let nonlinear = match self.nonlinear {
-            Some(Iteration::Newton) => Nonlinear::Newton,
-            Some(Iteration::FixedPoint) => fixed_point,
+            Some(i) => i,
             // A linear solver named on its own asks for Newton iteration.
-            None if self.linear_solver.is_some() || self.jacobian.is_some() => Nonlinear::Newton,
-            None => match (defaults.nonlinear)(method) {
-                Nonlinear::FixedPoint { .. } => fixed_point,
-                n => n,
-            },
+            None if self.linear_solver.is_some() || self.jacobian.is_some() => Iteration::Newton,
+            None => (defaults.nonlinear)(method),
         };
-        if nonlinear == Nonlinear::Newton && self.anderson > 0 {
+        if nonlinear == Iteration::Newton && self.anderson > 0 {
             return Err(bad(
                 naming,
                 Field::Anderson,
@@ -206,7 +208,7 @@ impl SolverRequest {
                 ),
             ));
         }
-        if matches!(nonlinear, Nonlinear::FixedPoint { .. })
+        if nonlinear == Iteration::FixedPoint
             && (self.linear_solver.is_some() || self.jacobian.is_some())
         {
             let f = if self.linear_solver.is_some() {
