@@ -26,7 +26,7 @@ fn main() {
     let n: usize = args.next().map_or(500, |a| a.parse().expect("N"));
     let seed: u64 = args.next().map_or(12345, |a| a.parse().expect("SEED"));
     let m = model::builtin();
-    let leg = Leg::new(&m, "").expect("the built-in model lowers");
+    let leg = Leg::new(&m).expect("the built-in model lowers");
     let units: Vec<&str> = leg.state_names().iter().map(|s| s.1).collect();
     let mut rng = Lcg(seed);
     let mut cases = Vec::new();

@@ -44,6 +44,12 @@ pub fn on_intervals(t: &[f64], on: impl Fn(usize) -> bool) -> (Vec<(f64, f64)>, 
     (out, start)
 }
 
+/// Reads an f64 that JSON may hold as `null`: serde_json writes NaN (a
+/// quantity not measured) as null, and this reads it back as NaN.
+pub fn nan_or_number<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(<Option<f64> as serde::Deserialize>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

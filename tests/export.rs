@@ -143,7 +143,7 @@ fn the_exported_rate_rules_are_the_rust_right_hand_side_at_random_states() {
     for name in SCENARIOS {
         let s = scenario(name);
         let doc = export::document(&s).unwrap();
-        let leg = Leg::new(&s.model, name).unwrap();
+        let leg = Leg::new(&s.model).unwrap();
         // Relative to the size of each rule's terms (see `magnitude`).
         let names: Vec<String> = leg
             .state_names()
@@ -236,7 +236,7 @@ fn a_rest_start_is_the_networks_rest_state_through_initial_assignments() {
     let s = model::load_run_input(&models().join("leg.json"), 1000.0).unwrap();
     assert!(s.file.start.is_none());
     let doc = export::document(&s).unwrap();
-    let leg = Leg::new(&s.model, "leg").unwrap();
+    let leg = Leg::new(&s.model).unwrap();
     let y0 = leg.network.initial_state();
     let v: HashMap<String, f64> = doc
         .quantities

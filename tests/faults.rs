@@ -373,7 +373,7 @@ fn the_loader_never_panics_on_mutated_model_files() {
             }
             let result = std::panic::catch_unwind(|| {
                 stickleg::model::parse(&text, "fuzz.json").map(|m| {
-                    let lowered = stickleg::system::leg::Leg::new(&m, "fuzz.json");
+                    let lowered = stickleg::system::leg::Leg::new(&m);
                     if let Ok(leg) = lowered {
                         // A model that loads must also give a finite RHS at its start.
                         let mut y = leg.network.initial_state();

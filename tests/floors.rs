@@ -2,7 +2,8 @@
 //! module may use the floors below its own, never one above (and output/
 //! and export/ never sim/: they take plain data); no two files
 //! import each other through a circle; nothing outside the command line
-//! (the Python binding included) imports `cli`.
+//! (the Python binding included) imports `cli`; `unsafe` code lives in
+//! `cvode/` alone.
 //!
 //! An import is a `crate::`, `super::` or `self::` path, in a `use` or in
 //! the code; it points at the deepest module file the path names.
@@ -309,5 +310,27 @@ fn the_scanner_finds_imports_and_their_circles() {
     assert_eq!(
         code("let s = \"crate::x\"; // crate::y\n"),
         "let s = \"\"; \n"
+    );
+}
+
+#[test]
+fn unsafe_code_lives_in_cvode_alone() {
+    let mut hits = Vec::new();
+    for (module, path) in modules() {
+        if module.first().is_some_and(|m| m == "cvode") {
+            continue;
+        }
+        let text = code(&std::fs::read_to_string(&path).unwrap());
+        for (i, line) in text.lines().enumerate() {
+            let words = line.split(|c: char| !(c.is_alphanumeric() || c == '_'));
+            if words.into_iter().any(|w| w == "unsafe") && !line.contains("forbid(") {
+                hits.push(format!("{}:{}: {}", path.display(), i + 1, line.trim()));
+            }
+        }
+    }
+    assert!(
+        hits.is_empty(),
+        "unsafe outside src/cvode/:\n{}",
+        hits.join("\n")
     );
 }

@@ -188,7 +188,7 @@ fn forward(t_end: f64) -> Scenario {
 /// One run at rtol = atol = `tol`: its metrics record.
 fn run(t_end: f64, tol: f64) -> Record {
     let scenario = forward(t_end);
-    let leg = Leg::new(&scenario.model, "leg.json").unwrap();
+    let leg = Leg::new(&scenario.model).unwrap();
     let options = Options {
         rtol: tol,
         atol: AbsTol::Scalar(tol),

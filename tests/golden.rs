@@ -122,7 +122,7 @@ fn run_with(name: &str, integration: Integration) -> (String, String) {
     let path = root().join("models").join(format!("{name}.json"));
     let mut s = model::load_run_input(&path, 14_000.0).unwrap();
     s.file.t_end_ms = WINDOW_MS.1;
-    let leg = Leg::new(&s.model, "leg.json").unwrap();
+    let leg = Leg::new(&s.model).unwrap();
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
     let method_name = options.describe();
     let tolerances = format!(

@@ -103,7 +103,7 @@ fn the_analytic_jacobian_matches_difference_quotients_along_every_scenario() {
     let mut checked = 0;
     for name in SCENARIOS {
         let s = scenario(name);
-        let leg = Leg::new(&s.model, name).unwrap();
+        let leg = Leg::new(&s.model).unwrap();
         let layout = leg.jacobian_layout();
         let units: Vec<&str> = leg.state_names().into_iter().map(|(_, u)| u).collect();
         let n = leg.n_states();
@@ -153,7 +153,7 @@ fn the_analytic_jacobian_matches_difference_quotients_along_every_scenario() {
 
 #[test]
 fn the_pattern_is_sparse_and_holds_the_diagonal() {
-    let leg = Leg::new(&model::builtin(), "built-in").unwrap();
+    let leg = Leg::new(&model::builtin()).unwrap();
     let layout = leg.jacobian_layout();
     assert_eq!(layout.dim(), 48);
     for i in 0..48 {

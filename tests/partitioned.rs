@@ -45,7 +45,7 @@ fn lcg(state: &mut u64) -> f64 {
 
 #[test]
 fn a_split_off_motoneuron_computes_what_the_whole_network_computes() {
-    let leg = Leg::new(&model::builtin(), "built-in").unwrap();
+    let leg = Leg::new(&model::builtin()).unwrap();
     let net = &leg.network;
     let mns: Vec<usize> = MOTONEURONS.iter().map(|n| net.neuron(n).unwrap()).collect();
     let split = net.split(&mns).unwrap();

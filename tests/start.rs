@@ -25,7 +25,7 @@ fn run(s: &Scenario) -> (Vec<(f64, f64)>, [usize; 4]) {
     s.file.t_end_ms = T_END_MS;
     s.file.commands.truncate(1);
     let config = RunConfig::new(T_END_MS, RUN_DEFAULTS.integration());
-    let leg = stickleg::system::leg::Leg::new(&s.model, "leg").unwrap();
+    let leg = stickleg::system::leg::Leg::new(&s.model).unwrap();
     let a = leg.alpha_index();
     let mut alpha = Vec::new();
     let outcome = closed_loop::run(&s, &config, |x| {
@@ -80,7 +80,7 @@ fn the_settled_starts_are_robust_and_the_rest_start_is_not() {
     rest.file.start = None;
     rest.file.alpha0_deg = 28.0;
     rest.file.beta0_deg = 30.0;
-    let leg = stickleg::system::leg::Leg::new(&rest.model, "leg").unwrap();
+    let leg = stickleg::system::leg::Leg::new(&rest.model).unwrap();
     let mut y = leg.network.initial_state();
     y.extend_from_slice(&[28f64.to_radians(), 0.0, 30f64.to_radians(), 0.0]);
     let mu = &rest.model.muscles;

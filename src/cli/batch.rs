@@ -13,17 +13,16 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use serde_json::{json, Value};
+use serde_json::Value;
 
 use super::{print_stdout, CliError, SolverArgs, RUN_DEFAULTS};
 use crate::model::{self, Scenario};
 use crate::output;
 use crate::sim::config::{Integration, RunConfig};
-use crate::sim::studies::batch::{self, BatchRun, BatchSpec, PathTarget};
+use crate::sim::studies::batch::{self, BatchRow, BatchRun, BatchSpec, PathTarget};
 
 mod measure;
-#[allow(unused_imports)]
-pub use measure::*;
+use measure::one_run;
 
 mod merge;
 mod results;
@@ -325,7 +324,7 @@ pub fn run(args: &BatchArgs) -> Result<(), CliError> {
     let mut rows = job.run_all(results::rows(out, &all)?, &todo, args.jobs, &bar)?;
     bar.finish_and_clear();
     results::write_rows(out, &job.paths, &mut rows)?;
-    let failed = rows.iter().filter(|r| r["status"] != "ok").count();
+    let failed = rows.iter().filter(|r| r.status() != "ok").count();
     print_stdout(&format!(
         "{} runs of {} in {} ({} run now, {} done before{}); results.csv and results.jsonl in {}\n",
         mine.len(),
@@ -362,11 +361,11 @@ impl Job<'_> {
     /// new ones, kept in memory) are written as it ends. Returns all rows.
     fn run_all(
         &self,
-        done: Vec<Value>,
+        done: Vec<BatchRow>,
         todo: &[usize],
         jobs: usize,
         bar: &ProgressBar,
-    ) -> Result<Vec<Value>, CliError> {
+    ) -> Result<Vec<BatchRow>, CliError> {
         let next = AtomicUsize::new(0);
         let rows = Mutex::new(done);
         let first_error: Mutex<Option<CliError>> = Mutex::new(None);

@@ -62,7 +62,7 @@ fn time_setup(
         profile,
         ..RunConfig::new(t_end, setup.clone())
     };
-    let leg = Leg::new(&scenario.model, "model")?;
+    let leg = Leg::new(&scenario.model)?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
     let dir = std::env::temp_dir().join(format!("stickleg-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).context("creating a scratch folder")?;
@@ -267,7 +267,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             }
         }
     }
-    Leg::new(&scenario.model, "model").map_err(|e| CliError::input(e.to_string()))?;
+    Leg::new(&scenario.model).map_err(|e| CliError::input(e.to_string()))?;
     if args.compare {
         return compare(args, &scenario, t_end, &setup);
     }

@@ -13,6 +13,7 @@ use super::{begin_out, commit_out, positive, print_stdout, CliError, SolverArgs,
 use crate::cvode::{AbsTol, Method, Nonlinear, Options};
 use crate::model;
 use crate::output::atomic::AtomicFile;
+use crate::session::records::{ConvergenceRecord, ConvergenceReference};
 use crate::sim::config::RunConfig;
 use crate::sim::config::{Integration, PartitionOptions};
 use crate::sim::metrics::{self, Metric};
@@ -259,15 +260,20 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
     crate::output::set::write_record(
         &out,
         "convergence.json",
-        serde_json::json!({
-            "stickleg_version": env!("CARGO_PKG_VERSION"),
-            "command": "convergence",
-            "scenario": args.input.display().to_string(),
-            "t_end_ms": t_end,
-            "reference": {"setup": "BDF, Newton iteration, dense", "rtol": REFERENCE, "atol": REFERENCE},
-            "tolerances": TOLERANCES,
-            "setups": setups.iter().map(|s| s.0.clone()).collect::<Vec<_>>(),
-        }),
+        serde_json::to_value(ConvergenceRecord {
+            stickleg_version: env!("CARGO_PKG_VERSION").into(),
+            command: "convergence".into(),
+            scenario: args.input.display().to_string(),
+            t_end_ms: t_end,
+            reference: ConvergenceReference {
+                setup: "BDF, Newton iteration, dense".into(),
+                rtol: REFERENCE,
+                atol: REFERENCE,
+            },
+            tolerances: TOLERANCES.to_vec(),
+            setups: setups.iter().map(|s| s.0.clone()).collect(),
+        })
+        .context("serialising convergence.json")?,
     )
     .context("writing convergence.json")?;
     commit_out(staging)?;

@@ -23,7 +23,7 @@ macro_rules! line {
 
 pub fn run(args: &DescribeArgs) -> Result<(), CliError> {
     let (model, label) = load_model(args.model.as_deref())?;
-    let leg = Leg::new(&model, &label).map_err(|e| CliError::input(e.to_string()))?;
+    let leg = Leg::new(&model).map_err(|e| CliError::input(e.to_string()))?;
     let mut out = String::new();
     states(&mut out, &leg, &label);
     jacobian(&mut out, &leg);

@@ -155,7 +155,12 @@ pub(crate) fn write_files(
     output::set::write_record(
         out,
         "phases.json",
-        serde_json::json!({ "settle_ms": settle, "after_ms": after, "rows": rows }),
+        serde_json::to_value(crate::session::records::PhasesRecord {
+            settle_ms: settle,
+            after_ms: after,
+            rows: rows.to_vec(),
+        })
+        .context("serialising phases.json")?,
     )
     .context("writing phases.json")?;
     Ok(())

@@ -30,13 +30,11 @@ use crate::sim::switching::{self, PhaseRow};
 use crate::sim::target::{target, Target, Verdict};
 
 mod lines;
-#[allow(unused_imports)]
-pub use lines::*;
+use lines::{add_readings_to_findings, cpg_lines, phase_lines, target_lines};
 
 mod report;
 mod runs;
-#[allow(unused_imports)]
-pub use runs::*;
+use runs::{command_time, load_scenarios, phase_study, progress_bar, run_scenarios};
 
 #[derive(Debug, clap::Args)]
 pub struct ReplicateArgs {
@@ -209,14 +207,15 @@ fn write_record(
     output::set::write_record(
         &job.out,
         "replicate.json",
-        serde_json::json!({
-            "stickleg_version": env!("CARGO_PKG_VERSION"),
-            "command": "replicate",
-            "scenarios": runs.iter().map(|r| r.name).collect::<Vec<_>>(),
-            "phases": phases,
-            "wall_time_s": started.elapsed().as_secs_f64(),
-            "targets": lines,
-        }),
+        serde_json::to_value(crate::session::records::ReplicateRecord {
+            stickleg_version: env!("CARGO_PKG_VERSION").into(),
+            command: "replicate".into(),
+            scenarios: runs.iter().map(|r| r.name.to_string()).collect(),
+            phases,
+            wall_time_s: started.elapsed().as_secs_f64(),
+            targets: lines.to_vec(),
+        })
+        .context("serialising replicate.json")?,
     )
     .with_context(|| format!("writing {}", job.shown.join("replicate.json").display()))?;
     Ok(())

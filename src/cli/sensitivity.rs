@@ -13,7 +13,7 @@ use serde_json::Value;
 use super::batch::{BatchArgs, Loaded};
 use super::{print_stdout, CliError, SolverArgs};
 use crate::output;
-use crate::sim::studies::batch::uncertain_parameters;
+use crate::sim::studies::batch::{uncertain_parameters, BatchRow, RowOutcome};
 
 #[derive(Debug, clap::Args)]
 pub struct SensitivityArgs {
@@ -146,7 +146,7 @@ fn compare_to_base(
     params: &[(String, String)],
 ) -> Result<Vec<Moved>, CliError> {
     let runs = loaded.runs(usize::MAX)?;
-    let read = |id: &str| -> Result<Value, CliError> {
+    let read = |id: &str| -> Result<BatchRow, CliError> {
         let p = dir.join("runs").join(format!("{id}.json"));
         let text = std::fs::read_to_string(&p)
             .map_err(|e| CliError::Run(anyhow::anyhow!("{}: {e}", p.display())))?;
@@ -154,14 +154,17 @@ fn compare_to_base(
             .map_err(|e| CliError::Run(anyhow::anyhow!("{}: {e}", p.display())))
     };
     let base = read(&runs[0].id)?;
-    let base_targets = base["targets"].as_array().cloned().unwrap_or_default();
+    let base_targets = base.targets();
     if base_targets.is_empty() {
         // Without a judged target nothing can move: say so, rather than
         // report every parameter as unmoved.
         return Err(CliError::input(format!(
             "--t-end-ms: the base run of {scenario} ({} ms) judged no target ({}): the runs are too short; the default is 8800 ms",
-            base["t_end_ms"].as_f64().or(loaded.spec.t_end_ms).unwrap_or(f64::NAN),
-            base["status"].as_str().unwrap_or("no status")
+            base.t_end_ms,
+            match &base.outcome {
+                RowOutcome::Ok { .. } => "ok".to_string(),
+                RowOutcome::Failed { error } => format!("failed: {error}"),
+            }
         )));
     }
     let mut out = Vec::new();
@@ -174,25 +177,21 @@ fn compare_to_base(
             .iter()
             .find(|(p, _)| p == path)
             .map_or(String::new(), |p| p.1.clone());
-        for t in &base_targets {
-            let id = t["id"].as_str().unwrap_or("");
-            let now = row["targets"]
-                .as_array()
-                .into_iter()
-                .flatten()
-                .find(|x| x["id"] == id);
+        for t in base_targets {
+            let id = t.id.as_str();
+            let now = row.targets().iter().find(|x| x.id == id);
             out.push(Moved {
                 scenario,
                 parameter: path.clone(),
                 provenance: provenance.clone(),
                 percent,
                 target: id.to_string(),
-                base_value: t["value"].as_f64(),
-                value: now.and_then(|x| x["value"].as_f64()),
-                base_verdict: t["verdict"].as_str().unwrap_or("").to_string(),
+                base_value: t.value,
+                value: now.and_then(|x| x.value),
+                base_verdict: t.verdict.name().to_string(),
                 verdict: now
-                    .and_then(|x| x["verdict"].as_str())
-                    .unwrap_or(if row["status"] == "ok" {
+                    .map(|x| x.verdict.name())
+                    .unwrap_or(if row.status() == "ok" {
                         "missing"
                     } else {
                         "run failed"

@@ -6,7 +6,10 @@ use super::CliError;
 use crate::cvode::{JacobianSource, LinearSolverKind, Method, Options};
 use crate::sim::config::{Integration, DEFAULT_LEAD_MS};
 use crate::sim::request::{Flags, SetupError, SolverRequest};
-pub use crate::sim::setups::*;
+pub use crate::sim::setups::{
+    Iteration, KindTolerances, SolverDefaults, LEGACY_RUN, MONOLITHIC_RUN, REFERENCE_DEFAULTS,
+    RUN_DEFAULTS,
+};
 
 /// Solver settings shared by the commands; a flag not given takes the
 /// command's default ([`SolverDefaults`]).

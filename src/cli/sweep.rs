@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
+use crate::session::records::{SweepCriterion, SweepSolver, SweepSummary, SweepsRecord};
 use anyhow::Context;
-use serde_json::json;
 
 use super::{begin_out, commit_out, load_model, positive, CliError, SolverArgs};
 use crate::cvode;
@@ -109,48 +109,30 @@ pub fn execute(
             .with_context(|| format!("writing {}", path.display()))?;
         results.push(r);
     }
-    let record = json!({
-        "stickleg_version": env!("CARGO_PKG_VERSION"),
-        "sundials_version": cvode::sundials_version(),
-        "model": label,
-        "inertia_scale": model.mechanics.inertia_scale,
-        "moduli": moduli,
-        "solver": {
-            "method": format!("{:?}", options.method),
-            "rtol": options.rtol,
-            "atol": options.atol,
-            "output_step_ms": dt,
+    let record = SweepsRecord {
+        stickleg_version: env!("CARGO_PKG_VERSION").into(),
+        sundials_version: cvode::sundials_version(),
+        model: label.into(),
+        inertia_scale: model.mechanics.inertia_scale,
+        moduli,
+        solver: SweepSolver {
+            method: format!("{:?}", options.method),
+            rtol: options.rtol,
+            atol: options.atol.clone(),
+            output_step_ms: dt,
         },
-        "kisao": output::kisao(options),
-        "criterion": { "relative_error_percent_below": STATIONARY_PERCENT },
-        "sweeps": results.iter().map(summary).collect::<Vec<_>>(),
-    });
+        kisao: cvode::Kisao::of(options),
+        criterion: SweepCriterion {
+            relative_error_percent_below: STATIONARY_PERCENT,
+        },
+        sweeps: results
+            .iter()
+            .map(|r| SweepSummary::of(r, STATIONARY_PERCENT))
+            .collect(),
+    };
+    let record = serde_json::to_value(&record).context("serialising sweeps.json")?;
     output::set::write_record(out, "sweeps.json", record).context("writing sweeps.json")?;
     Ok(results)
-}
-
-fn summary(r: &SweepResult) -> serde_json::Value {
-    json!({
-        "sweep": r.spec.kind.name(),
-        "joint": r.spec.kind.joint(),
-        "start_deg": r.spec.start_deg,
-        "target_deg": r.spec.target_deg,
-        "t_sw_ms": r.spec.t_sw_ms,
-        "k_first_mN_per_mm2": r.spec.k_first,
-        "k_second_mN_per_mm2": r.spec.k_second,
-        "b_v_mN_per_mm_per_s": r.spec.b_v,
-        "angle_at_t_sw_deg": r.angle_at_t_sw_deg,
-        "relative_error_percent": r.relative_error_percent,
-        "velocity_at_t_sw_deg_per_s": r.velocity_at_t_sw_deg_per_s,
-        "acceleration_at_t_sw_deg_per_s2": r.acceleration_at_t_sw_deg_per_s2,
-        "peak_velocity_deg_per_s": r.peak_velocity_deg_per_s,
-        "velocity_residual_percent": r.velocity_residual_percent,
-        "ratio_used": r.spec.ratio_used(),
-        "ratio_printed": r.ratio_printed,
-        "ratio_stationary_eq19_21": r.ratio_stationary,
-        "within_criterion": r.relative_error_percent < STATIONARY_PERCENT,
-        "solver_stats": r.stats,
-    })
 }
 
 fn print_table(results: &[SweepResult]) {

@@ -13,12 +13,12 @@ use super::problem::{OdeProblem, SparsityPattern};
 mod options;
 mod record;
 mod setup;
-#[allow(unused_imports)]
-pub use options::*;
+pub use options::{
+    AbsTol, JacobianSource, Linear, LinearSolverKind, Method, Nonlinear, Options, Stats, Status,
+};
 
 mod callbacks;
-#[allow(unused_imports)]
-pub use callbacks::*;
+use callbacks::{error_handler, jacobian_trampoline, rhs_trampoline, root_trampoline};
 
 /// What a callback left behind when it could not complete.
 #[derive(Debug)]
@@ -43,10 +43,23 @@ struct UserData<P> {
     failure: Option<Failure>,
     /// Messages from CVODE's error handler since the last successful call.
     messages: std::cell::RefCell<Vec<String>>,
-    /// CVODE's warnings (error code CV_WARNING), kept for the caller.
-    warnings: Vec<String>,
+    /// CVODE's warnings (error code CV_WARNING), kept for the caller: the
+    /// first [`MAX_WARNINGS`] and their number. A RefCell, as `messages`:
+    /// the error handler only ever forms a shared reference to this block.
+    warnings: std::cell::RefCell<Warnings>,
     /// Set when the analytic Jacobian is used.
     jacobian: Option<JacobianData>,
+}
+
+/// How many of CVODE's warnings an integrator keeps (a run stuck at t + h
+/// = t can issue one per step); the rest are counted.
+pub const MAX_WARNINGS: usize = 100;
+
+/// CVODE's warnings: the first [`MAX_WARNINGS`] and how many there were.
+#[derive(Debug, Default)]
+struct Warnings {
+    first: Vec<String>,
+    count: usize,
 }
 
 /// The analytic Jacobian's pattern (in SUNDIALS' index type) and a buffer
@@ -180,20 +193,6 @@ impl<P: OdeProblem> Integrator<P> {
         self.check("CVodeSetStopTime", code)
     }
 
-    /// Changes the maximum step size.
-    pub fn set_max_step(&mut self, hmax: f64) -> Result<(), CvodeError> {
-        if !(hmax.is_finite() && hmax > 0.0) {
-            return Err(CvodeError::InvalidOption {
-                name: "max_step",
-                rule: "must be finite and > 0",
-                value: hmax.to_string(),
-            });
-        }
-        // SAFETY: live handle.
-        let code = unsafe { sys::CVodeSetMaxStep(self.mem.raw(), hmax) };
-        self.check("CVodeSetMaxStep", code)
-    }
-
     /// The k-th derivative of the interpolating polynomial at `t`, which must
     /// lie within the last internal step (dense output, `CVodeGetDky`).
     pub fn dky(&mut self, t: f64, k: u32) -> Result<&[f64], CvodeError> {
@@ -223,9 +222,11 @@ impl<P: OdeProblem> Integrator<P> {
         &mut self.data.get_mut().problem
     }
 
-    /// Warnings CVODE issued so far (for example about t + h = t).
-    pub fn warnings(&self) -> &[String] {
-        &self.data.get().warnings
+    /// Warnings CVODE issued so far (for example about t + h = t): the
+    /// first [`MAX_WARNINGS`], and how many there were in all.
+    pub fn warnings(&self) -> (Vec<String>, usize) {
+        let w = self.data.get().warnings.borrow();
+        (w.first.clone(), w.count)
     }
 
     /// CVODE's work counters since creation, summed over ReInits.

@@ -20,7 +20,11 @@ pub use scenario::{
     load_run_input, parse_scenario, scenario_from_texts, start_angles_rule, CommandSpec, Direction,
     Scenario, ScenarioFile, StartModuli, StartState, SCENARIO_FORMAT,
 };
-pub use schema::*;
+pub use schema::{
+    ConnectionSpec, CouplingRule, CouplingSpec, DriveSpec, GateSpec, LdJointSpec, LdStationary,
+    MechanicsSpec, ModelFile, MusclesSpec, NeuronSpec, NeuronTypesSpec, PrJointSpec, PrStationary,
+    SynapseKind, FORMAT,
+};
 pub use validate::{Coupling, LdJoint, Mechanics, Model, Muscles, PrJoint, StationaryPair};
 
 /// The project's reference model, compiled into the binary so that stickleg

@@ -9,8 +9,7 @@ use super::schema::{CouplingRule, ModelFile, FORMAT};
 use crate::neuron::Registry;
 
 mod checked;
-#[allow(unused_imports)]
-pub use checked::*;
+pub use checked::{Coupling, LdJoint, Mechanics, Model, Muscles, PrJoint, StationaryPair};
 
 /// A rule a number must satisfy.
 #[derive(Clone, Copy)]

@@ -26,16 +26,13 @@ use serde::Serialize;
 use super::table::{SpikeTable, Table, TableError, TraceReader, TIME_COLUMN};
 
 mod spikes;
-#[allow(unused_imports)]
-pub use spikes::*;
+pub use spikes::{compare_spikes, NeuronReport, SpikeComparison};
 
 mod switches;
-#[allow(unused_imports)]
-pub use switches::*;
+use switches::{coverage, switch_report, SwitchTrack};
 
 mod stream;
-#[allow(unused_imports)]
-pub use stream::*;
+use stream::{pair_columns, OtherCursor};
 
 /// Tolerances of one column, in the column's own unit.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

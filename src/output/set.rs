@@ -22,21 +22,17 @@
 //! which says so on stderr.
 
 use std::collections::BTreeMap;
-use std::ffi::CString;
 use std::io::{self, Read};
-use std::os::unix::ffi::OsStrExt;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::{Deserialize, Serialize};
 
 mod stale;
-#[allow(unused_imports)]
-pub use stale::*;
+pub use stale::remove_stale;
 
 mod swap;
-#[allow(unused_imports)]
-pub use swap::*;
+use swap::{absolute, carry_foreign, exchange, sync_dir};
 
 /// One file of a set, as the record lists it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]

@@ -4,7 +4,9 @@
 //! own arguments into these types, then print or return what they give.
 
 pub mod compare;
+pub mod folder;
 pub mod record;
+pub mod records;
 pub mod report;
 pub mod run;
 pub mod sweeps;

@@ -53,7 +53,7 @@ pub struct Columns {
 
 /// The [`Columns`] of `scenario`'s model.
 pub fn columns(scenario: &Scenario) -> Result<Columns, ModelError> {
-    let leg = Leg::new(&scenario.model, "")?;
+    let leg = Leg::new(&scenario.model)?;
     let (names, units) = leg.state_names().into_iter().unzip();
     Ok(Columns {
         names,

@@ -26,12 +26,10 @@ use super::config::RunConfig;
 use super::outcome::{InstanceStats, Outcome, RunError, Sample, Timing};
 
 mod events;
-#[allow(unused_imports)]
-pub use events::*;
+pub use events::{time_eq, Event, EventQueue};
 
 mod rows;
-#[allow(unused_imports)]
-pub use rows::*;
+pub use rows::{OutputGrid, Rows, StepReport};
 
 mod stiffness;
 use stiffness::StiffnessWatch;
@@ -58,8 +56,9 @@ pub trait Stepper {
     /// The moduli at `t` (≥ the last onset handled).
     fn moduli(&self, t: f64) -> Moduli;
     fn stats(&self) -> Result<Vec<InstanceStats>, RunError>;
-    /// CVODE's warnings of every instance.
-    fn warnings(&self) -> Vec<String>;
+    /// CVODE's warnings of every instance (the first each kept) and how
+    /// many there were in all.
+    fn warnings(&self) -> (Vec<String>, usize);
     /// Time spent in right-hand sides and root functions [s], if measured.
     fn callback_time(&self) -> (f64, f64) {
         (0.0, 0.0)
@@ -141,11 +140,7 @@ pub struct Setup<'a> {
 impl<'a> Setup<'a> {
     pub fn new(scenario: &'a Scenario) -> Result<Self, RunError> {
         let model = &scenario.model;
-        let label = scenario
-            .model_path
-            .as_ref()
-            .map_or("built-in".to_string(), |p| p.display().to_string());
-        let leg = Leg::new(model, &label)?;
+        let leg = Leg::new(model)?;
         let net = &leg.network;
         let cells = model.closed_loop()?;
         let mn = cells.motoneurons;
@@ -390,8 +385,8 @@ fn finish(
     let instances = integration.stats()?;
     outcome.stats = instances.iter().fold(Stats::default(), |a, s| a + s.stats);
     outcome.instances = instances;
-    let warnings = integration.warnings();
-    outcome.warning_count = warnings.len();
+    let (warnings, count) = integration.warnings();
+    outcome.warning_count = count;
     outcome.warnings = warnings.into_iter().take(20).collect();
     let (rhs_s, roots_s) = integration.callback_time();
     outcome.timing = Timing {

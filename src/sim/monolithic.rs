@@ -240,8 +240,8 @@ impl Stepper for Monolithic {
         }])
     }
 
-    fn warnings(&self) -> Vec<String> {
-        self.ode.warnings().to_vec()
+    fn warnings(&self) -> (Vec<String>, usize) {
+        self.ode.warnings()
     }
 
     fn callback_time(&self) -> (f64, f64) {

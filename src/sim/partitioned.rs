@@ -38,8 +38,7 @@ use crate::model::roles::MOTONEURONS;
 mod follow;
 use follow::AtStart;
 mod problems;
-#[allow(unused_imports)]
-pub use problems::*;
+use problems::{units_of, JointProblem, MnProblem, NetworkProblem, Pieces};
 
 /// A follower's state at the start of the current leader step, to integrate
 /// again from there if the step is cut short.
@@ -352,14 +351,17 @@ impl Stepper for Partitioned {
         Ok(out)
     }
 
-    fn warnings(&self) -> Vec<String> {
-        let mut w = self.network.warnings().to_vec();
-        for m in &self.mns {
-            w.extend_from_slice(m.warnings());
+    fn warnings(&self) -> (Vec<String>, usize) {
+        let (mut first, mut count) = self.network.warnings();
+        for (w, n) in self
+            .mns
+            .iter()
+            .map(|m| m.warnings())
+            .chain(self.joints.iter().map(|j| j.warnings()))
+        {
+            first.extend(w);
+            count += n;
         }
-        for j in &self.joints {
-            w.extend_from_slice(j.warnings());
-        }
-        w
+        (first, count)
     }
 }

@@ -86,7 +86,7 @@ fn settling_run(scenario: &Scenario, warmup_ms: f64) -> (Scenario, RunConfig) {
 pub fn settle(scenario: &Scenario, warmup_ms: f64) -> Result<Settled, RunError> {
     let (s, config) = settling_run(scenario, warmup_ms);
     let t_end = config.t_end;
-    let leg = Leg::new(&s.model, &s.file.name)?;
+    let leg = Leg::new(&s.model)?;
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
     // Every output sample from the first touch-down after the warm-up for
     // 100 ms: (t, state, moduli).

@@ -1,14 +1,14 @@
 //! The mechanical calibration sweeps of Fig. 5 (PR) and their LD
 //! counterparts: one joint, constant moduli, starting at rest at one extreme.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::cvode::{self, from_fn, Integrator, Options, Stats};
 use crate::model::{Model, StationaryPair};
 use crate::system::mechanics;
 
 /// Which of the four sweeps.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SweepKind {
     /// α from protracted to retracted with the end-of-stance moduli.
@@ -53,7 +53,7 @@ impl SweepKind {
 pub const STATIONARY_PERCENT: f64 = 1.0;
 
 /// Which stationary moduli drive a sweep (Decision D5).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Moduli {
     /// Both moduli as printed in the paper (the default).

@@ -38,8 +38,7 @@ pub struct Leg {
 
 impl Leg {
     /// The leg of a loaded model (whose network is lowered already).
-    /// `_label` is kept for callers that name the file.
-    pub fn new(model: &Model, _label: &str) -> Result<Leg, ModelError> {
+    pub fn new(model: &Model) -> Result<Leg, ModelError> {
         Ok(Leg {
             network: model.network.clone(),
             mechanics: model.mechanics,

@@ -172,21 +172,6 @@ pub fn ld_derivatives(
     (beta_dot * S_PER_MS, acc * S_PER_MS)
 }
 
-/// Overdamped limit of Eq. 11 (I → 0): α̇ [rad/s] = (c4/c5) sin α (F_R/l_R − F_P/l_P).
-pub fn pr_overdamped_velocity(j: &PrJoint, k_p: f64, k_r: f64, alpha: f64) -> f64 {
-    let (l_p, l_r) = pr_lengths(j, alpha);
-    let f_p = muscle_force(k_p, l_p, j.l_min_protractor);
-    let f_r = muscle_force(k_r, l_r, j.l_min_retractor);
-    j.r * alpha.sin() * (f_r / l_r - f_p / l_p) / (j.b_v * j.d)
-}
-
-/// Overdamped limit of Eq. 17: β̇ [rad/s] = (c6/c7)(F_L − F_D).
-pub fn ld_overdamped_velocity(j: &LdJoint, k_l: f64, k_d: f64, beta: f64) -> f64 {
-    let (l_l, l_d) = ld_lengths(j, beta);
-    (muscle_force(k_l, l_l, j.l_min_levator) - muscle_force(k_d, l_d, j.l_min_depressor))
-        / (j.b_v * j.r)
-}
-
 /// Eqs. 20–21: the ratio k_R/k_P that makes α_e [rad] a rest point of Eq. 11.
 pub fn pr_stationary_ratio(j: &PrJoint, alpha_e: f64) -> f64 {
     let (l_p, l_r) = pr_lengths(j, alpha_e);

@@ -1,14 +1,10 @@
 //! One run of a batch, measured as `stickleg run` measures it: in memory, or through `stickleg run`'s code with its folder kept.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{BatchRun, Integration, Path, PathBuf, RunConfig, Scenario};
+use crate::sim::studies::batch::{BatchRow, RowOutcome};
 
-/// A run's metrics, targets and switch reports, as JSON.
-pub(super) type Measured = Result<(Value, Value, Value), String>;
-
-pub(super) fn as_json(x: &impl serde::Serialize) -> Value {
-    serde_json::to_value(x).unwrap_or(Value::Null)
-}
+/// A run's outcome as its row holds it, or the error that stopped it.
+pub(super) type Measured = Result<RowOutcome, String>;
 
 /// The settings `stickleg run` would use for this run.
 pub(super) fn settings(
@@ -33,29 +29,38 @@ pub(super) fn measure(
 ) -> Measured {
     let run = crate::session::run::run(scenario.clone(), settings, &mut [], &mut |_| Ok(()))
         .map_err(|f| f.error.to_string())?;
-    let m = &run.measured;
-    let targets = if m.judged { &m.targets[..] } else { &[] };
-    Ok((as_json(&m.metrics), as_json(&targets), as_json(&m.switches)))
+    let m = run.measured;
+    Ok(RowOutcome::Ok {
+        metrics: m.metrics,
+        targets: if m.judged { m.targets } else { Vec::new() },
+        switches: m.switches,
+    })
 }
 
 /// The run as `stickleg run` makes it, its folder kept in `dir`; its
-/// numbers read from its run.json.
+/// numbers read back from its run.json by the row's own types.
 pub(super) fn measure_kept(
     scenario: Scenario,
     settings: &crate::session::run::RunSettings,
     dir: &Path,
 ) -> Measured {
+    #[derive(serde::Deserialize)]
+    struct Measures {
+        metrics: crate::sim::metrics::Metrics,
+        targets: Vec<crate::sim::target::Target>,
+        switches: Vec<crate::sim::switching::SwitchReport>,
+    }
     let input = scenario.model_path.clone().unwrap_or_default();
     std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
     crate::cli::run::execute(scenario, &input, settings, dir, dir, |_| Ok(()))
         .map_err(|e| e.to_string())?;
     let text = std::fs::read_to_string(dir.join("run.json")).map_err(|e| e.to_string())?;
-    let record: Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
-    Ok((
-        record["metrics"].clone(),
-        record["targets"].clone(),
-        record["switches"].clone(),
-    ))
+    let m: Measures = serde_json::from_str(&text).map_err(|e| e.to_string())?;
+    Ok(RowOutcome::Ok {
+        metrics: m.metrics,
+        targets: m.targets,
+        switches: m.switches,
+    })
 }
 
 /// One run's row: its overrides, status, wall time, metrics, targets and
@@ -65,7 +70,7 @@ pub(super) fn one_run(
     scenario: Scenario,
     integration: &Integration,
     keep: Option<PathBuf>,
-) -> Value {
+) -> BatchRow {
     let started = std::time::Instant::now();
     let t_end = scenario.file.t_end_ms;
     let settings = settings(&scenario, integration);
@@ -73,29 +78,12 @@ pub(super) fn one_run(
         Some(dir) => measure_kept(scenario, &settings, &dir),
         None => measure(&scenario, &settings),
     };
-    let overrides: serde_json::Map<String, Value> = run
-        .overrides
-        .iter()
-        .map(|(p, v)| (p.clone(), (*v).into()))
-        .collect();
-    let mut row = json!({
-        "id": run.id,
-        "index": run.index,
-        "overrides": overrides,
-        "t_end_ms": t_end,
-        "wall_time_s": started.elapsed().as_secs_f64(),
-    });
-    match measured {
-        Ok((m, targets, switches)) => {
-            row["status"] = "ok".into();
-            row["metrics"] = m;
-            row["targets"] = targets;
-            row["switches"] = switches;
-        }
-        Err(e) => {
-            row["status"] = "failed".into();
-            row["error"] = e.into();
-        }
+    BatchRow {
+        id: run.id.clone(),
+        index: run.index,
+        overrides: run.overrides.iter().cloned().collect(),
+        t_end_ms: t_end,
+        wall_time_s: Some(started.elapsed().as_secs_f64()),
+        outcome: measured.unwrap_or_else(|error| RowOutcome::Failed { error }),
     }
-    row
 }

@@ -34,7 +34,7 @@ pub(in crate::cli::batch) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), C
     let mut seen = BTreeSet::new();
     let mut problems = Vec::new();
     for (_, r) in &all {
-        let id = r["id"].as_str().unwrap_or("").to_string();
+        let id = r.id.clone();
         if !seen.insert(id.clone()) {
             problems.push(format!("run {id} is in more than one folder"));
         }
@@ -61,7 +61,7 @@ pub(in crate::cli::batch) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), C
     let (runs, _lock) = prepare(out, &loaded, &solver, None)?;
     let mut kept = 0;
     for (d, r) in &all {
-        let id = r["id"].as_str().unwrap_or("");
+        let id = r.id.as_str();
         let p = runs.join(format!("{id}.json"));
         output::write_json(&p, r).map_err(io(&p))?;
         let folder = d.join("runs").join(id);

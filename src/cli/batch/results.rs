@@ -13,7 +13,7 @@ use crate::cli::{print_stdout, CliError};
 use crate::output;
 use crate::sim::metrics::Metric;
 use crate::sim::setups::SolverRecord;
-use crate::sim::studies::batch::{BatchRun, BatchSpec};
+use crate::sim::studies::batch::{BatchRow, BatchRun, BatchSpec};
 
 const RECORD: &str = "batch.json";
 const RECORD_FORMAT: &str = "stickleg-batch-record/1";
@@ -157,7 +157,7 @@ pub(super) fn load_record(dir: &Path) -> Result<(Loaded, SolverRecord), CliError
 /// The finished runs of a folder that belong to `design`, in design
 /// order. A file of runs/ that is not a run of the design (a stray copy, a
 /// note) is passed over with a warning, never made a row.
-pub(super) fn rows(dir: &Path, design: &[BatchRun]) -> Result<Vec<Value>, CliError> {
+pub(super) fn rows(dir: &Path, design: &[BatchRun]) -> Result<Vec<BatchRow>, CliError> {
     let runs = dir.join("runs");
     let mut out = Vec::new();
     for entry in std::fs::read_dir(&runs).map_err(io(&runs))? {
@@ -181,9 +181,9 @@ pub(super) fn rows(dir: &Path, design: &[BatchRun]) -> Result<Vec<Value>, CliErr
         };
         let text = crate::files::read_text_bounded(&path, crate::model::MAX_INPUT_BYTES)
             .map_err(io(&path))?;
-        let row = serde_json::from_str::<Value>(&text)
+        let row = serde_json::from_str::<BatchRow>(&text)
             .map_err(|e| CliError::Run(anyhow::anyhow!("{}: {e}", path.display())))?;
-        if row["id"] != run.id.as_str() || row["index"] != run.index {
+        if row.id != run.id || row.index != run.index {
             eprintln!(
                 "warning: {}: its id or index is not its name's run; left out of the tables",
                 path.display()
@@ -192,23 +192,22 @@ pub(super) fn rows(dir: &Path, design: &[BatchRun]) -> Result<Vec<Value>, CliErr
         }
         out.push(row);
     }
-    out.sort_by_key(|r| r["index"].as_u64().unwrap_or(u64::MAX));
+    out.sort_by_key(|r| r.index);
     Ok(out)
 }
 
 /// The target ids of the rows in order of first appearance, and the most
 /// switches a row has.
-fn columns_of(rows: &[Value]) -> (Vec<String>, usize) {
+fn columns_of(rows: &[BatchRow]) -> (Vec<String>, usize) {
     let mut targets: Vec<String> = Vec::new();
     let mut switches = 0;
     for r in rows {
-        for t in r["targets"].as_array().into_iter().flatten() {
-            let id = t["id"].as_str().unwrap_or("").to_string();
-            if !targets.contains(&id) {
-                targets.push(id);
+        for t in r.targets() {
+            if !targets.contains(&t.id) {
+                targets.push(t.id.clone());
             }
         }
-        switches = switches.max(r["switches"].as_array().map_or(0, Vec::len));
+        switches = switches.max(r.switches().len());
     }
     (targets, switches)
 }
@@ -216,7 +215,7 @@ fn columns_of(rows: &[Value]) -> (Vec<String>, usize) {
 /// The CSV of the rows: index, id, each varied path, status, every
 /// metric's mean, each switch's transition time and phase, and every
 /// target's verdict.
-fn csv(paths: &[String], rows: &[Value]) -> String {
+fn csv(paths: &[String], rows: &[BatchRow]) -> String {
     let (targets, switches) = columns_of(rows);
     let mut header: Vec<String> = vec!["index".into(), "id".into()];
     header.extend(paths.iter().cloned());
@@ -228,32 +227,29 @@ fn csv(paths: &[String], rows: &[Value]) -> String {
     }
     header.extend(targets.iter().map(|t| format!("target:{t}")));
     let mut s = format!("# format stickleg-batch-results/1\n{}\n", header.join(","));
-    let num = |v: &Value| v.as_f64().map_or(String::new(), |x| x.to_string());
+    // An empty cell where there is no number (NaN is written as null in
+    // the JSON files and left empty here).
+    let num = |v: Option<f64>| {
+        v.filter(|x| x.is_finite())
+            .map_or(String::new(), |x| x.to_string())
+    };
     for r in rows {
-        let mut cells = vec![num(&r["index"]), r["id"].as_str().unwrap_or("").to_string()];
-        cells.extend(paths.iter().map(|p| num(&r["overrides"][p])));
-        cells.push(r["status"].as_str().unwrap_or("").to_string());
+        let mut cells = vec![r.index.to_string(), r.id.clone()];
+        cells.extend(paths.iter().map(|p| num(r.overrides.get(p).copied())));
+        cells.push(r.status().to_string());
         cells.extend(
             Metric::ALL
                 .iter()
-                .map(|m| num(&r["metrics"][m.name()]["mean"])),
+                .map(|m| num(r.metrics().and_then(|x| x.get(*m)).map(|s| s.mean))),
         );
         for k in 0..switches {
-            cells.push(num(&r["switches"][k]["transition_ms"]));
-            cells.push(num(&r["switches"][k]["phase"]));
+            let s = r.switches().get(k);
+            cells.push(num(s.map(|s| s.transition_ms)));
+            cells.push(num(s.map(|s| s.phase)));
         }
         for t in &targets {
-            let found = r["targets"]
-                .as_array()
-                .into_iter()
-                .flatten()
-                .find(|x| x["id"] == t.as_str());
-            cells.push(
-                found
-                    .and_then(|x| x["verdict"].as_str())
-                    .unwrap_or("")
-                    .to_string(),
-            );
+            let found = r.targets().iter().find(|x| &x.id == t);
+            cells.push(found.map_or("", |x| x.verdict.name()).to_string());
         }
         s.push_str(&cells.join(","));
         s.push('\n');
@@ -265,14 +261,18 @@ fn csv(paths: &[String], rows: &[Value]) -> String {
 /// which it puts in design order; `paths` are the varied parameters. The
 /// tables hold what a rerun reproduces: each run's wall time stays in its
 /// runs/ID.json, so shards merged equal the unsharded batch byte for byte.
-pub(super) fn write_rows(dir: &Path, paths: &[String], rows: &mut [Value]) -> Result<(), CliError> {
-    rows.sort_by_key(|r| r["index"].as_u64().unwrap_or(u64::MAX));
+pub(super) fn write_rows(
+    dir: &Path,
+    paths: &[String],
+    rows: &mut [BatchRow],
+) -> Result<(), CliError> {
+    rows.sort_by_key(|r| r.index);
     let mut jsonl = String::new();
     for r in rows.iter() {
-        let mut r = r.clone();
-        if let Some(fields) = r.as_object_mut() {
-            fields.remove("wall_time_s");
-        }
+        let r = BatchRow {
+            wall_time_s: None,
+            ..r.clone()
+        };
         jsonl.push_str(&serde_json::to_string(&r).expect("serialisable"));
         jsonl.push('\n');
     }

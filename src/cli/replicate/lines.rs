@@ -1,7 +1,10 @@
 //! The replication's own target lines: the sweeps, the scenarios' targets, the retraction share, the wall time, the CPG identity and the phase study.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{
+    cvode, figure_label, model, target, CliError, Direction, Line, Moduli, PhaseRow, ScenarioRun,
+    SweepResult, Table, Target, Verdict, PAPER_WALL_S, STATIONARY_PERCENT, SWEEP_DT_MS,
+};
+use anyhow::Context;
 
 /// A replication line: `id` unique in replicate.json, `figure` the figure
 /// or scenario, `name` the claim, `requirement` what the paper says.

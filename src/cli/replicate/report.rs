@@ -1,7 +1,10 @@
 //! REPORT.md and the animated view of each scenario it links.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{
+    cvode, output, prepare_out_dir, CliError, Instant, Integration, Job, ScenarioRun, SweepResult,
+    Target, SWEEP_DT_MS, TRACE_DT_MS,
+};
+use anyhow::Context;
 
 /// What REPORT.md shows besides the targets: the figures, the views (file
 /// in the output folder, caption) and the sensitivity summary.

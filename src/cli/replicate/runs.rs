@@ -1,7 +1,11 @@
 //! Running the replication's simulations: the scenarios side by side (--jobs) and the phase study, one direction per thread, behind one progress bar.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{
+    execute, model, prepare_out_dir, switching, AtomicUsize, CliError, Direction, Mutex, Ordering,
+    Path, PathBuf, PhaseRow, ProgressBar, ProgressDrawTarget, ProgressStyle, RunConfig, RunDone,
+    RunError, RunSettings, Scenario, ScenarioRun, AFTER_MS, SCENARIOS, SETTLE_MS,
+};
+use anyhow::Context;
 
 /// A scenario of [`SCENARIOS`]: name, what it shows, the loaded file, its path.
 pub(super) type ScenarioFileRef = (&'static str, &'static str, Scenario, PathBuf);

@@ -3,14 +3,12 @@
 
 use std::path::Path;
 
-use anyhow::Context;
-
-use super::{keep_partial, summary_text, RunDone};
+use super::{hint_text, summary_text, RunDone};
 use crate::cli::CliError;
-use crate::model::roles::MOTONEURONS;
 use crate::model::Scenario;
-use crate::output::{self, trace::SpikeWriter, trace::TraceWriter};
-use crate::session::run::{self, RunSettings};
+use crate::session::folder::{self, FolderError, Partial};
+use crate::session::run::RunSettings;
+use crate::sim::outcome::RunError;
 
 /// Runs `scenario` (read from `input`, and checked by
 /// [`crate::cli::check_closed_loop`]) and writes trace.csv, spikes.csv and
@@ -27,36 +25,23 @@ pub fn execute(
     shown: &Path,
     mut progress: impl FnMut(f64) -> std::io::Result<()>,
 ) -> Result<RunDone, CliError> {
-    let run::Columns { names, alpha, .. } =
-        run::columns(&scenario).map_err(|e| CliError::input(e.to_string()))?;
-    let (trace_path, spikes_path) = (shown.join("trace.csv"), shown.join("spikes.csv"));
-    let mut trace = TraceWriter::create(&out.join("trace.csv"), &trace_path, &names, alpha)
-        .with_context(|| format!("creating {}", trace_path.display()))?;
-    let mut spikes = SpikeWriter::create(&out.join("spikes.csv"), &spikes_path, &MOTONEURONS)
-        .with_context(|| format!("creating {}", spikes_path.display()))?;
-    let done = run::run(
+    let done = folder::write_run(
         scenario,
+        input,
         settings,
-        &mut [&mut trace, &mut spikes],
+        (out, shown),
+        None,
         &mut progress,
-    );
-    let done = match done {
-        Ok(done) => done,
-        Err(f) => return Err(keep_partial(out, shown, trace, spikes, &f.error, f.wall_s)),
-    };
+        hint_text,
+    )
+    .map_err(|e| match e {
+        FolderError::Model(e) => CliError::input(e.to_string()),
+        FolderError::Io { .. } => CliError::Run(e.into()),
+        FolderError::Run { error, partial } => failure(&error, &partial),
+    })?;
     for w in &done.warnings {
         eprintln!("warning: {w}");
     }
-    trace
-        .commit()
-        .with_context(|| format!("writing {}", trace_path.display()))?;
-    spikes
-        .commit()
-        .with_context(|| format!("writing {}", spikes_path.display()))?;
-    let value = serde_json::to_value(done.record(input)).context("serialising run.json")?;
-    output::set::write_record(out, "run.json", value)
-        .with_context(|| format!("writing {}", shown.join("run.json").display()))?;
-
     let stats = done.recorded.outcome.stats;
     let text = summary_text(
         &format!(
@@ -84,4 +69,22 @@ pub fn execute(
         targets: done.measured.targets,
         metrics: done.measured.metrics,
     })
+}
+
+/// A failed run's message: the error, the hint, where the partial trace is.
+fn failure(error: &RunError, partial: &Partial) -> CliError {
+    let mut msg = format!("closed-loop run failed: {error}");
+    if let Some(h) = partial.hint {
+        msg.push_str(&format!("\nhint: {h}"));
+    }
+    if let Some(trace) = &partial.trace {
+        msg.push_str(&format!(
+            "\nthe trace up to the failure is in {}",
+            trace.display()
+        ));
+        if partial.noted {
+            msg.push_str(" (run.partial.json says more)");
+        }
+    }
+    CliError::Run(anyhow::anyhow!(msg))
 }

@@ -3,12 +3,10 @@
 
 use std::path::PathBuf;
 
-use serde_json::json;
-
 use super::{begin_out, commit_out, positive, print_stdout, CliError, SolverArgs};
 use crate::cvode;
 use crate::model::{self, Scenario};
-use crate::output::{self, trace::TraceWriter};
+
 use crate::session::run::RunSettings;
 use crate::sim::config::OnsetDetection;
 use crate::sim::limits;
@@ -71,53 +69,6 @@ pub use crate::session::run::DEFAULT_T_END_MS;
 mod execute;
 
 pub use execute::execute;
-
-/// A failed run keeps its trace and spikes up to the failure as
-/// `trace.partial.csv` and `spikes.partial.csv`, with `run.partial.json`
-/// saying what failed, when and what to try; files of an earlier complete
-/// run in the folder are left as they were.
-pub(super) fn keep_partial(
-    out: &std::path::Path,
-    shown: &std::path::Path,
-    trace: TraceWriter,
-    spikes: output::trace::SpikeWriter,
-    error: &crate::sim::outcome::RunError,
-    wall: f64,
-) -> CliError {
-    use crate::sim::outcome::RunError;
-    let (t, hint) = match error {
-        RunError::Solver(e) => (e.time(), e.hint().map(hint_text)),
-        RunError::Stalled { t } | RunError::Stiff { t, .. } => (Some(*t), None),
-        _ => (None, None),
-    };
-    let kept = trace.commit_as(&out.join("trace.partial.csv")).is_ok();
-    let spikes_kept = spikes.commit_as(&out.join("spikes.partial.csv")).is_ok();
-    let note = json!({
-        "format": "stickleg-run-partial/1",
-        "status": "failed",
-        "error": error.to_string(),
-        "t_reached_ms": t,
-        "hint": hint,
-        "wall_time_s": wall,
-        "partial_trace": if kept { Some("trace.partial.csv") } else { None },
-        "partial_spikes": if spikes_kept { Some("spikes.partial.csv") } else { None },
-    });
-    let noted = output::write_json(&out.join("run.partial.json"), &note).is_ok();
-    let mut msg = format!("closed-loop run failed: {error}");
-    if let Some(h) = hint {
-        msg.push_str(&format!("\nhint: {h}"));
-    }
-    if kept {
-        msg.push_str(&format!(
-            "\nthe trace up to the failure is in {}",
-            shown.join("trace.partial.csv").display()
-        ));
-        if noted {
-            msg.push_str(" (run.partial.json says more)");
-        }
-    }
-    CliError::Run(anyhow::anyhow!(msg))
-}
 
 /// A solver hint in terms of this command's flags.
 pub(crate) fn hint_text(h: cvode::Hint) -> &'static str {

@@ -1,7 +1,9 @@
 //! The C callbacks CVODE calls: right-hand side, roots, Jacobian and error handler, each catching panics and recording failures in the user data.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{
+    c_char, c_int, c_void, catch_unwind, sys, AssertUnwindSafe, CStr, Failure, OdeProblem,
+    UserData, MAX_WARNINGS,
+};
 
 pub(super) fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
     if let Some(s) = payload.downcast_ref::<&str>() {
@@ -177,11 +179,21 @@ pub(super) unsafe extern "C" fn error_handler<P: OdeProblem>(
         }
     };
     // SAFETY: eh_data is the same user-data block as for the callbacks.
-    let data = unsafe { &mut *(user_data as *mut UserData<P>) };
+    // CVODE may call this handler from inside a call that the wrapper made
+    // while it holds a reference to the block, so only a shared reference
+    // is formed here, and the two logs are RefCells; one already borrowed
+    // (which the wrapper never leaves so across a call) drops the line
+    // rather than panic across the C boundary.
+    let data = unsafe { &*(user_data as *const UserData<P>) };
     let line = format!("[{} {}] {}", text(module), text(function), text(msg));
     if error_code == sys::CV_WARNING {
-        data.warnings.push(line);
-    } else {
-        data.messages.get_mut().push(line);
+        if let Ok(mut w) = data.warnings.try_borrow_mut() {
+            w.count += 1;
+            if w.first.len() < MAX_WARNINGS {
+                w.first.push(line);
+            }
+        }
+    } else if let Ok(mut m) = data.messages.try_borrow_mut() {
+        m.push(line);
     }
 }

@@ -1,7 +1,6 @@
 //! What an integrator is asked for (method, iteration, linear solver, tolerances, limits) and what it reports (status, statistics).
 
-#[allow(unused_imports)]
-use super::*;
+use super::{c_int, sys, CvodeError};
 
 /// Linear multistep method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -360,7 +359,7 @@ pub enum Status {
 
 /// CVODE's work counters, cumulative since the integrator was created.
 /// CVODE resets its own counters at every ReInit; the wrapper carries them over.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Stats {
     pub steps: i64,
     pub rhs_evals: i64,

@@ -1,8 +1,12 @@
 //! Setting an integrator up: checking the inputs, choosing the Jacobian,
 //! the nonlinear and linear solvers, and handing CVODE every option.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{
+    c_int, c_long, c_void, error_handler, jacobian_trampoline, rhs_trampoline, root_trampoline,
+    sys, AbsTol, Context, CvodeError, CvodeMem, Integrator, JacobianData, JacobianSource, Linear,
+    LinearSolver, Matrix, Nonlinear, NonlinearSolver, OdeProblem, Options, Pinned, Stats, UserData,
+    Vector,
+};
 
 /// The solvers a setup uses: CVODE's fixed-point solver, or a matrix and a
 /// linear solver for Newton's method.
@@ -165,7 +169,7 @@ impl<P: OdeProblem> Integrator<P> {
             n_roots,
             failure: None,
             messages: Default::default(),
-            warnings: Vec::new(),
+            warnings: Default::default(),
             jacobian,
         });
         let mut this = Self {

@@ -1,7 +1,6 @@
 //! The checked model: the mechanics, muscles and coupling in their units (angles in radians), the lowered network and the resolved roles.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{ClosedLoopCells, CouplingRule, ModelError, ModelFile, Network, PaperCells, Roles};
 
 /// Validated mechanics of one joint pair, in the paper's units (mm, g·mm²,
 /// mN/(mm/s)); angles in radians.

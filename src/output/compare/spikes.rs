@@ -1,7 +1,6 @@
 //! Spike onsets compared neuron by neuron: counts and the largest shift in time.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{Serialize, SpikeTable};
 
 #[derive(Debug, Clone, Serialize)]
 pub struct NeuronReport {

@@ -1,7 +1,8 @@
 //! The streaming comparison's state: one accumulator per shared column and a cursor over the other trace's rows.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{
+    switch_report, ColumnReport, Rows, Rules, SwitchTrack, TableError, Tolerance, TIME_COLUMN,
+};
 
 /// Per compared column: the running sums and extremes.
 pub(super) struct Accumulator {

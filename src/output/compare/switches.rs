@@ -1,7 +1,6 @@
 //! 0/1 columns compared as lists of switch times, and the time coverage of two traces.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{Coverage, SwitchReport};
 
 pub(super) fn median_step(t: &[f64]) -> f64 {
     let mut d: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();

@@ -1,7 +1,6 @@
 //! Leftovers of processes that died mid-write: staging folders and temporary files, recognised by the pid in their name.
 
-#[allow(unused_imports)]
-use super::*;
+use super::Path;
 
 pub(super) fn pid_running(pid: u32) -> bool {
     pid == std::process::id() || Path::new("/proc").join(pid.to_string()).exists()

@@ -1,7 +1,6 @@
 //! The file-system steps of a swap: absolute paths, directory syncs, the atomic exchange and carrying a user's own files across.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{io, read_manifest, record_of, unlisted, BeginError, Manifest, Path, PathBuf, RECORDS};
 
 pub(super) fn absolute(target: &Path) -> Result<PathBuf, BeginError> {
     if target.exists() {
@@ -59,23 +58,9 @@ pub(super) fn carry_foreign(old: &Path, new: &Path) -> io::Result<()> {
     walk(old, new, "", &ours)
 }
 
-/// Exchanges two paths atomically (Linux renameat2 RENAME_EXCHANGE).
+/// Exchanges two paths atomically (Linux renameat2 RENAME_EXCHANGE,
+/// through rustix's safe binding).
 pub(super) fn exchange(a: &Path, b: &Path) -> io::Result<()> {
-    let ca = CString::new(a.as_os_str().as_bytes()).map_err(io::Error::other)?;
-    let cb = CString::new(b.as_os_str().as_bytes()).map_err(io::Error::other)?;
-    // SAFETY: two valid NUL-terminated paths; renameat2 only reads them.
-    let rc = unsafe {
-        libc::renameat2(
-            libc::AT_FDCWD,
-            ca.as_ptr(),
-            libc::AT_FDCWD,
-            cb.as_ptr(),
-            libc::RENAME_EXCHANGE,
-        )
-    };
-    if rc == 0 {
-        Ok(())
-    } else {
-        Err(io::Error::last_os_error())
-    }
+    use rustix::fs::{renameat_with, RenameFlags, CWD};
+    renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE).map_err(io::Error::from)
 }

@@ -31,6 +31,16 @@ impl Verdict {
         self == Verdict::Fail
     }
 
+    /// The name run.json and results.csv write (serde's).
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Pass => "pass",
+            Verdict::Fail => "fail",
+            Verdict::Finding => "finding",
+            Verdict::Reported => "reported",
+        }
+    }
+
     /// The word tables print.
     pub fn label(self) -> &'static str {
         match self {
@@ -46,7 +56,7 @@ impl Verdict {
 /// its wording), what it requires, what was measured and the verdict.
 /// REPORT.md, run.json, replicate.json, `calibrate --check` and the tests
 /// all read these; tests select targets by `id`, never by their wording.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Target {
     /// Stable identifier, unique within its table (snake case).
     pub id: String,

@@ -1,7 +1,6 @@
 //! The event queue of the driver: commands, AP ends and output steps, ordered by time.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{BinaryHeap, Ordering};
 
 /// What happens at an instant of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,7 +1,6 @@
 //! The output grid and the rows a step produces, with what else it reports.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{time_eq, Moduli};
 
 /// The output grid k·dt, k = 1, 2, …, closed by the end of the run: when dt
 /// does not divide it, the end is the last output time all the same.

@@ -2,8 +2,10 @@
 //! integrated up to the network's time, and rewound when an event cuts a
 //! step short.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{
+    side_of, time_eq, Integrator, JointProblem, OnsetDetection, OnsetFilter, Partitioned, RunError,
+    Snapshot, Status, StepReport,
+};
 
 impl Partitioned {
     /// Brings motoneuron `k` from the step start to `until`, recording its

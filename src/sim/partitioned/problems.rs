@@ -1,7 +1,9 @@
 //! The pieces of the partitioned leg as OdeProblems: the network of the nonspiking cells, each motoneuron driven by it, and each joint driven by its moduli.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{
+    mechanics, Cell, CvodeError, Integrator, JacobianLayout, Mechanics, Network, OdeProblem,
+    PairCoupling, SparsityPattern,
+};
 
 /// The leader's states over a run of its steps: per internal step, the
 /// step's interpolating polynomial as Taylor coefficients at its end t_n,

@@ -1,6 +1,10 @@
 //! A [`SolverRequest`] resolved against a command's defaults.
 
-use super::*;
+use super::{
+    bad, parse_instance, positive, AbsTol, Field, Flags, Integration, Iteration, JacobianSource,
+    KindTolerances, Linear, LinearSolverKind, Method, Naming, Nonlinear, Options, PartitionOptions,
+    SetupError, SolverDefaults, SolverRequest,
+};
 
 impl SolverRequest {
     /// The options: each choice made, else `defaults`'.

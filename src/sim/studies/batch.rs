@@ -7,8 +7,10 @@
 //! the same id in every shard and on every rerun.
 
 mod paths;
+mod row;
 
 pub use paths::{apply, get, pointer, target_of, Target as PathTarget};
+pub use row::{BatchRow, RowOutcome};
 
 use serde::{Deserialize, Serialize};
 

@@ -23,18 +23,17 @@ use crate::sim::openloop::{simulate, Crossing, Probe, Run, Switch};
 use crate::sim::target::{target, Target, Verdict};
 
 mod rhythm;
-#[allow(unused_imports)]
-pub use rhythm::*;
+pub use rhythm::Rhythm;
+use rhythm::{active_intervals, of_probe, overlap, range, rhythm};
 
 mod cells;
 mod evaluate;
 mod quiescence;
-#[allow(unused_imports)]
-pub use cells::*;
-#[allow(unused_imports)]
-pub use evaluate::*;
-#[allow(unused_imports)]
-pub use quiescence::*;
+use cells::{interneuron_rows, motoneuron_rows, Driven};
+pub use evaluate::{evaluate, ld_rhythm, Evaluation};
+use evaluate::{forward_levels, in_nonspiking, nonspiking, Cells};
+use quiescence::{is_quiescent, pr_quiescence};
+pub use quiescence::{pr_without_input, QUIESCENCE_KICK_MV};
 
 /// Step period the LD CPG must reach by itself [ms] (paper: T ≈ 500 ms).
 pub const TARGET_PERIOD_MS: f64 = 500.0;

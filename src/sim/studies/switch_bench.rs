@@ -33,8 +33,7 @@ use crate::sim::outcome::RunError;
 use crate::sim::target::{target, Target};
 
 mod bench;
-#[allow(unused_imports)]
-pub use bench::*;
+use bench::{intervals, off_after, steady, Bench};
 
 /// The calibrated parameters: IN1 and IN2 share them (the network is
 /// mirror-symmetric). Starts: round values inside the region where a

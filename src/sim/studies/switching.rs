@@ -19,12 +19,10 @@ use crate::sim::outcome::RunError;
 use crate::sim::target::{target, Target};
 
 mod targets;
-#[allow(unused_imports)]
-pub use targets::*;
+pub use targets::{scenario_targets, switch_targets};
 
 mod phases;
-#[allow(unused_imports)]
-pub use phases::*;
+pub use phases::{phase_study, PhasePlan, PhaseRow};
 
 /// The phase study's default walk before the cycle the commands fall in [ms].
 pub const PHASE_SETTLE_MS: f64 = 2000.0;
@@ -32,17 +30,21 @@ pub const PHASE_SETTLE_MS: f64 = 2000.0;
 pub const PHASE_AFTER_MS: f64 = 1500.0;
 
 /// What a command did.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SwitchReport {
     pub to: Direction,
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub t_command_ms: f64,
     /// Phase of the command in the step cycle: time since the last levator
     /// burst onset over the step period.
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub phase: f64,
     /// Was the leg in stance (β < 38°) at the command?
     pub in_stance: bool,
     /// Command to the onset of the first burst of the new pattern [ms].
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub transition_ms: f64,
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub transition_periods: f64,
     /// PR spikes between the command and the new pattern.
     pub protractor_spikes_in_transient: usize,
@@ -60,14 +62,19 @@ pub struct SwitchReport {
     /// starts after the command's stance or swing.
     pub protractor_spikes_until_next_retractor_burst: usize,
     /// Longest retractor pause containing the command, over the period.
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub retractor_pause_periods: f64,
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub protractor_pause_periods: f64,
     /// Smallest IN2 → MN_ret release from the command to the end of the
     /// phase after the command's (IN2 "stays active" if it stays above 0.5).
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub in2_min_release: f64,
     /// Step period: the last cycle before the command, and the mean over
     /// the complete cycles after it [ms].
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub period_before_ms: f64,
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub period_after_ms: f64,
 }
 
@@ -219,7 +226,7 @@ pub fn record_run_with(
     keep_samples: bool,
     mut sink: impl FnMut(&crate::sim::outcome::Sample<'_>) -> std::io::Result<()>,
 ) -> Result<Recorded, RunError> {
-    let leg = crate::system::leg::Leg::new(&scenario.model, "model")?;
+    let leg = crate::system::leg::Leg::new(&scenario.model)?;
     let net = &leg.network;
     // The switch analysis needs the paper's cells (IN2 and its synapse
     // onto MN_ret, C1-C4); a model without them runs and is recorded

@@ -1,7 +1,6 @@
 //! The metrics by name: which exist, their units, and a run's set of them.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{BTreeMap, Stat};
 
 /// A step metric. Declared in the alphabetical order of the names, which
 /// is the order of run.json's `metrics`.
@@ -141,6 +140,26 @@ impl Metrics {
 
     pub fn iter(&self) -> impl Iterator<Item = (Metric, &Stat)> {
         self.0.iter().map(|(m, s)| (*m, s))
+    }
+}
+
+impl Metric {
+    /// The metric run.json names `name`.
+    pub fn from_name(name: &str) -> Option<Metric> {
+        Metric::ALL.iter().copied().find(|m| m.name() == name)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Metrics {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let named: BTreeMap<String, Stat> = serde::Deserialize::deserialize(d)?;
+        let mut out = Metrics::default();
+        for (name, s) in named {
+            let m = Metric::from_name(&name)
+                .ok_or_else(|| serde::de::Error::custom(format!("no metric is named {name:?}")))?;
+            out.insert(m, s);
+        }
+        Ok(out)
     }
 }
 

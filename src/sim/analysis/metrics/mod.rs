@@ -27,9 +27,11 @@ pub const TURN_HYSTERESIS_DEG: f64 = 5.0;
 pub const PEAK_WINDOW_MS: f64 = 30.0;
 
 /// Mean and standard deviation over cycles.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Stat {
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub mean: f64,
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub sd: f64,
     pub n: usize,
 }
@@ -104,8 +106,7 @@ pub use phases::{smooth, turning_points, Turn, PLATEAU_DEG};
 pub use targets::{forward_targets, walking_targets, Direction};
 
 mod metric;
-#[allow(unused_imports)]
-pub use metric::*;
+pub use metric::{Metric, Metrics};
 
 /// Every metric, each a mean over the cycles after [`SKIP_MS`].
 pub fn compute(r: &Record, dt: f64) -> Metrics {

@@ -1,8 +1,11 @@
 //! The per-cell targets of the calibration: each motoneuron in the driven
 //! run, each interneuron on its own, and the PR CPG without its input.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{
+    bursts, network, of_probe, range, simulate, target, CalibrationError, Cells, Crossing, Network,
+    Options, Run, SynapseKind, Target, Verdict, BURST_GAP_MS, INHIBITED_ACTIVATION, INPUT_CYCLES,
+    SETTLE_MS, STEADY_RANGE_MV,
+};
 
 /// The driven run's trace, where its motoneuron probes start, and its end [ms].
 pub(super) struct Driven<'a> {

@@ -1,7 +1,11 @@
 //! The open-loop targets of the calibration: the network run with the IN4 input switched, each CPG and cell measured against the paper's stated behaviour.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{
+    active_intervals, interneuron_rows, motoneuron_rows, of_probe, overlap, pr_quiescence, rhythm,
+    simulate, target, CalibrationError, Driven, ModelError, Network, Options, Probe, Rhythm, Run,
+    Switch, Target, INPUT_CYCLES, INPUT_ON_MS, INPUT_PERIOD_MS, MOTONEURONS, PERIOD_TOLERANCE,
+    SETTLE_MS, SHARE_TOLERANCE, SWITCH_BAND_MV, TARGET_C3_SHARE, TARGET_PERIOD_MS,
+};
 
 /// The names the targets refer to, resolved once.
 pub(super) struct Cells {

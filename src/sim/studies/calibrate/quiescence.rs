@@ -1,7 +1,9 @@
 //! The PR CPG without its input: quiescent, as the paper places it just outside its oscillatory regime.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{
+    forward_levels, in_nonspiking, nonspiking, range, simulate, target, CalibrationError, Cells,
+    Network, Options, Probe, Run, Target, QUIESCENT_RANGE_MV, SETTLE_MS, SWITCH_BAND_MV,
+};
 
 /// C1 starts this far above its leak reversal in the quiescence test [mV],
 /// so that a pair resting only because both cells start alike is caught.

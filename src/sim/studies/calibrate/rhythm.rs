@@ -1,7 +1,6 @@
 //! Rhythms from threshold crossings: active intervals, their overlaps, the period and the share of its first half.
 
-#[allow(unused_imports)]
-use super::*;
+use super::Crossing;
 
 /// Timing of a half-centre pair from the sign changes of V_a − V_b.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]

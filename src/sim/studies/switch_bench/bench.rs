@@ -1,7 +1,9 @@
 //! The interneuron bench: the nonspiking network driven by a recorded trigger schedule, sampled at the switching interneurons and their CPG neurons.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{
+    boltzmann, simulate, CalibrationError, Direction, ModelFile, Network, Options, Run, Switch,
+    ACTIVE_RELEASE, DT, OFF_RELEASE, STEADY_FROM_MS,
+};
 
 /// Samples of one bench run: C1, C2 and the IN1 → MN_pro, IN2 → MN_ret releases.
 pub(super) struct Samples {

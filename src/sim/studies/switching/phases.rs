@@ -1,12 +1,15 @@
 //! The phase study: the switch commanded at several phases of the step, each run from a common settled start.
 
-#[allow(unused_imports)]
-use super::*;
+use super::{
+    bursts, record_run, report, switch_scenario, CommandSpec, Direction, RunConfig, RunError,
+    Scenario, SwitchReport,
+};
 
 /// One row of the phase study.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PhaseRow {
     pub from: Direction,
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub phase_requested: f64,
     pub report: SwitchReport,
 }

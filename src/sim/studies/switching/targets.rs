@@ -1,7 +1,9 @@
 //! The paper's claims about a run with commands: the walking targets between commands and each switch's own (Figs. 10 and 11).
 
-#[allow(unused_imports)]
-use super::*;
+use super::{
+    bursts, metrics, phase_bounds, report, target, trigger_at, Direction, Record, Recorded,
+    Scenario, SwitchReport, Target,
+};
 
 /// Everything `stickleg run` checks on a scenario: the walking targets of
 /// each direction over its own cycles (the first second skipped, and one
