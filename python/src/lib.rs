@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -87,6 +87,49 @@ fn solver_error(e: &stickleg::sim::outcome::RunError) -> PyErr {
     })
 }
 
+/// `Model.rhs_fn(inputs)`: the right-hand side with its inputs read once.
+#[pyclass(frozen, module = "stickleg._stickleg")]
+struct RhsFn {
+    leg: Leg,
+    levels: Vec<f64>,
+    k: Moduli,
+}
+
+#[pymethods]
+impl RhsFn {
+    /// dy/dt [per ms] at `y` (a float64 array of the model's length; other
+    /// sequences are converted). `t_ms` is not used: the system is
+    /// autonomous between events.
+    fn __call__<'py>(
+        &self,
+        py: Python<'py>,
+        t_ms: f64,
+        y: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let _ = t_ms;
+        let n = self.leg.n_states();
+        let mut dy = vec![0.0; n];
+        let mut eval = |y: &[f64]| -> PyResult<()> {
+            if y.len() != n {
+                return Err(value_error(format!(
+                    "y: must have {n} values (one per state), got {}",
+                    y.len()
+                )));
+            }
+            self.leg.rhs(y, &self.levels, &self.k, &mut dy);
+            Ok(())
+        };
+        match y.extract::<PyReadonlyArray1<'_, f64>>() {
+            Ok(a) => match a.as_slice() {
+                Ok(s) => eval(s)?,
+                Err(_) => eval(&a.as_array().to_vec())?,
+            },
+            Err(_) => eval(&vector(y)?)?,
+        }
+        Ok(dy.into_pyarray(py))
+    }
+}
+
 /// The moduli's keys in `inputs`, in the order of [`Moduli`].
 const MODULI: [&str; 4] = ["k_pro", "k_ret", "k_lev", "k_dep"];
 
@@ -96,6 +139,10 @@ struct Model {
     model: model::Model,
     leg: Leg,
     layout: JacobianLayout,
+    /// The file's text and the label messages name it by: a pickled model
+    /// is rebuilt from them, so it needs no file where it is unpickled.
+    text: String,
+    label: String,
 }
 
 impl Model {
@@ -239,15 +286,39 @@ fn finite_time(t_ms: f64) -> PyResult<f64> {
 #[pymethods]
 impl Model {
     #[new]
-    #[pyo3(signature = (path = None))]
-    fn new(path: Option<PathBuf>) -> PyResult<Self> {
-        let model = match path {
-            Some(p) => model::load(&p).map_err(|e| model_error(&e))?,
-            None => model::builtin(),
+    #[pyo3(signature = (path = None, *, _text = None, _label = None))]
+    fn new(path: Option<PathBuf>, _text: Option<String>, _label: Option<String>) -> PyResult<Self> {
+        let (text, label) = match (path, _text) {
+            (_, Some(text)) => (text, _label.unwrap_or_else(|| "model".into())),
+            (Some(p), None) => (
+                stickleg::files::read_text_bounded(&p, model::MAX_INPUT_BYTES).map_err(
+                    |source| {
+                        model_error(&model::ModelError::Io {
+                            path: p.clone(),
+                            source,
+                        })
+                    },
+                )?,
+                p.display().to_string(),
+            ),
+            (None, None) => (model::BUILTIN_LEG.to_string(), "models/leg.json".into()),
         };
-        let leg = Leg::new(&model, "").map_err(|e| model_error(&e))?;
+        let model = model::parse(&text, &label).map_err(|e| model_error(&e))?;
+        let leg = Leg::new(&model).map_err(|e| model_error(&e))?;
         let layout = leg.jacobian_layout();
-        Ok(Model { model, leg, layout })
+        Ok(Model {
+            model,
+            leg,
+            layout,
+            text,
+            label,
+        })
+    }
+
+    /// (the file's text, its label): what a pickled model is rebuilt from.
+    #[getter]
+    fn _source(&self) -> (String, String) {
+        (self.text.clone(), self.label.clone())
     }
 
     /// Every state's name, in state-vector order (as `stickleg describe`).
@@ -346,6 +417,18 @@ impl Model {
         let mut dy = vec![0.0; y.len()];
         self.leg.rhs(y, &levels, &k, &mut dy);
         Ok(dy.into_pyarray(py))
+    }
+
+    /// The right-hand side with `inputs` fixed, as a callable `f(t_ms, y)`
+    /// for an inner loop (scipy's `solve_ivp` between two events): the
+    /// dict is read once here, not at every call.
+    fn rhs_fn(&self, inputs: &Bound<'_, PyDict>) -> PyResult<RhsFn> {
+        let (levels, k) = self.inputs(inputs)?;
+        Ok(RhsFn {
+            leg: self.leg.clone(),
+            levels,
+            k,
+        })
     }
 
     /// The analytic Jacobian as CSC arrays (data, indices, indptr, n).
@@ -589,13 +672,10 @@ fn pick<T: Copy>(arg: &str, value: Option<&str>, table: &[(&str, T)]) -> PyResul
 }
 
 /// A failed run in words, with a hint in this package's argument names.
-fn failure_text(error: &stickleg::sim::outcome::RunError) -> String {
+/// A solver hint in Python's argument names.
+fn python_hint(h: stickleg::cvode::Hint) -> &'static str {
     use stickleg::cvode::Hint;
-    let hint = match error {
-        stickleg::sim::outcome::RunError::Solver(e) => e.hint(),
-        _ => None,
-    };
-    let hint = hint.map(|h| match h {
+    match h {
         Hint::MoreSteps => "raise max_steps, or check for chattering events",
         Hint::LooserTolerances => {
             "loosen rtol/atol; the requested accuracy is below machine precision"
@@ -606,8 +686,15 @@ fn failure_text(error: &stickleg::sim::outcome::RunError) -> String {
         Hint::OutOfRange => {
             "a state left its range: tolerances too loose to control it (rtol, atol, atol_mv, ...) or a parameter of the model file can drive it there"
         }
-    });
-    match hint {
+    }
+}
+
+fn failure_text(error: &stickleg::sim::outcome::RunError) -> String {
+    let hint = match error {
+        stickleg::sim::outcome::RunError::Solver(e) => e.hint(),
+        _ => None,
+    };
+    match hint.map(python_hint) {
         Some(h) => format!("closed-loop run failed: {error}\nhint: {h}"),
         None => format!("closed-loop run failed: {error}"),
     }
@@ -662,23 +749,51 @@ fn shipped_label(name: &str) -> String {
 }
 
 /// The scenario a run reads: a file (or bare model file), or a shipped one.
-fn load_input(path: &Path, shipped_name: Option<&str>, t_end_ms: f64) -> PyResult<Scenario> {
-    match shipped_name {
-        Some(name) => shipped(name),
-        None => model::load_run_input(path, t_end_ms).map_err(|e| model_error(&e)),
-    }
+/// Where a run's scenario comes from.
+enum Source<'a> {
+    /// A scenario or model file.
+    File(&'a Path),
+    /// One of the scenarios shipped inside the package.
+    Shipped(&'a str),
+    /// A scenario given as a dict (its JSON text): its model resolved
+    /// from the working folder, or the built-in one when it names none.
+    Text { text: &'a str, builtin: bool },
+}
+
+/// How run.json and messages name a scenario given as a dict.
+const DICT_LABEL: &str = "scenario (dict)";
+
+fn load_input(source: &Source, t_end_ms: f64) -> PyResult<Scenario> {
+    let scenario = match source {
+        Source::Shipped(name) => return shipped(name),
+        Source::File(path) => model::load_run_input(path, t_end_ms),
+        Source::Text {
+            text,
+            builtin: true,
+        } => model::scenario_from_texts(
+            text,
+            DICT_LABEL,
+            model::BUILTIN_LEG.to_string(),
+            PathBuf::from("leg.json (shipped with stickleg)"),
+        ),
+        Source::Text {
+            text,
+            builtin: false,
+        } => model::parse_scenario(text, DICT_LABEL, Path::new(".")),
+    };
+    scenario.map_err(|e| model_error(&e))
 }
 
 /// The settings `stickleg run` would use, every argument checked (in
 /// Python's names) before any work.
 fn run_settings(
-    (path, shipped_name): (&Path, Option<&str>),
+    source: &Source,
     t_end_ms: Option<f64>,
     dt_ms: f64,
     request: &SolverRequest,
 ) -> PyResult<(Scenario, RunSettings)> {
     let t_end_arg = t_end_ms.map(|t| positive("t_end_ms", t)).transpose()?;
-    let scenario = load_input(path, shipped_name, t_end_arg.unwrap_or(DEFAULT_T_END_MS))?;
+    let scenario = load_input(source, t_end_arg.unwrap_or(DEFAULT_T_END_MS))?;
     let t_end = t_end_arg.unwrap_or(scenario.file.t_end_ms);
     let dt = positive("dt_ms", dt_ms)?;
     // The guards of `stickleg run` (its --max-t-end-ms and --max-rows).
@@ -704,12 +819,15 @@ fn run_settings(
 }
 
 /// Runs a scenario through the library's run with an in-memory sink: no
-/// file is written.
+/// file is written unless `out` names a folder, which then gets what
+/// `stickleg run --out` writes (atomically; a failed run keeps its partial
+/// files there, as the command does).
 fn run_arrays(
     interrupt: &mut dyn FnMut(f64) -> std::io::Result<()>,
     path: &Path,
     scenario: Scenario,
     settings: &RunSettings,
+    out: Option<output::set::Staging>,
 ) -> PyResult<RunOutput> {
     let session::run::Columns {
         names,
@@ -717,12 +835,43 @@ fn run_arrays(
         alpha,
     } = session::run::columns(&scenario).map_err(|e| model_error(&e))?;
     let mut arrays = Arrays::new(&names, alpha, &MOTONEURONS);
-    let mut done = session::run::run(scenario, settings, &mut [&mut arrays], interrupt).map_err(
-        |f| match &f.error {
-            stickleg::sim::outcome::RunError::Model(e) => model_error(e),
-            e => solver_error(e),
-        },
-    )?;
+    let failed = |e: &stickleg::sim::outcome::RunError| match e {
+        stickleg::sim::outcome::RunError::Model(e) => model_error(e),
+        e => solver_error(e),
+    };
+    let mut done = match out {
+        None => session::run::run(scenario, settings, &mut [&mut arrays], interrupt)
+            .map_err(|f| failed(&f.error))?,
+        Some(staging) => {
+            let shown = staging.target().to_path_buf();
+            let written = session::folder::write_run(
+                scenario,
+                path,
+                settings,
+                (staging.dir(), &shown),
+                Some(&mut arrays),
+                interrupt,
+                python_hint,
+            );
+            match written {
+                Ok(done) => {
+                    staging.commit().map_err(|e| {
+                        PyOSError::new_err(format!(
+                            "out: {}: cannot put the written folder in place: {e}",
+                            shown.display()
+                        ))
+                    })?;
+                    done
+                }
+                Err(session::folder::FolderError::Run { error, .. }) => {
+                    staging.keep_partial();
+                    return Err(failed(&error));
+                }
+                Err(session::folder::FolderError::Model(e)) => return Err(model_error(&e)),
+                Err(e) => return Err(PyOSError::new_err(format!("out: {e}"))),
+            }
+        }
+    };
     let warnings = std::mem::take(&mut done.warnings);
     let mut record = serde_json::to_value(done.record(path)).map_err(value_error)?;
     if let Some(obj) = record.as_object_mut() {
@@ -750,7 +899,8 @@ fn run_arrays(
     path, t_end_ms = None, dt_ms = 0.5, *, solver = None, method = None, nonlinear = None,
     linear_solver = None, jacobian = None, anderson = 0, instance = Vec::new(),
     lead_ms = None, joint_restart = true, rtol = None, atol = None, atol_mv = None,
-    atol_gate = None, atol_rad = None, atol_rad_s = None, max_steps = 100_000, shipped = None
+    atol_gate = None, atol_rad = None, atol_rad_s = None, max_steps = 100_000, shipped = None,
+    out = None, scenario_text = None
 ))]
 #[allow(clippy::too_many_arguments)]
 fn _run(
@@ -775,6 +925,8 @@ fn _run(
     atol_rad_s: Option<f64>,
     max_steps: i64,
     shipped: Option<String>,
+    out: Option<PathBuf>,
+    scenario_text: Option<(String, bool)>,
 ) -> PyResult<RunOutput> {
     use stickleg::cvode::{JacobianSource as J, LinearSolverKind as L, Method as M};
     // A misspelt choice is a ValueError naming it.
@@ -822,12 +974,26 @@ fn _run(
         atol_rad_s,
         max_steps,
     };
-    let path = match &shipped {
-        Some(name) => PathBuf::from(shipped_label(name)),
-        None => path,
+    let (path, source) = match (&shipped, &scenario_text) {
+        (Some(name), _) => (PathBuf::from(shipped_label(name)), Source::Shipped(name)),
+        (None, Some((text, builtin))) => (
+            PathBuf::from(DICT_LABEL),
+            Source::Text {
+                text,
+                builtin: *builtin,
+            },
+        ),
+        (None, None) => (path.clone(), Source::File(&path)),
     };
-    let (scenario, settings) =
-        run_settings((&path, shipped.as_deref()), t_end_ms, dt_ms, &request)?;
+    let (scenario, settings) = run_settings(&source, t_end_ms, dt_ms, &request)?;
+    // The folder is checked (and its staging made) before any work.
+    let staging = match &out {
+        None => None,
+        Some(dir) => Some(
+            output::set::Staging::begin(dir)
+                .map_err(|e| value_error(format!("out: {}: {e}", dir.display())))?,
+        ),
+    };
     // Ctrl-C: every few hundred output steps the run takes the GIL back
     // for a moment to let Python's signal handlers run (in the main
     // thread; elsewhere this is a no-op); a KeyboardInterrupt stops it.
@@ -849,7 +1015,8 @@ fn _run(
             }
         }
     };
-    let result = py.allow_threads(|| run_arrays(&mut interrupt, &path, scenario, &settings));
+    let result =
+        py.allow_threads(|| run_arrays(&mut interrupt, &path, scenario, &settings, staging));
     match (result, raised) {
         (_, Some(e)) => Err(e),
         (r, None) => r,
@@ -913,6 +1080,51 @@ fn _compare(
     Ok((report.unbind(), done.comparison.pass(), done.warnings))
 }
 
+/// `stickleg view`: the run folder `run_dir` as one animated HTML page at
+/// `out` (default `run_dir/view.html`); returns (the page's path, bytes).
+#[pyfunction]
+#[pyo3(signature = (run_dir, out = None, from_ms = None, to_ms = None, step_ms = 1.0))]
+fn _view(
+    py: Python<'_>,
+    run_dir: PathBuf,
+    out: Option<PathBuf>,
+    from_ms: Option<f64>,
+    to_ms: Option<f64>,
+    step_ms: f64,
+) -> PyResult<(String, usize)> {
+    let step_ms = positive("step_ms", step_ms)?;
+    for (arg, v) in [("from_ms", from_ms), ("to_ms", to_ms)] {
+        if v.is_some_and(|v| !v.is_finite()) {
+            return Err(value_error(format!("{arg}: must be finite")));
+        }
+    }
+    if let (Some(a), Some(b)) = (from_ms, to_ms) {
+        if a >= b {
+            return Err(value_error(format!(
+                "from_ms: must be before to_ms, got {a} and {b}"
+            )));
+        }
+    }
+    let window = output::view::Window {
+        from_ms,
+        to_ms,
+        step_ms,
+    };
+    let out = out.unwrap_or_else(|| run_dir.join("view.html"));
+    py.allow_threads(|| {
+        let data =
+            output::view::data::read(&run_dir, window).map_err(|e| value_error(e.to_string()))?;
+        let page = output::view::render(&data);
+        output::write_file(&out, page.as_bytes()).map_err(|e| {
+            PyOSError::new_err(format!(
+                "out: {}: cannot write the page: {e}",
+                out.display()
+            ))
+        })?;
+        Ok((out.display().to_string(), page.len()))
+    })
+}
+
 /// The linked SUNDIALS version.
 #[pyfunction]
 fn sundials_version() -> String {
@@ -923,10 +1135,12 @@ fn sundials_version() -> String {
 fn _stickleg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
     m.add_class::<Coupling>()?;
+    m.add_class::<RhsFn>()?;
     m.add("ModelError", m.py().get_type::<ModelError>())?;
     m.add("SolverError", m.py().get_type::<SolverError>())?;
     m.add_function(wrap_pyfunction!(_run, m)?)?;
     m.add_function(wrap_pyfunction!(_compare, m)?)?;
+    m.add_function(wrap_pyfunction!(_view, m)?)?;
     m.add_function(wrap_pyfunction!(_coupling_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(_shipped_scenario, m)?)?;

@@ -29,7 +29,7 @@ import numpy as np
 from . import _stickleg
 from ._stickleg import Coupling, ModelError, SolverError, sundials_version
 
-__all__ = ["Model", "Coupling", "Scenario", "Result", "run", "scenario", "scenarios", "compare", "sundials_version", "ModelError", "SolverError", "RunWarning"]
+__all__ = ["Model", "Coupling", "Scenario", "Result", "run", "scenario", "scenarios", "compare", "view", "sundials_version", "ModelError", "SolverError", "RunWarning"]
 __version__ = _stickleg.__version__
 
 
@@ -40,6 +40,10 @@ class Model(_stickleg.Model):
     broken, e.g. ``leg.json: `neurons[3].parameters.g_M.value`: must be >= 0``.
     """
 
+    def __reduce__(self):
+        # Pickled as the file's text, so it unpickles where the file is not.
+        return (_model_from_source, self._source)
+
     def jacobian(self, t_ms: float, y, inputs: Dict[str, float]):
         """The analytic Jacobian d(rhs)/dy at ``y`` [per ms], a ``scipy.sparse.csc_array``
         (the sparse-array interface scipy recommends; ``.toarray()`` gives a dense array)."""
@@ -47,6 +51,10 @@ class Model(_stickleg.Model):
 
         data, indices, indptr, n = self._jacobian_csc(t_ms, y, inputs)
         return scipy.sparse.csc_array((data, indices, indptr), shape=(n, n))
+
+
+def _model_from_source(text: str, label: str) -> "Model":
+    return Model(None, _text=text, _label=label)
 
 
 class RunWarning(UserWarning):
@@ -213,7 +221,7 @@ def _column_unit(column: str) -> str:
 
 
 def run(
-    path: "str | os.PathLike | Scenario",
+    path: "str | os.PathLike | Scenario | Dict[str, Any]",
     t_end_ms: Optional[float] = None,
     rtol: Optional[float] = None,
     atol: Optional[float] = None,
@@ -233,10 +241,18 @@ def run(
     atol_rad: Optional[float] = None,
     atol_rad_s: Optional[float] = None,
     max_steps: int = 100_000,
+    out: "str | os.PathLike | None" = None,
 ) -> Result:
     """Runs a scenario (a file, a model file with the default forward
-    scenario, or a ``Scenario``, e.g. ``stickleg.scenario("forward")``) as
-    ``stickleg run`` does, held in memory: no file is written.
+    scenario, a ``Scenario``, e.g. ``stickleg.scenario("forward")``, or a
+    dict with a scenario file's keys, checked as a file is: its ``model``
+    a path from the working folder, or the built-in model if it names
+    none) as
+    ``stickleg run`` does, held in memory: no file is written unless
+    ``out`` names a folder, which then gets exactly what ``stickleg run
+    --out`` writes (trace.csv, spikes.csv and run.json listing their
+    sha256), swapped in whole when the run ends; ``stickleg verify``,
+    ``stickleg view`` (or :func:`view`) and :func:`compare` take it.
 
     Every solver choice of the command is a keyword, spelt as its flag
     without the dashes (``--linear-solver klu`` is ``linear_solver="klu"``):
@@ -256,19 +272,60 @@ def run(
     with CVODE's ``.flag`` and the time reached, ``.t_ms`` [ms].
     """
     shipped = path.shipped if isinstance(path, Scenario) else None
+    scenario_text = None
     if isinstance(path, Scenario):
         path = path.path
+    elif isinstance(path, dict):
+        spec = dict(path)
+        builtin = "model" not in spec
+        if builtin:
+            spec["model"] = "leg.json"
+        scenario_text = (json.dumps(spec), builtin)
+        path = "scenario (dict)"
     out = _stickleg._run(
         os.fspath(path), t_end_ms, dt_ms, solver=solver, method=method, nonlinear=nonlinear,
         linear_solver=linear_solver, jacobian=jacobian, anderson=anderson, instance=list(instance),
         lead_ms=lead_ms, joint_restart=joint_restart, rtol=rtol, atol=atol, atol_mv=atol_mv,
         atol_gate=atol_gate, atol_rad=atol_rad, atol_rad_s=atol_rad_s, max_steps=max_steps,
-        shipped=shipped,
+        shipped=shipped, out=None if out is None else os.fspath(out), scenario_text=scenario_text,
     )
     *result, run_warnings = out
     for message in run_warnings:
         warnings.warn(message, RunWarning, stacklevel=2)
     return Result(*result)
+
+
+def view(
+    run_dir: "str | os.PathLike",
+    out: "str | os.PathLike | None" = None,
+    *,
+    from_ms: Optional[float] = None,
+    to_ms: Optional[float] = None,
+    step_ms: float = 1.0,
+) -> str:
+    """Write the animated HTML page of a run folder, as ``stickleg view``.
+
+    Parameters
+    ----------
+    run_dir : path-like
+        A folder ``stickleg run --out`` or ``stickleg.run(..., out=...)``
+        wrote.
+    out : path-like, optional
+        The page to write (default ``run_dir/view.html``).
+    from_ms, to_ms : float, optional
+        The time window shown [ms] (default: the whole run).
+    step_ms : float
+        The page's frame step [ms] (> 0).
+
+    Returns
+    -------
+    str
+        The path of the page written.
+    """
+    path, _ = _stickleg._view(
+        os.fspath(run_dir), None if out is None else os.fspath(out), from_ms, to_ms, step_ms
+    )
+    return path
 
 
 def compare(

@@ -1,5 +1,5 @@
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -53,6 +53,7 @@ class Model:
     def alpha_index(self) -> int: ...
     def initial_state(self, alpha0_deg: float = ..., beta0_deg: float = ...) -> npt.NDArray[np.float64]: ...
     def rhs(self, t_ms: float, y: ArrayLike, inputs: Dict[str, float]) -> npt.NDArray[np.float64]: ...
+    def rhs_fn(self, inputs: Dict[str, float]) -> Callable[[float, ArrayLike], npt.NDArray[np.float64]]: ...
     def jacobian(self, t_ms: float, y: ArrayLike, inputs: Dict[str, float]) -> scipy.sparse.csc_array: ...
     def coupling(
         self, k0: Optional[Dict[str, float]] = ..., alpha0_deg: float = ..., beta0_deg: float = ...
@@ -92,7 +93,7 @@ class Result:
 def scenarios() -> List[str]: ...
 def scenario(name: str) -> Scenario: ...
 def run(
-    path: Union[str, os.PathLike[str], Scenario],
+    path: Union[str, os.PathLike[str], Scenario, Dict[str, Any]],
     t_end_ms: Optional[float] = ...,
     rtol: Optional[float] = ...,
     atol: Optional[float] = ...,
@@ -112,7 +113,16 @@ def run(
     atol_rad: Optional[float] = ...,
     atol_rad_s: Optional[float] = ...,
     max_steps: int = ...,
+    out: Optional[Union[str, os.PathLike[str]]] = ...,
 ) -> Result: ...
+def view(
+    run_dir: Union[str, os.PathLike[str]],
+    out: Optional[Union[str, os.PathLike[str]]] = ...,
+    *,
+    from_ms: Optional[float] = ...,
+    to_ms: Optional[float] = ...,
+    step_ms: float = ...,
+) -> str: ...
 def compare(
     reference: Union[str, os.PathLike[str]],
     other: Union[str, os.PathLike[str]],

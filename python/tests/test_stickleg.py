@@ -164,6 +164,54 @@ def test_run_gives_the_trace_spikes_metrics_and_targets():
     assert isinstance(df, pd.DataFrame) and df.index.name == "t_ms"
 
 
+def test_a_scenario_given_as_a_dict_runs_as_its_file():
+    """A dict with a scenario file's keys is checked and run as the file:
+    the same numbers; without "model" it runs the built-in model; a bad
+    value is a ModelError naming its key."""
+    spec = json.load(open(FORWARD, encoding="utf-8"))
+    spec["model"] = os.path.join(ROOT, "models", "leg.json")
+    a = stickleg.run(spec, t_end_ms=300)
+    b = stickleg.run(FORWARD, t_end_ms=300)
+    assert np.array_equal(a.y, b.y) and a.spikes.keys() == b.spikes.keys()
+    del spec["model"]
+    assert np.array_equal(stickleg.run(spec, t_end_ms=300).y, b.y)
+    spec["alpha0_deg"] = 1e9
+    with pytest.raises(stickleg.ModelError) as e:
+        stickleg.run(spec, t_end_ms=300)
+    assert e.value.path == "alpha0_deg" and "scenario (dict)" in str(e.value)
+
+
+def test_rhs_fn_is_the_rhs_with_its_inputs_read_once(model):
+    y0 = model.initial_state()
+    inputs = inputs_at(model, y0)
+    f = model.rhs_fn(inputs)
+    for y in (y0, list(y0), y0[::-1][::-1].copy()):
+        assert np.array_equal(f(0.0, y), model.rhs(0.0, y0, inputs))
+    with pytest.raises(ValueError, match=r"^y: must have 48 values"):
+        f(0.0, y0[:3])
+    with pytest.raises(ValueError, match=r"^inputs: unknown key"):
+        model.rhs_fn({**inputs, "nope": 1.0})
+
+
+def test_a_model_pickles_as_its_text(tmp_path):
+    """A pickled Model is rebuilt from the file's text: it unpickles after
+    the file is gone, as the same subclass, with the same right-hand side."""
+    import pickle
+    import shutil
+
+    src = tmp_path / "leg.json"
+    shutil.copy(os.path.join(ROOT, "models", "leg.json"), src)
+    m = stickleg.Model(src)
+    data = pickle.dumps(m)
+    src.unlink()
+    twin = pickle.loads(data)
+    assert type(twin) is stickleg.Model and twin.state_names == m.state_names
+    y0 = m.initial_state()
+    inputs = inputs_at(m, y0)
+    assert np.array_equal(twin.rhs(0.0, y0, inputs), m.rhs(0.0, y0, inputs))
+    assert pickle.loads(pickle.dumps(stickleg.Model())).state_names == m.state_names
+
+
 def test_compare_reports_like_the_command(tmp_path):
     golden = os.path.join(ROOT, "tests", "golden")
     trace = next(os.path.join(golden, f) for f in sorted(os.listdir(golden)) if f.endswith(".csv") and "spikes" not in f)
@@ -306,7 +354,7 @@ def test_the_api_table_of_docs_python_md_gives_the_real_signatures():
     with open(os.path.join(ROOT, "docs", "python.md"), encoding="utf-8") as f:
         doc = f.read()
     checked = 0
-    for name in ["run", "compare"]:
+    for name in ["run", "compare", "view"]:
         m = re.search(rf"`stickleg\.{name}\(([^`]*)\)`", doc)
         assert m, f"docs/python.md has no row for stickleg.{name}"
         shown = []
@@ -319,7 +367,7 @@ def test_the_api_table_of_docs_python_md_gives_the_real_signatures():
         ]
         assert shown == real, f"stickleg.{name}: docs {shown}, code {real}"
         checked += 1
-    assert checked == 2
+    assert checked == 3
 
 
 def test_the_examples_lengths_in_docs_python_md_are_the_examples():
@@ -376,6 +424,30 @@ def test_run_writes_no_file_and_gives_the_commands_numbers(tmp_path):
         neuron, t = l.split(",")
         onsets.setdefault(neuron, []).append(float(t))
     assert {k: v for k, v in got["spikes"].items() if v} == onsets
+
+
+def test_run_with_out_writes_the_commands_folder_and_view_draws_it(tmp_path):
+    """out=DIR writes the folder `stickleg run --out` writes: the same bytes
+    of trace.csv and spikes.csv, a run.json `stickleg verify` accepts; the
+    arrays returned are those of the files; view() draws the folder."""
+    subprocess.run(["cargo", "build", "--quiet", "--release", "--bin", "stickleg"], cwd=ROOT, check=True)
+    exe = os.path.join(ROOT, "target", "release", "stickleg")
+    cli = tmp_path / "cli"
+    subprocess.run([exe, "run", FORWARD, "--t-end-ms", "600", "--out", str(cli)], check=True, capture_output=True)
+    py = tmp_path / "py"
+    r = stickleg.run(FORWARD, t_end_ms=600, out=py)
+    for name in ("trace.csv", "spikes.csv"):
+        assert (py / name).read_bytes() == (cli / name).read_bytes(), name
+    subprocess.run([exe, "verify", str(py)], check=True, capture_output=True)
+    rows = [l.split(",") for l in (py / "trace.csv").read_text(encoding="utf-8").splitlines() if not l.startswith("#")]
+    assert r.trace["alpha_deg"].tolist() == [float(x[rows[0].index("alpha_deg")]) for x in rows[1:]]
+    page = stickleg.view(py)
+    assert page == str(py / "view.html") and os.path.getsize(page) > 10_000
+    # A folder that cannot be one is refused, naming the argument, before any work.
+    with pytest.raises(ValueError, match=r"^out: "):
+        stickleg.run(FORWARD, t_end_ms=600, out=py / "trace.csv")
+    with pytest.raises(ValueError, match=r"^step_ms: must be finite and > 0"):
+        stickleg.view(py, step_ms=0)
 
 
 def test_run_takes_the_commands_solver_choices_in_pythons_names():
