@@ -234,8 +234,16 @@ fn run_writes_trace_spikes_and_run_json() {
         .lines()
         .skip(2)
         .all(|l| ["MN_pro", "MN_ret", "MN_lev", "MN_dep"].contains(&l.split(',').next().unwrap())));
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    let text = std::fs::read_to_string(dir.join("run.json")).unwrap();
+    let run: serde_json::Value = serde_json::from_str(&text).unwrap();
+    // run.json reads back into the type that wrote it, losing nothing but
+    // the format tag and the file list the output set adds.
+    let typed: stickleg::session::record::RunRecord = serde_json::from_str(&text).unwrap();
+    let mut rest = run.clone();
+    let fields = rest.as_object_mut().unwrap();
+    fields.remove("format");
+    fields.remove("files");
+    assert_eq!(serde_json::to_value(&typed).unwrap(), rest);
     assert_eq!(run["model"]["sha256"].as_str().unwrap().len(), 64);
     assert_eq!(run["scenario"]["sha256"].as_str().unwrap().len(), 64);
     assert!(run["solver_stats"]["steps"].as_i64().unwrap() > 0);

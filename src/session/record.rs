@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::run::Run;
 use crate::cvode::{self, Stats};
@@ -22,39 +22,39 @@ use crate::sim::target::Target;
 use crate::system::leg::Moduli;
 
 /// The scenario block: the file read, or the default a bare model ran with.
-#[derive(Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
-pub enum ScenarioBlock<'a> {
+pub enum ScenarioBlock {
     File {
         path: String,
         sha256: String,
-        file: &'a ScenarioFile,
+        file: ScenarioFile,
     },
     Default {
-        default: &'a ScenarioFile,
+        default: ScenarioFile,
     },
 }
 
-#[derive(Serialize)]
-pub struct ModelBlock<'a> {
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelBlock {
     pub path: String,
     pub sha256: String,
     /// The sha256 of the numbers alone (see `model::numbers_sha256`).
     pub numbers_sha256: Option<String>,
-    pub file: &'a ModelFile,
+    pub file: ModelFile,
 }
 
 /// How the run started.
-#[derive(Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
-pub enum StartBlock<'a> {
+pub enum StartBlock {
     /// From a state a settling run produced (`stickleg settle`).
-    Settled { procedure: &'a str },
+    Settled { procedure: String },
     /// From rest at the given angles.
     Rest {
         alpha0_deg: f64,
         beta0_deg: f64,
-        rule: &'static str,
+        rule: String,
     },
 }
 
@@ -62,7 +62,7 @@ pub enum StartBlock<'a> {
 pub const REST_RULE: &str = "every neuron at its leak reversal with steady gates, the leg at rest; each pair's moduli at the stationary pair of the nearer end position";
 
 /// The four moduli [mN/mm²].
-#[derive(Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModuliBlock {
     pub k_pro: f64,
     pub k_ret: f64,
@@ -81,44 +81,44 @@ impl From<Moduli> for ModuliBlock {
     }
 }
 
-#[derive(Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TriggerSwitch {
     pub t_ms: f64,
     pub on: bool,
 }
 
 /// Everything run.json records of one run.
-#[derive(Serialize)]
-pub struct RunRecord<'a> {
-    pub stickleg_version: &'static str,
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    pub stickleg_version: String,
     pub sundials_version: String,
-    pub scenario: ScenarioBlock<'a>,
-    pub model: ModelBlock<'a>,
+    pub scenario: ScenarioBlock,
+    pub model: ModelBlock,
     pub t_end_ms: f64,
-    pub start: StartBlock<'a>,
+    pub start: StartBlock,
     #[serde(rename = "initial_moduli_mN_per_mm2")]
     pub initial_moduli: Option<ModuliBlock>,
-    pub commands: &'a [CommandSpec],
+    pub commands: Vec<CommandSpec>,
     pub commands_after_t_end_ignored: usize,
     pub trigger_switch_count: usize,
     pub trigger_switches: Vec<TriggerSwitch>,
-    pub switches: &'a [SwitchReport],
+    pub switches: Vec<SwitchReport>,
     pub output_step_ms: f64,
     pub spike_onsets: OnsetDetection,
     /// Every CVODE instance kind's full setup, with its KiSAO terms.
     pub solver: SolverRecord,
     pub solver_stats: Stats,
-    pub solver_stats_per_instance: &'a [InstanceStats],
+    pub solver_stats_per_instance: Vec<InstanceStats>,
     pub solver_warnings: usize,
-    pub solver_warnings_first: &'a [String],
+    pub solver_warnings_first: Vec<String>,
     pub wall_time_s: f64,
     pub timing: Timing,
     /// Onsets per motoneuron, by name.
-    pub spike_counts: BTreeMap<&'static str, usize>,
+    pub spike_counts: BTreeMap<String, usize>,
     pub metrics_after_ms: f64,
-    pub metrics: &'a Metrics,
+    pub metrics: Metrics,
     /// Empty when no complete step was measured (nothing to judge).
-    pub targets: &'a [Target],
+    pub targets: Vec<Target>,
     pub targets_judged: bool,
 }
 
@@ -133,33 +133,33 @@ impl Run {
 
     /// The scenario, model and start blocks; `input`: the path the
     /// scenario (or the bare model) was read from.
-    fn provenance(&self, input: &Path) -> (ScenarioBlock<'_>, ModelBlock<'_>, StartBlock<'_>) {
+    fn provenance(&self, input: &Path) -> (ScenarioBlock, ModelBlock, StartBlock) {
         let scenario = &self.scenario;
         let scenario_block = if scenario.model_path.as_deref() != Some(input) {
             ScenarioBlock::File {
                 path: input.display().to_string(),
                 sha256: sha256_hex(&scenario.scenario_text),
-                file: &scenario.file,
+                file: scenario.file.clone(),
             }
         } else {
             ScenarioBlock::Default {
-                default: &scenario.file,
+                default: scenario.file.clone(),
             }
         };
         let model_block = ModelBlock {
             path: self.model_label(),
             sha256: sha256_hex(&scenario.model_text),
             numbers_sha256: model::numbers_sha256(&scenario.model_text),
-            file: &scenario.model.file,
+            file: scenario.model.file.clone(),
         };
         let start = match &scenario.file.start {
             Some(s) => StartBlock::Settled {
-                procedure: &s.procedure,
+                procedure: s.procedure.clone(),
             },
             None => StartBlock::Rest {
                 alpha0_deg: scenario.file.alpha0_deg,
                 beta0_deg: scenario.file.beta0_deg,
-                rule: REST_RULE,
+                rule: REST_RULE.into(),
             },
         };
         (scenario_block, model_block, start)
@@ -167,20 +167,20 @@ impl Run {
 
     /// run.json's contents (without the format tag and the file manifest,
     /// which `output::set::write_record` adds); `input` as for provenance.
-    pub fn record(&self, input: &Path) -> RunRecord<'_> {
+    pub fn record(&self, input: &Path) -> RunRecord {
         let settings = &self.settings;
         let outcome = &self.recorded.outcome;
         let measured = &self.measured;
         let (scenario, model, start) = self.provenance(input);
         RunRecord {
-            stickleg_version: env!("CARGO_PKG_VERSION"),
+            stickleg_version: env!("CARGO_PKG_VERSION").into(),
             sundials_version: cvode::sundials_version(),
             scenario,
             model,
             t_end_ms: settings.t_end,
             start,
             initial_moduli: self.k0.map(ModuliBlock::from),
-            commands: &self.scenario.file.commands,
+            commands: self.scenario.file.commands.clone(),
             commands_after_t_end_ignored: self.commands_after_t_end_ignored,
             trigger_switch_count: outcome.trigger_switch_count,
             trigger_switches: outcome
@@ -188,23 +188,27 @@ impl Run {
                 .iter()
                 .map(|&(t_ms, on)| TriggerSwitch { t_ms, on })
                 .collect(),
-            switches: &measured.switches,
+            switches: measured.switches.clone(),
             output_step_ms: settings.dt,
             spike_onsets: settings.onsets,
             solver: SolverRecord::of(&settings.integration),
             solver_stats: outcome.stats,
-            solver_stats_per_instance: &outcome.instances,
+            solver_stats_per_instance: outcome.instances.clone(),
             solver_warnings: outcome.warning_count,
-            solver_warnings_first: &outcome.warnings,
+            solver_warnings_first: outcome.warnings.clone(),
             wall_time_s: self.wall_s,
             timing: outcome.timing,
-            spike_counts: MOTONEURONS.into_iter().zip(self.spike_counts).collect(),
+            spike_counts: MOTONEURONS
+                .into_iter()
+                .map(String::from)
+                .zip(self.spike_counts)
+                .collect(),
             metrics_after_ms: crate::sim::metrics::SKIP_MS,
-            metrics: &measured.metrics,
+            metrics: measured.metrics.clone(),
             targets: if measured.judged {
-                &measured.targets
+                measured.targets.clone()
             } else {
-                &[]
+                Vec::new()
             },
             targets_judged: measured.judged,
         }

@@ -78,7 +78,7 @@ impl Integration {
 }
 
 /// How spike onsets are found (Decision D2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum OnsetDetection {
     /// Upward threshold crossings located by CVODE's root finding.

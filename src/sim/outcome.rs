@@ -6,7 +6,7 @@ use crate::model::ModelError;
 use crate::system::leg::Moduli;
 
 /// One CVODE instance's counters, by the role it plays.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct InstanceStats {
     pub name: String,
     pub stats: Stats,
@@ -73,7 +73,7 @@ pub struct Outcome {
 }
 
 /// Where the wall time of a run went [s].
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Timing {
     pub total_s: f64,
     /// Inside the right-hand side (including the FD Jacobian's calls).
