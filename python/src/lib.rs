@@ -1075,9 +1075,71 @@ fn _compare(
             CompareError::Set(m) => PyRuntimeError::new_err(m),
             e => PyValueError::new_err(e.to_string()),
         })?;
-    let report = pythonize::pythonize(py, &done.comparison)
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    Ok((report.unbind(), done.comparison.pass(), done.warnings))
+    let report = to_py(py, &done.comparison)?;
+    Ok((report, done.comparison.pass(), done.warnings))
+}
+
+/// A run held in Python for comparison: (label, trace header, trace
+/// columns, spike onsets by motoneuron).
+type HeldRun = (
+    String,
+    Vec<String>,
+    Vec<Vec<f64>>,
+    BTreeMap<String, Vec<f64>>,
+);
+
+fn tables(run: HeldRun) -> (output::table::Table, output::table::SpikeTable) {
+    let (label, header, columns, onsets) = run;
+    (
+        output::table::Table {
+            label: label.clone(),
+            comments: Vec::new(),
+            header,
+            columns,
+        },
+        output::table::SpikeTable {
+            label,
+            comments: Vec::new(),
+            onsets,
+        },
+    )
+}
+
+/// `stickleg.compare` of two runs in memory: (the trace report, the spike
+/// report, both passed), each report a dict built here.
+#[pyfunction]
+#[pyo3(signature = (reference, other, rtol = 1e-3, atol = 1e-3, onset_tol_ms = 0.1, allow_partial = false))]
+fn _compare_runs(
+    py: Python<'_>,
+    reference: HeldRun,
+    other: HeldRun,
+    rtol: f64,
+    atol: f64,
+    onset_tol_ms: f64,
+    allow_partial: bool,
+) -> PyResult<(PyObject, PyObject, bool)> {
+    let request = CompareRequest {
+        rtol,
+        atol,
+        onset_tol_ms,
+        allow_partial,
+        ..CompareRequest::new(PathBuf::new(), PathBuf::new())
+    };
+    let (rt, rs) = tables(reference);
+    let (ot, os) = tables(other);
+    let held = |trace, spikes| session::compare::InMemory { trace, spikes };
+    let (traces, spikes) = py
+        .allow_threads(|| session::compare::compare_runs(&request, held(&rt, &rs), held(&ot, &os)))
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let pass = traces.pass && spikes.pass;
+    Ok((to_py(py, &traces)?, to_py(py, &spikes)?, pass))
+}
+
+/// A report as the Python object pythonize builds from it (dicts, lists).
+fn to_py<T: serde::Serialize>(py: Python<'_>, x: &T) -> PyResult<PyObject> {
+    pythonize::pythonize(py, x)
+        .map(|b| b.unbind())
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
 /// `stickleg view`: the run folder `run_dir` as one animated HTML page at
@@ -1141,6 +1203,7 @@ fn _stickleg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_run, m)?)?;
     m.add_function(wrap_pyfunction!(_compare, m)?)?;
     m.add_function(wrap_pyfunction!(_view, m)?)?;
+    m.add_function(wrap_pyfunction!(_compare_runs, m)?)?;
     m.add_function(wrap_pyfunction!(_coupling_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(_shipped_scenario, m)?)?;

@@ -154,6 +154,15 @@ class Result:
         self.metrics: Dict[str, Any] = self.info.get("metrics", {})
         self.targets: List[Dict[str, Any]] = self.info.get("targets", [])
 
+    def _held(self, label: str):
+        """(label, header, columns, onsets): the run as compare takes it."""
+        return (
+            label,
+            list(self.trace),
+            [np.asarray(v, dtype=float).tolist() for v in self.trace.values()],
+            {n: v.tolist() for n, v in self.spikes.items()},
+        )
+
     def to_pandas(self):
         """The trace as a pandas DataFrame indexed by t_ms (needs pandas)."""
         import pandas as pd
@@ -329,21 +338,24 @@ def view(
 
 
 def compare(
-    reference: "os.PathLike[str] | str",
-    other: "os.PathLike[str] | str",
+    reference: "os.PathLike[str] | str | Result",
+    other: "os.PathLike[str] | str | Result",
     rtol: float = 1e-3,
     atol: float = 1e-3,
     onset_tol_ms: float = 0.1,
     allow_partial: bool = False,
 ) -> Dict[str, Any]:
-    """Compare two traces or two spike files, as ``stickleg compare`` does.
+    """Compare two traces or two spike files, as ``stickleg compare`` does,
+    or two runs held in memory.
 
     Parameters
     ----------
-    reference, other : path-like
+    reference, other : path-like or Result
         Two ``trace.csv`` files (first column ``t_ms``) or two ``spikes.csv``
         files (``neuron,t_ms``); ``other`` is interpolated at the
-        reference's times.
+        reference's times. Or two :class:`Result` objects of
+        :func:`run`: their traces and their spike onsets are compared, no
+        file is written.
     rtol : float
         Relative tolerance of trace values (>= 0).
     atol : float
@@ -357,18 +369,29 @@ def compare(
     Returns
     -------
     dict
-        The report ``stickleg compare --json`` prints (per column or per
-        neuron), built in Rust, with ``pass`` saying whether everything is
-        within tolerance.
+        For files, the report ``stickleg compare --json`` prints (per
+        column or per neuron); for two Results, ``{"trace": ..., "spikes":
+        ..., "pass": ...}`` with both reports. Built in Rust; ``pass`` says
+        whether everything is within tolerance.
 
     Raises
     ------
     ValueError
         A tolerance out of range (named as the argument, e.g. ``atol``), an
         unreadable file, or files of two kinds.
+    TypeError
+        A Result compared with a path.
     RuntimeError
         A file of an output folder whose folder is not one run's set.
     """
+    held = [isinstance(x, Result) for x in (reference, other)]
+    if any(held):
+        if not all(held):
+            raise TypeError("reference, other: compare two Results or two paths, not one of each")
+        traces, spikes, passed = _stickleg._compare_runs(
+            reference._held("reference"), other._held("other"), rtol, atol, onset_tol_ms, allow_partial
+        )
+        return {"trace": traces, "spikes": spikes, "pass": passed}
     report, passed, notes = _stickleg._compare(
         os.fspath(reference), os.fspath(other), rtol, atol, onset_tol_ms, allow_partial
     )

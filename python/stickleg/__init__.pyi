@@ -124,8 +124,8 @@ def view(
     step_ms: float = ...,
 ) -> str: ...
 def compare(
-    reference: Union[str, os.PathLike[str]],
-    other: Union[str, os.PathLike[str]],
+    reference: Union[str, os.PathLike[str], Result],
+    other: Union[str, os.PathLike[str], Result],
     rtol: float = ...,
     atol: float = ...,
     onset_tol_ms: float = ...,

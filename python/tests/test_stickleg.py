@@ -241,6 +241,29 @@ def test_compare_reports_like_the_command(tmp_path):
         stickleg.compare(trace, other, onset_tol_ms=-1.0)
 
 
+def test_compare_takes_two_results_and_judges_them_as_their_files(tmp_path):
+    """Two runs in memory are compared by the same rules as the files they
+    write: the same per-column and per-neuron numbers; a changed column
+    fails alone; a Result with a path is a TypeError."""
+    a = stickleg.run(FORWARD, t_end_ms=400, out=tmp_path / "a")
+    b = stickleg.run(FORWARD, t_end_ms=400, rtol=1e-5, out=tmp_path / "b")
+    held = stickleg.compare(a, b)
+    files = stickleg.compare(tmp_path / "a" / "trace.csv", tmp_path / "b" / "trace.csv")
+    spikes = stickleg.compare(tmp_path / "a" / "spikes.csv", tmp_path / "b" / "spikes.csv")
+    strip = lambda cs: [{k: v for k, v in c.items()} for c in cs]
+    assert strip(held["trace"]["columns"]) == strip(files["columns"])
+    assert held["spikes"]["neurons"] == spikes["neurons"]
+    assert held["pass"] == (files["pass"] and spikes["pass"])
+    assert stickleg.compare(a, a)["pass"]
+    c = stickleg.run(FORWARD, t_end_ms=400)
+    c.trace["alpha_deg"] = c.trace["alpha_deg"] + 1.0
+    shifted = stickleg.compare(a, c)
+    assert shifted["spikes"]["pass"] and not shifted["pass"]
+    assert [c["column"] for c in shifted["trace"]["columns"] if not c["pass"]] == ["alpha_deg"]
+    with pytest.raises(TypeError, match="two Results or two paths"):
+        stickleg.compare(a, tmp_path / "a" / "trace.csv")
+
+
 def test_two_threads_run_side_by_side():
     results = []
 

@@ -7,9 +7,9 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
-use crate::output::compare::{self, Rules, SpikeComparison, Tolerance, TraceComparison};
+use crate::output::compare::{self, Rules, SpikeComparison, TableRows, Tolerance, TraceComparison};
 use crate::output::set::{self, SetError};
-use crate::output::table::{self, SpikeTable, TraceReader};
+use crate::output::table::{self, SpikeTable, Table, TraceReader};
 
 /// The format tags stickleg's trace and spike files carry.
 const TRACE_TAG: &str = "stickleg-trace/1";
@@ -112,9 +112,9 @@ fn at_least_zero(field: &'static str, v: f64) -> Result<f64, CompareError> {
     }
 }
 
-/// Compares the two files of `request`. Bad input (values, unreadable or
-/// mixed files) is an error; a difference is not.
-pub fn compare(request: &CompareRequest) -> Result<Compared, CompareError> {
+/// The request's tolerances, each checked: (trace tolerance, onset
+/// tolerance [ms]).
+fn tolerances(request: &CompareRequest) -> Result<(Tolerance, f64), CompareError> {
     let rtol = at_least_zero("rtol", request.rtol)?;
     let atol = match request.atol {
         a if a.is_finite() && a > 0.0 => a,
@@ -126,6 +126,53 @@ pub fn compare(request: &CompareRequest) -> Result<Compared, CompareError> {
         }
     };
     let onset_tol = at_least_zero("onset_tol_ms", request.onset_tol_ms)?;
+    Ok((Tolerance { rtol, atol }, onset_tol))
+}
+
+/// The rules of a trace comparison `request` asks for.
+fn rules(request: &CompareRequest, onset_tol: f64) -> Rules {
+    let mut rules = if request.wrms_only {
+        Rules::WRMS
+    } else {
+        Rules::strict(onset_tol)
+    };
+    rules.coverage = !request.allow_partial;
+    rules
+}
+
+/// A run held in memory: its trace as a table (trace.csv's columns) and
+/// its spike onsets.
+pub struct InMemory<'a> {
+    pub trace: &'a Table,
+    pub spikes: &'a SpikeTable,
+}
+
+/// Compares two runs held in memory (the request's paths are not used):
+/// the traces column by column and the onsets neuron by neuron, by the
+/// same rules as two folders' files.
+pub fn compare_runs(
+    request: &CompareRequest,
+    reference: InMemory<'_>,
+    other: InMemory<'_>,
+) -> Result<(TraceComparison, SpikeComparison), CompareError> {
+    let (tol, onset_tol) = tolerances(request)?;
+    let traces = compare::compare_rows(
+        &mut TableRows::new(reference.trace),
+        &mut TableRows::new(other.trace),
+        selected(request),
+        |_| tol,
+        rules(request, onset_tol),
+    )
+    .map_err(|e| CompareError::Input(e.to_string()))?;
+    let spikes =
+        compare::compare_spikes(reference.spikes, other.spikes, selected(request), onset_tol);
+    Ok((traces, spikes))
+}
+
+/// Compares the two files of `request`. Bad input (values, unreadable or
+/// mixed files) is an error; a difference is not.
+pub fn compare(request: &CompareRequest) -> Result<Compared, CompareError> {
+    let (Tolerance { rtol, atol }, onset_tol) = tolerances(request)?;
     let mut warnings = Vec::new();
     for p in [&request.reference, &request.other] {
         match set::verify_file(p) {
@@ -199,12 +246,12 @@ fn traces(
     for t in [&r, &o] {
         table::check_format_tag(&t.comments, TRACE_TAG, t.label()).map_err(table_error)?;
     }
-    let mut rules = if request.wrms_only {
-        Rules::WRMS
-    } else {
-        Rules::strict(onset_tol)
-    };
-    rules.coverage = !request.allow_partial;
-    compare::compare_rows(&mut r, &mut o, selected(request), |_| tol, rules)
-        .map_err(|e| CompareError::Input(e.to_string()))
+    compare::compare_rows(
+        &mut r,
+        &mut o,
+        selected(request),
+        |_| tol,
+        rules(request, onset_tol),
+    )
+    .map_err(|e| CompareError::Input(e.to_string()))
 }
