@@ -1142,6 +1142,92 @@ fn to_py<T: serde::Serialize>(py: Python<'_>, x: &T) -> PyResult<PyObject> {
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
+/// `Result.save(dir)`: a run held in Python written as the folder
+/// `stickleg run --out` writes, through the same writers (so trace.csv and
+/// spikes.csv are its bytes), run.json last with the others' sha256.
+/// `run`: the trace's header and columns (t_ms, alpha_deg, beta_deg, the
+/// states, the moduli, the forces, the trigger), the onsets by motoneuron,
+/// run.json's text, and α's index among the states.
+#[pyfunction]
+fn _save(py: Python<'_>, dir: PathBuf, run: HeldRun, record: String, alpha: usize) -> PyResult<()> {
+    let (_, header, columns, onsets) = run;
+    let tail = output::trace::TRACE_TAIL.len();
+    if header.len() < 3 + tail || columns.len() != header.len() {
+        return Err(value_error(
+            "not a stickleg Result: its trace columns do not fit",
+        ));
+    }
+    let states: Vec<String> = header[3..header.len() - tail].to_vec();
+    let mut record: serde_json::Value = serde_json::from_str(&record).map_err(value_error)?;
+    if let Some(fields) = record.as_object_mut() {
+        fields.remove("files");
+    }
+    let staging = output::set::Staging::begin(&dir)
+        .map_err(|e| value_error(format!("dir: {}: {e}", dir.display())))?;
+    let shown = staging.target().to_path_buf();
+    let io = |e: std::io::Error| PyOSError::new_err(format!("dir: {}: {e}", shown.display()));
+    py.allow_threads(|| {
+        let out = staging.dir();
+        let mut trace = output::trace::TraceWriter::create(
+            &out.join("trace.csv"),
+            &shown.join("trace.csv"),
+            &states,
+            alpha,
+        )?;
+        let mut spikes = output::trace::SpikeWriter::create(
+            &out.join("spikes.csv"),
+            &shown.join("spikes.csv"),
+            &MOTONEURONS,
+        )?;
+        // Every onset, in time order, handed to the first row at or after it.
+        let mut all: Vec<(usize, f64)> = MOTONEURONS
+            .iter()
+            .enumerate()
+            .flat_map(|(i, n)| onsets.get(*n).into_iter().flatten().map(move |&t| (i, t)))
+            .collect();
+        all.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        let (n, first) = (states.len(), 3);
+        let mut y = vec![0.0; n];
+        let mut next = 0;
+        let at = |c: usize, i: usize| columns[c][i];
+        for i in 0..columns[0].len() {
+            for (k, v) in y.iter_mut().enumerate() {
+                *v = at(first + k, i);
+            }
+            let t = at(0, i);
+            let upto = next + all[next..].iter().take_while(|s| s.1 <= t).count();
+            let base = first + n;
+            let row = output::trace::Row {
+                t_ms: t,
+                y: &y,
+                moduli: [
+                    at(base, i),
+                    at(base + 1, i),
+                    at(base + 2, i),
+                    at(base + 3, i),
+                ],
+                forces: [
+                    at(base + 4, i),
+                    at(base + 5, i),
+                    at(base + 6, i),
+                    at(base + 7, i),
+                ],
+                trigger: at(base + 8, i) != 0.0,
+                new_spikes: &all[next..upto],
+            };
+            next = upto;
+            use output::trace::Sink;
+            trace.step(&row)?;
+            spikes.step(&row)?;
+        }
+        trace.commit()?;
+        spikes.commit()?;
+        output::set::write_record(out, "run.json", record)?;
+        staging.commit()
+    })
+    .map_err(io)
+}
+
 /// `stickleg view`: the run folder `run_dir` as one animated HTML page at
 /// `out` (default `run_dir/view.html`); returns (the page's path, bytes).
 #[pyfunction]
@@ -1203,6 +1289,7 @@ fn _stickleg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_run, m)?)?;
     m.add_function(wrap_pyfunction!(_compare, m)?)?;
     m.add_function(wrap_pyfunction!(_view, m)?)?;
+    m.add_function(wrap_pyfunction!(_save, m)?)?;
     m.add_function(wrap_pyfunction!(_compare_runs, m)?)?;
     m.add_function(wrap_pyfunction!(_coupling_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(_scenario, m)?)?;

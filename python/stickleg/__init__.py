@@ -150,9 +150,29 @@ class Result:
         self.spikes: Dict[str, np.ndarray] = {
             n: np.asarray(v, dtype=float) for n, v in spikes.items()
         }
+        self._record = record
         self.info: Dict[str, Any] = json.loads(record)
         self.metrics: Dict[str, Any] = self.info.get("metrics", {})
         self.targets: List[Dict[str, Any]] = self.info.get("targets", [])
+
+    def save(self, dir: "str | os.PathLike") -> str:
+        """Write this run as the folder ``stickleg run --out`` writes.
+
+        Parameters
+        ----------
+        dir : path-like
+            The folder (created if missing; an earlier stickleg set there
+            is replaced whole, other files are kept).
+
+        Returns
+        -------
+        str
+            The folder's path. Its trace.csv and spikes.csv are the bytes the
+            command writes for the same run, through the same writers, and
+            run.json lists their sha256: ``stickleg verify`` checks it.
+        """
+        _stickleg._save(os.fspath(dir), self._held("run"), self._record, self.names.index("alpha"))
+        return os.fspath(dir)
 
     def _held(self, label: str):
         """(label, header, columns, onsets): the run as compare takes it."""

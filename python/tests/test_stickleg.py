@@ -466,6 +466,19 @@ def test_run_with_out_writes_the_commands_folder_and_view_draws_it(tmp_path):
     assert r.trace["alpha_deg"].tolist() == [float(x[rows[0].index("alpha_deg")]) for x in rows[1:]]
     page = stickleg.view(py)
     assert page == str(py / "view.html") and os.path.getsize(page) > 10_000
+    # Result.save writes the same folder after the fact: the same bytes of
+    # all three files (run.json included: the same record, the same sha256).
+    saved = tmp_path / "saved"
+    assert r.save(saved) == str(saved)
+    for name in ("trace.csv", "spikes.csv", "run.json"):
+        assert (saved / name).read_bytes() == (py / name).read_bytes(), name
+    subprocess.run([exe, "verify", str(saved)], check=True, capture_output=True)
+    # A switch run (trigger changes, all four motoneurons spiking) too.
+    sw = stickleg.run(os.path.join(ROOT, "models", "switch_fb.json"), t_end_ms=7600, out=tmp_path / "sw")
+    assert all(len(v) > 0 for v in sw.spikes.values()) and sw.info["trigger_switch_count"] > 0
+    sw.save(tmp_path / "sw2")
+    for name in ("trace.csv", "spikes.csv", "run.json"):
+        assert (tmp_path / "sw2" / name).read_bytes() == (tmp_path / "sw" / name).read_bytes(), name
     # A folder that cannot be one is refused, naming the argument, before any work.
     with pytest.raises(ValueError, match=r"^out: "):
         stickleg.run(FORWARD, t_end_ms=600, out=py / "trace.csv")
