@@ -115,10 +115,7 @@ fn run(name: &str, options: Options) -> (String, String) {
 fn run_with(name: &str, integration: Integration) -> (String, String) {
     // A partitioned run is headed by its motoneurons' options, the common
     // ones (the network runs at 1/100 of their tolerances).
-    let options = match &integration {
-        Integration::Monolithic(o) => o.clone(),
-        Integration::Partitioned(p) => p.motoneurons.clone(),
-    };
+    let options = integration.common_options().clone();
     let path = root().join("models").join(format!("{name}.json"));
     let mut s = model::load_run_input(&path, 14_000.0).unwrap();
     s.file.t_end_ms = WINDOW_MS.1;

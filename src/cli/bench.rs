@@ -110,15 +110,6 @@ fn time_setup(
 /// A solver setup.
 type Setup = Integration;
 
-/// The options a setup's tolerances are shown from: the one instance's, or
-/// the partitioned motoneurons' (the network runs at 1/100 of them).
-fn shown(setup: &Setup) -> &Options {
-    match setup {
-        Integration::Monolithic(o) => o,
-        Integration::Partitioned(p) => &p.motoneurons,
-    }
-}
-
 /// The setups `--compare` times, by name, before the one the flags give.
 fn compared_setups() -> Vec<(&'static str, Setup)> {
     use crate::cvode::{JacobianSource, Linear, Method, Nonlinear};
@@ -198,7 +189,7 @@ fn compare(
     );
     let mut baseline = None;
     for (name, setup) in &setups {
-        let opts = shown(setup);
+        let opts = setup.common_options();
         eprintln!("timing {name} ...");
         match time_setup(scenario, t_end, setup, args.repeat, args.no_output, false) {
             Ok(o) => {

@@ -67,6 +67,16 @@ impl Integration {
         matches!(self, Integration::Partitioned(_))
     }
 
+    /// The options a setup's tolerances are shown by: the one instance's,
+    /// or the partitioned motoneurons' (the common ones; the network runs
+    /// at 1/100 of their tolerances).
+    pub fn common_options(&self) -> &Options {
+        match self {
+            Integration::Monolithic(o) => o,
+            Integration::Partitioned(p) => &p.motoneurons,
+        }
+    }
+
     /// How the leg is integrated, in words (run.json and REPORT.md).
     pub fn describe(&self) -> &'static str {
         if self.is_partitioned() {

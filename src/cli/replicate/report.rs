@@ -1,8 +1,8 @@
 //! REPORT.md and the animated view of each scenario it links.
 
 use super::{
-    cvode, output, prepare_out_dir, CliError, Instant, Integration, Job, ScenarioRun, SweepResult,
-    Target, SWEEP_DT_MS, TRACE_DT_MS,
+    cvode, output, prepare_out_dir, CliError, Instant, Job, ScenarioRun, SweepResult, Target,
+    SWEEP_DT_MS, TRACE_DT_MS,
 };
 use anyhow::Context;
 
@@ -84,12 +84,7 @@ pub(super) fn write_report(
         model_sha256: &first.done.model_sha256,
         model_text: &first.scenario.model_text,
         integration: first.done.integration,
-        run_solver: solver_words(match &job.integration {
-            // The motoneurons' options are the common ones (the network
-            // runs at 1/100 of their tolerances, as the report says).
-            Integration::Monolithic(o) => o,
-            Integration::Partitioned(p) => &p.motoneurons,
-        }),
+        run_solver: solver_words(job.integration.common_options()),
         sweep_solver: solver_words(&job.sweep_options),
         trace_dt_ms: TRACE_DT_MS,
         sweep_dt_ms: SWEEP_DT_MS,
