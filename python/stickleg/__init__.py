@@ -29,7 +29,7 @@ import numpy as np
 from . import _stickleg
 from ._stickleg import Coupling, ModelError, SolverError, sundials_version
 
-__all__ = ["Model", "Coupling", "Scenario", "Result", "run", "scenario", "scenarios", "compare", "view", "sundials_version", "ModelError", "SolverError", "RunWarning"]
+__all__ = ["Model", "Coupling", "Scenario", "Result", "run", "scenario", "scenarios", "models_dir", "compare", "view", "sundials_version", "ModelError", "SolverError", "RunWarning"]
 __version__ = _stickleg.__version__
 
 
@@ -110,6 +110,20 @@ class Scenario:
 def scenarios() -> List[str]:
     """The names of the scenarios shipped with stickleg (inside the package)."""
     return list(_stickleg._shipped_names())
+
+
+def models_dir() -> str:
+    """The folder inside the installed package that holds the shipped files.
+
+    Returns
+    -------
+    str
+        A folder with ``leg.json`` (the paper's model) and the four scenario
+        files, as the repository's ``models/`` has them: a starting point
+        to copy and edit, or to hand to ``stickleg run`` and to other tools.
+        The files are the same bytes that ``scenario()`` reads from memory.
+    """
+    return os.path.join(os.path.dirname(os.path.abspath(__file__)), "models")
 
 
 def scenario(name: str) -> Scenario:

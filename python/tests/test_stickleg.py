@@ -593,6 +593,23 @@ def test_a_shipped_scenario_runs_from_any_folder_without_files(tmp_path):
     assert np.array_equal(stickleg.scenario("forward").y0, stickleg.Scenario(FORWARD).y0)
 
 
+def test_models_dir_holds_the_repositorys_model_files_and_they_run():
+    """models_dir() names a folder inside the installed package (not the
+    clone) with the same bytes as models/, and its scenario files run as
+    files do, their model found beside them."""
+    where = stickleg.models_dir()
+    assert os.path.isdir(where) and not os.path.samefile(where, MODELS)
+    names = sorted(n for n in os.listdir(MODELS) if n.endswith(".json"))
+    assert sorted(os.listdir(where)) == names == ["backward.json", "forward.json", "leg.json", "switch_bf.json", "switch_fb.json"]
+    for name in names:
+        with open(os.path.join(where, name), "rb") as a, open(os.path.join(MODELS, name), "rb") as b:
+            assert a.read() == b.read(), name
+    from_dir = stickleg.run(os.path.join(where, "forward.json"), t_end_ms=300)
+    shipped = stickleg.run(stickleg.scenario("forward"), t_end_ms=300)
+    assert np.array_equal(from_dir.y, shipped.y)
+    assert np.array_equal(stickleg.Model(os.path.join(where, "leg.json")).initial_state(), stickleg.Model().initial_state())
+
+
 def test_run_warnings_go_through_pythons_warnings():
     with pytest.warns(stickleg.RunWarning, match=r"command Backward at 7027\.1 ms falls at or after the end of this 1000 ms run"):
         r = stickleg.run(stickleg.scenario("switch_fb"), t_end_ms=1000)
