@@ -97,9 +97,19 @@ struct RhsFn {
 
 #[pymethods]
 impl RhsFn {
-    /// dy/dt [per ms] at `y` (a float64 array of the model's length; other
-    /// sequences are converted). `t_ms` is not used: the system is
-    /// autonomous between events.
+    /// dy/dt at `y` with the inputs `Model.rhs_fn` was given.
+    ///
+    /// Parameters
+    /// ----------
+    /// t_ms : float
+    ///     The time [ms]; not used, the system is autonomous between events.
+    /// y : array_like, shape (48,)
+    ///     The state in model order (a float64 array is read without a copy).
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray, shape (48,)
+    ///     dy/dt [per ms], the same numbers `Model.rhs` gives.
     fn __call__<'py>(
         &self,
         py: Python<'py>,
@@ -389,6 +399,16 @@ impl Model {
 
     /// The rest start: every neuron at its leak reversal with steady gates,
     /// the leg at rest at the given angles.
+    ///
+    /// Parameters
+    /// ----------
+    /// alpha0_deg, beta0_deg : float
+    ///     The start angles [deg], inside the joints' ranges.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray, shape (48,)
+    ///     The state in model order (angles in rad, velocities in rad/s).
     #[pyo3(signature = (alpha0_deg = 28.0, beta0_deg = 30.0))]
     fn initial_state<'py>(
         &self,
@@ -402,9 +422,30 @@ impl Model {
         Ok(y.into_pyarray(py))
     }
 
-    /// dy/dt [per ms] at state `y` with `inputs` (a dict of the switched
-    /// inputs, 0/1, and the moduli k_pro, k_ret, k_lev, k_dep [mN/mm²]).
-    /// The system is autonomous: `t_ms` is checked, not used.
+    /// The model's right-hand side, exactly as stickleg integrates it.
+    ///
+    /// Parameters
+    /// ----------
+    /// t_ms : float
+    ///     The time [ms]; checked to be finite, not used (the system is
+    ///     autonomous between events).
+    /// y : array_like, shape (48,)
+    ///     The state in model order (`state_names`).
+    /// inputs : dict
+    ///     Every key of `input_names`: the switched inputs (0 or 1) and the
+    ///     moduli k_pro, k_ret, k_lev, k_dep [mN/mm²], e.g. from
+    ///     `Coupling.moduli`.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray, shape (48,)
+    ///     dy/dt [per ms].
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     Naming the argument: a wrong length, a missing or unknown key, a
+    ///     value that is not finite.
     fn rhs<'py>(
         &self,
         py: Python<'py>,
@@ -419,9 +460,19 @@ impl Model {
         Ok(dy.into_pyarray(py))
     }
 
-    /// The right-hand side with `inputs` fixed, as a callable `f(t_ms, y)`
-    /// for an inner loop (scipy's `solve_ivp` between two events): the
-    /// dict is read once here, not at every call.
+    /// The right-hand side with its inputs fixed, for an inner loop.
+    ///
+    /// Parameters
+    /// ----------
+    /// inputs : dict
+    ///     As for `rhs`; read and checked once, here.
+    ///
+    /// Returns
+    /// -------
+    /// callable
+    ///     `f(t_ms, y)` returning dy/dt [per ms], e.g. for scipy's
+    ///     `solve_ivp` between two events; it skips the per-call dict
+    ///     parsing that `rhs` does.
     fn rhs_fn(&self, inputs: &Bound<'_, PyDict>) -> PyResult<RhsFn> {
         let (levels, k) = self.inputs(inputs)?;
         Ok(RhsFn {
@@ -453,10 +504,22 @@ impl Model {
         ))
     }
 
-    /// The closed-form muscle coupling k(t) of both pairs, starting from
-    /// the moduli `k0` (a dict k_pro, k_ret, k_lev, k_dep [mN/mm²]) or, if
-    /// not given, from the stationary pair of the end position nearer the
-    /// start angles (the rest start's rule).
+    /// The closed-form muscle coupling k(t) of both muscle pairs.
+    ///
+    /// Parameters
+    /// ----------
+    /// k0 : dict, optional
+    ///     The moduli at t = 0, keys k_pro, k_ret, k_lev, k_dep [mN/mm²].
+    ///     If not given: the stationary pair of the end position nearer the
+    ///     start angles (the rest start's rule).
+    /// alpha0_deg, beta0_deg : float
+    ///     The start angles [deg].
+    ///
+    /// Returns
+    /// -------
+    /// Coupling
+    ///     Fed spike onsets with `Coupling.onset`, read with
+    ///     `Coupling.moduli`.
     #[pyo3(signature = (k0 = None, alpha0_deg = 28.0, beta0_deg = 30.0))]
     fn coupling(
         &self,
@@ -515,10 +578,20 @@ struct Coupling {
 
 #[pymethods]
 impl Coupling {
-    /// Feeds a spike onset of `neuron` (MN_pro, MN_ret, MN_lev or MN_dep) at
-    /// `t_ms`, in time order. Returns False, and changes nothing, for an
-    /// onset within one AP of that neuron's previous onset, as stickleg
-    /// does.
+    /// Feeds one motoneuron's spike onset.
+    ///
+    /// Parameters
+    /// ----------
+    /// neuron : str
+    ///     MN_pro, MN_ret, MN_lev or MN_dep.
+    /// t_ms : float
+    ///     The onset [ms], not before the last one fed.
+    ///
+    /// Returns
+    /// -------
+    /// bool
+    ///     False, with nothing changed, for an onset within one AP of that
+    ///     neuron's previous onset (stickleg's rule); True otherwise.
     fn onset(&mut self, neuron: &str, t_ms: f64) -> PyResult<bool> {
         let mn = MOTONEURONS
             .iter()
@@ -545,10 +618,20 @@ impl Coupling {
         Ok(true)
     }
 
-    /// The four moduli at `t_ms` [mN/mm²], as a dict for `inputs`. The
-    /// closed form holds from the last onset fed on: a `t_ms` before it is
-    /// refused (an integrator that rejects a step must roll back with a
-    /// `copy()` taken before the onset).
+    /// The four moduli at a time.
+    ///
+    /// Parameters
+    /// ----------
+    /// t_ms : float
+    ///     The time [ms], not before `last_onset_ms`: the closed form holds
+    ///     from the last onset fed on (an integrator that rejects a step
+    ///     rolls back with a `copy()` taken before the onset).
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     k_pro, k_ret, k_lev, k_dep [mN/mm²], ready for `Model.rhs`'s
+    ///     `inputs`.
     fn moduli(&self, t_ms: f64) -> PyResult<BTreeMap<&'static str, f64>> {
         self.after_last_onset(t_ms)?;
         let [p, r] = self.pairs[0].moduli(t_ms);
@@ -556,8 +639,17 @@ impl Coupling {
         Ok(MODULI.into_iter().zip([p, r, l, d]).collect())
     }
 
-    /// The next end of an AP after `t_ms` (where k(t) changes its law), if
-    /// one is pending [ms]; `t_ms` as for `moduli`.
+    /// The next end of an AP, where k(t) changes its law.
+    ///
+    /// Parameters
+    /// ----------
+    /// t_ms : float
+    ///     The time [ms], as for `moduli`.
+    ///
+    /// Returns
+    /// -------
+    /// float or None
+    ///     The first AP end after `t_ms` [ms], or None if none is pending.
     fn next_ap_end(&self, t_ms: f64) -> PyResult<Option<f64>> {
         self.after_last_onset(t_ms)?;
         Ok(self

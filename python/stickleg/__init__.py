@@ -34,10 +34,24 @@ __version__ = _stickleg.__version__
 
 
 class Model(_stickleg.Model):
-    """A model file, loaded and checked (default: the built-in models/leg.json).
+    """A model file, loaded and checked.
 
-    A bad file raises ValueError naming the file, the JSON path and the rule
-    broken, e.g. ``leg.json: `neurons[3].parameters.g_M.value`: must be >= 0``.
+    Parameters
+    ----------
+    path : path-like, optional
+        The model file; default the built-in models/leg.json.
+
+    Raises
+    ------
+    ModelError
+        A ValueError naming the file, the JSON path and the rule broken,
+        e.g. ``leg.json: `neurons[3].parameters.g_M.value`: must be >= 0``.
+
+    Notes
+    -----
+    ``rhs``, ``rhs_fn``, ``jacobian`` and ``coupling`` give the model's
+    exact right-hand side, Jacobian and muscle coupling, for driving it with
+    another solver. A Model pickles as its file's text.
     """
 
     def __reduce__(self):
@@ -45,8 +59,19 @@ class Model(_stickleg.Model):
         return (_model_from_source, self._source)
 
     def jacobian(self, t_ms: float, y, inputs: Dict[str, float]):
-        """The analytic Jacobian d(rhs)/dy at ``y`` [per ms], a ``scipy.sparse.csc_array``
-        (the sparse-array interface scipy recommends; ``.toarray()`` gives a dense array)."""
+        """The analytic Jacobian d(rhs)/dy.
+
+        Parameters
+        ----------
+        t_ms, y, inputs
+            As for ``rhs``.
+
+        Returns
+        -------
+        scipy.sparse.csc_array, shape (48, 48)
+            d(rhs)/dy [per ms] on the model's sparsity pattern (the sparse
+            array interface scipy recommends; ``.toarray()`` gives it dense).
+        """
         import scipy.sparse
 
         data, indices, indptr, n = self._jacobian_csc(t_ms, y, inputs)
@@ -66,9 +91,36 @@ class RunWarning(UserWarning):
 class Scenario:
     """A scenario file: its model, its start state and moduli, its commands.
 
-    ``y0`` and ``k0`` are the state and moduli at t = 0 that ``stickleg run``
-    starts from: the settled start the file records, or the rest start at
-    its angles.
+    Parameters
+    ----------
+    path : path-like
+        The scenario file; its model is found beside it or as it names.
+
+    Attributes
+    ----------
+    name : str
+        The scenario's name.
+    model : Model
+        Its model.
+    t_end_ms : float
+        Its end [ms].
+    commands : list of dict
+        Its commands (time [ms] and what is switched).
+    alpha0_deg, beta0_deg : float
+        Its start angles [deg].
+    y0 : numpy.ndarray, shape (48,)
+        The state at t = 0 that ``stickleg run`` starts from: the settled
+        start the file records, or the rest start at its angles.
+    k0 : dict or None
+        The moduli at t = 0 the file records [mN/mm^2]; None for a rest
+        start (``coupling()`` then takes the rest start's rule).
+    shipped : str or None
+        The shipped scenario's name, if it is one (``scenario(name)``).
+
+    Raises
+    ------
+    ModelError
+        For a file that breaks a rule, naming the JSON path.
     """
 
     def __init__(self, path: "str | os.PathLike", *, _shipped: Optional[str] = None):
@@ -108,7 +160,14 @@ class Scenario:
 
 
 def scenarios() -> List[str]:
-    """The names of the scenarios shipped with stickleg (inside the package)."""
+    """The scenarios shipped inside the package.
+
+    Returns
+    -------
+    list of str
+        Their names, for ``scenario(name)``: forward, backward, switch_fb,
+        switch_bf.
+    """
     return list(_stickleg._shipped_names())
 
 
@@ -127,25 +186,55 @@ def models_dir() -> str:
 
 
 def scenario(name: str) -> Scenario:
-    """A scenario shipped with stickleg, by name (see ``scenarios()``), with
-    the built-in model: it runs from any folder, no file is read or written.
-    ``stickleg.run(stickleg.scenario("switch_fb"))`` runs the paper's
-    forward-to-backward switch."""
+    """A scenario shipped with stickleg, with the built-in model.
+
+    Parameters
+    ----------
+    name : str
+        One of ``scenarios()``.
+
+    Returns
+    -------
+    Scenario
+        Read from memory by the code that reads a file: it runs from any
+        folder and no file is read or written.
+        ``stickleg.run(stickleg.scenario("switch_fb"))`` runs the paper's
+        forward-to-backward switch.
+
+    Raises
+    ------
+    ValueError
+        For a name not shipped, listing the ones that are.
+    """
     return Scenario(f"{name}.json", _shipped=name)
 
 
 class Result:
     """A finished closed-loop run, held in memory.
 
-    t:       numpy (n,), the output times [ms], as scipy's ``OdeResult.t``
-    y:       numpy (48, n), the states in model order, as ``OdeResult.y``
-    names:   the 48 state names (``y``'s rows); units: their units
-    trace:   dict column -> numpy array, the columns of trace.csv (the state
-             columns are views of ``y``'s rows); column_units: each one's unit
-    spikes:  dict motoneuron -> numpy array of spike onsets [ms]
-    metrics: the step metrics (name -> mean, sd, n), as run.json
-    targets: the paper's targets with id, value, requirement and verdict
-    info:    the whole run.json record (solver, statistics, provenance)
+    Attributes
+    ----------
+    t : numpy.ndarray, shape (n,)
+        The output times [ms], as scipy's ``OdeResult.t``.
+    y : numpy.ndarray, shape (48, n)
+        The states in model order, as ``OdeResult.y``.
+    names : list of str
+        The 48 state names (``y``'s rows).
+    units : list of str
+        Their units.
+    trace : dict of str to numpy.ndarray
+        The columns of trace.csv (the state columns are views of ``y``'s
+        rows).
+    column_units : dict of str to str
+        Each trace column's unit.
+    spikes : dict of str to numpy.ndarray
+        Each motoneuron's spike onsets [ms].
+    metrics : dict
+        The step metrics (name -> mean, sd, n), as run.json has them.
+    targets : list of dict
+        The paper's targets with id, value, requirement and verdict.
+    info : dict
+        The whole run.json record (solver, statistics, provenance).
     """
 
     def __init__(self, columns, data, spikes, record: str, units):
@@ -198,14 +287,27 @@ class Result:
         )
 
     def to_pandas(self):
-        """The trace as a pandas DataFrame indexed by t_ms (needs pandas)."""
+        """The trace as a table.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One column per trace.csv column, indexed by t_ms [ms] (needs
+            pandas).
+        """
         import pandas as pd
 
         return pd.DataFrame(self.trace).set_index("t_ms")
 
     def to_xarray(self):
-        """The trace as an xarray Dataset on the coordinate t_ms, every
-        variable's unit in its ``units`` attribute (needs xarray)."""
+        """The trace as labelled arrays.
+
+        Returns
+        -------
+        xarray.Dataset
+            On the coordinate t_ms [ms], every variable's unit in its
+            ``units`` attribute (needs xarray).
+        """
         import xarray as xr
 
         t = ("t_ms", self.t, {"units": "ms"})
@@ -213,13 +315,36 @@ class Result:
         return xr.Dataset(data, coords={"t_ms": t}, attrs={"scenario": self.info.get("scenario", {}).get("path", "")})
 
     def targets_frame(self):
-        """The targets as a pandas DataFrame indexed by id (needs pandas)."""
+        """The paper's targets as a table.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per target, indexed by id (needs pandas); empty for a
+            run that judges none.
+        """
         import pandas as pd
 
         return pd.DataFrame(self.targets).set_index("id") if self.targets else pd.DataFrame()
 
     def target(self, id: str) -> Dict[str, Any]:
-        """The target with this id (KeyError if there is none)."""
+        """One of the paper's targets.
+
+        Parameters
+        ----------
+        id : str
+            The target's id, as in ``targets`` and REPORT.md.
+
+        Returns
+        -------
+        dict
+            Its id, value, requirement and verdict.
+
+        Raises
+        ------
+        KeyError
+            If this run has no target with that id.
+        """
         for t in self.targets:
             if t["id"] == id:
                 return t
@@ -286,33 +411,73 @@ def run(
     max_steps: int = 100_000,
     out: "str | os.PathLike | None" = None,
 ) -> Result:
-    """Runs a scenario (a file, a model file with the default forward
-    scenario, a ``Scenario``, e.g. ``stickleg.scenario("forward")``, or a
-    dict with a scenario file's keys, checked as a file is: its ``model``
-    a path from the working folder, or the built-in model if it names
-    none) as
-    ``stickleg run`` does, held in memory: no file is written unless
-    ``out`` names a folder, which then gets exactly what ``stickleg run
-    --out`` writes (trace.csv, spikes.csv and run.json listing their
-    sha256), swapped in whole when the run ends; ``stickleg verify``,
-    ``stickleg view`` (or :func:`view`) and :func:`compare` take it.
+    """Runs a scenario as ``stickleg run`` does, held in memory.
 
-    Every solver choice of the command is a keyword, spelt as its flag
-    without the dashes (``--linear-solver klu`` is ``linear_solver="klu"``):
-    ``solver`` ("partitioned" or "monolithic"), ``method`` ("adams" or
-    "bdf"), ``nonlinear`` ("fixed-point" or "newton"), ``linear_solver``
-    ("dense" or "klu"), ``jacobian`` ("analytic" or "finite-difference"),
-    ``anderson``, ``instance`` (a list of ``KIND=SETUP`` strings),
-    ``lead_ms`` [ms, default 5], ``joint_restart``, ``rtol``, ``atol`` (every state) or
-    per kind ``atol_mv`` [mV], ``atol_gate`` [1], ``atol_rad`` [rad],
-    ``atol_rad_s`` [rad/s], and ``max_steps``. A choice not made takes the
-    command's default (docs/solvers.md).
+    Parameters
+    ----------
+    path : path-like, Scenario or dict
+        A scenario file; a model file (run with the default forward
+        scenario); a ``Scenario``, e.g. ``stickleg.scenario("forward")``; or
+        a dict with a scenario file's keys, checked as a file is (its
+        ``model`` a path from the working folder, or the built-in model if
+        it names none).
+    t_end_ms : float, optional
+        The run's end [ms]; default the scenario's.
+    rtol : float, optional
+        Relative tolerance; default the setup's (docs/solvers.md).
+    atol : float, optional
+        Absolute tolerance of every state; or per kind ``atol_mv`` [mV],
+        ``atol_gate`` [1], ``atol_rad`` [rad], ``atol_rad_s`` [rad/s].
+    dt_ms : float
+        The output step of the trace [ms].
+    solver : {"partitioned", "monolithic"}, optional
+    method : {"adams", "bdf"}, optional
+    nonlinear : {"fixed-point", "newton"}, optional
+    linear_solver : {"dense", "klu"}, optional
+    jacobian : {"analytic", "finite-difference"}, optional
+    anderson : int
+        Anderson acceleration depth of fixed-point iteration.
+    instance : list of str
+        ``KIND=SETUP`` strings, one instance kind's setup each (partitioned).
+    lead_ms : float, optional
+        The network's lead over the followers [ms, default 5] (partitioned).
+    joint_restart : bool
+        Restart the joints' integrators at each muscle onset (partitioned).
+    max_steps : int
+        CVODE's step limit per output interval.
+    out : path-like, optional
+        If given, the folder gets exactly what ``stickleg run --out``
+        writes (trace.csv, spikes.csv and run.json listing their sha256),
+        swapped in whole when the run ends; ``stickleg verify``,
+        :func:`view` and :func:`compare` take it. Otherwise no file is
+        written.
 
-    The GIL is released while CVODE integrates, so runs in threads use every
-    core. Bad input raises ValueError naming the argument, before any work
-    (ModelError, a ValueError, for a model or scenario file, with ``.file``
-    and the JSON ``.path``); a solver failure SolverError, a RuntimeError,
-    with CVODE's ``.flag`` and the time reached, ``.t_ms`` [ms].
+    Every solver choice of the command is a keyword spelt as its flag
+    without the dashes (``--linear-solver klu`` is ``linear_solver="klu"``);
+    a choice not made takes the command's default.
+
+    Returns
+    -------
+    Result
+        The trace, the spike onsets, the metrics, the targets and the
+        run's record.
+
+    Raises
+    ------
+    ModelError
+        A ValueError, for a model or scenario file, with ``.file`` and the
+        JSON ``.path``.
+    ValueError
+        Any other bad argument, naming it, before any work.
+    SolverError
+        A RuntimeError, when CVODE fails, with its ``.flag`` and the time
+        reached, ``.t_ms`` [ms].
+
+    Notes
+    -----
+    The GIL is released while CVODE integrates, so runs in threads use
+    every core. Run warnings (e.g. a command after the end) come through
+    ``warnings.warn`` as ``RunWarning``.
     """
     shipped = path.shipped if isinstance(path, Scenario) else None
     scenario_text = None

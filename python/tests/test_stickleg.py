@@ -351,7 +351,10 @@ def test_ctrl_c_stops_a_run():
     import signal
 
     code = (
-        "import sys, stickleg\n"
+        "import signal, sys, stickleg\n"
+        # A child started from a background job inherits SIGINT ignored
+        # (and Python then installs no handler): take Python's own.
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "print('started', flush=True)\n"
         "try:\n"
         f"    stickleg.run({FORWARD!r}, t_end_ms=1e6)\n"
