@@ -323,6 +323,21 @@ fn a_bad_folder_exits_2_naming_what_is_missing() {
     .unwrap();
     rerecord(&no_angles);
     expect_input_error(&["view", &s(&no_angles)], &["alpha_deg", "beta_deg"]);
+    // A run.json that is not this stickleg's run record: read back by the
+    // record's own type, the missing block is named.
+    let no_model = folder_with("view-no-model", &["trace.csv", "spikes.csv", "run.json"]);
+    let path = no_model.join("run.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    v.as_object_mut().unwrap().remove("model");
+    std::fs::write(&path, v.to_string()).unwrap();
+    expect_input_error(
+        &["view", &s(&no_model)],
+        &["run.json", "not a run record this stickleg writes", "missing field `model`"],
+    );
+    v["format"] = "stickleg-sweeps/1".into();
+    std::fs::write(&path, v.to_string()).unwrap();
+    expect_input_error(&["view", &s(&no_model)], &["`format` must be", "stickleg-sweeps/1"]);
     // Not a folder at all, and a window outside the trace.
     expect_input_error(&["view", &s(&dir.join("nowhere"))], &["no such folder"]);
     expect_input_error(
@@ -428,7 +443,7 @@ fn the_trace_is_resampled_exactly_where_it_is_linear() {
         to_ms: Some(90.0),
         step_ms: 0.3,
     };
-    let data = stickleg::output::view::data::read(&dir, window).unwrap();
+    let data = stickleg::session::view::read(&dir, window).unwrap();
     assert_eq!(data.t0_ms, 10.0);
     assert_eq!(data.samples, 267, "10 to 90 ms every 0.3 ms");
     let alpha = data.values("alpha_deg").unwrap();

@@ -1353,7 +1353,7 @@ fn _view(
     let out = out.unwrap_or_else(|| run_dir.join("view.html"));
     py.allow_threads(|| {
         let data =
-            output::view::data::read(&run_dir, window).map_err(|e| value_error(e.to_string()))?;
+            stickleg::session::view::read(&run_dir, window).map_err(|e| value_error(e.to_string()))?;
         let page = output::view::render(&data);
         output::write_file(&out, page.as_bytes()).map_err(|e| {
             PyOSError::new_err(format!(

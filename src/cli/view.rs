@@ -69,7 +69,7 @@ fn window(args: &ViewArgs) -> Result<Window, CliError> {
 
 /// Writes the view of `run_dir` to `out` (atomically); returns its size [bytes].
 pub fn write_view(run_dir: &Path, out: &Path, window: Window) -> Result<usize, CliError> {
-    write_page(&view::data::read(run_dir, window)?, out)
+    write_page(&crate::session::view::read(run_dir, window)?, out)
 }
 
 fn write_page(data: &view::ViewData, out: &Path) -> Result<usize, CliError> {
@@ -127,7 +127,7 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
         .out
         .clone()
         .unwrap_or_else(|| args.run_dir.join("view.html"));
-    let data = view::data::read(&args.run_dir, window)?;
+    let data = crate::session::view::read(&args.run_dir, window)?;
     let span_ms = (data.samples - 1) as f64 * data.step_ms;
     if args.gif.is_some() && span_ms / pace.frame_ms() > MAX_GIF_FRAMES {
         return Err(CliError::input(format!(

@@ -10,3 +10,4 @@ pub mod records;
 pub mod report;
 pub mod run;
 pub mod sweeps;
+pub mod view;

@@ -10,7 +10,6 @@
 use std::path::Path;
 
 use serde::Serialize;
-use serde_json::Value;
 
 use super::ViewError;
 use crate::output::table::{SpikeTable, TraceReader};
@@ -125,8 +124,9 @@ pub struct Window {
     pub step_ms: f64,
 }
 
-/// The three files of a run folder, each checked before any is read.
-fn files(dir: &Path) -> Result<[std::path::PathBuf; 3], ViewError> {
+/// The three files of a run folder (trace.csv, spikes.csv, run.json),
+/// each checked to be there before any is read.
+pub fn folder(dir: &Path) -> Result<[std::path::PathBuf; 3], ViewError> {
     if !dir.is_dir() {
         return Err(ViewError::Missing(format!(
             "{}: no such folder (give the folder `stickleg run --out` wrote)",
@@ -153,23 +153,22 @@ fn files(dir: &Path) -> Result<[std::path::PathBuf; 3], ViewError> {
 /// million make a page of some 35 MB).
 const MAX_SAMPLES: f64 = 1.0e6;
 
-/// Reads a run folder into what the view draws.
-pub fn read(dir: &Path, window: Window) -> Result<ViewData, ViewError> {
-    let [trace, spikes, record] = files(dir)?;
-    let record_text = crate::files::read_text_bounded(&record, crate::model::MAX_INPUT_BYTES)
-        .map_err(|e| ViewError::bad(record.display(), format!("cannot read: {e}")))?;
-    let record: Value = serde_json::from_str(&record_text)
-        .map_err(|e| ViewError::bad(record.display(), format!("not JSON: {e}")))?;
-    let run = RunFacts::of(&record, &dir.join("run.json"))?;
-    // The page names the trace by the sha256 run.json records: the files
-    // must be the ones recorded (an edited trace is not drawn under it).
-    crate::output::set::verify(dir, "run.json").map_err(|e| {
+/// Reads a run folder's trace and onsets into what the view draws, with
+/// `run` from its run.json. The files must be the ones run.json records:
+/// the page names the trace by that sha256, so an edited trace is not drawn
+/// under it.
+pub fn read(dir: &Path, run: RunFacts, window: Window) -> Result<ViewData, ViewError> {
+    let [trace, spikes, _] = folder(dir)?;
+    let files = crate::output::set::verify(dir, "run.json").map_err(|e| {
         ViewError::bad(
             dir.display(),
             format!("{e}; the view draws only the files run.json records"),
         )
     })?;
-    let t_end = record["t_end_ms"].as_f64().unwrap_or(0.0);
+    let trace_sha256 = files
+        .get("trace.csv")
+        .map_or_else(String::new, |f| f.sha256.clone());
+    let t_end = run.t_end_ms;
     let span = window.to_ms.unwrap_or(t_end) - window.from_ms.unwrap_or(0.0);
     let wanted = span / window.step_ms + 1.0;
     if wanted > MAX_SAMPLES {
@@ -218,98 +217,19 @@ pub fn read(dir: &Path, window: Window) -> Result<ViewData, ViewError> {
         spikes,
         commands: run.commands,
         geometry: run.geometry,
-        trace_sha256: run.trace_sha256,
+        trace_sha256,
     })
 }
 
-/// What run.json contributes: names, commands and geometry.
-struct RunFacts {
-    title: String,
-    description: String,
-    commands: Vec<Command>,
-    geometry: Geometry,
-    trace_sha256: String,
-}
-
-impl RunFacts {
-    fn of(record: &Value, path: &Path) -> Result<RunFacts, ViewError> {
-        let place = path.display().to_string();
-        let format = record.get("format").and_then(Value::as_str).unwrap_or("");
-        let expected = crate::output::set::record_format("run.json");
-        if format != expected {
-            return Err(ViewError::bad(
-                &place,
-                format!("`format` must be {expected} (a run record), got `{format}`"),
-            ));
-        }
-        let scenario = record
-            .pointer("/scenario/file")
-            .or_else(|| record.pointer("/scenario/default"));
-        let text = |key: &str| {
-            scenario
-                .and_then(|s| s.get(key))
-                .and_then(Value::as_str)
-                .unwrap_or("")
-                .to_string()
-        };
-        let number = |pointer: &str| {
-            record
-                .pointer(pointer)
-                .and_then(Value::as_f64)
-                .ok_or_else(|| {
-                    ViewError::bad(
-                        &place,
-                        format!("`{pointer}` must be a number (the model's geometry)"),
-                    )
-                })
-        };
-        let pr = |k: &str| number(&format!("/model/file/mechanics/pr/{k}/value"));
-        let ld = |k: &str| number(&format!("/model/file/mechanics/ld/{k}/value"));
-        let geometry = Geometry {
-            pr_r_mm: pr("r")?,
-            pr_d_mm: pr("d")?,
-            alpha_protracted_deg: pr("alpha_protracted")?,
-            alpha_retracted_deg: pr("alpha_retracted")?,
-            ld_r_mm: ld("r")?,
-            ld_d_mm: ld("d")?,
-            beta_depressed_deg: ld("beta_depressed")?,
-            beta_levated_deg: ld("beta_levated")?,
-            beta_trigger_deg: ld("beta_trigger")?,
-        };
-        let commands = record
-            .get("commands")
-            .and_then(Value::as_array)
-            .ok_or_else(|| ViewError::bad(&place, "`commands` must be a list"))?
-            .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let t_ms = c.get("t_ms").and_then(Value::as_f64);
-                let direction = c.get("direction").and_then(Value::as_str);
-                match (t_ms, direction) {
-                    (Some(t_ms), Some(d)) => Ok(Command {
-                        t_ms,
-                        direction: d.to_string(),
-                    }),
-                    _ => Err(ViewError::bad(
-                        &place,
-                        format!("`commands[{i}]` must have a number t_ms and a direction"),
-                    )),
-                }
-            })
-            .collect::<Result<_, _>>()?;
-        let trace_sha256 = record
-            .pointer("/files/trace.csv/sha256")
-            .and_then(Value::as_str)
-            .unwrap_or("")
-            .to_string();
-        Ok(RunFacts {
-            trace_sha256,
-            title: text("name"),
-            description: text("description"),
-            commands,
-            geometry,
-        })
-    }
+/// What the run's record contributes: names, commands, geometry and the
+/// run's end (`session::view` reads them from run.json).
+#[derive(Debug)]
+pub struct RunFacts {
+    pub title: String,
+    pub description: String,
+    pub commands: Vec<Command>,
+    pub geometry: Geometry,
+    pub t_end_ms: f64,
 }
 
 /// Named columns of samples.

@@ -1,0 +1,85 @@
+//! The view's reading of a run folder: run.json read back as the
+//! `RunRecord` that wrote it, its names, commands and geometry handed to
+//! `output::view`, which draws the trace and the onsets.
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use super::record::{RunRecord, ScenarioBlock};
+use crate::model::Direction;
+use crate::output::view::data::{self, Command, Geometry, RunFacts, ViewData, Window};
+use crate::output::view::ViewError;
+
+/// Reads a run folder (trace.csv, spikes.csv and the run.json that lists
+/// them) into what the view draws.
+pub fn read(dir: &Path, window: Window) -> Result<ViewData, ViewError> {
+    let [_, _, path] = data::folder(dir)?;
+    let place = path.display().to_string();
+    let text = crate::files::read_text_bounded(&path, crate::model::MAX_INPUT_BYTES)
+        .map_err(|e| ViewError::bad(&place, format!("cannot read: {e}")))?;
+    let record = record(&text, &place)?;
+    data::read(dir, facts(&record), window)
+}
+
+/// The format tag, read before the rest so that another record (or an
+/// older run.json) is named as such rather than by its first odd field.
+#[derive(Deserialize)]
+struct Tag {
+    #[serde(default)]
+    format: String,
+}
+
+fn record(text: &str, place: &str) -> Result<RunRecord, ViewError> {
+    let tag: Tag =
+        serde_json::from_str(text).map_err(|e| ViewError::bad(place, format!("not JSON: {e}")))?;
+    let expected = crate::output::set::record_format("run.json");
+    if tag.format != expected {
+        return Err(ViewError::bad(
+            place,
+            format!("`format` must be {expected} (a run record), got `{}`", tag.format),
+        ));
+    }
+    serde_json::from_str(text).map_err(|e| {
+        ViewError::bad(place, format!("not a run record this stickleg writes: {e}"))
+    })
+}
+
+/// Names, commands and geometry, from the record's own blocks.
+fn facts(record: &RunRecord) -> RunFacts {
+    let scenario = match &record.scenario {
+        ScenarioBlock::File { file, .. } => file,
+        ScenarioBlock::Default { default } => default,
+    };
+    let m = &record.model.file.mechanics;
+    let geometry = Geometry {
+        pr_r_mm: m.pr.r.value,
+        pr_d_mm: m.pr.d.value,
+        alpha_protracted_deg: m.pr.alpha_protracted.value,
+        alpha_retracted_deg: m.pr.alpha_retracted.value,
+        ld_r_mm: m.ld.r.value,
+        ld_d_mm: m.ld.d.value,
+        beta_depressed_deg: m.ld.beta_depressed.value,
+        beta_levated_deg: m.ld.beta_levated.value,
+        beta_trigger_deg: m.ld.beta_trigger.value,
+    };
+    let commands = record
+        .commands
+        .iter()
+        .map(|c| Command {
+            t_ms: c.t_ms,
+            direction: match c.direction {
+                Direction::Forward => "forward",
+                Direction::Backward => "backward",
+            }
+            .to_string(),
+        })
+        .collect();
+    RunFacts {
+        title: scenario.name.clone(),
+        description: scenario.description.clone(),
+        commands,
+        geometry,
+        t_end_ms: record.t_end_ms,
+    }
+}
