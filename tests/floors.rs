@@ -11,6 +11,9 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
+mod common;
+use common::source::code;
+
 /// Pairs (from, to) barred although `to` is a lower floor: writers and
 /// exporters take plain data, so a record never depends on the driver.
 const BARRED: [(&str, &str); 2] = [("output", "sim"), ("export", "sim")];
@@ -64,38 +67,6 @@ fn modules() -> BTreeMap<Module, PathBuf> {
             (m, p)
         })
         .collect()
-}
-
-/// The code without comments and string literals.
-fn code(text: &str) -> String {
-    let mut out = String::new();
-    let mut chars = text.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '/' if chars.peek() == Some(&'/') => {
-                for d in chars.by_ref() {
-                    if d == '\n' {
-                        out.push('\n');
-                        break;
-                    }
-                }
-            }
-            '"' => {
-                while let Some(d) = chars.next() {
-                    match d {
-                        '\\' => {
-                            chars.next();
-                        }
-                        '"' => break,
-                        _ => {}
-                    }
-                }
-                out.push_str("\"\"");
-            }
-            _ => out.push(c),
-        }
-    }
-    out
 }
 
 /// The paths of a use tree: `a::{b, c::{d, e}}` gives a::b, a::c::d, a::c::e.

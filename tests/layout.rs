@@ -4,6 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
+mod common;
+use common::source::code;
+
 const MAX_FUNCTION_LINES: usize = 80;
 const MAX_FILE_LINES: usize = 450;
 
@@ -29,58 +32,17 @@ fn all_sources() -> Vec<PathBuf> {
     files
 }
 
-/// A line with its string and character literals and its comment removed,
-/// so that only code braces and semicolons are left to count.
-fn code_of(line: &str) -> String {
-    let mut out = String::new();
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' => {
-                while let Some(d) = chars.next() {
-                    match d {
-                        '\\' => {
-                            chars.next();
-                        }
-                        '"' => break,
-                        _ => {}
-                    }
-                }
-            }
-            '\'' => {
-                // A char literal ('x', '\n', '{'), not a lifetime ('a).
-                let rest: String = chars.clone().take(3).collect();
-                let len = if rest.starts_with('\\') {
-                    rest.find('\'').map(|i| i + 1)
-                } else if rest.chars().nth(1) == Some('\'') {
-                    Some(2)
-                } else {
-                    None
-                };
-                if let Some(n) = len {
-                    for _ in 0..n {
-                        chars.next();
-                    }
-                }
-            }
-            '/' if chars.peek() == Some(&'/') => break,
-            _ => out.push(c),
-        }
-    }
-    out
-}
-
 /// (name, first line, length) of every function with a body.
 fn functions(text: &str) -> Vec<(String, usize, usize)> {
-    let lines: Vec<&str> = text.lines().collect();
+    let stripped = code(text);
+    let lines: Vec<&str> = stripped.lines().collect();
     let mut found = Vec::new();
-    for (i, line) in lines.iter().enumerate() {
-        let code = code_of(line);
+    for (i, &code) in lines.iter().enumerate() {
         let Some(at) = code.find("fn ") else { continue };
         let before = code[..at].trim();
-        let keywords = ["", "pub", "const", "unsafe", "async", "extern \"C\""];
+        let keywords = ["", "pub", "const", "unsafe", "async", "extern"];
         let qualified = before.split_whitespace().all(|w| {
-            keywords.contains(&w) || w.starts_with("pub(") || w == "\"C\"" || w == "extern"
+            keywords.contains(&w) || w.starts_with("pub(") || w == "\"\"" || w == "extern"
         });
         if !qualified || !(at == 0 || code[..at].ends_with(' ')) {
             continue;
@@ -91,7 +53,7 @@ fn functions(text: &str) -> Vec<(String, usize, usize)> {
             .collect();
         let (mut depth, mut opened) = (0i32, false);
         for (j, l) in lines.iter().enumerate().skip(i) {
-            let c = code_of(l);
+            let c = *l;
             if !opened && c.trim_end().ends_with(';') && !c.contains('{') {
                 break; // a declaration without a body
             }
