@@ -341,6 +341,10 @@ fn a_bad_folder_exits_2_naming_what_is_missing() {
     // Not a folder at all, and a window outside the trace.
     expect_input_error(&["view", &s(&dir.join("nowhere"))], &["no such folder"]);
     expect_input_error(
+        &["view", &s(run), "--from-ms", "500", "--to-ms", "100"],
+        &["--from-ms: must be before --to-ms, got 500 and 100"],
+    );
+    expect_input_error(
         &["view", &s(run), "--from-ms", "6000"],
         &["--from-ms", "5000"],
     );

@@ -1332,24 +1332,8 @@ fn _view(
     to_ms: Option<f64>,
     step_ms: f64,
 ) -> PyResult<(String, usize)> {
-    let step_ms = positive("step_ms", step_ms)?;
-    for (arg, v) in [("from_ms", from_ms), ("to_ms", to_ms)] {
-        if v.is_some_and(|v| !v.is_finite()) {
-            return Err(value_error(format!("{arg}: must be finite")));
-        }
-    }
-    if let (Some(a), Some(b)) = (from_ms, to_ms) {
-        if a >= b {
-            return Err(value_error(format!(
-                "from_ms: must be before to_ms, got {a} and {b}"
-            )));
-        }
-    }
-    let window = output::view::Window {
-        from_ms,
-        to_ms,
-        step_ms,
-    };
+    let window = output::view::Window::new(from_ms, to_ms, step_ms, ["from_ms", "to_ms", "step_ms"])
+        .map_err(value_error)?;
     let out = out.unwrap_or_else(|| run_dir.join("view.html"));
     py.allow_threads(|| {
         let data =

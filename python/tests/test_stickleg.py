@@ -487,6 +487,10 @@ def test_run_with_out_writes_the_commands_folder_and_view_draws_it(tmp_path):
         stickleg.run(FORWARD, t_end_ms=600, out=py / "trace.csv")
     with pytest.raises(ValueError, match=r"^step_ms: must be finite and > 0"):
         stickleg.view(py, step_ms=0)
+    with pytest.raises(ValueError, match=r"^from_ms: must be before to_ms, got 500 and 100$"):
+        stickleg.view(py, from_ms=500, to_ms=100)
+    with pytest.raises(ValueError, match=r"^to_ms: must be finite, got inf$"):
+        stickleg.view(py, to_ms=float("inf"))
 
 
 def test_run_takes_the_commands_solver_choices_in_pythons_names():

@@ -47,24 +47,13 @@ impl From<ViewError> for CliError {
 
 /// The window the flags ask for, checked before any file is read.
 fn window(args: &ViewArgs) -> Result<Window, CliError> {
-    let step_ms = super::positive("--step-ms", args.step_ms)?;
-    for (flag, v) in [("--from-ms", args.from_ms), ("--to-ms", args.to_ms)] {
-        if v.is_some_and(|v| !v.is_finite()) {
-            return Err(CliError::input(format!("{flag}: must be finite")));
-        }
-    }
-    if let (Some(a), Some(b)) = (args.from_ms, args.to_ms) {
-        if a >= b {
-            return Err(CliError::input(format!(
-                "--from-ms {a} must be before --to-ms {b}"
-            )));
-        }
-    }
-    Ok(Window {
-        from_ms: args.from_ms,
-        to_ms: args.to_ms,
-        step_ms,
-    })
+    Window::new(
+        args.from_ms,
+        args.to_ms,
+        args.step_ms,
+        ["--from-ms", "--to-ms", "--step-ms"],
+    )
+    .map_err(CliError::input)
 }
 
 /// Writes the view of `run_dir` to `out` (atomically); returns its size [bytes].

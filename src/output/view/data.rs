@@ -124,6 +124,41 @@ pub struct Window {
     pub step_ms: f64,
 }
 
+impl Window {
+    /// The window asked for, checked before any file is read: the step
+    /// finite and > 0, the ends finite and the start before the end.
+    /// `names` are the face's spellings of (from, to, step), which the
+    /// message uses (`--from-ms` on the command line, `from_ms` in Python).
+    pub fn new(
+        from_ms: Option<f64>,
+        to_ms: Option<f64>,
+        step_ms: f64,
+        names: [&str; 3],
+    ) -> Result<Window, String> {
+        let [from, to, step] = names;
+        let step_ms = crate::numbers::positive(step, step_ms)?;
+        for (name, v) in [(from, from_ms), (to, to_ms)] {
+            if let Some(v) = v.filter(|v| !v.is_finite()) {
+                return Err(format!("{name}: must be finite, got {v}"));
+            }
+        }
+        if let (Some(a), Some(b)) = (from_ms, to_ms) {
+            if a >= b {
+                return Err(format!(
+                    "{from}: must be before {to}, got {} and {}",
+                    crate::numbers::num(a),
+                    crate::numbers::num(b)
+                ));
+            }
+        }
+        Ok(Window {
+            from_ms,
+            to_ms,
+            step_ms,
+        })
+    }
+}
+
 /// The three files of a run folder (trace.csv, spikes.csv, run.json),
 /// each checked to be there before any is read.
 pub fn folder(dir: &Path) -> Result<[std::path::PathBuf; 3], ViewError> {
