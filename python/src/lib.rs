@@ -50,6 +50,11 @@ pyo3::create_exception!(
 
 /// A model error as `ModelError`, with its file and JSON path.
 fn model_error(e: &model::ModelError) -> PyErr {
+    model_error_saying(e, e.to_string())
+}
+
+/// `model_error` with its own message (the error's, and what caused it).
+fn model_error_saying(e: &model::ModelError, message: String) -> PyErr {
     use model::ModelError as E;
     let (file, path) = match e {
         E::Io { path, .. } => (path.display().to_string(), None),
@@ -59,7 +64,7 @@ fn model_error(e: &model::ModelError) -> PyErr {
         E::Lacks { file, .. } => (file.clone(), None),
     };
     Python::with_gil(|py| {
-        let err = ModelError::new_err(e.to_string());
+        let err = ModelError::new_err(message);
         let value = err.value(py);
         let _ = value.setattr("file", file);
         let _ = value.setattr("path", path);
@@ -876,16 +881,50 @@ fn load_input(source: &Source, t_end_ms: f64) -> PyResult<Scenario> {
     scenario.map_err(|e| model_error(&e))
 }
 
+/// `scenario` with `overrides` (batch-style paths) applied and checked
+/// again; errors name the override (`overrides["drives.gapp3.g"]`).
+fn with_overrides(
+    scenario: Scenario,
+    source: &Source,
+    overrides: &[(String, f64)],
+) -> PyResult<Scenario> {
+    use stickleg::sim::studies::batch::{overridden, OverrideError};
+    if overrides.is_empty() {
+        return Ok(scenario);
+    }
+    for (path, x) in overrides {
+        if !x.is_finite() {
+            return Err(value_error(format!("overrides[{path:?}]: must be finite, got {x}")));
+        }
+    }
+    let label = match source {
+        Source::File(path) => path.display().to_string(),
+        Source::Shipped(name) => shipped_label(name),
+        Source::Text { .. } => DICT_LABEL.to_string(),
+    };
+    let label = format!("{label} (with overrides)");
+    overridden(&scenario, overrides, &label).map_err(|e| match e {
+        OverrideError::Path { path, rule, .. } => {
+            value_error(format!("overrides[{path:?}]: {rule}"))
+        }
+        OverrideError::Model { error, with } => {
+            model_error_saying(&error, format!("{error} (overrides: {with})"))
+        }
+    })
+}
+
 /// The settings `stickleg run` would use, every argument checked (in
 /// Python's names) before any work.
 fn run_settings(
     source: &Source,
+    overrides: &[(String, f64)],
     t_end_ms: Option<f64>,
     dt_ms: f64,
     request: &SolverRequest,
 ) -> PyResult<(Scenario, RunSettings)> {
     let t_end_arg = t_end_ms.map(|t| positive("t_end_ms", t)).transpose()?;
     let scenario = load_input(source, t_end_arg.unwrap_or(DEFAULT_T_END_MS))?;
+    let scenario = with_overrides(scenario, source, overrides)?;
     let t_end = t_end_arg.unwrap_or(scenario.file.t_end_ms);
     let dt = positive("dt_ms", dt_ms)?;
     // The guards of `stickleg run` (its --max-t-end-ms and --max-rows).
@@ -992,7 +1031,7 @@ fn run_arrays(
     linear_solver = None, jacobian = None, anderson = 0, instance = Vec::new(),
     lead_ms = None, joint_restart = true, rtol = None, atol = None, atol_mv = None,
     atol_gate = None, atol_rad = None, atol_rad_s = None, max_steps = 100_000, shipped = None,
-    out = None, scenario_text = None
+    out = None, scenario_text = None, overrides = Vec::new()
 ))]
 #[allow(clippy::too_many_arguments)]
 fn _run(
@@ -1019,6 +1058,7 @@ fn _run(
     shipped: Option<String>,
     out: Option<PathBuf>,
     scenario_text: Option<(String, bool)>,
+    overrides: Vec<(String, f64)>,
 ) -> PyResult<RunOutput> {
     use stickleg::cvode::{JacobianSource as J, LinearSolverKind as L, Method as M};
     // A misspelt choice is a ValueError naming it.
@@ -1077,7 +1117,7 @@ fn _run(
         ),
         (None, None) => (path.clone(), Source::File(&path)),
     };
-    let (scenario, settings) = run_settings(&source, t_end_ms, dt_ms, &request)?;
+    let (scenario, settings) = run_settings(&source, &overrides, t_end_ms, dt_ms, &request)?;
     // The folder is checked (and its staging made) before any work.
     let staging = match &out {
         None => None,

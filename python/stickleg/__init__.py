@@ -409,6 +409,7 @@ def run(
     atol_rad: Optional[float] = None,
     atol_rad_s: Optional[float] = None,
     max_steps: int = 100_000,
+    overrides: Optional[Dict[str, float]] = None,
     out: "str | os.PathLike | None" = None,
 ) -> Result:
     """Runs a scenario as ``stickleg run`` does, held in memory.
@@ -445,6 +446,12 @@ def run(
         Restart the joints' integrators at each muscle onset (partitioned).
     max_steps : int
         CVODE's step limit per output interval.
+    overrides : dict of str to float, optional
+        Numbers of the model or scenario file changed for this run, by the
+        paths a batch spec varies (docs/studies.md), e.g.
+        ``{"drives.gapp3.g": 0.4, "neurons.IN2.parameters.g_NaP": 5.0,
+        "commands[1].t_ms": 6000}``; both files are checked again with the
+        changes, and run.json records the changed files and their hashes.
     out : path-like, optional
         If given, the folder gets exactly what ``stickleg run --out``
         writes (trace.csv, spikes.csv and run.json listing their sha256),
@@ -496,11 +503,29 @@ def run(
         lead_ms=lead_ms, joint_restart=joint_restart, rtol=rtol, atol=atol, atol_mv=atol_mv,
         atol_gate=atol_gate, atol_rad=atol_rad, atol_rad_s=atol_rad_s, max_steps=max_steps,
         shipped=shipped, out=None if out is None else os.fspath(out), scenario_text=scenario_text,
+        overrides=_overrides(overrides),
     )
     *result, run_warnings = out
     for message in run_warnings:
         warnings.warn(message, RunWarning, stacklevel=2)
     return Result(*result)
+
+
+def _overrides(overrides: Optional[Dict[str, float]]) -> List[tuple]:
+    """``overrides`` as (path, value) pairs, each key a str and each value
+    a real number (a bool is not one), or a TypeError naming the entry."""
+    if overrides is None:
+        return []
+    if not isinstance(overrides, dict):
+        raise TypeError(f"overrides: must be a dict of path -> number, got {type(overrides).__name__}")
+    pairs = []
+    for path, value in overrides.items():
+        if not isinstance(path, str):
+            raise TypeError(f"overrides: a key must be a path (str), got {path!r}")
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise TypeError(f"overrides[{path!r}]: must be a number, got {value!r}")
+        pairs.append((path, float(value)))
+    return pairs
 
 
 def view(

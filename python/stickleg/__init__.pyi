@@ -115,6 +115,7 @@ def run(
     atol_rad: Optional[float] = ...,
     atol_rad_s: Optional[float] = ...,
     max_steps: int = ...,
+    overrides: Optional[Dict[str, float]] = ...,
     out: Optional[Union[str, os.PathLike[str]]] = ...,
 ) -> Result: ...
 def view(

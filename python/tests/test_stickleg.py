@@ -617,6 +617,46 @@ def test_models_dir_holds_the_repositorys_model_files_and_they_run():
     assert np.array_equal(stickleg.Model(os.path.join(where, "leg.json")).initial_state(), stickleg.Model().initial_state())
 
 
+def test_overrides_change_the_files_numbers_as_an_edited_file_does(tmp_path):
+    """overrides={path: value} gives the numbers of a run of the same files
+    edited by hand, for a model path and a scenario path; bad overrides are
+    refused before any work, naming the override."""
+    with open(os.path.join(MODELS, "leg.json"), encoding="utf-8") as f:
+        model = json.load(f)
+    with open(FORWARD, encoding="utf-8") as f:
+        scenario = json.load(f)
+    [n] = [n for n in model["neurons"] if n["name"] == "IN2"]
+    base = n["parameters"]["g_NaP"]["value"]
+    n["parameters"]["g_NaP"]["value"] = base * 1.2
+    scenario["beta0_deg"] = scenario["beta0_deg"] + 5.0
+    scenario.pop("start", None)  # the settled start is of the unedited files
+    (tmp_path / "leg.json").write_text(json.dumps(model), encoding="utf-8")
+    (tmp_path / "forward.json").write_text(json.dumps(scenario), encoding="utf-8")
+    edited = stickleg.run(tmp_path / "forward.json", t_end_ms=1500)
+    unstarted = dict(scenario, model=str(tmp_path / "leg.json"))
+    (tmp_path / "plain.json").write_text(json.dumps(dict(unstarted, beta0_deg=scenario["beta0_deg"] - 5.0)), encoding="utf-8")
+    changed = {"neurons.IN2.parameters.g_NaP": base * 1.2, "beta0_deg": scenario["beta0_deg"]}
+    n["parameters"]["g_NaP"]["value"] = base
+    (tmp_path / "leg.json").write_text(json.dumps(model), encoding="utf-8")
+    over = stickleg.run(tmp_path / "plain.json", t_end_ms=1500, overrides=changed)
+    assert np.array_equal(over.y, edited.y)
+    assert all(np.array_equal(over.spikes[k], edited.spikes[k]) for k in edited.spikes)
+    assert not np.array_equal(over.y, stickleg.run(tmp_path / "plain.json", t_end_ms=1500).y)
+    g = [x for x in over.info["model"]["file"]["neurons"] if x["name"] == "IN2"][0]["parameters"]["g_NaP"]["value"]
+    assert g == base * 1.2
+    with pytest.raises(ValueError, match=r'^overrides\["drives.nope.g"\]: '):
+        stickleg.run(FORWARD, t_end_ms=100, overrides={"drives.nope.g": 1.0})
+    with pytest.raises(ValueError, match=r'^overrides\["drives.gapp3.g"\]: must be finite, got NaN'):
+        stickleg.run(FORWARD, t_end_ms=100, overrides={"drives.gapp3.g": float("nan")})
+    with pytest.raises(TypeError, match=r"^overrides\['drives.gapp3.g'\]: must be a number"):
+        stickleg.run(FORWARD, t_end_ms=100, overrides={"drives.gapp3.g": "0.4"})
+    with pytest.raises(stickleg.ModelError, match=r"overrides: neurons.IN2.parameters.g_NaP = -1"):
+        stickleg.run(FORWARD, t_end_ms=100, overrides={"neurons.IN2.parameters.g_NaP": -1.0})
+    # The shipped scenario takes them too.
+    shipped = stickleg.run(stickleg.scenario("forward"), t_end_ms=300, overrides={"drives.gapp3.g": 0.3})
+    assert shipped.info["model"]["file"]["drives"][2]["g"]["value"] == 0.3
+
+
 def test_run_warnings_go_through_pythons_warnings():
     with pytest.warns(stickleg.RunWarning, match=r"command Backward at 7027\.1 ms falls at or after the end of this 1000 ms run"):
         r = stickleg.run(stickleg.scenario("switch_fb"), t_end_ms=1000)

@@ -200,15 +200,8 @@ impl Loaded {
     /// The scenario of `run`: the base files with its overrides, checked.
     pub(crate) fn scenario(&self, run: &BatchRun) -> Result<Scenario, CliError> {
         let (mut m, mut s) = (self.model.clone(), self.scenario.clone());
-        for (path, x) in &run.overrides {
-            let root = match batch::target_of(path) {
-                PathTarget::Model => &mut m,
-                PathTarget::Scenario => &mut s,
-            };
-            batch::apply(root, path, *x).map_err(|rule| {
-                CliError::input(format!("batch run {}: `{path}`: {rule}", run.id))
-            })?;
-        }
+        batch::apply_all(&mut m, &mut s, &run.overrides)
+            .map_err(|e| CliError::input(format!("batch run {}: {e}", run.id)))?;
         if let Some(t) = self.spec.t_end_ms {
             s["t_end_ms"] = t.into();
             if let Some(cs) = s["commands"].as_array_mut() {

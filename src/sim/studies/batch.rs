@@ -6,9 +6,11 @@
 //! A run's overrides become its id (a hash of them), so the same run gets
 //! the same id in every shard and on every rerun.
 
+mod overrides;
 mod paths;
 mod row;
 
+pub use overrides::{apply_all, overridden, OverrideError};
 pub use paths::{apply, get, pointer, target_of, Target as PathTarget};
 pub use row::{BatchRow, RowOutcome};
 

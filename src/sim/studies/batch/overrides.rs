@@ -1,0 +1,69 @@
+//! A loaded scenario with some of its numbers changed by path, as a batch
+//! run changes them: `stickleg.run(..., overrides={path: value})` and the
+//! batch's runs go through the same paths (`paths.rs`).
+
+use serde_json::Value;
+
+use super::paths::{apply, target_of, Target};
+use crate::model::{self, ModelError, Scenario};
+
+/// Why a scenario could not take its overrides.
+#[derive(Debug, thiserror::Error)]
+pub enum OverrideError {
+    /// A path that names no number or parameter in its file.
+    #[error("`{path}`: {rule}")]
+    Path { index: usize, path: String, rule: String },
+    /// The changed files, refused by the model's checks (a value out of
+    /// range, a start that no longer fits).
+    #[error("{error} (with {with})")]
+    Model { error: ModelError, with: String },
+}
+
+/// Sets each `(path, value)` in the model file or the scenario file it
+/// addresses (`target_of`); on a bad path, its index and the rule.
+pub fn apply_all(
+    model: &mut Value,
+    scenario: &mut Value,
+    overrides: &[(String, f64)],
+) -> Result<(), OverrideError> {
+    for (index, (path, x)) in overrides.iter().enumerate() {
+        let root = match target_of(path) {
+            Target::Model => &mut *model,
+            Target::Scenario => &mut *scenario,
+        };
+        apply(root, path, *x).map_err(|rule| OverrideError::Path {
+            index,
+            path: path.clone(),
+            rule,
+        })?;
+    }
+    Ok(())
+}
+
+/// `base` with `overrides` applied to its model and scenario files and
+/// both checked again as files are; `label` names the changed scenario in
+/// messages and run.json. The model keeps its path; run.json's hashes are
+/// of the changed texts, so the record says what ran.
+pub fn overridden(
+    base: &Scenario,
+    overrides: &[(String, f64)],
+    label: &str,
+) -> Result<Scenario, OverrideError> {
+    let as_model = |error: ModelError| OverrideError::Model {
+        error,
+        with: overrides
+            .iter()
+            .map(|(p, v)| format!("{p} = {v}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+    };
+    let model_label = base
+        .model_path
+        .as_ref()
+        .map_or("model".into(), |p| p.display().to_string());
+    let mut m: Value = model::from_json(&base.model_text, &model_label).map_err(as_model)?;
+    let mut s = serde_json::to_value(&base.file).expect("a scenario file is JSON");
+    apply_all(&mut m, &mut s, overrides)?;
+    let model_path = base.model_path.clone().unwrap_or_else(|| "model".into());
+    model::scenario_from_texts(&s.to_string(), label, m.to_string(), model_path).map_err(as_model)
+}
