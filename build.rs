@@ -70,6 +70,7 @@ fn main() {
     println!("cargo:rustc-env=STICKLEG_SUNDIALS_HEADER_VERSION={version}");
 
     bind_klu(&include);
+    bind_erkstep(&include);
 
     println!("cargo:rerun-if-env-changed=STICKLEG_FONT");
     let font = std::env::var("STICKLEG_FONT").unwrap_or_else(|_| DEFAULT_FONT.to_string());
@@ -111,6 +112,64 @@ fn bind_klu(include: &std::path::Path) {
         .unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", out.display())));
     println!("cargo:rustc-link-lib=dylib=sundials_sunlinsolklu");
     println!("cargo:rustc-link-lib=dylib=klu");
+}
+
+/// The ERKStep calls stickleg makes (ARKODE's explicit Runge–Kutta
+/// stepper), which sundials-sys links with its `arkode` feature but does not
+/// declare: generated into `erkstep_bindings.rs` from Debian's header.
+const ERKSTEP_FUNCTIONS: [&str; 23] = [
+    "ERKStepCreate",
+    "ERKStepFree",
+    "ERKStepReset",
+    "ERKStepSStolerances",
+    "ERKStepSVtolerances",
+    "ERKStepSetUserData",
+    "ERKStepSetErrHandlerFn",
+    "ERKStepSetOrder",
+    "ERKStepSetMaxNumSteps",
+    "ERKStepSetMaxStep",
+    "ERKStepSetInitStep",
+    "ERKStepSetStopTime",
+    "ERKStepRootInit",
+    "ERKStepSetRootDirection",
+    "ERKStepSetNoInactiveRootWarn",
+    "ERKStepEvolve",
+    "ERKStepGetDky",
+    "ERKStepGetRootInfo",
+    "ERKStepGetCurrentTime",
+    "ERKStepGetNumStepAttempts",
+    "ERKStepGetTimestepperStats",
+    "ERKStepGetNumGEvals",
+    "ERKStepGetNumSteps",
+];
+
+fn bind_erkstep(include: &std::path::Path) {
+    let header = include.join("arkode").join("arkode_erkstep.h");
+    println!("cargo:rerun-if-changed={}", header.display());
+    if !header.is_file() {
+        fail(&format!(
+            "ARKODE's header {} is missing; install it with:\n\n    {FIX}\n",
+            header.display()
+        ));
+    }
+    let mut builder = bindgen::Builder::default()
+        .header(header.display().to_string())
+        .clang_arg(format!("-I{}", include.display()))
+        .allowlist_type("ARKRhsFn|ARKRootFn|ARKErrHandlerFn")
+        .allowlist_var("ARK_(NORMAL|ONE_STEP|SUCCESS|TSTOP_RETURN|ROOT_RETURN|WARNING)")
+        .allowlist_recursively(false)
+        .raw_line("use sundials_sys::{N_Vector, SUNContext, realtype};");
+    for f in ERKSTEP_FUNCTIONS {
+        builder = builder.allowlist_function(f);
+    }
+    let bindings = builder
+        .generate()
+        .unwrap_or_else(|e| fail(&format!("bindgen could not read {}: {e}", header.display())));
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"))
+        .join("erkstep_bindings.rs");
+    bindings
+        .write_to_file(&out)
+        .unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", out.display())));
 }
 
 fn fail(message: &str) -> ! {

@@ -333,11 +333,18 @@ fn a_bad_folder_exits_2_naming_what_is_missing() {
     std::fs::write(&path, v.to_string()).unwrap();
     expect_input_error(
         &["view", &s(&no_model)],
-        &["run.json", "not a run record this stickleg writes", "missing field `model`"],
+        &[
+            "run.json",
+            "not a run record this stickleg writes",
+            "missing field `model`",
+        ],
     );
     v["format"] = "stickleg-sweeps/1".into();
     std::fs::write(&path, v.to_string()).unwrap();
-    expect_input_error(&["view", &s(&no_model)], &["`format` must be", "stickleg-sweeps/1"]);
+    expect_input_error(
+        &["view", &s(&no_model)],
+        &["`format` must be", "stickleg-sweeps/1"],
+    );
     // Not a folder at all, and a window outside the trace.
     expect_input_error(&["view", &s(&dir.join("nowhere"))], &["no such folder"]);
     expect_input_error(

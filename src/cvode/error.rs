@@ -94,6 +94,38 @@ pub enum Hint {
     OutOfRange,
 }
 
+/// The symbolic name of an ARKODE return flag, as in `arkode.h` (the codes
+/// ARKODE shares with CVODE carry the same meaning).
+pub fn ark_flag_name(code: c_int) -> &'static str {
+    match code {
+        0 => "ARK_SUCCESS",
+        1 => "ARK_TSTOP_RETURN",
+        2 => "ARK_ROOT_RETURN",
+        99 => "ARK_WARNING",
+        -1 => "ARK_TOO_MUCH_WORK",
+        -2 => "ARK_TOO_MUCH_ACC",
+        -3 => "ARK_ERR_FAILURE",
+        -8 => "ARK_RHSFUNC_FAIL",
+        -9 => "ARK_FIRST_RHSFUNC_ERR",
+        -10 => "ARK_REPTD_RHSFUNC_ERR",
+        -11 => "ARK_UNREC_RHSFUNC_ERR",
+        -12 => "ARK_RTFUNC_FAIL",
+        -20 => "ARK_MEM_FAIL",
+        -21 => "ARK_MEM_NULL",
+        -22 => "ARK_ILL_INPUT",
+        -23 => "ARK_NO_MALLOC",
+        -24 => "ARK_BAD_K",
+        -25 => "ARK_BAD_T",
+        -26 => "ARK_BAD_DKY",
+        -27 => "ARK_TOO_CLOSE",
+        -28 => "ARK_VECTOROP_ERR",
+        -40 => "ARK_INTERP_FAIL",
+        -41 => "ARK_INVALID_TABLE",
+        -42 => "ARK_CONTEXT_ERR",
+        _ => "unknown ARKODE flag",
+    }
+}
+
 /// The symbolic name of a CVODE return flag, as in `cvode.h`.
 pub fn flag_name(code: c_int) -> &'static str {
     match code {

@@ -19,6 +19,8 @@ pub use options::{
 
 mod callbacks;
 use callbacks::{error_handler, jacobian_trampoline, rhs_trampoline, root_trampoline};
+mod erk;
+pub use erk::{Erk, ErkOptions, ERK_ORDERS};
 
 /// What a callback left behind when it could not complete.
 #[derive(Debug)]
@@ -313,32 +315,50 @@ impl<P: OdeProblem> Integrator<P> {
     /// Builds the error for a failed solve: a callback's own failure wins over
     /// the flag it caused CVODE to return.
     fn failure(&mut self, function: &'static str, code: c_int, t: f64) -> CvodeError {
-        let data = self.data.get_mut();
-        let messages = data.messages.take();
-        match data.failure.take() {
-            Some(Failure::NonFinite { index, t, value }) => {
-                CvodeError::NonFinite { index, t, value }
-            }
-            Some(Failure::Panic {
+        let (error, poisoned) =
+            solve_failure(self.data.get_mut(), function, flag_name(code), code, t);
+        self.poisoned |= poisoned;
+        error
+    }
+}
+
+/// The error for a failed solve, from the user data a callback left its
+/// failure in (which wins over the flag it caused the solver to return),
+/// and whether the problem is now unusable (a callback panicked).
+fn solve_failure<P>(
+    data: &mut UserData<P>,
+    function: &'static str,
+    flag: &'static str,
+    code: c_int,
+    t: f64,
+) -> (CvodeError, bool) {
+    let messages = data.messages.take();
+    match data.failure.take() {
+        Some(Failure::NonFinite { index, t, value }) => {
+            (CvodeError::NonFinite { index, t, value }, false)
+        }
+        Some(Failure::Panic {
+            callback,
+            t,
+            message,
+        }) => (
+            CvodeError::CallbackPanic {
                 callback,
                 t,
                 message,
-            }) => {
-                self.poisoned = true;
-                CvodeError::CallbackPanic {
-                    callback,
-                    t,
-                    message,
-                }
-            }
-            None => CvodeError::Flag {
+            },
+            true,
+        ),
+        None => (
+            CvodeError::Flag {
                 function,
-                flag: flag_name(code),
+                flag,
                 code,
                 t,
                 messages,
             },
-        }
+            false,
+        ),
     }
 }
 

@@ -12,8 +12,8 @@ mod problem;
 
 pub use error::{flag_name, CvodeError, Hint};
 pub use integrator::{
-    sundials_version, AbsTol, Integrator, JacobianSource, Linear, LinearSolverKind, Method,
-    Nonlinear, Options, Stats, Status,
+    sundials_version, AbsTol, Erk, ErkOptions, Integrator, JacobianSource, Linear,
+    LinearSolverKind, Method, Nonlinear, Options, Stats, Status, ERK_ORDERS,
 };
 pub use kisao::Kisao;
 pub use problem::{from_fn, FnProblem, OdeProblem, SparsityPattern};

@@ -37,12 +37,14 @@ fn record(text: &str, place: &str) -> Result<RunRecord, ViewError> {
     if tag.format != expected {
         return Err(ViewError::bad(
             place,
-            format!("`format` must be {expected} (a run record), got `{}`", tag.format),
+            format!(
+                "`format` must be {expected} (a run record), got `{}`",
+                tag.format
+            ),
         ));
     }
-    serde_json::from_str(text).map_err(|e| {
-        ViewError::bad(place, format!("not a run record this stickleg writes: {e}"))
-    })
+    serde_json::from_str(text)
+        .map_err(|e| ViewError::bad(place, format!("not a run record this stickleg writes: {e}")))
 }
 
 /// Names, commands and geometry, from the record's own blocks.

@@ -66,5 +66,8 @@ fn literals_and_comments_are_blanked_and_lines_kept() {
         "let s = \"\"; \nlet c = ' '; let e = ' '; fn f<'a>() {}\n"
     );
     assert_eq!(code("\"a\nb\" x\n"), "\n\"\" x\n");
-    assert_eq!(code("let q = '\"'; let u = '\\u{7f}'; ok\n"), "let q = ' '; let u = ' '; ok\n");
+    assert_eq!(
+        code("let q = '\"'; let u = '\\u{7f}'; ok\n"),
+        "let q = ' '; let u = ' '; ok\n"
+    );
 }

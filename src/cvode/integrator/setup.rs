@@ -16,8 +16,8 @@ type Solvers = (
     Option<LinearSolver>,
 );
 
-/// Refuses an empty state, a wrong-sized or non-finite start and a
-/// non-finite start time.
+/// Refuses bad options, an empty state, a wrong-sized or non-finite start
+/// and a non-finite start time.
 fn check_start(
     dim: usize,
     n_roots: usize,
@@ -25,8 +25,18 @@ fn check_start(
     y0: &[f64],
     options: &Options,
 ) -> Result<(), CvodeError> {
-    // An empty state would hand CVODE (and the callbacks' slices) a null
-    // data pointer.
+    if dim == 0 {
+        return check_state(dim, t0, y0);
+    }
+    options.validate(dim, n_roots)?;
+    check_state(dim, t0, y0)
+}
+
+/// Refuses an empty state, a wrong-sized or non-finite state and a
+/// non-finite time (at a start or a restart).
+pub(super) fn check_state(dim: usize, t0: f64, y0: &[f64]) -> Result<(), CvodeError> {
+    // An empty state would hand the solver (and the callbacks' slices) a
+    // null data pointer.
     if dim == 0 {
         return Err(CvodeError::InvalidOption {
             name: "dim",
@@ -34,7 +44,6 @@ fn check_start(
             value: "0".into(),
         });
     }
-    options.validate(dim, n_roots)?;
     if y0.len() != dim {
         return Err(CvodeError::InvalidOption {
             name: "y0",
@@ -56,7 +65,6 @@ fn check_start(
             value: t0.to_string(),
         });
     }
-
     Ok(())
 }
 

@@ -12,7 +12,11 @@ use crate::model::{self, ModelError, Scenario};
 pub enum OverrideError {
     /// A path that names no number or parameter in its file.
     #[error("`{path}`: {rule}")]
-    Path { index: usize, path: String, rule: String },
+    Path {
+        index: usize,
+        path: String,
+        rule: String,
+    },
     /// The changed files, refused by the model's checks (a value out of
     /// range, a start that no longer fits).
     #[error("{error} (with {with})")]

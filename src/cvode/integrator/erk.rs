@@ -1,0 +1,369 @@
+//! ARKODE's explicit Runge–Kutta stepper (ERKStep) behind the calls of
+//! [`Integrator`] that an event-driven caller makes: advance to a time, a
+//! root or a stop time; dense output over the last step; restart at an
+//! event; work counters. The problem, its callbacks and their failure
+//! handling are CVODE's own (ERKStep takes the same C signatures).
+//!
+//! A one-step method has no history to rebuild after a restart, which is
+//! where the partitioned solver's followers spend most of CVODE's steps: a
+//! motoneuron restarts at every spike of its network drive.
+
+use std::os::raw::{c_int, c_long, c_void};
+use std::ptr::NonNull;
+
+use super::{
+    error_handler, rhs_trampoline, root_trampoline, solve_failure, AbsTol, Context, CvodeError,
+    OdeProblem, Pinned, Stats, Status, UserData, Vector,
+};
+use crate::cvode::error::ark_flag_name;
+
+#[allow(
+    non_camel_case_types,
+    non_snake_case,
+    non_upper_case_globals,
+    dead_code
+)]
+mod ffi {
+    include!(concat!(env!("OUT_DIR"), "/erkstep_bindings.rs"));
+}
+
+/// What an ERKStep integrator is asked to do.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ErkOptions {
+    /// The method's order: ARKODE's default table of that order (2 Heun–
+    /// Euler, 3 Bogacki–Shampine, 4 Zonneveld, 5 Cash–Karp, 6 Verner,
+    /// 8 Fehlberg, as SUNDIALS 6.4 has them).
+    pub order: u32,
+    pub rtol: f64,
+    pub atol: AbsTol,
+    /// Most steps per call of [`Erk::advance`].
+    pub max_steps: u64,
+    /// Per root function: +1 rising only, −1 falling only, 0 both.
+    pub root_directions: Option<Vec<i32>>,
+}
+
+/// The orders ERKStep has a default table for.
+pub const ERK_ORDERS: [u32; 6] = [2, 3, 4, 5, 6, 8];
+
+impl ErkOptions {
+    fn validate(&self, n_roots: usize) -> Result<(), CvodeError> {
+        let bad = |name, rule, value: String| Err(CvodeError::InvalidOption { name, rule, value });
+        if !ERK_ORDERS.contains(&self.order) {
+            return bad(
+                "order",
+                "must be 2, 3, 4, 5, 6 or 8",
+                self.order.to_string(),
+            );
+        }
+        if !(self.rtol.is_finite() && self.rtol > 0.0) {
+            return bad("rtol", "must be finite and > 0", self.rtol.to_string());
+        }
+        if self.max_steps == 0 || self.max_steps > c_long::MAX as u64 {
+            return bad(
+                "max_steps",
+                "must be at least 1",
+                self.max_steps.to_string(),
+            );
+        }
+        if let Some(d) = &self.root_directions {
+            if d.len() != n_roots || d.iter().any(|v| v.abs() > 1) {
+                let rule = "must give -1, 0 or 1 for each root function";
+                return bad("root_directions", rule, format!("{d:?}"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// ERKStep's memory block, freed on drop.
+struct ArkodeMem(NonNull<c_void>);
+
+impl Drop for ArkodeMem {
+    fn drop(&mut self) {
+        let mut p = self.0.as_ptr();
+        // SAFETY: created by ERKStepCreate and freed only here.
+        unsafe { ffi::ERKStepFree(&mut p) };
+    }
+}
+
+/// An explicit Runge–Kutta integrator owning its problem. Field order is
+/// drop order: the ARKODE memory first, the context last.
+pub struct Erk<P: OdeProblem> {
+    mem: ArkodeMem,
+    y: Vector,
+    dky: Vector,
+    _abstol: Option<Vector>,
+    data: Pinned<UserData<P>>,
+    ctx: Context,
+    t: f64,
+    resets: i64,
+    poisoned: bool,
+}
+
+impl<P: OdeProblem> Erk<P> {
+    /// Sets up ERKStep at (t0, y0) with the order and tolerances asked for.
+    pub fn new(problem: P, t0: f64, y0: &[f64], options: &ErkOptions) -> Result<Self, CvodeError> {
+        let (dim, n_roots) = (problem.dim(), problem.n_roots());
+        options.validate(n_roots)?;
+        super::setup::check_state(dim, t0, y0)?;
+        let per_component = options.atol.resolve(problem.component_units())?;
+        let ctx = Context::new()?;
+        let y = Vector::from_slice(&ctx, y0)?;
+        let dky = Vector::new(&ctx, dim)?;
+        // SAFETY: live context and vector; the right-hand side is the
+        // trampoline over the user data set below, before any step.
+        let raw = unsafe { ffi::ERKStepCreate(Some(rhs_trampoline::<P>), t0, y.raw(), ctx.raw()) };
+        let mem = ArkodeMem(NonNull::new(raw).ok_or(CvodeError::Alloc {
+            function: "ERKStepCreate",
+        })?);
+        let data = Pinned::new(UserData {
+            problem,
+            dim,
+            n_roots,
+            failure: None,
+            messages: Default::default(),
+            warnings: Default::default(),
+            jacobian: None,
+        });
+        let mut this = Erk {
+            mem,
+            y,
+            dky,
+            _abstol: None,
+            data,
+            ctx,
+            t: t0,
+            resets: 0,
+            poisoned: false,
+        };
+        this.configure(options, per_component)?;
+        Ok(this)
+    }
+
+    fn configure(
+        &mut self,
+        options: &ErkOptions,
+        per_component: Option<Vec<f64>>,
+    ) -> Result<(), CvodeError> {
+        let raw = self.mem.0.as_ptr();
+        let ud = self.data.as_ptr() as *mut c_void;
+        let n_roots = self.data.get().n_roots;
+        // SAFETY: `raw` is live; `ud` and the tolerance vector outlive it
+        // (drop order); the handler only appends to the user data's logs.
+        unsafe {
+            self.check(
+                "ERKStepSetErrHandlerFn",
+                ffi::ERKStepSetErrHandlerFn(raw, Some(error_handler::<P>), ud),
+            )?;
+            self.check("ERKStepSetUserData", ffi::ERKStepSetUserData(raw, ud))?;
+            match (&options.atol, per_component) {
+                (AbsTol::Scalar(a), _) => self.check(
+                    "ERKStepSStolerances",
+                    ffi::ERKStepSStolerances(raw, options.rtol, *a),
+                )?,
+                (_, Some(v)) => {
+                    let abstol = Vector::from_slice(&self.ctx, &v)?;
+                    self.check(
+                        "ERKStepSVtolerances",
+                        ffi::ERKStepSVtolerances(raw, options.rtol, abstol.raw()),
+                    )?;
+                    self._abstol = Some(abstol);
+                }
+                (_, None) => unreachable!("resolve gives values for every non-scalar tolerance"),
+            }
+            self.check(
+                "ERKStepSetOrder",
+                ffi::ERKStepSetOrder(raw, options.order as c_int),
+            )?;
+            self.check(
+                "ERKStepSetMaxNumSteps",
+                ffi::ERKStepSetMaxNumSteps(raw, options.max_steps as c_long),
+            )?;
+            if n_roots > 0 {
+                self.check(
+                    "ERKStepRootInit",
+                    ffi::ERKStepRootInit(raw, n_roots as c_int, Some(root_trampoline::<P>)),
+                )?;
+                self.check(
+                    "ERKStepSetNoInactiveRootWarn",
+                    ffi::ERKStepSetNoInactiveRootWarn(raw),
+                )?;
+                if let Some(dirs) = &options.root_directions {
+                    let mut dirs: Vec<c_int> = dirs.iter().map(|&d| d as c_int).collect();
+                    self.check(
+                        "ERKStepSetRootDirection",
+                        ffi::ERKStepSetRootDirection(raw, dirs.as_mut_ptr()),
+                    )?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Integrates to `tout` (or to the next root or the stop time, if
+    /// sooner). On return [`Self::state`] holds y at the returned time.
+    pub fn advance(&mut self, tout: f64) -> Result<(f64, Status), CvodeError> {
+        if self.poisoned {
+            return Err(CvodeError::Poisoned);
+        }
+        let raw = self.mem.0.as_ptr();
+        let mut tret = self.t;
+        // SAFETY: live handles; ARKODE calls back into the user data only
+        // during this call.
+        let code = unsafe {
+            ffi::ERKStepEvolve(raw, tout, self.y.raw(), &mut tret, ffi::ARK_NORMAL as c_int)
+        };
+        if code < 0 {
+            let t = self.internal_time().unwrap_or(tret);
+            let flag = ark_flag_name(code);
+            let data = self.data.get_mut();
+            let (error, poisoned) = solve_failure(data, "ERKStepEvolve", flag, code, t);
+            self.poisoned |= poisoned;
+            return Err(error);
+        }
+        self.t = tret;
+        self.data.get_mut().messages.get_mut().clear();
+        let status = match code as u32 {
+            ffi::ARK_ROOT_RETURN => {
+                let mut info = vec![0 as c_int; self.data.get().n_roots];
+                // SAFETY: `info` has one slot per root function.
+                let c = unsafe { ffi::ERKStepGetRootInfo(raw, info.as_mut_ptr()) };
+                self.check("ERKStepGetRootInfo", c)?;
+                Status::Root(info)
+            }
+            ffi::ARK_TSTOP_RETURN => Status::Stop,
+            _ => Status::Tout,
+        };
+        Ok((tret, status))
+    }
+
+    /// Restarts the method at (t0, y0) (ERKStepReset: options kept, the
+    /// step size estimated afresh, no earlier stage reused).
+    pub fn reinit(&mut self, t0: f64, y0: &[f64]) -> Result<(), CvodeError> {
+        if self.poisoned {
+            return Err(CvodeError::Poisoned);
+        }
+        super::setup::check_state(self.data.get().dim, t0, y0)?;
+        self.y.as_mut_slice().copy_from_slice(y0);
+        // SAFETY: live handles; y has the right length.
+        let code = unsafe { ffi::ERKStepReset(self.mem.0.as_ptr(), t0, self.y.raw()) };
+        self.check("ERKStepReset", code)?;
+        self.t = t0;
+        self.resets += 1;
+        Ok(())
+    }
+
+    /// Never step past `tstop` (set again after each stop: ARKODE, as
+    /// CVODE, drops a stop time once it reaches it).
+    pub fn set_stop_time(&mut self, tstop: f64) -> Result<(), CvodeError> {
+        // SAFETY: live handle.
+        let code = unsafe { ffi::ERKStepSetStopTime(self.mem.0.as_ptr(), tstop) };
+        self.check("ERKStepSetStopTime", code)
+    }
+
+    /// The k-th derivative of the method's dense output at `t`, which must
+    /// lie within the last step (ERKStepGetDky, ARKODE's Hermite interpolant).
+    pub fn dky(&mut self, t: f64, k: u32) -> Result<&[f64], CvodeError> {
+        // SAFETY: live handles; dky has the state's length.
+        let code =
+            unsafe { ffi::ERKStepGetDky(self.mem.0.as_ptr(), t, k as c_int, self.dky.raw()) };
+        self.check("ERKStepGetDky", code)?;
+        Ok(self.dky.as_slice())
+    }
+
+    /// The state at the last returned time.
+    pub fn state(&self) -> &[f64] {
+        self.y.as_slice()
+    }
+
+    /// The last returned time.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    pub fn problem(&self) -> &P {
+        &self.data.get().problem
+    }
+
+    /// The problem between calls (follow a jump of its right-hand side by
+    /// [`Self::reinit`]).
+    pub fn problem_mut(&mut self) -> &mut P {
+        &mut self.data.get_mut().problem
+    }
+
+    /// Warnings ARKODE issued so far: the first [`super::MAX_WARNINGS`] and
+    /// their number.
+    pub fn warnings(&self) -> (Vec<String>, usize) {
+        let w = self.data.get().warnings.borrow();
+        (w.first.clone(), w.count)
+    }
+
+    /// ERKStep's work counters since creation (kept across resets); the
+    /// fields an explicit method has no use for are 0.
+    // c_long is i64 here but i32 on other targets: the casts stay.
+    #[allow(clippy::unnecessary_cast)]
+    pub fn stats(&self) -> Result<Stats, CvodeError> {
+        let raw = self.mem.0.as_ptr();
+        let get = |name: &'static str,
+                   f: unsafe extern "C" fn(*mut c_void, *mut c_long) -> c_int| {
+            let mut v: c_long = 0;
+            // SAFETY: live handle; `v` is a valid out pointer.
+            let code = unsafe { f(raw, &mut v) };
+            self.check(name, code).map(|_| v as i64)
+        };
+        let (mut exp, mut acc, mut attempts, mut rhs, mut fails): (
+            c_long,
+            c_long,
+            c_long,
+            c_long,
+            c_long,
+        ) = (0, 0, 0, 0, 0);
+        // SAFETY: live handle; valid out pointers.
+        let code = unsafe {
+            ffi::ERKStepGetTimestepperStats(
+                raw,
+                &mut exp,
+                &mut acc,
+                &mut attempts,
+                &mut rhs,
+                &mut fails,
+            )
+        };
+        self.check("ERKStepGetTimestepperStats", code)?;
+        Ok(Stats {
+            steps: get("ERKStepGetNumSteps", ffi::ERKStepGetNumSteps)?,
+            rhs_evals: rhs as i64,
+            err_test_fails: fails as i64,
+            // Asked only with root functions (ARKODE has no root block else).
+            root_evals: match self.data.get().n_roots {
+                0 => 0,
+                _ => get("ERKStepGetNumGEvals", ffi::ERKStepGetNumGEvals)?,
+            },
+            reinits: self.resets,
+            ..Stats::default()
+        })
+    }
+
+    /// The end of the last internal step (which may lie past the last
+    /// returned time).
+    pub fn internal_time(&self) -> Result<f64, CvodeError> {
+        let mut t = 0.0;
+        // SAFETY: live handle; `t` is a valid out pointer.
+        let code = unsafe { ffi::ERKStepGetCurrentTime(self.mem.0.as_ptr(), &mut t) };
+        self.check("ERKStepGetCurrentTime", code)?;
+        Ok(t)
+    }
+
+    fn check(&self, function: &'static str, code: c_int) -> Result<(), CvodeError> {
+        if code < 0 {
+            return Err(CvodeError::Flag {
+                function,
+                flag: ark_flag_name(code),
+                code,
+                t: self.t,
+                messages: self.data.get().messages.take(),
+            });
+        }
+        Ok(())
+    }
+}
