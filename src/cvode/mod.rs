@@ -1,6 +1,8 @@
 //! A safe wrapper over SUNDIALS CVODE (serial vectors; Newton iteration with
 //! a dense or KLU sparse direct solver and a finite-difference or analytic
-//! Jacobian, or fixed-point iteration). It knows nothing of insects.
+//! Jacobian, or fixed-point iteration), and over ARKODE's explicit
+//! Runge–Kutta stepper ERKStep ([`Erk`]) for the same problems. It knows
+//! nothing of insects.
 //!
 //! This is the only module of stickleg that contains `unsafe` code.
 
