@@ -894,7 +894,9 @@ fn with_overrides(
     }
     for (path, x) in overrides {
         if !x.is_finite() {
-            return Err(value_error(format!("overrides[{path:?}]: must be finite, got {x}")));
+            return Err(value_error(format!(
+                "overrides[{path:?}]: must be finite, got {x}"
+            )));
         }
     }
     let label = match source {
@@ -1372,12 +1374,13 @@ fn _view(
     to_ms: Option<f64>,
     step_ms: f64,
 ) -> PyResult<(String, usize)> {
-    let window = output::view::Window::new(from_ms, to_ms, step_ms, ["from_ms", "to_ms", "step_ms"])
-        .map_err(value_error)?;
+    let window =
+        output::view::Window::new(from_ms, to_ms, step_ms, ["from_ms", "to_ms", "step_ms"])
+            .map_err(value_error)?;
     let out = out.unwrap_or_else(|| run_dir.join("view.html"));
     py.allow_threads(|| {
-        let data =
-            stickleg::session::view::read(&run_dir, window).map_err(|e| value_error(e.to_string()))?;
+        let data = stickleg::session::view::read(&run_dir, window)
+            .map_err(|e| value_error(e.to_string()))?;
         let page = output::view::render(&data);
         output::write_file(&out, page.as_bytes()).map_err(|e| {
             PyOSError::new_err(format!(
