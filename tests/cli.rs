@@ -320,7 +320,7 @@ fn run_writes_trace_spikes_and_run_json() {
 #[test]
 fn a_recorded_setup_runs_again_byte_for_byte() {
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/models/forward.json");
-    let cases: [&[&str]; 2] = [
+    let cases: [&[&str]; 3] = [
         &[
             "--rtol",
             "3e-7",
@@ -343,6 +343,12 @@ fn a_recorded_setup_runs_again_byte_for_byte() {
             "bdf",
             "--atol",
             "1e-8",
+        ],
+        &[
+            "--instance",
+            "motoneurons=erk5@30",
+            "--instance",
+            "joints=erk4",
         ],
     ];
     for (k, flags) in cases.iter().enumerate() {
@@ -380,6 +386,25 @@ fn a_recorded_setup_runs_again_byte_for_byte() {
             assert_eq!(
                 instance(&read(&first), "network")["options"]["rtol"],
                 3e-7 * 0.05
+            );
+        }
+        if k == 2 {
+            let run = read(&first);
+            let mn = instance(&run, "motoneurons");
+            assert_eq!(mn["erk"]["order"], 5);
+            assert_eq!(mn["max_order"], 5);
+            assert!(mn.get("options").is_none(), "{mn}");
+            assert_eq!(mn["kisao"]["algorithm"]["kisao_id"], "KISAO:0000064");
+            assert_eq!(instance(&run, "joints")["erk"]["order"], 4);
+            // @30 scales the common tolerances (the network runs at 1/100).
+            let common = instance(&run, "network")["options"]["rtol"]
+                .as_f64()
+                .unwrap()
+                / 0.01;
+            let rtol = mn["erk"]["rtol"].as_f64().unwrap();
+            assert!(
+                (rtol / (30.0 * common) - 1.0).abs() < 1e-12,
+                "{rtol} {common}"
             );
         }
         // The setup cannot be mixed with other solver flags.

@@ -846,6 +846,20 @@ fn messages_name_the_real_cause_once_and_briefly() {
         &["run", fw, "--out", &out, "--instance", "foo=bar"],
         &["KIND must be", "\"foo\""],
     );
+    for (spec, rule) in [
+        ("network=erk5", "erk is for the motoneurons and the joints"),
+        (
+            "motoneurons=erk7",
+            "ORDER (after erk) must be 2, 3, 4, 5, 6 or 8",
+        ),
+        ("joints=erk5+newton", "ORDER (after erk) must be"),
+        ("joints=rk4", "METHOD must be bdf, adams or erk[ORDER]"),
+    ] {
+        expect_input_error(
+            &["run", fw, "--out", &out, "--instance", spec],
+            &["--instance", spec, rule],
+        );
+    }
     let model = edited(&dir, "leg.json", |v| rename_neuron(v, "MN_pro", "MN_x"));
     let m = model.to_str().unwrap();
     let r = stickleg(&["run", m, "--out", &out]);

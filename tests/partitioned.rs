@@ -203,3 +203,86 @@ fn onsets_at_output_steps_work_partitioned_too() {
         );
     }
 }
+
+/// The followers on ARKODE's explicit Runge–Kutta stepper (each
+/// motoneuron at 30 times the common tolerances, each joint at them; the
+/// network on CVODE) against the 1e-10 monolithic BDF reference: the same
+/// onsets per motoneuron within the accuracy bar (10 µs), α and β within
+/// 0.05°, the same trigger switches.
+fn erk_followers_meet_the_accuracy_bar(name: &str, t_end: f64) {
+    use stickleg::sim::config::Follower;
+    use stickleg::sim::setups::REFERENCE_DEFAULTS;
+    let record = |integration: Integration, s: &Scenario| {
+        let mut alpha_beta = Vec::new();
+        let leg = Leg::new(&s.model).unwrap();
+        let a = leg.alpha_index();
+        let run = RunConfig {
+            integration,
+            ..config(s.file.t_end_ms, OnsetDetection::Roots, true)
+        };
+        let o = closed_loop::run(s, &run, |x| {
+            alpha_beta.push((x.t, x.y[a], x.y[a + 2]));
+            Ok(())
+        })
+        .unwrap();
+        (o, alpha_beta)
+    };
+    {
+        let mut s = scenario(name);
+        s.file.t_end_ms = t_end;
+        s.file.commands.retain(|c| c.t_ms < t_end);
+        let reference = record(Integration::Monolithic(REFERENCE_DEFAULTS.options()), &s);
+        let Integration::Partitioned(mut p) = RUN_DEFAULTS.integration() else {
+            panic!("the run default is partitioned")
+        };
+        let base = p.motoneurons.cvode().unwrap().clone();
+        p.motoneurons = Follower::erk(5, &base.scaled(30.0));
+        p.joints = Follower::erk(5, &base);
+        let (o, ab) = record(Integration::Partitioned(p), &s);
+        assert!(o
+            .instances
+            .iter()
+            .any(|i| i.name == "MN_pro" && i.stats.nonlin_iters == 0));
+        for (k, mn) in MOTONEURONS.iter().enumerate() {
+            let of = |o: &stickleg::sim::outcome::Outcome| -> Vec<f64> {
+                o.spikes.iter().filter(|s| s.0 == k).map(|s| s.1).collect()
+            };
+            let (want, got) = (of(&reference.0), of(&o));
+            assert_eq!(want.len(), got.len(), "{name}: {} onsets", mn);
+            let worst = want
+                .iter()
+                .zip(&got)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                worst < 0.01,
+                "{name}: {} onsets off by {worst} ms",
+                mn
+            );
+        }
+        assert_eq!(
+            reference.0.trigger_changes.len(),
+            o.trigger_changes.len(),
+            "{name}"
+        );
+        assert_eq!(reference.1.len(), ab.len());
+        let deg = |x: f64| x.to_degrees();
+        let worst = reference.1.iter().zip(&ab).fold(0.0f64, |m, (r, x)| {
+            assert_eq!(r.0, x.0, "the same output times");
+            m.max((deg(r.1) - deg(x.1)).abs())
+                .max((deg(r.2) - deg(x.2)).abs())
+        });
+        assert!(worst < 0.05, "{name}: α or β off by {worst}°");
+    }
+}
+
+#[test]
+fn explicit_runge_kutta_followers_meet_the_accuracy_bar_walking_forward() {
+    erk_followers_meet_the_accuracy_bar("forward.json", 2000.0);
+}
+
+#[test]
+#[ignore = "long tier: cargo test --release -- --ignored"]
+fn explicit_runge_kutta_followers_meet_the_accuracy_bar_through_the_switch() {
+    erk_followers_meet_the_accuracy_bar("switch_fb.json", 7600.0);
+}

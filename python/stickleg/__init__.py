@@ -425,7 +425,8 @@ def run(
     t_end_ms : float, optional
         The run's end [ms]; default the scenario's.
     rtol : float, optional
-        Relative tolerance; default the setup's (docs/solvers.md).
+        Relative tolerance; default the setup's (docs/performance.md,
+        "Choosing a solver").
     atol : float, optional
         Absolute tolerance of every state; or per kind ``atol_mv`` [mV],
         ``atol_gate`` [1], ``atol_rad`` [rad], ``atol_rad_s`` [rad/s].
@@ -439,7 +440,10 @@ def run(
     anderson : int
         Anderson acceleration depth of fixed-point iteration.
     instance : list of str
-        ``KIND=SETUP`` strings, one instance kind's setup each (partitioned).
+        ``KIND=SETUP`` strings, one instance kind's setup each (partitioned):
+        ``"joints=bdf+newton+dense"``, or ``"motoneurons=erk5@30"`` for
+        ARKODE's explicit Runge-Kutta of order 5 at 30 times the common
+        tolerances.
     lead_ms : float, optional
         The network's lead over the followers [ms, default 5] (partitioned).
     joint_restart : bool

@@ -506,6 +506,12 @@ def test_run_takes_the_commands_solver_choices_in_pythons_names():
     assert part.info["solver"]["lead_ms"] == 2.0
     # The same onsets either way, to the tolerances' accuracy.
     assert np.allclose(mono.spikes["MN_pro"], part.spikes["MN_pro"], atol=1e-2)
+    # The followers on ARKODE's explicit Runge-Kutta stepper, by the same spelling.
+    erk = stickleg.run(FORWARD, t_end_ms=200, instance=["motoneurons=erk5@30", "joints=erk"])
+    kinds = {i["kind"]: i for i in erk.info["solver"]["instances"]}
+    assert kinds["motoneurons"]["erk"]["order"] == 5 and kinds["joints"]["erk"]["order"] == 5
+    assert "options" not in kinds["joints"] and kinds["network"]["options"]["method"] == "adams"
+    assert np.allclose(mono.spikes["MN_pro"], erk.spikes["MN_pro"], atol=1e-2)
 
 
 @pytest.mark.parametrize("kwargs, message", [
@@ -516,6 +522,7 @@ def test_run_takes_the_commands_solver_choices_in_pythons_names():
     ({"jacobian": "finite-difference", "linear_solver": "klu"}, r"^jacobian: finite-difference needs linear_solver=\"dense\""),
     ({"solver": "monolithic", "instance": ["joints=bdf+newton"]}, r"^instance \"joints=bdf\+newton\": applies to solver=\"partitioned\" only"),
     ({"instance": ["legs=bdf+newton"]}, r"^instance \"legs=bdf\+newton\": KIND must be"),
+    ({"instance": ["network=erk5"]}, r"^instance \"network=erk5\": erk is for the motoneurons and the joints"),
     ({"max_steps": 0}, r"^max_steps: must be > 0"),
 ])
 def test_a_bad_solver_choice_is_a_value_error_in_pythons_names(kwargs, message):

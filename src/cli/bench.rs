@@ -252,7 +252,12 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         match &mut setup {
             Integration::Monolithic(o) => o.delta_gamma_max_lsetup = d,
             Integration::Partitioned(p) => {
-                for o in [&mut p.network, &mut p.motoneurons, &mut p.joints] {
+                // An explicit Runge–Kutta follower has no linear solver.
+                p.network.delta_gamma_max_lsetup = d;
+                for o in [p.motoneurons.cvode_mut(), p.joints.cvode_mut()]
+                    .into_iter()
+                    .flatten()
+                {
                     o.delta_gamma_max_lsetup = d;
                 }
             }

@@ -4,7 +4,7 @@ use clap::ValueEnum;
 
 use super::CliError;
 use crate::cvode::{JacobianSource, LinearSolverKind, Method, Options};
-use crate::sim::config::{Integration, DEFAULT_LEAD_MS};
+use crate::sim::config::{Follower, Integration, DEFAULT_LEAD_MS};
 use crate::sim::request::{Flags, SetupError, SolverRequest};
 pub use crate::sim::setups::{
     Iteration, KindTolerances, SolverDefaults, LEGACY_RUN, MONOLITHIC_RUN, REFERENCE_DEFAULTS,
@@ -171,11 +171,21 @@ impl SolverArgs {
             .setup()
             .map_err(|e| CliError::input(format!("{flag}: {e}")))?;
         let instances = match &setup {
-            Integration::Monolithic(o) => vec![o],
-            Integration::Partitioned(p) => vec![&p.network, &p.motoneurons, &p.joints],
+            Integration::Monolithic(o) => vec![Follower::Cvode(o.clone())],
+            Integration::Partitioned(p) => vec![
+                Follower::Cvode(p.network.clone()),
+                p.motoneurons.clone(),
+                p.joints.clone(),
+            ],
         };
-        for o in instances {
-            o.validate(1, 0)
+        for f in instances {
+            // Checked as far as a setup can be without its problem: the
+            // per-component tolerances and the root functions come with it.
+            let checked = match &f {
+                Follower::Cvode(o) => o.validate(1, 0),
+                Follower::Erk(e) => e.validate(e.root_directions.as_ref().map_or(0, Vec::len)),
+            };
+            checked
                 .or_else(|e| match e {
                     crate::cvode::CvodeError::InvalidOption { name: "atol", .. } => Ok(()),
                     e => Err(e),
@@ -238,12 +248,10 @@ impl SolverArgs {
 
     /// The options: each flag given, else `defaults`.
     pub fn options(&self, defaults: &SolverDefaults) -> Result<Options, CliError> {
-        // A recorded partitioned setup lends its motoneurons' options to
-        // the one-instance runs of a command (sweeps).
-        match self.recorded()? {
-            Some(Integration::Monolithic(o)) => return Ok(o),
-            Some(Integration::Partitioned(p)) => return Ok(p.motoneurons),
-            None => {}
+        // A recorded partitioned setup lends its common options to the
+        // one-instance runs of a command (sweeps).
+        if let Some(recorded) = self.recorded()? {
+            return Ok(recorded.common_options().clone());
         }
         self.request().options(defaults, &Flags).map_err(input)
     }

@@ -103,4 +103,34 @@ impl Kisao {
             ],
         }
     }
+
+    /// The terms of an ARKODE ERKStep setup: a Runge–Kutta based method
+    /// (KISAO:0000064) of the given order, with its tolerances and step
+    /// limit.
+    pub fn of_erk(options: &super::ErkOptions) -> Kisao {
+        let atol = serde_json::to_value(&options.atol).unwrap_or_default();
+        Kisao {
+            algorithm: term("KISAO:0000064", "Runge-Kutta based method"),
+            method: term(
+                "KISAO:0000064",
+                &format!(
+                    "explicit Runge-Kutta, order {} (ARKODE ERKStep)",
+                    options.order
+                ),
+            ),
+            parameters: vec![
+                parameter(
+                    "KISAO:0000209",
+                    "relative tolerance",
+                    serde_json::json!(options.rtol),
+                ),
+                parameter("KISAO:0000211", "absolute tolerance", atol),
+                parameter(
+                    "KISAO:0000415",
+                    "maximum number of steps",
+                    serde_json::json!(options.max_steps),
+                ),
+            ],
+        }
+    }
 }

@@ -1,7 +1,7 @@
 //! What a closed-loop run is asked to do: how the leg is integrated, how
 //! onsets are found, what the run keeps.
 
-use crate::cvode::{Nonlinear, Options};
+use crate::cvode::{ErkOptions, Nonlinear, Options};
 
 /// How far the network runs ahead by default [ms] (README: 2–20 ms cost
 /// within 6 % of each other).
@@ -13,9 +13,9 @@ pub struct PartitionOptions {
     /// The 14 non-motoneuron cells (28 states).
     pub network: Options,
     /// Each motoneuron (4 states).
-    pub motoneurons: Options,
+    pub motoneurons: Follower,
     /// Each joint (2 states).
-    pub joints: Options,
+    pub joints: Follower,
     /// How far the network may run ahead of the others before they follow
     /// [ms]: longer leads mean fewer forced stops for the followers, and
     /// more to integrate again when a trigger crossing cuts a lead short.
@@ -44,10 +44,62 @@ impl PartitionOptions {
         };
         PartitionOptions {
             network: base.scaled(0.01),
-            motoneurons: small.clone(),
-            joints: small,
+            motoneurons: Follower::Cvode(small.clone()),
+            joints: Follower::Cvode(small),
             lead_ms: DEFAULT_LEAD_MS,
             restart_joints_at_onsets: true,
+        }
+    }
+}
+
+/// How one kind of follower (each motoneuron, each joint) is integrated:
+/// by CVODE, or by ARKODE's explicit Runge–Kutta stepper. The network,
+/// which hands its interpolants to the followers, is always CVODE.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Follower {
+    Cvode(Options),
+    Erk(ErkOptions),
+}
+
+impl Follower {
+    /// ERKStep of `order` at the tolerances and step limit of `options`.
+    pub fn erk(order: u32, options: &Options) -> Follower {
+        Follower::Erk(ErkOptions {
+            order,
+            rtol: options.rtol,
+            atol: options.atol.clone(),
+            max_steps: options.max_steps.max(1) as u64,
+            root_directions: options.root_directions.clone(),
+        })
+    }
+
+    /// The setup in words.
+    pub fn describe(&self) -> String {
+        match self {
+            Follower::Cvode(o) => o.describe(),
+            Follower::Erk(e) => e.describe(),
+        }
+    }
+
+    pub fn rtol(&self) -> f64 {
+        match self {
+            Follower::Cvode(o) => o.rtol,
+            Follower::Erk(e) => e.rtol,
+        }
+    }
+
+    /// The CVODE options, if CVODE integrates this kind.
+    pub fn cvode(&self) -> Option<&Options> {
+        match self {
+            Follower::Cvode(o) => Some(o),
+            Follower::Erk(_) => None,
+        }
+    }
+
+    pub fn cvode_mut(&mut self) -> Option<&mut Options> {
+        match self {
+            Follower::Cvode(o) => Some(o),
+            Follower::Erk(_) => None,
         }
     }
 }
@@ -69,11 +121,16 @@ impl Integration {
 
     /// The options a setup's tolerances are shown by: the one instance's,
     /// or the partitioned motoneurons' (the common ones; the network runs
-    /// at 1/100 of their tolerances).
+    /// at 1/100 of their tolerances); with explicit Runge–Kutta followers,
+    /// the first CVODE follower's, else the network's.
     pub fn common_options(&self) -> &Options {
         match self {
             Integration::Monolithic(o) => o,
-            Integration::Partitioned(p) => &p.motoneurons,
+            Integration::Partitioned(p) => p
+                .motoneurons
+                .cvode()
+                .or(p.joints.cvode())
+                .unwrap_or(&p.network),
         }
     }
 

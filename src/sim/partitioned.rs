@@ -37,6 +37,8 @@ use crate::model::roles::MOTONEURONS;
 
 mod follow;
 use follow::AtStart;
+mod ode;
+use ode::{follower, FollowerOde};
 mod problems;
 use problems::{units_of, JointProblem, MnProblem, NetworkProblem, Pieces};
 
@@ -50,9 +52,9 @@ struct Snapshot {
 
 pub struct Partitioned {
     network: Integrator<NetworkProblem>,
-    mns: Vec<Integrator<MnProblem>>,
+    mns: Vec<Box<dyn FollowerOde<MnProblem>>>,
     /// PR, then LD.
-    joints: [Integrator<JointProblem>; 2],
+    joints: [Box<dyn FollowerOde<JointProblem>>; 2],
     filter: OnsetFilter,
     onsets: OnsetDetection,
     /// The leader's steps over the current lead, every component.
@@ -122,11 +124,9 @@ fn motoneuron_instances(
     cells: Vec<crate::system::network::Cell>,
     onsets: OnsetDetection,
     options: &PartitionOptions,
-) -> Result<(Vec<Integrator<MnProblem>>, Vec<Vec<usize>>), RunError> {
+) -> Result<(Vec<Box<dyn FollowerOde<MnProblem>>>, Vec<Vec<usize>>), RunError> {
     let net = &setup.leg.network;
     let model = &setup.scenario.model;
-    let mut mn_options = options.motoneurons.clone();
-    mn_options.root_directions = Some(vec![1]);
     let mn_full = setup.mn.map(|i| net.offsets[i]);
     let mut mns = Vec::new();
     let mut mn_sources = Vec::new();
@@ -157,11 +157,12 @@ fn motoneuron_instances(
             threshold: model.coupling.spike_threshold,
             roots: onsets == OnsetDetection::Roots,
         };
-        mns.push(Integrator::new(
+        // Onsets are upward crossings only.
+        mns.push(follower(
             problem,
-            0.0,
             &setup.y0[mn_full[k]..mn_full[k] + n],
-            &mn_options,
+            &options.motoneurons,
+            Some(vec![1]),
         )?);
     }
     Ok((mns, mn_sources))
@@ -189,7 +190,7 @@ impl Partitioned {
                 pair: pair.clone(),
                 trigger_angle: model.mechanics.ld.beta_trigger,
             };
-            Integrator::new(problem, 0.0, y, &options.joints)
+            follower(problem, y, &options.joints, None)
         };
         let joints = [
             joint(false, &setup.pr, &setup.y0[alpha..alpha + 2])?,

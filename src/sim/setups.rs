@@ -5,8 +5,8 @@
 
 use std::collections::BTreeMap;
 
-use crate::cvode::{AbsTol, LinearSolverKind, Method, Options};
-use crate::sim::config::{Integration, PartitionOptions};
+use crate::cvode::{AbsTol, ErkOptions, LinearSolverKind, Method, Options};
+use crate::sim::config::{Follower, Integration, PartitionOptions};
 
 /// Absolute tolerances per kind of state, by the unit the state carries.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -126,8 +126,9 @@ pub enum IntegrationKind {
     Partitioned,
 }
 
-/// One kind of CVODE instance as it ran: its options in full, CVODE's
-/// largest order for its method, and its KiSAO terms.
+/// One kind of instance as it ran: its options in full (under `options`
+/// for CVODE, `erk` for ARKODE's explicit Runge–Kutta stepper), the
+/// method's largest order, and its KiSAO terms.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct InstanceRecord {
     /// "leg" (monolithic), or "network", "motoneurons", "joints".
@@ -136,10 +137,23 @@ pub struct InstanceRecord {
     pub count: usize,
     /// The setup in words ("Adams-Moulton, fixed-point iteration").
     pub setup: String,
-    pub options: Options,
-    /// CVODE's largest order for the method (its default; not lowered).
+    #[serde(flatten)]
+    pub solver: InstanceSolver,
+    /// The method's largest order (CVODE's default, not lowered; an
+    /// explicit Runge–Kutta method's order).
     pub max_order: u32,
     pub kisao: crate::cvode::Kisao,
+}
+
+/// Which integrator an instance kind ran on, with its options.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InstanceSolver {
+    /// CVODE.
+    #[serde(rename = "options")]
+    Cvode(Options),
+    /// ARKODE's ERKStep.
+    Erk(ErkOptions),
 }
 
 /// The solver block of run.json: exactly what ran, derived from the
@@ -164,9 +178,20 @@ impl SolverRecord {
             kind: kind.into(),
             count,
             setup: o.describe(),
-            options: o.clone(),
+            solver: InstanceSolver::Cvode(o.clone()),
             max_order: o.max_order(),
             kisao: crate::cvode::Kisao::of(o),
+        };
+        let follower = |kind: &str, count: usize, f: &Follower| match f {
+            Follower::Cvode(o) => instance(kind, count, o),
+            Follower::Erk(e) => InstanceRecord {
+                kind: kind.into(),
+                count,
+                setup: e.describe(),
+                solver: InstanceSolver::Erk(e.clone()),
+                max_order: e.order,
+                kisao: crate::cvode::Kisao::of_erk(e),
+            },
         };
         match integration {
             Integration::Monolithic(options) => SolverRecord {
@@ -181,8 +206,8 @@ impl SolverRecord {
                 restart_joints_at_onsets: Some(p.restart_joints_at_onsets),
                 instances: vec![
                     instance("network", 1, &p.network),
-                    instance("motoneurons", 4, &p.motoneurons),
-                    instance("joints", 2, &p.joints),
+                    follower("motoneurons", 4, &p.motoneurons),
+                    follower("joints", 2, &p.joints),
                 ],
             },
         }
@@ -194,13 +219,22 @@ impl SolverRecord {
             self.instances
                 .iter()
                 .find(|i| i.kind == kind)
-                .map(|i| i.options.clone())
+                .map(|i| match &i.solver {
+                    InstanceSolver::Cvode(o) => Follower::Cvode(o.clone()),
+                    InstanceSolver::Erk(e) => Follower::Erk(e.clone()),
+                })
                 .ok_or_else(|| format!("solver.instances: no instance of kind \"{kind}\""))
         };
+        let cvode = |kind: &str| match find(kind)? {
+            Follower::Cvode(o) => Ok(o),
+            Follower::Erk(_) => Err(format!(
+                "solver.instances: the {kind} instance must be CVODE (it has `erk`)"
+            )),
+        };
         match self.integration {
-            IntegrationKind::Monolithic => Ok(Integration::Monolithic(find("leg")?)),
+            IntegrationKind::Monolithic => Ok(Integration::Monolithic(cvode("leg")?)),
             IntegrationKind::Partitioned => Ok(Integration::Partitioned(PartitionOptions {
-                network: find("network")?,
+                network: cvode("network")?,
                 motoneurons: find("motoneurons")?,
                 joints: find("joints")?,
                 lead_ms: self

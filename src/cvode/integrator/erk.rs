@@ -28,7 +28,8 @@ mod ffi {
 }
 
 /// What an ERKStep integrator is asked to do.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ErkOptions {
     /// The method's order: ARKODE's default table of that order (2 Heun–
     /// Euler, 3 Bogacki–Shampine, 4 Zonneveld, 5 Cash–Karp, 6 Verner,
@@ -46,7 +47,16 @@ pub struct ErkOptions {
 pub const ERK_ORDERS: [u32; 6] = [2, 3, 4, 5, 6, 8];
 
 impl ErkOptions {
-    fn validate(&self, n_roots: usize) -> Result<(), CvodeError> {
+    /// The setup in words, as run.json and `bench` print it.
+    pub fn describe(&self) -> String {
+        format!(
+            "explicit Runge-Kutta, order {} (ARKODE ERKStep)",
+            self.order
+        )
+    }
+
+    /// Every option checked before ARKODE sees one.
+    pub fn validate(&self, n_roots: usize) -> Result<(), CvodeError> {
         let bad = |name, rule, value: String| Err(CvodeError::InvalidOption { name, rule, value });
         if !ERK_ORDERS.contains(&self.order) {
             return bad(

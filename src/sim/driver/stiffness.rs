@@ -27,14 +27,17 @@ pub(super) fn check_stiffness(
         if fails < STIFF_FAILURES || (fails as f64) < STIFF_FAILURE_SHARE * steps as f64 {
             continue;
         }
+        // An explicit Runge–Kutta follower iterates nothing (and has no
+        // convergence failures to count).
         let (options, kind) = match &config.integration {
-            Integration::Monolithic(options) => (options, None),
+            Integration::Monolithic(options) => (Some(options), None),
             Integration::Partitioned(p) => match i.name.as_str() {
-                "network" => (&p.network, Some("network")),
-                n if n.starts_with("joint") => (&p.joints, Some("joints")),
-                _ => (&p.motoneurons, Some("motoneurons")),
+                "network" => (Some(&p.network), Some("network")),
+                n if n.starts_with("joint") => (p.joints.cvode(), Some("joints")),
+                _ => (p.motoneurons.cvode(), Some("motoneurons")),
             },
         };
+        let Some(options) = options else { continue };
         if !matches!(
             options.nonlinear,
             crate::cvode::Nonlinear::FixedPoint { .. }

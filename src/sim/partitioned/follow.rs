@@ -3,8 +3,8 @@
 //! step short.
 
 use super::{
-    side_of, time_eq, Integrator, JointProblem, OnsetDetection, OnsetFilter, Partitioned, RunError,
-    Snapshot, Status, StepReport,
+    side_of, time_eq, FollowerOde, JointProblem, OnsetDetection, OnsetFilter, Partitioned,
+    RunError, Snapshot, Status, StepReport,
 };
 
 impl Partitioned {
@@ -109,7 +109,7 @@ impl Partitioned {
                     }
                     if let Some(&(r, &t_out)) = row.peek() {
                         if time_eq(t_ret, t_out) {
-                            joint_row(ode, j, off, (r, t_out), report);
+                            joint_row(&**ode, j, off, (r, t_out), report);
                             row.next();
                         }
                     }
@@ -262,7 +262,7 @@ impl Partitioned {
 /// Writes joint `j`'s angle, velocity (at `off`) and moduli into row `r`
 /// (at `t_out`) of the step's report.
 fn joint_row(
-    ode: &Integrator<JointProblem>,
+    ode: &dyn FollowerOde<JointProblem>,
     j: usize,
     off: usize,
     (r, t_out): (usize, f64),

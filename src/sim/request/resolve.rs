@@ -1,10 +1,12 @@
 //! A [`SolverRequest`] resolved against a command's defaults.
 
+use super::instance::InstanceSetup;
 use super::{
     bad, parse_instance, positive, AbsTol, Field, Flags, Integration, Iteration, JacobianSource,
     KindTolerances, Linear, LinearSolverKind, Method, Naming, Nonlinear, Options, PartitionOptions,
     SetupError, SolverDefaults, SolverRequest,
 };
+use crate::sim::config::Follower;
 
 impl SolverRequest {
     /// The options: each choice made, else `defaults`'.
@@ -97,20 +99,35 @@ impl SolverRequest {
         p.restart_joints_at_onsets = self.joint_restart;
         for spec in &self.instance {
             let (kind, setup, factor) = parse_instance(spec, self.anderson, naming)?;
-            let target = match kind {
-                "network" => &mut p.network,
-                "motoneurons" => &mut p.motoneurons,
-                _ => &mut p.joints,
+            // A kind's tolerances: the common ones scaled by FACTOR, else
+            // the kind's defaults (the network at 1/100 of the common ones).
+            let tolerances = match (factor, kind) {
+                (Some(f), _) => base.scaled(f),
+                (None, "network") => p.network.clone(),
+                (None, "motoneurons") => p.motoneurons.cvode().unwrap_or(&base).clone(),
+                (None, _) => p.joints.cvode().unwrap_or(&base).clone(),
             };
-            let tolerances = match factor {
-                Some(f) => base.scaled(f),
-                None => target.clone(),
+            let (method, nonlinear) = match setup {
+                InstanceSetup::Cvode { method, nonlinear } => (method, nonlinear),
+                InstanceSetup::Erk { order } => {
+                    let erk = Follower::erk(order, &tolerances);
+                    match kind {
+                        "motoneurons" => p.motoneurons = erk,
+                        _ => p.joints = erk,
+                    }
+                    continue;
+                }
             };
-            *target = Options {
-                method: setup.method,
-                nonlinear: setup.nonlinear,
+            let options = Options {
+                method,
+                nonlinear,
                 ..tolerances
             };
+            match kind {
+                "network" => p.network = options,
+                "motoneurons" => p.motoneurons = Follower::Cvode(options),
+                _ => p.joints = Follower::Cvode(options),
+            }
         }
         Ok(Integration::Partitioned(p))
     }
