@@ -13,7 +13,7 @@ use crate::model;
 use crate::output::trace::{Sink, TraceWriter};
 use crate::sim::closed_loop;
 use crate::sim::config::RunConfig;
-use crate::sim::config::{Integration, PartitionOptions};
+use crate::sim::config::{Follower, Integration, PartitionOptions};
 use crate::system::leg::Leg;
 
 #[derive(Debug, clap::Args)]
@@ -161,6 +161,14 @@ fn compared_setups() -> Vec<(&'static str, Setup)> {
             "partitioned, Adams + fixed point per instance",
             Integration::Partitioned(PartitionOptions::from_base(&monolithic_default)),
         ),
+        (
+            "partitioned, explicit Runge-Kutta followers (motoneurons=erk5@30, joints=erk5)",
+            Integration::Partitioned(PartitionOptions {
+                motoneurons: Follower::erk(5, &monolithic_default.scaled(30.0)),
+                joints: Follower::erk(5, &monolithic_default),
+                ..PartitionOptions::from_base(&monolithic_default)
+            }),
+        ),
     ]
 }
 
@@ -189,7 +197,7 @@ fn compare(
     );
     let mut baseline = None;
     for (name, setup) in &setups {
-        let opts = setup.common_options();
+        let (rtol, atol) = setup.common_tolerances();
         eprintln!("timing {name} ...");
         match time_setup(scenario, t_end, setup, args.repeat, args.no_output, false) {
             Ok(o) => {
@@ -198,8 +206,8 @@ fn compare(
                 let st = &o.stats;
                 text.push_str(&format!(
                     "| {name} | {:e} / {} | {wall:.3} | {} | {} | {} | {} | {:.2}x |\n",
-                    opts.rtol,
-                    super::atol_value(&opts.atol),
+                    rtol,
+                    super::atol_value(atol),
                     steps_per_instance(&o),
                     st.rhs_evals + st.rhs_evals_jacobian,
                     st.jac_evals,
@@ -209,8 +217,8 @@ fn compare(
             }
             Err(e) => text.push_str(&format!(
                 "| {name} | {:e} / {} | failed: {} | | | | | |\n",
-                opts.rtol,
-                super::atol_value(&opts.atol),
+                rtol,
+                super::atol_value(atol),
                 e.root_cause()
             )),
         }

@@ -134,6 +134,22 @@ impl Integration {
         }
     }
 
+    /// The common tolerances (rtol, atol) a setup is shown by: those of
+    /// [`Self::common_options`], except that with the motoneurons on
+    /// ERKStep the joints' are taken whichever integrator they run on.
+    pub fn common_tolerances(&self) -> (f64, &crate::cvode::AbsTol) {
+        match self {
+            Integration::Partitioned(p) if p.motoneurons.cvode().is_none() => match &p.joints {
+                Follower::Cvode(o) => (o.rtol, &o.atol),
+                Follower::Erk(e) => (e.rtol, &e.atol),
+            },
+            _ => {
+                let o = self.common_options();
+                (o.rtol, &o.atol)
+            }
+        }
+    }
+
     /// How the leg is integrated, in words (run.json and REPORT.md).
     pub fn describe(&self) -> &'static str {
         if self.is_partitioned() {
