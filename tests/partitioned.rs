@@ -254,11 +254,7 @@ fn erk_followers_meet_the_accuracy_bar(name: &str, t_end: f64) {
                 .zip(&got)
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max);
-            assert!(
-                worst < 0.01,
-                "{name}: {} onsets off by {worst} ms",
-                mn
-            );
+            assert!(worst < 0.01, "{name}: {} onsets off by {worst} ms", mn);
         }
         assert_eq!(
             reference.0.trigger_changes.len(),
