@@ -22,10 +22,13 @@ pub struct SolverArgs {
     pub solver: Option<SolverArg>,
     /// With --solver partitioned: the setup of one kind of instance,
     /// KIND=METHOD+ITERATION[+LINEAR] with KIND network, motoneurons or
-    /// joints, e.g. `--instance joints=bdf+newton+dense` (repeatable;
-    /// instances not named take the other solver flags).
-    /// `@FACTOR` scales that kind's tolerances against the common ones
-    /// (default: network@0.01, the others @1).
+    /// joints, e.g. `--instance joints=bdf+newton+dense`, or, for the
+    /// motoneurons and the joints, KIND=erk[ORDER] for ARKODE's explicit
+    /// Runge-Kutta of order 2, 3, 4, 5 (the default), 6 or 8, e.g.
+    /// `--instance motoneurons=erk5@30` (repeatable; instances not named
+    /// take the other solver flags). `@FACTOR` scales that kind's
+    /// tolerances against the common ones (default: network@0.01, the
+    /// others @1).
     #[arg(long, value_name = "KIND=SETUP")]
     pub instance: Vec<String>,
     /// With --solver partitioned: how far the network runs ahead of the
