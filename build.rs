@@ -105,11 +105,7 @@ fn bind_klu(include: &std::path::Path) {
         .raw_line("use sundials_sys::{N_Vector, SUNContext, SUNLinearSolver, SUNMatrix};")
         .generate()
         .unwrap_or_else(|e| fail(&format!("bindgen could not read {}: {e}", header.display())));
-    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"))
-        .join("klu_bindings.rs");
-    bindings
-        .write_to_file(&out)
-        .unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", out.display())));
+    write_bindings(&bindings, "klu_bindings.rs");
     println!("cargo:rustc-link-lib=dylib=sundials_sunlinsolklu");
     println!("cargo:rustc-link-lib=dylib=klu");
 }
@@ -165,8 +161,12 @@ fn bind_erkstep(include: &std::path::Path) {
     let bindings = builder
         .generate()
         .unwrap_or_else(|e| fail(&format!("bindgen could not read {}: {e}", header.display())));
-    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"))
-        .join("erkstep_bindings.rs");
+    write_bindings(&bindings, "erkstep_bindings.rs");
+}
+
+/// Writes generated bindings to OUT_DIR/`file`, where the crate includes them.
+fn write_bindings(bindings: &bindgen::Bindings, file: &str) {
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR")).join(file);
     bindings
         .write_to_file(&out)
         .unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", out.display())));

@@ -53,6 +53,36 @@ struct UserData<P> {
     jacobian: Option<JacobianData>,
 }
 
+impl<P> UserData<P> {
+    /// The solver's warnings: the first [`MAX_WARNINGS`] and their number.
+    fn warnings(&self) -> (Vec<String>, usize) {
+        let w = self.warnings.borrow();
+        (w.first.clone(), w.count)
+    }
+
+    /// An error for a call that returned `code` < 0 (`flag` its name), or
+    /// nothing. Setup calls cannot be reached by a callback failure, so
+    /// the solver's message list alone explains them.
+    fn check(
+        &self,
+        function: &'static str,
+        flag: &'static str,
+        code: c_int,
+        t: f64,
+    ) -> Result<(), CvodeError> {
+        if code < 0 {
+            return Err(CvodeError::Flag {
+                function,
+                flag,
+                code,
+                t,
+                messages: self.messages.take(),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// How many of CVODE's warnings an integrator keeps (a run stuck at t + h
 /// = t can issue one per step); the rest are counted.
 pub const MAX_WARNINGS: usize = 100;
@@ -227,8 +257,7 @@ impl<P: OdeProblem> Integrator<P> {
     /// Warnings CVODE issued so far (for example about t + h = t): the
     /// first [`MAX_WARNINGS`], and how many there were in all.
     pub fn warnings(&self) -> (Vec<String>, usize) {
-        let w = self.data.get().warnings.borrow();
-        (w.first.clone(), w.count)
+        self.data.get().warnings()
     }
 
     /// CVODE's work counters since creation, summed over ReInits.
@@ -297,19 +326,9 @@ impl<P: OdeProblem> Integrator<P> {
     }
 
     fn check(&self, function: &'static str, code: c_int) -> Result<(), CvodeError> {
-        if code < 0 {
-            // Setup calls cannot be reached by a callback failure, so the
-            // message list alone explains them.
-            let messages = self.data.get().messages.take();
-            return Err(CvodeError::Flag {
-                function,
-                flag: flag_name(code),
-                code,
-                t: self.t,
-                messages,
-            });
-        }
-        Ok(())
+        self.data
+            .get()
+            .check(function, flag_name(code), code, self.t)
     }
 
     /// Builds the error for a failed solve: a callback's own failure wins over

@@ -55,52 +55,41 @@ impl Kisao {
             Nonlinear::Newton(Linear::Dense { .. }) => ("Newton", "Dense"),
             Nonlinear::Newton(Linear::Klu) => ("Newton", "KLU"),
         };
-        let atol = serde_json::to_value(&options.atol).unwrap_or_default();
-
+        let mut parameters = tolerances(options.rtol, &options.atol, options.max_steps as u64);
+        parameters.extend([
+            parameter(
+                "KISAO:0000467",
+                "maximum step size (0: no limit)",
+                serde_json::json!(options.max_step.unwrap_or(0.0)),
+            ),
+            match options.method {
+                Method::Bdf => parameter(
+                    "KISAO:0000220",
+                    "maximum BDF order",
+                    serde_json::json!(options.max_order()),
+                ),
+                Method::Adams => parameter(
+                    "KISAO:0000219",
+                    "maximum Adams order",
+                    serde_json::json!(options.max_order()),
+                ),
+            },
+            parameter(
+                "KISAO:0000475",
+                "integration method",
+                serde_json::json!(method),
+            ),
+            parameter(
+                "KISAO:0000476",
+                "iteration type",
+                serde_json::json!(iteration),
+            ),
+            parameter("KISAO:0000477", "linear solver", serde_json::json!(linear)),
+        ]);
         Kisao {
             algorithm: term("KISAO:0000019", "CVODE"),
             method: term(method_id, method),
-            parameters: vec![
-                parameter(
-                    "KISAO:0000209",
-                    "relative tolerance",
-                    serde_json::json!(options.rtol),
-                ),
-                parameter("KISAO:0000211", "absolute tolerance", atol),
-                parameter(
-                    "KISAO:0000415",
-                    "maximum number of steps",
-                    serde_json::json!(options.max_steps),
-                ),
-                parameter(
-                    "KISAO:0000467",
-                    "maximum step size (0: no limit)",
-                    serde_json::json!(options.max_step.unwrap_or(0.0)),
-                ),
-                match options.method {
-                    Method::Bdf => parameter(
-                        "KISAO:0000220",
-                        "maximum BDF order",
-                        serde_json::json!(options.max_order()),
-                    ),
-                    Method::Adams => parameter(
-                        "KISAO:0000219",
-                        "maximum Adams order",
-                        serde_json::json!(options.max_order()),
-                    ),
-                },
-                parameter(
-                    "KISAO:0000475",
-                    "integration method",
-                    serde_json::json!(method),
-                ),
-                parameter(
-                    "KISAO:0000476",
-                    "iteration type",
-                    serde_json::json!(iteration),
-                ),
-                parameter("KISAO:0000477", "linear solver", serde_json::json!(linear)),
-            ],
+            parameters,
         }
     }
 
@@ -108,7 +97,6 @@ impl Kisao {
     /// (KISAO:0000064) of the given order, with its tolerances and step
     /// limit.
     pub fn of_erk(options: &super::ErkOptions) -> Kisao {
-        let atol = serde_json::to_value(&options.atol).unwrap_or_default();
         Kisao {
             algorithm: term("KISAO:0000064", "Runge-Kutta based method"),
             method: term(
@@ -118,19 +106,29 @@ impl Kisao {
                     options.order
                 ),
             ),
-            parameters: vec![
-                parameter(
-                    "KISAO:0000209",
-                    "relative tolerance",
-                    serde_json::json!(options.rtol),
-                ),
-                parameter("KISAO:0000211", "absolute tolerance", atol),
-                parameter(
-                    "KISAO:0000415",
-                    "maximum number of steps",
-                    serde_json::json!(options.max_steps),
-                ),
-            ],
+            parameters: tolerances(options.rtol, &options.atol, options.max_steps),
         }
     }
+}
+
+/// The relative and absolute tolerances and the step limit, as every
+/// integrator's parameters begin.
+fn tolerances(rtol: f64, atol: &super::AbsTol, max_steps: u64) -> Vec<Parameter> {
+    vec![
+        parameter(
+            "KISAO:0000209",
+            "relative tolerance",
+            serde_json::json!(rtol),
+        ),
+        parameter(
+            "KISAO:0000211",
+            "absolute tolerance",
+            serde_json::to_value(atol).unwrap_or_default(),
+        ),
+        parameter(
+            "KISAO:0000415",
+            "maximum number of steps",
+            serde_json::json!(max_steps),
+        ),
+    ]
 }

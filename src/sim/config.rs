@@ -81,13 +81,6 @@ impl Follower {
         }
     }
 
-    pub fn rtol(&self) -> f64 {
-        match self {
-            Follower::Cvode(o) => o.rtol,
-            Follower::Erk(e) => e.rtol,
-        }
-    }
-
     /// The CVODE options, if CVODE integrates this kind.
     pub fn cvode(&self) -> Option<&Options> {
         match self {

@@ -166,21 +166,14 @@ impl<P: OdeProblem> Erk<P> {
                 ffi::ERKStepSetErrHandlerFn(raw, Some(error_handler::<P>), ud),
             )?;
             self.check("ERKStepSetUserData", ffi::ERKStepSetUserData(raw, ud))?;
-            match (&options.atol, per_component) {
-                (AbsTol::Scalar(a), _) => self.check(
-                    "ERKStepSStolerances",
-                    ffi::ERKStepSStolerances(raw, options.rtol, *a),
-                )?,
-                (_, Some(v)) => {
-                    let abstol = Vector::from_slice(&self.ctx, &v)?;
-                    self.check(
-                        "ERKStepSVtolerances",
-                        ffi::ERKStepSVtolerances(raw, options.rtol, abstol.raw()),
-                    )?;
-                    self._abstol = Some(abstol);
-                }
-                (_, None) => unreachable!("resolve gives values for every non-scalar tolerance"),
-            }
+            self._abstol = super::setup::set_tolerances(
+                &self.ctx,
+                raw,
+                (options.rtol, &options.atol, per_component),
+                ("ERKStepSStolerances", ffi::ERKStepSStolerances),
+                ("ERKStepSVtolerances", ffi::ERKStepSVtolerances),
+                |name, code| self.check(name, code),
+            )?;
             self.check(
                 "ERKStepSetOrder",
                 ffi::ERKStepSetOrder(raw, options.order as c_int),
@@ -304,8 +297,7 @@ impl<P: OdeProblem> Erk<P> {
     /// Warnings ARKODE issued so far: the first [`super::MAX_WARNINGS`] and
     /// their number.
     pub fn warnings(&self) -> (Vec<String>, usize) {
-        let w = self.data.get().warnings.borrow();
-        (w.first.clone(), w.count)
+        self.data.get().warnings()
     }
 
     /// ERKStep's work counters since creation (kept across resets); the
@@ -365,15 +357,8 @@ impl<P: OdeProblem> Erk<P> {
     }
 
     fn check(&self, function: &'static str, code: c_int) -> Result<(), CvodeError> {
-        if code < 0 {
-            return Err(CvodeError::Flag {
-                function,
-                flag: ark_flag_name(code),
-                code,
-                t: self.t,
-                messages: self.data.get().messages.take(),
-            });
-        }
-        Ok(())
+        self.data
+            .get()
+            .check(function, ark_flag_name(code), code, self.t)
     }
 }

@@ -224,21 +224,14 @@ impl<P: OdeProblem> Integrator<P> {
                 sys::CVodeInit(raw, Some(rhs_trampoline::<P>), t0, this.y.raw()),
             )?;
             this.check("CVodeSetUserData", sys::CVodeSetUserData(raw, ud))?;
-            match (&options.atol, per_component) {
-                (AbsTol::Scalar(a), _) => this.check(
-                    "CVodeSStolerances",
-                    sys::CVodeSStolerances(raw, options.rtol, *a),
-                )?,
-                (_, Some(v)) => {
-                    let abstol = Vector::from_slice(&this.ctx, &v)?;
-                    this.check(
-                        "CVodeSVtolerances",
-                        sys::CVodeSVtolerances(raw, options.rtol, abstol.raw()),
-                    )?;
-                    this._abstol = Some(abstol);
-                }
-                (_, None) => unreachable!("resolve gives values for every non-scalar tolerance"),
-            }
+            this._abstol = set_tolerances(
+                &this.ctx,
+                raw,
+                (options.rtol, &options.atol, per_component),
+                ("CVodeSStolerances", sys::CVodeSStolerances),
+                ("CVodeSVtolerances", sys::CVodeSVtolerances),
+                |name, code| this.check(name, code),
+            )?;
         }
         Ok(())
     }
@@ -301,5 +294,40 @@ impl<P: OdeProblem> Integrator<P> {
             }
         }
         Ok(())
+    }
+}
+
+/// A solver's call taking (memory, rtol, scalar atol).
+pub(super) type ScalarTolerances = unsafe extern "C" fn(*mut c_void, f64, f64) -> c_int;
+/// A solver's call taking (memory, rtol, atol per component).
+pub(super) type VectorTolerances = unsafe extern "C" fn(*mut c_void, f64, sys::N_Vector) -> c_int;
+
+/// Hands (rtol, atol, atol resolved per component) to the solver at `raw`
+/// through its scalar or its vector call (CVODE's or ERKStep's); returns
+/// the vector of per-component values, which must live as long as the
+/// solver does.
+///
+/// # Safety
+/// `raw` is a live memory block of the solver the two calls belong to.
+pub(super) unsafe fn set_tolerances(
+    ctx: &Context,
+    raw: *mut c_void,
+    (rtol, atol, per_component): (f64, &AbsTol, Option<Vec<f64>>),
+    scalar: (&'static str, ScalarTolerances),
+    vector: (&'static str, VectorTolerances),
+    check: impl Fn(&'static str, c_int) -> Result<(), CvodeError>,
+) -> Result<Option<Vector>, CvodeError> {
+    match (atol, per_component) {
+        // SAFETY: as the caller promises.
+        (AbsTol::Scalar(a), _) => {
+            check(scalar.0, unsafe { (scalar.1)(raw, rtol, *a) }).map(|_| None)
+        }
+        (_, Some(v)) => {
+            let abstol = Vector::from_slice(ctx, &v)?;
+            // SAFETY: as the caller promises; the vector is returned to be kept.
+            check(vector.0, unsafe { (vector.1)(raw, rtol, abstol.raw()) })?;
+            Ok(Some(abstol))
+        }
+        (_, None) => unreachable!("resolve gives values for every non-scalar tolerance"),
     }
 }
