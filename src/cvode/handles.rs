@@ -42,7 +42,8 @@ impl Drop for Context {
     }
 }
 
-/// A serial `N_Vector` that owns its data.
+/// A serial `N_Vector` that owns its data, with the arithmetic of
+/// [`super::vector`] (clones, CVODE's and ARKODE's work vectors, inherit it).
 pub struct Vector {
     raw: sys::N_Vector,
     len: usize,
@@ -57,6 +58,8 @@ impl Vector {
                 function: "N_VNew_Serial",
             });
         }
+        // SAFETY: a live serial vector, just made.
+        unsafe { super::vector::install(raw) };
         Ok(Self { raw, len })
     }
 
@@ -68,21 +71,6 @@ impl Vector {
 
     pub fn raw(&self) -> sys::N_Vector {
         self.raw
-    }
-
-    /// Turns on the fused and array operations (one call for a linear
-    /// combination of many vectors). CVODE's own vectors are cloned from the
-    /// state vector and inherit this; for short vectors the calls, not the
-    /// arithmetic, are the cost.
-    pub fn enable_fused_ops(&mut self) -> Result<(), CvodeError> {
-        // SAFETY: a live serial vector.
-        let code = unsafe { sys::N_VEnableFusedOps_Serial(self.raw, 1) };
-        if code != 0 {
-            return Err(CvodeError::Alloc {
-                function: "N_VEnableFusedOps_Serial",
-            });
-        }
-        Ok(())
     }
 
     pub fn as_slice(&self) -> &[f64] {

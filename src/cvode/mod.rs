@@ -11,6 +11,7 @@ mod handles;
 mod integrator;
 pub mod kisao;
 mod problem;
+mod vector;
 
 pub use error::{flag_name, CvodeError, Hint};
 pub use integrator::{

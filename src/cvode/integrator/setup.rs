@@ -166,8 +166,7 @@ impl<P: OdeProblem> Integrator<P> {
         let jacobian = jacobian_data(&problem, dim, options)?;
         let per_component = per_component_atol(&problem, dim, options)?;
         let ctx = Context::new()?;
-        let mut y = Vector::from_slice(&ctx, y0)?;
-        y.enable_fused_ops()?;
+        let y = Vector::from_slice(&ctx, y0)?;
         let dky = Vector::new(&ctx, dim)?;
         let (nonlin, matrix, linsol) = solvers(&ctx, &y, dim, &jacobian, options)?;
         let mem = CvodeMem::new(&ctx, options.method.lmm())?;
