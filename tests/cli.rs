@@ -253,32 +253,50 @@ fn run_writes_trace_spikes_and_run_json() {
         Some("6")
     );
     // Each instance kind's algorithm in KiSAO terms: the default setup is
-    // partitioned, every instance Adams-Moulton with fixed-point
-    // (functional) iteration, the network at 1/100 of the tolerances.
+    // partitioned, the network CVODE Adams-Moulton with fixed-point
+    // (functional) iteration at 1/100 of the tolerances, the motoneurons
+    // (at 30 times them) and the joints ARKODE's ERKStep of order 5.
     assert_eq!(run["solver"]["integration"], "partitioned");
     assert_eq!(run["solver"]["lead_ms"], 5.0);
     assert_eq!(run["solver"]["restart_joints_at_onsets"], true);
-    for (kind, count, rtol, atol_mv) in [
-        ("network", 1, 1e-9, 1e-8),
-        ("motoneurons", 4, 1e-7, 1e-6),
-        ("joints", 2, 1e-7, 1e-6),
-    ] {
+    let network = instance(&run, "network");
+    assert_eq!(network["count"], 1);
+    assert_eq!(network["kisao"]["algorithm"]["kisao_id"], "KISAO:0000019");
+    assert_eq!(network["kisao"]["method"]["kisao_id"], "KISAO:0000280");
+    assert_eq!(network["options"]["rtol"], 1e-9);
+    assert_eq!(network["options"]["nonlinear"]["kind"], "fixed_point");
+    assert_eq!(network["max_order"], 12);
+    let param = |kind: &str, id: &str| kisao_param(&run, kind, id);
+    assert_eq!(param("network", "KISAO:0000209"), 1e-9);
+    assert_eq!(param("network", "KISAO:0000476"), "Functional");
+    assert_eq!(param("network", "KISAO:0000477"), "none");
+    assert_eq!(param("network", "KISAO:0000219"), 12, "maximum Adams order");
+    assert_eq!(
+        param("network", "KISAO:0000211")["mV"],
+        1e-8,
+        "absolute tolerance per unit"
+    );
+    for (kind, count, rtol, atol_mv) in [("motoneurons", 4, 3e-6, 3e-5), ("joints", 2, 1e-7, 1e-6)]
+    {
         let i = instance(&run, kind);
         assert_eq!(i["count"], count, "{kind}");
-        assert_eq!(i["kisao"]["algorithm"]["kisao_id"], "KISAO:0000019");
-        assert_eq!(i["kisao"]["method"]["kisao_id"], "KISAO:0000280");
-        assert_eq!(i["options"]["rtol"], rtol, "{kind}");
-        assert_eq!(i["options"]["nonlinear"]["kind"], "fixed_point");
-        assert_eq!(i["max_order"], 12);
-        let param = |id: &str| kisao_param(&run, kind, id);
-        assert_eq!(param("KISAO:0000209"), rtol, "{kind}");
-        assert_eq!(param("KISAO:0000476"), "Functional");
-        assert_eq!(param("KISAO:0000477"), "none");
-        assert_eq!(param("KISAO:0000219"), 12, "maximum Adams order");
         assert_eq!(
-            param("KISAO:0000211")["mV"],
-            atol_mv,
-            "absolute tolerance per unit"
+            i["kisao"]["algorithm"]["kisao_id"], "KISAO:0000064",
+            "{kind}"
+        );
+        assert_eq!(i["erk"]["order"], 5, "{kind}");
+        assert_eq!(i["max_order"], 5, "{kind}");
+        let close =
+            |v: &serde_json::Value, want: f64| (v.as_f64().unwrap() / want - 1.0).abs() < 1e-12;
+        assert!(
+            close(&i["erk"]["rtol"], rtol),
+            "{kind}: {}",
+            i["erk"]["rtol"]
+        );
+        assert!(close(&param(kind, "KISAO:0000209"), rtol), "{kind}");
+        assert!(
+            close(&param(kind, "KISAO:0000211")["mV"], atol_mv),
+            "{kind}"
         );
     }
 
@@ -540,16 +558,16 @@ fn convergence_and_bench_commands_run() {
         .collect();
     assert_eq!(
         rows.len(),
-        5 * 6 + 1,
-        "five setups at six tolerances, and the reference"
+        6 * 6 + 1,
+        "six setups at six tolerances, and the reference"
     );
     // For every setup, spike times approach the reference as the tolerance tightens.
     let dt: Vec<f64> = rows.iter().map(|r| r[5].parse().unwrap()).collect();
-    for (k, setup) in dt[..30].chunks(6).enumerate() {
+    for (k, setup) in dt[..36].chunks(6).enumerate() {
         assert!(setup[0] > setup[5], "setup {}: {setup:?}", rows[6 * k][0]);
     }
-    assert_eq!(rows[30][0], "reference");
-    assert_eq!(dt[30], 0.0);
+    assert_eq!(rows[36][0], "reference");
+    assert_eq!(dt[36], 0.0);
     let bench = succeed(&[
         "bench",
         fw,

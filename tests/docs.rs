@@ -240,7 +240,7 @@ fn closed_loop_md_forward_table() {
             "sharp peak at the k_L jump",
         ),
         (
-            "CVODE steps, spikes",
+            "solver steps (CVODE and ERKStep), spikes",
             format!("{steps} steps over {instances} instances, {spikes} spikes"),
             "(wall time: `stickleg bench`)",
         ),

@@ -146,7 +146,8 @@ fn a_failed_run_keeps_partial_data_and_the_earlier_result() {
     let ok = stickleg(&["run", fw, "--out", od, "--t-end-ms", "100"]);
     assert!(ok.status.success());
     let earlier = std::fs::read(o.join("trace.csv")).unwrap();
-    // Too few steps allowed per output interval: CV_TOO_MUCH_WORK early on.
+    // Too few steps allowed per output interval: CV_TOO_MUCH_WORK early on
+    // (every instance on CVODE Adams).
     let bad = stickleg(&[
         "run",
         fw,
@@ -156,6 +157,8 @@ fn a_failed_run_keeps_partial_data_and_the_earlier_result() {
         "300",
         "--max-steps",
         "40",
+        "--method",
+        "adams",
     ]);
     assert_eq!(bad.status.code(), Some(1));
     let err = String::from_utf8_lossy(&bad.stderr);

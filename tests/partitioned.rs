@@ -10,7 +10,7 @@ use stickleg::cli::RUN_DEFAULTS;
 use stickleg::model::roles::MOTONEURONS;
 use stickleg::model::{self, Scenario};
 use stickleg::sim::closed_loop;
-use stickleg::sim::config::{Integration, OnsetDetection, RunConfig};
+use stickleg::sim::config::{Integration, OnsetDetection, PartitionOptions, RunConfig};
 use stickleg::sim::outcome::RunError;
 use stickleg::system::leg::Leg;
 
@@ -130,7 +130,13 @@ fn a_motoneuron_that_gates_a_synapse_cannot_be_split_off() {
 fn seven_instances_report_their_own_work() {
     let mut s = scenario("forward.json");
     s.file.t_end_ms = 600.0;
-    let o = closed_loop::run(&s, &config(600.0, OnsetDetection::Roots, true), |_| Ok(())).unwrap();
+    // Every instance on CVODE Adams (the default's followers are on ERKStep,
+    // whose one-step method takes fewer steps than the network).
+    let run = RunConfig {
+        integration: Integration::Partitioned(PartitionOptions::from_base(&RUN_DEFAULTS.options())),
+        ..config(600.0, OnsetDetection::Roots, true)
+    };
+    let o = closed_loop::run(&s, &run, |_| Ok(())).unwrap();
     let names: Vec<&str> = o.instances.iter().map(|i| i.name.as_str()).collect();
     assert_eq!(
         names,
@@ -204,9 +210,9 @@ fn onsets_at_output_steps_work_partitioned_too() {
     }
 }
 
-/// The followers on ARKODE's explicit Runge–Kutta stepper (each
-/// motoneuron at 30 times the common tolerances, each joint at them; the
-/// network on CVODE) against the 1e-10 monolithic BDF reference: the same
+/// The run default, its followers on ARKODE's explicit Runge–Kutta stepper
+/// (each motoneuron at 30 times the common tolerances, each joint at them;
+/// the network on CVODE), against the 1e-10 monolithic BDF reference: the same
 /// onsets per motoneuron within the accuracy bar (10 µs), α and β within
 /// 0.05°, the same trigger switches.
 fn erk_followers_meet_the_accuracy_bar(name: &str, t_end: f64) {
@@ -232,12 +238,15 @@ fn erk_followers_meet_the_accuracy_bar(name: &str, t_end: f64) {
         s.file.t_end_ms = t_end;
         s.file.commands.retain(|c| c.t_ms < t_end);
         let reference = record(Integration::Monolithic(REFERENCE_DEFAULTS.options()), &s);
-        let Integration::Partitioned(mut p) = RUN_DEFAULTS.integration() else {
+        let Integration::Partitioned(p) = RUN_DEFAULTS.integration() else {
             panic!("the run default is partitioned")
         };
-        let base = p.motoneurons.cvode().unwrap().clone();
-        p.motoneurons = Follower::erk(5, &base.scaled(30.0));
-        p.joints = Follower::erk(5, &base);
+        for follower in [&p.motoneurons, &p.joints] {
+            assert!(
+                matches!(follower, Follower::Erk(e) if e.order == 5),
+                "{follower:?}"
+            );
+        }
         let (o, ab) = record(Integration::Partitioned(p), &s);
         assert!(o
             .instances

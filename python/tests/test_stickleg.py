@@ -501,16 +501,19 @@ def test_run_takes_the_commands_solver_choices_in_pythons_names():
     assert only["options"]["method"] == "bdf" and only["options"]["linear_solver"] == "klu"
     assert only["options"]["nonlinear"] == {"kind": "newton"} and only["options"]["rtol"] == 1e-8
     part = stickleg.run(FORWARD, t_end_ms=200, instance=["joints=bdf+newton+dense"], atol_mv=1e-5, lead_ms=2.0)
-    kinds = {i["kind"]: i["options"] for i in part.info["solver"]["instances"]}
-    assert kinds["joints"]["method"] == "bdf" and kinds["motoneurons"]["atol"]["mV"] == 1e-5
+    kinds = {i["kind"]: i for i in part.info["solver"]["instances"]}
+    assert kinds["joints"]["options"]["method"] == "bdf"
+    # The motoneurons stay on ERKStep, the default, at 30 times the common tolerances.
+    assert kinds["motoneurons"]["erk"]["atol"]["mV"] == pytest.approx(3e-4, rel=1e-12)
+    assert kinds["network"]["options"]["atol"]["mV"] == pytest.approx(1e-7, rel=1e-12)
     assert part.info["solver"]["lead_ms"] == 2.0
     # The same onsets either way, to the tolerances' accuracy.
     assert np.allclose(mono.spikes["MN_pro"], part.spikes["MN_pro"], atol=1e-2)
-    # The followers on ARKODE's explicit Runge-Kutta stepper, by the same spelling.
-    erk = stickleg.run(FORWARD, t_end_ms=200, instance=["motoneurons=erk5@30", "joints=erk"])
+    # The followers' order by the command's spelling; a CVODE spelling puts a kind back on CVODE.
+    erk = stickleg.run(FORWARD, t_end_ms=200, instance=["motoneurons=erk8@30", "joints=adams+fixed-point"])
     kinds = {i["kind"]: i for i in erk.info["solver"]["instances"]}
-    assert kinds["motoneurons"]["erk"]["order"] == 5 and kinds["joints"]["erk"]["order"] == 5
-    assert "options" not in kinds["joints"] and kinds["network"]["options"]["method"] == "adams"
+    assert kinds["motoneurons"]["erk"]["order"] == 8 and kinds["joints"]["options"]["method"] == "adams"
+    assert "options" not in kinds["motoneurons"] and kinds["network"]["options"]["method"] == "adams"
     assert np.allclose(mono.spikes["MN_pro"], erk.spikes["MN_pro"], atol=1e-2)
 
 

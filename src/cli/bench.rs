@@ -13,7 +13,7 @@ use crate::model;
 use crate::output::trace::{Sink, TraceWriter};
 use crate::sim::closed_loop;
 use crate::sim::config::RunConfig;
-use crate::sim::config::{Follower, Integration, PartitionOptions};
+use crate::sim::config::{Integration, PartitionOptions};
 use crate::system::leg::Leg;
 
 #[derive(Debug, clap::Args)]
@@ -158,16 +158,8 @@ fn compared_setups() -> Vec<(&'static str, Setup)> {
             mono(monolithic_default.clone()),
         ),
         (
-            "partitioned, Adams + fixed point per instance",
+            "partitioned, CVODE Adams + fixed point per instance (the default before ERKStep)",
             Integration::Partitioned(PartitionOptions::from_base(&monolithic_default)),
-        ),
-        (
-            "partitioned, explicit Runge-Kutta followers (motoneurons=erk5@30, joints=erk5)",
-            Integration::Partitioned(PartitionOptions {
-                motoneurons: Follower::erk(5, &monolithic_default.scaled(30.0)),
-                joints: Follower::erk(5, &monolithic_default),
-                ..PartitionOptions::from_base(&monolithic_default)
-            }),
         ),
     ]
 }

@@ -17,6 +17,7 @@ use crate::session::records::{ConvergenceRecord, ConvergenceReference};
 use crate::sim::config::RunConfig;
 use crate::sim::config::{Integration, PartitionOptions};
 use crate::sim::metrics::{self, Metric};
+use crate::sim::setups::followers_on_erk;
 use crate::sim::switching::{record_run, Recorded};
 
 #[derive(Debug, clap::Args)]
@@ -32,7 +33,8 @@ pub struct ConvergenceArgs {
     pub t_end_ms: f64,
     /// Without solver flags every setup is covered (BDF + Newton + dense,
     /// BDF + Newton + KLU, Adams + fixed point with scalar and per-kind
-    /// atol, and partitioned, the run default); with them,
+    /// atol, partitioned on CVODE alone, and partitioned, the run default);
+    /// with them,
     /// only the setup they give. --rtol and the --atol flags are ignored: the
     /// tolerance is what this command varies.
     #[command(flatten)]
@@ -64,8 +66,19 @@ fn at_tolerance(base: &Options, per_kind: Option<KindTolerances>, tol: f64) -> O
 }
 
 /// A setup covered: name, options at their default tolerance, per-kind
-/// atol, partitioned.
-type Setup = (String, Options, Option<KindTolerances>, bool);
+/// atol, layout.
+type Setup = (String, Options, Option<KindTolerances>, Layout);
+
+/// How a covered setup integrates the leg.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Layout {
+    Monolithic,
+    /// Partitioned, every instance on CVODE with the setup's options.
+    Partitioned,
+    /// Partitioned, the motoneurons and joints on ERKStep as the run
+    /// default has them.
+    PartitionedErk,
+}
 
 fn setups(args: &SolverArgs) -> Result<Vec<Setup>, CliError> {
     let given = args.solver.is_some()
@@ -78,13 +91,18 @@ fn setups(args: &SolverArgs) -> Result<Vec<Setup>, CliError> {
         let per_kind = matches!(o.atol, AbsTol::ByUnit(_))
             .then_some(RUN_DEFAULTS.per_kind)
             .flatten();
-        let partitioned = args.integration(&RUN_DEFAULTS)?.is_partitioned();
-        let name = format!(
-            "{}{}",
-            if partitioned { "partitioned, " } else { "" },
-            o.describe()
-        );
-        return Ok(vec![(name, o, per_kind, partitioned)]);
+        let (layout, name) = match args.integration(&RUN_DEFAULTS)? {
+            Integration::Monolithic(_) => (Layout::Monolithic, o.describe()),
+            Integration::Partitioned(p) if p.motoneurons.cvode().is_none() => (
+                Layout::PartitionedErk,
+                format!("partitioned, network {}, ERKStep followers", o.describe()),
+            ),
+            Integration::Partitioned(_) => (
+                Layout::Partitioned,
+                format!("partitioned, {}", o.describe()),
+            ),
+        };
+        return Ok(vec![(name, o, per_kind, layout)]);
     }
     let legacy = LEGACY_RUN.options();
     let klu = Options {
@@ -97,20 +115,26 @@ fn setups(args: &SolverArgs) -> Result<Vec<Setup>, CliError> {
         ..legacy.clone()
     };
     Ok(vec![
-        ("bdf-newton-dense".into(), legacy, None, false),
-        ("bdf-newton-klu".into(), klu, None, false),
-        ("adams-fixed-point".into(), fixed, None, false),
+        ("bdf-newton-dense".into(), legacy, None, Layout::Monolithic),
+        ("bdf-newton-klu".into(), klu, None, Layout::Monolithic),
+        ("adams-fixed-point".into(), fixed, None, Layout::Monolithic),
         (
             "adams-fixed-point-per-kind".into(),
             RUN_DEFAULTS.options(),
             RUN_DEFAULTS.per_kind,
-            false,
+            Layout::Monolithic,
+        ),
+        (
+            "partitioned-cvode".into(),
+            RUN_DEFAULTS.options(),
+            RUN_DEFAULTS.per_kind,
+            Layout::Partitioned,
         ),
         (
             "partitioned (the run default)".into(),
             RUN_DEFAULTS.options(),
             RUN_DEFAULTS.per_kind,
-            true,
+            Layout::PartitionedErk,
         ),
     ])
 }
@@ -174,13 +198,17 @@ fn solve(
     scenario: &model::Scenario,
     t_end: f64,
     options: Options,
-    partitioned: bool,
+    layout: Layout,
 ) -> Result<(Recorded, f64), CliError> {
     let tol = options.rtol;
-    let integration = if partitioned {
-        Integration::Partitioned(PartitionOptions::from_base(&options))
-    } else {
-        Integration::Monolithic(options)
+    let integration = match layout {
+        Layout::Monolithic => Integration::Monolithic(options),
+        Layout::Partitioned => Integration::Partitioned(PartitionOptions::from_base(&options)),
+        Layout::PartitionedErk => {
+            let mut p = PartitionOptions::from_base(&options);
+            followers_on_erk(&mut p, &options);
+            Integration::Partitioned(p)
+        }
     };
     let config = RunConfig::new(t_end, integration);
     let started = std::time::Instant::now();
@@ -217,7 +245,7 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
         &scenario,
         t_end,
         at_tolerance(&LEGACY_RUN.options(), None, REFERENCE),
-        false,
+        Layout::Monolithic,
     )?;
     let ref_m = metrics::compute(&reference.record, 0.5);
     let mut csv = create_csv(&out)?;

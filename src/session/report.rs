@@ -246,8 +246,8 @@ pub fn render(r: &Report) -> String {
     s.push_str("\n## Provenance\n\n");
     s.push_str(&provenance(r.model_text));
     s.push_str(&format!(
-        "\n## Solver\n\nCVODE (KISAO:0000019); scenarios integrated {}.\n\n\
-         - scenarios: {}; output every {} ms, spike onsets and the β = 38° trigger located by root finding, CVodeReInit at every discontinuity\n\
+        "\n## Solver\n\nSUNDIALS: CVODE (KISAO:0000019), and ARKODE's ERKStep (KISAO:0000064) for the instances that name it; scenarios integrated {}.\n\n\
+         - scenarios: {}; output every {} ms, spike onsets and the β = 38° trigger located by root finding, a restart (CVodeReInit, ERKStepReset) at every discontinuity\n\
          - sweeps: {}; output every {} ms\n\n",
         r.integration, r.run_solver, r.trace_dt_ms, r.sweep_solver, r.sweep_dt_ms,
     ));

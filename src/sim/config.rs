@@ -81,6 +81,19 @@ impl Follower {
         }
     }
 
+    /// `base` with this kind's tolerances and step limit: the tolerances an
+    /// `--instance` setup of this kind without `@FACTOR` runs at.
+    pub fn tolerances(&self, base: &Options) -> Options {
+        match self {
+            Follower::Cvode(o) => o.clone(),
+            Follower::Erk(e) => Options {
+                rtol: e.rtol,
+                atol: e.atol.clone(),
+                ..base.clone()
+            },
+        }
+    }
+
     /// The CVODE options, if CVODE integrates this kind.
     pub fn cvode(&self) -> Option<&Options> {
         match self {
@@ -146,7 +159,7 @@ impl Integration {
     /// How the leg is integrated, in words (run.json and REPORT.md).
     pub fn describe(&self) -> &'static str {
         if self.is_partitioned() {
-            "partitioned (one CVODE instance for the 14 other cells, one per motoneuron, one per joint)"
+            "partitioned (one instance for the 14 other cells, one per motoneuron, one per joint)"
         } else {
             "monolithic (one CVODE instance for all states)"
         }

@@ -53,12 +53,42 @@ pub struct SolverDefaults {
     pub per_kind: Option<KindTolerances>,
     /// One CVODE instance per cell group instead of one for all.
     pub partitioned: bool,
+    /// Partitioned: the motoneurons and the joints on ARKODE's explicit
+    /// Runge–Kutta stepper ([`followers_on_erk`]) unless a CVODE method,
+    /// iteration or linear solver is asked for, which then applies to every
+    /// instance.
+    pub explicit_followers: bool,
+}
+
+/// The order of the explicit Runge–Kutta followers (Cash–Karp).
+pub const FOLLOWER_ERK_ORDER: u32 = 5;
+/// The motoneurons' tolerances on ERKStep, as a multiple of the common ones.
+/// A spike resets a motoneuron's error, and an order-5 step at 30 times the
+/// common tolerances still dates the onsets within 2 µs of the reference on
+/// all four scenarios (docs/performance.md), at a quarter of the steps.
+pub const MOTONEURON_ERK_FACTOR: f64 = 30.0;
+/// The loosest relative tolerance the motoneurons get on ERKStep: at rtol
+/// 1e-3 (and atol scaled alike) an explicit step across a spike diverges,
+/// and the right-hand side turns non-finite within 2 s of forward walking;
+/// at 1e-4 they run (measured at common rtol 1e-4 to 1e-2).
+pub const MOTONEURON_ERK_RTOL_MAX: f64 = 1e-4;
+
+/// The run default's followers: each motoneuron on ERKStep of order
+/// [`FOLLOWER_ERK_ORDER`] at [`MOTONEURON_ERK_FACTOR`] times `base`'s
+/// tolerances, or at rtol [`MOTONEURON_ERK_RTOL_MAX`] if that is tighter
+/// (the absolute tolerances scaled by the same factor); each joint on
+/// ERKStep at `base`'s.
+pub fn followers_on_erk(p: &mut PartitionOptions, base: &Options) {
+    let factor = MOTONEURON_ERK_FACTOR.min(MOTONEURON_ERK_RTOL_MAX / base.rtol);
+    p.motoneurons = Follower::erk(FOLLOWER_ERK_ORDER, &base.scaled(factor));
+    p.joints = Follower::erk(FOLLOWER_ERK_ORDER, base);
 }
 
 /// Closed-loop runs (run, replicate, phases, bench): the fastest setup that
-/// meets the accuracy bar on all four scenarios (README, "Choosing a
-/// solver"): partitioned, every instance Adams + fixed point at rtol 1e-7
-/// with per-kind atol, the network at 1/100 of that.
+/// meets the accuracy bar on all four scenarios (docs/performance.md,
+/// "Choosing a solver"): partitioned, the network on CVODE Adams + fixed
+/// point at 1/100 of rtol 1e-7 with per-kind atol, the motoneurons and the
+/// joints on ERKStep ([`followers_on_erk`]).
 pub const RUN_DEFAULTS: SolverDefaults = SolverDefaults {
     method: Method::Adams,
     nonlinear: fixed_point_with_adams,
@@ -72,6 +102,7 @@ pub const RUN_DEFAULTS: SolverDefaults = SolverDefaults {
         rad_s: 1e-6,
     }),
     partitioned: true,
+    explicit_followers: true,
 };
 
 /// The best monolithic setup (one CVODE instance): the run default's
@@ -92,6 +123,7 @@ pub const REFERENCE_DEFAULTS: SolverDefaults = SolverDefaults {
     atol: 1e-12,
     per_kind: None,
     partitioned: false,
+    explicit_followers: false,
 };
 
 /// Adams with fixed-point iteration, BDF with Newton: each method with the

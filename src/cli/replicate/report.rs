@@ -4,6 +4,7 @@ use super::{
     cvode, output, prepare_out_dir, CliError, Instant, Job, ScenarioRun, SweepResult, Target,
     SWEEP_DT_MS, TRACE_DT_MS,
 };
+use crate::sim::config::{Follower, Integration};
 use anyhow::Context;
 
 /// What REPORT.md shows besides the targets: the figures, the views (file
@@ -55,13 +56,25 @@ pub(super) fn write_report(
     pages: &Pages,
     started: Instant,
 ) -> Result<(), CliError> {
-    let solver_words = |o: &cvode::Options| {
+    let words = |describe: String, rtol: f64, atol: &cvode::AbsTol| {
         format!(
-            "{}; rtol {:e}, atol {}",
-            o.describe(),
-            o.rtol,
-            crate::cli::atol_value(&o.atol)
+            "{describe}; rtol {rtol:e}, atol {}",
+            crate::cli::atol_value(atol)
         )
+    };
+    let solver_words = |o: &cvode::Options| words(o.describe(), o.rtol, &o.atol);
+    let follower_words = |f: &Follower| match f {
+        Follower::Cvode(o) => solver_words(o),
+        Follower::Erk(e) => words(e.describe(), e.rtol, &e.atol),
+    };
+    let run_solver = match &job.integration {
+        Integration::Monolithic(o) => solver_words(o),
+        Integration::Partitioned(p) => format!(
+            "network: {}; motoneurons: {}; joints: {}",
+            solver_words(&p.network),
+            follower_words(&p.motoneurons),
+            follower_words(&p.joints)
+        ),
     };
     let first = &runs[0];
     let report = crate::session::report::render(&crate::session::report::Report {
@@ -84,7 +97,7 @@ pub(super) fn write_report(
         model_sha256: &first.done.model_sha256,
         model_text: &first.scenario.model_text,
         integration: first.done.integration,
-        run_solver: solver_words(job.integration.common_options()),
+        run_solver,
         sweep_solver: solver_words(&job.sweep_options),
         trace_dt_ms: TRACE_DT_MS,
         sweep_dt_ms: SWEEP_DT_MS,

@@ -281,15 +281,18 @@ impl Options {
 
     /// These options with rtol and every absolute tolerance times `f`.
     pub fn scaled(&self, f: f64) -> Options {
+        // Rounded to 12 significant digits, so that 30 times 1e-6 is the
+        // 3e-5 a record shows, not 2.9999999999999997e-5.
+        let times = |a: f64| format!("{:.11e}", a * f).parse().unwrap_or(a * f);
         let atol = match &self.atol {
-            AbsTol::Scalar(a) => AbsTol::Scalar(a * f),
-            AbsTol::PerComponent(v) => AbsTol::PerComponent(v.iter().map(|a| a * f).collect()),
+            AbsTol::Scalar(a) => AbsTol::Scalar(times(*a)),
+            AbsTol::PerComponent(v) => AbsTol::PerComponent(v.iter().map(|&a| times(a)).collect()),
             AbsTol::ByUnit(m) => {
-                AbsTol::ByUnit(m.iter().map(|(u, a)| (u.clone(), a * f)).collect())
+                AbsTol::ByUnit(m.iter().map(|(u, &a)| (u.clone(), times(a))).collect())
             }
         };
         Options {
-            rtol: self.rtol * f,
+            rtol: times(self.rtol),
             atol,
             ..self.clone()
         }

@@ -7,6 +7,7 @@ use super::{
     SetupError, SolverDefaults, SolverRequest,
 };
 use crate::sim::config::Follower;
+use crate::sim::setups::followers_on_erk;
 
 impl SolverRequest {
     /// The options: each choice made, else `defaults`'.
@@ -95,17 +96,21 @@ impl SolverRequest {
         }
         let base = self.options(defaults, naming)?;
         let mut p = PartitionOptions::from_base(&base);
+        if defaults.explicit_followers && !self.chooses_cvode_setup() {
+            followers_on_erk(&mut p, &base);
+        }
         p.lead_ms = positive(naming, Field::LeadMs, self.lead_ms)?;
         p.restart_joints_at_onsets = self.joint_restart;
         for spec in &self.instance {
             let (kind, setup, factor) = parse_instance(spec, self.anderson, naming)?;
             // A kind's tolerances: the common ones scaled by FACTOR, else
-            // the kind's defaults (the network at 1/100 of the common ones).
+            // the kind's defaults (the network at 1/100 of the common ones,
+            // motoneurons on ERKStep at 30 times them).
             let tolerances = match (factor, kind) {
                 (Some(f), _) => base.scaled(f),
                 (None, "network") => p.network.clone(),
-                (None, "motoneurons") => p.motoneurons.cvode().unwrap_or(&base).clone(),
-                (None, _) => p.joints.cvode().unwrap_or(&base).clone(),
+                (None, "motoneurons") => p.motoneurons.tolerances(&base),
+                (None, _) => p.joints.tolerances(&base),
             };
             let (method, nonlinear) = match setup {
                 InstanceSetup::Cvode { method, nonlinear } => (method, nonlinear),
@@ -130,6 +135,16 @@ impl SolverRequest {
             }
         }
         Ok(Integration::Partitioned(p))
+    }
+
+    /// Whether a CVODE method, iteration, Anderson depth, linear solver or
+    /// Jacobian is named: it then applies to every instance.
+    fn chooses_cvode_setup(&self) -> bool {
+        self.method.is_some()
+            || self.nonlinear.is_some()
+            || self.anderson > 0
+            || self.linear_solver.is_some()
+            || self.jacobian.is_some()
     }
 
     /// The absolute tolerance: `atol` for every state, or per kind of state
