@@ -37,15 +37,23 @@ def counters():
     return [f"{m}_last_onset" for m in MOTONEURONS] + [f"{m}_onsets" for m in MOTONEURONS]
 
 
-def simulate_roadrunner(xml, ids, t_end, dt, rtol, atol):
+def simulate_roadrunner(xml, ids, t_end, dt, rtol, atol, timing=None):
+    """The rows of a libRoadRunner time course. `timing`, a dict, receives
+    the CPU seconds of loading (SBML to LLVM code) and of the simulation."""
+    import time
+
     import roadrunner
 
+    started = time.process_time()
     r = roadrunner.RoadRunner(xml)
+    loaded = time.process_time()
     r.integrator.relative_tolerance = rtol
     r.integrator.absolute_tolerance = atol
     r.integrator.maximum_num_steps = 10**8
     r.timeCourseSelections = ["time"] + ids
     res = r.simulate(0.0, t_end, int(round(t_end / dt)) + 1)
+    if timing is not None:
+        timing.update(load_cpu_s=loaded - started, simulate_cpu_s=time.process_time() - loaded)
     return [list(row) for row in res]
 
 
@@ -63,6 +71,20 @@ def simulate_copasi(xml, ids, names, t_end, dt, rtol, atol):
         output_selection=selection, duration=t_end, intervals=int(round(t_end / dt)), use_initial_values=True
     )
     return tc.values.tolist()
+
+
+def copasi_names(states):
+    """The SBML name of each selected id, by which COPASI addresses it."""
+    names = dict(states)
+    names.update({i: i.replace("_last_onset", ".last_onset").replace("_onsets", ".onsets") for i in counters()})
+    names.update({i: i for i in EXTRA})
+    names["input_beta_trigger"] = "input beta_trigger"
+    return names
+
+
+def selection(states):
+    """The ids a time course selects: states, moduli, forces, the trigger input, the onset counters."""
+    return [i for i, _ in states] + EXTRA + ["input_beta_trigger"] + counters()
 
 
 def onsets(rows, index):
@@ -108,15 +130,11 @@ def main(argv=None):
     a = p.parse_args(argv)
     states, t_end = columns(a.model)
     t_end = a.t_end_ms or t_end
-    ids = [i for i, _ in states] + EXTRA + ["input_beta_trigger"] + counters()
+    ids = selection(states)
     if a.simulator == "roadrunner":
         rows = simulate_roadrunner(a.model, ids, t_end, a.dt_ms, a.rtol, a.atol)
     else:
-        names = dict(states)
-        names.update({i: i.replace("_last_onset", ".last_onset").replace("_onsets", ".onsets") for i in counters()})
-        names.update({i: i for i in EXTRA})
-        names["input_beta_trigger"] = "input beta_trigger"
-        rows = simulate_copasi(a.model, ids, names, t_end, a.dt_ms, a.rtol, a.atol)
+        rows = simulate_copasi(a.model, ids, copasi_names(states), t_end, a.dt_ms, a.rtol, a.atol)
     index = {i: k + 1 for k, i in enumerate(ids)}
     write(a.out, states, rows, index)
 
