@@ -37,9 +37,10 @@ def counters():
     return [f"{m}_last_onset" for m in MOTONEURONS] + [f"{m}_onsets" for m in MOTONEURONS]
 
 
-def simulate_roadrunner(xml, ids, t_end, dt, rtol, atol, timing=None):
-    """The rows of a libRoadRunner time course. `timing`, a dict, receives
-    the CPU seconds of loading (SBML to LLVM code) and of the simulation."""
+def simulate_roadrunner(xml, ids, t_end, dt, rtol, atol, timing=None, stiff=True):
+    """The rows of a libRoadRunner time course, CVODE's BDF (`stiff`, its
+    default) or Adams. `timing`, a dict, receives the CPU seconds of loading
+    (SBML to LLVM code) and of the simulation."""
     import time
 
     import roadrunner
@@ -50,6 +51,7 @@ def simulate_roadrunner(xml, ids, t_end, dt, rtol, atol, timing=None):
     r.integrator.relative_tolerance = rtol
     r.integrator.absolute_tolerance = atol
     r.integrator.maximum_num_steps = 10**8
+    r.integrator.stiff = stiff
     r.timeCourseSelections = ["time"] + ids
     res = r.simulate(0.0, t_end, int(round(t_end / dt)) + 1)
     if timing is not None:

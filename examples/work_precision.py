@@ -11,7 +11,8 @@ Simulators and setups:
   and spikes.csv, without metrics): the run default (partitioned, network on
   CVODE Adams, motoneurons and joints on ARKODE ERKStep), the partitioned
   setup on CVODE alone (`--method adams`), monolithic BDF + Newton + dense;
-- libRoadRunner (CVODE on LLVM-compiled SBML) and COPASI (LSODA) on the SBML
+- libRoadRunner (CVODE, BDF and Adams, on LLVM-compiled SBML) and COPASI
+  (LSODA) on the SBML
   file `stickleg export sbml` writes, through examples/sbml_run.py; the
   CPU of libRoadRunner's simulation, its SBML-to-LLVM load reported apart;
 - scipy's LSODA on stickleg's right-hand side and Jacobian through the
@@ -115,8 +116,9 @@ def sbml_onsets(xml, simulator, t_end, tol):
     ids = sbml_run.selection(states)
     timing = {}
     started = time.process_time()
-    if simulator == "libroadrunner":
-        rows = sbml_run.simulate_roadrunner(xml, ids, t_end, 0.5, tol, tol, timing)
+    if simulator.startswith("libroadrunner"):
+        stiff = simulator == "libroadrunner"
+        rows = sbml_run.simulate_roadrunner(xml, ids, t_end, 0.5, tol, tol, timing, stiff)
         cpu, note = timing["simulate_cpu_s"], f"load {timing['load_cpu_s']:.2f} s apart"
     else:
         rows = sbml_run.simulate_copasi(xml, ids, sbml_run.copasi_names(states), t_end, 0.5, tol, tol)
@@ -158,11 +160,15 @@ def points(args, work):
     if {"libroadrunner", "copasi"} - skip:
         xml = os.path.join(work, "model.xml")
         subprocess.run([stickleg_bin(), "export", "sbml", args.scenario, "--out", xml], check=True, capture_output=True)
-        for simulator, setup in [("libroadrunner", "libRoadRunner (CVODE)"), ("copasi", "COPASI (LSODA)")]:
-            if simulator in skip:
+        for simulator, setup in [
+            ("libroadrunner", "libRoadRunner (CVODE BDF, its default)"),
+            ("libroadrunner-adams", "libRoadRunner (CVODE Adams)"),
+            ("copasi", "COPASI (LSODA)"),
+        ]:
+            if simulator.split("-")[0] in skip:
                 continue
-            for tol in tols[simulator]:
-                add(simulator, setup, tol, lambda: sbml_onsets(xml, simulator, args.t_end_ms, tol))
+            for tol in tols[simulator.split("-")[0]]:
+                add(simulator.split("-")[0], setup, tol, lambda: sbml_onsets(xml, simulator, args.t_end_ms, tol))
     if "scipy" not in skip:
         import scipy_closed_loop
 
@@ -176,19 +182,20 @@ def points(args, work):
 
 
 def matched(found):
-    """For each stickleg setup, its best speed-up over libRoadRunner at matched
-    onset error: (ratio, stickleg point, libRoadRunner point) or None."""
+    """Each stickleg setup's speed against libRoadRunner's fastest setup at
+    matched onset error: for every stickleg point, the libRoadRunner points
+    within a factor MATCH of its error, and of those the fastest. A list of
+    (ratio, stickleg point, libRoadRunner point) per setup."""
     rr = [p for p in found if p[0] == "libroadrunner" and p[4]]
-    best = {}
+    pairs = {}
     for p in found:
         if p[0] != "stickleg" or not p[4]:
             continue
-        for q in rr:
-            if max(p[4], q[4]) <= MATCH * min(p[4], q[4]):
-                ratio = q[3] / p[3]
-                if p[1] not in best or ratio > best[p[1]][0]:
-                    best[p[1]] = (ratio, p, q)
-    return best
+        near = [q for q in rr if max(p[4], q[4]) <= MATCH * min(p[4], q[4])]
+        if near:
+            q = min(near, key=lambda q: q[3])
+            pairs.setdefault(p[1], []).append((q[3] / p[3], p, q))
+    return pairs
 
 
 def write(out, found, ref_cpu, args):
@@ -206,13 +213,21 @@ def write(out, found, ref_cpu, args):
     ]
     for s, setup, tol, cpu, err, note in found:
         lines.append(f"| {setup} | {tol:g} | {cpu:.3f} | {'-' if err is None else f'{err:.2e}'} | {note} |")
-    lines += ["", f"Against libRoadRunner at matched onset error (within a factor {MATCH}), the best pair per setup:", ""]
-    best = matched(found)
-    for setup, (ratio, p, q) in sorted(best.items()):
-        lines.append(
-            f"- {setup}: {ratio:.2f}x (rtol {p[2]:g}, {p[4]:.2e} ms, {p[3]:.3f} s; libRoadRunner at {q[2]:g}, {q[4]:.2e} ms, {q[3]:.3f} s)"
-        )
-    if not best:
+    lines += [
+        "",
+        f"Against libRoadRunner's fastest setup at matched onset error (within a factor {MATCH}; "
+        "stickleg's CPU includes starting the process, reading the model and writing trace.csv):",
+        "",
+    ]
+    pairs = matched(found)
+    for setup, found_pairs in sorted(pairs.items()):
+        ratios = sorted(r for r, _, _ in found_pairs)
+        lines.append(f"- {setup}: {ratios[0]:.2f}x to {ratios[-1]:.2f}x over {len(ratios)} matched points")
+        for ratio, p, q in found_pairs:
+            lines.append(
+                f"  - rtol {p[2]:g}: {p[4]:.2e} ms in {p[3]:.3f} s; {q[1]} at {q[2]:g}: {q[4]:.2e} ms in {q[3]:.3f} s; {ratio:.2f}x"
+            )
+    if not pairs:
         lines.append("- no pair of points within the factor")
     text = "\n".join(lines) + "\n"
     with open(os.path.join(out, "work_precision.md"), "w", encoding="utf-8") as f:

@@ -22,6 +22,7 @@ def test_the_short_work_precision_benchmark_covers_every_simulator(tmp_path):
     simulators = {r["simulator"] for r in rows}
     assert simulators == {"stickleg", "libroadrunner", "copasi", "scipy"}, simulators
     assert len({r["setup"] for r in rows if r["simulator"] == "stickleg"}) == 3
+    assert len({r["setup"] for r in rows if r["simulator"] == "libroadrunner"}) == 2
     # Every run kept the reference's spikes, and the tighter a stickleg setup's
     # tolerance, the closer its onsets.
     assert all(r["onset_error_ms"] for r in rows), [r for r in rows if not r["onset_error_ms"]]
@@ -30,7 +31,7 @@ def test_the_short_work_precision_benchmark_covers_every_simulator(tmp_path):
         assert mine[0][1] < mine[-1][1], (setup, mine)
         assert mine[0][1] < 1e-3, (setup, mine)
     text = (tmp_path / "work_precision.md").read_text(encoding="utf-8")
-    assert "| libRoadRunner (CVODE) | 1e-07 |" in text and "at matched onset error" in text
+    assert "| libRoadRunner (CVODE Adams) | 1e-07 |" in text and "at matched onset error" in text
     assert (tmp_path / "work_precision.png").stat().st_size > 10_000
 
 
