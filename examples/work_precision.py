@@ -4,7 +4,7 @@ its largest spike-onset error against stickleg's 1e-10 monolithic BDF
 reference and timed in CPU seconds.
 
     python examples/work_precision.py --out DIR [--scenario models/forward.json]
-        [--t-end-ms 2000] [--quick] [--skip copasi,scipy]
+        [--t-end-ms 2000] [--quick] [--skip copasi,scipy] [--repeat 3]
 
 Simulators and setups:
 - stickleg, the command line (CPU of the child process, writing trace.csv
@@ -143,7 +143,10 @@ def points(args, work):
 
     def add(simulator, setup, tol, measure):
         try:
-            onsets, cpu, note = measure()
+            # The fastest of the repeats: the onsets are the same each time.
+            runs = [measure() for _ in range(args.repeat)]
+            onsets, note = runs[0][0], runs[0][2]
+            cpu = min(r[1] for r in runs)
             error = onset_error(onsets, reference)
             note = note if error is not None else "spike counts differ; " + note
         except Exception as e:  # a failed run is a point without an error
@@ -154,8 +157,12 @@ def points(args, work):
 
     for setup, (kind, flags) in STICKLEG_SETUPS.items():
         for tol in tols["stickleg"]:
-            out = os.path.join(work, f"stickleg-{len(found)}")
-            add("stickleg", setup, tol, lambda: (*run_stickleg(args.scenario, args.t_end_ms, out, flags + tolerance_flags(kind, tol)), ""))
+            def once():
+                out = tempfile.mkdtemp(dir=work)
+                os.rmdir(out)  # `stickleg run` makes its folder
+                return (*run_stickleg(args.scenario, args.t_end_ms, out, flags + tolerance_flags(kind, tol)), "")
+
+            add("stickleg", setup, tol, once)
     skip = set(filter(None, args.skip.split(",")))
     if {"libroadrunner", "copasi"} - skip:
         xml = os.path.join(work, "model.xml")
@@ -242,7 +249,7 @@ def plot(out, found, args):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7.5, 5))
+    fig, ax = plt.subplots(figsize=(8, 6.5))
     for setup in dict.fromkeys(p[1] for p in found):
         pts = sorted((p[4], p[3]) for p in found if p[1] == setup and p[4] and p[3] == p[3])
         if pts:
@@ -251,9 +258,9 @@ def plot(out, found, args):
     ax.set_yscale("log")
     ax.set_xlabel("largest spike-onset error against the 1e-10 reference [ms]")
     ax.set_ylabel("CPU time [s]")
-    ax.set_title(f"{os.path.basename(args.scenario)}, {args.t_end_ms:g} ms")
+    ax.set_title(f"{os.path.basename(args.scenario)}, {args.t_end_ms:g} ms, fastest of {args.repeat} per point")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "work_precision.png"), dpi=120)
 
@@ -265,7 +272,11 @@ def main(argv=None):
     p.add_argument("--t-end-ms", type=float, default=2000.0, help="length of each run [ms] (default 2000)")
     p.add_argument("--quick", action="store_true", help="two tolerances per stickleg setup, one or two per peer")
     p.add_argument("--skip", default="", help="comma-separated: libroadrunner, copasi, scipy")
+    p.add_argument("--repeat", type=int, help="runs per point, the fastest counts (default 3, 1 with --quick)")
     args = p.parse_args(argv)
+    args.repeat = args.repeat if args.repeat is not None else (1 if args.quick else 3)
+    if args.repeat < 1:
+        p.error(f"--repeat: must be >= 1, got {args.repeat}")
     if not args.t_end_ms > 0:
         p.error(f"--t-end-ms: must be > 0, got {args.t_end_ms}")
     unknown = set(filter(None, args.skip.split(","))) - {"libroadrunner", "copasi", "scipy"}
