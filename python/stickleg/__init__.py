@@ -433,6 +433,10 @@ def run(
     dt_ms : float
         The output step of the trace [ms].
     solver : {"partitioned", "monolithic"}, optional
+        Partitioned (the default): the network on CVODE, the motoneurons
+        and joints on ARKODE's explicit Runge-Kutta stepper, unless a CVODE
+        setup (``method``, ``nonlinear``, ``anderson``, ``linear_solver``,
+        ``jacobian``) is named, which then applies to every instance.
     method : {"adams", "bdf"}, optional
     nonlinear : {"fixed-point", "newton"}, optional
     linear_solver : {"dense", "klu"}, optional
@@ -441,9 +445,10 @@ def run(
         Anderson acceleration depth of fixed-point iteration.
     instance : list of str
         ``KIND=SETUP`` strings, one instance kind's setup each (partitioned):
-        ``"joints=bdf+newton+dense"``, or ``"motoneurons=erk5@30"`` for
-        ARKODE's explicit Runge-Kutta of order 5 at 30 times the common
-        tolerances.
+        ``"joints=bdf+newton+dense"``, or ``"motoneurons=erk8@30"`` for
+        ARKODE's explicit Runge-Kutta of order 8 at 30 times the common
+        tolerances (the default is order 5, at 30 times for the
+        motoneurons and 1 for the joints).
     lead_ms : float, optional
         The network's lead over the followers [ms, default 5] (partitioned).
     joint_restart : bool

@@ -27,8 +27,10 @@ pub struct SolverArgs {
     /// Runge-Kutta of order 2, 3, 4, 5 (the default), 6 or 8, e.g.
     /// `--instance motoneurons=erk5@30` (repeatable; instances not named
     /// take the other solver flags). `@FACTOR` scales that kind's
-    /// tolerances against the common ones (default: network@0.01, the
-    /// others @1).
+    /// tolerances against the common ones. Default: network=adams@0.01,
+    /// motoneurons=erk5@30 (never looser than rtol 1e-4), joints=erk5; with
+    /// --method, --nonlinear, --anderson, --linear-solver or --jacobian every
+    /// kind runs CVODE with them (the network still @0.01).
     #[arg(long, value_name = "KIND=SETUP")]
     pub instance: Vec<String>,
     /// With --solver partitioned: how far the network runs ahead of the
@@ -40,9 +42,11 @@ pub struct SolverArgs {
     /// measurement: it is less accurate.
     #[arg(long)]
     pub no_joint_restart: bool,
-    /// Linear multistep method [default: the command's; run: adams].
-    /// Without --nonlinear, run-like commands pair Adams with fixed-point
-    /// iteration and BDF with Newton.
+    /// CVODE's linear multistep method [default: the command's; run: adams
+    /// for the network, the motoneurons and joints on ERKStep]. Given, it
+    /// puts every partitioned instance on CVODE. Without --nonlinear,
+    /// run-like commands pair Adams with fixed-point iteration and BDF with
+    /// Newton.
     #[arg(long, value_enum)]
     pub method: Option<MethodArg>,
     /// Nonlinear solver of each step: Newton iteration (with --linear-solver),
@@ -94,7 +98,8 @@ pub struct SolverArgs {
 pub enum SolverArg {
     /// One CVODE instance for the whole leg (the paper's setup).
     Monolithic,
-    /// One CVODE instance per cell group, coupled exactly at events (D12).
+    /// One instance per cell group, coupled exactly at events (D12): the
+    /// network on CVODE, the motoneurons and joints on ERKStep by default.
     Partitioned,
 }
 
