@@ -506,3 +506,58 @@ fn a_bad_start_block_is_refused_naming_its_place() {
         assert!(!out.exists(), "{name}: nothing written");
     }
 }
+
+/// An explicit Runge–Kutta follower at tolerances too loose for a spike
+/// diverges; the error names the motoneuron and its integrator, and the
+/// hint is the one for a state that left its range. The run default caps
+/// the motoneurons' tolerance below this (sim::setups::MOTONEURON_ERK_RTOL_MAX),
+/// and runs.
+#[test]
+fn a_diverging_explicit_follower_is_named_with_its_integrator() {
+    let dir = scratch("diverging");
+    let fw = models().join("forward.json");
+    let loose = [
+        "--t-end-ms",
+        "2000",
+        "--rtol",
+        "1e-3",
+        "--atol-mv",
+        "1e-2",
+        "--atol-gate",
+        "1e-4",
+        "--atol-rad",
+        "1e-3",
+        "--atol-rad-s",
+        "1e-2",
+    ];
+    let run = |out: &str, extra: &[&str]| {
+        let o = dir.join(out);
+        let args = [
+            &["run", fw.to_str().unwrap(), "--out", o.to_str().unwrap()][..],
+            &loose,
+            extra,
+        ]
+        .concat();
+        stickleg(&args)
+    };
+    let bad = run("bad", &["--instance", "motoneurons=erk5@3"]);
+    assert_eq!(bad.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("(ARKODE ERKStep): right-hand side produced a non-finite value")
+            && err.contains("hint: a state left its range"),
+        "{err}"
+    );
+    assert!(
+        ["MN_pro", "MN_ret", "MN_lev", "MN_dep"]
+            .iter()
+            .any(|m| err.contains(&format!("{m} (ARKODE ERKStep)"))),
+        "{err}"
+    );
+    let default = run("default", &[]);
+    assert!(
+        default.status.success(),
+        "{}",
+        String::from_utf8_lossy(&default.stderr)
+    );
+}

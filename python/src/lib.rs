@@ -787,10 +787,7 @@ fn python_hint(h: stickleg::cvode::Hint) -> &'static str {
 }
 
 fn failure_text(error: &stickleg::sim::outcome::RunError) -> String {
-    let hint = match error {
-        stickleg::sim::outcome::RunError::Solver(e) => e.hint(),
-        _ => None,
-    };
+    let hint = error.solver().and_then(|e| e.hint());
     match hint.map(python_hint) {
         Some(h) => format!("closed-loop run failed: {error}\nhint: {h}"),
         None => format!("closed-loop run failed: {error}"),

@@ -110,9 +110,9 @@ fn keep_partial(
     wall: f64,
     hint: fn(Hint) -> &'static str,
 ) -> Partial {
-    let (t, h) = match error {
-        RunError::Solver(e) => (e.time(), e.hint().map(hint)),
-        RunError::Stalled { t } | RunError::Stiff { t, .. } => (Some(*t), None),
+    let (t, h) = match (error, error.solver()) {
+        (_, Some(e)) => (e.time(), e.hint().map(hint)),
+        (RunError::Stalled { t } | RunError::Stiff { t, .. }, _) => (Some(*t), None),
         _ => (None, None),
     };
     let kept = trace.commit_as(&out.join("trace.partial.csv")).is_ok();

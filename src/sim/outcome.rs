@@ -18,6 +18,13 @@ pub enum RunError {
     Model(#[from] ModelError),
     #[error(transparent)]
     Solver(#[from] CvodeError),
+    /// A solver failure in one instance of a partitioned run.
+    #[error("{instance} ({integrator}): {source}")]
+    InInstance {
+        instance: String,
+        integrator: &'static str,
+        source: CvodeError,
+    },
     #[error("the model lacks {0}, which the closed loop needs")]
     Missing(String),
     #[error("writing output: {0}")]
@@ -38,6 +45,29 @@ pub enum RunError {
         t: f64,
         flag: String,
     },
+}
+
+impl RunError {
+    /// This error, a solver failure named by the instance it happened in
+    /// (`MN_pro`, `joint_ld`) and that instance's integrator.
+    pub fn in_instance(self, instance: &str, integrator: &'static str) -> RunError {
+        match self {
+            RunError::Solver(source) => RunError::InInstance {
+                instance: instance.into(),
+                integrator,
+                source,
+            },
+            other => other,
+        }
+    }
+
+    /// The solver failure behind this error, if there is one.
+    pub fn solver(&self) -> Option<&CvodeError> {
+        match self {
+            RunError::Solver(e) | RunError::InInstance { source: e, .. } => Some(e),
+            _ => None,
+        }
+    }
 }
 
 /// What a run records at each output step.

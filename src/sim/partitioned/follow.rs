@@ -2,6 +2,8 @@
 //! integrated up to the network's time, and rewound when an event cuts a
 //! step short.
 
+use crate::model::roles::MOTONEURONS;
+
 use super::{
     side_of, time_eq, FollowerOde, JointProblem, OnsetDetection, OnsetFilter, Partitioned,
     RunError, Snapshot, Status, StepReport,
@@ -9,8 +11,21 @@ use super::{
 
 impl Partitioned {
     /// Brings motoneuron `k` from the step start to `until`, recording its
-    /// onsets and (if `rows`) its states at the output times.
+    /// onsets and (if `rows`) its states at the output times. A solver
+    /// failure names the motoneuron and its integrator.
     pub(super) fn follow_mn(
+        &mut self,
+        k: usize,
+        until: f64,
+        times: &[f64],
+        report: &mut StepReport,
+        rows: bool,
+    ) -> Result<(), RunError> {
+        self.follow_mn_steps(k, until, times, report, rows)
+            .map_err(|e| e.in_instance(MOTONEURONS[k], self.mns[k].integrator()))
+    }
+
+    fn follow_mn_steps(
         &mut self,
         k: usize,
         until: f64,
@@ -65,8 +80,21 @@ impl Partitioned {
 
     /// Brings joint `j` (0 PR, 1 LD) from the step start to `until`, applying
     /// its motoneurons' `onsets` (sorted) as it passes them. Returns the time
-    /// of a trigger crossing (LD only), where the joint stops.
+    /// of a trigger crossing (LD only), where the joint stops. A solver
+    /// failure names the joint and its integrator.
     pub(super) fn follow_joint(
+        &mut self,
+        j: usize,
+        until: f64,
+        onsets: &[(usize, f64)],
+        times: &[f64],
+        report: &mut StepReport,
+    ) -> Result<Option<(f64, bool)>, RunError> {
+        self.follow_joint_steps(j, until, onsets, times, report)
+            .map_err(|e| e.in_instance(["joint_pr", "joint_ld"][j], self.joints[j].integrator()))
+    }
+
+    fn follow_joint_steps(
         &mut self,
         j: usize,
         until: f64,

@@ -19,11 +19,13 @@ pub(super) trait FollowerOde<P> {
     fn problem_mut(&mut self) -> &mut P;
     fn warnings(&self) -> (Vec<String>, usize);
     fn stats(&self) -> Result<Stats, CvodeError>;
+    /// The integrator's name, as an error names it.
+    fn integrator(&self) -> &'static str;
 }
 
 /// Both integrators have these calls under the same names and signatures.
 macro_rules! follower_ode {
-    ($t:ident) => {
+    ($t:ident, $name:literal) => {
         impl<P: OdeProblem> FollowerOde<P> for $t<P> {
             fn advance(&mut self, tout: f64) -> Result<(f64, Status), CvodeError> {
                 $t::advance(self, tout)
@@ -55,12 +57,15 @@ macro_rules! follower_ode {
             fn stats(&self) -> Result<Stats, CvodeError> {
                 $t::stats(self)
             }
+            fn integrator(&self) -> &'static str {
+                $name
+            }
         }
     };
 }
 
-follower_ode!(Integrator);
-follower_ode!(Erk);
+follower_ode!(Integrator, "CVODE");
+follower_ode!(Erk, "ARKODE ERKStep");
 
 /// A follower's integrator, at (0, `y0`), as `setup` names it; `roots`:
 /// the root directions its problem's root functions are found in.
