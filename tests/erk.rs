@@ -180,3 +180,33 @@ fn failures_name_their_cause() {
         }
     }
 }
+
+/// The root functions are evaluated at least once per step, and the count
+/// is kept across restarts: ARKODE 6.4.1 restarts its own counter at the
+/// first step after ERKStepReset, so `Erk` carries the earlier evaluations.
+#[test]
+fn root_evaluations_are_counted_across_restarts() {
+    let p = from_fn(2, |_t, y: &[f64], d: &mut [f64]| {
+        d[0] = y[1];
+        d[1] = -y[0];
+    })
+    .with_roots(1, |_t, y: &[f64], g: &mut [f64]| g[0] = y[0] - 2.0);
+    let mut erk = Erk::new(p, 0.0, &[1.0, 0.0], &options(5, 1e-8)).unwrap();
+    let mut last = 0;
+    for k in 1..=5 {
+        let t = k as f64;
+        erk.advance(t).unwrap();
+        let before = erk.stats().unwrap();
+        let y = erk.state().to_vec();
+        erk.reinit(t, &y).unwrap();
+        let after = erk.stats().unwrap();
+        assert_eq!(
+            before.root_evals, after.root_evals,
+            "a restart alone evaluates nothing"
+        );
+        assert!(after.root_evals >= after.steps, "{after:?}");
+        assert!(after.root_evals > last, "{} after {last}", after.root_evals);
+        last = after.root_evals;
+    }
+    assert_eq!(erk.stats().unwrap().reinits, 5);
+}

@@ -107,6 +107,13 @@ pub struct Erk<P: OdeProblem> {
     ctx: Context,
     t: f64,
     resets: i64,
+    /// Root-function evaluations before the last reset. ARKODE 6.4.1
+    /// restarts its counter at the first step after a reset
+    /// (arkRootCheck1 sets it to 1), unlike the other counters.
+    root_evals_earlier: i64,
+    /// What ARKODE's counter still shows from before the last reset, until
+    /// the next step restarts it.
+    root_evals_stale: i64,
     poisoned: bool,
 }
 
@@ -144,6 +151,8 @@ impl<P: OdeProblem> Erk<P> {
             ctx,
             t: t0,
             resets: 0,
+            root_evals_earlier: 0,
+            root_evals_stale: 0,
             poisoned: false,
         };
         this.configure(options, per_component)?;
@@ -225,6 +234,8 @@ impl<P: OdeProblem> Erk<P> {
             return Err(error);
         }
         self.t = tret;
+        // The first step after a reset restarted the root counter.
+        self.root_evals_stale = 0;
         self.data.get_mut().messages.get_mut().clear();
         let status = match code as u32 {
             ffi::ARK_ROOT_RETURN => {
@@ -247,6 +258,9 @@ impl<P: OdeProblem> Erk<P> {
             return Err(CvodeError::Poisoned);
         }
         super::setup::check_state(self.data.get().dim, t0, y0)?;
+        let shown = self.root_counter()?;
+        self.root_evals_earlier += shown - self.root_evals_stale;
+        self.root_evals_stale = shown;
         self.y.as_mut_slice().copy_from_slice(y0);
         // SAFETY: live handles; y has the right length.
         let code = unsafe { ffi::ERKStepReset(self.mem.0.as_ptr(), t0, self.y.raw()) };
@@ -336,14 +350,25 @@ impl<P: OdeProblem> Erk<P> {
             steps: get("ERKStepGetNumSteps", ffi::ERKStepGetNumSteps)?,
             rhs_evals: rhs as i64,
             err_test_fails: fails as i64,
-            // Asked only with root functions (ARKODE has no root block else).
-            root_evals: match self.data.get().n_roots {
-                0 => 0,
-                _ => get("ERKStepGetNumGEvals", ffi::ERKStepGetNumGEvals)?,
-            },
+            root_evals: self.root_evals_earlier + self.root_counter()? - self.root_evals_stale,
             reinits: self.resets,
             ..Stats::default()
         })
+    }
+
+    /// ARKODE's root-function evaluation counter as it stands (0 without
+    /// root functions: ARKODE has no root block then).
+    // c_long is i64 here but i32 on other targets: the cast stays.
+    #[allow(clippy::unnecessary_cast)]
+    fn root_counter(&self) -> Result<i64, CvodeError> {
+        if self.data.get().n_roots == 0 {
+            return Ok(0);
+        }
+        let mut v: c_long = 0;
+        // SAFETY: live handle; `v` is a valid out pointer.
+        let code = unsafe { ffi::ERKStepGetNumGEvals(self.mem.0.as_ptr(), &mut v) };
+        self.check("ERKStepGetNumGEvals", code)?;
+        Ok(v as i64)
     }
 
     /// The end of the last internal step (which may lie past the last
