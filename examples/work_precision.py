@@ -26,6 +26,7 @@ times are this machine's; nothing is judged by them.
 """
 import argparse
 import csv
+import itertools
 import math
 import os
 import resource
@@ -140,6 +141,7 @@ def points(args, work):
     )
     print(f"reference: stickleg monolithic BDF + Newton + dense at {REFERENCE_TOL:g}, {ref_cpu:.2f} CPU s", flush=True)
     found = []
+    folders = itertools.count()  # one output folder per stickleg run
 
     def add(simulator, setup, tol, measure):
         try:
@@ -158,8 +160,7 @@ def points(args, work):
     for setup, (kind, flags) in STICKLEG_SETUPS.items():
         for tol in tols["stickleg"]:
             def once():
-                out = tempfile.mkdtemp(dir=work)
-                os.rmdir(out)  # `stickleg run` makes its folder
+                out = os.path.join(work, f"run-{next(folders)}")  # `stickleg run` makes it
                 return (*run_stickleg(args.scenario, args.t_end_ms, out, flags + tolerance_flags(kind, tol)), "")
 
             add("stickleg", setup, tol, once)

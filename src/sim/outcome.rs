@@ -21,7 +21,7 @@ pub enum RunError {
     /// A solver failure in one instance of a partitioned run.
     #[error("{instance} ({integrator}): {source}")]
     InInstance {
-        instance: String,
+        instance: &'static str,
         integrator: &'static str,
         source: CvodeError,
     },
@@ -48,16 +48,16 @@ pub enum RunError {
 }
 
 impl RunError {
-    /// This error, a solver failure named by the instance it happened in
-    /// (`MN_pro`, `joint_ld`) and that instance's integrator.
-    pub fn in_instance(self, instance: &str, integrator: &'static str) -> RunError {
-        match self {
-            RunError::Solver(source) => RunError::InInstance {
-                instance: instance.into(),
-                integrator,
-                source,
-            },
-            other => other,
+    /// Names a solver failure by the instance it happened in (`MN_pro`,
+    /// `joint_ld`) and that instance's integrator.
+    pub fn in_instance(
+        instance: &'static str,
+        integrator: &'static str,
+    ) -> impl Fn(CvodeError) -> RunError + Copy {
+        move |source| RunError::InInstance {
+            instance,
+            integrator,
+            source,
         }
     }
 

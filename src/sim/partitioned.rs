@@ -77,6 +77,10 @@ pub struct Partitioned {
     fresh: bool,
 }
 
+/// The joints' instances by name, PR then LD, as statistics and errors
+/// name them.
+const JOINTS: [&str; 2] = ["joint_pr", "joint_ld"];
+
 /// (full offset, leader offset, length) of each leader cell's states.
 type NetworkMap = Vec<(usize, usize, usize)>;
 
@@ -341,14 +345,12 @@ impl Stepper for Partitioned {
                 stats: m.stats()?,
             });
         }
-        out.push(InstanceStats {
-            name: "joint_pr".into(),
-            stats: self.joints[0].stats()?,
-        });
-        out.push(InstanceStats {
-            name: "joint_ld".into(),
-            stats: self.joints[1].stats()?,
-        });
+        for (name, j) in JOINTS.iter().zip(&self.joints) {
+            out.push(InstanceStats {
+                name: (*name).into(),
+                stats: j.stats()?,
+            });
+        }
         Ok(out)
     }
 

@@ -320,13 +320,6 @@ impl<P: OdeProblem> Erk<P> {
     #[allow(clippy::unnecessary_cast)]
     pub fn stats(&self) -> Result<Stats, CvodeError> {
         let raw = self.mem.0.as_ptr();
-        let get = |name: &'static str,
-                   f: unsafe extern "C" fn(*mut c_void, *mut c_long) -> c_int| {
-            let mut v: c_long = 0;
-            // SAFETY: live handle; `v` is a valid out pointer.
-            let code = unsafe { f(raw, &mut v) };
-            self.check(name, code).map(|_| v as i64)
-        };
         let (mut exp, mut acc, mut attempts, mut rhs, mut fails): (
             c_long,
             c_long,
@@ -347,7 +340,7 @@ impl<P: OdeProblem> Erk<P> {
         };
         self.check("ERKStepGetTimestepperStats", code)?;
         Ok(Stats {
-            steps: get("ERKStepGetNumSteps", ffi::ERKStepGetNumSteps)?,
+            steps: self.counter("ERKStepGetNumSteps", ffi::ERKStepGetNumSteps)?,
             rhs_evals: rhs as i64,
             err_test_fails: fails as i64,
             root_evals: self.root_evals_earlier + self.root_counter()? - self.root_evals_stale,
@@ -358,17 +351,25 @@ impl<P: OdeProblem> Erk<P> {
 
     /// ARKODE's root-function evaluation counter as it stands (0 without
     /// root functions: ARKODE has no root block then).
+    fn root_counter(&self) -> Result<i64, CvodeError> {
+        match self.data.get().n_roots {
+            0 => Ok(0),
+            _ => self.counter("ERKStepGetNumGEvals", ffi::ERKStepGetNumGEvals),
+        }
+    }
+
+    /// One of ERKStep's counters, read by its getter `f`.
     // c_long is i64 here but i32 on other targets: the cast stays.
     #[allow(clippy::unnecessary_cast)]
-    fn root_counter(&self) -> Result<i64, CvodeError> {
-        if self.data.get().n_roots == 0 {
-            return Ok(0);
-        }
+    fn counter(
+        &self,
+        name: &'static str,
+        f: unsafe extern "C" fn(*mut c_void, *mut c_long) -> c_int,
+    ) -> Result<i64, CvodeError> {
         let mut v: c_long = 0;
         // SAFETY: live handle; `v` is a valid out pointer.
-        let code = unsafe { ffi::ERKStepGetNumGEvals(self.mem.0.as_ptr(), &mut v) };
-        self.check("ERKStepGetNumGEvals", code)?;
-        Ok(v as i64)
+        let code = unsafe { f(self.mem.0.as_ptr(), &mut v) };
+        self.check(name, code).map(|_| v as i64)
     }
 
     /// The end of the last internal step (which may lie past the last

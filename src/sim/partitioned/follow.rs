@@ -6,7 +6,7 @@ use crate::model::roles::MOTONEURONS;
 
 use super::{
     side_of, time_eq, FollowerOde, JointProblem, OnsetDetection, OnsetFilter, Partitioned,
-    RunError, Snapshot, Status, StepReport,
+    RunError, Snapshot, Status, StepReport, JOINTS,
 };
 
 impl Partitioned {
@@ -21,27 +21,16 @@ impl Partitioned {
         report: &mut StepReport,
         rows: bool,
     ) -> Result<(), RunError> {
-        self.follow_mn_steps(k, until, times, report, rows)
-            .map_err(|e| e.in_instance(MOTONEURONS[k], self.mns[k].integrator()))
-    }
-
-    fn follow_mn_steps(
-        &mut self,
-        k: usize,
-        until: f64,
-        times: &[f64],
-        report: &mut StepReport,
-        rows: bool,
-    ) -> Result<(), RunError> {
         let ode = &mut self.mns[k];
-        ode.set_stop_time(until)?;
+        let named = RunError::in_instance(MOTONEURONS[k], ode.integrator());
+        ode.set_stop_time(until).map_err(named)?;
         let off = self.mn_full[k];
         for (r, &t_out) in times.iter().enumerate() {
             if t_out > until && !time_eq(t_out, until) {
                 break;
             }
             loop {
-                let (t, status) = ode.advance(t_out)?;
+                let (t, status) = ode.advance(t_out).map_err(named)?;
                 match status {
                     Status::Root(_) => {
                         if self.filter.accept(k, t) {
@@ -68,7 +57,7 @@ impl Partitioned {
             }
         }
         while !time_eq(ode.time(), until) {
-            let (t, status) = ode.advance(until)?;
+            let (t, status) = ode.advance(until).map_err(named)?;
             if let Status::Root(_) = status {
                 if self.filter.accept(k, t) {
                     report.onsets.push((k, t));
@@ -90,19 +79,8 @@ impl Partitioned {
         times: &[f64],
         report: &mut StepReport,
     ) -> Result<Option<(f64, bool)>, RunError> {
-        self.follow_joint_steps(j, until, onsets, times, report)
-            .map_err(|e| e.in_instance(["joint_pr", "joint_ld"][j], self.joints[j].integrator()))
-    }
-
-    fn follow_joint_steps(
-        &mut self,
-        j: usize,
-        until: f64,
-        onsets: &[(usize, f64)],
-        times: &[f64],
-        report: &mut StepReport,
-    ) -> Result<Option<(f64, bool)>, RunError> {
         let ode = &mut self.joints[j];
+        let named = RunError::in_instance(JOINTS[j], ode.integrator());
         let off = self.alpha + 2 * j;
         let mut pending = onsets
             .iter()
@@ -123,14 +101,14 @@ impl Partitioned {
                 .unwrap_or(f64::INFINITY);
             let seg_end = next_onset.min(next_ap_end).min(until);
             if !time_eq(seg_end, t) {
-                ode.set_stop_time(seg_end)?;
+                ode.set_stop_time(seg_end).map_err(named)?;
                 // The output times within this piece, then its end.
                 loop {
                     let target = match row.peek() {
                         Some(&(_, &t_out)) if t_out <= seg_end || time_eq(t_out, seg_end) => t_out,
                         _ => seg_end,
                     };
-                    let (t_ret, status) = ode.advance(target)?;
+                    let (t_ret, status) = ode.advance(target).map_err(named)?;
                     if let Status::Root(info) = status {
                         // Falling through the trigger angle switches the trigger on.
                         return Ok(Some((t_ret, info[0] < 0)));
@@ -163,7 +141,7 @@ impl Partitioned {
             }
             if restart && ode.problem().restart_at_onsets {
                 let (t, y) = (ode.time(), ode.state().to_vec());
-                ode.reinit(t, &y)?;
+                ode.reinit(t, &y).map_err(named)?;
             }
         }
     }
