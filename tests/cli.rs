@@ -97,7 +97,7 @@ fn bad_model_file_exits_2_naming_the_json_path() {
             "--model",
             path.to_str().unwrap(),
         ],
-        "mechanics.pr.inertia.value",
+        "joints[0].parameters.inertia.value",
     );
     expect_input_error(
         &[

@@ -73,8 +73,8 @@ fn bad_model_files_are_refused_naming_the_json_path() {
         "(document)`: key must be a string at line 1 column 3",
     );
     let mut v = base.clone();
-    v["mechanics"]["pr"]["colour"] = json!("red");
-    refuse_model(&dir, "unknown", &v.to_string(), "mechanics.pr");
+    v["joints"][0]["colour"] = json!("red");
+    refuse_model(&dir, "unknown", &v.to_string(), "joints[0]");
     let mut v = base.clone();
     v["coupling"].as_object_mut().unwrap().remove("b");
     refuse_model(&dir, "missing", &v.to_string(), "coupling");
@@ -82,11 +82,11 @@ fn bad_model_files_are_refused_naming_the_json_path() {
     let text = base
         .to_string()
         .replacen("\"value\":2.5", "\"value\":1e999", 1);
-    refuse_model(&dir, "infinite", &text, "mechanics.pr.r.value");
+    refuse_model(&dir, "infinite", &text, "joints[0].parameters.r.value");
     let text = base
         .to_string()
         .replacen("\"value\":2.5", "\"value\":NaN", 1);
-    refuse_model(&dir, "nan", &text, "mechanics.pr.r.value");
+    refuse_model(&dir, "nan", &text, "joints[0].parameters.r.value");
     let mut v = base.clone();
     v["connections"][0]["g"]["value"] = json!(-10.0);
     refuse_model(&dir, "negative-g", &v.to_string(), "connections[0].g.value");

@@ -106,7 +106,7 @@ fn batch_spec(dir: &Path, t_end_ms: Option<f64>, vary: Value, design: Value) -> 
 }
 
 /// Two paths that name one number (a parameter and its `value`, a named
-/// element and its index) are refused: the results showed values never
+/// element and its index, a first-format alias and its target) are refused: the results showed values never
 /// used.
 #[test]
 fn batch_refuses_two_paths_that_name_one_number() {
@@ -114,6 +114,9 @@ fn batch_refuses_two_paths_that_name_one_number() {
     for (a, b) in [
         ("drives.gapp3.g", "drives.gapp3.g.value"),
         ("drives.gapp3.g", "drives[2].g"),
+        // A first-format path and the current one (docs/formats.md).
+        ("mechanics.pr.b_v", "joints.pr.parameters.b_v"),
+        ("coupling.a0_levator", "joints[1].muscles.levator.a0.value"),
     ] {
         let spec = batch_spec(
             &dir,
@@ -384,8 +387,8 @@ fn batch_reads_its_files_as_strictly_as_run() {
     let dir = scratch_dir("batch-strict");
     let leg = std::fs::read_to_string(common::models().join("leg.json")).unwrap();
     let twice = leg.replacen(
-        "\"format\": \"stickleg-model/1\",",
-        "\"format\": \"stickleg-model/1\", \"format\": \"stickleg-model/1\",",
+        "\"format\": \"stickleg-model/2\",",
+        "\"format\": \"stickleg-model/2\", \"format\": \"stickleg-model/2\",",
         1,
     );
     assert_ne!(twice, leg);
@@ -860,7 +863,12 @@ fn messages_name_the_real_cause_once_and_briefly() {
             &["--instance", spec, rule],
         );
     }
-    let model = edited(&dir, "leg.json", |v| rename_neuron(v, "MN_pro", "MN_x"));
+    // The network renames MN_pro; the PR joint's protractor still names it.
+    let model = edited(&dir, "leg.json", |v| {
+        let joints = v["joints"].take();
+        rename_neuron(v, "MN_pro", "MN_x");
+        v["joints"] = joints;
+    });
     let m = model.to_str().unwrap();
     let r = stickleg(&["run", m, "--out", &out]);
     let err = String::from_utf8_lossy(&r.stderr);

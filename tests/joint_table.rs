@@ -1,6 +1,6 @@
-//! The model file's `joints` table: the joints after the paper's two, each
-//! checked against its mechanics descriptor's parameter table, with every
-//! error naming its JSON path before anything runs.
+//! The model file's `joints` table: the paper's two joints and any after
+//! them, each checked against its mechanics descriptor's parameter table,
+//! with every error naming its JSON path before anything runs.
 
 use serde_json::{json, Value};
 use stickleg::model::{self, ModelError};
@@ -63,68 +63,68 @@ fn a_table_entry_that_breaks_a_rule_is_refused_at_its_path() {
     let cases: [(Edit, &str, &str); 12] = [
         (
             |j| j["mechanics"] = json!("cam"),
-            "joints[0].mechanics",
+            "joints[2].mechanics",
             "hinge, lever",
         ),
         (
             |j| drop(j["parameters"].as_object_mut().unwrap().remove("d")),
-            "joints[0].parameters.d",
+            "joints[2].parameters.d",
             "is required by mechanics \"hinge\"",
         ),
         (
             |j| j["parameters"]["q"] = j["parameters"]["r"].clone(),
-            "joints[0].parameters.q",
+            "joints[2].parameters.q",
             "is not a parameter of mechanics \"hinge\" (r, d, inertia, b_v)",
         ),
         (
             |j| j["parameters"]["r"]["unit"] = json!("cm"),
-            "joints[0].parameters.r.unit",
+            "joints[2].parameters.r.unit",
             "must be \"mm\"",
         ),
         (
             |j| j["parameters"]["b_v"]["value"] = json!(0.0),
-            "joints[0].parameters.b_v.value",
+            "joints[2].parameters.b_v.value",
             "must be > 0",
         ),
         (
             |j| j["muscles"][1]["motoneuron"] = json!("MN_pro"),
-            "joints[0].muscles[1].motoneuron",
+            "joints[2].muscles[1].motoneuron",
             "drives no other muscle",
         ),
         (
             |j| j["muscles"][0]["motoneuron"] = json!("MN_none"),
-            "joints[0].muscles[0].motoneuron",
+            "joints[2].muscles[0].motoneuron",
             "must name a neuron of the model",
         ),
         (
             |j| j["angle"] = json!("alpha"),
-            "joints[0].angle",
+            "joints[2].angle",
             "every other joint's angle",
         ),
         (
             |j| j["name"] = json!("l d"),
-            "joints[0].name",
+            "joints[2].name",
             "a letter followed by",
         ),
         (
             |j| j["postures"][0]["k"]["flexer"] = j["postures"][0]["k"]["flexor"].clone(),
-            "joints[0].postures[0].k.flexer",
+            "joints[2].postures[0].k.flexer",
             "one of the joint's muscles (flexor, extensor)",
         ),
         (
             |j| j["postures"][1]["angle"]["value"] = json!(200.0),
-            "joints[0].postures[1].angle.value",
+            "joints[2].postures[1].angle.value",
             "strictly between 0 and 180",
         ),
         (
             |j| drop(j["muscles"].as_array_mut().unwrap().pop()),
-            "joints[0].muscles",
+            "joints[2].muscles",
             "length 2",
         ),
     ];
     for (edit, path, rule) in cases {
         let mut v = fti();
-        edit(&mut v["joints"][0]);
+        edit(&mut v["joints"][2]);
         let (got_path, got_rule) = refusal(&v);
         assert_eq!(got_path, path, "{got_rule}");
         assert!(got_rule.contains(rule), "{path}: {got_rule}");
@@ -134,12 +134,15 @@ fn a_table_entry_that_breaks_a_rule_is_refused_at_its_path() {
 #[test]
 fn a_leg_holds_at_most_four_joints() {
     let mut v = fti();
-    let entry = v["joints"][0].clone();
-    v["joints"] = json!([entry.clone(), entry.clone(), entry]);
+    let entry = v["joints"][2].clone();
+    v["joints"]
+        .as_array_mut()
+        .unwrap()
+        .extend([entry.clone(), entry]);
     let (path, rule) = refusal(&v);
     assert_eq!(path, "joints");
     assert!(
-        rule.contains("at most 2 joints after the paper's 2"),
+        rule.contains("the paper's PR and LD joints, then at most 2 more"),
         "{rule}"
     );
 }

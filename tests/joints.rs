@@ -254,14 +254,14 @@ fn param(value: f64, unit: &str) -> serde_json::Value {
     serde_json::json!({"value": value, "unit": unit, "provenance": "guessed", "source": "test"})
 }
 
-/// The model with two more motoneurons and a third joint γ in its `joints`
-/// table: the test's spring, driven by MN_x1 and MN_x2 with the paper's PR
+/// The model with two more motoneurons and a third joint γ appended to its
+/// `joints` table: the test's spring, driven by MN_x1 and MN_x2 with the paper's PR
 /// coupling numbers (its postures' moduli and a0s).
 fn model_with_a_spring_joint() -> String {
     let mut m: serde_json::Value =
         serde_json::from_str(&model_with_two_more_motoneurons()).unwrap();
     let k = |flexor: f64, extensor: f64| serde_json::json!({"flexor": param(flexor, "mN/mm^2"), "extensor": param(extensor, "mN/mm^2")});
-    m["joints"] = serde_json::json!([{
+    m["joints"].as_array_mut().unwrap().push(serde_json::json!({
         "name": "spring",
         "angle": "gamma",
         "mechanics": "spring",
@@ -279,7 +279,7 @@ fn model_with_a_spring_joint() -> String {
             {"name": "flexed", "angle": param(0.2f64.to_degrees(), "deg"), "k": k(1000.0, 16.0), "t_sw": param(125.0, "ms")},
             {"name": "extended", "angle": param(1.0f64.to_degrees(), "deg"), "k": k(25.0, 429.0), "t_sw": param(375.0, "ms")},
         ],
-    }]);
+    }));
     m.to_string()
 }
 

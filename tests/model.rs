@@ -32,7 +32,7 @@ fn reference_file_loads_with_provenance_everywhere() {
     assert_eq!(m, model::builtin());
     assert_eq!(m.mechanics.inertia_scale, 1.0);
     assert!((m.mechanics.pr.alpha_retracted.to_degrees() - 128.0).abs() < 1e-12);
-    // Every number of the mechanics and muscles is from the paper.
+    // Every number of the paper's two joints is from the paper.
     let text = BUILTIN_LEG;
     let v: Value = serde_json::from_str(text).unwrap();
     let mut count = 0;
@@ -41,10 +41,7 @@ fn reference_file_loads_with_provenance_everywhere() {
             Value::Object(o) if o.contains_key("value") => {
                 *count += 1;
                 let prov = o["provenance"].as_str().unwrap();
-                if path.starts_with("mechanics.pr")
-                    || path.starts_with("mechanics.ld")
-                    || path.starts_with("muscles")
-                {
+                if path.starts_with("joints") {
                     assert_eq!(prov, "paper", "{path}");
                 }
                 assert!(!o["source"].as_str().unwrap().is_empty(), "{path}");
@@ -56,12 +53,15 @@ fn reference_file_loads_with_provenance_everywhere() {
                     count,
                 )
             }),
+            Value::Array(a) => {
+                (a.iter().enumerate()).for_each(|(i, v)| walk(v, format!("{path}[{i}]"), count))
+            }
             _ => {}
         }
     }
     walk(&v, String::new(), &mut count);
     assert!(count >= 30, "{count} parameters");
-    assert_eq!(m.file.coupling.a0_levator.provenance, Provenance::Paper);
+    assert_eq!(m.file.joints[1].muscles[0].a0.provenance, Provenance::Paper);
 }
 
 /// Within the paper's angle ranges every muscle is longer than its l_min, so
@@ -105,68 +105,108 @@ fn not_json_is_a_parse_error() {
 #[test]
 fn unknown_field_names_its_path() {
     let mut v = base();
-    v["mechanics"]["pr"]["r"]["typo"] = json!(1);
+    v["joints"][0]["parameters"]["r"]["typo"] = json!(1);
     match parse(&v) {
         Err(ModelError::Parse { path, message, .. }) => {
-            assert_eq!(path, "mechanics.pr.r.typo");
+            assert_eq!(path, "joints[0].parameters.r.typo");
             assert!(message.contains("typo"), "{message}");
         }
         other => panic!("{other:?}"),
     }
     let mut v = base();
-    v["mechanics"]["pr"]["elbow"] = json!({});
+    v["joints"][0]["elbow"] = json!({});
     let e = parse(&v).unwrap_err();
-    assert_eq!(e.json_path(), Some("mechanics.pr.elbow"));
+    assert_eq!(e.json_path(), Some("joints[0].elbow"));
 }
 
 #[test]
 fn missing_field_names_its_path() {
     let mut v = base();
-    v["muscles"]["ld_levated"]
+    v["joints"][1]["muscles"][0]
         .as_object_mut()
         .unwrap()
-        .remove("k_levator");
+        .remove("a0");
     let e = parse(&v).unwrap_err();
-    assert_eq!(e.json_path(), Some("muscles.ld_levated"));
-    assert!(e.to_string().contains("k_levator"), "{e}");
+    assert_eq!(e.json_path(), Some("joints[1].muscles[0]"));
+    assert!(e.to_string().contains("a0"), "{e}");
+    // A posture's modulus is by muscle name, checked after parsing.
+    let mut v = base();
+    v["joints"][1]["postures"][0]["k"]
+        .as_object_mut()
+        .unwrap()
+        .remove("levator");
+    expect_invalid(
+        v,
+        "joints[1].postures[0].k.levator",
+        "one modulus per muscle",
+    );
 }
 
 #[test]
 fn values_must_be_finite_physical_and_in_the_right_unit() {
     let mut v = base();
-    v["mechanics"]["pr"]["inertia"]["value"] = json!(-0.73);
-    expect_invalid(v, "mechanics.pr.inertia.value", "> 0");
+    v["joints"][0]["parameters"]["inertia"]["value"] = json!(-0.73);
+    expect_invalid(v, "joints[0].parameters.inertia.value", "> 0");
 
     // A number beyond f64's range is refused by the parser, with its place.
     let text = BUILTIN_LEG.replacen("\"value\": 84", "\"value\": 1e999", 1);
     assert_ne!(text, BUILTIN_LEG);
     let e = model::parse(&text, "t").unwrap_err();
     assert!(matches!(e, ModelError::Parse { .. }), "{e}");
-    assert_eq!(e.json_path(), Some("mechanics.ld.b_v.value"), "{e}");
+    assert_eq!(e.json_path(), Some("joints[1].parameters.b_v.value"), "{e}");
 
     let mut v = base();
-    v["mechanics"]["pr"]["r"]["unit"] = json!("cm");
-    expect_invalid(v, "mechanics.pr.r.unit", "\"mm\"");
+    v["joints"][0]["parameters"]["r"]["unit"] = json!("cm");
+    expect_invalid(v, "joints[0].parameters.r.unit", "\"mm\"");
 
     let mut v = base();
-    v["muscles"]["pr_retracted"]["k_retractor"]["value"] = json!(-429);
-    expect_invalid(v, "muscles.pr_retracted.k_retractor.value", ">= 0");
+    v["joints"][0]["postures"][1]["k"]["retractor"]["value"] = json!(-429);
+    expect_invalid(v, "joints[0].postures[1].k.retractor.value", ">= 0");
 
     let mut v = base();
     v["mechanics"]["inertia_scale"]["value"] = json!(0);
     expect_invalid(v, "mechanics.inertia_scale.value", "> 0");
 
     let mut v = base();
-    v["mechanics"]["pr"]["alpha_retracted"]["value"] = json!(200);
-    expect_invalid(v, "mechanics.pr.alpha_retracted.value", "between 0 and 180");
+    v["joints"][0]["postures"][1]["angle"]["value"] = json!(200);
+    expect_invalid(v, "joints[0].postures[1].angle.value", "between 0 and 180");
 
     let mut v = base();
-    v["mechanics"]["ld"]["beta_trigger"]["value"] = json!(25);
+    v["joints"][0]["postures"][0]["angle"]["value"] = json!(130);
     expect_invalid(
         v,
-        "mechanics.ld.beta_trigger.value",
-        "between beta_depressed and beta_levated",
+        "joints[0].postures[0].angle.value",
+        "α grows during retraction",
     );
+
+    let mut v = base();
+    v["joints"][1]["trigger"]["value"] = json!(25);
+    expect_invalid(
+        v,
+        "joints[1].trigger.value",
+        "between the joint's two posture angles",
+    );
+
+    let mut v = base();
+    v["joints"][1].as_object_mut().unwrap().remove("trigger");
+    expect_invalid(v, "joints[1].trigger", "is required");
+
+    let mut v = base();
+    v["joints"][0]["trigger"] = v["joints"][1]["trigger"].clone();
+    expect_invalid(v, "joints[0].trigger", "LD joint (joints[1]) only");
+
+    let mut v = base();
+    v["joints"][0]["mechanics"] = json!("lever");
+    expect_invalid(v, "joints[0].mechanics", "must be \"hinge\"");
+
+    let mut v = base();
+    v["joints"].as_array_mut().unwrap().pop();
+    expect_invalid(v, "joints", "the paper's PR and LD joints");
+
+    // The levator must stay longer than its rest length at the levated posture.
+    let mut v = base();
+    v["joints"][1]["muscles"][0]["l_min"]["value"] = json!(3.4);
+    expect_invalid(v, "joints[1].muscles[0].l_min.value", "levator length");
 
     let mut v = base();
     v["coupling"]["b"]["source"] = json!(" ");
@@ -174,7 +214,7 @@ fn values_must_be_finite_physical_and_in_the_right_unit() {
 
     let mut v = base();
     v["format"] = json!("stickleg-model/0");
-    expect_invalid(v, "format", "stickleg-model/1");
+    expect_invalid(v, "format", "stickleg-model/2");
 }
 
 #[test]
@@ -227,7 +267,7 @@ fn text_after_the_document_is_refused() {
 #[test]
 fn a_key_given_twice_is_refused_even_inside_a_map() {
     // In a parameter map serde would keep the last value without a word.
-    let text = BUILTIN_LEG.replacen("\"parameters\": {\n        \"", "\"parameters\": {\n        \"g_NaP\": {\"value\": 1.0, \"unit\": \"nS\", \"provenance\": \"guessed\", \"source\": \"t\"},\n        \"", 1);
+    let text = BUILTIN_LEG.replacen("\"parameters\": {\n        \"g_", "\"parameters\": {\n        \"g_NaP\": {\"value\": 1.0, \"unit\": \"nS\", \"provenance\": \"guessed\", \"source\": \"t\"},\n        \"g_", 1);
     let v: Value = serde_json::from_str(&text).unwrap();
     let first = v["neurons"]
         .as_array()

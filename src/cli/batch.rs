@@ -92,7 +92,11 @@ pub(crate) struct Loaded {
     pub spec: BatchSpec,
     pub scenario: Value,
     pub scenario_path: PathBuf,
+    /// The model file in the current format (`model::file_value`).
     pub model: Value,
+    /// Whether the model file is in the first format (its paths are then
+    /// read as `model::current_path` says).
+    pub first_format: bool,
     pub model_path: PathBuf,
 }
 
@@ -130,12 +134,15 @@ impl Loaded {
             .parent()
             .unwrap_or(Path::new("."))
             .join(model_rel);
-        let (_, model) = read_json(&model_path)?;
+        let (text, _) = read_json(&model_path)?;
+        let (model, first_format) = model::file_value(&text, &model_path.display().to_string())
+            .map_err(|e| CliError::input(e.to_string()))?;
         Ok(Loaded {
             spec,
             scenario,
             scenario_path,
             model,
+            first_format,
             model_path,
         })
     }
@@ -143,9 +150,14 @@ impl Loaded {
     /// The base value at `path` (model or scenario file).
     fn base(&self, path: &str) -> Result<f64, String> {
         match batch::target_of(path) {
-            PathTarget::Model => batch::get(&self.model, path),
+            PathTarget::Model => batch::get(&self.model, &self.model_path_of(path)),
             PathTarget::Scenario => batch::get(&self.scenario, path),
         }
+    }
+
+    /// A model path as the current format spells it.
+    fn model_path_of(&self, path: &str) -> String {
+        model::current_path(path, self.first_format)
     }
 
     /// Every run of the design, each path checked against the base files,
@@ -161,13 +173,13 @@ impl Loaded {
             };
             self.base(&v.path).map_err(at)?;
             let root = match batch::target_of(&v.path) {
-                PathTarget::Model => ("model", &self.model),
-                PathTarget::Scenario => ("scenario", &self.scenario),
+                PathTarget::Model => ("model", &self.model, self.model_path_of(&v.path)),
+                PathTarget::Scenario => ("scenario", &self.scenario, v.path.clone()),
             };
             let pointer = format!(
                 "{}:{}",
                 root.0,
-                batch::pointer(root.1, &v.path).map_err(at)?
+                batch::pointer(root.1, &root.2).map_err(at)?
             );
             if let Some((_, j)) = pointers.iter().find(|(p, _)| *p == pointer) {
                 return Err(at(format!(
@@ -200,7 +212,7 @@ impl Loaded {
     /// The scenario of `run`: the base files with its overrides, checked.
     pub(crate) fn scenario(&self, run: &BatchRun) -> Result<Scenario, CliError> {
         let (mut m, mut s) = (self.model.clone(), self.scenario.clone());
-        batch::apply_all(&mut m, &mut s, &run.overrides)
+        batch::apply_all(&mut m, self.first_format, &mut s, &run.overrides)
             .map_err(|e| CliError::input(format!("batch run {}: {e}", run.id)))?;
         if let Some(t) = self.spec.t_end_ms {
             s["t_end_ms"] = t.into();

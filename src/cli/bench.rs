@@ -228,8 +228,7 @@ fn steps_per_instance(o: &crate::sim::outcome::Outcome) -> String {
 }
 
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
-    let mut scenario = model::load_run_input(&args.input, DEFAULT_T_END_MS)
-        .map_err(|e| CliError::input(e.to_string()))?;
+    let mut scenario = super::load_run_input(&args.input, DEFAULT_T_END_MS)?;
     super::check_closed_loop(&scenario, &args.input)?;
     if let Some(s) = args.inertia_scale {
         scenario.model.mechanics.inertia_scale = super::positive("--inertia-scale", s)?;

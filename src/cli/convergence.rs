@@ -234,8 +234,7 @@ fn spike_deviation(a: &Recorded, reference: &Recorded) -> (i64, f64, f64) {
 
 pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
     let t_end = positive("--t-end-ms", args.t_end_ms)?;
-    let mut scenario = model::load_run_input(&args.input, DEFAULT_T_END_MS)
-        .map_err(|e| CliError::input(e.to_string()))?;
+    let mut scenario = super::load_run_input(&args.input, DEFAULT_T_END_MS)?;
     super::check_closed_loop(&scenario, &args.input)?;
     scenario.file.t_end_ms = t_end;
     let setups = setups(&args.solver)?;

@@ -78,7 +78,7 @@ pub fn run(args: &ExportArgs) -> Result<(), CliError> {
 /// The scenario, with its model replaced by `--model` if given.
 fn load(scenario: &Path, model_file: Option<&Path>) -> Result<Scenario, CliError> {
     let input = |e: model::ModelError| CliError::input(e.to_string());
-    let loaded = model::load_run_input(scenario, 1.0).map_err(input)?;
+    let loaded = super::load_run_input(scenario, 1.0)?;
     let Some(path) = model_file else {
         return Ok(loaded);
     };

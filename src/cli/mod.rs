@@ -14,6 +14,7 @@ mod sensitivity;
 mod settle;
 mod solver;
 mod sweep;
+mod upgrade;
 mod view;
 
 pub use solver::{SolverArgs, SolverDefaults, MONOLITHIC_RUN, REFERENCE_DEFAULTS, RUN_DEFAULTS};
@@ -89,6 +90,9 @@ pub enum Command {
     /// Tellurium and other SBML tools; `export neuron SCENARIO --out DIR`
     /// writes NMODL mechanisms and a builder for NEURON (docs/export.md).
     Export(export::ExportArgs),
+    /// A model file of the first format (`stickleg-model/1`) in the
+    /// current one: printed, or written in place with --write.
+    Upgrade(upgrade::UpgradeArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -158,11 +162,29 @@ pub fn positive(flag: &str, value: f64) -> Result<f64, CliError> {
     crate::numbers::positive(flag, value).map_err(CliError::input)
 }
 
+/// Says on stderr, once per process, what reading the model took beyond
+/// its text (a first-format file read into the current format).
+pub(crate) fn show_note(model: &Model) {
+    static SHOWN: std::sync::Once = std::sync::Once::new();
+    if let Some(note) = &model.note {
+        SHOWN.call_once(|| eprintln!("note: {note}"));
+    }
+}
+
+/// Loads a scenario or model file as `run` takes it ([`model::load_run_input`]),
+/// showing the model's note.
+pub(crate) fn load_run_input(path: &Path, t_end_ms: f64) -> Result<model::Scenario, CliError> {
+    let s = model::load_run_input(path, t_end_ms).map_err(|e| CliError::input(e.to_string()))?;
+    show_note(&s.model);
+    Ok(s)
+}
+
 /// Loads `--model PATH`, or the built-in reference model.
 pub(crate) fn load_model(path: Option<&Path>) -> Result<(Model, String), CliError> {
     match path {
         Some(p) => {
             let m = model::load(p).map_err(|e| CliError::input(e.to_string()))?;
+            show_note(&m);
             Ok((m, p.display().to_string()))
         }
         None => Ok((model::builtin(), "built-in models/leg.json".to_string())),
@@ -254,5 +276,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Settle(args) => settle::run(&args),
         Command::View(args) => view::run(&args),
         Command::Export(args) => export::run(&args),
+        Command::Upgrade(args) => upgrade::run(&args),
     }
 }

@@ -47,8 +47,7 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
     let after = positive("--after-ms", args.after_ms)?;
     let integration = args.solver.integration(&RUN_DEFAULTS)?;
     let base = match &args.model {
-        Some(p) => model::load_run_input(p, DEFAULT_T_END_MS)
-            .map_err(|e| CliError::input(e.to_string()))?,
+        Some(p) => super::load_run_input(p, DEFAULT_T_END_MS)?,
         None => model::Scenario::default_for(
             model::builtin(),
             None,

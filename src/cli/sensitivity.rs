@@ -8,8 +8,6 @@ use std::path::{Path, PathBuf};
 
 use crate::output::figures::Chart as _;
 
-use serde_json::Value;
-
 use super::batch::{BatchArgs, Loaded};
 use super::{print_stdout, CliError, SolverArgs};
 use crate::output;
@@ -68,7 +66,7 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
     let leg = args.models.join("leg.json");
     let text = crate::files::read_text_bounded(&leg, crate::model::MAX_INPUT_BYTES)
         .map_err(|e| CliError::input(format!("--models: cannot read {}: {e}", leg.display())))?;
-    let model: Value = crate::model::from_json(&text, &leg.display().to_string())
+    let (model, _) = crate::model::file_value(&text, &leg.display().to_string())
         .map_err(|e| CliError::input(e.to_string()))?;
     let params: Vec<(String, String)> = uncertain_parameters(&model)
         .into_iter()

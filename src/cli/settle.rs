@@ -5,7 +5,6 @@
 use std::path::PathBuf;
 
 use super::{positive, print_stdout, CliError};
-use crate::model;
 use crate::sim::start;
 
 #[derive(Debug, clap::Args)]
@@ -30,8 +29,7 @@ pub fn run(args: &SettleArgs) -> Result<(), CliError> {
             crate::numbers::num(crate::sim::limits::MAX_T_END_MS)
         )));
     }
-    let scenario = model::load_run_input(&args.scenario, 14_000.0)
-        .map_err(|e| CliError::input(e.to_string()))?;
+    let scenario = super::load_run_input(&args.scenario, 14_000.0)?;
     if scenario.model_path.as_deref() == Some(args.scenario.as_path()) {
         return Err(CliError::input(format!(
             "{}: is a model file; settle needs a scenario file",

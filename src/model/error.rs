@@ -56,4 +56,13 @@ impl ModelError {
             Self::Io { .. } | Self::Lacks { .. } => None,
         }
     }
+
+    /// The error with its JSON path rewritten by `f` (a path of a migrated
+    /// file named where the file on disk has it).
+    pub(crate) fn map_path(mut self, f: impl Fn(&str) -> String) -> Self {
+        if let Self::Parse { path, .. } | Self::Invalid { path, .. } = &mut self {
+            *path = f(path);
+        }
+        self
+    }
 }

@@ -3,16 +3,13 @@
 //! its two muscles. The leg's right-hand side, Jacobian and partitioned
 //! instances loop over this list; nothing below it is written per joint.
 //!
-//! A model file writes the paper's two joints in their own blocks
-//! (`mechanics.pr`, `mechanics.ld`, their `muscles.*` postures and
-//! `coupling.a0_*`), which [`paper`] reads as the list's first two entries;
-//! every further joint is an entry of its `joints` table
-//! ([`crate::model::JointSpec`]). [`Model::joints`](super::Model) holds them
-//! all.
+//! Every joint is an entry of the model file's `joints` table
+//! ([`crate::model::JointSpec`]), the paper's PR and LD joints first;
+//! [`Model::joints`](super::Model) holds them lowered.
 
-use crate::joint::{hinge, lever, MechanicsRef, Muscle};
+use crate::joint::{MechanicsRef, Muscle};
 
-use super::{Coupling, Mechanics, Muscles, StationaryPair};
+use super::StationaryPair;
 
 /// Most joints a leg may have: each muscle's modulus and force are held in
 /// a fixed-size array on the stack, two per joint.
@@ -103,20 +100,6 @@ impl NumberPaths {
             trigger: None,
         }
     }
-
-    /// The paths of one of the paper's joints in the file's own blocks.
-    fn of_paper(joint: &str, params: &[&str], muscles: [&str; 2], postures: [&str; 2]) -> Self {
-        NumberPaths {
-            params: params
-                .iter()
-                .map(|f| format!("mechanics.{joint}.{f}"))
-                .collect(),
-            l_min: muscles.map(|m| format!("mechanics.{joint}.l_min_{m}")),
-            a0: muscles.map(|m| format!("coupling.a0_{m}")),
-            k: postures.map(|p| muscles.map(|m| format!("muscles.{joint}_{p}.k_{m}"))),
-            trigger: None,
-        }
-    }
 }
 
 impl Joint {
@@ -169,83 +152,6 @@ pub fn state_names(joints: &[Joint]) -> Vec<(String, &'static str)> {
         .collect()
 }
 
-/// The paper's joints as a list, in state-vector order: the PR joint (α,
-/// the hinge) and the LD joint (β, the lever), from the model file's
-/// `mechanics`, `muscles` and `coupling` blocks.
-pub fn paper(m: &Mechanics, mu: &Muscles, c: &Coupling) -> Vec<Joint> {
-    let (pr, ld) = (&m.pr, &m.ld);
-    let muscle = |name: &str, motoneuron: &str, l_min, modulus, a0| JointMuscle {
-        name: name.into(),
-        column: column_of(motoneuron).into(),
-        motoneuron: motoneuron.into(),
-        l_min,
-        modulus,
-        a0,
-    };
-    let posture = |name: &str, angle, moduli| Posture {
-        name: name.into(),
-        angle,
-        moduli,
-    };
-    let hinge = MechanicsRef(&hinge::HINGE);
-    let lever = MechanicsRef(&lever::LEVER);
-    debug_assert_eq!(hinge.parameters().len(), 4);
-    debug_assert_eq!(lever.parameters().len(), 4);
-    vec![
-        Joint {
-            name: "pr".into(),
-            angle: "alpha".into(),
-            mechanics: hinge,
-            params: vec![pr.r, pr.d, pr.inertia, pr.b_v],
-            muscles: [
-                muscle(
-                    "protractor",
-                    "MN_pro",
-                    pr.l_min_protractor,
-                    0,
-                    c.a0_protractor,
-                ),
-                muscle("retractor", "MN_ret", pr.l_min_retractor, 1, c.a0_retractor),
-            ],
-            postures: [
-                posture("protracted", pr.alpha_protracted, mu.pr_protracted),
-                posture("retracted", pr.alpha_retracted, mu.pr_retracted),
-            ],
-            trigger: None,
-            paths: NumberPaths::of_paper(
-                "pr",
-                &fields(hinge),
-                ["protractor", "retractor"],
-                ["protracted", "retracted"],
-            ),
-        },
-        Joint {
-            name: "ld".into(),
-            angle: "beta".into(),
-            mechanics: lever,
-            params: vec![ld.r, ld.d, ld.inertia, ld.b_v],
-            muscles: [
-                muscle("levator", "MN_lev", ld.l_min_levator, 2, c.a0_levator),
-                muscle("depressor", "MN_dep", ld.l_min_depressor, 3, c.a0_depressor),
-            ],
-            postures: [
-                posture("levated", ld.beta_levated, mu.ld_levated),
-                posture("depressed", ld.beta_depressed, mu.ld_depressed),
-            ],
-            trigger: Some(ld.beta_trigger),
-            paths: NumberPaths {
-                trigger: Some("mechanics.ld.beta_trigger".into()),
-                ..NumberPaths::of_paper(
-                    "ld",
-                    &fields(lever),
-                    ["levator", "depressor"],
-                    ["levated", "depressed"],
-                )
-            },
-        },
-    ]
-}
-
 /// Each joint's start angle [rad]: α and β [deg] for the paper's two
 /// joints; a joint after them starts midway between its postures.
 pub fn start_angles(joints: &[Joint], alpha0_deg: f64, beta0_deg: f64) -> Vec<f64> {
@@ -264,11 +170,6 @@ pub fn moduli_keys(joints: &[Joint]) -> Vec<String> {
     (joints.iter())
         .flat_map(|j| j.muscles.iter().map(|m| format!("k_{}", m.column)))
         .collect()
-}
-
-/// A mechanics' parameter names, in its table's order.
-fn fields(m: MechanicsRef) -> Vec<&'static str> {
-    m.parameters().iter().map(|f| f.name).collect()
 }
 
 /// The motoneurons by name in the order they drive the muscles: each

@@ -22,9 +22,9 @@ pub use scenario::{
     CommandSpec, Direction, Scenario, ScenarioFile, StartModuli, StartState, SCENARIO_FORMAT,
 };
 pub use schema::{
-    ConnectionSpec, CouplingRule, CouplingSpec, DriveSpec, GateSpec, JointMuscleSpec, JointSpec,
-    LdJointSpec, LdStationary, MechanicsSpec, ModelFile, MusclesSpec, NeuronSpec, NeuronTypesSpec,
-    PostureSpec, PrJointSpec, PrStationary, SynapseKind, FORMAT,
+    v1, ConnectionSpec, CouplingRule, CouplingSpec, DriveSpec, GateSpec, JointMuscleSpec,
+    JointSpec, MechanicsSpec, ModelFile, NeuronSpec, NeuronTypesSpec, PostureSpec, SynapseKind,
+    FORMAT,
 };
 pub use validate::{Coupling, LdJoint, Mechanics, Model, Muscles, PrJoint, StationaryPair};
 
@@ -199,7 +199,72 @@ pub fn parse_extended(
             });
         }
     }
-    validate::validate(from_json(text, label)?, label, kinds, mechanisms)
+    let (file, first_format) = file_from_text(text, label)?;
+    let model = validate::validate(file, label, kinds, mechanisms);
+    if !first_format {
+        return model;
+    }
+    let mut model = model.map_err(|e| e.map_path(schema::v1::first_format_path))?;
+    model.note = Some(format!(
+        "{label} is a {} file: read as {FORMAT}, its PR and LD joints the first two `joints` entries; `stickleg upgrade {label} --write` rewrites it in the current format",
+        schema::v1::FORMAT
+    ));
+    Ok(model)
+}
+
+/// A model file's text parsed in the current format, and whether it was
+/// in the first one (then migrated: [`schema::v1::migrate`]); errors name
+/// the path in the text.
+pub fn file_from_text(text: &str, label: &str) -> Result<(ModelFile, bool), ModelError> {
+    #[derive(serde::Deserialize)]
+    struct Format {
+        format: Option<String>,
+    }
+    match serde_json::from_str::<Format>(text) {
+        Ok(Format { format: Some(f) }) if f == schema::v1::FORMAT => {
+            let old: schema::v1::ModelFile = from_json(text, label)?;
+            Ok((schema::v1::migrate(old), true))
+        }
+        _ => Ok((from_json(text, label)?, false)),
+    }
+}
+
+/// A model file in either format, in the current one (as a run record
+/// written before the second format holds it).
+pub fn deserialize_any_format<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<ModelFile, D::Error> {
+    use serde::de::Error;
+    use serde::Deserialize;
+    let v = serde_json::Value::deserialize(d)?;
+    if v.get("format").and_then(serde_json::Value::as_str) == Some(schema::v1::FORMAT) {
+        let old: schema::v1::ModelFile = serde_json::from_value(v).map_err(D::Error::custom)?;
+        Ok(schema::v1::migrate(old))
+    } else {
+        serde_json::from_value(v).map_err(D::Error::custom)
+    }
+}
+
+/// A model file's text as the current format's JSON (overrides and batch
+/// paths are applied to it), and whether it was in the first format.
+pub fn file_value(text: &str, label: &str) -> Result<(serde_json::Value, bool), ModelError> {
+    let (file, first_format) = file_from_text(text, label)?;
+    let value = serde_json::to_value(&file).expect("a model file serialises");
+    Ok((value, first_format))
+}
+
+/// An override or batch path in the current format: a first-format path of
+/// the paper's joints (`mechanics.pr.b_v`) by its alias, and, in a file of
+/// the first format, a further joint by index (`joints[0]`, the third
+/// joint there) shifted past the paper's two.
+pub fn current_path(path: &str, first_format: bool) -> String {
+    if let Some(p) = schema::v1::current_path(path) {
+        return p;
+    }
+    match first_format {
+        true => schema::v1::further_joint_path(path).unwrap_or_else(|| path.to_string()),
+        false => path.to_string(),
+    }
 }
 
 /// Validates a model file already in memory (e.g. one a study edited).
@@ -231,7 +296,8 @@ pub const DOCUMENTATION_KEYS: [&str; 3] = ["source", "provenance", "description"
 /// [`DOCUMENTATION_KEYS`] entry removed, written canonically (keys sorted,
 /// no spaces). Editing a citation or a description leaves it unchanged;
 /// changing a value, a unit, a name or a connection changes it. Golden
-/// files and run.json name the model by it. `None` for text that is not JSON.
+/// files and run.json name the model by it. A first-format file hashes as
+/// its upgrade does (`stickleg upgrade`), so both name the same numbers. `None` for text that is not JSON.
 pub fn numbers_sha256(text: &str) -> Option<String> {
     fn strip(v: &mut serde_json::Value) {
         match v {
@@ -244,6 +310,12 @@ pub fn numbers_sha256(text: &str) -> Option<String> {
         }
     }
     let mut v: serde_json::Value = serde_json::from_str(text).ok()?;
+    // A first-format model file has the numbers of its upgrade.
+    if v.get("format").and_then(serde_json::Value::as_str) == Some(schema::v1::FORMAT) {
+        if let Ok((file, _)) = file_from_text(text, "") {
+            v = serde_json::to_value(file).ok()?;
+        }
+    }
     strip(&mut v);
     // serde_json's map is ordered by key (no preserve_order feature).
     Some(crate::hash::sha256_hex(&serde_json::to_string(&v).ok()?))

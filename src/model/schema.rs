@@ -1,10 +1,13 @@
 //! The model file as serde types. Parsing rejects unknown fields; the rules
 //! on values (finite, physical ranges, units) are checked in `validate`.
 //!
-//! The format covers the whole model of the paper: mechanics and muscles
-//! (used by the Fig. 5 sweeps), the neuromuscular coupling, and the neuronal
-//! network with its drives. What happens when (start posture, commands,
-//! duration) is a scenario, in its own file (see `scenario`).
+//! The format covers the whole model of the paper: the joints with their
+//! mechanics, muscles and postures (the first two used by the Fig. 5
+//! sweeps), the neuromuscular coupling, and the neuronal network with its
+//! drives. What happens when (start posture, commands, duration) is a
+//! scenario, in its own file (see `scenario`). Files of the first format,
+//! which wrote the paper's two joints in blocks of their own, are read
+//! through [`v1`].
 
 use std::collections::BTreeMap;
 
@@ -12,8 +15,10 @@ use serde::{Deserialize, Serialize};
 
 use super::param::Param;
 
+pub mod v1;
+
 /// The version tag every model file carries in `format`.
-pub const FORMAT: &str = "stickleg-model/1";
+pub const FORMAT: &str = "stickleg-model/2";
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -24,7 +29,10 @@ pub struct ModelFile {
     #[serde(default)]
     pub description: String,
     pub mechanics: MechanicsSpec,
-    pub muscles: MusclesSpec,
+    /// The leg's joints in state-vector order: the paper's PR joint (a
+    /// hinge) and LD joint (a lever, with the sensory trigger), then any
+    /// further joint.
+    pub joints: Vec<JointSpec>,
     pub coupling: CouplingSpec,
     /// Parameters shared by every neuron of a kind; a neuron's own
     /// `parameters` override them key by key.
@@ -39,11 +47,6 @@ pub struct ModelFile {
     /// Tonic conductance inputs (gapp1…4, gd1…, gMN, gappCS, the β trigger).
     #[serde(default)]
     pub drives: Vec<DriveSpec>,
-    /// Joints after the paper's two, in state-vector order. The paper's PR
-    /// and LD joints are the `mechanics`, `muscles` and `coupling.a0_*`
-    /// blocks; every further joint is one entry here.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub joints: Vec<JointSpec>,
 }
 
 /// A joint as a table entry: its mechanics (a descriptor of
@@ -68,6 +71,10 @@ pub struct JointSpec {
     /// The posture an AP of each muscle's motoneuron drives toward, in the
     /// muscles' order.
     pub postures: [PostureSpec; 2],
+    /// The angle [deg] below which the sensory input `beta_trigger` is on
+    /// (Decision D10): the LD joint's, and only its.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trigger: Option<Param>,
 }
 
 /// One muscle of a [`JointSpec`].
@@ -98,81 +105,13 @@ pub struct PostureSpec {
     pub t_sw: Param,
 }
 
-/// Both joints, Eqs. 8–17.
+/// What the joints' mechanics share.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MechanicsSpec {
     /// Factor on the moment of inertia in Eqs. 11 and 17 (Decision D4):
     /// 1 reads the equations as printed (t in s); 1e-3 is the SI reading.
     pub inertia_scale: Param,
-    pub pr: PrJointSpec,
-    pub ld: LdJointSpec,
-}
-
-/// Thoraco-coxal (protractor–retractor) joint, angle α.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PrJointSpec {
-    pub r: Param,
-    pub d: Param,
-    pub inertia: Param,
-    pub b_v: Param,
-    pub l_min_protractor: Param,
-    pub l_min_retractor: Param,
-    /// Anterior extreme (end of swing).
-    pub alpha_protracted: Param,
-    /// Posterior extreme (end of stance).
-    pub alpha_retracted: Param,
-}
-
-/// Coxa-trochanteral (levator–depressor) joint, angle β.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LdJointSpec {
-    pub r: Param,
-    pub d: Param,
-    pub inertia: Param,
-    pub b_v: Param,
-    pub l_min_levator: Param,
-    pub l_min_depressor: Param,
-    /// Lowest position (ground contact).
-    pub beta_depressed: Param,
-    /// Highest position (swing).
-    pub beta_levated: Param,
-    /// Angle at which the sensory trigger to IN4 switches (Decision D10).
-    pub beta_trigger: Param,
-}
-
-/// Stationary elasticity moduli (the paper's Eqs. 19–21), one pair per end
-/// position, each with the time the paper allows to reach it (T_sw).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MusclesSpec {
-    /// α at its posterior extreme: end of stance.
-    pub pr_retracted: PrStationary,
-    /// α at its anterior extreme: end of swing.
-    pub pr_protracted: PrStationary,
-    /// β at its highest: end of levation.
-    pub ld_levated: LdStationary,
-    /// β at its lowest: end of depression.
-    pub ld_depressed: LdStationary,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PrStationary {
-    pub k_protractor: Param,
-    pub k_retractor: Param,
-    /// T_sw: time to sweep to this position from the other extreme.
-    pub t_sw: Param,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LdStationary {
-    pub k_levator: Param,
-    pub k_depressor: Param,
-    pub t_sw: Param,
 }
 
 /// Neuromuscular coupling, Eqs. 2–4 and the Appendix.
@@ -181,10 +120,6 @@ pub struct LdStationary {
 pub struct CouplingSpec {
     /// Decay rate b of Eq. 2, common to all muscles.
     pub b: Param,
-    pub a0_protractor: Param,
-    pub a0_retractor: Param,
-    pub a0_levator: Param,
-    pub a0_depressor: Param,
     /// Duration of a motoneuron action potential ("otap").
     pub ap_duration: Param,
     /// Upward crossing of this voltage marks a spike onset.

@@ -39,6 +39,9 @@ pub struct ModelBlock {
     pub sha256: String,
     /// The sha256 of the numbers alone (see `model::numbers_sha256`).
     pub numbers_sha256: Option<String>,
+    /// The model file as run (a record of a first-format file reads it in
+    /// the current format).
+    #[serde(deserialize_with = "model::deserialize_any_format")]
     pub file: ModelFile,
 }
 

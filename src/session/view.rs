@@ -56,17 +56,20 @@ fn facts(record: &RunRecord) -> RunFacts {
         ScenarioBlock::File { file, .. } => file,
         ScenarioBlock::Default { default } => default,
     };
-    let m = &record.model.file.mechanics;
+    // The first two joints are the paper's PR and LD joints (checked when
+    // the run's model was read).
+    let joints = &record.model.file.joints;
+    let (pr, ld) = (&joints[0], &joints[1]);
     let geometry = Geometry {
-        pr_r_mm: m.pr.r.value,
-        pr_d_mm: m.pr.d.value,
-        alpha_protracted_deg: m.pr.alpha_protracted.value,
-        alpha_retracted_deg: m.pr.alpha_retracted.value,
-        ld_r_mm: m.ld.r.value,
-        ld_d_mm: m.ld.d.value,
-        beta_depressed_deg: m.ld.beta_depressed.value,
-        beta_levated_deg: m.ld.beta_levated.value,
-        beta_trigger_deg: m.ld.beta_trigger.value,
+        pr_r_mm: pr.parameters["r"].value,
+        pr_d_mm: pr.parameters["d"].value,
+        alpha_protracted_deg: pr.postures[0].angle.value,
+        alpha_retracted_deg: pr.postures[1].angle.value,
+        ld_r_mm: ld.parameters["r"].value,
+        ld_d_mm: ld.parameters["d"].value,
+        beta_depressed_deg: ld.postures[1].angle.value,
+        beta_levated_deg: ld.postures[0].angle.value,
+        beta_trigger_deg: ld.trigger.as_ref().map_or(f64::NAN, |t| t.value),
     };
     let commands = record
         .commands
@@ -80,7 +83,7 @@ fn facts(record: &RunRecord) -> RunFacts {
             .to_string(),
         })
         .collect();
-    let joints = record.model.file.joints.iter().map(further_joint).collect();
+    let joints = joints.iter().skip(2).map(further_joint).collect();
     RunFacts {
         title: scenario.name.clone(),
         description: scenario.description.clone(),

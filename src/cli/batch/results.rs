@@ -117,6 +117,7 @@ pub(super) fn prepare(
         "scenario": loaded.scenario,
         "model_path": loaded.model_path.display().to_string(),
         "model": loaded.model,
+        "model_first_format": loaded.first_format,
         "solver": solver,
     });
     output::write_json(&record, &value).map_err(io(&record))?;
@@ -144,11 +145,18 @@ pub(super) fn load_record(dir: &Path) -> Result<(Loaded, SolverRecord), CliError
             path.display()
         ))
     })?;
+    // The model as the current format holds it; a folder of an older
+    // stickleg holds it as the file was.
+    let (model, was_first) =
+        crate::model::file_value(&v["model"].to_string(), "batch.json: `model`")
+            .map_err(|e| CliError::input(format!("{}: {e}", path.display())))?;
+    let first_format = v["model_first_format"].as_bool().unwrap_or(was_first);
     let loaded = Loaded {
         spec,
         scenario: v["scenario"].clone(),
         scenario_path: PathBuf::from(v["scenario_path"].as_str().unwrap_or("")),
-        model: v["model"].clone(),
+        model,
+        first_format,
         model_path: PathBuf::from(v["model_path"].as_str().unwrap_or("")),
     };
     Ok((loaded, solver))

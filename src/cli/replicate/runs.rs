@@ -1,8 +1,8 @@
 //! Running the replication's simulations: the scenarios side by side (--jobs) and the phase study, one direction per thread, behind one progress bar.
 
 use super::{
-    execute, model, prepare_out_dir, switching, AtomicUsize, CliError, Direction, Mutex, Ordering,
-    Path, PathBuf, PhaseRow, ProgressBar, ProgressDrawTarget, ProgressStyle, RunConfig, RunDone,
+    execute, prepare_out_dir, switching, AtomicUsize, CliError, Direction, Mutex, Ordering, Path,
+    PathBuf, PhaseRow, ProgressBar, ProgressDrawTarget, ProgressStyle, RunConfig, RunDone,
     RunError, RunSettings, Scenario, ScenarioRun, AFTER_MS, SCENARIOS, SETTLE_MS,
 };
 use anyhow::Context;
@@ -22,8 +22,7 @@ pub(super) fn load_scenarios(models: &Path) -> Result<Vec<ScenarioFileRef>, CliE
                     models.display()
                 )));
             }
-            let s = model::load_run_input(&path, crate::cli::run::DEFAULT_T_END_MS)
-                .map_err(|e| CliError::input(e.to_string()))?;
+            let s = crate::cli::load_run_input(&path, crate::cli::run::DEFAULT_T_END_MS)?;
             crate::cli::check_closed_loop(&s, &path)?;
             Ok((name, what, s, path))
         })

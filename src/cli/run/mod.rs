@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use super::{begin_out, commit_out, positive, print_stdout, CliError, SolverArgs};
 use crate::cvode;
-use crate::model::{self, Scenario};
+use crate::model::Scenario;
 
 use crate::session::run::RunSettings;
 use crate::sim::config::OnsetDetection;
@@ -93,8 +93,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         .map(|t| positive("--t-end-ms", t))
         .transpose()?;
     let scenario: Scenario =
-        model::load_run_input(&args.input, t_end_flag.unwrap_or(DEFAULT_T_END_MS))
-            .map_err(|e| CliError::input(e.to_string()))?;
+        crate::cli::load_run_input(&args.input, t_end_flag.unwrap_or(DEFAULT_T_END_MS))?;
     let t_end = t_end_flag.unwrap_or(scenario.file.t_end_ms);
     let dt = positive("--dt-ms", args.dt_ms)?;
     let max_t_end = positive("--max-t-end-ms", args.max_t_end_ms)?;

@@ -1,9 +1,12 @@
-//! The checked model: the mechanics, muscles and coupling in their units (angles in radians), the lowered network and the resolved roles.
+//! The checked model: the joints, the coupling and the paper's two joints'
+//! numbers in their units (angles in radians), the lowered network and the
+//! resolved roles.
 
 use super::{ClosedLoopCells, CouplingRule, ModelError, ModelFile, Network, PaperCells, Roles};
 use crate::model::joint::Joint;
 
-/// Validated mechanics of one joint pair, in the paper's units (mm, g·mm²,
+/// The paper's two joints' numbers (the first two `joints` entries), as
+/// the Fig. 5 sweeps and the closed-form mechanics read them, in the paper's units (mm, g·mm²,
 /// mN/(mm/s)); angles in radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mechanics {
@@ -73,10 +76,6 @@ pub struct Muscles {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Coupling {
     pub b: f64,
-    pub a0_protractor: f64,
-    pub a0_retractor: f64,
-    pub a0_levator: f64,
-    pub a0_depressor: f64,
     pub ap_duration: f64,
     pub spike_threshold: f64,
     pub rule: CouplingRule,
@@ -98,6 +97,9 @@ pub struct Model {
     pub roles: Roles,
     /// The name errors give the file.
     pub label: String,
+    /// What reading the file took beyond its text (a first-format file
+    /// read into the current format), for the user to see.
+    pub note: Option<String>,
 }
 
 impl Model {

@@ -1,6 +1,6 @@
-//! `joints`: the joints after the paper's two, each checked against its
-//! mechanics descriptor's parameter table and lowered to a
-//! [`Joint`](crate::model::joint::Joint).
+//! `joints`: the leg's joints, each checked against its mechanics
+//! descriptor's parameter table and lowered to a
+//! [`Joint`](crate::model::joint::Joint); the first two are the paper's.
 
 use std::collections::{BTreeMap, HashSet};
 
@@ -11,30 +11,28 @@ use crate::model::joint::{column_of, Joint, JointMuscle, NumberPaths, Posture, M
 use crate::model::network::Network;
 use crate::model::param::Param;
 use crate::model::schema::{JointSpec, PostureSpec};
-use crate::model::StationaryPair;
+use crate::model::{LdJoint, Mechanics, Muscles, PrJoint, StationaryPair};
 
-/// The `joints` table lowered after `paper` (the PR and LD joints), in
-/// file order; every name, motoneuron and parameter checked, the first
-/// error in file order reported with its JSON path.
-pub(super) fn further(
+/// The `joints` table lowered in file order; every name, motoneuron and
+/// parameter checked, the first error in file order reported with its
+/// JSON path. The first two entries are the paper's PR and LD joints.
+pub(super) fn all(
     c: &Checker,
     specs: &[JointSpec],
-    paper: &[Joint],
     network: &Network,
     mechanisms: &Mechanisms,
 ) -> Result<Vec<Joint>, ModelError> {
-    if paper.len() + specs.len() > MAX_JOINTS {
+    if !(PAPER.len()..=MAX_JOINTS).contains(&specs.len()) {
         return Err(c.invalid(
             "joints",
             format!(
-                "may hold at most {} joints after the paper's {} (a leg has at most {MAX_JOINTS})",
-                MAX_JOINTS - paper.len(),
-                paper.len()
+                "must hold the paper's PR and LD joints, then at most {} more (a leg has at most {MAX_JOINTS})",
+                MAX_JOINTS - PAPER.len()
             ),
             format!("{} entries", specs.len()),
         ));
     }
-    let mut joints: Vec<Joint> = paper.to_vec();
+    let mut joints: Vec<Joint> = Vec::with_capacity(specs.len());
     for (i, spec) in specs.iter().enumerate() {
         let joint = one(
             c,
@@ -46,7 +44,72 @@ pub(super) fn further(
         )?;
         joints.push(joint);
     }
-    Ok(joints.split_off(paper.len()))
+    Ok(joints)
+}
+
+/// What the first two entries are: the paper's PR joint (α, whose
+/// mechanics the Fig. 5 sweeps and the metrics read as a hinge) and its LD
+/// joint (β, a lever with the sensory trigger).
+const PAPER: [(&str, &str); 2] = [("hinge", "the PR joint"), ("lever", "the LD joint")];
+
+/// The paper's two joints' numbers as the sweeps and the closed-form
+/// mechanics read them; α's postures in order (α grows during
+/// retraction).
+pub(super) fn paper(
+    c: &Checker,
+    joints: &[Joint],
+    inertia_scale: f64,
+) -> Result<(Mechanics, Muscles), ModelError> {
+    let [pr, ld] = [&joints[0], &joints[1]];
+    let geometry = |j: &Joint| {
+        let p = |name: &str| {
+            let at = j.mechanics.parameters().iter().position(|f| f.name == name);
+            j.params[at.expect("the hinge and the lever have r, d, inertia and b_v")]
+        };
+        [p("r"), p("d"), p("inertia"), p("b_v")]
+    };
+    if pr.postures[0].angle >= pr.postures[1].angle {
+        return Err(c.invalid(
+            "joints[0].postures[0].angle.value",
+            "must be below joints[0].postures[1].angle (α grows during retraction)",
+            pr.postures[0].angle.to_degrees().to_string(),
+        ));
+    }
+    let [r, d, inertia, b_v] = geometry(pr);
+    let pr_joint = PrJoint {
+        r,
+        d,
+        inertia,
+        b_v,
+        l_min_protractor: pr.muscles[0].l_min,
+        l_min_retractor: pr.muscles[1].l_min,
+        alpha_protracted: pr.postures[0].angle,
+        alpha_retracted: pr.postures[1].angle,
+    };
+    let [r, d, inertia, b_v] = geometry(ld);
+    let ld_joint = LdJoint {
+        r,
+        d,
+        inertia,
+        b_v,
+        l_min_levator: ld.muscles[0].l_min,
+        l_min_depressor: ld.muscles[1].l_min,
+        beta_levated: ld.postures[0].angle,
+        beta_depressed: ld.postures[1].angle,
+        beta_trigger: ld.trigger.expect("checked: the LD joint has the trigger"),
+    };
+    let mechanics = Mechanics {
+        inertia_scale,
+        pr: pr_joint,
+        ld: ld_joint,
+    };
+    let muscles = Muscles {
+        pr_protracted: pr.postures[0].moduli,
+        pr_retracted: pr.postures[1].moduli,
+        ld_levated: ld.postures[0].moduli,
+        ld_depressed: ld.postures[1].moduli,
+    };
+    Ok((mechanics, muscles))
 }
 
 /// A name used as an SBML id, an NMODL name and a CSV column: a letter,
@@ -74,29 +137,8 @@ fn one(
     network: &Network,
     mechanisms: &Mechanisms,
 ) -> Result<Joint, ModelError> {
-    identifier(c, &format!("{at}.name"), &spec.name)?;
-    if before.iter().any(|j| j.name == spec.name) {
-        return Err(c.invalid(
-            &format!("{at}.name"),
-            "must differ from every other joint's name",
-            format!("\"{}\"", spec.name),
-        ));
-    }
-    identifier(c, &format!("{at}.angle"), &spec.angle)?;
-    if before.iter().any(|j| j.angle == spec.angle) || network.neuron(&spec.angle).is_some() {
-        return Err(c.invalid(
-            &format!("{at}.angle"),
-            "must differ from every other joint's angle and every neuron's name",
-            format!("\"{}\"", spec.angle),
-        ));
-    }
-    let Some(mechanics) = mechanisms.find(&spec.mechanics) else {
-        return Err(c.invalid(
-            &format!("{at}.mechanics"),
-            format!("must name a mechanics ({})", mechanisms.names().join(", ")),
-            format!("\"{}\"", spec.mechanics),
-        ));
-    };
+    names(c, at, spec, before, network)?;
+    let mechanics = mechanics_of(c, at, spec, before.len(), mechanisms)?;
     let params = parameters(c, at, spec, mechanics.parameters())?;
     let muscles = muscles(c, at, spec, before, network)?;
     let names = muscles.each_ref().map(|m| m.name.as_str());
@@ -111,6 +153,8 @@ fn one(
             format!("\"{}\"", spec.postures[1].name),
         ));
     }
+    let trigger = trigger(c, at, spec, before.len(), &postures)?;
+    overshortening(c, at, mechanics, &params, &muscles, &postures)?;
     let paths = NumberPaths::of_table(
         &spec.name,
         &mechanics
@@ -128,9 +172,135 @@ fn one(
         params,
         muscles,
         postures,
-        trigger: None,
-        paths,
+        trigger,
+        paths: NumberPaths {
+            trigger: trigger.map(|_| format!("joints.{}.trigger", spec.name)),
+            ..paths
+        },
     })
+}
+
+/// The entry's name and angle: identifiers, neither another joint's, the
+/// angle no neuron's name either.
+fn names(
+    c: &Checker,
+    at: &str,
+    spec: &JointSpec,
+    before: &[Joint],
+    network: &Network,
+) -> Result<(), ModelError> {
+    identifier(c, &format!("{at}.name"), &spec.name)?;
+    if before.iter().any(|j| j.name == spec.name) {
+        return Err(c.invalid(
+            &format!("{at}.name"),
+            "must differ from every other joint's name",
+            format!("\"{}\"", spec.name),
+        ));
+    }
+    identifier(c, &format!("{at}.angle"), &spec.angle)?;
+    if before.iter().any(|j| j.angle == spec.angle) || network.neuron(&spec.angle).is_some() {
+        return Err(c.invalid(
+            &format!("{at}.angle"),
+            "must differ from every other joint's angle and every neuron's name",
+            format!("\"{}\"", spec.angle),
+        ));
+    }
+    Ok(())
+}
+
+/// The entry's mechanics descriptor, the paper's kind for its two joints.
+fn mechanics_of(
+    c: &Checker,
+    at: &str,
+    spec: &JointSpec,
+    index: usize,
+    mechanisms: &Mechanisms,
+) -> Result<crate::joint::MechanicsRef, ModelError> {
+    let Some(mechanics) = mechanisms.find(&spec.mechanics) else {
+        return Err(c.invalid(
+            &format!("{at}.mechanics"),
+            format!("must name a mechanics ({})", mechanisms.names().join(", ")),
+            format!("\"{}\"", spec.mechanics),
+        ));
+    };
+    if let Some((kind, which)) = PAPER.get(index) {
+        if mechanics.name() != *kind {
+            return Err(c.invalid(
+                &format!("{at}.mechanics"),
+                format!("must be \"{kind}\": entry {} is the paper's {which}", index),
+                format!("\"{}\"", spec.mechanics),
+            ));
+        }
+    }
+    Ok(mechanics)
+}
+
+/// The LD joint's trigger angle [rad], strictly between its postures; no
+/// other joint has one (the model has one sensory input, `beta_trigger`).
+fn trigger(
+    c: &Checker,
+    at: &str,
+    spec: &JointSpec,
+    index: usize,
+    postures: &[Posture; 2],
+) -> Result<Option<f64>, ModelError> {
+    let path = format!("{at}.trigger");
+    match (&spec.trigger, index == 1) {
+        (None, false) => Ok(None),
+        (None, true) => Err(c.invalid(
+            &path,
+            "is required: the LD joint's angle below it turns beta_trigger on (Decision D10)",
+            "nothing",
+        )),
+        (Some(_), false) => Err(c.invalid(
+            &path,
+            "belongs to the LD joint (joints[1]) only",
+            "a trigger",
+        )),
+        (Some(p), true) => {
+            let angle = c.angle(&path, p)?;
+            let [a, b] = postures.each_ref().map(|p| p.angle);
+            if !(a.min(b) < angle && angle < a.max(b)) {
+                return Err(c.invalid(
+                    &format!("{path}.value"),
+                    "must lie between the joint's two posture angles",
+                    p.value.to_string(),
+                ));
+            }
+            Ok(Some(angle))
+        }
+    }
+}
+
+/// A lever's muscle must stay longer than its rest length at both
+/// postures, or its force (Eq. 15) would grow again as it overshortens.
+fn overshortening(
+    c: &Checker,
+    at: &str,
+    mechanics: crate::joint::MechanicsRef,
+    params: &[f64],
+    muscles: &[JointMuscle; 2],
+    postures: &[Posture; 2],
+) -> Result<(), ModelError> {
+    if mechanics.name() != "lever" {
+        return Ok(());
+    }
+    for (m, muscle) in muscles.iter().enumerate() {
+        for p in postures {
+            let l = mechanics.lengths(params, p.angle)[m];
+            if l <= muscle.l_min {
+                return Err(c.invalid(
+                    &format!("{at}.muscles[{m}].l_min.value"),
+                    format!(
+                        "must be below the {} length {l:.4} mm at the {} posture",
+                        muscle.name, p.name
+                    ),
+                    muscle.l_min.to_string(),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The entry's two muscles, each with a motoneuron of the model that no
@@ -156,7 +326,10 @@ fn muscles(
             ));
         }
         let taken = before.iter().flat_map(|j| j.muscles.iter()).chain(&muscles);
-        if network.neuron(&mu.motoneuron).is_none()
+        // The paper's joints' motoneurons are the closed loop's roles: a
+        // network without them is refused when a run needs them.
+        let absent = network.neuron(&mu.motoneuron).is_none() && index >= PAPER.len();
+        if absent
             || taken
                 .clone()
                 .any(|o: &JointMuscle| o.motoneuron == mu.motoneuron)

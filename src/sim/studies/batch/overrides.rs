@@ -23,19 +23,22 @@ pub enum OverrideError {
     Model { error: ModelError, with: String },
 }
 
-/// Sets each `(path, value)` in the model file or the scenario file it
-/// addresses (`target_of`); on a bad path, its index and the rule.
+/// Sets each `(path, value)` in the model file (in the current format, as
+/// [`model::file_value`] gives it; `first_format` if it was read from the
+/// first, see [`model::current_path`]) or the scenario file it addresses
+/// (`target_of`); on a bad path, its index and the rule.
 pub fn apply_all(
     model: &mut Value,
+    first_format: bool,
     scenario: &mut Value,
     overrides: &[(String, f64)],
 ) -> Result<(), OverrideError> {
     for (index, (path, x)) in overrides.iter().enumerate() {
-        let root = match target_of(path) {
-            Target::Model => &mut *model,
-            Target::Scenario => &mut *scenario,
+        let (root, at) = match target_of(path) {
+            Target::Model => (&mut *model, model::current_path(path, first_format)),
+            Target::Scenario => (&mut *scenario, path.clone()),
         };
-        apply(root, path, *x).map_err(|rule| OverrideError::Path {
+        apply(root, &at, *x).map_err(|rule| OverrideError::Path {
             index,
             path: path.clone(),
             rule,
@@ -65,9 +68,10 @@ pub fn overridden(
         .model_path
         .as_ref()
         .map_or("model".into(), |p| p.display().to_string());
-    let mut m: Value = model::from_json(&base.model_text, &model_label).map_err(as_model)?;
+    let (mut m, first_format) =
+        model::file_value(&base.model_text, &model_label).map_err(as_model)?;
     let mut s = serde_json::to_value(&base.file).expect("a scenario file is JSON");
-    apply_all(&mut m, &mut s, overrides)?;
+    apply_all(&mut m, first_format, &mut s, overrides)?;
     let model_path = base.model_path.clone().unwrap_or_else(|| "model".into());
     model::scenario_from_texts(&s.to_string(), label, m.to_string(), model_path).map_err(as_model)
 }
