@@ -102,6 +102,11 @@ pub struct RunRecord {
     pub spike_counts: BTreeMap<String, usize>,
     pub metrics_after_ms: f64,
     pub metrics: Metrics,
+    /// Each joint's step metrics (the angle's extremes, each muscle's
+    /// onsets per step, share in stance and burst onset phase), in the
+    /// joints' order; empty without metrics.
+    #[serde(default)]
+    pub joint_metrics: Vec<crate::sim::metrics::joints::JointMetrics>,
     /// Empty when no complete step was measured (nothing to judge).
     pub targets: Vec<Target>,
     pub targets_judged: bool,
@@ -193,6 +198,7 @@ impl Run {
                 .collect(),
             metrics_after_ms: crate::sim::metrics::SKIP_MS,
             metrics: measured.metrics.clone(),
+            joint_metrics: measured.joint_metrics.clone(),
             targets: if measured.judged {
                 measured.targets.clone()
             } else {

@@ -97,6 +97,8 @@ pub fn row<'a>(s: &'a Sample<'_>) -> Row<'a> {
 /// without metrics), and whether any complete step was measured.
 pub struct Measured {
     pub metrics: metrics::Metrics,
+    /// Every joint's step metrics, in the joints' order.
+    pub joint_metrics: Vec<metrics::joints::JointMetrics>,
     pub targets: Vec<Target>,
     pub switches: Vec<SwitchReport>,
     pub judged: bool,
@@ -115,8 +117,13 @@ pub fn measure(scenario: &Scenario, rec: &Recorded, settings: &RunSettings) -> M
     };
     // Without a complete cycle there is nothing to judge (no NaN rows).
     let judged = settings.metrics && metrics.cycles() > 0;
+    let joint_metrics = match judged {
+        true => metrics::joints::compute(&rec.record, &scenario.model.joints),
+        false => Vec::new(),
+    };
     Measured {
         metrics,
+        joint_metrics,
         targets,
         switches,
         judged,

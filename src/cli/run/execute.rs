@@ -56,7 +56,7 @@ pub fn execute(
         settings.t_end,
         settings.metrics.then_some(&done.measured.metrics),
         &done.measured.targets,
-    );
+    ) + &further_joints_text(&done.measured.joint_metrics);
     Ok(RunDone {
         model_sha256: crate::hash::sha256_hex(&done.scenario.model_text),
         model_label: done.model_label(),
@@ -69,6 +69,30 @@ pub fn execute(
         targets: done.measured.targets,
         metrics: done.measured.metrics,
     })
+}
+
+/// A line per joint after the paper's two: its angle's range per step and
+/// each muscle's onsets per step, share in stance and burst onset phase.
+fn further_joints_text(joints: &[crate::sim::metrics::joints::JointMetrics]) -> String {
+    let mut text = String::new();
+    for j in joints.iter().skip(2) {
+        text.push_str(&format!(
+            "joint {} ({}): {:.1}-{:.1} deg per step over {} steps",
+            j.joint, j.angle, j.angle_min_deg.mean, j.angle_max_deg.mean, j.steps
+        ));
+        for m in &j.muscles {
+            text.push_str(&format!(
+                "; {} ({}) {:.1} onsets per step, {:.0}% in stance, burst from phase {:.3}",
+                m.muscle,
+                m.motoneuron,
+                m.onsets_per_step.mean,
+                100.0 * m.share_in_stance,
+                m.burst_onset_phase.mean
+            ));
+        }
+        text.push('\n');
+    }
+    text
 }
 
 /// A failed run's message: the error, the hint, where the partial trace is.

@@ -68,6 +68,10 @@ pub struct Record {
     pub f_dep: Vec<f64>,
     /// Spike onsets per MN (pro, ret, lev, dep) [ms].
     pub spikes: [Vec<f64>; 4],
+    /// Each further joint's angle [deg] at the output times, and its
+    /// muscles' motoneurons' onsets [ms] (motoneuron 4 on).
+    pub further_deg: Vec<Vec<f64>>,
+    pub further_spikes: Vec<Vec<f64>>,
     /// (time [ms], trigger on after it).
     pub trigger_changes: Vec<(f64, bool)>,
     /// Trigger state at t = 0.
@@ -85,15 +89,44 @@ impl Record {
         self.beta_deg.push(s.y[alpha + 2].to_degrees());
         self.f_lev.push(s.forces[2]);
         self.f_dep.push(s.forces[3]);
+        // The joints' states end the vector, two per joint.
+        let further = (s.y.len() - alpha) / 2 - 2;
+        self.further_deg.resize_with(further, Vec::new);
+        for (j, angles) in self.further_deg.iter_mut().enumerate() {
+            angles.push(s.y[alpha + 4 + 2 * j].to_degrees());
+        }
     }
 
-    /// Adds the run's spikes and trigger switches. The metrics are the
-    /// paper's, of its two joints' four motoneurons (the first four); a
-    /// further joint's onsets are the run's spikes.csv, not metrics.
+    /// Joint j's angle [deg] at the output times.
+    pub fn angle_deg(&self, j: usize) -> &[f64] {
+        match j {
+            0 => &self.alpha_deg,
+            1 => &self.beta_deg,
+            _ => &self.further_deg[j - 2],
+        }
+    }
+
+    /// Motoneuron k's onsets [ms] (none recorded: empty).
+    pub fn onsets(&self, k: usize) -> &[f64] {
+        match k {
+            0..4 => &self.spikes[k],
+            _ => self.further_spikes.get(k - 4).map_or(&[], Vec::as_slice),
+        }
+    }
+
+    /// Adds the run's spikes and trigger switches. The step metrics are the
+    /// paper's, of its two joints' four motoneurons (the first four); every
+    /// joint's, further joints' included, are [`joints::compute`]'s.
     pub fn add_events(&mut self, outcome: &Outcome) {
         for &(i, t) in &outcome.spikes {
             if let Some(s) = self.spikes.get_mut(i) {
                 s.push(t);
+            } else {
+                let k = i - 4;
+                if self.further_spikes.len() <= k {
+                    self.further_spikes.resize_with(k + 1, Vec::new);
+                }
+                self.further_spikes[k].push(t);
             }
         }
         self.trigger_changes
@@ -101,6 +134,7 @@ impl Record {
     }
 }
 
+pub mod joints;
 mod phases;
 mod targets;
 #[cfg(test)]
