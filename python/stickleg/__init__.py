@@ -233,6 +233,11 @@ class Result:
         The step metrics (name -> mean, sd, n), as run.json has them.
     targets : list of dict
         The paper's targets with id, value, requirement and verdict.
+    joint_metrics : dict of str to dict
+        Each joint's step metrics by joint name (``"pr"``, ``"ld"``, a
+        further joint's): the angle's extremes per step [deg] and, per
+        muscle, its motoneuron's onsets per step, their share in stance and
+        its burst onset phase, as run.json's ``joint_metrics`` has them.
     info : dict
         The whole run.json record (solver, statistics, provenance).
     """
@@ -257,6 +262,9 @@ class Result:
         self.info: Dict[str, Any] = json.loads(record)
         self.metrics: Dict[str, Any] = self.info.get("metrics", {})
         self.targets: List[Dict[str, Any]] = self.info.get("targets", [])
+        self.joint_metrics: Dict[str, Dict[str, Any]] = {
+            j["joint"]: j for j in self.info.get("joint_metrics", [])
+        }
 
     def save(self, dir: "str | os.PathLike") -> str:
         """Write this run as the folder ``stickleg run --out`` writes.

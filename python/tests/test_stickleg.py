@@ -185,6 +185,19 @@ def test_the_three_joint_leg_runs_and_saves_as_the_cli_writes_it(binary, tmp_pat
             assert a.read() == b.read(), name
 
 
+def test_a_run_s_joint_metrics_name_every_joint():
+    """Result.joint_metrics: the FTi joint's flexor fires in stance, its
+    extensor in swing, as run.json's joint_metrics (recounted from the run's
+    files in tests/joint_metrics.rs) say."""
+    r = stickleg.run(os.path.join(ROOT, "models", "extensions", "fti_forward.json"), t_end_ms=2600)
+    assert list(r.joint_metrics) == ["pr", "ld", "fti"]
+    flexor, extensor = r.joint_metrics["fti"]["muscles"]
+    assert (flexor["muscle"], extensor["muscle"]) == ("flexor", "extensor")
+    assert flexor["share_in_stance"] > 0.9 and extensor["share_in_stance"] < 0.1
+    assert r.joint_metrics["fti"]["steps"] >= 2
+    assert r.joint_metrics["fti"]["angle_min_deg"]["mean"] < 65.0
+
+
 def test_the_three_joint_leg_s_model_and_coupling_carry_its_muscles():
     """Model and Coupling of a leg with a third joint: its moduli are inputs
     of the right-hand side, its motoneurons drive them, and a pickled
