@@ -40,9 +40,11 @@ fn states(out: &mut String, leg: &Leg, label: &str) {
     out.push('\n');
     line!(
         out,
-        "# {label}: {} neurons, {} neuronal + 4 mechanical = {} states",
+        "# {label}: {} neurons, {} neuronal + {} mechanical ({} joints) = {} states",
         net.names.len(),
         net.n_states,
+        leg.n_states() - net.n_states,
+        (leg.n_states() - net.n_states) / 2,
         leg.n_states()
     );
     if leg.n_states() != PAPER_STATE_COUNT {
@@ -66,7 +68,7 @@ fn jacobian(out: &mut String, leg: &Leg) {
     let n = leg.n_states();
     line!(
         out,
-        "# analytic Jacobian: {} nonzeros of {} ({:.1} %), {} off the diagonal; network and the two joints are separate blocks",
+        "# analytic Jacobian: {} nonzeros of {} ({:.1} %), {} off the diagonal; the network and each joint are separate blocks",
         jac.nnz(),
         n * n,
         100.0 * jac.nnz() as f64 / (n * n) as f64,
