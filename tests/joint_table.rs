@@ -21,8 +21,8 @@ fn the_fti_leg_s_table_gives_a_third_joint_after_the_paper_s_two() {
         .collect();
     assert_eq!(names, [("pr", "alpha"), ("ld", "beta"), ("fti", "gamma")]);
     let fti = &m.joints[2];
-    assert_eq!(fti.mechanics.name(), "hinge");
-    assert_eq!(fti.params, [0.42, 3.0, 0.05, 0.5]);
+    assert_eq!(fti.mechanics.name(), "two_arm_hinge");
+    assert_eq!(fti.params, [0.56, 0.28, 3.0, 0.05, 0.5]);
     let muscles: Vec<_> = (fti.muscles.iter())
         .map(|mu| {
             (
@@ -41,7 +41,7 @@ fn the_fti_leg_s_table_gives_a_third_joint_after_the_paper_s_two() {
         ]
     );
     assert_eq!(fti.postures[0].angle, 60f64.to_radians());
-    assert_eq!(fti.postures[1].moduli.k_second, 253.0);
+    assert_eq!(fti.postures[1].moduli.k_second, 486.8);
     assert_eq!(fti.trigger, None);
     // The paper's part of the file is the paper's: the same first two joints.
     let paper = model::builtin();
@@ -64,21 +64,21 @@ fn a_table_entry_that_breaks_a_rule_is_refused_at_its_path() {
         (
             |j| j["mechanics"] = json!("cam"),
             "joints[2].mechanics",
-            "hinge, lever",
+            "hinge, lever, two_arm_hinge",
         ),
         (
             |j| drop(j["parameters"].as_object_mut().unwrap().remove("d")),
             "joints[2].parameters.d",
-            "is required by mechanics \"hinge\"",
+            "is required by mechanics \"two_arm_hinge\"",
         ),
         (
-            |j| j["parameters"]["q"] = j["parameters"]["r"].clone(),
+            |j| j["parameters"]["q"] = j["parameters"]["r1"].clone(),
             "joints[2].parameters.q",
-            "is not a parameter of mechanics \"hinge\" (r, d, inertia, b_v)",
+            "is not a parameter of mechanics \"two_arm_hinge\" (r1, r2, d, inertia, b_v)",
         ),
         (
-            |j| j["parameters"]["r"]["unit"] = json!("cm"),
-            "joints[2].parameters.r.unit",
+            |j| j["parameters"]["r2"]["unit"] = json!("cm"),
+            "joints[2].parameters.r2.unit",
             "must be \"mm\"",
         ),
         (
@@ -298,7 +298,7 @@ fn a_scenario_names_a_further_joint_s_start_angle() {
     };
     let (gamma, k) = first(&s);
     assert_eq!(gamma, 100f64.to_radians());
-    assert_eq!(k[4..], [50.0, 253.0], "the extended posture's moduli");
+    assert_eq!(k[4..], [50.0, 486.8], "the extended posture's moduli");
     for (value, path, rule) in [
         (
             json!({"delta": 90.0}),

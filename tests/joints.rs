@@ -374,7 +374,10 @@ fn a_third_joint_added_to_the_list_runs_in_both_integrators() {
 fn the_descriptors_expressions_compute_what_their_rust_computes() {
     use stickleg::expr::Var;
     use stickleg::joint::input;
-    let leg = leg();
+    // The paper's hinge and lever, and leg_fti.json's two-arm hinge.
+    let fti = model::load(std::path::Path::new("models/extensions/leg_fti.json")).unwrap();
+    let leg = Leg::new(&fti).unwrap();
+    assert_eq!(leg.joints[2].mechanics.name(), "two_arm_hinge");
     let mut seed = 0x2545_f491_4f6c_dd1d_u64;
     let mut unit = || {
         seed ^= seed << 13;
@@ -386,7 +389,7 @@ fn the_descriptors_expressions_compute_what_their_rust_computes() {
         let e = joint
             .mechanics
             .expressions()
-            .expect("the paper's joints export");
+            .expect("the standard mechanics export");
         for _ in 0..200 {
             let (angle, velocity) = (0.2 + 2.0 * unit(), 20.0 * unit() - 10.0);
             let k = [2000.0 * unit(), 2000.0 * unit()];

@@ -211,10 +211,10 @@ def test_the_three_joint_leg_s_model_and_coupling_carry_its_muscles():
     assert y.size == len(m.state_names) == 70 and abs(np.degrees(y[-2]) - 85.0) < 1e-12
     c = m.coupling()
     # γ starts midway, a tie: the flexed posture's moduli (the smaller angle).
-    assert (c.moduli(0.0)["k_flx"], c.moduli(0.0)["k_ext"]) == (1000.0, 284.0)
+    assert (c.moduli(0.0)["k_flx"], c.moduli(0.0)["k_ext"]) == (1000.0, 522.1)
     assert c.onset("MN_ext", 1.0)
     later = c.moduli(3.0)
-    # Toward the extended posture's (50, 253), far faster than the decay alone.
+    # Toward the extended posture's (50, 486.8), far faster than the decay alone.
     assert later["k_flx"] < m.coupling().moduli(3.0)["k_flx"] - 500.0
     assert pickle.loads(pickle.dumps(c)).moduli(3.0) == later
     inputs = {n: 0.0 for n in m.input_names}

@@ -18,7 +18,7 @@ pub struct Hinge;
 
 /// d(F/l)/dl of a muscle at length `l`: k (l − l_min)(l + l_min) / l², zero
 /// while slack.
-fn force_per_length_prime(m: Muscle, l: f64) -> f64 {
+pub(super) fn force_per_length_prime(m: Muscle, l: f64) -> f64 {
     let stretch = l - m.l_min;
     if stretch > 0.0 {
         m.k * stretch * (l + m.l_min) / (l * l)

@@ -20,6 +20,7 @@
 
 pub mod hinge;
 pub mod lever;
+pub mod two_arm;
 
 pub use crate::neuron::{Field, Range};
 
@@ -199,10 +200,14 @@ pub struct Registry {
 }
 
 impl Registry {
-    /// The paper's two: the hinge and the lever.
+    /// The paper's two, the hinge and the lever, and the two-arm hinge.
     pub fn standard() -> Registry {
         Registry {
-            mechanics: vec![MechanicsRef(&hinge::HINGE), MechanicsRef(&lever::LEVER)],
+            mechanics: vec![
+                MechanicsRef(&hinge::HINGE),
+                MechanicsRef(&lever::LEVER),
+                MechanicsRef(&two_arm::TWO_ARM_HINGE),
+            ],
         }
     }
 
