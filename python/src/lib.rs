@@ -53,6 +53,19 @@ fn model_error(e: &model::ModelError) -> PyErr {
     model_error_saying(e, e.to_string())
 }
 
+/// A model's note (a first-format file read into the current format) as a
+/// Python UserWarning, as the command line says it on stderr.
+fn warn_note(model: &model::Model) -> PyResult<()> {
+    let Some(note) = &model.note else {
+        return Ok(());
+    };
+    Python::with_gil(|py| {
+        let message = std::ffi::CString::new(note.as_str()).map_err(value_error)?;
+        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+        PyErr::warn(py, &category, &message, 1)
+    })
+}
+
 /// `model_error` with its own message (the error's, and what caused it).
 fn model_error_saying(e: &model::ModelError, message: String) -> PyErr {
     use model::ModelError as E;
@@ -313,6 +326,7 @@ impl Model {
             (None, None) => (model::BUILTIN_LEG.to_string(), "models/leg.json".into()),
         };
         let model = model::parse(&text, &label).map_err(|e| model_error(&e))?;
+        warn_note(&model)?;
         let leg = Leg::new(&model).map_err(|e| model_error(&e))?;
         let layout = leg.jacobian_layout();
         Ok(Model {
@@ -901,7 +915,9 @@ fn load_input(source: &Source, t_end_ms: f64) -> PyResult<Scenario> {
             builtin: false,
         } => model::parse_scenario(text, DICT_LABEL, Path::new(".")),
     };
-    scenario.map_err(|e| model_error(&e))
+    let scenario = scenario.map_err(|e| model_error(&e))?;
+    warn_note(&scenario.model)?;
+    Ok(scenario)
 }
 
 /// `scenario` with `overrides` (batch-style paths) applied and checked
@@ -1186,6 +1202,7 @@ fn _run(
 #[pyfunction]
 fn _scenario(path: PathBuf) -> PyResult<(String, String)> {
     let scenario = model::load_run_input(&path, DEFAULT_T_END_MS).map_err(|e| model_error(&e))?;
+    warn_note(&scenario.model)?;
     let model_path = match &scenario.model_path {
         Some(m) if m != &path => m.display().to_string(),
         _ => {

@@ -5,6 +5,7 @@ import shutil
 import subprocess
 import sys
 import threading
+import warnings
 
 import numpy as np
 import pytest
@@ -183,6 +184,19 @@ def test_the_three_joint_leg_runs_and_saves_as_the_cli_writes_it(binary, tmp_pat
     for name in ["trace.csv", "spikes.csv"]:
         with open(tmp_path / "py" / name, "rb") as a, open(cli / name, "rb") as b:
             assert a.read() == b.read(), name
+
+
+def test_a_first_format_model_file_is_read_with_a_warning():
+    """tests/fixtures/leg_model1.json (models/leg.json in stickleg-model/1):
+    read as the current format, the same states, with a UserWarning that
+    says how to upgrade it."""
+    old = os.path.join(ROOT, "tests", "fixtures", "leg_model1.json")
+    with pytest.warns(UserWarning, match=r"stickleg-model/1.*stickleg upgrade"):
+        m = stickleg.Model(old)
+    assert m.state_names == stickleg.Model().state_names
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        stickleg.Model()
 
 
 def test_a_run_s_joint_metrics_name_every_joint():
