@@ -79,6 +79,16 @@ fn errors_in_a_first_format_file_name_its_own_paths() {
     v["joints"] = json!([entry]);
     v["neurons"] = fti["neurons"].clone();
     assert_eq!(refusal(&v).0, "joints[0].parameters.b_v.value");
+    // The current layout under the old tag is named as that.
+    let current: Value = serde_json::from_str(model::BUILTIN_LEG).unwrap();
+    let mut v = current;
+    v["format"] = json!("stickleg-model/1");
+    let e = model::parse(&v.to_string(), "old.json").unwrap_err();
+    assert_eq!(e.json_path(), Some("format"));
+    assert!(
+        e.to_string().contains("laid out as \"stickleg-model/2\""),
+        "{e}"
+    );
     // A parse error names the first-format path as written.
     let mut v = base;
     v["mechanics"]["pr"]["elbow"] = json!({});
@@ -155,7 +165,9 @@ fn a_further_joint_by_index_in_a_first_format_file_is_that_joint() {
     let old = model::load_run_input(&dir.join("s.json"), 100.0).unwrap();
     assert_eq!(old.model.joints[2].name, "fti");
     let got = overridden_model(&old, "joints[0].parameters.b_v", 0.75);
-    assert_eq!(got.joints[2].params[3], 0.75, "the FTi joint's b_v");
+    let fti = &got.joints[2];
+    let b_v = (fti.mechanics.parameters().iter()).position(|f| f.name == "b_v");
+    assert_eq!(fti.params[b_v.unwrap()], 0.75, "the FTi joint's b_v");
     assert_eq!(got.joints[0], old.model.joints[0], "the PR joint untouched");
 }
 

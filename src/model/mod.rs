@@ -52,9 +52,10 @@ pub(crate) fn from_json<T: serde::de::DeserializeOwned>(
     }
     let de = &mut serde_json::Deserializer::from_str(text);
     let value = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
-        // serde_path_to_error writes "?" when the error precedes any field.
+        // serde_path_to_error writes "?" when the error precedes any field,
+        // "." for a field missing from the document itself.
         let path = match e.path().to_string() {
-            p if p == "?" => "(document)".to_string(),
+            p if p == "?" || p == "." => "(document)".to_string(),
             p => p,
         };
         parse_error(path, e.into_inner().to_string())
@@ -182,23 +183,6 @@ pub fn parse_extended(
     kinds: &Registry,
     mechanisms: &crate::joint::Registry,
 ) -> Result<Model, ModelError> {
-    // A scenario given where a model is expected: say so, rather than
-    // "unknown field `model`".
-    #[derive(serde::Deserialize)]
-    struct Format {
-        format: Option<String>,
-    }
-    if let Ok(Format { format: Some(f) }) = serde_json::from_str::<Format>(text) {
-        if f.starts_with("stickleg-scenario/") {
-            return Err(ModelError::Parse {
-                file: label.to_string(),
-                path: "format".into(),
-                message: format!(
-                    "is a scenario file (\"{f}\"), not a model file; give the model it names in `model`, or the scenario to a command that takes one (run, settle)"
-                ),
-            });
-        }
-    }
     let (file, first_format) = file_from_text(text, label)?;
     let model = validate::validate(file, label, kinds, mechanisms);
     if !first_format {
@@ -220,10 +204,26 @@ pub fn file_from_text(text: &str, label: &str) -> Result<(ModelFile, bool), Mode
     struct Format {
         format: Option<String>,
     }
+    let at_format = |message: String| ModelError::Parse {
+        file: label.to_string(),
+        path: "format".into(),
+        message,
+    };
     match serde_json::from_str::<Format>(text) {
+        // A scenario given where a model is expected: say so, rather than
+        // "unknown field `model`".
+        Ok(Format { format: Some(f) }) if f.starts_with("stickleg-scenario/") => Err(at_format(
+            format!("is a scenario file (\"{f}\"), not a model file; give the model it names in `model`, or the scenario to a command that takes one (run, settle)"),
+        )),
         Ok(Format { format: Some(f) }) if f == schema::v1::FORMAT => {
-            let old: schema::v1::ModelFile = from_json(text, label)?;
-            Ok((schema::v1::migrate(old), true))
+            match from_json::<schema::v1::ModelFile>(text, label) {
+                Ok(old) => Ok((schema::v1::migrate(old), true)),
+                // The current layout under the old tag.
+                Err(_) if from_json::<ModelFile>(text, label).is_ok() => Err(at_format(format!(
+                    "says \"{f}\", but the file is laid out as \"{FORMAT}\" (the paper's joints in `joints`); write \"{FORMAT}\""
+                ))),
+                Err(e) => Err(e),
+            }
         }
         _ => Ok((from_json(text, label)?, false)),
     }
