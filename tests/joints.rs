@@ -444,3 +444,47 @@ fn the_export_refuses_a_joint_it_cannot_write() {
         "{e}"
     );
 }
+
+/// The test's spring registered under the paper's name "hinge": the PR
+/// joint may then name it, but the sweeps read r, d, inertia and b_v from
+/// the PR joint, so a table without them is refused at its mechanics.
+struct SpringNamedHinge;
+
+static SPRING_NAMED_HINGE: SpringNamedHinge = SpringNamedHinge;
+
+impl Mechanics for SpringNamedHinge {
+    fn name(&self) -> &'static str {
+        "hinge"
+    }
+    fn parameters(&self) -> &'static [Field] {
+        SPRING.parameters()
+    }
+    fn lengths(&self, p: &[f64], angle: f64) -> [f64; 2] {
+        SPRING.lengths(p, angle)
+    }
+    fn acceleration(&self, p: &[f64], scale: f64, m: [Muscle; 2], th: f64, v: f64) -> f64 {
+        SPRING.acceleration(p, scale, m, th, v)
+    }
+    fn partials(&self, p: &[f64], scale: f64, m: [Muscle; 2], angle: f64) -> (f64, f64) {
+        SPRING.partials(p, scale, m, angle)
+    }
+    fn stationary_ratio(&self, p: &[f64], l_min: [f64; 2], angle: f64) -> f64 {
+        SPRING.stationary_ratio(p, l_min, angle)
+    }
+}
+
+#[test]
+fn a_hinge_without_the_paper_s_table_is_refused_at_the_pr_joint() {
+    let mut m: serde_json::Value = serde_json::from_str(model::BUILTIN_LEG).unwrap();
+    m["joints"][0]["parameters"] = serde_json::json!({
+        "kappa": param(0.4, "mm^2/(g*s^2)"),
+        "s": param(400.0, "1/s^2"),
+        "theta0": param(0.6, "rad"),
+        "c": param(28.0, "1/s"),
+    });
+    let mechanisms = stickleg::joint::Registry::standard().with(&SPRING_NAMED_HINGE);
+    let kinds = stickleg::neuron::Registry::standard();
+    let e = model::parse_extended(&m.to_string(), "renamed", &kinds, &mechanisms).unwrap_err();
+    assert_eq!(e.json_path(), Some("joints[0].mechanics"), "{e}");
+    assert!(e.to_string().contains("r, d, inertia and b_v"), "{e}");
+}

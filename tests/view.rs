@@ -740,3 +740,40 @@ fn the_fti_leg_s_page_draws_its_third_joint() {
         .contains("MN_flx"));
     assert_eq!(root_attribute(&dom, "data-knee").as_deref(), Some("85.00"));
 }
+
+/// A run record whose model lacks the paper's two joints is refused by
+/// name, not drawn (the view reads α's and β's geometry from them); one of
+/// the first model format reads as before.
+#[test]
+fn a_record_without_the_paper_s_joints_is_refused_and_an_old_one_is_read() {
+    let whole = || stickleg::output::view::Window {
+        from_ms: None,
+        to_ms: None,
+        step_ms: 2.0,
+    };
+    let dir = folder_with("view-no-joints", &["trace.csv", "spikes.csv", "run.json"]);
+    let path = dir.join("run.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    v["model"]["file"]["joints"] = serde_json::json!([]);
+    std::fs::write(&path, v.to_string()).unwrap();
+    rerecord(&dir);
+    let e = stickleg::session::view::read(&dir, whole())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`model.file.joints`") && e.contains("got 0 entries"),
+        "{e}"
+    );
+    // The record as a stickleg before the second format wrote it.
+    let old: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string("tests/fixtures/leg_model1.json").unwrap())
+            .unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    v["model"]["file"] = old;
+    std::fs::write(&path, v.to_string()).unwrap();
+    rerecord(&dir);
+    let data = stickleg::session::view::read(&dir, whole()).unwrap();
+    assert!(data.samples > 100);
+}

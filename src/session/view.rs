@@ -46,8 +46,20 @@ fn record(text: &str, place: &str) -> Result<RunRecord, ViewError> {
             ),
         ));
     }
-    serde_json::from_str(text)
-        .map_err(|e| ViewError::bad(place, format!("not a run record this stickleg writes: {e}")))
+    let record: RunRecord = serde_json::from_str(text).map_err(|e| {
+        ViewError::bad(place, format!("not a run record this stickleg writes: {e}"))
+    })?;
+    // The view draws the paper's two joints from the first two entries.
+    let joints = record.model.file.joints.len();
+    if joints < 2 {
+        return Err(ViewError::bad(
+            place,
+            format!(
+                "`model.file.joints`: must hold the paper's PR and LD joints, got {joints} entries"
+            ),
+        ));
+    }
+    Ok(record)
 }
 
 /// Names, commands and geometry, from the record's own blocks.
@@ -57,16 +69,19 @@ fn facts(record: &RunRecord) -> RunFacts {
         ScenarioBlock::Default { default } => default,
     };
     // The first two joints are the paper's PR and LD joints (checked when
-    // the run's model was read).
+    // the run's model was read, and their count again in `record`).
     let joints = &record.model.file.joints;
     let (pr, ld) = (&joints[0], &joints[1]);
+    let number = |j: &crate::model::JointSpec, name: &str| {
+        j.parameters.get(name).map_or(f64::NAN, |p| p.value)
+    };
     let geometry = Geometry {
-        pr_r_mm: pr.parameters["r"].value,
-        pr_d_mm: pr.parameters["d"].value,
+        pr_r_mm: number(pr, "r"),
+        pr_d_mm: number(pr, "d"),
         alpha_protracted_deg: pr.postures[0].angle.value,
         alpha_retracted_deg: pr.postures[1].angle.value,
-        ld_r_mm: ld.parameters["r"].value,
-        ld_d_mm: ld.parameters["d"].value,
+        ld_r_mm: number(ld, "r"),
+        ld_d_mm: number(ld, "d"),
         beta_depressed_deg: ld.postures[1].angle.value,
         beta_levated_deg: ld.postures[0].angle.value,
         beta_trigger_deg: ld.trigger.as_ref().map_or(f64::NAN, |t| t.value),

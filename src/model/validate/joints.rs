@@ -61,12 +61,20 @@ pub(super) fn paper(
     inertia_scale: f64,
 ) -> Result<(Mechanics, Muscles), ModelError> {
     let [pr, ld] = [&joints[0], &joints[1]];
-    let geometry = |j: &Joint| {
+    // A descriptor registered under the paper's name must still have the
+    // paper's table, which the sweeps read.
+    let geometry = |at: usize, j: &Joint| -> Result<[f64; 4], ModelError> {
         let p = |name: &str| {
-            let at = j.mechanics.parameters().iter().position(|f| f.name == name);
-            j.params[at.expect("the hinge and the lever have r, d, inertia and b_v")]
+            let found = j.mechanics.parameters().iter().position(|f| f.name == name);
+            found.map(|i| j.params[i]).ok_or_else(|| {
+                c.invalid(
+                    &format!("joints[{at}].mechanics"),
+                    "must have the parameters r, d, inertia and b_v (the paper's joints are read so)",
+                    format!("\"{}\"", j.mechanics.name()),
+                )
+            })
         };
-        [p("r"), p("d"), p("inertia"), p("b_v")]
+        Ok([p("r")?, p("d")?, p("inertia")?, p("b_v")?])
     };
     if pr.postures[0].angle >= pr.postures[1].angle {
         return Err(c.invalid(
@@ -75,7 +83,7 @@ pub(super) fn paper(
             pr.postures[0].angle.to_degrees().to_string(),
         ));
     }
-    let [r, d, inertia, b_v] = geometry(pr);
+    let [r, d, inertia, b_v] = geometry(0, pr)?;
     let pr_joint = PrJoint {
         r,
         d,
@@ -86,7 +94,7 @@ pub(super) fn paper(
         alpha_protracted: pr.postures[0].angle,
         alpha_retracted: pr.postures[1].angle,
     };
-    let [r, d, inertia, b_v] = geometry(ld);
+    let [r, d, inertia, b_v] = geometry(1, ld)?;
     let ld_joint = LdJoint {
         r,
         d,
