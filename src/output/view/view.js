@@ -145,8 +145,10 @@
   }
   function frame(now) {
     if (!state.playing) return;
-    state.t = clamp(state.t + (now - state.last) * state.speed);
-    state.last = now;
+    // A frame's timestamp is when the frame began, which can precede the
+    // moment play was pressed: never step the clock backwards.
+    state.t = clamp(state.t + Math.max(0, now - state.last) * state.speed);
+    state.last = Math.max(now, state.last);
     draw();
     if (state.t >= T1) setPlaying(false);
     else requestAnimationFrame(frame);
