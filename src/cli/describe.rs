@@ -43,8 +43,8 @@ fn states(out: &mut String, leg: &Leg, label: &str) {
         "# {label}: {} neurons, {} neuronal + {} mechanical ({} joints) = {} states",
         net.names.len(),
         net.n_states,
-        leg.n_states() - net.n_states,
-        (leg.n_states() - net.n_states) / 2,
+        2 * leg.joints.len(),
+        leg.joints.len(),
         leg.n_states()
     );
     if leg.n_states() != PAPER_STATE_COUNT {

@@ -331,18 +331,21 @@ pub fn first_format_path(path: &str) -> String {
     if let Some(old) = (ALIASES.iter()).find_map(|(old, new)| swap_prefix(path, new, old)) {
         return old;
     }
-    let shifted = (path.strip_prefix("joints["))
-        .and_then(|rest| rest.split_once(']'))
-        .and_then(|(k, rest)| Some((k.parse::<usize>().ok()?.checked_sub(2)?, rest)));
-    match shifted {
-        Some((k, rest)) => format!("joints[{k}]{rest}"),
-        None => path.to_string(),
-    }
+    shift_joint(path, |k| k.checked_sub(PAPER_JOINTS)).unwrap_or_else(|| path.to_string())
+}
+
+/// The paper's joints, which the first format kept out of `joints`.
+const PAPER_JOINTS: usize = 2;
+
+/// `path` with its leading `joints[k]` index replaced by `shift(k)`; `None`
+/// for a path that starts otherwise or an index `shift` refuses.
+fn shift_joint(path: &str, shift: impl Fn(usize) -> Option<usize>) -> Option<String> {
+    let (k, rest) = path.strip_prefix("joints[")?.split_once(']')?;
+    Some(format!("joints[{}]{rest}", shift(k.parse().ok()?)?))
 }
 
 /// A further joint's path by index in a first-format file (`joints[0]`
 /// there is the third joint) in the current format: `joints[k + 2]`.
 pub fn further_joint_path(path: &str) -> Option<String> {
-    let (k, rest) = path.strip_prefix("joints[")?.split_once(']')?;
-    Some(format!("joints[{}]{rest}", k.parse::<usize>().ok()? + 2))
+    shift_joint(path, |k| Some(k + PAPER_JOINTS))
 }
