@@ -294,3 +294,155 @@ fn stale_temporary_files_of_dead_processes_are_removed_and_reported() {
     assert_eq!(intact_set(&out, "after the cleanup"), 60.0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A scientist's own files in a folder stickleg writes into: a git
+/// repository, a virtual environment, dot-files and a README.
+fn plant_user_files(dir: &Path) {
+    std::fs::create_dir_all(dir.join(".git/refs/heads")).unwrap();
+    std::fs::write(dir.join(".git/HEAD"), "ref: refs/heads/main\n").unwrap();
+    std::fs::create_dir_all(dir.join(".venv/bin")).unwrap();
+    std::fs::write(dir.join(".venv/bin/python"), "#!/bin/sh\n").unwrap();
+    std::fs::write(dir.join(".gitignore"), "*.csv\n").unwrap();
+    std::fs::write(dir.join("NOTES.md"), "# my analysis\n").unwrap();
+}
+
+fn user_files_intact(dir: &Path, context: &str) {
+    for (rel, want) in [
+        (".git/HEAD", "ref: refs/heads/main\n"),
+        (".venv/bin/python", "#!/bin/sh\n"),
+        (".gitignore", "*.csv\n"),
+        ("NOTES.md", "# my analysis\n"),
+    ] {
+        let got = std::fs::read_to_string(dir.join(rel));
+        assert_eq!(got.ok().as_deref(), Some(want), "{context}: {rel}");
+    }
+    assert!(dir.join(".git/refs/heads").is_dir(), "{context}: .git/refs");
+}
+
+#[test]
+fn replacing_a_folder_keeps_hidden_files_and_folders_of_the_user() {
+    let dir = scratch("hidden");
+    let out = dir.join("o");
+    assert!(run_into(&out, "50").status.success());
+    plant_user_files(&out);
+    assert!(run_into(&out, "60").status.success());
+    user_files_intact(&out, "run --out replaced");
+    // Interrupted replaces keep them too.
+    for (i, signal) in [libc::SIGKILL, libc::SIGINT].into_iter().enumerate() {
+        interrupt(
+            &out,
+            "300",
+            Duration::from_millis(40 + 60 * i as u64),
+            signal,
+        );
+        user_files_intact(&out, &format!("after signal {signal}"));
+    }
+    let n = dir.join("n");
+    let scenario = forward();
+    let export = |extra: &[&str]| {
+        let mut args = vec![
+            "export",
+            "neuron",
+            scenario.as_str(),
+            "--out",
+            n.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        stickleg(&args)
+    };
+    assert!(export(&[]).status.success());
+    plant_user_files(&n);
+    let again = export(&[]);
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    user_files_intact(&n, "export neuron --out replaced");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_command_never_writes_over_its_own_inputs_or_a_set_of_another_kind() {
+    let dir = scratch("own-inputs");
+    let s = dir.join("s.json");
+    std::fs::copy(forward(), &s).unwrap();
+    std::fs::copy(common::models().join("leg.json"), dir.join("leg.json")).unwrap();
+    let before = std::fs::read(&s).unwrap();
+    let s_ = s.to_str().unwrap();
+    common::expect_input_error(
+        &["export", "sbml", s_, "--out", s_],
+        &["--out", "an input of this command (the scenario)"],
+    );
+    let x = dir.join("x.omex");
+    let x_ = x.to_str().unwrap();
+    common::expect_input_error(
+        &["export", "sbml", s_, "--out", x_, "--omex", x_],
+        &["--omex", "two names"],
+    );
+    assert_eq!(
+        std::fs::read(&s).unwrap(),
+        before,
+        "the scenario is untouched"
+    );
+    assert!(!x.exists());
+    // A run folder is not replaced by a NEURON export, nor by anything
+    // but a run, unless the user says so.
+    let run = dir.join("run");
+    assert!(run_into(&run, "50").status.success());
+    let r_ = run.to_str().unwrap();
+    common::expect_input_error(
+        &["export", "neuron", s_, "--out", r_],
+        &[
+            "holds a run (stickleg run)",
+            "not a NEURON export",
+            "--replace-other-kind",
+        ],
+    );
+    intact_set(&run, "after the refused export");
+    common::expect_input_error(
+        &[
+            "run",
+            s_,
+            "--out",
+            r_,
+            "--setup-from",
+            &format!("{r_}/run.json"),
+            "--t-end-ms",
+            "50",
+        ],
+        &["--setup-from", "an input of this command"],
+    );
+    common::expect_input_error(
+        &["view", r_, "--out", &format!("{r_}/trace.csv")],
+        &["--out", "part of the stickleg set"],
+    );
+    intact_set(&run, "after the refused run and view");
+    let forced = stickleg(&["export", "neuron", s_, "--out", r_, "--replace-other-kind"]);
+    assert!(
+        forced.status.success(),
+        "{}",
+        String::from_utf8_lossy(&forced.stderr)
+    );
+    assert!(run.join("export.json").is_file() && !run.join("run.json").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_killed_single_file_writer_leaves_nothing_the_next_does_not_clean() {
+    let dir = scratch("sbml-stale");
+    let out = dir.join("m.xml");
+    let mut dead = Command::new("true").spawn().unwrap();
+    let pid = dead.id();
+    dead.wait().unwrap();
+    let tmp = dir.join(format!(".m.xml.tmp-{pid}"));
+    std::fs::write(&tmp, "<half").unwrap();
+    let mine = dir.join(".m.xml.tmp-notes");
+    std::fs::write(&mine, "not stickleg's").unwrap();
+    let r = stickleg(&["export", "sbml", &forward(), "--out", out.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(!tmp.exists(), "the dead writer's temporary file is removed");
+    assert!(mine.exists(), "a name of another pattern is kept");
+    assert!(String::from_utf8_lossy(&r.stderr).contains(&format!("left by process {pid}")));
+    let _ = std::fs::remove_dir_all(&dir);
+}

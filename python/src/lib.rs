@@ -1163,8 +1163,14 @@ fn _run(
     let staging = match &out {
         None => None,
         Some(dir) => Some(
-            output::set::Staging::begin(dir)
-                .map_err(|e| value_error(format!("out: {}: {e}", dir.display())))?,
+            output::set::Staging::begin(
+                dir,
+                output::set::Place {
+                    inputs: &[("scenario", path.as_path())],
+                    ..output::set::Place::of("run.json")
+                },
+            )
+            .map_err(|e| value_error(format!("out: {}: {e}", dir.display())))?,
         ),
     };
     // Ctrl-C: every few hundred output steps the run takes the GIL back
@@ -1332,7 +1338,7 @@ fn _save(py: Python<'_>, dir: PathBuf, run: HeldRun, record: String) -> PyResult
     if let Some(fields) = record.as_object_mut() {
         fields.remove("files");
     }
-    let staging = output::set::Staging::begin(&dir)
+    let staging = output::set::Staging::begin(&dir, output::set::Place::of("run.json"))
         .map_err(|e| value_error(format!("dir: {}: {e}", dir.display())))?;
     let shown = staging.target().to_path_buf();
     let io = |e: std::io::Error| PyOSError::new_err(format!("dir: {}: {e}", shown.display()));
@@ -1421,6 +1427,8 @@ fn _view(
         output::view::Window::new(from_ms, to_ms, step_ms, ["from_ms", "to_ms", "step_ms"])
             .map_err(value_error)?;
     let out = out.unwrap_or_else(|| run_dir.join("view.html"));
+    output::set::check_file_target(&out, &[])
+        .map_err(|e| value_error(format!("out: {}: {e}", out.display())))?;
     py.allow_threads(|| {
         let data = stickleg::session::view::read(&run_dir, window)
             .map_err(|e| value_error(e.to_string()))?;

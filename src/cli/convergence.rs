@@ -238,7 +238,8 @@ pub fn run(args: &ConvergenceArgs) -> Result<(), CliError> {
     super::check_closed_loop(&scenario, &args.input)?;
     scenario.file.t_end_ms = t_end;
     let setups = setups(&args.solver)?;
-    let staging = begin_out(&args.out)?;
+    let inputs = [("the scenario", args.input.as_path())];
+    let staging = begin_out(&args.out, "convergence.json", &inputs)?;
     let out = staging.dir().to_path_buf();
     let (reference, ref_wall) = solve(
         &scenario,

@@ -106,11 +106,23 @@ fn sbml(args: &SbmlArgs) -> Result<(), CliError> {
         .transpose()?;
     let scenario = load(&args.scenario, args.model.as_deref())?;
     check_closed_loop(&scenario, &args.scenario)?;
+    let mut inputs = vec![("the scenario", args.scenario.as_path())];
+    inputs.extend(args.model.as_deref().map(|p| ("--model", p)));
+    if let (Some(out), Some(omex)) = (&args.out, &args.omex) {
+        if out == omex || crate::files::same_file(out, omex) {
+            return Err(CliError::input(format!(
+                "--omex {}: is the file --out names too; give the SBML and the archive two names",
+                omex.display()
+            )));
+        }
+    }
     let outputs = [("--out", &args.out), ("--omex", &args.omex)];
     for (flag, path) in outputs {
         if let Some(p) = path {
-            atomic::check_writable(p)
-                .map_err(|e| CliError::input(format!("{flag} {}: {e}", p.display())))?;
+            let refused = |e: String| CliError::input(format!("{flag} {}: {e}", p.display()));
+            crate::output::set::check_file_target(p, &inputs)
+                .map_err(|e| refused(e.to_string()))?;
+            atomic::check_writable(p).map_err(|e| refused(e.to_string()))?;
         }
     }
     let doc = export::document(&scenario).map_err(|e| CliError::input(e.to_string()))?;
@@ -138,7 +150,9 @@ fn neuron(args: &NeuronArgs) -> Result<(), CliError> {
     let scenario = load(&args.scenario, args.model.as_deref())?;
     check_closed_loop(&scenario, &args.scenario)?;
     let files = export::neuron::folder(&scenario).map_err(|e| CliError::input(e.to_string()))?;
-    let staging = super::begin_out(&args.out)?;
+    let mut inputs = vec![("the scenario", args.scenario.as_path())];
+    inputs.extend(args.model.as_deref().map(|p| ("--model", p)));
+    let staging = super::begin_out(&args.out, "export.json", &inputs)?;
     let failed =
         |e: std::io::Error| CliError::Run(anyhow::anyhow!("--out {}: {e}", args.out.display()));
     for (name, text) in &files {

@@ -35,7 +35,15 @@ use crate::model::{self, Model};
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// Let an output folder that holds stickleg output of another kind (a
+    /// run folder for `export neuron`, a batch for `run`) be replaced; by
+    /// default that is refused, naming both kinds.
+    #[arg(long, global = true)]
+    pub replace_other_kind: bool,
 }
+
+/// `--replace-other-kind`, set once by [`run`] before any command starts.
+static REPLACE_OTHER_KIND: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
@@ -230,10 +238,28 @@ pub(crate) fn prepare_out_dir(dir: &Path) -> Result<PathBuf, CliError> {
 }
 
 /// Begins writing the output folder `--out DIR` through a staging folder
-/// (see [`crate::output::set`]), with an error naming the flag.
-pub(crate) fn begin_out(dir: &Path) -> Result<crate::output::set::Staging, CliError> {
-    crate::output::set::Staging::begin(dir)
-        .map_err(|e| CliError::input(format!("--out {}: {e}", dir.display())))
+/// (see [`crate::output::set`]) for a set marked by `record`, refusing a
+/// folder of another kind (unless --replace-other-kind) and one whose set
+/// holds one of `inputs` (`(flag, path)`), with an error naming the flag.
+pub(crate) fn begin_out(
+    dir: &Path,
+    record: &'static str,
+    inputs: &[(&str, &Path)],
+) -> Result<crate::output::set::Staging, CliError> {
+    use crate::output::set::{BeginError, Place, Staging};
+    let place = Place {
+        record,
+        replace_other_kind: REPLACE_OTHER_KIND.get().copied().unwrap_or(false),
+        inputs,
+    };
+    Staging::begin(dir, place).map_err(|e| {
+        let flag = if matches!(e, BeginError::OtherKind { .. }) {
+            " (--replace-other-kind)"
+        } else {
+            ""
+        };
+        CliError::input(format!("--out {}: {e}{flag}", dir.display()))
+    })
 }
 
 /// Swaps a written output folder in.
@@ -260,6 +286,7 @@ pub(crate) fn print_stdout(text: &str) -> Result<(), CliError> {
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> Result<(), CliError> {
+    let _ = REPLACE_OTHER_KIND.set(cli.replace_other_kind);
     match cli.command {
         Command::Replicate(args) => replicate::run(&args),
         Command::Sweep(args) => sweep::run(&args),

@@ -61,7 +61,13 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
             .as_deref()
             .unwrap_or(std::path::Path::new("built-in models/leg.json")),
     )?;
-    let staging = begin_out(&args.out)?;
+    let inputs: Vec<_> = args
+        .model
+        .as_deref()
+        .map(|p| ("--model", p))
+        .into_iter()
+        .collect();
+    let staging = begin_out(&args.out, "phases.json", &inputs)?;
     let out = staging.dir().to_path_buf();
     let config = RunConfig::new(0.0, integration);
     let mut rows: Vec<PhaseRow> = Vec::new();

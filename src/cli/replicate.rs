@@ -120,7 +120,7 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     let integration = args.solver.integration(&RUN_DEFAULTS)?;
     let sweep_options = args.solver.options(&SWEEP_DEFAULTS)?;
     let scenarios = load_scenarios(&args.models)?;
-    let staging = begin_out(&args.out)?;
+    let staging = begin_out(&args.out, "replicate.json", &[])?;
     // The phase study's runs: a reference run and one per phase, each
     // direction (their length is known only roughly before they start).
     let phase_ms = 2.0 * (SETTLE_MS + 600.0 + args.phases as f64 * (SETTLE_MS + 250.0 + AFTER_MS));

@@ -72,7 +72,13 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             "--dt-ms: must not exceed the shortest sweep ({shortest} ms), got {dt}"
         )));
     }
-    let staging = begin_out(&args.out)?;
+    let inputs: Vec<_> = args
+        .model
+        .as_deref()
+        .map(|p| ("--model", p))
+        .into_iter()
+        .collect();
+    let staging = begin_out(&args.out, "sweeps.json", &inputs)?;
     let results = execute(
         &model,
         &label,

@@ -77,6 +77,7 @@ fn write_page(data: &view::ViewData, out: &Path) -> Result<usize, CliError> {
 /// replaced).
 fn check_target(flag: &str, path: &Path) -> Result<(), CliError> {
     let bad = |rule: String| CliError::input(format!("{flag} {}: {rule}", path.display()));
+    crate::output::set::check_file_target(path, &[]).map_err(|e| bad(e.to_string()))?;
     match std::fs::metadata(path) {
         Ok(m) if !m.is_file() => Err(bad(format!(
             "is {}, not a file; name a file to write",

@@ -64,6 +64,8 @@ pub fn check_writable(path: &Path) -> io::Result<()> {
 impl AtomicFile {
     pub fn create(path: &Path) -> io::Result<Self> {
         let path = &destination(path)?;
+        // What a killed writer of this name left is removed by the next.
+        super::set::remove_stale_temporaries_of(path);
         let name = path.file_name().ok_or_else(|| {
             io::Error::new(io::ErrorKind::InvalidInput, "output path has no file name")
         })?;

@@ -13,11 +13,12 @@
 //! file of the set under `"files"` with its byte length and sha256, so a
 //! reader can check that what it finds is one run's output ([`verify`]).
 //!
-//! Files in the old folder that belong to no stickleg set (neither listed in
-//! its record nor named like an output) are hard-linked into the staging
-//! folder before the swap, so they survive it. A failed command moves its
-//! partial files (names containing `.partial.`) into the folder beside the
-//! intact earlier set. Staging folders and temporary files of processes that
+//! Files and folders in the old folder that belong to no stickleg set
+//! (neither listed in its record nor one of its own temporary or partial
+//! names, matched exactly) are hard-linked into the staging folder before
+//! the swap, so they survive it: hidden ones such as `.git/`, `.venv/` or
+//! `.gitignore` too. A failed command moves its partial files
+//! ([`PARTIAL_FILES`]) into the folder beside the intact earlier set. Staging folders and temporary files of processes that
 //! no longer run are removed by the next command writing to the same place,
 //! which says so on stderr.
 
@@ -29,7 +30,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use serde::{Deserialize, Serialize};
 
 mod stale;
-pub use stale::remove_stale;
+pub use stale::{own_temporary, remove_stale, remove_stale_temporaries_of};
 
 mod swap;
 use swap::{absolute, carry_foreign, exchange, sync_dir};
@@ -92,10 +93,19 @@ pub fn file_entry(path: &Path) -> io::Result<FileEntry> {
     Ok(FileEntry { bytes, sha256 })
 }
 
-/// Whether a name is one a set never lists: hidden (temporary files,
-/// staging folders) or partial data of a failed run.
+/// The partial files a failed run leaves beside the intact set
+/// (`session::folder`); the next complete set replaces them.
+pub const PARTIAL_FILES: [&str; 3] = [
+    "trace.partial.csv",
+    "spikes.partial.csv",
+    "run.partial.json",
+];
+
+/// Whether a name is one a set never lists: stickleg's own temporary names
+/// (by their exact pattern, [`own_temporary`]) or partial data of a failed
+/// run. Any other name, hidden or not, is a file like any other.
 fn unlisted(name: &str) -> bool {
-    name.starts_with('.') || name.contains(".partial.")
+    own_temporary(name).is_some() || PARTIAL_FILES.contains(&name)
 }
 
 /// Every file under `dir` but hidden ones, partial ones and `record`
@@ -167,6 +177,90 @@ pub const RECORDS: [&str; 6] = [
     "replicate.json",
     "export.json",
 ];
+
+/// The kinds of folder stickleg writes, by the record that marks them, and
+/// how a message names each: a folder of one kind is never replaced by a
+/// set of another unless the user says so. batch.json marks a batch
+/// folder (written by `batch`, not through [`Staging`]).
+pub const KINDS: [(&str, &str); 7] = [
+    ("run.json", "a run (stickleg run)"),
+    ("sweeps.json", "sweeps (stickleg sweep)"),
+    ("phases.json", "a phase study (stickleg phases)"),
+    (
+        "convergence.json",
+        "a convergence study (stickleg convergence)",
+    ),
+    ("replicate.json", "a replication (stickleg replicate)"),
+    ("export.json", "a NEURON export (stickleg export neuron)"),
+    ("batch.json", "a batch (stickleg batch)"),
+];
+
+/// How a message names the kind of set marked by `record`.
+pub fn kind_name(record: &str) -> &str {
+    KINDS
+        .iter()
+        .find(|(r, _)| *r == record)
+        .map_or(record, |(_, name)| name)
+}
+
+/// The record of another kind than `record` that `dir` holds, if any.
+fn other_kind(dir: &Path, record: &str) -> Option<&'static str> {
+    KINDS
+        .iter()
+        .map(|(r, _)| *r)
+        .find(|r| *r != record && dir.join(r).exists())
+}
+
+/// Whether the file `input` is `target`'s own: the folder's record or a
+/// file its record lists (replacing the set would replace the input).
+fn is_own_file(target: &Path, input: &Path) -> bool {
+    let (Ok(dir), Ok(file)) = (target.canonicalize(), input.canonicalize()) else {
+        return false;
+    };
+    let Ok(rel) = file.strip_prefix(&dir) else {
+        return false;
+    };
+    let rel = rel.to_string_lossy();
+    KINDS.iter().any(|(r, _)| *r == rel)
+        || record_of(&dir)
+            .and_then(|r| read_manifest(&dir, r).ok())
+            .is_some_and(|files| files.contains_key(rel.as_ref()))
+}
+
+/// Why a single output file may not be written where it was asked.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum TargetError {
+    #[error("is {input}, an input of this command ({flag}); write the output elsewhere")]
+    Input { flag: String, input: String },
+    #[error("is part of the stickleg set that {record} records; writing it would change that set's data, so write the output elsewhere")]
+    InASet { record: String },
+}
+
+/// Checks that writing the file `path` replaces none of `inputs` (`(flag or
+/// argument as the face names it, path)`) and no file of a stickleg set
+/// (a run's trace.csv, its run.json). For a command before its work.
+pub fn check_file_target(path: &Path, inputs: &[(&str, &Path)]) -> Result<(), TargetError> {
+    if let Some((flag, input)) = inputs
+        .iter()
+        .find(|(_, input)| crate::files::same_file(path, input))
+    {
+        return Err(TargetError::Input {
+            flag: flag.to_string(),
+            input: input.display().to_string(),
+        });
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if path.exists() && is_own_file(dir, path) {
+        let record = record_of(dir).unwrap_or("its record");
+        return Err(TargetError::InASet {
+            record: dir.join(record).display().to_string(),
+        });
+    }
+    Ok(())
+}
 
 /// The `"files"` list of the record `dir/record`, checked: the record
 /// states the format stickleg writes under that name, lists at least one
@@ -331,15 +425,67 @@ pub enum BeginError {
     NoName,
     #[error("cannot create a staging folder beside it: {0}")]
     Staging(io::Error),
+    #[error(
+        "holds {}, not {}: name another folder, or allow replacing a set of another kind",
+        kind_name(found),
+        kind_name(kind)
+    )]
+    OtherKind {
+        found: &'static str,
+        kind: &'static str,
+    },
+    #[error(
+        "would replace {input}, an input of this command ({flag}); write the output elsewhere"
+    )]
+    OwnInput { flag: String, input: String },
+}
+
+/// What a [`Staging`] may replace: the kind of set it writes (its record),
+/// whether a folder of another kind may go, and the command's input files
+/// (none of them may be part of what is replaced).
+#[derive(Debug, Clone, Copy)]
+pub struct Place<'a> {
+    pub record: &'static str,
+    pub replace_other_kind: bool,
+    /// `(flag or argument as the face names it, path)`.
+    pub inputs: &'a [(&'a str, &'a Path)],
+}
+
+impl<'a> Place<'a> {
+    /// A set marked by `record`, replacing only a folder of its own kind.
+    pub fn of(record: &'static str) -> Self {
+        Place {
+            record,
+            replace_other_kind: false,
+            inputs: &[],
+        }
+    }
 }
 
 impl Staging {
     /// Prepares to write the folder `target` (created with its parents when
-    /// missing; its earlier content is untouched until commit).
-    pub fn begin(target: &Path) -> Result<Staging, BeginError> {
+    /// missing; its earlier content is untouched until commit), refusing a
+    /// folder of another kind and one whose set holds an input (`place`).
+    pub fn begin(target: &Path, place: Place<'_>) -> Result<Staging, BeginError> {
         let target = absolute(target)?;
         if target.exists() && !target.is_dir() {
             return Err(BeginError::NotAFolder);
+        }
+        for (flag, input) in place.inputs {
+            if is_own_file(&target, input) {
+                return Err(BeginError::OwnInput {
+                    flag: flag.to_string(),
+                    input: input.display().to_string(),
+                });
+            }
+        }
+        if !place.replace_other_kind {
+            if let Some(found) = other_kind(&target, place.record) {
+                return Err(BeginError::OtherKind {
+                    found,
+                    kind: place.record,
+                });
+            }
         }
         if let Ok(cwd) = std::env::current_dir().and_then(|c| c.canonicalize()) {
             if target.exists() && cwd.starts_with(target.canonicalize().unwrap_or_default()) {

@@ -117,7 +117,14 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         metrics: !args.no_metrics,
     };
     super::check_closed_loop(&scenario, &args.input)?;
-    let staging = begin_out(&args.out)?;
+    let mut inputs = vec![("the scenario", args.input.as_path())];
+    inputs.extend(
+        args.solver
+            .setup_from
+            .as_deref()
+            .map(|p| ("--setup-from", p)),
+    );
+    let staging = begin_out(&args.out, "run.json", &inputs)?;
     let target = staging.target().to_path_buf();
     let done = match execute(
         scenario,

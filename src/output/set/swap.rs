@@ -58,6 +58,7 @@ pub(super) fn carry_foreign(
             let dst = to.join(&name);
             if e.file_type()?.is_dir() {
                 std::fs::create_dir_all(&dst)?;
+                std::fs::set_permissions(&dst, e.metadata()?.permissions())?;
                 walk(&e.path(), &dst, &format!("{rel}/"), ours, drop)?;
             } else if !dst.exists() {
                 std::fs::hard_link(e.path(), &dst)

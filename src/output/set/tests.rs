@@ -8,7 +8,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn write_set(target: &Path, content: &str) {
-    let s = Staging::begin(target).unwrap();
+    let s = Staging::begin(target, Place::of("run.json")).unwrap();
     std::fs::write(s.dir().join("a.csv"), content).unwrap();
     std::fs::create_dir(s.dir().join("sub")).unwrap();
     std::fs::write(s.dir().join("sub/b.csv"), content).unwrap();
@@ -23,7 +23,25 @@ fn a_set_replaces_the_old_one_whole_and_keeps_foreign_files() {
     write_set(&target, "one");
     std::fs::write(target.join("notes.txt"), "mine").unwrap();
     std::fs::write(target.join("trace.partial.csv"), "old partial").unwrap();
+    // A user's hidden files and folders are theirs as much as notes.txt.
+    std::fs::create_dir_all(target.join(".git/refs")).unwrap();
+    std::fs::write(target.join(".git/HEAD"), "ref: refs/heads/main").unwrap();
+    std::fs::create_dir_all(target.join(".venv/bin")).unwrap();
+    std::fs::write(target.join(".gitignore"), "*.csv").unwrap();
+    std::fs::write(target.join("draft.partial.txt"), "mine too").unwrap();
     write_set(&target, "two");
+    for (rel, want) in [
+        (".git/HEAD", "ref: refs/heads/main"),
+        (".gitignore", "*.csv"),
+        ("draft.partial.txt", "mine too"),
+    ] {
+        assert_eq!(
+            std::fs::read_to_string(target.join(rel)).unwrap(),
+            want,
+            "{rel}"
+        );
+    }
+    assert!(target.join(".git/refs").is_dir() && target.join(".venv/bin").is_dir());
     assert_eq!(
         std::fs::read_to_string(target.join("a.csv")).unwrap(),
         "two"
@@ -69,11 +87,11 @@ fn an_uncommitted_set_leaves_the_old_one_and_keeps_partials_beside_it() {
     let target = d.join("out");
     write_set(&target, "one");
     {
-        let s = Staging::begin(&target).unwrap();
+        let s = Staging::begin(&target, Place::of("run.json")).unwrap();
         std::fs::write(s.dir().join("a.csv"), "half").unwrap();
     }
     verify(&target, "run.json").unwrap();
-    let s = Staging::begin(&target).unwrap();
+    let s = Staging::begin(&target, Place::of("run.json")).unwrap();
     std::fs::write(s.dir().join("a.csv"), "half").unwrap();
     std::fs::write(s.dir().join("a.partial.csv"), "half").unwrap();
     let kept = s.keep_partial();
