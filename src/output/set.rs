@@ -35,6 +35,13 @@ pub use stale::{own_temporary, remove_stale, remove_stale_temporaries_of};
 mod swap;
 use swap::{absolute, carry_foreign, exchange, sync_dir};
 
+mod check;
+pub use check::{verify, verify_file};
+
+mod place;
+pub use place::{check_file_target, kind_name, Place, TargetError, KINDS};
+use place::{is_own_file, other_kind};
+
 /// One file of a set, as the record lists it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FileEntry {
@@ -178,90 +185,6 @@ pub const RECORDS: [&str; 6] = [
     "export.json",
 ];
 
-/// The kinds of folder stickleg writes, by the record that marks them, and
-/// how a message names each: a folder of one kind is never replaced by a
-/// set of another unless the user says so. batch.json marks a batch
-/// folder (written by `batch`, not through [`Staging`]).
-pub const KINDS: [(&str, &str); 7] = [
-    ("run.json", "a run (stickleg run)"),
-    ("sweeps.json", "sweeps (stickleg sweep)"),
-    ("phases.json", "a phase study (stickleg phases)"),
-    (
-        "convergence.json",
-        "a convergence study (stickleg convergence)",
-    ),
-    ("replicate.json", "a replication (stickleg replicate)"),
-    ("export.json", "a NEURON export (stickleg export neuron)"),
-    ("batch.json", "a batch (stickleg batch)"),
-];
-
-/// How a message names the kind of set marked by `record`.
-pub fn kind_name(record: &str) -> &str {
-    KINDS
-        .iter()
-        .find(|(r, _)| *r == record)
-        .map_or(record, |(_, name)| name)
-}
-
-/// The record of another kind than `record` that `dir` holds, if any.
-fn other_kind(dir: &Path, record: &str) -> Option<&'static str> {
-    KINDS
-        .iter()
-        .map(|(r, _)| *r)
-        .find(|r| *r != record && dir.join(r).exists())
-}
-
-/// Whether the file `input` is `target`'s own: the folder's record or a
-/// file its record lists (replacing the set would replace the input).
-fn is_own_file(target: &Path, input: &Path) -> bool {
-    let (Ok(dir), Ok(file)) = (target.canonicalize(), input.canonicalize()) else {
-        return false;
-    };
-    let Ok(rel) = file.strip_prefix(&dir) else {
-        return false;
-    };
-    let rel = rel.to_string_lossy();
-    KINDS.iter().any(|(r, _)| *r == rel)
-        || record_of(&dir)
-            .and_then(|r| read_manifest(&dir, r).ok())
-            .is_some_and(|files| files.contains_key(rel.as_ref()))
-}
-
-/// Why a single output file may not be written where it was asked.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub enum TargetError {
-    #[error("is {input}, an input of this command ({flag}); write the output elsewhere")]
-    Input { flag: String, input: String },
-    #[error("is part of the stickleg set that {record} records; writing it would change that set's data, so write the output elsewhere")]
-    InASet { record: String },
-}
-
-/// Checks that writing the file `path` replaces none of `inputs` (`(flag or
-/// argument as the face names it, path)`) and no file of a stickleg set
-/// (a run's trace.csv, its run.json). For a command before its work.
-pub fn check_file_target(path: &Path, inputs: &[(&str, &Path)]) -> Result<(), TargetError> {
-    if let Some((flag, input)) = inputs
-        .iter()
-        .find(|(_, input)| crate::files::same_file(path, input))
-    {
-        return Err(TargetError::Input {
-            flag: flag.to_string(),
-            input: input.display().to_string(),
-        });
-    }
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    if path.exists() && is_own_file(dir, path) {
-        let record = record_of(dir).unwrap_or("its record");
-        return Err(TargetError::InASet {
-            record: dir.join(record).display().to_string(),
-        });
-    }
-    Ok(())
-}
-
 /// The `"files"` list of the record `dir/record`, checked: the record
 /// states the format stickleg writes under that name, lists at least one
 /// file, and names each by a plain
@@ -306,100 +229,9 @@ pub fn read_manifest(dir: &Path, record: &str) -> Result<Manifest, SetError> {
     Ok(files)
 }
 
-/// Checks that every file `dir/record` lists is there with its length and
-/// sha256; returns the manifest.
-pub fn verify(dir: &Path, record: &str) -> Result<Manifest, SetError> {
-    let files = read_manifest(dir, record)?;
-    check_files(dir, &dir.join(record).display().to_string(), &files)?;
-    Ok(files)
-}
-
-/// Every file of `files` under `dir`, against its length and sha256.
-fn check_files(dir: &Path, label: &str, files: &Manifest) -> Result<(), SetError> {
-    let label = label.to_string();
-    for (rel, want) in files {
-        let p = dir.join(rel);
-        let file = p.display().to_string();
-        // A listed file is one stickleg wrote: a regular file, never a
-        // link, FIFO or device (which would be read forever).
-        match std::fs::symlink_metadata(&p) {
-            Ok(m) if !m.is_file() => {
-                return Err(SetError::Mismatch {
-                    file,
-                    record: label,
-                    what: format!(
-                        "it is {}, not the regular file the record lists",
-                        crate::files::kind_of(&m.file_type())
-                    ),
-                })
-            }
-            Ok(m) if m.len() != want.bytes => {
-                return Err(SetError::Mismatch {
-                    file,
-                    record: label,
-                    what: format!("{} bytes, the record says {}", m.len(), want.bytes),
-                })
-            }
-            _ => {}
-        }
-        let got = match file_entry(&p) {
-            Ok(g) => g,
-            Err(e) if e.kind() == io::ErrorKind::NotFound => {
-                return Err(SetError::Missing {
-                    file,
-                    record: label,
-                })
-            }
-            Err(e) => return Err(io_err(&p)(e)),
-        };
-        if got.bytes != want.bytes {
-            return Err(SetError::Mismatch {
-                file,
-                record: label,
-                what: format!("{} bytes, the record says {}", got.bytes, want.bytes),
-            });
-        }
-        if got.sha256 != want.sha256 {
-            return Err(SetError::Mismatch {
-                file,
-                record: label,
-                what: "sha256 differs".into(),
-            });
-        }
-    }
-    Ok(())
-}
-
 /// The record of the folder `dir`, if it has one of [`RECORDS`].
 pub fn record_of(dir: &Path) -> Option<&'static str> {
     RECORDS.into_iter().find(|r| dir.join(r).is_file())
-}
-
-/// For a file that a reader is about to use: if its folder has a record
-/// listing it, checks the whole set (so that a trace is never compared
-/// beside spikes of another run) and the file itself. `Ok(None)` when the
-/// folder has no record (a file written by another program).
-pub fn verify_file(path: &Path) -> Result<Option<PathBuf>, SetError> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let Some(record) = record_of(dir) else {
-        return Ok(None);
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    // A file the set does not list (a partial file, one a user put there)
-    // is not the record's business.
-    let files = read_manifest(dir, record)?;
-    if !files.contains_key(&name) {
-        return Ok(None);
-    }
-    let record_path = dir.join(record);
-    check_files(dir, &record_path.display().to_string(), &files)?;
-    Ok(Some(record_path))
 }
 
 /// A folder being written: files go to [`Staging::dir`]; [`Staging::commit`]
@@ -438,28 +270,6 @@ pub enum BeginError {
         "would replace {input}, an input of this command ({flag}); write the output elsewhere"
     )]
     OwnInput { flag: String, input: String },
-}
-
-/// What a [`Staging`] may replace: the kind of set it writes (its record),
-/// whether a folder of another kind may go, and the command's input files
-/// (none of them may be part of what is replaced).
-#[derive(Debug, Clone, Copy)]
-pub struct Place<'a> {
-    pub record: &'static str,
-    pub replace_other_kind: bool,
-    /// `(flag or argument as the face names it, path)`.
-    pub inputs: &'a [(&'a str, &'a Path)],
-}
-
-impl<'a> Place<'a> {
-    /// A set marked by `record`, replacing only a folder of its own kind.
-    pub fn of(record: &'static str) -> Self {
-        Place {
-            record,
-            replace_other_kind: false,
-            inputs: &[],
-        }
-    }
 }
 
 impl Staging {
