@@ -299,8 +299,12 @@ pub fn run(args: &BatchArgs) -> Result<(), CliError> {
     // Every run is checked before any runs: a value out of range stops
     // the batch here. Each is built again when it starts, so memory does
     // not grow with the design.
-    for r in &all {
-        loaded.scenario(r)?;
+    let mut joints = Vec::new();
+    for (i, r) in all.iter().enumerate() {
+        let s = loaded.scenario(r)?;
+        if i == 0 {
+            joints = s.model.joints.clone();
+        }
     }
     let mine: Vec<usize> = match shard {
         Some((k, n)) => batch::shard(all.clone(), k, n)
@@ -309,7 +313,7 @@ pub fn run(args: &BatchArgs) -> Result<(), CliError> {
             .collect(),
         None => (0..all.len()).collect(),
     };
-    let solver = crate::sim::setups::SolverRecord::of(&integration);
+    let solver = crate::sim::setups::SolverRecord::of(&integration, &joints);
     let (runs_dir, _lock) = results::prepare(out, &loaded, &solver, shard)?;
     let todo: Vec<usize> = mine
         .iter()

@@ -227,16 +227,40 @@ fn steps_per_instance(o: &crate::sim::outcome::Outcome) -> String {
     format!("{} ({})", o.stats.steps, each.join(", "))
 }
 
-pub fn run(args: &BenchArgs) -> Result<(), CliError> {
+/// The scenario (with --inertia-scale, as a new model checked again) and
+/// the run's length, each checked before any work.
+fn load(args: &BenchArgs) -> Result<(crate::model::Scenario, f64), CliError> {
     let mut scenario = super::load_run_input(&args.input, DEFAULT_T_END_MS)?;
-    super::check_closed_loop(&scenario, &args.input)?;
     if let Some(s) = args.inertia_scale {
-        scenario.model.mechanics.inertia_scale = super::positive("--inertia-scale", s)?;
+        // A new model, checked again, never an edit behind the check.
+        use crate::sim::studies::batch::{overridden, OverrideError};
+        let s = super::positive("--inertia-scale", s)?;
+        let label = format!("{} (--inertia-scale {s})", args.input.display());
+        let with = [("mechanics.inertia_scale".to_string(), s)];
+        scenario = overridden(&scenario, &with, &label).map_err(|e| match e {
+            OverrideError::Path { rule, .. } => CliError::input(format!("--inertia-scale: {rule}")),
+            OverrideError::Model { error, .. } => {
+                CliError::input(format!("--inertia-scale {s}: {error}"))
+            }
+        })?;
     }
+    super::check_closed_loop(&scenario, &args.input)?;
     let t_end = match args.t_end_ms {
         Some(t) => super::positive("--t-end-ms", t)?,
         None => scenario.file.t_end_ms,
     };
+    crate::sim::limits::check_run(
+        t_end,
+        0.5,
+        crate::sim::limits::MAX_T_END_MS,
+        crate::sim::limits::MAX_ROWS,
+    )
+    .map_err(|e| CliError::input(format!("--t-end-ms: {e}")))?;
+    Ok((scenario, t_end))
+}
+
+pub fn run(args: &BenchArgs) -> Result<(), CliError> {
+    let (scenario, t_end) = load(args)?;
     if args.repeat == 0 {
         return Err(CliError::input("--repeat: must be at least 1, got 0"));
     }

@@ -115,7 +115,11 @@ fn keep_partial(
 ) -> Partial {
     let (t, h) = match (error, error.solver()) {
         (_, Some(e)) => (e.time(), e.hint().map(hint)),
-        (RunError::Stalled { t } | RunError::Stiff { t, .. }, _) => (Some(*t), None),
+        (RunError::TooMuchWork { t, .. }, _) => (Some(*t), Some(hint(Hint::MoreSteps))),
+        (
+            RunError::Stalled { t } | RunError::Stiff { t, .. } | RunError::EndedEarly { t, .. },
+            _,
+        ) => (Some(*t), None),
         _ => (None, None),
     };
     let kept = trace.commit_as(&out.join("trace.partial.csv")).is_ok();

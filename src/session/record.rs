@@ -184,7 +184,7 @@ impl Run {
             switches: measured.switches.clone(),
             output_step_ms: settings.dt,
             spike_onsets: settings.onsets,
-            solver: SolverRecord::of(&settings.integration),
+            solver: SolverRecord::of(&settings.integration, &self.scenario.model.joints),
             solver_stats: outcome.stats,
             solver_stats_per_instance: outcome.instances.clone(),
             solver_warnings: outcome.warning_count,

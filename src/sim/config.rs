@@ -1,7 +1,7 @@
 //! What a closed-loop run is asked to do: how the leg is integrated, how
 //! onsets are found, what the run keeps.
 
-use crate::cvode::{ErkOptions, Nonlinear, Options};
+use crate::cvode::{AbsTol, ErkOptions, Nonlinear, Options};
 
 /// How far the network runs ahead by default [ms] (README: 2–20 ms cost
 /// within 6 % of each other).
@@ -207,6 +207,148 @@ impl RunConfig {
             integration,
             keep_events: true,
             profile: false,
+        }
+    }
+}
+
+/// The shortest lead accepted [ms]. The event loop takes two times within
+/// 1e-9 of the larger as equal; at the longest run (1e7 ms) that is 0.01
+/// ms, so a lead must be well above it to move time on.
+pub const MIN_LEAD_MS: f64 = 0.1;
+/// The longest lead accepted [ms]: a lead past the next event is cut there
+/// anyway, and a longer one only keeps more of the network's steps.
+pub const MAX_LEAD_MS: f64 = 1000.0;
+/// The smallest relative tolerance a run takes: below it CVODE's error test
+/// compares rounding (f64's unit roundoff is 1.1e-16) and fails late.
+pub const MIN_RTOL: f64 = 1e-14;
+
+/// Why a setup cannot run: `what` names the part (`lead_ms`,
+/// `network.rtol`), `rule` the rule broken with the value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{what}: {rule}")]
+pub struct SetupRuleError {
+    pub what: String,
+    pub rule: String,
+}
+
+/// The units whose absolute tolerances each kind of instance needs.
+fn units_of(kind: &str) -> &'static [&'static str] {
+    match kind {
+        "network" | "motoneurons" => &["mV", "1"],
+        "joints" => &["rad", "rad/s"],
+        _ => &["mV", "1", "rad", "rad/s"],
+    }
+}
+
+/// A tolerance pair against the rules of a run: `rtol` in [MIN_RTOL, 1),
+/// every absolute tolerance finite and > 0 (a gating one < 1) and one for
+/// every unit `kind` has.
+fn check_tolerances(kind: &str, rtol: f64, atol: &AbsTol) -> Result<(), SetupRuleError> {
+    let num = crate::numbers::num;
+    let bad = |field: &str, rule: String| SetupRuleError {
+        what: format!("{kind}.{field}"),
+        rule,
+    };
+    if !(rtol.is_finite() && (MIN_RTOL..1.0).contains(&rtol)) {
+        return Err(bad(
+            "rtol",
+            format!("must lie in [{}, 1), got {}", num(MIN_RTOL), num(rtol)),
+        ));
+    }
+    let ok = |a: f64| a.is_finite() && a > 0.0;
+    match atol {
+        AbsTol::Scalar(a) if !ok(*a) || *a >= 1.0 => Err(bad(
+            "atol",
+            format!("must be finite, > 0 and < 1, got {}", num(*a)),
+        )),
+        AbsTol::PerComponent(v) => match v.iter().position(|&a| !ok(a)) {
+            Some(i) => Err(bad(
+                &format!("atol[{i}]"),
+                format!("must be finite and > 0, got {}", num(v[i])),
+            )),
+            None => Ok(()),
+        },
+        AbsTol::ByUnit(map) => {
+            for unit in units_of(kind) {
+                match map.get(*unit) {
+                    None => {
+                        return Err(bad("atol", format!("has no value for the unit \"{unit}\"")))
+                    }
+                    Some(&a) if !ok(a) || (*unit == "1" && a >= 1.0) => {
+                        return Err(bad(
+                            &format!("atol.{unit}"),
+                            format!(
+                                "must be finite and > 0{}, got {}",
+                                if *unit == "1" { " and < 1" } else { "" },
+                                num(a)
+                            ),
+                        ))
+                    }
+                    Some(_) => {}
+                }
+            }
+            Ok(())
+        }
+        AbsTol::Scalar(_) => Ok(()),
+    }
+}
+
+fn check_options(kind: &str, o: &Options) -> Result<(), SetupRuleError> {
+    check_tolerances(kind, o.rtol, &o.atol)?;
+    if o.max_steps <= 0 {
+        return Err(SetupRuleError {
+            what: format!("{kind}.max_steps"),
+            rule: format!("must be > 0, got {}", o.max_steps),
+        });
+    }
+    Ok(())
+}
+
+fn check_follower(kind: &str, f: &Follower) -> Result<(), SetupRuleError> {
+    match f {
+        Follower::Cvode(o) => check_options(kind, o),
+        Follower::Erk(e) => {
+            check_tolerances(kind, e.rtol, &e.atol)?;
+            if !crate::cvode::ERK_ORDERS.contains(&e.order) {
+                return Err(SetupRuleError {
+                    what: format!("{kind}.order"),
+                    rule: format!("must be 2, 3, 4, 5, 6 or 8, got {}", e.order),
+                });
+            }
+            if e.max_steps == 0 || e.max_steps > i64::MAX as u64 {
+                return Err(SetupRuleError {
+                    what: format!("{kind}.max_steps"),
+                    rule: format!("must be at least 1, got {}", e.max_steps),
+                });
+            }
+            Ok(())
+        }
+    }
+}
+
+impl Integration {
+    /// Every instance's setup against the rules of a run, before any work:
+    /// the one check a setup passes whether it came from flags, from
+    /// `--instance`, from a run.json's `solver` block or from Python.
+    pub fn check(&self) -> Result<(), SetupRuleError> {
+        match self {
+            Integration::Monolithic(o) => check_options("leg", o),
+            Integration::Partitioned(p) => {
+                if !(p.lead_ms.is_finite() && (MIN_LEAD_MS..=MAX_LEAD_MS).contains(&p.lead_ms)) {
+                    return Err(SetupRuleError {
+                        what: "lead_ms".into(),
+                        rule: format!(
+                            "must lie in [{}, {}] ms, got {}",
+                            crate::numbers::num(MIN_LEAD_MS),
+                            crate::numbers::num(MAX_LEAD_MS),
+                            crate::numbers::num(p.lead_ms)
+                        ),
+                    });
+                }
+                check_options("network", &p.network)?;
+                check_follower("motoneurons", &p.motoneurons)?;
+                check_follower("joints", &p.joints)
+            }
         }
     }
 }

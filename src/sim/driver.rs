@@ -215,7 +215,7 @@ pub fn drive(
         }
         stiffness.look(integration, config, reached)?;
     }
-    finish(h.outcome, config, integration, started, handling)
+    finish(h.outcome, &h.grid, config, integration, (started, handling))
 }
 
 /// What the events of one step ask the loop to do.
@@ -316,11 +316,19 @@ impl Handler<'_, '_> {
 /// The run's statistics, warnings and timing, added to its events.
 fn finish(
     mut outcome: Outcome,
+    grid: &OutputGrid,
     config: &RunConfig,
     integration: &dyn Stepper,
-    started: std::time::Instant,
-    handling: std::time::Duration,
+    (started, handling): (std::time::Instant, std::time::Duration),
 ) -> Result<Outcome, RunError> {
+    // A run ends at its t_end with every output row, or fails: never short
+    // in silence.
+    if grid.next <= grid.last() {
+        return Err(RunError::EndedEarly {
+            t: integration.time(),
+            missing: grid.time(grid.next),
+        });
+    }
     if !config.keep_events {
         outcome.spikes.clear();
     }

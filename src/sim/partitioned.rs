@@ -41,6 +41,12 @@ use ode::{follower, FollowerOde};
 mod problems;
 use problems::{units_of, JointProblem, MnProblem, NetworkProblem, Pieces};
 
+/// Most network steps one lead keeps (each piece holds some 1.3 kB of
+/// Taylor coefficients: 28 components, order up to 5): a lead that needs
+/// more ends there, and the followers catch up. A 5 ms lead of the paper's
+/// leg takes some tens of steps.
+const MAX_PIECES: usize = 4096;
+
 /// A follower's state at the start of the current leader step, to integrate
 /// again from there if the step is cut short.
 #[derive(Clone)]
@@ -78,6 +84,10 @@ pub struct Partitioned {
     /// The leader components each motoneuron reads.
     mn_sources: Vec<Vec<usize>>,
     alpha: usize,
+    /// The network's steps since it last passed an output time, and the
+    /// most it may take (its options' `max_steps`).
+    steps_since_output: i64,
+    max_steps: i64,
     /// MN voltages at the previous output time (for output-step onsets).
     prev_v: PerMuscle,
     t: f64,
@@ -238,6 +248,8 @@ impl Partitioned {
                 .collect(),
             mn_sources,
             alpha,
+            steps_since_output: 0,
+            max_steps: options.network.max_steps,
             t: 0.0,
             fresh: false,
         })
@@ -283,6 +295,9 @@ impl Stepper for Partitioned {
         }
         // Rows: the network's part now, the followers' as they pass.
         let times: Vec<f64> = grid.times_until(reached).collect();
+        if !times.is_empty() {
+            self.steps_since_output = 0;
+        }
         for &t in &times {
             self.network_row(t, report)?;
         }

@@ -204,8 +204,11 @@ pub struct SolverRecord {
 }
 
 impl SolverRecord {
-    /// The record of a run integrated as `integration`.
-    pub fn of(integration: &Integration) -> SolverRecord {
+    /// The record of a run of a leg with `joints` integrated as
+    /// `integration`: a partitioned run has one instance per motoneuron and
+    /// one per joint of that leg.
+    pub fn of(integration: &Integration, joints: &[crate::model::joint::Joint]) -> SolverRecord {
+        let motoneurons = crate::model::joint::motoneurons(joints).len();
         let instance = |kind: &str, count: usize, o: &Options| InstanceRecord {
             kind: kind.into(),
             count,
@@ -238,8 +241,8 @@ impl SolverRecord {
                 restart_joints_at_onsets: Some(p.restart_joints_at_onsets),
                 instances: vec![
                     instance("network", 1, &p.network),
-                    follower("motoneurons", 4, &p.motoneurons),
-                    follower("joints", 2, &p.joints),
+                    follower("motoneurons", motoneurons, &p.motoneurons),
+                    follower("joints", joints.len(), &p.joints),
                 ],
             },
         }
@@ -263,9 +266,9 @@ impl SolverRecord {
                 "solver.instances: the {kind} instance must be CVODE (it has `erk`)"
             )),
         };
-        match self.integration {
-            IntegrationKind::Monolithic => Ok(Integration::Monolithic(cvode("leg")?)),
-            IntegrationKind::Partitioned => Ok(Integration::Partitioned(PartitionOptions {
+        let integration = match self.integration {
+            IntegrationKind::Monolithic => Integration::Monolithic(cvode("leg")?),
+            IntegrationKind::Partitioned => Integration::Partitioned(PartitionOptions {
                 network: cvode("network")?,
                 motoneurons: find("motoneurons")?,
                 joints: find("joints")?,
@@ -275,7 +278,20 @@ impl SolverRecord {
                 restart_joints_at_onsets: self
                     .restart_joints_at_onsets
                     .ok_or("solver.restart_joints_at_onsets: missing for a partitioned run")?,
-            })),
-        }
+            }),
+        };
+        // The record's numbers pass the same rules as flags do.
+        integration
+            .check()
+            .map_err(|e| match e.what.split_once('.') {
+                Some((kind, field)) => {
+                    format!(
+                        "solver.instances, the {kind} instance's {field}: {}",
+                        e.rule
+                    )
+                }
+                None => format!("solver.{}: {}", e.what, e.rule),
+            })?;
+        Ok(integration)
     }
 }

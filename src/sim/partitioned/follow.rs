@@ -4,7 +4,7 @@
 
 use super::{
     side_of, time_eq, FollowerOde, JointProblem, OnsetDetection, OnsetFilter, Partitioned,
-    PerMuscle, RunError, Snapshot, Status, StepReport,
+    PerMuscle, RunError, Snapshot, Status, StepReport, MAX_PIECES,
 };
 
 impl Partitioned {
@@ -197,19 +197,32 @@ impl Partitioned {
 
     /// Steps the network from `start` up to `lead` ahead (not past
     /// `limit`), keeping each step's interpolant; returns the time reached.
+    ///
+    /// The lead ends early after [`MAX_PIECES`] steps, so the pieces kept
+    /// stay bounded however small the steps; and the network may take at
+    /// most its `max_steps` steps without passing an output time, as a
+    /// monolithic CVODE may between two (`--max-steps`), so a model far
+    /// stiffer than its setup stops with the flags that fix it.
     pub(super) fn lead_network(&mut self, start: f64, limit: f64) -> Result<f64, RunError> {
-        // The network leads by up to `lead`, step by step, keeping each step.
         let horizon = limit.min(start + self.lead);
         // Set every time: CVODE forgets a stop time once it reaches it.
         self.network.set_stop_time(horizon)?;
         self.pieces.clear();
         let mut t_lo = start;
         let mut reached = start;
-        while !time_eq(reached, horizon) {
+        while !time_eq(reached, horizon) && self.pieces.len() < MAX_PIECES {
             let (t, _) = self.network.step(horizon)?;
             self.pieces.push(t_lo, &mut self.network)?;
             t_lo = self.network.internal_time()?;
             reached = if time_eq(t, horizon) { horizon } else { t };
+            self.steps_since_output += 1;
+            if self.steps_since_output > self.max_steps {
+                return Err(RunError::TooMuchWork {
+                    instance: "network".into(),
+                    steps: self.steps_since_output,
+                    t: reached,
+                });
+            }
         }
         Ok(reached)
     }

@@ -31,6 +31,11 @@ impl Pieces {
         }
     }
 
+    /// How many steps are kept.
+    pub(super) fn len(&self) -> usize {
+        self.spans.len()
+    }
+
     pub(super) fn clear(&mut self) {
         self.spans.clear();
         self.coeffs.clear();

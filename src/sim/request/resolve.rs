@@ -99,7 +99,7 @@ impl SolverRequest {
         if defaults.explicit_followers && !self.chooses_cvode_setup() {
             followers_on_erk(&mut p, &base);
         }
-        p.lead_ms = positive(naming, Field::LeadMs, self.lead_ms)?;
+        p.lead_ms = self.lead_ms;
         p.restart_joints_at_onsets = self.joint_restart;
         for spec in &self.instance {
             let (kind, setup, factor) = parse_instance(spec, self.anderson, naming)?;
@@ -134,7 +134,35 @@ impl SolverRequest {
                 _ => p.joints = Follower::Cvode(options),
             }
         }
-        Ok(Integration::Partitioned(p))
+        let integration = Integration::Partitioned(p);
+        integration
+            .check()
+            .map_err(|e| self.rule_named(e, naming))?;
+        Ok(integration)
+    }
+
+    /// A setup rule broken, named by the choice that made it: `--lead-ms`,
+    /// or the `--instance` spec of that kind (whose `@FACTOR` scaled the
+    /// tolerances), or else the tolerance itself.
+    fn rule_named(&self, e: crate::sim::config::SetupRuleError, naming: &dyn Naming) -> SetupError {
+        if e.what == "lead_ms" {
+            return bad(naming, Field::LeadMs, e.rule);
+        }
+        let kind = e.what.split('.').next().unwrap_or_default();
+        match self
+            .instance
+            .iter()
+            .find(|s| s.split('=').next() == Some(kind))
+        {
+            Some(spec) => SetupError {
+                field: Field::Instance,
+                message: format!("{}: gives {e}", naming.choice(Field::Instance, spec)),
+            },
+            None => SetupError {
+                field: Field::Rtol,
+                message: format!("{}: the setup gives {e}", naming.field(Field::Rtol)),
+            },
+        }
     }
 
     /// Whether a CVODE method, iteration, Anderson depth, linear solver or
