@@ -79,6 +79,16 @@ pub fn kind_of(t: &std::fs::FileType) -> &'static str {
     }
 }
 
+/// Whether `a` and `b` name the same existing file (through links: the
+/// same device and inode). `false` when either does not exist.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -100,15 +110,5 @@ mod tests {
         let e = read_text_bounded(&f, 100).unwrap_err();
         assert!(e.to_string().contains("byte-order mark"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
-    }
-}
-
-/// Whether `a` and `b` name the same existing file (through links: the
-/// same device and inode). `false` when either does not exist.
-pub fn same_file(a: &Path, b: &Path) -> bool {
-    use std::os::unix::fs::MetadataExt;
-    match (std::fs::metadata(a), std::fs::metadata(b)) {
-        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
-        _ => false,
     }
 }

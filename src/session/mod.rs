@@ -4,6 +4,7 @@
 //! own arguments into these types, then print or return what they give.
 
 pub mod compare;
+pub mod convergence;
 pub mod folder;
 pub mod record;
 pub mod records;
