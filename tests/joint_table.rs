@@ -131,6 +131,36 @@ fn a_table_entry_that_breaks_a_rule_is_refused_at_its_path() {
     }
 }
 
+/// A further joint's angle named so that a trace would repeat a column
+/// (`run` used to write such a trace, which `compare` and `view` then
+/// refused) is refused at load, at `joints[2].angle`.
+#[test]
+fn names_that_would_repeat_a_trace_column_are_refused_at_their_path() {
+    for (angle, column) in [
+        ("t_ms", "t_ms"),
+        ("trigger", "trigger"),
+        ("alpha_deg", "alpha_deg"),
+        ("beta_dot", "beta_dot"),
+        ("F_flx", "F_flx"),
+        ("k_pro", "k_pro"),
+    ] {
+        let mut v = fti();
+        v["joints"][2]["angle"] = json!(angle);
+        let (path, rule) = refusal(&v);
+        assert_eq!(path, "joints[2].angle", "{angle}: {rule}");
+        assert!(
+            rule.contains(&format!(
+                "gives the trace column \"{column}\", which is already"
+            )),
+            "{angle}: {rule}"
+        );
+    }
+    // A name that only looks alike is fine.
+    let mut v = fti();
+    v["joints"][2]["angle"] = json!("gamma_x");
+    assert!(model::parse(&v.to_string(), "x.json").is_ok());
+}
+
 #[test]
 fn a_leg_holds_at_most_four_joints() {
     let mut v = fti();

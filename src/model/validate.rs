@@ -9,6 +9,7 @@ use super::schema::{CouplingRule, ModelFile, FORMAT};
 use crate::neuron::Registry;
 
 mod checked;
+mod columns;
 mod joints;
 pub use checked::{Coupling, LdJoint, Mechanics, Model, Muscles, PrJoint, StationaryPair};
 

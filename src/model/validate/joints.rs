@@ -43,6 +43,7 @@ pub(super) fn all(
             mechanisms,
         )?;
         joints.push(joint);
+        super::columns::distinct(c, &joints)?;
     }
     Ok(joints)
 }
