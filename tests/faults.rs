@@ -146,10 +146,9 @@ fn a_failed_run_keeps_partial_data_and_the_earlier_result() {
     let ok = stickleg(&["run", fw, "--out", od, "--t-end-ms", "100"]);
     assert!(ok.status.success());
     let earlier = std::fs::read(o.join("trace.csv")).unwrap();
-    // Too few steps allowed per output interval: the network, which steps
-    // one at a time for its followers, counts its steps between output
-    // times against --max-steps as CVODE does in a monolithic run
-    // (CV_TOO_MUCH_WORK there), and stops early on.
+    // Too few steps allowed per output interval: CV_TOO_MUCH_WORK early on
+    // (every instance on CVODE Adams; the event loop steps CVODE one step
+    // at a time and counts the steps against --max-steps).
     let bad = stickleg(&[
         "run",
         fw,
@@ -165,9 +164,7 @@ fn a_failed_run_keeps_partial_data_and_the_earlier_result() {
     assert_eq!(bad.status.code(), Some(1));
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(
-        err.contains("the network instance took 41 steps without reaching the next output time")
-            && err.contains("by t = ")
-            && err.contains("raise --max-steps"),
+        err.contains("CV_TOO_MUCH_WORK") && err.contains("at t = ") && err.contains("hint:"),
         "{err}"
     );
     assert_eq!(

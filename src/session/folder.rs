@@ -115,7 +115,6 @@ fn keep_partial(
 ) -> Partial {
     let (t, h) = match (error, error.solver()) {
         (_, Some(e)) => (e.time(), e.hint().map(hint)),
-        (RunError::TooMuchWork { t, .. }, _) => (Some(*t), Some(hint(Hint::MoreSteps))),
         (
             RunError::Stalled { t } | RunError::Stiff { t, .. } | RunError::EndedEarly { t, .. },
             _,

@@ -220,7 +220,7 @@ pub const MIN_LEAD_MS: f64 = 0.1;
 pub const MAX_LEAD_MS: f64 = 1000.0;
 /// The smallest relative tolerance a run takes: below it CVODE's error test
 /// compares rounding (f64's unit roundoff is 1.1e-16) and fails late.
-pub const MIN_RTOL: f64 = 1e-14;
+pub const MIN_RTOL: f64 = 1e-15;
 
 /// Why a setup cannot run: `what` names the part (`lead_ms`,
 /// `network.rtol`), `rule` the rule broken with the value.

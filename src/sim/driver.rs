@@ -34,6 +34,9 @@ pub use onsets::{side_of, OnsetFilter};
 mod rows;
 pub use rows::{OutputGrid, Rows, StepReport};
 
+mod budget;
+pub use budget::StepBudget;
+
 mod stiffness;
 use stiffness::StiffnessWatch;
 

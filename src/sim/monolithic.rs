@@ -14,7 +14,9 @@ use crate::system::jacobian::JacobianLayout;
 use crate::system::leg::{Leg, Moduli, PerMuscle};
 
 use super::config::OnsetDetection;
-use super::driver::{side_of, time_eq, OnsetFilter, OutputGrid, Setup, StepReport, Stepper};
+use super::driver::{
+    side_of, time_eq, OnsetFilter, OutputGrid, Setup, StepBudget, StepReport, Stepper,
+};
 use super::outcome::{InstanceStats, RunError};
 
 struct LegProblem {
@@ -96,6 +98,8 @@ pub struct Monolithic {
     onsets: OnsetDetection,
     /// MN voltages at the previous output step (for `OnsetDetection::OutputSteps`).
     prev_v: PerMuscle,
+    /// The steps since the last output time, against `max_steps`.
+    budget: StepBudget,
 }
 
 impl Monolithic {
@@ -137,6 +141,7 @@ impl Monolithic {
         options.root_directions = Some(root_directions);
         let ode = Integrator::new(problem, 0.0, &setup.y0, &options)?;
         Ok(Monolithic {
+            budget: StepBudget::new(options.max_steps),
             ode,
             filter: OnsetFilter::new(setup.mn.len(), model.coupling.ap_duration),
             onsets,
@@ -180,6 +185,10 @@ impl Stepper for Monolithic {
         let (mut reached, status) = self.ode.step(tout)?;
         if time_eq(reached, limit) {
             reached = limit;
+        }
+        self.budget.step(reached)?;
+        if grid.times_until(reached).next().is_some() {
+            self.budget.output();
         }
         let mut restart = false;
         // Rows at the output times passed, read from the step's interpolant.

@@ -34,14 +34,6 @@ pub enum RunError {
     )]
     Stalled { t: f64 },
     #[error(
-        "the {instance} instance took {steps} steps without reaching the next output time, by t = {t} ms: the model is far stiffer than this setup expects (a parameter that makes one cell much faster than the rest?); check the model, give that instance BDF with Newton iteration (--instance network=bdf+newton, or --solver monolithic), or raise --max-steps", t = crate::numbers::num(*t)
-    )]
-    TooMuchWork {
-        instance: String,
-        steps: i64,
-        t: f64,
-    },
-    #[error(
         "the run ended at t = {} ms without the output row at {} ms (a bug: please report it with the scenario and the solver flags)", crate::numbers::num(*t), crate::numbers::num(*missing)
     )]
     EndedEarly { t: f64, missing: f64 },

@@ -31,7 +31,7 @@ use crate::system::network::{Cell, Network};
 
 use super::config::{OnsetDetection, PartitionOptions};
 use super::driver::{side_of, OnsetFilter};
-use super::driver::{time_eq, OutputGrid, Setup, StepReport, Stepper};
+use super::driver::{time_eq, OutputGrid, Setup, StepBudget, StepReport, Stepper};
 use super::outcome::{InstanceStats, RunError};
 
 mod follow;
@@ -84,10 +84,9 @@ pub struct Partitioned {
     /// The leader components each motoneuron reads.
     mn_sources: Vec<Vec<usize>>,
     alpha: usize,
-    /// The network's steps since it last passed an output time, and the
-    /// most it may take (its options' `max_steps`).
-    steps_since_output: i64,
-    max_steps: i64,
+    /// The network's steps since it last passed an output time, against
+    /// its options' `max_steps`.
+    budget: StepBudget,
     /// MN voltages at the previous output time (for output-step onsets).
     prev_v: PerMuscle,
     t: f64,
@@ -248,8 +247,7 @@ impl Partitioned {
                 .collect(),
             mn_sources,
             alpha,
-            steps_since_output: 0,
-            max_steps: options.network.max_steps,
+            budget: StepBudget::new(options.network.max_steps),
             t: 0.0,
             fresh: false,
         })
@@ -296,7 +294,7 @@ impl Stepper for Partitioned {
         // Rows: the network's part now, the followers' as they pass.
         let times: Vec<f64> = grid.times_until(reached).collect();
         if !times.is_empty() {
-            self.steps_since_output = 0;
+            self.budget.output();
         }
         for &t in &times {
             self.network_row(t, report)?;

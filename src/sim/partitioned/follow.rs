@@ -215,14 +215,9 @@ impl Partitioned {
             self.pieces.push(t_lo, &mut self.network)?;
             t_lo = self.network.internal_time()?;
             reached = if time_eq(t, horizon) { horizon } else { t };
-            self.steps_since_output += 1;
-            if self.steps_since_output > self.max_steps {
-                return Err(RunError::TooMuchWork {
-                    instance: "network".into(),
-                    steps: self.steps_since_output,
-                    t: reached,
-                });
-            }
+            self.budget
+                .step(reached)
+                .map_err(RunError::in_instance("network", "CVODE"))?;
         }
         Ok(reached)
     }

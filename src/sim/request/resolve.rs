@@ -24,6 +24,17 @@ impl SolverRequest {
                 format!("must be < 1 (a relative error of 100 % controls nothing), got {rtol}"),
             ));
         }
+        if rtol < crate::sim::config::MIN_RTOL {
+            return Err(bad(
+                naming,
+                Field::Rtol,
+                format!(
+                    "must be >= {} (below it CVODE's error test compares rounding), got {}",
+                    crate::numbers::num(crate::sim::config::MIN_RTOL),
+                    crate::numbers::num(rtol)
+                ),
+            ));
+        }
         if self.max_steps <= 0 {
             return Err(bad(
                 naming,
@@ -158,9 +169,20 @@ impl SolverRequest {
                 field: Field::Instance,
                 message: format!("{}: gives {e}", naming.choice(Field::Instance, spec)),
             },
+            // The partitioned network runs at 1/100 of the common
+            // tolerances: say so, and that the common one is to be raised.
             None => SetupError {
                 field: Field::Rtol,
-                message: format!("{}: the setup gives {e}", naming.field(Field::Rtol)),
+                message: format!(
+                    "{}: the {kind} instance runs at {} with it, and {e}; raise {}",
+                    naming.field(Field::Rtol),
+                    if kind == "network" {
+                        "1/100 of it"
+                    } else {
+                        "a multiple of it"
+                    },
+                    naming.field(Field::Rtol)
+                ),
             },
         }
     }
