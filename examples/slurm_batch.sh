@@ -71,11 +71,8 @@ shard)
         --jobs "${SLURM_CPUS_PER_TASK:-1}" --quiet
     ;;
 merge)
-    shards=()
-    for k in $(seq 1 "$n"); do
-        shards+=("$out/shard-$k")
-    done
-    "$bin" batch merge "${shards[@]}" --out "$out/all"
+    # stickleg checks N (the limit every face shares) before it names a shard.
+    "$bin" batch merge "$out" --shards "$n" --out "$out/all"
     ;;
 *)
     fail "unknown mode '$mode'; $usage"

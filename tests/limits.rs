@@ -82,7 +82,7 @@ fn solver_settings_that_would_stall_or_truncate_a_run_are_refused_up_front() {
             ],
             &[
                 &format!("--instance {spec}"),
-                "rtol: must lie in [1e-14, 1)",
+                "rtol: must lie in [1e-15, 1)",
             ],
         );
     }
@@ -114,7 +114,7 @@ fn solver_settings_that_would_stall_or_truncate_a_run_are_refused_up_front() {
             edited("rtol.json", &|s| {
                 s["instances"][1]["erk"]["rtol"] = 10.0.into()
             }),
-            "the motoneurons instance's rtol: must lie in [1e-14, 1), got 10",
+            "the motoneurons instance's rtol: must lie in [1e-15, 1), got 10",
         ),
         (
             edited("atol.json", &|s| {
@@ -175,14 +175,31 @@ fn a_model_far_stiffer_than_the_default_setup_stops_with_a_hint() {
     let err = String::from_utf8_lossy(&r.stderr);
     assert_eq!(r.status.code(), Some(1), "{err}");
     for needle in [
-        "the network instance took 100001 steps without reaching the next output time",
-        "--instance network=bdf+newton",
-        "--solver monolithic",
+        "network (CVODE): CVode failed with CV_TOO_MUCH_WORK",
+        "100001 internal steps without reaching the next output time",
+        "BDF with Newton iteration",
+        "hint: raise --max-steps",
     ] {
         assert!(err.contains(needle), "{err}");
     }
     let peak = children_peak_kb();
     assert!(peak < 500_000, "peak memory {peak} kB");
+    // The monolithic integration counts its steps the same way.
+    let r = stickleg(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--t-end-ms",
+        "200",
+        "--solver",
+        "monolithic",
+        "--max-steps",
+        "2000",
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{err}");
+    assert!(err.contains("CV_"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -262,5 +279,56 @@ fn records_and_the_convergence_study_count_every_joint_and_motoneuron() {
         "angles converge: {rows:?}"
     );
     assert_eq!(angle(&rows[6]), 0.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_shard_count_is_checked_by_stickleg_before_any_shard_is_named() {
+    let dir = scratch_dir("shards");
+    let d = dir.to_str().unwrap();
+    let all = dir.join("all");
+    let all = all.to_str().unwrap();
+    expect_input_error(
+        &[
+            "batch",
+            "merge",
+            d,
+            "--shards",
+            "100000000000",
+            "--out",
+            all,
+        ],
+        &["--shards: must be a shard count from 1 to 100000"],
+    );
+    expect_input_error(
+        &["batch", "merge", d, d, "--shards", "2", "--out", all],
+        &["--shards: takes the one folder that holds shard-1 … shard-2, got 2 folders"],
+    );
+    expect_input_error(
+        &[
+            "batch",
+            &forward(),
+            "--out",
+            all,
+            "--shard",
+            "1/100000000000",
+        ],
+        &["--shard 1/100000000000: N must be a shard count from 1 to 100000"],
+    );
+    // examples/slurm_batch.sh hands N to stickleg instead of expanding
+    // `seq 1 N` first (1e11 took some 2 GB before any check).
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/slurm_batch.sh");
+    let r = std::process::Command::new("bash")
+        .arg(&script)
+        .args(["merge", "spec.json", d, "100000000000"])
+        .env("STICKLEG", env!("CARGO_BIN_EXE_stickleg"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--shards: must be a shard count from 1 to 100000"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -52,7 +52,7 @@ pub struct BatchArgs {
     pub quiet: bool,
     /// Most runs a design may have (a guard against a mistyped size:
     /// every run is checked before the first starts).
-    #[arg(long, default_value_t = 100_000)]
+    #[arg(long, default_value_t = crate::sim::limits::MAX_RUNS)]
     pub max_runs: usize,
     #[command(flatten)]
     pub solver: SolverArgs,
@@ -63,9 +63,14 @@ pub enum BatchCommand {
     /// Join shard folders of one batch into --out, checking that every run
     /// of the design is there exactly once.
     Merge {
-        /// The shard folders.
+        /// The shard folders; with --shards N, the one folder that holds
+        /// shard-1 … shard-N.
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
+        /// Merge DIR/shard-1 … DIR/shard-N of the one DIR given (as
+        /// examples/slurm_batch.sh writes them).
+        #[arg(long, value_name = "N")]
+        shards: Option<usize>,
         #[arg(long)]
         out: PathBuf,
     },
@@ -273,12 +278,16 @@ fn parse_shard(s: &str) -> Result<(usize, usize), CliError> {
     if k == 0 || n == 0 || k > n {
         return Err(bad());
     }
+    crate::sim::limits::check_shards(n, crate::sim::limits::MAX_RUNS)
+        .map_err(|e| CliError::input(format!("--shard {s}: N {e}")))?;
     Ok((k, n))
 }
 
 pub fn run(args: &BatchArgs) -> Result<(), CliError> {
     match &args.command {
-        Some(BatchCommand::Merge { dirs, out }) => return merge::merge(dirs, out),
+        Some(BatchCommand::Merge { dirs, shards, out }) => {
+            return merge::merge(&merge::shard_dirs(dirs, *shards)?, out)
+        }
         Some(BatchCommand::Plot { dir, x, y, z }) => return results::plot(dir, x, y.as_deref(), z),
         None => {}
     }

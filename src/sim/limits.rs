@@ -11,6 +11,21 @@ pub const MAX_T_END_MS: f64 = 1.0e7;
 /// about 1 kB a row, so some 10 GB).
 pub const MAX_ROWS: u64 = 10_000_000;
 
+/// Most runs a batch design may have by default (every run is checked
+/// before the first starts), and so the most shards it can be split into.
+pub const MAX_RUNS: usize = 100_000;
+
+/// Checks a shard count `n`: a whole number in 1..=max_runs (a design has
+/// at least one run per shard).
+pub fn check_shards(n: usize, max_runs: usize) -> Result<(), String> {
+    if n == 0 || n > max_runs {
+        return Err(format!(
+            "must be a shard count from 1 to {max_runs} (the most runs a design may have), got {n}"
+        ));
+    }
+    Ok(())
+}
+
 /// Why a run's length or output step is refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LimitError {

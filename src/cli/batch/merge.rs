@@ -10,6 +10,26 @@ use crate::output;
 /// Joins shard folders into `out`: one batch (spec, base files and solver
 /// setup), every run of the design exactly once (exit 1 naming what is
 /// missing or twice there); kept run folders (--keep-runs) come along.
+/// The folders `batch merge` reads: those given, or with `--shards N` the
+/// N shard folders of the one folder given, N checked before any is named.
+pub(in crate::cli::batch) fn shard_dirs(
+    dirs: &[PathBuf],
+    shards: Option<usize>,
+) -> Result<Vec<PathBuf>, CliError> {
+    let Some(n) = shards else {
+        return Ok(dirs.to_vec());
+    };
+    crate::sim::limits::check_shards(n, crate::sim::limits::MAX_RUNS)
+        .map_err(|e| CliError::input(format!("--shards: {e}")))?;
+    let [dir] = dirs else {
+        return Err(CliError::input(format!(
+            "--shards: takes the one folder that holds shard-1 … shard-{n}, got {} folders",
+            dirs.len()
+        )));
+    };
+    Ok((1..=n).map(|k| dir.join(format!("shard-{k}"))).collect())
+}
+
 pub(in crate::cli::batch) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), CliError> {
     let (loaded, solver) = load_record(&dirs[0])?;
     let sha = batch_sha(&loaded, &solver);
