@@ -80,6 +80,9 @@ pub struct Scenario {
     /// The text of the scenario file (for its hash); the model's text when
     /// a bare model file stands in for the scenario.
     pub scenario_text: String,
+    /// Numbers changed from the files by path (a batch's or Python's
+    /// `overrides`), in the order given; the texts above hold them.
+    pub overrides: Vec<(String, f64)>,
 }
 
 impl Scenario {
@@ -132,6 +135,7 @@ impl Scenario {
             model_text,
             model,
             scenario_text,
+            overrides: Vec::new(),
         }
     }
 }
@@ -403,6 +407,7 @@ fn checked(
         model_text,
         model,
         scenario_text: text.to_string(),
+        overrides: Vec::new(),
     })
 }
 

@@ -79,6 +79,11 @@ pub struct RunRecord {
     pub sundials_version: String,
     pub scenario: ScenarioBlock,
     pub model: ModelBlock,
+    /// Numbers changed from the files by path for this run (a batch's or
+    /// Python's `overrides`); the scenario and model blocks, and their
+    /// sha256, are of the files with them.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub overrides: BTreeMap<String, f64>,
     pub t_end_ms: f64,
     pub start: StartBlock,
     #[serde(rename = "initial_moduli_mN_per_mm2")]
@@ -167,6 +172,7 @@ impl Run {
             sundials_version: cvode::sundials_version(),
             scenario,
             model,
+            overrides: self.scenario.overrides.iter().cloned().collect(),
             t_end_ms: settings.t_end,
             start,
             initial_moduli: self.k0.map(|k| {

@@ -188,7 +188,7 @@ pub fn run(
 ) -> Result<Run, RunFailure> {
     let t_end = settings.t_end;
     scenario.file.t_end_ms = t_end;
-    let (ignored, warnings) = drop_late_commands(&mut scenario, t_end);
+    let (ignored, mut warnings) = drop_late_commands(&mut scenario, t_end);
     let config = settings.config();
     let started = Instant::now();
     let mut k0 = None;
@@ -205,6 +205,13 @@ pub fn run(
     let wall_s = started.elapsed().as_secs_f64();
     let recorded = recorded.map_err(|error| RunFailure { error, wall_s })?;
     let measured = measure(&scenario, &recorded, settings);
+    if settings.metrics && !measured.judged {
+        warnings.push(format!(
+            "no complete step cycle after {} ms in this {} ms run: the step metrics and targets are not judged (run.json: \"targets_judged\": false)",
+            metrics::SKIP_MS,
+            crate::numbers::num(t_end)
+        ));
+    }
     Ok(Run {
         scenario,
         settings: settings.clone(),

@@ -53,7 +53,6 @@ pub fn execute(
             done.spike_counts.iter().sum::<usize>(),
             done.recorded.outcome.trigger_switch_count
         ),
-        settings.t_end,
         settings.metrics.then_some(&done.measured.metrics),
         &done.measured.targets,
     ) + &further_joints_text(&done.measured.joint_metrics);

@@ -154,7 +154,6 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
 /// with --no-metrics.
 pub(super) fn summary_text(
     headline: &str,
-    t_end: f64,
     m: Option<&metrics::Metrics>,
     targets: &[crate::sim::target::Target],
 ) -> String {
@@ -170,10 +169,7 @@ pub(super) fn summary_text(
     let cycles = m.cycles();
     let judged = with_metrics && cycles > 0;
     if with_metrics && !judged {
-        eprintln!(
-            "warning: no complete step cycle after {} ms in this {t_end} ms run: the step metrics and targets are not judged (run.json: \"targets_judged\": false)",
-            metrics::SKIP_MS
-        );
+        // The warning itself is the run's (session::run), printed with its others.
         text.push_str(&format!(
             "(no complete step cycle after {} ms: targets not judged)\n",
             metrics::SKIP_MS

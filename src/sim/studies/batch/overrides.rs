@@ -73,5 +73,8 @@ pub fn overridden(
     let mut s = serde_json::to_value(&base.file).expect("a scenario file is JSON");
     apply_all(&mut m, first_format, &mut s, overrides)?;
     let model_path = base.model_path.clone().unwrap_or_else(|| "model".into());
-    model::scenario_from_texts(&s.to_string(), label, m.to_string(), model_path).map_err(as_model)
+    let mut scenario = model::scenario_from_texts(&s.to_string(), label, m.to_string(), model_path)
+        .map_err(as_model)?;
+    scenario.overrides = base.overrides.iter().chain(overrides).cloned().collect();
+    Ok(scenario)
 }
