@@ -332,3 +332,44 @@ fn a_shard_count_is_checked_by_stickleg_before_any_shard_is_named() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn export_phases_and_sweep_refuse_what_run_refuses() {
+    let dir = scratch_dir("other-faces");
+    let x = dir.join("x.xml");
+    let x = x.to_str().unwrap();
+    let fw = forward();
+    for (flag, value, needle) in [
+        (
+            "--dt-ms",
+            "1e-300",
+            "output rows, more than the 10000000 accepted",
+        ),
+        (
+            "--t-end-ms",
+            "1e308",
+            "longer than the longest run accepted",
+        ),
+        ("--rtol", "10", "must lie in [1e-15, 1), got 10"),
+        ("--atol", "1e6", "must be finite, > 0 and < 1, got 1000000"),
+    ] {
+        expect_input_error(
+            &["export", "sbml", &fw, "--out", x, flag, value],
+            &[flag, needle],
+        );
+    }
+    assert!(!Path::new(x).exists());
+    let o = dir.join("o");
+    let o = o.to_str().unwrap();
+    expect_input_error(
+        &["phases", "--settle-ms", "1e308", "--out", o],
+        &["--settle-ms", "longer than the longest run accepted"],
+    );
+    // A sweep's output step used to panic (capacity overflow).
+    expect_input_error(
+        &["sweep", "--dt-ms", "1e-300", "--out", o],
+        &["--dt-ms", "output rows, more than the 10000000 accepted"],
+    );
+    assert!(!Path::new(o).exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

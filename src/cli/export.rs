@@ -104,6 +104,8 @@ fn sbml(args: &SbmlArgs) -> Result<(), CliError> {
         .t_end_ms
         .map(|t| positive("--t-end-ms", t))
         .transpose()?;
+    crate::sim::config::check_scalar_tolerances(sim.rtol, sim.atol)
+        .map_err(|e| CliError::input(format!("--{}: {}", e.what, e.rule)))?;
     let scenario = load(&args.scenario, args.model.as_deref())?;
     check_closed_loop(&scenario, &args.scenario)?;
     let mut inputs = vec![("the scenario", args.scenario.as_path())];
@@ -131,6 +133,21 @@ fn sbml(args: &SbmlArgs) -> Result<(), CliError> {
         t_end_ms: t_end.unwrap_or(scenario.file.t_end_ms),
         ..sim
     };
+    // The time course's length and steps meet the limits of a run.
+    use crate::sim::limits::{self, LimitError};
+    limits::check_run(
+        sim.t_end_ms,
+        sim.dt_ms,
+        limits::MAX_T_END_MS,
+        limits::MAX_ROWS,
+    )
+    .map_err(|e| {
+        let flag = match e {
+            LimitError::TooLong { .. } => "--t-end-ms",
+            _ => "--dt-ms",
+        };
+        CliError::input(format!("{flag}: {e} (the SED-ML time course)"))
+    })?;
     let write = |flag: &str, p: &Path, bytes: &[u8]| {
         atomic::write_file(p, bytes)
             .map_err(|e| CliError::Run(anyhow::anyhow!("{flag} {}: {e}", p.display())))

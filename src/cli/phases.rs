@@ -45,6 +45,16 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
     }
     let settle = positive("--settle-ms", args.settle_ms)?;
     let after = positive("--after-ms", args.after_ms)?;
+    // The longest run of the study: the settling run, a command at most a
+    // step period (< 1100 ms) after it, and --after-ms beyond that.
+    use crate::sim::limits;
+    limits::check_run(
+        settle + 1100.0 + after,
+        0.5,
+        limits::MAX_T_END_MS,
+        limits::MAX_ROWS,
+    )
+    .map_err(|e| CliError::input(format!("--settle-ms, --after-ms: {e}")))?;
     let integration = args.solver.integration(&RUN_DEFAULTS)?;
     let base = match &args.model {
         Some(p) => super::load_run_input(p, DEFAULT_T_END_MS)?,

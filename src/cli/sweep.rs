@@ -72,6 +72,13 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             "--dt-ms: must not exceed the shortest sweep ({shortest} ms), got {dt}"
         )));
     }
+    let longest = SweepKind::ALL
+        .iter()
+        .map(|&k| sweep::SweepSpec::from_model(&model, k, args.moduli.into()).t_sw_ms)
+        .fold(0.0, f64::max);
+    use crate::sim::limits;
+    limits::check_run(longest, dt, limits::MAX_T_END_MS, limits::MAX_ROWS)
+        .map_err(|e| CliError::input(format!("--dt-ms: {e}")))?;
     let inputs: Vec<_> = args
         .model
         .as_deref()

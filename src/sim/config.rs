@@ -246,7 +246,11 @@ fn units_of(kind: &str) -> &'static [&'static str] {
 fn check_tolerances(kind: &str, rtol: f64, atol: &AbsTol) -> Result<(), SetupRuleError> {
     let num = crate::numbers::num;
     let bad = |field: &str, rule: String| SetupRuleError {
-        what: format!("{kind}.{field}"),
+        what: if kind.is_empty() {
+            field.to_string()
+        } else {
+            format!("{kind}.{field}")
+        },
         rule,
     };
     if !(rtol.is_finite() && (MIN_RTOL..1.0).contains(&rtol)) {
@@ -291,6 +295,13 @@ fn check_tolerances(kind: &str, rtol: f64, atol: &AbsTol) -> Result<(), SetupRul
         }
         AbsTol::Scalar(_) => Ok(()),
     }
+}
+
+/// One relative and one absolute tolerance for every state, against the
+/// rules of a run (as a SED-ML time course asks for them): the same rules
+/// as `--rtol` and `--atol` meet.
+pub fn check_scalar_tolerances(rtol: f64, atol: f64) -> Result<(), SetupRuleError> {
+    check_tolerances("", rtol, &AbsTol::Scalar(atol))
 }
 
 fn check_options(kind: &str, o: &Options) -> Result<(), SetupRuleError> {
