@@ -93,7 +93,7 @@ fn solver_error(e: &stickleg::sim::outcome::RunError) -> PyErr {
             stickleg::cvode::CvodeError::Flag { flag, .. } => (Some(*flag), c.time()),
             c => (None, c.time()),
         },
-        R::Stalled { t } | R::Stiff { t, .. } => (None, Some(*t)),
+        R::Stalled { t } | R::Stiff { t, .. } | R::EndedEarly { t, .. } => (None, Some(*t)),
         _ => (None, None),
     };
     Python::with_gil(|py| {

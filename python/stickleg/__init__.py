@@ -20,6 +20,7 @@ Times are in ms, voltages in mV, angles inside the state vector in rad
 from __future__ import annotations
 
 import json
+import types
 import os
 import warnings
 from typing import Any, Dict, List, Optional, Sequence
@@ -134,25 +135,45 @@ class Scenario:
             text = _stickleg._shipped_scenario(_shipped)
             self.model = Model()
         spec = json.loads(text)
-        self.path = path
-        self.name: str = spec["name"]
-        self.shipped: Optional[str] = _shipped
-        self.t_end_ms: float = float(spec["t_end_ms"])
-        self.commands: List[Dict[str, Any]] = list(spec["commands"])
-        alpha0, beta0 = float(spec["alpha0_deg"]), float(spec["beta0_deg"])
+        fields = {
+            "path": path,
+            "name": spec["name"],
+            "shipped": _shipped,
+            "t_end_ms": float(spec["t_end_ms"]),
+            # A tuple of read-only views: `run` reads the file, never these.
+            "commands": tuple(types.MappingProxyType(dict(c)) for c in spec["commands"]),
+            "alpha0_deg": float(spec["alpha0_deg"]),
+            "beta0_deg": float(spec["beta0_deg"]),
+        }
         start = spec.get("start")
         if start is None:
-            self.y0 = self.model.initial_state(alpha0, beta0)
-            self.k0 = None
+            y0 = self.model.initial_state(fields["alpha0_deg"], fields["beta0_deg"])
+            k0 = None
         else:
             names = self.model.state_names
-            self.y0 = np.array([float(start["state"][n]) for n in names])
-            self.k0 = {k: float(v) for k, v in start["moduli"].items()}
-        self.alpha0_deg, self.beta0_deg = alpha0, beta0
+            y0 = np.array([float(start["state"][n]) for n in names])
+            k0 = types.MappingProxyType({k: float(v) for k, v in start["moduli"].items()})
+        y0.setflags(write=False)
+        fields.update(y0=y0, k0=k0)
+        for key, value in fields.items():
+            object.__setattr__(self, key, value)
+        object.__setattr__(self, "_frozen", True)
+
+    def __setattr__(self, key, value):
+        # `run` reads the scenario's file, so a field set here would be
+        # ignored in silence: refuse it and say what does change a run.
+        if getattr(self, "_frozen", False):
+            raise AttributeError(
+                f"Scenario.{key} is read-only: a run reads the scenario's file; pass "
+                "t_end_ms= or overrides= (e.g. {'commands[1].t_ms': 6000}) to stickleg.run, "
+                "or give run a dict with the scenario's keys"
+            )
+        object.__setattr__(self, key, value)
 
     def coupling(self) -> Coupling:
         """The muscle coupling at t = 0 of this scenario."""
-        return self.model.coupling(self.k0, self.alpha0_deg, self.beta0_deg)
+        k0 = None if self.k0 is None else dict(self.k0)
+        return self.model.coupling(k0, self.alpha0_deg, self.beta0_deg)
 
     def __repr__(self) -> str:
         where = f"shipped {self.shipped!r}" if self.shipped else repr(os.fspath(self.path))
@@ -258,6 +279,13 @@ class Result:
         self.spikes: Dict[str, np.ndarray] = {
             n: np.asarray(v, dtype=float) for n, v in spikes.items()
         }
+        # What ran, as it ran: the arrays are read-only and the tables
+        # read-only views, so `save` writes the data run.json describes and
+        # nothing changed afterwards (copy an array to work on it).
+        for array in [self.y, *self.trace.values(), *self.spikes.values()]:
+            array.setflags(write=False)
+        self.trace = types.MappingProxyType(self.trace)
+        self.spikes = types.MappingProxyType(self.spikes)
         self._record = record
         self.info: Dict[str, Any] = json.loads(record)
         self.metrics: Dict[str, Any] = self.info.get("metrics", {})
@@ -305,7 +333,7 @@ class Result:
         """
         import pandas as pd
 
-        return pd.DataFrame(self.trace).set_index("t_ms")
+        return pd.DataFrame(dict(self.trace)).set_index("t_ms")
 
     def to_xarray(self):
         """The trace as labelled arrays.
@@ -503,6 +531,13 @@ def run(
     every core. Run warnings (e.g. a command after the end) come through
     ``warnings.warn`` as ``RunWarning``.
     """
+    if isinstance(instance, (str, bytes)):
+        raise TypeError(
+            f"instance: must be a list of KIND=SETUP strings, got the string {instance!r}; "
+            f"write [{instance!r}]"
+        )
+    if isinstance(anderson, bool) or not isinstance(anderson, (int, np.integer)) or anderson < 0:
+        raise ValueError(f"anderson: must be a whole number >= 0, got {anderson!r}")
     shipped = path.shipped if isinstance(path, Scenario) else None
     scenario_text = None
     if isinstance(path, Scenario):

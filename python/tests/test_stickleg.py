@@ -142,8 +142,9 @@ def test_bad_input_raises_value_error(model, tmp_path):
 
 
 def test_a_solver_failure_raises_runtime_error_with_the_flag_and_time():
+    # (rtol 1e-30, which CVODE refused mid-run, is now refused up front.)
     with pytest.raises(RuntimeError, match=r"CV_\w+.*t = "):
-        stickleg.run(FORWARD, t_end_ms=100, rtol=1e-30, atol=1e-30)
+        stickleg.run(FORWARD, t_end_ms=100, dt_ms=50, solver="monolithic", max_steps=5)
     # The interpreter carries on.
     assert stickleg.run(FORWARD, t_end_ms=50).trace["t_ms"][-1] == 50.0
 
@@ -334,7 +335,14 @@ def test_compare_takes_two_results_and_judges_them_as_their_files(tmp_path):
     assert held["pass"] == (files["pass"] and spikes["pass"])
     assert stickleg.compare(a, a)["pass"]
     c = stickleg.run(FORWARD, t_end_ms=400)
-    c.trace["alpha_deg"] = c.trace["alpha_deg"] + 1.0
+    # A Result is read-only: a changed one is made as a new Result.
+    c = stickleg.Result(
+        list(c.trace),
+        [v + 1.0 if k == "alpha_deg" else v for k, v in c.trace.items()],
+        dict(c.spikes),
+        c._record,
+        c.units,
+    )
     shifted = stickleg.compare(a, c)
     assert shifted["spikes"]["pass"] and not shifted["pass"]
     assert [c["column"] for c in shifted["trace"]["columns"] if not c["pass"]] == ["alpha_deg"]
@@ -658,10 +666,10 @@ def test_package_exceptions_say_where_and_when(tmp_path):
     assert isinstance(e.value, ValueError) and e.value.path == "bogus" and e.value.file == str(path)
     assert type(e.value).__module__ == "stickleg" and type(e.value).__name__ == "ModelError"
     with pytest.raises(stickleg.SolverError) as e:
-        stickleg.run(FORWARD, t_end_ms=100, rtol=1e-30, atol=1e-30)
+        stickleg.run(FORWARD, t_end_ms=100, dt_ms=50, solver="monolithic", max_steps=5)
     assert isinstance(e.value, RuntimeError)
-    assert e.value.flag == "CV_TOO_MUCH_ACC" and e.value.t_ms == 0.0
-    assert "hint: loosen rtol/atol" in str(e.value) and "--" not in str(e.value)
+    assert e.value.flag == "CV_TOO_MUCH_WORK" and 0.0 <= e.value.t_ms < 100.0
+    assert "hint: raise max_steps" in str(e.value) and "--" not in str(e.value)
 
 
 def test_a_shipped_scenario_runs_from_any_folder_without_files(tmp_path):
@@ -749,3 +757,79 @@ def test_run_warnings_go_through_pythons_warnings():
     with pytest.warns(stickleg.RunWarning, match=r"command Backward at 7027\.1 ms falls at or after the end of this 1000 ms run"):
         r = stickleg.run(stickleg.scenario("switch_fb"), t_end_ms=1000)
     assert r.info["commands_after_t_end_ignored"] == 1
+
+
+def test_a_run_too_short_to_judge_warns_as_the_command_does():
+    with pytest.warns(stickleg.RunWarning, match=r"no complete step cycle after 1000 ms in this 300 ms run"):
+        r = stickleg.run(FORWARD, t_end_ms=300)
+    assert r.info["targets_judged"] is False and r.targets == []
+
+
+def test_a_scenario_s_fields_are_read_only_and_say_what_changes_a_run():
+    """Setting s.t_end_ms or appending to s.commands used to be ignored in
+    silence (the run went its 14000 ms)."""
+    s = stickleg.scenario("forward")
+    with pytest.raises(AttributeError, match=r"Scenario.t_end_ms is read-only: .*t_end_ms= or overrides="):
+        s.t_end_ms = 100
+    with pytest.raises(AttributeError):
+        s.commands.append({"t_ms": 5.0, "direction": "backward"})
+    with pytest.raises(TypeError):
+        s.commands[0]["t_ms"] = 5.0
+    with pytest.raises(ValueError):
+        s.y0[0] = 1.0
+    assert s.t_end_ms == 14000.0
+
+
+def test_a_result_holds_what_ran_and_saves_only_that(tmp_path):
+    """A Result changed in place was saved with 10 onsets in spikes.csv and
+    160 in run.json, and verify passed it: its arrays are now read-only."""
+    r = stickleg.run(FORWARD, t_end_ms=200, rtol=1e-6)
+    with pytest.raises(ValueError):
+        r.spikes["MN_pro"][0] = 0.0
+    with pytest.raises(TypeError):
+        r.spikes["MN_pro"] = r.spikes["MN_pro"][:10]
+    with pytest.raises(ValueError):
+        r.trace["alpha_deg"][:] = 0.0
+    with pytest.raises(ValueError):
+        r.y[0, 0] = 0.0
+    mine = r.spikes["MN_pro"].copy()
+    mine[0] = 0.0  # a copy is the user's to change
+    r.save(tmp_path / "run")
+    spikes = (tmp_path / "run" / "spikes.csv").read_text().splitlines()
+    assert sum(1 for line in spikes if line.startswith("MN_pro,")) == r.info["spike_counts"]["MN_pro"]
+
+
+def test_python_arguments_are_checked_by_type_and_range_before_any_work(tmp_path):
+    with pytest.raises(TypeError, match=r"instance: must be a list of KIND=SETUP strings, got the string 'joints=bdf\+newton'"):
+        stickleg.run(FORWARD, t_end_ms=20, instance="joints=bdf+newton")
+    for bad in (-1, 2.5, True):
+        with pytest.raises(ValueError, match=r"anderson: must be a whole number >= 0"):
+            stickleg.run(FORWARD, t_end_ms=20, anderson=bad)
+    with pytest.raises(ValueError, match=r"lead_ms: must lie in \[0.1, 1000\] ms, got 1e-4"):
+        stickleg.run(FORWARD, t_end_ms=20, lead_ms=1e-4)
+    with pytest.raises(ValueError, match=r"instance \"motoneurons=erk5@1e-320\": gives motoneurons.rtol: must lie in"):
+        stickleg.run(FORWARD, t_end_ms=20, instance=["motoneurons=erk5@1e-320"])
+
+
+def test_run_json_records_the_overrides_of_a_run(tmp_path):
+    r = stickleg.run(FORWARD, t_end_ms=100, overrides={"drives.gapp3.g": 0.3}, out=tmp_path / "o")
+    assert r.info["overrides"] == {"drives.gapp3.g": 0.3}
+    with open(tmp_path / "o" / "run.json", encoding="utf-8") as f:
+        record = json.load(f)
+    assert record["overrides"] == {"drives.gapp3.g": 0.3}
+    assert record["model"]["file"]["drives"][2]["g"]["value"] == 0.3
+    plain = stickleg.run(FORWARD, t_end_ms=100)
+    assert "overrides" not in plain.info
+    assert plain.info["model"]["sha256"] != r.info["model"]["sha256"]
+
+
+def test_no_face_writes_over_a_run_s_own_files(tmp_path):
+    stickleg.run(FORWARD, t_end_ms=50, out=tmp_path / "o")
+    before = (tmp_path / "o" / "trace.csv").read_bytes()
+    with pytest.raises(ValueError, match=r"out: .*trace.csv: is part of the stickleg set"):
+        stickleg.view(tmp_path / "o", out=tmp_path / "o" / "trace.csv")
+    assert (tmp_path / "o" / "trace.csv").read_bytes() == before
+    (tmp_path / "o" / ".git").mkdir()
+    (tmp_path / "o" / ".git" / "HEAD").write_text("ref: refs/heads/main\n")
+    stickleg.run(FORWARD, t_end_ms=60, out=tmp_path / "o")
+    assert (tmp_path / "o" / ".git" / "HEAD").read_text() == "ref: refs/heads/main\n"
