@@ -161,6 +161,25 @@ fn names_that_would_repeat_a_trace_column_are_refused_at_their_path() {
     assert!(model::parse(&v.to_string(), "x.json").is_ok());
 }
 
+/// A number that passes its range but overflows the joint's equations
+/// where the leg starts (it used to pass validation and fail at t = 0).
+#[test]
+fn numbers_that_overflow_a_joint_s_equations_are_refused_at_load() {
+    for (field, value) in [("d", 1e308), ("r1", 1e200), ("inertia", 1e-320)] {
+        let mut v = fti();
+        v["joints"][2]["parameters"][field]["value"] = json!(value);
+        let (path, rule) = refusal(&v);
+        assert_eq!(path, "joints[2].parameters", "{field}: {rule}");
+        assert!(
+            rule.contains("give the joint's equations no finite value at the"),
+            "{field}: {rule}"
+        );
+    }
+    let mut v = fti();
+    v["joints"][0]["parameters"]["d"]["value"] = json!(1e308);
+    assert_eq!(refusal(&v).0, "joints[0].parameters");
+}
+
 #[test]
 fn a_leg_holds_at_most_four_joints() {
     let mut v = fti();

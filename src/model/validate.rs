@@ -10,6 +10,7 @@ use crate::neuron::Registry;
 
 mod checked;
 mod columns;
+mod finite;
 mod joints;
 pub use checked::{Coupling, LdJoint, Mechanics, Model, Muscles, PrJoint, StationaryPair};
 

@@ -164,6 +164,7 @@ fn one(
     }
     let trigger = trigger(c, at, spec, before.len(), &postures)?;
     overshortening(c, at, mechanics, &params, &muscles, &postures)?;
+    super::finite::at_postures(c, at, mechanics, &params, &muscles, &postures)?;
     let paths = NumberPaths::of_table(
         &spec.name,
         &mechanics
