@@ -306,3 +306,65 @@ fn unsafe_code_lives_in_cvode_alone() {
         hits.join("\n")
     );
 }
+
+/// What only the library defines, never a face (the command line, the
+/// Python binding): each behaviour has one home that every face calls.
+/// (pattern, what a face would be defining with it, where it lives)
+const ONE_HOME: [(&str, &str, &str); 10] = [
+    ("side_of(", "an onset rule", "system::onsets::apply_onset"),
+    (".spike(", "an onset rule", "system::onsets::apply_onset"),
+    (".accept(", "an onset rule", "system::onsets::apply_onset"),
+    ("TraceWriter::create", "a folder writer", "session::folder"),
+    ("SpikeWriter::create", "a folder writer", "session::folder"),
+    (
+        "RunSettings {",
+        "a run preflight",
+        "session::run::preflight",
+    ),
+    (
+        "Options {",
+        "an integrator setup",
+        "sim::setups, session::{bench, convergence}",
+    ),
+    (
+        "PartitionOptions",
+        "an integrator setup",
+        "sim::setups, session::{bench, convergence}",
+    ),
+    ("ErkOptions", "an integrator setup", "sim::setups"),
+    ("closed_loop::run(", "a run of its own", "session::run::run"),
+];
+
+#[test]
+fn no_face_defines_an_onset_rule_a_folder_writer_a_preflight_or_a_setup() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut faces = Vec::new();
+    rust_files(&root.join("src/cli"), &mut faces);
+    rust_files(&root.join("python/src"), &mut faces);
+    faces.push(root.join("src/main.rs"));
+    let mut hits = Vec::new();
+    for path in &faces {
+        let text = code(&std::fs::read_to_string(path).unwrap());
+        for (i, line) in text.lines().enumerate() {
+            for (pattern, what, home) in ONE_HOME {
+                if line.contains(pattern) {
+                    hits.push(format!(
+                        "{}:{}: {what} of its own ({pattern}); call {home}",
+                        path.display(),
+                        i + 1
+                    ));
+                }
+            }
+        }
+    }
+    assert!(hits.is_empty(), "{}", hits.join("\n"));
+    // The patterns find what they are for.
+    let sample = code("let (pair, side) = side_of(mn); pairs[pair].spike(side, t);");
+    assert_eq!(
+        ONE_HOME
+            .iter()
+            .filter(|(p, _, _)| sample.contains(p))
+            .count(),
+        2
+    );
+}

@@ -20,10 +20,8 @@ use stickleg::model::{self, Scenario};
 use stickleg::output::{self, memory::Arrays};
 use stickleg::session::compare::{CompareError, CompareRequest};
 use stickleg::session::{self, run::RunSettings, run::DEFAULT_T_END_MS};
-use stickleg::sim::config::OnsetDetection;
 use stickleg::sim::config::DEFAULT_LEAD_MS;
-use stickleg::sim::driver::{side_of, OnsetFilter};
-use stickleg::sim::limits;
+use stickleg::system::onsets::{apply_onset, OnsetFilter};
 use stickleg::sim::request::{Field, Naming, SetupError, SolverRequest};
 use stickleg::sim::setups::Iteration;
 use stickleg::sim::setups::RUN_DEFAULTS;
@@ -631,12 +629,10 @@ impl Coupling {
                 self.last
             )));
         }
-        if !self.filter.accept(mn, t_ms) {
+        if !apply_onset(&mut self.filter, &mut self.pairs, mn, t_ms) {
             return Ok(false);
         }
         self.last = t_ms;
-        let (pair, side) = side_of(mn);
-        self.pairs[pair].spike(side, t_ms);
         Ok(true)
     }
 
@@ -966,27 +962,21 @@ fn run_settings(
     let t_end_arg = t_end_ms.map(|t| positive("t_end_ms", t)).transpose()?;
     let scenario = load_input(source, t_end_arg.unwrap_or(DEFAULT_T_END_MS))?;
     let scenario = with_overrides(scenario, source, overrides)?;
-    let t_end = t_end_arg.unwrap_or(scenario.file.t_end_ms);
     let dt = positive("dt_ms", dt_ms)?;
-    // The guards of `stickleg run` (its --max-t-end-ms and --max-rows).
-    limits::check_run(t_end, dt, limits::MAX_T_END_MS, limits::MAX_ROWS).map_err(|e| {
-        let arg = match e {
-            limits::LimitError::TooLong { .. } => "t_end_ms",
-            _ => "dt_ms",
-        };
-        value_error(format!("{arg}: {e}"))
+    let integration = request
+        .integration(&RUN_DEFAULTS, &PythonNames)
+        .map_err(|e: SetupError| value_error(e.message))?;
+    // The preflight of `stickleg run`, with its default limits.
+    let request = session::run::RunRequest::new(t_end_arg, dt, integration);
+    let settings = session::run::preflight(&scenario, request).map_err(|e| {
+        use session::run::PreflightError as P;
+        match e {
+            P::TEnd(e) => value_error(format!("t_end_ms: {e}")),
+            P::Dt(e) => value_error(format!("dt_ms: {e}")),
+            P::Model(e) => model_error(&e),
+            P::Setup(e) => value_error(e),
+        }
     })?;
-    scenario.model.closed_loop().map_err(|e| model_error(&e))?;
-    let setup = |e: SetupError| value_error(e.message);
-    let settings = RunSettings {
-        t_end,
-        dt,
-        onsets: OnsetDetection::Roots,
-        integration: request
-            .integration(&RUN_DEFAULTS, &PythonNames)
-            .map_err(setup)?,
-        metrics: true,
-    };
     Ok((scenario, settings))
 }
 
@@ -1331,84 +1321,30 @@ fn to_py<T: serde::Serialize>(py: Python<'_>, x: &T) -> PyResult<PyObject> {
 #[pyfunction]
 fn _save(py: Python<'_>, dir: PathBuf, run: HeldRun, record: String) -> PyResult<()> {
     let (_, header, columns, onsets) = run;
-    let layout = output::trace::Layout::from_header(&header)
-        .filter(|_| columns.len() == header.len())
-        .ok_or_else(|| value_error("not a stickleg Result: its trace columns do not fit"))?;
-    let mut record: serde_json::Value = serde_json::from_str(&record).map_err(value_error)?;
-    if let Some(fields) = record.as_object_mut() {
-        fields.remove("files");
-    }
+    let record: serde_json::Value = serde_json::from_str(&record).map_err(value_error)?;
     let staging = output::set::Staging::begin(&dir, output::set::Place::of("run.json"))
         .map_err(|e| value_error(format!("dir: {}: {e}", dir.display())))?;
     let shown = staging.target().to_path_buf();
-    let io = |e: std::io::Error| PyOSError::new_err(format!("dir: {}: {e}", shown.display()));
+    let held = session::folder::Held {
+        header: &header,
+        columns: &columns,
+        onsets: &onsets,
+    };
     py.allow_threads(|| {
-        let out = staging.dir();
-        let mut trace = output::trace::TraceWriter::create(
-            &out.join("trace.csv"),
-            &shown.join("trace.csv"),
-            &layout,
-        )?;
-        // The paper's motoneurons in their order, any others after them by
-        // name (the held onsets are keyed by name; the order only decides
-        // between onsets at the same time).
-        let mut motoneurons: Vec<&str> = MOTONEURONS
-            .into_iter()
-            .filter(|n| onsets.contains_key(*n))
-            .collect();
-        motoneurons.extend(
-            onsets
-                .keys()
-                .map(String::as_str)
-                .filter(|n| !MOTONEURONS.contains(n)),
-        );
-        let mut spikes = output::trace::SpikeWriter::create(
-            &out.join("spikes.csv"),
-            &shown.join("spikes.csv"),
-            &motoneurons,
-        )?;
-        // Every onset, in time order, handed to the first row at or after it.
-        let mut all: Vec<(usize, f64)> = motoneurons
-            .iter()
-            .enumerate()
-            .flat_map(|(i, n)| onsets[*n].iter().map(move |&t| (i, t)))
-            .collect();
-        all.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-        let (n, first, m) = (
-            layout.states.len(),
-            1 + layout.angles.len(),
-            layout.muscles.len(),
-        );
-        let mut y = vec![0.0; n];
-        let mut next = 0;
-        let at = |c: usize, i: usize| columns[c][i];
-        for i in 0..columns[0].len() {
-            for (k, v) in y.iter_mut().enumerate() {
-                *v = at(first + k, i);
-            }
-            let t = at(0, i);
-            let upto = next + all[next..].iter().take_while(|s| s.1 <= t).count();
-            let base = first + n;
-            let tail: Vec<f64> = (base..base + 2 * m).map(|c| at(c, i)).collect();
-            let row = output::trace::Row {
-                t_ms: t,
-                y: &y,
-                moduli: &tail[..m],
-                forces: &tail[m..],
-                trigger: at(base + 2 * m, i) != 0.0,
-                new_spikes: &all[next..upto],
-            };
-            next = upto;
-            use output::trace::Sink;
-            trace.step(&row)?;
-            spikes.step(&row)?;
-        }
-        trace.commit()?;
-        spikes.commit()?;
-        output::set::write_record(out, "run.json", record)?;
-        staging.commit()
+        session::folder::write_held(&held, record, (staging.dir(), &shown))?;
+        staging.commit().map_err(|error| session::folder::FolderError::Io {
+            what: format!("putting {} in place", shown.display()),
+            error,
+        })
     })
-    .map_err(io)
+    .map_err(|e| match e {
+        session::folder::FolderError::Io { what, error }
+            if error.kind() == std::io::ErrorKind::InvalidInput =>
+        {
+            value_error(format!("{what}: {error}"))
+        }
+        e => PyOSError::new_err(format!("dir: {}: {e}", shown.display())),
+    })
 }
 
 /// `stickleg view`: the run folder `run_dir` as one animated HTML page at

@@ -18,7 +18,7 @@ use serde_json::Value;
 use super::{print_stdout, CliError, SolverArgs, RUN_DEFAULTS};
 use crate::model::{self, Scenario};
 use crate::output;
-use crate::sim::config::{Integration, RunConfig};
+use crate::sim::config::Integration;
 use crate::sim::studies::batch::{self, BatchRow, BatchRun, BatchSpec, PathTarget};
 
 mod measure;
@@ -240,18 +240,10 @@ impl Loaded {
                 .collect();
             CliError::input(format!("{e} (with {})", overrides.join(", ")))
         })?;
-        scenario
-            .model
-            .closed_loop()
-            .map_err(|e| CliError::input(e.to_string()))?;
+        use crate::session::run::{check_scenario, PreflightError};
+        use crate::sim::limits::{MAX_ROWS, MAX_T_END_MS};
         let t_end = scenario.file.t_end_ms;
-        let limits = crate::sim::limits::check_run(
-            t_end,
-            BATCH_DT_MS,
-            crate::sim::limits::MAX_T_END_MS,
-            crate::sim::limits::MAX_ROWS,
-        );
-        limits.map_err(|e| {
+        check_scenario(&scenario, (t_end, BATCH_DT_MS), (MAX_T_END_MS, MAX_ROWS)).map_err(|e| {
             let place = match (
                 self.spec.t_end_ms,
                 run.overrides.iter().any(|(p, _)| p == "t_end_ms"),
@@ -260,7 +252,12 @@ impl Loaded {
                 (None, true) => format!("batch run {}: `t_end_ms`", run.id),
                 (None, false) => format!("{}: `t_end_ms`", self.scenario_path.display()),
             };
-            CliError::input(format!("{place}: {e}"))
+            match e {
+                PreflightError::TEnd(e) | PreflightError::Dt(e) => {
+                    CliError::input(format!("{place}: {e}"))
+                }
+                e => CliError::input(e.to_string()),
+            }
         })?;
         Ok(scenario)
     }
@@ -268,7 +265,7 @@ impl Loaded {
 
 /// The output step of a batch's runs [ms] (its metrics are `run`'s at
 /// its default step).
-const BATCH_DT_MS: f64 = 0.5;
+pub(crate) const BATCH_DT_MS: f64 = 0.5;
 
 /// `K/N` with 1 <= K <= N.
 fn parse_shard(s: &str) -> Result<(usize, usize), CliError> {

@@ -2,18 +2,12 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
-
 use super::run::DEFAULT_T_END_MS;
-use super::solver::{LEGACY_RUN, MONOLITHIC_RUN};
 use super::RUN_DEFAULTS;
 use super::{print_stdout, CliError, SolverArgs};
-use crate::cvode::Options;
 use crate::model;
-use crate::output::trace::{Sink, TraceWriter};
-use crate::sim::closed_loop;
-use crate::sim::config::RunConfig;
-use crate::sim::config::{Integration, PartitionOptions};
+use crate::session::bench;
+use crate::sim::config::Integration;
 use crate::system::leg::Leg;
 
 #[derive(Debug, clap::Args)]
@@ -48,8 +42,8 @@ pub struct BenchArgs {
     pub solver: SolverArgs,
 }
 
-/// The fastest of `repeat` runs of `scenario` with `options` (with the RHS
-/// and root timers on when `profile`).
+/// The fastest of `repeat` runs of `scenario` with `setup` (with the RHS
+/// and root timers on when `profile`), through the library's bench.
 fn time_setup(
     scenario: &model::Scenario,
     t_end: f64,
@@ -57,107 +51,21 @@ fn time_setup(
     repeat: usize,
     no_output: bool,
     profile: bool,
-) -> anyhow::Result<crate::sim::outcome::Outcome> {
-    let config = RunConfig {
-        profile,
-        ..RunConfig::new(t_end, setup.clone())
-    };
-    let leg = Leg::new(&scenario.model)?;
-    let layout = crate::session::run::layout(&leg);
-    let dir = std::env::temp_dir().join(format!("stickleg-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).context("creating a scratch folder")?;
-    let mut best: Option<crate::sim::outcome::Outcome> = None;
-    for _ in 0..repeat {
-        let mut trace = if no_output {
-            None
-        } else {
-            Some(
-                TraceWriter::create(&dir.join("trace.csv"), &dir.join("trace.csv"), &layout)
-                    .context("scratch trace")?,
-            )
-        };
-        let outcome = closed_loop::run(scenario, &config, |s| {
-            trace
-                .as_mut()
-                .map_or(Ok(()), |w| w.step(&crate::session::run::row(s)))
-        });
-        let outcome = match outcome {
-            Ok(o) => o,
-            Err(e) => {
-                let _ = std::fs::remove_dir_all(&dir);
-                return Err(anyhow::Error::new(e).context("benchmark run failed"));
-            }
-        };
-        if let Some(w) = trace {
-            w.commit().context("scratch trace")?;
-        }
-        if best
-            .as_ref()
-            .is_none_or(|b| outcome.timing.total_s < b.timing.total_s)
-        {
-            best = Some(outcome);
-        }
-    }
-    let _ = std::fs::remove_dir_all(&dir);
-    Ok(best.expect("at least one repetition"))
+) -> Result<crate::sim::outcome::Outcome, bench::BenchError> {
+    bench::time(
+        scenario,
+        &bench::Timing {
+            t_end,
+            integration: setup.clone(),
+            repeat,
+            write_trace: !no_output,
+            profile,
+        },
+    )
 }
 
 /// A solver setup.
 type Setup = Integration;
-
-/// The setups `--compare` times, by name, before the one the flags give.
-fn compared_setups() -> Vec<(&'static str, Setup)> {
-    use crate::cvode::{JacobianSource, Linear, Method, Nonlinear};
-    let legacy = LEGACY_RUN.options();
-    let mono = Integration::Monolithic;
-    let monolithic_default = MONOLITHIC_RUN.options();
-    vec![
-        (
-            "BDF + Newton + dense, FD Jacobian (before)",
-            mono(legacy.clone()),
-        ),
-        (
-            "BDF + Newton + dense, analytic Jacobian",
-            mono(Options {
-                nonlinear: Nonlinear::Newton(Linear::Dense {
-                    jacobian: JacobianSource::Analytic,
-                }),
-                ..legacy.clone()
-            }),
-        ),
-        (
-            "BDF + Newton + KLU",
-            mono(Options {
-                nonlinear: Nonlinear::NEWTON_KLU,
-                ..legacy.clone()
-            }),
-        ),
-        (
-            "Adams + Newton + KLU",
-            mono(Options {
-                method: Method::Adams,
-                nonlinear: Nonlinear::NEWTON_KLU,
-                ..legacy.clone()
-            }),
-        ),
-        (
-            "Adams + fixed point",
-            mono(Options {
-                method: Method::Adams,
-                nonlinear: Nonlinear::FixedPoint { anderson: 0 },
-                ..legacy
-            }),
-        ),
-        (
-            "Adams + fixed point, per-kind atol",
-            mono(monolithic_default.clone()),
-        ),
-        (
-            "partitioned, CVODE Adams + fixed point per instance (the default before ERKStep)",
-            Integration::Partitioned(PartitionOptions::from_base(&monolithic_default)),
-        ),
-    ]
-}
 
 fn compare(
     args: &BenchArgs,
@@ -165,7 +73,7 @@ fn compare(
     t_end: f64,
     setup: &Setup,
 ) -> Result<(), CliError> {
-    let mut setups = compared_setups();
+    let mut setups = bench::compared_setups();
     setups.push((
         if args.solver.is_default() {
             "the run default"
@@ -206,7 +114,10 @@ fn compare(
                 "| {name} | {:e} / {} | failed: {} | | | | | |\n",
                 rtol,
                 super::atol_value(atol),
-                e.root_cause()
+                match &e {
+                    bench::BenchError::Run(r) => r.to_string(),
+                    e => e.to_string(),
+                }
             )),
         }
     }
@@ -285,7 +196,8 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     if args.compare {
         return compare(args, &scenario, t_end, &setup);
     }
-    let o = time_setup(&scenario, t_end, &setup, args.repeat, args.no_output, true)?;
+    let o = time_setup(&scenario, t_end, &setup, args.repeat, args.no_output, true)
+        .map_err(|e| CliError::Run(anyhow::Error::new(e)))?;
     let (st, tm) = (&o.stats, &o.timing);
     let per_s = |x: i64| x as f64 / (t_end / 1000.0);
     let share = |x: f64| 100.0 * x / tm.total_s;

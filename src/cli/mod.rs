@@ -204,17 +204,18 @@ pub(crate) fn load_model(path: Option<&Path>) -> Result<(Model, String), CliErro
 pub(crate) fn check_closed_loop(scenario: &model::Scenario, input: &Path) -> Result<(), CliError> {
     crate::sim::driver::Setup::new(scenario)
         .map(|_| ())
-        .map_err(|e| {
-            // The model's errors name its file already; the input is named
-            // only when it is another file (the scenario).
-            let text = e.to_string();
-            let shown = input.display().to_string();
-            CliError::input(if text.starts_with(&shown) {
-                text
-            } else {
-                format!("{shown}: {text}")
-            })
-        })
+        .map_err(|e| input_error(&e.to_string(), input))
+}
+
+/// An error about the input file: the model's errors name their file
+/// already; the input is named only when it is another file (the scenario).
+pub(crate) fn input_error(text: &str, input: &Path) -> CliError {
+    let shown = input.display().to_string();
+    CliError::input(if text.starts_with(&shown) {
+        text.to_string()
+    } else {
+        format!("{shown}: {text}")
+    })
 }
 
 /// Creates the output folder (and parents), with an error naming the flag.

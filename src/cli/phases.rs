@@ -39,6 +39,27 @@ pub(crate) use crate::sim::switching::{PHASE_AFTER_MS as AFTER_MS, PHASE_SETTLE_
 
 const HEADER: &str = "from,to,phase_requested,phase,t_command_ms,in_stance,transition_ms,transition_periods,protractor_spikes_in_transient,retractor_spikes_in_transient,protractor_spikes_rest_of_phase,retractor_spikes_rest_of_phase,protractor_spikes_before_in_phase,retractor_spikes_before_in_phase,retractor_pause_periods,protractor_pause_periods,in2_min_release,period_before_ms,period_after_ms";
 
+/// The scenario the study switches: `--model`'s, or the built-in model's
+/// default, checked for the closed loop.
+fn base_scenario(args: &PhasesArgs) -> Result<model::Scenario, CliError> {
+    let base = match &args.model {
+        Some(p) => super::load_run_input(p, DEFAULT_T_END_MS)?,
+        None => model::Scenario::default_for(
+            model::builtin(),
+            None,
+            model::BUILTIN_LEG.to_string(),
+            DEFAULT_T_END_MS,
+        ),
+    };
+    super::check_closed_loop(
+        &base,
+        args.model
+            .as_deref()
+            .unwrap_or(std::path::Path::new("built-in models/leg.json")),
+    )?;
+    Ok(base)
+}
+
 pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
     if args.phases == 0 {
         return Err(CliError::input("--phases: must be at least 1, got 0"));
@@ -56,21 +77,7 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
     )
     .map_err(|e| CliError::input(format!("--settle-ms, --after-ms: {e}")))?;
     let integration = args.solver.integration(&RUN_DEFAULTS)?;
-    let base = match &args.model {
-        Some(p) => super::load_run_input(p, DEFAULT_T_END_MS)?,
-        None => model::Scenario::default_for(
-            model::builtin(),
-            None,
-            model::BUILTIN_LEG.to_string(),
-            DEFAULT_T_END_MS,
-        ),
-    };
-    super::check_closed_loop(
-        &base,
-        args.model
-            .as_deref()
-            .unwrap_or(std::path::Path::new("built-in models/leg.json")),
-    )?;
+    let base = base_scenario(args)?;
     let inputs: Vec<_> = args
         .model
         .as_deref()

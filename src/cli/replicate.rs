@@ -22,8 +22,8 @@ use crate::cvode;
 use crate::model::Direction;
 use crate::model::{self, Scenario};
 use crate::output::{self, figures::Figure, paper, table::Table};
-use crate::session::run::RunSettings;
-use crate::sim::config::{Integration, OnsetDetection, RunConfig};
+use crate::session::run::RunRequest;
+use crate::sim::config::{Integration, RunConfig};
 use crate::sim::outcome::RunError;
 use crate::sim::sweep::{Moduli, SweepKind, SweepResult};
 use crate::sim::switching::{self, PhaseRow};
@@ -138,13 +138,8 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     let leg_model = scenarios[0].2.model.clone();
     let sweeps = sweeps(&job, &scenarios[0].2)?;
     // The scenarios, `--jobs` at a time; each reports its simulated time.
-    let settings = RunSettings {
-        t_end: 0.0,
-        dt: TRACE_DT_MS,
-        onsets: OnsetDetection::Roots,
-        integration: job.integration.clone(),
-        metrics: true,
-    };
+    // Each scenario at its own length, through run's preflight.
+    let settings = RunRequest::new(None, TRACE_DT_MS, job.integration.clone());
     let runs = run_scenarios(
         scenarios, &settings, args.jobs, &job.out, &job.shown, &job.bar,
     )?;

@@ -7,7 +7,7 @@ use crate::cvode::{JacobianSource, LinearSolverKind, Method, Options};
 use crate::sim::config::{Follower, Integration, DEFAULT_LEAD_MS};
 use crate::sim::request::{Flags, SetupError, SolverRequest};
 pub use crate::sim::setups::{
-    Iteration, SolverDefaults, LEGACY_RUN, MONOLITHIC_RUN, REFERENCE_DEFAULTS, RUN_DEFAULTS,
+    Iteration, SolverDefaults, MONOLITHIC_RUN, REFERENCE_DEFAULTS, RUN_DEFAULTS,
 };
 
 /// Solver settings shared by the commands; a flag not given takes the

@@ -14,6 +14,9 @@ use crate::output::{self, set};
 use crate::session::run::{self, Run, RunSettings};
 use crate::sim::outcome::RunError;
 
+mod held;
+pub use held::{write_held, Held};
+
 /// Why a folder was not written.
 #[derive(Debug, thiserror::Error)]
 pub enum FolderError {

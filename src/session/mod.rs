@@ -3,6 +3,7 @@
 //! sweeps' files and replicate's REPORT.md. The CLI and the Python binding parse their
 //! own arguments into these types, then print or return what they give.
 
+pub mod bench;
 pub mod compare;
 pub mod convergence;
 pub mod folder;

@@ -28,6 +28,8 @@ pub struct RunSettings {
     pub integration: Integration,
     /// Compute the step metrics and targets (keeps every sample in memory).
     pub metrics: bool,
+    /// Time the right-hand side and the root functions (`bench`).
+    pub profile: bool,
 }
 
 impl RunSettings {
@@ -38,10 +40,14 @@ impl RunSettings {
             dt: self.dt,
             onsets: self.onsets,
             keep_events: self.metrics,
+            profile: self.profile,
             ..RunConfig::new(self.t_end, self.integration.clone())
         }
     }
 }
+
+mod preflight;
+pub use preflight::{check_scenario, preflight, PreflightError, RunRequest};
 
 /// What a sink's columns are made of: the trace's layout, the states'
 /// units and the motoneurons' names (in the muscles' order, as spikes.csv

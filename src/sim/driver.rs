@@ -28,8 +28,7 @@ use super::outcome::{InstanceStats, Outcome, RunError, Sample, Timing};
 mod events;
 pub use events::{time_eq, Event, EventQueue};
 
-mod onsets;
-pub use onsets::{side_of, OnsetFilter};
+pub use crate::system::onsets::{side_of, OnsetFilter};
 
 mod rows;
 pub use rows::{OutputGrid, Rows, StepReport};

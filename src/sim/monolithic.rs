@@ -14,10 +14,9 @@ use crate::system::jacobian::JacobianLayout;
 use crate::system::leg::{Leg, Moduli, PerMuscle};
 
 use super::config::OnsetDetection;
-use super::driver::{
-    side_of, time_eq, OnsetFilter, OutputGrid, Setup, StepBudget, StepReport, Stepper,
-};
+use super::driver::{time_eq, OnsetFilter, OutputGrid, Setup, StepBudget, StepReport, Stepper};
 use super::outcome::{InstanceStats, RunError};
+use crate::system::onsets::apply_onset;
 
 struct LegProblem {
     /// Time the callbacks (costs two clock reads per call: `bench` only).
@@ -151,11 +150,9 @@ impl Monolithic {
 
     /// An accepted onset drives its pair's muscles from `t` on.
     fn onset(&mut self, mn: usize, t: f64, report: &mut StepReport) -> bool {
-        if !self.filter.accept(mn, t) {
+        if !apply_onset(&mut self.filter, &mut self.ode.problem_mut().pairs, mn, t) {
             return false;
         }
-        let (pair, side) = side_of(mn);
-        self.ode.problem_mut().pairs[pair].spike(side, t);
         report.onsets.push((mn, t));
         true
     }

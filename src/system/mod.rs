@@ -5,3 +5,4 @@ pub mod jacobian;
 pub mod leg;
 pub mod mechanics;
 pub mod network;
+pub mod onsets;

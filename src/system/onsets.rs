@@ -1,6 +1,9 @@
-//! Which spike onsets count, and which muscle each drives.
+//! The onset rule, in one place for both integrations and Python's
+//! `Coupling`: which spike onsets count (none within the AP of the same
+//! motoneuron) and which muscle each drives (motoneuron k drives muscle k,
+//! side k mod 2 of joint k / 2).
 
-use crate::system::coupling::Side;
+use crate::system::coupling::{PairCoupling, Side};
 use crate::system::leg::{PerMuscle, MAX_MUSCLES};
 
 /// Accepts an onset unless it falls within the AP of the same motoneuron:
@@ -61,4 +64,23 @@ pub fn side_of(mn: usize) -> (usize, Side) {
         Side::Second
     };
     (mn / 2, side)
+}
+
+/// Applies the onset rule to an upward threshold crossing of motoneuron
+/// `mn` at `t` [ms]: unless `filter` rejects it, it drives its side of its
+/// joint's pair in `pairs` from `t` on. Returns whether it counted.
+/// (The partitioned integration applies the same two steps apart: each
+/// motoneuron's instance filters, each joint's drives its pair.)
+pub fn apply_onset(
+    filter: &mut OnsetFilter,
+    pairs: &mut [PairCoupling],
+    mn: usize,
+    t: f64,
+) -> bool {
+    if !filter.accept(mn, t) {
+        return false;
+    }
+    let (pair, side) = side_of(mn);
+    pairs[pair].spike(side, t);
+    true
 }

@@ -1,24 +1,20 @@
 //! One run of a batch, measured as `stickleg run` measures it: in memory, or through `stickleg run`'s code with its folder kept.
 
-use super::{BatchRun, Integration, Path, PathBuf, RunConfig, Scenario};
+use super::{BatchRun, Integration, Path, PathBuf, Scenario};
 use crate::sim::studies::batch::{BatchRow, RowOutcome};
 
 /// A run's outcome as its row holds it, or the error that stopped it.
 pub(super) type Measured = Result<RowOutcome, String>;
 
-/// The settings `stickleg run` would use for this run.
+/// The settings `stickleg run` would use for this run, through its
+/// preflight (the batch checked every run so before the first started).
 pub(super) fn settings(
     scenario: &Scenario,
     integration: &Integration,
-) -> crate::session::run::RunSettings {
-    let config = RunConfig::new(scenario.file.t_end_ms, integration.clone());
-    crate::session::run::RunSettings {
-        t_end: config.t_end,
-        dt: config.dt,
-        onsets: config.onsets,
-        integration: config.integration,
-        metrics: true,
-    }
+) -> Result<crate::session::run::RunSettings, String> {
+    use crate::session::run::{preflight, RunRequest};
+    let request = RunRequest::new(None, super::BATCH_DT_MS, integration.clone());
+    preflight(scenario, request).map_err(|e| e.to_string())
 }
 
 /// The run in memory (no files), measured as `stickleg run` measures it
@@ -73,10 +69,10 @@ pub(super) fn one_run(
 ) -> BatchRow {
     let started = std::time::Instant::now();
     let t_end = scenario.file.t_end_ms;
-    let settings = settings(&scenario, integration);
-    let measured = match keep {
-        Some(dir) => measure_kept(scenario, &settings, &dir),
-        None => measure(&scenario, &settings),
+    let measured = match (settings(&scenario, integration), keep) {
+        (Err(e), _) => Err(e),
+        (Ok(settings), Some(dir)) => measure_kept(scenario, &settings, &dir),
+        (Ok(settings), None) => measure(&scenario, &settings),
     };
     BatchRow {
         id: run.id.clone(),

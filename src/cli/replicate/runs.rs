@@ -3,7 +3,7 @@
 use super::{
     execute, prepare_out_dir, switching, AtomicUsize, CliError, Direction, Mutex, Ordering, Path,
     PathBuf, PhaseRow, ProgressBar, ProgressDrawTarget, ProgressStyle, RunConfig, RunDone,
-    RunError, RunSettings, Scenario, ScenarioRun, AFTER_MS, SCENARIOS, SETTLE_MS,
+    RunError, RunRequest, Scenario, ScenarioRun, AFTER_MS, SCENARIOS, SETTLE_MS,
 };
 use anyhow::Context;
 
@@ -49,7 +49,7 @@ pub(super) fn progress_bar(quiet: bool, total_ms: f64) -> ProgressBar {
 /// reports its simulated time to `bar`.
 pub(super) fn run_scenarios(
     scenarios: Vec<ScenarioFileRef>,
-    settings: &RunSettings,
+    request: &RunRequest,
     jobs: usize,
     out: &Path,
     shown: &Path,
@@ -66,12 +66,11 @@ pub(super) fn run_scenarios(
                     break;
                 };
                 bar.set_message(format!("running {name}"));
-                let settings = RunSettings {
-                    t_end: scenario.file.t_end_ms,
-                    ..settings.clone()
-                };
+                let settings = crate::session::run::preflight(scenario, request.clone())
+                    .map_err(|e| CliError::input(format!("scenario {name}: {e}")));
                 let mut last = 0.0;
-                let done = prepare_out_dir(&out.join(name)).and_then(|dir| {
+                let done = settings.and_then(|settings| {
+                    let dir = prepare_out_dir(&out.join(name))?;
                     execute(
                         scenario.clone(),
                         path,

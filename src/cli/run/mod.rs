@@ -7,7 +7,7 @@ use super::{begin_out, commit_out, positive, print_stdout, CliError, SolverArgs}
 use crate::cvode;
 use crate::model::Scenario;
 
-use crate::session::run::RunSettings;
+use crate::session::run::{preflight, RunRequest};
 use crate::sim::config::OnsetDetection;
 use crate::sim::limits;
 use crate::sim::metrics;
@@ -94,29 +94,33 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         .transpose()?;
     let scenario: Scenario =
         crate::cli::load_run_input(&args.input, t_end_flag.unwrap_or(DEFAULT_T_END_MS))?;
-    let t_end = t_end_flag.unwrap_or(scenario.file.t_end_ms);
-    let dt = positive("--dt-ms", args.dt_ms)?;
-    let max_t_end = positive("--max-t-end-ms", args.max_t_end_ms)?;
-    limits::check_run(t_end, dt, max_t_end, args.max_rows).map_err(|e| {
-        use limits::LimitError;
-        CliError::input(match e {
-            LimitError::TooLong { .. } => {
-                format!("--t-end-ms: {e}; raise --max-t-end-ms if you mean it")
-            }
-            LimitError::TooManyRows { .. } => {
-                format!("--dt-ms: {e}; raise --max-rows if you mean it")
-            }
-            e => format!("--dt-ms: {e}"),
-        })
-    })?;
-    let settings = RunSettings {
-        t_end,
-        dt,
+    let request = RunRequest {
         onsets: args.onsets.into(),
-        integration: args.solver.integration(&RUN_DEFAULTS)?,
         metrics: !args.no_metrics,
+        max_t_end: positive("--max-t-end-ms", args.max_t_end_ms)?,
+        max_rows: args.max_rows,
+        ..RunRequest::new(
+            t_end_flag,
+            positive("--dt-ms", args.dt_ms)?,
+            args.solver.integration(&RUN_DEFAULTS)?,
+        )
     };
-    super::check_closed_loop(&scenario, &args.input)?;
+    let settings = preflight(&scenario, request).map_err(|e| {
+        use crate::session::run::PreflightError as P;
+        use limits::LimitError;
+        match e {
+            P::TEnd(e @ LimitError::TooLong { .. }) => CliError::input(format!(
+                "--t-end-ms: {e}; raise --max-t-end-ms if you mean it"
+            )),
+            P::TEnd(e) => CliError::input(format!("--t-end-ms: {e}")),
+            P::Dt(e @ LimitError::TooManyRows { .. }) => {
+                CliError::input(format!("--dt-ms: {e}; raise --max-rows if you mean it"))
+            }
+            P::Dt(e) => CliError::input(format!("--dt-ms: {e}")),
+            P::Model(e) => super::input_error(&e.to_string(), &args.input),
+            P::Setup(e) => super::input_error(&e, &args.input),
+        }
+    })?;
     let mut inputs = vec![("the scenario", args.input.as_path())];
     inputs.extend(
         args.solver

@@ -1,0 +1,101 @@
+//! The one check of a run before any work, for every face: its length and
+//! output step against the run limits, and the scenario against what the
+//! closed loop needs. The command line and Python name the fields in their
+//! own words; the rules are these.
+
+use super::RunSettings;
+use crate::model::{ModelError, Scenario};
+use crate::sim::config::{Integration, OnsetDetection};
+use crate::sim::limits::{self, LimitError};
+use crate::sim::outcome::RunError;
+
+/// What a face asks of a run, before any check. `t_end`: the face's own
+/// length, if given (else the scenario's); `max_t_end` and `max_rows`:
+/// the limits (the command line lets a user raise them).
+#[derive(Debug, Clone)]
+pub struct RunRequest {
+    pub t_end: Option<f64>,
+    pub dt: f64,
+    pub onsets: OnsetDetection,
+    pub metrics: bool,
+    pub integration: Integration,
+    pub max_t_end: f64,
+    pub max_rows: u64,
+}
+
+impl RunRequest {
+    /// A request with the default limits.
+    pub fn new(t_end: Option<f64>, dt: f64, integration: Integration) -> Self {
+        RunRequest {
+            t_end,
+            dt,
+            onsets: OnsetDetection::Roots,
+            metrics: true,
+            integration,
+            max_t_end: limits::MAX_T_END_MS,
+            max_rows: limits::MAX_ROWS,
+        }
+    }
+}
+
+/// Why a run was refused before any work, by the field at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum PreflightError {
+    /// The run's length (the face names its flag or argument).
+    #[error("{0}")]
+    TEnd(LimitError),
+    /// The output step, or the rows it gives.
+    #[error("{0}")]
+    Dt(LimitError),
+    /// The scenario's model lacks what the closed loop needs (its error
+    /// names the file and the JSON path).
+    #[error(transparent)]
+    Model(ModelError),
+    /// The run could not be set up from the scenario (its start).
+    #[error("{0}")]
+    Setup(String),
+}
+
+/// Checks a run of `scenario` for `t_end` ms with output every `dt` ms
+/// against the limits `max_t_end` [ms] and `max_rows`, and the scenario
+/// against what the closed loop needs (a batch checks each of its runs so
+/// before the first starts).
+pub fn check_scenario(
+    scenario: &Scenario,
+    (t_end, dt): (f64, f64),
+    (max_t_end, max_rows): (f64, u64),
+) -> Result<(), PreflightError> {
+    limits::check_run(t_end, dt, max_t_end, max_rows).map_err(|e| match e {
+        LimitError::TooLong { .. } => PreflightError::TEnd(e),
+        LimitError::NotPositive(x) if x == t_end && dt != t_end => PreflightError::TEnd(e),
+        e => PreflightError::Dt(e),
+    })?;
+    crate::sim::driver::Setup::new(scenario).map_err(|e| match e {
+        RunError::Model(m) => PreflightError::Model(m),
+        e => PreflightError::Setup(e.to_string()),
+    })?;
+    Ok(())
+}
+
+/// The settings a run of `scenario` is to use, every value checked: the
+/// one preflight `stickleg run`, `stickleg.run`, replicate and batch take.
+pub fn preflight(scenario: &Scenario, request: RunRequest) -> Result<RunSettings, PreflightError> {
+    let t_end = request.t_end.unwrap_or(scenario.file.t_end_ms);
+    request
+        .integration
+        .check()
+        .map_err(|e| PreflightError::Setup(e.to_string()))?;
+    check_scenario(
+        scenario,
+        (t_end, request.dt),
+        (request.max_t_end, request.max_rows),
+    )?;
+    Ok(RunSettings {
+        t_end,
+        dt: request.dt,
+        onsets: request.onsets,
+        integration: request.integration,
+        metrics: request.metrics,
+        profile: false,
+    })
+}
