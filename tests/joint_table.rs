@@ -314,6 +314,21 @@ fn a_settled_start_names_every_muscle_s_modulus() {
         rule.contains("k_pro, k_ret, k_lev, k_dep, k_flx, k_ext"),
         "{rule}"
     );
+    // A further joint's settled angle lies in the joint's range (200 deg
+    // used to run); a walking leg's overshoot of its postures is kept.
+    for (gamma, refused_too) in [(3.5, true), (-0.1, true), (0.99, false)] {
+        let mut v: Value = serde_json::from_str(&own).unwrap();
+        v["start"]["state"]["gamma"] = json!(gamma);
+        match model::scenario_from_texts(&v.to_string(), "s", fti.clone(), FTI.into()) {
+            Err(ModelError::Invalid { path, rule, .. }) => {
+                assert!(refused_too, "{gamma}: {rule}");
+                assert_eq!(path, "start.state.gamma");
+                assert!(rule.contains("strictly between 0 and pi rad"), "{rule}");
+            }
+            Ok(_) => assert!(!refused_too, "{gamma} rad was taken"),
+            Err(e) => panic!("{e}"),
+        }
+    }
 }
 
 /// A scenario starts a further joint from rest at the angle it names

@@ -63,6 +63,24 @@ fn solver_settings_that_would_stall_or_truncate_a_run_are_refused_up_front() {
             &["--lead-ms", "must lie in [0.1, 1000] ms"],
         );
     }
+    // A kind's setup given twice took the last in silence.
+    expect_input_error(
+        &[
+            "run",
+            &fw,
+            "--out",
+            o,
+            "--t-end-ms",
+            "20",
+            "--instance",
+            "joints=bdf+newton",
+            "--instance",
+            "joints=erk5",
+        ],
+        &["--instance joints=erk5: a second setup for the joints"],
+    );
+    // A missing input is named as it was given, not called a model file.
+    expect_input_error(&["settle", "nope.json"], &["cannot read nope.json"]);
     // @FACTOR scales the tolerances out of range.
     for spec in [
         "motoneurons=erk5@1e-320",

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::{Model, ModelError};
 
 mod start;
+use start::check_start;
 pub use start::{StartModuli, StartState};
 
 /// The version tag every scenario file carries in `format`.
@@ -239,72 +240,6 @@ fn check_further_angles(file: &ScenarioFile, label: &str, model: &Model) -> Resu
             return bad(
                 path,
                 "must be left out with a settled start (its state holds every angle)".into(),
-                deg.to_string(),
-            );
-        }
-    }
-    Ok(())
-}
-
-/// A settled start: one modulus per joint muscle of `model`, each finite
-/// and >= 0, every state finite, and the angles the same as the file's
-/// alpha0_deg and beta0_deg.
-fn check_start(
-    file: &ScenarioFile,
-    s: &StartState,
-    label: &str,
-    model: &Model,
-) -> Result<(), ModelError> {
-    let bad =
-        |path: &str, rule: &str, got: String| Err(ModelError::invalid(label, path, rule, got));
-    let keys = super::joint::moduli_keys(&model.joints);
-    if let Some((k, _)) = s.moduli.0.iter().find(|(k, _)| !keys.contains(k)) {
-        return bad(
-            &format!("start.moduli.{k}"),
-            &format!(
-                "is not a muscle's modulus of the model ({})",
-                keys.join(", ")
-            ),
-            "an unknown key".into(),
-        );
-    }
-    for k in &keys {
-        let Some(v) = s.moduli.get(k) else {
-            return bad(
-                &format!("start.moduli.{k}"),
-                "must be given (one modulus per muscle of the model)",
-                "nothing".into(),
-            );
-        };
-        if !(v.is_finite() && v >= 0.0) {
-            return bad(
-                &format!("start.moduli.{k}"),
-                "must be finite and >= 0 [mN/mm²]",
-                v.to_string(),
-            );
-        }
-    }
-    if let Some((k, v)) = s.state.iter().find(|(_, v)| !v.is_finite()) {
-        return bad(&format!("start.state.{k}"), "must be finite", v.to_string());
-    }
-    for (key, name, deg) in [
-        ("alpha0_deg", "alpha", file.alpha0_deg),
-        ("beta0_deg", "beta", file.beta0_deg),
-    ] {
-        let Some(&rad) = s.state.get(name) else {
-            return bad(
-                &format!("start.state.{name}"),
-                "must be given (every state variable is)",
-                "nothing".into(),
-            );
-        };
-        if (rad.to_degrees() - deg).abs() > 1e-9 * deg.abs().max(1.0) {
-            return bad(
-                key,
-                &format!(
-                    "must be start.state.{name} in degrees ({} deg)",
-                    rad.to_degrees()
-                ),
                 deg.to_string(),
             );
         }

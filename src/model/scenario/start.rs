@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::{Model, ModelError, ScenarioFile};
+
 /// The state a scenario starts from, taken from a run at a moment when no
 /// motoneuron AP is in progress (so the moduli only decay from their
 /// values, and the closed form of Eqs. 3–4 restarts exactly).
@@ -72,4 +74,84 @@ impl<'de> Deserialize<'de> for StartModuli {
         }
         d.deserialize_map(InOrder)
     }
+}
+
+/// A settled start: one modulus per joint muscle of `model`, each finite
+/// and >= 0, every state finite, and the angles the same as the file's
+/// alpha0_deg and beta0_deg.
+pub(super) fn check_start(
+    file: &ScenarioFile,
+    s: &StartState,
+    label: &str,
+    model: &Model,
+) -> Result<(), ModelError> {
+    let bad =
+        |path: &str, rule: &str, got: String| Err(ModelError::invalid(label, path, rule, got));
+    let keys = crate::model::joint::moduli_keys(&model.joints);
+    if let Some((k, _)) = s.moduli.0.iter().find(|(k, _)| !keys.contains(k)) {
+        return bad(
+            &format!("start.moduli.{k}"),
+            &format!(
+                "is not a muscle's modulus of the model ({})",
+                keys.join(", ")
+            ),
+            "an unknown key".into(),
+        );
+    }
+    for k in &keys {
+        let Some(v) = s.moduli.get(k) else {
+            return bad(
+                &format!("start.moduli.{k}"),
+                "must be given (one modulus per muscle of the model)",
+                "nothing".into(),
+            );
+        };
+        if !(v.is_finite() && v >= 0.0) {
+            return bad(
+                &format!("start.moduli.{k}"),
+                "must be finite and >= 0 [mN/mm²]",
+                v.to_string(),
+            );
+        }
+    }
+    if let Some((k, v)) = s.state.iter().find(|(_, v)| !v.is_finite()) {
+        return bad(&format!("start.state.{k}"), "must be finite", v.to_string());
+    }
+    // A further joint's angle, which no `*_deg` field repeats: a walking
+    // leg overshoots its postures, but not the joint's range (0, 180) deg.
+    for joint in model.joints.iter().skip(2) {
+        let name = &joint.angle;
+        if let Some(&rad) = s.state.get(name) {
+            if !(rad > 0.0 && rad < std::f64::consts::PI) {
+                return bad(
+                    &format!("start.state.{name}"),
+                    "must lie strictly between 0 and pi rad (0 and 180 deg), the joint's range",
+                    format!("{rad} rad ({} deg)", rad.to_degrees()),
+                );
+            }
+        }
+    }
+    for (key, name, deg) in [
+        ("alpha0_deg", "alpha", file.alpha0_deg),
+        ("beta0_deg", "beta", file.beta0_deg),
+    ] {
+        let Some(&rad) = s.state.get(name) else {
+            return bad(
+                &format!("start.state.{name}"),
+                "must be given (every state variable is)",
+                "nothing".into(),
+            );
+        };
+        if (rad.to_degrees() - deg).abs() > 1e-9 * deg.abs().max(1.0) {
+            return bad(
+                key,
+                &format!(
+                    "must be start.state.{name} in degrees ({} deg)",
+                    rad.to_degrees()
+                ),
+                deg.to_string(),
+            );
+        }
+    }
+    Ok(())
 }

@@ -112,8 +112,20 @@ impl SolverRequest {
         }
         p.lead_ms = self.lead_ms;
         p.restart_joints_at_onsets = self.joint_restart;
+        let mut given: Vec<&str> = Vec::new();
         for spec in &self.instance {
             let (kind, setup, factor) = parse_instance(spec, self.anderson, naming)?;
+            // A second setup for one kind would take the last in silence.
+            if given.contains(&kind) {
+                return Err(SetupError {
+                    field: Field::Instance,
+                    message: format!(
+                        "{}: a second setup for the {kind}; give each kind once",
+                        naming.choice(Field::Instance, spec)
+                    ),
+                });
+            }
+            given.push(kind);
             // A kind's tolerances: the common ones scaled by FACTOR, else
             // the kind's defaults (the network at 1/100 of the common ones,
             // motoneurons on ERKStep at 30 times them).
