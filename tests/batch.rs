@@ -105,6 +105,57 @@ fn designs_give_their_runs_with_stable_distinct_ids() {
     assert_eq!(joined, (0..6).collect::<Vec<_>>());
 }
 
+/// A further joint's start angle is a scenario key a batch varies (it was
+/// looked for in the model file: "has no key further_angles_deg").
+#[test]
+fn a_batch_varies_a_further_joint_s_start_angle() {
+    let dir = scratch_dir("further-angle");
+    let text = std::fs::read_to_string(models().join("extensions/fti_forward.json")).unwrap();
+    let mut s: serde_json::Value = serde_json::from_str(&text).unwrap();
+    s.as_object_mut().unwrap().remove("start");
+    s["further_angles_deg"] = serde_json::json!({"gamma": 70.0});
+    s["model"] = models()
+        .join("extensions/leg_fti.json")
+        .display()
+        .to_string()
+        .into();
+    std::fs::write(dir.join("rest.json"), s.to_string()).unwrap();
+    let mut b = spec(
+        vec![vary(
+            "further_angles_deg.gamma",
+            Some(vec![70.0, 80.0]),
+            None,
+        )],
+        Design::List,
+    );
+    b.scenario = "rest.json".into();
+    b.t_end_ms = Some(30.0);
+    let path = write_spec(&dir, &b);
+    let out = dir.join("out");
+    succeed(&["batch", &path, "--out", out.to_str().unwrap(), "--quiet"]);
+    let rows = std::fs::read_to_string(out.join("results.jsonl")).unwrap();
+    assert_eq!(rows.lines().count(), 2, "{rows}");
+    assert_eq!(rows.matches("\"status\":\"ok\"").count(), 2, "{rows}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A value given twice in a grid gave two rows with one id.
+#[test]
+fn a_grid_value_given_twice_is_refused_at_its_index() {
+    let twice = spec(
+        vec![
+            vary("a", Some(vec![1.0, 2.0]), None),
+            vary("b", Some(vec![0.1, 0.3, 0.1]), None),
+        ],
+        Design::Grid,
+    );
+    let e = twice.check("g").unwrap_err().to_string();
+    assert!(
+        e.contains("vary[1].values[2]") && e.contains("must differ from the values before it"),
+        "{e}"
+    );
+}
+
 #[test]
 fn paths_set_model_and_scenario_values_and_bad_ones_are_refused() {
     let mut model: serde_json::Value = serde_json::from_str(stickleg::model::BUILTIN_LEG).unwrap();

@@ -224,6 +224,16 @@ impl BatchSpec {
                         format!("{values:?}"),
                     ));
                 }
+                // A value given twice in a grid gives two runs of one id.
+                let twice = (1..values.len()).find(|&j| values[..j].contains(&values[j]));
+                if let (Design::Grid, Some(j)) = (&self.design, twice) {
+                    return Err(invalid(
+                        label,
+                        format!("vary[{i}].values[{j}]"),
+                        "must differ from the values before it (a grid runs each combination once)",
+                        values[j].to_string(),
+                    ));
+                }
             }
             (Design::List | Design::Grid, _, _, _) => {
                 return Err(invalid(

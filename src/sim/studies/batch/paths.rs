@@ -18,7 +18,13 @@ pub enum Target {
 }
 
 /// The scenario file's keys; every other path is in the model file.
-const SCENARIO_KEYS: [&str; 4] = ["commands", "t_end_ms", "alpha0_deg", "beta0_deg"];
+const SCENARIO_KEYS: [&str; 5] = [
+    "commands",
+    "t_end_ms",
+    "alpha0_deg",
+    "beta0_deg",
+    "further_angles_deg",
+];
 
 /// Which file `path` is in.
 pub fn target_of(path: &str) -> Target {
