@@ -139,6 +139,61 @@ fn a_batch_varies_a_further_joint_s_start_angle() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// sensitivity on the three-joint leg: refused with the reason while the
+/// switch scenarios hold the paper's settled start, run once they are
+/// settled on this leg.
+#[test]
+fn sensitivity_runs_the_three_joint_leg_or_says_why_not() {
+    let dir = scratch_dir("sensitivity-fti");
+    std::fs::copy(
+        models().join("extensions/leg_fti.json"),
+        dir.join("leg.json"),
+    )
+    .unwrap();
+    for name in ["switch_fb", "switch_bf"] {
+        std::fs::copy(
+            models().join(format!("{name}.json")),
+            dir.join(format!("{name}.json")),
+        )
+        .unwrap();
+    }
+    let d = dir.to_str().unwrap();
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    let args = [
+        "sensitivity",
+        "--models",
+        d,
+        "--out",
+        o,
+        "--only",
+        "drives.gapp3",
+        "--t-end-ms",
+        "7600",
+    ];
+    expect_input_error(
+        &args,
+        &[
+            "switch_fb.json cannot run on its leg.json",
+            "start.moduli.k_flx",
+            "stickleg settle",
+        ],
+    );
+    assert!(!out.exists(), "nothing written before the refusal");
+    for name in ["switch_fb", "switch_bf"] {
+        let path = dir.join(format!("{name}.json"));
+        let mut s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        s.as_object_mut().unwrap().remove("start");
+        std::fs::write(&path, s.to_string()).unwrap();
+        succeed(&["settle", path.to_str().unwrap(), "--write"]);
+    }
+    succeed(&args);
+    let csv = std::fs::read_to_string(out.join("sensitivity.csv")).unwrap();
+    assert!(csv.contains("drives.gapp3"), "{csv}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A value given twice in a grid gave two rows with one id.
 #[test]
 fn a_grid_value_given_twice_is_refused_at_its_index() {

@@ -238,7 +238,10 @@ impl Loaded {
                 .iter()
                 .map(|(p, v)| format!("{p} = {v}"))
                 .collect();
-            CliError::input(format!("{e} (with {})", overrides.join(", ")))
+            match overrides.is_empty() {
+                true => CliError::input(e.to_string()),
+                false => CliError::input(format!("{e} (with {})", overrides.join(", "))),
+            }
         })?;
         use crate::session::run::{check_scenario, PreflightError};
         use crate::sim::limits::{MAX_ROWS, MAX_T_END_MS};

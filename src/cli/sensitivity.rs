@@ -77,6 +77,22 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
             "--only: matches no calibrated or guessed parameter",
         ));
     }
+    // Each scenario must run on this leg as it is: a settled start holds
+    // one modulus per muscle, so the paper's will not start a leg with
+    // more joints. Said here, before any batch is written.
+    for name in SCENARIOS {
+        let path = args.models.join(format!("{name}.json"));
+        let refused = |e: String| {
+            CliError::input(format!(
+                "--models {}: {name}.json cannot run on its leg.json: {e}; sensitivity re-measures the switch targets in it, so it must start on this leg (without its `start` block, `stickleg settle {} --write` settles it there)",
+                args.models.display(),
+                path.display()
+            ))
+        };
+        let scenario =
+            crate::model::load_run_input(&path, t_end).map_err(|e| refused(e.to_string()))?;
+        crate::sim::driver::Setup::new(&scenario).map_err(|e| refused(e.to_string()))?;
+    }
     std::fs::create_dir_all(&args.out).map_err(|e| {
         CliError::input(format!(
             "--out {}: cannot create it: {e}",
