@@ -43,6 +43,26 @@ pub struct SensitivityArgs {
 /// walking directions and both switches.
 const SCENARIOS: [&str; 2] = ["switch_fb", "switch_bf"];
 
+/// Each scenario must run on this leg as it is: a settled start holds one
+/// modulus per muscle, so the paper's will not start a leg with more
+/// joints. Said before any batch is written.
+fn check_scenarios(args: &SensitivityArgs, t_end: f64) -> Result<(), CliError> {
+    for name in SCENARIOS {
+        let path = args.models.join(format!("{name}.json"));
+        let refused = |e: String| {
+            CliError::input(format!(
+                "--models {}: {name}.json cannot run on its leg.json: {e}; sensitivity re-measures the switch targets in it, so it must start on this leg (without its `start` block, `stickleg settle {} --write` settles it there)",
+                args.models.display(),
+                path.display()
+            ))
+        };
+        let scenario =
+            crate::model::load_run_input(&path, t_end).map_err(|e| refused(e.to_string()))?;
+        crate::sim::driver::Setup::new(&scenario).map_err(|e| refused(e.to_string()))?;
+    }
+    Ok(())
+}
+
 pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
     // Every flag is checked before anything is written.
     let percent = super::positive("--percent", args.percent)?;
@@ -77,22 +97,7 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
             "--only: matches no calibrated or guessed parameter",
         ));
     }
-    // Each scenario must run on this leg as it is: a settled start holds
-    // one modulus per muscle, so the paper's will not start a leg with
-    // more joints. Said here, before any batch is written.
-    for name in SCENARIOS {
-        let path = args.models.join(format!("{name}.json"));
-        let refused = |e: String| {
-            CliError::input(format!(
-                "--models {}: {name}.json cannot run on its leg.json: {e}; sensitivity re-measures the switch targets in it, so it must start on this leg (without its `start` block, `stickleg settle {} --write` settles it there)",
-                args.models.display(),
-                path.display()
-            ))
-        };
-        let scenario =
-            crate::model::load_run_input(&path, t_end).map_err(|e| refused(e.to_string()))?;
-        crate::sim::driver::Setup::new(&scenario).map_err(|e| refused(e.to_string()))?;
-    }
+    check_scenarios(args, t_end)?;
     std::fs::create_dir_all(&args.out).map_err(|e| {
         CliError::input(format!(
             "--out {}: cannot create it: {e}",
