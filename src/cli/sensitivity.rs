@@ -72,13 +72,9 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
         )));
     }
     let t_end = super::positive("--t-end-ms", args.t_end_ms)?;
-    crate::sim::limits::check_run(
-        t_end,
-        0.5,
-        crate::sim::limits::MAX_T_END_MS,
-        crate::sim::limits::MAX_ROWS,
-    )
-    .map_err(|e| CliError::input(format!("--t-end-ms: {e}")))?;
+    use crate::sim::limits::{check_run, MAX_ROWS, MAX_T_END_MS};
+    check_run(t_end, 0.5, MAX_T_END_MS, MAX_ROWS)
+        .map_err(|e| CliError::input(format!("--t-end-ms: {e}")))?;
     if args.jobs == 0 {
         return Err(CliError::input("--jobs: must be >= 1, got 0"));
     }
