@@ -21,13 +21,13 @@ use stickleg::output::{self, memory::Arrays};
 use stickleg::session::compare::{CompareError, CompareRequest};
 use stickleg::session::{self, run::RunSettings, run::DEFAULT_T_END_MS};
 use stickleg::sim::config::DEFAULT_LEAD_MS;
-use stickleg::system::onsets::{apply_onset, OnsetFilter};
 use stickleg::sim::request::{Field, Naming, SetupError, SolverRequest};
 use stickleg::sim::setups::Iteration;
 use stickleg::sim::setups::RUN_DEFAULTS;
 use stickleg::system::coupling::PairCoupling;
 use stickleg::system::jacobian::JacobianLayout;
 use stickleg::system::leg::{Leg, Moduli};
+use stickleg::system::onsets::{apply_onset, OnsetFilter};
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -832,6 +832,16 @@ fn failure_text(error: &stickleg::sim::outcome::RunError) -> String {
 
 /// What a run gives back: trace columns, spike onsets, run.json's text,
 /// the states' units and the run's warnings (Python warns them).
+/// [`RunOutput`] with its columns as numpy arrays, as `_run` returns it.
+type NumpyRunOutput<'py> = (
+    Vec<String>,
+    Vec<Bound<'py, PyArray1<f64>>>,
+    BTreeMap<String, Vec<f64>>,
+    String,
+    Vec<&'static str>,
+    Vec<String>,
+);
+
 type RunOutput = (
     Vec<String>,
     Vec<Vec<f64>>,
@@ -1065,8 +1075,8 @@ fn run_arrays(
     out = None, scenario_text = None, overrides = Vec::new()
 ))]
 #[allow(clippy::too_many_arguments)]
-fn _run(
-    py: Python<'_>,
+fn _run<'py>(
+    py: Python<'py>,
     path: PathBuf,
     t_end_ms: Option<f64>,
     dt_ms: f64,
@@ -1090,7 +1100,7 @@ fn _run(
     out: Option<PathBuf>,
     scenario_text: Option<(String, bool)>,
     overrides: Vec<(String, f64)>,
-) -> PyResult<RunOutput> {
+) -> PyResult<NumpyRunOutput<'py>> {
     use stickleg::cvode::{JacobianSource as J, LinearSolverKind as L, Method as M};
     // A misspelt choice is a ValueError naming it.
     let request = SolverRequest {
@@ -1186,10 +1196,13 @@ fn _run(
     };
     let result =
         py.allow_threads(|| run_arrays(&mut interrupt, &path, scenario, &settings, staging));
-    match (result, raised) {
-        (_, Some(e)) => Err(e),
-        (r, None) => r,
-    }
+    let (header, columns, onsets, record, units, warnings) = match (result, raised) {
+        (_, Some(e)) => return Err(e),
+        (r, None) => r?,
+    };
+    // Each column handed to numpy as it is (no copy, no Python floats).
+    let columns = columns.into_iter().map(|c| c.into_pyarray(py)).collect();
+    Ok((header, columns, onsets, record, units, warnings))
 }
 
 /// A scenario file read and checked as `stickleg run` reads it: (the
@@ -1250,16 +1263,22 @@ fn _compare(
 }
 
 /// A run held in Python for comparison: (label, trace header, trace
-/// columns, spike onsets by motoneuron).
-type HeldRun = (
+/// columns as numpy arrays, spike onsets by motoneuron).
+type HeldRun<'py> = (
     String,
     Vec<String>,
-    Vec<Vec<f64>>,
+    Vec<PyReadonlyArray1<'py, f64>>,
     BTreeMap<String, Vec<f64>>,
 );
 
-fn tables(run: HeldRun) -> (output::table::Table, output::table::SpikeTable) {
+/// The columns of a held run as Rust vectors: one copy, no Python floats.
+fn held_columns(columns: &[PyReadonlyArray1<'_, f64>]) -> Vec<Vec<f64>> {
+    columns.iter().map(|c| c.as_array().to_vec()).collect()
+}
+
+fn tables(run: HeldRun<'_>) -> (output::table::Table, output::table::SpikeTable) {
     let (label, header, columns, onsets) = run;
+    let columns = held_columns(&columns);
     (
         output::table::Table {
             label: label.clone(),
@@ -1281,8 +1300,8 @@ fn tables(run: HeldRun) -> (output::table::Table, output::table::SpikeTable) {
 #[pyo3(signature = (reference, other, rtol = 1e-3, atol = 1e-3, onset_tol_ms = 0.1, allow_partial = false))]
 fn _compare_runs(
     py: Python<'_>,
-    reference: HeldRun,
-    other: HeldRun,
+    reference: HeldRun<'_>,
+    other: HeldRun<'_>,
     rtol: f64,
     atol: f64,
     onset_tol_ms: f64,
@@ -1319,8 +1338,9 @@ fn to_py<T: serde::Serialize>(py: Python<'_>, x: &T) -> PyResult<PyObject> {
 /// states, the moduli, the forces, the trigger), the onsets by motoneuron,
 /// and run.json's text.
 #[pyfunction]
-fn _save(py: Python<'_>, dir: PathBuf, run: HeldRun, record: String) -> PyResult<()> {
+fn _save(py: Python<'_>, dir: PathBuf, run: HeldRun<'_>, record: String) -> PyResult<()> {
     let (_, header, columns, onsets) = run;
+    let columns = held_columns(&columns);
     let record: serde_json::Value = serde_json::from_str(&record).map_err(value_error)?;
     let staging = output::set::Staging::begin(&dir, output::set::Place::of("run.json"))
         .map_err(|e| value_error(format!("dir: {}: {e}", dir.display())))?;
@@ -1332,10 +1352,12 @@ fn _save(py: Python<'_>, dir: PathBuf, run: HeldRun, record: String) -> PyResult
     };
     py.allow_threads(|| {
         session::folder::write_held(&held, record, (staging.dir(), &shown))?;
-        staging.commit().map_err(|error| session::folder::FolderError::Io {
-            what: format!("putting {} in place", shown.display()),
-            error,
-        })
+        staging
+            .commit()
+            .map_err(|error| session::folder::FolderError::Io {
+                what: format!("putting {} in place", shown.display()),
+                error,
+            })
     })
     .map_err(|e| match e {
         session::folder::FolderError::Io { what, error }

@@ -318,7 +318,7 @@ class Result:
         return (
             label,
             list(self.trace),
-            [np.asarray(v, dtype=float).tolist() for v in self.trace.values()],
+            [np.ascontiguousarray(v, dtype=float) for v in self.trace.values()],
             {n: v.tolist() for n, v in self.spikes.items()},
         )
 

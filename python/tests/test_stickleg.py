@@ -833,3 +833,25 @@ def test_no_face_writes_over_a_run_s_own_files(tmp_path):
     (tmp_path / "o" / ".git" / "HEAD").write_text("ref: refs/heads/main\n")
     stickleg.run(FORWARD, t_end_ms=60, out=tmp_path / "o")
     assert (tmp_path / "o" / ".git" / "HEAD").read_text() == "ref: refs/heads/main\n"
+
+
+def test_a_result_holds_its_rows_at_close_to_their_own_size(tmp_path):
+    """A run's columns come to numpy as they are (no list of Python floats
+    between): the peak memory of a 100 s run is under 3 times its data (it
+    was some 6 times, 5.6 GB for 2e6 rows)."""
+    script = tmp_path / "mem.py"
+    script.write_text(
+        "import resource, sys, warnings\n"
+        "import stickleg\n"
+        "warnings.simplefilter('ignore')\n"
+        "r = stickleg.run(stickleg.scenario('forward'), t_end_ms=float(sys.argv[1]))\n"
+        "print(len(r.t) * len(r.trace) * 8, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)\n"
+    )
+    def measure(t_end_ms):
+        out = subprocess.run([sys.executable, str(script), str(t_end_ms)], capture_output=True, text=True, check=True)
+        data, peak = map(int, out.stdout.split())
+        return data, peak
+    _, base = measure(10)
+    data, peak = measure(100_000)
+    assert data > 90e6
+    assert peak - base < 3 * data, f"{(peak - base) / data:.2f} times the data"
