@@ -79,6 +79,25 @@ fn solver_settings_that_would_stall_or_truncate_a_run_are_refused_up_front() {
         ],
         &["--instance joints=erk5: a second setup for the joints"],
     );
+    // Anderson acceleration deeper than an instance has states failed
+    // when the instance was made, mid-run.
+    expect_input_error(
+        &[
+            "run",
+            &fw,
+            "--out",
+            o,
+            "--t-end-ms",
+            "20",
+            "--method",
+            "adams",
+            "--nonlinear",
+            "fixed-point",
+            "--anderson",
+            "3",
+        ],
+        &["anderson: must not exceed the 2 states of the joints instance, got 3"],
+    );
     // A missing input is named as it was given, not called a model file.
     expect_input_error(&["settle", "nope.json"], &["cannot read nope.json"]);
     // @FACTOR scales the tolerances out of range.

@@ -446,3 +446,62 @@ fn a_killed_single_file_writer_leaves_nothing_the_next_does_not_clean() {
     assert!(String::from_utf8_lossy(&r.stderr).contains(&format!("left by process {pid}")));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Every folder writer, killed at several moments, leaves the old set or
+/// the new one whole, and the user's files as they were.
+#[test]
+fn every_folder_writer_killed_midway_leaves_one_set_and_the_user_s_files() {
+    let dir = scratch("kill-writers");
+    let fw = forward();
+    let writers: [(&str, Vec<&str>); 3] = [
+        ("sweeps.json", vec!["sweep"]),
+        ("phases.json", vec!["phases", "--phases", "2"]),
+        (
+            "convergence.json",
+            vec![
+                "convergence",
+                &fw,
+                "--t-end-ms",
+                "60",
+                "--solver",
+                "monolithic",
+                "--method",
+                "bdf",
+            ],
+        ),
+    ];
+    for (record, args) in writers {
+        let out = dir.join(record.trim_end_matches(".json"));
+        let o = out.to_str().unwrap();
+        let full: Vec<&str> = args.iter().copied().chain(["--out", o]).collect();
+        let started = Instant::now();
+        assert!(stickleg(&full).status.success(), "{full:?}");
+        let wall = started.elapsed();
+        plant_user_files(&out);
+        for (i, signal) in [libc::SIGKILL, libc::SIGINT, libc::SIGKILL]
+            .into_iter()
+            .enumerate()
+        {
+            let mut child = bin()
+                .args(&full)
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+                .unwrap();
+            std::thread::sleep(wall.mul_f64(i as f64 / 3.0));
+            // SAFETY: signalling our own child by its pid.
+            unsafe {
+                libc::kill(child.id() as i32, signal);
+            }
+            child.wait().unwrap();
+            let v = stickleg(&["verify", o]);
+            assert!(
+                v.status.success(),
+                "{record} after signal {signal}: {}",
+                String::from_utf8_lossy(&v.stderr)
+            );
+            user_files_intact(&out, &format!("{record} after signal {signal}"));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -805,6 +805,8 @@ def test_python_arguments_are_checked_by_type_and_range_before_any_work(tmp_path
     for bad in (-1, 2.5, True):
         with pytest.raises(ValueError, match=r"anderson: must be a whole number >= 0"):
             stickleg.run(FORWARD, t_end_ms=20, anderson=bad)
+    with pytest.raises(ValueError, match=r"anderson: must not exceed the 28 states of the network instance, got 100"):
+        stickleg.run(FORWARD, t_end_ms=20, method="adams", nonlinear="fixed-point", anderson=100)
     with pytest.raises(ValueError, match=r"lead_ms: must lie in \[0.1, 1000\] ms, got 1e-4"):
         stickleg.run(FORWARD, t_end_ms=20, lead_ms=1e-4)
     with pytest.raises(ValueError, match=r"instance \"motoneurons=erk5@1e-320\": gives motoneurons.rtol: must lie in"):

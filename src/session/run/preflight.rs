@@ -90,6 +90,7 @@ pub fn preflight(scenario: &Scenario, request: RunRequest) -> Result<RunSettings
         (t_end, request.dt),
         (request.max_t_end, request.max_rows),
     )?;
+    check_anderson(scenario, &request.integration)?;
     Ok(RunSettings {
         t_end,
         dt: request.dt,
@@ -98,4 +99,37 @@ pub fn preflight(scenario: &Scenario, request: RunRequest) -> Result<RunSettings
         metrics: request.metrics,
         profile: false,
     })
+}
+
+/// Anderson acceleration keeps at most as many vectors as its instance has
+/// states (CVODE refuses more when the instance is made, mid-run for the
+/// faces): checked here against each instance of this leg.
+fn check_anderson(scenario: &Scenario, integration: &Integration) -> Result<(), PreflightError> {
+    use crate::cvode::{Nonlinear, Options};
+    let setup = crate::sim::driver::Setup::new(scenario)
+        .map_err(|e| PreflightError::Setup(e.to_string()))?;
+    let leg = &setup.leg;
+    let mn_states: Vec<usize> = (setup.mn.iter())
+        .map(|&i| leg.network.kinds[i].states().len())
+        .collect();
+    let network = leg.n_states() - 2 * leg.joints.len() - mn_states.iter().sum::<usize>();
+    let smallest_mn = mn_states.iter().copied().min().unwrap_or(0);
+    let check = |kind: &str, o: Option<&Options>, states: usize| {
+        match o.map(|o| o.nonlinear) {
+        Some(Nonlinear::FixedPoint { anderson }) if anderson > states => {
+            Err(PreflightError::Setup(format!(
+                "anderson: must not exceed the {states} states of the {kind} instance, got {anderson}"
+            )))
+        }
+        _ => Ok(()),
+    }
+    };
+    match integration {
+        Integration::Monolithic(o) => check("leg", Some(o), leg.n_states()),
+        Integration::Partitioned(p) => {
+            check("network", Some(&p.network), network)?;
+            check("motoneurons", p.motoneurons.cvode(), smallest_mn)?;
+            check("joints", p.joints.cvode(), 2)
+        }
+    }
 }
