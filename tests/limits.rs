@@ -214,6 +214,8 @@ fn a_model_far_stiffer_than_the_default_setup_stops_with_a_hint() {
     for needle in [
         "network (CVODE): CVode failed with CV_TOO_MUCH_WORK",
         "100001 internal steps without reaching the next output time",
+        // The cell to look at: an interneuron, the kind whose C was cut.
+        "its largest weighted local error is in IN",
         "BDF with Newton iteration",
         "hint: raise --max-steps",
     ] {

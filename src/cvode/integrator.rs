@@ -234,6 +234,26 @@ impl<P: OdeProblem> Integrator<P> {
         Ok(self.dky.as_slice())
     }
 
+    /// The component whose estimated local error of the last step, weighted
+    /// as the error test weighs it (`CVodeGetEstLocalErrors` times
+    /// `CVodeGetErrWeights`), is the largest: where a problem that creeps
+    /// at tiny steps is hardest.
+    pub fn largest_weighted_error(&mut self) -> Result<usize, CvodeError> {
+        let n = self.y.as_slice().len();
+        let errors = Vector::new(&self.ctx, n)?;
+        let weights = Vector::new(&self.ctx, n)?;
+        // SAFETY: live handles; both vectors have the state's length.
+        let code = unsafe { sys::CVodeGetEstLocalErrors(self.mem.raw(), errors.raw()) };
+        self.check("CVodeGetEstLocalErrors", code)?;
+        // SAFETY: as above.
+        let code = unsafe { sys::CVodeGetErrWeights(self.mem.raw(), weights.raw()) };
+        self.check("CVodeGetErrWeights", code)?;
+        let weighted = |i: usize| (errors.as_slice()[i] * weights.as_slice()[i]).abs();
+        Ok((0..n)
+            .max_by(|&a, &b| weighted(a).total_cmp(&weighted(b)))
+            .unwrap_or(0))
+    }
+
     /// The state at the last returned time.
     pub fn state(&self) -> &[f64] {
         self.y.as_slice()

@@ -183,7 +183,16 @@ impl Stepper for Monolithic {
         if time_eq(reached, limit) {
             reached = limit;
         }
-        self.budget.step(reached)?;
+        let ode = &mut self.ode;
+        self.budget.step(reached, || {
+            let i = ode.largest_weighted_error().ok()?;
+            ode.problem()
+                .leg
+                .state_names()
+                .into_iter()
+                .nth(i)
+                .map(|(n, _)| n)
+        })?;
         if grid.times_until(reached).next().is_some() {
             self.budget.output();
         }

@@ -28,19 +28,28 @@ impl StepBudget {
     }
 
     /// One step taken, to `t` [ms]: CV_TOO_MUCH_WORK once more than
-    /// `max_steps` were taken without passing an output time.
-    pub fn step(&mut self, t: f64) -> Result<(), CvodeError> {
+    /// `max_steps` were taken without passing an output time; `hardest`
+    /// then names the state the error test found hardest (the cell to look
+    /// at), if it can.
+    pub fn step(
+        &mut self,
+        t: f64,
+        hardest: impl FnOnce() -> Option<String>,
+    ) -> Result<(), CvodeError> {
         self.since_output += 1;
         if self.since_output <= self.max_steps {
             return Ok(());
         }
+        let at = hardest().map_or(String::new(), |s| {
+            format!("; its largest weighted local error is in {s}")
+        });
         Err(CvodeError::Flag {
             function: "CVode",
             flag: "CV_TOO_MUCH_WORK",
             code: CV_TOO_MUCH_WORK,
             t,
             messages: vec![format!(
-                "{} internal steps without reaching the next output time (max_steps {}, counted by the event loop, which steps CVODE one step at a time); a model far stiffer than its setup creeps so: check the model, or give it BDF with Newton iteration",
+                "{} internal steps without reaching the next output time (max_steps {}, counted by the event loop, which steps CVODE one step at a time){at}; a model far stiffer than its setup creeps so: check that cell's numbers, or give it BDF with Newton iteration",
                 self.since_output, self.max_steps
             )],
         })

@@ -215,8 +215,13 @@ impl Partitioned {
             self.pieces.push(t_lo, &mut self.network)?;
             t_lo = self.network.internal_time()?;
             reached = if time_eq(t, horizon) { horizon } else { t };
+            let network = &mut self.network;
             self.budget
-                .step(reached)
+                .step(reached, || {
+                    let i = network.largest_weighted_error().ok()?;
+                    let names = network.problem().net.state_names();
+                    names.into_iter().nth(i).map(|(n, _)| n)
+                })
                 .map_err(RunError::in_instance("network", "CVODE"))?;
         }
         Ok(reached)
