@@ -108,8 +108,10 @@ fn sbml(args: &SbmlArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::input(format!("--{}: {}", e.what, e.rule)))?;
     let scenario = load(&args.scenario, args.model.as_deref())?;
     check_closed_loop(&scenario, &args.scenario)?;
-    let mut inputs = vec![("the scenario", args.scenario.as_path())];
-    inputs.extend(args.model.as_deref().map(|p| ("--model", p)));
+    let inputs = super::inputs(&[
+        ("the scenario", Some(args.scenario.as_path())),
+        ("--model", args.model.as_deref()),
+    ]);
     if let (Some(out), Some(omex)) = (&args.out, &args.omex) {
         if out == omex || crate::files::same_file(out, omex) {
             return Err(CliError::input(format!(
@@ -167,8 +169,10 @@ fn neuron(args: &NeuronArgs) -> Result<(), CliError> {
     let scenario = load(&args.scenario, args.model.as_deref())?;
     check_closed_loop(&scenario, &args.scenario)?;
     let files = export::neuron::folder(&scenario).map_err(|e| CliError::input(e.to_string()))?;
-    let mut inputs = vec![("the scenario", args.scenario.as_path())];
-    inputs.extend(args.model.as_deref().map(|p| ("--model", p)));
+    let inputs = super::inputs(&[
+        ("the scenario", Some(args.scenario.as_path())),
+        ("--model", args.model.as_deref()),
+    ]);
     let staging = super::begin_out(&args.out, "export.json", &inputs)?;
     let failed =
         |e: std::io::Error| CliError::Run(anyhow::anyhow!("--out {}: {e}", args.out.display()));

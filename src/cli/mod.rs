@@ -238,6 +238,15 @@ pub(crate) fn prepare_out_dir(dir: &Path) -> Result<PathBuf, CliError> {
     Ok(dir.to_path_buf())
 }
 
+/// A command's input files by the flag or argument that names them, those
+/// given: what its outputs must never replace.
+pub(crate) fn inputs<'a>(named: &[(&'a str, Option<&'a Path>)]) -> Vec<(&'a str, &'a Path)> {
+    named
+        .iter()
+        .filter_map(|&(flag, p)| Some((flag, p?)))
+        .collect()
+}
+
 /// Begins writing the output folder `--out DIR` through a staging folder
 /// (see [`crate::output::set`]) for a set marked by `record`, refusing a
 /// folder of another kind (unless --replace-other-kind) and one whose set

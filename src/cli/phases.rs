@@ -78,12 +78,7 @@ pub fn run(args: &PhasesArgs) -> Result<(), CliError> {
     .map_err(|e| CliError::input(format!("--settle-ms, --after-ms: {e}")))?;
     let integration = args.solver.integration(&RUN_DEFAULTS)?;
     let base = base_scenario(args)?;
-    let inputs: Vec<_> = args
-        .model
-        .as_deref()
-        .map(|p| ("--model", p))
-        .into_iter()
-        .collect();
+    let inputs = super::inputs(&[("--model", args.model.as_deref())]);
     let staging = begin_out(&args.out, "phases.json", &inputs)?;
     let out = staging.dir().to_path_buf();
     let config = RunConfig::new(0.0, integration);

@@ -79,12 +79,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     use crate::sim::limits;
     limits::check_run(longest, dt, limits::MAX_T_END_MS, limits::MAX_ROWS)
         .map_err(|e| CliError::input(format!("--dt-ms: {e}")))?;
-    let inputs: Vec<_> = args
-        .model
-        .as_deref()
-        .map(|p| ("--model", p))
-        .into_iter()
-        .collect();
+    let inputs = super::inputs(&[("--model", args.model.as_deref())]);
     let staging = begin_out(&args.out, "sweeps.json", &inputs)?;
     let results = execute(
         &model,

@@ -121,13 +121,10 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             P::Setup(e) => super::input_error(&e, &args.input),
         }
     })?;
-    let mut inputs = vec![("the scenario", args.input.as_path())];
-    inputs.extend(
-        args.solver
-            .setup_from
-            .as_deref()
-            .map(|p| ("--setup-from", p)),
-    );
+    let inputs = super::inputs(&[
+        ("the scenario", Some(args.input.as_path())),
+        ("--setup-from", args.solver.setup_from.as_deref()),
+    ]);
     let staging = begin_out(&args.out, "run.json", &inputs)?;
     let target = staging.target().to_path_buf();
     let done = match execute(
