@@ -169,6 +169,31 @@ fn a_further_joint_by_index_in_a_first_format_file_is_that_joint() {
     let b_v = (fti.mechanics.parameters().iter()).position(|f| f.name == "b_v");
     assert_eq!(fti.params[b_v.unwrap()], 0.75, "the FTi joint's b_v");
     assert_eq!(got.joints[0], old.model.joints[0], "the PR joint untouched");
+    // A further joint the file does not have is named by its own index
+    // (it was "has no element [4] there" for the file's joints[2]).
+    let with = [("joints[2].parameters.b_v".to_string(), 0.75)];
+    match overridden(&old, &with, "t") {
+        Err(stickleg::sim::studies::batch::OverrideError::Path { rule, .. }) => {
+            assert_eq!(rule, "has no element [2] there")
+        }
+        other => panic!("expected a refusal, got {:?}", other.map(|s| s.file.name)),
+    }
+}
+
+/// A first-format file that is not JSON (cut short) is refused for that,
+/// not for what the current layout makes of its first part ("unknown field
+/// `pr`").
+#[test]
+fn a_broken_first_format_file_is_refused_as_not_json() {
+    let text = old_text();
+    let cut = &text[..text.len() - 10];
+    match model::parse(cut, "cut.json") {
+        Err(ModelError::Parse { message, .. }) => {
+            assert!(message.contains("EOF while parsing"), "{message}");
+            assert!(!message.contains("unknown field"), "{message}");
+        }
+        other => panic!("expected a refusal, got {:?}", other.map(|m| m.label)),
+    }
 }
 
 #[test]

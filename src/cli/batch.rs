@@ -155,7 +155,10 @@ impl Loaded {
     /// The base value at `path` (model or scenario file).
     fn base(&self, path: &str) -> Result<f64, String> {
         match batch::target_of(path) {
-            PathTarget::Model => batch::get(&self.model, &self.model_path_of(path)),
+            PathTarget::Model => {
+                let at = self.model_path_of(path);
+                batch::get(&self.model, &at).map_err(|rule| batch::said_of(rule, path, &at))
+            }
             PathTarget::Scenario => batch::get(&self.scenario, path),
         }
     }

@@ -215,6 +215,12 @@ pub fn file_from_text(text: &str, label: &str) -> Result<(ModelFile, bool), Mode
         Ok(Format { format: Some(f) }) if f.starts_with("stickleg-scenario/") => Err(at_format(
             format!("is a scenario file (\"{f}\"), not a model file; give the model it names in `model`, or the scenario to a command that takes one (run, settle)"),
         )),
+        // Not JSON at all (cut short, a comma missing): say that, in either
+        // format, rather than what the current layout makes of the part
+        // before the break ("unknown field `pr`" for a first-format file).
+        Err(e) if e.is_syntax() || e.is_eof() => Err(from_json::<serde_json::Value>(text, label)
+            .err()
+            .unwrap_or_else(|| at_format(e.to_string()))),
         Ok(Format { format: Some(f) }) if f == schema::v1::FORMAT => {
             match from_json::<schema::v1::ModelFile>(text, label) {
                 Ok(old) => Ok((schema::v1::migrate(old), true)),

@@ -10,7 +10,7 @@ mod overrides;
 mod paths;
 mod row;
 
-pub use overrides::{apply_all, overridden, OverrideError};
+pub use overrides::{apply_all, overridden, said_of, OverrideError};
 pub use paths::{apply, get, pointer, target_of, Target as PathTarget};
 pub use row::{BatchRow, RowOutcome};
 

@@ -41,7 +41,7 @@ pub fn apply_all(
         apply(root, &at, *x).map_err(|rule| OverrideError::Path {
             index,
             path: path.clone(),
-            rule,
+            rule: said_of(rule, path, &at),
         })?;
     }
     Ok(())
@@ -77,4 +77,17 @@ pub fn overridden(
         .map_err(as_model)?;
     scenario.overrides = base.overrides.iter().chain(overrides).cloned().collect();
     Ok(scenario)
+}
+
+/// A rule found at `at`, the current format's spelling of `path`, said of
+/// `path` as the user wrote it: a first-format file's further joint
+/// `joints[k]` is `joints[k + 2]` in the current format, and a message
+/// about that index names `k`.
+pub fn said_of(rule: String, path: &str, at: &str) -> String {
+    let index =
+        |p: &str| -> Option<usize> { p.strip_prefix("joints[")?.split_once(']')?.0.parse().ok() };
+    match (index(path), index(at)) {
+        (Some(k), Some(j)) if k != j => rule.replace(&format!("[{j}]"), &format!("[{k}]")),
+        _ => rule,
+    }
 }
