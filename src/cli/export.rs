@@ -34,8 +34,10 @@ pub struct NeuronArgs {
     /// Model file to use instead of the one the scenario names.
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
-    /// The folder to write (replaced whole; files of your own in it are
-    /// kept, NEURON's compiled mechanisms are not).
+    /// The folder to write (replaced whole; files and folders of your own
+    /// in it, hidden ones too, are kept, NEURON's compiled mechanisms are
+    /// not; a folder of another stickleg kind is refused without
+    /// --replace-other-kind).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
 }
