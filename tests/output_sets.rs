@@ -418,6 +418,17 @@ fn a_command_never_writes_over_its_own_inputs_or_a_set_of_another_kind() {
         &["--out", "part of the stickleg set"],
     );
     intact_set(&run, "after the refused run and view");
+    // A batch writes into its folder and never into a run's.
+    let spec = dir.join("spec.json");
+    let spec_text = serde_json::json!({"format": "stickleg-batch/1", "name": "b",
+        "scenario": forward(), "t_end_ms": 20.0, "design": "list",
+        "vary": [{"path": "drives.gapp3.g", "values": [0.3]}]});
+    std::fs::write(&spec, spec_text.to_string()).unwrap();
+    common::expect_input_error(
+        &["batch", spec.to_str().unwrap(), "--out", r_, "--quiet"],
+        &["holds a run (stickleg run), not a batch (stickleg batch)"],
+    );
+    intact_set(&run, "after the refused batch");
     let forced = stickleg(&["export", "neuron", s_, "--out", r_, "--replace-other-kind"]);
     assert!(
         forced.status.success(),

@@ -70,6 +70,19 @@ pub(super) fn prepare(
     solver: &SolverRecord,
     shard: Option<(usize, usize)>,
 ) -> Result<(PathBuf, std::fs::File), CliError> {
+    // A batch writes into its folder (resumable), never over a set of
+    // another kind: that folder is refused, naming both.
+    if let Some((found, _)) = output::set::KINDS
+        .iter()
+        .find(|(r, _)| *r != RECORD && out.join(r).is_file())
+    {
+        return Err(CliError::input(format!(
+            "--out {}: holds {}, not {}: name another folder",
+            out.display(),
+            output::set::kind_name(found),
+            output::set::kind_name(RECORD)
+        )));
+    }
     let runs = out.join("runs");
     std::fs::create_dir_all(&runs)
         .map_err(|e| CliError::input(format!("--out {}: cannot create it: {e}", out.display())))?;
