@@ -310,7 +310,12 @@ fn unsafe_code_lives_in_cvode_alone() {
 /// What only the library defines, never a face (the command line, the
 /// Python binding): each behaviour has one home that every face calls.
 /// (pattern, what a face would be defining with it, where it lives)
-const ONE_HOME: [(&str, &str, &str); 10] = [
+const ONE_HOME: [(&str, &str, &str); 11] = [
+    (
+        "mechanics.inertia_scale =",
+        "an edit of a checked model",
+        "model::from_file or sim::studies::batch::overridden",
+    ),
     ("side_of(", "an onset rule", "system::onsets::apply_onset"),
     (".spike(", "an onset rule", "system::onsets::apply_onset"),
     (".accept(", "an onset rule", "system::onsets::apply_onset"),

@@ -59,7 +59,12 @@ impl From<ModuliArg> for Moduli {
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let (mut model, label) = load_model(args.model.as_deref())?;
     if let Some(s) = args.inertia_scale {
-        model.mechanics.inertia_scale = positive("--inertia-scale", s)?;
+        // A new model from the file with the new number, checked again as
+        // a file is, never an edit behind the check.
+        let mut file = model.file.clone();
+        file.mechanics.inertia_scale.value = positive("--inertia-scale", s)?;
+        model = crate::model::from_file(file, &label)
+            .map_err(|e| CliError::input(format!("--inertia-scale {s}: {e}")))?;
     }
     let options = args.solver.options(&SWEEP_DEFAULTS)?;
     let dt = positive("--dt-ms", args.dt_ms)?;
