@@ -1360,11 +1360,7 @@ fn _save(py: Python<'_>, dir: PathBuf, run: HeldRun<'_>, record: String) -> PyRe
             })
     })
     .map_err(|e| match e {
-        session::folder::FolderError::Io { what, error }
-            if error.kind() == std::io::ErrorKind::InvalidInput =>
-        {
-            value_error(format!("{what}: {error}"))
-        }
+        e @ session::folder::FolderError::NotARun(_) => value_error(e.to_string()),
         e => PyOSError::new_err(format!("dir: {}: {e}", shown.display())),
     })
 }

@@ -3,6 +3,7 @@
 //! every target of those runs re-measured: which claims hold whatever the
 //! guessed numbers, and which hinge on one of them.
 
+use crate::sim::limits::{check_run, MAX_ROWS, MAX_T_END_MS};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -58,7 +59,9 @@ fn check_scenarios(args: &SensitivityArgs, t_end: f64) -> Result<(), CliError> {
         };
         let scenario =
             crate::model::load_run_input(&path, t_end).map_err(|e| refused(e.to_string()))?;
-        crate::sim::driver::Setup::new(&scenario).map_err(|e| refused(e.to_string()))?;
+        // run's own check of a scenario, at this study's length.
+        crate::session::run::check_scenario(&scenario, (t_end, 0.5), (MAX_T_END_MS, MAX_ROWS))
+            .map_err(|e| refused(e.to_string()))?;
     }
     Ok(())
 }
@@ -72,7 +75,6 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
         )));
     }
     let t_end = super::positive("--t-end-ms", args.t_end_ms)?;
-    use crate::sim::limits::{check_run, MAX_ROWS, MAX_T_END_MS};
     check_run(t_end, 0.5, MAX_T_END_MS, MAX_ROWS)
         .map_err(|e| CliError::input(format!("--t-end-ms: {e}")))?;
     if args.jobs == 0 {

@@ -22,6 +22,9 @@ pub use held::{write_held, Held};
 pub enum FolderError {
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// Data held in memory that are no run's (columns that do not fit).
+    #[error("not a stickleg run: {0}")]
+    NotARun(String),
     /// A file could not be created or written.
     #[error("{what}: {error}")]
     Io { what: String, error: io::Error },

@@ -36,7 +36,7 @@ pub fn execute(
     )
     .map_err(|e| match e {
         FolderError::Model(e) => CliError::input(e.to_string()),
-        FolderError::Io { .. } => CliError::Run(e.into()),
+        FolderError::Io { .. } | FolderError::NotARun(_) => CliError::Run(e.into()),
         FolderError::Run { error, partial } => failure(&error, &partial),
     })?;
     for w in &done.warnings {

@@ -20,10 +20,7 @@ pub struct Held<'a> {
 
 /// Why held data are no run's.
 fn not_a_run(why: &str) -> FolderError {
-    FolderError::Io {
-        what: "not a stickleg run".into(),
-        error: std::io::Error::new(std::io::ErrorKind::InvalidInput, why.to_string()),
-    }
+    FolderError::NotARun(why.to_string())
 }
 
 /// The motoneurons in the muscles' order (the trace's `k_{column}`

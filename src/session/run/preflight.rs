@@ -6,6 +6,7 @@
 use super::RunSettings;
 use crate::model::{ModelError, Scenario};
 use crate::sim::config::{Integration, OnsetDetection};
+use crate::sim::driver::Setup;
 use crate::sim::limits::{self, LimitError};
 use crate::sim::outcome::RunError;
 
@@ -62,19 +63,29 @@ pub enum PreflightError {
 /// before the first starts).
 pub fn check_scenario(
     scenario: &Scenario,
+    lengths: (f64, f64),
+    limits: (f64, u64),
+) -> Result<(), PreflightError> {
+    checked_setup(scenario, lengths, limits).map(|_| ())
+}
+
+/// [`check_scenario`], giving the closed loop's setup it built.
+fn checked_setup<'a>(
+    scenario: &'a Scenario,
     (t_end, dt): (f64, f64),
     (max_t_end, max_rows): (f64, u64),
-) -> Result<(), PreflightError> {
+) -> Result<Setup<'a>, PreflightError> {
+    if !(t_end.is_finite() && t_end > 0.0) {
+        return Err(PreflightError::TEnd(LimitError::NotPositive(t_end)));
+    }
     limits::check_run(t_end, dt, max_t_end, max_rows).map_err(|e| match e {
         LimitError::TooLong { .. } => PreflightError::TEnd(e),
-        LimitError::NotPositive(x) if x == t_end && dt != t_end => PreflightError::TEnd(e),
         e => PreflightError::Dt(e),
     })?;
-    crate::sim::driver::Setup::new(scenario).map_err(|e| match e {
+    Setup::new(scenario).map_err(|e| match e {
         RunError::Model(m) => PreflightError::Model(m),
         e => PreflightError::Setup(e.to_string()),
-    })?;
-    Ok(())
+    })
 }
 
 /// The settings a run of `scenario` is to use, every value checked: the
@@ -85,12 +96,12 @@ pub fn preflight(scenario: &Scenario, request: RunRequest) -> Result<RunSettings
         .integration
         .check()
         .map_err(|e| PreflightError::Setup(e.to_string()))?;
-    check_scenario(
+    let setup = checked_setup(
         scenario,
         (t_end, request.dt),
         (request.max_t_end, request.max_rows),
     )?;
-    check_anderson(scenario, &request.integration)?;
+    check_anderson(&setup, &request.integration)?;
     Ok(RunSettings {
         t_end,
         dt: request.dt,
@@ -104,10 +115,8 @@ pub fn preflight(scenario: &Scenario, request: RunRequest) -> Result<RunSettings
 /// Anderson acceleration keeps at most as many vectors as its instance has
 /// states (CVODE refuses more when the instance is made, mid-run for the
 /// faces): checked here against each instance of this leg.
-fn check_anderson(scenario: &Scenario, integration: &Integration) -> Result<(), PreflightError> {
+fn check_anderson(setup: &Setup<'_>, integration: &Integration) -> Result<(), PreflightError> {
     use crate::cvode::{Nonlinear, Options};
-    let setup = crate::sim::driver::Setup::new(scenario)
-        .map_err(|e| PreflightError::Setup(e.to_string()))?;
     let leg = &setup.leg;
     let mn_states: Vec<usize> = (setup.mn.iter())
         .map(|&i| leg.network.kinds[i].states().len())
