@@ -9,6 +9,7 @@
 //! modelling decisions the code cites as D1–D12 are in docs/decisions.md.
 #![forbid(unsafe_op_in_unsafe_fn)]
 
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod cvode;
 pub mod export;

@@ -203,7 +203,7 @@ def test_a_first_format_model_file_is_read_with_a_warning():
 def test_a_run_s_joint_metrics_name_every_joint():
     """Result.joint_metrics: the FTi joint's flexor fires in stance, its
     extensor in swing, as run.json's joint_metrics (recounted from the run's
-    files in tests/joint_metrics.rs) say."""
+    files in tests/suite/paper/joint_metrics.rs) say."""
     r = stickleg.run(os.path.join(ROOT, "models", "extensions", "fti_forward.json"), t_end_ms=2600)
     assert list(r.joint_metrics) == ["pr", "ld", "fti"]
     flexor, extensor = r.joint_metrics["fti"]["muscles"]

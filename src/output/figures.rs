@@ -82,7 +82,7 @@ pub(crate) fn register_font() {
 }
 
 /// Something drawn on one canvas, written as SVG and PNG by [`render_chart`].
-pub(crate) trait Chart {
+pub trait Chart {
     fn name(&self) -> &str;
     /// Width and height [px].
     fn size(&self) -> (u32, u32);
@@ -108,7 +108,7 @@ pub(crate) trait Chart {
 /// Writes `<dir>/<name>.svg` and `.png` of `chart`, each under a temporary
 /// name first (the backend picks the encoder by the extension, so the
 /// temporary name keeps it), and returns their paths.
-pub(crate) fn render_chart<C: Chart>(chart: &C, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
+pub fn render_chart<C: Chart>(chart: &C, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
     register_font();
     let size = chart.size();
     let mut written = Vec::new();

@@ -4,12 +4,10 @@
 //! complete set or the new complete set (checked by `stickleg verify`
 //! against run.json's sha256 list), plus at most files named partial.
 
-mod common;
-
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
-use common::{bin, scratch_dir as scratch, stickleg};
+use crate::common::{bin, scratch_dir as scratch, stickleg};
 use std::time::{Duration, Instant};
 
 fn forward() -> String {
@@ -367,16 +365,20 @@ fn a_command_never_writes_over_its_own_inputs_or_a_set_of_another_kind() {
     let dir = scratch("own-inputs");
     let s = dir.join("s.json");
     std::fs::copy(forward(), &s).unwrap();
-    std::fs::copy(common::models().join("leg.json"), dir.join("leg.json")).unwrap();
+    std::fs::copy(
+        crate::common::models().join("leg.json"),
+        dir.join("leg.json"),
+    )
+    .unwrap();
     let before = std::fs::read(&s).unwrap();
     let s_ = s.to_str().unwrap();
-    common::expect_input_error(
+    crate::common::expect_input_error(
         &["export", "sbml", s_, "--out", s_],
         &["--out", "an input of this command (the scenario)"],
     );
     let x = dir.join("x.omex");
     let x_ = x.to_str().unwrap();
-    common::expect_input_error(
+    crate::common::expect_input_error(
         &["export", "sbml", s_, "--out", x_, "--omex", x_],
         &["--omex", "two names"],
     );
@@ -391,7 +393,7 @@ fn a_command_never_writes_over_its_own_inputs_or_a_set_of_another_kind() {
     let run = dir.join("run");
     assert!(run_into(&run, "50").status.success());
     let r_ = run.to_str().unwrap();
-    common::expect_input_error(
+    crate::common::expect_input_error(
         &["export", "neuron", s_, "--out", r_],
         &[
             "holds a run (stickleg run)",
@@ -400,7 +402,7 @@ fn a_command_never_writes_over_its_own_inputs_or_a_set_of_another_kind() {
         ],
     );
     intact_set(&run, "after the refused export");
-    common::expect_input_error(
+    crate::common::expect_input_error(
         &[
             "run",
             s_,
@@ -413,7 +415,7 @@ fn a_command_never_writes_over_its_own_inputs_or_a_set_of_another_kind() {
         ],
         &["--setup-from", "an input of this command"],
     );
-    common::expect_input_error(
+    crate::common::expect_input_error(
         &["view", r_, "--out", &format!("{r_}/trace.csv")],
         &["--out", "part of the stickleg set"],
     );
@@ -424,7 +426,7 @@ fn a_command_never_writes_over_its_own_inputs_or_a_set_of_another_kind() {
         "scenario": forward(), "t_end_ms": 20.0, "design": "list",
         "vary": [{"path": "drives.gapp3.g", "values": [0.3]}]});
     std::fs::write(&spec, spec_text.to_string()).unwrap();
-    common::expect_input_error(
+    crate::common::expect_input_error(
         &["batch", spec.to_str().unwrap(), "--out", r_, "--quiet"],
         &["holds a run (stickleg run), not a batch (stickleg batch)"],
     );

@@ -5,9 +5,7 @@
 //! writes it in the current format. tests/fixtures/leg_model1.json is
 //! models/leg.json as it was written before the second format.
 
-mod common;
-
-use common::{scratch_dir, stickleg, succeed};
+use crate::common::{scratch_dir, stickleg, succeed};
 use serde_json::{json, Value};
 use stickleg::model::{self, ModelError};
 use stickleg::sim::studies::batch::overridden;
@@ -105,7 +103,7 @@ fn overridden_model(base: &model::Scenario, path: &str, x: f64) -> model::Model 
 
 #[test]
 fn first_format_override_paths_reach_the_same_numbers() {
-    let models = common::models();
+    let models = crate::common::models();
     let new = model::load_run_input(&models.join("forward.json"), 100.0).unwrap();
     let dir = scratch_dir("old-format-overrides");
     let old_leg = dir.join("leg.json");
@@ -207,7 +205,7 @@ fn upgrade_writes_the_current_format_and_a_run_is_unchanged() {
     // A run of the old file says so on stderr and writes the bytes a run
     // of the current file writes.
     let mut scenario: Value = serde_json::from_str(
-        &std::fs::read_to_string(common::models().join("forward.json")).unwrap(),
+        &std::fs::read_to_string(crate::common::models().join("forward.json")).unwrap(),
     )
     .unwrap();
     scenario["model"] = json!("leg.json");
@@ -229,7 +227,7 @@ fn upgrade_writes_the_current_format_and_a_run_is_unchanged() {
         noted.contains("note: ") && noted.contains("stickleg-model/1"),
         "{noted}"
     );
-    let quiet = run(&common::models().join("forward.json"), "new");
+    let quiet = run(&crate::common::models().join("forward.json"), "new");
     assert!(!quiet.contains("note: "), "{quiet}");
     for f in ["trace.csv", "spikes.csv"] {
         let read = |d: &str| std::fs::read(dir.join(d).join(f)).unwrap();

@@ -11,8 +11,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-mod common;
-use common::source::code;
+use crate::common::source::code;
 
 /// Pairs (from, to) barred although `to` is a lower floor: writers and
 /// exporters take plain data, so a record never depends on the driver.

@@ -4,9 +4,7 @@
 //! them: the flexor fires in stance from the touch-down on, the extensor in
 //! swing.
 
-mod common;
-
-use common::{scratch_dir, succeed};
+use crate::common::{scratch_dir, succeed};
 use serde_json::Value;
 
 #[test]

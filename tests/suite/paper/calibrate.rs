@@ -2,9 +2,7 @@
 //! reproducibility of the calibration, and targets that must fail when the
 //! model is broken on purpose.
 
-mod common;
-
-use common::pages::quotes;
+use crate::common::pages::quotes;
 use stickleg::model::{self, ModelFile};
 use stickleg::sim::calibrate::{self, Evaluation, KNOBS, PR_NAP};
 use stickleg::sim::switch_bench::{self, IN_KNOBS};

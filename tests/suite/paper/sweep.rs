@@ -200,7 +200,7 @@ fn equation_moduli_meet_the_one_percent_check() {
 /// compare tolerances: angles to 1e-6° (the RK4 agreement), velocities and
 /// accelerations to 1e-6 relative: far above a rerun's floating-point noise
 /// (a rerun here is bit-identical), far below the paper's 1 % criterion.
-/// Regenerate: UPDATE_GOLDEN=1 cargo test --release --test sweep.
+/// Regenerate: UPDATE_GOLDEN=1 cargo test --release paper::sweep::.
 #[test]
 fn sweep_golden_files() {
     use stickleg::output::compare::{compare_traces, Tolerance};
@@ -228,7 +228,7 @@ fn sweep_golden_files() {
             "# stickleg golden file: sweep {} (Fig. 5 / LD counterpart), printed moduli\n\
              # model models/leg.json sha256 {sha}\n\
              # SUNDIALS {}, CVODE BDF, Newton, dense; rtol = 1e-10, atol = 1e-12; every 0.5 ms\n\
-             # regenerate: UPDATE_GOLDEN=1 cargo test --release --test sweep\n{}",
+             # regenerate: UPDATE_GOLDEN=1 cargo test --release paper::sweep::\n{}",
             kind.name(),
             stickleg::cvode::sundials_version(),
             stickleg::session::sweeps::sweep_csv(&r)

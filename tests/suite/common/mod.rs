@@ -121,3 +121,49 @@ impl Drop for CpuLoad {
         }
     }
 }
+
+// Helpers for editing model files and listing folders.
+
+use serde_json::Value;
+
+pub fn read_json(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// A copy of models/`name` in `dir`, edited by `edit`; returns its path.
+pub fn edited(dir: &Path, name: &str, edit: impl FnOnce(&mut Value)) -> std::path::PathBuf {
+    let mut v = read_json(&models().join(name));
+    edit(&mut v);
+    let path = dir.join(name);
+    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    path
+}
+
+/// The names in folder `dir` that contain `part`.
+pub fn names_containing(dir: &Path, part: &str) -> Vec<String> {
+    names_where(dir, |n| n.contains(part))
+}
+
+/// The names in folder `dir` that start with `prefix`.
+pub fn names_starting(dir: &Path, prefix: &str) -> Vec<String> {
+    names_where(dir, |n| n.starts_with(prefix))
+}
+
+pub fn names_where(dir: &Path, keep: impl Fn(&str) -> bool) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| keep(n))
+        .collect()
+}
+
+/// Renames neuron `from` to `to` in every place a model names it.
+pub fn rename_neuron(v: &mut Value, from: &str, to: &str) {
+    match v {
+        Value::String(s) if s == from => *s = to.to_string(),
+        Value::Array(a) => a.iter_mut().for_each(|x| rename_neuron(x, from, to)),
+        Value::Object(o) => o.values_mut().for_each(|x| rename_neuron(x, from, to)),
+        _ => {}
+    }
+}

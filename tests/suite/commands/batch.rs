@@ -1,13 +1,11 @@
 //! `stickleg batch`: designs, paths, shards and their merge, resuming
 //! after a kill.
 
-mod common;
-
 use std::path::Path;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-use common::{bin, expect_input_error, models, scratch_dir, stickleg, succeed};
+use crate::common::{bin, expect_input_error, models, scratch_dir, stickleg, succeed};
 use stickleg::sim::studies::batch::{self, BatchSpec, Design, Vary};
 
 fn vary(path: &str, values: Option<Vec<f64>>, range: Option<(f64, f64)>) -> Vary {
@@ -499,7 +497,7 @@ fn sensitivity_moves_every_uncertain_parameter_and_re_measures_the_targets() {
         calibrated
     );
     assert_eq!(params.iter().filter(|p| p.1 == "guessed").count(), guessed);
-    common::pages::quotes(
+    crate::common::pages::quotes(
         "docs/studies.md",
         &format!("`calibrated` ({calibrated}) or `guessed` ({guessed})"),
     );

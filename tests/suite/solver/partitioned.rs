@@ -1,7 +1,7 @@
 //! The partitioned solver (one CVODE instance per cell group, Decision D12):
 //! its pieces against the one-instance system they are cut from, its refusal
 //! of models it cannot integrate exactly, and its work per instance. Its
-//! accuracy against the golden files is in tests/golden.rs (it is the run
+//! accuracy against the golden files is in tests/suite/paper/golden.rs (it is the run
 //! default).
 
 use std::path::Path;

@@ -1,15 +1,13 @@
 //! Figures in the docs that cannot go stale: each paragraph between
 //! `<!-- generated: NAME -->` and `<!-- end: NAME -->` is made here from the
 //! commands the page shows, run now, and must equal the page's text.
-//! `STICKLEG_BLESS_DOCS=1 cargo test --release --test docs` writes the
+//! `STICKLEG_BLESS_DOCS=1 cargo test --release house::docs::` writes the
 //! paragraphs anew (after a model or solver change), for review in the diff.
-
-mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::pages::{grouped, quotes, region, wrap};
-use common::{scratch_dir, stickleg, succeed};
+use crate::common::pages::{grouped, quotes, region, wrap};
+use crate::common::{scratch_dir, stickleg, succeed};
 use serde_json::Value;
 
 fn root() -> PathBuf {
@@ -120,7 +118,7 @@ fn formats_md_compare_example() {
     let failing = loose_columns.iter().filter(|c| c["pass"] == false).count();
     let loose_dt = max_by(&loose_neurons, "max_onset_difference_ms");
     let text = format!(
-        "Measured by the test that keeps this paragraph (tests/docs.rs): {}, the largest WRMS is {:.3} ({}, whose largest error is {:.2e}{} beside the reference's value at {} ms), α differs by at most {:.1e}°, and all {onsets} onsets agree within {:.1e} ms. A looser Adams run (`--rtol 1e-5 --atol 1e-5`) fails the same checks: {failing} of {} columns, and onsets up to {:.2} ms off.",
+        "Measured by the test that keeps this paragraph (tests/suite/house/docs.rs): {}, the largest WRMS is {:.3} ({}, whose largest error is {:.2e}{} beside the reference's value at {} ms), α differs by at most {:.1e}°, and all {onsets} onsets agree within {:.1e} ms. A looser Adams run (`--rtol 1e-5 --atol 1e-5`) fails the same checks: {failing} of {} columns, and onsets up to {:.2} ms off.",
         if all_pass { "every column and every neuron passes" } else { "NOT every column passes" },
         worst["wrms"].as_f64().unwrap(),
         worst["column"].as_str().unwrap(),
@@ -246,7 +244,7 @@ fn closed_loop_md_forward_table() {
         ),
     ];
     let mut text = format!(
-        "Forward walking, 14 s, default settings ({n} cycles after the first second), from the run's run.json by tests/docs.rs:\n\n| metric | measured | target |\n|---|---|---|\n"
+        "Forward walking, 14 s, default settings ({n} cycles after the first second), from the run's run.json by tests/suite/house/docs.rs:\n\n| metric | measured | target |\n|---|---|---|\n"
     );
     for (what, measured, target) in rows {
         text.push_str(&format!("| {what} | {measured} | {target} |\n"));
@@ -313,7 +311,7 @@ fn model_md_sweeps() {
     let equations = sweeps(&dir.join("equations"), &["--moduli", "equations"]);
     let f = |s: &Value, k: &str| s[k].as_f64().unwrap_or_else(|| panic!("{k}"));
     let mut table = String::from(
-        "Measured with the defaults (printed moduli, Eqs. 11 and 17 as printed, BDF, rtol 1e-10) by tests/docs.rs:\n\n| sweep | moduli [mN/mm²] | T_sw [ms] | target | angle at T_sw | rel. error | \\|vel\\|/peak at T_sw |\n|---|---|---|---|---|---|---|\n",
+        "Measured with the defaults (printed moduli, Eqs. 11 and 17 as printed, BDF, rtol 1e-10) by tests/suite/house/docs.rs:\n\n| sweep | moduli [mN/mm²] | T_sw [ms] | target | angle at T_sw | rel. error | \\|vel\\|/peak at T_sw |\n|---|---|---|---|---|---|---|\n",
     );
     let (mut within, mut missed) = (0, Vec::new());
     for s in &printed {
@@ -602,7 +600,7 @@ fn closed_loop_md_onset_schemes() {
     let moved = |key: &str| (metric(&coarse, key) - metric(&roots, key)).abs();
     let fraction_move = fractions.iter().map(|k| moved(k)).fold(0.0, f64::max);
     let text = format!(
-        "Spike onsets by root finding against the paper's scheme, in which an onset is recognised at the first output step above threshold (`--onsets output-steps`), over 14 s of forward walking, by tests/docs.rs:\n\n\
+        "Spike onsets by root finding against the paper's scheme, in which an onset is recognised at the first output step above threshold (`--onsets output-steps`), over 14 s of forward walking, by tests/suite/house/docs.rs:\n\n\
          - At Δt = 0.5 ms the paper's scheme dates onsets {:.2} ms late on average for the LD motoneurons and {:.2} ms late for the PR ones (at most {:.2} ms).\n\
          - At Δt = 0.5 ms it has no onset within Δt + 1 ms after {} (a spike whose time above −20 mV falls between two output steps is not seen).\n\
          - The metrics move by at most {fraction_move:.4} in any fraction, {:.2} ms in the depressor lead and {:.4}° in α's maximum.\n\
@@ -662,7 +660,7 @@ fn studies_md_switch_study() {
     let mut times: Vec<&str> = rows.iter().map(|r| r[t]).collect();
     times.dedup();
     let mut table = format!(
-        "Measured by tests/docs.rs (long tier): the transition time [ms] of each run, by the command's moment (and its phase in the step) and IN2's g_NaP [nS]; {failing} of the {verdicts} target verdicts of the {} runs fail.\n\n| command [ms] | phase | {} |\n|---|---|{}\n",
+        "Measured by tests/suite/house/docs.rs (long tier): the transition time [ms] of each run, by the command's moment (and its phase in the step) and IN2's g_NaP [nS]; {failing} of the {verdicts} target verdicts of the {} runs fail.\n\n| command [ms] | phase | {} |\n|---|---|{}\n",
         rows.len(),
         g_values.iter().map(|v| format!("g_NaP {v}")).collect::<Vec<_>>().join(" | "),
         "---|".repeat(g_values.len()),
@@ -741,7 +739,7 @@ fn studies_md_sensitivity() {
         .unwrap();
     let scenario_runs = 2 * (per_scenario + 1);
     let mut out = format!(
-        "Measured on the reference model at ±10 % by tests/docs.rs (long tier): {params} parameters, {} moved and {} not (value 0); {per_scenario} perturbations of each of the two scenarios, {scenario_runs} runs with the unperturbed ones; {changed} of the {} target verdicts change, and {robust} of the {} targets keep their verdict under every perturbation of their scenario. The largest relative change is {:.1}×: `{}` at {} % moves {}.{} from {} to {}.\n\nThe perturbations that change the most verdicts:\n\n| parameter | change [%] | verdicts changed |\n|---|---|---|\n",
+        "Measured on the reference model at ±10 % by tests/suite/house/docs.rs (long tier): {params} parameters, {} moved and {} not (value 0); {per_scenario} perturbations of each of the two scenarios, {scenario_runs} runs with the unperturbed ones; {changed} of the {} target verdicts change, and {robust} of the {} targets keep their verdict under every perturbation of their scenario. The largest relative change is {:.1}×: `{}` at {} % moves {}.{} from {} to {}.\n\nThe perturbations that change the most verdicts:\n\n| parameter | change [%] | verdicts changed |\n|---|---|---|\n",
         params - not_moved.len(),
         not_moved.len(),
         rows.len(),
@@ -820,7 +818,7 @@ fn reliability_md_convergence() {
     let steps = |r: &Vec<&str>| r[3].parse::<f64>().unwrap();
     let same_count = runs.iter().all(|r| r[4] == "0");
     let mut out = format!(
-        "Measured by tests/docs.rs (long tier) for 1 s of forward walking (`--t-end-ms 1000`): {}; the largest spike-time error [ms] and the steps (the reference took {} steps):\n\n| rtol | {} |\n|---|{}\n",
+        "Measured by tests/suite/house/docs.rs (long tier) for 1 s of forward walking (`--t-end-ms 1000`): {}; the largest spike-time error [ms] and the steps (the reference took {} steps):\n\n| rtol | {} |\n|---|{}\n",
         if same_count { "every run has the reference's spike count".to_string() } else { format!("{} runs differ from the reference's spike count", runs.iter().filter(|r| r[4] != "0").count()) },
         grouped(reference[0][3]),
         setups.join(" | "),

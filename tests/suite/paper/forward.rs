@@ -1,6 +1,6 @@
 //! The closed loop: the closed form of k(t) against Eq. 2 integrated
 //! numerically, the Appendix's switching rule, and a 2 s forward run checked
-//! against the paper's targets (golden files: tests/golden.rs).
+//! against the paper's targets (golden files: tests/suite/paper/golden.rs).
 
 use std::path::Path;
 
@@ -208,7 +208,7 @@ fn run(t_end: f64, tol: f64) -> Record {
 }
 
 /// The paper's targets (issue 4) on the cycle after the first second of a
-/// short run; the golden files of all scenarios are in tests/golden.rs.
+/// short run; the golden files of all scenarios are in tests/suite/paper/golden.rs.
 #[test]
 fn two_second_forward_run_meets_the_targets() {
     let record = run(2000.0, 1e-7);

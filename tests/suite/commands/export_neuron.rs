@@ -4,9 +4,7 @@
 //! anything is written. NEURON itself runs the export in
 //! python/tests/test_neuron.py.
 
-mod common;
-
-use common::{expect_input_error, models, scratch, scratch_dir, succeed};
+use crate::common::{expect_input_error, models, scratch, scratch_dir, succeed};
 use stickleg::export::{self, neuron};
 use stickleg::model::{self, Scenario};
 

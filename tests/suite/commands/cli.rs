@@ -1,10 +1,8 @@
 //! The `stickleg` binary, driven as a user would.
 
-mod common;
-
 use std::path::PathBuf;
 
-use common::{scratch, stickleg, succeed};
+use crate::common::{scratch, stickleg, succeed};
 
 #[test]
 fn sweep_writes_four_csv_files_and_a_table() {
@@ -60,7 +58,7 @@ fn dt_flag_sets_the_output_step() {
 
 /// Exit status 2 with `needle` on stderr.
 fn expect_input_error(args: &[&str], needle: &str) {
-    common::expect_input_error(args, &[needle]);
+    crate::common::expect_input_error(args, &[needle]);
 }
 
 #[test]
@@ -170,7 +168,7 @@ fn calibrate_check_prints_the_table_and_exits_0_on_the_reference_model() {
         stdout.contains("LD CPG period") && stdout.contains("IN bench, Backward -> Forward"),
         "{stdout}"
     );
-    // MN_ret's adaptation ratio (tests/calibrate.rs, KNOWN_SHORTFALL) is
+    // MN_ret's adaptation ratio (tests/suite/paper/calibrate.rs, KNOWN_SHORTFALL) is
     // short of the project's own aim: reported, not a failure, so the
     // command exits 0.
     assert!(!rows.iter().any(|r| r.starts_with("FAIL ")), "{stdout}");
@@ -426,7 +424,7 @@ fn a_recorded_setup_runs_again_byte_for_byte() {
             );
         }
         // The setup cannot be mixed with other solver flags.
-        common::expect_input_error(
+        crate::common::expect_input_error(
             &[
                 "run",
                 scenario,
@@ -442,7 +440,7 @@ fn a_recorded_setup_runs_again_byte_for_byte() {
         std::fs::remove_dir_all(&first).unwrap();
         std::fs::remove_dir_all(&again).unwrap();
     }
-    common::expect_input_error(
+    crate::common::expect_input_error(
         &[
             "run",
             scenario,
@@ -838,7 +836,7 @@ fn replicate_writes_figures_and_a_complete_report() {
             assert!(dir.join(run).join(f).is_file(), "{run}/{f}");
         }
         // One animated view per scenario, linked from the report (the
-        // browser tests of the page are in tests/view.rs).
+        // browser tests of the page are in tests/suite/commands/view.rs).
         let view = std::fs::read_to_string(dir.join(format!("views/{run}.html"))).unwrap();
         assert!(
             view.contains("\"format\":\"stickleg-view/1\""),
@@ -1015,7 +1013,7 @@ fn replication_md_quotes_this_run(dir: &std::path::Path) {
 /// pipe of whoever ran `cargo test`).
 #[test]
 fn cpu_load_ends_its_loops_when_dropped() {
-    let load = common::CpuLoad::start(2);
+    let load = crate::common::CpuLoad::start(2);
     let mut loops = Vec::new();
     for _ in 0..100 {
         loops = load.loops();
@@ -1047,7 +1045,7 @@ fn replicate_again_under_load(first: &std::path::Path, targets: &[serde_json::Va
         "{}-loaded",
         first.file_name().unwrap().to_string_lossy()
     ));
-    let load = common::CpuLoad::start(2);
+    let load = crate::common::CpuLoad::start(2);
     let models = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
     let args = [
         "replicate",

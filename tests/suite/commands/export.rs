@@ -4,11 +4,9 @@
 //! before anything is written. The SBML run in other simulators is checked
 //! in python/tests/test_sbml.py.
 
-mod common;
-
 use std::collections::HashMap;
 
-use common::{expect_input_error, models, scratch, scratch_dir, succeed};
+use crate::common::{expect_input_error, models, scratch, scratch_dir, succeed};
 use stickleg::export::{self, Document};
 use stickleg::expr::{Expr, Var};
 use stickleg::model::{self, Scenario};

@@ -4,11 +4,9 @@
 //! model far stiffer than its setup stopped with a hint instead of
 //! growing without bound; records and studies true for a three-joint leg.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 
-use common::{expect_input_error, models, scratch_dir, stickleg, succeed};
+use crate::common::{expect_input_error, models, scratch_dir, stickleg, succeed};
 
 fn forward() -> String {
     models().join("forward.json").display().to_string()

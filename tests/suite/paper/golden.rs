@@ -28,10 +28,8 @@
 //! evaluations, ReInits), so that a change in event handling shows as such;
 //! its ReInit count is checked against the run's own events.
 //!
-//! Regenerate with `UPDATE_GOLDEN=1 cargo test --release --test golden`: it
+//! Regenerate with `UPDATE_GOLDEN=1 cargo test --release paper::golden::`: it
 //! prints the old-vs-new comparison of every file before overwriting it.
-
-mod common;
 
 use std::path::{Path, PathBuf};
 
@@ -136,7 +134,7 @@ fn run_with(name: &str, integration: Integration) -> (String, String) {
          # model numbers sha256 {} (models/leg.json without source, provenance and description)\n\
          # scenario models/{name}.json sha256 {}\n\
          # SUNDIALS {}, CVODE {method_name}; {tolerances}; onsets by root finding\n\
-         # regenerate: UPDATE_GOLDEN=1 cargo test --release --test golden\n",
+         # regenerate: UPDATE_GOLDEN=1 cargo test --release paper::golden::\n",
         WINDOW_MS.0,
         WINDOW_MS.1,
         model::numbers_sha256(&s.model_text).unwrap(),
@@ -510,7 +508,7 @@ fn local_errors_and_truncation_fail_the_golden_check() {
     // The same flips pass the mean-over-time rule: why it is not enough.
     let wrms = compare_traces(&golden, &flipped, |c| c == "trigger", tolerance).unwrap();
     eprintln!("ten flipped trigger rows: WRMS {:.3}", wrms.columns[0].wrms);
-    common::pages::quotes(
+    crate::common::pages::quotes(
         "docs/testing.md",
         &format!("ten flipped trigger rows (WRMS {:.2}", wrms.columns[0].wrms),
     );
@@ -570,16 +568,16 @@ fn solver_statistics_snapshot() {
         }
         stickleg::output::write_file(&file, text.as_bytes()).unwrap();
     }
-    common::pages::quotes(
+    crate::common::pages::quotes(
         "docs/testing.md",
         &format!(
             "({} steps, {} RHS evaluations, {} ReInits)",
-            common::pages::grouped(&st.steps.to_string()),
-            common::pages::grouped(&st.rhs_evals.to_string()),
+            crate::common::pages::grouped(&st.steps.to_string()),
+            crate::common::pages::grouped(&st.rhs_evals.to_string()),
             st.reinits
         ),
     );
-    common::pages::quotes(
+    crate::common::pages::quotes(
         "docs/testing.md",
         &format!(
             "({} onsets + {} trigger switches)",

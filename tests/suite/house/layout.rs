@@ -4,8 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-mod common;
-use common::source::code;
+use crate::common::source::code;
 
 const MAX_FUNCTION_LINES: usize = 80;
 const MAX_FILE_LINES: usize = 450;

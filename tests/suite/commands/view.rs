@@ -2,14 +2,12 @@
 //! `chromium` package, which the README's test command installs), its
 //! independence from the network, and its refusals of bad folders.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-use common::pages::quotes;
-use common::{expect_input_error, models, scratch_dir, succeed};
+use crate::common::pages::quotes;
+use crate::common::{expect_input_error, models, scratch_dir, succeed};
 
 /// The flags of every browser start: no sandbox (CI runs as root), no GPU,
 /// nothing that reaches the network, a fresh profile each time, and no
