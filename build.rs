@@ -71,6 +71,7 @@ fn main() {
 
     bind_klu(&include);
     bind_erkstep(&include);
+    bind_cvdiag(&include);
 
     println!("cargo:rerun-if-env-changed=STICKLEG_FONT");
     let font = std::env::var("STICKLEG_FONT").unwrap_or_else(|_| DEFAULT_FONT.to_string());
@@ -113,7 +114,7 @@ fn bind_klu(include: &std::path::Path) {
 /// The ERKStep calls stickleg makes (ARKODE's explicit Runge–Kutta
 /// stepper), which sundials-sys links with its `arkode` feature but does not
 /// declare: generated into `erkstep_bindings.rs` from Debian's header.
-const ERKSTEP_FUNCTIONS: [&str; 23] = [
+const ERKSTEP_FUNCTIONS: [&str; 30] = [
     "ERKStepCreate",
     "ERKStepFree",
     "ERKStepReset",
@@ -137,6 +138,13 @@ const ERKSTEP_FUNCTIONS: [&str; 23] = [
     "ERKStepGetTimestepperStats",
     "ERKStepGetNumGEvals",
     "ERKStepGetNumSteps",
+    "ERKStepGetNumExpSteps",
+    "ERKStepGetNumAccSteps",
+    "ERKStepGetNumConstrFails",
+    "ERKStepGetActualInitStep",
+    "ERKStepGetLastStep",
+    "ERKStepGetCurrentStep",
+    "ERKStepGetWorkSpace",
 ];
 
 fn bind_erkstep(include: &std::path::Path) {
@@ -162,6 +170,28 @@ fn bind_erkstep(include: &std::path::Path) {
         .generate()
         .unwrap_or_else(|e| fail(&format!("bindgen could not read {}: {e}", header.display())));
     write_bindings(&bindings, "erkstep_bindings.rs");
+}
+
+/// Generates `cvdiag_bindings.rs` in OUT_DIR: CVODE's diagonal linear
+/// solver (CVDiag), which sundials-sys links with its `cvode` feature but
+/// does not declare.
+fn bind_cvdiag(include: &std::path::Path) {
+    let header = include.join("cvode").join("cvode_diag.h");
+    println!("cargo:rerun-if-changed={}", header.display());
+    if !header.is_file() {
+        fail(&format!(
+            "CVODE's header {} is missing; install it with:\n\n    {FIX}\n",
+            header.display()
+        ));
+    }
+    let bindings = bindgen::Builder::default()
+        .header(header.display().to_string())
+        .clang_arg(format!("-I{}", include.display()))
+        .allowlist_function("CVDiag|CVDiagGetNumRhsEvals|CVDiagGetWorkSpace")
+        .allowlist_recursively(false)
+        .generate()
+        .unwrap_or_else(|e| fail(&format!("bindgen could not read {}: {e}", header.display())));
+    write_bindings(&bindings, "cvdiag_bindings.rs");
 }
 
 /// Writes generated bindings to OUT_DIR/`file`, where the crate includes them.

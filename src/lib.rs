@@ -23,4 +23,5 @@ pub mod numbers;
 pub mod output;
 pub mod session;
 pub mod sim;
+pub mod solver_record;
 pub mod system;

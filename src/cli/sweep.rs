@@ -134,7 +134,7 @@ pub fn execute(
             atol: options.atol.clone(),
             output_step_ms: dt,
         },
-        kisao: cvode::Kisao::of(options),
+        kisao: crate::solver_record::Kisao::of(options),
         criterion: SweepCriterion {
             relative_error_percent_below: STATIONARY_PERCENT,
         },

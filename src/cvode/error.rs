@@ -35,6 +35,13 @@ pub enum CvodeError {
         t: f64,
         message: String,
     },
+    /// A callback reported that it failed ([`crate::cvode::CallbackError`]).
+    #[error("the {callback} failed at t = {t}: {message}")]
+    CallbackFailed {
+        callback: &'static str,
+        t: f64,
+        message: String,
+    },
     /// A SUNDIALS constructor returned NULL (out of memory or bad size).
     #[error("{function} returned NULL (allocation failed)")]
     Alloc { function: &'static str },
@@ -55,9 +62,10 @@ impl CvodeError {
     /// The integration time at which the failure happened, where one is known.
     pub fn time(&self) -> Option<f64> {
         match self {
-            Self::Flag { t, .. } | Self::NonFinite { t, .. } | Self::CallbackPanic { t, .. } => {
-                Some(*t)
-            }
+            Self::Flag { t, .. }
+            | Self::NonFinite { t, .. }
+            | Self::CallbackPanic { t, .. }
+            | Self::CallbackFailed { t, .. } => Some(*t),
             _ => None,
         }
     }

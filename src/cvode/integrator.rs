@@ -7,20 +7,24 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use sundials_sys as sys;
 
 use super::error::{flag_name, CvodeError};
-use super::handles::{Context, CvodeMem, LinearSolver, Matrix, NonlinearSolver, Pinned, Vector};
+use super::handles::{
+    diag, Context, CvodeMem, LinearSolver, Matrix, NonlinearSolver, Pinned, Vector,
+};
 use super::problem::{OdeProblem, SparsityPattern};
 
+mod counters;
 mod options;
-mod record;
 mod setup;
 pub use options::{
     AbsTol, JacobianSource, Linear, LinearSolverKind, Method, Nonlinear, Options, Stats, Status,
 };
 
 mod callbacks;
-use callbacks::{error_handler, jacobian_trampoline, rhs_trampoline, root_trampoline};
+use callbacks::{
+    error_handler, ewt_trampoline, jacobian_trampoline, rhs_trampoline, root_trampoline,
+};
 mod erk;
-pub use erk::{Erk, ErkOptions, ERK_ORDERS};
+pub use erk::{Erk, ErkOptions, ErkStepStats, ERK_ORDERS};
 
 /// What a callback left behind when it could not complete.
 #[derive(Debug)]
@@ -31,6 +35,13 @@ enum Failure {
         value: f64,
     },
     Panic {
+        callback: &'static str,
+        t: f64,
+        message: String,
+    },
+    /// The callback returned [`CallbackError::Failed`] (or a recoverable
+    /// failure the solver cannot retry).
+    Callback {
         callback: &'static str,
         t: f64,
         message: String,
@@ -83,6 +94,15 @@ impl<P> UserData<P> {
     }
 }
 
+/// Workspace lengths in words ([`Integrator::workspace`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Workspace {
+    pub real: i64,
+    pub integer: i64,
+    pub linear_real: i64,
+    pub linear_integer: i64,
+}
+
 /// How many of CVODE's warnings an integrator keeps (a run stuck at t + h
 /// = t can issue one per step); the rest are counted.
 pub const MAX_WARNINGS: usize = 100;
@@ -104,6 +124,36 @@ struct JacobianData {
 }
 
 impl JacobianData {
+    /// Writes the values into CVODE's matrix: sparse on the pattern, or
+    /// scattered into the dense one.
+    ///
+    /// # Safety
+    /// `matrix` is the solver's matrix this data was made for, n × n.
+    unsafe fn write(&self, matrix: sys::SUNMatrix, n: usize) {
+        let nnz = self.values.len();
+        unsafe {
+            if self.sparse {
+                // CVODE zeroes the whole sparse matrix, index arrays included,
+                // before each call, so the pattern is written every time.
+                std::slice::from_raw_parts_mut(sys::SUNSparseMatrix_IndexPointers(matrix), n + 1)
+                    .copy_from_slice(&self.col_ptr);
+                std::slice::from_raw_parts_mut(sys::SUNSparseMatrix_IndexValues(matrix), nnz)
+                    .copy_from_slice(&self.row_idx);
+                std::slice::from_raw_parts_mut(sys::SUNSparseMatrix_Data(matrix), nnz)
+                    .copy_from_slice(&self.values);
+            } else {
+                // Dense storage is column-major.
+                let dense = std::slice::from_raw_parts_mut(sys::SUNDenseMatrix_Data(matrix), n * n);
+                dense.fill(0.0);
+                for col in 0..n {
+                    for k in self.col_ptr[col] as usize..self.col_ptr[col + 1] as usize {
+                        dense[col * n + self.row_idx[k] as usize] = self.values[k];
+                    }
+                }
+            }
+        }
+    }
+
     fn new(pattern: &SparsityPattern, sparse: bool) -> Self {
         let to_index = |v: &[usize]| v.iter().map(|&i| i as sys::sunindextype).collect();
         JacobianData {
@@ -135,6 +185,8 @@ pub struct Integrator<P: OdeProblem> {
     /// Counters of the runs before the last ReInit.
     carried: Stats,
     poisoned: bool,
+    /// CVDiag is the linear solver.
+    diagonal: bool,
 }
 
 impl<P: OdeProblem> Integrator<P> {
@@ -218,7 +270,30 @@ impl<P: OdeProblem> Integrator<P> {
         Ok(())
     }
 
-    /// Never step past `tstop` (CVODE's stop time; it stays set until changed).
+    /// Reads the problem's [`OdeProblem::n_roots`] again and hands CVODE
+    /// that many root functions (none disables root finding), found in
+    /// `directions` (per root function: +1 rising only, −1 falling only,
+    /// 0 both; `None`: both). For root functions that change during a run.
+    pub fn root_init(&mut self, directions: Option<&[i32]>) -> Result<(), CvodeError> {
+        if self.poisoned {
+            return Err(CvodeError::Poisoned);
+        }
+        let n = self.data.get().problem.n_roots();
+        if let Some(d) = directions {
+            if d.len() != n || d.iter().any(|v| v.abs() > 1) {
+                return Err(CvodeError::InvalidOption {
+                    name: "root_directions",
+                    rule: "must give -1, 0 or 1 for each root function",
+                    value: format!("{d:?} for {n} root functions"),
+                });
+            }
+        }
+        self.init_roots(n, directions)
+    }
+
+    /// Never step past `tstop`. CVODE drops a stop time once it returns
+    /// there (CV_TSTOP_RETURN), so a caller that stops at several times sets
+    /// each one anew.
     pub fn set_stop_time(&mut self, tstop: f64) -> Result<(), CvodeError> {
         // SAFETY: live handle.
         let code = unsafe { sys::CVodeSetStopTime(self.mem.raw(), tstop) };
@@ -232,26 +307,6 @@ impl<P: OdeProblem> Integrator<P> {
         let code = unsafe { sys::CVodeGetDky(self.mem.raw(), t, k as c_int, self.dky.raw()) };
         self.check("CVodeGetDky", code)?;
         Ok(self.dky.as_slice())
-    }
-
-    /// The component whose estimated local error of the last step, weighted
-    /// as the error test weighs it (`CVodeGetEstLocalErrors` times
-    /// `CVodeGetErrWeights`), is the largest: where a problem that creeps
-    /// at tiny steps is hardest.
-    pub fn largest_weighted_error(&mut self) -> Result<usize, CvodeError> {
-        let n = self.y.as_slice().len();
-        let errors = Vector::new(&self.ctx, n)?;
-        let weights = Vector::new(&self.ctx, n)?;
-        // SAFETY: live handles; both vectors have the state's length.
-        let code = unsafe { sys::CVodeGetEstLocalErrors(self.mem.raw(), errors.raw()) };
-        self.check("CVodeGetEstLocalErrors", code)?;
-        // SAFETY: as above.
-        let code = unsafe { sys::CVodeGetErrWeights(self.mem.raw(), weights.raw()) };
-        self.check("CVodeGetErrWeights", code)?;
-        let weighted = |i: usize| (errors.as_slice()[i] * weights.as_slice()[i]).abs();
-        Ok((0..n)
-            .max_by(|&a, &b| weighted(a).total_cmp(&weighted(b)))
-            .unwrap_or(0))
     }
 
     /// The state at the last returned time.
@@ -278,54 +333,6 @@ impl<P: OdeProblem> Integrator<P> {
     /// first [`MAX_WARNINGS`], and how many there were in all.
     pub fn warnings(&self) -> (Vec<String>, usize) {
         self.data.get().warnings()
-    }
-
-    /// CVODE's work counters since creation, summed over ReInits.
-    pub fn stats(&self) -> Result<Stats, CvodeError> {
-        let raw = self.mem.raw();
-        let get = |name: &'static str,
-                   f: unsafe extern "C" fn(*mut c_void, *mut c_long) -> c_int| {
-            let mut v: c_long = 0;
-            // SAFETY: live handle; `v` is a valid out pointer.
-            let code = unsafe { f(raw, &mut v) };
-            self.check(name, code).map(|_| v as i64)
-        };
-        // The linear-solver counters exist only with a linear solver.
-        let with_ls = |name, f| {
-            if self.linsol.is_some() {
-                get(name, f)
-            } else {
-                Ok(0)
-            }
-        };
-        let current = Stats {
-            steps: get("CVodeGetNumSteps", sys::CVodeGetNumSteps)?,
-            rhs_evals: get("CVodeGetNumRhsEvals", sys::CVodeGetNumRhsEvals)?,
-            rhs_evals_jacobian: with_ls("CVodeGetNumLinRhsEvals", sys::CVodeGetNumLinRhsEvals)?,
-            jac_evals: with_ls("CVodeGetNumJacEvals", sys::CVodeGetNumJacEvals)?,
-            lin_solv_setups: get("CVodeGetNumLinSolvSetups", sys::CVodeGetNumLinSolvSetups)?,
-            err_test_fails: get("CVodeGetNumErrTestFails", sys::CVodeGetNumErrTestFails)?,
-            nonlin_iters: get(
-                "CVodeGetNumNonlinSolvIters",
-                sys::CVodeGetNumNonlinSolvIters,
-            )?,
-            nonlin_conv_fails: get(
-                "CVodeGetNumNonlinSolvConvFails",
-                sys::CVodeGetNumNonlinSolvConvFails,
-            )?,
-            root_evals: get("CVodeGetNumGEvals", sys::CVodeGetNumGEvals)?,
-            reinits: 0,
-        };
-        Ok(Stats {
-            reinits: self.reinits,
-            ..self.carried_plus(current)
-        })
-    }
-
-    fn carried_plus(&self, current: Stats) -> Stats {
-        let mut carried = self.carried;
-        carried.reinits = 0;
-        carried + current
     }
 
     /// CVODE's internal time t_n (the end of the last internal step, which
@@ -387,6 +394,18 @@ fn solve_failure<P>(
                 message,
             },
             true,
+        ),
+        Some(Failure::Callback {
+            callback,
+            t,
+            message,
+        }) => (
+            CvodeError::CallbackFailed {
+                callback,
+                t,
+                message,
+            },
+            false,
         ),
         None => (
             CvodeError::Flag {

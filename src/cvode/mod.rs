@@ -9,17 +9,20 @@
 mod error;
 mod handles;
 mod integrator;
-pub mod kisao;
 mod problem;
+mod solver;
 mod vector;
 
 pub use error::{flag_name, CvodeError, Hint};
 pub use integrator::{
-    sundials_version, AbsTol, Erk, ErkOptions, Integrator, JacobianSource, Linear,
-    LinearSolverKind, Method, Nonlinear, Options, Stats, Status, ERK_ORDERS,
+    sundials_version, AbsTol, Erk, ErkOptions, ErkStepStats, Integrator, JacobianSource, Linear,
+    LinearSolverKind, Method, Nonlinear, Options, Stats, Status, Workspace, ERK_ORDERS,
 };
-pub use kisao::Kisao;
-pub use problem::{from_fn, FnProblem, OdeProblem, SparsityPattern};
+pub use problem::{
+    from_fn, BandMatrix, CallbackError, CallbackResult, FnProblem, JacobianMatrix, OdeProblem,
+    SparsityPattern,
+};
+pub use solver::Solver;
 
 /// The version string of the SUNDIALS headers stickleg was compiled against.
 pub const HEADER_VERSION: &str = env!("STICKLEG_SUNDIALS_HEADER_VERSION");

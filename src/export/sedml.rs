@@ -9,8 +9,8 @@
 use std::fmt::Write as _;
 use std::io::Write as _;
 
-use crate::cvode::kisao::Kisao;
 use crate::cvode::{AbsTol, Options};
+use crate::solver_record::Kisao;
 
 use super::document::Document;
 use super::sbml::escape;

@@ -4,10 +4,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::cvode::{AbsTol, Kisao, Stats};
+use crate::cvode::{AbsTol, Stats};
 use crate::sim::sweep::{Moduli, SweepKind, SweepResult};
 use crate::sim::switching::PhaseRow;
 use crate::sim::target::Target;
+use crate::solver_record::Kisao;
 
 /// sweeps.json: the four stationary sweeps of Fig. 5 and their setting.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

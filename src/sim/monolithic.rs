@@ -8,7 +8,7 @@
 //! there too gave the same spike times within 7 µs of an rtol = 1e-10 solve
 //! and cost about a quarter more time.)
 
-use crate::cvode::{Integrator, OdeProblem, Options, SparsityPattern, Status};
+use crate::cvode::{CallbackResult, Integrator, OdeProblem, Options, SparsityPattern, Status};
 use crate::system::coupling::PairCoupling;
 use crate::system::jacobian::JacobianLayout;
 use crate::system::leg::{Leg, Moduli, PerMuscle};
@@ -51,18 +51,19 @@ impl OdeProblem for LegProblem {
     fn dim(&self) -> usize {
         self.leg.n_states()
     }
-    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) {
+    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> CallbackResult {
         let start = self.profile.then(std::time::Instant::now);
         let k = self.moduli(t);
         self.leg.rhs(y, &self.levels, &k, ydot);
         if let Some(s) = start {
             self.rhs_time += s.elapsed();
         }
+        Ok(())
     }
     fn n_roots(&self) -> usize {
         self.mn_v.len() + 1
     }
-    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
+    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> CallbackResult {
         let start = self.profile.then(std::time::Instant::now);
         let n = self.mn_v.len();
         for (g, &v) in g.iter_mut().zip(&self.mn_v) {
@@ -76,6 +77,7 @@ impl OdeProblem for LegProblem {
         if let Some(s) = start {
             self.roots_time += s.elapsed();
         }
+        Ok(())
     }
     fn component_units(&self) -> Option<&[&'static str]> {
         Some(&self.units)
@@ -83,10 +85,11 @@ impl OdeProblem for LegProblem {
     fn jacobian_pattern(&self) -> Option<&SparsityPattern> {
         Some(self.jacobian.pattern())
     }
-    fn jacobian(&mut self, t: f64, y: &[f64], values: &mut [f64]) {
+    fn jacobian(&mut self, t: f64, y: &[f64], values: &mut [f64]) -> CallbackResult {
         let k = self.moduli(t);
         self.leg
             .jacobian(&self.jacobian, y, &self.levels, &k, values);
+        Ok(())
     }
 }
 

@@ -5,7 +5,7 @@
 //! Every switch of an input is a discontinuity of the right-hand side, so
 //! the run stops exactly there and restarts the method (Decision D10).
 
-use crate::cvode::{CvodeError, Integrator, OdeProblem, Options, Stats, Status};
+use crate::cvode::{CallbackResult, CvodeError, Integrator, OdeProblem, Options, Stats, Status};
 
 use super::driver::{time_eq, Event, EventQueue, OutputGrid};
 use crate::system::network::Network;
@@ -62,16 +62,18 @@ impl OdeProblem for NetworkProblem<'_> {
     fn dim(&self) -> usize {
         self.net.n_states
     }
-    fn rhs(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) {
+    fn rhs(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) -> CallbackResult {
         self.net.rhs(y, &self.levels, ydot);
+        Ok(())
     }
     fn n_roots(&self) -> usize {
         self.probes.len()
     }
-    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
+    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> CallbackResult {
         for (gi, p) in g.iter_mut().zip(self.probes) {
             *gi = p.value(y);
         }
+        Ok(())
     }
 }
 

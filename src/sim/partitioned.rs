@@ -37,7 +37,8 @@ use super::outcome::{InstanceStats, RunError};
 mod follow;
 use follow::AtStart;
 mod ode;
-use ode::{follower, FollowerOde};
+use crate::cvode::Solver;
+use ode::follower;
 mod problems;
 use problems::{units_of, JointProblem, MnProblem, NetworkProblem, Pieces};
 
@@ -57,9 +58,9 @@ struct Snapshot {
 
 pub struct Partitioned {
     network: Integrator<NetworkProblem>,
-    mns: Vec<Box<dyn FollowerOde<MnProblem>>>,
+    mns: Vec<Box<dyn Solver<MnProblem>>>,
     /// One per joint, in the leg's order (PR, then LD).
-    joints: Vec<Box<dyn FollowerOde<JointProblem>>>,
+    joints: Vec<Box<dyn Solver<JointProblem>>>,
     /// The joints' instances by name (`joint_pr`, `joint_ld`), as
     /// statistics and errors name them.
     joint_names: Vec<String>,
@@ -141,7 +142,7 @@ fn motoneuron_instances(
     cells: Vec<crate::system::network::Cell>,
     onsets: OnsetDetection,
     options: &PartitionOptions,
-) -> Result<(Vec<Box<dyn FollowerOde<MnProblem>>>, Vec<Vec<usize>>), RunError> {
+) -> Result<(Vec<Box<dyn Solver<MnProblem>>>, Vec<Vec<usize>>), RunError> {
     let net = &setup.leg.network;
     let model = &setup.scenario.model;
     let mn_full: Vec<usize> = setup.mn.iter().map(|&i| net.offsets[i]).collect();

@@ -174,7 +174,7 @@ pub struct InstanceRecord {
     /// The method's largest order (CVODE's default, not lowered; an
     /// explicit Runge–Kutta method's order).
     pub max_order: u32,
-    pub kisao: crate::cvode::Kisao,
+    pub kisao: crate::solver_record::Kisao,
 }
 
 /// Which integrator an instance kind ran on, with its options.
@@ -215,7 +215,7 @@ impl SolverRecord {
             setup: o.describe(),
             solver: InstanceSolver::Cvode(o.clone()),
             max_order: o.max_order(),
-            kisao: crate::cvode::Kisao::of(o),
+            kisao: crate::solver_record::Kisao::of(o),
         };
         let follower = |kind: &str, count: usize, f: &Follower| match f {
             Follower::Cvode(o) => instance(kind, count, o),
@@ -225,7 +225,7 @@ impl SolverRecord {
                 setup: e.describe(),
                 solver: InstanceSolver::Erk(e.clone()),
                 max_order: e.order,
-                kisao: crate::cvode::Kisao::of_erk(e),
+                kisao: crate::solver_record::Kisao::of_erk(e),
             },
         };
         match integration {

@@ -17,6 +17,8 @@ use super::{
 };
 use crate::cvode::error::ark_flag_name;
 
+mod counters;
+
 #[allow(
     non_camel_case_types,
     non_snake_case,
@@ -41,6 +43,26 @@ pub struct ErkOptions {
     pub max_steps: u64,
     /// Per root function: +1 rising only, −1 falling only, 0 both.
     pub root_directions: Option<Vec<i32>>,
+}
+
+/// ERKStep's step counters and sizes ([`Erk::step_stats`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ErkStepStats {
+    /// The end of the last internal step.
+    pub current_time: f64,
+    pub steps: i64,
+    pub attempts: i64,
+    /// Steps whose size the stability limit set.
+    pub stability_limited: i64,
+    /// Steps whose size the accuracy test set.
+    pub accuracy_limited: i64,
+    pub err_test_fails: i64,
+    /// Failures of inequality constraints (none are set by this wrapper).
+    pub constraint_fails: i64,
+    pub initial_step: f64,
+    pub last_step: f64,
+    pub current_step: f64,
+    pub rhs_evals: i64,
 }
 
 /// The orders ERKStep has a default table for.
@@ -191,23 +213,9 @@ impl<P: OdeProblem> Erk<P> {
                 "ERKStepSetMaxNumSteps",
                 ffi::ERKStepSetMaxNumSteps(raw, options.max_steps as c_long),
             )?;
-            if n_roots > 0 {
-                self.check(
-                    "ERKStepRootInit",
-                    ffi::ERKStepRootInit(raw, n_roots as c_int, Some(root_trampoline::<P>)),
-                )?;
-                self.check(
-                    "ERKStepSetNoInactiveRootWarn",
-                    ffi::ERKStepSetNoInactiveRootWarn(raw),
-                )?;
-                if let Some(dirs) = &options.root_directions {
-                    let mut dirs: Vec<c_int> = dirs.iter().map(|&d| d as c_int).collect();
-                    self.check(
-                        "ERKStepSetRootDirection",
-                        ffi::ERKStepSetRootDirection(raw, dirs.as_mut_ptr()),
-                    )?;
-                }
-            }
+        }
+        if n_roots > 0 {
+            self.init_roots(n_roots, options.root_directions.as_deref())?;
         }
         Ok(())
     }
@@ -215,6 +223,66 @@ impl<P: OdeProblem> Erk<P> {
     /// Integrates to `tout` (or to the next root or the stop time, if
     /// sooner). On return [`Self::state`] holds y at the returned time.
     pub fn advance(&mut self, tout: f64) -> Result<(f64, Status), CvodeError> {
+        self.evolve(tout, ffi::ARK_NORMAL as c_int)
+    }
+
+    /// Takes one internal step toward `tout` (ARK_ONE_STEP), or stops at a
+    /// root or the stop time within it.
+    pub fn step(&mut self, tout: f64) -> Result<(f64, Status), CvodeError> {
+        self.evolve(tout, ffi::ARK_ONE_STEP as c_int)
+    }
+
+    /// Reads the problem's [`OdeProblem::n_roots`] again and hands ERKStep
+    /// that many root functions, found in `directions` (as
+    /// [`crate::cvode::Integrator::root_init`]).
+    pub fn root_init(&mut self, directions: Option<&[i32]>) -> Result<(), CvodeError> {
+        if self.poisoned {
+            return Err(CvodeError::Poisoned);
+        }
+        let n = self.data.get().problem.n_roots();
+        if let Some(d) = directions {
+            if d.len() != n || d.iter().any(|v| v.abs() > 1) {
+                return Err(CvodeError::InvalidOption {
+                    name: "root_directions",
+                    rule: "must give -1, 0 or 1 for each root function",
+                    value: format!("{d:?} for {n} root functions"),
+                });
+            }
+        }
+        // The counter restarts with the new roots; keep what it showed.
+        let shown = self.root_counter()?;
+        self.root_evals_earlier += shown - self.root_evals_stale;
+        self.root_evals_stale = 0;
+        self.init_roots(n, directions)
+    }
+
+    fn init_roots(&mut self, n: usize, dirs: Option<&[i32]>) -> Result<(), CvodeError> {
+        let raw = self.mem.0.as_ptr();
+        let f = (n > 0).then_some(root_trampoline::<P> as _);
+        // SAFETY: live handle; the trampoline reads n slots, as the user
+        // data now holds.
+        self.check("ERKStepRootInit", unsafe {
+            ffi::ERKStepRootInit(raw, n as c_int, f)
+        })?;
+        self.data.get_mut().n_roots = n;
+        if n == 0 {
+            return Ok(());
+        }
+        // SAFETY: live handle.
+        self.check("ERKStepSetNoInactiveRootWarn", unsafe {
+            ffi::ERKStepSetNoInactiveRootWarn(raw)
+        })?;
+        if let Some(dirs) = dirs {
+            let mut dirs: Vec<c_int> = dirs.iter().map(|&d| d as c_int).collect();
+            // SAFETY: one direction per root function, as checked.
+            self.check("ERKStepSetRootDirection", unsafe {
+                ffi::ERKStepSetRootDirection(raw, dirs.as_mut_ptr())
+            })?;
+        }
+        Ok(())
+    }
+
+    fn evolve(&mut self, tout: f64, mode: c_int) -> Result<(f64, Status), CvodeError> {
         if self.poisoned {
             return Err(CvodeError::Poisoned);
         }
@@ -222,9 +290,7 @@ impl<P: OdeProblem> Erk<P> {
         let mut tret = self.t;
         // SAFETY: live handles; ARKODE calls back into the user data only
         // during this call.
-        let code = unsafe {
-            ffi::ERKStepEvolve(raw, tout, self.y.raw(), &mut tret, ffi::ARK_NORMAL as c_int)
-        };
+        let code = unsafe { ffi::ERKStepEvolve(raw, tout, self.y.raw(), &mut tret, mode) };
         if code < 0 {
             let t = self.internal_time().unwrap_or(tret);
             let flag = ark_flag_name(code);
@@ -312,64 +378,6 @@ impl<P: OdeProblem> Erk<P> {
     /// their number.
     pub fn warnings(&self) -> (Vec<String>, usize) {
         self.data.get().warnings()
-    }
-
-    /// ERKStep's work counters since creation (kept across resets); the
-    /// fields an explicit method has no use for are 0.
-    // c_long is i64 here but i32 on other targets: the casts stay.
-    #[allow(clippy::unnecessary_cast)]
-    pub fn stats(&self) -> Result<Stats, CvodeError> {
-        let raw = self.mem.0.as_ptr();
-        let (mut exp, mut acc, mut attempts, mut rhs, mut fails): (
-            c_long,
-            c_long,
-            c_long,
-            c_long,
-            c_long,
-        ) = (0, 0, 0, 0, 0);
-        // SAFETY: live handle; valid out pointers.
-        let code = unsafe {
-            ffi::ERKStepGetTimestepperStats(
-                raw,
-                &mut exp,
-                &mut acc,
-                &mut attempts,
-                &mut rhs,
-                &mut fails,
-            )
-        };
-        self.check("ERKStepGetTimestepperStats", code)?;
-        Ok(Stats {
-            steps: self.counter("ERKStepGetNumSteps", ffi::ERKStepGetNumSteps)?,
-            rhs_evals: rhs as i64,
-            err_test_fails: fails as i64,
-            root_evals: self.root_evals_earlier + self.root_counter()? - self.root_evals_stale,
-            reinits: self.resets,
-            ..Stats::default()
-        })
-    }
-
-    /// ARKODE's root-function evaluation counter as it stands (0 without
-    /// root functions: ARKODE has no root block then).
-    fn root_counter(&self) -> Result<i64, CvodeError> {
-        match self.data.get().n_roots {
-            0 => Ok(0),
-            _ => self.counter("ERKStepGetNumGEvals", ffi::ERKStepGetNumGEvals),
-        }
-    }
-
-    /// One of ERKStep's counters, read by its getter `f`.
-    // c_long is i64 here but i32 on other targets: the cast stays.
-    #[allow(clippy::unnecessary_cast)]
-    fn counter(
-        &self,
-        name: &'static str,
-        f: unsafe extern "C" fn(*mut c_void, *mut c_long) -> c_int,
-    ) -> Result<i64, CvodeError> {
-        let mut v: c_long = 0;
-        // SAFETY: live handle; `v` is a valid out pointer.
-        let code = unsafe { f(self.mem.0.as_ptr(), &mut v) };
-        self.check(name, code).map(|_| v as i64)
     }
 
     /// The end of the last internal step (which may lie past the last

@@ -1,6 +1,8 @@
 //! What an integrator is asked for (method, iteration, linear solver, tolerances, limits) and what it reports (status, statistics).
 
 use super::{c_int, sys, CvodeError};
+#[cfg(doc)]
+use crate::cvode::OdeProblem;
 
 /// Linear multistep method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -50,13 +52,24 @@ impl Nonlinear {
 }
 
 /// Newton iteration's direct linear solver with its Jacobian: KLU works on
-/// the analytic Jacobian's pattern, so it has no other.
+/// the analytic Jacobian's pattern, so it has no other; CVDiag on its own
+/// difference-quotient diagonal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Linear {
     /// Dense LU (SUNLinSol_Dense) on `jacobian`.
     Dense { jacobian: JacobianSource },
+    /// Band LU (SUNLinSol_Band) on a Jacobian with `upper` and `lower`
+    /// bandwidths, from difference quotients or [`JacobianSource::Matrix`].
+    Band {
+        upper: usize,
+        lower: usize,
+        jacobian: JacobianSource,
+    },
     /// Sparse LU (SUNLinSol_KLU) on the analytic Jacobian.
     Klu,
+    /// CVODE's diagonal approximation of the Jacobian (CVDiag): one extra
+    /// right-hand side per setup, no matrix.
+    Diagonal,
 }
 
 impl Linear {
@@ -65,21 +78,30 @@ impl Linear {
         match (kind, jacobian) {
             (LinearSolverKind::Dense, jacobian) => Some(Linear::Dense { jacobian }),
             (LinearSolverKind::Klu, JacobianSource::Analytic) => Some(Linear::Klu),
-            (LinearSolverKind::Klu, JacobianSource::FiniteDifference) => None,
+            (LinearSolverKind::Klu, _) => None,
+            (LinearSolverKind::Diagonal, JacobianSource::FiniteDifference) => {
+                Some(Linear::Diagonal)
+            }
+            // The band solver needs its bandwidths; CVDiag has no other Jacobian.
+            (LinearSolverKind::Band | LinearSolverKind::Diagonal, _) => None,
         }
     }
 
     pub fn kind(self) -> LinearSolverKind {
         match self {
             Linear::Dense { .. } => LinearSolverKind::Dense,
+            Linear::Band { .. } => LinearSolverKind::Band,
             Linear::Klu => LinearSolverKind::Klu,
+            Linear::Diagonal => LinearSolverKind::Diagonal,
         }
     }
 
+    /// Where the Jacobian comes from (CVDiag's diagonal: difference quotients).
     pub fn jacobian(self) -> JacobianSource {
         match self {
-            Linear::Dense { jacobian } => jacobian,
+            Linear::Dense { jacobian } | Linear::Band { jacobian, .. } => jacobian,
             Linear::Klu => JacobianSource::Analytic,
+            Linear::Diagonal => JacobianSource::FiniteDifference,
         }
     }
 }
@@ -90,18 +112,26 @@ impl Linear {
 pub enum LinearSolverKind {
     /// Dense LU (SUNLinSol_Dense).
     Dense,
+    /// Band LU (SUNLinSol_Band).
+    Band,
     /// Sparse LU on the Jacobian's pattern (SUNLinSol_KLU); needs an analytic Jacobian.
     Klu,
+    /// CVODE's diagonal approximation (CVDiag).
+    Diagonal,
 }
 
 /// Where the Newton iteration's Jacobian comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum JacobianSource {
-    /// CVODE's difference quotients (dense solver only).
+    /// CVODE's difference quotients (dense and band solvers).
     FiniteDifference,
-    /// The problem's own [`OdeProblem::jacobian`].
+    /// The problem's own [`OdeProblem::jacobian`] on its sparse pattern
+    /// (KLU, or scattered into the dense matrix).
     Analytic,
+    /// The problem's own [`OdeProblem::matrix_jacobian`], writing the dense
+    /// or band matrix itself.
+    Matrix,
 }
 
 impl Method {
@@ -199,15 +229,8 @@ impl AbsTol {
     }
 }
 
-/// Integrator settings. Times are in the caller's unit (stickleg uses ms).
-/// Serialised as run.json records each instance's setup, and read back
-/// from there to run the same setup again (in the flat form of
-/// [`super::record::OptionsRecord`]).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(
-    into = "super::record::OptionsRecord",
-    try_from = "super::record::OptionsRecord"
-)]
+/// Integrator settings. Times are in the caller's unit.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Options {
     pub method: Method,
     pub rtol: f64,
@@ -225,6 +248,10 @@ pub struct Options {
     pub delta_gamma_max_lsetup: Option<f64>,
     /// The iteration, with Newton's linear solver and Jacobian.
     pub nonlinear: Nonlinear,
+    /// Take the error weights of the weighted RMS norm from
+    /// [`OdeProblem::error_weights`] (CVodeWFtolerances) instead of from
+    /// `rtol` and `atol`, which are then not used.
+    pub user_weights: bool,
 }
 
 impl Default for Options {
@@ -239,6 +266,7 @@ impl Default for Options {
             root_directions: None,
             delta_gamma_max_lsetup: None,
             nonlinear: Nonlinear::NEWTON_DENSE,
+            user_weights: false,
         }
     }
 }
@@ -269,10 +297,13 @@ impl Options {
                 "{method}, Newton iteration, {} linear solver, {} Jacobian",
                 match linear.kind() {
                     LinearSolverKind::Dense => "Dense",
+                    LinearSolverKind::Band => "Band",
                     LinearSolverKind::Klu => "KLU",
+                    LinearSolverKind::Diagonal => "Diagonal",
                 },
                 match linear.jacobian() {
                     JacobianSource::Analytic => "analytic",
+                    JacobianSource::Matrix => "matrix",
                     JacobianSource::FiniteDifference => "finite-difference",
                 }
             ),
@@ -302,8 +333,10 @@ impl Options {
     /// nonsense, e.g. a NaN tolerance, and fail much later and obscurely).
     pub fn validate(&self, dim: usize, n_roots: usize) -> Result<(), CvodeError> {
         let bad = |name, rule, value: String| Err(CvodeError::InvalidOption { name, rule, value });
-        if !(self.rtol.is_finite() && self.rtol > 0.0) {
-            return bad("rtol", "must be finite and > 0", self.rtol.to_string());
+        // CVODE takes rtol = 0 (pure absolute control), as several of
+        // SUNDIALS' own examples use.
+        if !(self.rtol.is_finite() && self.rtol >= 0.0) {
+            return bad("rtol", "must be finite and >= 0", self.rtol.to_string());
         }
         self.atol.check(dim)?;
         if self.max_steps <= 0 {
@@ -326,6 +359,15 @@ impl Options {
                     "anderson",
                     "must not exceed the number of states",
                     format!("{anderson} for {dim} states"),
+                );
+            }
+        }
+        if let Nonlinear::Newton(Linear::Band { upper, lower, .. }) = self.nonlinear {
+            if upper >= dim.max(1) || lower >= dim.max(1) {
+                return bad(
+                    "band",
+                    "bandwidths must be below the number of states",
+                    format!("upper {upper}, lower {lower} for {dim} states"),
                 );
             }
         }
@@ -373,6 +415,9 @@ pub struct Stats {
     pub err_test_fails: i64,
     pub nonlin_iters: i64,
     pub nonlin_conv_fails: i64,
+    /// Steps whose nonlinear solve failed (CVodeGetNumStepSolveFails).
+    #[serde(default)]
+    pub step_solve_fails: i64,
     pub root_evals: i64,
     pub reinits: i64,
 }
@@ -389,6 +434,7 @@ impl std::ops::Add for Stats {
             err_test_fails: self.err_test_fails + o.err_test_fails,
             nonlin_iters: self.nonlin_iters + o.nonlin_iters,
             nonlin_conv_fails: self.nonlin_conv_fails + o.nonlin_conv_fails,
+            step_solve_fails: self.step_solve_fails + o.step_solve_fails,
             root_evals: self.root_evals + o.root_evals,
             reinits: self.reinits + o.reinits,
         }

@@ -1,11 +1,12 @@
 //! Setting an integrator up: checking the inputs, choosing the Jacobian,
 //! the nonlinear and linear solvers, and handing CVODE every option.
 
+use super::super::handles::diag;
 use super::{
-    c_int, c_long, c_void, error_handler, jacobian_trampoline, rhs_trampoline, root_trampoline,
-    sys, AbsTol, Context, CvodeError, CvodeMem, Integrator, JacobianData, JacobianSource, Linear,
-    LinearSolver, Matrix, Nonlinear, NonlinearSolver, OdeProblem, Options, Pinned, Stats, UserData,
-    Vector,
+    c_int, c_long, c_void, error_handler, ewt_trampoline, jacobian_trampoline, rhs_trampoline,
+    root_trampoline, sys, AbsTol, Context, CvodeError, CvodeMem, Integrator, JacobianData,
+    JacobianSource, Linear, LinearSolver, Matrix, Nonlinear, NonlinearSolver, OdeProblem, Options,
+    Pinned, Stats, UserData, Vector,
 };
 
 /// The solvers a setup uses: CVODE's fixed-point solver, or a matrix and a
@@ -76,6 +77,9 @@ fn jacobian_data<P: OdeProblem>(
     options: &Options,
 ) -> Result<Option<JacobianData>, CvodeError> {
     let linear = options.nonlinear.linear();
+    if let Some(l) = linear {
+        check_jacobian_source(l)?;
+    }
     let analytic = linear.is_some_and(|l| l.jacobian() == JacobianSource::Analytic);
     let jacobian = match (analytic, problem.jacobian_pattern()) {
         (false, _) => None,
@@ -85,13 +89,6 @@ fn jacobian_data<P: OdeProblem>(
                     name: "jacobian_pattern",
                     rule: "must be square with one row and column per state",
                     value: format!("{} x {} for {dim} states", p.minor_dim(), p.major_dim()),
-                });
-            }
-            if let Some(i) = (0..dim).find(|&i| p.lane(i).binary_search(&i).is_err()) {
-                return Err(CvodeError::InvalidOption {
-                    name: "jacobian_pattern",
-                    rule: "must hold the whole diagonal",
-                    value: format!("no entry ({i}, {i})"),
                 });
             }
             Some(JacobianData::new(p, linear == Some(Linear::Klu)))
@@ -106,6 +103,24 @@ fn jacobian_data<P: OdeProblem>(
     };
 
     Ok(jacobian)
+}
+
+/// Refuses a Jacobian source the linear solver cannot take.
+fn check_jacobian_source(linear: Linear) -> Result<(), CvodeError> {
+    let refuse = |rule| {
+        Err(CvodeError::InvalidOption {
+            name: "jacobian",
+            rule,
+            value: format!("{linear:?}"),
+        })
+    };
+    match linear {
+        Linear::Band {
+            jacobian: JacobianSource::Analytic,
+            ..
+        } => refuse("the band solver takes difference quotients or the problem's matrix Jacobian"),
+        _ => Ok(()),
+    }
 }
 
 /// The absolute tolerance per component, if not one scalar.
@@ -142,13 +157,18 @@ fn solvers(
             None,
         ),
         Nonlinear::Newton(linear) => {
-            let matrix = match &jacobian {
-                Some(j) if j.sparse => Matrix::sparse_csc(ctx, dim, j.values.len())?,
+            let matrix = match (&jacobian, linear) {
+                // CVDiag lives inside CVODE's memory: no matrix, no solver.
+                (_, Linear::Diagonal) => return Ok((None, None, None)),
+                (_, Linear::Band { upper, lower, .. }) => Matrix::band(ctx, dim, upper, lower)?,
+                (Some(j), _) if j.sparse => Matrix::sparse_csc(ctx, dim, j.values.len())?,
                 _ => Matrix::dense(ctx, dim)?,
             };
             let linsol = match linear {
                 Linear::Dense { .. } => LinearSolver::dense(ctx, y, &matrix)?,
+                Linear::Band { .. } => LinearSolver::band(ctx, y, &matrix)?,
                 Linear::Klu => LinearSolver::klu(ctx, y, &matrix)?,
+                Linear::Diagonal => unreachable!("returned above"),
             };
             (None, Some(matrix), Some(linsol))
         }
@@ -193,6 +213,7 @@ impl<P: OdeProblem> Integrator<P> {
             reinits: 0,
             carried: Stats::default(),
             poisoned: false,
+            diagonal: options.nonlinear.linear() == Some(Linear::Diagonal),
         };
 
         this.configure(t0, options, per_component)?;
@@ -223,6 +244,12 @@ impl<P: OdeProblem> Integrator<P> {
                 sys::CVodeInit(raw, Some(rhs_trampoline::<P>), t0, this.y.raw()),
             )?;
             this.check("CVodeSetUserData", sys::CVodeSetUserData(raw, ud))?;
+            if options.user_weights {
+                return this.check(
+                    "CVodeWFtolerances",
+                    sys::CVodeWFtolerances(raw, Some(ewt_trampoline::<P>)),
+                );
+            }
             this._abstol = set_tolerances(
                 &this.ctx,
                 raw,
@@ -239,7 +266,9 @@ impl<P: OdeProblem> Integrator<P> {
     fn configure_solvers(&mut self, options: &Options, n_roots: usize) -> Result<(), CvodeError> {
         let this = self;
         let raw = this.mem.raw();
-        let has_jacobian = this.data.get().jacobian.is_some();
+        let linear = options.nonlinear.linear();
+        let has_jacobian = this.data.get().jacobian.is_some()
+            || linear.is_some_and(|l| l.jacobian() == JacobianSource::Matrix);
         // SAFETY: `raw` is a live CVODE block owning none of the solvers,
         // matrices or arrays handed to it here, which `this` keeps alive
         // at least as long.
@@ -255,6 +284,9 @@ impl<P: OdeProblem> Integrator<P> {
                         sys::CVodeSetJacFn(raw, Some(jacobian_trampoline::<P>)),
                     )?;
                 }
+            }
+            if linear == Some(Linear::Diagonal) {
+                this.check("CVDiag", diag::CVDiag(raw))?;
             }
             if let Some(nls) = &this._nonlin {
                 this.check(
@@ -278,19 +310,29 @@ impl<P: OdeProblem> Integrator<P> {
                     sys::CVodeSetDeltaGammaMaxLSetup(raw, d),
                 )?;
             }
-            if n_roots > 0 {
-                this.check(
-                    "CVodeRootInit",
-                    sys::CVodeRootInit(raw, n_roots as c_int, Some(root_trampoline::<P>)),
-                )?;
-                if let Some(dirs) = &options.root_directions {
-                    let mut dirs: Vec<c_int> = dirs.iter().map(|&d| d as c_int).collect();
-                    this.check(
-                        "CVodeSetRootDirection",
-                        sys::CVodeSetRootDirection(raw, dirs.as_mut_ptr()),
-                    )?;
-                }
-            }
+        }
+        if n_roots > 0 {
+            this.init_roots(n_roots, options.root_directions.as_deref())?;
+        }
+        Ok(())
+    }
+
+    /// CVodeRootInit with `n` root functions, then their directions.
+    pub(super) fn init_roots(&mut self, n: usize, dirs: Option<&[i32]>) -> Result<(), CvodeError> {
+        let raw = self.mem.raw();
+        let f = (n > 0).then_some(root_trampoline::<P> as _);
+        // SAFETY: live CVODE block; the trampoline reads n slots, the
+        // number the user data now holds.
+        self.check("CVodeRootInit", unsafe {
+            sys::CVodeRootInit(raw, n as c_int, f)
+        })?;
+        self.data.get_mut().n_roots = n;
+        if let Some(dirs) = dirs {
+            let mut dirs: Vec<c_int> = dirs.iter().map(|&d| d as c_int).collect();
+            // SAFETY: one direction per root function, as checked.
+            self.check("CVodeSetRootDirection", unsafe {
+                sys::CVodeSetRootDirection(raw, dirs.as_mut_ptr())
+            })?;
         }
         Ok(())
     }

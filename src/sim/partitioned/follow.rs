@@ -3,8 +3,8 @@
 //! step short.
 
 use super::{
-    side_of, time_eq, FollowerOde, JointProblem, OnsetDetection, OnsetFilter, Partitioned,
-    PerMuscle, RunError, Snapshot, Status, StepReport, MAX_PIECES,
+    side_of, time_eq, JointProblem, OnsetDetection, OnsetFilter, Partitioned, PerMuscle, RunError,
+    Snapshot, Solver, Status, StepReport, MAX_PIECES,
 };
 
 impl Partitioned {
@@ -20,7 +20,7 @@ impl Partitioned {
         rows: bool,
     ) -> Result<(), RunError> {
         let ode = &mut self.mns[k];
-        let named = RunError::in_instance(&self.mn_names[k], ode.integrator());
+        let named = RunError::in_instance(&self.mn_names[k], ode.name());
         ode.set_stop_time(until).map_err(named)?;
         let off = self.mn_full[k];
         for (r, &t_out) in times.iter().enumerate() {
@@ -78,7 +78,7 @@ impl Partitioned {
         report: &mut StepReport,
     ) -> Result<Option<(f64, bool)>, RunError> {
         let ode = &mut self.joints[j];
-        let named = RunError::in_instance(&self.joint_names[j], ode.integrator());
+        let named = RunError::in_instance(&self.joint_names[j], ode.name());
         let off = self.alpha + 2 * j;
         let mut pending = onsets
             .iter()
@@ -285,7 +285,7 @@ impl Partitioned {
 /// Writes a joint's angle, velocity (at `off`) and moduli into row `r`
 /// (at `t_out`) of the step's report.
 fn joint_row(
-    ode: &dyn FollowerOde<JointProblem>,
+    ode: &dyn Solver<JointProblem>,
     off: usize,
     (r, t_out): (usize, f64),
     report: &mut StepReport,

@@ -4,6 +4,7 @@ use super::{
     joint, Cell, CvodeError, Integrator, JacobianLayout, Joint, Network, OdeProblem, PairCoupling,
     SparsityPattern,
 };
+use crate::cvode::CallbackResult;
 use crate::system::leg::Moduli;
 
 /// The leader's states over a run of its steps: per internal step, the
@@ -140,8 +141,9 @@ impl OdeProblem for NetworkProblem {
     fn dim(&self) -> usize {
         self.net.n_states
     }
-    fn rhs(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) {
+    fn rhs(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) -> CallbackResult {
         self.net.rhs(y, &self.levels, ydot);
+        Ok(())
     }
     fn component_units(&self) -> Option<&[&'static str]> {
         Some(&self.units)
@@ -149,10 +151,11 @@ impl OdeProblem for NetworkProblem {
     fn jacobian_pattern(&self) -> Option<&SparsityPattern> {
         Some(self.jacobian.pattern())
     }
-    fn jacobian(&mut self, _t: f64, y: &[f64], values: &mut [f64]) {
+    fn jacobian(&mut self, _t: f64, y: &[f64], values: &mut [f64]) -> CallbackResult {
         values.fill(0.0);
         self.net
             .add_jacobian(&self.jacobian, 0, y, &self.levels, values);
+        Ok(())
     }
 }
 
@@ -170,20 +173,22 @@ impl OdeProblem for MnProblem {
     fn dim(&self) -> usize {
         self.cell.n_states()
     }
-    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) {
+    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> CallbackResult {
         // The cell's synapses index its sources by position (see `new`).
         let p = &self.presynaptic;
         self.cell.rhs(y, |c| p.value(c, t), &self.levels, ydot);
+        Ok(())
     }
     fn n_roots(&self) -> usize {
         1
     }
-    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
+    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> CallbackResult {
         g[0] = if self.roots {
             y[0] - self.threshold
         } else {
             1.0
         };
+        Ok(())
     }
     fn component_units(&self) -> Option<&[&'static str]> {
         Some(&self.units)
@@ -214,7 +219,7 @@ impl OdeProblem for JointProblem {
     fn dim(&self) -> usize {
         2
     }
-    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) {
+    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> CallbackResult {
         let j = &self.joint;
         let (d0, d1) = joint::derivatives(
             &*j.mechanics,
@@ -226,12 +231,14 @@ impl OdeProblem for JointProblem {
         );
         ydot[0] = d0;
         ydot[1] = d1;
+        Ok(())
     }
     fn n_roots(&self) -> usize {
         usize::from(self.trigger.is_some())
     }
-    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
+    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> CallbackResult {
         g[0] = y[0] - self.trigger.expect("a root only with a trigger");
+        Ok(())
     }
     fn component_units(&self) -> Option<&[&'static str]> {
         Some(&["rad", "rad/s"])

@@ -70,7 +70,9 @@ impl SolverRequest {
         let kind = self.linear_solver.unwrap_or(defaults.linear_solver);
         let jacobian = self.jacobian.unwrap_or(match kind {
             LinearSolverKind::Klu => JacobianSource::Analytic,
-            LinearSolverKind::Dense => JacobianSource::FiniteDifference,
+            LinearSolverKind::Dense | LinearSolverKind::Band | LinearSolverKind::Diagonal => {
+                JacobianSource::FiniteDifference
+            }
         });
         Linear::of(kind, jacobian).ok_or_else(|| {
             bad(

@@ -18,8 +18,9 @@ use crate::common::source::code;
 const BARRED: [(&str, &str); 2] = [("output", "sim"), ("export", "sim")];
 
 /// Each top-level module's floor, from the ground up.
-const FLOORS: [(&str, u8); 16] = [
+const FLOORS: [(&str, u8); 17] = [
     ("cvode", 0),
+    ("solver_record", 1),
     ("neuron", 0),
     ("joint", 0),
     ("expr", 0),

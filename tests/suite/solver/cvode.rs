@@ -251,7 +251,7 @@ fn bad_tolerances_are_rejected_before_cvode_runs() {
             ..Options::default()
         },
         Options {
-            rtol: 0.0,
+            rtol: f64::INFINITY,
             ..Options::default()
         },
         Options {

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Linear, Method, Nonlinear, Options};
+use crate::cvode::{ErkOptions, Linear, Method, Nonlinear, Options};
 
 /// A KiSAO term with its name.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -53,7 +53,9 @@ impl Kisao {
         let (iteration, linear) = match options.nonlinear {
             Nonlinear::FixedPoint { .. } => ("Functional", "none"),
             Nonlinear::Newton(Linear::Dense { .. }) => ("Newton", "Dense"),
+            Nonlinear::Newton(Linear::Band { .. }) => ("Newton", "Band"),
             Nonlinear::Newton(Linear::Klu) => ("Newton", "KLU"),
+            Nonlinear::Newton(Linear::Diagonal) => ("Newton", "Diagonal"),
         };
         let mut parameters = tolerances(options.rtol, &options.atol, options.max_steps as u64);
         parameters.extend([
@@ -96,7 +98,7 @@ impl Kisao {
     /// The terms of an ARKODE ERKStep setup: a Runge–Kutta based method
     /// (KISAO:0000064) of the given order, with its tolerances and step
     /// limit.
-    pub fn of_erk(options: &super::ErkOptions) -> Kisao {
+    pub fn of_erk(options: &ErkOptions) -> Kisao {
         Kisao {
             algorithm: term("KISAO:0000064", "Runge-Kutta based method"),
             method: term(
@@ -113,7 +115,7 @@ impl Kisao {
 
 /// The relative and absolute tolerances and the step limit, as every
 /// integrator's parameters begin.
-fn tolerances(rtol: f64, atol: &super::AbsTol, max_steps: u64) -> Vec<Parameter> {
+fn tolerances(rtol: f64, atol: &crate::cvode::AbsTol, max_steps: u64) -> Vec<Parameter> {
     vec![
         parameter(
             "KISAO:0000209",

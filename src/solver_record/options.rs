@@ -5,13 +5,26 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{AbsTol, JacobianSource, Linear, LinearSolverKind, Method, Nonlinear, Options};
+use crate::cvode::{AbsTol, JacobianSource, Linear, LinearSolverKind, Method, Nonlinear, Options};
 
 #[derive(Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", tag = "kind", deny_unknown_fields)]
 pub(crate) enum Iteration {
     Newton,
     FixedPoint { anderson: usize },
+}
+
+impl Serialize for Options {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        OptionsRecord::from(self.clone()).serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Options {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let record = OptionsRecord::deserialize(d)?;
+        Options::try_from(record).map_err(serde::de::Error::custom)
+    }
 }
 
 #[derive(Serialize, Deserialize)]
@@ -32,6 +45,12 @@ pub(crate) struct OptionsRecord {
     linear_solver: Option<LinearSolverKind>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     jacobian: Option<JacobianSource>,
+    /// The band solver's [upper, lower] bandwidths.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    band: Option<[usize; 2]>,
+    /// Error weights from the problem instead of rtol and atol.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    user_weights: bool,
 }
 
 impl From<Options> for OptionsRecord {
@@ -51,7 +70,14 @@ impl From<Options> for OptionsRecord {
             delta_gamma_max_lsetup: o.delta_gamma_max_lsetup,
             nonlinear,
             linear_solver: linear.map(Linear::kind),
-            jacobian: linear.map(Linear::jacobian),
+            jacobian: linear
+                .filter(|l| *l != Linear::Diagonal)
+                .map(Linear::jacobian),
+            band: match linear {
+                Some(Linear::Band { upper, lower, .. }) => Some([upper, lower]),
+                _ => None,
+            },
+            user_weights: o.user_weights,
         }
     }
 }
@@ -66,12 +92,7 @@ impl TryFrom<OptionsRecord> for Options {
                 let kind = r
                     .linear_solver
                     .ok_or("linear_solver: required with Newton iteration")?;
-                let jacobian = r
-                    .jacobian
-                    .ok_or("jacobian: required with Newton iteration")?;
-                Nonlinear::Newton(Linear::of(kind, jacobian).ok_or(
-                    "jacobian: KLU needs the analytic Jacobian (it has no difference quotients)",
-                )?)
+                Nonlinear::Newton(linear(kind, r.jacobian, r.band)?)
             }
         };
         Ok(Options {
@@ -84,7 +105,30 @@ impl TryFrom<OptionsRecord> for Options {
             root_directions: r.root_directions,
             delta_gamma_max_lsetup: r.delta_gamma_max_lsetup,
             nonlinear,
+            user_weights: r.user_weights,
         })
+    }
+}
+
+/// Newton's linear solver from the record's fields.
+fn linear(
+    kind: LinearSolverKind,
+    jacobian: Option<JacobianSource>,
+    band: Option<[usize; 2]>,
+) -> Result<Linear, String> {
+    let required = "jacobian: required with Newton iteration";
+    match (kind, band) {
+        (LinearSolverKind::Diagonal, None) => Ok(Linear::Diagonal),
+        (LinearSolverKind::Band, Some([upper, lower])) => Ok(Linear::Band {
+            upper,
+            lower,
+            jacobian: jacobian.ok_or(required)?,
+        }),
+        (LinearSolverKind::Band, None) => Err("band: required with the band solver".into()),
+        (_, Some(_)) => Err("band: given for a solver that is not the band solver".into()),
+        (kind, None) => Linear::of(kind, jacobian.ok_or(required)?).ok_or_else(|| {
+            "jacobian: KLU needs the analytic Jacobian (it has no difference quotients)".into()
+        }),
     }
 }
 
