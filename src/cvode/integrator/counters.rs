@@ -19,6 +19,8 @@ impl<P: OdeProblem> Integrator<P> {
     /// The real and integer workspace lengths of CVODE
     /// (`CVodeGetWorkSpace`) and of its linear solver (`CVodeGetLinWorkSpace`,
     /// or `CVDiagGetWorkSpace`; zero without one), in words.
+    // c_long is i64 here but i32 on other targets: the casts stay.
+    #[allow(clippy::unnecessary_cast)]
     pub fn workspace(&self) -> Result<Workspace, CvodeError> {
         let raw = self.mem.raw();
         let (mut rw, mut iw, mut lrw, mut liw): (c_long, c_long, c_long, c_long) = (0, 0, 0, 0);

@@ -313,3 +313,121 @@ fn an_empty_problem_is_refused() {
         Ok(_) => panic!("an empty problem was accepted"),
     }
 }
+
+/// CVODE drops a stop time once it returns there, as
+/// `Integrator::set_stop_time` says: the next call runs past it without
+/// setting another.
+#[test]
+fn a_stop_time_is_dropped_once_reached() {
+    let p = from_fn(1, |_t, y: &[f64], d: &mut [f64]| d[0] = -y[0]);
+    let mut ode = Integrator::new(p, 0.0, &[1.0], &Options::default()).unwrap();
+    ode.set_stop_time(1.0).unwrap();
+    assert_eq!(ode.advance(2.0).unwrap(), (1.0, Status::Stop));
+    let (t, status) = ode.advance(2.0).unwrap();
+    assert_eq!((t, status), (2.0, Status::Tout));
+}
+
+/// y' = −y whose right-hand side refuses some calls, and whose root
+/// functions (y − 0.5, then also y − 0.25) change during the run.
+struct Moody {
+    calls: usize,
+    /// Calls answered with a recoverable failure.
+    refuse: std::ops::Range<usize>,
+    /// Fail for good from this call on.
+    fail_at: usize,
+    roots: usize,
+}
+
+impl cvode::OdeProblem for Moody {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], d: &mut [f64]) -> cvode::CallbackResult {
+        self.calls += 1;
+        if self.calls >= self.fail_at {
+            return Err(cvode::CallbackError::Failed("out of coffee".into()));
+        }
+        if self.refuse.contains(&self.calls) {
+            return Err(cvode::CallbackError::Recoverable);
+        }
+        d[0] = -y[0];
+        Ok(())
+    }
+    fn n_roots(&self) -> usize {
+        self.roots
+    }
+    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> cvode::CallbackResult {
+        g[0] = y[0] - 0.5;
+        if self.roots > 1 {
+            g[1] = y[0] - 0.25;
+        }
+        Ok(())
+    }
+}
+
+fn moody(refuse: std::ops::Range<usize>, fail_at: usize) -> Integrator<Moody> {
+    let p = Moody {
+        calls: 0,
+        refuse,
+        fail_at,
+        roots: 1,
+    };
+    let o = Options {
+        rtol: 1e-8,
+        atol: AbsTol::Scalar(1e-10),
+        ..Options::default()
+    };
+    Integrator::new(p, 0.0, &[1.0], &o).unwrap()
+}
+
+/// A recoverable failure makes CVODE retry with a smaller step and the run
+/// ends as accurately; a run of them ends in CV_REPTD_RHSFUNC_ERR; a
+/// failure for good ends the solve with the callback's own message.
+#[test]
+fn callbacks_may_ask_for_a_smaller_step_or_fail() {
+    let mut ode = moody(20..22, usize::MAX);
+    ode.problem_mut().roots = 0;
+    ode.root_init(None).unwrap();
+    ode.advance(2.0).unwrap();
+    assert!((ode.state()[0] - (-2.0f64).exp()).abs() < 1e-7);
+    let mut plain = moody(0..0, usize::MAX);
+    plain.problem_mut().roots = 0;
+    plain.root_init(None).unwrap();
+    plain.advance(2.0).unwrap();
+    assert!(ode.stats().unwrap().rhs_evals > plain.stats().unwrap().rhs_evals);
+
+    let mut ode = moody(20..usize::MAX, usize::MAX);
+    match ode.advance(2.0) {
+        Err(CvodeError::Flag { flag, .. }) => assert_eq!(flag, "CV_REPTD_RHSFUNC_ERR"),
+        other => panic!("{other:?}"),
+    }
+    let mut ode = moody(0..0, 30);
+    match ode.advance(2.0) {
+        Err(CvodeError::CallbackFailed {
+            callback, message, ..
+        }) => assert_eq!(
+            (callback, message.as_str()),
+            ("right-hand side", "out of coffee")
+        ),
+        other => panic!("{other:?}"),
+    }
+}
+
+/// Root functions may change in number between calls: after the first is
+/// found, a second joins and is found at its analytic time.
+#[test]
+fn root_functions_may_change_during_a_run() {
+    let mut ode = moody(0..0, usize::MAX);
+    let (t, status) = ode.advance(5.0).unwrap();
+    assert_eq!(status, Status::Root(vec![-1]));
+    assert!((t - 2f64.ln()).abs() < 1e-6, "{t}");
+    ode.problem_mut().roots = 2;
+    ode.root_init(Some(&[0, -1])).unwrap();
+    let (t, status) = ode.advance(5.0).unwrap();
+    assert_eq!(status, Status::Root(vec![0, -1]));
+    assert!((t - 4f64.ln()).abs() < 1e-6, "{t}");
+    assert!(
+        ode.root_init(Some(&[1])).is_err(),
+        "one direction for two roots"
+    );
+}

@@ -5,3 +5,4 @@ mod cvode;
 mod erk;
 mod jacobian;
 mod partitioned;
+mod sundials;
