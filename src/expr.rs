@@ -18,7 +18,7 @@ pub enum Var {
     Param(usize),
     /// A named quantity of the exporter's own (an SBML id).
     Named(String),
-    /// The model's time [ms].
+    /// The model's time \[ms\].
     Time,
 }
 

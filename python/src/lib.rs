@@ -119,12 +119,12 @@ impl RhsFn {
     /// ----------
     /// t_ms : float
     ///     The time [ms]; not used, the system is autonomous between events.
-    /// y : array_like, shape (48,)
+    /// y : array_like, shape (n_states,)
     ///     The state in model order (a float64 array is read without a copy).
     ///
     /// Returns
     /// -------
-    /// numpy.ndarray, shape (48,)
+    /// numpy.ndarray, shape (n_states,)
     ///     dy/dt [per ms], the same numbers `Model.rhs` gives.
     fn __call__<'py>(
         &self,
@@ -420,7 +420,8 @@ impl Model {
     /// -------
     /// numpy.ndarray, shape (n,)
     ///     The state in model order (angles in rad, velocities in rad/s);
-    ///     n is 48 for the paper's leg.
+    ///     n is len(state_names): 48 for the paper's leg, 70 for the
+    ///     three-joint leg.
     #[pyo3(signature = (alpha0_deg = 28.0, beta0_deg = 30.0))]
     fn initial_state<'py>(
         &self,
@@ -442,7 +443,7 @@ impl Model {
     /// t_ms : float
     ///     The time [ms]; checked to be finite, not used (the system is
     ///     autonomous between events).
-    /// y : array_like, shape (48,)
+    /// y : array_like, shape (n_states,)
     ///     The state in model order (`state_names`).
     /// inputs : dict
     ///     Every key of `input_names`: the switched inputs (0 or 1) and the
@@ -451,7 +452,7 @@ impl Model {
     ///
     /// Returns
     /// -------
-    /// numpy.ndarray, shape (48,)
+    /// numpy.ndarray, shape (n_states,)
     ///     dy/dt [per ms].
     ///
     /// Raises
@@ -604,7 +605,8 @@ impl Coupling {
     /// Parameters
     /// ----------
     /// neuron : str
-    ///     MN_pro, MN_ret, MN_lev or MN_dep.
+    ///     A motoneuron of the joints table (MN_pro, MN_ret, MN_lev or
+    ///     MN_dep for the paper's leg).
     /// t_ms : float
     ///     The onset [ms], not before the last one fed.
     ///
@@ -636,7 +638,8 @@ impl Coupling {
         Ok(true)
     }
 
-    /// The four moduli at a time.
+    /// Every muscle's modulus at a time: two per joint of the model's
+    /// joints table.
     ///
     /// Parameters
     /// ----------
@@ -648,8 +651,9 @@ impl Coupling {
     /// Returns
     /// -------
     /// dict
-    ///     k_pro, k_ret, k_lev, k_dep [mN/mm²], ready for `Model.rhs`'s
-    ///     `inputs`.
+    ///     Each muscle's modulus [mN/mm²] by its key (k_pro, k_ret, k_lev,
+    ///     k_dep for the paper's leg, then any further joint's), ready for
+    ///     `Model.rhs`'s `inputs`.
     fn moduli(&self, t_ms: f64) -> PyResult<BTreeMap<String, f64>> {
         self.after_last_onset(t_ms)?;
         let k = self.pairs.iter().flat_map(|p| p.moduli(t_ms));

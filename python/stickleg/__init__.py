@@ -69,7 +69,7 @@ class Model(_stickleg.Model):
 
         Returns
         -------
-        scipy.sparse.csc_array, shape (48, 48)
+        scipy.sparse.csc_array, shape (n_states, n_states)
             d(rhs)/dy [per ms] on the model's sparsity pattern (the sparse
             array interface scipy recommends; ``.toarray()`` gives it dense).
         """
@@ -109,9 +109,11 @@ class Scenario:
         Its commands (time [ms] and what is switched).
     alpha0_deg, beta0_deg : float
         Its start angles [deg].
-    y0 : numpy.ndarray, shape (48,)
-        The state at t = 0 that ``stickleg run`` starts from: the settled
-        start the file records, or the rest start at its angles.
+    y0 : numpy.ndarray, shape (n_states,)
+        The state at t = 0 that ``stickleg run`` starts from, in model
+        order (``model.state_names``: 48 for the paper's leg, 70 for
+        models/extensions/leg_fti.json): the settled start the file
+        records, or the rest start at its angles.
     k0 : dict or None
         The moduli at t = 0 the file records [mN/mm^2]; None for a rest
         start (``coupling()`` then takes the rest start's rule).
@@ -237,19 +239,25 @@ class Result:
     ----------
     t : numpy.ndarray, shape (n,)
         The output times [ms], as scipy's ``OdeResult.t``.
-    y : numpy.ndarray, shape (48, n)
-        The states in model order, as ``OdeResult.y``.
+    y : numpy.ndarray, shape (n_states, n)
+        The states in model order, as ``OdeResult.y``: one row per state
+        of the model (``len(names)``; 48 for the paper's leg, 70 for the
+        three-joint leg of models/extensions).
     names : list of str
-        The 48 state names (``y``'s rows).
+        The state names (``y``'s rows), as the model's ``state_names``.
     units : list of str
         Their units.
     trace : dict of str to numpy.ndarray
-        The columns of trace.csv (the state columns are views of ``y``'s
-        rows).
+        The columns of trace.csv: ``t_ms``, each joint's angle in degrees
+        (``alpha_deg``, ``beta_deg``, then any further joint's, in the
+        joints table's order), the states (views of ``y``'s rows), each
+        muscle's modulus ``k_*``, each muscle's force ``F_*``, and
+        ``trigger`` (the β signal, 0 or 1).
     column_units : dict of str to str
         Each trace column's unit.
     spikes : dict of str to numpy.ndarray
-        Each motoneuron's spike onsets [ms].
+        Each motoneuron's spike onsets [ms], by name: two per joint of the
+        joints table (four for the paper's leg, six for the three-joint).
     metrics : dict
         The step metrics (name -> mean, sd, n), as run.json has them.
     targets : list of dict
@@ -266,7 +274,11 @@ class Result:
     def __init__(self, columns, data, spikes, record: str, units):
         columns = list(columns)
         self.units: List[str] = list(units)
-        first = columns.index("beta_deg") + 1
+        # t_ms, one angle in degrees per joint of the model's joints
+        # table, then the states.
+        first = 1
+        while columns[first].endswith("_deg"):
+            first += 1
         self.names: List[str] = columns[first:first + len(self.units)]
         self.y: np.ndarray = np.array(data[first:first + len(self.units)], dtype=float).reshape(len(self.units), -1)
         rows = {name: self.y[i] for i, name in enumerate(self.names)}

@@ -187,6 +187,31 @@ def test_the_three_joint_leg_runs_and_saves_as_the_cli_writes_it(binary, tmp_pat
             assert a.read() == b.read(), name
 
 
+def test_the_docstrings_shapes_and_names_hold_for_a_three_joint_leg():
+    """What Result, Scenario, Model and Coupling say of their shapes and
+    names holds for models/extensions/leg_fti.json, whose joints table has
+    three joints: 70 states, three angle columns, six motoneurons and
+    moduli."""
+    fti = os.path.join(ROOT, "models", "extensions", "fti_forward.json")
+    s = stickleg.Scenario(fti)
+    names = s.model.state_names
+    assert len(names) == 70 and s.y0.shape == (70,)
+    r = stickleg.run(fti, t_end_ms=60)
+    assert r.y.shape == (70, len(r.t)) and r.names == names
+    columns = list(r.trace)
+    assert columns[:4] == ["t_ms", "alpha_deg", "beta_deg", "gamma_deg"]
+    assert columns[4:4 + 70] == names
+    moduli = [c for c in columns if c.startswith("k_")]
+    forces = [c for c in columns if c.startswith("F_")]
+    assert len(moduli) == len(forces) == 6 and columns[-13:] == moduli + forces + ["trigger"]
+    assert len(r.spikes) == 6
+    k = s.coupling().moduli(0.0)
+    assert sorted(k) == sorted(moduli)
+    inputs = {**{n: 0.0 for n in s.model.input_names if not n.startswith("k_")}, **k}
+    assert s.model.rhs(0.0, s.y0, inputs).shape == (70,)
+    assert s.model.jacobian(0.0, s.y0, inputs).shape == (70, 70)
+
+
 def test_a_first_format_model_file_is_read_with_a_warning():
     """tests/fixtures/leg_model1.json (models/leg.json in stickleg-model/1):
     read as the current format, the same states, with a UserWarning that

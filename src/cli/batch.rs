@@ -269,7 +269,7 @@ impl Loaded {
     }
 }
 
-/// The output step of a batch's runs [ms] (its metrics are `run`'s at
+/// The output step of a batch's runs \[ms\] (its metrics are `run`'s at
 /// its default step).
 pub(crate) const BATCH_DT_MS: f64 = 0.5;
 

@@ -15,7 +15,7 @@ pub struct BenchArgs {
     /// Scenario to time (default: models/switch_fb.json, forward then backward).
     #[arg(default_value = "models/switch_fb.json")]
     pub input: PathBuf,
-    /// Length of the run [ms] (default: the scenario's, 14 s).
+    /// Length of the run \[ms\] (default: the scenario's, 14 s).
     #[arg(long, allow_hyphen_values = true)]
     pub t_end_ms: Option<f64>,
     /// Repetitions; the table shows the fastest.

@@ -21,7 +21,7 @@ pub struct CompareArgs {
     /// Absolute tolerance of trace values, in each column's own unit (> 0).
     #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
     pub atol: f64,
-    /// Largest allowed difference of matching spike onsets [ms] (≥ 0).
+    /// Largest allowed difference of matching spike onsets \[ms\] (≥ 0).
     #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
     pub onset_tol_ms: f64,
     /// Columns (or neurons, for spike files) to compare, comma-separated;

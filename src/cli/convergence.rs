@@ -18,7 +18,7 @@ pub struct ConvergenceArgs {
     /// Folder for convergence.csv.
     #[arg(long)]
     pub out: PathBuf,
-    /// Length of each run [ms].
+    /// Length of each run \[ms\].
     #[arg(long, default_value_t = 3000.0, allow_hyphen_values = true)]
     pub t_end_ms: f64,
     /// Without solver flags every setup is covered (BDF + Newton + dense,

@@ -62,10 +62,10 @@ pub struct SbmlArgs {
     /// Absolute tolerance the SED-ML asks for, one for every state.
     #[arg(long, default_value_t = 1e-10)]
     pub atol: f64,
-    /// Output step of the SED-ML's time course [ms].
+    /// Output step of the SED-ML's time course \[ms\].
     #[arg(long, default_value_t = 0.5)]
     pub dt_ms: f64,
-    /// End of the SED-ML's time course [ms] (default: the scenario's t_end_ms).
+    /// End of the SED-ML's time course \[ms\] (default: the scenario's t_end_ms).
     #[arg(long)]
     pub t_end_ms: Option<f64>,
 }

@@ -25,10 +25,10 @@ pub struct PhasesArgs {
     /// Number of command phases per direction, evenly spaced over one step cycle.
     #[arg(long, default_value_t = 8)]
     pub phases: usize,
-    /// Walking in the first direction before the cycle the commands fall in [ms].
+    /// Walking in the first direction before the cycle the commands fall in \[ms\].
     #[arg(long, default_value_t = SETTLE_MS, allow_hyphen_values = true)]
     pub settle_ms: f64,
-    /// Simulated time after each command [ms].
+    /// Simulated time after each command \[ms\].
     #[arg(long, default_value_t = AFTER_MS, allow_hyphen_values = true)]
     pub after_ms: f64,
     #[command(flatten)]

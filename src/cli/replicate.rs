@@ -80,15 +80,15 @@ fn figure_label(scenario: &str) -> &'static str {
     }
 }
 
-/// Output step of the scenario traces [ms].
+/// Output step of the scenario traces \[ms\].
 const TRACE_DT_MS: f64 = 0.5;
-/// Output step of the sweeps [ms].
+/// Output step of the sweeps \[ms\].
 const SWEEP_DT_MS: f64 = 0.5;
-/// Window of Figs. 6 and 7 [ms]: three steps after the first 4 s.
+/// Window of Figs. 6 and 7 \[ms\]: three steps after the first 4 s.
 const WALK_WINDOW_MS: (f64, f64) = (4000.0, 5500.0);
-/// Half-width of the windows of Figs. 10 and 11 around the command [ms].
+/// Half-width of the windows of Figs. 10 and 11 around the command \[ms\].
 const SWITCH_HALF_WINDOW_MS: f64 = 1000.0;
-/// The paper's cost of a 14 s simulation (C and CVODE, p. 3270) [s].
+/// The paper's cost of a 14 s simulation (C and CVODE, p. 3270) \[s\].
 const PAPER_WALL_S: f64 = 10.7;
 
 /// A line of the replication table: a [`Target`] whose `paper` names the

@@ -25,7 +25,7 @@ pub struct SensitivityArgs {
     /// Folder holding leg.json, switch_fb.json and switch_bf.json.
     #[arg(long, default_value = "models")]
     pub models: PathBuf,
-    /// Length of each run [ms] (the switch at 7027.1 ms, then the new direction).
+    /// Length of each run \[ms\] (the switch at 7027.1 ms, then the new direction).
     #[arg(long, default_value_t = 8800.0, allow_hyphen_values = true)]
     pub t_end_ms: f64,
     /// Only the parameters whose path contains this text.

@@ -11,7 +11,7 @@ use crate::sim::start;
 pub struct SettleArgs {
     /// Scenario file whose first walking direction is settled.
     pub scenario: PathBuf,
-    /// Walking from the rest start before the touch-down the start is taken after [ms].
+    /// Walking from the rest start before the touch-down the start is taken after \[ms\].
     #[arg(long, default_value_t = 3000.0, allow_hyphen_values = true)]
     pub warmup_ms: f64,
     /// Write the start into the scenario file (atomically), with

@@ -22,7 +22,7 @@ pub struct SolverArgs {
     /// With --solver partitioned: the setup of one kind of instance,
     /// KIND=METHOD+ITERATION[+LINEAR] with KIND network, motoneurons or
     /// joints, e.g. `--instance joints=bdf+newton+dense`, or, for the
-    /// motoneurons and the joints, KIND=erk[ORDER] for ARKODE's explicit
+    /// motoneurons and the joints, KIND=erk\[ORDER\] for ARKODE's explicit
     /// Runge-Kutta of order 2, 3, 4, 5 (the default), 6 or 8, e.g.
     /// `--instance motoneurons=erk5@30` (repeatable; instances not named
     /// take the other solver flags). `@FACTOR` scales that kind's
@@ -33,7 +33,7 @@ pub struct SolverArgs {
     #[arg(long, value_name = "KIND=SETUP")]
     pub instance: Vec<String>,
     /// With --solver partitioned: how far the network runs ahead of the
-    /// motoneurons and joints before they follow [ms].
+    /// motoneurons and joints before they follow \[ms\].
     #[arg(long, default_value_t = DEFAULT_LEAD_MS, allow_hyphen_values = true)]
     pub lead_ms: f64,
     /// With --solver partitioned: only stop the joints at their muscles'
@@ -72,13 +72,13 @@ pub struct SolverArgs {
     /// values below.
     #[arg(long, allow_hyphen_values = true)]
     pub atol: Option<f64>,
-    /// Absolute tolerance of the membrane voltages [mV].
+    /// Absolute tolerance of the membrane voltages \[mV\].
     #[arg(long, allow_hyphen_values = true)]
     pub atol_mv: Option<f64>,
-    /// Absolute tolerance of the gating variables [1].
+    /// Absolute tolerance of the gating variables \[1\].
     #[arg(long, allow_hyphen_values = true)]
     pub atol_gate: Option<f64>,
-    /// Absolute tolerance of the joint angles [rad].
+    /// Absolute tolerance of the joint angles \[rad\].
     #[arg(long, allow_hyphen_values = true)]
     pub atol_rad: Option<f64>,
     /// Absolute tolerance of the angular velocities [rad/s].

@@ -15,7 +15,7 @@ pub struct SweepArgs {
     /// Folder for sweep_*.csv and sweeps.json (created if missing).
     #[arg(long)]
     pub out: PathBuf,
-    /// Output step [ms] (> 0, at most the shortest sweep's T_sw).
+    /// Output step \[ms\] (> 0, at most the shortest sweep's T_sw).
     #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
     pub dt_ms: f64,
     /// Model file; the built-in models/leg.json if not given.

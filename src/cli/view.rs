@@ -13,13 +13,13 @@ pub struct ViewArgs {
     /// The page to write [default: RUN_DIR/view.html].
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Start of the part shown [ms] (default: the trace's start).
+    /// Start of the part shown \[ms\] (default: the trace's start).
     #[arg(long, allow_hyphen_values = true)]
     pub from_ms: Option<f64>,
-    /// End of the part shown [ms] (default: the trace's end).
+    /// End of the part shown \[ms\] (default: the trace's end).
     #[arg(long, allow_hyphen_values = true)]
     pub to_ms: Option<f64>,
-    /// Sample interval of the page's traces [ms]; spike onsets keep 0.01 ms.
+    /// Sample interval of the page's traces \[ms\]; spike onsets keep 0.01 ms.
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub step_ms: f64,
     /// Also write the leg's two views as an animated GIF (for slides) over
@@ -56,7 +56,7 @@ fn window(args: &ViewArgs) -> Result<Window, CliError> {
     .map_err(CliError::input)
 }
 
-/// Writes the view of `run_dir` to `out` (atomically); returns its size [bytes].
+/// Writes the view of `run_dir` to `out` (atomically); returns its size \[bytes\].
 pub fn write_view(run_dir: &Path, out: &Path, window: Window) -> Result<usize, CliError> {
     write_page(&crate::session::view::read(run_dir, window)?, out)
 }

@@ -57,7 +57,7 @@ struct UserData<P> {
     /// Messages from CVODE's error handler since the last successful call.
     messages: std::cell::RefCell<Vec<String>>,
     /// CVODE's warnings (error code CV_WARNING), kept for the caller: the
-    /// first [`MAX_WARNINGS`] and their number. A RefCell, as `messages`:
+    /// first [`crate::cvode::MAX_WARNINGS`] and their number. A RefCell, as `messages`:
     /// the error handler only ever forms a shared reference to this block.
     warnings: std::cell::RefCell<Warnings>,
     /// Set when the analytic Jacobian is used.
@@ -65,7 +65,7 @@ struct UserData<P> {
 }
 
 impl<P> UserData<P> {
-    /// The solver's warnings: the first [`MAX_WARNINGS`] and their number.
+    /// The solver's warnings: the first [`crate::cvode::MAX_WARNINGS`] and their number.
     fn warnings(&self) -> (Vec<String>, usize) {
         let w = self.warnings.borrow();
         (w.first.clone(), w.count)
@@ -107,7 +107,7 @@ pub struct Workspace {
 /// = t can issue one per step); the rest are counted.
 pub const MAX_WARNINGS: usize = 100;
 
-/// CVODE's warnings: the first [`MAX_WARNINGS`] and how many there were.
+/// CVODE's warnings: the first [`crate::cvode::MAX_WARNINGS`] and how many there were.
 #[derive(Debug, Default)]
 struct Warnings {
     first: Vec<String>,
@@ -330,7 +330,7 @@ impl<P: OdeProblem> Integrator<P> {
     }
 
     /// Warnings CVODE issued so far (for example about t + h = t): the
-    /// first [`MAX_WARNINGS`], and how many there were in all.
+    /// first [`crate::cvode::MAX_WARNINGS`], and how many there were in all.
     pub fn warnings(&self) -> (Vec<String>, usize) {
         self.data.get().warnings()
     }

@@ -1,4 +1,4 @@
-//! The arithmetic of stickleg's `N_Vector`s, in Rust.
+//! The arithmetic of the wrapper's `N_Vector`s, in Rust.
 //!
 //! The storage stays SUNDIALS' serial layout (`N_VNew_Serial`): the dense and
 //! KLU linear solvers take only vectors whose ID says serial, and read the

@@ -20,7 +20,7 @@ fn s_per_ms() -> Expr {
     num(1e-3, "s/ms")
 }
 
-/// Eq. 1: k (l − l_min)² while stretched, 0 while slack [mN].
+/// Eq. 1: k (l − l_min)² while stretched, 0 while slack \[mN\].
 fn force(k: &str, l: &str, l_min: Expr) -> Expr {
     let stretch = named(l) - l_min.clone();
     named(k)

@@ -1,7 +1,7 @@
 //! Exporters: the model in other simulators' formats, generated from the
 //! loaded and lowered model, never from a second copy of its equations.
 //!
-//! [`document`] turns a scenario into a format-free [`Document`] (quantities
+//! [`document()`] turns a scenario into a format-free [`Document`] (quantities
 //! with units, rules, events); [`sbml`] writes it as SBML Level 3 Version 1
 //! core. Each neuron kind gives its equations as expression trees
 //! ([`crate::neuron::Kind::expressions`]), and a test evaluates the

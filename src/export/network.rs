@@ -91,7 +91,7 @@ pub fn add(model: &Model, doc: &mut Document, rest: bool) -> Result<(), ExportEr
     Ok(())
 }
 
-/// g s∞(V_pre) [1 − s∞(V_gate)] (V_post − E) of synapse `index` [pA].
+/// g s∞(V_pre) [1 − s∞(V_gate)] (V_post − E) of synapse `index` \[pA\].
 fn synaptic_current(model: &Model, index: usize, s: &crate::system::network::Synapse) -> Expr {
     let net = &model.network;
     let p = |key: &str| named(sbml_id(&format!("connections[{index}].{key}")));
@@ -100,7 +100,7 @@ fn synaptic_current(model: &Model, index: usize, s: &crate::system::network::Syn
 }
 
 /// A graded synapse's current g s∞(V_pre) [1 − s∞(V_gate)] (V_post − E)
-/// [pA], `p` giving its parameters by model-file key (`g`, `threshold`,
+/// \[pA\], `p` giving its parameters by model-file key (`g`, `threshold`,
 /// `slope`, `reversal`, `gated_by.threshold`, `gated_by.slope`).
 pub fn synapse_current(
     p: &dyn Fn(&str) -> Expr,
@@ -117,7 +117,7 @@ pub fn synapse_current(
     p("g") * act * (v_post - p("reversal"))
 }
 
-/// A drive's current g · level · (V − E) [pA]; a tonic drive has no level.
+/// A drive's current g · level · (V − E) \[pA\]; a tonic drive has no level.
 pub fn drive_current(g: Expr, reversal: Expr, level: Option<Expr>, v: Expr) -> Expr {
     let g = match level {
         Some(level) => g * level,

@@ -77,7 +77,7 @@ pub fn write(e: &Expr, name: &dyn Fn(&Var) -> String, used: &mut BTreeSet<&'stat
     }
 }
 
-/// [`write`] for an expression of named variables only (and time).
+/// [`write()`] for an expression of named variables only (and time).
 pub fn write_named(e: &Expr, used: &mut BTreeSet<&'static str>) -> String {
     let name = |v: &Var| match v {
         Var::Named(n) => n.clone(),

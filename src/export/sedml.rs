@@ -28,8 +28,8 @@ pub struct Simulation {
     pub atol: f64,
 }
 
-/// The reported quantities by SBML id: α and β [rad], the motoneurons'
-/// V [mV], and their onset counters.
+/// The reported quantities by SBML id: α and β \[rad\], the motoneurons'
+/// V \[mV\], and their onset counters.
 fn outputs(doc: &Document) -> Vec<String> {
     let mut ids = vec!["alpha".to_string(), "beta".to_string()];
     for suffix in ["_V", "_last_onset", "_onsets"] {

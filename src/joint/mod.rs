@@ -24,11 +24,11 @@ pub mod two_arm;
 
 pub use crate::neuron::{Field, Range};
 
-/// Seconds per millisecond: the factor between d/dt[s] and d/dt[ms].
+/// Seconds per millisecond: the factor between d/dt\[s\] and d/dt\[ms\].
 pub const S_PER_MS: f64 = 1e-3;
 
 /// One muscle of a joint's pair at an instant: its elasticity modulus
-/// [mN/mm²] and its rest length [mm].
+/// [mN/mm²] and its rest length \[mm\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Muscle {
     pub k: f64,
@@ -44,7 +44,7 @@ impl Muscle {
     }
 }
 
-/// Eq. 1: the force [mN] of a muscle at length `l` [mm],
+/// Eq. 1: the force \[mN\] of a muscle at length `l` \[mm\],
 /// F = k (l − l_min)², zero while it is slack (shorter than l_min).
 pub fn force(m: Muscle, l: f64) -> f64 {
     let stretch = (l - m.l_min).max(0.0);
@@ -61,10 +61,10 @@ pub trait Mechanics: Sync {
     /// The parameters, in the order `p` holds them.
     fn parameters(&self) -> &'static [Field];
 
-    /// The two muscles' lengths [mm] at `angle` [rad].
+    /// The two muscles' lengths \[mm\] at `angle` \[rad\].
     fn lengths(&self, p: &[f64], angle: f64) -> [f64; 2];
 
-    /// The angular acceleration [rad/s²] at `angle` [rad] and `velocity`
+    /// The angular acceleration [rad/s²] at `angle` \[rad\] and `velocity`
     /// [rad/s], the moment of inertia scaled by `inertia_scale` (D4).
     fn acceleration(
         &self,
@@ -103,7 +103,7 @@ pub trait Mechanics: Sync {
 /// in [`input`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Expressions {
-    /// The two muscles' lengths [mm], over the parameters and the angle.
+    /// The two muscles' lengths \[mm\], over the parameters and the angle.
     pub lengths: [crate::expr::Expr; 2],
     /// The angular acceleration [rad/s²], over the parameters and every
     /// input.
@@ -112,20 +112,20 @@ pub struct Expressions {
 
 /// The inputs a joint's [`Expressions`] read, as `Var::State` indices.
 pub mod input {
-    /// The angle [rad].
+    /// The angle \[rad\].
     pub const ANGLE: usize = 0;
     /// The angular velocity [rad/s].
     pub const VELOCITY: usize = 1;
-    /// The two muscles' lengths [mm].
+    /// The two muscles' lengths \[mm\].
     pub const LENGTHS: [usize; 2] = [2, 3];
-    /// The two muscles' forces [mN] (Eq. 1 at those lengths).
+    /// The two muscles' forces \[mN\] (Eq. 1 at those lengths).
     pub const FORCES: [usize; 2] = [4, 5];
     /// The factor on the moment of inertia (Decision D4).
     pub const INERTIA_SCALE: usize = 6;
 }
 
 /// The parameters both of the paper's joints take: the lever arm r and the
-/// distance d of the muscles' insertions [mm], the moment of inertia
+/// distance d of the muscles' insertions \[mm\], the moment of inertia
 /// [g·mm²] and the viscosity [mN/(mm/s)].
 pub const GEOMETRY: [Field; 4] = [
     Field::new("r", "mm", Range::Positive),

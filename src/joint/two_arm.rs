@@ -20,7 +20,7 @@ pub static TWO_ARM_HINGE: TwoArmHinge = TwoArmHinge;
 pub struct TwoArmHinge;
 
 /// The insertion distances of the first muscle (which pulls the angle
-/// down) and the second [mm], the distance d [mm], the moment of inertia
+/// down) and the second \[mm\], the distance d \[mm\], the moment of inertia
 /// [g·mm²] and the viscosity [mN/(mm/s)].
 pub const PARAMETERS: [Field; 5] = [
     Field::new("r1", "mm", Range::Positive),

@@ -23,7 +23,7 @@ pub fn column_of(motoneuron: &str) -> &str {
 
 /// One muscle of a joint: its name, the short name its trace columns use
 /// (`k_pro`, `F_pro`), the motoneuron whose onsets drive it, its rest
-/// length [mm], its place among the leg's moduli (muscle k is driven by
+/// length \[mm\], its place among the leg's moduli (muscle k is driven by
 /// motoneuron k) and the activation rate a0 [1/ms] of Eq. 2 while its
 /// motoneuron's AP lasts.
 #[derive(Debug, Clone, PartialEq)]
@@ -36,7 +36,7 @@ pub struct JointMuscle {
     pub a0: f64,
 }
 
-/// An end position of a joint: its angle [rad] and the stationary moduli
+/// An end position of a joint: its angle \[rad\] and the stationary moduli
 /// that hold the joint there (the Appendix's target after an AP of the
 /// motoneuron of the muscle with the same index).
 #[derive(Debug, Clone, PartialEq)]
@@ -61,7 +61,7 @@ pub struct Joint {
     /// The posture an AP of each muscle's motoneuron drives toward, in the
     /// muscles' order.
     pub postures: [Posture; 2],
-    /// The angle [rad] below which the joint's sensory trigger input is on
+    /// The angle \[rad\] below which the joint's sensory trigger input is on
     /// (Decision D10), for the joint that has one.
     pub trigger: Option<f64>,
     /// Where its numbers are in the model file.
@@ -117,7 +117,7 @@ impl Joint {
         Muscle::pair(k, self.muscles.each_ref().map(|m| m.l_min))
     }
 
-    /// The posture nearer to `angle` [rad] (the one with the smaller angle
+    /// The posture nearer to `angle` \[rad\] (the one with the smaller angle
     /// when both are as near, to within 1e-12 rad, so that the midpoint a
     /// joint without a start angle takes is a tie whatever its rounding),
     /// where a rest start holds the joint.
@@ -139,7 +139,7 @@ impl Joint {
 }
 
 /// Each joint's states as (name, unit), in state-vector order: its angle
-/// [rad], then its angular velocity `{angle}_dot` [rad/s].
+/// \[rad\], then its angular velocity `{angle}_dot` [rad/s].
 pub fn state_names(joints: &[Joint]) -> Vec<(String, &'static str)> {
     joints
         .iter()
@@ -152,7 +152,7 @@ pub fn state_names(joints: &[Joint]) -> Vec<(String, &'static str)> {
         .collect()
 }
 
-/// Each joint's start angle [rad]: α and β [deg] for the paper's two
+/// Each joint's start angle \[rad\]: α and β \[deg\] for the paper's two
 /// joints; a joint after them starts midway between its postures.
 pub fn start_angles(joints: &[Joint], alpha0_deg: f64, beta0_deg: f64) -> Vec<f64> {
     let given = [alpha0_deg, beta0_deg];

@@ -150,7 +150,7 @@ fn duplicate_key(text: &str) -> Option<(String, String)> {
     found.into_inner()
 }
 
-/// Largest model or scenario file read [bytes]. The reference model is
+/// Largest model or scenario file read \[bytes\]. The reference model is
 /// 60 kB; anything this size is not a model file (`/dev/zero` would be read
 /// until memory runs out).
 pub const MAX_INPUT_BYTES: u64 = 16 * 1024 * 1024;

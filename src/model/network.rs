@@ -19,13 +19,13 @@ pub struct Synapse {
     pub kind: SynapseKind,
     pub g: f64,
     pub e_rev: f64,
-    /// Half-activation [mV] and slope [mV] of s∞(V_pre).
+    /// Half-activation \[mV\] and slope \[mV\] of s∞(V_pre).
     pub theta: f64,
     pub sigma: f64,
     pub gate: Option<Gate>,
 }
 
-/// The presynaptic gate of a synapse: neuron index and its s∞ [mV].
+/// The presynaptic gate of a synapse: neuron index and its s∞ \[mV\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gate {
     pub neuron: usize,

@@ -42,13 +42,13 @@ pub struct ScenarioFile {
     pub description: String,
     /// The model file, as a path relative to the scenario file.
     pub model: String,
-    /// Length of the run [ms].
+    /// Length of the run \[ms\].
     pub t_end_ms: f64,
-    /// Start posture [deg]; the moduli start at the stationary pair of the
+    /// Start posture \[deg\]; the moduli start at the stationary pair of the
     /// nearer end position, so the leg starts at rest.
     pub alpha0_deg: f64,
     pub beta0_deg: f64,
-    /// Start angles [deg] of the joints after the paper's two, by their
+    /// Start angles \[deg\] of the joints after the paper's two, by their
     /// angle's name (`{"gamma": 70}`), each between that joint's postures;
     /// a joint not named starts midway between them. Its moduli start at
     /// the nearer posture's, as α's and β's do.
@@ -87,7 +87,7 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// Each joint's start angle [rad], in the joints' order: the
+    /// Each joint's start angle \[rad\], in the joints' order: the
     /// scenario's α and β for the paper's two joints; a joint after them,
     /// which a scenario does not name, starts midway between its postures.
     pub fn start_angles(&self) -> Vec<f64> {
@@ -168,7 +168,7 @@ fn check(file: &ScenarioFile, label: &str, model: &Model) -> Result<(), ModelErr
     check_commands(file, label)
 }
 
-/// The rule start angles [deg] break, if any: each within the model's
+/// The rule start angles \[deg\] break, if any: each within the model's
 /// range of its joint. (field, rule, value).
 pub fn start_angles_rule(
     model: &Model,

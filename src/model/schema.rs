@@ -71,7 +71,7 @@ pub struct JointSpec {
     /// The posture an AP of each muscle's motoneuron drives toward, in the
     /// muscles' order.
     pub postures: [PostureSpec; 2],
-    /// The angle [deg] below which the sensory input `beta_trigger` is on
+    /// The angle \[deg\] below which the sensory input `beta_trigger` is on
     /// (Decision D10): the LD joint's, and only its.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub trigger: Option<Param>,
@@ -85,7 +85,7 @@ pub struct JointMuscleSpec {
     /// The motoneuron whose spike onsets drive the muscle (Eqs. 2–4); its
     /// name after `MN_` names the muscle's trace columns (`k_flx`, `F_flx`).
     pub motoneuron: String,
-    /// Rest length l_min of Eq. 1 [mm].
+    /// Rest length l_min of Eq. 1 \[mm\].
     pub l_min: Param,
     /// Activation rate a0 of Eq. 2 while the motoneuron's AP lasts [1/ms].
     pub a0: Param,
@@ -97,11 +97,11 @@ pub struct JointMuscleSpec {
 #[serde(deny_unknown_fields)]
 pub struct PostureSpec {
     pub name: String,
-    /// [deg], strictly between 0 and 180.
+    /// \[deg\], strictly between 0 and 180.
     pub angle: Param,
     /// Each muscle's stationary modulus by the muscle's name [mN/mm^2].
     pub k: BTreeMap<String, Param>,
-    /// T_sw: time to sweep to this posture from the other [ms].
+    /// T_sw: time to sweep to this posture from the other \[ms\].
     pub t_sw: Param,
 }
 
@@ -186,9 +186,9 @@ pub struct ConnectionSpec {
     pub kind: SynapseKind,
     pub g: Param,
     pub reversal: Param,
-    /// Half-activation θ_s of the graded release s∞(V_pre) [mV].
+    /// Half-activation θ_s of the graded release s∞(V_pre) \[mV\].
     pub threshold: Param,
-    /// Slope σ_s of s∞ [mV].
+    /// Slope σ_s of s∞ \[mV\].
     pub slope: Param,
     /// Neuron whose activity presynaptically blocks this synapse (SF or SB, Fig. 9).
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -38,7 +38,7 @@ pub fn exprelr_prime(x: f64) -> f64 {
     }
 }
 
-/// Rising Boltzmann function 1 / (1 + exp(−(V − θ)/σ)), σ > 0 [mV].
+/// Rising Boltzmann function 1 / (1 + exp(−(V − θ)/σ)), σ > 0 \[mV\].
 pub fn boltzmann(v: f64, theta: f64, sigma: f64) -> f64 {
     1.0 / (1.0 + (-(v - theta) / sigma).exp())
 }
@@ -52,13 +52,13 @@ pub fn boltzmann_prime(v: f64, theta: f64, sigma: f64) -> f64 {
 /// Persistent sodium gating of the type A and B neurons (Butera et al. 1999 form).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NapGating {
-    /// Half-activation θ_m and slope σ_m of m∞ [mV].
+    /// Half-activation θ_m and slope σ_m of m∞ \[mV\].
     pub theta_m: f64,
     pub sigma_m: f64,
-    /// Half-inactivation θ_h and slope σ_h of h∞ [mV].
+    /// Half-inactivation θ_h and slope σ_h of h∞ \[mV\].
     pub theta_h: f64,
     pub sigma_h: f64,
-    /// Largest inactivation time constant τ̄_h [ms].
+    /// Largest inactivation time constant τ̄_h \[ms\].
     pub tau_h_max: f64,
 }
 
@@ -73,7 +73,7 @@ impl NapGating {
         1.0 - boltzmann(v, self.theta_h, self.sigma_h)
     }
 
-    /// τ_h(V) = τ̄_h / cosh((V − θ_h) / (2σ_h)) [ms].
+    /// τ_h(V) = τ̄_h / cosh((V − θ_h) / (2σ_h)) \[ms\].
     pub fn tau_h(&self, v: f64) -> f64 {
         self.tau_h_max / ((v - self.theta_h) / (2.0 * self.sigma_h)).cosh()
     }

@@ -77,7 +77,7 @@ impl Field {
 
 /// A neuron kind. Parameters arrive as a slice in the order of
 /// [`Kind::parameters`]; states as a slice in the order of [`Kind::states`],
-/// the membrane voltage V [mV] first. Time is in ms.
+/// the membrane voltage V \[mV\] first. Time is in ms.
 pub trait Kind: Sync + 'static {
     /// The name model files use for it (`neurons[i].kind`, `neuron_types`).
     fn name(&self) -> &'static str;
@@ -85,7 +85,7 @@ pub trait Kind: Sync + 'static {
     /// The state variables, V first.
     fn states(&self) -> &'static [Field];
 
-    /// The parameters; the first is the membrane capacitance C [pF].
+    /// The parameters; the first is the membrane capacitance C \[pF\].
     fn parameters(&self) -> &'static [Field];
 
     /// Whether the kind fires action potentials. Spiking cells have no
@@ -94,7 +94,7 @@ pub trait Kind: Sync + 'static {
     fn spiking(&self) -> bool;
 
     /// The cell's own currents and gates: writes −ΣI of its intrinsic
-    /// currents [pA] into `dy[0]` and the gates' rates [1/ms] after it.
+    /// currents \[pA\] into `dy[0]` and the gates' rates [1/ms] after it.
     fn currents(&self, p: &[f64], y: &[f64], dy: &mut [f64]);
 
     /// ∂(currents)/∂y: calls `add(row, col, value)` for the entries of the
@@ -114,7 +114,7 @@ pub trait Kind: Sync + 'static {
         None
     }
 
-    /// Membrane capacitance [pF]: the first parameter.
+    /// Membrane capacitance \[pF\]: the first parameter.
     fn capacitance(&self, p: &[f64]) -> f64 {
         p[0]
     }
@@ -123,7 +123,7 @@ pub trait Kind: Sync + 'static {
 /// A kind's equations as [`Kind::currents`] and [`Kind::rest`] compute them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Expressions {
-    /// −ΣI of the intrinsic currents [pA] (`dy[0]` of [`Kind::currents`]).
+    /// −ΣI of the intrinsic currents \[pA\] (`dy[0]` of [`Kind::currents`]).
     pub current: crate::expr::Expr,
     /// The gates' rates [1/ms], in state order after V.
     pub rates: Vec<crate::expr::Expr>,

@@ -19,7 +19,7 @@
 //!   the onset tolerance plus the coarser of the two files' steps there.
 //!
 //! Spike files are judged per neuron: the counts must agree, and the k-th
-//! onsets may differ by at most the onset tolerance [ms].
+//! onsets may differ by at most the onset tolerance \[ms\].
 
 use serde::Serialize;
 
@@ -48,7 +48,7 @@ pub struct Rules {
     pub max_weighted: bool,
     /// The other file must cover the reference's time range without gaps.
     pub coverage: bool,
-    /// 0/1 columns are compared as switch times, with this tolerance [ms].
+    /// 0/1 columns are compared as switch times, with this tolerance \[ms\].
     pub events_tol_ms: Option<f64>,
 }
 
@@ -78,10 +78,10 @@ pub struct ColumnReport {
     pub wrms: f64,
     /// Largest |e_i|·w_i over the reference times.
     pub max_weighted: f64,
-    /// Reference time of the largest weighted error [ms].
+    /// Reference time of the largest weighted error \[ms\].
     pub max_weighted_at_ms: f64,
     pub max_abs_error: f64,
-    /// Reference time of the largest absolute error [ms].
+    /// Reference time of the largest absolute error \[ms\].
     pub at_ms: f64,
     /// For a 0/1 column compared as events: its switches.
     pub switches: Option<SwitchReport>,
@@ -93,7 +93,7 @@ pub struct ColumnReport {
 pub struct SwitchReport {
     pub count_reference: usize,
     pub count_other: usize,
-    /// Largest |Δt| of the k-th switches [ms], and the reference time of it.
+    /// Largest |Δt| of the k-th switches \[ms\], and the reference time of it.
     pub max_difference_ms: f64,
     pub at_ms: f64,
     /// Whether every other value is 0 or 1 as well.
@@ -103,10 +103,10 @@ pub struct SwitchReport {
 /// How well the other file covers the reference's time range.
 #[derive(Debug, Clone, Serialize)]
 pub struct Coverage {
-    /// Reference time not covered at the start and at the end [ms].
+    /// Reference time not covered at the start and at the end \[ms\].
     pub missing_at_start_ms: f64,
     pub missing_at_end_ms: f64,
-    /// The longest step of the other file, as (from, to) [ms], if it is a gap.
+    /// The longest step of the other file, as (from, to) \[ms\], if it is a gap.
     pub gap: Option<(f64, f64)>,
     pub complete: bool,
 }

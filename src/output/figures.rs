@@ -36,13 +36,13 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Fixed y range; from the data (with a margin) when `None`.
     pub y_range: Option<(f64, f64)>,
-    /// Time intervals shaded behind the data [ms].
+    /// Time intervals shaded behind the data \[ms\].
     pub boxes: Vec<(f64, f64)>,
-    /// Dashed vertical lines [ms], e.g. a command.
+    /// Dashed vertical lines \[ms\], e.g. a command.
     pub marks: Vec<f64>,
     /// Dashed horizontal reference lines, in the panel's unit.
     pub levels: Vec<f64>,
-    /// The x axis's label; `None`: time, "t [ms]".
+    /// The x axis's label; `None`: time, "t \[ms\]".
     pub x_label: Option<String>,
 }
 
@@ -84,7 +84,7 @@ pub(crate) fn register_font() {
 /// Something drawn on one canvas, written as SVG and PNG by [`render_chart`].
 pub trait Chart {
     fn name(&self) -> &str;
-    /// Width and height [px].
+    /// Width and height \[px\].
     fn size(&self) -> (u32, u32);
     fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>)
         -> Result<(), FigureError>;

@@ -14,7 +14,7 @@ pub struct Arrays {
     pub header: Vec<String>,
     /// One vector per column, one value per output step.
     pub columns: Vec<Vec<f64>>,
-    /// Onset times [ms] of each motoneuron, by index.
+    /// Onset times \[ms\] of each motoneuron, by index.
     pub onsets: Vec<Vec<f64>>,
     motoneurons: Vec<String>,
     layout: Layout,

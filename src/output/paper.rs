@@ -15,7 +15,7 @@ pub struct MissingColumn {
     pub figure: String,
 }
 
-/// Column `name` of `table` between t0 and t1 [ms] as a series.
+/// Column `name` of `table` between t0 and t1 \[ms\] as a series.
 fn series(
     table: &Table,
     name: &str,
@@ -80,7 +80,7 @@ fn retractor_box(table: &Table, window: (f64, f64)) -> Vec<(f64, f64)> {
 
 /// Fig. 5 (PR) or its LD counterpart: angle and angular velocity of the
 /// sweeps towards each extreme, with the target angle dashed.
-/// `sweeps` is [(title, target angle [deg], table)] in the order A/B, C/D.
+/// `sweeps` is [(title, target angle \[deg\], table)] in the order A/B, C/D.
 pub fn fig5(
     name: &str,
     title: &str,

@@ -174,8 +174,8 @@ pub fn write_record(dir: &Path, name: &str, mut value: serde_json::Value) -> io:
     super::write_json(&dir.join(name), &value)
 }
 
-/// The record names stickleg writes, in the order [`verify_folder`] looks
-/// for them.
+/// The record names stickleg writes, in the order [`record_of`] looks for
+/// them.
 pub const RECORDS: [&str; 6] = [
     "run.json",
     "sweeps.json",

@@ -25,7 +25,7 @@ fn err(place: impl Into<String>, rule: impl Into<String>) -> TableError {
     }
 }
 
-/// Name of the time column every trace starts with [ms].
+/// Name of the time column every trace starts with \[ms\].
 pub const TIME_COLUMN: &str = "t_ms";
 /// Header of a spike file.
 pub const SPIKE_HEADER: &str = "neuron,t_ms";
@@ -76,7 +76,7 @@ fn read_text(path: &Path) -> Result<(String, String), TableError> {
     Ok((text, label))
 }
 
-/// Largest table read whole [bytes] (traces are streamed, never read whole).
+/// Largest table read whole \[bytes\] (traces are streamed, never read whole).
 pub const MAX_TABLE_BYTES: u64 = 1 << 30;
 
 /// A `# format NAME` comment, if the file has one, must be `expected`

@@ -14,10 +14,10 @@ pub struct Row<'a> {
     /// The muscles' moduli [mN/mm²], the joints' pairs in turn (the
     /// paper's: protractor, retractor, levator, depressor).
     pub moduli: &'a [f64],
-    /// The same muscles' forces [mN].
+    /// The same muscles' forces \[mN\].
     pub forces: &'a [f64],
     pub trigger: bool,
-    /// Spike onsets since the previous row: (motoneuron index, time [ms]).
+    /// Spike onsets since the previous row: (motoneuron index, time \[ms\]).
     pub new_spikes: &'a [(usize, f64)],
 }
 
@@ -40,7 +40,7 @@ pub const TRACE_TAIL: [&str; 9] = [
 /// What a trace's columns are, from the leg they record: `t_ms`, each
 /// joint's angle in degrees (`{angle}_deg`), every state by name, each
 /// muscle's modulus (`k_{muscle}`) [mN/mm²], each muscle's force
-/// (`F_{muscle}`) [mN] and the trigger (0/1).
+/// (`F_{muscle}`) \[mN\] and the trigger (0/1).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Layout {
     /// The state names, in state-vector order.

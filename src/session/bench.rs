@@ -20,7 +20,7 @@ pub enum BenchError {
     Run(Box<RunError>),
 }
 
-/// What to time: the run's length [ms], its setup, the repetitions, whether
+/// What to time: the run's length \[ms\], its setup, the repetitions, whether
 /// trace.csv is written (to a scratch folder) and whether the right-hand
 /// side and roots are timed.
 #[derive(Debug, Clone)]

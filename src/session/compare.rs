@@ -26,7 +26,7 @@ pub struct CompareRequest {
     pub rtol: f64,
     /// Absolute tolerance of trace values, in each column's own unit (> 0).
     pub atol: f64,
-    /// Largest allowed difference of matching spike onsets [ms] (≥ 0).
+    /// Largest allowed difference of matching spike onsets \[ms\] (≥ 0).
     pub onset_tol_ms: f64,
     /// Patterns of the columns (or neurons) compared; `*` matches any run
     /// of characters. Empty: every shared one.
@@ -113,7 +113,7 @@ fn at_least_zero(field: &'static str, v: f64) -> Result<f64, CompareError> {
 }
 
 /// The request's tolerances, each checked: (trace tolerance, onset
-/// tolerance [ms]).
+/// tolerance \[ms\]).
 fn tolerances(request: &CompareRequest) -> Result<(Tolerance, f64), CompareError> {
     let rtol = at_least_zero("rtol", request.rtol)?;
     let atol = match request.atol {

@@ -22,7 +22,7 @@ use crate::sim::switching::{record_run, Recorded};
 pub const TOLERANCES: [f64; 6] = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9];
 /// rtol = atol of the reference solve.
 pub const REFERENCE: f64 = 1e-10;
-/// The output step the angles are compared at [ms].
+/// The output step the angles are compared at \[ms\].
 pub const DT_MS: f64 = 0.5;
 /// The paper's step metrics each run reports beside the reference's.
 pub const METRICS: [Metric; 6] = [
@@ -177,16 +177,16 @@ pub struct Row {
     /// The setup's name; "reference" for the reference itself.
     pub setup: String,
     pub rtol: f64,
-    /// Wall time of the run [s] (a measurement, never a verdict).
+    /// Wall time of the run \[s\] (a measurement, never a verdict).
     pub wall_s: f64,
     pub steps: i64,
     /// Onsets more (or fewer) than the reference's, over every motoneuron.
     pub spike_count_diff: i64,
     /// Largest and mean |Δt| of the onsets both have, motoneuron by
-    /// motoneuron in order [ms].
+    /// motoneuron in order \[ms\].
     pub spike_dt_max_ms: f64,
     pub spike_dt_mean_ms: f64,
-    /// Largest |Δangle| over every joint and output time [deg].
+    /// Largest |Δangle| over every joint and output time \[deg\].
     pub angle_dev_max_deg: f64,
     /// [`METRICS`]' means, and their differences to the reference's.
     pub metrics: Vec<f64>,
@@ -224,7 +224,7 @@ fn onsets(r: &Record) -> impl Iterator<Item = &Vec<f64>> {
     r.spikes.iter().chain(&r.further_spikes)
 }
 
-/// Every joint's angle at the output times [deg].
+/// Every joint's angle at the output times \[deg\].
 fn angles(r: &Record) -> impl Iterator<Item = &Vec<f64>> {
     [&r.alpha_deg, &r.beta_deg]
         .into_iter()
@@ -233,7 +233,7 @@ fn angles(r: &Record) -> impl Iterator<Item = &Vec<f64>> {
 
 /// Spike-time differences to the reference, motoneuron by motoneuron in
 /// order: (count difference, largest and mean |Δt| over the onsets both
-/// have) [ms].
+/// have) \[ms\].
 fn spike_deviation(a: &Record, reference: &Record) -> (i64, f64, f64) {
     let (mut count_diff, mut worst, mut sum, mut n) = (0i64, 0.0f64, 0.0, 0usize);
     for (x, r) in onsets(a).zip(onsets(reference)) {

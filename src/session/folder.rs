@@ -39,7 +39,7 @@ pub enum FolderError {
 /// What a failed run left in its folder.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Partial {
-    /// The time the solver reached [ms], where known.
+    /// The time the solver reached \[ms\], where known.
     pub t_reached_ms: Option<f64>,
     /// The face's hint for the failure, if it has one.
     pub hint: Option<&'static str>,
@@ -59,7 +59,7 @@ fn io_error(what: &Path) -> impl FnOnce(io::Error) -> FolderError + '_ {
 /// Runs `scenario` (read from `input`) and writes its folder into `out`,
 /// which messages call `shown`; an `extra` sink sees every output step too
 /// (the Python binding keeps its arrays this way), and `progress` every
-/// output time [ms] (an error stops the run). `hint` words a solver hint
+/// output time \[ms\] (an error stops the run). `hint` words a solver hint
 /// in the face's terms, for run.partial.json and the message.
 pub fn write_run(
     scenario: Scenario,

@@ -97,9 +97,9 @@ impl SweepSummary {
 /// phases.json: the switch commanded at several phases of the step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PhasesRecord {
-    /// Walk before the cycle the commands fall in [ms].
+    /// Walk before the cycle the commands fall in \[ms\].
     pub settle_ms: f64,
-    /// Simulated time after each command [ms].
+    /// Simulated time after each command \[ms\].
     pub after_ms: f64,
     pub rows: Vec<PhaseRow>,
 }

@@ -14,15 +14,15 @@ use crate::sim::switching::{self, Recorded, SwitchReport};
 use crate::sim::target::Target;
 use crate::system::leg::{Leg, Moduli};
 
-/// Length of a run of a bare model file [ms] (the paper's typical 14 s).
+/// Length of a run of a bare model file \[ms\] (the paper's typical 14 s).
 pub const DEFAULT_T_END_MS: f64 = 14_000.0;
 
 /// What a run is asked to do, every value already checked.
 #[derive(Debug, Clone)]
 pub struct RunSettings {
-    /// Length of the run [ms].
+    /// Length of the run \[ms\].
     pub t_end: f64,
-    /// Output step [ms].
+    /// Output step \[ms\].
     pub dt: f64,
     pub onsets: OnsetDetection,
     pub integration: Integration,
@@ -143,7 +143,7 @@ pub struct Run {
     pub settings: RunSettings,
     pub recorded: Recorded,
     pub measured: Measured,
-    /// Wall time of the integration [s] (a measurement, never a verdict).
+    /// Wall time of the integration \[s\] (a measurement, never a verdict).
     pub wall_s: f64,
     /// Onsets per motoneuron, in the joints' muscles' order.
     pub spike_counts: Vec<usize>,
@@ -155,7 +155,7 @@ pub struct Run {
     pub warnings: Vec<String>,
 }
 
-/// A run that failed: why, and after how much wall time [s].
+/// A run that failed: why, and after how much wall time \[s\].
 #[derive(Debug)]
 pub struct RunFailure {
     pub error: RunError,

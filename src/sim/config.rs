@@ -3,7 +3,7 @@
 
 use crate::cvode::{AbsTol, ErkOptions, Nonlinear, Options};
 
-/// How far the network runs ahead by default [ms] (README: 2–20 ms cost
+/// How far the network runs ahead by default \[ms\] (README: 2–20 ms cost
 /// within 6 % of each other).
 pub const DEFAULT_LEAD_MS: f64 = 5.0;
 
@@ -17,7 +17,7 @@ pub struct PartitionOptions {
     /// Each joint (2 states).
     pub joints: Follower,
     /// How far the network may run ahead of the others before they follow
-    /// [ms]: longer leads mean fewer forced stops for the followers, and
+    /// \[ms\]: longer leads mean fewer forced stops for the followers, and
     /// more to integrate again when a trigger crossing cuts a lead short.
     pub lead_ms: f64,
     /// Restart the joints at their muscles' onsets (the default); off, they
@@ -182,21 +182,21 @@ pub enum OnsetDetection {
 #[derive(Debug, Clone)]
 pub struct RunConfig {
     pub t_end: f64,
-    /// Output step [ms].
+    /// Output step \[ms\].
     pub dt: f64,
     pub onsets: OnsetDetection,
     pub integration: Integration,
-    /// Keep every spike and trigger switch in the [`Outcome`]. Without it
-    /// the spikes are only handed to the sink (in [`Sample::new_spikes`]) and
+    /// Keep every spike and trigger switch in the [`crate::sim::outcome::Outcome`]. Without it
+    /// the spikes are only handed to the sink (in [`crate::sim::outcome::Sample::new_spikes`]) and
     /// the trigger switches only counted, so memory stays flat over long runs.
     pub keep_events: bool,
     /// Measure the time spent in the right-hand side and root functions
-    /// ([`Outcome::timing`]); off, those two figures stay zero.
+    /// ([`crate::sim::outcome::Outcome::timing`]); off, those two figures stay zero.
     pub profile: bool,
 }
 
 impl RunConfig {
-    /// A run to `t_end` [ms] integrated as `integration`: output every
+    /// A run to `t_end` \[ms\] integrated as `integration`: output every
     /// 0.5 ms, onsets by root finding, every event kept, no profiling.
     /// Struct update syntax changes the rest.
     pub fn new(t_end: f64, integration: Integration) -> Self {
@@ -211,11 +211,11 @@ impl RunConfig {
     }
 }
 
-/// The shortest lead accepted [ms]. The event loop takes two times within
+/// The shortest lead accepted \[ms\]. The event loop takes two times within
 /// 1e-9 of the larger as equal; at the longest run (1e7 ms) that is 0.01
 /// ms, so a lead must be well above it to move time on.
 pub const MIN_LEAD_MS: f64 = 0.1;
-/// The longest lead accepted [ms]: a lead past the next event is cut there
+/// The longest lead accepted \[ms\]: a lead past the next event is cut there
 /// anyway, and a longer one only keeps more of the network's steps.
 pub const MAX_LEAD_MS: f64 = 1000.0;
 /// The smallest relative tolerance a run takes: below it CVODE's error test

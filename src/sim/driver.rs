@@ -64,7 +64,7 @@ pub trait Stepper {
     /// CVODE's warnings of every instance (the first each kept) and how
     /// many there were in all.
     fn warnings(&self) -> (Vec<String>, usize);
-    /// Time spent in right-hand sides and root functions [s], if measured.
+    /// Time spent in right-hand sides and root functions \[s\], if measured.
     fn callback_time(&self) -> (f64, f64) {
         (0.0, 0.0)
     }
@@ -76,7 +76,7 @@ pub trait Stepper {
 pub struct Setup<'a> {
     pub scenario: &'a Scenario,
     pub leg: Leg,
-    /// Neuron index of each motoneuron of [`MOTONEURONS`], which drives the
+    /// Neuron index of each motoneuron of [`crate::model::roles::MOTONEURONS`], which drives the
     /// muscle of the same index.
     pub mn: Vec<usize>,
     pub beta_input: usize,

@@ -5,7 +5,7 @@
 
 use crate::numbers::num;
 
-/// Longest run accepted by default [ms] (about 2.8 hours of walking).
+/// Longest run accepted by default \[ms\] (about 2.8 hours of walking).
 pub const MAX_T_END_MS: f64 = 1.0e7;
 /// Most output rows accepted by default, t_end / dt + 1 (trace.csv has
 /// about 1 kB a row, so some 10 GB).
@@ -45,7 +45,7 @@ pub enum LimitError {
 }
 
 /// Checks a run of `t_end` ms with output every `dt` ms against the
-/// limits `max_t_end` [ms] and `max_rows`.
+/// limits `max_t_end` \[ms\] and `max_rows`.
 pub fn check_run(t_end: f64, dt: f64, max_t_end: f64, max_rows: u64) -> Result<(), LimitError> {
     for x in [t_end, dt] {
         if !(x.is_finite() && x > 0.0) {

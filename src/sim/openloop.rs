@@ -27,7 +27,7 @@ impl Probe {
     }
 }
 
-/// A located crossing: which probe, when [ms], which way, and the state there.
+/// A located crossing: which probe, when \[ms\], which way, and the state there.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Crossing {
     pub probe: usize,
@@ -36,7 +36,7 @@ pub struct Crossing {
     pub state: Vec<f64>,
 }
 
-/// Input `input` set to `level` at time `t` [ms].
+/// Input `input` set to `level` at time `t` \[ms\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Switch {
     pub t: f64,
@@ -87,7 +87,7 @@ pub struct Run<'a> {
     /// Later switches, in any order.
     pub switches: Vec<Switch>,
     pub probes: &'a [Probe],
-    /// Sample spacing [ms]; `None` records no samples.
+    /// Sample spacing \[ms\]; `None` records no samples.
     pub sample_dt: Option<f64>,
 }
 

@@ -80,19 +80,19 @@ pub struct Sample<'a> {
     pub t: f64,
     pub y: &'a [f64],
     pub k: Moduli,
-    /// Muscle forces [mN], in the moduli's order.
+    /// Muscle forces \[mN\], in the moduli's order.
     pub forces: Forces,
     pub trigger: bool,
-    /// Spike onsets since the previous sample: (MN index, time [ms]).
+    /// Spike onsets since the previous sample: (MN index, time \[ms\]).
     pub new_spikes: &'a [(usize, f64)],
 }
 
 /// Events and counters of a run; the samples go to the caller's sink.
 #[derive(Debug, Clone, Default)]
 pub struct Outcome {
-    /// (motoneuron index into [`crate::model::roles::MOTONEURONS`], onset time [ms]).
+    /// (motoneuron index into [`crate::model::roles::MOTONEURONS`], onset time \[ms\]).
     pub spikes: Vec<(usize, f64)>,
-    /// (time [ms], trigger on after it); empty unless events are kept.
+    /// (time \[ms\], trigger on after it); empty unless events are kept.
     pub trigger_changes: Vec<(f64, bool)>,
     /// Number of trigger switches, kept or not.
     pub trigger_switch_count: usize,
@@ -106,7 +106,7 @@ pub struct Outcome {
     pub warning_count: usize,
 }
 
-/// Where the wall time of a run went [s].
+/// Where the wall time of a run went \[s\].
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Timing {
     pub total_s: f64,

@@ -71,7 +71,7 @@ pub struct Partitioned {
     onsets: OnsetDetection,
     /// The leader's steps over the current lead, every component.
     pieces: Pieces,
-    /// How far the network runs ahead of the followers [ms].
+    /// How far the network runs ahead of the followers \[ms\].
     lead: f64,
     /// The network's state at a time read from its pieces.
     scratch: Vec<f64>,

@@ -11,11 +11,11 @@ use crate::sim::config::{Follower, Integration, PartitionOptions};
 /// Absolute tolerances per kind of state, by the unit the state carries.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KindTolerances {
-    /// Membrane voltages [mV].
+    /// Membrane voltages \[mV\].
     pub mv: f64,
-    /// Gating variables [1].
+    /// Gating variables \[1\].
     pub gate: f64,
-    /// Joint angles [rad].
+    /// Joint angles \[rad\].
     pub rad: f64,
     /// Angular velocities [rad/s].
     pub rad_s: f64,
@@ -194,7 +194,7 @@ pub enum InstanceSolver {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SolverRecord {
     pub integration: IntegrationKind,
-    /// Partitioned only: how far the network runs ahead [ms].
+    /// Partitioned only: how far the network runs ahead \[ms\].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lead_ms: Option<f64>,
     /// Partitioned only: the joints restart at their muscles' onsets.

@@ -20,9 +20,9 @@ use crate::cvode::{AbsTol, Method, Nonlinear, Options};
 use crate::model::{Scenario, StartModuli, StartState};
 use crate::system::leg::{Leg, Moduli};
 
-/// Distance of the chosen moment from every spike onset [ms].
+/// Distance of the chosen moment from every spike onset \[ms\].
 pub const MARGIN_MS: f64 = 1.0;
-/// Output step on which the moment is chosen [ms].
+/// Output step on which the moment is chosen \[ms\].
 pub const GRID_MS: f64 = 0.5;
 /// Tolerance of the settling run (rtol = atol), BDF + Newton + KLU.
 pub const SETTLE_TOL: f64 = 1e-9;

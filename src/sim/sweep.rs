@@ -70,7 +70,7 @@ pub struct SweepSpec {
     pub moduli: Moduli,
     pub start_deg: f64,
     pub target_deg: f64,
-    /// T_sw [ms].
+    /// T_sw \[ms\].
     pub t_sw_ms: f64,
     /// Protractor or levator modulus [mN/mm²].
     pub k_first: f64,
@@ -132,7 +132,7 @@ impl SweepSpec {
     }
 }
 
-/// The ratio that makes `target` [rad] a rest point (Eqs. 19–21).
+/// The ratio that makes `target` \[rad\] a rest point (Eqs. 19–21).
 fn stationary_ratio(model: &Model, kind: SweepKind, target: f64) -> f64 {
     if kind.is_pr() {
         mechanics::pr_stationary_ratio(&model.mechanics.pr, target)
@@ -141,7 +141,7 @@ fn stationary_ratio(model: &Model, kind: SweepKind, target: f64) -> f64 {
     }
 }
 
-/// The angle's time derivatives per ms for a sweep: state (angle [rad], velocity [rad/s]).
+/// The angle's time derivatives per ms for a sweep: state (angle \[rad\], velocity [rad/s]).
 pub fn sweep_rhs(model: &Model, spec: &SweepSpec) -> impl Fn(f64, &[f64], &mut [f64]) + Clone {
     let m = model.mechanics;
     let (k1, k2) = (spec.k_first, spec.k_second);
@@ -170,7 +170,7 @@ pub struct Sample {
 pub struct SweepResult {
     pub spec: SweepSpec,
     pub samples: Vec<Sample>,
-    /// Angle at T_sw [deg].
+    /// Angle at T_sw \[deg\].
     pub angle_at_t_sw_deg: f64,
     /// |angle(T_sw) − target| / |target| × 100.
     pub relative_error_percent: f64,

@@ -42,13 +42,13 @@ impl Side {
 /// onset that drives it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MuscleLaw {
-    /// Start of the current piece [ms] and the modulus there.
+    /// Start of the current piece \[ms\] and the modulus there.
     t0: f64,
     k0: f64,
     /// Target of the current AP and its rate a0 + b [1/ms].
     k_inf: f64,
     rate: f64,
-    /// End of the current AP [ms] (= t0 when no AP drives the muscle).
+    /// End of the current AP \[ms\] (= t0 when no AP drives the muscle).
     t_end: f64,
     /// Modulus at `t_end`, from which k decays.
     k_end: f64,
@@ -260,7 +260,7 @@ impl PairCoupling {
 }
 
 /// Each joint's coupling, in the joints' order. `angles`: each joint's
-/// start angle [rad]; `start`: the moduli of a settled start, one per
+/// start angle \[rad\]; `start`: the moduli of a settled start, one per
 /// muscle in the moduli's order. Without it each pair starts at rest at the
 /// stationary moduli of the posture nearer its start angle.
 pub fn couplings(

@@ -30,7 +30,7 @@ pub struct PerMuscle {
 
 /// The elasticity moduli driving the muscles [mN/mm²].
 pub type Moduli = PerMuscle;
-/// The muscles' forces [mN].
+/// The muscles' forces \[mN\].
 pub type Forces = PerMuscle;
 
 impl PerMuscle {
@@ -117,7 +117,7 @@ impl Leg {
     }
 
     /// Every state as (name, unit) in state-vector order: each joint's
-    /// angle [rad] and its angular velocity `{angle}_dot` [rad/s].
+    /// angle \[rad\] and its angular velocity `{angle}_dot` [rad/s].
     pub fn state_names(&self) -> Vec<(String, &'static str)> {
         let mut names = self.network.state_names();
         names.extend(crate::model::joint::state_names(&self.joints));
@@ -151,7 +151,7 @@ impl Leg {
         2 * self.joints.len()
     }
 
-    /// Muscle forces at the posture in `y` [mN], in the moduli's order
+    /// Muscle forces at the posture in `y` \[mN\], in the moduli's order
     /// (the paper's: protractor, retractor, levator, depressor).
     pub fn forces(&self, y: &[f64], k: &Moduli) -> Forces {
         let n = self.alpha_index();

@@ -15,8 +15,8 @@ use crate::model::{LdJoint, PrJoint};
 /// Seconds per millisecond, for the Jacobian's conversion at the same boundary.
 pub const SECONDS_PER_MS: f64 = joint::S_PER_MS;
 
-/// Eq. 1: force of a muscle with modulus `k` [mN/mm²] at length `l` [mm]
-/// with rest length `l_min` [mm], F = k (l − l_min)² [mN]. A muscle shorter
+/// Eq. 1: force of a muscle with modulus `k` [mN/mm²] at length `l` \[mm\]
+/// with rest length `l_min` \[mm\], F = k (l − l_min)² \[mN\]. A muscle shorter
 /// than `l_min` is slack and pulls with no force.
 pub fn muscle_force(k: f64, l: f64, l_min: f64) -> f64 {
     joint::force(Muscle { k, l_min }, l)
@@ -38,7 +38,7 @@ fn ld_muscles(j: &LdJoint, k_l: f64, k_d: f64) -> [Muscle; 2] {
     Muscle::pair([k_l, k_d], [j.l_min_levator, j.l_min_depressor])
 }
 
-/// Eqs. 9–10: protractor and retractor lengths (l_P, l_R) [mm] at angle α, by
+/// Eqs. 9–10: protractor and retractor lengths (l_P, l_R) \[mm\] at angle α, by
 /// the cosine theorem: l_R² = r² + d² + 2rd cos α, l_P² = r² + d² − 2rd cos α.
 pub fn pr_lengths(j: &PrJoint, alpha: f64) -> (f64, f64) {
     let [l_p, l_r] = HINGE.lengths(&pr_params(j), alpha);
@@ -46,7 +46,7 @@ pub fn pr_lengths(j: &PrJoint, alpha: f64) -> (f64, f64) {
 }
 
 /// Eqs. 12–13 as Eq. 19 shows them (Decision D6): levator and depressor
-/// lengths (l_L, l_D) = (d − rβ, d + rβ) [mm].
+/// lengths (l_L, l_D) = (d − rβ, d + rβ) \[mm\].
 pub fn ld_lengths(j: &LdJoint, beta: f64) -> (f64, f64) {
     let [l_l, l_d] = LEVER.lengths(&ld_params(j), beta);
     (l_l, l_d)
@@ -74,7 +74,7 @@ pub fn derived(pr: &PrJoint, ld: &LdJoint) -> Derived {
     }
 }
 
-/// Eq. 11: α̈ [rad/s²] for moduli k_P, k_R, at angle α [rad] and α̇ [rad/s].
+/// Eq. 11: α̈ [rad/s²] for moduli k_P, k_R, at angle α \[rad\] and α̇ [rad/s].
 /// `inertia_scale` multiplies I (Decision D4; 1 = as printed).
 pub fn pr_acceleration(
     j: &PrJoint,
@@ -88,7 +88,7 @@ pub fn pr_acceleration(
     HINGE.acceleration(&pr_params(j), inertia_scale, muscles, alpha, alpha_dot)
 }
 
-/// Eq. 17: β̈ [rad/s²] for moduli k_L, k_D at angle β [rad] and β̇ [rad/s].
+/// Eq. 17: β̈ [rad/s²] for moduli k_L, k_D at angle β \[rad\] and β̇ [rad/s].
 pub fn ld_acceleration(
     j: &LdJoint,
     inertia_scale: f64,
@@ -163,13 +163,13 @@ pub fn ld_derivatives(
     )
 }
 
-/// Eqs. 20–21: the ratio k_R/k_P that makes α_e [rad] a rest point of Eq. 11.
+/// Eqs. 20–21: the ratio k_R/k_P that makes α_e \[rad\] a rest point of Eq. 11.
 pub fn pr_stationary_ratio(j: &PrJoint, alpha_e: f64) -> f64 {
     let l_min = [j.l_min_protractor, j.l_min_retractor];
     HINGE.stationary_ratio(&pr_params(j), l_min, alpha_e)
 }
 
-/// Eq. 19: the ratio k_D/k_L that makes β_e [rad] a rest point of Eq. 17.
+/// Eq. 19: the ratio k_D/k_L that makes β_e \[rad\] a rest point of Eq. 17.
 pub fn ld_stationary_ratio(j: &LdJoint, beta_e: f64) -> f64 {
     let l_min = [j.l_min_levator, j.l_min_depressor];
     LEVER.stationary_ratio(&ld_params(j), l_min, beta_e)

@@ -22,7 +22,7 @@ impl Network {
             .collect()
     }
 
-    /// Membrane voltage of neuron `i` in the state `y` [mV].
+    /// Membrane voltage of neuron `i` in the state `y` \[mV\].
     pub fn voltage(&self, y: &[f64], i: usize) -> f64 {
         y[self.offsets[i]]
     }
@@ -204,7 +204,7 @@ pub struct Cell {
     pub kind: KindRef,
     pub params: Vec<f64>,
     pub synapses: Vec<InputSynapse>,
-    /// (g [nS], reversal [mV], switched input) of each drive onto it.
+    /// (g \[nS\], reversal \[mV\], switched input) of each drive onto it.
     pub drives: Vec<(f64, f64, Option<usize>)>,
 }
 
@@ -248,7 +248,7 @@ impl Synapse {
     }
 }
 
-/// Transmitter release in [0, 1] at presynaptic voltage `v_pre` [mV]:
+/// Transmitter release in [0, 1] at presynaptic voltage `v_pre` \[mV\]:
 /// s∞(V_pre), times 1 − s∞(V_gate) for a gate given as (V_gate, θ, σ).
 pub fn release(v_pre: f64, theta: f64, sigma: f64, gate: Option<(f64, f64, f64)>) -> f64 {
     let act = boltzmann(v_pre, theta, sigma);

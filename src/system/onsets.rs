@@ -10,7 +10,7 @@ use crate::system::leg::{PerMuscle, MAX_MUSCLES};
 /// an upward crossing during an AP is not a new AP.
 #[derive(Debug, Clone, Copy)]
 pub struct OnsetFilter {
-    /// The last onset of each motoneuron [ms] (motoneuron k drives muscle k).
+    /// The last onset of each motoneuron \[ms\] (motoneuron k drives muscle k).
     last: PerMuscle,
     ap_duration: f64,
 }
@@ -67,7 +67,7 @@ pub fn side_of(mn: usize) -> (usize, Side) {
 }
 
 /// Applies the onset rule to an upward threshold crossing of motoneuron
-/// `mn` at `t` [ms]: unless `filter` rejects it, it drives its side of its
+/// `mn` at `t` \[ms\]: unless `filter` rejects it, it drives its side of its
 /// joint's pair in `pairs` from `t` on. Returns whether it counted.
 /// (The partitioned integration applies the same two steps apart: each
 /// motoneuron's instance filters, each joint's drives its pair.)

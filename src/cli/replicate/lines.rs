@@ -125,7 +125,7 @@ pub(super) fn target_lines(sweeps: &[SweepResult], runs: &[ScenarioRun]) -> Vec<
 }
 
 /// Largest allowed difference of the CPG voltages between two scenarios
-/// [mV]: the CPGs get no input that depends on the direction, so only the
+/// \[mV\]: the CPGs get no input that depends on the direction, so only the
 /// solver's error separates them (tolerance 1e-7 gives ~1e-3 mV).
 pub(super) const CPG_SAME_MV: f64 = 0.05;
 

@@ -11,7 +11,7 @@ use crate::session::run::RunSettings;
 use crate::sim::outcome::RunError;
 
 /// Runs `scenario` (read from `input`, and checked by
-/// [`crate::cli::check_closed_loop`]) and writes trace.csv, spikes.csv and
+/// `check_closed_loop`) and writes trace.csv, spikes.csv and
 /// run.json (last, with the others' sha256) to `out`, a staging folder that
 /// will appear as `shown` (the name messages use); `progress` sees the
 /// simulated time of every output step, and stops the run by returning an

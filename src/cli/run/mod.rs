@@ -20,10 +20,10 @@ pub struct RunArgs {
     /// Folder for trace.csv, spikes.csv and run.json (created if missing).
     #[arg(long)]
     pub out: PathBuf,
-    /// Length of the run [ms] (default: the scenario's t_end_ms; 14000 for a bare model).
+    /// Length of the run \[ms\] (default: the scenario's t_end_ms; 14000 for a bare model).
     #[arg(long, allow_hyphen_values = true)]
     pub t_end_ms: Option<f64>,
-    /// Output step of trace.csv [ms].
+    /// Output step of trace.csv \[ms\].
     #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
     pub dt_ms: f64,
     /// How spike onsets are found: root finding, or the paper's check at output steps.
@@ -33,7 +33,7 @@ pub struct RunArgs {
     /// memory, so memory stays flat however long the run (for very long runs).
     #[arg(long)]
     pub no_metrics: bool,
-    /// Longest run accepted [ms] (a guard against a mistyped --t-end-ms).
+    /// Longest run accepted \[ms\] (a guard against a mistyped --t-end-ms).
     #[arg(long, default_value_t = limits::MAX_T_END_MS, allow_hyphen_values = true)]
     pub max_t_end_ms: f64,
     /// Most rows trace.csv may get, t_end / dt + 1 (about 1 kB each; the

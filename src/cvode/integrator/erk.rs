@@ -4,9 +4,10 @@
 //! event; work counters. The problem, its callbacks and their failure
 //! handling are CVODE's own (ERKStep takes the same C signatures).
 //!
-//! A one-step method has no history to rebuild after a restart, which is
-//! where the partitioned solver's followers spend most of CVODE's steps: a
-//! motoneuron restarts at every spike of its network drive.
+//! A one-step method has no history to rebuild after a restart: where a
+//! problem restarts often (at every event of a driving input, say), most
+//! of CVODE's steps go to rebuilding its multistep history, and ERKStep
+//! spends none.
 
 use std::os::raw::{c_int, c_long, c_void};
 use std::ptr::NonNull;
@@ -69,7 +70,7 @@ pub struct ErkStepStats {
 pub const ERK_ORDERS: [u32; 6] = [2, 3, 4, 5, 6, 8];
 
 impl ErkOptions {
-    /// The setup in words, as run.json and `bench` print it.
+    /// The setup in words, e.g. "explicit Runge-Kutta, order 4 (ARKODE ERKStep)".
     pub fn describe(&self) -> String {
         format!(
             "explicit Runge-Kutta, order {} (ARKODE ERKStep)",
@@ -374,7 +375,7 @@ impl<P: OdeProblem> Erk<P> {
         &mut self.data.get_mut().problem
     }
 
-    /// Warnings ARKODE issued so far: the first [`super::MAX_WARNINGS`] and
+    /// Warnings ARKODE issued so far: the first [`crate::cvode::MAX_WARNINGS`] and
     /// their number.
     pub fn warnings(&self) -> (Vec<String>, usize) {
         self.data.get().warnings()

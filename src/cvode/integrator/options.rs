@@ -235,7 +235,7 @@ pub struct Options {
     pub method: Method,
     pub rtol: f64,
     pub atol: AbsTol,
-    /// Maximum internal steps per call to [`Integrator::advance`].
+    /// Maximum internal steps per call to [`crate::cvode::Integrator::advance`].
     pub max_steps: i64,
     /// Upper bound on the internal step size; `None` leaves CVODE's default (∞).
     pub max_step: Option<f64>,
@@ -273,7 +273,7 @@ impl Default for Options {
 
 impl Options {
     /// The largest order CVODE uses with these options: its default for
-    /// the method (stickleg never lowers it): 5 for BDF, 12 for Adams.
+    /// the method (the wrapper never lowers it): 5 for BDF, 12 for Adams.
     pub fn max_order(&self) -> u32 {
         match self.method {
             Method::Bdf => 5,
@@ -391,12 +391,12 @@ impl Options {
     }
 }
 
-/// Why [`Integrator::advance`] returned.
+/// Why [`crate::cvode::Integrator::advance`] returned.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Status {
     /// Reached the requested output time.
     Tout,
-    /// Reached the stop time set with [`Integrator::set_stop_time`].
+    /// Reached the stop time set with [`crate::cvode::Integrator::set_stop_time`].
     Stop,
     /// A root was found; per root function: +1 rising, −1 falling, 0 none.
     Root(Vec<i32>),

@@ -26,12 +26,12 @@ use crate::expr::{Expr, Rel, Var};
 pub const MECHANISM: &str = "stickleg_leg";
 /// The self event that activates the WATCH statements.
 const WATCH_FLAG: usize = 1;
-/// How far [ms] a self event may arrive before the time it was sent for
+/// How far \[ms\] a self event may arrive before the time it was sent for
 /// (t + (q − t) rounds) and still count as at it.
 const TIME_SLACK_MS: f64 = 1e-9;
 
 /// A spike onset the leg receives: the event's weight, the neuron whose
-/// voltage crosses, and the threshold [mV].
+/// voltage crosses, and the threshold \[mV\].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Onset {
     pub weight: usize,

@@ -19,21 +19,21 @@ pub struct Mechanics {
 /// Thoraco-coxal joint (Eqs. 8–11).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PrJoint {
-    /// Lever arm r [mm].
+    /// Lever arm r \[mm\].
     pub r: f64,
-    /// Distance d from the joint to the muscle insertion [mm].
+    /// Distance d from the joint to the muscle insertion \[mm\].
     pub d: f64,
     /// Moment of inertia I [g·mm²].
     pub inertia: f64,
     /// Viscosity b_v [mN/(mm/s)].
     pub b_v: f64,
-    /// l_Pmin [mm].
+    /// l_Pmin \[mm\].
     pub l_min_protractor: f64,
-    /// l_Rmin [mm].
+    /// l_Rmin \[mm\].
     pub l_min_retractor: f64,
-    /// Anterior extreme [rad].
+    /// Anterior extreme \[rad\].
     pub alpha_protracted: f64,
-    /// Posterior extreme [rad].
+    /// Posterior extreme \[rad\].
     pub alpha_retracted: f64,
 }
 
@@ -46,15 +46,15 @@ pub struct LdJoint {
     pub b_v: f64,
     pub l_min_levator: f64,
     pub l_min_depressor: f64,
-    /// Lowest position [rad].
+    /// Lowest position \[rad\].
     pub beta_depressed: f64,
-    /// Highest position [rad].
+    /// Highest position \[rad\].
     pub beta_levated: f64,
-    /// Sensory trigger angle [rad].
+    /// Sensory trigger angle \[rad\].
     pub beta_trigger: f64,
 }
 
-/// A stationary pair of moduli [mN/mm²] with its sweep time T_sw [ms].
+/// A stationary pair of moduli [mN/mm²] with its sweep time T_sw \[ms\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StationaryPair {
     /// Protractor or levator modulus (the "first" muscle of the pair).

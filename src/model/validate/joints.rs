@@ -245,7 +245,7 @@ fn mechanics_of(
     Ok(mechanics)
 }
 
-/// The LD joint's trigger angle [rad], strictly between its postures; no
+/// The LD joint's trigger angle \[rad\], strictly between its postures; no
 /// other joint has one (the model has one sensory input, `beta_trigger`).
 fn trigger(
     c: &Checker,

@@ -7,9 +7,9 @@ pub struct NeuronReport {
     pub neuron: String,
     pub count_reference: usize,
     pub count_other: usize,
-    /// Largest |Δt| of the k-th onsets over the spikes both have [ms].
+    /// Largest |Δt| of the k-th onsets over the spikes both have \[ms\].
     pub max_onset_difference_ms: f64,
-    /// Reference time of that onset [ms] (NaN when there are none).
+    /// Reference time of that onset \[ms\] (NaN when there are none).
     pub at_ms: f64,
     pub pass: bool,
 }

@@ -7,7 +7,7 @@ use super::{read_manifest, record_of, Path};
 /// The kinds of folder stickleg writes, by the record that marks them, and
 /// how a message names each: a folder of one kind is never replaced by a
 /// set of another unless the user says so. batch.json marks a batch
-/// folder (written by `batch`, not through [`Staging`]).
+/// folder (written by `batch`, not through [`super::Staging`]).
 pub const KINDS: [(&str, &str); 7] = [
     ("run.json", "a run (stickleg run)"),
     ("sweeps.json", "sweeps (stickleg sweep)"),
@@ -88,7 +88,7 @@ pub fn check_file_target(path: &Path, inputs: &[(&str, &Path)]) -> Result<(), Ta
     Ok(())
 }
 
-/// What a [`Staging`] may replace: the kind of set it writes (its record),
+/// What a [`super::Staging`] may replace: the kind of set it writes (its record),
 /// whether a folder of another kind may go, and the command's input files
 /// (none of them may be part of what is replaced).
 #[derive(Debug, Clone, Copy)]

@@ -92,7 +92,7 @@ pub struct FurtherJoint {
     pub name: String,
     /// Its angle's trace column (`gamma_deg`).
     pub column: String,
-    /// The postures' names and angles [deg], in the muscles' order.
+    /// The postures' names and angles \[deg\], in the muscles' order.
     pub postures: Vec<(String, f64)>,
     /// Each muscle's name, modulus column (`k_flx`) and motoneuron.
     pub muscles: Vec<JointMuscleView>,

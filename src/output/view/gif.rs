@@ -14,7 +14,7 @@ use super::data::{Geometry, ViewData};
 use crate::output::figures::{register_font, FAMILY};
 use crate::output::AtomicFile;
 
-/// Frame size [px]: the page's leg canvas and a line for the clock.
+/// Frame size \[px\]: the page's leg canvas and a line for the clock.
 const SIZE: (u32, u32) = (1160, 370);
 const RED: RGBColor = RGBColor(0xd6, 0x27, 0x28);
 const BLUE: RGBColor = RGBColor(0x1f, 0x5f, 0xbf);
@@ -32,7 +32,7 @@ pub struct GifPace {
 }
 
 impl GifPace {
-    /// Simulated time between frames [ms].
+    /// Simulated time between frames \[ms\].
     pub fn frame_ms(&self) -> f64 {
         self.speed * 1000.0 / self.fps as f64
     }
@@ -44,7 +44,7 @@ struct Frames<'a> {
     alpha: Vec<f64>,
     beta: Vec<f64>,
     k: [Vec<f64>; 4],
-    /// The femur–tibia angle [deg] (the first joint after the paper's
+    /// The femur–tibia angle \[deg\] (the first joint after the paper's
     /// two, as the page draws it) and its mean posture, if there is one.
     knee: Option<(Vec<f64>, f64)>,
 }
@@ -257,12 +257,12 @@ fn readout(
     Ok(())
 }
 
-/// The knee's inner angle [deg] drawn for a leg without a femur–tibia joint.
+/// The knee's inner angle \[deg\] drawn for a leg without a femur–tibia joint.
 const KNEE_DEG: f64 = 85.0;
 
 /// As the page: β from the stretched joint, levator above, depressor
 /// below, the ground where the foot is at the trigger angle with the knee
-/// at `knee.1`; the tibia at the knee's inner angle `knee.0` [deg].
+/// at `knee.1`; the tibia at the knee's inner angle `knee.0` \[deg\].
 fn side_view(
     area: &Area,
     g: &Geometry,

@@ -11,7 +11,7 @@ use crate::output::set;
 use crate::output::trace::{Layout, Row, Sink, SpikeWriter, TraceWriter};
 
 /// A run's columns and onsets as held in memory: the trace's header, one
-/// column of numbers per header entry, and each motoneuron's onsets [ms].
+/// column of numbers per header entry, and each motoneuron's onsets \[ms\].
 pub struct Held<'a> {
     pub header: &'a [String],
     pub columns: &'a [Vec<f64>],

@@ -58,7 +58,7 @@ pub enum PreflightError {
 }
 
 /// Checks a run of `scenario` for `t_end` ms with output every `dt` ms
-/// against the limits `max_t_end` [ms] and `max_rows`, and the scenario
+/// against the limits `max_t_end` \[ms\] and `max_rows`, and the scenario
 /// against what the closed loop needs (a batch checks each of its runs so
 /// before the first starts).
 pub fn check_scenario(

@@ -4,7 +4,7 @@
 pub mod metrics;
 pub mod target;
 
-/// Spikes further apart than this start a new burst [ms].
+/// Spikes further apart than this start a new burst \[ms\].
 pub const BURST_GAP_MS: f64 = 50.0;
 
 /// Spike times split into bursts at gaps longer than [`BURST_GAP_MS`].

@@ -27,7 +27,7 @@ impl StepBudget {
         }
     }
 
-    /// One step taken, to `t` [ms]: CV_TOO_MUCH_WORK once more than
+    /// One step taken, to `t` \[ms\]: CV_TOO_MUCH_WORK once more than
     /// `max_steps` were taken without passing an output time; `hardest`
     /// then names the state the error test found hardest (the cell to look
     /// at), if it can.

@@ -5,7 +5,7 @@ use super::{BinaryHeap, Ordering};
 /// What happens at an instant of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Event {
-    /// A motoneuron's spike onset (index into [`MOTONEURONS`]).
+    /// A motoneuron's spike onset (index into [`crate::model::roles::MOTONEURONS`]).
     SpikeOnset { mn: usize },
     /// The end of the AP started by an onset: k(t) changes form (dk/dt jumps).
     ApEnd,
@@ -100,7 +100,7 @@ impl EventQueue {
     }
 }
 
-/// Two times equal to rounding [ms].
+/// Two times equal to rounding \[ms\].
 pub fn time_eq(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(1.0)
 }

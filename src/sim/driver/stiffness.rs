@@ -4,7 +4,7 @@ use super::{RunConfig, RunError, Stepper};
 use crate::sim::config::Integration;
 
 /// How often the solver's convergence failures are looked at: every this
-/// many passes of the event loop or this much simulated time [ms],
+/// many passes of the event loop or this much simulated time \[ms\],
 /// whichever comes first (a look asks every instance for its counters).
 const STIFFNESS_CHECK_PASSES: u64 = 4096;
 const STIFFNESS_CHECK_MS: f64 = 1.0;
@@ -68,7 +68,7 @@ pub(super) struct StiffnessWatch {
 }
 
 impl StiffnessWatch {
-    /// One pass of the event loop, which has reached `t` [ms].
+    /// One pass of the event loop, which has reached `t` \[ms\].
     pub(super) fn look(
         &mut self,
         integration: &dyn Stepper,

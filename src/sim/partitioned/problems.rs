@@ -203,7 +203,7 @@ pub(super) struct JointProblem {
     /// CVodeReInit at every onset of the pair's motoneurons, not just a stop.
     pub(super) restart_at_onsets: bool,
     pub(super) pair: PairCoupling,
-    /// The angle [rad] a root watches (the β trigger), if any.
+    /// The angle \[rad\] a root watches (the β trigger), if any.
     pub(super) trigger: Option<f64>,
 }
 

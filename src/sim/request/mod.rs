@@ -106,7 +106,7 @@ pub struct SolverRequest {
     pub partitioned: Option<bool>,
     /// Per kind of instance: `KIND=METHOD+ITERATION[+LINEAR][@FACTOR]`.
     pub instance: Vec<String>,
-    /// How far the network runs ahead of the cells that follow it [ms].
+    /// How far the network runs ahead of the cells that follow it \[ms\].
     pub lead_ms: f64,
     /// Restart the joints at their muscles' onsets (CVodeReInit).
     pub joint_restart: bool,
@@ -119,7 +119,7 @@ pub struct SolverRequest {
     pub rtol: Option<f64>,
     /// One absolute tolerance for every state.
     pub atol: Option<f64>,
-    /// Per kind of state [mV], [1], [rad], [rad/s].
+    /// Per kind of state \[mV\], \[1\], \[rad\], [rad/s].
     pub atol_mv: Option<f64>,
     pub atol_gate: Option<f64>,
     pub atol_rad: Option<f64>,

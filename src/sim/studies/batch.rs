@@ -32,7 +32,7 @@ pub struct BatchSpec {
     pub description: String,
     /// The base scenario, relative to the spec file.
     pub scenario: String,
-    /// Length of every run [ms]; default: the scenario's.
+    /// Length of every run \[ms\]; default: the scenario's.
     #[serde(default)]
     pub t_end_ms: Option<f64>,
     /// The parameters varied, by path.
@@ -41,7 +41,7 @@ pub struct BatchSpec {
 }
 
 /// One varied parameter: its path (`neurons.IN2.parameters.g_NaP`,
-/// `drives.gapp3.g`, `coupling.ap_duration`, `commands[1].t_ms`, …) and its
+/// `drives.gapp3.g`, `coupling.ap_duration`, `commands\[1\].t_ms`, …) and its
 /// values (for a list or a grid) or range (for a Latin hypercube).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -35,7 +35,7 @@ use evaluate::{forward_levels, in_nonspiking, nonspiking, Cells};
 use quiescence::{is_quiescent, pr_quiescence};
 pub use quiescence::{pr_without_input, QUIESCENCE_KICK_MV};
 
-/// Step period the LD CPG must reach by itself [ms] (paper: T ≈ 500 ms).
+/// Step period the LD CPG must reach by itself \[ms\] (paper: T ≈ 500 ms).
 pub const TARGET_PERIOD_MS: f64 = 500.0;
 /// Allowed relative deviation of the period (issue target: ±5 %).
 pub const PERIOD_TOLERANCE: f64 = 0.05;
@@ -53,20 +53,20 @@ pub const SHARE_TOLERANCE: f64 = 0.05;
 pub const INPUT_PERIOD_MS: f64 = 500.0;
 pub const INPUT_ON_MS: f64 = 295.0;
 pub const INPUT_CYCLES: usize = 20;
-/// Time left for the network to settle from its starting state [ms].
+/// Time left for the network to settle from its starting state \[ms\].
 pub const SETTLE_MS: f64 = 1000.0;
 /// Half-width of the band a half-centre's voltage difference must leave to
-/// count as a switch of the active cell [mV]: keeps a quiescent pair, whose
+/// count as a switch of the active cell \[mV\]: keeps a quiescent pair, whose
 /// two cells sit at nearly the same voltage, from counting as bursting.
 pub const SWITCH_BAND_MV: f64 = 5.0;
 /// A motoneuron counts as inhibited when an inhibitory synapse onto it
 /// releases more than this fraction of its maximum.
 pub const INHIBITED_ACTIVATION: f64 = 0.5;
 /// A neuron "does not oscillate" if its voltage varies by less than this
-/// over the last second of a 3 s run on its own [mV].
+/// over the last second of a 3 s run on its own \[mV\].
 pub const STEADY_RANGE_MV: f64 = 0.1;
 /// PR quiescence without input: largest voltage range of C1 allowed over the
-/// last 3 s of a 5 s run [mV].
+/// last 3 s of a 5 s run \[mV\].
 pub const QUIESCENT_RANGE_MV: f64 = 1.0;
 
 /// Solver settings of the open-loop runs.
@@ -248,11 +248,11 @@ pub struct Calibration {
     pub file: ModelFile,
     /// The LD Newton iterates.
     pub iterations: Vec<Iterate>,
-    /// Largest resting and smallest oscillating g_NaP of C1 and C2 found [nS].
+    /// Largest resting and smallest oscillating g_NaP of C1 and C2 found \[nS\].
     pub pr_bracket: (f64, f64),
 }
 
-/// Converged when the period is within this of the target [ms] …
+/// Converged when the period is within this of the target \[ms\] …
 pub const PERIOD_CONVERGED_MS: f64 = 0.5;
 /// … and the share within this.
 pub const SHARE_CONVERGED: f64 = 0.001;
@@ -409,7 +409,7 @@ fn newton_step(
 
 /// Step 2: the PR excitability threshold, by bisection on the quiescence
 /// test; g_NaP of C1 and C2 set to [`PR_NAP_FRACTION`] of it. Returns the
-/// file and the bracket (rests, oscillates) [nS].
+/// file and the bracket (rests, oscillates) \[nS\].
 fn pr_step(
     ld_file: &ModelFile,
     label: &str,

@@ -70,31 +70,31 @@ pub const IN_KNOBS: [Knob; 4] = [
 ];
 
 /// The stance whose start the bench commands follow: the first one after
-/// this time [ms] (late enough for the rhythm to have settled).
+/// this time \[ms\] (late enough for the rhythm to have settled).
 pub const BENCH_STANCE_AFTER_MS: f64 = 6900.0;
-/// Command times after that stance's onset (β falling through 38°) [ms].
+/// Command times after that stance's onset (β falling through 38°) \[ms\].
 pub const BENCH_COMMAND_DELAYS_MS: [f64; 2] = [15.0, 40.0];
-/// Simulated time after the stance onset [ms]: the stance, the swing and
+/// Simulated time after the stance onset \[ms\]: the stance, the swing and
 /// the next stance's start.
 const BENCH_AFTER_MS: f64 = 650.0;
-/// Steady walking is judged after this [ms].
+/// Steady walking is judged after this \[ms\].
 const STEADY_FROM_MS: f64 = 1000.0;
 /// Release of an IN → MN synapse above which the IN counts as active ...
 pub const ACTIVE_RELEASE: f64 = 0.5;
-/// ... and below which as off (its motoneuron is free) [1].
+/// ... and below which as off (its motoneuron is free) \[1\].
 pub const OFF_RELEASE: f64 = 0.1;
-/// Largest lag of an interneuron behind its CPG neuron, on and off [ms].
+/// Largest lag of an interneuron behind its CPG neuron, on and off \[ms\].
 pub const MAX_LAG_MS: f64 = 25.0;
-/// Largest lead of an interneuron's onset over its CPG neuron's [ms]: an
+/// Largest lead of an interneuron's onset over its CPG neuron's \[ms\]: an
 /// interneuron that ignites by itself before its input cuts the burst of
 /// the motoneuron it inhibits short.
 pub const MAX_LEAD_MS: f64 = 10.0;
 /// Smallest share of a CPG burst during which its interneuron is active.
 pub const MIN_COVER: f64 = 0.9;
-/// Sample spacing of the bench [ms].
+/// Sample spacing of the bench \[ms\].
 const DT: f64 = 0.5;
 
-/// β-trigger switches (t [ms], on) of forward walking in closed loop, up
+/// β-trigger switches (t \[ms\], on) of forward walking in closed loop, up
 /// to `t_end` (the scenario's start posture).
 pub fn trigger_schedule(
     scenario: &Scenario,
@@ -140,7 +140,7 @@ pub fn bench_stance(schedule: &[(f64, bool)]) -> Option<f64> {
         .map(|&(t, _)| t)
 }
 
-/// Time needed from the schedule: up to the end of the bench runs [ms].
+/// Time needed from the schedule: up to the end of the bench runs \[ms\].
 pub fn schedule_length() -> f64 {
     BENCH_STANCE_AFTER_MS + 500.0 + BENCH_AFTER_MS
 }

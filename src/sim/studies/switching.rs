@@ -24,9 +24,9 @@ pub use targets::{scenario_targets, switch_targets};
 mod phases;
 pub use phases::{phase_study, PhasePlan, PhaseRow};
 
-/// The phase study's default walk before the cycle the commands fall in [ms].
+/// The phase study's default walk before the cycle the commands fall in \[ms\].
 pub const PHASE_SETTLE_MS: f64 = 2000.0;
-/// The phase study's default simulated time after each command [ms].
+/// The phase study's default simulated time after each command \[ms\].
 pub const PHASE_AFTER_MS: f64 = 1500.0;
 
 /// What a command did.
@@ -41,7 +41,7 @@ pub struct SwitchReport {
     pub phase: f64,
     /// Was the leg in stance (β < 38°) at the command?
     pub in_stance: bool,
-    /// Command to the onset of the first burst of the new pattern [ms].
+    /// Command to the onset of the first burst of the new pattern \[ms\].
     #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub transition_ms: f64,
     #[serde(deserialize_with = "crate::numbers::nan_or_number")]
@@ -71,7 +71,7 @@ pub struct SwitchReport {
     #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub in2_min_release: f64,
     /// Step period: the last cycle before the command, and the mean over
-    /// the complete cycles after it [ms].
+    /// the complete cycles after it \[ms\].
     #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub period_before_ms: f64,
     #[serde(deserialize_with = "crate::numbers::nan_or_number")]
@@ -99,7 +99,7 @@ fn count(spikes: &[f64], a: f64, b: f64) -> usize {
     spikes.iter().filter(|&&t| t >= a && t < b).count()
 }
 
-/// The longest gap between consecutive spikes that contains t [ms].
+/// The longest gap between consecutive spikes that contains t \[ms\].
 fn pause_around(spikes: &[f64], t: f64) -> f64 {
     let before = spikes.iter().copied().rev().find(|&s| s < t);
     let after = spikes.iter().copied().find(|&s| s >= t);
@@ -195,7 +195,7 @@ pub struct Recorded {
     /// were kept).
     pub in2_release: Vec<f64>,
     pub outcome: crate::sim::outcome::Outcome,
-    /// C1–C4 voltages at each output step [mV]; empty when the model lacks
+    /// C1–C4 voltages at each output step \[mV\]; empty when the model lacks
     /// the paper's cells.
     pub cpg_v: Vec<[f64; 4]>,
 }

@@ -21,8 +21,12 @@ pub fn code(text: &str) -> String {
             '"' => {
                 while let Some(d) = chars.next() {
                     match d {
+                        // An escape, among them a `\` continuation: the
+                        // line break it escapes is kept.
                         '\\' => {
-                            chars.next();
+                            if chars.next() == Some('\n') {
+                                out.push('\n');
+                            }
                         }
                         '"' => break,
                         '\n' => out.push('\n'),
@@ -66,6 +70,11 @@ fn literals_and_comments_are_blanked_and_lines_kept() {
         "let s = \"\"; \nlet c = ' '; let e = ' '; fn f<'a>() {}\n"
     );
     assert_eq!(code("\"a\nb\" x\n"), "\n\"\" x\n");
+    // A `\` continuation inside a literal keeps the line it ends.
+    assert_eq!(
+        code("let s = \"a \\\n   b \\\n   c\";\nok\n"),
+        "let s = \n\n\"\";\nok\n"
+    );
     assert_eq!(
         code("let q = '\"'; let u = '\\u{7f}'; ok\n"),
         "let q = ' '; let u = ' '; ok\n"

@@ -18,7 +18,7 @@ pub struct JointMetrics {
     pub angle: String,
     /// Complete steps measured (touch-down to touch-down).
     pub steps: usize,
-    /// The angle's smallest and largest value per step [deg].
+    /// The angle's smallest and largest value per step \[deg\].
     pub angle_min_deg: Stat,
     pub angle_max_deg: Stat,
     pub muscles: Vec<MuscleMetrics>,
@@ -29,13 +29,13 @@ pub struct JointMetrics {
 pub struct MuscleMetrics {
     pub muscle: String,
     pub motoneuron: String,
-    /// Spike onsets per step [1].
+    /// Spike onsets per step \[1\].
     pub onsets_per_step: Stat,
-    /// Share of those onsets with the trigger on (stance) [1].
+    /// Share of those onsets with the trigger on (stance) \[1\].
     #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub share_in_stance: f64,
     /// Onset of the step's first burst after the touch-down, over the step
-    /// period [1].
+    /// period \[1\].
     pub burst_onset_phase: Stat,
 }
 

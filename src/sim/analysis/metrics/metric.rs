@@ -6,49 +6,49 @@ use super::{BTreeMap, Stat};
 /// is the order of run.json's `metrics`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Metric {
-    /// largest α per step (the retracted end) [deg].
+    /// largest α per step (the retracted end) \[deg\].
     AlphaMaxDeg,
-    /// smallest α per step (the protracted end) [deg].
+    /// smallest α per step (the protracted end) \[deg\].
     AlphaMinDeg,
-    /// largest β per step (levated) [deg].
+    /// largest β per step (levated) \[deg\].
     BetaMaxDeg,
-    /// smallest β per step (depressed) [deg].
+    /// smallest β per step (depressed) \[deg\].
     BetaMinDeg,
-    /// depressor burst length over the step period [1].
+    /// depressor burst length over the step period \[1\].
     DepressorBurstFraction,
-    /// depressor burst onset before the retractor burst onset [ms].
+    /// depressor burst onset before the retractor burst onset \[ms\].
     DepressorLeadMs,
-    /// depressor force peak after its burst onset [ms].
+    /// depressor force peak after its burst onset \[ms\].
     DepressorPeakDelayMs,
-    /// depressor force peak over its level late in the burst [1].
+    /// depressor force peak over its level late in the burst \[1\].
     DepressorPeakRatio,
-    /// β minimum to maximum over the step period [1].
+    /// β minimum to maximum over the step period \[1\].
     LevationFraction,
-    /// levator burst length over the step period [1].
+    /// levator burst length over the step period \[1\].
     LevatorBurstFraction,
-    /// levator force peak after its burst onset [ms].
+    /// levator force peak after its burst onset \[ms\].
     LevatorPeakDelayMs,
-    /// levator force peak over its level late in the burst [1].
+    /// levator force peak over its level late in the burst \[1\].
     LevatorPeakRatio,
-    /// protractor burst length over the step period [1].
+    /// protractor burst length over the step period \[1\].
     ProtractorBurstFraction,
-    /// share of protractor bursts centred in stance [1].
+    /// share of protractor bursts centred in stance \[1\].
     ProtractorBurstsInStance,
-    /// share of protractor spikes in stance [1].
+    /// share of protractor spikes in stance \[1\].
     ProtractorSpikesInStance,
-    /// lift-off to the end of retraction [ms].
+    /// lift-off to the end of retraction \[ms\].
     RetractionAfterLiftoffMs,
-    /// α minimum to maximum over the step period [1].
+    /// α minimum to maximum over the step period \[1\].
     RetractionFraction,
-    /// retractor burst length over the step period [1].
+    /// retractor burst length over the step period \[1\].
     RetractorBurstFraction,
-    /// share of retractor bursts centred in stance [1].
+    /// share of retractor bursts centred in stance \[1\].
     RetractorBurstsInStance,
-    /// share of retractor spikes in swing [1].
+    /// share of retractor spikes in swing \[1\].
     RetractorSpikesInSwing,
-    /// levator onset to levator onset [ms].
+    /// levator onset to levator onset \[ms\].
     StepPeriodMs,
-    /// share of the step with the β trigger on (stance) [1].
+    /// share of the step with the β trigger on (stance) \[1\].
     TriggerOnFraction,
 }
 

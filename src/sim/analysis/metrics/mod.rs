@@ -13,17 +13,17 @@ use crate::sim::analysis::bursts;
 use crate::sim::outcome::{Outcome, Sample};
 use phases::{angle_phases, burst_spans, on_time};
 
-/// Metrics are taken over the cycles after this time [ms].
+/// Metrics are taken over the cycles after this time \[ms\].
 pub const SKIP_MS: f64 = 1000.0;
 /// After a direction command, the walking targets of the new direction are
-/// measured from this much later [ms] (about one step).
+/// measured from this much later \[ms\] (about one step).
 pub const SETTLE_AFTER_COMMAND_MS: f64 = 600.0;
 /// Width of the moving average applied to α and β before turning points
-/// are sought [ms].
+/// are sought \[ms\].
 pub const SMOOTHING_MS: f64 = 5.0;
-/// A turning point counts once the angle has moved back by this much [deg].
+/// A turning point counts once the angle has moved back by this much \[deg\].
 pub const TURN_HYSTERESIS_DEG: f64 = 5.0;
-/// The force peak at a burst onset is sought within this window [ms].
+/// The force peak at a burst onset is sought within this window \[ms\].
 pub const PEAK_WINDOW_MS: f64 = 30.0;
 
 /// Mean and standard deviation over cycles.
@@ -59,20 +59,20 @@ impl Stat {
 /// What the metrics are computed from.
 #[derive(Debug, Clone, Default)]
 pub struct Record {
-    /// Output times [ms] and, at each, α, β [deg] and the levator and
-    /// depressor forces [mN].
+    /// Output times \[ms\] and, at each, α, β \[deg\] and the levator and
+    /// depressor forces \[mN\].
     pub t: Vec<f64>,
     pub alpha_deg: Vec<f64>,
     pub beta_deg: Vec<f64>,
     pub f_lev: Vec<f64>,
     pub f_dep: Vec<f64>,
-    /// Spike onsets per MN (pro, ret, lev, dep) [ms].
+    /// Spike onsets per MN (pro, ret, lev, dep) \[ms\].
     pub spikes: [Vec<f64>; 4],
-    /// Each further joint's angle [deg] at the output times, and its
-    /// muscles' motoneurons' onsets [ms] (motoneuron 4 on).
+    /// Each further joint's angle \[deg\] at the output times, and its
+    /// muscles' motoneurons' onsets \[ms\] (motoneuron 4 on).
     pub further_deg: Vec<Vec<f64>>,
     pub further_spikes: Vec<Vec<f64>>,
-    /// (time [ms], trigger on after it).
+    /// (time \[ms\], trigger on after it).
     pub trigger_changes: Vec<(f64, bool)>,
     /// Trigger state at t = 0.
     pub trigger_at_start: bool,
@@ -97,7 +97,7 @@ impl Record {
         }
     }
 
-    /// Joint j's angle [deg] at the output times.
+    /// Joint j's angle \[deg\] at the output times.
     pub fn angle_deg(&self, j: usize) -> &[f64] {
         match j {
             0 => &self.alpha_deg,
@@ -106,7 +106,7 @@ impl Record {
         }
     }
 
-    /// Motoneuron k's onsets [ms] (none recorded: empty).
+    /// Motoneuron k's onsets \[ms\] (none recorded: empty).
     pub fn onsets(&self, k: usize) -> &[f64] {
         match k {
             0..4 => &self.spikes[k],
@@ -193,7 +193,7 @@ impl Cycles {
 }
 
 /// Every metric, over the cycles (levator onset to levator onset) that start
-/// in `window` [ms] and end before the run does.
+/// in `window` \[ms\] and end before the run does.
 pub fn compute_window(r: &Record, dt: f64, window: (f64, f64)) -> Metrics {
     let mut m = Metrics::default();
     let c = Cycles::of(r, window);

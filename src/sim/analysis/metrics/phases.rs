@@ -5,7 +5,7 @@ use crate::sim::analysis::bursts;
 
 use super::{SMOOTHING_MS, TURN_HYSTERESIS_DEG};
 
-/// Centred moving average over `width` [ms] of a series sampled every `dt`.
+/// Centred moving average over `width` \[ms\] of a series sampled every `dt`.
 pub fn smooth(x: &[f64], dt: f64, width: f64) -> Vec<f64> {
     let half = ((width / dt) / 2.0).round() as usize;
     let mut prefix = Vec::with_capacity(x.len() + 1);
@@ -31,7 +31,7 @@ pub struct Turn {
     pub is_max: bool,
 }
 
-/// An angle creeping by less than this on a plateau is not moving [deg].
+/// An angle creeping by less than this on a plateau is not moving \[deg\].
 pub const PLATEAU_DEG: f64 = 0.5;
 
 /// Alternating minima and maxima of a series, each confirmed once the
@@ -125,7 +125,7 @@ pub(super) fn on_time(changes: &[(f64, bool)], at_start: bool, a: f64, b: f64) -
 
 /// Phase metrics of one angle from its turning points in `window`:
 /// rise fractions (minimum → next maximum over the minimum-to-minimum
-/// period), the minima and maxima [deg], and the times of the maxima [ms].
+/// period), the minima and maxima \[deg\], and the times of the maxima \[ms\].
 pub(super) fn angle_phases(
     t: &[f64],
     x: &[f64],

@@ -4,7 +4,7 @@
 //! model's named lists (`neurons`, `drives`), its name:
 //! `neurons.IN2.parameters.g_NaP`, `drives.gapp3.g`, `connections[3].g`,
 //! `neuron_types.cpg.tau_h_max`, `coupling.ap_duration`,
-//! `commands[1].t_ms`. A path ending at a parameter (`{value, unit, …}`)
+//! `commands\[1\].t_ms`. A path ending at a parameter (`{value, unit, …}`)
 //! sets its value; one ending at a number sets the number. A neuron
 //! parameter its kind's defaults supply is copied into the neuron first.
 

@@ -20,7 +20,7 @@ pub struct BatchRow {
     pub index: usize,
     /// Each varied parameter's value, by its model-file path.
     pub overrides: BTreeMap<String, f64>,
-    /// Length of the run [ms].
+    /// Length of the run \[ms\].
     pub t_end_ms: f64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wall_time_s: Option<f64>,

@@ -7,7 +7,7 @@ use super::{
     SETTLE_MS, STEADY_RANGE_MV,
 };
 
-/// The driven run's trace, where its motoneuron probes start, and its end [ms].
+/// The driven run's trace, where its motoneuron probes start, and its end \[ms\].
 pub(super) struct Driven<'a> {
     pub(super) trace: &'a crate::sim::openloop::Trace,
     pub(super) first_mn_probe: usize,

@@ -105,7 +105,7 @@ impl Evaluation {
     }
 }
 
-/// Measures every open-loop target on `net`. `spike_threshold` [mV] marks
+/// Measures every open-loop target on `net`. `spike_threshold` \[mV\] marks
 /// motoneuron spike onsets (the model's coupling.spike_threshold).
 pub fn evaluate(
     net: &Network,

@@ -5,13 +5,13 @@ use super::{
     Network, Options, Probe, Run, Target, QUIESCENT_RANGE_MV, SETTLE_MS, SWITCH_BAND_MV,
 };
 
-/// C1 starts this far above its leak reversal in the quiescence test [mV],
+/// C1 starts this far above its leak reversal in the quiescence test \[mV\],
 /// so that a pair resting only because both cells start alike is caught.
 pub const QUIESCENCE_KICK_MV: f64 = 25.0;
 
 /// The PR half-centre without the IN4 input, in the whole nonspiking
 /// network, from a start with C1 depolarised: (switches after 1 s, range of
-/// V_C1 over the last 3 s [mV], final V_C1 [mV]).
+/// V_C1 over the last 3 s \[mV\], final V_C1 \[mV\]).
 pub fn pr_without_input(
     net: &Network,
     options: &Options,

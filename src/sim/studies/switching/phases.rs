@@ -19,9 +19,9 @@ pub struct PhaseRow {
 pub struct PhasePlan {
     /// Number of evenly spaced phases of one step cycle.
     pub phases: usize,
-    /// Time before the cycle the commands fall in [ms].
+    /// Time before the cycle the commands fall in \[ms\].
     pub settle_ms: f64,
-    /// How long each run goes on past its command [ms].
+    /// How long each run goes on past its command \[ms\].
     pub after_ms: f64,
 }
 
