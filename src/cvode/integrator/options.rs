@@ -145,7 +145,7 @@ impl Method {
 
 /// Absolute tolerance: one value for all components, one per component, or
 /// one per unit of the components ([`OdeProblem::component_units`]), so that
-/// states of different scales (mV and gates) get tolerances of their own.
+/// states of different scales (volts and fractions, say) get tolerances of their own.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(untagged)]
 pub enum AbsTol {
