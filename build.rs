@@ -72,6 +72,7 @@ fn main() {
     bind_klu(&include);
     bind_erkstep(&include);
     bind_cvdiag(&include);
+    link_static();
 
     println!("cargo:rerun-if-env-changed=STICKLEG_FONT");
     let font = std::env::var("STICKLEG_FONT").unwrap_or_else(|_| DEFAULT_FONT.to_string());
@@ -192,6 +193,89 @@ fn bind_cvdiag(include: &std::path::Path) {
         .generate()
         .unwrap_or_else(|e| fail(&format!("bindgen could not read {}: {e}", header.display())));
     write_bindings(&bindings, "cvdiag_bindings.rs");
+}
+
+/// The static archives a binary needs, in an order in which each one's
+/// references are defined by those after it: the solvers, the linear
+/// and nonlinear solvers, the matrices, the vector, then KLU and its
+/// orderings. (Every library sundials-sys names must be here, or the
+/// linker falls back to its shared object.)
+const STATIC_ARCHIVES: [&str; 21] = [
+    "sundials_cvode",
+    "sundials_arkode",
+    "sundials_sunnonlinsolnewton",
+    "sundials_sunnonlinsolfixedpoint",
+    "sundials_sunlinsolklu",
+    "sundials_sunlinsolband",
+    "sundials_sunlinsoldense",
+    "sundials_sunlinsolpcg",
+    "sundials_sunlinsolspbcgs",
+    "sundials_sunlinsolspfgmr",
+    "sundials_sunlinsolspgmr",
+    "sundials_sunlinsolsptfqmr",
+    "sundials_sunmatrixband",
+    "sundials_sunmatrixdense",
+    "sundials_sunmatrixsparse",
+    "sundials_nvecserial",
+    "klu",
+    "amd",
+    "colamd",
+    "btf",
+    "suitesparseconfig",
+];
+
+/// With `STICKLEG_STATIC=1`, the crate's binaries link SUNDIALS and KLU
+/// from Debian's static archives (in libsundials-dev and
+/// libsuitesparse-dev), so that they run where neither is installed (the
+/// stand-alone CLI archive). A folder of links to the archives alone goes
+/// first on the search path, where the linker finds `-lsundials_cvode` as
+/// an archive; the archives are then named once more, after everything
+/// else, in [`STATIC_ARCHIVES`]' order, because an archive only supplies
+/// what is undefined when the linker reaches it. Off, everything links as
+/// shared objects (the tests, and the Python extension, which auditwheel
+/// packs with its libraries).
+fn link_static() {
+    println!("cargo:rerun-if-env-changed=STICKLEG_STATIC");
+    println!("cargo:rerun-if-env-changed=STICKLEG_STATIC_LIB_DIR");
+    if std::env::var("STICKLEG_STATIC").as_deref() != Ok("1") {
+        return;
+    }
+    let lib = std::env::var("STICKLEG_STATIC_LIB_DIR").map(PathBuf::from).unwrap_or_else(|_| {
+        ["/usr/lib/x86_64-linux-gnu", "/usr/lib/aarch64-linux-gnu", "/usr/lib"]
+            .into_iter()
+            .map(PathBuf::from)
+            .find(|d| d.join("libsundials_cvode.a").is_file())
+            .unwrap_or_else(|| {
+                fail(&format!(
+                    "STICKLEG_STATIC=1 needs SUNDIALS' static archives (libsundials_cvode.a); \
+                     install them with:\n\n    {FIX}\n(or name their folder in STICKLEG_STATIC_LIB_DIR)"
+                ))
+            })
+    });
+    let dir = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR")).join("static");
+    std::fs::create_dir_all(&dir)
+        .unwrap_or_else(|e| fail(&format!("cannot create {}: {e}", dir.display())));
+    for name in STATIC_ARCHIVES {
+        let archive = lib.join(format!("lib{name}.a"));
+        if !archive.is_file() {
+            fail(&format!(
+                "{} is missing; install it with:\n\n    {FIX}\n",
+                archive.display()
+            ));
+        }
+        let link = dir.join(format!("lib{name}.a"));
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink(&archive, &link)
+            .unwrap_or_else(|e| fail(&format!("cannot link {}: {e}", link.display())));
+        println!("cargo:rerun-if-changed={}", archive.display());
+    }
+    println!("cargo:rustc-link-search=native={}", dir.display());
+    for name in STATIC_ARCHIVES {
+        println!(
+            "cargo:rustc-link-arg={}",
+            dir.join(format!("lib{name}.a")).display()
+        );
+    }
 }
 
 /// Writes generated bindings to OUT_DIR/`file`, where the crate includes them.

@@ -13,7 +13,7 @@ Simulators and setups:
   setup on CVODE alone (`--method adams`), monolithic BDF + Newton + dense;
 - libRoadRunner (CVODE, BDF and Adams, on LLVM-compiled SBML) and COPASI
   (LSODA) on the SBML
-  file `stickleg export sbml` writes, through examples/sbml_run.py; the
+  file `stickleg export sbml` writes, through stickleg.sbml_run; the
   CPU of libRoadRunner's simulation, its SBML-to-LLVM load reported apart;
 - scipy's LSODA on stickleg's right-hand side and Jacobian through the
   Python package (examples/scipy_closed_loop.py);
@@ -39,10 +39,9 @@ import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
 ROOT = os.path.dirname(HERE)
 
-import sbml_run  # noqa: E402  (examples/ is not a package)
+from stickleg import sbml_run  # noqa: E402
 
 REFERENCE_TOL = 1e-10
 # Per-kind absolute tolerances as multiples of rtol, the run default's ratios.

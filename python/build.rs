@@ -8,13 +8,22 @@ use std::fs;
 use std::path::Path;
 
 fn main() {
-    let source = Path::new("../models");
-    let target = Path::new("stickleg/models");
     println!("cargo:rerun-if-changed=../models");
-    fs::create_dir_all(target).expect("create python/stickleg/models");
+    copy_json(Path::new("../models"), Path::new("stickleg/models"));
+    // The extensions (the three-joint leg), as models_dir()/extensions.
+    copy_json(
+        Path::new("../models/extensions"),
+        Path::new("stickleg/models/extensions"),
+    );
+}
+
+/// Copies every .json file of `source` into `target`.
+fn copy_json(source: &Path, target: &Path) {
+    println!("cargo:rerun-if-changed={}", source.display());
+    fs::create_dir_all(target).expect("create the package's model folder");
     let mut names: Vec<_> = fs::read_dir(source)
-        .expect("read ../models")
-        .map(|entry| entry.expect("list ../models").path())
+        .expect("read the repository's models")
+        .map(|entry| entry.expect("list the models").path())
         .filter(|path| path.extension().is_some_and(|ext| ext == "json"))
         .collect();
     names.sort();
@@ -23,7 +32,7 @@ fn main() {
         let copy = target.join(path.file_name().expect("a file name"));
         // Written only when it differs, so a rebuild leaves the file alone.
         if fs::read(&copy).ok().as_deref() != Some(text.as_slice()) {
-            fs::write(&copy, &text).expect("write python/stickleg/models");
+            fs::write(&copy, &text).expect("write the package's model folder");
         }
     }
 }

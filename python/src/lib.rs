@@ -7,6 +7,8 @@
 //! with the command line's message (naming the JSON path, the key or the
 //! index), a solver failure RuntimeError with CVODE's flag and the time.
 
+mod export;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -1415,6 +1417,8 @@ fn _stickleg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ModelError", m.py().get_type::<ModelError>())?;
     m.add("SolverError", m.py().get_type::<SolverError>())?;
     m.add_function(wrap_pyfunction!(_run, m)?)?;
+    m.add_function(wrap_pyfunction!(export::_export_sbml, m)?)?;
+    m.add_function(wrap_pyfunction!(export::_export_neuron, m)?)?;
     m.add_function(wrap_pyfunction!(_compare, m)?)?;
     m.add_function(wrap_pyfunction!(_view, m)?)?;
     m.add_function(wrap_pyfunction!(_save, m)?)?;

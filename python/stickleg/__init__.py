@@ -30,7 +30,7 @@ import numpy as np
 from . import _stickleg
 from ._stickleg import Coupling, ModelError, SolverError, sundials_version
 
-__all__ = ["Model", "Coupling", "Scenario", "Result", "run", "scenario", "scenarios", "models_dir", "compare", "view", "sundials_version", "ModelError", "SolverError", "RunWarning"]
+__all__ = ["Model", "Coupling", "Scenario", "Result", "run", "scenario", "scenarios", "models_dir", "compare", "view", "export_sbml", "export_neuron", "sundials_version", "ModelError", "SolverError", "RunWarning"]
 __version__ = _stickleg.__version__
 
 
@@ -201,9 +201,11 @@ def models_dir() -> str:
     -------
     str
         A folder with ``leg.json`` (the paper's model) and the four scenario
-        files, as the repository's ``models/`` has them: a starting point
-        to copy and edit, or to hand to ``stickleg run`` and to other tools.
-        The files are the same bytes that ``scenario()`` reads from memory.
+        files, as the repository's ``models/`` has them, and
+        ``extensions/`` with the three-joint leg (``leg_fti.json``,
+        ``fti_forward.json``): a starting point to copy and edit, or to
+        hand to ``stickleg run`` and to other tools. The paper's files are
+        the same bytes that ``scenario()`` reads from memory.
     """
     return os.path.join(os.path.dirname(os.path.abspath(__file__)), "models")
 
@@ -590,6 +592,75 @@ def _overrides(overrides: Optional[Dict[str, float]]) -> List[tuple]:
             raise TypeError(f"overrides[{path!r}]: must be a number, got {value!r}")
         pairs.append((path, float(value)))
     return pairs
+
+
+def _export_source(scenario):
+    """(path, shipped name) of a scenario given as a path or a ``Scenario``."""
+    if isinstance(scenario, Scenario):
+        return os.fspath(scenario.path), scenario.shipped
+    return os.fspath(scenario), None
+
+
+def export_sbml(scenario, out=None, *, omex=None, rtol: float = 1e-10, atol: float = 1e-10,
+                dt_ms: float = 0.5, t_end_ms: Optional[float] = None) -> None:
+    """``stickleg export sbml``: the scenario's model, start and commands as
+    SBML Level 3 Version 1, and optionally a COMBINE archive with its SED-ML.
+
+    Parameters
+    ----------
+    scenario : path-like or Scenario
+        A scenario file, or a ``Scenario`` (``stickleg.scenario("forward")``).
+    out : path-like, optional
+        The SBML file to write.
+    omex : path-like, optional
+        The COMBINE archive (SBML and SED-ML) to write; ``out``, ``omex`` or
+        both must be given.
+    rtol, atol : float
+        The SED-ML time course's tolerances.
+    dt_ms : float
+        Its output step [ms].
+    t_end_ms : float, optional
+        Its end [ms]; the scenario's by default.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument, before anything is written (the same checks as
+        the command: a file that is the scenario, two outputs that are one
+        file, a time course beyond the limits of a run).
+    OSError
+        When writing fails; no file is left half-written.
+    """
+    path, shipped = _export_source(scenario)
+    _stickleg._export_sbml(path, None if out is None else os.fspath(out),
+                           None if omex is None else os.fspath(omex), rtol, atol, dt_ms, t_end_ms,
+                           shipped=shipped)
+
+
+def export_neuron(scenario, out, *, replace_other_kind: bool = False) -> None:
+    """``stickleg export neuron``: the scenario's model as NMODL mechanisms,
+    ``model.json`` and ``build.py`` for NEURON, as the folder ``out``
+    (written whole, then swapped in; files you keep there stay).
+
+    Parameters
+    ----------
+    scenario : path-like or Scenario
+        A scenario file, or a ``Scenario``.
+    out : path-like
+        The folder.
+    replace_other_kind : bool
+        Replace a folder that holds a stickleg set of another kind (a run,
+        say); refused by default.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument, before anything is written.
+    OSError
+        When writing fails.
+    """
+    path, shipped = _export_source(scenario)
+    _stickleg._export_neuron(path, os.fspath(out), replace_other_kind, shipped=shipped)
 
 
 def view(

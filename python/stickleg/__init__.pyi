@@ -118,6 +118,22 @@ def run(
     overrides: Optional[Dict[str, float]] = ...,
     out: Optional[Union[str, os.PathLike[str]]] = ...,
 ) -> Result: ...
+def export_sbml(
+    scenario: Union[str, "os.PathLike[str]", Scenario],
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    *,
+    omex: Optional[Union[str, "os.PathLike[str]"]] = None,
+    rtol: float = 1e-10,
+    atol: float = 1e-10,
+    dt_ms: float = 0.5,
+    t_end_ms: Optional[float] = None,
+) -> None: ...
+def export_neuron(
+    scenario: Union[str, "os.PathLike[str]", Scenario],
+    out: Union[str, "os.PathLike[str]"],
+    *,
+    replace_other_kind: bool = False,
+) -> None: ...
 def view(
     run_dir: Union[str, os.PathLike[str]],
     out: Optional[Union[str, os.PathLike[str]]] = ...,

@@ -2,7 +2,6 @@
 consistency checks, a unit check of our own in SI scale, and the exported
 model run in libRoadRunner (CVODE) and COPASI (LSODA), judged against
 stickleg at 1e-10 by `stickleg compare`."""
-import importlib.util
 import json
 import math
 import os
@@ -18,9 +17,7 @@ from external import (CASES, FTI, MODELS, ONSET_TOL_MS, ROOT, judge, onset_count
 
 SCENARIOS = ["forward", "backward", "switch_fb", "switch_bf"]
 
-spec = importlib.util.spec_from_file_location("sbml_run", os.path.join(ROOT, "examples", "sbml_run.py"))
-sbml_run = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(sbml_run)
+from stickleg import sbml_run
 
 
 def export(binary, tmp_path, scenario, *extra):

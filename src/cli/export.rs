@@ -3,9 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::export;
 use crate::model::{self, Scenario};
-use crate::output::atomic;
+use crate::session::{self, export::ExportError, export::Field};
 
 use super::{check_closed_loop, positive, CliError};
 
@@ -95,106 +94,64 @@ fn load(scenario: &Path, model_file: Option<&Path>) -> Result<Scenario, CliError
     .map_err(input)
 }
 
+/// The CLI's spelling of the export settings.
+fn flag(field: Field) -> &'static str {
+    match field {
+        Field::Out => "--out",
+        Field::Omex => "--omex",
+        Field::Rtol => "--rtol",
+        Field::Atol => "--atol",
+        Field::DtMs => "--dt-ms",
+        Field::TEndMs => "--t-end-ms",
+    }
+}
+
+fn exported(e: ExportError) -> CliError {
+    match e {
+        ExportError::Input(m) => CliError::input(m),
+        ExportError::OtherKind(m) => CliError::input(format!("{m} (--replace-other-kind)")),
+        ExportError::Write(m) => CliError::Run(anyhow::anyhow!(m)),
+    }
+}
+
 fn sbml(args: &SbmlArgs) -> Result<(), CliError> {
-    let sim = export::sedml::Simulation {
-        rtol: positive("--rtol", args.rtol)?,
-        atol: positive("--atol", args.atol)?,
-        dt_ms: positive("--dt-ms", args.dt_ms)?,
-        t_end_ms: 0.0,
-    };
-    let t_end = args
-        .t_end_ms
-        .map(|t| positive("--t-end-ms", t))
-        .transpose()?;
-    crate::sim::config::check_scalar_tolerances(sim.rtol, sim.atol)
-        .map_err(|e| CliError::input(format!("--{}: {}", e.what, e.rule)))?;
+    for (field, v) in [
+        (Field::Rtol, args.rtol),
+        (Field::Atol, args.atol),
+        (Field::DtMs, args.dt_ms),
+    ] {
+        positive(flag(field), v)?;
+    }
+    if let Some(t) = args.t_end_ms {
+        positive(flag(Field::TEndMs), t)?;
+    }
     let scenario = load(&args.scenario, args.model.as_deref())?;
     check_closed_loop(&scenario, &args.scenario)?;
     let inputs = super::inputs(&[
         ("the scenario", Some(args.scenario.as_path())),
         ("--model", args.model.as_deref()),
     ]);
-    if let (Some(out), Some(omex)) = (&args.out, &args.omex) {
-        if out == omex || crate::files::same_file(out, omex) {
-            return Err(CliError::input(format!(
-                "--omex {}: is the file --out names too; give the SBML and the archive two names",
-                omex.display()
-            )));
-        }
-    }
-    let outputs = [("--out", &args.out), ("--omex", &args.omex)];
-    for (flag, path) in outputs {
-        if let Some(p) = path {
-            let refused = |e: String| CliError::input(format!("{flag} {}: {e}", p.display()));
-            crate::output::set::check_file_target(p, &inputs)
-                .map_err(|e| refused(e.to_string()))?;
-            atomic::check_writable(p).map_err(|e| refused(e.to_string()))?;
-        }
-    }
-    let doc = export::document(&scenario).map_err(|e| CliError::input(e.to_string()))?;
-    let sbml = export::sbml::write(&doc);
-    let sim = export::sedml::Simulation {
-        t_end_ms: t_end.unwrap_or(scenario.file.t_end_ms),
-        ..sim
+    let request = session::export::SbmlRequest {
+        scenario: &scenario,
+        inputs: &inputs,
+        out: args.out.as_deref(),
+        omex: args.omex.as_deref(),
+        rtol: args.rtol,
+        atol: args.atol,
+        dt_ms: args.dt_ms,
+        t_end_ms: args.t_end_ms,
     };
-    // The time course's length and steps meet the limits of a run.
-    use crate::sim::limits::{self, LimitError};
-    limits::check_run(
-        sim.t_end_ms,
-        sim.dt_ms,
-        limits::MAX_T_END_MS,
-        limits::MAX_ROWS,
-    )
-    .map_err(|e| {
-        let flag = match e {
-            LimitError::TooLong { .. } => "--t-end-ms",
-            _ => "--dt-ms",
-        };
-        CliError::input(format!("{flag}: {e} (the SED-ML time course)"))
-    })?;
-    let write = |flag: &str, p: &Path, bytes: &[u8]| {
-        atomic::write_file(p, bytes)
-            .map_err(|e| CliError::Run(anyhow::anyhow!("{flag} {}: {e}", p.display())))
-    };
-    if let Some(p) = &args.omex {
-        let archive = export::sedml::omex(&sbml, &export::sedml::write(&doc, &sim))
-            .map_err(|e| CliError::Run(anyhow::anyhow!("--omex {}: {e}", p.display())))?;
-        write("--omex", p, &archive)?;
-    }
-    if let Some(p) = &args.out {
-        write("--out", p, sbml.as_bytes())?;
-    }
-    Ok(())
+    session::export::sbml(&request, &flag).map_err(exported)
 }
 
 fn neuron(args: &NeuronArgs) -> Result<(), CliError> {
     let scenario = load(&args.scenario, args.model.as_deref())?;
     check_closed_loop(&scenario, &args.scenario)?;
-    let files = export::neuron::folder(&scenario).map_err(|e| CliError::input(e.to_string()))?;
     let inputs = super::inputs(&[
         ("the scenario", Some(args.scenario.as_path())),
         ("--model", args.model.as_deref()),
     ]);
-    let staging = super::begin_out(&args.out, "export.json", &inputs)?;
-    let failed =
-        |e: std::io::Error| CliError::Run(anyhow::anyhow!("--out {}: {e}", args.out.display()));
-    for (name, text) in &files {
-        std::fs::write(staging.dir().join(name), text).map_err(failed)?;
-    }
-    let record = serde_json::json!({
-        "stickleg": env!("CARGO_PKG_VERSION"),
-        "export": "neuron",
-        "scenario": args.scenario.display().to_string(),
-        "model": scenario.model.file.name,
-    });
-    crate::output::set::write_record(staging.dir(), "export.json", record).map_err(failed)?;
-    staging.commit_dropping(&is_compiled).map_err(failed)
-}
-
-/// A folder nrnivmodl made (it holds the compiled mechanisms).
-fn is_compiled(path: &Path) -> bool {
-    path.is_dir()
-        && ["special", "libnrnmech.so", ".libs/libnrnmech.so"]
-            .iter()
-            .any(|f| path.join(f).exists())
+    let replace = super::REPLACE_OTHER_KIND.get().copied().unwrap_or(false);
+    let label = args.scenario.display().to_string();
+    session::export::neuron(&scenario, &label, &args.out, &inputs, replace, &flag).map_err(exported)
 }

@@ -316,3 +316,29 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Upgrade(args) => upgrade::run(&args),
     }
 }
+
+impl sensitivity::SensitivityArgs {
+    /// The models folder: `--models`, or [`models_folder`]'s default.
+    pub(crate) fn models(&self) -> PathBuf {
+        models_folder(self.models.as_deref())
+    }
+}
+
+/// The folder of the shipped models a command reads when `--models` is not
+/// given: ./models if there is one, else `../models` beside the program
+/// (where an unpacked CLI archive and an installed wheel keep them), else
+/// ./models (and the error then names it).
+pub fn models_folder(given: Option<&Path>) -> PathBuf {
+    if let Some(dir) = given {
+        return dir.to_path_buf();
+    }
+    let here = PathBuf::from("models");
+    if here.is_dir() {
+        return here;
+    }
+    std::env::current_exe()
+        .ok()
+        .and_then(|exe| Some(exe.parent()?.parent()?.join("models")))
+        .filter(|dir| dir.join("leg.json").is_file())
+        .unwrap_or(here)
+}

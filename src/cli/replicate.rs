@@ -42,8 +42,10 @@ pub struct ReplicateArgs {
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Folder holding leg.json and the scenario files.
-    #[arg(long, default_value = "models")]
-    pub models: PathBuf,
+    /// Default: ./models if there is one, else the models folder shipped
+    /// beside the program (an unpacked archive's, an installed wheel's).
+    #[arg(long)]
+    pub models: Option<PathBuf>,
     /// Scenarios run at the same time (each on one core).
     #[arg(long, default_value_t = 2)]
     pub jobs: usize,
@@ -119,7 +121,8 @@ pub fn run(args: &ReplicateArgs) -> Result<(), CliError> {
     }
     let integration = args.solver.integration(&RUN_DEFAULTS)?;
     let sweep_options = args.solver.options(&SWEEP_DEFAULTS)?;
-    let scenarios = load_scenarios(&args.models)?;
+    let models = super::models_folder(args.models.as_deref());
+    let scenarios = load_scenarios(&models)?;
     let staging = begin_out(&args.out, "replicate.json", &[])?;
     // The phase study's runs: a reference run and one per phase, each
     // direction (their length is known only roughly before they start).

@@ -3,15 +3,13 @@
 //! every target of those runs re-measured: which claims hold whatever the
 //! guessed numbers, and which hinge on one of them.
 
-use crate::sim::limits::{check_run, MAX_ROWS, MAX_T_END_MS};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::output::figures::Chart as _;
-
 use super::batch::{BatchArgs, Loaded};
 use super::{print_stdout, CliError, SolverArgs};
-use crate::output;
+use crate::output::{self, figures::Chart as _};
+use crate::sim::limits::{check_run, MAX_ROWS, MAX_T_END_MS};
 use crate::sim::studies::batch::{uncertain_parameters, BatchRow, RowOutcome};
 
 #[derive(Debug, clap::Args)]
@@ -22,9 +20,10 @@ pub struct SensitivityArgs {
     /// How far each parameter moves, up and down [%].
     #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
     pub percent: f64,
-    /// Folder holding leg.json, switch_fb.json and switch_bf.json.
-    #[arg(long, default_value = "models")]
-    pub models: PathBuf,
+    /// Folder holding leg.json, switch_fb.json and switch_bf.json
+    /// (default: as for `replicate`).
+    #[arg(long)]
+    pub models: Option<PathBuf>,
     /// Length of each run \[ms\] (the switch at 7027.1 ms, then the new direction).
     #[arg(long, default_value_t = 8800.0, allow_hyphen_values = true)]
     pub t_end_ms: f64,
@@ -49,11 +48,11 @@ const SCENARIOS: [&str; 2] = ["switch_fb", "switch_bf"];
 /// joints. Said before any batch is written.
 fn check_scenarios(args: &SensitivityArgs, t_end: f64) -> Result<(), CliError> {
     for name in SCENARIOS {
-        let path = args.models.join(format!("{name}.json"));
+        let path = args.models().join(format!("{name}.json"));
         let refused = |e: String| {
             CliError::input(format!(
                 "--models {}: {name}.json cannot run on its leg.json: {e}; sensitivity re-measures the switch targets in it, so it must start on this leg (without its `start` block, `stickleg settle {} --write` settles it there)",
-                args.models.display(),
+                args.models().display(),
                 path.display()
             ))
         };
@@ -81,7 +80,7 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
         return Err(CliError::input("--jobs: must be >= 1, got 0"));
     }
     args.solver.integration(&super::RUN_DEFAULTS)?;
-    let leg = args.models.join("leg.json");
+    let leg = args.models().join("leg.json");
     let text = crate::files::read_text_bounded(&leg, crate::model::MAX_INPUT_BYTES)
         .map_err(|e| CliError::input(format!("--models: cannot read {}: {e}", leg.display())))?;
     let (model, _) = crate::model::file_value(&text, &leg.display().to_string())
@@ -105,7 +104,7 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
     let started = std::time::Instant::now();
     let mut rows = Vec::new();
     for name in SCENARIOS {
-        let scenario = std::fs::canonicalize(args.models.join(format!("{name}.json")))
+        let scenario = std::fs::canonicalize(args.models().join(format!("{name}.json")))
             .map_err(|e| CliError::input(format!("--models: {name}.json: {e}")))?;
         let spec = serde_json::json!({
             "format": crate::sim::studies::batch::BATCH_FORMAT,

@@ -4,7 +4,7 @@
 //! The SED-ML names the algorithm by KiSAO (CVODE, its method and
 //! iteration, the tolerances), the output grid and t_end, and reports
 //! time, α, β, the four motoneurons' voltages and their onset counters
-//! (from which onset times are read, as examples/sbml_run.py does).
+//! (from which onset times are read, as the Python package's `stickleg.sbml_run` does).
 
 use std::fmt::Write as _;
 use std::io::Write as _;

@@ -6,6 +6,7 @@
 pub mod bench;
 pub mod compare;
 pub mod convergence;
+pub mod export;
 pub mod folder;
 pub mod record;
 pub mod records;

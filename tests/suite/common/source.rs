@@ -23,11 +23,7 @@ pub fn code(text: &str) -> String {
                     match d {
                         // An escape, among them a `\` continuation: the
                         // line break it escapes is kept.
-                        '\\' => {
-                            if chars.next() == Some('\n') {
-                                out.push('\n');
-                            }
-                        }
+                        '\\' => out.extend(chars.next().filter(|&e| e == '\n')),
                         '"' => break,
                         '\n' => out.push('\n'),
                         _ => {}

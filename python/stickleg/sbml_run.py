@@ -2,8 +2,10 @@
 and write the result as stickleg's trace.csv and spikes.csv, so that
 `stickleg compare` judges it against a stickleg run.
 
-    python examples/sbml_run.py MODEL.xml --simulator roadrunner --out DIR \\
+    python -m stickleg.sbml_run MODEL.xml --simulator roadrunner --out DIR \\
         [--t-end-ms T] [--dt-ms 0.5] [--rtol 1e-10] [--atol 1e-10]
+
+or from Python, ``stickleg.sbml_run.main([...])`` with the same arguments.
 
 Needs `pip install libroadrunner python-libsbml` (roadrunner) or
 `pip install copasi-basico python-libsbml` (copasi).
@@ -19,7 +21,14 @@ import math
 import os
 import sys
 
-import libsbml
+try:
+    import libsbml
+except ImportError as e:  # pragma: no cover - depends on the environment
+    raise ImportError(
+        "stickleg.sbml_run needs libsbml: pip install python-libsbml, with "
+        "libroadrunner or copasi-basico for the simulator"
+    ) from e
+
 
 # The paper's leg; columns() reads a model's own from its document.
 MOTONEURONS = ["MN_pro", "MN_ret", "MN_lev", "MN_dep"]
