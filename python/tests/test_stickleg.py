@@ -728,7 +728,9 @@ def test_models_dir_holds_the_repositorys_model_files_and_they_run():
     where = stickleg.models_dir()
     assert os.path.isdir(where) and not os.path.samefile(where, MODELS)
     names = sorted(n for n in os.listdir(MODELS) if n.endswith(".json"))
-    assert sorted(os.listdir(where)) == names == ["backward.json", "forward.json", "leg.json", "switch_bf.json", "switch_fb.json"]
+    files = sorted(n for n in os.listdir(where) if n.endswith(".json"))
+    assert files == names == ["backward.json", "forward.json", "leg.json", "switch_bf.json", "switch_fb.json"]
+    assert os.path.isdir(os.path.join(where, "extensions"))  # test_package checks its files
     for name in names:
         with open(os.path.join(where, name), "rb") as a, open(os.path.join(MODELS, name), "rb") as b:
             assert a.read() == b.read(), name
