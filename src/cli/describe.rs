@@ -22,6 +22,10 @@ macro_rules! line {
 }
 
 pub fn run(args: &DescribeArgs) -> Result<(), CliError> {
+    if let Some(path) = args.model.as_deref().filter(|p| is_body(p)) {
+        let body = crate::model::load_body(path).map_err(|e| CliError::input(e.to_string()))?;
+        return print_stdout(&describe_body(&body));
+    }
     let (model, label) = load_model(args.model.as_deref())?;
     let leg = Leg::new(&model).map_err(|e| CliError::input(e.to_string()))?;
     let mut out = String::new();
@@ -29,6 +33,85 @@ pub fn run(args: &DescribeArgs) -> Result<(), CliError> {
     jacobian(&mut out, &leg);
     constants(&mut out, &model);
     print_stdout(&out)
+}
+
+/// Whether `path` holds a body file (its format tag says so).
+fn is_body(path: &std::path::Path) -> bool {
+    let tag = crate::model::BODY_FORMAT
+        .split('/')
+        .next()
+        .unwrap_or_default();
+    std::fs::read_to_string(path).is_ok_and(|t| t.contains(&format!("\"{tag}/")))
+}
+
+/// A body's legs (with their models' sizes) and its pathways.
+fn describe_body(body: &crate::model::Body) -> String {
+    use crate::model::body::{Pathway, Test};
+    let mut out = String::new();
+    line!(
+        out,
+        "# {}: body {:?}, {} legs, {} pathways",
+        body.label,
+        body.file.name,
+        body.legs.len(),
+        body.pathways.len()
+    );
+    for (spec, leg) in body.file.legs.iter().zip(&body.legs) {
+        let (n, joints) = (leg.model.network.names.len(), leg.model.joints.len());
+        let changed = spec
+            .overrides
+            .iter()
+            .map(|(p, v)| format!(" {p}={v}"))
+            .collect::<String>();
+        line!(
+            out,
+            "leg {} {} ({n} neurons, {joints} joints){changed}",
+            leg.name,
+            leg.model_path.display()
+        );
+    }
+    for p in &body.pathways {
+        match p {
+            Pathway::Central {
+                name,
+                from,
+                to,
+                synapse,
+                g,
+                ..
+            } => line!(
+                out,
+                "pathway {name} central {} -> {} {synapse:?} g={g} nS",
+                body.cell_name(*from),
+                body.cell_name(*to)
+            ),
+            Pathway::Sensory {
+                name,
+                joint: (l, j),
+                test,
+                to,
+                g,
+                ..
+            } => {
+                let joint = format!(
+                    "{}.{}",
+                    body.legs[*l].name, body.legs[*l].model.joints[*j].name
+                );
+                let when = match test {
+                    Test::Trigger => format!("{joint} trigger"),
+                    Test::AngleAbove(a) => format!("{joint} above {:.2} deg", a.to_degrees()),
+                    Test::AngleBelow(a) => format!("{joint} below {:.2} deg", a.to_degrees()),
+                };
+                let targets: Vec<String> = to.iter().map(|c| body.cell_name(*c)).collect();
+                line!(
+                    out,
+                    "pathway {name} sensory while {when} -> {} g={g} nS",
+                    targets.join(", ")
+                );
+            }
+        }
+    }
+    out
 }
 
 /// Every state with its index and unit, and the network's size.

@@ -1,9 +1,12 @@
 //! Model files: serde types, validation, provenance. No solver state here.
 
+pub mod body;
+mod body_pathways;
 mod error;
 pub mod joint;
 pub mod network;
 mod param;
+pub mod paths;
 pub mod roles;
 mod scenario;
 mod schema;
@@ -13,6 +16,7 @@ use std::path::Path;
 
 use crate::neuron::Registry;
 
+pub use body::{load_body, parse_body, Body, BODY_FORMAT};
 pub use error::ModelError;
 pub use network::{lower, lower_with, Network};
 pub use param::{Param, Provenance};

@@ -364,6 +364,26 @@ pub fn load_run_input(path: &Path, t_end_ms: f64) -> Result<Scenario, ModelError
         Some(f) => f.starts_with(scenario_tag),
         None => text.contains(&format!("\"{scenario_tag}/")),
     };
+    let body_tag = super::BODY_FORMAT
+        .split('/')
+        .next()
+        .expect("a name before the version");
+    if format.as_deref().is_some_and(|f| f.starts_with(body_tag)) {
+        // Checked whole first, so that its errors come before the refusal.
+        let body = super::load_body(path)?;
+        return Err(ModelError::Invalid {
+            file: label,
+            path: "(document)".into(),
+            rule: "is a body file: bodies are read and checked (`stickleg describe` lists \
+                   its legs and pathways), but the closed loop runs a single leg so far"
+                .into(),
+            got: format!(
+                "a body of {} legs and {} pathways",
+                body.legs.len(),
+                body.pathways.len()
+            ),
+        });
+    }
     if looks_like_scenario {
         parse_scenario(&text, &label, path.parent().unwrap_or(Path::new(".")))
     } else {

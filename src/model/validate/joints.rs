@@ -124,10 +124,7 @@ pub(super) fn paper(
 /// A name used as an SBML id, an NMODL name and a CSV column: a letter,
 /// then letters, digits or underscores.
 fn identifier(c: &Checker, path: &str, name: &str) -> Result<(), ModelError> {
-    let mut chars = name.chars();
-    let ok = chars.next().is_some_and(|f| f.is_ascii_alphabetic())
-        && chars.all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
-    if ok {
+    if crate::model::body::is_identifier(name) {
         Ok(())
     } else {
         Err(c.invalid(

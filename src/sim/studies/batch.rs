@@ -7,11 +7,10 @@
 //! the same id in every shard and on every rerun.
 
 mod overrides;
-mod paths;
 mod row;
 
+pub use crate::model::paths::{apply, get, pointer, target_of, Target as PathTarget};
 pub use overrides::{apply_all, overridden, said_of, OverrideError};
-pub use paths::{apply, get, pointer, target_of, Target as PathTarget};
 pub use row::{BatchRow, RowOutcome};
 
 use serde::{Deserialize, Serialize};

@@ -1,6 +1,7 @@
 //! Model files and what is built from them: the loader, the first format,
 //! neuron kinds, the network, the joints table, the settled start.
 
+mod bodies;
 mod files;
 mod first_format;
 mod fuzz;

@@ -4,7 +4,7 @@
 
 use serde_json::Value;
 
-use super::paths::{apply, target_of, Target};
+use crate::model::paths::{apply, target_of, Target};
 use crate::model::{self, ModelError, Scenario};
 
 /// Why a scenario could not take its overrides.
