@@ -257,3 +257,92 @@ pub(crate) fn is_identifier(name: &str) -> bool {
     chars.next().is_some_and(|f| f.is_ascii_alphabetic())
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
+
+impl Body {
+    /// The legs' networks as one, the pathways in it: neurons and inputs
+    /// named `leg.name` (`front.C1`, `front.forward`), the legs in their
+    /// order (each leg's states in its own order), the legs' synapses and
+    /// drives, each central pathway one synapse more, and each sensory
+    /// pathway one switched input (named as the pathway) with a drive onto
+    /// each of its targets. With every sensory input off, its right-hand
+    /// side is each leg's and the central pathways' and nothing else.
+    pub fn network(&self) -> super::Network {
+        let mut net = super::Network::empty(Vec::new());
+        // Where each leg's neurons and states start in the merged network.
+        let mut first_neuron = Vec::new();
+        for leg in &self.legs {
+            let (n0, s0, i0) = (net.names.len(), net.n_states, net.inputs.len());
+            first_neuron.push(n0);
+            let own = &leg.model.network;
+            net.names
+                .extend(own.names.iter().map(|n| format!("{}.{n}", leg.name)));
+            net.kinds.extend(own.kinds.iter().copied());
+            net.params.extend(own.params.iter().cloned());
+            net.offsets.extend(own.offsets.iter().map(|o| o + s0));
+            net.inputs
+                .extend(own.inputs.iter().map(|n| format!("{}.{n}", leg.name)));
+            net.synapses
+                .extend(own.synapses.iter().map(|s| super::network::Synapse {
+                    pre: s.pre + n0,
+                    post: s.post + n0,
+                    gate: s.gate.map(|g| super::network::Gate {
+                        neuron: g.neuron + n0,
+                        ..g
+                    }),
+                    ..s.clone()
+                }));
+            net.drives
+                .extend(own.drives.iter().map(|d| super::network::Drive {
+                    name: format!("{}.{}", leg.name, d.name),
+                    post: d.post + n0,
+                    input: d.input.map(|i| i + i0),
+                    ..d.clone()
+                }));
+            net.n_states += own.n_states;
+        }
+        let global = |(leg, neuron): Cell| first_neuron[leg] + neuron;
+        for p in &self.pathways {
+            match p {
+                Pathway::Central {
+                    from,
+                    to,
+                    synapse,
+                    g,
+                    reversal,
+                    threshold,
+                    slope,
+                    ..
+                } => net.synapses.push(super::network::Synapse {
+                    pre: global(*from),
+                    post: global(*to),
+                    kind: *synapse,
+                    g: *g,
+                    e_rev: *reversal,
+                    theta: *threshold,
+                    sigma: *slope,
+                    gate: None,
+                }),
+                Pathway::Sensory {
+                    name,
+                    to,
+                    g,
+                    reversal,
+                    ..
+                } => {
+                    let input = net.inputs.len();
+                    net.inputs.push(name.clone());
+                    for &cell in to {
+                        net.drives.push(super::network::Drive {
+                            name: name.clone(),
+                            post: global(cell),
+                            g: *g,
+                            e_rev: *reversal,
+                            input: Some(input),
+                        });
+                    }
+                }
+            }
+        }
+        net
+    }
+}

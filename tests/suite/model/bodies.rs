@@ -208,3 +208,103 @@ fn describe_lists_a_body_and_run_refuses_it_with_the_reason() {
     assert!(!out.exists(), "nothing written");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A state for the merged network: each leg's rest state, moved off rest
+/// so that synapses and gates are partly open (a different shift per leg).
+fn legs_state(body: &stickleg::model::Body) -> Vec<Vec<f64>> {
+    body.legs
+        .iter()
+        .enumerate()
+        .map(|(l, leg)| {
+            let net = &leg.model.network;
+            let mut y = net.initial_state();
+            for (i, &o) in net.offsets.iter().enumerate() {
+                y[o] += 3.0 * ((i + 7 * l) % 11) as f64 - 15.0;
+            }
+            y
+        })
+        .collect()
+}
+
+/// The body's network with its pathways silenced (every g 0, every sensory
+/// input off) is the legs' networks side by side, bit for bit; each
+/// central pathway adds its synaptic current and nothing else; a sensory
+/// input switched on adds its drive to its targets.
+#[test]
+fn the_body_network_is_the_legs_networks_and_the_pathways() {
+    let mut v = fixture_value();
+    for p in v["pathways"].as_array_mut().unwrap() {
+        p["g"]["value"] = json!(0.0);
+    }
+    let dir = fixture().parent().unwrap().to_path_buf();
+    let silent = parse_body(&v.to_string(), "body.json", &dir).unwrap();
+    let body = load_body(&fixture()).unwrap();
+    let states = legs_state(&body);
+    let y: Vec<f64> = states.concat();
+    let merged = silent.network();
+    assert_eq!(merged.names[18], "middle.C1");
+    assert_eq!(merged.n_states, y.len());
+    // Each leg's inputs as its model has them at a forward stance, then
+    // the body's sensory inputs (off).
+    let mut levels = Vec::new();
+    let mut expected = Vec::new();
+    for (leg, ys) in body.legs.iter().zip(&states) {
+        let net = &leg.model.network;
+        let own: Vec<f64> = net
+            .inputs
+            .iter()
+            .map(|n| f64::from(n != "backward"))
+            .collect();
+        let mut dy = vec![0.0; ys.len()];
+        net.rhs(ys, &own, &mut dy);
+        expected.extend(dy);
+        levels.extend(own);
+    }
+    assert_eq!(merged.inputs.len(), levels.len() + 2);
+    assert_eq!(
+        &merged.inputs[merged.inputs.len() - 2..],
+        ["hind_contact_to_middle", "middle_retracted_to_hind"]
+    );
+    let mut with_sensory = levels.clone();
+    levels.extend([0.0, 0.0]);
+    let mut dy = vec![0.0; y.len()];
+    merged.rhs(&y, &levels, &mut dy);
+    assert_eq!(
+        dy, expected,
+        "silenced pathways leave each leg's right-hand side as it is"
+    );
+
+    // The central pathway middle.C1 → front.C1 (g 0.5 nS, E −75 mV, θ −30, σ 4).
+    let net = body.network();
+    let mut with = vec![0.0; y.len()];
+    net.rhs(&y, &levels, &mut with);
+    let (pre, post) = (
+        net.offsets[net.neuron("middle.C1").unwrap()],
+        net.offsets[net.neuron("front.C1").unwrap()],
+    );
+    let c = net.kinds[0].capacitance(&net.params[0]);
+    let current =
+        0.5 * stickleg::neuron::channels::boltzmann(y[pre], -30.0, 4.0) * (y[post] - (-75.0));
+    assert!(((with[post] - dy[post]) - (-current / c)).abs() < 1e-12 * (1.0 + current.abs()));
+    for i in (0..y.len()).filter(|&i| i != post) {
+        assert_eq!(
+            with[i], dy[i],
+            "state {i}: only front.C1's V sees the central pathway"
+        );
+    }
+    // The sensory pathway onto middle.C3 and middle.IN4 (0.2 nS, E 0 mV), on.
+    with_sensory.extend([1.0, 0.0]);
+    let mut on = vec![0.0; y.len()];
+    net.rhs(&y, &with_sensory, &mut on);
+    for name in ["middle.C3", "middle.IN4"] {
+        let i = net.neuron(name).unwrap();
+        let o = net.offsets[i];
+        let c = net.kinds[i].capacitance(&net.params[i]);
+        assert!(
+            ((on[o] - with[o]) - (-0.2 * (y[o] - 0.0) / c)).abs() < 1e-12,
+            "{name}"
+        );
+    }
+    let changed = (0..y.len()).filter(|&i| on[i] != with[i]).count();
+    assert_eq!(changed, 2, "the sensory input drives its two targets only");
+}
