@@ -289,7 +289,7 @@ impl Body {
                         neuron: g.neuron + n0,
                         ..g
                     }),
-                    ..s.clone()
+                    ..*s
                 }));
             net.drives
                 .extend(own.drives.iter().map(|d| super::network::Drive {
