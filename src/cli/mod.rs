@@ -116,7 +116,7 @@ fn verify(args: &VerifyArgs) -> Result<(), CliError> {
         CliError::input(format!(
             "{}: no stickleg record ({}) in this folder",
             dir.display(),
-            set::RECORDS.join(", ")
+            set::records().collect::<Vec<_>>().join(", ")
         ))
     })?;
     let files = set::verify(dir, record).map_err(|e| CliError::Mismatch(e.to_string()))?;

@@ -174,16 +174,15 @@ pub fn write_record(dir: &Path, name: &str, mut value: serde_json::Value) -> io:
     super::write_json(&dir.join(name), &value)
 }
 
-/// The record names stickleg writes, in the order [`record_of`] looks for
+/// The record names of the sets stickleg swaps in whole (every kind of
+/// [`KINDS`] but the batch folder), in the order [`record_of`] looks for
 /// them.
-pub const RECORDS: [&str; 6] = [
-    "run.json",
-    "sweeps.json",
-    "phases.json",
-    "convergence.json",
-    "replicate.json",
-    "export.json",
-];
+pub fn records() -> impl Iterator<Item = &'static str> {
+    KINDS
+        .into_iter()
+        .map(|(record, _)| record)
+        .filter(|r| *r != "batch.json")
+}
 
 /// The `"files"` list of the record `dir/record`, checked: the record
 /// states the format stickleg writes under that name, lists at least one
@@ -229,9 +228,9 @@ pub fn read_manifest(dir: &Path, record: &str) -> Result<Manifest, SetError> {
     Ok(files)
 }
 
-/// The record of the folder `dir`, if it has one of [`RECORDS`].
+/// The record of the folder `dir`, if it has one of [`records`].
 pub fn record_of(dir: &Path) -> Option<&'static str> {
-    RECORDS.into_iter().find(|r| dir.join(r).is_file())
+    records().find(|r| dir.join(r).is_file())
 }
 
 /// A folder being written: files go to [`Staging::dir`]; [`Staging::commit`]

@@ -1,6 +1,6 @@
 //! The file-system steps of a swap: absolute paths, directory syncs, the atomic exchange and carrying a user's own files across.
 
-use super::{io, read_manifest, record_of, unlisted, BeginError, Manifest, Path, PathBuf, RECORDS};
+use super::{io, read_manifest, record_of, records, unlisted, BeginError, Manifest, Path, PathBuf};
 
 pub(super) fn absolute(target: &Path) -> Result<PathBuf, BeginError> {
     if target.exists() {
@@ -38,7 +38,7 @@ pub(super) fn carry_foreign(
         .unwrap_or_default();
     let ours = |rel: &str| {
         let top = rel.split('/').next().unwrap_or(rel);
-        RECORDS.contains(&top)
+        records().any(|r| r == top)
             || listed.contains_key(rel)
             || listed.keys().any(|k| k.starts_with(&format!("{top}/")))
     };
