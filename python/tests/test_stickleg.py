@@ -630,7 +630,7 @@ def test_run_takes_the_commands_solver_choices_in_pythons_names():
 
 @pytest.mark.parametrize("kwargs, message", [
     ({"solver": "mono"}, r"^solver: must be one of \"partitioned\", \"monolithic\", got \"mono\""),
-    ({"rtol": 2.0}, r"^rtol: must be < 1"),
+    ({"rtol": 2.0}, r"^rtol: must lie in \[1e-15, 1\), got 2"),
     ({"atol": 1e-6, "atol_mv": 1e-3}, r"^atol: .*cannot be combined with atol_mv$"),
     ({"nonlinear": "fixed-point", "linear_solver": "klu"}, r"^linear_solver: .*drop the argument or use nonlinear=\"newton\""),
     ({"jacobian": "finite-difference", "linear_solver": "klu"}, r"^jacobian: finite-difference needs linear_solver=\"dense\""),

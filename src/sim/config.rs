@@ -240,6 +240,15 @@ fn units_of(kind: &str) -> &'static [&'static str] {
     }
 }
 
+/// The rule a run's relative tolerance breaks, if any: it must lie in
+/// [MIN_RTOL, 1) (below, CVODE's error test compares rounding; at 1, a
+/// relative error of 100 % controls nothing).
+pub fn rtol_rule(rtol: f64) -> Option<String> {
+    let num = crate::numbers::num;
+    (!(rtol.is_finite() && (MIN_RTOL..1.0).contains(&rtol)))
+        .then(|| format!("must lie in [{}, 1), got {}", num(MIN_RTOL), num(rtol)))
+}
+
 /// A tolerance pair against the rules of a run: `rtol` in [MIN_RTOL, 1),
 /// every absolute tolerance finite and > 0 (a gating one < 1) and one for
 /// every unit `kind` has.
@@ -253,11 +262,8 @@ fn check_tolerances(kind: &str, rtol: f64, atol: &AbsTol) -> Result<(), SetupRul
         },
         rule,
     };
-    if !(rtol.is_finite() && (MIN_RTOL..1.0).contains(&rtol)) {
-        return Err(bad(
-            "rtol",
-            format!("must lie in [{}, 1), got {}", num(MIN_RTOL), num(rtol)),
-        ));
+    if let Some(rule) = rtol_rule(rtol) {
+        return Err(bad("rtol", rule));
     }
     let ok = |a: f64| a.is_finite() && a > 0.0;
     match atol {

@@ -17,23 +17,8 @@ impl SolverRequest {
         naming: &dyn Naming,
     ) -> Result<Options, SetupError> {
         let rtol = positive(naming, Field::Rtol, self.rtol.unwrap_or(defaults.rtol))?;
-        if rtol >= 1.0 {
-            return Err(bad(
-                naming,
-                Field::Rtol,
-                format!("must be < 1 (a relative error of 100 % controls nothing), got {rtol}"),
-            ));
-        }
-        if rtol < crate::sim::config::MIN_RTOL {
-            return Err(bad(
-                naming,
-                Field::Rtol,
-                format!(
-                    "must be >= {} (below it CVODE's error test compares rounding), got {}",
-                    crate::numbers::num(crate::sim::config::MIN_RTOL),
-                    crate::numbers::num(rtol)
-                ),
-            ));
+        if let Some(rule) = crate::sim::config::rtol_rule(rtol) {
+            return Err(bad(naming, Field::Rtol, rule));
         }
         if self.max_steps <= 0 {
             return Err(bad(
