@@ -33,11 +33,16 @@ fn raised(e: ExportError) -> PyErr {
     }
 }
 
+/// What an export reads: the scenario, how export.json names it, and the
+/// input files the export must not write over.
+type Read<'a> = (
+    stickleg::model::Scenario,
+    String,
+    Vec<(&'static str, &'a Path)>,
+);
+
 /// The scenario to export: a file, or a shipped one by name.
-fn scenario_of(
-    path: &Path,
-    shipped: Option<&str>,
-) -> PyResult<(stickleg::model::Scenario, String)> {
+fn scenario_of<'a>(path: &'a Path, shipped: Option<&str>) -> PyResult<Read<'a>> {
     let (source, label) = match shipped {
         Some(name) => (Source::Shipped(name), shipped_label(name)),
         None => (Source::File(path), path.display().to_string()),
@@ -45,7 +50,11 @@ fn scenario_of(
     let scenario = load_input(&source, 1.0)?;
     stickleg::sim::driver::Setup::new(&scenario)
         .map_err(|e| PyValueError::new_err(format!("{label}: {e}")))?;
-    Ok((scenario, label))
+    let inputs = match shipped {
+        Some(_) => vec![],
+        None => vec![("scenario", path)],
+    };
+    Ok((scenario, label, inputs))
 }
 
 #[pyfunction]
@@ -62,11 +71,7 @@ pub fn _export_sbml(
     t_end_ms: Option<f64>,
     shipped: Option<String>,
 ) -> PyResult<()> {
-    let (scenario, _) = scenario_of(&path, shipped.as_deref())?;
-    let inputs: Vec<(&str, &Path)> = match shipped {
-        Some(_) => vec![],
-        None => vec![("scenario", path.as_path())],
-    };
+    let (scenario, _, inputs) = scenario_of(&path, shipped.as_deref())?;
     let request = export::SbmlRequest {
         scenario: &scenario,
         inputs: &inputs,
@@ -90,11 +95,7 @@ pub fn _export_neuron(
     replace_other_kind: bool,
     shipped: Option<String>,
 ) -> PyResult<()> {
-    let (scenario, label) = scenario_of(&path, shipped.as_deref())?;
-    let inputs: Vec<(&str, &Path)> = match shipped {
-        Some(_) => vec![],
-        None => vec![("scenario", path.as_path())],
-    };
+    let (scenario, label, inputs) = scenario_of(&path, shipped.as_deref())?;
     py.allow_threads(|| {
         export::neuron(
             &scenario,

@@ -22,26 +22,23 @@ macro_rules! line {
 }
 
 pub fn run(args: &DescribeArgs) -> Result<(), CliError> {
-    if let Some(path) = args.model.as_deref().filter(|p| is_body(p)) {
-        let body = crate::model::load_body(path).map_err(|e| CliError::input(e.to_string()))?;
-        return print_stdout(&describe_body(&body));
-    }
-    let (model, label) = load_model(args.model.as_deref())?;
+    use crate::model::body::{load_model_or_body, ModelOrBody};
+    let (model, label) = match args.model.as_deref() {
+        None => load_model(None)?,
+        Some(path) => match load_model_or_body(path).map_err(|e| CliError::input(e.to_string()))? {
+            ModelOrBody::Body(body) => return print_stdout(&describe_body(&body)),
+            ModelOrBody::Model(model) => {
+                super::show_note(&model);
+                (*model, path.display().to_string())
+            }
+        },
+    };
     let leg = Leg::new(&model).map_err(|e| CliError::input(e.to_string()))?;
     let mut out = String::new();
     states(&mut out, &leg, &label);
     jacobian(&mut out, &leg);
     constants(&mut out, &model);
     print_stdout(&out)
-}
-
-/// Whether `path` holds a body file (its format tag says so).
-fn is_body(path: &std::path::Path) -> bool {
-    let tag = crate::model::BODY_FORMAT
-        .split('/')
-        .next()
-        .unwrap_or_default();
-    std::fs::read_to_string(path).is_ok_and(|t| t.contains(&format!("\"{tag}/")))
 }
 
 /// A body's legs (with their models' sizes) and its pathways.

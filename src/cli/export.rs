@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use crate::model::{self, Scenario};
 use crate::session::{self, export::ExportError, export::Field};
 
-use super::{check_closed_loop, positive, CliError};
+use super::{check_closed_loop, CliError};
 
 #[derive(Debug, clap::Args)]
 pub struct ExportArgs {
@@ -115,16 +115,9 @@ fn exported(e: ExportError) -> CliError {
 }
 
 fn sbml(args: &SbmlArgs) -> Result<(), CliError> {
-    for (field, v) in [
-        (Field::Rtol, args.rtol),
-        (Field::Atol, args.atol),
-        (Field::DtMs, args.dt_ms),
-    ] {
-        positive(flag(field), v)?;
-    }
-    if let Some(t) = args.t_end_ms {
-        positive(flag(Field::TEndMs), t)?;
-    }
+    // The settings first, before the scenario is read.
+    let settings = (args.rtol, args.atol, args.dt_ms, args.t_end_ms);
+    session::export::check_settings(settings, &flag).map_err(exported)?;
     let scenario = load(&args.scenario, args.model.as_deref())?;
     check_closed_loop(&scenario, &args.scenario)?;
     let inputs = super::inputs(&[

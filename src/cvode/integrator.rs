@@ -280,13 +280,7 @@ impl<P: OdeProblem> Integrator<P> {
         }
         let n = self.data.get().problem.n_roots();
         if let Some(d) = directions {
-            if d.len() != n || d.iter().any(|v| v.abs() > 1) {
-                return Err(CvodeError::InvalidOption {
-                    name: "root_directions",
-                    rule: "must give -1, 0 or 1 for each root function",
-                    value: format!("{d:?} for {n} root functions"),
-                });
-            }
+            setup::check_root_directions(d, n)?;
         }
         self.init_roots(n, directions)
     }

@@ -73,6 +73,15 @@ pub enum PathwaySpec {
     },
 }
 
+impl PathwaySpec {
+    /// The pathway's name.
+    pub fn name(&self) -> &str {
+        match self {
+            PathwaySpec::Central { name, .. } | PathwaySpec::Sensory { name, .. } => name,
+        }
+    }
+}
+
 /// A condition on one leg's joint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -153,6 +162,37 @@ impl Body {
         let l = &self.legs[leg];
         format!("{}.{}", l.name, l.model.network.names[neuron])
     }
+}
+
+/// Whether a file's `format` tag is a body file's (any version).
+pub fn is_body_format(format: &str) -> bool {
+    let tag = BODY_FORMAT
+        .split('/')
+        .next()
+        .expect("a name before the version");
+    format.starts_with(&format!("{tag}/"))
+}
+
+/// A model file, or a body file, as its format tag says.
+#[derive(Debug, Clone)]
+pub enum ModelOrBody {
+    Model(Box<Model>),
+    Body(Box<Body>),
+}
+
+/// Reads the file at `path` once and checks it as a body file if its
+/// `format` says so, else as a model file.
+pub fn load_model_or_body(path: &Path) -> Result<ModelOrBody, ModelError> {
+    let text = super::read_input(path)?;
+    let label = path.display().to_string();
+    let format = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .and_then(|v| v.get("format")?.as_str().map(str::to_string));
+    if format.as_deref().is_some_and(is_body_format) {
+        let dir = path.parent().unwrap_or(Path::new("."));
+        return parse_body(&text, &label, dir).map(|b| ModelOrBody::Body(Box::new(b)));
+    }
+    super::parse(&text, &label).map(|m| ModelOrBody::Model(Box::new(m)))
 }
 
 /// Reads and checks the body file at `path`.

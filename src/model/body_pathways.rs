@@ -15,11 +15,8 @@ pub(super) fn check(
     legs: &[BodyLeg],
     bad: &Bad<'_>,
 ) -> Result<Pathway, ModelError> {
-    let named = |p: &PathwaySpec| match p {
-        PathwaySpec::Central { name, .. } | PathwaySpec::Sensory { name, .. } => name.clone(),
-    };
-    let name = named(spec);
-    if name.is_empty() || earlier.iter().any(|p| named(p) == name) {
+    let name = spec.name().to_string();
+    if name.is_empty() || earlier.iter().any(|p| p.name() == name) {
         let rule = "must be a name no other pathway has";
         return Err(bad(
             &format!("pathways[{i}].name"),

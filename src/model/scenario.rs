@@ -364,13 +364,9 @@ pub fn load_run_input(path: &Path, t_end_ms: f64) -> Result<Scenario, ModelError
         Some(f) => f.starts_with(scenario_tag),
         None => text.contains(&format!("\"{scenario_tag}/")),
     };
-    let body_tag = super::BODY_FORMAT
-        .split('/')
-        .next()
-        .expect("a name before the version");
-    if format.as_deref().is_some_and(|f| f.starts_with(body_tag)) {
+    if format.as_deref().is_some_and(super::body::is_body_format) {
         // Checked whole first, so that its errors come before the refusal.
-        let body = super::load_body(path)?;
+        let body = super::parse_body(&text, &label, path.parent().unwrap_or(Path::new(".")))?;
         return Err(ModelError::Invalid {
             file: label,
             path: "(document)".into(),

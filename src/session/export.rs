@@ -75,6 +75,33 @@ pub fn sbml(req: &SbmlRequest<'_>, name: &Naming) -> Result<(), ExportError> {
     Ok(())
 }
 
+/// The SED-ML time course's settings (rtol, atol, dt_ms, t_end_ms), needing
+/// no scenario: every number > 0, the tolerances as a run's. A face may
+/// call it before it loads the scenario; [`sbml`] calls it too.
+pub fn check_settings(
+    (rtol, atol, dt_ms, t_end_ms): (f64, f64, f64, Option<f64>),
+    name: &Naming,
+) -> Result<(), ExportError> {
+    for (field, v) in [
+        (Field::Rtol, rtol),
+        (Field::Atol, atol),
+        (Field::DtMs, dt_ms),
+    ] {
+        crate::numbers::positive(name(field), v).map_err(ExportError::Input)?;
+    }
+    if let Some(t) = t_end_ms {
+        crate::numbers::positive(name(Field::TEndMs), t).map_err(ExportError::Input)?;
+    }
+    crate::sim::config::check_scalar_tolerances(rtol, atol).map_err(|e| {
+        let field = if e.what == "rtol" {
+            Field::Rtol
+        } else {
+            Field::Atol
+        };
+        ExportError::Input(format!("{}: {}", name(field), e.rule))
+    })
+}
+
 /// Every check of an SBML export, before any work: the settings, the two
 /// output files, the time course against the limits of a run. Gives the
 /// time course.
@@ -86,24 +113,7 @@ fn check_sbml(
     let at = |field: Field, p: &Path, rule: String| {
         ExportError::Input(format!("{} {}: {rule}", name(field), p.display()))
     };
-    for (field, v) in [
-        (Field::Rtol, req.rtol),
-        (Field::Atol, req.atol),
-        (Field::DtMs, req.dt_ms),
-    ] {
-        crate::numbers::positive(name(field), v).map_err(ExportError::Input)?;
-    }
-    if let Some(t) = req.t_end_ms {
-        crate::numbers::positive(name(Field::TEndMs), t).map_err(ExportError::Input)?;
-    }
-    crate::sim::config::check_scalar_tolerances(req.rtol, req.atol).map_err(|e| {
-        let field = if e.what == "rtol" {
-            Field::Rtol
-        } else {
-            Field::Atol
-        };
-        input(field, e.rule.to_string())
-    })?;
+    check_settings((req.rtol, req.atol, req.dt_ms, req.t_end_ms), name)?;
     let (out, omex) = (req.out, req.omex);
     if out.is_none() && omex.is_none() {
         return Err(input(

@@ -63,6 +63,24 @@ fn non_finite<P>(data: &mut UserData<P>, v: &[f64], t: f64) -> Option<c_int> {
     Some(-1)
 }
 
+/// The state `y` and an output vector `out` of a callback, both serial
+/// vectors of the problem's `n` components.
+///
+/// # Safety
+/// Both are live serial vectors of length `n`, and `out` is not `y`.
+unsafe fn in_and_out<'a>(
+    y: sys::N_Vector,
+    out: sys::N_Vector,
+    n: usize,
+) -> (&'a [f64], &'a mut [f64]) {
+    unsafe {
+        (
+            std::slice::from_raw_parts(sys::N_VGetArrayPointer(y), n),
+            std::slice::from_raw_parts_mut(sys::N_VGetArrayPointer(out), n),
+        )
+    }
+}
+
 pub(super) unsafe extern "C" fn rhs_trampoline<P: OdeProblem>(
     t: sys::realtype,
     y: sys::N_Vector,
@@ -75,13 +93,7 @@ pub(super) unsafe extern "C" fn rhs_trampoline<P: OdeProblem>(
     if data.failure.is_some() {
         return -1;
     }
-    let n = data.dim;
-    let (ys, yd) = unsafe {
-        (
-            std::slice::from_raw_parts(sys::N_VGetArrayPointer(y), n),
-            std::slice::from_raw_parts_mut(sys::N_VGetArrayPointer(ydot), n),
-        )
-    };
+    let (ys, yd) = unsafe { in_and_out(y, ydot, data.dim) };
     let problem = &mut data.problem;
     let called = catch_unwind(AssertUnwindSafe(|| problem.rhs(t, ys, yd)));
     match outcome(data, "right-hand side", t, called, true) {
@@ -122,13 +134,7 @@ pub(super) unsafe extern "C" fn ewt_trampoline<P: OdeProblem>(
     if data.failure.is_some() {
         return -1;
     }
-    let n = data.dim;
-    let (ys, ws) = unsafe {
-        (
-            std::slice::from_raw_parts(sys::N_VGetArrayPointer(y), n),
-            std::slice::from_raw_parts_mut(sys::N_VGetArrayPointer(w), n),
-        )
-    };
+    let (ys, ws) = unsafe { in_and_out(y, w, data.dim) };
     let problem = &mut data.problem;
     let called = catch_unwind(AssertUnwindSafe(|| problem.error_weights(ys, ws)));
     match outcome(data, "error weights", f64::NAN, called, false) {

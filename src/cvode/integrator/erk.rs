@@ -242,13 +242,7 @@ impl<P: OdeProblem> Erk<P> {
         }
         let n = self.data.get().problem.n_roots();
         if let Some(d) = directions {
-            if d.len() != n || d.iter().any(|v| v.abs() > 1) {
-                return Err(CvodeError::InvalidOption {
-                    name: "root_directions",
-                    rule: "must give -1, 0 or 1 for each root function",
-                    value: format!("{d:?} for {n} root functions"),
-                });
-            }
+            super::setup::check_root_directions(d, n)?;
         }
         // The counter restarts with the new roots; keep what it showed.
         let shown = self.root_counter()?;

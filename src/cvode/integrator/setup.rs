@@ -33,6 +33,19 @@ fn check_start(
     check_state(dim, t0, y0)
 }
 
+/// Refuses root directions that are not one of −1, 0, +1 per root function
+/// (`root_init` of both integrators).
+pub(super) fn check_root_directions(d: &[i32], n_roots: usize) -> Result<(), CvodeError> {
+    if d.len() != n_roots || d.iter().any(|v| v.abs() > 1) {
+        return Err(CvodeError::InvalidOption {
+            name: "root_directions",
+            rule: "must give -1, 0 or 1 for each root function",
+            value: format!("{d:?} for {n_roots} root functions"),
+        });
+    }
+    Ok(())
+}
+
 /// Refuses an empty state, a wrong-sized or non-finite state and a
 /// non-finite time (at a start or a restart).
 pub(super) fn check_state(dim: usize, t0: f64, y0: &[f64]) -> Result<(), CvodeError> {

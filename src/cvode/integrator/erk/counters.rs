@@ -17,19 +17,20 @@ impl<P: OdeProblem> Erk<P> {
             let code = unsafe { f(raw, &mut v) };
             self.check(name, code).map(|_| v)
         };
+        let stats = self.stats()?;
         Ok(ErkStepStats {
             current_time: self.internal_time()?,
             steps: self.counter("ERKStepGetNumSteps", ffi::ERKStepGetNumSteps)?,
             attempts: self.counter("ERKStepGetNumStepAttempts", ffi::ERKStepGetNumStepAttempts)?,
             stability_limited: self.counter("ERKStepGetNumExpSteps", ffi::ERKStepGetNumExpSteps)?,
             accuracy_limited: self.counter("ERKStepGetNumAccSteps", ffi::ERKStepGetNumAccSteps)?,
-            err_test_fails: self.stats()?.err_test_fails,
+            err_test_fails: stats.err_test_fails,
             constraint_fails: self
                 .counter("ERKStepGetNumConstrFails", ffi::ERKStepGetNumConstrFails)?,
             initial_step: real("ERKStepGetActualInitStep", ffi::ERKStepGetActualInitStep)?,
             last_step: real("ERKStepGetLastStep", ffi::ERKStepGetLastStep)?,
             current_step: real("ERKStepGetCurrentStep", ffi::ERKStepGetCurrentStep)?,
-            rhs_evals: self.stats()?.rhs_evals,
+            rhs_evals: stats.rhs_evals,
         })
     }
 
