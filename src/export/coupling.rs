@@ -223,7 +223,7 @@ fn trigger(scenario: &Scenario, doc: &mut Document) {
         .model
         .closed_loop()
         .expect("checked before the export");
-    let level = input_id(&net.inputs[cells.beta_trigger]);
+    let level = input_id(&net.inputs[cells.beta_trigger()]);
     let joint = (scenario.model.joints.iter())
         .find(|j| j.trigger.is_some())
         .expect("the closed loop has a trigger joint");
@@ -256,8 +256,8 @@ fn commands(scenario: &Scenario, doc: &mut Document) {
         .expect("checked before the export");
     for (k, cmd) in scenario.file.commands.iter().enumerate().skip(1) {
         let levels = [
-            (cells.forward, cmd.direction == Direction::Forward),
-            (cells.backward, cmd.direction == Direction::Backward),
+            (cells.forward(), cmd.direction == Direction::Forward),
+            (cells.backward(), cmd.direction == Direction::Backward),
         ];
         doc.events.push(Event {
             id: format!("command_{k}"),

@@ -141,11 +141,11 @@ fn inputs(scenario: &Scenario, doc: &mut Document) {
     let net = &model.network;
     let first = scenario.file.commands[0].direction;
     for (k, name) in net.inputs.iter().enumerate() {
-        let on = if k == cells.beta_trigger {
+        let on = if k == cells.beta_trigger() {
             scenario.file.beta0_deg.to_radians() < model.mechanics.ld.beta_trigger
-        } else if k == cells.forward {
+        } else if k == cells.forward() {
             first == crate::model::Direction::Forward
-        } else if k == cells.backward {
+        } else if k == cells.backward() {
             first == crate::model::Direction::Backward
         } else {
             false

@@ -20,7 +20,7 @@ pub use body::{load_body, parse_body, Body, BODY_FORMAT};
 pub use error::ModelError;
 pub use network::{lower, lower_with, Network};
 pub use param::{Param, Provenance};
-pub use roles::{ClosedLoopCells, PaperCells, Roles};
+pub use roles::{ClosedLoopCells, LegInputs, PaperCells, Roles, Sensor};
 pub use scenario::{
     load_run_input, parse_scenario, scenario_from_texts, scenario_with_model, start_angles_rule,
     CommandSpec, Direction, Scenario, ScenarioFile, StartModuli, StartState, SCENARIO_FORMAT,

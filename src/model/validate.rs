@@ -110,7 +110,7 @@ pub fn validate(
     let joints = joints::all(&c, &model.joints, &network, mechanisms)?;
     let (mechanics, muscles) = joints::paper(&c, &joints, inertia_scale)?;
     Ok(Model {
-        roles: Roles::resolve(&network, &super::joint::motoneurons(&joints)),
+        roles: Roles::resolve(&network, &super::joint::motoneurons(&joints), &joints),
         joints,
         network,
         file: model,

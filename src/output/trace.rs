@@ -16,7 +16,8 @@ pub struct Row<'a> {
     pub moduli: &'a [f64],
     /// The same muscles' forces \[mN\].
     pub forces: &'a [f64],
-    pub trigger: bool,
+    /// Each sensor's state, in the layout's sensors' order.
+    pub sensors: &'a [bool],
     /// Spike onsets since the previous row: (motoneuron index, time \[ms\]).
     pub new_spikes: &'a [(usize, f64)],
 }
@@ -40,7 +41,8 @@ pub const TRACE_TAIL: [&str; 9] = [
 /// What a trace's columns are, from the leg they record: `t_ms`, each
 /// joint's angle in degrees (`{angle}_deg`), every state by name, each
 /// muscle's modulus (`k_{muscle}`) [mN/mm²], each muscle's force
-/// (`F_{muscle}`) \[mN\] and the trigger (0/1).
+/// (`F_{muscle}`) \[mN\] and each sensor's state (0/1): a leg's `trigger`;
+/// a body's legs' triggers (`front.trigger`) and its sensory pathways.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Layout {
     /// The state names, in state-vector order.
@@ -49,6 +51,8 @@ pub struct Layout {
     pub angles: Vec<(String, usize)>,
     /// Each muscle's column name, in the moduli's order.
     pub muscles: Vec<String>,
+    /// The sensors' column names.
+    pub sensors: Vec<String>,
 }
 
 impl Layout {
@@ -59,14 +63,14 @@ impl Layout {
         h.extend(self.states.iter().cloned());
         h.extend(self.muscles.iter().map(|m| format!("k_{m}")));
         h.extend(self.muscles.iter().map(|m| format!("F_{m}")));
-        h.push("trigger".into());
+        h.extend(self.sensors.iter().cloned());
         h.join(",")
     }
 
     /// The layout a header line names (a trace's columns read back): the
     /// `_deg` columns after `t_ms` are the joints' angles, each joint has
-    /// two muscles, and the trigger is last. `None` for a header that is
-    /// not a trace's.
+    /// two muscles, and the sensors follow the last force (`F_`) column,
+    /// one at least. `None` for a header that is not a trace's.
     pub fn from_header(header: &[String]) -> Option<Layout> {
         let joints = header
             .iter()
@@ -74,8 +78,13 @@ impl Layout {
             .take_while(|c| c.ends_with("_deg"))
             .count();
         let muscles = 2 * joints;
-        let states_end = header.len().checked_sub(2 * muscles + 1)?;
-        if header.first()? != "t_ms" || header.last()? != "trigger" || states_end < 1 + joints {
+        let n_sensors = header
+            .iter()
+            .rev()
+            .take_while(|c| !c.starts_with("F_"))
+            .count();
+        let states_end = header.len().checked_sub(2 * muscles + n_sensors)?;
+        if header.first()? != "t_ms" || n_sensors == 0 || states_end < 1 + joints {
             return None;
         }
         let states = header[1 + joints..states_end].to_vec();
@@ -95,6 +104,7 @@ impl Layout {
             states,
             angles,
             muscles,
+            sensors: header[header.len() - n_sensors..].to_vec(),
         })
     }
 }
@@ -142,19 +152,19 @@ fn named(path: &str, e: io::Error) -> io::Error {
 }
 
 /// A trace row's numbers, in the header's order: t, the joints' angles in
-/// degrees, the states, the moduli, the forces and the trigger (0 or 1).
+/// degrees, the states, the moduli, the forces and the sensors (0 or 1).
 pub fn row_values<'a>(row: &'a Row<'_>, layout: &'a Layout) -> impl Iterator<Item = f64> + 'a {
     std::iter::once(row.t_ms)
         .chain(layout.angles.iter().map(|&(_, i)| row.y[i].to_degrees()))
         .chain(row.y.iter().copied())
         .chain(row.moduli.iter().copied())
         .chain(row.forces.iter().copied())
-        .chain([f64::from(u8::from(row.trigger))])
+        .chain(row.sensors.iter().map(|&on| f64::from(u8::from(on))))
 }
 
 /// One trace row: [`row_values`], comma-separated. Numbers use Rust's
 /// shortest round-trip form, so the file read back gives the same f64
-/// values (the trigger's 0.0 and 1.0 print as `0` and `1`).
+/// values (a sensor's 0.0 and 1.0 print as `0` and `1`).
 pub fn write_row(f: &mut impl Write, row: &Row<'_>, layout: &Layout) -> io::Result<()> {
     for (i, v) in row_values(row, layout).enumerate() {
         if i > 0 {
@@ -218,13 +228,18 @@ mod tests {
                 .to_vec(),
             angles: vec![("alpha".into(), 1), ("gamma".into(), 3)],
             muscles: ["pro", "ret", "flx", "ext"].map(String::from).to_vec(),
+            sensors: vec!["trigger".into()],
         };
         let header: Vec<String> = layout.header().split(',').map(String::from).collect();
         assert_eq!(header[..3], ["t_ms", "alpha_deg", "gamma_deg"]);
         assert_eq!(header.len(), 1 + 2 + 5 + 8 + 1);
         assert_eq!(Layout::from_header(&header), Some(layout));
-        // Not a trace's: no trigger last, or an angle that is no state.
+        // Not a trace's: no sensor last, or an angle that is no state.
         assert_eq!(Layout::from_header(&header[..header.len() - 1]), None);
+        let mut two = header.clone();
+        two.push("hind_touch".into());
+        let got = Layout::from_header(&two).expect("two sensors");
+        assert_eq!(got.sensors, ["trigger", "hind_touch"]);
         let mut bad = header.clone();
         bad[1] = "delta_deg".into();
         assert_eq!(Layout::from_header(&bad), None);

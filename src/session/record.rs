@@ -13,8 +13,8 @@ use crate::hash::sha256_hex;
 use crate::model::{self, CommandSpec, ModelFile, ScenarioFile};
 use crate::sim::config::OnsetDetection;
 use crate::sim::metrics::Metrics;
-use crate::sim::outcome::InstanceStats;
 use crate::sim::outcome::Timing;
+use crate::sim::outcome::{InstanceStats, Outcome};
 use crate::sim::setups::SolverRecord;
 use crate::sim::switching::SwitchReport;
 use crate::sim::target::Target;
@@ -70,6 +70,9 @@ pub type ModuliBlock = crate::model::StartModuli;
 pub struct TriggerSwitch {
     pub t_ms: f64,
     pub on: bool,
+    /// The sensor that switched, for a model with more than one (a body).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensor: Option<String>,
 }
 
 /// Everything run.json records of one run.
@@ -160,6 +163,20 @@ impl Run {
         (scenario_block, model_block, start)
     }
 
+    /// Every sensor switch; each names its sensor when there are several.
+    fn trigger_switches(&self, outcome: &Outcome) -> Vec<TriggerSwitch> {
+        let sensors = (self.scenario.model.closed_loop())
+            .map(|c| c.sensors.clone())
+            .unwrap_or_default();
+        (outcome.sensor_changes.iter())
+            .map(|&(t_ms, i, on)| TriggerSwitch {
+                t_ms,
+                on,
+                sensor: (sensors.len() > 1).then(|| sensors[i].name.clone()),
+            })
+            .collect()
+    }
+
     /// run.json's contents (without the format tag and the file manifest,
     /// which `output::set::write_record` adds); `input` as for provenance.
     pub fn record(&self, input: &Path) -> RunRecord {
@@ -182,11 +199,7 @@ impl Run {
             commands: self.scenario.file.commands.clone(),
             commands_after_t_end_ignored: self.commands_after_t_end_ignored,
             trigger_switch_count: outcome.trigger_switch_count,
-            trigger_switches: outcome
-                .trigger_changes
-                .iter()
-                .map(|&(t_ms, on)| TriggerSwitch { t_ms, on })
-                .collect(),
+            trigger_switches: self.trigger_switches(outcome),
             switches: measured.switches.clone(),
             output_step_ms: settings.dt,
             spike_onsets: settings.onsets,

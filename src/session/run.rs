@@ -62,7 +62,7 @@ pub struct Columns {
 pub fn columns(scenario: &Scenario) -> Result<Columns, ModelError> {
     let leg = Leg::new(&scenario.model)?;
     Ok(Columns {
-        layout: layout(&leg),
+        layout: layout(&leg, &scenario.model.closed_loop()?.sensors),
         units: leg.state_names().into_iter().map(|(_, u)| u).collect(),
         motoneurons: crate::model::joint::motoneurons(&leg.joints)
             .into_iter()
@@ -71,9 +71,9 @@ pub fn columns(scenario: &Scenario) -> Result<Columns, ModelError> {
     })
 }
 
-/// The trace's columns for `leg`: its states, each joint's angle and each
-/// muscle's column name.
-pub fn layout(leg: &Leg) -> Layout {
+/// The trace's columns for `leg`: its states, each joint's angle, each
+/// muscle's column name and each of the `sensors`.
+pub fn layout(leg: &Leg, sensors: &[crate::model::Sensor]) -> Layout {
     let states: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
     let alpha = leg.alpha_index();
     Layout {
@@ -84,6 +84,7 @@ pub fn layout(leg: &Leg) -> Layout {
         muscles: (leg.joints.iter())
             .flat_map(|j| j.muscles.iter().map(|m| m.column.clone()))
             .collect(),
+        sensors: sensors.iter().map(|s| s.name.clone()).collect(),
     }
 }
 
@@ -94,7 +95,7 @@ pub fn row<'a>(s: &'a Sample<'_>) -> Row<'a> {
         y: s.y,
         moduli: s.k.as_slice(),
         forces: s.forces.as_slice(),
-        trigger: s.trigger,
+        sensors: s.sensors,
         new_spikes: s.new_spikes,
     }
 }

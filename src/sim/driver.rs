@@ -18,7 +18,7 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use crate::cvode::Stats;
-use crate::model::{Direction, Scenario};
+use crate::model::{Direction, Scenario, Sensor};
 use crate::system::coupling::PairCoupling;
 use crate::system::leg::{Leg, Moduli};
 
@@ -26,7 +26,7 @@ use super::config::RunConfig;
 use super::outcome::{InstanceStats, Outcome, RunError, Sample, Timing};
 
 mod events;
-pub use events::{time_eq, Event, EventQueue};
+pub use events::{crossings, time_eq, Event, EventQueue};
 
 pub use crate::system::onsets::{side_of, OnsetFilter};
 
@@ -79,11 +79,14 @@ pub struct Setup<'a> {
     /// Neuron index of each motoneuron of [`crate::model::roles::MOTONEURONS`], which drives the
     /// muscle of the same index.
     pub mn: Vec<usize>,
-    pub beta_input: usize,
-    pub direction_inputs: [(Direction, usize); 2],
+    /// The sensors the run watches (a leg's trigger, a body's pathways).
+    pub sensors: Vec<Sensor>,
+    /// Each sensor's state now.
+    pub sensor_on: Vec<bool>,
+    /// Every leg's direction inputs.
+    pub direction_inputs: Vec<(Direction, usize)>,
     pub y0: Vec<f64>,
     pub levels: Vec<f64>,
-    pub trigger: bool,
     /// Each joint's coupling, in the joints' order.
     pub pairs: Vec<PairCoupling>,
 }
@@ -95,12 +98,14 @@ impl<'a> Setup<'a> {
         let net = &leg.network;
         let cells = model.closed_loop()?;
         let mn = cells.motoneurons.to_vec();
-        let beta_input = cells.beta_trigger;
-        let direction_inputs = [
-            (Direction::Forward, cells.forward),
-            (Direction::Backward, cells.backward),
-        ];
-        let beta0 = scenario.file.beta0_deg.to_radians();
+        let direction_inputs = (cells.legs.iter())
+            .flat_map(|l| {
+                [
+                    (Direction::Forward, l.forward),
+                    (Direction::Backward, l.backward),
+                ]
+            })
+            .collect();
         let angles = scenario.start_angles();
         let start = scenario.file.start.as_ref();
         // One modulus per muscle, every key checked when the scenario was read.
@@ -118,18 +123,24 @@ impl<'a> Setup<'a> {
             }
             Some(s) => settled_state(scenario, &leg, s)?,
         };
-        let trigger = beta0 < model.mechanics.ld.beta_trigger;
+        let sensors = cells.sensors.clone();
+        let alpha = leg.alpha_index();
+        let sensor_on: Vec<bool> = (sensors.iter())
+            .map(|s| s.on_at(y0[alpha + 2 * s.joint]))
+            .collect();
         let mut levels = vec![0.0; net.inputs.len()];
-        levels[beta_input] = if trigger { 1.0 } else { 0.0 };
+        for (s, &on) in sensors.iter().zip(&sensor_on) {
+            levels[s.input] = if on { 1.0 } else { 0.0 };
+        }
         let mut setup = Setup {
             scenario,
             leg,
             mn,
-            beta_input,
+            sensors,
+            sensor_on,
             direction_inputs,
             y0,
             levels,
-            trigger,
             pairs,
         };
         setup.set_direction(scenario.file.commands[0].direction);
@@ -165,7 +176,7 @@ pub fn drive(
         y: &y0,
         k: k0,
         forces: setup.leg.forces(&y0, &k0),
-        trigger: setup.trigger,
+        sensors: &setup.sensor_on,
         new_spikes: &[],
     })?;
     let mut report = StepReport::for_states(setup.leg.n_states());
@@ -250,9 +261,9 @@ impl Handler<'_, '_> {
         for row in 0..report.rows.len() {
             self.queue.push(report.rows.t[row], Event::Output { row });
         }
-        if let Some(on) = report.crossing {
+        for &(sensor, on) in &report.crossings {
             self.queue
-                .push(report.reached, Event::TriggerCrossing { on });
+                .push(report.reached, Event::TriggerCrossing { sensor, on });
         }
     }
 
@@ -285,19 +296,19 @@ impl Handler<'_, '_> {
                     y,
                     k,
                     forces: setup.leg.forces(y, &k),
-                    trigger: setup.trigger,
+                    sensors: &setup.sensor_on,
                     new_spikes: &self.new_spikes,
                 })?;
                 self.new_spikes.clear();
                 self.grid.next += 1;
             }
-            Event::TriggerCrossing { on } => {
-                if on != setup.trigger {
-                    setup.trigger = on;
-                    setup.levels[setup.beta_input] = if on { 1.0 } else { 0.0 };
+            Event::TriggerCrossing { sensor, on } => {
+                if on != setup.sensor_on[sensor] {
+                    setup.sensor_on[sensor] = on;
+                    setup.levels[setup.sensors[sensor].input] = if on { 1.0 } else { 0.0 };
                     self.outcome.trigger_switch_count += 1;
                     if self.config.keep_events {
-                        self.outcome.trigger_changes.push((te, on));
+                        self.outcome.sensor_changes.push((te, sensor, on));
                     }
                     flow.restart = true;
                 }

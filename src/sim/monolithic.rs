@@ -31,8 +31,8 @@ struct LegProblem {
     pairs: Vec<PairCoupling>,
     /// Each motoneuron's voltage in the state vector.
     mn_v: Vec<usize>,
-    beta: usize,
-    beta_trigger: f64,
+    /// Each sensor's angle in the state vector and its threshold \[rad\].
+    sensors: Vec<(usize, f64)>,
     spike_threshold: f64,
     mn_roots: bool,
 }
@@ -61,7 +61,7 @@ impl OdeProblem for LegProblem {
         Ok(())
     }
     fn n_roots(&self) -> usize {
-        self.mn_v.len() + 1
+        self.mn_v.len() + self.sensors.len()
     }
     fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> CallbackResult {
         let start = self.profile.then(std::time::Instant::now);
@@ -73,7 +73,9 @@ impl OdeProblem for LegProblem {
                 1.0
             };
         }
-        g[n] = y[self.beta] - self.beta_trigger;
+        for (g, &(i, angle)) in g[n..].iter_mut().zip(&self.sensors) {
+            *g = y[i] - angle;
+        }
         if let Some(s) = start {
             self.roots_time += s.elapsed();
         }
@@ -98,6 +100,8 @@ pub struct Monolithic {
     ode: Integrator<LegProblem>,
     filter: OnsetFilter,
     onsets: OnsetDetection,
+    /// Whether each sensor is on below its threshold (else above).
+    below: Vec<bool>,
     /// MN voltages at the previous output step (for `OnsetDetection::OutputSteps`).
     prev_v: PerMuscle,
     /// The steps since the last output time, against `max_steps`.
@@ -112,17 +116,14 @@ impl Monolithic {
         profile: bool,
     ) -> Result<Self, RunError> {
         let leg = setup.leg.clone();
-        // The joint whose angle the sensory trigger watches (the LD joint's β).
-        let (trigger_joint, beta_trigger) = leg
-            .joints
-            .iter()
-            .enumerate()
-            .find_map(|(j, joint)| joint.trigger.map(|angle| (j, angle)))
-            .expect("the paper's leg has a trigger joint");
+        let alpha = leg.alpha_index();
+        let sensors = (setup.sensors.iter())
+            .map(|s| (alpha + 2 * s.joint, s.angle))
+            .collect();
         let mn_v: Vec<usize> = setup.mn.iter().map(|&i| leg.network.offsets[i]).collect();
         let prev_v: PerMuscle = mn_v.iter().map(|&o| setup.y0[o]).collect();
         let mut root_directions = vec![1; mn_v.len()];
-        root_directions.push(0);
+        root_directions.extend(setup.sensors.iter().map(|_| 0));
         let model = &setup.scenario.model;
         let problem = LegProblem {
             profile,
@@ -130,12 +131,11 @@ impl Monolithic {
             roots_time: Default::default(),
             units: leg.state_names().into_iter().map(|(_, u)| u).collect(),
             jacobian: leg.jacobian_layout(),
-            beta: leg.alpha_index() + 2 * trigger_joint,
             leg,
             levels: setup.levels.clone(),
             pairs: setup.pairs.clone(),
             mn_v,
-            beta_trigger,
+            sensors,
             spike_threshold: model.coupling.spike_threshold,
             mn_roots: onsets == OnsetDetection::Roots,
         };
@@ -148,6 +148,7 @@ impl Monolithic {
             filter: OnsetFilter::new(setup.mn.len(), model.coupling.ap_duration),
             onsets,
             prev_v,
+            below: setup.sensors.iter().map(|s| s.below).collect(),
         })
     }
 
@@ -232,14 +233,13 @@ impl Stepper for Monolithic {
             }
         }
         if let Status::Root(info) = &status {
-            let (onsets, trigger) = info.split_at(info.len() - 1);
+            let (onsets, sensors) = info.split_at(self.prev_v.as_slice().len());
             for (i, _) in onsets.iter().enumerate().filter(|(_, &d)| d > 0) {
                 restart |= self.onset(i, reached, report);
             }
-            if trigger[0] != 0 {
-                // Falling through the trigger angle switches the trigger on.
-                report.crossing = Some(trigger[0] < 0);
-            }
+            report
+                .crossings
+                .extend(super::driver::crossings(sensors, &self.below));
         }
         if restart {
             let y = self.ode.state().to_vec();

@@ -82,7 +82,8 @@ pub struct Sample<'a> {
     pub k: Moduli,
     /// Muscle forces \[mN\], in the moduli's order.
     pub forces: Forces,
-    pub trigger: bool,
+    /// Each sensor's state (the setup's sensors, a leg's trigger first).
+    pub sensors: &'a [bool],
     /// Spike onsets since the previous sample: (MN index, time \[ms\]).
     pub new_spikes: &'a [(usize, f64)],
 }
@@ -92,9 +93,9 @@ pub struct Sample<'a> {
 pub struct Outcome {
     /// (motoneuron index into [`crate::model::roles::MOTONEURONS`], onset time \[ms\]).
     pub spikes: Vec<(usize, f64)>,
-    /// (time \[ms\], trigger on after it); empty unless events are kept.
-    pub trigger_changes: Vec<(f64, bool)>,
-    /// Number of trigger switches, kept or not.
+    /// (time \[ms\], sensor, on after it); empty unless events are kept.
+    pub sensor_changes: Vec<(f64, usize, bool)>,
+    /// Number of sensor switches, kept or not.
     pub trigger_switch_count: usize,
     /// Summed over the CVODE instances.
     pub stats: Stats,
@@ -104,6 +105,21 @@ pub struct Outcome {
     /// CVODE's warnings during the run (the first 20) and their number.
     pub warnings: Vec<String>,
     pub warning_count: usize,
+}
+
+impl Outcome {
+    /// Sensor `sensor`'s changes: (time \[ms\], on after it).
+    pub fn changes_of(&self, sensor: usize) -> Vec<(f64, bool)> {
+        (self.sensor_changes.iter())
+            .filter(|c| c.1 == sensor)
+            .map(|&(t, _, on)| (t, on))
+            .collect()
+    }
+
+    /// The first sensor's changes: a single leg's trigger.
+    pub fn trigger_changes(&self) -> Vec<(f64, bool)> {
+        self.changes_of(0)
+    }
 }
 
 /// Where the wall time of a run went \[s\].

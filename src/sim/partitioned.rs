@@ -35,7 +35,7 @@ use super::driver::{time_eq, OutputGrid, Setup, StepBudget, StepReport, Stepper}
 use super::outcome::{InstanceStats, RunError};
 
 mod follow;
-use follow::AtStart;
+use follow::{AtStart, Crossing};
 mod ode;
 use crate::cvode::Solver;
 use ode::follower;
@@ -64,9 +64,9 @@ pub struct Partitioned {
     /// The joints' instances by name (`joint_pr`, `joint_ld`), as
     /// statistics and errors name them.
     joint_names: Vec<String>,
-    /// The joint whose angle the sensory trigger watches: it is followed
-    /// last, and a step is cut where it crosses.
-    trigger_joint: Option<usize>,
+    /// The joints that sensors watch: they are followed last, and a step
+    /// is cut where the first of them crosses a threshold.
+    sensor_joints: Vec<usize>,
     filter: OnsetFilter,
     onsets: OnsetDetection,
     /// The leader's steps over the current lead, every component.
@@ -204,13 +204,16 @@ impl Partitioned {
         let joint = |index: usize, pair: &PairCoupling| {
             let joint = setup.leg.joints[index].clone();
             debug_assert_eq!(pair.targets[0], joint.postures[0].moduli);
-            let trigger = joint.trigger;
+            let sensors = (setup.sensors.iter().enumerate())
+                .filter(|(_, s)| s.joint == index)
+                .map(|(i, s)| (i, s.angle, s.below))
+                .collect();
             let problem = JointProblem {
                 joint,
                 inertia_scale: model.mechanics.inertia_scale,
                 restart_at_onsets: options.restart_joints_at_onsets,
                 pair: pair.clone(),
-                trigger,
+                sensors,
             };
             let o = alpha + 2 * index;
             follower(problem, &setup.y0[o..o + 2], &options.joints, None)
@@ -227,13 +230,15 @@ impl Partitioned {
             .iter()
             .map(|j| format!("joint_{}", j.name))
             .collect();
-        let trigger_joint = setup.leg.joints.iter().position(|j| j.trigger.is_some());
+        let sensor_joints = (0..setup.leg.joints.len())
+            .filter(|&j| setup.sensors.iter().any(|s| s.joint == j))
+            .collect();
         Ok(Partitioned {
             network,
             mns,
             joints,
             joint_names,
-            trigger_joint,
+            sensor_joints,
             filter: OnsetFilter::new(setup.mn.len(), model.coupling.ap_duration),
             onsets,
             pieces: Pieces::all(y_net_len),
@@ -309,18 +314,11 @@ impl Stepper for Partitioned {
                 pair: None,
             })
             .collect();
-        // The other joints, which a trigger crossing rewinds.
-        let others: Vec<usize> = (0..self.joints.len())
-            .filter(|&j| Some(j) != self.trigger_joint)
-            .collect();
-        let joint_snaps: Vec<(usize, Snapshot)> = others
-            .iter()
-            .map(|&j| {
-                let snap = Snapshot {
-                    y: self.joints[j].state().to_vec(),
-                    pair: Some(self.joints[j].problem().pair.clone()),
-                };
-                (j, snap)
+        // Every joint as it stands, for a crossing to rewind to.
+        let joint_snaps: Vec<Snapshot> = (self.joints.iter())
+            .map(|j| Snapshot {
+                y: j.state().to_vec(),
+                pair: Some(j.problem().pair.clone()),
             })
             .collect();
         for k in 0..self.mns.len() {
@@ -328,22 +326,37 @@ impl Stepper for Partitioned {
         }
         report.onsets.sort_by(|a, b| a.1.total_cmp(&b.1));
         let onsets = report.onsets.clone();
-        for &j in &others {
-            self.follow_joint(j, reached, &onsets, &times, report)?;
+        for j in 0..self.joints.len() {
+            if !self.sensor_joints.contains(&j) {
+                self.follow_joint(j, reached, &onsets, &times, report)?;
+            }
+        }
+        // The first crossing of any sensor, and the joints stopped there.
+        let mut first: Option<(Crossing, Vec<usize>)> = None;
+        for j in self.sensor_joints.clone() {
+            let Some((t, found)) = self.follow_joint(j, reached, &onsets, &times, report)? else {
+                continue;
+            };
+            match &mut first {
+                Some(((t0, all), stopped)) if time_eq(t, *t0) => {
+                    all.extend(found);
+                    stopped.push(j);
+                }
+                Some(((t0, _), _)) if t > *t0 => {}
+                _ => first = Some(((t, found), vec![j])),
+            }
         }
         let mut reached = reached;
-        if let Some(tj) = self.trigger_joint {
-            if let Some((t_star, on)) = self.follow_joint(tj, reached, &onsets, &times, report)? {
-                let at_start = AtStart {
-                    t: start,
-                    filter: filter_at_start,
-                    prev_v: prev_v_at_start,
-                    snaps,
-                    joint_snaps,
-                };
-                self.cut_at_crossing(t_star, on, &at_start, report)?;
-                reached = t_star;
-            }
+        if let Some((crossing, stopped)) = first {
+            let at_start = AtStart {
+                t: start,
+                filter: filter_at_start,
+                prev_v: prev_v_at_start,
+                snaps,
+                joint_snaps,
+            };
+            reached = crossing.0;
+            self.cut_at_crossing(crossing, &stopped, &at_start, report)?;
         }
         self.t = reached;
         report.reached = reached;

@@ -100,8 +100,8 @@ pub fn settle(scenario: &Scenario, warmup_ms: f64) -> Result<Settled, RunError> 
     let mut last_trigger: Option<bool> = None;
     let mut samples: Vec<(f64, Vec<f64>, Moduli)> = Vec::new();
     let outcome = closed_loop::run(&s, &config, |x| {
-        let was = last_trigger.replace(x.trigger);
-        if touchdown.is_none() && x.t >= warmup_ms && was == Some(false) && x.trigger {
+        let was = last_trigger.replace(x.sensors[0]);
+        if touchdown.is_none() && x.t >= warmup_ms && was == Some(false) && x.sensors[0] {
             touchdown = Some(x.t);
         }
         if touchdown.is_some_and(|td| x.t <= td + 100.0) {

@@ -97,7 +97,7 @@ fn model_json(
             "mechanism": leg::MECHANISM,
             "states": mechanical,
             "rules": traced,
-            "trigger": super::network::input_id(&net.inputs[cells.beta_trigger]),
+            "trigger": super::network::input_id(&net.inputs[cells.beta_trigger()]),
         },
         "onsets": onsets_json(net, onsets),
     })

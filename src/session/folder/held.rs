@@ -93,12 +93,15 @@ pub fn write_held(
         let upto = next + all[next..].iter().take_while(|s| s.1 <= t).count();
         let base = first + n;
         let tail: Vec<f64> = (base..base + 2 * m).map(|c| columns[c][i]).collect();
+        let sensors: Vec<bool> = (0..layout.sensors.len())
+            .map(|s| columns[base + 2 * m + s][i] != 0.0)
+            .collect();
         let row = Row {
             t_ms: t,
             y: &y,
             moduli: &tail[..m],
             forces: &tail[m..],
-            trigger: columns[base + 2 * m][i] != 0.0,
+            sensors: &sensors,
             new_spikes: &all[next..upto],
         };
         next = upto;

@@ -11,8 +11,9 @@ pub enum Event {
     ApEnd,
     /// The k-th output row of the current window is due.
     Output { row: usize },
-    /// β crossed the trigger angle; `on` while β is below it.
-    TriggerCrossing { on: bool },
+    /// A sensor's joint crossed its threshold: the sensor (index into the
+    /// setup's sensors) is `on` after it.
+    TriggerCrossing { sensor: usize, on: bool },
     /// The scenario's k-th direction command.
     Command { index: usize },
     /// The k-th scheduled switch of an input (open-loop runs).
@@ -103,4 +104,16 @@ impl EventQueue {
 /// Two times equal to rounding \[ms\].
 pub fn time_eq(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(1.0)
+}
+
+/// The sensors whose roots were found (`info`, CVODE's directions), each
+/// with its state after the crossing: falling through the threshold turns
+/// a sensor that is on below it on.
+pub fn crossings<'a>(
+    info: &'a [i32],
+    below: &'a [bool],
+) -> impl Iterator<Item = (usize, bool)> + 'a {
+    (info.iter().zip(below).enumerate())
+        .filter(|(_, (&d, _))| d != 0)
+        .map(|(s, (&d, &below))| (s, (d < 0) == below))
 }

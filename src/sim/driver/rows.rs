@@ -96,8 +96,8 @@ pub struct StepReport {
     pub reached: f64,
     /// Accepted spike onsets in the step: (motoneuron, time), in time order.
     pub onsets: Vec<(usize, f64)>,
-    /// A trigger crossing at `reached`: trigger on after it.
-    pub crossing: Option<bool>,
+    /// Sensor crossings at `reached`: (sensor, on after it).
+    pub crossings: Vec<(usize, bool)>,
     /// States at the output times passed.
     pub rows: Rows,
 }
@@ -117,7 +117,7 @@ impl StepReport {
     /// Cleared for the next step.
     pub fn clear(&mut self) {
         self.onsets.clear();
-        self.crossing = None;
+        self.crossings.clear();
         self.rows.clear();
     }
 }

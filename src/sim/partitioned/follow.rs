@@ -67,8 +67,9 @@ impl Partitioned {
 
     /// Brings joint `j` from the step start to `until`, applying its
     /// motoneurons' `onsets` (sorted) as it passes them. Returns the time of
-    /// a trigger crossing (the trigger joint only), where the joint stops. A
-    /// solver failure names the joint and its integrator.
+    /// its sensors' first crossing, where the joint stops, and the sensors
+    /// that crossed there (each on or off after it). A solver failure names
+    /// the joint and its integrator.
     pub(super) fn follow_joint(
         &mut self,
         j: usize,
@@ -76,7 +77,7 @@ impl Partitioned {
         onsets: &[(usize, f64)],
         times: &[f64],
         report: &mut StepReport,
-    ) -> Result<Option<(f64, bool)>, RunError> {
+    ) -> Result<Option<Crossing>, RunError> {
         let ode = &mut self.joints[j];
         let named = RunError::in_instance(&self.joint_names[j], ode.name());
         let off = self.alpha + 2 * j;
@@ -108,8 +109,12 @@ impl Partitioned {
                     };
                     let (t_ret, status) = ode.advance(target).map_err(named)?;
                     if let Status::Root(info) = status {
-                        // Falling through the trigger angle switches the trigger on.
-                        return Ok(Some((t_ret, info[0] < 0)));
+                        let sensors = &ode.problem().sensors;
+                        let below: Vec<bool> = sensors.iter().map(|s| s.2).collect();
+                        let found = crate::sim::driver::crossings(&info, &below)
+                            .map(|(i, on)| (sensors[i].0, on))
+                            .collect();
+                        return Ok(Some((t_ret, found)));
                     }
                     if let Some(&(r, &t_out)) = row.peek() {
                         if time_eq(t_ret, t_out) {
@@ -227,13 +232,13 @@ impl Partitioned {
         Ok(reached)
     }
 
-    /// Cuts the step at the trigger joint's crossing `t_star` (trigger `on`
-    /// after it): what lies before it stands, everything else is rewound to
-    /// `t_star`.
+    /// Cuts the step at the first sensor crossing `(t_star, sensors)`,
+    /// where the joints `stopped` stopped: what lies before it stands,
+    /// everything else is rewound to `t_star`.
     pub(super) fn cut_at_crossing(
         &mut self,
-        t_star: f64,
-        on: bool,
+        (t_star, sensors): Crossing,
+        stopped: &[usize],
         at: &AtStart,
         report: &mut StepReport,
     ) -> Result<(), RunError> {
@@ -242,20 +247,21 @@ impl Partitioned {
         report
             .onsets
             .retain(|&(_, ts)| ts <= t_star || time_eq(ts, t_star));
-        report.crossing = Some(on);
+        report.crossings = sensors;
         for (k, snap) in at.snaps.iter().enumerate() {
             self.rewind_mn(k, t_star, at.t, snap)?;
         }
-        for (j, snap) in &at.joint_snaps {
-            self.rewind_joint(*j, t_star, at.t, snap, &report.onsets)?;
+        for (j, snap) in at.joint_snaps.iter().enumerate() {
+            if !stopped.contains(&j) {
+                self.rewind_joint(j, t_star, at.t, snap, &report.onsets)?;
+            }
         }
         self.pieces.state(t_star, &mut self.scratch);
         self.network.reinit(t_star, &self.scratch)?;
-        let tj = self
-            .trigger_joint
-            .expect("a crossing is the trigger joint's");
-        let y = self.joints[tj].state().to_vec();
-        self.joints[tj].reinit(t_star, &y)?;
+        for &j in stopped {
+            let y = self.joints[j].state().to_vec();
+            self.joints[j].reinit(t_star, &y)?;
+        }
         // The onset filter and the output-step voltages as they stood at t*.
         self.filter = at.filter;
         for &(k, ts) in &report.onsets {
@@ -268,13 +274,16 @@ impl Partitioned {
                 self.prev_v[k] = report.rows.y[last * n + o];
             }
             if time_eq(report.rows.t[last], t_star) {
-                // A row at the crossing itself: the trigger joint stopped there first.
-                let off = self.alpha + 2 * tj;
-                report.rows.y[last * n + off..last * n + off + 2]
-                    .copy_from_slice(self.joints[tj].state());
-                self.joints[tj]
-                    .problem()
-                    .write_moduli(t_star, &mut report.rows.k[last]);
+                // A row at the crossing itself: the joints that crossed
+                // stopped there first.
+                for &j in stopped {
+                    let off = self.alpha + 2 * j;
+                    report.rows.y[last * n + off..last * n + off + 2]
+                        .copy_from_slice(self.joints[j].state());
+                    self.joints[j]
+                        .problem()
+                        .write_moduli(t_star, &mut report.rows.k[last]);
+                }
             }
         }
         self.fresh = true;
@@ -303,6 +312,10 @@ pub(super) struct AtStart {
     pub(super) prev_v: PerMuscle,
     /// The motoneurons' snapshots, in their order.
     pub(super) snaps: Vec<Snapshot>,
-    /// The snapshots of the joints other than the trigger joint, by index.
-    pub(super) joint_snaps: Vec<(usize, Snapshot)>,
+    /// Every joint's snapshot, in the joints' order.
+    pub(super) joint_snaps: Vec<Snapshot>,
 }
+
+/// Where a joint's sensors first crossed: the time \[ms\] and each sensor
+/// that crossed there, on or off after it.
+pub(super) type Crossing = (f64, Vec<(usize, bool)>);

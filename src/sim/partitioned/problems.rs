@@ -203,8 +203,9 @@ pub(super) struct JointProblem {
     /// CVodeReInit at every onset of the pair's motoneurons, not just a stop.
     pub(super) restart_at_onsets: bool,
     pub(super) pair: PairCoupling,
-    /// The angle \[rad\] a root watches (the β trigger), if any.
-    pub(super) trigger: Option<f64>,
+    /// The sensors watching this joint: (sensor index, threshold \[rad\],
+    /// on below it), one root each.
+    pub(super) sensors: Vec<(usize, f64, bool)>,
 }
 
 impl JointProblem {
@@ -234,10 +235,12 @@ impl OdeProblem for JointProblem {
         Ok(())
     }
     fn n_roots(&self) -> usize {
-        usize::from(self.trigger.is_some())
+        self.sensors.len()
     }
     fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> CallbackResult {
-        g[0] = y[0] - self.trigger.expect("a root only with a trigger");
+        for (g, &(_, angle, _)) in g.iter_mut().zip(&self.sensors) {
+            *g = y[0] - angle;
+        }
         Ok(())
     }
     fn component_units(&self) -> Option<&[&'static str]> {

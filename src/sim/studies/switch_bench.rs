@@ -109,7 +109,7 @@ pub fn trigger_schedule(
         dt: 5.0,
         ..RunConfig::new(t_end, Integration::Monolithic(options.clone()))
     };
-    Ok(closed_loop::run(&s, &config, |_| Ok(()))?.trigger_changes)
+    Ok(closed_loop::run(&s, &config, |_| Ok(()))?.trigger_changes())
 }
 
 /// The schedule for `file`: forward walking from the default posture (as

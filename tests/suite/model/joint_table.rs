@@ -209,7 +209,7 @@ fn walk(integration: stickleg::sim::config::Integration, t_end: f64) -> Walk {
     let a = leg.alpha_index();
     let mut samples = Vec::new();
     let outcome = closed_loop::run(&s, &config, |x| {
-        samples.push((x.t, [x.y[a], x.y[a + 2], x.y[a + 4]], x.trigger));
+        samples.push((x.t, [x.y[a], x.y[a + 2], x.y[a + 4]], x.sensors[0]));
         Ok(())
     })
     .unwrap();

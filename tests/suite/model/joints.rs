@@ -333,7 +333,7 @@ fn a_third_joint_added_to_the_list_runs_in_both_integrators() {
     let leg = Leg::new(&s.model).unwrap();
     let names: Vec<String> = leg.state_names().into_iter().map(|(n, _)| n).collect();
     assert_eq!(names[names.len() - 2..], ["gamma", "gamma_dot"]);
-    let layout = stickleg::session::run::layout(&leg);
+    let layout = stickleg::session::run::layout(&leg, &s.model.closed_loop().unwrap().sensors);
     assert!(layout
         .header()
         .ends_with(",k_x1,k_x2,F_pro,F_ret,F_lev,F_dep,F_x1,F_x2,trigger"));

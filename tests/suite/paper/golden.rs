@@ -118,7 +118,7 @@ fn run_with(name: &str, integration: Integration) -> (String, String) {
     let mut s = model::load_run_input(&path, 14_000.0).unwrap();
     s.file.t_end_ms = WINDOW_MS.1;
     let leg = Leg::new(&s.model).unwrap();
-    let layout = stickleg::session::run::layout(&leg);
+    let layout = stickleg::session::run::layout(&leg, &s.model.closed_loop().unwrap().sensors);
     let method_name = options.describe();
     let tolerances = format!(
         "rtol {:e}, atol {}",

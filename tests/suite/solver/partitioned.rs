@@ -266,8 +266,8 @@ fn erk_followers_meet_the_accuracy_bar(name: &str, t_end: f64) {
             assert!(worst < 0.01, "{name}: {} onsets off by {worst} ms", mn);
         }
         assert_eq!(
-            reference.0.trigger_changes.len(),
-            o.trigger_changes.len(),
+            reference.0.trigger_changes().len(),
+            o.trigger_changes().len(),
             "{name}"
         );
         assert_eq!(reference.1.len(), ab.len());

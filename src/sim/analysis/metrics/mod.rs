@@ -82,7 +82,7 @@ impl Record {
     /// Records one output step; `alpha` is α's index in the state vector.
     pub fn push(&mut self, s: &Sample<'_>, alpha: usize) {
         if self.t.is_empty() {
-            self.trigger_at_start = s.trigger;
+            self.trigger_at_start = s.sensors[0];
         }
         self.t.push(s.t);
         self.alpha_deg.push(s.y[alpha].to_degrees());
@@ -130,7 +130,7 @@ impl Record {
             }
         }
         self.trigger_changes
-            .extend_from_slice(&outcome.trigger_changes);
+            .extend_from_slice(&outcome.trigger_changes());
     }
 }
 

@@ -22,7 +22,7 @@ impl Cells {
     /// The roles of the model's cells (resolved by the model loader),
     /// here for a network a calibration step lowered itself.
     pub(super) fn find(net: &Network) -> Result<Cells, CalibrationError> {
-        let roles = crate::model::Roles::resolve(net, &MOTONEURONS);
+        let roles = crate::model::Roles::resolve(net, &MOTONEURONS, &[]);
         let lacks = |e: ModelError| CalibrationError::Missing(e.to_string());
         let loop_cells = roles.closed_loop("the network").map_err(lacks)?;
         let paper = roles.paper("the network").map_err(lacks)?;
@@ -35,8 +35,8 @@ impl Cells {
             c2,
             c3,
             c4,
-            forward: loop_cells.forward,
-            beta: loop_cells.beta_trigger,
+            forward: loop_cells.forward(),
+            beta: loop_cells.beta_trigger(),
             motoneurons: vec![
                 (pro, MOTONEURONS[0]),
                 (ret, MOTONEURONS[1]),

@@ -48,7 +48,7 @@ impl Bench {
         let [c1, c2, _, _] = paper.cpg;
         let idx = [state(c1), state(c2), state(paper.in1), state(paper.in2)];
         // The subnetwork keeps the inputs' indices.
-        let inputs = [cells.beta_trigger, cells.forward, cells.backward];
+        let inputs = [cells.beta_trigger(), cells.forward(), cells.backward()];
         Ok(Bench {
             net,
             idx,
