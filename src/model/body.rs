@@ -20,6 +20,10 @@ use serde::{Deserialize, Serialize};
 
 use super::{paths, Model, ModelError, Param, SynapseKind};
 
+/// Most legs a body may have (an insect's six): the whole's moduli are
+/// held on the stack ([`crate::system::leg::MAX_MUSCLES`]).
+pub const MAX_LEGS: usize = 6;
+
 /// The format tag of a body file.
 pub const BODY_FORMAT: &str = "stickleg-body/1";
 
@@ -104,7 +108,7 @@ pub enum TestSpec {
 }
 
 /// A checked body: each leg's checked model, and the pathways by index.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Body {
     pub file: BodyFile,
     /// How messages name the body file.
@@ -114,7 +118,7 @@ pub struct Body {
 }
 
 /// A leg of a body.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct BodyLeg {
     pub name: String,
     pub model: Model,
@@ -195,6 +199,18 @@ pub fn load_model_or_body(path: &Path) -> Result<ModelOrBody, ModelError> {
     super::parse(&text, &label).map(|m| ModelOrBody::Model(Box::new(m)))
 }
 
+/// A model's text, or a body's (told apart by `format`) as its whole
+/// ([`Body::whole`]); a body's legs' files are read from `dir`.
+pub fn parse_model_or_body(text: &str, label: &str, dir: &Path) -> Result<Model, ModelError> {
+    let format = serde_json::from_str::<serde_json::Value>(text)
+        .ok()
+        .and_then(|v| v.get("format")?.as_str().map(str::to_string));
+    if format.as_deref().is_some_and(is_body_format) {
+        return parse_body(text, label, dir)?.whole();
+    }
+    super::parse(text, label)
+}
+
 /// Reads and checks the body file at `path`.
 pub fn load_body(path: &Path) -> Result<Body, ModelError> {
     let text = super::read_input(path)?;
@@ -218,8 +234,12 @@ pub fn parse_body(text: &str, label: &str, dir: &Path) -> Result<Body, ModelErro
             format!("\"{}\"", file.format),
         ));
     }
-    if file.legs.is_empty() {
-        return Err(bad("legs", "must name at least one leg", "[]".into()));
+    if file.legs.is_empty() || file.legs.len() > MAX_LEGS {
+        return Err(bad(
+            "legs",
+            &format!("must name 1 to {MAX_LEGS} legs"),
+            format!("{} legs", file.legs.len()),
+        ));
     }
     let mut legs: Vec<BodyLeg> = Vec::new();
     for (i, spec) in file.legs.iter().enumerate() {

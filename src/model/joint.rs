@@ -164,11 +164,30 @@ pub fn start_angles(joints: &[Joint], alpha0_deg: f64, beta0_deg: f64) -> Vec<f6
         .collect()
 }
 
+/// A muscle's trace column of `kind` (`k` its modulus, `F` its force):
+/// `k_pro`; in a body, whose muscle columns carry the leg, `front.k_pro`.
+pub fn muscle_column(kind: &str, column: &str) -> String {
+    match column.rsplit_once('.') {
+        Some((leg, m)) => format!("{leg}.{kind}_{m}"),
+        None => format!("{kind}_{column}"),
+    }
+}
+
+/// The muscle column a trace column of `kind` names, the inverse of
+/// [`muscle_column`] (`front.k_pro` → `front.pro`); `None` for another.
+pub fn muscle_of_column(kind: &str, trace_column: &str) -> Option<String> {
+    let prefix = format!("{kind}_");
+    match trace_column.rsplit_once('.') {
+        Some((leg, c)) => c.strip_prefix(&prefix).map(|m| format!("{leg}.{m}")),
+        None => trace_column.strip_prefix(&prefix).map(String::from),
+    }
+}
+
 /// The moduli's keys in the muscles' order: each muscle's `k_{column}`
 /// (k_pro, k_ret, k_lev, k_dep for the paper's leg).
 pub fn moduli_keys(joints: &[Joint]) -> Vec<String> {
     (joints.iter())
-        .flat_map(|j| j.muscles.iter().map(|m| format!("k_{}", m.column)))
+        .flat_map(|j| j.muscles.iter().map(|m| muscle_column("k", &m.column)))
         .collect()
 }
 

@@ -2,6 +2,7 @@
 
 pub mod body;
 mod body_pathways;
+mod body_whole;
 mod error;
 pub mod joint;
 pub mod network;

@@ -88,15 +88,17 @@ pub struct Scenario {
 
 impl Scenario {
     /// Each joint's start angle \[rad\], in the joints' order: the
-    /// scenario's α and β for the paper's two joints; a joint after them,
-    /// which a scenario does not name, starts midway between its postures.
+    /// scenario's α and β for the paper's two joints (each leg's, in a
+    /// body); a joint after them starts midway between its postures. An
+    /// angle `further_angles_deg` names starts there instead.
     pub fn start_angles(&self) -> Vec<f64> {
-        let mut angles = super::joint::start_angles(
-            &self.model.joints,
-            self.file.alpha0_deg,
-            self.file.beta0_deg,
-        );
-        for (joint, angle) in self.model.joints.iter().zip(&mut angles).skip(2) {
+        let (a0, b0) = (self.file.alpha0_deg, self.file.beta0_deg);
+        let mut angles: Vec<f64> = (legs_joints(&self.model).into_iter())
+            .flat_map(|joints| super::joint::start_angles(joints, a0, b0))
+            .collect();
+        let named = named_angles(&self.model);
+        for (joint, angle) in named.into_iter().zip(&mut angles) {
+            let Some(joint) = joint else { continue };
             if let Some(deg) = self.file.further_angles_deg.get(&joint.angle) {
                 *angle = deg.to_radians();
             }
@@ -158,8 +160,14 @@ fn check(file: &ScenarioFile, label: &str, model: &Model) -> Result<(), ModelErr
             file.t_end_ms.to_string(),
         );
     }
-    if let Some((field, rule, got)) = start_angles_rule(model, file.alpha0_deg, file.beta0_deg) {
-        return bad(field, &rule, got.to_string());
+    let legs: Vec<&Model> = match &model.body {
+        Some(b) => b.legs.iter().map(|l| &l.model).collect(),
+        None => vec![model],
+    };
+    for leg in legs {
+        if let Some((field, rule, got)) = start_angles_rule(leg, file.alpha0_deg, file.beta0_deg) {
+            return bad(field, &rule, got.to_string());
+        }
     }
     check_further_angles(file, label, model)?;
     if let Some(s) = &file.start {
@@ -201,13 +209,36 @@ pub fn start_angles_rule(
     None
 }
 
+/// Each leg's joints: the model's, or a body's legs' in turn.
+fn legs_joints(model: &Model) -> Vec<&[super::joint::Joint]> {
+    match &model.body {
+        Some(b) => b.legs.iter().map(|l| &l.model.joints[..]).collect(),
+        None => vec![&model.joints[..]],
+    }
+}
+
+/// The joints `further_angles_deg` may name, by place in the model's
+/// joints (`None` where it may not): a leg's after α and β; every joint
+/// of a body (`front.alpha`), whose legs all start at `alpha0_deg` and
+/// `beta0_deg` unless named.
+fn named_angles(model: &Model) -> Vec<Option<&super::joint::Joint>> {
+    let skip = if model.is_body() { 0 } else { 2 };
+    (model.joints.iter().enumerate())
+        .map(|(i, j)| (i >= skip).then_some(j))
+        .collect()
+}
+
 /// `further_angles_deg`: each key a further joint's angle, each value
 /// between that joint's postures, and none with a settled start (which
 /// holds every angle itself).
 fn check_further_angles(file: &ScenarioFile, label: &str, model: &Model) -> Result<(), ModelError> {
     let bad =
         |path: String, rule: String, got: String| Err(ModelError::invalid(label, path, rule, got));
-    let further = model.joints.get(2..).unwrap_or_default();
+    let further: Vec<&super::joint::Joint> = named_angles(model).into_iter().flatten().collect();
+    let which = match model.is_body() {
+        true => "must name the angle of a joint of a leg",
+        false => "must name the angle of a joint after alpha and beta",
+    };
     for (name, &deg) in &file.further_angles_deg {
         let path = format!("further_angles_deg.{name}");
         let Some(joint) = further.iter().find(|j| &j.angle == name) else {
@@ -215,7 +246,7 @@ fn check_further_angles(file: &ScenarioFile, label: &str, model: &Model) -> Resu
             return bad(
                 path,
                 format!(
-                    "must name the angle of a joint after alpha and beta ({})",
+                    "{which} ({})",
                     if known.is_empty() {
                         "the model has none".to_string()
                     } else {
@@ -323,7 +354,9 @@ fn assemble(
     model_text: String,
     model_path: PathBuf,
 ) -> Result<Scenario, ModelError> {
-    let model = super::parse(&model_text, &model_path.display().to_string())?;
+    let dir = model_path.parent().unwrap_or(Path::new("."));
+    let model =
+        super::body::parse_model_or_body(&model_text, &model_path.display().to_string(), dir)?;
     checked(file, text, label, model, model_text, model_path)
 }
 
@@ -364,26 +397,11 @@ pub fn load_run_input(path: &Path, t_end_ms: f64) -> Result<Scenario, ModelError
         Some(f) => f.starts_with(scenario_tag),
         None => text.contains(&format!("\"{scenario_tag}/")),
     };
-    if format.as_deref().is_some_and(super::body::is_body_format) {
-        // Checked whole first, so that its errors come before the refusal.
-        let body = super::parse_body(&text, &label, path.parent().unwrap_or(Path::new(".")))?;
-        return Err(ModelError::Invalid {
-            file: label,
-            path: "(document)".into(),
-            rule: "is a body file: bodies are read and checked (`stickleg describe` lists \
-                   its legs and pathways), but the closed loop runs a single leg so far"
-                .into(),
-            got: format!(
-                "a body of {} legs and {} pathways",
-                body.legs.len(),
-                body.pathways.len()
-            ),
-        });
-    }
+    let dir = path.parent().unwrap_or(Path::new("."));
     if looks_like_scenario {
-        parse_scenario(&text, &label, path.parent().unwrap_or(Path::new(".")))
+        parse_scenario(&text, &label, dir)
     } else {
-        let model = super::parse(&text, &label)?;
+        let model = super::body::parse_model_or_body(&text, &label, dir)?;
         Ok(Scenario::default_for(
             model,
             Some(path.to_path_buf()),

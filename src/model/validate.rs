@@ -119,6 +119,7 @@ pub fn validate(
         coupling,
         label: file.to_string(),
         note: None,
+        body: None,
     })
 }
 

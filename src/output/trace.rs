@@ -4,6 +4,7 @@ use std::io::{self, Write};
 use std::path::Path;
 
 use super::atomic::AtomicFile;
+use crate::model::joint::{muscle_column, muscle_of_column};
 
 /// One output step as a sink sees it: plain numbers, no solver types.
 #[derive(Debug, Clone, Copy)]
@@ -61,8 +62,8 @@ impl Layout {
         let mut h = vec!["t_ms".to_string()];
         h.extend(self.angles.iter().map(|(name, _)| format!("{name}_deg")));
         h.extend(self.states.iter().cloned());
-        h.extend(self.muscles.iter().map(|m| format!("k_{m}")));
-        h.extend(self.muscles.iter().map(|m| format!("F_{m}")));
+        h.extend(self.muscles.iter().map(|m| muscle_column("k", m)));
+        h.extend(self.muscles.iter().map(|m| muscle_column("F", m)));
         h.extend(self.sensors.iter().cloned());
         h.join(",")
     }
@@ -81,7 +82,7 @@ impl Layout {
         let n_sensors = header
             .iter()
             .rev()
-            .take_while(|c| !c.starts_with("F_"))
+            .take_while(|c| muscle_of_column("F", c).is_none())
             .count();
         let states_end = header.len().checked_sub(2 * muscles + n_sensors)?;
         if header.first()? != "t_ms" || n_sensors == 0 || states_end < 1 + joints {
@@ -98,7 +99,7 @@ impl Layout {
             .collect::<Option<_>>()?;
         let muscles = header[states_end..states_end + muscles]
             .iter()
-            .map(|c| c.strip_prefix("k_").map(String::from))
+            .map(|c| muscle_of_column("k", c))
             .collect::<Option<_>>()?;
         Some(Layout {
             states,

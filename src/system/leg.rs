@@ -13,10 +13,10 @@ use super::network::Network;
 /// Number of states D1 prescribes for the paper's network.
 pub const PAPER_STATE_COUNT: usize = 48;
 
-/// The most muscles a leg may have (two per joint); [`Moduli`] and
-/// [`Forces`] hold this many numbers on the stack, so the right-hand side
-/// allocates nothing.
-pub const MAX_MUSCLES: usize = 2 * crate::model::joint::MAX_JOINTS;
+/// The most muscles a model may have: two per joint of each leg of a
+/// body; [`Moduli`] and [`Forces`] hold this many numbers on the stack,
+/// so the right-hand side allocates nothing.
+pub const MAX_MUSCLES: usize = 2 * crate::model::joint::MAX_JOINTS * crate::model::body::MAX_LEGS;
 
 /// One number per muscle, in the order of the joints' muscles (each
 /// joint's pair in turn: the paper's protractor, retractor, levator,

@@ -100,12 +100,21 @@ pub struct Model {
     /// What reading the file took beyond its text (a first-format file
     /// read into the current format), for the user to see.
     pub note: Option<String>,
+    /// The body this model is the whole of ([`crate::model::Body::whole`]):
+    /// its legs' networks, joints and sensors as one; `file`, `mechanics`
+    /// and `muscles` are then its first leg's.
+    pub body: Option<Box<crate::model::Body>>,
 }
 
 impl Model {
     /// The closed loop's cells, or the error naming what the model lacks.
     pub fn closed_loop(&self) -> Result<&ClosedLoopCells, ModelError> {
         self.roles.closed_loop(&self.label)
+    }
+
+    /// Whether this is a body's whole, not a leg's model.
+    pub fn is_body(&self) -> bool {
+        self.body.is_some()
     }
 
     /// The paper studies' cells, or the error naming what the model lacks.

@@ -39,6 +39,15 @@ impl Event {
         }
     }
 
+    /// The sensor of a crossing, so that crossings at one instant are
+    /// handled in the sensors' order whichever integrator found them.
+    fn sensor(&self) -> usize {
+        match self {
+            Event::TriggerCrossing { sensor, .. } => *sensor,
+            _ => 0,
+        }
+    }
+
     /// Known before the run reaches it, so the leader stops there exactly.
     pub(super) fn is_stop(&self, ap_ends_stop: bool) -> bool {
         matches!(
@@ -63,6 +72,7 @@ impl Ord for Timed {
             .t
             .total_cmp(&self.t)
             .then_with(|| other.event.rank().cmp(&self.event.rank()))
+            .then_with(|| other.event.sensor().cmp(&self.event.sensor()))
     }
 }
 

@@ -1,7 +1,7 @@
 //! Body files (`stickleg-body/1`): several legs, each a model file with its
 //! own overrides, and pathways between legs. A body is read and checked with
-//! every error naming its JSON path; `describe` lists it; `run` refuses it
-//! with the reason (the closed loop runs a single leg so far).
+//! every error naming its JSON path; `describe` lists it; `run` runs it,
+//! every column named by its leg.
 
 use std::path::{Path, PathBuf};
 
@@ -9,7 +9,7 @@ use serde_json::{json, Value};
 use stickleg::model::body::{Pathway, Test};
 use stickleg::model::{load_body, parse_body};
 
-use crate::common::{expect_input_error, scratch_dir, succeed};
+use crate::common::{scratch_dir, succeed};
 
 fn fixture() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bodies/three_legs.json")
@@ -86,7 +86,7 @@ fn a_bad_body_is_refused_naming_the_json_path() {
         ),
         (
             Box::new(|v| v["legs"] = json!([])),
-            "`legs`: must name at least one leg",
+            "`legs`: must name 1 to 6 legs",
         ),
         (
             Box::new(|v| v["legs"][1]["name"] = json!("front")),
@@ -176,7 +176,7 @@ fn a_bad_body_is_refused_naming_the_json_path() {
 }
 
 #[test]
-fn describe_lists_a_body_and_run_refuses_it_with_the_reason() {
+fn describe_lists_a_body_and_run_names_every_column_by_leg() {
     let body = fixture();
     let out = succeed(&["describe", body.to_str().unwrap()]);
     let text = String::from_utf8_lossy(&out.stdout);
@@ -192,20 +192,34 @@ fn describe_lists_a_body_and_run_refuses_it_with_the_reason() {
     }
     let dir = scratch_dir("body-run");
     let out = dir.join("out");
-    expect_input_error(
-        &[
-            "run",
-            body.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[
-            "is a body file",
-            "a body of 3 legs and 3 pathways",
-            "single leg",
-        ],
-    );
-    assert!(!out.exists(), "nothing written");
+    succeed(&[
+        "run",
+        body.to_str().unwrap(),
+        "--t-end-ms",
+        "300",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    let header: Vec<&str> = trace.lines().nth(1).unwrap().split(',').collect();
+    for column in [
+        "front.alpha_deg",
+        "hind.beta_deg",
+        "middle.IN4.V",
+        "front.k_pro",
+        "hind.F_dep",
+        "front.trigger",
+        "middle.trigger",
+        "hind.trigger",
+        "hind_contact_to_middle",
+        "middle_retracted_to_hind",
+    ] {
+        assert!(header.contains(&column), "{column} in {header:?}");
+    }
+    let spikes = std::fs::read_to_string(out.join("spikes.csv")).unwrap();
+    for leg in ["front", "middle", "hind"] {
+        assert!(spikes.contains(&format!("\n{leg}.MN_dep,")), "{leg}");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -2,6 +2,7 @@
 //! neuron kinds, the network, the joints table, the settled start.
 
 mod bodies;
+mod body_runs;
 mod files;
 mod first_format;
 mod fuzz;
