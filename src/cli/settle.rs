@@ -18,6 +18,21 @@ pub struct SettleArgs {
     /// alpha0_deg/beta0_deg set to its angles; otherwise print it.
     #[arg(long)]
     pub write: bool,
+    /// For a body: LEG=PHASE, the leg's start taken at that phase of its
+    /// step cycle after the touch-down, in [0, 1) (repeatable; a leg not
+    /// named starts at 0, the touch-down), so the legs start apart.
+    #[arg(long = "phase", value_name = "LEG=PHASE", value_parser = leg_phase)]
+    pub phases: Vec<(String, f64)>,
+}
+
+fn leg_phase(arg: &str) -> Result<(String, f64), String> {
+    let (leg, phase) = arg
+        .split_once('=')
+        .ok_or_else(|| format!("{arg}: must be LEG=PHASE, e.g. middle=0.33"))?;
+    let phase = phase
+        .parse::<f64>()
+        .map_err(|_| format!("{arg}: the phase must be a number in [0, 1)"))?;
+    Ok((leg.to_string(), phase))
 }
 
 pub fn run(args: &SettleArgs) -> Result<(), CliError> {
@@ -37,16 +52,25 @@ pub fn run(args: &SettleArgs) -> Result<(), CliError> {
         )));
     }
     super::check_closed_loop(&scenario, &args.scenario)?;
+    if let Some(rule) = start::phases_rule(&scenario, &args.phases) {
+        return Err(CliError::input(format!("--phase {rule}")));
+    }
     if args.write {
         // Before the work: the file must be one that can be replaced.
         crate::output::atomic::check_writable(&args.scenario)
             .map_err(|e| CliError::input(format!("--write {}: {e}", args.scenario.display())))?;
     }
-    let settled = start::settle(&scenario, warmup).map_err(|e| CliError::Run(e.into()))?;
+    let settled = match scenario.model.is_body() {
+        true => start::settle_body(&scenario, warmup, &args.phases),
+        false => start::settle(&scenario, warmup),
+    }
+    .map_err(|e| CliError::Run(e.into()))?;
     let mut file = scenario.file.clone();
     let s = &settled.start;
-    file.alpha0_deg = s.state["alpha"].to_degrees();
-    file.beta0_deg = s.state["beta"].to_degrees();
+    // A body's alpha0_deg and beta0_deg are its first leg's.
+    let [alpha, beta] = [0, 1].map(|j| &scenario.model.joints[j].angle);
+    file.alpha0_deg = s.state[alpha].to_degrees();
+    file.beta0_deg = s.state[beta].to_degrees();
     file.start = Some(s.clone());
     // The settled state holds every angle; a rest start's further angles go.
     file.further_angles_deg.clear();

@@ -33,6 +33,10 @@ pub enum ExportError {
     Mechanics { joint: String, mechanics: String },
     #[error("{path}: unit \"{unit}\" has no SBML unit definition in stickleg's exporter")]
     Unit { path: String, unit: String },
+    #[error(
+        "{file} is a body of {legs} legs: the SBML and NEURON exports write one leg so far (their parameters, sensors and events are a leg's); export a leg's model file"
+    )]
+    Body { file: String, legs: usize },
     #[error(transparent)]
     Model(#[from] ModelError),
 }
@@ -40,6 +44,12 @@ pub enum ExportError {
 /// The scenario's model, start and commands as one document.
 pub fn document(scenario: &Scenario) -> Result<Document, ExportError> {
     let model = &scenario.model;
+    if let Some(body) = &model.body {
+        return Err(ExportError::Body {
+            file: body.label.clone(),
+            legs: body.legs.len(),
+        });
+    }
     model.closed_loop()?;
     // A joint the export cannot write is named before any of its numbers.
     if let Some(j) = (model.joints.iter()).find(|j| j.mechanics.expressions().is_none()) {

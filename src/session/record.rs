@@ -118,6 +118,9 @@ pub struct RunRecord {
     /// Empty when no complete step was measured (nothing to judge).
     pub targets: Vec<Target>,
     pub targets_judged: bool,
+    /// A body's legs' steps and the phases between them (none for a leg).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body_steps: Option<crate::sim::metrics::legs::BodySteps>,
 }
 
 impl Run {
@@ -224,6 +227,7 @@ impl Run {
                 Vec::new()
             },
             targets_judged: measured.judged,
+            body_steps: measured.body.clone(),
         }
     }
 }

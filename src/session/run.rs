@@ -109,10 +109,26 @@ pub struct Measured {
     pub targets: Vec<Target>,
     pub switches: Vec<SwitchReport>,
     pub judged: bool,
+    /// A body's legs' steps and phases (a leg's model: none); the paper's
+    /// metrics and targets are a leg's and stay empty for a body.
+    pub body: Option<metrics::legs::BodySteps>,
 }
 
 /// Measures a recorded run as `settings` ask (nothing without metrics).
 pub fn measure(scenario: &Scenario, rec: &Recorded, settings: &RunSettings) -> Measured {
+    if scenario.model.is_body() {
+        return Measured {
+            metrics: Default::default(),
+            joint_metrics: Vec::new(),
+            targets: Vec::new(),
+            switches: Vec::new(),
+            judged: false,
+            body: settings
+                .metrics
+                .then(|| metrics::legs::of_run(&scenario.model, &rec.outcome, metrics::SKIP_MS))
+                .flatten(),
+        };
+    }
     let dt = settings.dt;
     let (metrics, (targets, switches)) = if settings.metrics {
         (
@@ -134,6 +150,7 @@ pub fn measure(scenario: &Scenario, rec: &Recorded, settings: &RunSettings) -> M
         targets,
         switches,
         judged,
+        body: None,
     }
 }
 
@@ -212,7 +229,7 @@ pub fn run(
     let wall_s = started.elapsed().as_secs_f64();
     let recorded = recorded.map_err(|error| RunFailure { error, wall_s })?;
     let measured = measure(&scenario, &recorded, settings);
-    if settings.metrics && !measured.judged {
+    if settings.metrics && !measured.judged && !scenario.model.is_body() {
         warnings.push(format!(
             "no complete step cycle after {} ms in this {} ms run: the step metrics and targets are not judged (run.json: \"targets_judged\": false)",
             metrics::SKIP_MS,

@@ -43,19 +43,26 @@ pub fn execute(
         eprintln!("warning: {w}");
     }
     let stats = done.recorded.outcome.stats;
-    let text = summary_text(
-        &format!(
-            "{} ms of {} in {:.2} s wall time ({} steps, {} spikes, {} trigger switches)",
-            settings.t_end,
-            done.scenario.file.name,
-            done.wall_s,
-            stats.steps,
-            done.spike_counts.iter().sum::<usize>(),
-            done.recorded.outcome.trigger_switch_count
-        ),
-        settings.metrics.then_some(&done.measured.metrics),
-        &done.measured.targets,
-    ) + &further_joints_text(&done.measured.joint_metrics);
+    let headline = format!(
+        "{} ms of {} in {:.2} s wall time ({} steps, {} spikes, {} trigger switches)",
+        settings.t_end,
+        done.scenario.file.name,
+        done.wall_s,
+        stats.steps,
+        done.spike_counts.iter().sum::<usize>(),
+        done.recorded.outcome.trigger_switch_count
+    );
+    // A body has no paper targets (they are a leg's): its legs' steps instead.
+    let text = match done.scenario.model.is_body() {
+        true => format!("{headline}\n\n") + &body_text(done.measured.body.as_ref()),
+        false => {
+            summary_text(
+                &headline,
+                settings.metrics.then_some(&done.measured.metrics),
+                &done.measured.targets,
+            ) + &further_joints_text(&done.measured.joint_metrics)
+        }
+    };
     Ok(RunDone {
         model_sha256: crate::hash::sha256_hex(&done.scenario.model_text),
         model_label: done.model_label(),
@@ -68,6 +75,31 @@ pub fn execute(
         targets: done.measured.targets,
         metrics: done.measured.metrics,
     })
+}
+
+/// A body's lines: each leg's steps, then each leg's touch-down phase in
+/// the reference leg's cycle.
+fn body_text(body: Option<&crate::sim::metrics::legs::BodySteps>) -> String {
+    let Some(b) = body else {
+        return String::new();
+    };
+    let mut text = format!(
+        "legs (cycles touch-down to touch-down after {} ms):\n",
+        b.settle_ms
+    );
+    for l in &b.legs {
+        text.push_str(&format!(
+            "leg {:<8} {:>3} steps, period {:.1} ms, stance {:.1} ms, swing {:.1} ms, duty factor {:.3}\n",
+            l.leg, l.steps, l.period_ms, l.stance_ms, l.swing_ms, l.duty_factor
+        ));
+    }
+    for p in &b.phases {
+        text.push_str(&format!(
+            "phase of {} touch-downs in {}'s cycle: mean {:.3}, R {:.3} (n = {})\n",
+            p.leg, p.reference, p.mean_phase, p.vector_strength, p.touchdowns
+        ));
+    }
+    text
 }
 
 /// A line per joint after the paper's two: its angle's range per step and

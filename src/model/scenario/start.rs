@@ -119,7 +119,8 @@ pub(super) fn check_start(
     }
     // A further joint's angle, which no `*_deg` field repeats: a walking
     // leg overshoots its postures, but not the joint's range (0, 180) deg.
-    for joint in model.joints.iter().skip(2) {
+    let first_two = if model.is_body() { 0 } else { 2 };
+    for joint in model.joints.iter().skip(first_two) {
         let name = &joint.angle;
         if let Some(&rad) = s.state.get(name) {
             if !(rad > 0.0 && rad < std::f64::consts::PI) {
@@ -131,9 +132,11 @@ pub(super) fn check_start(
             }
         }
     }
+    // A body's alpha0_deg and beta0_deg are its first leg's angles.
+    let [alpha, beta] = [0, 1].map(|j| model.joints[j].angle.clone());
     for (key, name, deg) in [
-        ("alpha0_deg", "alpha", file.alpha0_deg),
-        ("beta0_deg", "beta", file.beta0_deg),
+        ("alpha0_deg", alpha.as_str(), file.alpha0_deg),
+        ("beta0_deg", beta.as_str(), file.beta0_deg),
     ] {
         let Some(&rad) = s.state.get(name) else {
             return bad(

@@ -162,3 +162,74 @@ fn legs_that_differ_in_what_a_run_shares_are_refused() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `settle --phase` starts each leg at its phase: three uncoupled copies of
+/// the leg started a quarter and a half cycle apart keep those lags, which
+/// run.json's `body_steps` and `run`'s lines report. A leg started at phase
+/// φ after its touch-down touches down again (1 − φ) of a cycle later, so
+/// its touch-downs fall at 1 − φ of the front leg's cycle.
+#[test]
+fn settled_phases_hold_in_uncoupled_legs_and_run_reports_them() {
+    let dir = scratch_dir("body-phases");
+    let leg = root().join("models/leg.json");
+    let body = serde_json::json!({
+        "format": "stickleg-body/1",
+        "name": "uncoupled",
+        "legs": [
+            {"name": "front", "model": leg},
+            {"name": "middle", "model": leg},
+            {"name": "hind", "model": leg},
+        ],
+    });
+    std::fs::write(dir.join("body.json"), body.to_string()).unwrap();
+    let scenario = serde_json::json!({
+        "format": "stickleg-scenario/1",
+        "name": "uncoupled_forward",
+        "model": "body.json",
+        "t_end_ms": 3000.0,
+        "alpha0_deg": 28.0,
+        "beta0_deg": 30.0,
+        "commands": [{"t_ms": 0.0, "direction": "forward"}],
+    });
+    let path = dir.join("scenario.json");
+    std::fs::write(&path, scenario.to_string()).unwrap();
+    let p = path.to_str().unwrap();
+    let out = dir.join("out");
+    crate::common::succeed(&[
+        "settle",
+        p,
+        "--phase",
+        "middle=0.25",
+        "--phase",
+        "hind=0.5",
+        "--write",
+    ]);
+    let ran = crate::common::succeed(&["run", p, "--out", out.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&ran.stdout);
+    assert!(
+        text.contains("phase of hind touch-downs in front's cycle"),
+        "{text}"
+    );
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let steps = &record["body_steps"];
+    for (k, want) in [(0, 0.75), (1, 0.5)] {
+        let p = &steps["phases"][k];
+        let mean = p["mean_phase"].as_f64().unwrap();
+        assert!((mean - want).abs() < 0.02, "{p}");
+        assert!(p["vector_strength"].as_f64().unwrap() > 0.999, "{p}");
+    }
+    for l in steps["legs"].as_array().unwrap() {
+        assert!(
+            (l["period_ms"].as_f64().unwrap() - 500.0).abs() < 25.0,
+            "{l}"
+        );
+        assert!(l["steps"].as_u64().unwrap() >= 3, "{l}");
+    }
+    // A phase for a leg the body lacks is refused before any work.
+    crate::common::expect_input_error(
+        &["settle", p, "--phase", "wing=0.5"],
+        &["--phase wing: must name a leg of the body (front, middle, hind)"],
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

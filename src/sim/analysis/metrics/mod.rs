@@ -135,6 +135,7 @@ impl Record {
 }
 
 pub mod joints;
+pub mod legs;
 mod phases;
 mod targets;
 #[cfg(test)]

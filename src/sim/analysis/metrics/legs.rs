@@ -1,0 +1,224 @@
+//! Step metrics of each leg of a body and the phases between its legs, from
+//! the legs' triggers alone: a leg's touch-down is its trigger turning on
+//! (β falling through the trigger angle, the start of a stance, D10), its
+//! lift-off the trigger turning off.
+//!
+//! A step cycle runs from one touch-down to the next. The phase of a leg's
+//! touch-down at t in the reference leg's cycle [t_ref, t_ref + T_ref) is
+//! ((t − t_ref)/T_ref) mod 1 (Mendes et al. 2013); over the touch-downs
+//! after the settling time the phases give a circular mean and a vector
+//! strength R = |mean of exp(2πiφ)| (1: always the same phase, 0: none).
+
+use serde::{Deserialize, Serialize};
+
+/// One leg's steps after the settling time; times in ms.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LegSteps {
+    pub leg: String,
+    /// Complete cycles (touch-down to touch-down) measured.
+    pub steps: usize,
+    pub period_ms: f64,
+    pub stance_ms: f64,
+    pub swing_ms: f64,
+    /// Stance over period, the mean over the cycles.
+    pub duty_factor: f64,
+}
+
+/// A leg's touch-downs in the reference leg's cycles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LegPhase {
+    pub leg: String,
+    pub reference: String,
+    /// Touch-downs that fell inside a complete reference cycle.
+    pub touchdowns: usize,
+    /// Circular mean of the phases, in [0, 1) cycles.
+    pub mean_phase: f64,
+    /// Vector strength R, in [0, 1].
+    pub vector_strength: f64,
+}
+
+/// Every leg's steps and every leg's phase against the reference leg (the
+/// body's first), over the touch-downs at or after `settle_ms`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BodySteps {
+    pub settle_ms: f64,
+    pub legs: Vec<LegSteps>,
+    pub phases: Vec<LegPhase>,
+}
+
+/// A leg's trigger over a run: its name and its changes (time \[ms\], on
+/// after it), in time order.
+pub struct LegTrigger<'a> {
+    pub leg: &'a str,
+    pub changes: &'a [(f64, bool)],
+}
+
+impl LegTrigger<'_> {
+    fn touchdowns(&self, from: f64) -> Vec<f64> {
+        (self.changes.iter())
+            .filter(|&&(t, on)| on && t >= from)
+            .map(|c| c.0)
+            .collect()
+    }
+}
+
+/// [`BodySteps`] of `legs`, the first the reference.
+pub fn compute(legs: &[LegTrigger<'_>], settle_ms: f64) -> BodySteps {
+    let steps = legs.iter().map(|l| leg_steps(l, settle_ms)).collect();
+    let reference = legs.first().map(|l| l.touchdowns(settle_ms));
+    let phases = match (legs.first(), reference) {
+        (Some(r), Some(cycles)) => (legs.iter().skip(1))
+            .map(|l| leg_phase(l, r.leg, &cycles, settle_ms))
+            .collect(),
+        _ => Vec::new(),
+    };
+    BodySteps {
+        settle_ms,
+        legs: steps,
+        phases,
+    }
+}
+
+/// [`BodySteps`] of a run of a body's whole `model` (`None` for a leg's
+/// model): each leg's trigger is its sensor `{leg}.trigger`.
+pub fn of_run(
+    model: &crate::model::Model,
+    outcome: &crate::sim::outcome::Outcome,
+    settle_ms: f64,
+) -> Option<BodySteps> {
+    let body = model.body.as_deref()?;
+    let sensors = &model.closed_loop().ok()?.sensors;
+    let changes: Vec<Vec<(f64, bool)>> = (body.legs.iter())
+        .map(|l| {
+            let name = format!("{}.trigger", l.name);
+            let i = sensors.iter().position(|s| s.name == name);
+            i.map(|i| outcome.changes_of(i)).unwrap_or_default()
+        })
+        .collect();
+    let legs: Vec<LegTrigger<'_>> = (body.legs.iter().zip(&changes))
+        .map(|(l, c)| LegTrigger {
+            leg: &l.name,
+            changes: c,
+        })
+        .collect();
+    Some(compute(&legs, settle_ms))
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+fn leg_steps(l: &LegTrigger<'_>, settle_ms: f64) -> LegSteps {
+    let td = l.touchdowns(settle_ms);
+    let lift_offs: Vec<f64> = (l.changes.iter())
+        .filter(|&&(t, on)| !on && t >= settle_ms)
+        .map(|c| c.0)
+        .collect();
+    let (mut periods, mut stances, mut duties) = (Vec::new(), Vec::new(), Vec::new());
+    for w in td.windows(2) {
+        let period = w[1] - w[0];
+        // The cycle's lift-off: the first after its touch-down.
+        let Some(&off) = lift_offs.iter().find(|&&t| t > w[0] && t < w[1]) else {
+            continue;
+        };
+        periods.push(period);
+        stances.push(off - w[0]);
+        duties.push((off - w[0]) / period);
+    }
+    let (period, stance) = (mean(&periods), mean(&stances));
+    LegSteps {
+        leg: l.leg.to_string(),
+        steps: periods.len(),
+        period_ms: period,
+        stance_ms: stance,
+        swing_ms: mean(
+            &(periods.iter().zip(&stances))
+                .map(|(p, s)| p - s)
+                .collect::<Vec<_>>(),
+        ),
+        duty_factor: mean(&duties),
+    }
+}
+
+fn leg_phase(l: &LegTrigger<'_>, reference: &str, cycles: &[f64], settle_ms: f64) -> LegPhase {
+    let phases: Vec<f64> = (l.touchdowns(settle_ms).into_iter())
+        .filter_map(|t| {
+            let k = cycles.windows(2).position(|w| w[0] <= t && t < w[1])?;
+            let (t0, t1) = (cycles[k], cycles[k + 1]);
+            Some(((t - t0) / (t1 - t0)).rem_euclid(1.0))
+        })
+        .collect();
+    let (mean_phase, vector_strength) = circular(&phases);
+    LegPhase {
+        leg: l.leg.to_string(),
+        reference: reference.to_string(),
+        touchdowns: phases.len(),
+        mean_phase,
+        vector_strength,
+    }
+}
+
+/// Circular mean (in [0, 1)) and vector strength of phases in cycles;
+/// NaN for none.
+pub fn circular(phases: &[f64]) -> (f64, f64) {
+    if phases.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let tau = std::f64::consts::TAU;
+    let n = phases.len() as f64;
+    let c = phases.iter().map(|p| (tau * p).cos()).sum::<f64>() / n;
+    let s = phases.iter().map(|p| (tau * p).sin()).sum::<f64>() / n;
+    ((s.atan2(c) / tau).rem_euclid(1.0), c.hypot(s))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn circular_statistics_of_known_phases() {
+        let (m, r) = circular(&[0.25, 0.25, 0.25]);
+        assert!((m - 0.25).abs() < 1e-12 && (r - 1.0).abs() < 1e-12);
+        // Across the wrap: 0.95 and 0.05 average to 0, not 0.5.
+        let (m, r) = circular(&[0.95, 0.05]);
+        assert!(m.min(1.0 - m) < 1e-12, "{m}");
+        assert!((r - (std::f64::consts::TAU * 0.05).cos()).abs() < 1e-12);
+        // Opposite phases cancel.
+        assert!(circular(&[0.0, 0.5]).1 < 1e-12);
+    }
+
+    #[test]
+    fn steps_and_phases_of_two_legs_half_a_cycle_apart() {
+        // Touch-downs every 500 ms, lift-offs 300 ms later; the second
+        // leg 250 ms behind the first.
+        let changes = |lag: f64| -> Vec<(f64, bool)> {
+            (0..10)
+                .flat_map(|k| {
+                    let t = lag + 500.0 * k as f64;
+                    [(t, true), (t + 300.0, false)]
+                })
+                .collect()
+        };
+        let (a, b) = (changes(0.0), changes(250.0));
+        let legs = [
+            LegTrigger {
+                leg: "front",
+                changes: &a,
+            },
+            LegTrigger {
+                leg: "hind",
+                changes: &b,
+            },
+        ];
+        let s = compute(&legs, 1000.0);
+        let f = &s.legs[0];
+        assert_eq!(f.steps, 7);
+        assert!((f.period_ms - 500.0).abs() < 1e-9 && (f.stance_ms - 300.0).abs() < 1e-9);
+        assert!((f.swing_ms - 200.0).abs() < 1e-9 && (f.duty_factor - 0.6).abs() < 1e-12);
+        let p = &s.phases[0];
+        assert_eq!((p.leg.as_str(), p.reference.as_str()), ("hind", "front"));
+        assert!((p.mean_phase - 0.5).abs() < 1e-9, "{}", p.mean_phase);
+        assert!((p.vector_strength - 1.0).abs() < 1e-9);
+        assert_eq!(p.touchdowns, 7);
+    }
+}
