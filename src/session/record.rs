@@ -43,6 +43,9 @@ pub struct ModelBlock {
     /// the current format).
     #[serde(deserialize_with = "model::deserialize_any_format")]
     pub file: ModelFile,
+    /// For a body: its file as run (`file` is then its first leg's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<model::body::BodyFile>,
 }
 
 /// How the run started.
@@ -152,6 +155,7 @@ impl Run {
             sha256: sha256_hex(&scenario.model_text),
             numbers_sha256: model::numbers_sha256(&scenario.model_text),
             file: scenario.model.file.clone(),
+            body: scenario.model.body.as_ref().map(|b| b.file.clone()),
         };
         let start = match &scenario.file.start {
             Some(s) => StartBlock::Settled {

@@ -49,6 +49,15 @@ fn record(text: &str, place: &str) -> Result<RunRecord, ViewError> {
     let record: RunRecord = serde_json::from_str(text).map_err(|e| {
         ViewError::bad(place, format!("not a run record this stickleg writes: {e}"))
     })?;
+    if let Some(body) = &record.model.body {
+        return Err(ViewError::bad(
+            place,
+            format!(
+                "`model.body`: the run of a body of {} legs; the view draws one leg so far",
+                body.legs.len()
+            ),
+        ));
+    }
     // The view draws the paper's two joints from the first two entries.
     let joints = record.model.file.joints.len();
     if joints < 2 {

@@ -11,16 +11,21 @@
 
 use serde::{Deserialize, Serialize};
 
-/// One leg's steps after the settling time; times in ms.
+/// One leg's steps after the settling time; times in ms. A number with
+/// no cycle to average is NaN (null in run.json).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LegSteps {
     pub leg: String,
     /// Complete cycles (touch-down to touch-down) measured.
     pub steps: usize,
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub period_ms: f64,
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub stance_ms: f64,
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub swing_ms: f64,
     /// Stance over period, the mean over the cycles.
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub duty_factor: f64,
 }
 
@@ -32,8 +37,10 @@ pub struct LegPhase {
     /// Touch-downs that fell inside a complete reference cycle.
     pub touchdowns: usize,
     /// Circular mean of the phases, in [0, 1) cycles.
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub mean_phase: f64,
     /// Vector strength R, in [0, 1].
+    #[serde(deserialize_with = "crate::numbers::nan_or_number")]
     pub vector_strength: f64,
 }
 
@@ -220,5 +227,18 @@ mod tests {
         assert!((p.mean_phase - 0.5).abs() < 1e-9, "{}", p.mean_phase);
         assert!((p.vector_strength - 1.0).abs() < 1e-9);
         assert_eq!(p.touchdowns, 7);
+    }
+
+    #[test]
+    fn no_cycle_gives_nan_that_reads_back_from_json() {
+        let legs = [LegTrigger {
+            leg: "front",
+            changes: &[(100.0, true)],
+        }];
+        let s = compute(&legs, 1000.0);
+        assert!(s.legs[0].period_ms.is_nan() && s.legs[0].steps == 0);
+        let text = serde_json::to_string(&s).unwrap();
+        let back: BodySteps = serde_json::from_str(&text).unwrap();
+        assert!(back.legs[0].duty_factor.is_nan());
     }
 }
