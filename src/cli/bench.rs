@@ -125,6 +125,48 @@ fn compare(
     print_stdout(&text)
 }
 
+/// A body timed against its first leg alone, in this one invocation, each
+/// the fastest of `--repeat` runs with the same setup.
+fn body_against_leg(
+    args: &BenchArgs,
+    (body, leg): (&model::Scenario, &model::Scenario),
+    t_end: f64,
+    setup: &Setup,
+) -> Result<(), CliError> {
+    let legs = body.model.body.as_ref().map_or(1, |b| b.legs.len());
+    let mut text = format!(
+        "{} for {t_end} ms ({}), fastest of {} each\n\n\
+         | run | wall [s] | steps | RHS evals | ReInits | wall / the leg's |\n|---|---|---|---|---|---|\n",
+        body.file.name,
+        if args.no_output { "no output" } else { "writing trace.csv" },
+        args.repeat,
+    );
+    let mut leg_wall = None;
+    for (name, s) in [
+        (format!("the first leg alone ({})", leg.file.name), leg),
+        (format!("the body of {legs} legs"), body),
+    ] {
+        eprintln!("timing {name} ...");
+        let o = time_setup(s, t_end, setup, args.repeat, args.no_output, false)
+            .map_err(|e| CliError::Run(anyhow::Error::new(e)))?;
+        let wall = o.timing.total_s;
+        let base = *leg_wall.get_or_insert(wall);
+        let st = &o.stats;
+        text.push_str(&format!(
+            "| {name} | {wall:.3} | {} | {} | {} | {:.2}x |\n",
+            st.steps,
+            st.rhs_evals + st.rhs_evals_jacobian,
+            st.reinits,
+            wall / base
+        ));
+    }
+    text.push_str(&format!(
+        "\nsolver: {}; the ratio is of wall times in this same invocation\n",
+        setup.describe()
+    ));
+    print_stdout(&text)
+}
+
 /// "N" for one instance; "N (network a, MN_pro b, …)" for several.
 fn steps_per_instance(o: &crate::sim::outcome::Outcome) -> String {
     if o.instances.len() <= 1 {
@@ -195,6 +237,9 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     Leg::new(&scenario.model).map_err(|e| CliError::input(e.to_string()))?;
     if args.compare {
         return compare(args, &scenario, t_end, &setup);
+    }
+    if let Some(leg) = scenario.leg_alone(0) {
+        return body_against_leg(args, (&scenario, &leg), t_end, &setup);
     }
     let o = time_setup(&scenario, t_end, &setup, args.repeat, args.no_output, true)
         .map_err(|e| CliError::Run(anyhow::Error::new(e)))?;

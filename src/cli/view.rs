@@ -113,6 +113,9 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
         fps: args.gif_fps,
         speed: super::positive("--gif-speed", args.gif_speed)?,
     };
+    if let Some(footfall) = crate::session::view::footfall(&args.run_dir, window)? {
+        return write_footfall(args, &footfall);
+    }
     let out = args
         .out
         .clone()
@@ -147,5 +150,35 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
         "wrote {} ({:.0} kB, self-contained: open it in any browser, offline)\n{gif_text}",
         out.display(),
         bytes as f64 / 1000.0
+    ))
+}
+
+/// A body's view: its footfall diagram, written into the run folder as
+/// footfall.svg and footfall.png (the animated page draws one leg so far,
+/// so `--out` and `--gif`, which name the page's files, are refused).
+fn write_footfall(
+    args: &ViewArgs,
+    footfall: &crate::output::footfall::Footfall,
+) -> Result<(), CliError> {
+    for (flag, given) in [("--out", args.out.is_some()), ("--gif", args.gif.is_some())] {
+        if given {
+            return Err(CliError::input(format!(
+                "{flag}: names a file of the animated page, which draws one leg so far; the view of \
+                 a body is its footfall diagram, written into {} as footfall.svg and footfall.png",
+                args.run_dir.display()
+            )));
+        }
+    }
+    for name in ["footfall.svg", "footfall.png"] {
+        check_target("the footfall diagram", &args.run_dir.join(name))?;
+    }
+    let written = footfall
+        .write(&args.run_dir)
+        .map_err(|e| CliError::Run(e.into()))?;
+    let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    print_stdout(&format!(
+        "wrote {} (the footfall diagram of {} legs: stance as bars)\n",
+        names.join(" and "),
+        footfall.legs.len()
     ))
 }

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Model, ModelError};
 
+mod legs;
 mod start;
 use start::check_start;
 pub use start::{StartModuli, StartState};
@@ -68,6 +69,10 @@ pub struct ScenarioFile {
 pub struct CommandSpec {
     pub t_ms: f64,
     pub direction: Direction,
+    /// For a body: the legs it commands (none: every leg). The first
+    /// command, the start's, commands every leg.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub legs: Vec<String>,
 }
 
 /// A checked scenario with its model loaded.
@@ -129,6 +134,7 @@ impl Scenario {
             commands: vec![CommandSpec {
                 t_ms: 0.0,
                 direction: Direction::Forward,
+                legs: Vec::new(),
             }],
         };
         let scenario_text = model_text.clone();
@@ -173,7 +179,8 @@ fn check(file: &ScenarioFile, label: &str, model: &Model) -> Result<(), ModelErr
     if let Some(s) = &file.start {
         check_start(file, s, label, model)?;
     }
-    check_commands(file, label)
+    check_commands(file, label)?;
+    legs::check_command_legs(file, label, model)
 }
 
 /// The rule start angles \[deg\] break, if any: each within the model's

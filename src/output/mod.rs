@@ -3,6 +3,7 @@
 pub mod atomic;
 pub mod compare;
 pub mod figures;
+pub mod footfall;
 pub mod memory;
 pub mod paper;
 pub mod scan;

@@ -9,6 +9,8 @@ use serde::Deserialize;
 use super::record::{RunRecord, ScenarioBlock};
 use crate::model::Direction;
 use crate::model::JointSpec;
+use crate::output::footfall::Footfall;
+use crate::output::table::Table;
 use crate::output::view::data::{
     self, Command, FurtherJoint, Geometry, JointMuscleView, RunFacts, ViewData, Window,
 };
@@ -22,7 +24,46 @@ pub fn read(dir: &Path, window: Window) -> Result<ViewData, ViewError> {
     let text = crate::files::read_text_bounded(&path, crate::model::MAX_INPUT_BYTES)
         .map_err(|e| ViewError::bad(&place, format!("cannot read: {e}")))?;
     let record = record(&text, &place)?;
+    if let Some(body) = &record.model.body {
+        return Err(ViewError::bad(
+            &place,
+            format!(
+                "`model.body`: the run of a body of {} legs; the animated page draws one leg so far (`stickleg view` writes a body's footfall diagram)",
+                body.legs.len()
+            ),
+        ));
+    }
     data::read(dir, facts(&record), window)
+}
+
+/// The footfall diagram of a body's run folder over `window` (its ends;
+/// the whole trace without them), or `None` for a leg's run.
+pub fn footfall(dir: &Path, window: Window) -> Result<Option<Footfall>, ViewError> {
+    let [trace, _, path] = data::folder(dir)?;
+    let place = path.display().to_string();
+    let text = crate::files::read_text_bounded(&path, crate::model::MAX_INPUT_BYTES)
+        .map_err(|e| ViewError::bad(&place, format!("cannot read: {e}")))?;
+    let Some(body) = record(&text, &place)?.model.body else {
+        return Ok(None);
+    };
+    let shown = trace.display().to_string();
+    let table = Table::read(&trace).map_err(|e| ViewError::bad(&shown, e.to_string()))?;
+    let legs: Vec<(String, String)> = (body.legs.iter())
+        .map(|l| (l.name.clone(), format!("{}.trigger", l.name)))
+        .collect();
+    let mut f = Footfall::of_trace(&table, &legs).map_err(|e| ViewError::bad(&shown, e))?;
+    let (from, to) = (
+        window.from_ms.unwrap_or(f.window.0).max(f.window.0),
+        window.to_ms.unwrap_or(f.window.1).min(f.window.1),
+    );
+    if from >= to {
+        return Err(ViewError::bad(
+            &shown,
+            format!("the window [{from}, {to}] ms holds none of the trace"),
+        ));
+    }
+    f.clip(from, to);
+    Ok(Some(f))
 }
 
 /// The format tag, read before the rest so that another record (or an
@@ -49,18 +90,9 @@ fn record(text: &str, place: &str) -> Result<RunRecord, ViewError> {
     let record: RunRecord = serde_json::from_str(text).map_err(|e| {
         ViewError::bad(place, format!("not a run record this stickleg writes: {e}"))
     })?;
-    if let Some(body) = &record.model.body {
-        return Err(ViewError::bad(
-            place,
-            format!(
-                "`model.body`: the run of a body of {} legs; the view draws one leg so far",
-                body.legs.len()
-            ),
-        ));
-    }
     // The view draws the paper's two joints from the first two entries.
     let joints = record.model.file.joints.len();
-    if joints < 2 {
+    if joints < 2 && record.model.body.is_none() {
         return Err(ViewError::bad(
             place,
             format!(

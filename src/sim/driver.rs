@@ -83,8 +83,8 @@ pub struct Setup<'a> {
     pub sensors: Vec<Sensor>,
     /// Each sensor's state now.
     pub sensor_on: Vec<bool>,
-    /// Every leg's direction inputs.
-    pub direction_inputs: Vec<(Direction, usize)>,
+    /// Each leg's switched inputs, and its name in a body (none for a leg).
+    pub legs: Vec<(Option<String>, crate::model::LegInputs)>,
     pub y0: Vec<f64>,
     pub levels: Vec<f64>,
     /// Each joint's coupling, in the joints' order.
@@ -98,14 +98,11 @@ impl<'a> Setup<'a> {
         let net = &leg.network;
         let cells = model.closed_loop()?;
         let mn = cells.motoneurons.to_vec();
-        let direction_inputs = (cells.legs.iter())
-            .flat_map(|l| {
-                [
-                    (Direction::Forward, l.forward),
-                    (Direction::Backward, l.backward),
-                ]
-            })
-            .collect();
+        let names: Vec<Option<String>> = match &model.body {
+            Some(b) => b.legs.iter().map(|l| Some(l.name.clone())).collect(),
+            None => vec![None],
+        };
+        let legs = names.into_iter().zip(cells.legs.iter().copied()).collect();
         let angles = scenario.start_angles();
         let start = scenario.file.start.as_ref();
         // One modulus per muscle, every key checked when the scenario was read.
@@ -138,18 +135,26 @@ impl<'a> Setup<'a> {
             mn,
             sensors,
             sensor_on,
-            direction_inputs,
+            legs,
             y0,
             levels,
             pairs,
         };
-        setup.set_direction(scenario.file.commands[0].direction);
+        setup.command(&scenario.file.commands[0]);
         Ok(setup)
     }
 
-    pub fn set_direction(&mut self, d: Direction) {
-        for &(dir, i) in &self.direction_inputs {
-            self.levels[i] = if dir == d { 1.0 } else { 0.0 };
+    /// Applies a direction command: its direction's input on and the
+    /// other's off, in the legs it names (every leg when it names none).
+    pub fn command(&mut self, c: &crate::model::CommandSpec) {
+        for (name, inputs) in &self.legs {
+            let named = name.as_ref().is_some_and(|n| c.legs.contains(n));
+            if !(c.legs.is_empty() || named) {
+                continue;
+            }
+            let forward = c.direction == Direction::Forward;
+            self.levels[inputs.forward] = if forward { 1.0 } else { 0.0 };
+            self.levels[inputs.backward] = if forward { 0.0 } else { 1.0 };
         }
     }
 }
@@ -314,7 +319,8 @@ impl Handler<'_, '_> {
                 }
             }
             Event::Command { index } => {
-                setup.set_direction(setup.scenario.file.commands[index].direction);
+                let scenario = setup.scenario;
+                setup.command(&scenario.file.commands[index]);
                 flow.restart = true;
             }
             Event::End => flow.done = true,

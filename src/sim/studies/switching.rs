@@ -280,10 +280,12 @@ pub fn switch_scenario(
         CommandSpec {
             t_ms: 0.0,
             direction: from,
+            legs: Vec::new(),
         },
         CommandSpec {
             t_ms: t_c,
             direction: to,
+            legs: Vec::new(),
         },
     ];
     s

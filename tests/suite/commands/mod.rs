@@ -3,6 +3,7 @@
 
 mod batch;
 mod batch_inputs;
+mod bodies;
 mod cli;
 mod export;
 mod export_neuron;

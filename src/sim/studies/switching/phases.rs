@@ -46,6 +46,7 @@ pub fn phase_study(
     reference.file.commands = vec![CommandSpec {
         t_ms: 0.0,
         direction: from,
+        legs: Vec::new(),
     }];
     reference.file.t_end_ms = settle + 600.0;
     let cfg = RunConfig {
