@@ -119,7 +119,7 @@ def onset_error(onsets, reference):
 
 def sbml_onsets(xml, simulator, t_end, tol):
     """(onsets, CPU seconds, note) of one SBML run in libRoadRunner or COPASI."""
-    states, _, shape = sbml_run.columns(xml)
+    states, _, shape, names = sbml_run.columns(xml)
     ids = sbml_run.selection(states, shape)
     timing = {}
     started = time.process_time()
@@ -128,7 +128,7 @@ def sbml_onsets(xml, simulator, t_end, tol):
         rows = sbml_run.simulate_roadrunner(xml, ids, t_end, 0.5, tol, tol, timing, stiff)
         cpu, note = timing["simulate_cpu_s"], f"load {timing['load_cpu_s']:.2f} s apart"
     else:
-        rows = sbml_run.simulate_copasi(xml, ids, sbml_run.copasi_names(states, shape), t_end, 0.5, tol, tol)
+        rows = sbml_run.simulate_copasi(xml, ids, names, t_end, 0.5, tol, tol)
         cpu, note = time.process_time() - started, "load included"
     index = {i: k + 1 for k, i in enumerate(ids)}
     onsets = {}

@@ -30,35 +30,55 @@ except ImportError as e:  # pragma: no cover - depends on the environment
     ) from e
 
 
-# The paper's leg; columns() reads a model's own from its document.
+# The paper's leg's motoneurons; Shape reads a model's own from its document.
 MOTONEURONS = ["MN_pro", "MN_ret", "MN_lev", "MN_dep"]
 
 
 class Shape:
-    """What the export writes per joint: each joint's angle (a state with a
-    `{angle}_dot` beside it), each muscle's modulus and force (assignment
-    rules `k_*`, `F_*`) and each motoneuron's onset counter (`{MN}.onsets`)."""
+    """What the export writes, found by stickleg's names (the SBML names):
+    each joint's angle (a state with a `{angle}_dot` beside it), each
+    muscle's modulus and force (assignment rules named `k_*`, `F_*`, or
+    `leg.k_*` in a body), each motoneuron's onset counters (`{MN}.onsets`,
+    `{MN}.last_onset`) and each switched sensor input: a leg's
+    `input beta_trigger` (trace column `trigger`, `leg.trigger` in a
+    body) and a body's sensory pathways' `input NAME` (column NAME).
+    Every entry is (SBML id, trace column)."""
 
     def __init__(self, model, states):
         ids = {i for i, _ in states}
-        self.angles = [i for i, _ in states if i + "_dot" in ids]
+        self.angles = [(i, f"{n}_deg") for i, n in states if i + "_dot" in ids]
+        name = {p.getId(): p.getName() for p in model.getListOfParameters()}
+        by_name = {n: i for i, n in name.items()}
         assigned = [r.getVariable() for r in model.getListOfRules() if r.isAssignment()]
-        self.extra = [v for v in assigned if v.startswith("k_")] + [v for v in assigned if v.startswith("F_")]
-        self.motoneurons = [p.getName()[: -len(".onsets")] for p in model.getListOfParameters()
-                            if p.getName().endswith(".onsets")]
+        muscle = lambda i, kind: name[i].rsplit(".", 1)[-1].startswith(kind)
+        self.extra = [(i, name[i]) for i in assigned if muscle(i, "k_")]
+        self.extra += [(i, name[i]) for i in assigned if muscle(i, "F_")]
+        self.motoneurons = [
+            (n[: -len(".onsets")], by_name[n[: -len(".onsets")] + ".last_onset"], i)
+            for i, n in name.items() if n.endswith(".onsets")
+        ]
+        self.sensors = []
+        for i, n in name.items():
+            leg, _, own = n.rpartition(".")
+            if own == "input beta_trigger":
+                self.sensors.append((i, f"{leg}.trigger" if leg else "trigger"))
+            elif n.startswith("input ") and i.startswith("input_") and not leg:
+                if n not in ("input forward", "input backward"):
+                    self.sensors.append((i, n[len("input "):]))
 
     def counters(self):
-        return [f"{m}_last_onset" for m in self.motoneurons] + [f"{m}_onsets" for m in self.motoneurons]
+        return [last for _, last, _ in self.motoneurons] + [count for _, _, count in self.motoneurons]
 
 
 def columns(xml):
     """(id, stickleg name) of every state (a parameter with a rate rule), the
-    scenario's t_end_ms and the leg's Shape."""
+    scenario's t_end_ms, the Shape and every parameter's SBML name by id."""
     doc = libsbml.readSBMLFromFile(xml)  # the model lives only as long as its document
     model = doc.getModel()
     rated = [r.getVariable() for r in model.getListOfRules() if r.isRate()]
     states = [(i, model.getParameter(i).getName()) for i in rated]
-    return states, model.getParameter("t_end_ms").getValue(), Shape(model, states)
+    names = {p.getId(): p.getName() for p in model.getListOfParameters()}
+    return states, model.getParameter("t_end_ms").getValue(), Shape(model, states), names
 
 
 def simulate_roadrunner(xml, ids, t_end, dt, rtol, atol, timing=None, stiff=True):
@@ -99,25 +119,16 @@ def simulate_copasi(xml, ids, names, t_end, dt, rtol, atol):
     return tc.values.tolist()
 
 
-def copasi_names(states, shape):
-    """The SBML name of each selected id, by which COPASI addresses it."""
-    names = dict(states)
-    names.update({i: i.replace("_last_onset", ".last_onset").replace("_onsets", ".onsets") for i in shape.counters()})
-    names.update({i: i for i in shape.extra})
-    names["input_beta_trigger"] = "input beta_trigger"
-    return names
-
-
 def selection(states, shape):
-    """The ids a time course selects: states, moduli, forces, the trigger input, the onset counters."""
-    return [i for i, _ in states] + shape.extra + ["input_beta_trigger"] + shape.counters()
+    """The ids a time course selects: states, moduli, forces, the sensor inputs, the onset counters."""
+    return [i for i, _ in states] + [i for i, _ in shape.extra] + [i for i, _ in shape.sensors] + shape.counters()
 
 
 def onsets(rows, index, shape):
     """(neuron, onset time [ms]) from the counters, in time order."""
     found = []
-    for m in shape.motoneurons:
-        last, count = index[f"{m}_last_onset"], index[f"{m}_onsets"]
+    for m, last_id, count_id in shape.motoneurons:
+        last, count = index[last_id], index[count_id]
         for prev, row in zip(rows, rows[1:]):
             step = round(row[count] - prev[count])
             if step > 1:
@@ -129,14 +140,15 @@ def onsets(rows, index, shape):
 
 def write(out, states, rows, index, shape):
     os.makedirs(out, exist_ok=True)
-    names = [f"{a}_deg" for a in shape.angles] + [n for _, n in states] + shape.extra + ["trigger"]
+    tail = shape.extra + shape.sensors
+    names = [c for _, c in shape.angles] + [n for _, n in states] + [c for _, c in tail]
     with open(os.path.join(out, "trace.csv"), "w", encoding="utf-8") as f:
         f.write("# format stickleg-trace/1\n")
         f.write(",".join(["t_ms"] + names) + "\n")
         for row in rows:
-            values = [math.degrees(row[index[a]]) for a in shape.angles]
+            values = [math.degrees(row[index[a]]) for a, _ in shape.angles]
             values += [row[index[i]] for i, _ in states]
-            values += [row[index[i]] for i in shape.extra] + [row[index["input_beta_trigger"]]]
+            values += [row[index[i]] for i, _ in tail]
             f.write(",".join(repr(float(v)) for v in [row[0]] + values) + "\n")
     with open(os.path.join(out, "spikes.csv"), "w", encoding="utf-8") as f:
         f.write("# format stickleg-spikes/1\nneuron,t_ms\n")
@@ -154,13 +166,13 @@ def main(argv=None):
     p.add_argument("--rtol", type=float, default=1e-10)
     p.add_argument("--atol", type=float, default=1e-10)
     a = p.parse_args(argv)
-    states, t_end, shape = columns(a.model)
+    states, t_end, shape, names = columns(a.model)
     t_end = a.t_end_ms or t_end
     ids = selection(states, shape)
     if a.simulator == "roadrunner":
         rows = simulate_roadrunner(a.model, ids, t_end, a.dt_ms, a.rtol, a.atol)
     else:
-        rows = simulate_copasi(a.model, ids, copasi_names(states, shape), t_end, a.dt_ms, a.rtol, a.atol)
+        rows = simulate_copasi(a.model, ids, names, t_end, a.dt_ms, a.rtol, a.atol)
     index = {i: k + 1 for k, i in enumerate(ids)}
     write(a.out, states, rows, index, shape)
 

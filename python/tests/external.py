@@ -15,6 +15,7 @@ ANGLE_TOL_DEG = 1e-3
 CASES = [("forward", 2000.0, 748), ("switch_fb", 8000.0, 2944)]
 # The three-joint extension (docs/extensions.md), walking forward from rest.
 FTI = os.path.join(MODELS, "extensions", "fti_forward.json")
+THREE_LEGS = os.path.join(MODELS, "extensions", "three_legs_forward.json")
 
 
 def build():
@@ -37,15 +38,15 @@ def reference(binary, tmp_path, scenario, t_end):
     return out
 
 
-def judge(binary, ref, other, angles="alpha_deg,beta_deg"):
+def judge(binary, ref, other, angles="alpha_deg,beta_deg", sensors="trigger"):
     """Every onset within ONSET_TOL_MS, the joint angles (α and β unless
-    told) within ANGLE_TOL_DEG, the same trigger switches: `stickleg
-    compare` (exit 1 otherwise)."""
+    told) within ANGLE_TOL_DEG, the same sensor switches (the trigger's
+    unless told): `stickleg compare` (exit 1 otherwise)."""
     spikes = stickleg(binary, "compare", f"{ref}/spikes.csv", f"{other}/spikes.csv",
                       "--onset-tol-ms", str(ONSET_TOL_MS), "--json", check=False)
     assert spikes.returncode == 0, spikes.stdout + spikes.stderr
     trace = stickleg(binary, "compare", f"{ref}/trace.csv", f"{other}/trace.csv", "--columns",
-                     f"{angles},trigger", "--rtol", "0", "--atol", str(ANGLE_TOL_DEG),
+                     f"{angles},{sensors}", "--rtol", "0", "--atol", str(ANGLE_TOL_DEG),
                      "--onset-tol-ms", str(ONSET_TOL_MS), "--json", check=False)
     assert trace.returncode == 0, trace.stdout + trace.stderr
     return json.loads(spikes.stdout), json.loads(trace.stdout)

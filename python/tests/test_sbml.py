@@ -12,7 +12,7 @@ import pytest
 
 import libsbml
 
-from external import (CASES, FTI, MODELS, ONSET_TOL_MS, ROOT, judge, onset_count, reference, scenario_with_model,
+from external import (CASES, FTI, MODELS, THREE_LEGS, ONSET_TOL_MS, ROOT, judge, onset_count, reference, scenario_with_model,
                       stickleg, stronger_in2_to_mn_ret, variant)
 
 SCENARIOS = ["forward", "backward", "switch_fb", "switch_bf"]
@@ -230,3 +230,27 @@ def test_the_three_joint_leg_s_export_agrees_onset_by_onset(binary, tmp_path, si
     judge(binary, ref, other, angles="alpha_deg,beta_deg,gamma_deg")
     counts = fti_onsets(other)
     assert counts == fti_onsets(ref) and counts["MN_flx"] > 100 and counts["MN_ext"] > 100, counts
+
+
+def onsets_by_neuron(folder):
+    with open(os.path.join(folder, "spikes.csv"), encoding="utf-8") as f:
+        names = [line.split(",")[0] for line in f if ".MN_" in line]
+    return {m: names.count(m) for m in set(names)}
+
+
+def test_a_three_leg_body_s_export_agrees_in_libroadrunner_onset_by_onset(binary, tmp_path):
+    """models/extensions/three_legs_forward.json: three legs, one central and
+    two sensory pathways, from the legs' settled starts at phases 0, 1/3 and
+    2/3, over 2000 ms in libRoadRunner: every onset of the twelve
+    motoneurons within 1e-3 ms, every angle within 1e-3 deg and every
+    sensor's switches (the legs' triggers and both pathways') the same."""
+    assert consistency(export(binary, tmp_path, THREE_LEGS)) == []
+    ref = reference(binary, tmp_path, THREE_LEGS, 2000.0)
+    other = run_external(export(binary, tmp_path, THREE_LEGS), "roadrunner", tmp_path / "rr", 2000.0)
+    spikes, _ = judge(binary, ref, other, angles="*.alpha_deg,*.beta_deg",
+                      sensors="*.trigger,hind_contact_to_middle,middle_retracted_to_hind")
+    counts = onsets_by_neuron(other)
+    assert counts == onsets_by_neuron(ref), counts
+    assert {n.split(".")[0] for n in counts} == {"front", "middle", "hind"}, counts
+    assert len(counts) == 12 and min(counts.values()) > 100, counts
+    print(json.dumps(spikes)[:400])

@@ -884,3 +884,11 @@ def test_a_result_holds_its_rows_at_close_to_their_own_size(tmp_path):
     data, peak = measure(100_000)
     assert data > 90e6
     assert peak - base < 3 * data, f"{(peak - base) / data:.2f} times the data"
+
+
+def test_a_body_is_refused_with_the_reason():
+    """The package reads one leg's results so far: a body (or a scenario
+    naming one) is refused at load, saying so, before any run."""
+    body = os.path.join(MODELS, "extensions", "three_legs_forward.json")
+    with pytest.raises(stickleg.ModelError, match="is a body of legs: the Python package runs one leg so far"):
+        stickleg.run(body, t_end_ms=100.0)

@@ -7,6 +7,7 @@
 //! ([`crate::neuron::Kind::expressions`]), and a test evaluates the
 //! document's rate rules against the Rust right-hand side.
 
+mod body;
 pub mod coupling;
 pub mod document;
 pub mod mechanics;
@@ -34,7 +35,7 @@ pub enum ExportError {
     #[error("{path}: unit \"{unit}\" has no SBML unit definition in stickleg's exporter")]
     Unit { path: String, unit: String },
     #[error(
-        "{file} is a body of {legs} legs: the SBML and NEURON exports write one leg so far (their parameters, sensors and events are a leg's); export a leg's model file"
+        "{file} is a body of {legs} legs: the NEURON export writes one leg so far (its mechanisms and its driver are a leg's); export a leg's model file, or the body as SBML"
     )]
     Body { file: String, legs: usize },
     #[error(transparent)]
@@ -45,10 +46,7 @@ pub enum ExportError {
 pub fn document(scenario: &Scenario) -> Result<Document, ExportError> {
     let model = &scenario.model;
     if let Some(body) = &model.body {
-        return Err(ExportError::Body {
-            file: body.label.clone(),
-            legs: body.legs.len(),
-        });
+        return body::document(scenario, body);
     }
     model.closed_loop()?;
     // A joint the export cannot write is named before any of its numbers.

@@ -259,6 +259,20 @@ pub fn deserialize_any_format<'de, D: serde::Deserializer<'de>>(
 /// A model file's text as the current format's JSON (overrides and batch
 /// paths are applied to it), and whether it was in the first format.
 pub fn file_value(text: &str, label: &str) -> Result<(serde_json::Value, bool), ModelError> {
+    let format = serde_json::from_str::<serde_json::Value>(text)
+        .ok()
+        .and_then(|v| v.get("format")?.as_str().map(str::to_string));
+    if format.as_deref().is_some_and(body::is_body_format) {
+        return Err(ModelError::Invalid {
+            file: label.to_string(),
+            path: "(document)".into(),
+            rule: "is a body file, where one leg's model file is needed: numbers are changed \
+                   by path in a leg's model file so far (a body's legs take theirs as \
+                   `overrides`)"
+                .into(),
+            got: "a body file".into(),
+        });
+    }
     let (file, first_format) = file_from_text(text, label)?;
     let value = serde_json::to_value(&file).expect("a model file serialises");
     Ok((value, first_format))

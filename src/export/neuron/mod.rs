@@ -25,6 +25,12 @@ pub const MODEL_FORMAT: &str = "stickleg-neuron-model/1";
 
 /// The exported folder's files: name → text.
 pub fn folder(scenario: &Scenario) -> Result<BTreeMap<String, String>, ExportError> {
+    if let Some(body) = &scenario.model.body {
+        return Err(ExportError::Body {
+            file: body.label.clone(),
+            legs: body.legs.len(),
+        });
+    }
     let doc = super::document(scenario)?;
     let net = &scenario.model.network;
     let neuronal: HashSet<String> = net.state_names().iter().map(|(n, _)| sbml_id(n)).collect();

@@ -191,3 +191,42 @@ fn bench_times_a_body_against_its_first_leg() {
         assert!(text.contains(needle), "{needle} in:\n{text}");
     }
 }
+
+/// A body exports as SBML (libRoadRunner runs it in the Python tier); the
+/// NEURON export refuses it with the reason and writes nothing.
+#[test]
+fn a_body_exports_as_sbml_and_neuron_refuses_it() {
+    let dir = scratch_dir("body-export");
+    let body = root().join("models/extensions/three_legs_forward.json");
+    let xml = dir.join("body.xml");
+    succeed(&[
+        "export",
+        "sbml",
+        body.to_str().unwrap(),
+        "--out",
+        xml.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&xml).unwrap();
+    for id in [
+        "id=\"front_C1_V\"",
+        "id=\"hind_alpha\"",
+        "id=\"input_hind_contact_to_middle\"",
+        "id=\"pathways_0_g\"",
+        "id=\"middle_retracted_to_hind_on\"",
+    ] {
+        assert!(text.contains(id), "{id}");
+    }
+    let out = dir.join("neuron");
+    expect_input_error(
+        &[
+            "export",
+            "neuron",
+            body.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["is a body of 3 legs: the NEURON export writes one leg so far"],
+    );
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
