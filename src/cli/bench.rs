@@ -136,7 +136,7 @@ fn body_against_leg(
     let legs = body.model.body.as_ref().map_or(1, |b| b.legs.len());
     let mut text = format!(
         "{} for {t_end} ms ({}), fastest of {} each\n\n\
-         | run | wall [s] | steps | RHS evals | ReInits | wall / the leg's |\n|---|---|---|---|---|---|\n",
+         | run | wall [s] | steps (per instance) | RHS evals | ReInits | wall / the leg's |\n|---|---|---|---|---|---|\n",
         body.file.name,
         if args.no_output { "no output" } else { "writing trace.csv" },
         args.repeat,
@@ -154,7 +154,7 @@ fn body_against_leg(
         let st = &o.stats;
         text.push_str(&format!(
             "| {name} | {wall:.3} | {} | {} | {} | {:.2}x |\n",
-            st.steps,
+            steps_per_instance(&o),
             st.rhs_evals + st.rhs_evals_jacobian,
             st.reinits,
             wall / base
