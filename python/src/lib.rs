@@ -928,17 +928,6 @@ fn load_input(source: &Source, t_end_ms: f64) -> PyResult<Scenario> {
         } => model::parse_scenario(text, DICT_LABEL, Path::new(".")),
     };
     let scenario = scenario.map_err(|e| model_error(&e))?;
-    if let Some(body) = &scenario.model.body {
-        // Result, Trace and the exports read one leg's columns so far.
-        return Err(model_error(&model::ModelError::Invalid {
-            file: body.label.clone(),
-            path: "(document)".into(),
-            rule: "is a body of legs: the Python package runs one leg so far (its results \
-                   read one leg's columns); run a body with the `stickleg run` command"
-                .into(),
-            got: format!("a body of {} legs", body.legs.len()),
-        }));
-    }
     warn_note(&scenario.model)?;
     Ok(scenario)
 }

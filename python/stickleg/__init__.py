@@ -271,6 +271,13 @@ class Result:
         its burst onset phase, as run.json's ``joint_metrics`` has them.
     info : dict
         The whole run.json record (solver, statistics, provenance).
+    legs : list of str
+        A body's legs by name (``front``, …); empty for a leg's run. A
+        body's columns and neurons carry their leg (``front.alpha_deg``,
+        ``front.MN_pro``); ``leg(name)`` gives one leg's without it.
+    body_steps : dict or None
+        A body's steps per leg and the phases between legs, as run.json's
+        ``body_steps`` (None for a leg's run, or without metrics).
     """
 
     def __init__(self, columns, data, spikes, record: str, units):
@@ -307,6 +314,37 @@ class Result:
         self.joint_metrics: Dict[str, Dict[str, Any]] = {
             j["joint"]: j for j in self.info.get("joint_metrics", [])
         }
+        body = self.info.get("model", {}).get("body")
+        self.legs: List[str] = [leg["name"] for leg in body["legs"]] if body else []
+        self.body_steps: Optional[Dict[str, Any]] = self.info.get("body_steps")
+
+    def leg(self, name: str) -> Dict[str, Any]:
+        """One leg of a body's run, its names without the leg's prefix.
+
+        Parameters
+        ----------
+        name : str
+            A leg of the body (``Result.legs``).
+
+        Returns
+        -------
+        dict
+            ``trace``: the leg's trace columns (``alpha_deg``, ``C1.V``,
+            ``k_pro``, ``trigger``, …) with ``t_ms``; ``spikes``: its
+            motoneurons' onsets [ms] (``MN_pro``, …); ``steps``: its entry
+            of ``body_steps["legs"]`` (period, stance, swing [ms], duty
+            factor), if the run measured them.
+        """
+        if name not in self.legs:
+            raise ValueError(
+                f"name: {name!r} is not a leg of this run (its legs: {', '.join(self.legs) or 'none, it ran one leg'})"
+            )
+        prefix = name + "."
+        trace = {c[len(prefix):]: v for c, v in self.trace.items() if c.startswith(prefix)}
+        trace["t_ms"] = self.t
+        spikes = {n[len(prefix):]: v for n, v in self.spikes.items() if n.startswith(prefix)}
+        steps = next((s for s in (self.body_steps or {}).get("legs", []) if s["leg"] == name), None)
+        return {"trace": trace, "spikes": spikes, "steps": steps}
 
     def save(self, dir: "str | os.PathLike") -> str:
         """Write this run as the folder ``stickleg run --out`` writes.
@@ -426,14 +464,16 @@ class Result:
 
 
 def _column_unit(column: str) -> str:
-    """The unit of a trace column that is not a state."""
+    """The unit of a trace column that is not a state (a body's carry their
+    leg: ``front.k_pro``)."""
+    own = column.rsplit(".", 1)[-1]
     if column == "t_ms":
         return "ms"
-    if column.endswith("_deg"):
+    if own.endswith("_deg"):
         return "deg"
-    if column.startswith("k_"):
+    if own.startswith("k_"):
         return "mN/mm^2"
-    if column.startswith("F_"):
+    if own.startswith("F_"):
         return "mN"
     return "1"
 

@@ -886,9 +886,28 @@ def test_a_result_holds_its_rows_at_close_to_their_own_size(tmp_path):
     assert peak - base < 3 * data, f"{(peak - base) / data:.2f} times the data"
 
 
-def test_a_body_is_refused_with_the_reason():
-    """The package reads one leg's results so far: a body (or a scenario
-    naming one) is refused at load, saying so, before any run."""
+def test_a_body_runs_and_gives_its_results_by_leg(binary, tmp_path):
+    """stickleg.run on a body: every column and neuron carries its leg, the
+    legs' steps and phases come as body_steps, and leg(name) gives one
+    leg's columns and onsets by their plain names; the saved folder is
+    the one `stickleg run` writes (verify checks it)."""
     body = os.path.join(MODELS, "extensions", "three_legs_forward.json")
-    with pytest.raises(stickleg.ModelError, match="is a body of legs: the Python package runs one leg so far"):
-        stickleg.run(body, t_end_ms=100.0)
+    r = stickleg.run(body, t_end_ms=2500.0)
+    assert r.legs == ["front", "middle", "hind"]
+    assert r.y.shape[0] == 3 * 48
+    assert {"front.alpha_deg", "hind.k_dep", "middle.trigger", "hind_contact_to_middle"} <= set(r.trace)
+    assert r.column_units["front.k_pro"] == "mN/mm^2" and r.column_units["hind.F_dep"] == "mN"
+    hind = r.leg("hind")
+    assert set(hind["spikes"]) == {"MN_pro", "MN_ret", "MN_lev", "MN_dep"}
+    assert np.array_equal(hind["trace"]["beta_deg"], r.trace["hind.beta_deg"])
+    assert hind["steps"]["steps"] >= 2 and 450 < hind["steps"]["period_ms"] < 550, hind["steps"]
+    assert [p["leg"] for p in r.body_steps["phases"]] == ["middle", "hind"]
+    with pytest.raises(ValueError, match="'wing' is not a leg of this run"):
+        r.leg("wing")
+    out = r.save(tmp_path / "run")
+    subprocess.run([binary, "verify", out], check=True, capture_output=True)
+    cli = tmp_path / "cli"
+    subprocess.run([binary, "run", body, "--t-end-ms", "2500", "--out", str(cli)], check=True, capture_output=True)
+    for f in ["trace.csv", "spikes.csv"]:
+        with open(os.path.join(out, f), "rb") as a, open(cli / f, "rb") as b:
+            assert a.read() == b.read(), f

@@ -541,3 +541,26 @@ fn sensitivity_moves_every_uncertain_parameter_and_re_measures_the_targets() {
         .unwrap()
         .contains("## Robust"));
 }
+
+/// A batch over a body's scenario is refused before any run, saying why:
+/// numbers are changed by path in one leg's model file so far.
+#[test]
+fn a_batch_over_a_body_is_refused_with_the_reason() {
+    let dir = scratch_dir("batch-body");
+    let mut b = spec(
+        vec![vary("pathways[0].g", Some(vec![0.1, 0.2]), None)],
+        Design::List,
+    );
+    b.scenario = models()
+        .join("extensions/three_legs_forward.json")
+        .display()
+        .to_string();
+    let path = write_spec(&dir, &b);
+    let out = dir.join("out");
+    expect_input_error(
+        &["batch", &path, "--out", out.to_str().unwrap()],
+        &["is a body file, where one leg's model file is needed"],
+    );
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
