@@ -911,3 +911,15 @@ def test_a_body_runs_and_gives_its_results_by_leg(binary, tmp_path):
     for f in ["trace.csv", "spikes.csv"]:
         with open(os.path.join(out, f), "rb") as a, open(cli / f, "rb") as b:
             assert a.read() == b.read(), f
+
+
+def test_a_body_takes_overrides_by_leg_and_pathway_paths():
+    body = os.path.join(MODELS, "extensions", "three_legs_forward.json")
+    base = stickleg.run(body, t_end_ms=800.0)
+    changed = stickleg.run(body, t_end_ms=800.0, overrides={
+        "legs.front.drives.gapp3.g": 0.3, "pathways.hind_contact_to_middle.g": 0.0})
+    assert changed.info["model"]["body"]["legs"][0]["overrides"] == {"drives.gapp3.g": 0.3}
+    assert changed.info["model"]["body"]["pathways"][1]["g"]["value"] == 0.0
+    assert not np.array_equal(base.trace["front.alpha_deg"], changed.trace["front.alpha_deg"])
+    with pytest.raises(ValueError, match="names no leg \"wing\""):
+        stickleg.run(body, t_end_ms=100.0, overrides={"legs.wing.drives.gapp3.g": 0.3})

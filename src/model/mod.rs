@@ -1,6 +1,7 @@
 //! Model files: serde types, validation, provenance. No solver state here.
 
 pub mod body;
+pub mod body_numbers;
 mod body_pathways;
 mod body_whole;
 mod error;

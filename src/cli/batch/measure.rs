@@ -30,6 +30,7 @@ pub(super) fn measure(
         metrics: m.metrics,
         targets: if m.judged { m.targets } else { Vec::new() },
         switches: m.switches,
+        body_steps: m.body,
     })
 }
 
@@ -45,6 +46,8 @@ pub(super) fn measure_kept(
         metrics: crate::sim::metrics::Metrics,
         targets: Vec<crate::sim::target::Target>,
         switches: Vec<crate::sim::switching::SwitchReport>,
+        #[serde(default)]
+        body_steps: Option<crate::sim::metrics::legs::BodySteps>,
     }
     let input = scenario.model_path.clone().unwrap_or_default();
     std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
@@ -56,6 +59,7 @@ pub(super) fn measure_kept(
         metrics: m.metrics,
         targets: m.targets,
         switches: m.switches,
+        body_steps: m.body_steps,
     })
 }
 

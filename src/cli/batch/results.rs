@@ -8,10 +8,10 @@ use crate::output::figures::Chart as _;
 
 use serde_json::{json, Value};
 
+use super::table::csv;
 use super::Loaded;
 use crate::cli::{print_stdout, CliError};
 use crate::output;
-use crate::sim::metrics::Metric;
 use crate::sim::setups::SolverRecord;
 use crate::sim::studies::batch::{BatchRow, BatchRun, BatchSpec};
 
@@ -160,17 +160,31 @@ pub(super) fn load_record(dir: &Path) -> Result<(Loaded, SolverRecord), CliError
     })?;
     // The model as the current format holds it; a folder of an older
     // stickleg holds it as the file was.
-    let (model, was_first) =
-        crate::model::file_value(&v["model"].to_string(), "batch.json: `model`")
-            .map_err(|e| CliError::input(format!("{}: {e}", path.display())))?;
-    let first_format = v["model_first_format"].as_bool().unwrap_or(was_first);
+    let model_path = PathBuf::from(v["model_path"].as_str().unwrap_or(""));
+    let is_body = (v["model"].get("format").and_then(Value::as_str))
+        .is_some_and(crate::model::body::is_body_format);
+    let bad = |e: crate::model::ModelError| CliError::input(format!("{}: {e}", path.display()));
+    let (model, first_format, body) = if is_body {
+        // A body's legs are read again from their files beside its path.
+        let dir = model_path.parent().unwrap_or(Path::new("."));
+        let body = crate::model::parse_body(&v["model"].to_string(), "batch.json: `model`", dir)
+            .map_err(bad)?;
+        (v["model"].clone(), false, Some(body))
+    } else {
+        let (model, was_first) =
+            crate::model::file_value(&v["model"].to_string(), "batch.json: `model`")
+                .map_err(bad)?;
+        let first_format = v["model_first_format"].as_bool().unwrap_or(was_first);
+        (model, first_format, None)
+    };
     let loaded = Loaded {
         spec,
         scenario: v["scenario"].clone(),
         scenario_path: PathBuf::from(v["scenario_path"].as_str().unwrap_or("")),
         model,
         first_format,
-        model_path: PathBuf::from(v["model_path"].as_str().unwrap_or("")),
+        model_path,
+        body,
     };
     Ok((loaded, solver))
 }
@@ -215,67 +229,6 @@ pub(super) fn rows(dir: &Path, design: &[BatchRun]) -> Result<Vec<BatchRow>, Cli
     }
     out.sort_by_key(|r| r.index);
     Ok(out)
-}
-
-/// The target ids of the rows in order of first appearance, and the most
-/// switches a row has.
-fn columns_of(rows: &[BatchRow]) -> (Vec<String>, usize) {
-    let mut targets: Vec<String> = Vec::new();
-    let mut switches = 0;
-    for r in rows {
-        for t in r.targets() {
-            if !targets.contains(&t.id) {
-                targets.push(t.id.clone());
-            }
-        }
-        switches = switches.max(r.switches().len());
-    }
-    (targets, switches)
-}
-
-/// The CSV of the rows: index, id, each varied path, status, every
-/// metric's mean, each switch's transition time and phase, and every
-/// target's verdict.
-fn csv(paths: &[String], rows: &[BatchRow]) -> String {
-    let (targets, switches) = columns_of(rows);
-    let mut header: Vec<String> = vec!["index".into(), "id".into()];
-    header.extend(paths.iter().cloned());
-    header.push("status".into());
-    header.extend(Metric::ALL.iter().map(|m| m.name().to_string()));
-    for k in 1..=switches {
-        header.push(format!("switch_{k}.transition_ms"));
-        header.push(format!("switch_{k}.phase"));
-    }
-    header.extend(targets.iter().map(|t| format!("target:{t}")));
-    let mut s = format!("# format stickleg-batch-results/1\n{}\n", header.join(","));
-    // An empty cell where there is no number (NaN is written as null in
-    // the JSON files and left empty here).
-    let num = |v: Option<f64>| {
-        v.filter(|x| x.is_finite())
-            .map_or(String::new(), |x| x.to_string())
-    };
-    for r in rows {
-        let mut cells = vec![r.index.to_string(), r.id.clone()];
-        cells.extend(paths.iter().map(|p| num(r.overrides.get(p).copied())));
-        cells.push(r.status().to_string());
-        cells.extend(
-            Metric::ALL
-                .iter()
-                .map(|m| num(r.metrics().and_then(|x| x.get(*m)).map(|s| s.mean))),
-        );
-        for k in 0..switches {
-            let s = r.switches().get(k);
-            cells.push(num(s.map(|s| s.transition_ms)));
-            cells.push(num(s.map(|s| s.phase)));
-        }
-        for t in &targets {
-            let found = r.targets().iter().find(|x| &x.id == t);
-            cells.push(found.map_or("", |x| x.verdict.name()).to_string());
-        }
-        s.push_str(&cells.join(","));
-        s.push('\n');
-    }
-    s
 }
 
 /// Writes results.jsonl and results.csv (each atomically) from `rows`,

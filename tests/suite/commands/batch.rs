@@ -542,25 +542,67 @@ fn sensitivity_moves_every_uncertain_parameter_and_re_measures_the_targets() {
         .contains("## Robust"));
 }
 
-/// A batch over a body's scenario is refused before any run, saying why:
-/// numbers are changed by path in one leg's model file so far.
+/// A batch over a body's scenario varies a pathway's number and a leg's
+/// (`legs.NAME.PATH`, applied as that leg's override), and its table holds
+/// each leg's period and duty factor and each leg's phase and R against the
+/// first leg; a leg or path the body lacks is refused naming the vary entry.
 #[test]
-fn a_batch_over_a_body_is_refused_with_the_reason() {
+fn a_batch_varies_a_body_s_pathways_and_legs() {
     let dir = scratch_dir("batch-body");
     let mut b = spec(
-        vec![vary("pathways[0].g", Some(vec![0.1, 0.2]), None)],
+        vec![
+            vary(
+                "pathways.hind_contact_to_middle.g",
+                Some(vec![0.0, 0.4]),
+                None,
+            ),
+            vary("legs.front.drives.gapp3.g", Some(vec![0.15, 0.2]), None),
+        ],
         Design::List,
     );
     b.scenario = models()
         .join("extensions/three_legs_forward.json")
         .display()
         .to_string();
+    b.t_end_ms = Some(2500.0);
     let path = write_spec(&dir, &b);
     let out = dir.join("out");
-    expect_input_error(
-        &["batch", &path, "--out", out.to_str().unwrap()],
-        &["is a body file, where one leg's model file is needed"],
-    );
-    assert!(!out.exists());
+    succeed(&["batch", &path, "--out", out.to_str().unwrap(), "--quiet"]);
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let mut lines = csv.lines().skip(1);
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for c in [
+        "front.period_ms",
+        "hind.duty_factor",
+        "middle.phase",
+        "hind.R",
+    ] {
+        assert!(header.contains(&c), "{c} in {header:?}");
+    }
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2);
+    let at = |r: &Vec<&str>, c: &str| r[header.iter().position(|h| *h == c).unwrap()].to_string();
+    for r in &rows {
+        assert_eq!(at(r, "status"), "ok");
+        let period: f64 = at(r, "front.period_ms").parse().unwrap();
+        assert!((400.0..700.0).contains(&period), "{period}");
+    }
+    // The two runs differ: the varied numbers reached the legs.
+    assert_ne!(at(&rows[0], "middle.phase"), at(&rows[1], "middle.phase"));
+    for (bad, needle) in [
+        (
+            "legs.wing.drives.gapp3.g",
+            "names no leg \"wing\" (the body's: front, middle, hind)",
+        ),
+        ("pathways.nothing.g", "names no element \"nothing\""),
+    ] {
+        let mut b2 = b.clone();
+        b2.vary = vec![vary(bad, Some(vec![0.1]), None)];
+        let p2 = write_spec(&dir, &b2);
+        expect_input_error(
+            &["batch", &p2, "--out", dir.join("out2").to_str().unwrap()],
+            &["`vary[0].path`", needle],
+        );
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }

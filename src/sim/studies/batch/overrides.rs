@@ -33,12 +33,18 @@ pub fn apply_all(
     scenario: &mut Value,
     overrides: &[(String, f64)],
 ) -> Result<(), OverrideError> {
+    let body =
+        (model.get("format").and_then(Value::as_str)).is_some_and(model::body::is_body_format);
     for (index, (path, x)) in overrides.iter().enumerate() {
         let (root, at) = match target_of(path) {
             Target::Model => (&mut *model, model::current_path(path, first_format)),
             Target::Scenario => (&mut *scenario, path.clone()),
         };
-        apply(root, &at, *x).map_err(|rule| OverrideError::Path {
+        let set = match (body, target_of(path)) {
+            (true, Target::Model) => model::body_numbers::apply(root, &at, *x),
+            _ => apply(root, &at, *x),
+        };
+        set.map_err(|rule| OverrideError::Path {
             index,
             path: path.clone(),
             rule: said_of(rule, path, &at),
@@ -68,8 +74,14 @@ pub fn overridden(
         .model_path
         .as_ref()
         .map_or("model".into(), |p| p.display().to_string());
-    let (mut m, first_format) =
-        model::file_value(&base.model_text, &model_label).map_err(as_model)?;
+    let (mut m, first_format) = match base.model.is_body() {
+        // A body file is changed as written (its legs' numbers as overrides).
+        true => (
+            model::from_json(&base.model_text, &model_label).map_err(as_model)?,
+            false,
+        ),
+        false => model::file_value(&base.model_text, &model_label).map_err(as_model)?,
+    };
     let mut s = serde_json::to_value(&base.file).expect("a scenario file is JSON");
     apply_all(&mut m, first_format, &mut s, overrides)?;
     let model_path = base.model_path.clone().unwrap_or_else(|| "model".into());

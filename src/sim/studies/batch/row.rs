@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::sim::metrics::legs::BodySteps;
 use crate::sim::metrics::Metrics;
 use crate::sim::switching::SwitchReport;
 use crate::sim::target::Target;
@@ -38,6 +39,9 @@ pub enum RowOutcome {
         metrics: Metrics,
         targets: Vec<Target>,
         switches: Vec<SwitchReport>,
+        /// A body's legs' steps and phases (none for a leg's run).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        body_steps: Option<BodySteps>,
     },
     /// The run stopped with this error.
     Failed { error: String },
@@ -61,6 +65,14 @@ impl BatchRow {
     pub fn metrics(&self) -> Option<&Metrics> {
         match &self.outcome {
             RowOutcome::Ok { metrics, .. } => Some(metrics),
+            RowOutcome::Failed { .. } => None,
+        }
+    }
+
+    /// A body's steps and phases, if the run measured them.
+    pub fn body_steps(&self) -> Option<&BodySteps> {
+        match &self.outcome {
+            RowOutcome::Ok { body_steps, .. } => body_steps.as_ref(),
             RowOutcome::Failed { .. } => None,
         }
     }
@@ -101,6 +113,7 @@ mod tests {
                 metrics,
                 targets: Vec::new(),
                 switches: Vec::new(),
+                body_steps: None,
             },
         };
         let text = serde_json::to_string(&row).unwrap();
