@@ -126,3 +126,19 @@ def test_the_three_joint_leg_s_export_agrees_onset_by_onset(binary, tmp_path):
     with open(os.path.join(other, "spikes.csv"), encoding="utf-8") as f:
         names = [line.split(",")[0] for line in f if line.startswith("MN_")]
     assert names.count("MN_flx") > 100 and names.count("MN_ext") > 100
+
+
+def test_a_three_leg_body_s_export_agrees_in_neuron_onset_by_onset(binary, tmp_path):
+    """models/extensions/three_legs_forward.json in NEURON: the merged
+    network with the central pathway as a synapse and the sensory pathways
+    as drives whose levels the leg mechanism switches; every onset of the
+    twelve motoneurons within 1e-3 ms, every angle within 1e-3 deg and every
+    sensor's switches as stickleg's over 1500 ms."""
+    from external import THREE_LEGS
+    ref = reference(binary, tmp_path, THREE_LEGS, 1500.0)
+    other = run(export(binary, tmp_path / "body", THREE_LEGS), tmp_path / "neuron", 1500.0)
+    judge(binary, ref, other, angles="*.alpha_deg,*.beta_deg",
+          sensors="*.trigger,hind_contact_to_middle,middle_retracted_to_hind")
+    with open(os.path.join(other, "spikes.csv"), encoding="utf-8") as f:
+        names = [line.split(",")[0] for line in f if ".MN_" in line]
+    assert {n.split(".")[0] for n in names} == {"front", "middle", "hind"} and len(set(names)) == 12

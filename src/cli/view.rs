@@ -113,8 +113,12 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
         fps: args.gif_fps,
         speed: super::positive("--gif-speed", args.gif_speed)?,
     };
-    if let Some(footfall) = crate::session::view::footfall(&args.run_dir, window)? {
-        return write_footfall(args, &footfall);
+    let footfall = crate::session::view::footfall(&args.run_dir, window)?;
+    if let (Some(_), Some(gif)) = (&footfall, &args.gif) {
+        return Err(CliError::input(format!(
+            "--gif {}: the GIF draws one leg; a body's view is its page and its footfall diagram",
+            gif.display()
+        )));
     }
     let out = args
         .out
@@ -145,6 +149,12 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
         })?;
         gif_text = format!("wrote {} ({frames} frames)\n", path.display());
     }
+    if let Some(f) = &footfall {
+        for name in ["footfall.svg", "footfall.png"] {
+            check_target("the footfall diagram", &args.run_dir.join(name))?;
+        }
+        gif_text.push_str(&write_footfall(&args.run_dir, f)?);
+    }
     let bytes = write_page(&data, &out)?;
     print_stdout(&format!(
         "wrote {} ({:.0} kB, self-contained: open it in any browser, offline)\n{gif_text}",
@@ -153,30 +163,17 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
     ))
 }
 
-/// A body's view: its footfall diagram, written into the run folder as
-/// footfall.svg and footfall.png (the animated page draws one leg so far,
-/// so `--out` and `--gif`, which name the page's files, are refused).
+/// A body's footfall diagram, written into its run folder as footfall.svg
+/// and footfall.png; the line that says so.
 fn write_footfall(
-    args: &ViewArgs,
+    run_dir: &Path,
     footfall: &crate::output::footfall::Footfall,
-) -> Result<(), CliError> {
-    for (flag, given) in [("--out", args.out.is_some()), ("--gif", args.gif.is_some())] {
-        if given {
-            return Err(CliError::input(format!(
-                "{flag}: names a file of the animated page, which draws one leg so far; the view of \
-                 a body is its footfall diagram, written into {} as footfall.svg and footfall.png",
-                args.run_dir.display()
-            )));
-        }
-    }
-    for name in ["footfall.svg", "footfall.png"] {
-        check_target("the footfall diagram", &args.run_dir.join(name))?;
-    }
+) -> Result<String, CliError> {
     let written = footfall
-        .write(&args.run_dir)
+        .write(run_dir)
         .map_err(|e| CliError::Run(e.into()))?;
     let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
-    print_stdout(&format!(
+    Ok(format!(
         "wrote {} (the footfall diagram of {} legs: stance as bars)\n",
         names.join(" and "),
         footfall.legs.len()

@@ -54,9 +54,19 @@ fn start_angles(scenario: &Scenario) -> Vec<(String, f64)> {
         .collect()
 }
 
+/// An id of a leg's own document as the body's: prefixed by the leg, a
+/// switched input's after `input_` (`input_front_beta_trigger`, as the
+/// merged network's input `front.beta_trigger` is named).
+fn leg_id(leg: &str, id: &str) -> String {
+    match id.strip_prefix("input_") {
+        Some(rest) => format!("input_{leg}_{rest}"),
+        None => format!("{leg}_{id}"),
+    }
+}
+
 /// `own` with every id prefixed by the leg, its names too, added to `doc`.
 fn merge(doc: &mut Document, own: Document, leg: &str) {
-    let id = |s: &str| format!("{leg}_{s}");
+    let id = |s: &str| leg_id(leg, s);
     let rename = |e: &Expr| {
         e.substitute(&|v| match v {
             Var::Named(n) => named(id(n)),

@@ -34,10 +34,6 @@ pub enum ExportError {
     Mechanics { joint: String, mechanics: String },
     #[error("{path}: unit \"{unit}\" has no SBML unit definition in stickleg's exporter")]
     Unit { path: String, unit: String },
-    #[error(
-        "{file} is a body of {legs} legs: the NEURON export writes one leg so far (its mechanisms and its driver are a leg's); export a leg's model file, or the body as SBML"
-    )]
-    Body { file: String, legs: usize },
     #[error(transparent)]
     Model(#[from] ModelError),
 }

@@ -24,15 +24,6 @@ pub fn read(dir: &Path, window: Window) -> Result<ViewData, ViewError> {
     let text = crate::files::read_text_bounded(&path, crate::model::MAX_INPUT_BYTES)
         .map_err(|e| ViewError::bad(&place, format!("cannot read: {e}")))?;
     let record = record(&text, &place)?;
-    if let Some(body) = &record.model.body {
-        return Err(ViewError::bad(
-            &place,
-            format!(
-                "`model.body`: the run of a body of {} legs; the animated page draws one leg so far (`stickleg view` writes a body's footfall diagram)",
-                body.legs.len()
-            ),
-        ));
-    }
     data::read(dir, facts(&record), window)
 }
 
@@ -139,7 +130,14 @@ fn facts(record: &RunRecord) -> RunFacts {
             .to_string(),
         })
         .collect();
-    let joints = joints.iter().skip(2).map(further_joint).collect();
+    // A body's legs are drawn by their paper joints, named by the leg.
+    let legs: Vec<String> = (record.model.body.iter())
+        .flat_map(|b| b.legs.iter().map(|l| l.name.clone()))
+        .collect();
+    let joints = match legs.is_empty() {
+        true => joints.iter().skip(2).map(further_joint).collect(),
+        false => Vec::new(),
+    };
     RunFacts {
         title: scenario.name.clone(),
         description: scenario.description.clone(),
@@ -147,6 +145,7 @@ fn facts(record: &RunRecord) -> RunFacts {
         geometry,
         joints,
         t_end_ms: record.t_end_ms,
+        legs,
     }
 }
 

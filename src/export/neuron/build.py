@@ -78,10 +78,13 @@ class Model:
             self.sections[n["name"]] = sec
         self.leg_section = h.Section(name="leg")
         self.leg = getattr(h, spec["leg"]["mechanism"])(self.leg_section(0.5))
-        # The leg's columns: its states, the moduli and forces, the trigger level.
-        self.leg_columns = spec["leg"]["states"] + spec["leg"]["rules"] + [spec["leg"]["trigger"]]
+        # The leg's variables in trace.csv: its states, the moduli and forces,
+        # the sensors' levels (a leg's trigger; a body's legs' and pathways').
+        leg = spec["leg"]
+        self.leg_columns = leg["states"] + leg["rules"] + leg["sensors"]
+        self.column = leg["columns"]
         # Each joint's angle: a state with its velocity `{angle}_dot` beside it.
-        states = spec["leg"]["states"]
+        states = leg["states"]
         self.angles = [s for s in states if s + "_dot" in states]
         for s in spec["synapses"]:
             syn = self.place(s, s["post"])
@@ -114,7 +117,9 @@ class Model:
 
     def columns(self):
         """trace.csv's columns: t_ms, each joint's angle in degrees, then the states."""
-        return ["t_ms"] + [a + "_deg" for a in self.angles] + [s["column"] for n in self.spec["neurons"] for s in n["states"]] + self.leg_columns[:-1] + ["trigger"]
+        return (["t_ms"] + [self.column[a] + "_deg" for a in self.angles]
+                + [s["column"] for n in self.spec["neurons"] for s in n["states"]]
+                + [self.column[c] for c in self.leg_columns])
 
     def row(self):
         leg = self.leg

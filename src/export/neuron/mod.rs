@@ -25,12 +25,6 @@ pub const MODEL_FORMAT: &str = "stickleg-neuron-model/1";
 
 /// The exported folder's files: name → text.
 pub fn folder(scenario: &Scenario) -> Result<BTreeMap<String, String>, ExportError> {
-    if let Some(body) = &scenario.model.body {
-        return Err(ExportError::Body {
-            file: body.label.clone(),
-            legs: body.legs.len(),
-        });
-    }
     let doc = super::document(scenario)?;
     let net = &scenario.model.network;
     let neuronal: HashSet<String> = net.state_names().iter().map(|(n, _)| sbml_id(n)).collect();
@@ -81,13 +75,35 @@ fn model_json(
         .into_iter()
         .map(|(n, _)| n)
         .collect();
-    // The moduli and forces, which stickleg's trace.csv has after the states.
-    let traced: Vec<&String> = doc
-        .assignment_rules
-        .iter()
+    // Each leg variable's trace column: its stickleg name.
+    let name_of = |id: &str| doc.quantity(id).map_or(id.to_string(), |q| q.name.clone());
+    // The moduli and forces, which stickleg's trace.csv has after the
+    // states (`k_pro`, or `front.k_pro` in a body).
+    let traced: Vec<&String> = (doc.assignment_rules.iter())
         .map(|(id, _)| id)
-        .filter(|id| id.starts_with("k_") || id.starts_with("F_"))
+        .filter(|id| {
+            let own = name_of(id);
+            let own = own.rsplit('.').next().unwrap_or("");
+            own.starts_with("k_") || own.starts_with("F_")
+        })
         .collect();
+    // The sensors' input levels, each with its trace column.
+    let sensors: Vec<(String, String)> = (cells.sensors.iter())
+        .map(|s| {
+            (
+                super::network::input_id(&net.inputs[s.input]),
+                s.name.clone(),
+            )
+        })
+        .collect();
+    let mut columns: BTreeMap<String, String> = BTreeMap::new();
+    for n in &mechanical {
+        columns.insert(sbml_id(n), n.clone());
+    }
+    for id in &traced {
+        columns.insert(id.to_string(), name_of(id));
+    }
+    columns.extend(sensors.iter().cloned());
     json!({
         "format": MODEL_FORMAT,
         "stickleg": env!("CARGO_PKG_VERSION"),
@@ -101,9 +117,10 @@ fn model_json(
         "drives": drives(net),
         "leg": {
             "mechanism": leg::MECHANISM,
-            "states": mechanical,
+            "states": mechanical.iter().map(|n| sbml_id(n)).collect::<Vec<_>>(),
             "rules": traced,
-            "trigger": super::network::input_id(&net.inputs[cells.beta_trigger()]),
+            "sensors": sensors.iter().map(|s| &s.0).collect::<Vec<_>>(),
+            "columns": columns,
         },
         "onsets": onsets_json(net, onsets),
     })

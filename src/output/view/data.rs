@@ -135,6 +135,9 @@ pub struct ViewData {
     pub geometry: Geometry,
     /// The joints after the paper's two (none for the paper's leg).
     pub joints: Vec<FurtherJoint>,
+    /// A body's legs, whose names prefix every drawn column (`front.alpha_deg`,
+    /// `front.MN_pro`); empty for a leg's run.
+    pub legs: Vec<String>,
     /// The sha256 of the trace.csv shown, as run.json records it (empty if
     /// it does not), so that a page names the run it was made from.
     pub trace_sha256: String,
@@ -246,17 +249,20 @@ pub fn read(dir: &Path, run: RunFacts, window: Window) -> Result<ViewData, ViewE
         )));
     }
     let further: Vec<&str> = run.joints.iter().flat_map(FurtherJoint::columns).collect();
-    let (t0, columns) = resample(&trace, window, &further)?;
+    let named = |cols: &[&str]| -> Vec<String> { prefixed(&run.legs, cols) };
+    let mut required = named(&REQUIRED);
+    required.extend(further.iter().map(|c| c.to_string()));
+    let (t0, columns) = resample(&trace, window, &required, &named(&OPTIONAL))?;
     let samples = columns.first().map_or(0, |(_, v)| v.len());
     let t1 = t0 + (samples.saturating_sub(1)) as f64 * window.step_ms;
     let onsets = SpikeTable::read(&spikes).map_err(|e| ViewError::bad(&e.place, &e.rule))?;
     let further_motoneurons = run.joints.iter().flat_map(|j| &j.muscles);
-    let spikes = (MOTONEURONS.iter().copied())
-        .chain(further_motoneurons.map(|m| m.motoneuron.as_str()))
+    let spikes = (named(&MOTONEURONS).into_iter())
+        .chain(further_motoneurons.map(|m| m.motoneuron.clone()))
         .map(|n| {
             let times: Vec<f64> = onsets
                 .onsets
-                .get(n)
+                .get(&n)
                 .map(|ts| {
                     ts.iter()
                         .copied()
@@ -264,7 +270,7 @@ pub fn read(dir: &Path, run: RunFacts, window: Window) -> Result<ViewData, ViewE
                         .collect()
                 })
                 .unwrap_or_default();
-            (n.to_string(), Series::encode(&times, 100.0))
+            (n, Series::encode(&times, 100.0))
         })
         .collect();
     let series = columns
@@ -286,8 +292,20 @@ pub fn read(dir: &Path, run: RunFacts, window: Window) -> Result<ViewData, ViewE
         commands: run.commands,
         geometry: run.geometry,
         joints: run.joints,
+        legs: run.legs,
         trace_sha256,
     })
+}
+
+/// Each column as each leg names it (`front.alpha_deg`), legs in turn; the
+/// columns themselves for a leg's run (no legs).
+fn prefixed(legs: &[String], columns: &[&str]) -> Vec<String> {
+    match legs.is_empty() {
+        true => columns.iter().map(|c| c.to_string()).collect(),
+        false => (legs.iter())
+            .flat_map(|l| columns.iter().map(move |c| format!("{l}.{c}")))
+            .collect(),
+    }
 }
 
 /// What the run's record contributes: names, commands, geometry and the
@@ -300,19 +318,25 @@ pub struct RunFacts {
     pub geometry: Geometry,
     pub joints: Vec<FurtherJoint>,
     pub t_end_ms: f64,
+    /// A body's legs (none for a leg's run).
+    pub legs: Vec<String>,
 }
 
-/// Named columns of samples.
 type Columns = Vec<(String, Vec<f64>)>;
 
 /// The drawn columns of trace.csv, linearly interpolated onto the grid
 /// `t0, t0 + step, …` inside the window; the trace is streamed, never held.
-/// `further` are the further joints' columns, required as REQUIRED's are.
-fn resample(path: &Path, window: Window, further: &[&str]) -> Result<(f64, Columns), ViewError> {
+/// Every `required` column must be there; `optional` ones are drawn when
+/// they are.
+fn resample(
+    path: &Path,
+    window: Window,
+    required: &[String],
+    optional: &[String],
+) -> Result<(f64, Columns), ViewError> {
     let mut reader = TraceReader::open(path).map_err(|e| ViewError::bad(&e.place, &e.rule))?;
     let label = path.display().to_string();
-    let missing: Vec<&str> = (REQUIRED.iter().copied())
-        .chain(further.iter().copied())
+    let missing: Vec<&str> = (required.iter().map(String::as_str))
         .filter(|c| !reader.header.iter().any(|h| h == c))
         .collect();
     if !missing.is_empty() {
@@ -321,9 +345,7 @@ fn resample(path: &Path, window: Window, further: &[&str]) -> Result<(f64, Colum
             missing.join(", ")
         )));
     }
-    let index: Vec<(String, usize)> = (REQUIRED.iter().copied())
-        .chain(OPTIONAL.iter().copied())
-        .chain(further.iter().copied())
+    let index: Vec<(String, usize)> = (required.iter().chain(optional))
         .filter_map(|c| {
             reader
                 .header

@@ -61,7 +61,10 @@
 
   // ---- canvases -----------------------------------------------------
   const W = 1160, LEG_H = 340;
-  const ROWS = [
+  // A body's legs: every drawn column carries its leg (`front.alpha_deg`).
+  const LEGS = D.legs || [];
+  const BETA = LEGS.length ? LEGS[0] + ".beta_deg" : "beta_deg";
+  const ROWS = LEGS.length ? bodyRows() : [
     { key: "overview", h: 34 },
     { key: "MN_pro", h: 16, label: "MN pro", color: RED },
     { key: "MN_ret", h: 16, label: "MN ret", color: BLUE },
@@ -76,6 +79,19 @@
       range: [G.beta_depressed_deg - 4, G.beta_levated_deg + 4],
       marks: [G.beta_depressed_deg, G.beta_trigger_deg, G.beta_levated_deg] },
   ];
+  // A body: per leg, its four motoneurons' rasters and its α, shaded in
+  // the leg's stance.
+  function bodyRows() {
+    const rows = [{ key: "overview", h: 34 }];
+    for (const leg of LEGS) {
+      for (const [m, color] of [["pro", RED], ["ret", BLUE], ["lev", BLUE], ["dep", RED]]) {
+        rows.push({ key: `${leg}.MN_${m}`, h: 12, label: `${leg} ${m}`, color });
+      }
+      rows.push({ key: `${leg}.alpha`, h: 54, label: `${leg} α [deg]`, lines: [[`${leg}.alpha_deg`, INK]],
+        range: [G.alpha_protracted_deg - 8, G.alpha_retracted_deg + 8], stance: `${leg}.beta_deg` });
+    }
+    return rows;
+  }
   // The joints after the paper's two: a raster row per motoneuron after
   // the paper's four, and a row of the angle with its postures marked.
   const JOINTS = D.joints || [];
@@ -352,11 +368,44 @@
     text(ctx, "ground contact below β = " + G.beta_trigger_deg + "°", ox + 360, 128, "#9a7a10");
   }
 
+  // A body from above: anterior up, the legs' thorax–coxa joints along the
+  // body axis (the first leg at the front), each leg pointing right at its
+  // α from the anterior axis, its foot filled in stance.
+  function drawBody(ctx, t) {
+    const X = 300, top = 50, span = LEG_H - 110, femur = 72, tibia = 36;
+    ctx.fillStyle = "#ece8dc";
+    ctx.fillRect(X - 40, 30, 40, LEG_H - 50);
+    ctx.strokeStyle = INK; ctx.lineWidth = 2;
+    line(ctx, [X, 30], [X, LEG_H - 20]);
+    text(ctx, "top view of the body: anterior ↑", 40, 18, INK);
+    const dir = (a) => [Math.sin(a * DEG), -Math.cos(a * DEG)];
+    LEGS.forEach((leg, i) => {
+      const J = [X, top + (LEGS.length > 1 ? (i * span) / (LEGS.length - 1) : span / 2)];
+      const alpha = at(`${leg}.alpha_deg`, t);
+      const onGround = at(`${leg}.beta_deg`, t) < G.beta_trigger_deg;
+      for (const a of [G.alpha_protracted_deg, G.alpha_retracted_deg]) {
+        dashedRay(ctx, J, Math.atan2(dir(a)[1], dir(a)[0]), femur + tibia + 8, "#bbb");
+      }
+      const u = dir(alpha);
+      const knee = [J[0] + femur * u[0], J[1] + femur * u[1]];
+      rod(ctx, J, knee, 7);
+      const foot = [knee[0] + tibia * u[0], knee[1] + tibia * u[1]];
+      ctx.strokeStyle = GREY; ctx.lineWidth = 3; line(ctx, knee, foot);
+      ctx.beginPath(); ctx.arc(foot[0], foot[1], 6, 0, 2 * Math.PI);
+      ctx.fillStyle = onGround ? INK : "#fff"; ctx.fill();
+      ctx.strokeStyle = INK; ctx.lineWidth = 2; ctx.stroke();
+      text(ctx, leg, X - 48, J[1] + 4, INK, "right");
+      text(ctx, `${leg}: α = ${alpha.toFixed(1)}°, ${onGround ? "stance" : "swing"}`,
+        640, J[1] + 4, onGround ? INK : GREY);
+    });
+  }
+
   function drawLeg(t) {
     const ctx = legCtx;
     ctx.clearRect(0, 0, W, LEG_H);
     ctx.font = "13px 'DejaVu Sans', sans-serif";
     ctx.textBaseline = "alphabetic";
+    if (LEGS.length) { drawBody(ctx, t); return; }
     const k = moduli(t);
     const onGround = at("beta_deg", t) < G.beta_trigger_deg;
     topView(ctx, t, k, onGround);
@@ -404,7 +453,9 @@
     const xOf = (t) => LEFT + ((t - a) / (b - a)) * (W - LEFT - RIGHT);
     ctx.fillStyle = "#fafafa";
     ctx.fillRect(LEFT, y, W - LEFT - RIGHT, r.h);
-    if (r.key === "beta" || r.key === "overview") shadeStance(ctx, y, r.h, a, b, xOf);
+    if (r.key === "beta" || r.key === "overview" || r.stance) {
+      shadeStance(ctx, y, r.h, a, b, xOf, r.stance || BETA);
+    }
     if (r.marks) {
       ctx.strokeStyle = "#ccc"; ctx.lineWidth = 1;
       for (const m of r.marks) {
@@ -425,14 +476,14 @@
       ctx.stroke();
     }
     if (r.key === "overview") {
-      plotSeries(ctx, "beta_deg", a, b, y, r.h,
+      plotSeries(ctx, BETA, a, b, y, r.h,
         [G.beta_depressed_deg - 4, G.beta_levated_deg + 4], "#777");
     }
     text(ctx, r.key === "overview" ? "whole run" : r.label, LEFT - 8,
       y + r.h / 2 + 4, r.color || INK, "right");
   }
-  function shadeStance(ctx, y, h, a, b, xOf) {
-    const s = S.beta_deg;
+  function shadeStance(ctx, y, h, a, b, xOf, beta) {
+    const s = S[beta];
     ctx.fillStyle = "rgba(138, 122, 90, 0.16)";
     let start = null;
     const i0 = Math.max(0, Math.floor((a - T0) / DT)), i1 = Math.min(N - 1, Math.ceil((b - T0) / DT));

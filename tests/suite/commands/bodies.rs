@@ -8,7 +8,7 @@ use stickleg::model::{self, Scenario};
 use stickleg::sim::closed_loop;
 use stickleg::sim::config::RunConfig;
 
-use crate::common::{expect_input_error, scratch_dir, succeed};
+use crate::common::{scratch_dir, succeed};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
@@ -52,12 +52,12 @@ fn view_of_a_body_run_writes_its_footfall_diagram() {
         out.to_str().unwrap(),
     ]);
     let o = out.to_str().unwrap();
-    expect_input_error(
-        &["view", o, "--out", dir.join("v.html").to_str().unwrap()],
-        &["--out: names a file of the animated page", "footfall.svg"],
-    );
     let said = succeed(&["view", o, "--from-ms", "500"]);
-    assert!(String::from_utf8_lossy(&said.stdout).contains("footfall diagram of 3 legs"));
+    let text = String::from_utf8_lossy(&said.stdout);
+    assert!(
+        text.contains("footfall diagram of 3 legs") && text.contains("view.html"),
+        "{text}"
+    );
     let svg = std::fs::read_to_string(out.join("footfall.svg")).unwrap();
     for needle in ["front", "middle", "hind", "500 to 1500 ms"] {
         assert!(svg.contains(needle), "{needle} in footfall.svg");
@@ -192,10 +192,11 @@ fn bench_times_a_body_against_its_first_leg() {
     }
 }
 
-/// A body exports as SBML (libRoadRunner runs it in the Python tier); the
-/// NEURON export refuses it with the reason and writes nothing.
+/// A body exports as SBML and as a NEURON folder (libRoadRunner and
+/// NEURON run them in the Python tier): the legs' ids carry the leg, the
+/// pathways are their own parameters, inputs and events.
 #[test]
-fn a_body_exports_as_sbml_and_neuron_refuses_it() {
+fn a_body_exports_as_sbml_and_for_neuron() {
     let dir = scratch_dir("body-export");
     let body = root().join("models/extensions/three_legs_forward.json");
     let xml = dir.join("body.xml");
@@ -210,6 +211,7 @@ fn a_body_exports_as_sbml_and_neuron_refuses_it() {
     for id in [
         "id=\"front_C1_V\"",
         "id=\"hind_alpha\"",
+        "id=\"input_front_beta_trigger\"",
         "id=\"input_hind_contact_to_middle\"",
         "id=\"pathways_0_g\"",
         "id=\"middle_retracted_to_hind_on\"",
@@ -217,16 +219,33 @@ fn a_body_exports_as_sbml_and_neuron_refuses_it() {
         assert!(text.contains(id), "{id}");
     }
     let out = dir.join("neuron");
-    expect_input_error(
-        &[
-            "export",
-            "neuron",
-            body.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &["is a body of 3 legs: the NEURON export writes one leg so far"],
+    succeed(&[
+        "export",
+        "neuron",
+        body.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let spec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("model.json")).unwrap()).unwrap();
+    assert_eq!(spec["neurons"].as_array().unwrap().len(), 54);
+    assert_eq!(spec["onsets"].as_array().unwrap().len(), 12);
+    let sensors: Vec<&str> = (spec["leg"]["sensors"].as_array().unwrap().iter())
+        .map(|s| {
+            spec["leg"]["columns"][s.as_str().unwrap()]
+                .as_str()
+                .unwrap()
+        })
+        .collect();
+    assert_eq!(
+        sensors,
+        [
+            "front.trigger",
+            "middle.trigger",
+            "hind.trigger",
+            "hind_contact_to_middle",
+            "middle_retracted_to_hind"
+        ]
     );
-    assert!(!out.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -775,3 +775,57 @@ fn a_record_without_the_paper_s_joints_is_refused_and_an_old_one_is_read() {
     let data = stickleg::session::view::read(&dir, whole()).unwrap();
     assert!(data.samples > 100);
 }
+
+/// A body's page: the legs drawn from above along the body axis and each
+/// leg's rasters and α, from the names that carry the leg; it loads without
+/// console output, names a row per leg's motoneuron, moves between two
+/// moments, and the footfall diagram is written beside it.
+#[test]
+fn a_body_s_page_draws_every_leg_and_its_rasters() {
+    let dir = scratch_dir("view-body");
+    let (run, page) = run_and_view(
+        &dir,
+        "extensions/three_legs_forward.json",
+        &["--t-end-ms", "1500"],
+    );
+    assert!(run.join("footfall.svg").is_file() && run.join("footfall.png").is_file());
+    let dom = ready_dom(&page, "#t=600", &[], &dir);
+    let rows = root_attribute(&dom, "data-rows").expect("the page lists its rows");
+    for leg in ["front", "middle", "hind"] {
+        for key in [
+            format!("{leg}.MN_pro"),
+            format!("{leg}.MN_dep"),
+            format!("{leg}.alpha"),
+        ] {
+            assert!(rows.split(',').any(|r| r == key), "{key} in {rows}");
+        }
+    }
+    let rect: Vec<usize> = root_attribute(&dom, "data-leg-rect")
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let (width, early) = screenshot(&page, "#t=600", &dir, "early");
+    let (_, late) = screenshot(&page, "#t=800", &dir, "late");
+    let [x, y, w, h] = rect[..] else {
+        panic!("{rect:?}")
+    };
+    let changed = (y..y + h)
+        .flat_map(|py| (x..(x + w).min(width)).map(move |px| 4 * (py * width + px)))
+        .filter(|&i| early[i..i + 4] != late[i..i + 4])
+        .count();
+    assert!(
+        changed > 2000,
+        "only {changed} pixels of the legs' area changed"
+    );
+    // The GIF draws one leg: refused for a body, naming why.
+    expect_input_error(
+        &[
+            "view",
+            run.to_str().unwrap(),
+            "--gif",
+            dir.join("v.gif").to_str().unwrap(),
+        ],
+        &["the GIF draws one leg"],
+    );
+}
