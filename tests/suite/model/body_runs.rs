@@ -99,7 +99,8 @@ fn a_body_of_one_leg_is_that_leg_bit_for_bit_in_both_integrators() {
 /// The accuracy bar of the partitioned integration: its run defaults give
 /// onsets within 10 µs and angles within 0.05° of the monolithic reference
 /// solve (BDF, rtol 1e-10), on the three-leg fixture (two sensory
-/// pathways, one central).
+/// pathways, one central); so does the partitioned solve at rtol = atol =
+/// 1e-10.
 #[test]
 fn three_legs_partitioned_meet_the_bar_against_monolithic() {
     let path = root().join("tests/fixtures/bodies/three_legs.json");
@@ -124,6 +125,27 @@ fn three_legs_partitioned_meet_the_bar_against_monolithic() {
     let switched: std::collections::BTreeSet<usize> =
         om.sensor_changes.iter().map(|c| c.1).collect();
     assert_eq!(switched.len(), sensors, "every sensor switched");
+    // And partitioned at the reference's tolerances (rtol = atol = 1e-10).
+    let tight = stickleg::sim::request::SolverRequest {
+        partitioned: Some(true),
+        rtol: Some(1e-10),
+        atol: Some(1e-10),
+        ..Default::default()
+    };
+    let integration = tight
+        .integration(&RUN_DEFAULTS, &stickleg::sim::request::Flags)
+        .unwrap();
+    let (_, o10) = run(
+        &s,
+        &RunConfig {
+            keep_events: true,
+            ..RunConfig::new(t_end, integration)
+        },
+    );
+    assert_eq!(om.spikes.len(), o10.spikes.len());
+    for (a, b) in om.spikes.iter().zip(&o10.spikes) {
+        assert!(a.0 == b.0 && (a.1 - b.1).abs() < 0.01, "{a:?} vs {b:?}");
+    }
     let alpha = stickleg::system::leg::Leg::new(&s.model)
         .unwrap()
         .alpha_index();
