@@ -51,6 +51,7 @@ fn base_scenario(args: &PhasesArgs) -> Result<model::Scenario, CliError> {
             DEFAULT_T_END_MS,
         ),
     };
+    (base.model.refuse_body("the phase study")).map_err(|e| CliError::input(e.to_string()))?;
     super::check_closed_loop(
         &base,
         args.model

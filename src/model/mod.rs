@@ -260,20 +260,7 @@ pub fn deserialize_any_format<'de, D: serde::Deserializer<'de>>(
 /// A model file's text as the current format's JSON (overrides and batch
 /// paths are applied to it), and whether it was in the first format.
 pub fn file_value(text: &str, label: &str) -> Result<(serde_json::Value, bool), ModelError> {
-    let format = serde_json::from_str::<serde_json::Value>(text)
-        .ok()
-        .and_then(|v| v.get("format")?.as_str().map(str::to_string));
-    if format.as_deref().is_some_and(body::is_body_format) {
-        return Err(ModelError::Invalid {
-            file: label.to_string(),
-            path: "(document)".into(),
-            rule: "is a body file, where one leg's model file is needed: numbers are changed \
-                   by path in a leg's model file so far (a body's legs take theirs as \
-                   `overrides`)"
-                .into(),
-            got: "a body file".into(),
-        });
-    }
+    refuse_body_text(text, label)?;
     let (file, first_format) = file_from_text(text, label)?;
     let value = serde_json::to_value(&file).expect("a model file serialises");
     Ok((value, first_format))
@@ -306,7 +293,27 @@ pub fn from_file(file: ModelFile, label: &str) -> Result<Model, ModelError> {
 /// Reads, parses and validates a model file.
 pub fn load(path: &Path) -> Result<Model, ModelError> {
     let text = read_input(path)?;
-    parse(&text, &path.display().to_string())
+    let label = path.display().to_string();
+    refuse_body_text(&text, &label)?;
+    parse(&text, &label)
+}
+
+/// An error for a body file's text where one leg's model file is needed.
+fn refuse_body_text(text: &str, label: &str) -> Result<(), ModelError> {
+    let format = serde_json::from_str::<serde_json::Value>(text)
+        .ok()
+        .and_then(|v| v.get("format")?.as_str().map(str::to_string));
+    if format.as_deref().is_some_and(body::is_body_format) {
+        return Err(ModelError::Invalid {
+            file: label.to_string(),
+            path: "(document)".into(),
+            rule: "is a body file, where one leg's model file is needed (give one of its \
+                   legs' model files)"
+                .into(),
+            got: "a body file".into(),
+        });
+    }
+    Ok(())
 }
 
 /// The built-in reference model.

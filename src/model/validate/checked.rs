@@ -117,6 +117,20 @@ impl Model {
         self.body.is_some()
     }
 
+    /// An error for a body's whole where one leg's model is needed (by
+    /// `needed_by`, a study of one leg), naming the body's file.
+    pub fn refuse_body(&self, needed_by: &str) -> Result<(), ModelError> {
+        match &self.body {
+            None => Ok(()),
+            Some(b) => Err(ModelError::Invalid {
+                file: b.label.clone(),
+                path: "(document)".into(),
+                rule: format!("is a body of legs; {needed_by} studies one leg's model"),
+                got: format!("a body of {} legs", b.legs.len()),
+            }),
+        }
+    }
+
     /// The paper studies' cells, or the error naming what the model lacks.
     pub fn paper_cells(&self) -> Result<&PaperCells, ModelError> {
         self.roles.paper(&self.label)

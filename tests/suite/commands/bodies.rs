@@ -249,3 +249,29 @@ fn a_body_exports_as_sbml_and_for_neuron() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The studies of one leg refuse a body before any work, saying why.
+#[test]
+fn the_studies_of_one_leg_refuse_a_body() {
+    let dir = scratch_dir("body-studies");
+    let scenario = root().join("models/extensions/three_legs_forward.json");
+    let body = root().join("models/extensions/three_legs.json");
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    crate::common::expect_input_error(
+        &["phases", "--model", scenario.to_str().unwrap(), "--out", o],
+        &["is a body of legs; the phase study studies one leg's model"],
+    );
+    let b = body.to_str().unwrap();
+    for args in [
+        vec!["sweep", "--model", b, "--out", o],
+        vec!["calibrate", "--model", b, "--check"],
+    ] {
+        crate::common::expect_input_error(
+            &args,
+            &["is a body file, where one leg's model file is needed"],
+        );
+    }
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

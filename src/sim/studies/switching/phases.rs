@@ -36,6 +36,7 @@ pub fn phase_study(
     config: &RunConfig,
     mut progress: impl FnMut(&PhaseRow),
 ) -> Result<Vec<PhaseRow>, RunError> {
+    base.model.refuse_body("the phase study")?;
     let PhasePlan {
         phases: n,
         settle_ms: settle,
