@@ -245,6 +245,19 @@
     ctx.strokeStyle = "#f4f1e8"; ctx.lineWidth = width; line(ctx, a, b);
     ctx.restore();
   }
+  // A leg seen from above, from its joint J along the unit vector u: the
+  // femur as a rod, the tibia, and the foot, filled in stance. `lengths`:
+  // femur and tibia [px]; `sizes`: the rod's width and the foot's radius.
+  function limb(ctx, J, u, lengths, sizes, onGround) {
+    const [femur, tibia] = lengths, [width, radius] = sizes;
+    const knee = [J[0] + femur * u[0], J[1] + femur * u[1]];
+    rod(ctx, J, knee, width);
+    const foot = [knee[0] + tibia * u[0], knee[1] + tibia * u[1]];
+    ctx.strokeStyle = GREY; ctx.lineWidth = 3; line(ctx, knee, foot);
+    ctx.beginPath(); ctx.arc(foot[0], foot[1], radius, 0, 2 * Math.PI);
+    ctx.fillStyle = onGround ? INK : "#fff"; ctx.fill();
+    ctx.strokeStyle = INK; ctx.lineWidth = 2; ctx.stroke();
+  }
   function moduli(t) {
     return { pro: at("k_pro", t), ret: at("k_ret", t), lev: at("k_lev", t), dep: at("k_dep", t) };
   }
@@ -287,13 +300,7 @@
     const A = [J[0] + G.pr_d_mm * mm * u[0], J[1] + G.pr_d_mm * mm * u[1]];
     muscle(ctx, P0, A, RED, k.pro);
     muscle(ctx, R0, A, BLUE, k.ret);
-    const knee = [J[0] + femur * u[0], J[1] + femur * u[1]];
-    rod(ctx, J, knee, 9);
-    const foot = [knee[0] + tibia * u[0], knee[1] + tibia * u[1]];
-    ctx.strokeStyle = GREY; ctx.lineWidth = 3; line(ctx, knee, foot);
-    ctx.beginPath(); ctx.arc(foot[0], foot[1], 7, 0, 2 * Math.PI);
-    ctx.fillStyle = onGround ? INK : "#fff"; ctx.fill();
-    ctx.strokeStyle = INK; ctx.lineWidth = 2; ctx.stroke();
+    limb(ctx, J, u, [femur, tibia], [9, 7], onGround);
     ctx.beginPath(); ctx.arc(J[0], J[1], 5, 0, 2 * Math.PI); ctx.fillStyle = INK; ctx.fill();
     ctx.font = "13px 'DejaVu Sans', sans-serif";
     text(ctx, "top view: protraction ↔ retraction", 40, 18, INK);
@@ -387,13 +394,7 @@
         dashedRay(ctx, J, Math.atan2(dir(a)[1], dir(a)[0]), femur + tibia + 8, "#bbb");
       }
       const u = dir(alpha);
-      const knee = [J[0] + femur * u[0], J[1] + femur * u[1]];
-      rod(ctx, J, knee, 7);
-      const foot = [knee[0] + tibia * u[0], knee[1] + tibia * u[1]];
-      ctx.strokeStyle = GREY; ctx.lineWidth = 3; line(ctx, knee, foot);
-      ctx.beginPath(); ctx.arc(foot[0], foot[1], 6, 0, 2 * Math.PI);
-      ctx.fillStyle = onGround ? INK : "#fff"; ctx.fill();
-      ctx.strokeStyle = INK; ctx.lineWidth = 2; ctx.stroke();
+      limb(ctx, J, u, [femur, tibia], [7, 6], onGround);
       text(ctx, leg, X - 48, J[1] + 4, INK, "right");
       text(ctx, `${leg}: α = ${alpha.toFixed(1)}°, ${onGround ? "stance" : "swing"}`,
         640, J[1] + 4, onGround ? INK : GREY);
