@@ -177,6 +177,17 @@ pub fn is_body_format(format: &str) -> bool {
     format.starts_with(&format!("{tag}/"))
 }
 
+/// Whether a JSON document is a body file, by its `format` tag.
+pub fn is_body_value(v: &serde_json::Value) -> bool {
+    (v.get("format").and_then(serde_json::Value::as_str)).is_some_and(is_body_format)
+}
+
+/// Whether a file's text is a body file's, by its `format` tag (text that
+/// is not JSON is not).
+pub fn is_body_text(text: &str) -> bool {
+    serde_json::from_str::<serde_json::Value>(text).is_ok_and(|v| is_body_value(&v))
+}
+
 /// A model file, or a body file, as its format tag says.
 #[derive(Debug, Clone)]
 pub enum ModelOrBody {
@@ -189,10 +200,7 @@ pub enum ModelOrBody {
 pub fn load_model_or_body(path: &Path) -> Result<ModelOrBody, ModelError> {
     let text = super::read_input(path)?;
     let label = path.display().to_string();
-    let format = serde_json::from_str::<serde_json::Value>(&text)
-        .ok()
-        .and_then(|v| v.get("format")?.as_str().map(str::to_string));
-    if format.as_deref().is_some_and(is_body_format) {
+    if is_body_text(&text) {
         let dir = path.parent().unwrap_or(Path::new("."));
         return parse_body(&text, &label, dir).map(|b| ModelOrBody::Body(Box::new(b)));
     }
@@ -202,10 +210,7 @@ pub fn load_model_or_body(path: &Path) -> Result<ModelOrBody, ModelError> {
 /// A model's text, or a body's (told apart by `format`) as its whole
 /// ([`Body::whole`]); a body's legs' files are read from `dir`.
 pub fn parse_model_or_body(text: &str, label: &str, dir: &Path) -> Result<Model, ModelError> {
-    let format = serde_json::from_str::<serde_json::Value>(text)
-        .ok()
-        .and_then(|v| v.get("format")?.as_str().map(str::to_string));
-    if format.as_deref().is_some_and(is_body_format) {
+    if is_body_text(text) {
         return parse_body(text, label, dir)?.whole();
     }
     super::parse(text, label)

@@ -32,7 +32,8 @@ impl Body {
             let own = m.closed_loop()?;
             let j0 = joints.len();
             first_joint.push(j0);
-            let muscles = 2 * j0;
+            // The moduli of the legs before, one per muscle of their joints.
+            let muscles: usize = joints.iter().map(|j| j.muscles.len()).sum();
             joints.extend(m.joints.iter().map(|j| renamed(j, &leg.name, muscles)));
             cells
                 .motoneurons

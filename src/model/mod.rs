@@ -300,10 +300,7 @@ pub fn load(path: &Path) -> Result<Model, ModelError> {
 
 /// An error for a body file's text where one leg's model file is needed.
 fn refuse_body_text(text: &str, label: &str) -> Result<(), ModelError> {
-    let format = serde_json::from_str::<serde_json::Value>(text)
-        .ok()
-        .and_then(|v| v.get("format")?.as_str().map(str::to_string));
-    if format.as_deref().is_some_and(body::is_body_format) {
+    if body::is_body_text(text) {
         return Err(ModelError::Invalid {
             file: label.to_string(),
             path: "(document)".into(),

@@ -63,8 +63,7 @@ impl Loaded {
             .join(model_rel);
         let (text, value) = read_json(&model_path)?;
         let shown = model_path.display().to_string();
-        let is_body =
-            (value.get("format").and_then(Value::as_str)).is_some_and(model::body::is_body_format);
+        let is_body = model::body::is_body_value(&value);
         let (model, first_format, body) = if is_body {
             let dir = model_path.parent().unwrap_or(Path::new("."));
             let body = model::parse_body(&text, &shown, dir)

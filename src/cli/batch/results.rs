@@ -161,8 +161,7 @@ pub(super) fn load_record(dir: &Path) -> Result<(Loaded, SolverRecord), CliError
     // The model as the current format holds it; a folder of an older
     // stickleg holds it as the file was.
     let model_path = PathBuf::from(v["model_path"].as_str().unwrap_or(""));
-    let is_body = (v["model"].get("format").and_then(Value::as_str))
-        .is_some_and(crate::model::body::is_body_format);
+    let is_body = crate::model::body::is_body_value(&v["model"]);
     let bad = |e: crate::model::ModelError| CliError::input(format!("{}: {e}", path.display()));
     let (model, first_format, body) = if is_body {
         // A body's legs are read again from their files beside its path.

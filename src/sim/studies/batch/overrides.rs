@@ -33,8 +33,7 @@ pub fn apply_all(
     scenario: &mut Value,
     overrides: &[(String, f64)],
 ) -> Result<(), OverrideError> {
-    let body =
-        (model.get("format").and_then(Value::as_str)).is_some_and(model::body::is_body_format);
+    let body = model::body::is_body_value(model);
     for (index, (path, x)) in overrides.iter().enumerate() {
         let (root, at) = match target_of(path) {
             Target::Model => (&mut *model, model::current_path(path, first_format)),
