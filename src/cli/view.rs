@@ -113,7 +113,7 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
         fps: args.gif_fps,
         speed: super::positive("--gif-speed", args.gif_speed)?,
     };
-    let footfall = crate::session::view::footfall(&args.run_dir, window)?;
+    let (data, footfall) = crate::session::view::read_with_footfall(&args.run_dir, window)?;
     if let (Some(_), Some(gif)) = (&footfall, &args.gif) {
         return Err(CliError::input(format!(
             "--gif {}: the GIF draws one leg; a body's view is its page and its footfall diagram",
@@ -124,7 +124,6 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
         .out
         .clone()
         .unwrap_or_else(|| args.run_dir.join("view.html"));
-    let data = crate::session::view::read(&args.run_dir, window)?;
     let span_ms = (data.samples - 1) as f64 * data.step_ms;
     if args.gif.is_some() && span_ms / pace.frame_ms() > MAX_GIF_FRAMES {
         return Err(CliError::input(format!(

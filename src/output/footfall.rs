@@ -24,23 +24,32 @@ pub struct Footfall {
 impl Footfall {
     /// The stances of each `(leg, column)` of a trace: the intervals in
     /// which the 0/1 column is 1, a stance still open at the end running to
-    /// it. `None` names the first column the trace lacks.
+    /// it. The error names the first column the trace lacks.
     pub fn of_trace(table: &Table, legs: &[(String, String)]) -> Result<Footfall, String> {
-        let t = table.time();
-        let window = (
-            t.first().copied().unwrap_or(0.0),
-            t.last().copied().unwrap_or(0.0),
-        );
-        let mut rows = Vec::new();
+        let mut columns = Vec::new();
         for (leg, column) in legs {
             let on = table
                 .column(column)
                 .ok_or_else(|| format!("no column {column} (leg {leg}'s trigger)"))?;
-            let (mut stances, open) = crate::numbers::on_intervals(t, |i| on[i] > 0.5);
-            stances.extend(open.map(|s| (s, window.1)));
-            rows.push((leg.clone(), stances));
+            columns.push((leg.clone(), on.to_vec()));
         }
-        Ok(Footfall {
+        Ok(Footfall::of_columns(table.time(), columns))
+    }
+
+    /// The stances of each leg's 0/1 trigger column sampled at `t` \[ms\].
+    pub fn of_columns(t: &[f64], legs: Vec<(String, Vec<f64>)>) -> Footfall {
+        let window = (
+            t.first().copied().unwrap_or(0.0),
+            t.last().copied().unwrap_or(0.0),
+        );
+        let rows = (legs.into_iter())
+            .map(|(leg, on)| {
+                let (mut stances, open) = crate::numbers::on_intervals(t, |i| on[i] > 0.5);
+                stances.extend(open.map(|s| (s, window.1)));
+                (leg, stances)
+            })
+            .collect();
+        Footfall {
             name: "footfall".into(),
             title: format!(
                 "footfall: stance (trigger on) per leg, {} to {} ms",
@@ -48,7 +57,7 @@ impl Footfall {
             ),
             legs: rows,
             window,
-        })
+        }
     }
 
     /// Only the stances' parts within [from, to] \[ms\], that window shown.

@@ -10,7 +10,7 @@ use super::record::{RunRecord, ScenarioBlock};
 use crate::model::Direction;
 use crate::model::JointSpec;
 use crate::output::footfall::Footfall;
-use crate::output::table::Table;
+use crate::output::table::TraceReader;
 use crate::output::view::data::{
     self, Command, FurtherJoint, Geometry, JointMuscleView, RunFacts, ViewData, Window,
 };
@@ -19,30 +19,64 @@ use crate::output::view::ViewError;
 /// Reads a run folder (trace.csv, spikes.csv and the run.json that lists
 /// them) into what the view draws.
 pub fn read(dir: &Path, window: Window) -> Result<ViewData, ViewError> {
-    let [_, _, path] = data::folder(dir)?;
-    let place = path.display().to_string();
-    let text = crate::files::read_text_bounded(&path, crate::model::MAX_INPUT_BYTES)
-        .map_err(|e| ViewError::bad(&place, format!("cannot read: {e}")))?;
-    let record = record(&text, &place)?;
+    let (record, _) = run_record(dir)?;
     data::read(dir, facts(&record), window)
 }
 
-/// The footfall diagram of a body's run folder over `window` (its ends;
-/// the whole trace without them), or `None` for a leg's run.
-pub fn footfall(dir: &Path, window: Window) -> Result<Option<Footfall>, ViewError> {
+/// [`read`], and for a body's run its footfall diagram over the same
+/// window, run.json read once.
+pub fn read_with_footfall(
+    dir: &Path,
+    window: Window,
+) -> Result<(ViewData, Option<Footfall>), ViewError> {
+    let (record, trace) = run_record(dir)?;
+    let footfall = match &record.model.body {
+        Some(body) => Some(footfall(&trace, body, window)?),
+        None => None,
+    };
+    Ok((data::read(dir, facts(&record), window)?, footfall))
+}
+
+/// A run folder's run.json read back, and its trace's path.
+fn run_record(dir: &Path) -> Result<(RunRecord, std::path::PathBuf), ViewError> {
     let [trace, _, path] = data::folder(dir)?;
     let place = path.display().to_string();
     let text = crate::files::read_text_bounded(&path, crate::model::MAX_INPUT_BYTES)
         .map_err(|e| ViewError::bad(&place, format!("cannot read: {e}")))?;
-    let Some(body) = record(&text, &place)?.model.body else {
-        return Ok(None);
-    };
+    Ok((record(&text, &place)?, trace))
+}
+
+/// The footfall diagram of a body's trace over `window` (its ends; the
+/// whole trace without them), streamed: only t and the legs' trigger
+/// columns are kept.
+fn footfall(
+    trace: &Path,
+    body: &crate::model::body::BodyFile,
+    window: Window,
+) -> Result<Footfall, ViewError> {
     let shown = trace.display().to_string();
-    let table = Table::read(&trace).map_err(|e| ViewError::bad(&shown, e.to_string()))?;
-    let legs: Vec<(String, String)> = (body.legs.iter())
-        .map(|l| (l.name.clone(), format!("{}.trigger", l.name)))
-        .collect();
-    let mut f = Footfall::of_trace(&table, &legs).map_err(|e| ViewError::bad(&shown, e))?;
+    let bad = |e: crate::output::table::TableError| ViewError::bad(&e.place, &e.rule);
+    let mut reader = TraceReader::open(trace).map_err(bad)?;
+    let mut legs = Vec::new();
+    for l in &body.legs {
+        let column = format!("{}.trigger", l.name);
+        let j = (reader.header.iter().position(|h| *h == column)).ok_or_else(|| {
+            ViewError::bad(
+                &shown,
+                format!("no column {column} (leg {}'s trigger)", l.name),
+            )
+        })?;
+        legs.push((l.name.clone(), j, Vec::new()));
+    }
+    let (mut t, mut row) = (Vec::new(), Vec::new());
+    while reader.next_row(&mut row).map_err(bad)? {
+        t.push(row[0]);
+        for (_, j, on) in &mut legs {
+            on.push(row[*j]);
+        }
+    }
+    let columns = legs.into_iter().map(|(l, _, on)| (l, on)).collect();
+    let mut f = Footfall::of_columns(&t, columns);
     let (from, to) = (
         window.from_ms.unwrap_or(f.window.0).max(f.window.0),
         window.to_ms.unwrap_or(f.window.1).min(f.window.1),
@@ -54,7 +88,7 @@ pub fn footfall(dir: &Path, window: Window) -> Result<Option<Footfall>, ViewErro
         ));
     }
     f.clip(from, to);
-    Ok(Some(f))
+    Ok(f)
 }
 
 /// The format tag, read before the rest so that another record (or an
