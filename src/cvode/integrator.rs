@@ -294,6 +294,14 @@ impl<P: OdeProblem> Integrator<P> {
         self.check("CVodeSetStopTime", code)
     }
 
+    /// The first step after the next restart \[the time unit\]; 0 lets CVODE
+    /// estimate it, as it does by default.
+    pub fn set_init_step(&mut self, h: f64) -> Result<(), CvodeError> {
+        // SAFETY: live handle.
+        let code = unsafe { sys::CVodeSetInitStep(self.mem.raw(), h) };
+        self.check("CVodeSetInitStep", code)
+    }
+
     /// The k-th derivative of the interpolating polynomial at `t`, which must
     /// lie within the last internal step (dense output, `CVodeGetDky`).
     pub fn dky(&mut self, t: f64, k: u32) -> Result<&[f64], CvodeError> {

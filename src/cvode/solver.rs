@@ -14,6 +14,8 @@ pub trait Solver<P> {
     fn reinit(&mut self, t0: f64, y0: &[f64]) -> Result<(), CvodeError>;
     /// Never step past `tstop`; dropped once reached, so set each anew.
     fn set_stop_time(&mut self, tstop: f64) -> Result<(), CvodeError>;
+    /// The first step after the next restart; 0: estimated (the default).
+    fn set_init_step(&mut self, h: f64) -> Result<(), CvodeError>;
     /// Hands the solver the problem's root functions again (their number
     /// may have changed), found in `directions`.
     fn root_init(&mut self, directions: Option<&[i32]>) -> Result<(), CvodeError>;
@@ -50,6 +52,9 @@ macro_rules! solver {
             }
             fn set_stop_time(&mut self, tstop: f64) -> Result<(), CvodeError> {
                 $t::set_stop_time(self, tstop)
+            }
+            fn set_init_step(&mut self, h: f64) -> Result<(), CvodeError> {
+                $t::set_init_step(self, h)
             }
             fn root_init(&mut self, directions: Option<&[i32]>) -> Result<(), CvodeError> {
                 $t::root_init(self, directions)

@@ -93,6 +93,7 @@ pub struct Partitioned {
     t: f64,
     /// Every instance was restarted at `t` by a cut step.
     fresh: bool,
+    stage_restarts: follow::StageRestarts,
 }
 
 /// (full offset, leader offset, length) of each leader cell's states.
@@ -256,6 +257,7 @@ impl Partitioned {
             budget: StepBudget::new(options.network.max_steps),
             t: 0.0,
             fresh: false,
+            stage_restarts: Default::default(),
         })
     }
 
@@ -423,6 +425,16 @@ impl Stepper for Partitioned {
         {
             first.extend(w);
             count += n;
+        }
+        let r = self.stage_restarts;
+        if let Some((k, t)) = r.first {
+            first.push(format!(
+                "{} explicit step(s) of the motoneurons taken again, restarted from the \
+                 last point returned, after a stage turned non-finite; the first by {} at \
+                 t = {t} ms",
+                r.count, self.mn_names[k]
+            ));
+            count += 1;
         }
         (first, count)
     }

@@ -68,9 +68,10 @@ pub const FOLLOWER_ERK_ORDER: u32 = 5;
 /// all four scenarios (docs/performance.md), at a quarter of the steps.
 pub const MOTONEURON_ERK_FACTOR: f64 = 30.0;
 /// The loosest relative tolerance the motoneurons get on ERKStep: at rtol
-/// 1e-3 (and atol scaled alike) an explicit step across a spike diverges,
-/// and the right-hand side turns non-finite within 2 s of forward walking;
-/// at 1e-4 they run (measured at common rtol 1e-4 to 1e-2).
+/// 1e-3 (and atol scaled alike) explicit steps across spikes turn
+/// non-finite within 2 s of forward walking and must be taken again (the
+/// restarts of sim/partitioned/follow.rs); at 1e-4 they run without
+/// (measured at common rtol 1e-4 to 1e-2).
 pub const MOTONEURON_ERK_RTOL_MAX: f64 = 1e-4;
 
 /// The run default's followers: each motoneuron on ERKStep of order

@@ -129,6 +129,8 @@ pub struct Erk<P: OdeProblem> {
     data: Pinned<UserData<P>>,
     ctx: Context,
     t: f64,
+    /// The state at `t`, kept across a failed call (see `evolve`).
+    last_y: Vec<f64>,
     resets: i64,
     /// Root-function evaluations before the last reset. ARKODE 6.4.1
     /// restarts its counter at the first step after a reset
@@ -173,6 +175,7 @@ impl<P: OdeProblem> Erk<P> {
             data,
             ctx,
             t: t0,
+            last_y: y0.to_vec(),
             resets: 0,
             root_evals_earlier: 0,
             root_evals_stale: 0,
@@ -283,6 +286,7 @@ impl<P: OdeProblem> Erk<P> {
         }
         let raw = self.mem.0.as_ptr();
         let mut tret = self.t;
+        self.last_y.copy_from_slice(self.y.as_slice());
         // SAFETY: live handles; ARKODE calls back into the user data only
         // during this call.
         let code = unsafe { ffi::ERKStepEvolve(raw, tout, self.y.raw(), &mut tret, mode) };
@@ -292,6 +296,12 @@ impl<P: OdeProblem> Erk<P> {
             let data = self.data.get_mut();
             let (error, poisoned) = solve_failure(data, "ERKStepEvolve", flag, code, t);
             self.poisoned |= poisoned;
+            // ERKStepEvolve leaves its last completed step in y, at a time
+            // it does not return when a stage failed (its current time is
+            // then the stage's): put back the last returned state, so that
+            // [`Self::time`] and [`Self::state`] stay one point a caller
+            // may restart from.
+            self.y.as_mut_slice().copy_from_slice(&self.last_y);
             return Err(error);
         }
         self.t = tret;
@@ -337,6 +347,14 @@ impl<P: OdeProblem> Erk<P> {
         // SAFETY: live handle.
         let code = unsafe { ffi::ERKStepSetStopTime(self.mem.0.as_ptr(), tstop) };
         self.check("ERKStepSetStopTime", code)
+    }
+
+    /// The first step after the next restart \[the time unit\]; 0 lets
+    /// ERKStep estimate it, as it does by default.
+    pub fn set_init_step(&mut self, h: f64) -> Result<(), CvodeError> {
+        // SAFETY: live handle.
+        let code = unsafe { ffi::ERKStepSetInitStep(self.mem.0.as_ptr(), h) };
+        self.check("ERKStepSetInitStep", code)
     }
 
     /// The k-th derivative of the method's dense output at `t`, which must

@@ -21,6 +21,8 @@ impl Partitioned {
     ) -> Result<(), RunError> {
         let ode = &mut self.mns[k];
         let named = RunError::in_instance(&self.mn_names[k], ode.name());
+        let restarts = &mut self.stage_restarts;
+        restarts.instance = k;
         ode.set_stop_time(until).map_err(named)?;
         let off = self.mn_full[k];
         for (r, &t_out) in times.iter().enumerate() {
@@ -28,7 +30,7 @@ impl Partitioned {
                 break;
             }
             loop {
-                let (t, status) = ode.advance(t_out).map_err(named)?;
+                let (t, status) = advance_restarting(ode, t_out, until, restarts).map_err(named)?;
                 match status {
                     Status::Root(_) => {
                         if self.filter.accept(k, t) {
@@ -55,7 +57,7 @@ impl Partitioned {
             }
         }
         while !time_eq(ode.time(), until) {
-            let (t, status) = ode.advance(until).map_err(named)?;
+            let (t, status) = advance_restarting(ode, until, until, restarts).map_err(named)?;
             if let Status::Root(_) = status {
                 if self.filter.accept(k, t) {
                     report.onsets.push((k, t));
@@ -319,3 +321,59 @@ pub(super) struct AtStart {
 /// Where a joint's sensors first crossed: the time \[ms\] and each sensor
 /// that crossed there, on or off after it.
 pub(super) type Crossing = (f64, Vec<(usize, bool)>);
+
+/// The explicit steps of the followers taken again after a stage turned
+/// non-finite: how many, and the first (motoneuron, time \[ms\]).
+#[derive(Debug, Default, Clone, Copy)]
+pub(super) struct StageRestarts {
+    pub count: usize,
+    pub first: Option<(usize, f64)>,
+    /// The motoneuron being followed.
+    instance: usize,
+}
+
+/// Most restarts in a row at one time before the failure stands.
+const MAX_STAGE_RESTARTS: usize = 3;
+/// The first step after such a restart \[ms\], far below an upstroke's
+/// time scale (some 0.1 ms): ERKStep's own estimate there can be the step
+/// that overflowed again. The controller grows it from there.
+const RESTART_STEP_MS: f64 = 1e-4;
+
+/// `ode.advance(target)` under the stop time `tstop`, restarting the method
+/// from the last point it returned when an explicit step's stage turned
+/// non-finite. ERKStep cannot retry such a step (SUNDIALS 6.4 takes a
+/// recoverable right-hand-side failure of an explicit method as
+/// unrecoverable), and an order-5 step into a spike's upstroke at the
+/// motoneurons' loose tolerances can overflow before its error test would
+/// reject it (seen on coupled bodies, some once in 10^4 spikes). Restarted
+/// with a small first step, it passes there. A run that never meets such a
+/// step is not changed.
+fn advance_restarting<P>(
+    ode: &mut Box<dyn Solver<P>>,
+    target: f64,
+    tstop: f64,
+    restarts: &mut StageRestarts,
+) -> Result<(f64, Status), crate::cvode::CvodeError> {
+    let mut tries = 0;
+    loop {
+        match ode.advance(target) {
+            Err(crate::cvode::CvodeError::NonFinite { .. })
+                if ode.name() == "ARKODE ERKStep" && tries < MAX_STAGE_RESTARTS =>
+            {
+                tries += 1;
+                let (t, y) = (ode.time(), ode.state().to_vec());
+                ode.reinit(t, &y)?;
+                ode.set_init_step(RESTART_STEP_MS)?;
+                ode.set_stop_time(tstop)?;
+                restarts.count += 1;
+                restarts.first.get_or_insert((restarts.instance, t));
+            }
+            Ok(done) if tries > 0 => {
+                // Later restarts estimate their first step again.
+                ode.set_init_step(0.0)?;
+                return Ok(done);
+            }
+            done => return done,
+        }
+    }
+}

@@ -363,12 +363,13 @@ fn a_bad_start_block_is_refused_naming_its_place() {
 }
 
 /// An explicit Runge–Kutta follower at tolerances too loose for a spike
-/// diverges; the error names the motoneuron and its integrator, and the
-/// hint is the one for a state that left its range. The run default caps
-/// the motoneurons' tolerance below this (sim::setups::MOTONEURON_ERK_RTOL_MAX),
-/// and runs.
+/// meets steps whose stages turn non-finite (before the restarts of
+/// sim/partitioned/follow.rs the run failed, naming the motoneuron and its
+/// integrator); they are taken again, and run.json names the motoneuron
+/// and the time. The run default caps the motoneurons' tolerance
+/// (sim::setups::MOTONEURON_ERK_RTOL_MAX), and runs.
 #[test]
-fn a_diverging_explicit_follower_is_named_with_its_integrator() {
+fn a_diverging_explicit_step_is_taken_again_and_reported() {
     let dir = scratch("diverging");
     let fw = models().join("forward.json");
     let loose = [
@@ -396,18 +397,19 @@ fn a_diverging_explicit_follower_is_named_with_its_integrator() {
         stickleg(&args)
     };
     let bad = run("bad", &["--instance", "motoneurons=erk5@3"]);
-    assert_eq!(bad.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&bad.stderr);
     assert!(
-        err.contains("(ARKODE ERKStep): right-hand side produced a non-finite value")
-            && err.contains("hint: a state left its range"),
-        "{err}"
+        bad.status.success(),
+        "{}",
+        String::from_utf8_lossy(&bad.stderr)
     );
+    let record = crate::common::read_json(&dir.join("bad/run.json"));
+    let warned = record["solver_warnings_first"].to_string();
+    assert!(warned.contains("taken again"), "{warned}");
     assert!(
         ["MN_pro", "MN_ret", "MN_lev", "MN_dep"]
             .iter()
-            .any(|m| err.contains(&format!("{m} (ARKODE ERKStep)"))),
-        "{err}"
+            .any(|m| warned.contains(&format!("by {m} at t = "))),
+        "{warned}"
     );
     let default = run("default", &[]);
     assert!(

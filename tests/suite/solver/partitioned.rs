@@ -291,3 +291,54 @@ fn explicit_runge_kutta_followers_meet_the_accuracy_bar_walking_forward() {
 fn explicit_runge_kutta_followers_meet_the_accuracy_bar_through_the_switch() {
     erk_followers_meet_the_accuracy_bar("switch_fb.json", 7600.0);
 }
+
+/// An explicit motoneuron step whose stage turns non-finite is taken again
+/// from the last point its follower returned. The three-joint leg at
+/// rtol = atol = 1e-6 meets such steps (MN_flx, first near 790 ms): before
+/// the restart the run failed there; with it the run goes on, says so in
+/// run.json, and every motoneuron's onsets stay within 0.05 ms of the
+/// 1e-10 monolithic reference (the others' at this tolerance: 0.03 ms).
+#[test]
+fn a_non_finite_explicit_stage_is_stepped_again_from_the_last_point() {
+    use crate::common::{read_json, scratch_dir, stickleg, succeed};
+    let dir = scratch_dir("erk-restart");
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/extensions/fti_forward.json");
+    let (s, loose, reference) = (
+        scenario.to_str().unwrap(),
+        dir.join("loose"),
+        dir.join("reference"),
+    );
+    let common = ["run", s, "--t-end-ms", "1500", "--out"];
+    let tol = ["--rtol", "1e-6", "--atol", "1e-6"];
+    succeed(&[&common[..], &[loose.to_str().unwrap()], &tol[..]].concat());
+    let exact = [
+        "--solver",
+        "monolithic",
+        "--method",
+        "bdf",
+        "--rtol",
+        "1e-10",
+        "--atol",
+        "1e-10",
+    ];
+    succeed(&[&common[..], &[reference.to_str().unwrap()], &exact[..]].concat());
+    let record = read_json(&loose.join("run.json"));
+    let warned = record["solver_warnings_first"].to_string();
+    assert!(
+        warned.contains("taken again") && warned.contains("MN_flx"),
+        "{warned}"
+    );
+    let spikes = |d: &Path| d.join("spikes.csv").to_str().unwrap().to_string();
+    let out = stickleg(&[
+        "compare",
+        &spikes(&reference),
+        &spikes(&loose),
+        "--onset-tol-ms",
+        "0.05",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+}
