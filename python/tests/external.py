@@ -15,7 +15,7 @@ ANGLE_TOL_DEG = 1e-3
 CASES = [("forward", 2000.0, 748), ("switch_fb", 8000.0, 2944)]
 # The three-joint extension (docs/extensions.md), walking forward from rest.
 FTI = os.path.join(MODELS, "extensions", "fti_forward.json")
-THREE_LEGS = os.path.join(MODELS, "extensions", "three_legs_forward.json")
+THREE_LEGS = os.path.join(MODELS, "..", "tests", "fixtures", "bodies", "three_weak_pathways_forward.json")
 
 
 def build():

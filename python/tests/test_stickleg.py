@@ -14,6 +14,7 @@ import stickleg
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 MODELS = os.path.join(ROOT, "models")
+FIXTURES = os.path.join(ROOT, "tests", "fixtures")
 FORWARD = os.path.join(MODELS, "forward.json")
 
 
@@ -891,7 +892,7 @@ def test_a_body_runs_and_gives_its_results_by_leg(binary, tmp_path):
     legs' steps and phases come as body_steps, and leg(name) gives one
     leg's columns and onsets by their plain names; the saved folder is
     the one `stickleg run` writes (verify checks it)."""
-    body = os.path.join(MODELS, "extensions", "three_legs_forward.json")
+    body = os.path.join(FIXTURES, "bodies", "three_weak_pathways_forward.json")
     r = stickleg.run(body, t_end_ms=2500.0)
     assert r.legs == ["front", "middle", "hind"]
     assert r.y.shape[0] == 3 * 48
@@ -901,7 +902,9 @@ def test_a_body_runs_and_gives_its_results_by_leg(binary, tmp_path):
     assert set(hind["spikes"]) == {"MN_pro", "MN_ret", "MN_lev", "MN_dep"}
     assert np.array_equal(hind["trace"]["beta_deg"], r.trace["hind.beta_deg"])
     assert hind["steps"]["steps"] >= 2 and 450 < hind["steps"]["period_ms"] < 550, hind["steps"]
-    assert [p["leg"] for p in r.body_steps["phases"]] == ["middle", "hind"]
+    pairs = [(p["leg"], p["reference"]) for p in r.body_steps["phases"]]
+    assert pairs == [("middle", "front"), ("hind", "front"), ("front", "middle"), ("hind", "middle"),
+                     ("front", "hind"), ("middle", "hind")]
     with pytest.raises(ValueError, match="'wing' is not a leg of this run"):
         r.leg("wing")
     out = r.save(tmp_path / "run")
@@ -914,7 +917,7 @@ def test_a_body_runs_and_gives_its_results_by_leg(binary, tmp_path):
 
 
 def test_a_body_takes_overrides_by_leg_and_pathway_paths():
-    body = os.path.join(MODELS, "extensions", "three_legs_forward.json")
+    body = os.path.join(FIXTURES, "bodies", "three_weak_pathways_forward.json")
     base = stickleg.run(body, t_end_ms=800.0)
     changed = stickleg.run(body, t_end_ms=800.0, overrides={
         "legs.front.drives.gapp3.g": 0.3, "pathways.hind_contact_to_middle.g": 0.0})

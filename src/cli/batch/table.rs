@@ -21,10 +21,10 @@ fn columns_of(rows: &[BatchRow]) -> (Vec<String>, usize) {
     (targets, switches)
 }
 
-/// A body's legs, and the legs with a phase against the reference, in
+/// A body's legs, and the (leg, reference leg) pairs with a phase, in
 /// order of first appearance (none for a leg's batch).
-fn body_columns(rows: &[BatchRow]) -> (Vec<String>, Vec<String>) {
-    let (mut legs, mut phased): (Vec<String>, Vec<String>) = (Vec::new(), Vec::new());
+fn body_columns(rows: &[BatchRow]) -> (Vec<String>, Vec<(String, String)>) {
+    let (mut legs, mut phased) = (Vec::<String>::new(), Vec::<(String, String)>::new());
     for b in rows.iter().filter_map(BatchRow::body_steps) {
         for l in &b.legs {
             if !legs.contains(&l.leg) {
@@ -32,18 +32,29 @@ fn body_columns(rows: &[BatchRow]) -> (Vec<String>, Vec<String>) {
             }
         }
         for p in &b.phases {
-            if !phased.contains(&p.leg) {
-                phased.push(p.leg.clone());
+            let pair = (p.leg.clone(), p.reference.clone());
+            if !phased.contains(&pair) {
+                phased.push(pair);
             }
         }
     }
     (legs, phased)
 }
 
+/// The columns of a leg's phase in a reference leg's cycle: `{leg}.phase`
+/// and `{leg}.R` in the first leg's, `{leg}.phase_in_{ref}` and
+/// `{leg}.R_in_{ref}` in another's.
+fn phase_columns(leg: &str, reference: &str, first: Option<&String>) -> [String; 2] {
+    match first.is_some_and(|f| f == reference) {
+        true => ["phase", "R"].map(|c| format!("{leg}.{c}")),
+        false => ["phase", "R"].map(|c| format!("{leg}.{c}_in_{reference}")),
+    }
+}
+
 /// The CSV of the rows: index, id, each varied path, status, every
 /// metric's mean, each switch's transition time and phase, every target's
 /// verdict and, for a body, each leg's period and duty factor and each
-/// leg's touch-down phase in the reference leg's cycle with its R.
+/// leg's touch-down phase in every other leg's cycle with its R.
 pub(super) fn csv(paths: &[String], rows: &[BatchRow]) -> String {
     let (targets, switches) = columns_of(rows);
     let mut header: Vec<String> = vec!["index".into(), "id".into()];
@@ -59,8 +70,8 @@ pub(super) fn csv(paths: &[String], rows: &[BatchRow]) -> String {
     for leg in &legs {
         header.extend(["period_ms", "duty_factor"].map(|c| format!("{leg}.{c}")));
     }
-    for leg in &phased {
-        header.extend(["phase", "R"].map(|c| format!("{leg}.{c}")));
+    for (leg, reference) in &phased {
+        header.extend(phase_columns(leg, reference, legs.first()));
     }
     let mut s = format!("# format stickleg-batch-results/1\n{}\n", header.join(","));
     // An empty cell where there is no number (NaN is written as null in
@@ -93,8 +104,10 @@ pub(super) fn csv(paths: &[String], rows: &[BatchRow]) -> String {
             cells.push(num(l.map(|l| l.period_ms)));
             cells.push(num(l.map(|l| l.duty_factor)));
         }
-        for leg in &phased {
-            let p = steps.and_then(|b| b.phases.iter().find(|p| &p.leg == leg));
+        for (leg, reference) in &phased {
+            let p = steps.and_then(|b| {
+                (b.phases.iter()).find(|p| &p.leg == leg && &p.reference == reference)
+            });
             cells.push(num(p.map(|p| p.mean_phase)));
             cells.push(num(p.map(|p| p.vector_strength)));
         }

@@ -561,7 +561,7 @@ fn a_batch_varies_a_body_s_pathways_and_legs() {
         Design::List,
     );
     b.scenario = models()
-        .join("extensions/three_legs_forward.json")
+        .join("../tests/fixtures/bodies/three_weak_pathways_forward.json")
         .display()
         .to_string();
     b.t_end_ms = Some(2500.0);
@@ -576,6 +576,8 @@ fn a_batch_varies_a_body_s_pathways_and_legs() {
         "hind.duty_factor",
         "middle.phase",
         "hind.R",
+        "middle.phase_in_hind",
+        "front.R_in_middle",
     ] {
         assert!(header.contains(&c), "{c} in {header:?}");
     }

@@ -42,7 +42,7 @@ fn two_legs(dir: &Path, commands: serde_json::Value) -> PathBuf {
 fn view_of_a_body_run_writes_its_footfall_diagram() {
     let dir = scratch_dir("body-view");
     let out = dir.join("run");
-    let body = root().join("models/extensions/three_legs_forward.json");
+    let body = root().join("tests/fixtures/bodies/three_weak_pathways_forward.json");
     succeed(&[
         "run",
         body.to_str().unwrap(),
@@ -173,7 +173,7 @@ fn command_legs_are_checked_naming_the_json_path() {
 /// the table's shape is checked).
 #[test]
 fn bench_times_a_body_against_its_first_leg() {
-    let body = root().join("models/extensions/three_legs_forward.json");
+    let body = root().join("tests/fixtures/bodies/three_weak_pathways_forward.json");
     let out = succeed(&[
         "bench",
         body.to_str().unwrap(),
@@ -198,7 +198,7 @@ fn bench_times_a_body_against_its_first_leg() {
 #[test]
 fn a_body_exports_as_sbml_and_for_neuron() {
     let dir = scratch_dir("body-export");
-    let body = root().join("models/extensions/three_legs_forward.json");
+    let body = root().join("tests/fixtures/bodies/three_weak_pathways_forward.json");
     let xml = dir.join("body.xml");
     succeed(&[
         "export",
@@ -254,8 +254,8 @@ fn a_body_exports_as_sbml_and_for_neuron() {
 #[test]
 fn the_studies_of_one_leg_refuse_a_body() {
     let dir = scratch_dir("body-studies");
-    let scenario = root().join("models/extensions/three_legs_forward.json");
-    let body = root().join("models/extensions/three_legs.json");
+    let scenario = root().join("tests/fixtures/bodies/three_weak_pathways_forward.json");
+    let body = root().join("tests/fixtures/bodies/three_weak_pathways.json");
     let out = dir.join("out");
     let o = out.to_str().unwrap();
     crate::common::expect_input_error(

@@ -785,7 +785,7 @@ fn a_body_s_page_draws_every_leg_and_its_rasters() {
     let dir = scratch_dir("view-body");
     let (run, page) = run_and_view(
         &dir,
-        "extensions/three_legs_forward.json",
+        "../tests/fixtures/bodies/three_weak_pathways_forward.json",
         &["--t-end-ms", "1500"],
     );
     assert!(run.join("footfall.svg").is_file() && run.join("footfall.png").is_file());

@@ -44,8 +44,8 @@ pub struct LegPhase {
     pub vector_strength: f64,
 }
 
-/// Every leg's steps and every leg's phase against the reference leg (the
-/// body's first), over the touch-downs at or after `settle_ms`.
+/// Every leg's steps and every leg's phase in every other leg's cycle,
+/// over the touch-downs at or after `settle_ms`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BodySteps {
     pub settle_ms: f64,
@@ -69,16 +69,16 @@ impl LegTrigger<'_> {
     }
 }
 
-/// [`BodySteps`] of `legs`, the first the reference.
+/// [`BodySteps`] of `legs`: the phases of every leg in every other leg's
+/// cycle, the references in the legs' order (the first leg's first).
 pub fn compute(legs: &[LegTrigger<'_>], settle_ms: f64) -> BodySteps {
     let steps = legs.iter().map(|l| leg_steps(l, settle_ms)).collect();
-    let reference = legs.first().map(|l| l.touchdowns(settle_ms));
-    let phases = match (legs.first(), reference) {
-        (Some(r), Some(cycles)) => (legs.iter().skip(1))
-            .map(|l| leg_phase(l, r.leg, &cycles, settle_ms))
-            .collect(),
-        _ => Vec::new(),
-    };
+    let mut phases = Vec::new();
+    for (i, r) in legs.iter().enumerate() {
+        for (_, l) in legs.iter().enumerate().filter(|&(j, _)| j != i) {
+            phases.push(phase_in(l, r, settle_ms, None));
+        }
+    }
     BodySteps {
         settle_ms,
         legs: steps,
@@ -93,22 +93,32 @@ pub fn of_run(
     outcome: &crate::sim::outcome::Outcome,
     settle_ms: f64,
 ) -> Option<BodySteps> {
-    let body = model.body.as_deref()?;
-    let sensors = &model.closed_loop().ok()?.sensors;
-    let changes: Vec<Vec<(f64, bool)>> = (body.legs.iter())
-        .map(|l| {
-            let name = format!("{}.trigger", l.name);
-            let i = sensors.iter().position(|s| s.name == name);
-            i.map(|i| outcome.changes_of(i)).unwrap_or_default()
-        })
-        .collect();
-    let legs: Vec<LegTrigger<'_>> = (body.legs.iter().zip(&changes))
-        .map(|(l, c)| LegTrigger {
-            leg: &l.name,
-            changes: c,
-        })
+    let changes = trigger_changes(model, outcome)?;
+    let legs: Vec<LegTrigger<'_>> = (changes.iter())
+        .map(|(leg, c)| LegTrigger { leg, changes: c })
         .collect();
     Some(compute(&legs, settle_ms))
+}
+
+/// Each leg's name and its trigger's changes over a run of a body's whole
+/// `model` (`None` for a leg's model), for [`LegTrigger`]s.
+pub fn trigger_changes(
+    model: &crate::model::Model,
+    outcome: &crate::sim::outcome::Outcome,
+) -> Option<Vec<(String, Vec<(f64, bool)>)>> {
+    let body = model.body.as_deref()?;
+    let sensors = &model.closed_loop().ok()?.sensors;
+    let of = |leg: &str| {
+        let name = format!("{leg}.trigger");
+        let i = sensors.iter().position(|s| s.name == name);
+        i.map(|i| outcome.changes_of(i)).unwrap_or_default()
+    };
+    Some(
+        body.legs
+            .iter()
+            .map(|l| (l.name.clone(), of(&l.name)))
+            .collect(),
+    )
 }
 
 fn mean(v: &[f64]) -> f64 {
@@ -147,18 +157,29 @@ fn leg_steps(l: &LegTrigger<'_>, settle_ms: f64) -> LegSteps {
     }
 }
 
-fn leg_phase(l: &LegTrigger<'_>, reference: &str, cycles: &[f64], settle_ms: f64) -> LegPhase {
-    let phases: Vec<f64> = (l.touchdowns(settle_ms).into_iter())
+/// The phases of `l`'s touch-downs at or after `from` in `reference`'s
+/// complete cycles; with `last`, of the last that many of them only.
+pub fn phase_in(
+    l: &LegTrigger<'_>,
+    reference: &LegTrigger<'_>,
+    from: f64,
+    last: Option<usize>,
+) -> LegPhase {
+    let cycles = reference.touchdowns(from);
+    let mut phases: Vec<f64> = (l.touchdowns(from).into_iter())
         .filter_map(|t| {
             let k = cycles.windows(2).position(|w| w[0] <= t && t < w[1])?;
             let (t0, t1) = (cycles[k], cycles[k + 1]);
             Some(((t - t0) / (t1 - t0)).rem_euclid(1.0))
         })
         .collect();
+    if let Some(n) = last {
+        phases.drain(..phases.len().saturating_sub(n));
+    }
     let (mean_phase, vector_strength) = circular(&phases);
     LegPhase {
         leg: l.leg.to_string(),
-        reference: reference.to_string(),
+        reference: reference.leg.to_string(),
         touchdowns: phases.len(),
         mean_phase,
         vector_strength,
@@ -227,6 +248,56 @@ mod tests {
         assert!((p.mean_phase - 0.5).abs() < 1e-9, "{}", p.mean_phase);
         assert!((p.vector_strength - 1.0).abs() < 1e-9);
         assert_eq!(p.touchdowns, 7);
+    }
+
+    #[test]
+    fn every_leg_in_every_other_legs_cycle_and_a_window_of_the_last() {
+        // The second leg 100 ms (0.2 cycle) behind the first, so the first
+        // is 0.8 cycle behind the second.
+        let at = |lag: f64| -> Vec<(f64, bool)> {
+            (0..10)
+                .flat_map(|k| {
+                    [
+                        (lag + 500.0 * k as f64, true),
+                        (lag + 500.0 * k as f64 + 300.0, false),
+                    ]
+                })
+                .collect()
+        };
+        let (a, b) = (at(0.0), at(100.0));
+        let front = LegTrigger {
+            leg: "front",
+            changes: &a,
+        };
+        let hind = LegTrigger {
+            leg: "hind",
+            changes: &b,
+        };
+        let s = compute(&[front, hind], 1000.0);
+        let pairs: Vec<(&str, &str, f64)> = (s.phases.iter())
+            .map(|p| (p.leg.as_str(), p.reference.as_str(), p.mean_phase))
+            .collect();
+        assert_eq!(pairs.len(), 2);
+        assert_eq!((pairs[0].0, pairs[0].1), ("hind", "front"));
+        assert!((pairs[0].2 - 0.2).abs() < 1e-9, "{pairs:?}");
+        assert_eq!((pairs[1].0, pairs[1].1), ("front", "hind"));
+        assert!((pairs[1].2 - 0.8).abs() < 1e-9, "{pairs:?}");
+        let (front, hind) = (
+            LegTrigger {
+                leg: "front",
+                changes: &a,
+            },
+            LegTrigger {
+                leg: "hind",
+                changes: &b,
+            },
+        );
+        let last = phase_in(&hind, &front, 0.0, Some(3));
+        // The last touch-down (4600 ms) has no complete front cycle: the
+        // window holds the three before it.
+        assert_eq!(last.touchdowns, 3);
+        assert!((last.mean_phase - 0.2).abs() < 1e-9);
+        assert_eq!(phase_in(&hind, &front, 0.0, None).touchdowns, 9);
     }
 
     #[test]
