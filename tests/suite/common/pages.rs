@@ -74,3 +74,10 @@ pub fn grouped(n: &str) -> String {
     }
     out
 }
+
+/// A results table's header and rows (comment lines skipped).
+pub fn csv_table(text: &str) -> (Vec<&str>, Vec<Vec<&str>>) {
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header = lines.next().unwrap_or("").split(',').collect();
+    (header, lines.map(|l| l.split(',').collect()).collect())
+}

@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::common::pages::{grouped, quotes, region, wrap};
+use crate::common::pages::{csv_table, grouped, quotes, region, wrap};
 use crate::common::{scratch_dir, stickleg, succeed};
 use serde_json::Value;
 
@@ -888,12 +888,4 @@ fn two_digits(x: f64) -> String {
     }
     let decimals = (1 - x.abs().log10().floor() as i32).max(0) as usize;
     format!("{x:.decimals$}")
-}
-
-/// A stickleg CSV (comment lines, then a header): its header and rows,
-/// split at commas.
-fn csv_table(text: &str) -> (Vec<&str>, Vec<Vec<&str>>) {
-    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-    let header = lines.next().unwrap_or("").split(',').collect();
-    (header, lines.map(|l| l.split(',').collect()).collect())
 }

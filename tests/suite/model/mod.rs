@@ -3,6 +3,7 @@
 
 mod bodies;
 mod body_runs;
+mod coordination;
 mod files;
 mod first_format;
 mod fuzz;
