@@ -215,30 +215,36 @@ mod tests {
         assert!(circular(&[0.0, 0.5]).1 < 1e-12);
     }
 
-    #[test]
-    fn steps_and_phases_of_two_legs_half_a_cycle_apart() {
-        // Touch-downs every 500 ms, lift-offs 300 ms later; the second
-        // leg 250 ms behind the first.
-        let changes = |lag: f64| -> Vec<(f64, bool)> {
-            (0..10)
-                .flat_map(|k| {
-                    let t = lag + 500.0 * k as f64;
-                    [(t, true), (t + 300.0, false)]
-                })
-                .collect()
-        };
-        let (a, b) = (changes(0.0), changes(250.0));
-        let legs = [
+    /// Ten steps: touch-downs every 500 ms from `lag`, lift-offs 300 ms
+    /// after each.
+    fn steps_from(lag: f64) -> Vec<(f64, bool)> {
+        (0..10)
+            .flat_map(|k| {
+                let t = lag + 500.0 * k as f64;
+                [(t, true), (t + 300.0, false)]
+            })
+            .collect()
+    }
+
+    /// A front and a hind leg of these changes.
+    fn front_and_hind<'a>(a: &'a [(f64, bool)], b: &'a [(f64, bool)]) -> [LegTrigger<'a>; 2] {
+        [
             LegTrigger {
                 leg: "front",
-                changes: &a,
+                changes: a,
             },
             LegTrigger {
                 leg: "hind",
-                changes: &b,
+                changes: b,
             },
-        ];
-        let s = compute(&legs, 1000.0);
+        ]
+    }
+
+    #[test]
+    fn steps_and_phases_of_two_legs_half_a_cycle_apart() {
+        // The second leg 250 ms behind the first.
+        let (a, b) = (steps_from(0.0), steps_from(250.0));
+        let s = compute(&front_and_hind(&a, &b), 1000.0);
         let f = &s.legs[0];
         assert_eq!(f.steps, 7);
         assert!((f.period_ms - 500.0).abs() < 1e-9 && (f.stance_ms - 300.0).abs() < 1e-9);
@@ -254,26 +260,8 @@ mod tests {
     fn every_leg_in_every_other_legs_cycle_and_a_window_of_the_last() {
         // The second leg 100 ms (0.2 cycle) behind the first, so the first
         // is 0.8 cycle behind the second.
-        let at = |lag: f64| -> Vec<(f64, bool)> {
-            (0..10)
-                .flat_map(|k| {
-                    [
-                        (lag + 500.0 * k as f64, true),
-                        (lag + 500.0 * k as f64 + 300.0, false),
-                    ]
-                })
-                .collect()
-        };
-        let (a, b) = (at(0.0), at(100.0));
-        let front = LegTrigger {
-            leg: "front",
-            changes: &a,
-        };
-        let hind = LegTrigger {
-            leg: "hind",
-            changes: &b,
-        };
-        let s = compute(&[front, hind], 1000.0);
+        let (a, b) = (steps_from(0.0), steps_from(100.0));
+        let s = compute(&front_and_hind(&a, &b), 1000.0);
         let pairs: Vec<(&str, &str, f64)> = (s.phases.iter())
             .map(|p| (p.leg.as_str(), p.reference.as_str(), p.mean_phase))
             .collect();
@@ -282,16 +270,7 @@ mod tests {
         assert!((pairs[0].2 - 0.2).abs() < 1e-9, "{pairs:?}");
         assert_eq!((pairs[1].0, pairs[1].1), ("front", "hind"));
         assert!((pairs[1].2 - 0.8).abs() < 1e-9, "{pairs:?}");
-        let (front, hind) = (
-            LegTrigger {
-                leg: "front",
-                changes: &a,
-            },
-            LegTrigger {
-                leg: "hind",
-                changes: &b,
-            },
-        );
+        let [front, hind] = front_and_hind(&a, &b);
         let last = phase_in(&hind, &front, 0.0, Some(3));
         // The last touch-down (4600 ms) has no complete front cycle: the
         // window holds the three before it.
