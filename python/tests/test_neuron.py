@@ -129,7 +129,7 @@ def test_the_three_joint_leg_s_export_agrees_onset_by_onset(binary, tmp_path):
 
 
 def test_a_three_leg_body_s_export_agrees_in_neuron_onset_by_onset(binary, tmp_path):
-    """models/extensions/three_legs_forward.json in NEURON: the merged
+    """tests/fixtures/bodies/three_weak_pathways_forward.json in NEURON: the merged
     network with the central pathway as a synapse and the sensory pathways
     as drives whose levels the leg mechanism switches; every onset of the
     twelve motoneurons within 1e-3 ms, every angle within 1e-3 deg and every

@@ -239,7 +239,7 @@ def onsets_by_neuron(folder):
 
 
 def test_a_three_leg_body_s_export_agrees_in_libroadrunner_onset_by_onset(binary, tmp_path):
-    """models/extensions/three_legs_forward.json: three legs, one central and
+    """tests/fixtures/bodies/three_weak_pathways_forward.json: three legs, one central and
     two sensory pathways, from the legs' settled starts at phases 0, 1/3 and
     2/3, over 2000 ms in libRoadRunner: every onset of the twelve
     motoneurons within 1e-3 ms, every angle within 1e-3 deg and every
@@ -254,3 +254,21 @@ def test_a_three_leg_body_s_export_agrees_in_libroadrunner_onset_by_onset(binary
     assert {n.split(".")[0] for n in counts} == {"front", "middle", "hind"}, counts
     assert len(counts) == 12 and min(counts.values()) > 100, counts
     print(json.dumps(spikes)[:400])
+
+
+def test_the_coordinated_body_s_export_agrees_in_libroadrunner(binary, tmp_path):
+    """models/extensions/three_legs_reversed.json: the coordinated three-leg
+    body (docs/coordination.md; each leg's swing drives the INCS of the leg
+    in front), from a start against its pattern, over 2000 ms in
+    libRoadRunner: every onset of the twelve motoneurons within 1e-3 ms,
+    every angle within 1e-3 deg, every sensor switching the same (measured
+    when added: onsets within 2.4e-5 ms)."""
+    scenario = os.path.join(MODELS, "extensions", "three_legs_reversed.json")
+    xml = export(binary, tmp_path, scenario)
+    assert consistency(xml) == []
+    ref = reference(binary, tmp_path, scenario, 2000.0)
+    other = run_external(xml, "roadrunner", tmp_path / "rr", 2000.0)
+    judge(binary, ref, other, angles="*.alpha_deg,*.beta_deg",
+          sensors="*.trigger,hind_swing_to_middle,middle_swing_to_front")
+    counts = onsets_by_neuron(other)
+    assert counts == onsets_by_neuron(ref) and len(counts) == 12, counts
