@@ -53,6 +53,10 @@ pub struct BodySteps {
     pub phases: Vec<LegPhase>,
 }
 
+/// A trigger's changes over a run: (time \[ms\], on after it), in time
+/// order.
+pub type Changes = Vec<(f64, bool)>;
+
 /// A leg's trigger over a run: its name and its changes (time \[ms\], on
 /// after it), in time order.
 pub struct LegTrigger<'a> {
@@ -105,7 +109,7 @@ pub fn of_run(
 pub fn trigger_changes(
     model: &crate::model::Model,
     outcome: &crate::sim::outcome::Outcome,
-) -> Option<Vec<(String, Vec<(f64, bool)>)>> {
+) -> Option<Vec<(String, Changes)>> {
     let body = model.body.as_deref()?;
     let sensors = &model.closed_loop().ok()?.sensors;
     let of = |leg: &str| {
