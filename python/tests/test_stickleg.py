@@ -926,3 +926,26 @@ def test_a_body_takes_overrides_by_leg_and_pathway_paths():
     assert not np.array_equal(base.trace["front.alpha_deg"], changed.trace["front.alpha_deg"])
     with pytest.raises(ValueError, match="names no leg \"wing\""):
         stickleg.run(body, t_end_ms=100.0, overrides={"legs.wing.drives.gapp3.g": 0.3})
+
+
+def test_the_coordination_figure_script_draws_a_batch(binary, tmp_path):
+    """examples/coordination_figure.py (docs/coordination.md) reads the
+    columns a body batch writes, here a short two-run version of
+    examples/coordination_sweep.json, and writes its figure."""
+    with open(os.path.join(ROOT, "examples", "coordination_sweep.json"), encoding="utf-8") as f:
+        spec = json.load(f)
+    spec["scenario"] = os.path.join(MODELS, "extensions", "three_legs_forward.json")
+    spec["t_end_ms"] = 3000
+    for v in spec["vary"]:
+        v["values"] = [0.55, 0.8]
+    path = tmp_path / "spec.json"
+    path.write_text(json.dumps(spec), encoding="utf-8")
+    subprocess.run([binary, "batch", str(path), "--out", str(tmp_path / "sweep"), "--quiet"], check=True,
+                   capture_output=True)
+    figure = tmp_path / "figure.svg"
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    out = subprocess.run([sys.executable, os.path.join(ROOT, "examples", "coordination_figure.py"),
+                          str(tmp_path / "sweep" / "results.csv"), str(figure)], env=env,
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert figure.read_text(encoding="utf-8").lstrip().startswith("<?xml")
