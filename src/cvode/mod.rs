@@ -71,7 +71,7 @@ pub use problem::{
     from_fn, BandMatrix, CallbackError, CallbackResult, FnProblem, JacobianMatrix, OdeProblem,
     SparsityPattern,
 };
-pub use solver::Solver;
+pub use solver::{Solver, ERKSTEP};
 
 /// The version string of the SUNDIALS headers the crate was compiled against.
 pub const HEADER_VERSION: &str = env!("STICKLEG_SUNDIALS_HEADER_VERSION");

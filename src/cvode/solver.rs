@@ -37,9 +37,12 @@ pub trait Solver<P> {
     fn name(&self) -> &'static str;
 }
 
+/// [`Solver::name`] of ARKODE's explicit stepper ([`Erk`]).
+pub const ERKSTEP: &str = "ARKODE ERKStep";
+
 /// Both integrators have these calls under the same names and signatures.
 macro_rules! solver {
-    ($t:ident, $name:literal) => {
+    ($t:ident, $name:expr) => {
         impl<P: OdeProblem> Solver<P> for $t<P> {
             fn advance(&mut self, tout: f64) -> Result<(f64, Status), CvodeError> {
                 $t::advance(self, tout)
@@ -88,4 +91,4 @@ macro_rules! solver {
 }
 
 solver!(Integrator, "CVODE");
-solver!(Erk, "ARKODE ERKStep");
+solver!(Erk, ERKSTEP);

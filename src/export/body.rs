@@ -6,7 +6,7 @@
 //! its joint's angle crosses the threshold, as the legs' own triggers do.
 
 use crate::expr::{named, num, one, Expr, Rel, Var};
-use crate::model::body::{Body, Pathway, PathwaySpec, TestSpec};
+use crate::model::body::{Body, Pathway, PathwaySpec, Test, TestSpec};
 use crate::model::{Param, Scenario};
 
 use super::document::{sbml_id, Condition, Document, Event, Quantity};
@@ -136,6 +136,8 @@ fn inject(doc: &mut Document, body: &Body, cell: (usize, usize), current: Expr) 
     rule.1 = rule.1.clone() - current / c;
 }
 
+/// One pathway's part of the document, its checked form `p` and its spec
+/// (the numbers with their provenance) taken apart once.
 fn pathway(
     doc: &mut Document,
     body: &Body,
@@ -145,11 +147,46 @@ fn pathway(
     start: &[(String, f64)],
 ) {
     match (p, spec) {
-        (Pathway::Central { from, to, .. }, PathwaySpec::Central { .. }) => {
-            central(doc, body, i, (*from, *to), spec)
+        (
+            Pathway::Central { from, to, .. },
+            PathwaySpec::Central {
+                g,
+                reversal,
+                threshold,
+                slope,
+                ..
+            },
+        ) => {
+            let numbers = [
+                ("g", g, "nS"),
+                ("reversal", reversal, "mV"),
+                ("threshold", threshold, "mV"),
+                ("slope", slope, "mV"),
+            ];
+            central(doc, body, i, (*from, *to), numbers)
         }
-        (Pathway::Sensory { .. }, PathwaySpec::Sensory { .. }) => {
-            sensory(doc, body, i, p, spec, start)
+        (
+            Pathway::Sensory {
+                joint, test, to, ..
+            },
+            PathwaySpec::Sensory {
+                name,
+                when,
+                g,
+                reversal,
+                ..
+            },
+        ) => {
+            let s = Sensed {
+                name,
+                to,
+                g,
+                reversal,
+                joint: *joint,
+                test: *test,
+                spec: &when.test,
+            };
+            sensory(doc, body, i, &s, start)
         }
         _ => unreachable!("a checked pathway is of its spec's kind"),
     }
@@ -161,27 +198,11 @@ fn central(
     body: &Body,
     i: usize,
     (from, to): ((usize, usize), (usize, usize)),
-    spec: &PathwaySpec,
+    numbers: [(&str, &Param, &'static str); 4],
 ) {
-    let PathwaySpec::Central {
-        g,
-        reversal,
-        threshold,
-        slope,
-        ..
-    } = spec
-    else {
-        unreachable!("called for a central pathway")
-    };
-    let mut params = Vec::new();
-    for (key, value, unit) in [
-        ("g", g, "nS"),
-        ("reversal", reversal, "mV"),
-        ("threshold", threshold, "mV"),
-        ("slope", slope, "mV"),
-    ] {
-        params.push((key, number(doc, i, key, value, unit)));
-    }
+    let params: Vec<(&str, Expr)> = (numbers.iter())
+        .map(|&(key, value, unit)| (key, number(doc, i, key, value, unit)))
+        .collect();
     let p = |key: &str| {
         let found = params.iter().find(|(k, _)| *k == key);
         found.expect("a central pathway's number").1.clone()
@@ -191,35 +212,29 @@ fn central(
     inject(doc, body, to, current);
 }
 
+/// A sensory pathway's parts: from its spec the name and the numbers with
+/// their provenance, from its checked form the targets, the watched joint
+/// (leg, joint) and its test (angles in rad).
+struct Sensed<'a> {
+    name: &'a str,
+    to: &'a [(usize, usize)],
+    g: &'a Param,
+    reversal: &'a Param,
+    joint: (usize, usize),
+    test: Test,
+    spec: &'a TestSpec,
+}
+
 /// A sensory pathway: its switched input, its drives onto its targets and
 /// the two events that switch the input.
-fn sensory(
-    doc: &mut Document,
-    body: &Body,
-    i: usize,
-    p: &Pathway,
-    spec: &PathwaySpec,
-    start: &[(String, f64)],
-) {
-    let (
-        Pathway::Sensory { to, .. },
-        PathwaySpec::Sensory {
-            name,
-            when,
-            g,
-            reversal,
-            ..
-        },
-    ) = (p, spec)
-    else {
-        unreachable!("called for a sensory pathway")
-    };
+fn sensory(doc: &mut Document, body: &Body, i: usize, s: &Sensed<'_>, start: &[(String, f64)]) {
     let (g, e) = (
-        number(doc, i, "g", g, "nS"),
-        number(doc, i, "reversal", reversal, "mV"),
+        number(doc, i, "g", s.g, "nS"),
+        number(doc, i, "reversal", s.reversal, "mV"),
     );
+    let name = s.name;
     let level = input_id(name);
-    let (angle_id, threshold, below, t) = condition(doc, body, i, p, when);
+    let (angle_id, threshold, below, t) = condition(doc, body, i, s);
     let a0 = start.iter().find(|(id, _)| *id == angle_id).map(|s| s.1);
     let a0 = a0.expect("the joint's angle");
     // The driver's rule for a sensor's state at the start.
@@ -232,7 +247,7 @@ fn sensory(
         constant: false,
         notes: "level of a switched input: 1 on, 0 off".into(),
     });
-    for &cell in to {
+    for &cell in s.to {
         let v = named(voltage(body, cell).0);
         let current = drive_current(g.clone(), e.clone(), Some(named(level.clone())), v);
         inject(doc, body, cell, current);
@@ -264,23 +279,15 @@ fn condition(
     doc: &mut Document,
     body: &Body,
     i: usize,
-    p: &Pathway,
-    when: &crate::model::body::ConditionSpec,
+    s: &Sensed<'_>,
 ) -> (String, Expr, bool, f64) {
-    let Pathway::Sensory {
-        joint: (leg, j),
-        test,
-        ..
-    } = p
-    else {
-        unreachable!("called for a sensory pathway")
-    };
-    let l = &body.legs[*leg];
-    let joint = &l.model.joints[*j];
+    let (leg, j) = s.joint;
+    let l = &body.legs[leg];
+    let joint = &l.model.joints[j];
     let angle = sbml_id(&format!("{}.{}", l.name, joint.angle));
     let per_deg = num(std::f64::consts::PI / 180.0, "rad/deg");
-    match &when.test {
-        TestSpec::Trigger => {
+    match (s.spec, s.test) {
+        (TestSpec::Trigger, Test::Trigger) => {
             let path = joint
                 .paths
                 .trigger
@@ -290,21 +297,14 @@ fn condition(
             let t = joint.trigger.expect("checked: a trigger joint");
             (angle, named(id) * per_deg, true, t)
         }
-        TestSpec::AngleAbove(a) => {
-            let t = number(doc, i, "when.test.angle_above", a, "deg");
-            (angle, t * per_deg, false, value(test))
+        (TestSpec::AngleAbove(a), Test::AngleAbove(t)) => {
+            let x = number(doc, i, "when.test.angle_above", a, "deg");
+            (angle, x * per_deg, false, t)
         }
-        TestSpec::AngleBelow(a) => {
-            let t = number(doc, i, "when.test.angle_below", a, "deg");
-            (angle, t * per_deg, true, value(test))
+        (TestSpec::AngleBelow(a), Test::AngleBelow(t)) => {
+            let x = number(doc, i, "when.test.angle_below", a, "deg");
+            (angle, x * per_deg, true, t)
         }
-    }
-}
-
-/// The threshold \[rad\] of a checked angle test.
-fn value(test: &crate::model::body::Test) -> f64 {
-    match *test {
-        crate::model::body::Test::AngleAbove(a) | crate::model::body::Test::AngleBelow(a) => a,
-        crate::model::body::Test::Trigger => unreachable!("an angle test"),
+        _ => unreachable!("a checked test is of its spec's kind"),
     }
 }

@@ -22,7 +22,6 @@ impl Partitioned {
         let ode = &mut self.mns[k];
         let named = RunError::in_instance(&self.mn_names[k], ode.name());
         let restarts = &mut self.stage_restarts;
-        restarts.instance = k;
         ode.set_stop_time(until).map_err(named)?;
         let off = self.mn_full[k];
         for (r, &t_out) in times.iter().enumerate() {
@@ -30,7 +29,8 @@ impl Partitioned {
                 break;
             }
             loop {
-                let (t, status) = advance_restarting(ode, t_out, until, restarts).map_err(named)?;
+                let (t, status) =
+                    advance_restarting(ode, t_out, until, (k, restarts)).map_err(named)?;
                 match status {
                     Status::Root(_) => {
                         if self.filter.accept(k, t) {
@@ -57,7 +57,8 @@ impl Partitioned {
             }
         }
         while !time_eq(ode.time(), until) {
-            let (t, status) = advance_restarting(ode, until, until, restarts).map_err(named)?;
+            let (t, status) =
+                advance_restarting(ode, until, until, (k, restarts)).map_err(named)?;
             if let Status::Root(_) = status {
                 if self.filter.accept(k, t) {
                     report.onsets.push((k, t));
@@ -328,8 +329,6 @@ pub(super) type Crossing = (f64, Vec<(usize, bool)>);
 pub(super) struct StageRestarts {
     pub count: usize,
     pub first: Option<(usize, f64)>,
-    /// The motoneuron being followed.
-    instance: usize,
 }
 
 /// Most restarts in a row at one time before the failure stands.
@@ -339,7 +338,8 @@ const MAX_STAGE_RESTARTS: usize = 3;
 /// that overflowed again. The controller grows it from there.
 const RESTART_STEP_MS: f64 = 1e-4;
 
-/// `ode.advance(target)` under the stop time `tstop`, restarting the method
+/// `ode.advance(target)` under the stop time `tstop` for motoneuron `k`
+/// (counted in `restarts`), restarting the method
 /// from the last point it returned when an explicit step's stage turned
 /// non-finite. ERKStep cannot retry such a step (SUNDIALS 6.4 takes a
 /// recoverable right-hand-side failure of an explicit method as
@@ -352,13 +352,13 @@ fn advance_restarting<P>(
     ode: &mut Box<dyn Solver<P>>,
     target: f64,
     tstop: f64,
-    restarts: &mut StageRestarts,
+    (k, restarts): (usize, &mut StageRestarts),
 ) -> Result<(f64, Status), crate::cvode::CvodeError> {
     let mut tries = 0;
     loop {
         match ode.advance(target) {
             Err(crate::cvode::CvodeError::NonFinite { .. })
-                if ode.name() == "ARKODE ERKStep" && tries < MAX_STAGE_RESTARTS =>
+                if ode.name() == crate::cvode::ERKSTEP && tries < MAX_STAGE_RESTARTS =>
             {
                 tries += 1;
                 let (t, y) = (ode.time(), ode.state().to_vec());
@@ -366,7 +366,7 @@ fn advance_restarting<P>(
                 ode.set_init_step(RESTART_STEP_MS)?;
                 ode.set_stop_time(tstop)?;
                 restarts.count += 1;
-                restarts.first.get_or_insert((restarts.instance, t));
+                restarts.first.get_or_insert((k, t));
             }
             Ok(done) if tries > 0 => {
                 // Later restarts estimate their first step again.

@@ -239,8 +239,12 @@ fn six_legs_meet_the_bar_in_both_integrators() {
     let of = |o: &Outcome, k: usize| -> Vec<f64> {
         o.spikes.iter().filter(|s| s.0 == k).map(|s| s.1).collect()
     };
-    let cells = 1 + om.spikes.iter().map(|s| s.0).max().unwrap();
-    assert_eq!(cells, 24, "four motoneurons per leg");
+    let cells = s.model.closed_loop().unwrap().motoneurons.len();
+    assert_eq!(
+        1 + om.spikes.iter().map(|s| s.0).max().unwrap(),
+        cells,
+        "every motoneuron fired"
+    );
     for k in 0..cells {
         let (want, got) = (of(&om, k), of(&op, k));
         assert_eq!(want.len(), got.len(), "motoneuron {k}");

@@ -79,8 +79,10 @@ pub fn compute(legs: &[LegTrigger<'_>], settle_ms: f64) -> BodySteps {
     let steps = legs.iter().map(|l| leg_steps(l, settle_ms)).collect();
     let mut phases = Vec::new();
     for (i, r) in legs.iter().enumerate() {
-        for (_, l) in legs.iter().enumerate().filter(|&(j, _)| j != i) {
-            phases.push(phase_in(l, r, settle_ms, None));
+        for (j, l) in legs.iter().enumerate() {
+            if j != i {
+                phases.push(phase_in(l, r, settle_ms, None));
+            }
         }
     }
     BodySteps {
